@@ -1,0 +1,34 @@
+# quadsym: derive -> generated/ -> runtime.  `make run` and `make test` work on a fresh clone.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.PHONY: install derive check-generated test run bench clean
+
+install: $(STAMP)
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+derive: $(STAMP)
+	$(PY) -m derive
+
+check-generated: $(STAMP)
+	$(PY) -m derive --check
+
+test: $(STAMP) check-generated
+	$(PY) -m pytest
+
+run: $(STAMP)
+	$(PY) -m quadsym.table
+
+bench: $(STAMP)
+	$(PY) bench/bench.py
+
+clean:
+	rm -rf $(VENV) *.egg-info .pytest_cache bench/results.json
+	find . -name '__pycache__' -type d -prune -exec rm -rf {} +

@@ -1,0 +1,1 @@
+"""SymPy derivation of quadsym's numba kernels.  Entry point: ``python -m derive``."""

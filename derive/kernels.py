@@ -1,0 +1,101 @@
+"""The kernels quadsym emits, assembled from the geometry, kinematics and dynamics."""
+
+from __future__ import annotations
+
+from .dynamics import leg_terms
+from .emit import Kernel
+from .geometry import (
+    LEG_CONSTANTS,
+    SLIDER_INPUTS,
+    angle_definitions,
+    angle_values,
+    d9,
+    d10,
+    L1,
+    L2,
+    to_trig_symbols,
+    x_A,
+    y_A,
+    y_D,
+    z_D,
+)
+from .kinematics import angle_partial_definitions, angle_rate_definitions, kinematics_terms
+
+ARGUMENT_NOTES = {
+    "x": "x_D, position of the horizontal slider S_ix in the body frame [m]",
+    "xd": "dx_D/dt [m/s]",
+    "xdd": "d2x_D/dt2 [m/s2]",
+    "z": "z_A, position of the vertical slider S_iz in the body frame [m]",
+    "zd": "dz_A/dt [m/s]",
+    "zdd": "d2z_A/dt2 [m/s2]",
+    "x_A": "hinge A, x [m]",
+    "y_A": "hinge A, y [m]",
+    "y_D": "hinge D, y [m]",
+    "z_D": "hinge D, z [m]",
+    "d9": "offset of slider S_ix+S_iy centroid C9 from D along y [m]",
+    "d10": "offset of slider S_iz centroid C10 from A along y [m]",
+    "L1": "short pantograph link [m]",
+    "L2": "long pantograph link [m]",
+    "g": "gravitational acceleration [m/s2]",
+    "a_C": "body acceleration along x [m/s2]",
+    **{f"m{j}": "mass element %d [kg]" % j for j in range(1, 11)},
+}
+
+GEOMETRY_ARGUMENTS = (*SLIDER_INPUTS, x_A, y_A, y_D, z_D, d9, d10, L1, L2)
+
+
+def _intermediates():
+    """Angle sines/cosines, angle partials and angle rates, in dependency order."""
+    partials = angle_partial_definitions()
+    partial_map = dict(partials)
+    derived = [(symbol, to_trig_symbols(expr)) for symbol, expr in partials + angle_rate_definitions(partial_map)]
+    return angle_definitions() + derived, partial_map
+
+
+def _algebraic(terms):
+    return {name: to_trig_symbols(expr) for name, expr in terms.items()}
+
+
+def leg_kinematics_kernel() -> Kernel:
+    intermediates, partial_map = _intermediates()
+    return Kernel(
+        name="leg_kinematics",
+        summary="Kinematics of one pantograph leg relative to the body.",
+        details=(
+            "Angles phi, alpha, beta with their first and second time derivatives;\n"
+            "centroid position (p), velocity (v) and acceleration (a) of the ten mass\n"
+            "elements relative to the body; angular velocity (omega) and acceleration\n"
+            "(eps) of the four bars."
+        ),
+        arguments=GEOMETRY_ARGUMENTS,
+        argument_notes=ARGUMENT_NOTES,
+        intermediates=intermediates + angle_values(),
+        outputs=_algebraic(kinematics_terms(partial_map)),
+    )
+
+
+def leg_dynamics_kernel() -> Kernel:
+    intermediates, partial_map = _intermediates()
+    return Kernel(
+        name="leg_dynamics",
+        summary="D'Alembert and Jourdain terms of one pantograph leg.",
+        details=(
+            "force_* and moment_*: resultant of gravity and inertia forces of the leg's\n"
+            "ten mass elements and the bars' inertia couples, moment about C, body frame.\n"
+            "Q_x, Q_z: Jourdain generalized forces of the same for a unit virtual slider\n"
+            "rate (body frozen).  Motor forces:  F_D = -Q_x - F*foot_vx_per_xd - N*foot_vz_per_xd\n"
+            "and F_A = -Q_z - F*foot_vx_per_zd - N*foot_vz_per_zd.\n"
+            "foot_*: foot position C5 relative to C; foot_v*_per_*: foot virtual velocity."
+        ),
+        arguments=(*SLIDER_INPUTS, *LEG_CONSTANTS),
+        argument_notes=ARGUMENT_NOTES,
+        intermediates=intermediates,
+        outputs=_algebraic(leg_terms(partial_map)),
+    )
+
+
+# file name -> (module docstring, kernel factory)
+KERNEL_MODULES = {
+    "leg_kinematics.py": ("Leg kinematics kernel.", leg_kinematics_kernel),
+    "leg_dynamics.py": ("Leg d'Alembert and Jourdain kernel.", leg_dynamics_kernel),
+}

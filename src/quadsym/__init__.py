@@ -1,0 +1,14 @@
+"""quadsym: exact dynamics of a pantograph quadruped walking a crawl gait.
+
+    >>> import numpy as np, quadsym
+    >>> res = quadsym.solve(quadsym.Robot.paper(), quadsym.Gait(v=0.12), np.linspace(0, 8, 801))
+    >>> res.N.shape
+    (4, 801)
+"""
+
+from .api import Result, solve
+from .gait import Gait
+from .robot import LEGS, Robot
+
+__all__ = ["Gait", "LEGS", "Result", "Robot", "solve"]
+__version__ = "0.1.0"

@@ -1,0 +1,103 @@
+"""The public entry point: ``solve(robot, gait, t)``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from . import solver
+from .gait import Gait, schedule
+from .kinematics import leg_kinematics_grid, schedule_arguments, slider_states
+from .robot import LEGS, Robot
+from .validation import as_time_grid, check_reachable
+
+
+@dataclass(frozen=True)
+class Result:
+    """Forces over a time grid.  Arrays have shape (4, len(t)), rows B1..B4, in N.
+
+    N: normal ground force (> 0 pushes the foot up); F: friction along x (> 0
+    pushes the foot forward); F_D: horizontal motor force on S_ix (> 0 forward);
+    F_A: vertical motor force on S_iz (> 0 up); support: True while the foot is down.
+    """
+
+    t: np.ndarray
+    N: np.ndarray
+    F: np.ndarray
+    F_D: np.ndarray
+    F_A: np.ndarray
+    support: np.ndarray
+    phase: np.ndarray
+    T: float
+    robot: Robot
+    gait: Gait
+
+    @property
+    def tau(self) -> float:
+        """Gait period 4 T [s]."""
+        return 4.0 * self.T
+
+
+def leg_constants(robot: Robot, a_C: float = 0.0) -> np.ndarray:
+    """Per-leg constant arguments of the generated dynamics kernel, shape (4, 20)."""
+    return np.array(
+        [
+            [robot.x_A[i], robot.y_A[i], robot.y_D[i], robot.z_D, robot.d9[i], robot.d10[i], robot.L1, robot.L2,
+             *robot.leg_masses, robot.g, a_C]
+            for i in range(4)
+        ]
+    )  # fmt: skip
+
+
+def solve(robot: Robot, gait: Gait, t) -> Result:
+    """Ground forces, friction and motor thrusts of the crawl gait at the times t.
+
+    t is any 1-D array of times [s]: unsorted, beyond one period, anything finite.
+    A time on a phase boundary belongs to the phase that starts there.
+    """
+    if not isinstance(robot, Robot):
+        raise ValueError(f"robot must be a quadsym.Robot, got {type(robot).__name__}")
+    if not isinstance(gait, Gait):
+        raise ValueError(f"gait must be a quadsym.Gait, got {type(gait).__name__}")
+    times = as_time_grid(t)
+    plan = schedule(robot, gait)
+    check_reachable(robot, plan)
+
+    n = times.shape[0]
+    outputs = [np.empty((n, 4)) for _ in range(4)]
+    support = np.empty((n, 4), dtype=np.bool_)
+    phase = np.empty(n, dtype=np.int64)
+    status = np.empty(n, dtype=np.int64)
+    solver.resolve_grid(
+        times, *schedule_arguments(plan), leg_constants(robot), robot.m, robot.g, 0.0,
+        *outputs, support, phase, status, 8 * numba.get_num_threads(),
+    )  # fmt: skip
+    _raise_on_status(status, times, support, robot, plan)
+    normal, friction, thrust_x, thrust_z = (np.ascontiguousarray(a.T) for a in outputs)
+    for name, values in (("N", normal), ("F", friction), ("F_D", thrust_x), ("F_A", thrust_z)):
+        if not np.all(np.isfinite(values)):
+            bad = int(np.argmax(~np.all(np.isfinite(values), axis=0)))
+            raise ValueError(f"{name} is not finite at t = {times[bad]:.6g} s; check the robot parameters")
+    return Result(
+        t=times, N=normal, F=friction, F_D=thrust_x, F_A=thrust_z, support=np.ascontiguousarray(support.T),
+        phase=phase, T=plan.T, robot=robot, gait=gait,
+    )  # fmt: skip
+
+
+def _raise_on_status(status, times, support, robot, plan):
+    bad = np.flatnonzero(status != solver.OK)
+    if bad.size == 0:
+        return
+    i = int(bad[0])
+    if status[i] in (solver.UNREACHABLE, solver.NO_LEG_PLANE):
+        check_reachable(robot, plan, times[i : i + 1])  # raises with the leg and the numbers
+    legs = ", ".join(LEGS[j] for j in range(4) if support[i, j])
+    if status[i] == solver.DEGENERATE_SUPPORT:
+        raise ValueError(
+            f"support feet {legs} are collinear at t = {times[i]:.6g} s: the normal forces are not determined"
+        )
+    raise ValueError(
+        f"the minimum-motor-power criterion does not fix the friction split at t = {times[i]:.6g} s (feet {legs})"
+    )

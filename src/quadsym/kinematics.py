@@ -1,0 +1,78 @@
+"""Slider states and leg kinematics over a time grid (numba loops)."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from quadsym.generated import leg_kinematics as kin
+
+from ._jit import parallel_kernel
+from .gait import SWING_PHASE, Schedule, phase_of, slider_state
+from .robot import Robot
+
+SLIDER_NAMES = ("x", "xd", "xdd", "z", "zd", "zdd")
+
+
+@parallel_kernel
+def _slider_grid(t, T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end, states, support, phase):
+    for i in numba.prange(t.shape[0]):
+        p, since = phase_of(t[i], T)
+        phase[i] = p
+        for leg in range(4):
+            support[i, leg] = slider_state(
+                leg, p, since, T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end, SWING_PHASE,
+                states[i, leg],
+            )  # fmt: skip
+
+
+@parallel_kernel
+def _kinematics_grid(states, geometry, out):
+    for i in numba.prange(states.shape[0]):
+        for leg in range(4):
+            s = states[i, leg]
+            c = geometry[leg]
+            kin.leg_kinematics(
+                s[0], s[1], s[2], s[3], s[4], s[5], c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], out[i, leg]
+            )
+
+
+def schedule_arguments(plan: Schedule) -> tuple:
+    """The scalar and array arguments every numba grid loop takes for the gait."""
+    return (
+        plan.T,
+        plan.l,
+        plan.support_rate,
+        plan.z0,
+        plan.swing_lambda,
+        plan.septic,
+        plan.swing_coefficients,
+        plan.rear_end,
+    )
+
+
+def slider_states(plan: Schedule, t: np.ndarray):
+    """(states (n, 4, 6), support (n, 4), phase (n,)) for the time points t."""
+    n = t.shape[0]
+    states = np.empty((n, 4, 6))
+    support = np.empty((n, 4), dtype=np.bool_)
+    phase = np.empty(n, dtype=np.int64)
+    _slider_grid(t, *schedule_arguments(plan), states, support, phase)
+    return states, support, phase
+
+
+def geometry_constants(robot: Robot) -> np.ndarray:
+    """Per-leg geometry arguments of the generated kinematics kernel, shape (4, 8)."""
+    return np.array(
+        [
+            [robot.x_A[i], robot.y_A[i], robot.y_D[i], robot.z_D, robot.d9[i], robot.d10[i], robot.L1, robot.L2]
+            for i in range(4)
+        ]
+    )
+
+
+def leg_kinematics_grid(robot: Robot, states: np.ndarray) -> dict:
+    """Generated leg kinematics for slider states (n, 4, 6): name -> array (4, n)."""
+    out = np.empty((states.shape[0], 4, kin.N_OUTPUTS))
+    _kinematics_grid(states, geometry_constants(robot), out)
+    return {name: np.ascontiguousarray(out[:, :, index].T) for index, name in enumerate(kin.OUTPUTS)}

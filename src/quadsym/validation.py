@@ -1,0 +1,67 @@
+"""Input checks that need the gait: time grids and reachable geometry."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .gait import Schedule
+from .kinematics import slider_states
+from .robot import LEGS, Robot
+
+# Samples per phase used to check the whole gait, in addition to the user's grid.
+SAMPLES_PER_PHASE = 500
+
+
+def as_time_grid(t) -> np.ndarray:
+    try:
+        times = np.asarray(t, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError("t must be a 1-D array of times in seconds") from None
+    if times.ndim == 0:
+        times = times.reshape(1)
+    if times.ndim != 1:
+        raise ValueError(f"t must be 1-D, got shape {times.shape}")
+    if times.size == 0:
+        raise ValueError("t must hold at least one time point")
+    if not np.all(np.isfinite(times)):
+        bad = times[~np.isfinite(times)][0]
+        raise ValueError(f"t must be finite, got {bad!r}")
+    return np.ascontiguousarray(times)
+
+
+def check_reachable(robot: Robot, plan: Schedule, times: np.ndarray | None = None) -> None:
+    """Raise if a leg cannot reach its slider positions anywhere in the gait.
+
+    Checks a dense sampling of one period (every phase, both ends included),
+    or only ``times`` when given: |AD| must stay below 2 L1 and rho above
+    zero.  The solver repeats the test exactly at every requested time.
+    """
+    if times is None:
+        per_phase = np.linspace(0.0, plan.T, SAMPLES_PER_PHASE + 1)
+        gait_times = np.concatenate([per_phase + k * plan.T for k in range(4)])
+    else:
+        gait_times = np.asarray(times, dtype=np.float64)
+    states, _, _ = slider_states(plan, gait_times)
+    x_D = states[:, :, 0]
+    z_A = states[:, :, 3]
+    dx = x_D - np.array(robot.x_A)
+    dy = np.array(robot.y_D) - np.array(robot.y_A)
+    rho = np.hypot(dx, dy)
+    ad = np.hypot(rho, z_A - robot.z_D)
+    reach = 2.0 * robot.L1
+    worst = np.unravel_index(np.argmax(ad), ad.shape)
+    if ad[worst] >= reach:
+        i, leg = worst
+        raise ValueError(
+            f"unreachable geometry: leg {LEGS[leg]} needs |AD| = {ad[worst]:.4g} m at t = {gait_times[i]:.4g} s, "
+            f"but the pantograph reaches at most 2*L1 = {reach:.4g} m (x_D = {x_D[worst]:.4g} m, z_A = {z_A[worst]:.4g} m)"
+        )
+    tiny = 1e-9 * max(robot.L1, robot.l)
+    closest = np.unravel_index(np.argmin(rho), rho.shape)
+    crosses = (dy == 0) & (np.min(dx, axis=0) < 0) & (np.max(dx, axis=0) > 0)
+    if rho[closest] <= tiny or np.any(crosses):
+        leg = closest[1] if rho[closest] <= tiny else int(np.argmax(crosses))
+        raise ValueError(
+            f"degenerate geometry: leg {LEGS[leg]} has rho = 0 (hinge D straight above or below A) "
+            f"during the gait, so the leg-plane angle phi is undefined; need rho > 0"
+        )

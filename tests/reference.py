@@ -1,0 +1,156 @@
+"""An independent numpy model of the robot, for checks that do not trust the derivation.
+
+It recomputes the closed-form pantograph geometry of SPEC.md section 1 from
+scratch and takes every velocity and acceleration by finite differences of
+positions.  It shares nothing with derive/ or the generated kernels; only the
+slider laws (the gait) come from quadsym.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+import quadsym
+from quadsym.gait import schedule
+from quadsym.kinematics import slider_states
+
+# Five-point central-difference stencil: offsets and weights for d/dt and d2/dt2.
+STENCIL = np.array([-2.0, -1.0, 0.0, 1.0, 2.0])
+FIRST = np.array([1.0, -8.0, 0.0, 8.0, -1.0]) / 12.0
+SECOND = np.array([-1.0, 16.0, -30.0, 16.0, -1.0]) / 12.0
+
+
+def leg_points(robot: quadsym.Robot, leg: int, x_D: np.ndarray, z_A: np.ndarray) -> dict:
+    """Positions (..., 3) of the joints and mass centroids of one leg, body frame."""
+    x_A, y_A, y_D, z_D = robot.x_A[leg], robot.y_A[leg], robot.y_D[leg], robot.z_D
+    L1, L2 = robot.L1, robot.L2
+    planar_x = x_D - x_A
+    planar_y = np.full_like(x_D, y_D - y_A)
+    rho = np.hypot(planar_x, planar_y)
+    ad = np.hypot(rho, z_A - z_D)
+    sigma1 = np.arcsin(ad / (2 * L1))
+    sigma2 = np.arctan((z_A - z_D) / rho)
+    alpha, beta = sigma2 - sigma1, sigma2 + sigma1
+    phi = np.arctan2(planar_y, planar_x)
+    u = np.stack([np.cos(phi), np.sin(phi), np.zeros_like(phi)], axis=-1)
+    k = np.array([0.0, 0.0, 1.0])
+
+    def e(delta):
+        return np.sin(delta)[..., None] * u + np.cos(delta)[..., None] * k
+
+    A = np.stack([np.full_like(z_A, x_A), np.full_like(z_A, y_A), z_A], axis=-1)
+    D = np.stack([x_D, np.full_like(x_D, y_D), np.full_like(x_D, z_D)], axis=-1)
+    C8 = A + L1 * e(beta)
+    C7 = A + (L1 + L2) * e(beta)
+    C6 = D + L2 * e(beta)
+    C5 = C7 - (L1 + L2) * e(alpha)
+    j = np.array([0.0, 1.0, 0.0])
+    return {
+        "A": A, "D": D, "C5": C5, "C6": C6, "C7": C7, "C8": C8, "C8_from_alpha": D + L1 * e(alpha),
+        "phi": phi, "alpha": alpha, "beta": beta, "e_alpha": e(alpha), "e_beta": e(beta),
+        # The ten mass elements (position, mass, rod axis or None, rod length).
+        "elements": [
+            ((C7 + C5) / 2, robot.m1, e(alpha), L1 + L2),
+            ((A + C7) / 2, robot.m2, e(beta), L1 + L2),
+            ((C8 + D) / 2, robot.m3, e(alpha), L1),
+            ((D + C6) / 2, robot.m4, e(beta), L2),
+            (C5, robot.m5, None, None),
+            (C6, robot.m6, None, None),
+            (C7, robot.m7, None, None),
+            (C8, robot.m8, None, None),
+            (D + robot.d9[leg] * j, robot.m9, None, None),
+            (A + robot.d10[leg] * j, robot.m10, None, None),
+        ],
+    }  # fmt: skip
+
+
+@dataclass
+class ElementMotion:
+    """Motion of one mass element at the centre times, from finite differences."""
+
+    mass: float
+    position: np.ndarray  # (n, 3)
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    # Rods only: axis e, its first and second derivatives, transverse inertia J.
+    axis: np.ndarray | None = None
+    axis_rate: np.ndarray | None = None
+    axis_acceleration: np.ndarray | None = None
+    inertia: float = 0.0
+
+
+def finite_difference_motion(robot: quadsym.Robot, gait: quadsym.Gait, t: np.ndarray, step: float = 1e-4):
+    """Per leg, the element motions and foot motion at the times t (no phase boundary within 2 steps)."""
+    plan = schedule(robot, gait)
+    stencil_times = (t[:, None] + step * STENCIL[None, :]).ravel()
+    states, support, _ = slider_states(plan, stencil_times)
+    states = states.reshape(t.size, 5, 4, 6)
+    support = support.reshape(t.size, 5, 4)[:, 2, :]
+    legs = []
+    for leg in range(4):
+        points = leg_points(robot, leg, states[:, :, leg, 0], states[:, :, leg, 3])
+
+        def d1(values):
+            return np.einsum("s,ns...->n...", FIRST, values) / step
+
+        def d2(values):
+            return np.einsum("s,ns...->n...", SECOND, values) / step**2
+
+        elements = []
+        for position, mass, axis, length in points["elements"]:
+            motion = ElementMotion(mass, position[:, 2], d1(position), d2(position))
+            if axis is not None:
+                motion.axis = axis[:, 2]
+                motion.axis_rate = d1(axis)
+                motion.axis_acceleration = d2(axis)
+                motion.inertia = mass * length**2 / 12.0
+            elements.append(motion)
+        legs.append(
+            {
+                "elements": elements,
+                "foot": points["C5"][:, 2],
+                "foot_velocity": d1(points["C5"]),
+                "slider": states[:, 2, leg, :],
+                "slider_rate_fd": d1(states[:, :, leg, 0]),
+                "points": points,
+            }
+        )
+    return legs, support
+
+
+def kinetic_energy_rate(elements) -> np.ndarray:
+    """dT/dt of a leg relative to the body: translation plus rod rotation (slender rods)."""
+    rate = 0.0
+    for element in elements:
+        rate = rate + element.mass * np.sum(element.velocity * element.acceleration, axis=-1)
+        if element.axis is not None:
+            # omega_perp = e x e', d/dt omega_perp = e x e''.
+            omega = np.cross(element.axis, element.axis_rate)
+            omega_rate = np.cross(element.axis, element.axis_acceleration)
+            rate = rate + element.inertia * np.sum(omega * omega_rate, axis=-1)
+    return rate
+
+
+def static_normal_forces(robot: quadsym.Robot, gait: quadsym.Gait, t: np.ndarray) -> np.ndarray:
+    """Statics of the support triangle with the whole robot's centre of mass: (4, n)."""
+    plan = schedule(robot, gait)
+    states, support, _ = slider_states(plan, t)
+    total = robot.total_mass
+    centre = np.zeros((t.size, 3))  # body C at the origin
+    feet = np.zeros((t.size, 4, 3))
+    for leg in range(4):
+        points = leg_points(robot, leg, states[:, leg, 0], states[:, leg, 3])
+        for position, mass, _, _ in points["elements"]:
+            centre += mass * position
+        feet[:, leg] = points["C5"]
+    centre /= total
+    weight = total * robot.g
+    normal = np.zeros((4, t.size))
+    for i in range(t.size):
+        legs = np.flatnonzero(support[i])
+        matrix = np.array([np.ones(3), feet[i, legs, 0], feet[i, legs, 1]])
+        rhs = weight * np.array([1.0, centre[i, 0], centre[i, 1]])
+        normal[legs, i] = np.linalg.solve(matrix, rhs)
+    return normal

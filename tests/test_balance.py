@@ -1,0 +1,97 @@
+"""SPEC section 5: per-leg power balance and whole-robot balance, recomputed
+from an independent geometry with finite-differenced motion."""
+
+import numpy as np
+import pytest
+
+import quadsym
+from tests.conftest import interior_times
+from tests.reference import finite_difference_motion, kinetic_energy_rate
+
+GAITS = [
+    quadsym.Gait(v=0.12, clearance=0.05, swing_z="quartic"),
+    quadsym.Gait(v=0.12, clearance=0.05, swing_z="septic"),
+    quadsym.Gait(v=0.25, clearance=0.10, swing_z="quartic"),
+]
+ROBOTS = {
+    "paper": quadsym.Robot.paper(),
+    # an asymmetric robot, so that no symmetry hides an error
+    "asymmetric": quadsym.Robot.paper().replace(
+        m=60.0, m2=2.0, m5=1.1, m9=4.5, L2=0.42, x_A=(0.07, 0.05, -0.04, -0.08), y_D=(-0.3, 0.27, -0.29, 0.26),
+        d9=(0.1, -0.05, 0.08, -0.11), z_D=-0.04, h=0.16,
+    ),
+}  # fmt: skip
+
+
+@pytest.fixture(scope="module", params=[(r, i) for r in ROBOTS for i in range(len(GAITS))], ids=str)
+def case(request):
+    name, gait_index = request.param
+    robot, gait = ROBOTS[name], GAITS[gait_index]
+    plan_T = quadsym.solve(robot, gait, [0.0]).T
+    t = interior_times(plan_T, 7)
+    result = quadsym.solve(robot, gait, t)
+    motion, support = finite_difference_motion(robot, gait, t)
+    return robot, gait, result, motion, support
+
+
+def test_support_flags_agree(case):
+    _, _, result, _, support = case
+    np.testing.assert_array_equal(result.support, support.T)
+
+
+def test_per_leg_power_balance(case):
+    """F_D x' + F_A z' + (F i + N k).v_foot - sum m g z'_P = dT_rel/dt for every leg."""
+    robot, _, result, motion, _ = case
+    for leg in range(4):
+        m = motion[leg]
+        xd, zd = m["slider"][:, 1], m["slider"][:, 4]
+        gravity_power = -robot.g * sum(e.mass * e.velocity[:, 2] for e in m["elements"])
+        terms = [
+            result.F_D[leg] * xd,
+            result.F_A[leg] * zd,
+            result.F[leg] * m["foot_velocity"][:, 0],
+            result.N[leg] * m["foot_velocity"][:, 2],
+            gravity_power,
+        ]
+        residual = sum(terms) - kinetic_energy_rate(m["elements"])
+        scale = sum(np.abs(term) for term in terms)
+        assert np.max(np.abs(residual) / scale) < 1e-7, f"B{leg + 1}"
+
+
+def test_whole_robot_balance(case):
+    """Sum F_x, F_z and the three moments about C vanish with the solved ground forces."""
+    robot, _, result, motion, _ = case
+    n = result.t.size
+    force = np.zeros((n, 3))
+    moment = np.zeros((n, 3))
+    force[:, 2] -= robot.m * robot.g  # body; its inertia force is zero at constant speed
+    for leg in range(4):
+        for e in motion[leg]["elements"]:
+            f = -e.mass * e.acceleration
+            f[:, 2] -= e.mass * robot.g
+            force += f
+            moment += np.cross(e.position, f)
+            if e.axis is not None:
+                moment -= e.inertia * np.cross(e.axis, e.axis_acceleration)  # -dH/dt of a slender rod
+        ground = np.zeros((n, 3))
+        ground[:, 0] = result.F[leg]
+        ground[:, 2] = result.N[leg]
+        force += ground
+        moment += np.cross(motion[leg]["foot"], ground)
+    weight = robot.total_mass * robot.g
+    assert np.max(np.abs(force[:, [0, 2]])) < 1e-7 * weight
+    assert np.max(np.abs(moment)) < 1e-7 * weight  # lever arms are about 1 m
+
+
+def test_swing_leg_carries_no_ground_force(case):
+    _, _, result, _, _ = case
+    assert np.all(result.N[~result.support] == 0.0) and np.all(result.F[~result.support] == 0.0)
+
+
+def test_support_feet_rest_on_the_ground(case):
+    """Support feet sit at height -h and move back at -v relative to the body."""
+    robot, gait, result, motion, _ = case
+    for leg in range(4):
+        down = result.support[leg]
+        np.testing.assert_allclose(motion[leg]["foot"][down, 2], -robot.h, atol=1e-12)
+        np.testing.assert_allclose(motion[leg]["foot_velocity"][down, 0], -gait.v, rtol=1e-8)

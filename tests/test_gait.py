@@ -1,0 +1,105 @@
+import numpy as np
+import pytest
+
+import quadsym
+from quadsym.gait import schedule
+from quadsym.kinematics import slider_states
+from tests.reference import FIRST, SECOND, STENCIL
+
+
+def test_phase_duration_and_period_paper(robot):
+    """Paper statement 1: t1 - t0 = 2 s and tau = 8 s at v = 0.12 m/s."""
+    plan = schedule(robot, quadsym.Gait(v=0.12))
+    assert plan.T == pytest.approx(2.0, rel=1e-12)
+    assert plan.tau == pytest.approx(8.0, rel=1e-12)
+
+
+def test_stroke_positions_at_t0_and_t1(robot):
+    plan = schedule(robot, quadsym.Gait())
+    states, support, phase = slider_states(plan, np.array([0.0, plan.T]))
+    l, b = robot.l, robot.b
+    rear = np.array([b, b, -(b + l), -(b + l)])
+    # distance from the rear end of the stroke: l, l/3, 2l/3, 0 at t0 (SPEC section 2)
+    np.testing.assert_allclose(states[0, :, 0] - rear, [l, l / 3, 2 * l / 3, 0.0], atol=1e-15)
+    np.testing.assert_allclose(states[1, :, 0] - rear, [2 * l / 3, 0.0, l / 3, l], atol=1e-15)
+    # eq 10.2 as corrected in SPEC section 6: x_1 = b + l at t0, b + 2l/3 at t1
+    assert states[0, 0, 0] == pytest.approx(b + l) and states[1, 0, 0] == pytest.approx(b + 2 * l / 3)
+    # the new phase applies at t = t_k: B4 swings in phase 0, B2 in phase 1
+    assert phase.tolist() == [0, 1]
+    assert support.tolist() == [[True, True, True, False], [True, False, True, True]]
+
+
+def test_support_legs_move_at_body_speed_over_pantograph_ratio(robot):
+    gait = quadsym.Gait(v=0.2)
+    plan = schedule(robot, gait)
+    states, support, _ = slider_states(plan, np.linspace(0, plan.tau, 101))
+    assert np.all(states[:, :, 1][support] == pytest.approx(-0.2 / robot.k))
+    assert np.all(states[:, :, 3][support] == robot.z0)
+    assert support.sum(axis=1).tolist() == [3] * 101
+
+
+@pytest.mark.parametrize("law", ["quartic", "septic"])
+def test_swing_boundary_conditions(robot, law):
+    gait = quadsym.Gait(v=0.12, clearance=0.07, swing_z=law)
+    plan = schedule(robot, gait)
+    tiny = 1e-7 * plan.T
+    # B4 swings in phase 0: compare just after t0 and just before t1 with the support values
+    states, _, _ = slider_states(plan, np.array([tiny, plan.T - tiny]))
+    swing = states[:, 3]
+    rear = -(robot.b + robot.l)
+    np.testing.assert_allclose(swing[:, 0], [rear, rear + robot.l], atol=1e-9)
+    np.testing.assert_allclose(swing[:, 1], plan.support_rate, rtol=1e-6)
+    np.testing.assert_allclose(swing[:, 2], 0.0, atol=1e-6)
+    np.testing.assert_allclose(swing[:, 3], robot.z0, atol=1e-12)
+    if law == "septic":
+        # zero velocity and acceleration at both ends (they grow like s^2 and s)
+        np.testing.assert_allclose(swing[:, 4], 0.0, atol=1e-12)
+        np.testing.assert_allclose(swing[:, 5], 0.0, atol=1e-6)
+    else:
+        # the printed quartic law lifts off with a nonzero vertical acceleration 2 lambda T^2
+        np.testing.assert_allclose(swing[:, 5], 2 * plan.swing_lambda * plan.T**2, rtol=1e-5)
+
+
+@pytest.mark.parametrize("law, peak_fraction", [("quartic", 0.5), ("septic", 3 / 7)])
+def test_clearance_is_the_peak_foot_height(robot, law, peak_fraction):
+    gait = quadsym.Gait(clearance=0.05, swing_z=law)
+    plan = schedule(robot, gait)
+    s = np.linspace(0, plan.T, 70001)
+    states, _, _ = slider_states(plan, s)
+    foot_height = -(robot.k - 1) * (states[:, 3, 3] - robot.z0)
+    assert foot_height.max() == pytest.approx(0.05, rel=1e-9)
+    assert s[np.argmax(foot_height)] == pytest.approx(peak_fraction * plan.T, abs=2 * (s[1] - s[0]))
+    assert foot_height.min() >= -1e-15
+
+
+@pytest.mark.parametrize("law", ["quartic", "septic"])
+def test_slider_rates_match_finite_differences(robot, law):
+    plan = schedule(robot, quadsym.Gait(swing_z=law))
+    centres = np.linspace(0.05, plan.tau - 0.05, 37)
+    centres = centres[np.abs(centres / plan.T - np.round(centres / plan.T)) > 0.01]
+    h = 1e-3
+    times = (centres[:, None] + h * STENCIL).ravel()
+    states, _, _ = slider_states(plan, times)
+    states = states.reshape(centres.size, 5, 4, 6)
+    for position, rate, acceleration in ((0, 1, 2), (3, 4, 5)):
+        values = states[..., position]
+        rate_fd = np.einsum("s,nsl->nl", FIRST, values) / h
+        acceleration_fd = np.einsum("s,nsl->nl", SECOND, values) / h**2
+        np.testing.assert_allclose(states[:, 2, :, rate], rate_fd, atol=1e-9)
+        np.testing.assert_allclose(states[:, 2, :, acceleration], acceleration_fd, atol=1e-6)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(v=0.0), "Gait.v must be > 0"),
+        (dict(v=-0.1), "Gait.v must be > 0"),
+        (dict(v=float("nan")), "Gait.v must be a finite number"),
+        (dict(clearance=-0.01), "Gait.clearance must be >= 0"),
+        (dict(clearance=float("inf")), "Gait.clearance must be a finite number"),
+        (dict(swing_z="cubic"), "Gait.swing_z must be one of quartic, septic"),
+    ],
+)
+def test_bad_gait_names_the_field(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        quadsym.Gait(**kwargs)

@@ -1,0 +1,87 @@
+"""SPEC section 5, kinematics: generated rates and accelerations against finite
+differences of the generated positions, and generated positions against an
+independent numpy geometry."""
+
+import numpy as np
+import pytest
+
+import quadsym
+from quadsym.gait import schedule
+from quadsym.kinematics import leg_kinematics_grid, slider_states
+from tests.conftest import interior_times
+from tests.reference import FIRST, SECOND, STENCIL, leg_points
+
+ELEMENTS = [
+    "bar1_C7_C5", "bar2_A_C7", "bar3_C8_D", "bar4_D_C6", "foot_C5",
+    "joint_C6", "joint_C7", "joint_C8", "slider_xy_C9", "slider_z_C10",
+]  # fmt: skip
+BARS = ELEMENTS[:4]
+STEP = 1e-4
+
+
+@pytest.fixture(scope="module", params=["quartic", "septic"])
+def stencil_kinematics(request, robot):
+    plan = schedule(robot, quadsym.Gait(v=0.12, clearance=0.06, swing_z=request.param))
+    centres = interior_times(plan.T, 9)
+    times = (centres[:, None] + STEP * STENCIL).ravel()
+    states, _, _ = slider_states(plan, times)
+    kinematics = leg_kinematics_grid(robot, states)
+    shaped = {name: values.reshape(4, centres.size, 5) for name, values in kinematics.items()}
+    return shaped, states.reshape(centres.size, 5, 4, 6)
+
+
+def _fd(values, order):
+    weights = FIRST if order == 1 else SECOND
+    return np.einsum("s,lns->ln", weights, values) / STEP**order
+
+
+def _scale(values):
+    return max(1.0, float(np.max(np.abs(values))))
+
+
+def test_element_velocities_and_accelerations(stencil_kinematics):
+    kin, _ = stencil_kinematics
+    for element in ELEMENTS:
+        for axis in "xyz":
+            position = kin[f"{element}_p{axis}"]
+            velocity = kin[f"{element}_v{axis}"][:, :, 2]
+            acceleration = kin[f"{element}_a{axis}"][:, :, 2]
+            np.testing.assert_allclose(velocity, _fd(position, 1), atol=1e-9, err_msg=f"{element} v{axis}")
+            np.testing.assert_allclose(
+                acceleration, _fd(position, 2), atol=1e-5 * _scale(acceleration), err_msg=f"{element} a{axis}"
+            )
+
+
+def test_angle_rates(stencil_kinematics):
+    kin, _ = stencil_kinematics
+    for angle in ("phi", "alpha", "beta"):
+        values = np.unwrap(kin[angle], axis=-1)
+        np.testing.assert_allclose(kin[f"{angle}d"][:, :, 2], _fd(values, 1), atol=1e-9)
+        np.testing.assert_allclose(kin[f"{angle}dd"][:, :, 2], _fd(values, 2), atol=1e-5)
+
+
+def test_bar_angular_velocity_turns_the_bar_axis(stencil_kinematics):
+    """omega x e = de/dt for each bar axis e, and eps = d omega / dt."""
+    kin, _ = stencil_kinematics
+    for bar in BARS:
+        angle = "alpha" if bar in ("bar1_C7_C5", "bar3_C8_D") else "beta"
+        u = np.stack([np.cos(kin["phi"]), np.sin(kin["phi"]), np.zeros_like(kin["phi"])], axis=-1)
+        e = np.sin(kin[angle])[..., None] * u
+        e[..., 2] += np.cos(kin[angle])
+        e_rate = np.einsum("s,lnsc->lnc", FIRST, e) / STEP
+        omega = np.stack([kin[f"{bar}_omega{a}"] for a in "xyz"], axis=-1)
+        np.testing.assert_allclose(np.cross(omega[:, :, 2], e[:, :, 2]), e_rate, atol=1e-9, err_msg=bar)
+        eps = np.stack([kin[f"{bar}_eps{a}"][:, :, 2] for a in "xyz"], axis=-1)
+        np.testing.assert_allclose(eps, np.einsum("s,lnsc->lnc", FIRST, omega) / STEP, atol=1e-7, err_msg=bar)
+
+
+def test_generated_positions_equal_independent_geometry(stencil_kinematics, robot):
+    kin, states = stencil_kinematics
+    for leg in range(4):
+        points = leg_points(robot, leg, states[:, 2, leg, 0], states[:, 2, leg, 3])
+        for name, (position, *_rest) in zip(ELEMENTS, points["elements"]):
+            generated = np.stack([kin[f"{name}_p{a}"][leg, :, 2] for a in "xyz"], axis=-1)
+            np.testing.assert_allclose(generated, position, atol=1e-13, err_msg=f"B{leg + 1} {name}")
+        # the pantograph closes: D = C8 - L1 e(alpha), foot = A + k (D - A)
+        np.testing.assert_allclose(points["C8_from_alpha"], points["C8"], atol=1e-13)
+        np.testing.assert_allclose(points["C5"], points["A"] + robot.k * (points["D"] - points["A"]), atol=1e-13)
