@@ -34,7 +34,7 @@ def write(directory: Path) -> list[str]:
     stale = [p for p in sorted(directory.glob("*.py")) if p.name not in texts]
     for path in stale:
         path.unlink()
-    if changed or stale:
+    if (changed or stale) and directory.resolve() == GENERATED:
         clear_numba_cache()
     return changed + [p.name for p in stale]
 

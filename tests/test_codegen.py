@@ -1,0 +1,117 @@
+"""Generated code: equal to sympy.lambdify, free of drift, byte-reproducible."""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from derive import __main__ as derive_main
+from derive.emit import BANNER
+from derive.kernels import KERNEL_MODULES
+from quadsym.generated import leg_dynamics, leg_kinematics
+
+ROOT = Path(__file__).resolve().parent.parent
+GENERATED_MODULES = {"leg_kinematics.py": leg_kinematics, "leg_dynamics.py": leg_dynamics}
+
+
+def expanded_outputs(kernel):
+    """Outputs with every intermediate symbol substituted: plain functions of the arguments."""
+    definitions = dict(kernel.intermediates)
+    outputs = list(kernel.outputs.values())
+    for _ in range(len(definitions) + 1):
+        if not any(e.free_symbols & definitions.keys() for e in outputs):
+            return outputs
+        outputs = [e.xreplace(definitions) for e in outputs]
+    raise AssertionError("intermediates do not resolve")
+
+
+def random_arguments(names, rng):
+    """Valid random inputs around the paper's robot: reachable legs, any rates."""
+    base = dict(x=0.2, xd=-0.03, xdd=0.01, z=-0.02, zd=0.01, zdd=-0.05, x_A=0.06, y_A=-0.25, y_D=-0.28,
+                z_D=-0.05, d9=0.09, d10=0.06, L1=0.15, L2=0.45, g=9.81, a_C=0.05)  # fmt: skip
+    values = {}
+    for name in names:
+        nominal = base.get(name, 1.0)  # masses m1..m10 around 1 kg
+        values[name] = nominal * rng.uniform(0.7, 1.3) + (rng.normal(0, 0.02) if name.endswith("d") else 0.0)
+    return values
+
+
+@pytest.fixture(scope="module")
+def kernels():
+    return {name: factory() for name, (_, factory) in KERNEL_MODULES.items()}
+
+
+@pytest.mark.parametrize("filename", list(KERNEL_MODULES))
+def test_generated_kernel_equals_lambdify(kernels, filename):
+    kernel = kernels[filename]
+    module = GENERATED_MODULES[filename]
+    function = getattr(module, kernel.name)
+    reference = sp.lambdify(kernel.arguments, expanded_outputs(kernel), "numpy", cse=True)
+    names = [str(a) for a in kernel.arguments]
+    assert list(module.ARGUMENTS) == names and list(module.OUTPUTS) == list(kernel.outputs)
+    rng = np.random.default_rng(7)
+    out = np.empty(module.N_OUTPUTS)
+    for _ in range(25):
+        values = random_arguments(names, rng)
+        function(*[values[n] for n in names], out)
+        expected = np.array(reference(*[values[n] for n in names]), dtype=float)
+        np.testing.assert_allclose(out, expected, rtol=1e-10, atol=1e-12)
+
+
+def test_generated_files_carry_banner_without_volatile_content():
+    for path in sorted((ROOT / "generated").glob("*.py")):
+        text = path.read_text()
+        assert text.startswith(BANNER), path.name
+        assert "make derive" in text.splitlines()[2]
+        for volatile in (sp.__version__, "2026", "2025", "/work/", "/tmp/"):
+            assert volatile not in text, (path.name, volatile)
+
+
+def test_check_passes_on_the_committed_tree():
+    assert derive_main.check(ROOT / "generated") == ""
+
+
+def test_check_fails_on_a_hand_edit(tmp_path, capsys):
+    copy = tmp_path / "generated"
+    shutil.copytree(ROOT / "generated", copy, ignore=shutil.ignore_patterns("__pycache__"))
+    target = copy / "leg_dynamics.py"
+    target.write_text(target.read_text().replace("out[0] = ", "out[0] = 1.0 + ", 1))
+    assert derive_main.main(["--check", "--dir", str(copy)]) == 1
+    printed = capsys.readouterr().out
+    assert "--- generated/leg_dynamics.py (on disk)" in printed
+    assert "+++ generated/leg_dynamics.py (derived)" in printed
+    assert "-    out[0] = 1.0 + " in printed
+    assert "Run `make derive`" in printed
+
+
+def test_check_fails_on_a_missing_and_an_extra_file(tmp_path):
+    copy = tmp_path / "generated"
+    shutil.copytree(ROOT / "generated", copy, ignore=shutil.ignore_patterns("__pycache__"))
+    (copy / "leg_kinematics.py").unlink()
+    (copy / "stray.py").write_text("x = 1\n")
+    diff = derive_main.check(copy)
+    assert "leg_kinematics.py (derived)" in diff and "stray.py (on disk)" in diff
+
+
+def test_same_bytes_whatever_the_hash_seed(tmp_path):
+    """Two derivations under different PYTHONHASHSEED write the committed bytes."""
+    for seed in ("0", "12345"):
+        out = tmp_path / f"seed{seed}"
+        env = dict(os.environ, PYTHONHASHSEED=seed)
+        subprocess.run([sys.executable, "-m", "derive", "--dir", str(out)], cwd=ROOT, env=env, check=True,
+                       capture_output=True)  # fmt: skip
+        for path in sorted((ROOT / "generated").glob("*.py")):
+            assert (out / path.name).read_bytes() == path.read_bytes(), (seed, path.name)
+
+
+def test_write_skips_unchanged_files(tmp_path):
+    out = tmp_path / "generated"
+    derive_main.write(out)
+    stamps = {p.name: p.stat().st_mtime_ns for p in out.glob("*.py")}
+    assert derive_main.write(out) == []
+    assert stamps == {p.name: p.stat().st_mtime_ns for p in out.glob("*.py")}

@@ -1,0 +1,99 @@
+"""The public API: shapes, time handling and errors."""
+
+import math
+
+import numpy as np
+import pytest
+
+import quadsym
+
+
+def test_result_shapes_and_types(robot):
+    t = np.linspace(0, 8, 8001)
+    res = quadsym.solve(robot, quadsym.Gait(v=0.12, clearance=0.05, swing_z="quartic"), t)
+    for name in ("N", "F", "F_D", "F_A"):
+        values = getattr(res, name)
+        assert values.shape == (4, t.size) and values.dtype == np.float64
+        assert np.all(np.isfinite(values))
+    assert res.support.shape == (4, t.size) and res.support.dtype == np.bool_
+    assert np.all(res.support.sum(axis=0) == 3)
+    assert res.phase.shape == (t.size,) and set(np.unique(res.phase)) == {0, 1, 2, 3}
+
+
+def test_normal_forces_carry_the_weight_on_average(robot, weight):
+    """Over a period the mean of sum N equals the weight (momentum is periodic)."""
+    t = np.linspace(0, 8, 80000, endpoint=False)
+    res = quadsym.solve(robot, quadsym.Gait(), t)
+    assert res.N.sum(axis=0).mean() == pytest.approx(weight, rel=1e-6)
+
+
+def test_unsorted_and_multi_period_times_give_the_same_values(robot):
+    gait = quadsym.Gait(swing_z="septic")
+    t = np.linspace(0.1, 7.9, 40)
+    reference = quadsym.solve(robot, gait, t)
+    rng = np.random.default_rng(3)
+    order = rng.permutation(t.size)
+    shifted = t[order] + 8.0 * rng.integers(-5, 50, t.size)
+    res = quadsym.solve(robot, gait, shifted)
+    for name in ("N", "F", "F_D", "F_A"):
+        np.testing.assert_allclose(getattr(res, name), getattr(reference, name)[:, order], rtol=1e-9, atol=1e-8)
+
+
+def test_boundary_times_belong_to_the_new_phase(robot):
+    res = quadsym.solve(robot, quadsym.Gait(), [0.0, 2.0, 4.0, 6.0, 8.0, -2.0])
+    assert res.phase.tolist() == [0, 1, 2, 3, 0, 3]
+    assert res.support[:, 1].tolist() == [True, False, True, True]  # B2 lifts at t1
+
+
+def test_paper_robot_speed_and_geometry_variants(robot):
+    res = quadsym.solve(robot.replace(m=60.0, L2=0.40), quadsym.Gait(v=0.1), np.linspace(0, 8, 101))
+    assert res.T == pytest.approx((0.55 / 0.15) * 0.18 / (3 * 0.1))
+
+
+@pytest.mark.parametrize(
+    "t, message",
+    [
+        ([0.0, math.nan], "t must be finite"),
+        ([0.0, math.inf], "t must be finite"),
+        ([], "at least one time point"),
+        (np.zeros((2, 2)), "t must be 1-D"),
+        ("soon", "t must be a 1-D array"),
+    ],
+)
+def test_bad_times(robot, t, message):
+    with pytest.raises(ValueError, match=message):
+        quadsym.solve(robot, quadsym.Gait(), t)
+
+
+@pytest.mark.parametrize(
+    "changes, message",
+    [
+        (dict(L1=0.12), r"unreachable geometry: leg B\d needs \|AD\| = .* at most 2\*L1 = 0.24 m"),
+        (dict(l=0.7), r"unreachable geometry"),
+        (dict(y_D=(-0.25, 0.25, -0.25, 0.25), b=0.0, x_A=(0.06, 0.12, -0.06, -0.06)), "rho = 0"),
+    ],
+)
+def test_bad_geometry(robot, changes, message):
+    with pytest.raises(ValueError, match=message):
+        quadsym.solve(robot.replace(**changes), quadsym.Gait(), [0.0])
+
+
+def test_unreachable_anywhere_in_the_gait_even_off_the_grid(robot):
+    """The swing overshoot is out of reach although the requested time point is fine."""
+    tight = robot.replace(L1=0.1225)
+    with pytest.raises(ValueError, match="unreachable geometry"):
+        quadsym.solve(tight, quadsym.Gait(), [1.0])
+
+
+def test_collinear_support_feet_are_reported(robot):
+    # All feet on one line y = 0: the support triangle degenerates.
+    flat = robot.replace(y_A=(0.0,) * 4, y_D=(0.0,) * 4)
+    with pytest.raises(ValueError, match="collinear"):
+        quadsym.solve(flat, quadsym.Gait(), [1.0])
+
+
+def test_wrong_argument_types(robot):
+    with pytest.raises(ValueError, match="robot must be a quadsym.Robot"):
+        quadsym.solve({"m": 1}, quadsym.Gait(), [0.0])
+    with pytest.raises(ValueError, match="gait must be a quadsym.Gait"):
+        quadsym.solve(robot, 0.12, [0.0])
