@@ -18,11 +18,12 @@ unit virtual slider rate.  The motor forces then follow from
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import sympy as sp
 
-from .geometry import a_C, g, i_hat, joint_points, k_hat
+from .geometry import a_C, alpha, beta, g, i_hat, joint_points, k_hat, mass_elements, x, xd, xdd, z, zd, zdd
 from .kinematics import bar_angular_velocity, element_kinematics, time_derivative, virtual_velocity
-from .geometry import xd, zd
 
 
 def rod_inertia_couple(element, omega, epsilon) -> sp.Matrix:
@@ -62,17 +63,132 @@ def leg_terms(partial_definitions):
     foot_velocity = time_derivative(foot, partial_definitions)
     foot_per_xd = virtual_velocity(foot_velocity, xd)
     foot_per_zd = virtual_velocity(foot_velocity, zd)
+    return _named_terms(force, moment, q_x, q_z, foot, foot_per_xd, foot_per_zd)
+
+
+# --- Structured form: the leg written in a few time-varying vectors ------------------
+#
+# Every centroid is  c_A A + c_D D + a e_alpha + b e_beta + d j  with constant
+# coefficients, so accelerations and virtual velocities of all ten elements are
+# the same few vectors with different weights.  Written in these vectors, each
+# output is a short bilinear form whose weights depend on the robot only; see
+# ``derive/hoist.py``, which moves the weights into a once-per-robot kernel.
+
+
+def _vector(name: str) -> sp.Matrix:
+    return sp.Matrix(sp.symbols(f"{name}_x {name}_y {name}_z", real=True))
+
+
+@dataclass(frozen=True)
+class BarJets:
+    """Time-varying vectors of one bar direction (alpha or beta) as symbols."""
+
+    angle: sp.Symbol
+    axis: sp.Matrix  # e(delta)
+    acceleration: sp.Matrix  # d2 e / dt2
+    per_xd: sp.Matrix  # d(de/dt) / d xd
+    per_zd: sp.Matrix  # d(de/dt) / d zd
+    couple_per_inertia: sp.Matrix  # inertia couple of a rod along e, divided by J
+    omega_per_xd: sp.Matrix
+    omega_per_zd: sp.Matrix
+
+    def symbols(self) -> list[sp.Symbol]:
+        vectors = (self.axis, self.acceleration, self.per_xd, self.per_zd, self.couple_per_inertia,
+                   self.omega_per_xd, self.omega_per_zd)  # fmt: skip
+        return [component for vector in vectors for component in vector]
+
+
+def _bar_jets(angle: sp.Symbol, label: str) -> BarJets:
+    return BarJets(
+        angle,
+        _vector(f"e_{label}"),
+        _vector(f"e_{label}_dd"),
+        _vector(f"e_{label}_per_xd"),
+        _vector(f"e_{label}_per_zd"),
+        _vector(f"couple_{label}"),
+        _vector(f"omega_{label}_per_xd"),
+        _vector(f"omega_{label}_per_zd"),
+    )
+
+
+BAR_JETS = (_bar_jets(alpha, "alpha"), _bar_jets(beta, "beta"))
+TIME_VARYING = (x, z, xdd, zdd, *BAR_JETS[0].symbols(), *BAR_JETS[1].symbols())
+
+
+def jet_definitions(partial_definitions) -> list[tuple[sp.Symbol, sp.Expr]]:
+    """The jet symbols in terms of the angles and their rates."""
+    definitions = []
+    for jets in BAR_JETS:
+        element = next(e for e in mass_elements() if e.angle == jets.angle)
+        e = element.axis
+        e_rate = time_derivative(e, partial_definitions)
+        omega = bar_angular_velocity(element)
+        epsilon = time_derivative(omega, partial_definitions)
+        # -(I eps + omega x I omega) / J with I = J (1 - e e^T)
+        couple = -(epsilon - e.dot(epsilon) * e) + e.dot(omega) * omega.cross(e)
+        values = (
+            (jets.axis, e),
+            (jets.acceleration, time_derivative(e_rate, partial_definitions)),
+            (jets.per_xd, virtual_velocity(e_rate, xd)),
+            (jets.per_zd, virtual_velocity(e_rate, zd)),
+            (jets.couple_per_inertia, couple),
+            (jets.omega_per_xd, virtual_velocity(omega, xd)),
+            (jets.omega_per_zd, virtual_velocity(omega, zd)),
+        )
+        for symbols, expressions in values:
+            definitions += list(zip(symbols, expressions))
+    return definitions
+
+
+def _linear_map(vector: sp.Matrix, images: dict) -> sp.Matrix:
+    """Replace each time-varying coordinate of a linear expression by its image."""
+    result = sp.zeros(*vector.shape)
+    for symbol, image in images.items():
+        result += vector.diff(symbol) * image
+    return result
+
+
+def structured_leg_terms() -> dict[str, sp.Expr]:
+    """The outputs of ``leg_terms``, written in the jet symbols (bilinear forms)."""
+    alpha_jets, beta_jets = BAR_JETS
+    coordinates = [x, z, *alpha_jets.axis, *beta_jets.axis]
+    accelerations = dict(zip(coordinates, [xdd, zdd, *alpha_jets.acceleration, *beta_jets.acceleration]))
+    per_xd = dict(zip(coordinates, [1, 0, *alpha_jets.per_xd, *beta_jets.per_xd]))
+    per_zd = dict(zip(coordinates, [0, 1, *alpha_jets.per_zd, *beta_jets.per_zd]))
+    jets_of = {alpha: alpha_jets, beta: beta_jets}
+
+    force = sp.zeros(3, 1)
+    moment = sp.zeros(3, 1)
+    q_x = sp.S.Zero
+    q_z = sp.S.Zero
+    for element in mass_elements(alpha_jets.axis, beta_jets.axis):
+        r = element.centroid
+        f = -element.mass * (a_C * i_hat + _linear_map(r, accelerations)) - element.mass * g * k_hat
+        force += f
+        moment += r.cross(f)
+        q_x += f.dot(_linear_map(r, per_xd))
+        q_z += f.dot(_linear_map(r, per_zd))
+        if element.is_bar:
+            jets = jets_of[element.angle]
+            couple = element.transverse_inertia * jets.couple_per_inertia
+            moment += couple
+            q_x += couple.dot(jets.omega_per_xd)
+            q_z += couple.dot(jets.omega_per_zd)
+
+    foot = joint_points(alpha_jets.axis, beta_jets.axis)["C5"]
+    foot_per_xd = _linear_map(foot, per_xd)
+    foot_per_zd = _linear_map(foot, per_zd)
+    return _named_terms(force, moment, q_x, q_z, foot, foot_per_xd, foot_per_zd)
+
+
+def _named_terms(force, moment, q_x, q_z, foot, foot_per_xd, foot_per_zd) -> dict[str, sp.Expr]:
     terms = {}
-    for axis, index in (("x", 0), ("y", 1), ("z", 2)):
-        terms[f"force_{axis}"] = force[index]
-    for axis, index in (("x", 0), ("y", 1), ("z", 2)):
-        terms[f"moment_{axis}"] = moment[index]
+    for label, vector in (("force_{}", force), ("moment_{}", moment)):
+        for axis, component in zip("xyz", vector):
+            terms[label.format(axis)] = component
     terms["Q_x"] = q_x
     terms["Q_z"] = q_z
-    for axis, index in (("x", 0), ("y", 1), ("z", 2)):
-        terms[f"foot_{axis}"] = foot[index]
-    for axis, index in (("x", 0), ("y", 1), ("z", 2)):
-        terms[f"foot_v{axis}_per_xd"] = foot_per_xd[index]
-    for axis, index in (("x", 0), ("y", 1), ("z", 2)):
-        terms[f"foot_v{axis}_per_zd"] = foot_per_zd[index]
+    for label, vector in (("foot_{}", foot), ("foot_v{}_per_xd", foot_per_xd), ("foot_v{}_per_zd", foot_per_zd)):
+        for axis, component in zip("xyz", vector):
+            terms[label.format(axis)] = component
     return terms

@@ -39,6 +39,8 @@ class Kernel:
     intermediates: list[tuple[sp.Symbol, sp.Expr]]
     outputs: dict[str, sp.Expr]
     details: str = ""
+    # Array arguments after the scalars: name -> the symbols of its elements, in order.
+    array_arguments: dict[str, tuple[sp.Symbol, ...]] = field(default_factory=dict)
     # Filled by ``lower``.
     assignments: list[tuple[sp.Symbol, sp.Expr]] = field(default_factory=list)
     output_exprs: list[sp.Expr] = field(default_factory=list)
@@ -53,7 +55,10 @@ class Kernel:
         n_intermediate = len(self.intermediates)
         pending = replacements + list(zip(defined, reduced[:n_intermediate]))
         self.output_exprs = reduced[n_intermediate:]
-        self.assignments = _topological(pending, set(self.arguments))
+        available = set(self.arguments)
+        for elements in self.array_arguments.values():
+            available |= set(elements)
+        self.assignments = _topological(pending, available)
 
     def operation_count(self) -> int:
         return int(
@@ -98,6 +103,15 @@ def _topological(pending, available):
 class KernelPrinter(PythonCodePrinter):
     """Scalar float64 code: small integer powers become products."""
 
+    def __init__(self, element_names=None, **settings):
+        super().__init__(settings or None)
+        self._element_names = element_names or {}
+
+    def _print_Symbol(self, expr):
+        if expr in self._element_names:
+            return self._element_names[expr]
+        return super()._print_Symbol(expr)
+
     def _print_Pow(self, expr, rational=False):
         base, exp = expr.as_base_exp()
         if exp.is_Integer:
@@ -129,6 +143,9 @@ def _format_docstring(kernel: Kernel) -> str:
     for symbol in kernel.arguments:
         note = kernel.argument_notes.get(str(symbol), "")
         lines.append(f"    {symbol}" + (f": {note}" if note else ""))
+    for name, elements in kernel.array_arguments.items():
+        note = kernel.argument_notes.get(name, "")
+        lines.append(f"    {name}: float64 array of length {len(elements)}" + (f", {note}" if note else ""))
     lines.append("    out: float64 array of length N_OUTPUTS, overwritten")
     lines.append("")
     lines.append("Outputs, by index:")
@@ -144,8 +161,13 @@ def _format_docstring(kernel: Kernel) -> str:
 
 def render_kernel(kernel: Kernel) -> str:
     """Python source of one kernel function (assumes ``kernel.lower()`` ran)."""
-    printer = KernelPrinter({"fully_qualified_modules": True, "standard": "python3"})
-    arguments = ", ".join(f"{symbol}: float" for symbol in kernel.arguments)
+    element_names = {
+        symbol: f"{name}[{index}]" for name, elements in kernel.array_arguments.items() for index, symbol in enumerate(elements)
+    }
+    printer = KernelPrinter(element_names, fully_qualified_modules=True, standard="python3")
+    arguments = ", ".join(
+        [f"{symbol}: float" for symbol in kernel.arguments] + [f"{name}: np.ndarray" for name in kernel.array_arguments]
+    )
     doc = _format_docstring(kernel).replace("\n", "\n    ")
     body = [f'    """{doc}\n    """']
     for symbol, expr in kernel.assignments:

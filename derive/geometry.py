@@ -128,14 +128,20 @@ def in_plane(delta: sp.Expr) -> sp.Matrix:
     return sp.sin(delta) * plane_unit() + sp.cos(delta) * k_hat
 
 
-def joint_points() -> dict[str, sp.Matrix]:
-    """Hinges and joints of the pantograph (SPEC.md section 1)."""
+def joint_points(e_alpha: sp.Matrix | None = None, e_beta: sp.Matrix | None = None) -> dict[str, sp.Matrix]:
+    """Hinges and joints of the pantograph (SPEC.md section 1).
+
+    ``e_alpha`` and ``e_beta`` are the bars' unit vectors: by default
+    e(alpha) and e(beta) written out, or any vectors of symbols standing for them.
+    """
+    e_alpha = in_plane(alpha) if e_alpha is None else e_alpha
+    e_beta = in_plane(beta) if e_beta is None else e_beta
     A = sp.Matrix([x_A, y_A, z])
-    C8 = A + L1 * in_plane(beta)
-    C7 = A + (L1 + L2) * in_plane(beta)
+    C8 = A + L1 * e_beta
+    C7 = A + (L1 + L2) * e_beta
     D = sp.Matrix([x, y_D, z_D])  # equals C8 - L1 e(alpha) on the constraint
-    C6 = D + L2 * in_plane(beta)
-    C5 = C7 - (L1 + L2) * in_plane(alpha)  # foot
+    C6 = D + L2 * e_beta
+    C5 = C7 - (L1 + L2) * e_alpha  # foot
     return {"A": A, "D": D, "C5": C5, "C6": C6, "C7": C7, "C8": C8}
 
 
@@ -161,17 +167,18 @@ class MassElement:
         return self.mass * self.length**2 / 12
 
 
-def mass_elements() -> list[MassElement]:
+def mass_elements(e_alpha: sp.Matrix | None = None, e_beta: sp.Matrix | None = None) -> list[MassElement]:
     """The ten mass elements of one leg, in the order m1 .. m10.
 
     This is the one place that assigns bars to links.  Under it the paper's
     bar masses are proportional to bar length (bars of equal density).
     """
-    p = joint_points()
+    p = joint_points(e_alpha, e_beta)
+    axes = {alpha: in_plane(alpha) if e_alpha is None else e_alpha, beta: in_plane(beta) if e_beta is None else e_beta}
     m1, m2, m3, m4, m5, m6, m7, m8, m9, m10 = LEG_MASSES
 
     def bar(name, mass, start, end, angle, length):
-        return MassElement(name, mass, (p[start] + p[end]) / 2, angle, in_plane(angle), length)
+        return MassElement(name, mass, (p[start] + p[end]) / 2, angle, axes[angle], length)
 
     return [
         bar("bar1_C7_C5", m1, "C7", "C5", alpha, L1 + L2),

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from .dynamics import leg_terms
+from .dynamics import TIME_VARYING, jet_definitions, structured_leg_terms
 from .emit import Kernel
+from .hoist import split_weights
 from .geometry import (
     LEG_CONSTANTS,
     SLIDER_INPUTS,
@@ -74,8 +75,36 @@ def leg_kinematics_kernel() -> Kernel:
     )
 
 
+# Geometry the per-time-point dynamics kernel needs beyond the weights.
+DYNAMICS_GEOMETRY = (x_A, y_A, y_D, z_D, L1)
+
+
+def _split():
+    """Robot-only weights and the hoisted leg outputs (shared by two kernels)."""
+    return split_weights(structured_leg_terms(), TIME_VARYING)
+
+
+def leg_weights_kernel() -> Kernel:
+    weights, _ = _split()
+    return Kernel(
+        name="leg_weights",
+        summary="Robot-only weights of the leg's d'Alembert and Jourdain terms.",
+        details=(
+            "Mass moments and inertia sums of one leg (and the gravity and body-acceleration\n"
+            "terms they multiply).  Evaluate once per robot and leg; pass the result to\n"
+            "leg_dynamics as its ``weights`` argument."
+        ),
+        arguments=LEG_CONSTANTS,
+        argument_notes=ARGUMENT_NOTES,
+        intermediates=[],
+        outputs={str(symbol): expr for symbol, expr in weights.items()},
+    )
+
+
 def leg_dynamics_kernel() -> Kernel:
     intermediates, partial_map = _intermediates()
+    weights, outputs = _split()
+    jets = [(symbol, to_trig_symbols(expr)) for symbol, expr in jet_definitions(partial_map)]
     return Kernel(
         name="leg_dynamics",
         summary="D'Alembert and Jourdain terms of one pantograph leg.",
@@ -85,17 +114,20 @@ def leg_dynamics_kernel() -> Kernel:
             "Q_x, Q_z: Jourdain generalized forces of the same for a unit virtual slider\n"
             "rate (body frozen).  Motor forces:  F_D = -Q_x - F*foot_vx_per_xd - N*foot_vz_per_xd\n"
             "and F_A = -Q_z - F*foot_vx_per_zd - N*foot_vz_per_zd.\n"
-            "foot_*: foot position C5 relative to C; foot_v*_per_*: foot virtual velocity."
+            "foot_*: foot position C5 relative to C; foot_v*_per_*: foot virtual velocity.\n"
+            "The robot enters through ``weights`` (from leg_weights) and the hinge geometry."
         ),
-        arguments=(*SLIDER_INPUTS, *LEG_CONSTANTS),
-        argument_notes=ARGUMENT_NOTES,
-        intermediates=intermediates,
-        outputs=_algebraic(leg_terms(partial_map)),
+        arguments=(*SLIDER_INPUTS, *DYNAMICS_GEOMETRY),
+        argument_notes={**ARGUMENT_NOTES, "weights": "the output of leg_weights for this leg"},
+        intermediates=intermediates + jets,
+        outputs=outputs,
+        array_arguments={"weights": tuple(weights)},
     )
 
 
 # file name -> (module docstring, kernel factory)
 KERNEL_MODULES = {
     "leg_kinematics.py": ("Leg kinematics kernel.", leg_kinematics_kernel),
+    "leg_weights.py": ("Robot-only weights of the leg dynamics kernel.", leg_weights_kernel),
     "leg_dynamics.py": ("Leg d'Alembert and Jourdain kernel.", leg_dynamics_kernel),
 }

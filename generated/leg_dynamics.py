@@ -21,22 +21,7 @@ ARGUMENTS = (
     "y_A",
     "y_D",
     "z_D",
-    "d9",
-    "d10",
     "L1",
-    "L2",
-    "m1",
-    "m2",
-    "m3",
-    "m4",
-    "m5",
-    "m6",
-    "m7",
-    "m8",
-    "m9",
-    "m10",
-    "g",
-    "a_C",
 )
 OUTPUTS = (
     "force_x",
@@ -80,7 +65,7 @@ FOOT_VZ_PER_ZD = 16
 
 
 @kernel
-def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: float, x_A: float, y_A: float, y_D: float, z_D: float, d9: float, d10: float, L1: float, L2: float, m1: float, m2: float, m3: float, m4: float, m5: float, m6: float, m7: float, m8: float, m9: float, m10: float, g: float, a_C: float, out: np.ndarray) -> None:
+def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: float, x_A: float, y_A: float, y_D: float, z_D: float, L1: float, weights: np.ndarray, out: np.ndarray) -> None:
     """D'Alembert and Jourdain terms of one pantograph leg.
     
     force_* and moment_*: resultant of gravity and inertia forces of the leg's
@@ -89,6 +74,7 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
     rate (body frozen).  Motor forces:  F_D = -Q_x - F*foot_vx_per_xd - N*foot_vz_per_xd
     and F_A = -Q_z - F*foot_vx_per_zd - N*foot_vz_per_zd.
     foot_*: foot position C5 relative to C; foot_v*_per_*: foot virtual velocity.
+    The robot enters through ``weights`` (from leg_weights) and the hinge geometry.
     
     Arguments, in order:
         x: x_D, position of the horizontal slider S_ix in the body frame [m]
@@ -101,22 +87,8 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
         y_A: hinge A, y [m]
         y_D: hinge D, y [m]
         z_D: hinge D, z [m]
-        d9: offset of slider S_ix+S_iy centroid C9 from D along y [m]
-        d10: offset of slider S_iz centroid C10 from A along y [m]
         L1: short pantograph link [m]
-        L2: long pantograph link [m]
-        m1: mass element 1 [kg]
-        m2: mass element 2 [kg]
-        m3: mass element 3 [kg]
-        m4: mass element 4 [kg]
-        m5: mass element 5 [kg]
-        m6: mass element 6 [kg]
-        m7: mass element 7 [kg]
-        m8: mass element 8 [kg]
-        m9: mass element 9 [kg]
-        m10: mass element 10 [kg]
-        g: gravitational acceleration [m/s2]
-        a_C: body acceleration along x [m/s2]
+        weights: float64 array of length 42, the output of leg_weights for this leg
         out: float64 array of length N_OUTPUTS, overwritten
     
     Outputs, by index:
@@ -138,7 +110,7 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
          15 foot_vy_per_zd
          16 foot_vz_per_zd
     
-    Cost: 1241 operations after CSE (sympy.count_ops), 3 of them calls to sqrt or trigonometric functions.
+    Cost: 608 operations after CSE (sympy.count_ops), 3 of them calls to sqrt or trigonometric functions.
     """
     cse0 = x - x_A
     cse1 = y_A - y_D
@@ -146,24 +118,11 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
     cse3 = (cse0*cse0) + (cse2*cse2)
     cse4 = z - z_D
     cse5 = (1.0/L1)
-    cse27 = a_C*m10
-    cse28 = a_C + xdd
-    cse29 = cse28*m9
-    cse54 = L1 + L2
-    cse109 = g*m9
-    cse110 = g*m10 + m10*zdd
-    cse111 = -zdd
-    cse131 = d10 + y_A
-    cse132 = -cse110
-    cse160 = d9 + y_D
-    cse161 = (cse54*cse54)
-    cse162 = (0.08333333333333333)*cse161
-    cse163 = cse162*m1
-    cse187 = (L1*L1)
-    cse188 = (0.08333333333333333)*cse187*m3
-    cse192 = cse162*m2
-    cse213 = (L2*L2)
-    cse214 = (0.08333333333333333)*cse213*m4
+    cse69 = weights[1]*zdd
+    cse71 = weights[19]*z
+    cse74 = weights[19]*zdd
+    cse79 = weights[29]*x
+    cse80 = weights[29]*xdd
     rho = math.sqrt(cse3)
     cse7 = (1.0/rho)
     ad_length = math.sqrt((cse4*cse4) + (rho*rho))
@@ -177,295 +136,150 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
     cse9 = cos_sigma2*sin_sigma1
     cse10 = cos_sigma1*cos_sigma2
     cos_phi = cse0*cse7
-    cse174 = (cos_phi*cos_phi)
+    cse43 = (cos_phi*cos_phi)
     sin_phi = cse2*cse7
-    cse172 = cos_phi*sin_phi
-    cse180 = (sin_phi*sin_phi)
+    cse45 = (sin_phi*sin_phi)
     sin_alpha = cse8 - cse9
-    cse26 = cos_phi*sin_alpha
-    cse67 = cse54*sin_alpha
-    cse68 = cos_phi*cse67
-    cse74 = cse67*sin_phi
-    cse79 = (0.5)*cse68
-    cse82 = (0.5)*cse74
-    cse171 = (sin_alpha*sin_alpha)
-    cse175 = cse171*cse174
-    cse176 = 1.0 - cse175
-    cse181 = cse171*cse180
-    cse183 = 1.0 - cse181
+    cse16 = cos_phi*sin_alpha
+    cse26 = sin_alpha*sin_phi
     cos_alpha = cse10 + cse11
-    cse69 = cos_alpha*cse54
-    cse80 = (0.5)*cse69
-    cse164 = cos_alpha*cse163
-    cse166 = 1.0 - (cos_alpha*cos_alpha)
-    cse189 = cos_alpha*cse188
+    cse29 = cos_alpha*sin_phi
     sin_beta = cse8 + cse9
-    cse24 = cos_phi*sin_beta
-    cse32 = sin_beta*sin_phi
-    cse33 = L1*cse32
-    cse35 = L1*cse24
-    cse39 = L1*sin_beta
-    cse42 = L2*cse24
-    cse45 = L2*sin_beta
-    cse47 = L2*cse32
-    cse57 = cse54*sin_beta
-    cse58 = cos_phi*cse57
-    cse60 = cse57*sin_phi
-    cse72 = -cse58
-    cse73 = cse68 + cse72
-    cse75 = -cse60
-    cse76 = cse74 + cse75
-    cse81 = cse72 + cse79
-    cse83 = cse75 + cse82
-    cse104 = -cse73
-    cse107 = -cse81
-    cse133 = cse33 + y_A
-    cse135 = cse60 + y_A
-    cse137 = (0.5)*cse60
-    cse138 = cse137 + y_A
-    cse140 = cse47 + y_D
-    cse142 = (0.5)*cse47
-    cse143 = cse142 + y_D
-    cse145 = cse135 - cse82
-    cse147 = (0.5)*cse33
-    cse148 = cse147 + (0.5)*y_A + (0.5)*y_D
-    cse150 = cse135 - cse74
-    cse200 = (sin_beta*sin_beta)
-    cse202 = cse174*cse200
-    cse203 = 1.0 - cse202
-    cse207 = cse180*cse200
-    cse209 = 1.0 - cse207
-    cse218 = cse42 + x
-    cse219 = (0.5)*cse42
-    cse220 = cse219 + x
-    cse221 = cse35 + x_A
-    cse222 = cse58 + x_A
-    cse223 = (0.5)*cse58
-    cse224 = cse223 + x_A
-    cse225 = cse222 - cse79
-    cse226 = (0.5)*cse35
-    cse227 = cse226 + (0.5)*x + (0.5)*x_A
-    cse228 = cse222 - cse68
+    cse12 = cos_phi*sin_beta
+    cse23 = sin_beta*sin_phi
     cos_beta = cse10 - cse11
-    cse12 = cos_alpha*sin_beta - cos_beta*sin_alpha
-    cse13 = cse5/cse12
-    cse14 = cse13*sin_beta
-    cse15 = cos_beta*cse13
-    cse16 = cse13*sin_alpha
-    cse17 = cos_alpha*cse13
+    cse13 = cos_alpha*sin_beta - cos_beta*sin_alpha
+    cse14 = cse5/cse13
+    cse15 = cos_beta*cse14
+    cse17 = cos_alpha*cse14
     cse18 = cos_alpha*cos_beta + sin_alpha*sin_beta
-    cse19 = cse5/(cse12*cse12)
+    cse19 = cse5/(cse13*cse13)
     cse20 = cse18*cse19
     cse22 = -cse18*cse19
-    cse30 = L1*cos_beta
-    cse44 = L2*cos_beta
-    cse50 = (0.5)*cse44
-    cse52 = (0.5)*cse30
-    cse55 = cos_beta*cse54
-    cse65 = (0.5)*cse55
-    cse152 = cse55 + z
-    cse153 = cse152 - cse80
-    cse154 = cse65 + z
-    cse155 = cse52 + (0.5)*z + (0.5)*z_D
-    cse156 = cse50 + z_D
-    cse157 = cse152 - cse69
-    cse158 = cse44 + z_D
-    cse159 = cse30 + z
-    cse193 = cos_beta*cse192
-    cse195 = 1.0 - (cos_beta*cos_beta)
-    cse215 = cos_beta*cse214
+    cse47 = cos_beta*sin_phi
     phi_x = cse1/cse3
-    alpha_x = -cos_phi*cse14
-    cse262 = alpha_x*cse67
-    cse268 = alpha_x*sin_phi
-    cse274 = alpha_x*cos_phi
+    alpha_x = -cse12*cse14
+    cse33 = alpha_x*cos_phi
+    cse34 = alpha_x*sin_phi
     alpha_z = cse15
-    cse278 = alpha_z*cse67
-    cse281 = alpha_z*sin_phi
-    cse283 = alpha_z*cos_phi
-    beta_x = -cos_phi*cse16
-    cse258 = beta_x*cse39
-    cse260 = beta_x*cse57
-    cse261 = beta_x*sin_phi
-    cse263 = -cse260
-    cse264 = cse262 + cse263
-    cse265 = beta_x*cos_phi
-    cse266 = cse261*cse55
-    cse267 = cse265*cse55
-    cse271 = cse104*phi_x + cse266 - cse268*cse69
-    cse275 = cse267 - cse274*cse69 + cse76*phi_x
+    cse35 = alpha_z*cos_phi
+    cse36 = alpha_z*sin_phi
+    beta_x = -cse14*cse16
+    cse51 = beta_x*cos_phi
+    cse52 = beta_x*sin_phi
     beta_z = cse17
-    cse276 = beta_z*cse39
-    cse277 = beta_z*cse57
-    cse279 = 1.0 - cse277
-    cse280 = cse278 + cse279
-    cse282 = beta_z*sin_phi
-    cse284 = -beta_z*cos_beta*cos_phi*cse54
-    cse285 = -beta_z*cos_beta*cse54*sin_phi
-    cse286 = -cse283*cse69 - cse284
-    cse287 = -cse281*cse69 - cse285
-    cse288 = beta_z*cos_phi
+    cse53 = beta_z*cos_phi
+    cse54 = beta_z*sin_phi
     phid = phi_x*xd
-    cse23 = phid*sin_phi
-    cse38 = cos_phi*phid
-    cse40 = cse38*cse39
-    cse46 = cse38*cse45
-    cse59 = cse58*phid
-    cse88 = cse47*phid
-    cse92 = cse33*phid
-    cse97 = cse60*phid
-    cse179 = cse23*sin_alpha
-    cse206 = cse32*phid
-    cse231 = cse38*sin_alpha
-    cse240 = cse38*sin_beta
+    cse24 = cse23*phid
+    cse27 = cse26*phid
+    cse41 = cos_alpha*phid
+    cse59 = cos_beta*phid
     alphad = alpha_x*xd + alpha_z*zd
     cse21 = alphad*cse20
-    cse70 = alphad*sin_phi
-    cse103 = alphad*cos_phi
-    cse126 = (alphad*alphad)*cse69
-    cse167 = alphad*cse38
-    cse168 = cse166*cse167
-    cse169 = alphad*cse23
-    cse182 = cse103*cse181
-    cse184 = cse103*cse183
-    cse185 = cse163*cse182 + cse163*cse184 - cse164*cse179
-    cse190 = -cse179*cse189 + cse182*cse188 + cse184*cse188
-    cse229 = cse166*cse169
-    cse232 = cse175*cse70
-    cse233 = cse176*cse70
-    cse234 = -cse163*cse232 - cse163*cse233 - cse164*cse231
-    cse236 = -cse188*cse232 - cse188*cse233 - cse189*cse231
+    cse30 = alphad*cse29 + cse16*phid
+    cse32 = phid*(alphad*cos_alpha*cos_phi - cse27)
+    cse37 = alphad*phid
+    cse44 = alphad*sin_alpha
     betad = beta_x*xd + beta_z*zd
-    cse25 = betad*cos_phi
-    cse36 = betad*cse35
-    cse37 = betad*sin_phi
-    cse43 = betad*cse42
-    cse56 = cse37*cse55
-    cse62 = betad*cse58
-    cse71 = -cse56
-    cse87 = betad*cse47
-    cse91 = betad*cse33
-    cse96 = cse25*cse55
-    cse99 = betad*cse60
-    cse114 = (betad*betad)
-    cse115 = cse114*cse30
-    cse118 = cse114*cse55
-    cse122 = cse114*cse44
-    cse196 = betad*cse38
-    cse197 = cse195*cse196
-    cse198 = betad*cse23
-    cse208 = cse207*cse25
-    cse210 = cse209*cse25
-    cse211 = cse192*cse208 + cse192*cse210 - cse193*cse206
-    cse216 = -cse206*cse215 + cse208*cse214 + cse210*cse214
-    cse238 = cse195*cse198
-    cse241 = cse202*cse37
-    cse242 = cse203*cse37
-    cse243 = -cse192*cse241 - cse192*cse242 - cse193*cse240
-    cse245 = -cse214*cse241 - cse214*cse242 - cse215*cse240
+    cse25 = betad*cse22
+    cse48 = betad*cse47 + cse12*phid
+    cse50 = phid*(betad*cos_beta*cos_phi - cse24)
+    cse55 = betad*phid
+    cse60 = betad*sin_beta
     phidd = cse1*(xd*xd)*(-2.0*x + 2.0*x_A)/(cse3*cse3) + phi_x*xdd
-    cse34 = cse33*phidd
-    cse48 = cse47*phidd
-    cse61 = cse60*phidd
-    cse86 = cse42*phidd
-    cse90 = cse35*phidd
-    cse98 = cse58*phidd
-    cse165 = cse26*phidd
-    cse194 = cse24*phidd
-    cse247 = cse166*phidd
-    cse252 = cse195*phidd
-    alphadd = alpha_x*xdd + alpha_z*zdd + xd*(betad*(-cos_phi*cse15 - cse22*cse24) + cse14*cse23 - cse21*cse24) + zd*(betad*(cos_beta*cse22 - cse14) + cos_beta*cse21)
-    cse77 = alphadd*cos_phi
-    cse105 = alphadd*sin_phi
-    cse125 = alphadd*cse67
-    cse170 = alphadd*cos_phi - cse169
-    cse173 = cse170*cse171*cse172
-    cse177 = -cse105 - cse167
-    cse178 = cse176*cse177
-    cse186 = -cse163*cse168 + cse163*cse173 - cse163*cse178 + cse164*cse165 + cse185*phid
-    cse191 = cse165*cse189 - cse168*cse188 + cse173*cse188 - cse178*cse188 + cse190*phid
-    cse230 = cse170*cse183
-    cse235 = -0.08333333333333333*cos_alpha*cse161*m1*phidd*sin_alpha*sin_phi - 0.08333333333333333*cos_phi*cse161*cse171*cse177*m1*sin_phi + cse163*cse229 + cse163*cse230 + cse234*phid
-    cse237 = -0.08333333333333333*cos_alpha*cse187*m3*phidd*sin_alpha*sin_phi - 0.08333333333333333*cos_phi*cse171*cse177*cse187*m3*sin_phi + cse188*cse229 + cse188*cse230 + cse236*phid
-    cse248 = cse170*sin_alpha*sin_phi
-    cse249 = cse177*cse26
-    cse250 = cse103*cse234 - cse163*cse247 + cse164*cse248 + cse164*cse249 + cse185*cse70
-    cse251 = cse103*cse236 - cse188*cse247 + cse189*cse248 + cse189*cse249 + cse190*cse70
-    cse269 = -cse237
-    cse272 = -cse235
-    betadd = beta_x*xdd + beta_z*zdd + xd*(alphad*(-cos_phi*cse17 - cse20*cse26) + cse16*cse23 - cse22*cse25*sin_alpha) + zd*(alphad*(cos_alpha*cse20 - cse16) + betad*cos_alpha*cse22)
-    cse31 = betadd*cos_phi
-    cse41 = m8*(a_C + betad*(-cse23*cse30 - cse36) + cse30*cse31 - cse34 + phid*(-cse30*cse37 - cse40))
-    cse49 = m6*(betad*(-cse23*cse44 - cse43) + cse28 + cse31*cse44 - cse48 + phid*(-cse37*cse44 - cse46))
-    cse51 = m4*(betad*(-cse23*cse50 - 0.5*cse43) + cse28 + cse31*cse50 - 0.5*cse48 + phid*(-cse37*cse50 - 0.5*cse46))
-    cse53 = m3*(a_C + betad*(-cse23*cse52 - 0.5*cse36) + cse31*cse52 - 0.5*cse34 + phid*(-cse37*cse52 - 0.5*cse40) + (0.5)*xdd)
-    cse63 = a_C + betad*(-cse23*cse55 - cse62) + cse31*cse55
-    cse64 = m7*(-cse61 + cse63 + phid*(-cse56 - cse59))
-    cse66 = m2*(a_C + betad*(-cse23*cse65 - 0.5*cse62) + cse31*cse65 - 0.5*cse61 + phid*(-cse37*cse65 - 0.5*cse59))
-    cse78 = m5*(alphad*(alphad*cse68 + cse23*cse69) + cse63 - cse69*cse77 + cse76*phidd + phid*(cse69*cse70 + cse71 + cse73*phid))
-    cse84 = m1*(alphad*(alphad*cse79 + cse23*cse80) + cse63 - cse77*cse80 + cse83*phidd + phid*(cse70*cse80 + cse71 + cse81*phid))
-    cse85 = betadd*sin_phi
-    cse89 = m6*(betad*(L2*cos_beta*cos_phi*phid - cse87) + cse44*cse85 + cse86 + phid*(cse25*cse44 - cse88))
-    cse93 = m8*(betad*(L1*cos_beta*cos_phi*phid - cse91) + cse30*cse85 + cse90 + phid*(cse25*cse30 - cse92))
-    cse94 = m3*(betad*((0.5)*L1*cos_beta*cos_phi*phid - 0.5*cse91) + cse52*cse85 + (0.5)*cse90 + phid*(cse25*cse52 - 0.5*cse92))
-    cse95 = m4*(betad*((0.5)*L2*cos_beta*cos_phi*phid - 0.5*cse87) + cse50*cse85 + (0.5)*cse86 + phid*(cse25*cse50 - 0.5*cse88))
-    cse100 = betad*(cos_beta*cos_phi*cse54*phid - cse99) + cse55*cse85
-    cse101 = m7*(cse100 + cse98 + phid*(cse96 - cse97))
-    cse102 = m2*(betad*((0.5)*cos_beta*cos_phi*cse54*phid - 0.5*cse99) + cse65*cse85 + (0.5)*cse98 + phid*(cse25*cse65 - 0.5*cse97))
-    cse106 = m5*(alphad*(alphad*cse74 - cse38*cse69) + cse100 + cse104*phidd - cse105*cse69 + phid*(-cse103*cse69 + cse76*phid + cse96))
-    cse108 = m1*(alphad*(alphad*cse82 - cse38*cse80) + cse100 - cse105*cse80 + cse107*phidd + phid*(-cse103*cse80 + cse83*phid + cse96))
-    cse112 = betadd*sin_beta
-    cse113 = L1*cse112
-    cse116 = g*m8 + m8*(-cse111 - cse113 - cse115)
-    cse117 = betadd*cse57
-    cse119 = g*m7 + m7*(-cse111 - cse117 - cse118)
-    cse120 = g*m2 + m2*(-cse111 - 0.5*cse117 - 0.5*cse118)
-    cse121 = L2*cse112
-    cse123 = g*m6 + m6*(-cse121 - cse122)
-    cse124 = g*m4 + m4*(-0.5*cse121 - 0.5*cse122)
-    cse127 = -cse117 - cse118 + zdd
-    cse128 = g*m1 + m1*((0.5)*cse125 + (0.5)*cse126 + cse127)
-    cse129 = g*m3 + m3*(-0.5*cse113 - 0.5*cse115 + (0.5)*zdd)
-    cse130 = g*m5 + m5*(cse125 + cse126 + cse127)
-    cse134 = -cse116
-    cse136 = -cse119
-    cse139 = -cse120
-    cse141 = -cse123
-    cse144 = -cse124
-    cse146 = -cse128
-    cse149 = -cse129
-    cse151 = -cse130
-    cse199 = betadd*cos_phi - cse198
-    cse201 = cse172*cse199*cse200
-    cse204 = -cse196 - cse85
-    cse205 = cse203*cse204
-    cse212 = -cse192*cse197 + cse192*cse201 - cse192*cse205 + cse193*cse194 + cse211*phid
-    cse217 = cse194*cse215 - cse197*cse214 + cse201*cse214 - cse205*cse214 + cse216*phid
-    cse239 = cse199*cse209
-    cse244 = -0.08333333333333333*cos_beta*cse161*m2*phidd*sin_beta*sin_phi - 0.08333333333333333*cos_phi*cse161*cse200*cse204*m2*sin_phi + cse192*cse238 + cse192*cse239 + cse243*phid
-    cse246 = -0.08333333333333333*cos_beta*cse213*m4*phidd*sin_beta*sin_phi - 0.08333333333333333*cos_phi*cse200*cse204*cse213*m4*sin_phi + cse214*cse238 + cse214*cse239 + cse245*phid
-    cse253 = cse199*cse32
-    cse254 = cse204*cse24
-    cse255 = -cse192*cse252 + cse193*cse253 + cse193*cse254 + cse211*cse37 + cse243*cse25
-    cse256 = -cse214*cse252 + cse215*cse253 + cse215*cse254 + cse216*cse37 + cse245*cse25
-    cse257 = cse141*cse45
-    cse259 = (0.5)*cse144*cse45
-    cse270 = -cse246
-    cse273 = -cse244
-    out[0] = -cse27 - cse29 - cse41 - cse49 - cse51 - cse53 - cse64 - cse66 - cse78 - cse84
-    out[1] = -cse101 - cse102 - cse106 - cse108 - cse89 - cse93 - cse94 - cse95
-    out[2] = -cse109 - cse110 - cse116 - cse119 - cse120 - cse123 - cse124 - cse128 - cse129 - cse130
-    out[3] = cse101*cse152 + cse102*cse154 + cse106*cse157 + cse108*cse153 - cse109*cse160 + cse131*cse132 + cse133*cse134 + cse135*cse136 + cse138*cse139 + cse140*cse141 + cse143*cse144 + cse145*cse146 + cse148*cse149 + cse150*cse151 + cse155*cse94 + cse156*cse95 + cse158*cse89 + cse159*cse93 + cse186 + cse191 + cse212 + cse217
-    out[4] = -cse132*x_A - cse134*cse221 - cse136*cse222 - cse139*cse224 - cse141*cse218 - cse144*cse220 - cse146*cse225 - cse149*cse227 - cse151*cse228 - cse152*cse64 - cse153*cse84 - cse154*cse66 - cse155*cse53 - cse156*cse51 - cse157*cse78 - cse158*cse49 - cse159*cse41 - cse235 - cse237 - cse244 - cse246 - cse27*z - cse29*z_D + g*m9*x
-    out[5] = -cse101*cse222 - cse102*cse224 - cse106*cse228 - cse108*cse225 + cse131*cse27 + cse133*cse41 + cse135*cse64 + cse138*cse66 + cse140*cse49 + cse143*cse51 + cse145*cse84 + cse148*cse53 + cse150*cse78 + cse160*cse29 - cse218*cse89 - cse220*cse95 - cse221*cse93 - cse227*cse94 + cse250 + cse251 + cse255 + cse256
-    out[6] = alpha_x*cos_phi*cse269 + alpha_x*cos_phi*cse272 + beta_x*cos_phi*cse270 + beta_x*cos_phi*cse273 - beta_x*cse257 - beta_x*cse259 - cse101*(cse266 + cse58*phi_x) - cse102*(cse223*phi_x + cse261*cse65) - cse106*cse271 - cse108*(cse107*phi_x + cse266 - cse268*cse80) - cse134*cse258 - cse136*cse260 - 0.5*cse139*cse260 + cse146*((0.5)*cse262 + cse263) - 0.5*cse149*cse258 + cse151*cse264 - cse186*cse268 - cse191*cse268 - cse212*cse261 - cse217*cse261 + cse250*phi_x + cse251*phi_x + cse255*phi_x + cse256*phi_x - cse275*cse78 - cse29 - cse41*(cse265*cse30 - cse33*phi_x) - cse49*(cse265*cse44 - cse47*phi_x + 1.0) - cse51*(-cse142*phi_x + cse265*cse50 + 1.0) - cse53*(-cse147*phi_x + cse265*cse52 + 0.5) - cse64*(cse267 - cse60*phi_x) - cse66*(-cse137*phi_x + cse265*cse65) - cse84*(cse267 - cse274*cse80 + cse83*phi_x) - cse89*(cse261*cse44 + cse42*phi_x) - cse93*(cse261*cse30 + cse35*phi_x) - cse94*(cse226*phi_x + cse261*cse52) - cse95*(cse219*phi_x + cse261*cse50)
-    out[7] = alpha_z*cos_phi*cse269 + alpha_z*cos_phi*cse272 + beta_z*cos_phi*cse270 + beta_z*cos_phi*cse273 - beta_z*cse257 - beta_z*cse259 - cse101*cse282*cse55 - cse102*cse282*cse65 - cse106*cse287 - cse108*(-cse281*cse80 - cse285) - cse110 + cse134*(1.0 - cse276) + cse136*(1.0 - cse277) + cse139*(1.0 - 0.5*cse277) + cse146*((0.5)*cse278 + cse279) + cse149*(0.5 - 0.5*cse276) + cse151*cse280 - cse186*cse281 - cse191*cse281 - cse212*cse282 - cse217*cse282 - cse282*cse30*cse93 - cse282*cse44*cse89 - cse282*cse50*cse95 - cse282*cse52*cse94 - cse286*cse78 - cse288*cse30*cse41 - cse288*cse44*cse49 - cse288*cse50*cse51 - cse288*cse52*cse53 - cse288*cse55*cse64 - cse288*cse65*cse66 - cse84*(-cse283*cse80 - cse284)
-    out[8] = cse228
-    out[9] = cse150
-    out[10] = cse157
-    out[11] = cse275
-    out[12] = cse271
-    out[13] = cse264
-    out[14] = cse286
-    out[15] = cse287
-    out[16] = cse280
+    cse42 = -phidd
+    alphadd = alpha_x*xdd + alpha_z*zdd + xd*(betad*(-cos_phi*cse15 - cse12*cse22) - cse12*cse21 + cse14*cse24) + zd*(betad*(cos_beta*cse22 - cse14*sin_beta) + cos_beta*cse21)
+    cse28 = alphadd*cos_phi
+    cse31 = alphadd*sin_phi
+    cse38 = -cse28 + cse37*sin_phi
+    cse39 = cos_phi*cse37 + cse31
+    cse40 = cos_alpha*phidd - cse16*cse39 - cse26*cse38
+    betadd = beta_x*xdd + beta_z*zdd + xd*(alphad*(-cos_phi*cse17 - cse16*cse20) + cse14*cse27 - cse16*cse25) + zd*(alphad*(cos_alpha*cse20 - cse14*sin_alpha) + cos_alpha*cse25)
+    cse46 = betadd*cos_phi
+    cse49 = betadd*sin_phi
+    cse56 = -cse46 + cse55*sin_phi
+    cse57 = cos_phi*cse55 + cse49
+    cse58 = cos_beta*phidd - cse12*cse57 - cse23*cse56
+    e_alpha_x = cse16
+    e_alpha_y = cse26
+    e_alpha_z = cos_alpha
+    cse66 = e_alpha_z*weights[15]
+    e_alpha_dd_x = alphad*(-alphad*cse16 - cse29*phid) + cos_alpha*cse28 - cse26*phidd - cse30*phid
+    cse61 = e_alpha_dd_x*weights[1]
+    cse77 = e_alpha_dd_x*weights[17]
+    cse83 = e_alpha_dd_x*weights[15]
+    e_alpha_dd_y = alphad*(-alphad*cse26 + cos_alpha*cos_phi*phid) + cos_alpha*cse31 + cse16*phidd + cse32
+    cse62 = e_alpha_dd_y*weights[1]
+    cse84 = e_alpha_dd_y*weights[17]
+    cse87 = e_alpha_dd_y*weights[15]
+    e_alpha_dd_z = -(alphad*alphad)*cos_alpha - alphadd*sin_alpha
+    cse63 = e_alpha_dd_z*weights[1]
+    cse67 = e_alpha_dd_z*weights[17]
+    cse72 = e_alpha_dd_z*weights[15]
+    e_alpha_per_xd_x = cos_alpha*cse33 - cse26*phi_x
+    e_alpha_per_xd_y = cos_alpha*cse34 + cse16*phi_x
+    e_alpha_per_xd_z = -alpha_x*sin_alpha
+    e_alpha_per_zd_x = cos_alpha*cse35
+    e_alpha_per_zd_y = cos_alpha*cse36
+    e_alpha_per_zd_z = -alpha_z*sin_alpha
+    couple_alpha_x = cos_alpha*cse32 + cse16*cse40 + cse39
+    cse64 = couple_alpha_x*weights[7]
+    couple_alpha_y = cse26*cse40 + cse30*cse41 + cse38
+    cse75 = couple_alpha_y*weights[7]
+    couple_alpha_z = cos_alpha*cse40 + cse41*(-cse43*cse44 - cse44*cse45) + cse42
+    cse81 = couple_alpha_z*weights[7]
+    omega_alpha_per_xd_x = -cse34
+    omega_alpha_per_xd_y = cse33
+    omega_alpha_per_xd_z = phi_x
+    omega_alpha_per_zd_x = -cse36
+    omega_alpha_per_zd_y = cse35
+    omega_alpha_per_zd_z = 0.0
+    e_beta_x = cse12
+    e_beta_y = cse23
+    e_beta_z = cos_beta
+    cse70 = e_beta_z*weights[18]
+    e_beta_dd_x = betad*(-betad*cse12 - cse47*phid) + cos_beta*cse46 - cse23*phidd - cse48*phid
+    cse78 = e_beta_dd_x*weights[17]
+    cse86 = e_beta_dd_x*weights[18]
+    e_beta_dd_y = betad*(-betad*cse23 + cos_beta*cos_phi*phid) + cos_beta*cse49 + cse12*phidd + cse50
+    cse85 = e_beta_dd_y*weights[17]
+    cse88 = e_beta_dd_y*weights[18]
+    e_beta_dd_z = -(betad*betad)*cos_beta - betadd*sin_beta
+    cse68 = e_beta_dd_z*weights[17]
+    cse73 = e_beta_dd_z*weights[18]
+    e_beta_per_xd_x = cos_beta*cse51 - cse23*phi_x
+    e_beta_per_xd_y = cos_beta*cse52 + cse12*phi_x
+    e_beta_per_xd_z = -beta_x*sin_beta
+    e_beta_per_zd_x = cos_beta*cse53
+    e_beta_per_zd_y = cos_beta*cse54
+    e_beta_per_zd_z = -beta_z*sin_beta
+    couple_beta_x = cos_beta*cse50 + cse12*cse58 + cse57
+    cse65 = couple_beta_x*weights[8]
+    couple_beta_y = cse23*cse58 + cse48*cse59 + cse56
+    cse76 = couple_beta_y*weights[8]
+    couple_beta_z = cos_beta*cse58 + cse42 + cse59*(-cse43*cse60 - cse45*cse60)
+    cse82 = couple_beta_z*weights[8]
+    omega_beta_per_xd_x = -cse52
+    omega_beta_per_xd_y = cse51
+    omega_beta_per_xd_z = phi_x
+    omega_beta_per_zd_x = -cse54
+    omega_beta_per_zd_y = cse53
+    omega_beta_per_zd_z = 0.0
+    out[0] = cse61 + e_beta_dd_x*weights[2] + weights[0] + weights[3]*xdd
+    out[1] = cse62 + e_beta_dd_y*weights[2]
+    out[2] = cse63 + e_beta_dd_z*weights[2] + weights[4] + weights[5]*zdd
+    out[3] = -cse62*z + cse64 + cse65 + cse66*e_alpha_dd_y + cse67*e_beta_y + cse68*e_alpha_y + cse69*e_alpha_y + cse70*e_beta_dd_y + cse71*e_beta_dd_y - cse72*e_alpha_y - cse73*e_beta_y - cse74*e_beta_y + e_alpha_dd_y*e_beta_z*weights[16] + e_alpha_dd_z*weights[9] + e_alpha_y*weights[10] + e_alpha_z*e_beta_dd_y*weights[16] + e_beta_dd_y*weights[11] + e_beta_dd_z*weights[12] + e_beta_y*weights[13] + weights[14]*zdd + weights[6]
+    out[4] = cse61*z - cse66*e_alpha_dd_x - cse69*e_alpha_x - cse70*e_beta_dd_x - cse71*e_beta_dd_x + cse72*e_alpha_x + cse73*e_beta_x + cse74*e_beta_x + cse75 + cse76 + cse77*e_beta_z + cse78*e_alpha_z + cse79*e_beta_dd_z - cse80*e_beta_z + e_alpha_dd_z*e_beta_x*weights[16] + e_alpha_dd_z*weights[21] + e_alpha_x*e_beta_dd_z*weights[16] - e_alpha_x*weights[10] + e_alpha_z*weights[22] - e_beta_dd_x*weights[11] + e_beta_dd_z*weights[23] - e_beta_x*weights[13] + e_beta_z*weights[24] + weights[20] + weights[25]*x + weights[26]*xdd + weights[27]*z + weights[28]*zdd + weights[30]*x*zdd - weights[30]*xdd*z
+    out[5] = -cse79*e_beta_dd_y + cse80*e_beta_y + cse81 + cse82 + cse83*e_alpha_y + cse84*e_beta_x + cse85*e_alpha_x + cse86*e_beta_y - cse87*e_alpha_x - cse88*e_beta_x + e_alpha_dd_x*e_beta_y*weights[16] - e_alpha_dd_x*weights[9] - e_alpha_dd_y*weights[21] + e_alpha_y*e_beta_dd_x*weights[16] - e_alpha_y*weights[22] + e_beta_dd_x*weights[32] - e_beta_dd_y*weights[23] - e_beta_y*weights[24] + weights[31] + weights[33]*xdd
+    out[6] = cse64*omega_alpha_per_xd_x + cse65*omega_beta_per_xd_x + cse67*e_beta_per_xd_z + cse68*e_alpha_per_xd_z + cse69*e_alpha_per_xd_z - cse72*e_alpha_per_xd_z - cse73*e_beta_per_xd_z - cse74*e_beta_per_xd_z + cse75*omega_alpha_per_xd_y + cse76*omega_beta_per_xd_y + cse77*e_beta_per_xd_x + cse78*e_alpha_per_xd_x - cse80*e_beta_per_xd_x + cse81*omega_alpha_per_xd_z + cse82*omega_beta_per_xd_z - cse83*e_alpha_per_xd_x + cse84*e_beta_per_xd_y + cse85*e_alpha_per_xd_y - cse86*e_beta_per_xd_x - cse87*e_alpha_per_xd_y - cse88*e_beta_per_xd_y + e_alpha_per_xd_x*weights[22] + e_alpha_per_xd_z*weights[10] - e_beta_dd_x*weights[29] + e_beta_per_xd_x*weights[24] + e_beta_per_xd_z*weights[13] + weights[34] + weights[35]*xdd
+    out[7] = cse63 + cse64*omega_alpha_per_zd_x + cse65*omega_beta_per_zd_x + cse67*e_beta_per_zd_z + cse68*e_alpha_per_zd_z + cse69*e_alpha_per_zd_z - cse72*e_alpha_per_zd_z - cse73*e_beta_per_zd_z - cse74*e_beta_per_zd_z + cse75*omega_alpha_per_zd_y + cse76*omega_beta_per_zd_y + cse77*e_beta_per_zd_x + cse78*e_alpha_per_zd_x - cse80*e_beta_per_zd_x + cse81*omega_alpha_per_zd_z + cse82*omega_beta_per_zd_z - cse83*e_alpha_per_zd_x + cse84*e_beta_per_zd_y + cse85*e_alpha_per_zd_y - cse86*e_beta_per_zd_x - cse87*e_alpha_per_zd_y - cse88*e_beta_per_zd_y + e_alpha_per_zd_x*weights[22] + e_alpha_per_zd_z*weights[10] - e_beta_dd_z*weights[19] + e_beta_per_zd_x*weights[24] + e_beta_per_zd_z*weights[13] + weights[36] + weights[37]*zdd
+    out[8] = e_alpha_x*weights[39] + e_beta_x*weights[40] + weights[38]
+    out[9] = e_alpha_y*weights[39] + e_beta_y*weights[40] + weights[41]
+    out[10] = e_alpha_z*weights[39] + e_beta_z*weights[40] + z
+    out[11] = e_alpha_per_xd_x*weights[39] + e_beta_per_xd_x*weights[40]
+    out[12] = e_alpha_per_xd_y*weights[39] + e_beta_per_xd_y*weights[40]
+    out[13] = e_alpha_per_xd_z*weights[39] + e_beta_per_xd_z*weights[40]
+    out[14] = e_alpha_per_zd_x*weights[39] + e_beta_per_zd_x*weights[40]
+    out[15] = e_alpha_per_zd_y*weights[39] + e_beta_per_zd_y*weights[40]
+    out[16] = e_alpha_per_zd_z*weights[39] + e_beta_per_zd_z*weights[40] + 1.0

@@ -13,21 +13,27 @@ import sympy as sp
 from derive import __main__ as derive_main
 from derive.emit import BANNER
 from derive.kernels import KERNEL_MODULES
-from quadsym.generated import leg_dynamics, leg_kinematics
+from derive.dynamics import leg_terms
+from derive.geometry import LEG_CONSTANTS, SLIDER_INPUTS, to_trig_symbols
+from derive.kernels import _intermediates
+from quadsym.generated import leg_dynamics, leg_kinematics, leg_weights
 
 ROOT = Path(__file__).resolve().parent.parent
-GENERATED_MODULES = {"leg_kinematics.py": leg_kinematics, "leg_dynamics.py": leg_dynamics}
+GENERATED_MODULES = {"leg_kinematics.py": leg_kinematics, "leg_weights.py": leg_weights, "leg_dynamics.py": leg_dynamics}
 
 
-def expanded_outputs(kernel):
-    """Outputs with every intermediate symbol substituted: plain functions of the arguments."""
-    definitions = dict(kernel.intermediates)
-    outputs = list(kernel.outputs.values())
+def expanded(outputs, definitions):
+    """Substitute intermediate symbols until the outputs are plain functions of the arguments."""
+    outputs = list(outputs)
     for _ in range(len(definitions) + 1):
         if not any(e.free_symbols & definitions.keys() for e in outputs):
             return outputs
         outputs = [e.xreplace(definitions) for e in outputs]
     raise AssertionError("intermediates do not resolve")
+
+
+def expanded_outputs(kernel):
+    return expanded(kernel.outputs.values(), dict(kernel.intermediates))
 
 
 def random_arguments(names, rng):
@@ -51,16 +57,39 @@ def test_generated_kernel_equals_lambdify(kernels, filename):
     kernel = kernels[filename]
     module = GENERATED_MODULES[filename]
     function = getattr(module, kernel.name)
-    reference = sp.lambdify(kernel.arguments, expanded_outputs(kernel), "numpy", cse=True)
+    arrays = [symbol for elements in kernel.array_arguments.values() for symbol in elements]
+    reference = sp.lambdify([*kernel.arguments, *arrays], expanded_outputs(kernel), "numpy", cse=True)
     names = [str(a) for a in kernel.arguments]
     assert list(module.ARGUMENTS) == names and list(module.OUTPUTS) == list(kernel.outputs)
     rng = np.random.default_rng(7)
     out = np.empty(module.N_OUTPUTS)
     for _ in range(25):
         values = random_arguments(names, rng)
-        function(*[values[n] for n in names], out)
-        expected = np.array(reference(*[values[n] for n in names]), dtype=float)
+        array_values = rng.normal(0.0, 1.0, len(arrays))
+        function(*[values[n] for n in names], *([array_values] if arrays else []), out)
+        expected = np.array(reference(*[values[n] for n in names], *array_values), dtype=float)
         np.testing.assert_allclose(out, expected, rtol=1e-10, atol=1e-12)
+
+
+def test_hoisted_kernels_equal_the_per_element_formulation():
+    """Two derivations agree: leg_weights + leg_dynamics (bilinear forms in a few
+    vectors) against the direct sum over the ten mass elements."""
+    intermediates, partial_map = _intermediates()
+    direct_terms = leg_terms(partial_map)
+    direct = expanded([to_trig_symbols(e) for e in direct_terms.values()], dict(intermediates))
+    arguments = [*SLIDER_INPUTS, *LEG_CONSTANTS]
+    reference = sp.lambdify(arguments, direct, "numpy", cse=True)
+    names = [str(a) for a in arguments]
+    assert list(leg_dynamics.OUTPUTS) == list(direct_terms)
+    rng = np.random.default_rng(11)
+    weights = np.empty(leg_weights.N_OUTPUTS)
+    out = np.empty(leg_dynamics.N_OUTPUTS)
+    for _ in range(25):
+        values = random_arguments(names, rng)
+        leg_weights.leg_weights(*[values[n] for n in leg_weights.ARGUMENTS], weights)
+        leg_dynamics.leg_dynamics(*[values[n] for n in leg_dynamics.ARGUMENTS], weights, out)
+        expected = np.array(reference(*[values[n] for n in names]), dtype=float)
+        np.testing.assert_allclose(out, expected, rtol=1e-9, atol=1e-10)
 
 
 def test_generated_files_carry_banner_without_volatile_content():

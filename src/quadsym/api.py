@@ -7,6 +7,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from quadsym.generated import leg_weights as lw
+
 from . import solver
 from .gait import Gait, schedule
 from .kinematics import leg_kinematics_grid, schedule_arguments, slider_states
@@ -41,7 +43,7 @@ class Result:
 
 
 def leg_constants(robot: Robot, a_C: float = 0.0) -> np.ndarray:
-    """Per-leg constant arguments of the generated dynamics kernel, shape (4, 20)."""
+    """Per-leg arguments of the generated ``leg_weights`` kernel, shape (4, 20)."""
     return np.array(
         [
             [robot.x_A[i], robot.y_A[i], robot.y_D[i], robot.z_D, robot.d9[i], robot.d10[i], robot.L1, robot.L2,
@@ -49,6 +51,19 @@ def leg_constants(robot: Robot, a_C: float = 0.0) -> np.ndarray:
             for i in range(4)
         ]
     )  # fmt: skip
+
+
+def leg_weights(robot: Robot, a_C: float = 0.0) -> np.ndarray:
+    """Robot-only weights of the dynamics kernel per leg, shape (4, N_OUTPUTS of leg_weights)."""
+    weights = np.empty((4, lw.N_OUTPUTS))
+    for leg, constants in enumerate(leg_constants(robot, a_C)):
+        lw.leg_weights(*constants, weights[leg])
+    return weights
+
+
+def leg_geometry(robot: Robot) -> np.ndarray:
+    """Per-leg hinge geometry the dynamics kernel takes: x_A, y_A, y_D, z_D, L1; shape (4, 5)."""
+    return np.array([[robot.x_A[i], robot.y_A[i], robot.y_D[i], robot.z_D, robot.L1] for i in range(4)])
 
 
 def solve(robot: Robot, gait: Gait, t) -> Result:
@@ -71,7 +86,7 @@ def solve(robot: Robot, gait: Gait, t) -> Result:
     phase = np.empty(n, dtype=np.int64)
     status = np.empty(n, dtype=np.int64)
     solver.resolve_grid(
-        times, *schedule_arguments(plan), leg_constants(robot), robot.m, robot.g, 0.0,
+        times, *schedule_arguments(plan), leg_geometry(robot), leg_weights(robot), robot.m, robot.g, 0.0,
         *outputs, support, phase, status, 8 * numba.get_num_threads(),
     )  # fmt: skip
     _raise_on_status(status, times, support, robot, plan)

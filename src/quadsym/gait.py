@@ -160,18 +160,17 @@ def slider_state(
         out[5] = 0.0
         return True
     w = math.pi / (2.0 * T)
-    distance = 0.0
-    rate = 0.0
-    acceleration = 0.0
-    for n in range(1, 4):
-        nw = n * w
-        sine = math.sin(nw * since)
-        cosine = math.cos(nw * since)
-        a_sin = coefficients[2 * n - 2]
-        a_cos = coefficients[2 * n - 1]
-        distance += a_sin * sine + a_cos * cosine
-        rate += nw * (a_sin * cosine - a_cos * sine)
-        acceleration -= nw * nw * (a_sin * sine + a_cos * cosine)
+    # Harmonics 2 and 3 from the first by the angle-sum formulas: two trig calls.
+    s1 = math.sin(w * since)
+    c1 = math.cos(w * since)
+    s2 = 2.0 * s1 * c1
+    c2 = c1 * c1 - s1 * s1
+    s3 = s2 * c1 + c2 * s1
+    c3 = c2 * c1 - s2 * s1
+    A = coefficients
+    distance = A[0] * s1 + A[1] * c1 + A[2] * s2 + A[3] * c2 + A[4] * s3 + A[5] * c3
+    rate = w * (A[0] * c1 - A[1] * s1 + 2.0 * (A[2] * c2 - A[3] * s2) + 3.0 * (A[4] * c3 - A[5] * s3))
+    acceleration = -w * w * (A[0] * s1 + A[1] * c1 + 4.0 * (A[2] * s2 + A[3] * c2) + 9.0 * (A[4] * s3 + A[5] * c3))
     out[0] = rear_end[leg] + distance
     out[1] = rate
     out[2] = acceleration

@@ -5,8 +5,9 @@ At every time point:
 2. the generated ``leg_dynamics`` kernel gives the leg's inertia-plus-gravity
    resultant and moment about C and its Jourdain generalized forces;
 3. the five whole-robot equations (sum F_x, F_z, M_x, M_y, M_z) in the six
-   unknowns (N_i, F_i) of the support feet are reduced to echelon form; the
-   one free unknown is fixed by minimising the summed squared power of the
+   unknowns (N_i, F_i) of the support feet are solved in closed form: the
+   normal forces from the support triangle, the friction up to one free
+   direction, which is fixed by minimising the summed squared power of the
    horizontal motors on the double-support side;
 4. the motor forces follow from Jourdain's principle for every leg.
 """
@@ -21,52 +22,12 @@ from quadsym.generated import leg_dynamics as dyn
 from ._jit import kernel, parallel_kernel
 from .gait import DOUBLE_SUPPORT_FIRST, SWING_PHASE, phase_of, slider_state
 
-N_EQUATIONS = 5
-N_UNKNOWNS = 6
-
 # Status codes per time point.
 OK = 0
 DEGENERATE_SUPPORT = 1  # support triangle collinear: normal forces not determined
 CRITERION_SINGULAR = 2  # the criterion does not fix the friction split
 UNREACHABLE = 3  # |AD| >= 2 L1 for some leg
 NO_LEG_PLANE = 4  # rho = 0 for some leg: phi undefined
-
-
-@kernel
-def _echelon(system: np.ndarray, pivot_columns: np.ndarray) -> int:
-    """Reduced row echelon form of the augmented system in place; returns the rank."""
-    rows = system.shape[0]
-    columns = system.shape[1] - 1
-    scale = 0.0
-    for i in range(rows):
-        for j in range(columns):
-            scale = max(scale, abs(system[i, j]))
-    tolerance = 1e-12 * scale
-    rank = 0
-    for column in range(columns):
-        if rank == rows:
-            break
-        best = rank
-        for i in range(rank + 1, rows):
-            if abs(system[i, column]) > abs(system[best, column]):
-                best = i
-        if abs(system[best, column]) <= tolerance:
-            continue
-        if best != rank:
-            for j in range(columns + 1):
-                system[rank, j], system[best, j] = system[best, j], system[rank, j]
-        inverse = 1.0 / system[rank, column]
-        for j in range(columns + 1):
-            system[rank, j] *= inverse
-        for i in range(rows):
-            if i != rank:
-                factor = system[i, column]
-                if factor != 0.0:
-                    for j in range(columns + 1):
-                        system[i, j] -= factor * system[rank, j]
-        pivot_columns[rank] = column
-        rank += 1
-    return rank
 
 
 @kernel
@@ -80,47 +41,44 @@ def _resolve_point(
     septic: bool,
     coefficients: np.ndarray,
     rear_end: np.ndarray,
-    leg_constants: np.ndarray,
+    leg_geometry: np.ndarray,
+    leg_weights: np.ndarray,
     body_mass: float,
     g: float,
     a_C: float,
     state: np.ndarray,
     terms: np.ndarray,
-    system: np.ndarray,
-    pivots: np.ndarray,
-    particular: np.ndarray,
-    null: np.ndarray,
-    rate: np.ndarray,
-    support_legs: np.ndarray,
-    is_pivot: np.ndarray,
     support: np.ndarray,
     normal: np.ndarray,
     friction: np.ndarray,
     thrust_x: np.ndarray,
     thrust_z: np.ndarray,
 ) -> int:
-    """Solve one time point; write per-leg results, return (phase, status) packed."""
+    """Solve one time point; write per-leg results, return phase * 16 + status."""
     phase, since = phase_of(t, T)
-    geometry_status = OK
+    status = OK
+    rate_a = 0.0
+    rate_b = 0.0
     for leg in range(4):
         support[leg] = slider_state(
             leg, phase, since, T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end, SWING_PHASE, state
         )
-        rate[leg] = state[1]
-        c = leg_constants[leg]
+        c = leg_geometry[leg]
         rho_squared = (state[0] - c[0]) ** 2 + (c[2] - c[1]) ** 2
-        if rho_squared + (state[3] - c[3]) ** 2 >= 4.0 * c[6] * c[6]:
-            geometry_status = UNREACHABLE
+        if rho_squared + (state[3] - c[3]) ** 2 >= 4.0 * c[4] * c[4]:
+            status = UNREACHABLE
         elif rho_squared == 0.0:
-            geometry_status = NO_LEG_PLANE
+            status = NO_LEG_PLANE
+        if leg == DOUBLE_SUPPORT_FIRST[phase]:
+            rate_a = state[1]
+        elif leg == DOUBLE_SUPPORT_FIRST[phase] + 2:
+            rate_b = state[1]
         dyn.leg_dynamics(
-            state[0], state[1], state[2], state[3], state[4], state[5],
-            c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9],
-            c[10], c[11], c[12], c[13], c[14], c[15], c[16], c[17], c[18], c[19],
-            terms[leg],
+            state[0], state[1], state[2], state[3], state[4], state[5], c[0], c[1], c[2], c[3], c[4],
+            leg_weights[leg], terms[leg],
         )  # fmt: skip
 
-    # Right-hand sides: minus the sum of body and leg resultants / moments about C.
+    # Resultants of body and legs (inertia plus gravity) and their moments about C.
     force_x = -body_mass * a_C
     force_z = -body_mass * g
     moment_x = 0.0
@@ -132,78 +90,73 @@ def _resolve_point(
         moment_x += terms[leg, dyn.MOMENT_X]
         moment_y += terms[leg, dyn.MOMENT_Y]
         moment_z += terms[leg, dyn.MOMENT_Z]
-    system[:, :] = 0.0
-    column = 0
-    for leg in range(4):
-        if not support[leg]:
-            continue
-        support_legs[column // 2] = leg
-        foot_x = terms[leg, dyn.FOOT_X]
-        foot_y = terms[leg, dyn.FOOT_Y]
-        foot_z = terms[leg, dyn.FOOT_Z]
-        n_col = column
-        f_col = column + 1
-        system[0, f_col] = 1.0  # sum F_x
-        system[1, n_col] = 1.0  # sum F_z
-        system[2, n_col] = foot_y  # sum M_x: y N
-        system[3, n_col] = -foot_x  # sum M_y: z F - x N
-        system[3, f_col] = foot_z
-        system[4, f_col] = -foot_y  # sum M_z: -y F
-        column += 2
-    system[0, N_UNKNOWNS] = -force_x
-    system[1, N_UNKNOWNS] = -force_z
-    system[2, N_UNKNOWNS] = -moment_x
-    system[3, N_UNKNOWNS] = -moment_y
-    system[4, N_UNKNOWNS] = -moment_z
 
-    status = geometry_status
-    rank = _echelon(system, pivots)
-    if rank != N_EQUATIONS and status == OK:
-        status = DEGENERATE_SUPPORT
-    particular[:] = 0.0
-    null[:] = 0.0
-    free = 0
-    is_pivot[:] = False
-    for i in range(rank):
-        is_pivot[pivots[i]] = True
-    for j in range(N_UNKNOWNS):
-        if not is_pivot[j]:
-            free = j
-            break
-    null[free] = 1.0
-    for i in range(rank):
-        particular[pivots[i]] = system[i, N_UNKNOWNS]
-        null[pivots[i]] = -system[i, free]
+    # Support legs: the double-support pair a, b and the single leg c on the other side.
+    a = DOUBLE_SUPPORT_FIRST[phase]
+    b = a + 2
+    single = 1 - a if support[1 - a] else 3 - a
+    xa, ya = terms[a, dyn.FOOT_X], terms[a, dyn.FOOT_Y]
+    xb, yb = terms[b, dyn.FOOT_X], terms[b, dyn.FOOT_Y]
+    xc, yc = terms[single, dyn.FOOT_X], terms[single, dyn.FOOT_Y]
+    # All support feet stand on the ground plane, so sum z F = z_ground sum F and the
+    # normal forces decouple from the friction:
+    #   sum N = -R_z,  sum y N = -M_x,  sum x N = M_y - z_ground R_x.
+    z_ground = (terms[a, dyn.FOOT_Z] + terms[b, dyn.FOOT_Z] + terms[single, dyn.FOOT_Z]) / 3.0
+    total_n = -force_z
+    moment_n_y = -moment_x
+    moment_n_x = moment_y - z_ground * force_x
+    # Cramer's rule on [[1, 1, 1], [ya, yb, yc], [xa, xb, xc]].
+    det = (yb - ya) * (xc - xa) - (yc - ya) * (xb - xa)
+    span = max(abs(xa - xc), abs(xb - xc), abs(ya - yc), abs(yb - yc))
+    if not abs(det) > 1e-9 * span * span:
+        if status == OK:
+            status = DEGENERATE_SUPPORT
+        det = 1.0
+    n_a = (total_n * (yb * xc - yc * xb) - moment_n_y * (xc - xb) + moment_n_x * (yc - yb)) / det
+    n_b = (total_n * (yc * xa - ya * xc) - moment_n_y * (xa - xc) + moment_n_x * (ya - yc)) / det
+    n_c = total_n - n_a - n_b
 
-    # Minimise sum over the double-support pair of (F_D * xd)^2 along the null line.
-    numerator = 0.0
-    denominator = 0.0
-    for side in range(2):
-        leg = DOUBLE_SUPPORT_FIRST[phase] + 2 * side
-        slot = 0
-        for k in range(3):
-            if support_legs[k] == leg:
-                slot = k
-        weight = rate[leg] * rate[leg]
-        per_f = terms[leg, dyn.FOOT_VX_PER_XD]
-        per_n = terms[leg, dyn.FOOT_VZ_PER_XD]
-        value = -terms[leg, dyn.Q_X] - per_f * particular[2 * slot + 1] - per_n * particular[2 * slot]
-        slope = -per_f * null[2 * slot + 1] - per_n * null[2 * slot]
-        numerator += weight * value * slope
-        denominator += weight * slope * slope
-    if not denominator > 0.0 and status == OK:
-        status = CRITERION_SINGULAR
-        step = 0.0
-    else:
-        step = -numerator / denominator
+    # Friction: sum F = -R_x and sum y F = M_z leave one free direction
+    # (yb - yc, yc - ya, ya - yb); start from the least-norm solution.
+    total_f = -force_x
+    moment_f = moment_z
+    sum_y = ya + yb + yc
+    sum_yy = ya * ya + yb * yb + yc * yc
+    gram = 3.0 * sum_yy - sum_y * sum_y
+    if not gram > 0.0:
+        gram = 1.0
+    lam0 = (sum_yy * total_f - sum_y * moment_f) / gram
+    lam1 = (3.0 * moment_f - sum_y * total_f) / gram
+    f_a = lam0 + lam1 * ya
+    f_b = lam0 + lam1 * yb
+    f_c = lam0 + lam1 * yc
+    null_a = yb - yc
+    null_b = yc - ya
+    null_c = ya - yb
+
+    # Minimise (F_D,a xd_a)^2 + (F_D,b xd_b)^2 along the free direction.
+    value_a = -terms[a, dyn.Q_X] - terms[a, dyn.FOOT_VX_PER_XD] * f_a - terms[a, dyn.FOOT_VZ_PER_XD] * n_a
+    value_b = -terms[b, dyn.Q_X] - terms[b, dyn.FOOT_VX_PER_XD] * f_b - terms[b, dyn.FOOT_VZ_PER_XD] * n_b
+    slope_a = -terms[a, dyn.FOOT_VX_PER_XD] * null_a
+    slope_b = -terms[b, dyn.FOOT_VX_PER_XD] * null_b
+    weight_a = rate_a * rate_a
+    weight_b = rate_b * rate_b
+    denominator = weight_a * slope_a * slope_a + weight_b * slope_b * slope_b
+    if not denominator > 0.0:
+        if status == OK:
+            status = CRITERION_SINGULAR
+        denominator = 1.0
+    step = -(weight_a * value_a * slope_a + weight_b * value_b * slope_b) / denominator
 
     for leg in range(4):
         normal[leg] = 0.0
         friction[leg] = 0.0
-    for k in range(3):
-        leg = support_legs[k]
-        normal[leg] = particular[2 * k] + step * null[2 * k]
-        friction[leg] = particular[2 * k + 1] + step * null[2 * k + 1]
+    normal[a] = n_a
+    normal[b] = n_b
+    normal[single] = n_c
+    friction[a] = f_a + step * null_a
+    friction[b] = f_b + step * null_b
+    friction[single] = f_c + step * null_c
     for leg in range(4):
         thrust_x[leg] = (
             -terms[leg, dyn.Q_X]
@@ -229,7 +182,8 @@ def resolve_grid(
     septic: bool,
     coefficients: np.ndarray,
     rear_end: np.ndarray,
-    leg_constants: np.ndarray,
+    leg_geometry: np.ndarray,
+    leg_weights: np.ndarray,
     body_mass: float,
     g: float,
     a_C: float,
@@ -252,19 +206,12 @@ def resolve_grid(
         # Workspaces allocated once per chunk, not per time point.
         state = np.empty(6)
         terms = np.empty((4, dyn.N_OUTPUTS))
-        system = np.empty((N_EQUATIONS, N_UNKNOWNS + 1))
-        pivots = np.empty(N_EQUATIONS, dtype=np.int64)
-        particular = np.empty(N_UNKNOWNS)
-        null = np.empty(N_UNKNOWNS)
-        rate = np.empty(4)
-        support_legs = np.empty(3, dtype=np.int64)
-        is_pivot = np.empty(N_UNKNOWNS, dtype=np.bool_)
         start = chunk * n // chunks
         stop = (chunk + 1) * n // chunks
         for i in range(start, stop):
             packed = _resolve_point(
-                t[i], T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end, leg_constants,
-                body_mass, g, a_C, state, terms, system, pivots, particular, null, rate, support_legs, is_pivot,
+                t[i], T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end, leg_geometry, leg_weights,
+                body_mass, g, a_C, state, terms,
                 support[i], normal[i], friction[i], thrust_x[i], thrust_z[i],
             )  # fmt: skip
             phase[i] = packed // 16
