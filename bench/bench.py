@@ -69,19 +69,16 @@ class LambdifyBaseline:
     def __init__(self, robot, gait):
         import sympy as sp
 
-        from derive.kernels import leg_dynamics_kernel
+        from derive.kernels import composed_leg_dynamics
         from quadsym.api import leg_constants
         from quadsym.gait import schedule
+        from quadsym.generated import leg_dynamics
 
-        kernel = leg_dynamics_kernel()
-        definitions = dict(kernel.intermediates)
-        outputs = list(kernel.outputs.values())
-        while any(e.free_symbols & definitions.keys() for e in outputs):
-            outputs = [e.xreplace(definitions) for e in outputs]
+        arguments, outputs = composed_leg_dynamics()
         start = time.perf_counter()
-        self.function = sp.lambdify(kernel.arguments, outputs, "numpy", cse=True)
+        self.function = sp.lambdify(arguments, outputs, "numpy", cse=True)
         self.lambdify_seconds = time.perf_counter() - start
-        self.names = list(kernel.outputs)
+        self.names = list(leg_dynamics.OUTPUTS)
         self.robot = robot
         self.plan = schedule(robot, gait)
         self.constants = leg_constants(robot)

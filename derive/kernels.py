@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sympy as sp
+
 from .dynamics import TIME_VARYING, jet_definitions, structured_leg_terms
 from .emit import Kernel
 from .hoist import split_weights
@@ -131,3 +133,22 @@ KERNEL_MODULES = {
     "leg_weights.py": ("Robot-only weights of the leg dynamics kernel.", leg_weights_kernel),
     "leg_dynamics.py": ("Leg d'Alembert and Jourdain kernel.", leg_dynamics_kernel),
 }
+
+
+def expand_intermediates(outputs, definitions: dict) -> list:
+    """Substitute intermediate symbols until the outputs depend on arguments only."""
+    outputs = list(outputs)
+    for _ in range(len(definitions) + 1):
+        if not any(e.free_symbols & definitions.keys() for e in outputs):
+            return outputs
+        outputs = [e.xreplace(definitions) for e in outputs]
+    raise RuntimeError("intermediate definitions do not resolve")
+
+
+def composed_leg_dynamics():
+    """(arguments, expressions): leg_dynamics with its weights and intermediates written
+    out, as plain functions of the slider inputs and the robot constants."""
+    weights = leg_weights_kernel()
+    dynamics = leg_dynamics_kernel()
+    definitions = {**dict(dynamics.intermediates), **{sp.Symbol(n, real=True): e for n, e in weights.outputs.items()}}
+    return (*SLIDER_INPUTS, *LEG_CONSTANTS), expand_intermediates(dynamics.outputs.values(), definitions)

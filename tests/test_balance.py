@@ -95,3 +95,24 @@ def test_support_feet_rest_on_the_ground(case):
         down = result.support[leg]
         np.testing.assert_allclose(motion[leg]["foot"][down, 2], -robot.h, atol=1e-12)
         np.testing.assert_allclose(motion[leg]["foot_velocity"][down, 0], -gait.v, rtol=1e-8)
+
+
+def test_friction_split_minimises_motor_power_by_brute_force(case):
+    """Move the friction along the one direction the five equations leave free and
+    scan: the summed squared power of the double-support horizontal motors is least
+    at the solution.  The foot moves k times as fast as its slider (SPEC erratum eq 29)."""
+    robot, _, result, motion, _ = case
+    shifts = np.linspace(-3.0, 3.0, 60001)
+    for i in range(result.t.size):
+        pair = [0, 2] if result.phase[i] <= 1 else [1, 3]
+        legs = np.flatnonzero(result.support[:, i])
+        y = {leg: motion[leg]["foot"][i, 1] for leg in legs}
+        (single,) = [leg for leg in legs if leg not in pair]
+        a, b = pair
+        free = {a: y[b] - y[single], b: y[single] - y[a], single: y[a] - y[b]}  # keeps sum F and sum y F
+        power = 0.0
+        for leg in pair:
+            rate = motion[leg]["slider"][i, 1]
+            thrust = result.F_D[leg, i] - robot.k * free[leg] * shifts
+            power = power + (thrust * rate) ** 2
+        assert abs(shifts[np.argmin(power)]) <= shifts[1] - shifts[0]

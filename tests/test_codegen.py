@@ -15,25 +15,15 @@ from derive.emit import BANNER
 from derive.kernels import KERNEL_MODULES
 from derive.dynamics import leg_terms
 from derive.geometry import LEG_CONSTANTS, SLIDER_INPUTS, to_trig_symbols
-from derive.kernels import _intermediates
+from derive.kernels import _intermediates, composed_leg_dynamics, expand_intermediates
 from quadsym.generated import leg_dynamics, leg_kinematics, leg_weights
 
 ROOT = Path(__file__).resolve().parent.parent
 GENERATED_MODULES = {"leg_kinematics.py": leg_kinematics, "leg_weights.py": leg_weights, "leg_dynamics.py": leg_dynamics}
 
 
-def expanded(outputs, definitions):
-    """Substitute intermediate symbols until the outputs are plain functions of the arguments."""
-    outputs = list(outputs)
-    for _ in range(len(definitions) + 1):
-        if not any(e.free_symbols & definitions.keys() for e in outputs):
-            return outputs
-        outputs = [e.xreplace(definitions) for e in outputs]
-    raise AssertionError("intermediates do not resolve")
-
-
 def expanded_outputs(kernel):
-    return expanded(kernel.outputs.values(), dict(kernel.intermediates))
+    return expand_intermediates(kernel.outputs.values(), dict(kernel.intermediates))
 
 
 def random_arguments(names, rng):
@@ -76,9 +66,12 @@ def test_hoisted_kernels_equal_the_per_element_formulation():
     vectors) against the direct sum over the ten mass elements."""
     intermediates, partial_map = _intermediates()
     direct_terms = leg_terms(partial_map)
-    direct = expanded([to_trig_symbols(e) for e in direct_terms.values()], dict(intermediates))
+    direct = expand_intermediates([to_trig_symbols(e) for e in direct_terms.values()], dict(intermediates))
     arguments = [*SLIDER_INPUTS, *LEG_CONSTANTS]
     reference = sp.lambdify(arguments, direct, "numpy", cse=True)
+    composed_arguments, composed = composed_leg_dynamics()
+    assert list(composed_arguments) == arguments
+    hoisted = sp.lambdify(arguments, composed, "numpy", cse=True)
     names = [str(a) for a in arguments]
     assert list(leg_dynamics.OUTPUTS) == list(direct_terms)
     rng = np.random.default_rng(11)
@@ -90,6 +83,8 @@ def test_hoisted_kernels_equal_the_per_element_formulation():
         leg_dynamics.leg_dynamics(*[values[n] for n in leg_dynamics.ARGUMENTS], weights, out)
         expected = np.array(reference(*[values[n] for n in names]), dtype=float)
         np.testing.assert_allclose(out, expected, rtol=1e-9, atol=1e-10)
+        same_expressions = np.array(hoisted(*[values[n] for n in names]), dtype=float)
+        np.testing.assert_allclose(out, same_expressions, rtol=1e-10, atol=1e-12)
 
 
 def test_generated_files_carry_banner_without_volatile_content():

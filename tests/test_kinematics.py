@@ -85,3 +85,25 @@ def test_generated_positions_equal_independent_geometry(stencil_kinematics, robo
         # the pantograph closes: D = C8 - L1 e(alpha), foot = A + k (D - A)
         np.testing.assert_allclose(points["C8_from_alpha"], points["C8"], atol=1e-13)
         np.testing.assert_allclose(points["C5"], points["A"] + robot.k * (points["D"] - points["A"]), atol=1e-13)
+
+
+def test_angle_rates_match_the_printed_equations(stencil_kinematics, robot):
+    """Cross-check against the paper's eqs 1.2, 1.3, 3.2, 3.3, 3.5 and 3.6 (printed correctly)."""
+    kin, states = stencil_kinematics
+    L1 = robot.L1
+    for leg in range(4):
+        x, xd, xdd, z, zd, zdd = (states[:, 2, leg, k] for k in range(6))
+        a, b, p = (kin[name][leg, :, 2] for name in ("alpha", "beta", "phi"))
+        ad, bd, pd = (kin[name][leg, :, 2] for name in ("alphad", "betad", "phid"))
+        dx, dy = x - robot.x_A[leg], robot.y_D[leg] - robot.y_A[leg]
+        rho2 = dx**2 + dy**2
+        np.testing.assert_allclose(pd, -xd * dy / rho2, atol=1e-14)
+        np.testing.assert_allclose(kin["phidd"][leg, :, 2], -xdd * dy / rho2 + 2 * dx * dy * xd**2 / rho2**2, atol=1e-13)
+        sine = L1 * np.sin(b - a)
+        np.testing.assert_allclose(ad, -(xd * np.cos(p) * np.sin(b) - zd * np.cos(b)) / sine, atol=1e-13)
+        np.testing.assert_allclose(bd, -(xd * np.cos(p) * np.sin(a) - zd * np.cos(a)) / sine, atol=1e-13)
+        drive = xdd * np.cos(p) - xd * pd * np.sin(p)
+        alpha_dd = -(L1 * (bd**2 - ad**2 * np.cos(b - a)) + drive * np.sin(b) - zdd * np.cos(b)) / sine
+        beta_dd = -(L1 * (bd**2 * np.cos(b - a) - ad**2) + drive * np.sin(a) - zdd * np.cos(a)) / sine
+        np.testing.assert_allclose(kin["alphadd"][leg, :, 2], alpha_dd, atol=1e-12)
+        np.testing.assert_allclose(kin["betadd"][leg, :, 2], beta_dd, atol=1e-12)

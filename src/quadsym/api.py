@@ -81,8 +81,8 @@ def solve(robot: Robot, gait: Gait, t) -> Result:
     check_reachable(robot, plan)
 
     n = times.shape[0]
-    outputs = [np.empty((n, 4)) for _ in range(4)]
-    support = np.empty((n, 4), dtype=np.bool_)
+    outputs = [np.empty((4, n)) for _ in range(4)]
+    support = np.empty((4, n), dtype=np.bool_)
     phase = np.empty(n, dtype=np.int64)
     status = np.empty(n, dtype=np.int64)
     solver.resolve_grid(
@@ -90,14 +90,10 @@ def solve(robot: Robot, gait: Gait, t) -> Result:
         *outputs, support, phase, status, 8 * numba.get_num_threads(),
     )  # fmt: skip
     _raise_on_status(status, times, support, robot, plan)
-    normal, friction, thrust_x, thrust_z = (np.ascontiguousarray(a.T) for a in outputs)
-    for name, values in (("N", normal), ("F", friction), ("F_D", thrust_x), ("F_A", thrust_z)):
-        if not np.all(np.isfinite(values)):
-            bad = int(np.argmax(~np.all(np.isfinite(values), axis=0)))
-            raise ValueError(f"{name} is not finite at t = {times[bad]:.6g} s; check the robot parameters")
+    normal, friction, thrust_x, thrust_z = outputs
     return Result(
-        t=times, N=normal, F=friction, F_D=thrust_x, F_A=thrust_z, support=np.ascontiguousarray(support.T),
-        phase=phase, T=plan.T, robot=robot, gait=gait,
+        t=times, N=normal, F=friction, F_D=thrust_x, F_A=thrust_z, support=support, phase=phase, T=plan.T,
+        robot=robot, gait=gait,
     )  # fmt: skip
 
 
@@ -108,7 +104,9 @@ def _raise_on_status(status, times, support, robot, plan):
     i = int(bad[0])
     if status[i] in (solver.UNREACHABLE, solver.NO_LEG_PLANE):
         check_reachable(robot, plan, times[i : i + 1])  # raises with the leg and the numbers
-    legs = ", ".join(LEGS[j] for j in range(4) if support[i, j])
+    legs = ", ".join(LEGS[j] for j in range(4) if support[j, i])
+    if status[i] == solver.NOT_FINITE:
+        raise ValueError(f"the forces are not finite at t = {times[i]:.6g} s; check the robot parameters")
     if status[i] == solver.DEGENERATE_SUPPORT:
         raise ValueError(
             f"support feet {legs} are collinear at t = {times[i]:.6g} s: the normal forces are not determined"

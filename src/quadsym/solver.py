@@ -14,6 +14,8 @@ At every time point:
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
@@ -28,6 +30,7 @@ DEGENERATE_SUPPORT = 1  # support triangle collinear: normal forces not determin
 CRITERION_SINGULAR = 2  # the criterion does not fix the friction split
 UNREACHABLE = 3  # |AD| >= 2 L1 for some leg
 NO_LEG_PLANE = 4  # rho = 0 for some leg: phi undefined
+NOT_FINITE = 5  # a result is NaN or infinite
 
 
 @kernel
@@ -48,19 +51,20 @@ def _resolve_point(
     a_C: float,
     state: np.ndarray,
     terms: np.ndarray,
+    i: int,
     support: np.ndarray,
     normal: np.ndarray,
     friction: np.ndarray,
     thrust_x: np.ndarray,
     thrust_z: np.ndarray,
 ) -> int:
-    """Solve one time point; write per-leg results, return phase * 16 + status."""
+    """Solve time point i; write column i of the (4, n) outputs, return phase * 16 + status."""
     phase, since = phase_of(t, T)
     status = OK
     rate_a = 0.0
     rate_b = 0.0
     for leg in range(4):
-        support[leg] = slider_state(
+        support[leg, i] = slider_state(
             leg, phase, since, T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end, SWING_PHASE, state
         )
         c = leg_geometry[leg]
@@ -94,7 +98,7 @@ def _resolve_point(
     # Support legs: the double-support pair a, b and the single leg c on the other side.
     a = DOUBLE_SUPPORT_FIRST[phase]
     b = a + 2
-    single = 1 - a if support[1 - a] else 3 - a
+    single = 1 - a if support[1 - a, i] else 3 - a
     xa, ya = terms[a, dyn.FOOT_X], terms[a, dyn.FOOT_Y]
     xb, yb = terms[b, dyn.FOOT_X], terms[b, dyn.FOOT_Y]
     xc, yc = terms[single, dyn.FOOT_X], terms[single, dyn.FOOT_Y]
@@ -148,26 +152,25 @@ def _resolve_point(
         denominator = 1.0
     step = -(weight_a * value_a * slope_a + weight_b * value_b * slope_b) / denominator
 
+    finite = True
     for leg in range(4):
-        normal[leg] = 0.0
-        friction[leg] = 0.0
-    normal[a] = n_a
-    normal[b] = n_b
-    normal[single] = n_c
-    friction[a] = f_a + step * null_a
-    friction[b] = f_b + step * null_b
-    friction[single] = f_c + step * null_c
-    for leg in range(4):
-        thrust_x[leg] = (
-            -terms[leg, dyn.Q_X]
-            - friction[leg] * terms[leg, dyn.FOOT_VX_PER_XD]
-            - normal[leg] * terms[leg, dyn.FOOT_VZ_PER_XD]
-        )
-        thrust_z[leg] = (
-            -terms[leg, dyn.Q_Z]
-            - friction[leg] * terms[leg, dyn.FOOT_VX_PER_ZD]
-            - normal[leg] * terms[leg, dyn.FOOT_VZ_PER_ZD]
-        )
+        if leg == a:
+            n_leg, f_leg = n_a, f_a + step * null_a
+        elif leg == b:
+            n_leg, f_leg = n_b, f_b + step * null_b
+        elif leg == single:
+            n_leg, f_leg = n_c, f_c + step * null_c
+        else:
+            n_leg, f_leg = 0.0, 0.0
+        t_x = -terms[leg, dyn.Q_X] - f_leg * terms[leg, dyn.FOOT_VX_PER_XD] - n_leg * terms[leg, dyn.FOOT_VZ_PER_XD]
+        t_z = -terms[leg, dyn.Q_Z] - f_leg * terms[leg, dyn.FOOT_VX_PER_ZD] - n_leg * terms[leg, dyn.FOOT_VZ_PER_ZD]
+        normal[leg, i] = n_leg
+        friction[leg, i] = f_leg
+        thrust_x[leg, i] = t_x
+        thrust_z[leg, i] = t_z
+        finite = finite and math.isfinite(n_leg + f_leg + t_x + t_z)
+    if not finite and status == OK:
+        status = NOT_FINITE
     return phase * 16 + status
 
 
@@ -196,7 +199,7 @@ def resolve_grid(
     status: np.ndarray,
     chunks: int,
 ) -> None:
-    """Solve every time point; outputs are (n, 4) arrays, rows per time point.
+    """Solve every time point; outputs are (4, n) arrays, a row per leg.
 
     The grid is cut into ``chunks`` contiguous pieces run in parallel.
     """
@@ -212,7 +215,7 @@ def resolve_grid(
             packed = _resolve_point(
                 t[i], T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end, leg_geometry, leg_weights,
                 body_mass, g, a_C, state, terms,
-                support[i], normal[i], friction[i], thrust_x[i], thrust_z[i],
+                i, support, normal, friction, thrust_x, thrust_z,
             )  # fmt: skip
             phase[i] = packed // 16
             status[i] = packed % 16
