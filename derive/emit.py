@@ -183,8 +183,45 @@ def render_kernel(kernel: Kernel) -> str:
     )
 
 
-def render_module(module_doc: str, kernel: Kernel) -> str:
-    """One generated module holding one kernel and its output index constants."""
+def render_block_kernel(kernel: Kernel, inputs: tuple[sp.Symbol, ...]) -> str:
+    """The same kernel looped over a block of points, written for SIMD.
+
+    ``inputs`` (leading scalar arguments) become the rows of one (len(inputs), n)
+    array; the other scalars and the array arguments stay per call.  The loop
+    body is straight-line code, so LLVM vectorizes it across points.
+    """
+    element_names = {symbol: f"{name}_{index}" for name, elements in kernel.array_arguments.items()
+                     for index, symbol in enumerate(elements)}  # fmt: skip
+    printer = KernelPrinter(element_names, fully_qualified_modules=True, standard="python3")
+    fixed = [symbol for symbol in kernel.arguments if symbol not in inputs]
+    arguments = ", ".join(
+        ["points: np.ndarray"]
+        + [f"{symbol}: float" for symbol in fixed]
+        + [f"{name}: np.ndarray" for name in kernel.array_arguments]
+        + ["out: np.ndarray"]
+    )
+    doc = (
+        f"{kernel.summary.rstrip('.')}, over a block of points.\n\n"
+        f"points: float64 array (len(POINT_INPUTS), n), rows {', '.join(str(s) for s in inputs)}.\n"
+        f"out: float64 array (N_OUTPUTS, n), rows as in {kernel.name}.  Other arguments as in {kernel.name}."
+    ).replace("\n", "\n    ")
+    body = [f'    """{doc}\n    """']
+    for name, elements in kernel.array_arguments.items():
+        body += [f"    {name}_{index} = {name}[{index}]" for index in range(len(elements))]
+    body += [f"    {symbol}_row = points[{index}]" for index, symbol in enumerate(inputs)]
+    body += [f"    out_{index} = out[{index}]" for index in range(len(kernel.output_exprs))]
+    body.append("    for point in range(points.shape[1]):")
+    body += [f"        {symbol} = {symbol}_row[point]" for symbol in inputs]
+    for symbol, expr in kernel.assignments:
+        body.append(f"        {symbol} = {printer.doprint(expr)}")
+    for index, expr in enumerate(kernel.output_exprs):
+        body.append(f"        out_{index}[point] = {printer.doprint(expr)}")
+    return "\n".join(["@block_kernel", f"def {kernel.name}_block({arguments}) -> None:", *body])
+
+
+def render_module(module_doc: str, kernel: Kernel, block_inputs: tuple = ()) -> str:
+    """One generated module: a kernel, its output index constants and, when
+    ``block_inputs`` is given, its block (SIMD) variant."""
     kernel.lower()
     names = list(kernel.outputs)
     index_lines = [f"{name.upper()} = {index}" for index, name in enumerate(names)]
@@ -197,7 +234,7 @@ def render_module(module_doc: str, kernel: Kernel) -> str:
             "",
             "import numpy as np",
             "",
-            "from quadsym._jit import kernel",
+            "from quadsym._jit import block_kernel, kernel" if block_inputs else "from quadsym._jit import kernel",
             "",
             "ARGUMENTS = (",
             *[f'    "{symbol}",' for symbol in kernel.arguments],
@@ -206,6 +243,7 @@ def render_module(module_doc: str, kernel: Kernel) -> str:
             *[f'    "{name}",' for name in names],
             ")",
             f"N_OUTPUTS = {len(names)}",
+            *([f"POINT_INPUTS = ({', '.join(repr(str(s)) for s in block_inputs)})"] if block_inputs else []),
             "",
             "# Output indices.",
             *index_lines,
@@ -213,6 +251,7 @@ def render_module(module_doc: str, kernel: Kernel) -> str:
             "",
             render_kernel(kernel),
             "",
+            *(["", render_block_kernel(kernel, block_inputs), ""] if block_inputs else []),
         ]
     )
     return text

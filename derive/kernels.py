@@ -127,11 +127,11 @@ def leg_dynamics_kernel() -> Kernel:
     )
 
 
-# file name -> (module docstring, kernel factory)
+# file name -> (module docstring, kernel factory, inputs of the block variant)
 KERNEL_MODULES = {
-    "leg_kinematics.py": ("Leg kinematics kernel.", leg_kinematics_kernel),
-    "leg_weights.py": ("Robot-only weights of the leg dynamics kernel.", leg_weights_kernel),
-    "leg_dynamics.py": ("Leg d'Alembert and Jourdain kernel.", leg_dynamics_kernel),
+    "leg_kinematics.py": ("Leg kinematics kernel.", leg_kinematics_kernel, ()),
+    "leg_weights.py": ("Robot-only weights of the leg dynamics kernel.", leg_weights_kernel, ()),
+    "leg_dynamics.py": ("Leg d'Alembert and Jourdain kernel.", leg_dynamics_kernel, SLIDER_INPUTS),
 }
 
 

@@ -39,7 +39,7 @@ def random_arguments(names, rng):
 
 @pytest.fixture(scope="module")
 def kernels():
-    return {name: factory() for name, (_, factory) in KERNEL_MODULES.items()}
+    return {name: factory() for name, (_, factory, _) in KERNEL_MODULES.items()}
 
 
 @pytest.mark.parametrize("filename", list(KERNEL_MODULES))

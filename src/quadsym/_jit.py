@@ -2,7 +2,13 @@
 
 from __future__ import annotations
 
+import llvmlite.binding
 import numba
+
+# The block kernels store to ~17 output rows per point; LLVM's loop vectorizer
+# gives up beyond a small number of runtime alias checks unless allowed more.
+# The checks keep the vector code correct; this only lets LLVM use it.
+llvmlite.binding.set_option("quadsym", "-vectorize-memory-check-threshold=100000")
 
 # error_model="numpy": division by zero gives inf/nan instead of raising, so the
 # kernels carry no per-division checks.  Inputs are validated before any kernel
@@ -23,3 +29,8 @@ def kernel(function):
 def parallel_kernel(function):
     """Grid loop over time points with prange."""
     return numba.njit(parallel=True, **_OPTIONS)(function)
+
+
+def block_kernel(function):
+    """Loop over a block of points with a straight-line body: LLVM vectorizes it."""
+    return numba.njit(**_OPTIONS)(function)

@@ -83,8 +83,8 @@ def solve(robot: Robot, gait: Gait, t) -> Result:
     n = times.shape[0]
     outputs = [np.empty((4, n)) for _ in range(4)]
     support = np.empty((4, n), dtype=np.bool_)
-    phase = np.empty(n, dtype=np.int64)
-    status = np.empty(n, dtype=np.int64)
+    phase = np.empty(n, dtype=np.int8)
+    status = np.empty(n, dtype=np.int8)
     solver.resolve_grid(
         times, *schedule_arguments(plan), leg_geometry(robot), leg_weights(robot), robot.m, robot.g, 0.0,
         *outputs, support, phase, status, 8 * numba.get_num_threads(),

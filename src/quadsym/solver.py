@@ -33,54 +33,39 @@ NO_LEG_PLANE = 4  # rho = 0 for some leg: phi undefined
 NOT_FINITE = 5  # a result is NaN or infinite
 
 
+# Time points per block: the leg kernels run vectorized over a block.
+BLOCK = 128
+
+
 @kernel
 def _resolve_point(
-    t: float,
-    T: float,
-    l: float,
-    support_rate: float,
-    z0: float,
-    swing_lambda: float,
-    septic: bool,
-    coefficients: np.ndarray,
-    rear_end: np.ndarray,
+    j: int,
+    i: int,
+    phase: int,
+    points: np.ndarray,
+    terms: np.ndarray,
     leg_geometry: np.ndarray,
-    leg_weights: np.ndarray,
     body_mass: float,
     g: float,
     a_C: float,
-    state: np.ndarray,
-    terms: np.ndarray,
-    i: int,
     support: np.ndarray,
     normal: np.ndarray,
     friction: np.ndarray,
     thrust_x: np.ndarray,
     thrust_z: np.ndarray,
 ) -> int:
-    """Solve time point i; write column i of the (4, n) outputs, return phase * 16 + status."""
-    phase, since = phase_of(t, T)
+    """Forces at point j of the block (time index i); returns the status code.
+
+    points: slider states (4, 6, BLOCK); terms: leg_dynamics outputs (4, N_OUTPUTS, BLOCK).
+    """
     status = OK
-    rate_a = 0.0
-    rate_b = 0.0
     for leg in range(4):
-        support[leg, i] = slider_state(
-            leg, phase, since, T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end, SWING_PHASE, state
-        )
         c = leg_geometry[leg]
-        rho_squared = (state[0] - c[0]) ** 2 + (c[2] - c[1]) ** 2
-        if rho_squared + (state[3] - c[3]) ** 2 >= 4.0 * c[4] * c[4]:
+        rho_squared = (points[leg, 0, j] - c[0]) ** 2 + (c[2] - c[1]) ** 2
+        if rho_squared + (points[leg, 3, j] - c[3]) ** 2 >= 4.0 * c[4] * c[4]:
             status = UNREACHABLE
         elif rho_squared == 0.0:
             status = NO_LEG_PLANE
-        if leg == DOUBLE_SUPPORT_FIRST[phase]:
-            rate_a = state[1]
-        elif leg == DOUBLE_SUPPORT_FIRST[phase] + 2:
-            rate_b = state[1]
-        dyn.leg_dynamics(
-            state[0], state[1], state[2], state[3], state[4], state[5], c[0], c[1], c[2], c[3], c[4],
-            leg_weights[leg], terms[leg],
-        )  # fmt: skip
 
     # Resultants of body and legs (inertia plus gravity) and their moments about C.
     force_x = -body_mass * a_C
@@ -89,23 +74,23 @@ def _resolve_point(
     moment_y = 0.0
     moment_z = 0.0
     for leg in range(4):
-        force_x += terms[leg, dyn.FORCE_X]
-        force_z += terms[leg, dyn.FORCE_Z]
-        moment_x += terms[leg, dyn.MOMENT_X]
-        moment_y += terms[leg, dyn.MOMENT_Y]
-        moment_z += terms[leg, dyn.MOMENT_Z]
+        force_x += terms[leg, dyn.FORCE_X, j]
+        force_z += terms[leg, dyn.FORCE_Z, j]
+        moment_x += terms[leg, dyn.MOMENT_X, j]
+        moment_y += terms[leg, dyn.MOMENT_Y, j]
+        moment_z += terms[leg, dyn.MOMENT_Z, j]
 
-    # Support legs: the double-support pair a, b and the single leg c on the other side.
+    # Support legs: the double-support pair a, b and the single leg on the other side.
     a = DOUBLE_SUPPORT_FIRST[phase]
     b = a + 2
     single = 1 - a if support[1 - a, i] else 3 - a
-    xa, ya = terms[a, dyn.FOOT_X], terms[a, dyn.FOOT_Y]
-    xb, yb = terms[b, dyn.FOOT_X], terms[b, dyn.FOOT_Y]
-    xc, yc = terms[single, dyn.FOOT_X], terms[single, dyn.FOOT_Y]
+    xa, ya = terms[a, dyn.FOOT_X, j], terms[a, dyn.FOOT_Y, j]
+    xb, yb = terms[b, dyn.FOOT_X, j], terms[b, dyn.FOOT_Y, j]
+    xc, yc = terms[single, dyn.FOOT_X, j], terms[single, dyn.FOOT_Y, j]
     # All support feet stand on the ground plane, so sum z F = z_ground sum F and the
     # normal forces decouple from the friction:
     #   sum N = -R_z,  sum y N = -M_x,  sum x N = M_y - z_ground R_x.
-    z_ground = (terms[a, dyn.FOOT_Z] + terms[b, dyn.FOOT_Z] + terms[single, dyn.FOOT_Z]) / 3.0
+    z_ground = (terms[a, dyn.FOOT_Z, j] + terms[b, dyn.FOOT_Z, j] + terms[single, dyn.FOOT_Z, j]) / 3.0
     total_n = -force_z
     moment_n_y = -moment_x
     moment_n_x = moment_y - z_ground * force_x
@@ -139,12 +124,12 @@ def _resolve_point(
     null_c = ya - yb
 
     # Minimise (F_D,a xd_a)^2 + (F_D,b xd_b)^2 along the free direction.
-    value_a = -terms[a, dyn.Q_X] - terms[a, dyn.FOOT_VX_PER_XD] * f_a - terms[a, dyn.FOOT_VZ_PER_XD] * n_a
-    value_b = -terms[b, dyn.Q_X] - terms[b, dyn.FOOT_VX_PER_XD] * f_b - terms[b, dyn.FOOT_VZ_PER_XD] * n_b
-    slope_a = -terms[a, dyn.FOOT_VX_PER_XD] * null_a
-    slope_b = -terms[b, dyn.FOOT_VX_PER_XD] * null_b
-    weight_a = rate_a * rate_a
-    weight_b = rate_b * rate_b
+    value_a = -terms[a, dyn.Q_X, j] - terms[a, dyn.FOOT_VX_PER_XD, j] * f_a - terms[a, dyn.FOOT_VZ_PER_XD, j] * n_a
+    value_b = -terms[b, dyn.Q_X, j] - terms[b, dyn.FOOT_VX_PER_XD, j] * f_b - terms[b, dyn.FOOT_VZ_PER_XD, j] * n_b
+    slope_a = -terms[a, dyn.FOOT_VX_PER_XD, j] * null_a
+    slope_b = -terms[b, dyn.FOOT_VX_PER_XD, j] * null_b
+    weight_a = points[a, 1, j] ** 2
+    weight_b = points[b, 1, j] ** 2
     denominator = weight_a * slope_a * slope_a + weight_b * slope_b * slope_b
     if not denominator > 0.0:
         if status == OK:
@@ -162,8 +147,10 @@ def _resolve_point(
             n_leg, f_leg = n_c, f_c + step * null_c
         else:
             n_leg, f_leg = 0.0, 0.0
-        t_x = -terms[leg, dyn.Q_X] - f_leg * terms[leg, dyn.FOOT_VX_PER_XD] - n_leg * terms[leg, dyn.FOOT_VZ_PER_XD]
-        t_z = -terms[leg, dyn.Q_Z] - f_leg * terms[leg, dyn.FOOT_VX_PER_ZD] - n_leg * terms[leg, dyn.FOOT_VZ_PER_ZD]
+        per_xd_f, per_xd_n = terms[leg, dyn.FOOT_VX_PER_XD, j], terms[leg, dyn.FOOT_VZ_PER_XD, j]
+        per_zd_f, per_zd_n = terms[leg, dyn.FOOT_VX_PER_ZD, j], terms[leg, dyn.FOOT_VZ_PER_ZD, j]
+        t_x = -terms[leg, dyn.Q_X, j] - f_leg * per_xd_f - n_leg * per_xd_n
+        t_z = -terms[leg, dyn.Q_Z, j] - f_leg * per_zd_f - n_leg * per_zd_n
         normal[leg, i] = n_leg
         friction[leg, i] = f_leg
         thrust_x[leg, i] = t_x
@@ -171,7 +158,7 @@ def _resolve_point(
         finite = finite and math.isfinite(n_leg + f_leg + t_x + t_z)
     if not finite and status == OK:
         status = NOT_FINITE
-    return phase * 16 + status
+    return status
 
 
 @parallel_kernel
@@ -201,21 +188,34 @@ def resolve_grid(
 ) -> None:
     """Solve every time point; outputs are (4, n) arrays, a row per leg.
 
-    The grid is cut into ``chunks`` contiguous pieces run in parallel.
+    The grid is cut into ``chunks`` contiguous pieces run in parallel; each
+    piece goes in blocks of BLOCK points: slider states, then the four leg
+    kernels vectorized over the block, then the per-point force solution.
     """
     n = t.shape[0]
     chunks = max(1, min(n, chunks))
     for chunk in numba.prange(chunks):
-        # Workspaces allocated once per chunk, not per time point.
-        state = np.empty(6)
-        terms = np.empty((4, dyn.N_OUTPUTS))
+        points = np.empty((4, 6, BLOCK))
+        terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
         start = chunk * n // chunks
         stop = (chunk + 1) * n // chunks
-        for i in range(start, stop):
-            packed = _resolve_point(
-                t[i], T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end, leg_geometry, leg_weights,
-                body_mass, g, a_C, state, terms,
-                i, support, normal, friction, thrust_x, thrust_z,
-            )  # fmt: skip
-            phase[i] = packed // 16
-            status[i] = packed % 16
+        for block_start in range(start, stop, BLOCK):
+            size = min(BLOCK, stop - block_start)
+            for j in range(BLOCK):
+                i = block_start + min(j, size - 1)  # pad the last block with its last point
+                p, since = phase_of(t[i], T)
+                phase[i] = p
+                for leg in range(4):
+                    support[leg, i] = slider_state(
+                        leg, p, since, T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end,
+                        SWING_PHASE, points[leg, :, j],
+                    )  # fmt: skip
+            for leg in range(4):
+                c = leg_geometry[leg]
+                dyn.leg_dynamics_block(points[leg], c[0], c[1], c[2], c[3], c[4], leg_weights[leg], terms[leg])
+            for j in range(size):
+                i = block_start + j
+                status[i] = _resolve_point(
+                    j, i, phase[i], points, terms, leg_geometry, body_mass, g, a_C, support, normal, friction,
+                    thrust_x, thrust_z,
+                )  # fmt: skip
