@@ -81,20 +81,32 @@ def solve(robot: Robot, gait: Gait, t) -> Result:
     check_reachable(robot, plan)
 
     n = times.shape[0]
-    outputs = [np.empty((4, n)) for _ in range(4)]
-    support = np.empty((4, n), dtype=np.bool_)
     phase = np.empty(n, dtype=np.int8)
-    status = np.empty(n, dtype=np.int8)
-    solver.resolve_grid(
-        times, *schedule_arguments(plan), leg_geometry(robot), leg_weights(robot), robot.m, robot.g, 0.0,
-        *outputs, support, phase, status, 8 * numba.get_num_threads(),
-    )  # fmt: skip
+    since = np.empty(n)
+    solver.phase_grid(times, plan.T, phase, since)
+    outputs, support, status = resolve(robot, plan, phase, since)
     _raise_on_status(status, times, support, robot, plan)
     normal, friction, thrust_x, thrust_z = outputs
     return Result(
         t=times, N=normal, F=friction, F_D=thrust_x, F_A=thrust_z, support=support, phase=phase, T=plan.T,
         robot=robot, gait=gait,
     )  # fmt: skip
+
+
+def resolve(robot: Robot, plan, phase: np.ndarray, since: np.ndarray):
+    """Run the numba solver at points given as (phase index, time since phase start).
+
+    Returns ([N, F, F_D, F_A] each (4, n), support (4, n), status (n,)).
+    """
+    n = phase.shape[0]
+    outputs = [np.empty((4, n)) for _ in range(4)]
+    support = np.empty((4, n), dtype=np.bool_)
+    status = np.empty(n, dtype=np.int8)
+    solver.resolve_grid(
+        phase, since, *schedule_arguments(plan), leg_geometry(robot), leg_weights(robot), robot.m, robot.g, 0.0,
+        *outputs, support, status, 8 * numba.get_num_threads(),
+    )  # fmt: skip
+    return outputs, support, status
 
 
 def _raise_on_status(status, times, support, robot, plan):

@@ -162,8 +162,16 @@ def _resolve_point(
 
 
 @parallel_kernel
+def phase_grid(t: np.ndarray, T: float, phase: np.ndarray, since: np.ndarray) -> None:
+    """Phase index and time since the phase started, for every time point."""
+    for i in numba.prange(t.shape[0]):
+        phase[i], since[i] = phase_of(t[i], T)
+
+
+@parallel_kernel
 def resolve_grid(
-    t: np.ndarray,
+    phase: np.ndarray,
+    since: np.ndarray,
     T: float,
     l: float,
     support_rate: float,
@@ -182,17 +190,17 @@ def resolve_grid(
     thrust_x: np.ndarray,
     thrust_z: np.ndarray,
     support: np.ndarray,
-    phase: np.ndarray,
     status: np.ndarray,
     chunks: int,
 ) -> None:
-    """Solve every time point; outputs are (4, n) arrays, a row per leg.
+    """Solve every point, given as (phase index, time since the phase started);
+    outputs are (4, n) arrays, a row per leg.
 
     The grid is cut into ``chunks`` contiguous pieces run in parallel; each
     piece goes in blocks of BLOCK points: slider states, then the four leg
     kernels vectorized over the block, then the per-point force solution.
     """
-    n = t.shape[0]
+    n = phase.shape[0]
     chunks = max(1, min(n, chunks))
     for chunk in numba.prange(chunks):
         points = np.empty((4, 6, BLOCK))
@@ -203,11 +211,9 @@ def resolve_grid(
             size = min(BLOCK, stop - block_start)
             for j in range(BLOCK):
                 i = block_start + min(j, size - 1)  # pad the last block with its last point
-                p, since = phase_of(t[i], T)
-                phase[i] = p
                 for leg in range(4):
                     support[leg, i] = slider_state(
-                        leg, p, since, T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end,
+                        leg, phase[i], since[i], T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end,
                         SWING_PHASE, points[leg, :, j],
                     )  # fmt: skip
             for leg in range(4):
