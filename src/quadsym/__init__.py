@@ -7,8 +7,9 @@
 """
 
 from .api import Result, solve
+from .limit import LimitSpeed, limit_speed
 from .gait import Gait
 from .robot import LEGS, Robot
 
-__all__ = ["Gait", "LEGS", "Result", "Robot", "solve"]
+__all__ = ["Gait", "LEGS", "LimitSpeed", "Result", "Robot", "limit_speed", "solve"]
 __version__ = "0.1.0"

@@ -16,6 +16,10 @@ from .robot import LEGS, Robot
 from .validation import as_time_grid, check_reachable
 
 
+# Small grids use fewer parallel chunks: each chunk costs a thread hand-off.
+POINTS_PER_CHUNK = 256
+
+
 @dataclass(frozen=True)
 class Result:
     """Forces over a time grid.  Arrays have shape (4, len(t)), rows B1..B4, in N.
@@ -93,19 +97,20 @@ def solve(robot: Robot, gait: Gait, t) -> Result:
     )  # fmt: skip
 
 
-def resolve(robot: Robot, plan, phase: np.ndarray, since: np.ndarray):
+def resolve(robot: Robot, plan, phase: np.ndarray, since: np.ndarray, geometry=None, weights=None):
     """Run the numba solver at points given as (phase index, time since phase start).
 
     Returns ([N, F, F_D, F_A] each (4, n), support (4, n), status (n,)).
+    ``geometry`` and ``weights`` may be passed precomputed for the robot.
     """
+    geometry = leg_geometry(robot) if geometry is None else geometry
+    weights = leg_weights(robot) if weights is None else weights
     n = phase.shape[0]
     outputs = [np.empty((4, n)) for _ in range(4)]
     support = np.empty((4, n), dtype=np.bool_)
     status = np.empty(n, dtype=np.int8)
-    solver.resolve_grid(
-        phase, since, *schedule_arguments(plan), leg_geometry(robot), leg_weights(robot), robot.m, robot.g, 0.0,
-        *outputs, support, status, 8 * numba.get_num_threads(),
-    )  # fmt: skip
+    arguments = (phase, since, *schedule_arguments(plan), geometry, weights, robot.m, robot.g, 0.0, *outputs, support, status)
+    solver.resolve_grid(*arguments, max(1, min(8 * numba.get_num_threads(), n // POINTS_PER_CHUNK)))
     return outputs, support, status
 
 

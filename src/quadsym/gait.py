@@ -98,23 +98,26 @@ def swing_x_coefficients(T, l, rate_start, rate_end, acc_start, acc_end) -> np.n
     acceleration match the support legs' at both ends.
     """
     w = math.pi / (2.0 * T)
+    # Rows are d, d', d'' at s = 0 and s = T; the r-th derivative carries w^r.
+    scale = np.array([1.0, w, w * w, 1.0, w, w * w])[:, None]
+    rhs = np.array([0.0, rate_start, acc_start, l, rate_end, acc_end])
+    return np.linalg.solve(_BOUNDARY_BASIS * scale, rhs)
+
+
+def _boundary_basis() -> np.ndarray:
+    """The eq-13 matrix at w = 1: d^r/dx^r of sin(n x), cos(n x) at x = 0 and x = pi/2."""
     rows = []
-    for s in (0.0, T):
+    for x in (0.0, math.pi / 2.0):
         for derivative in range(3):
             row = []
             for n in (1, 2, 3):
-                row += [_trig_derivative(math.sin, n * w, s, derivative), _trig_derivative(math.cos, n * w, s, derivative)]
+                shift = derivative * math.pi / 2.0  # d/dx sin(n x) = n sin(n x + pi/2)
+                row += [n**derivative * math.sin(n * x + shift), n**derivative * math.cos(n * x + shift)]
             rows.append(row)
-    matrix = np.array(rows)
-    rhs = np.array([0.0, rate_start, acc_start, l, rate_end, acc_end])
-    return np.linalg.solve(matrix, rhs)
+    return np.array(rows)
 
 
-def _trig_derivative(func, frequency, s, derivative):
-    """d^n/ds^n of sin or cos(frequency s)."""
-    shift = derivative * math.pi / 2.0  # d/ds sin(ws) = w sin(ws + pi/2)
-    base = math.sin if func is math.sin else math.cos
-    return frequency**derivative * base(frequency * s + shift)
+_BOUNDARY_BASIS = _boundary_basis()
 
 
 @kernel

@@ -168,6 +168,56 @@ def phase_grid(t: np.ndarray, T: float, phase: np.ndarray, since: np.ndarray) ->
         phase[i], since[i] = phase_of(t[i], T)
 
 
+@kernel
+def _resolve_range(
+    start: int,
+    stop: int,
+    phase: np.ndarray,
+    since: np.ndarray,
+    T: float,
+    l: float,
+    support_rate: float,
+    z0: float,
+    swing_lambda: float,
+    septic: bool,
+    coefficients: np.ndarray,
+    rear_end: np.ndarray,
+    leg_geometry: np.ndarray,
+    leg_weights: np.ndarray,
+    body_mass: float,
+    g: float,
+    a_C: float,
+    normal: np.ndarray,
+    friction: np.ndarray,
+    thrust_x: np.ndarray,
+    thrust_z: np.ndarray,
+    support: np.ndarray,
+    status: np.ndarray,
+) -> None:
+    """Points start..stop-1 in blocks of BLOCK: slider states, then the four leg
+    kernels vectorized over the block, then the per-point force solution."""
+    points = np.empty((4, 6, BLOCK))
+    terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
+    for block_start in range(start, stop, BLOCK):
+        size = min(BLOCK, stop - block_start)
+        for j in range(BLOCK):
+            i = block_start + min(j, size - 1)  # pad the last block with its last point
+            for leg in range(4):
+                support[leg, i] = slider_state(
+                    leg, phase[i], since[i], T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end,
+                    SWING_PHASE, points[leg, :, j],
+                )  # fmt: skip
+        for leg in range(4):
+            c = leg_geometry[leg]
+            dyn.leg_dynamics_block(points[leg], c[0], c[1], c[2], c[3], c[4], leg_weights[leg], terms[leg])
+        for j in range(size):
+            i = block_start + j
+            status[i] = _resolve_point(
+                j, i, phase[i], points, terms, leg_geometry, body_mass, g, a_C, support, normal, friction,
+                thrust_x, thrust_z,
+            )  # fmt: skip
+
+
 @parallel_kernel
 def resolve_grid(
     phase: np.ndarray,
@@ -194,34 +244,13 @@ def resolve_grid(
     chunks: int,
 ) -> None:
     """Solve every point, given as (phase index, time since the phase started);
-    outputs are (4, n) arrays, a row per leg.
-
-    The grid is cut into ``chunks`` contiguous pieces run in parallel; each
-    piece goes in blocks of BLOCK points: slider states, then the four leg
-    kernels vectorized over the block, then the per-point force solution.
-    """
+    outputs are (4, n) arrays, a row per leg.  ``chunks`` contiguous pieces run
+    in parallel."""
     n = phase.shape[0]
     chunks = max(1, min(n, chunks))
     for chunk in numba.prange(chunks):
-        points = np.empty((4, 6, BLOCK))
-        terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
-        start = chunk * n // chunks
-        stop = (chunk + 1) * n // chunks
-        for block_start in range(start, stop, BLOCK):
-            size = min(BLOCK, stop - block_start)
-            for j in range(BLOCK):
-                i = block_start + min(j, size - 1)  # pad the last block with its last point
-                for leg in range(4):
-                    support[leg, i] = slider_state(
-                        leg, phase[i], since[i], T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end,
-                        SWING_PHASE, points[leg, :, j],
-                    )  # fmt: skip
-            for leg in range(4):
-                c = leg_geometry[leg]
-                dyn.leg_dynamics_block(points[leg], c[0], c[1], c[2], c[3], c[4], leg_weights[leg], terms[leg])
-            for j in range(size):
-                i = block_start + j
-                status[i] = _resolve_point(
-                    j, i, phase[i], points, terms, leg_geometry, body_mass, g, a_C, support, normal, friction,
-                    thrust_x, thrust_z,
-                )  # fmt: skip
+        _resolve_range(
+            chunk * n // chunks, (chunk + 1) * n // chunks, phase, since, T, l, support_rate, z0, swing_lambda,
+            septic, coefficients, rear_end, leg_geometry, leg_weights, body_mass, g, a_C, normal, friction,
+            thrust_x, thrust_z, support, status,
+        )  # fmt: skip
