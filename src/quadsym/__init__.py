@@ -8,8 +8,9 @@
 
 from .api import Result, solve
 from .limit import LimitSpeed, limit_speed
+from .sweep import SweepResult, sweep
 from .gait import Gait
 from .robot import LEGS, Robot
 
-__all__ = ["Gait", "LEGS", "LimitSpeed", "Result", "Robot", "limit_speed", "solve"]
+__all__ = ["Gait", "LEGS", "LimitSpeed", "Result", "Robot", "SweepResult", "limit_speed", "solve", "sweep"]
 __version__ = "0.1.0"

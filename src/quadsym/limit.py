@@ -30,9 +30,11 @@ from .validation import check_reachable
 
 # Reference speeds of the decomposition; any two distinct speeds give the same N0, N2.
 REFERENCE_SPEEDS = (0.5, 1.0)
-SAMPLES_PER_PHASE = 257
-REFINE_SAMPLES = 33
-REFINE_ROUNDS = 3
+SAMPLES_PER_PHASE = 129
+REFINE_SAMPLES = 65
+REFINE_ROUNDS = 2
+# Brackets whose sampled minimum is within this factor of the best candidate are refined.
+REFINE_MARGIN = 1.02
 # A normal force this small against the weight counts as an unloaded foot.
 UNLOADED = 1e-10
 
@@ -126,15 +128,16 @@ def limit_speed(robot: Robot, gait: Gait) -> LimitSpeed:
         candidates += _boundary_limits(parts, ends, within)
     # Interior: refine the brackets of the sampled minima that may hold the infimum.
     sampled = np.where(np.isnan(speed), np.inf, speed)
-    best_sampled = np.min(sampled)
+    best_sampled = min([np.min(sampled)] + [c[0] for c in candidates])
     if np.isfinite(best_sampled):
         brackets = []
         for leg in range(4):
             for p in range(4):
                 k = int(np.argmin(sampled[leg, p]))
-                if sampled[leg, p, k] <= 1.05 * best_sampled:
+                if sampled[leg, p, k] <= REFINE_MARGIN * best_sampled:
                     brackets.append([leg, p, within[max(k - 1, 0)], within[min(k + 1, within.size - 1)], sampled[leg, p, k], within[k]])
-        candidates += _refine(parts, brackets)
+        if brackets:
+            candidates += _refine(parts, brackets)
     if not candidates:
         return LimitSpeed(math.inf, "", math.nan, -1, math.nan, gait.swing_z, gait.clearance,
                           "no support foot is ever pulled off the ground")  # fmt: skip

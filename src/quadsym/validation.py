@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._jit import kernel
 from .gait import Schedule
 from .kinematics import slider_states
 from .robot import LEGS, Robot
@@ -42,6 +43,9 @@ def check_reachable(robot: Robot, plan: Schedule, times: np.ndarray | None = Non
     else:
         gait_times = np.asarray(times, dtype=np.float64)
     states, _, _ = slider_states(plan, gait_times)
+    geometry = np.array([[robot.x_A[i], robot.y_A[i], robot.y_D[i]] for i in range(4)])
+    if _within_reach(states, geometry, robot.z_D, robot.L1):
+        return
     x_D = states[:, :, 0]
     z_A = states[:, :, 3]
     dx = x_D - np.array(robot.x_A)
@@ -65,3 +69,26 @@ def check_reachable(robot: Robot, plan: Schedule, times: np.ndarray | None = Non
             f"degenerate geometry: leg {LEGS[leg]} has rho = 0 (hinge D straight above or below A) "
             f"during the gait, so the leg-plane angle phi is undefined; need rho > 0"
         )
+
+
+@kernel
+def _within_reach(states: np.ndarray, geometry: np.ndarray, z_D: float, L1: float) -> bool:
+    """True when every sampled leg has rho > 0 and |AD| < 2 L1 (fast path).
+
+    A leg with y_D = y_A must also keep x_D - x_A of one sign: rho passes zero otherwise.
+    """
+    reach_squared = 4.0 * L1 * L1
+    for leg in range(4):
+        dy = geometry[leg, 2] - geometry[leg, 1]
+        lowest = np.inf
+        highest = -np.inf
+        for i in range(states.shape[0]):
+            dx = states[i, leg, 0] - geometry[leg, 0]
+            lowest = min(lowest, dx)
+            highest = max(highest, dx)
+            rho_squared = dx * dx + dy * dy
+            if rho_squared == 0.0 or rho_squared + (states[i, leg, 3] - z_D) ** 2 >= reach_squared:
+                return False
+        if dy == 0.0 and lowest < 0.0 < highest:
+            return False
+    return True

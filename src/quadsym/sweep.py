@@ -1,0 +1,219 @@
+"""Design sweeps: scalar results over a grid of robot and gait fields."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .api import _raise_on_status, leg_geometry, leg_weights, resolve
+from .gait import Gait, schedule
+from .limit import limit_speed
+from .robot import PER_LEG_FIELDS, Robot
+from .validation import check_reachable
+
+ROBOT_FIELDS = tuple(f.name for f in dataclasses.fields(Robot) if f.name not in PER_LEG_FIELDS)
+GAIT_FIELDS = ("v", "clearance")
+SCALARS = (
+    "v_max", "limit_leg", "limit_t", "peak_F_D", "peak_F_A", "peak_friction_ratio", "friction_ratio_unbounded",
+    "min_N",
+)  # fmt: skip
+# Sample points per phase for the scalars at the gait's speed (plus both exact ends).
+POINTS_PER_PHASE = 250
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """Scalars per case; every array has the grid's shape (one axis per grid field).
+
+    v_max [m/s], limit_leg and limit_t [s]: the exact limit speed and where it binds.
+    At the gait's speed v: peak_F_D = max |F_D| [N], peak_F_A = max F_A [N],
+    min_N = smallest support normal force [N], peak_friction_ratio = max |F|/N over
+    support samples with N > 0.  friction_ratio_unbounded is True where a foot
+    carries friction with zero load at a phase boundary (the ratio then diverges
+    there; peak_friction_ratio reports the largest value on the sample grid).
+    valid is False where the case is impossible (error says why); its scalars are NaN.
+    """
+
+    axes: dict
+    v_max: np.ndarray
+    limit_leg: np.ndarray
+    limit_t: np.ndarray
+    peak_F_D: np.ndarray
+    peak_F_A: np.ndarray
+    peak_friction_ratio: np.ndarray
+    friction_ratio_unbounded: np.ndarray
+    min_N: np.ndarray
+    valid: np.ndarray
+    error: np.ndarray
+
+    @property
+    def shape(self) -> tuple:
+        return self.valid.shape
+
+    def rows(self):
+        """One dict per case, grid fields first: for CSV output."""
+        names = list(self.axes)
+        for index in np.ndindex(*self.shape):
+            row = {name: float(self.axes[name][i]) for name, i in zip(names, index)}
+            for scalar in SCALARS:
+                value = getattr(self, scalar)[index]
+                row[scalar] = value.item() if hasattr(value, "item") else value
+            row["valid"] = bool(self.valid[index])
+            row["error"] = str(self.error[index])
+            yield row
+
+
+def parse_axis(name: str, values) -> np.ndarray:
+    """Validate one grid axis: a known scalar field with at least one finite value."""
+    if name in PER_LEG_FIELDS:
+        raise ValueError(f"per-leg field {name} cannot be swept; sweep a scalar field or set it with --set")
+    if name not in ROBOT_FIELDS and name not in GAIT_FIELDS:
+        known = ", ".join(sorted(ROBOT_FIELDS + GAIT_FIELDS))
+        raise ValueError(f"unknown sweep field {name!r}; known: {known}")
+    try:
+        axis = np.asarray(values, dtype=np.float64).ravel()
+    except (TypeError, ValueError):
+        raise ValueError(f"sweep values for {name} must be numbers") from None
+    if axis.size == 0:
+        raise ValueError(f"sweep axis {name} has zero points; give at least one value")
+    if not np.all(np.isfinite(axis)):
+        raise ValueError(f"sweep values for {name} must be finite")
+    return axis
+
+
+class Progress:
+    """A one-line progress bar on stderr for long loops."""
+
+    def __init__(self, total: int, label: str = "sweep", stream=None, enabled: bool = True):
+        self.total, self.label = total, label
+        self.stream = stream or sys.stderr
+        self.enabled = enabled and total > 1
+        self.start = time.perf_counter()
+        self.shown = 0.0
+
+    def update(self, done: int) -> None:
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        if done < self.total and now - self.shown < 0.1:
+            return
+        self.shown = now
+        width = 30
+        filled = int(width * done / self.total)
+        elapsed = now - self.start
+        remaining = elapsed / done * (self.total - done) if done else 0.0
+        self.stream.write(
+            f"\r{self.label} {done:>{len(str(self.total))}}/{self.total} [{'#' * filled}{'.' * (width - filled)}] "
+            f"{100 * done / self.total:3.0f}%  {elapsed:5.1f} s elapsed, {remaining:5.1f} s left"
+        )
+        if done == self.total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def sweep(robot: Robot, gait: Gait, grid: dict, progress: bool = False) -> SweepResult:
+    """Scalar results over the Cartesian product of ``grid`` (field name -> values).
+
+    Fields may be any scalar Robot field or the gait's v and clearance.
+    """
+    if not isinstance(robot, Robot):
+        raise ValueError(f"robot must be a quadsym.Robot, got {type(robot).__name__}")
+    if not isinstance(gait, Gait):
+        raise ValueError(f"gait must be a quadsym.Gait, got {type(gait).__name__}")
+    if not grid:
+        raise ValueError("the sweep grid is empty; give at least one field and its values")
+    axes = {name: parse_axis(name, values) for name, values in grid.items()}
+    shape = tuple(axis.size for axis in axes.values())
+    out = {name: np.full(shape, np.nan) for name in ("v_max", "limit_t", "peak_F_D", "peak_F_A", "peak_friction_ratio", "min_N")}
+    limit_leg = np.full(shape, "", dtype=object)
+    unbounded = np.zeros(shape, dtype=bool)
+    valid = np.zeros(shape, dtype=bool)
+    error = np.full(shape, "", dtype=object)
+    limits = {}  # the limit speed does not depend on v
+    bar = Progress(int(np.prod(shape)), enabled=progress)
+    for done, index in enumerate(np.ndindex(*shape), start=1):
+        values = {name: float(axis[i]) for (name, axis), i in zip(axes.items(), index)}
+        try:
+            case_robot = robot.replace(**{k: v for k, v in values.items() if k in ROBOT_FIELDS})
+            case_gait = dataclasses.replace(gait, **{k: v for k, v in values.items() if k in GAIT_FIELDS})
+            key = (case_robot, case_gait.clearance, case_gait.swing_z)
+            if key not in limits:
+                limits[key] = limit_speed(case_robot, case_gait)
+            scalars = case_scalars(case_robot, case_gait, checked=True)
+        except ValueError as exc:
+            error[index] = str(exc)
+        else:
+            limit = limits[key]
+            out["v_max"][index] = limit.v
+            out["limit_t"][index] = limit.t
+            limit_leg[index] = limit.leg
+            for name in ("peak_F_D", "peak_F_A", "peak_friction_ratio", "min_N"):
+                out[name][index] = scalars[name]
+            unbounded[index] = scalars["friction_ratio_unbounded"]
+            valid[index] = True
+        bar.update(done)
+    return SweepResult(
+        axes=axes, limit_leg=limit_leg, friction_ratio_unbounded=unbounded, valid=valid, error=error, **out
+    )
+
+
+def case_scalars(robot: Robot, gait: Gait, points_per_phase: int = POINTS_PER_PHASE, checked: bool = False) -> dict:
+    """Peak thrusts, smallest normal force and friction ratio over one period at gait.v.
+
+    Samples every phase at its two exact ends (one-sided) and at points_per_phase
+    midpoints.  ``checked``: reachability was already checked for this robot, swing
+    law and clearance (slider positions at a gait fraction do not depend on v).
+    """
+    plan = schedule(robot, gait)
+    if not checked:
+        check_reachable(robot, plan)
+    within = np.concatenate([[0.0], (np.arange(points_per_phase) + 0.5) / points_per_phase, [1.0]])
+    phase = np.repeat(np.arange(4, dtype=np.int8), within.size)
+    since = np.tile(within, 4) * plan.T
+    (normal, friction, thrust_x, thrust_z), support, status = resolve(
+        robot, plan, phase, since, leg_geometry(robot), leg_weights(robot)
+    )
+    if np.any(status):
+        _raise_on_status(status, phase * plan.T + since, support, robot, plan)
+    weight = robot.total_mass * robot.g
+    loaded = support & (normal > 1e-9 * weight)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(loaded, np.abs(friction) / normal, 0.0)
+    ends = np.zeros_like(support)
+    ends[:, :: within.size] = True
+    ends[:, within.size - 1 :: within.size] = True
+    unloaded_with_friction = support & ends & ~loaded & (np.abs(friction) > 1e-6 * weight)
+    return {
+        "peak_F_D": float(np.max(np.abs(thrust_x))),
+        "peak_F_A": float(np.max(thrust_z)),
+        "min_N": float(np.min(np.where(support, normal, math.inf))),
+        "peak_friction_ratio": float(np.max(ratio)),
+        "friction_ratio_unbounded": bool(np.any(unloaded_with_friction)),
+    }
+
+
+def linspace_axis(spec: str) -> np.ndarray:
+    """'start:stop:count' (inclusive) or 'a,b,c' -> values."""
+    if ":" in spec:
+        parts = spec.split(":")
+        if len(parts) != 3:
+            raise ValueError(f"grid range {spec!r} must be start:stop:count")
+        try:
+            start, stop, count = float(parts[0]), float(parts[1]), int(parts[2])
+        except ValueError:
+            raise ValueError(f"grid range {spec!r} must be start:stop:count with a whole count") from None
+        if count < 1:
+            raise ValueError(f"grid range {spec!r} has {count} points; give at least one")
+        return np.linspace(start, stop, count)
+    try:
+        return np.array([float(v) for v in spec.split(",") if v.strip()])
+    except ValueError:
+        raise ValueError(f"grid values {spec!r} must be numbers separated by commas") from None
+
+
+__all__ = ["SweepResult", "sweep", "case_scalars", "linspace_axis", "Progress"]

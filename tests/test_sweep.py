@@ -1,0 +1,96 @@
+"""Vectorised sweeps match case-by-case solve and limit_speed."""
+
+import numpy as np
+import pytest
+
+import quadsym
+from quadsym.sweep import Progress, linspace_axis
+
+
+@pytest.fixture(scope="module")
+def swept(robot):
+    gait = quadsym.Gait(v=0.12, swing_z="septic")
+    grid = {"clearance": np.array([0.0, 0.05, 0.1]), "h": np.array([0.14, 0.16])}
+    return gait, grid, quadsym.sweep(robot, gait, grid)
+
+
+def test_shape_and_axes(swept):
+    _, grid, result = swept
+    assert result.shape == (3, 2)
+    assert list(result.axes) == ["clearance", "h"]
+    assert result.valid.all() and (result.error == "").all()
+
+
+def test_sweep_matches_case_by_case(robot, swept):
+    gait, grid, result = swept
+    for i, clearance in enumerate(grid["clearance"]):
+        for j, h in enumerate(grid["h"]):
+            case_robot = robot.replace(h=float(h))
+            case_gait = quadsym.Gait(v=gait.v, clearance=float(clearance), swing_z=gait.swing_z)
+            limit = quadsym.limit_speed(case_robot, case_gait)
+            assert result.v_max[i, j] == limit.v and result.limit_leg[i, j] == limit.leg
+            assert result.limit_t[i, j] == pytest.approx(limit.t)
+            # a dense grid through solve gives the same peaks (to its resolution)
+            T = quadsym.solve(case_robot, case_gait, [0.0]).T
+            t = np.linspace(0, 4 * T, 40001)
+            res = quadsym.solve(case_robot, case_gait, t)
+            assert result.peak_F_D[i, j] == pytest.approx(np.max(np.abs(res.F_D)), rel=1e-3)
+            assert result.peak_F_A[i, j] == pytest.approx(np.max(res.F_A), rel=1e-4)
+            assert result.min_N[i, j] == pytest.approx(np.min(np.where(res.support, res.N, np.inf)), abs=1e-6)
+
+
+def test_sweeping_speed_shows_the_limit(robot):
+    gait = quadsym.Gait(clearance=0.05, swing_z="septic")
+    result = quadsym.sweep(robot, gait, {"v": [0.1, 0.2, 0.3]})
+    v_max = result.v_max[0]
+    assert np.all(result.v_max == v_max)
+    # at v = 0.3 > v_max some foot is pulled; below it none is (up to rounding)
+    assert result.min_N[2] < -1.0 and result.min_N[0] > -1e-9 and result.min_N[1] > -1e-9
+
+
+def test_friction_ratio_flags_an_unloaded_foot_with_friction(robot, swept):
+    """At touch-down the paper's criterion already loads the new foot with friction."""
+    _, _, result = swept
+    assert result.friction_ratio_unbounded.all()
+    assert np.all(result.peak_friction_ratio > 1.0)
+
+
+def test_impossible_cases_are_flagged_not_fatal(robot):
+    result = quadsym.sweep(robot, quadsym.Gait(), {"L1": [0.15, 0.12]})
+    assert result.valid.tolist() == [True, False]
+    assert "unreachable geometry" in result.error[1]
+    assert np.isnan(result.v_max[1]) and np.isfinite(result.v_max[0])
+
+
+@pytest.mark.parametrize(
+    "grid, message",
+    [
+        ({"mass": [1.0]}, "unknown sweep field 'mass'"),
+        ({"x_A": [0.1]}, "per-leg field x_A cannot be swept"),
+        ({"h": []}, "sweep axis h has zero points"),
+        ({"h": ["tall"]}, "sweep values for h must be numbers"),
+        ({}, "the sweep grid is empty"),
+    ],
+)
+def test_bad_grids(robot, grid, message):
+    with pytest.raises(ValueError, match=message):
+        quadsym.sweep(robot, quadsym.Gait(), grid)
+
+
+def test_grid_specs():
+    np.testing.assert_allclose(linspace_axis("0.0:0.15:31"), np.linspace(0, 0.15, 31))
+    np.testing.assert_allclose(linspace_axis("0.1,0.2"), [0.1, 0.2])
+    for bad, message in (("0:1:0", "has 0 points"), ("0:1", "start:stop:count"), ("a,b", "must be numbers")):
+        with pytest.raises(ValueError, match=message):
+            linspace_axis(bad)
+
+
+def test_progress_bar_reaches_the_end():
+    import io
+
+    stream = io.StringIO()
+    bar = Progress(5, stream=stream)
+    for done in range(1, 6):
+        bar.update(done)
+    assert stream.getvalue().rstrip().endswith("100%    0.0 s elapsed,   0.0 s left")
+    assert "5/5" in stream.getvalue()
