@@ -92,10 +92,11 @@ class NormalForceParts:
         vanish (an unloaded foot at a phase boundary: see ``boundary_limit``).
         """
         tiny = UNLOADED * self.scale
+        n0 = np.where(np.abs(n0) <= tiny, 0.0, n0)  # an unloaded foot at rest: exactly zero
         with np.errstate(divide="ignore", invalid="ignore"):
             speed = np.where(n2 < 0.0, np.sqrt(np.maximum(n0, 0.0) / -n2), np.inf)
         speed = np.where(n0 < -tiny, -1.0, speed)
-        return np.where((np.abs(n0) <= tiny) & (np.abs(n2) <= tiny), np.nan, speed)
+        return np.where((n0 == 0.0) & (np.abs(n2) <= tiny), np.nan, speed)
 
 
 def limit_speed(robot: Robot, gait: Gait) -> LimitSpeed:

@@ -1,0 +1,331 @@
+"""The ``quadsym`` command line: paper, solve, limit-speed, sweep."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import math
+import os
+import shutil
+import sys
+import tempfile
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from .gait import SWING_LAWS, Gait, schedule
+from .robot import LEGS, Robot
+from .robotfile import apply_assignments, load_robot
+
+# Mechanical range of each leg-plane angle phi in degrees (SPEC.md section 1), B1..B4.
+PHI_RANGE = ((335.0, 360.0), (0.0, 25.0), (180.0, 205.0), (155.0, 180.0))
+
+EXAMPLES = {
+    "paper": """examples:
+  quadsym paper                                  the paper's case: figures, curves, report.md in out/
+  quadsym paper --swing-z septic --out septic/   the same with the smooth swing law
+  quadsym paper --set m=60 --clearance 0.08      a heavier body, a higher step""",
+    "solve": """examples:
+  quadsym solve                                  one period of the paper's robot, CSV in out/solve.csv
+  quadsym solve --t0 0 --t1 16 --n 3201 --format npz
+  quadsym solve --robot my_robot.toml --v 0.1 --format json""",
+    "limit-speed": """examples:
+  quadsym limit-speed                            exact limit speed, printed and in out/limit_speed.json
+  quadsym limit-speed --swing-z septic --clearance 0.03
+  quadsym limit-speed --set "x_A=[0.07, 0.07, -0.07, -0.07]\"""",
+    "sweep": """examples:
+  quadsym sweep --grid clearance=0.0:0.15:31 --swing-z septic
+  quadsym sweep --grid clearance=0.0:0.15:31 --grid h=0.12:0.2:5 --plot peak_F_A
+  quadsym sweep --grid L2=0.35,0.4,0.45 --v 0.1""",
+}
+
+SWEEP_LABELS = {
+    "v_max": "limit speed v_max [m/s]",
+    "peak_F_D": "peak |F_D| [N]",
+    "peak_F_A": "peak F_A [N]",
+    "peak_friction_ratio": "peak |F|/N",
+    "min_N": "smallest normal force N [N]",
+}
+
+
+def phi_in_range(phi_deg: np.ndarray, lo: float, hi: float, tolerance: float = 1e-9) -> np.ndarray:
+    """phi in [lo, hi] degrees on the circle (phi in [0, 360); 360 and 0 are the same angle)."""
+    inside = (phi_deg >= lo - tolerance) & (phi_deg <= hi + tolerance)
+    if hi >= 360.0:
+        inside |= phi_deg <= hi - 360.0 + tolerance
+    if lo <= 0.0:
+        inside |= phi_deg >= 360.0 + lo - tolerance
+    return inside
+
+
+class Outputs:
+    """Files to write, kept in memory until everything succeeded: no partial output."""
+
+    def __init__(self):
+        self.files: dict[str, bytes] = {}
+
+    def add(self, name: str, content) -> None:
+        self.files[name] = content.encode() if isinstance(content, str) else content
+
+    def commit(self, directory: Path) -> list[Path]:
+        directory.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=".quadsym-", dir=directory))
+        try:
+            for name, content in self.files.items():
+                (staging / name).write_bytes(content)
+            written = []
+            for name in self.files:
+                os.replace(staging / name, directory / name)
+                written.append(directory / name)
+            return written
+        finally:
+            shutil.rmtree(staging, ignore_errors=True)
+
+
+def _common(parser: argparse.ArgumentParser) -> None:
+    robot = parser.add_argument_group("robot")
+    robot.add_argument("--robot", metavar="FILE", help="robot TOML file (default: the paper's robot, robots/paper.toml)")
+    robot.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],
+                       help="override a robot field; per-leg fields take a 4-item list, e.g. \"y_D=[-0.3, 0.3, -0.3, 0.3]\"")  # fmt: skip
+    gait = parser.add_argument_group("gait")
+    gait.add_argument("--v", type=float, default=0.12, help="body speed [m/s] (default 0.12)")
+    gait.add_argument("--clearance", type=float, default=0.05, help="peak swing-foot height H [m] (default 0.05)")
+    gait.add_argument("--swing-z", choices=SWING_LAWS, default="quartic", help="swing z-law (default quartic, as printed)")
+    parser.add_argument("--out", metavar="DIR", default="out", help="output directory (default out/)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="quadsym",
+        description="Exact dynamics of the pantograph quadruped's crawl gait (three feet always down).",
+        epilog="Run 'quadsym COMMAND --help' for a command's options and examples.",
+    )
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    specs = {
+        "paper": "reproduce the paper: Figs 7-10, curves, limit speeds and report.md",
+        "solve": "forces, foot positions and leg angles over a time grid",
+        "limit-speed": "the exact limit speed, the limiting leg and instant, the margin curve",
+        "sweep": "scalar results over a grid of robot or gait fields",
+    }
+    sub = {}
+    for name, help_text in specs.items():
+        sub[name] = commands.add_parser(name, help=help_text, description=help_text, epilog=EXAMPLES[name],
+                                        formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
+        _common(sub[name])
+    sub["solve"].add_argument("--t0", type=float, default=0.0, help="first time [s] (default 0)")
+    sub["solve"].add_argument("--t1", type=float, default=None, help="last time [s] (default: one period)")
+    sub["solve"].add_argument("--n", type=int, default=801, help="number of time points (default 801)")
+    sub["solve"].add_argument("--format", choices=("csv", "npz", "json"), default="csv", help="output format (default csv)")
+    sub["sweep"].add_argument("--grid", metavar="NAME=SPEC", action="append", default=[], required=True,
+                              help="a swept field: start:stop:count (inclusive) or a,b,c; repeat for more axes")  # fmt: skip
+    sub["sweep"].add_argument("--plot", choices=tuple(SWEEP_LABELS), default="v_max", help="scalar to plot (default v_max)")
+    sub["sweep"].add_argument("--no-progress", action="store_true", help="no progress bar")
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", category=RuntimeWarning)
+            outputs, summary = COMMANDS[args.command](args)
+        written = outputs.commit(Path(args.out))
+    except ValueError as exc:
+        print(f"quadsym: error: {exc}", file=sys.stderr)
+        return 2
+    for line in summary:
+        print(line)
+    print("wrote " + ", ".join(str(p) for p in written))
+    return 0
+
+
+def _robot_and_gait(args) -> tuple[Robot, Gait, str]:
+    robot = apply_assignments(load_robot(args.robot), args.set)
+    source = args.robot or "the paper's robot (robots/paper.toml)"
+    if args.set:
+        source += " with " + ", ".join(args.set)
+    return robot, Gait(v=args.v, clearance=args.clearance, swing_z=args.swing_z), source
+
+
+def _csv(header, rows) -> str:
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(header)
+    writer.writerows(rows)
+    return buffer.getvalue()
+
+
+def _fmt(value) -> str:
+    return repr(float(value)) if isinstance(value, (float, np.floating)) else str(value)
+
+
+# --- quadsym paper -------------------------------------------------------------------
+
+
+def command_paper(args):
+    from . import plots
+    from .curves import QUANTITIES, period_curves
+    from .report import clearance_for_speed, limit_speed_table, report_markdown, statements
+
+    robot, gait, source = _robot_and_gait(args)
+    curves = period_curves(robot, gait)
+    table = limit_speed_table(robot, gait)
+    clearance_0128 = clearance_for_speed(robot, gait, 0.128)
+    found = statements(robot, gait, curves, table, clearance_0128)
+    outputs = Outputs()
+    subtitle = f"{source.split(' (')[0]}, v = {gait.v} m/s, {gait.swing_z} swing law, H = {gait.clearance} m"
+    for quantity in QUANTITIES:
+        stem = plots.PAPER_FIGURES[quantity][0]
+        for name, content in plots.figure_files(plots.force_figure(curves, quantity, subtitle), stem).items():
+            outputs.add(name, content)
+    figure = plots.limit_speed_figure({law: (table[law][0], table[law][1]) for law in table})
+    for name, content in plots.figure_files(figure, "limit_speed_vs_clearance").items():
+        outputs.add(name, content)
+    header = ["t", "phase"] + [f"{q}_{leg}" for q in QUANTITIES for leg in LEGS]
+    rows = []
+    for k in range(4):
+        for j, t in enumerate(curves.t[k]):
+            rows.append([_fmt(t), k] + [_fmt(curves.values[q][k][leg, j]) for q in QUANTITIES for leg in range(4)])
+    outputs.add("curves.csv", _csv(header, rows))
+    outputs.add("report.md", report_markdown(robot, gait, source, found, table, clearance_0128))
+    summary = [f"{s.number}. {s.verdict:7} {s.paper}" for s in found]
+    return outputs, summary
+
+
+# --- quadsym solve -------------------------------------------------------------------
+
+
+def command_solve(args):
+    from .api import solve
+    from .kinematics import leg_kinematics_grid, slider_states
+
+    robot, gait, _ = _robot_and_gait(args)
+    plan = schedule(robot, gait)
+    t1 = plan.tau if args.t1 is None else args.t1
+    if args.n < 1:
+        raise ValueError(f"--n must be at least 1 time point, got {args.n}")
+    if not (math.isfinite(args.t0) and math.isfinite(t1)):
+        raise ValueError("--t0 and --t1 must be finite")
+    if t1 < args.t0:
+        raise ValueError(f"--t1 ({t1:g} s) must not be before --t0 ({args.t0:g} s)")
+    t = np.linspace(args.t0, t1, args.n)
+    result = solve(robot, gait, t)
+    states, _, _ = slider_states(plan, t)
+    kin = leg_kinematics_grid(robot, states)
+    columns = {"t": t, "phase": result.phase.astype(np.int64)}
+    notes = []
+    for leg, name in enumerate(LEGS):
+        phi = np.degrees(kin["phi"][leg]) % 360.0
+        lo, hi = PHI_RANGE[leg]
+        inside = phi_in_range(phi, lo, hi)
+        columns.update({
+            f"support_{name}": result.support[leg].astype(np.int64),
+            f"N_{name}": result.N[leg], f"F_{name}": result.F[leg],
+            f"F_D_{name}": result.F_D[leg], f"F_A_{name}": result.F_A[leg],
+            f"foot_x_{name}": kin["foot_C5_px"][leg], f"foot_y_{name}": kin["foot_C5_py"][leg],
+            f"foot_z_{name}": kin["foot_C5_pz"][leg],
+            f"phi_deg_{name}": phi, f"alpha_deg_{name}": np.degrees(kin["alpha"][leg]),
+            f"beta_deg_{name}": np.degrees(kin["beta"][leg]), f"phi_in_range_{name}": inside.astype(np.int64),
+        })  # fmt: skip
+        if not inside.all():
+            outside = phi[~inside]
+            far = outside[np.argmax(np.minimum(np.abs(outside - lo), np.abs(outside - hi)))]
+            message = (f"phi of {name} leaves its mechanical range {lo:g}-{hi:g} deg at {np.count_nonzero(~inside)} "
+                       f"of {t.size} points (reaches {far:.2f} deg)")  # fmt: skip
+            print(f"quadsym: warning: {message}", file=sys.stderr)
+            notes.append(message)
+    outputs = Outputs()
+    if args.format == "csv":
+        names = list(columns)
+        rows = zip(*[[_fmt(v) if np.issubdtype(np.asarray(columns[n]).dtype, np.floating) else int(v) for v in columns[n]] for n in names])
+        outputs.add("solve.csv", _csv(names, rows))
+    elif args.format == "npz":
+        buffer = io.BytesIO()
+        np.savez(buffer, **columns)
+        outputs.add("solve.npz", buffer.getvalue())
+    else:
+        payload = {"units": "SI: s, N, m, degrees", "T": plan.T, "tau": plan.tau,
+                   "columns": {k: np.asarray(v).tolist() for k, v in columns.items()}}  # fmt: skip
+        outputs.add("solve.json", json.dumps(payload))
+    summary = [f"solved {t.size} time points from {args.t0:g} s to {t1:g} s (T = {plan.T:.4g} s, tau = {plan.tau:.4g} s)"]
+    return outputs, summary
+
+
+# --- quadsym limit-speed -------------------------------------------------------------
+
+
+def command_limit_speed(args):
+    from . import plots
+    from .api import solve
+    from .limit import limit_speed
+
+    robot, gait, _ = _robot_and_gait(args)
+    limit = limit_speed(robot, gait)
+    outputs = Outputs()
+    record = {
+        "v_max": limit.v, "leg": limit.leg, "t": limit.t, "phase": limit.phase, "fraction_of_period": limit.fraction,
+        "swing_z": limit.swing_z, "clearance": limit.clearance, "reason": limit.reason,
+    }  # fmt: skip
+    summary = [f"limit speed v_max = {limit.v:.6g} m/s ({gait.swing_z} swing law, clearance {gait.clearance} m)"]
+    summary.append(f"limited by {limit.leg or '-'}: {limit.reason}")
+    if 0.0 < limit.v < math.inf:
+        summary.append(f"at t = {limit.t:.6g} s, phase {limit.phase}, {100 * limit.fraction:.4g} % into the period")
+        at_limit = Gait(v=limit.v, clearance=gait.clearance, swing_z=gait.swing_z)
+        T = schedule(robot, at_limit).T
+        t = np.linspace(0.0, 4 * T, 4001)
+        result = solve(robot, at_limit, t)
+        margin = np.min(np.where(result.support, result.N, np.inf), axis=0)
+        outputs.add("margin.csv", _csv(["t", "min_N"], [[_fmt(a), _fmt(b)] for a, b in zip(t, margin)]))
+        figure = plots.margin_figure(t, margin, T, limit.v, f"{limit.leg}, {limit.reason}")
+        for name, content in plots.figure_files(figure, "margin").items():
+            outputs.add(name, content)
+        record["margin_min_N"] = float(margin.min())
+    else:
+        summary.append("no margin curve: the limit speed is " + ("zero" if limit.v == 0 else "unbounded"))
+    outputs.add("limit_speed.json", json.dumps(record, indent=2))
+    return outputs, summary
+
+
+# --- quadsym sweep -------------------------------------------------------------------
+
+
+def command_sweep(args):
+    from . import plots
+    from .sweep import linspace_axis, sweep
+
+    robot, gait, _ = _robot_and_gait(args)
+    grid = {}
+    for spec in args.grid:
+        name, sep, values = spec.partition("=")
+        if not sep or not name.strip():
+            raise ValueError(f"--grid expects NAME=SPEC, got {spec!r}")
+        if name.strip() in grid:
+            raise ValueError(f"--grid {name.strip()} is given twice")
+        grid[name.strip()] = linspace_axis(values)
+    progress = not args.no_progress and sys.stderr.isatty()
+    result = sweep(robot, gait, grid, progress=progress)
+    outputs = Outputs()
+    rows = list(result.rows())
+    header = list(rows[0])
+    outputs.add("sweep.csv", _csv(header, [[_fmt(row[h]) for h in header] for row in rows]))
+    summary = [f"swept {result.valid.size} cases over {', '.join(result.axes)}; {int(result.valid.sum())} possible"]
+    if not result.valid.all():
+        first = next(row for row in rows if not row["valid"])
+        summary.append(f"{int((~result.valid).sum())} impossible, e.g. {first['error']}")
+    if len(result.axes) <= 2 and result.valid.any():
+        figure = plots.sweep_figure(result, args.plot, SWEEP_LABELS[args.plot])
+        for name, content in plots.figure_files(figure, f"sweep_{args.plot}").items():
+            outputs.add(name, content)
+    elif len(result.axes) > 2:
+        summary.append("no plot for more than two grid fields")
+    return outputs, summary
+
+
+COMMANDS = {"paper": command_paper, "solve": command_solve, "limit-speed": command_limit_speed, "sweep": command_sweep}
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,61 @@
+"""Force curves over one period, phase by phase, with both one-sided ends of each phase."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .api import _raise_on_status, resolve
+from .gait import Gait, schedule
+from .robot import Robot
+from .validation import check_reachable
+
+QUANTITIES = ("N", "F", "F_D", "F_A")
+
+
+@dataclass(frozen=True)
+class PeriodCurves:
+    """Per phase k, arrays of shape (4, points) over [t_k, t_k+1], both ends included
+    (the end value is the limit from inside the phase, so jumps show as gaps)."""
+
+    T: float
+    t: list  # per phase, (points,)
+    values: dict  # quantity -> list per phase of (4, points)
+    support: list  # per phase, (4, points)
+
+    @property
+    def tau(self) -> float:
+        return 4.0 * self.T
+
+    def joined(self, quantity: str) -> tuple[np.ndarray, np.ndarray]:
+        """(t, values (4, n)) with a NaN column between phases: lines break at the jumps."""
+        times, columns = [], []
+        for k in range(4):
+            times += [self.t[k], [np.nan]]
+            columns += [self.values[quantity][k], np.full((4, 1), np.nan)]
+        return np.concatenate(times[:-1]), np.concatenate(columns[:-1], axis=1)
+
+    def jump(self, quantity: str, boundary: int) -> np.ndarray:
+        """Per leg, value after minus value before the boundary t_k (k = 0..3, t_0 = t_4)."""
+        after = self.values[quantity][boundary][:, 0]
+        before = self.values[quantity][(boundary - 1) % 4][:, -1]
+        return after - before
+
+
+def period_curves(robot: Robot, gait: Gait, points_per_phase: int = 1001) -> PeriodCurves:
+    plan = schedule(robot, gait)
+    check_reachable(robot, plan)
+    within = np.linspace(0.0, 1.0, points_per_phase)
+    phase = np.repeat(np.arange(4, dtype=np.int8), within.size)
+    since = np.tile(within, 4) * plan.T
+    outputs, support, status = resolve(robot, plan, phase, since)
+    if np.any(status):
+        _raise_on_status(status, phase * plan.T + since, support, robot, plan)
+    split = lambda a: [a[:, k * within.size : (k + 1) * within.size] for k in range(4)]  # noqa: E731
+    return PeriodCurves(
+        T=plan.T,
+        t=[(k + within) * plan.T for k in range(4)],
+        values={q: split(values) for q, values in zip(QUANTITIES, outputs)},
+        support=split(support),
+    )

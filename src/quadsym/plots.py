@@ -1,0 +1,126 @@
+"""Figures: the paper's Figs 7-10, limit speed, margin curve, sweeps (matplotlib, Agg)."""
+
+from __future__ import annotations
+
+import io
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .curves import PeriodCurves  # noqa: E402
+from .gait import SWING_PHASE  # noqa: E402
+from .robot import LEGS  # noqa: E402
+
+plt.rcParams.update({"svg.hashsalt": "quadsym", "figure.dpi": 100, "font.size": 10})
+LEG_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e")
+LEG_STYLES = ("-", "--", "-", "--")
+# Decreasing widths: equal curves (the double-support pair's thrusts) stay visible.
+LEG_WIDTHS = (3.0, 2.4, 1.5, 1.2)
+
+PAPER_FIGURES = {
+    "N": ("figure7_normal_forces", "Fig. 7  Normal forces N", "N [N]"),
+    "F": ("figure8_friction", "Fig. 8  Friction forces F", "F [N]"),
+    "F_D": ("figure9_horizontal_thrust", "Fig. 9  Horizontal thrusts F_D (equal on the double-support side)", "F_D [N]"),
+    "F_A": ("figure10_vertical_thrust", "Fig. 10  Vertical thrusts F_A", "F_A [N]"),
+}
+
+
+def figure_files(figure, stem: str) -> dict[str, bytes]:
+    """PNG and SVG bytes of a figure (no timestamps in the SVG)."""
+    files = {}
+    for extension, options in (("png", {"dpi": 150}), ("svg", {"metadata": {"Date": None}})):
+        buffer = io.BytesIO()
+        figure.savefig(buffer, format=extension, bbox_inches="tight", **options)
+        files[f"{stem}.{extension}"] = buffer.getvalue()
+    plt.close(figure)
+    return files
+
+
+def _phase_axis(axes, T: float, label_swing: bool = True) -> None:
+    """Phase boundaries as dotted lines, ticks at 0, tau/4, ..., tau and the swing leg per phase."""
+    tau = 4 * T
+    ticks = [k * T for k in range(5)]
+    axes.set_xticks(ticks, [f"{t:g}" for t in ticks])
+    axes.set_xlim(0, tau)
+    for k, t in enumerate(ticks):
+        axes.axvline(t, color="0.6", linestyle=":", linewidth=0.8, zorder=0)
+    top = axes.secondary_xaxis("top")
+    top.set_xticks(ticks, ["0", "τ/4", "τ/2", "3τ/4", "τ"])
+    if label_swing:
+        for phase in range(4):
+            swing = LEGS[SWING_PHASE.index(phase)]
+            axes.text((phase + 0.5) * T, 1.0, f"{swing} swings", transform=axes.get_xaxis_transform(),
+                      ha="center", va="bottom", fontsize=8, color="0.35")  # fmt: skip
+    axes.set_xlabel("t [s]")
+
+
+def force_figure(curves: PeriodCurves, quantity: str, subtitle: str = ""):
+    stem, title, ylabel = PAPER_FIGURES[quantity]
+    figure, axes = plt.subplots(figsize=(8, 4.2))
+    t, values = curves.joined(quantity)
+    for leg in range(4):
+        axes.plot(t, values[leg], color=LEG_COLOURS[leg], linestyle=LEG_STYLES[leg], linewidth=LEG_WIDTHS[leg],
+                  label=LEGS[leg])  # fmt: skip
+    axes.axhline(0.0, color="0.2", linewidth=0.6)
+    _phase_axis(axes, curves.T)
+    axes.set_ylabel(ylabel)
+    axes.set_title(title + (f"\n{subtitle}" if subtitle else ""), fontsize=10, pad=22)
+    axes.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=4, fontsize=9, frameon=False)
+    axes.grid(True, axis="y", color="0.9")
+    return figure
+
+
+def limit_speed_figure(table: dict, paper_speed: float = 0.128):
+    """table: swing law -> (clearances [m], limit speeds [m/s])."""
+    figure, axes = plt.subplots(figsize=(6.5, 4))
+    for (law, (clearances, speeds)), colour in zip(table.items(), ("#1f77b4", "#d62728")):
+        clearances, speeds = np.asarray(clearances) * 100, np.asarray(speeds, dtype=float)
+        # Do not draw a line across a drop to zero: the limit jumps there, it does not slide.
+        drops = np.flatnonzero((speeds[:-1] > 0) & (speeds[1:] == 0))
+        x, y = np.insert(clearances, drops + 1, np.nan), np.insert(speeds, drops + 1, np.nan)
+        axes.plot(x, y, "o-", color=colour, label=f"{law} swing law", markersize=4)
+        if np.all(speeds[clearances > 0] == 0) and np.any(clearances > 0):
+            axes.annotate(f"{law}: v_max = 0 for every H > 0", (clearances[clearances > 0][0], 0.0),
+                          xytext=(10, 12), textcoords="offset points", color=colour, fontsize=9)  # fmt: skip
+    axes.axhline(paper_speed, color="0.3", linestyle="--", linewidth=1, label=f"paper: {paper_speed} m/s")
+    axes.set_xlabel("foot clearance H [cm]")
+    axes.set_ylabel("limit speed v_max [m/s]")
+    axes.set_title("Limit speed of tripod walking (paper's robot)", fontsize=10)
+    axes.set_ylim(bottom=0)
+    axes.grid(True, color="0.9")
+    axes.legend(frameon=False)
+    return figure
+
+
+def margin_figure(t: np.ndarray, margin: np.ndarray, T: float, v: float, limiting: str):
+    figure, axes = plt.subplots(figsize=(8, 3.6))
+    axes.plot(t, margin, color="#1f77b4", linewidth=1.5)
+    axes.axhline(0.0, color="#d62728", linewidth=0.8)
+    _phase_axis(axes, T)
+    axes.set_ylabel("min over support feet of N [N]")
+    axes.set_title(f"Normal-force margin at the limit speed v = {v:.4g} m/s ({limiting})", fontsize=10, pad=22)
+    axes.grid(True, axis="y", color="0.9")
+    return figure
+
+
+def sweep_figure(result, scalar: str, label: str):
+    names = list(result.axes)
+    values = np.where(result.valid, getattr(result, scalar).astype(float), np.nan)
+    if len(names) == 1:
+        figure, axes = plt.subplots(figsize=(6.5, 4))
+        axes.plot(result.axes[names[0]], values, "o-", markersize=4)
+        axes.set_xlabel(names[0])
+        axes.set_ylabel(label)
+        axes.grid(True, color="0.9")
+    else:
+        figure, axes = plt.subplots(figsize=(6.5, 4.8))
+        x, y = result.axes[names[1]], result.axes[names[0]]
+        image = axes.pcolormesh(x, y, values, shading="nearest", cmap="viridis")
+        figure.colorbar(image, ax=axes, label=label)
+        axes.set_xlabel(names[1])
+        axes.set_ylabel(names[0])
+    axes.set_title(f"{label} over the sweep", fontsize=10)
+    return figure

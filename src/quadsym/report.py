@@ -1,0 +1,190 @@
+"""The paper-reproduction report: the paper's statements against quadsym's numbers."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .curves import QUANTITIES, PeriodCurves
+from .gait import Gait
+from .limit import limit_speed
+from .robot import Robot
+
+PAPER_LIMIT_SPEED = 0.128
+CLEARANCES = (0.0, 0.01, 0.02, 0.03, 0.05, 0.075, 0.1, 0.15, 0.2)
+BOUNDARY_LABELS = ("0", "τ/4", "τ/2", "3τ/4")
+# Thresholds behind the verdicts, relative to the robot's weight W.
+CLEAN_JUMP = 1e-6  # a jump smaller than this counts as none
+FRICTION_SMALL = 0.05  # "small" friction: below 5 % of W
+THRUST_RATIO = 0.1  # "much smaller": below a tenth
+
+
+@dataclass(frozen=True)
+class Statement:
+    number: int
+    paper: str
+    quadsym: str
+    verdict: str  # PASS or DIFFERS
+    why: str = ""
+
+
+def limit_speed_table(robot: Robot, gait: Gait, clearances=CLEARANCES) -> dict:
+    """swing law -> (clearances, limit speeds, limiting results)."""
+    table = {}
+    for law in ("quartic", "septic"):
+        results = [limit_speed(robot, Gait(v=gait.v, clearance=h, swing_z=law)) for h in clearances]
+        table[law] = (np.array(clearances), np.array([r.v for r in results]), results)
+    return table
+
+
+def clearance_for_speed(robot: Robot, gait: Gait, target: float, law: str = "septic", high: float = 0.3):
+    """The clearance at which the limit speed drops to ``target`` (bisection; it falls with H).
+
+    None when even zero clearance is slower, or ``high`` is still faster or out of reach.
+    """
+    speed = lambda h: limit_speed(robot, Gait(v=gait.v, clearance=h, swing_z=law)).v  # noqa: E731
+    lo, hi = 0.0, high
+    try:
+        if speed(lo) < target or speed(hi) > target:
+            return None
+    except ValueError:
+        return None
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        if speed(mid) > target:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def statements(robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clearance_0128) -> list[Statement]:
+    weight = robot.total_mass * robot.g
+    jumps = {q: [float(np.max(np.abs(curves.jump(q, k)))) for k in range(4)] for q in QUANTITIES}
+    peak = {q: float(np.max(np.abs(np.concatenate(curves.values[q], axis=1)))) for q in QUANTITIES}
+    found = []
+
+    ok = abs(curves.T - 2.0) < 1e-9 and gait.v == 0.12
+    found.append(Statement(
+        1, "t1 - t0 = 2 s and tau = 8 s at v = 0.12 m/s", f"T = {curves.T:.4f} s, tau = {curves.tau:.4f} s",
+        "PASS" if ok else "DIFFERS", "" if ok else "the gait speed is not the paper's 0.12 m/s",
+    ))  # fmt: skip
+
+    main = {"N": (1, 3), "F_A": (1, 3), "F": (0, 2), "F_D": (0, 2)}
+    clean = True
+    worst_other = 0.0
+    for q, where in main.items():
+        others = [k for k in range(4) if k not in where]
+        clean &= min(jumps[q][k] for k in where) > 100 * CLEAN_JUMP * weight
+        worst_other = max(worst_other, max(jumps[q][k] for k in others))
+    clean &= worst_other < CLEAN_JUMP * weight
+    summary = "; ".join(
+        f"{q}: " + ", ".join(f"{label} {jumps[q][k]:.3g}" for k, label in enumerate(BOUNDARY_LABELS)) for q in QUANTITIES
+    )
+    why = ""
+    if not clean:
+        why = (
+            f"Besides the paper's jumps there are small ones (up to {worst_other:.3g} N) at the other boundaries: "
+            f"the {gait.swing_z} swing law lifts the foot off with a nonzero vertical acceleration. "
+            "With the septic law the jumps sit exactly where the paper says."
+        )
+    found.append(Statement(
+        2, "N and F_A jump at tau/4 and 3tau/4; F and F_D jump at 0 and tau/2",
+        f"largest jump over the legs [N] at each boundary - {summary}", "PASS" if clean else "DIFFERS", why,
+    ))  # fmt: skip
+
+    share = peak["F"] / weight
+    found.append(Statement(
+        3, "at constant speed the friction forces are small",
+        f"max |F| = {peak['F']:.3g} N = {100 * share:.2g} % of the weight {weight:.0f} N",
+        "PASS" if share < FRICTION_SMALL else "DIFFERS",
+        "" if share < FRICTION_SMALL else f"above {100 * FRICTION_SMALL:g} % of the weight",
+    ))  # fmt: skip
+
+    ratio = peak["F_D"] / peak["F_A"]
+    found.append(Statement(
+        4, "the horizontal thrusts are much smaller than the vertical thrusts",
+        f"max |F_D| = {peak['F_D']:.3g} N, max |F_A| = {peak['F_A']:.4g} N (ratio {ratio:.3f})",
+        "PASS" if ratio < THRUST_RATIO else "DIFFERS",
+        "" if ratio < THRUST_RATIO else f"ratio above {THRUST_RATIO}",
+    ))  # fmt: skip
+
+    ours = limit_speed(robot, gait)
+    septic = dict(zip(table["septic"][0], table["septic"][1]))
+    same = abs(ours.v - PAPER_LIMIT_SPEED) < 5e-4
+    why = (
+        f"The paper states neither its foot clearance nor its time grid. Under the printed quartic law the "
+        f"limit is {table['quartic'][1][1]:.3g} m/s for any clearance above zero: the foot that touches down "
+        "unloaded is pulled off at once, because the swing leg starts with a nonzero vertical acceleration. "
+        f"Under the septic law the limit is {septic.get(0.05, float('nan')):.3f} m/s at H = 5 cm"
+    )
+    if clearance_0128 is not None:
+        why += f" and falls to {PAPER_LIMIT_SPEED} m/s at H = {100 * clearance_0128:.1f} cm."
+    else:
+        why += f"; no clearance in reach gives {PAPER_LIMIT_SPEED} m/s."
+    found.append(Statement(
+        5, f"above v_c,m = {PAPER_LIMIT_SPEED} m/s some normal force becomes negative",
+        f"v_max = {ours.v:.4g} m/s ({gait.swing_z}, H = {100 * gait.clearance:g} cm): {ours.reason}"
+        + (f", at t = {ours.t:.4g} s" if ours.v > 0 else ""),
+        "PASS" if same else "DIFFERS", "" if same else why,
+    ))  # fmt: skip
+    return found
+
+
+def report_markdown(robot: Robot, gait: Gait, robot_source: str, found: list, table: dict, clearance_0128) -> str:
+    lines = [
+        "# quadsym: the paper reproduced",
+        "",
+        "Yang Haixing and Le Hanfeng, *Dynamic analysis of the walking supported by three feet of a quadruped "
+        "walking machine with pantograph legs* (1991). Its Figs 7-10 are lost; these are recomputed.",
+        "",
+        f"- robot: {robot_source}, weight {robot.total_mass * robot.g:.2f} N",
+        f"- gait: v = {gait.v} m/s, swing law `{gait.swing_z}`, clearance H = {gait.clearance} m",
+        "",
+        "## The paper's statements",
+        "",
+        "| # | the paper says | quadsym computes | verdict |",
+        "|---|---|---|---|",
+    ]
+    for s in found:
+        lines.append(f"| {s.number} | {s.paper} | {s.quadsym} | **{s.verdict}** |")
+    lines.append("")
+    for s in found:
+        if s.why:
+            lines += [f"**Statement {s.number} differs.** {s.why}", ""]
+    lines += [
+        "## Figures",
+        "",
+        "![normal forces](figure7_normal_forces.png)",
+        "![friction](figure8_friction.png)",
+        "![horizontal thrusts](figure9_horizontal_thrust.png)",
+        "![vertical thrusts](figure10_vertical_thrust.png)",
+        "",
+        "The curves are in `curves.csv` (one row per time point, both one-sided ends of every phase).",
+        "",
+        "## Limit speed against foot clearance",
+        "",
+        "Exact, not on a grid: N = N0 + v^2 N2 at every instant of the gait, and the limit is the infimum of "
+        "sqrt(N0 / -N2) over all support feet and instants.",
+        "",
+        "| H [cm] | quartic v_max [m/s] | limited by | septic v_max [m/s] | limited by |",
+        "|---|---|---|---|---|",
+    ]
+    for i, h in enumerate(table["septic"][0]):
+        q, s = table["quartic"][2][i], table["septic"][2][i]
+        lines.append(f"| {100 * h:g} | {q.v:.4f} | {_instant(q)} | {s.v:.4f} | {_instant(s)} |")
+    lines += ["", f"The paper reports {PAPER_LIMIT_SPEED} m/s."]
+    if clearance_0128 is not None:
+        lines.append(f"The septic law gives {PAPER_LIMIT_SPEED} m/s at H = {100 * clearance_0128:.2f} cm.")
+    lines += ["", "![limit speed against clearance](limit_speed_vs_clearance.png)", ""]
+    return "\n".join(lines)
+
+
+def _instant(result) -> str:
+    if result.v == 0.0:
+        return result.reason
+    return f"{result.reason}, t = {result.t:.3f} s ({100 * result.fraction:.1f} % of the period)"
+
+
+__all__ = ["Statement", "statements", "report_markdown", "limit_speed_table", "clearance_for_speed"]

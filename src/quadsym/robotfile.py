@@ -1,0 +1,60 @@
+"""Robots from TOML files, and NAME=VALUE overrides."""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+from .robot import Robot
+
+FIELDS = tuple(f.name for f in dataclasses.fields(Robot))
+
+
+def paper_robot_text() -> str:
+    return resources.files("quadsym").joinpath("robots/paper.toml").read_text()
+
+
+def robot_from_toml(text: str, source: str = "robot file") -> Robot:
+    """A Robot from TOML text: every field optional (paper defaults), none unknown."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{source} is not valid TOML: {exc}") from None
+    unknown = sorted(set(data) - set(FIELDS))
+    if unknown:
+        raise ValueError(f"{source}: unknown robot field(s) {', '.join(unknown)}; known: {', '.join(FIELDS)}")
+    return Robot(**data)
+
+
+def load_robot(path: str | Path | None) -> Robot:
+    """The robot in ``path``, or the shipped paper robot when None."""
+    if path is None:
+        return robot_from_toml(paper_robot_text(), "robots/paper.toml")
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ValueError(f"cannot read robot file {path}: {exc.strerror}") from None
+    return robot_from_toml(text, f"robot file {path}")
+
+
+def parse_assignment(assignment: str) -> tuple[str, object]:
+    """'NAME=VALUE' with VALUE in TOML syntax (a number, or a 4-item list for per-leg fields)."""
+    name, sep, value = assignment.partition("=")
+    name = name.strip()
+    if not sep or not name:
+        raise ValueError(f"--set expects NAME=VALUE, got {assignment!r}")
+    if name not in FIELDS:
+        raise ValueError(f"--set: unknown robot field {name!r}; known: {', '.join(FIELDS)}")
+    try:
+        parsed = tomllib.loads(f"value = {value.strip()}")["value"]
+    except tomllib.TOMLDecodeError:
+        raise ValueError(f"--set {name}: {value!r} is not a number or a list of numbers") from None
+    return name, parsed
+
+
+def apply_assignments(robot: Robot, assignments) -> Robot:
+    changes = dict(parse_assignment(a) for a in assignments or ())
+    return robot.replace(**changes) if changes else robot

@@ -1,0 +1,168 @@
+"""The quadsym command line: outputs, numbers, and one-line errors with no partial files."""
+
+import csv
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import quadsym
+from quadsym import cli
+from quadsym.robotfile import load_robot, paper_robot_text, robot_from_toml
+
+
+def run(capsys, *argv):
+    code = cli.main([str(a) for a in argv])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def test_shipped_robot_file_is_the_paper_robot():
+    assert load_robot(None) == quadsym.Robot.paper()
+    assert "m10 = 1.42" in paper_robot_text()
+
+
+def test_robot_file_overrides_only_what_it_names(tmp_path):
+    path = tmp_path / "heavy.toml"
+    path.write_text('m = 70.0\ny_D = [-0.3, 0.3, -0.3, 0.3]\n')
+    robot = load_robot(path)
+    assert robot.m == 70.0 and robot.y_D == (-0.3, 0.3, -0.3, 0.3) and robot.L1 == 0.15
+
+
+@pytest.mark.parametrize(
+    "argv, files, message",
+    [
+        (["solve", "--set", "mass=3"], {}, "unknown robot field 'mass'"),
+        (["solve", "--set", "m=abc"], {}, "--set m: 'abc' is not a number"),
+        (["solve", "--set", "m"], {}, "--set expects NAME=VALUE"),
+        (["solve", "--set", "x_A=[1, 2]"], {}, "Robot.x_A must be a sequence of 4 numbers"),
+        (["solve", "--set", "m=-5"], {}, "Robot.m must be > 0"),
+        (["solve", "--set", "L1=0.1"], {}, "unreachable geometry"),
+        (["solve", "--v", "0"], {}, "Gait.v must be > 0"),
+        (["limit-speed", "--clearance", "-0.01"], {}, "Gait.clearance must be >= 0"),
+        (["solve", "--n", "0"], {}, "--n must be at least 1 time point"),
+        (["solve", "--t0", "5", "--t1", "1"], {}, "must not be before --t0"),
+        (["sweep", "--grid", "h=0.1:0.2:0"], {}, "has 0 points"),
+        (["sweep", "--grid", "x_A=0.1"], {}, "per-leg field x_A cannot be swept"),
+        (["sweep", "--grid", "h"], {}, "--grid expects NAME=SPEC"),
+        (["solve", "--robot", "{dir}/bad.toml"], {"bad.toml": "m = [1"}, "is not valid TOML"),
+        (["solve", "--robot", "{dir}/typo.toml"], {"typo.toml": "mass = 1.0"}, "unknown robot field(s) mass"),
+        (["solve", "--robot", "{dir}/wrong.toml"], {"wrong.toml": 'm = "heavy"'}, "Robot.m must be a number"),
+        (["solve", "--robot", "{dir}/missing.toml"], {}, "cannot read robot file"),
+    ],
+)
+def test_bad_input_gives_one_line_and_no_files(tmp_path, capsys, argv, files, message):
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    out = tmp_path / "out"
+    code, stdout, stderr = run(capsys, *[a.format(dir=tmp_path) for a in argv], "--out", out)
+    assert code == 2
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("quadsym: error: ") and message in lines[0]
+    assert not out.exists()
+
+
+def test_argparse_rejects_unknown_swing_law(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["solve", "--swing-z", "cubic", "--out", str(tmp_path / "out")])
+    assert exit_info.value.code == 2 and "invalid choice: 'cubic'" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("fmt", ["csv", "npz", "json"])
+def test_solve_writes_forces_and_derived_quantities(tmp_path, capsys, fmt):
+    code, stdout, stderr = run(capsys, "solve", "--t0", 0.5, "--t1", 7.5, "--n", 57, "--format", fmt, "--out", tmp_path)
+    assert code == 0 and f"solve.{fmt}" in stdout
+    if fmt == "csv":
+        with open(tmp_path / "solve.csv") as handle:
+            rows = list(csv.DictReader(handle))
+        columns = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+    elif fmt == "npz":
+        columns = dict(np.load(tmp_path / "solve.npz"))
+    else:
+        columns = {k: np.array(v) for k, v in json.loads((tmp_path / "solve.json").read_text())["columns"].items()}
+    t = np.linspace(0.5, 7.5, 57)
+    np.testing.assert_allclose(columns["t"], t)
+    reference = quadsym.solve(quadsym.Robot.paper(), quadsym.Gait(), t)
+    for q in ("N", "F", "F_D", "F_A"):
+        for leg, name in enumerate(quadsym.LEGS):
+            np.testing.assert_allclose(columns[f"{q}_{name}"], getattr(reference, q)[leg], rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(columns["support_B2"], reference.support[1])
+    # support feet sit at z = -h; the foot lies on the pantograph line A + k (D - A)
+    down = columns["support_B1"] == 1
+    np.testing.assert_allclose(columns["foot_z_B1"][down], -0.15, atol=1e-12)
+    np.testing.assert_allclose(columns["foot_y_B1"], 4 * -0.28 - 3 * -0.25, atol=1e-12)
+    # B1's plane angle is below zero (right front leg points outward-forward)
+    assert np.all(columns["phi_deg_B1"] > 330) and np.all(columns["alpha_deg_B1"] < columns["beta_deg_B1"])
+
+
+def test_solve_warns_when_phi_leaves_the_mechanical_range(tmp_path, capsys):
+    code, _, stderr = run(capsys, "solve", "--n", 81, "--out", tmp_path)
+    assert code == 0
+    # at the rear end of its stroke B1's leg plane turns to 333.4 deg, below the paper's 335,
+    # and the swing overshoots the stroke end a little further
+    line = next(l for l in stderr.splitlines() if "phi of B1" in l)
+    assert line.startswith("quadsym: warning: phi of B1 leaves its mechanical range 335-360 deg")
+    reached = float(line.split("reaches ")[1].split(" deg")[0])
+    assert reached < 333.44
+
+
+def test_limit_speed_command_matches_the_api(tmp_path, capsys):
+    code, stdout, _ = run(capsys, "limit-speed", "--swing-z", "septic", "--clearance", 0.05, "--out", tmp_path)
+    exact = quadsym.limit_speed(quadsym.Robot.paper(), quadsym.Gait(clearance=0.05, swing_z="septic"))
+    record = json.loads((tmp_path / "limit_speed.json").read_text())
+    assert code == 0 and record["v_max"] == exact.v and record["leg"] == exact.leg
+    assert f"{exact.v:.6g}" in stdout
+    margin = np.loadtxt(tmp_path / "margin.csv", delimiter=",", skiprows=1)
+    assert margin[:, 1].min() > -1e-9 * 911 and (tmp_path / "margin.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_sweep_command_writes_every_case_and_a_heat_map(tmp_path, capsys):
+    code, stdout, _ = run(capsys, "sweep", "--grid", "clearance=0.0:0.1:3", "--grid", "h=0.14,0.16",
+                          "--swing-z", "septic", "--plot", "peak_F_A", "--out", tmp_path)  # fmt: skip
+    assert code == 0 and "swept 6 cases" in stdout
+    with open(tmp_path / "sweep.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == 6 and list(rows[0])[:2] == ["clearance", "h"]
+    case = quadsym.limit_speed(quadsym.Robot.paper().replace(h=0.16), quadsym.Gait(clearance=0.05, swing_z="septic"))
+    assert float(rows[3]["v_max"]) == pytest.approx(case.v, rel=1e-12)
+    assert (tmp_path / "sweep_peak_F_A.png").exists() and (tmp_path / "sweep_peak_F_A.svg").exists()
+
+
+@pytest.fixture(scope="module")
+def paper_output(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper")
+    assert cli.main(["paper", "--out", str(out)]) == 0
+    return out
+
+
+def test_paper_command_writes_figures_curves_and_report(paper_output):
+    for stem in ("figure7_normal_forces", "figure8_friction", "figure9_horizontal_thrust",
+                 "figure10_vertical_thrust", "limit_speed_vs_clearance"):  # fmt: skip
+        assert (paper_output / f"{stem}.png").read_bytes()[:4] == b"\x89PNG"
+        svg = (paper_output / f"{stem}.svg").read_text()
+        assert "<svg" in svg and "<dc:date>" not in svg
+    report = (paper_output / "report.md").read_text()
+    for number, verdict in ((1, "PASS"), (2, "DIFFERS"), (3, "PASS"), (4, "PASS"), (5, "DIFFERS")):
+        line = next(l for l in report.splitlines() if l.startswith(f"| {number} |"))
+        assert f"**{verdict}**" in line
+    assert "0.128" in report and "septic" in report and "quartic" in report
+
+
+def test_paper_curves_show_the_jumps(paper_output, robot):
+    data = np.loadtxt(paper_output / "curves.csv", delimiter=",", skiprows=1)
+    t, n_b2 = data[:, 0], data[:, 2 + 1]  # N_B2
+    # both one-sided values at t = tau/4: B2 carries about half the weight, then lifts off
+    at = np.flatnonzero(np.isclose(t, 2.0))
+    assert at.size == 2 and n_b2[at[0]] > 450.0 and n_b2[at[1]] == 0.0
+
+
+def test_console_script_is_installed():
+    script = shutil.which("quadsym", path=str(Path(sys.executable).parent))
+    assert script is not None
+    done = subprocess.run([script, "sweep", "--help"], capture_output=True, text=True, check=True)
+    assert "examples:" in done.stdout and "--grid" in done.stdout
