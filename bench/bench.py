@@ -163,12 +163,22 @@ def main() -> None:
     results["operations_per_point"] = 4 * results["operations_per_leg"]
     results["ns_per_operation_1_thread"] = results["solve_ns_per_point_1_thread"] / results["operations_per_point"]
 
+    print("running a 1000-case sweep ...", flush=True)
+    grid = {"clearance": np.linspace(0.0, 0.15, 40), "h": np.linspace(0.12, 0.2, 25)}
+    septic = quadsym.Gait(swing_z="septic")
+    quadsym.sweep(robot, septic, {"clearance": [0.05]})
+    start = time.perf_counter()
+    swept = quadsym.sweep(robot, septic, grid)
+    results["sweep_ms_per_case"] = (time.perf_counter() - start) / swept.valid.size * 1e3
+    results["sweep_cases"] = int(swept.valid.size)
+
     targets = {
         "derive_s": ("<=", 20.0),
         "cold_start_s": ("<=", 20.0),
         "warm_start_s": ("<=", 1.5),
         "solve_ns_per_point_1_thread": ("<=", 500.0),
         "speedup_vs_lambdify": (">=", 20.0),
+        "sweep_ms_per_case": ("<=", 2.0),
     }
     print(f"\n{'figure':36} {'value':>12}  target")
     for key, value in results.items():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numba
@@ -57,17 +58,25 @@ def leg_constants(robot: Robot, a_C: float = 0.0) -> np.ndarray:
     )  # fmt: skip
 
 
+@functools.lru_cache(maxsize=256)
 def leg_weights(robot: Robot, a_C: float = 0.0) -> np.ndarray:
-    """Robot-only weights of the dynamics kernel per leg, shape (4, N_OUTPUTS of leg_weights)."""
+    """Robot-only weights of the dynamics kernel per leg, shape (4, N_OUTPUTS of leg_weights).
+
+    Cached per robot (sweeps ask again and again); the array is read-only.
+    """
     weights = np.empty((4, lw.N_OUTPUTS))
     for leg, constants in enumerate(leg_constants(robot, a_C)):
         lw.leg_weights(*constants, weights[leg])
+    weights.flags.writeable = False
     return weights
 
 
+@functools.lru_cache(maxsize=256)
 def leg_geometry(robot: Robot) -> np.ndarray:
-    """Per-leg hinge geometry the dynamics kernel takes: x_A, y_A, y_D, z_D, L1; shape (4, 5)."""
-    return np.array([[robot.x_A[i], robot.y_A[i], robot.y_D[i], robot.z_D, robot.L1] for i in range(4)])
+    """Per-leg hinge geometry the dynamics kernel takes: x_A, y_A, y_D, z_D, L1; shape (4, 5), read-only."""
+    geometry = np.array([[robot.x_A[i], robot.y_A[i], robot.y_D[i], robot.z_D, robot.L1] for i in range(4)])
+    geometry.flags.writeable = False
+    return geometry
 
 
 def solve(robot: Robot, gait: Gait, t) -> Result:

@@ -98,10 +98,9 @@ def swing_x_coefficients(T, l, rate_start, rate_end, acc_start, acc_end) -> np.n
     acceleration match the support legs' at both ends.
     """
     w = math.pi / (2.0 * T)
-    # Rows are d, d', d'' at s = 0 and s = T; the r-th derivative carries w^r.
-    scale = np.array([1.0, w, w * w, 1.0, w, w * w])[:, None]
-    rhs = np.array([0.0, rate_start, acc_start, l, rate_end, acc_end])
-    return np.linalg.solve(_BOUNDARY_BASIS * scale, rhs)
+    # In x = w s the rows are d, d', d'' at x = 0 and x = pi/2: d/ds = w d/dx.
+    rhs = np.array([0.0, rate_start / w, acc_start / w**2, l, rate_end / w, acc_end / w**2])
+    return _BOUNDARY_INVERSE @ rhs
 
 
 def _boundary_basis() -> np.ndarray:
@@ -117,7 +116,7 @@ def _boundary_basis() -> np.ndarray:
     return np.array(rows)
 
 
-_BOUNDARY_BASIS = _boundary_basis()
+_BOUNDARY_INVERSE = np.linalg.inv(_boundary_basis())
 
 
 @kernel
