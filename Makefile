@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install derive check-generated test run bench clean
+.PHONY: install derive check-generated test run bench gallery clean
 
 install: $(STAMP)
 
@@ -28,6 +28,13 @@ run: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) bench/bench.py
+
+# The README's gallery: the paper's case, figures and report.
+gallery: $(STAMP)
+	rm -rf build/paper
+	$(VENV)/bin/quadsym paper --out build/paper
+	mkdir -p docs/gallery
+	cp build/paper/*.png build/paper/report.md docs/gallery/
 
 clean:
 	rm -rf $(VENV) *.egg-info .pytest_cache bench/results.json
