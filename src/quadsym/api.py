@@ -12,7 +12,6 @@ from quadsym.generated import leg_weights as lw
 
 from . import solver
 from .gait import Gait, schedule
-from .kinematics import leg_kinematics_grid, schedule_arguments, slider_states
 from .robot import LEGS, Robot
 from .validation import as_time_grid, check_reachable
 
@@ -118,7 +117,7 @@ def resolve(robot: Robot, plan, phase: np.ndarray, since: np.ndarray, geometry=N
     outputs = [np.empty((4, n)) for _ in range(4)]
     support = np.empty((4, n), dtype=np.bool_)
     status = np.empty(n, dtype=np.int8)
-    arguments = (phase, since, *schedule_arguments(plan), geometry, weights, robot.m, robot.g, 0.0, *outputs, support, status)
+    arguments = (phase, since, plan.laws, geometry, weights, robot.m, robot.g, 0.0, *outputs, support, status)
     solver.resolve_grid(*arguments, max(1, min(8 * numba.get_num_threads(), n // POINTS_PER_CHUNK)))
     return outputs, support, status
 

@@ -68,6 +68,12 @@ class Schedule:
     def tau(self) -> float:
         return 4.0 * self.T
 
+    @property
+    def laws(self) -> tuple:
+        """The slider laws' numbers as one tuple, the form the numba loops take."""
+        return (self.T, self.l, self.support_rate, self.z0, self.swing_lambda, self.septic,
+                self.swing_coefficients, self.rear_end)  # fmt: skip
+
 
 def schedule(robot: Robot, gait: Gait) -> Schedule:
     k = robot.k
@@ -135,25 +141,16 @@ def phase_of(t: float, T: float) -> tuple:
 
 
 @kernel
-def slider_state(
-    leg: int,
-    phase: int,
-    since: float,
-    T: float,
-    l: float,
-    support_rate: float,
-    z0: float,
-    swing_lambda: float,
-    septic: bool,
-    coefficients: np.ndarray,
-    rear_end: np.ndarray,
-    swing_phase: tuple,
-    out: np.ndarray,
-) -> bool:
-    """Write x, xd, xdd, z, zd, zdd of one leg into ``out``; return True if it supports."""
-    if phase != swing_phase[leg]:
+def slider_state(leg: int, phase: int, since: float, laws: tuple, out: np.ndarray) -> bool:
+    """Write x, xd, xdd, z, zd, zdd of one leg into ``out``; return True if it supports.
+
+    ``laws`` is ``Schedule.laws``: (T, l, support_rate, z0, swing_lambda, septic,
+    swing coefficients, rear ends).
+    """
+    T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end = laws
+    if phase != SWING_PHASE[leg]:
         # Support: the leg has done j = 0, 1, 2 full support phases since touch-down.
-        done = (phase - swing_phase[leg] - 1) % 4
+        done = (phase - SWING_PHASE[leg] - 1) % 4
         out[0] = rear_end[leg] + l - done * l / 3.0 + support_rate * since
         out[1] = support_rate
         out[2] = 0.0

@@ -8,22 +8,19 @@ import numpy as np
 from quadsym.generated import leg_kinematics as kin
 
 from ._jit import parallel_kernel
-from .gait import SWING_PHASE, Schedule, phase_of, slider_state
+from .gait import Schedule, phase_of, slider_state
 from .robot import Robot
 
 SLIDER_NAMES = ("x", "xd", "xdd", "z", "zd", "zdd")
 
 
 @parallel_kernel
-def _slider_grid(t, T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end, states, support, phase):
+def _slider_grid(t, laws, states, support, phase):
     for i in numba.prange(t.shape[0]):
-        p, since = phase_of(t[i], T)
+        p, since = phase_of(t[i], laws[0])
         phase[i] = p
         for leg in range(4):
-            support[i, leg] = slider_state(
-                leg, p, since, T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end, SWING_PHASE,
-                states[i, leg],
-            )  # fmt: skip
+            support[i, leg] = slider_state(leg, p, since, laws, states[i, leg])
 
 
 @parallel_kernel
@@ -37,27 +34,13 @@ def _kinematics_grid(states, geometry, out):
             )
 
 
-def schedule_arguments(plan: Schedule) -> tuple:
-    """The scalar and array arguments every numba grid loop takes for the gait."""
-    return (
-        plan.T,
-        plan.l,
-        plan.support_rate,
-        plan.z0,
-        plan.swing_lambda,
-        plan.septic,
-        plan.swing_coefficients,
-        plan.rear_end,
-    )
-
-
 def slider_states(plan: Schedule, t: np.ndarray):
     """(states (n, 4, 6), support (n, 4), phase (n,)) for the time points t."""
     n = t.shape[0]
     states = np.empty((n, 4, 6))
     support = np.empty((n, 4), dtype=np.bool_)
     phase = np.empty(n, dtype=np.int64)
-    _slider_grid(t, *schedule_arguments(plan), states, support, phase)
+    _slider_grid(t, plan.laws, states, support, phase)
     return states, support, phase
 
 

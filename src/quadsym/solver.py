@@ -22,7 +22,7 @@ import numpy as np
 from quadsym.generated import leg_dynamics as dyn
 
 from ._jit import kernel, parallel_kernel
-from .gait import DOUBLE_SUPPORT_FIRST, SWING_PHASE, phase_of, slider_state
+from .gait import DOUBLE_SUPPORT_FIRST, phase_of, slider_state
 
 # Status codes per time point.
 OK = 0
@@ -174,14 +174,7 @@ def _resolve_range(
     stop: int,
     phase: np.ndarray,
     since: np.ndarray,
-    T: float,
-    l: float,
-    support_rate: float,
-    z0: float,
-    swing_lambda: float,
-    septic: bool,
-    coefficients: np.ndarray,
-    rear_end: np.ndarray,
+    laws: tuple,
     leg_geometry: np.ndarray,
     leg_weights: np.ndarray,
     body_mass: float,
@@ -203,10 +196,7 @@ def _resolve_range(
         for j in range(BLOCK):
             i = block_start + min(j, size - 1)  # pad the last block with its last point
             for leg in range(4):
-                support[leg, i] = slider_state(
-                    leg, phase[i], since[i], T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end,
-                    SWING_PHASE, points[leg, :, j],
-                )  # fmt: skip
+                support[leg, i] = slider_state(leg, phase[i], since[i], laws, points[leg, :, j])
         for leg in range(4):
             c = leg_geometry[leg]
             dyn.leg_dynamics_block(points[leg], c[0], c[1], c[2], c[3], c[4], leg_weights[leg], terms[leg])
@@ -222,14 +212,7 @@ def _resolve_range(
 def resolve_grid(
     phase: np.ndarray,
     since: np.ndarray,
-    T: float,
-    l: float,
-    support_rate: float,
-    z0: float,
-    swing_lambda: float,
-    septic: bool,
-    coefficients: np.ndarray,
-    rear_end: np.ndarray,
+    laws: tuple,
     leg_geometry: np.ndarray,
     leg_weights: np.ndarray,
     body_mass: float,
@@ -250,7 +233,6 @@ def resolve_grid(
     chunks = max(1, min(n, chunks))
     for chunk in numba.prange(chunks):
         _resolve_range(
-            chunk * n // chunks, (chunk + 1) * n // chunks, phase, since, T, l, support_rate, z0, swing_lambda,
-            septic, coefficients, rear_end, leg_geometry, leg_weights, body_mass, g, a_C, normal, friction,
-            thrust_x, thrust_z, support, status,
+            chunk * n // chunks, (chunk + 1) * n // chunks, phase, since, laws, leg_geometry, leg_weights,
+            body_mass, g, a_C, normal, friction, thrust_x, thrust_z, support, status,
         )  # fmt: skip
