@@ -83,8 +83,8 @@ class ElementMotion:
 
 def finite_difference_motion(robot: quadsym.Robot, gait: quadsym.Gait, t: np.ndarray, step: float = 1e-4):
     """Per leg, the element motions and foot motion at the times t (no phase boundary within 2 steps)."""
-    plan = schedule(robot, gait)
     stencil_times = (t[:, None] + step * STENCIL[None, :]).ravel()
+    plan = schedule(robot, gait, horizon=float(stencil_times.max()))
     states, support, _ = slider_states(plan, stencil_times)
     states = states.reshape(t.size, 5, 4, 6)
     support = support.reshape(t.size, 5, 4)[:, 2, :]
@@ -135,7 +135,7 @@ def kinetic_energy_rate(elements) -> np.ndarray:
 
 def static_normal_forces(robot: quadsym.Robot, gait: quadsym.Gait, t: np.ndarray) -> np.ndarray:
     """Statics of the support triangle with the whole robot's centre of mass: (4, n)."""
-    plan = schedule(robot, gait)
+    plan = schedule(robot, gait, horizon=float(t.max()))
     states, support, _ = slider_states(plan, t)
     total = robot.total_mass
     centre = np.zeros((t.size, 3))  # body C at the origin

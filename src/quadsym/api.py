@@ -39,11 +39,12 @@ class Result:
     T: float
     robot: Robot
     gait: Gait
+    phase_start: np.ndarray  # start times of the tabulated phases (one row at constant speed)
 
     @property
     def tau(self) -> float:
-        """Gait period 4 T [s]."""
-        return 4.0 * self.T
+        """Gait period 4 T [s] at constant speed; the first four phases of an accelerating gait."""
+        return 4.0 * self.T if self.gait.periodic else float(self.phase_start[4])
 
 
 def leg_constants(robot: Robot, a_C: float = 0.0) -> np.ndarray:
@@ -81,27 +82,30 @@ def leg_geometry(robot: Robot) -> np.ndarray:
 def solve(robot: Robot, gait: Gait, t) -> Result:
     """Ground forces, friction and motor thrusts of the crawl gait at the times t.
 
-    t is any 1-D array of times [s]: unsorted, beyond one period, anything finite.
-    A time on a phase boundary belongs to the phase that starts there.
+    t is any 1-D array of times [s]: unsorted, beyond one period, anything finite
+    (and >= 0 for an accelerating gait, which starts at t = 0).  A time on a
+    phase boundary belongs to the phase that starts there.
     """
     if not isinstance(robot, Robot):
         raise ValueError(f"robot must be a quadsym.Robot, got {type(robot).__name__}")
     if not isinstance(gait, Gait):
         raise ValueError(f"gait must be a quadsym.Gait, got {type(gait).__name__}")
     times = as_time_grid(t)
-    plan = schedule(robot, gait)
+    if not gait.periodic and times.min() < 0.0:
+        raise ValueError(f"t must be >= 0 for an accelerating gait (it starts at t = 0), got {times.min():g} s")
+    plan = schedule(robot, gait, horizon=float(times.max()))
     check_reachable(robot, plan)
 
     n = times.shape[0]
-    phase = np.empty(n, dtype=np.int8)
+    phase = np.empty(n, dtype=np.int64)
     since = np.empty(n)
-    solver.phase_grid(times, plan.T, phase, since)
+    solver.phase_grid(times, plan.laws, phase, since)
     outputs, support, status = resolve(robot, plan, phase, since)
     _raise_on_status(status, times, support, robot, plan)
     normal, friction, thrust_x, thrust_z = outputs
     return Result(
-        t=times, N=normal, F=friction, F_D=thrust_x, F_A=thrust_z, support=support, phase=phase, T=plan.T,
-        robot=robot, gait=gait,
+        t=times, N=normal, F=friction, F_D=thrust_x, F_A=thrust_z, support=support,
+        phase=(phase % 4).astype(np.int8), T=plan.T, robot=robot, gait=gait, phase_start=plan.phase_start,
     )  # fmt: skip
 
 
@@ -112,12 +116,13 @@ def resolve(robot: Robot, plan, phase: np.ndarray, since: np.ndarray, geometry=N
     ``geometry`` and ``weights`` may be passed precomputed for the robot.
     """
     geometry = leg_geometry(robot) if geometry is None else geometry
-    weights = leg_weights(robot) if weights is None else weights
+    weights = leg_weights(robot, plan.a) if weights is None else weights
+    phase = np.ascontiguousarray(phase, dtype=np.int64)
     n = phase.shape[0]
     outputs = [np.empty((4, n)) for _ in range(4)]
     support = np.empty((4, n), dtype=np.bool_)
     status = np.empty(n, dtype=np.int8)
-    arguments = (phase, since, plan.laws, geometry, weights, robot.m, robot.g, 0.0, *outputs, support, status)
+    arguments = (phase, since, plan.laws, geometry, weights, robot.m, robot.g, plan.a, *outputs, support, status)
     solver.resolve_grid(*arguments, max(1, min(8 * numba.get_num_threads(), n // POINTS_PER_CHUNK)))
     return outputs, support, status
 

@@ -44,18 +44,21 @@ class PeriodCurves:
 
 
 def period_curves(robot: Robot, gait: Gait, points_per_phase: int = 1001) -> PeriodCurves:
+    """The first four phases (one period at constant speed; a start-up when accelerating)."""
     plan = schedule(robot, gait)
     check_reachable(robot, plan)
     within = np.linspace(0.0, 1.0, points_per_phase)
-    phase = np.repeat(np.arange(4, dtype=np.int8), within.size)
-    since = np.tile(within, 4) * plan.T
+    phase = np.repeat(np.arange(4), within.size)
+    durations = plan.phase_T[0] if plan.periodic else plan.phase_T[phase]
+    starts = phase * plan.T if plan.periodic else plan.phase_start[phase]
+    since = np.tile(within, 4) * durations
     outputs, support, status = resolve(robot, plan, phase, since)
     if np.any(status):
-        _raise_on_status(status, phase * plan.T + since, support, robot, plan)
-    split = lambda a: [a[:, k * within.size : (k + 1) * within.size] for k in range(4)]  # noqa: E731
+        _raise_on_status(status, starts + since, support, robot, plan)
+    split = lambda a: [a[..., k * within.size : (k + 1) * within.size] for k in range(4)]  # noqa: E731
     return PeriodCurves(
         T=plan.T,
-        t=[(k + within) * plan.T for k in range(4)],
+        t=split(starts + since),
         values={q: split(values) for q, values in zip(QUANTITIES, outputs)},
         support=split(support),
     )

@@ -31,69 +31,142 @@ BOUNDARY_TOLERANCE = 1e-9
 
 @dataclass(frozen=True)
 class Gait:
-    """Body speed v [m/s], peak swing-foot height ``clearance`` [m], swing z-law."""
+    """Body speed v [m/s] at t = 0, constant body acceleration a [m/s^2], peak
+    swing-foot height ``clearance`` [m] and the swing z-law.
+
+    With a = 0 the gait is periodic; v = 0 with a > 0 starts from rest.
+    """
 
     v: float = 0.12
     clearance: float = 0.05
     swing_z: str = "quartic"
+    a: float = 0.0
 
     def __post_init__(self):
-        for name in ("v", "clearance"):
+        for name in ("v", "clearance", "a"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
                 raise ValueError(f"Gait.{name} must be a finite number, got {value!r}")
             object.__setattr__(self, name, float(value))
-        if not self.v > 0:
+        if self.a == 0.0 and not self.v > 0:
             raise ValueError(f"Gait.v must be > 0 (the body speed), got {self.v!r}")
+        if self.v < 0:
+            raise ValueError(f"Gait.v must be >= 0 (the body speed at t = 0), got {self.v!r}")
+        if self.v == 0.0 and self.a <= 0:
+            raise ValueError(f"Gait.a must be > 0 to start from rest (v = 0), got {self.a!r}")
         if self.clearance < 0:
             raise ValueError(f"Gait.clearance must be >= 0, got {self.clearance!r}")
         if self.swing_z not in SWING_LAWS:
             raise ValueError(f"Gait.swing_z must be one of {', '.join(SWING_LAWS)}, got {self.swing_z!r}")
 
+    @property
+    def periodic(self) -> bool:
+        return self.a == 0.0
+
+
+# At most this many phases are tabulated for an accelerating gait.
+MAX_PHASES = 1_000_000
+
 
 @dataclass(frozen=True)
 class Schedule:
-    """Numbers shared by all slider laws for one robot and gait."""
+    """Numbers shared by all slider laws for one robot and gait.
 
-    T: float  # phase duration [s]
+    Phase k starts at phase_start[k], lasts phase_T[k] and starts at body speed
+    phase_speed[k]; the leg swinging in it follows phase_coefficients[k] (eq 14)
+    and phase_lambda[k] (its z-law).  A periodic gait (a = 0) has one row that
+    serves every phase.
+    """
+
+    periodic: bool
+    a: float  # body acceleration [m/s^2]
+    k: float  # pantograph ratio
     l: float  # support stroke [m]
-    support_rate: float  # dx_D/dt of a support leg [m/s]
     z0: float  # z_A of a support leg [m]
-    swing_lambda: float  # lambda of the swing z-law
     septic: bool
-    swing_coefficients: np.ndarray  # A1..A6 of eq 14, for the distance from the rear end
     rear_end: np.ndarray  # x_D at the rear end of each leg's stroke [m]
+    phase_start: np.ndarray  # (K + 1,) [s]
+    phase_T: np.ndarray  # (K,) [s]
+    phase_speed: np.ndarray  # (K,) [m/s]
+    phase_coefficients: np.ndarray  # (K, 6)
+    phase_lambda: np.ndarray  # (K,)
+
+    @property
+    def T(self) -> float:
+        """Duration of the first phase [s] (of every phase at constant speed)."""
+        return float(self.phase_T[0])
 
     @property
     def tau(self) -> float:
-        return 4.0 * self.T
+        """The gait period at constant speed; the first four phases otherwise [s]."""
+        return 4.0 * self.T if self.periodic else float(self.phase_start[min(4, self.phase_T.size)])
+
+    @property
+    def support_rate(self) -> float:
+        """dx_D/dt of a support leg at t = 0 [m/s]."""
+        return float(-self.phase_speed[0] / self.k)
+
+    @property
+    def swing_lambda(self) -> float:
+        return float(self.phase_lambda[0])
+
+    @property
+    def swing_coefficients(self) -> np.ndarray:
+        return self.phase_coefficients[0]
 
     @property
     def laws(self) -> tuple:
         """The slider laws' numbers as one tuple, the form the numba loops take."""
-        return (self.T, self.l, self.support_rate, self.z0, self.swing_lambda, self.septic,
-                self.swing_coefficients, self.rear_end)  # fmt: skip
+        return (self.periodic, self.phase_start, self.phase_T, self.phase_speed, self.phase_coefficients,
+                self.phase_lambda, self.l, self.z0, self.septic, self.rear_end, self.a, self.k)  # fmt: skip
 
 
-def schedule(robot: Robot, gait: Gait) -> Schedule:
+def schedule(robot: Robot, gait: Gait, horizon: float = 0.0) -> Schedule:
+    """The slider laws for robot and gait; an accelerating gait is tabulated
+    phase by phase until ``horizon`` [s] (at least four phases)."""
     k = robot.k
-    T = k * robot.l / (3.0 * gait.v)
-    support_rate = -gait.v / k
-    if gait.swing_z == "quartic":
-        swing_lambda = -16.0 * gait.clearance / ((k - 1.0) * T**4)
+    step = k * robot.l / 3.0  # body displacement per phase
+    speeds, durations = [gait.v], []
+    if gait.periodic:
+        durations.append(step / gait.v)
     else:
-        swing_lambda = -gait.clearance / ((k - 1.0) * T**7 * (6912.0 / 823543.0))
-    rear_end = np.where(IS_FRONT, robot.b, -(robot.b + robot.l))
+        start = 0.0
+        while start <= horizon or len(durations) < 4:
+            v = speeds[-1]
+            squared = v * v + 2.0 * gait.a * step
+            if squared <= 0.0 or (v == 0.0 and gait.a < 0.0):
+                if start > horizon:
+                    break  # the body stops later than asked about: fewer than four phases
+                stop = start + v / -gait.a
+                raise ValueError(
+                    f"the body stops at t = {stop:.6g} s (v = {gait.v:g} m/s, a = {gait.a:g} m/s^2), inside "
+                    f"the phase that starts at t = {start:.6g} s, which it cannot complete; "
+                    f"the time grid must end before {start:.6g} s"
+                )
+            v_next = math.sqrt(squared)
+            durations.append(2.0 * step / (v + v_next))  # eq 12, free of cancellation
+            speeds.append(v_next)
+            start += durations[-1]
+            if len(durations) > MAX_PHASES:
+                raise ValueError(f"the time grid spans more than {MAX_PHASES} phases; shorten it")
+    phase_T = np.array(durations)
+    phase_speed = np.array(speeds[: phase_T.size])
+    end_speed = np.array(speeds[1:] if not gait.periodic else speeds)
+    rate_start, rate_end = -phase_speed / k, -end_speed / k
+    coefficients = np.array([
+        swing_x_coefficients(T, robot.l, r0, r1, -gait.a / k, -gait.a / k)
+        for T, r0, r1 in zip(phase_T, rate_start, rate_end)
+    ])  # fmt: skip
+    if gait.swing_z == "quartic":
+        lam = -16.0 * gait.clearance / ((k - 1.0) * phase_T**4)
+    else:
+        lam = -gait.clearance / ((k - 1.0) * phase_T**7 * (6912.0 / 823543.0))
+    rear_end = np.where(IS_FRONT, robot.b, -(robot.b + robot.l)).astype(np.float64)
     return Schedule(
-        T=T,
-        l=robot.l,
-        support_rate=support_rate,
-        z0=robot.z0,
-        swing_lambda=swing_lambda,
-        septic=gait.swing_z == "septic",
-        swing_coefficients=swing_x_coefficients(T, robot.l, support_rate, support_rate, 0.0, 0.0),
-        rear_end=rear_end.astype(np.float64),
-    )
+        periodic=gait.periodic, a=gait.a, k=k, l=robot.l, z0=robot.z0, septic=gait.swing_z == "septic",
+        rear_end=rear_end, phase_start=np.concatenate([[0.0], np.cumsum(phase_T)]), phase_T=phase_T,
+        phase_speed=phase_speed, phase_coefficients=coefficients, phase_lambda=lam,
+    )  # fmt: skip
 
 
 def swing_x_coefficients(T, l, rate_start, rate_end, acc_start, acc_end) -> np.ndarray:
@@ -126,34 +199,42 @@ _BOUNDARY_INVERSE = np.linalg.inv(_boundary_basis())
 
 
 @kernel
-def phase_of(t: float, T: float) -> tuple:
-    """(phase index 0..3, time since the phase started) for any time t."""
-    tau = 4.0 * T
-    cycle = t - tau * math.floor(t / tau)
-    phase = int(math.floor(cycle / T + BOUNDARY_TOLERANCE))
-    if phase >= 4:
-        phase = 0
-        cycle = 0.0
-    since = cycle - phase * T
-    if since < 0.0:
-        since = 0.0
-    return phase, since
+def phase_of(t: float, laws: tuple) -> tuple:
+    """(global phase index k, time since phase k started) for a time t.
+
+    A time within BOUNDARY_TOLERANCE * T after or before a boundary belongs to
+    the phase that starts there.
+    """
+    periodic, phase_start, phase_T = laws[0], laws[1], laws[2]
+    if periodic:
+        T = phase_T[0]
+        k = math.floor(t / T + BOUNDARY_TOLERANCE)
+        since = t - k * T
+        return int(k), max(since, 0.0)
+    k = np.searchsorted(phase_start, t, side="right") - 1
+    k = min(max(k, 0), phase_T.shape[0] - 1)
+    if k + 1 < phase_T.shape[0] and phase_start[k + 1] - t <= BOUNDARY_TOLERANCE * phase_T[k + 1]:
+        k += 1
+    return int(k), max(t - phase_start[k], 0.0)
 
 
 @kernel
-def slider_state(leg: int, phase: int, since: float, laws: tuple, out: np.ndarray) -> bool:
-    """Write x, xd, xdd, z, zd, zdd of one leg into ``out``; return True if it supports.
+def slider_state(leg: int, k: int, since: float, laws: tuple, out: np.ndarray) -> bool:
+    """Write x, xd, xdd, z, zd, zdd of one leg in phase k into ``out``; return True if it supports.
 
-    ``laws`` is ``Schedule.laws``: (T, l, support_rate, z0, swing_lambda, septic,
-    swing coefficients, rear ends).
+    ``laws`` is ``Schedule.laws``.
     """
-    T, l, support_rate, z0, swing_lambda, septic, coefficients, rear_end = laws
+    periodic, _, phase_T, phase_speed, phase_coefficients, phase_lambda, l, z0, septic, rear_end, a, ratio = laws
+    row = 0 if periodic else k
+    phase = k % 4
+    T = phase_T[row]
     if phase != SWING_PHASE[leg]:
         # Support: the leg has done j = 0, 1, 2 full support phases since touch-down.
         done = (phase - SWING_PHASE[leg] - 1) % 4
-        out[0] = rear_end[leg] + l - done * l / 3.0 + support_rate * since
-        out[1] = support_rate
-        out[2] = 0.0
+        speed = phase_speed[row]
+        out[0] = rear_end[leg] + l - done * l / 3.0 - (speed * since + 0.5 * a * since * since) / ratio
+        out[1] = -(speed + a * since) / ratio
+        out[2] = -a / ratio
         out[3] = z0
         out[4] = 0.0
         out[5] = 0.0
@@ -166,13 +247,14 @@ def slider_state(leg: int, phase: int, since: float, laws: tuple, out: np.ndarra
     c2 = c1 * c1 - s1 * s1
     s3 = s2 * c1 + c2 * s1
     c3 = c2 * c1 - s2 * s1
-    A = coefficients
+    A = phase_coefficients[row]
     distance = A[0] * s1 + A[1] * c1 + A[2] * s2 + A[3] * c2 + A[4] * s3 + A[5] * c3
     rate = w * (A[0] * c1 - A[1] * s1 + 2.0 * (A[2] * c2 - A[3] * s2) + 3.0 * (A[4] * c3 - A[5] * s3))
     acceleration = -w * w * (A[0] * s1 + A[1] * c1 + 4.0 * (A[2] * s2 + A[3] * c2) + 9.0 * (A[4] * s3 + A[5] * c3))
     out[0] = rear_end[leg] + distance
     out[1] = rate
     out[2] = acceleration
+    swing_lambda = phase_lambda[row]
     s = since
     r = since - T
     if septic:

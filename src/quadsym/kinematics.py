@@ -17,10 +17,17 @@ SLIDER_NAMES = ("x", "xd", "xdd", "z", "zd", "zdd")
 @parallel_kernel
 def _slider_grid(t, laws, states, support, phase):
     for i in numba.prange(t.shape[0]):
-        p, since = phase_of(t[i], laws[0])
-        phase[i] = p
+        k, since = phase_of(t[i], laws)
+        phase[i] = k % 4
         for leg in range(4):
-            support[i, leg] = slider_state(leg, p, since, laws, states[i, leg])
+            support[i, leg] = slider_state(leg, k, since, laws, states[i, leg])
+
+
+@parallel_kernel
+def _slider_points(k, since, laws, states, support):
+    for i in numba.prange(k.shape[0]):
+        for leg in range(4):
+            support[i, leg] = slider_state(leg, k[i], since[i], laws, states[i, leg])
 
 
 @parallel_kernel
@@ -34,8 +41,18 @@ def _kinematics_grid(states, geometry, out):
             )
 
 
+def slider_states_at(plan: Schedule, k: np.ndarray, since: np.ndarray):
+    """(states (n, 4, 6), support (n, 4)) at points given as (phase index k, time since it started)."""
+    n = k.shape[0]
+    states = np.empty((n, 4, 6))
+    support = np.empty((n, 4), dtype=np.bool_)
+    _slider_points(np.ascontiguousarray(k, dtype=np.int64), np.ascontiguousarray(since, dtype=np.float64),
+                   plan.laws, states, support)  # fmt: skip
+    return states, support
+
+
 def slider_states(plan: Schedule, t: np.ndarray):
-    """(states (n, 4, 6), support (n, 4), phase (n,)) for the time points t."""
+    """(states (n, 4, 6), support (n, 4), phase 0..3 (n,)) for the time points t."""
     n = t.shape[0]
     states = np.empty((n, 4, 6))
     support = np.empty((n, 4), dtype=np.bool_)

@@ -109,6 +109,8 @@ def limit_speed(robot: Robot, gait: Gait) -> LimitSpeed:
         raise ValueError(f"robot must be a quadsym.Robot, got {type(robot).__name__}")
     if not isinstance(gait, Gait):
         raise ValueError(f"gait must be a quadsym.Gait, got {type(gait).__name__}")
+    if not gait.periodic:
+        raise ValueError(f"limit_speed needs a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
     check_reachable(robot, schedule(robot, gait))
     parts = NormalForceParts(robot, gait)
     within = np.linspace(0.0, 1.0, SAMPLES_PER_PHASE)  # both ends of every phase

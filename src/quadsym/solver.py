@@ -162,10 +162,10 @@ def _resolve_point(
 
 
 @parallel_kernel
-def phase_grid(t: np.ndarray, T: float, phase: np.ndarray, since: np.ndarray) -> None:
-    """Phase index and time since the phase started, for every time point."""
+def phase_grid(t: np.ndarray, laws: tuple, phase: np.ndarray, since: np.ndarray) -> None:
+    """Global phase index and time since the phase started, for every time point."""
     for i in numba.prange(t.shape[0]):
-        phase[i], since[i] = phase_of(t[i], T)
+        phase[i], since[i] = phase_of(t[i], laws)
 
 
 @kernel
@@ -203,7 +203,7 @@ def _resolve_range(
         for j in range(size):
             i = block_start + j
             status[i] = _resolve_point(
-                j, i, phase[i], points, terms, leg_geometry, body_mass, g, a_C, support, normal, friction,
+                j, i, phase[i] % 4, points, terms, leg_geometry, body_mass, g, a_C, support, normal, friction,
                 thrust_x, thrust_z,
             )  # fmt: skip
 

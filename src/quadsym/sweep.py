@@ -127,6 +127,8 @@ def sweep(robot: Robot, gait: Gait, grid: dict, progress: bool = False) -> Sweep
         raise ValueError(f"gait must be a quadsym.Gait, got {type(gait).__name__}")
     if not grid:
         raise ValueError("the sweep grid is empty; give at least one field and its values")
+    if not gait.periodic:
+        raise ValueError(f"sweeps need a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
     axes = {name: parse_axis(name, values) for name, values in grid.items()}
     shape = tuple(axis.size for axis in axes.values())
     out = {name: np.full(shape, np.nan) for name in ("v_max", "limit_t", "peak_F_D", "peak_F_A", "peak_friction_ratio", "min_N")}

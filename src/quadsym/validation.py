@@ -6,7 +6,7 @@ import numpy as np
 
 from ._jit import kernel
 from .gait import Schedule
-from .kinematics import slider_states
+from .kinematics import slider_states, slider_states_at
 from .robot import LEGS, Robot
 
 # Samples per phase used to check the whole gait, in addition to the user's grid.
@@ -38,11 +38,17 @@ def check_reachable(robot: Robot, plan: Schedule, times: np.ndarray | None = Non
     zero.  The solver repeats the test exactly at every requested time.
     """
     if times is None:
-        per_phase = np.linspace(0.0, plan.T, SAMPLES_PER_PHASE + 1)
-        gait_times = np.concatenate([per_phase + k * plan.T for k in range(4)])
+        phases = 4 if plan.periodic else plan.phase_T.size
+        per_phase = SAMPLES_PER_PHASE if phases <= 64 else 64
+        fraction = np.linspace(0.0, 1.0, per_phase + 1)
+        k = np.repeat(np.arange(phases), fraction.size)
+        row = 0 if plan.periodic else k
+        since = np.tile(fraction, phases) * plan.phase_T[row]
+        gait_times = plan.phase_start[0 if plan.periodic else k] + since + (k * plan.T if plan.periodic else 0.0)
+        states, _ = slider_states_at(plan, k, since)
     else:
         gait_times = np.asarray(times, dtype=np.float64)
-    states, _, _ = slider_states(plan, gait_times)
+        states, _, _ = slider_states(plan, gait_times)
     geometry = np.array([[robot.x_A[i], robot.y_A[i], robot.y_D[i]] for i in range(4)])
     if _within_reach(states, geometry, robot.z_D, robot.L1):
         return
