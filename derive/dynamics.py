@@ -43,10 +43,12 @@ def leg_terms(partial_definitions):
     """
     force = sp.zeros(3, 1)
     moment = sp.zeros(3, 1)
+    mass_moment = sp.zeros(3, 1)
     q_x = sp.S.Zero
     q_z = sp.S.Zero
     for element, position, velocity, acceleration in element_kinematics(partial_definitions):
         f = -element.mass * (a_C * i_hat + acceleration) - element.mass * g * k_hat
+        mass_moment += element.mass * position
         force += f
         moment += position.cross(f)
         q_x += f.dot(virtual_velocity(velocity, xd))
@@ -63,7 +65,7 @@ def leg_terms(partial_definitions):
     foot_velocity = time_derivative(foot, partial_definitions)
     foot_per_xd = virtual_velocity(foot_velocity, xd)
     foot_per_zd = virtual_velocity(foot_velocity, zd)
-    return _named_terms(force, moment, q_x, q_z, foot, foot_per_xd, foot_per_zd)
+    return _named_terms(force, moment, q_x, q_z, foot, foot_per_xd, foot_per_zd, mass_moment)
 
 
 # --- Structured form: the leg written in a few time-varying vectors ------------------
@@ -159,11 +161,13 @@ def structured_leg_terms() -> dict[str, sp.Expr]:
 
     force = sp.zeros(3, 1)
     moment = sp.zeros(3, 1)
+    mass_moment = sp.zeros(3, 1)
     q_x = sp.S.Zero
     q_z = sp.S.Zero
     for element in mass_elements(alpha_jets.axis, beta_jets.axis):
         r = element.centroid
         f = -element.mass * (a_C * i_hat + _linear_map(r, accelerations)) - element.mass * g * k_hat
+        mass_moment += element.mass * r
         force += f
         moment += r.cross(f)
         q_x += f.dot(_linear_map(r, per_xd))
@@ -178,10 +182,10 @@ def structured_leg_terms() -> dict[str, sp.Expr]:
     foot = joint_points(alpha_jets.axis, beta_jets.axis)["C5"]
     foot_per_xd = _linear_map(foot, per_xd)
     foot_per_zd = _linear_map(foot, per_zd)
-    return _named_terms(force, moment, q_x, q_z, foot, foot_per_xd, foot_per_zd)
+    return _named_terms(force, moment, q_x, q_z, foot, foot_per_xd, foot_per_zd, mass_moment)
 
 
-def _named_terms(force, moment, q_x, q_z, foot, foot_per_xd, foot_per_zd) -> dict[str, sp.Expr]:
+def _named_terms(force, moment, q_x, q_z, foot, foot_per_xd, foot_per_zd, mass_moment) -> dict[str, sp.Expr]:
     terms = {}
     for label, vector in (("force_{}", force), ("moment_{}", moment)):
         for axis, component in zip("xyz", vector):
@@ -191,4 +195,7 @@ def _named_terms(force, moment, q_x, q_z, foot, foot_per_xd, foot_per_zd) -> dic
     for label, vector in (("foot_{}", foot), ("foot_v{}_per_xd", foot_per_xd), ("foot_v{}_per_zd", foot_per_zd)):
         for axis, component in zip("xyz", vector):
             terms[label.format(axis)] = component
+    # sum of m_j r_j over the leg (x, y): the whole robot's centre of mass, for the stability margin
+    terms["mass_moment_x"] = mass_moment[0]
+    terms["mass_moment_y"] = mass_moment[1]
     return terms

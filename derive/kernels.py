@@ -117,6 +117,7 @@ def leg_dynamics_kernel() -> Kernel:
             "rate (body frozen).  Motor forces:  F_D = -Q_x - F*foot_vx_per_xd - N*foot_vz_per_xd\n"
             "and F_A = -Q_z - F*foot_vx_per_zd - N*foot_vz_per_zd.\n"
             "foot_*: foot position C5 relative to C; foot_v*_per_*: foot virtual velocity.\n"
+            "mass_moment_x/y: sum of m_j r_j over the leg's mass elements (x and y).\n"
             "The robot enters through ``weights`` (from leg_weights) and the hinge geometry."
         ),
         arguments=(*SLIDER_INPUTS, *DYNAMICS_GEOMETRY),

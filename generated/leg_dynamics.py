@@ -41,8 +41,10 @@ OUTPUTS = (
     "foot_vx_per_zd",
     "foot_vy_per_zd",
     "foot_vz_per_zd",
+    "mass_moment_x",
+    "mass_moment_y",
 )
-N_OUTPUTS = 17
+N_OUTPUTS = 19
 POINT_INPUTS = ('x', 'xd', 'xdd', 'z', 'zd', 'zdd')
 
 # Output indices.
@@ -63,6 +65,8 @@ FOOT_VZ_PER_XD = 13
 FOOT_VX_PER_ZD = 14
 FOOT_VY_PER_ZD = 15
 FOOT_VZ_PER_ZD = 16
+MASS_MOMENT_X = 17
+MASS_MOMENT_Y = 18
 
 
 @kernel
@@ -75,6 +79,7 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
     rate (body frozen).  Motor forces:  F_D = -Q_x - F*foot_vx_per_xd - N*foot_vz_per_xd
     and F_A = -Q_z - F*foot_vx_per_zd - N*foot_vz_per_zd.
     foot_*: foot position C5 relative to C; foot_v*_per_*: foot virtual velocity.
+    mass_moment_x/y: sum of m_j r_j over the leg's mass elements (x and y).
     The robot enters through ``weights`` (from leg_weights) and the hinge geometry.
     
     Arguments, in order:
@@ -89,7 +94,7 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
         y_D: hinge D, y [m]
         z_D: hinge D, z [m]
         L1: short pantograph link [m]
-        weights: float64 array of length 42, the output of leg_weights for this leg
+        weights: float64 array of length 46, the output of leg_weights for this leg
         out: float64 array of length N_OUTPUTS, overwritten
     
     Outputs, by index:
@@ -110,8 +115,10 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
          14 foot_vx_per_zd
          15 foot_vy_per_zd
          16 foot_vz_per_zd
+         17 mass_moment_x
+         18 mass_moment_y
     
-    Cost: 608 operations after CSE (sympy.count_ops), 3 of them calls to sqrt or trigonometric functions.
+    Cost: 618 operations after CSE (sympy.count_ops), 3 of them calls to sqrt or trigonometric functions.
     """
     cse0 = x - x_A
     cse1 = y_A - y_D
@@ -119,11 +126,11 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
     cse3 = (cse0*cse0) + (cse2*cse2)
     cse4 = z - z_D
     cse5 = (1.0/L1)
-    cse69 = weights[1]*zdd
     cse71 = weights[19]*z
     cse74 = weights[19]*zdd
     cse79 = weights[29]*x
-    cse80 = weights[29]*xdd
+    cse81 = weights[29]*xdd
+    cse90 = weights[1]*zdd
     rho = math.sqrt(cse3)
     cse7 = (1.0/rho)
     ad_length = math.sqrt((cse4*cse4) + (rho*rho))
@@ -203,17 +210,19 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
     cse57 = cos_phi*cse55 + cse49
     cse58 = cos_beta*phidd - cse12*cse57 - cse23*cse56
     e_alpha_x = cse16
+    cse80 = e_alpha_x*weights[1]
     e_alpha_y = cse26
+    cse69 = e_alpha_y*weights[1]
     e_alpha_z = cos_alpha
     cse66 = e_alpha_z*weights[15]
     e_alpha_dd_x = alphad*(-alphad*cse16 - cse29*phid) + cos_alpha*cse28 - cse26*phidd - cse30*phid
     cse61 = e_alpha_dd_x*weights[1]
     cse77 = e_alpha_dd_x*weights[17]
-    cse83 = e_alpha_dd_x*weights[15]
+    cse84 = e_alpha_dd_x*weights[15]
     e_alpha_dd_y = alphad*(-alphad*cse26 + cos_alpha*cos_phi*phid) + cos_alpha*cse31 + cse16*phidd + cse32
     cse62 = e_alpha_dd_y*weights[1]
-    cse84 = e_alpha_dd_y*weights[17]
-    cse87 = e_alpha_dd_y*weights[15]
+    cse85 = e_alpha_dd_y*weights[17]
+    cse88 = e_alpha_dd_y*weights[15]
     e_alpha_dd_z = -(alphad*alphad)*cos_alpha - alphadd*sin_alpha
     cse63 = e_alpha_dd_z*weights[1]
     cse67 = e_alpha_dd_z*weights[17]
@@ -229,7 +238,7 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
     couple_alpha_y = cse26*cse40 + cse30*cse41 + cse38
     cse75 = couple_alpha_y*weights[7]
     couple_alpha_z = cos_alpha*cse40 + cse41*(-cse43*cse44 - cse44*cse45) + cse42
-    cse81 = couple_alpha_z*weights[7]
+    cse82 = couple_alpha_z*weights[7]
     omega_alpha_per_xd_x = -cse34
     omega_alpha_per_xd_y = cse33
     omega_alpha_per_xd_z = phi_x
@@ -242,10 +251,10 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
     cse70 = e_beta_z*weights[18]
     e_beta_dd_x = betad*(-betad*cse12 - cse47*phid) + cos_beta*cse46 - cse23*phidd - cse48*phid
     cse78 = e_beta_dd_x*weights[17]
-    cse86 = e_beta_dd_x*weights[18]
+    cse87 = e_beta_dd_x*weights[18]
     e_beta_dd_y = betad*(-betad*cse23 + cos_beta*cos_phi*phid) + cos_beta*cse49 + cse12*phidd + cse50
-    cse85 = e_beta_dd_y*weights[17]
-    cse88 = e_beta_dd_y*weights[18]
+    cse86 = e_beta_dd_y*weights[17]
+    cse89 = e_beta_dd_y*weights[18]
     e_beta_dd_z = -(betad*betad)*cos_beta - betadd*sin_beta
     cse68 = e_beta_dd_z*weights[17]
     cse73 = e_beta_dd_z*weights[18]
@@ -260,7 +269,7 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
     couple_beta_y = cse23*cse58 + cse48*cse59 + cse56
     cse76 = couple_beta_y*weights[8]
     couple_beta_z = cos_beta*cse58 + cse42 + cse59*(-cse43*cse60 - cse45*cse60)
-    cse82 = couple_beta_z*weights[8]
+    cse83 = couple_beta_z*weights[8]
     omega_beta_per_xd_x = -cse52
     omega_beta_per_xd_y = cse51
     omega_beta_per_xd_z = phi_x
@@ -270,11 +279,11 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
     out[0] = cse61 + e_beta_dd_x*weights[2] + weights[0] + weights[3]*xdd
     out[1] = cse62 + e_beta_dd_y*weights[2]
     out[2] = cse63 + e_beta_dd_z*weights[2] + weights[4] + weights[5]*zdd
-    out[3] = -cse62*z + cse64 + cse65 + cse66*e_alpha_dd_y + cse67*e_beta_y + cse68*e_alpha_y + cse69*e_alpha_y + cse70*e_beta_dd_y + cse71*e_beta_dd_y - cse72*e_alpha_y - cse73*e_beta_y - cse74*e_beta_y + e_alpha_dd_y*e_beta_z*weights[16] + e_alpha_dd_z*weights[9] + e_alpha_y*weights[10] + e_alpha_z*e_beta_dd_y*weights[16] + e_beta_dd_y*weights[11] + e_beta_dd_z*weights[12] + e_beta_y*weights[13] + weights[14]*zdd + weights[6]
-    out[4] = cse61*z - cse66*e_alpha_dd_x - cse69*e_alpha_x - cse70*e_beta_dd_x - cse71*e_beta_dd_x + cse72*e_alpha_x + cse73*e_beta_x + cse74*e_beta_x + cse75 + cse76 + cse77*e_beta_z + cse78*e_alpha_z + cse79*e_beta_dd_z - cse80*e_beta_z + e_alpha_dd_z*e_beta_x*weights[16] + e_alpha_dd_z*weights[21] + e_alpha_x*e_beta_dd_z*weights[16] - e_alpha_x*weights[10] + e_alpha_z*weights[22] - e_beta_dd_x*weights[11] + e_beta_dd_z*weights[23] - e_beta_x*weights[13] + e_beta_z*weights[24] + weights[20] + weights[25]*x + weights[26]*xdd + weights[27]*z + weights[28]*zdd + weights[30]*x*zdd - weights[30]*xdd*z
-    out[5] = -cse79*e_beta_dd_y + cse80*e_beta_y + cse81 + cse82 + cse83*e_alpha_y + cse84*e_beta_x + cse85*e_alpha_x + cse86*e_beta_y - cse87*e_alpha_x - cse88*e_beta_x + e_alpha_dd_x*e_beta_y*weights[16] - e_alpha_dd_x*weights[9] - e_alpha_dd_y*weights[21] + e_alpha_y*e_beta_dd_x*weights[16] - e_alpha_y*weights[22] + e_beta_dd_x*weights[32] - e_beta_dd_y*weights[23] - e_beta_y*weights[24] + weights[31] + weights[33]*xdd
-    out[6] = cse64*omega_alpha_per_xd_x + cse65*omega_beta_per_xd_x + cse67*e_beta_per_xd_z + cse68*e_alpha_per_xd_z + cse69*e_alpha_per_xd_z - cse72*e_alpha_per_xd_z - cse73*e_beta_per_xd_z - cse74*e_beta_per_xd_z + cse75*omega_alpha_per_xd_y + cse76*omega_beta_per_xd_y + cse77*e_beta_per_xd_x + cse78*e_alpha_per_xd_x - cse80*e_beta_per_xd_x + cse81*omega_alpha_per_xd_z + cse82*omega_beta_per_xd_z - cse83*e_alpha_per_xd_x + cse84*e_beta_per_xd_y + cse85*e_alpha_per_xd_y - cse86*e_beta_per_xd_x - cse87*e_alpha_per_xd_y - cse88*e_beta_per_xd_y + e_alpha_per_xd_x*weights[22] + e_alpha_per_xd_z*weights[10] - e_beta_dd_x*weights[29] + e_beta_per_xd_x*weights[24] + e_beta_per_xd_z*weights[13] + weights[34] + weights[35]*xdd
-    out[7] = cse63 + cse64*omega_alpha_per_zd_x + cse65*omega_beta_per_zd_x + cse67*e_beta_per_zd_z + cse68*e_alpha_per_zd_z + cse69*e_alpha_per_zd_z - cse72*e_alpha_per_zd_z - cse73*e_beta_per_zd_z - cse74*e_beta_per_zd_z + cse75*omega_alpha_per_zd_y + cse76*omega_beta_per_zd_y + cse77*e_beta_per_zd_x + cse78*e_alpha_per_zd_x - cse80*e_beta_per_zd_x + cse81*omega_alpha_per_zd_z + cse82*omega_beta_per_zd_z - cse83*e_alpha_per_zd_x + cse84*e_beta_per_zd_y + cse85*e_alpha_per_zd_y - cse86*e_beta_per_zd_x - cse87*e_alpha_per_zd_y - cse88*e_beta_per_zd_y + e_alpha_per_zd_x*weights[22] + e_alpha_per_zd_z*weights[10] - e_beta_dd_z*weights[19] + e_beta_per_zd_x*weights[24] + e_beta_per_zd_z*weights[13] + weights[36] + weights[37]*zdd
+    out[3] = -cse62*z + cse64 + cse65 + cse66*e_alpha_dd_y + cse67*e_beta_y + cse68*e_alpha_y + cse69*zdd + cse70*e_beta_dd_y + cse71*e_beta_dd_y - cse72*e_alpha_y - cse73*e_beta_y - cse74*e_beta_y + e_alpha_dd_y*e_beta_z*weights[16] + e_alpha_dd_z*weights[9] + e_alpha_y*weights[10] + e_alpha_z*e_beta_dd_y*weights[16] + e_beta_dd_y*weights[11] + e_beta_dd_z*weights[12] + e_beta_y*weights[13] + weights[14]*zdd + weights[6]
+    out[4] = cse61*z - cse66*e_alpha_dd_x - cse70*e_beta_dd_x - cse71*e_beta_dd_x + cse72*e_alpha_x + cse73*e_beta_x + cse74*e_beta_x + cse75 + cse76 + cse77*e_beta_z + cse78*e_alpha_z + cse79*e_beta_dd_z - cse80*zdd - cse81*e_beta_z + e_alpha_dd_z*e_beta_x*weights[16] + e_alpha_dd_z*weights[21] + e_alpha_x*e_beta_dd_z*weights[16] - e_alpha_x*weights[10] + e_alpha_z*weights[22] - e_beta_dd_x*weights[11] + e_beta_dd_z*weights[23] - e_beta_x*weights[13] + e_beta_z*weights[24] + weights[20] + weights[25]*x + weights[26]*xdd + weights[27]*z + weights[28]*zdd + weights[30]*x*zdd - weights[30]*xdd*z
+    out[5] = -cse79*e_beta_dd_y + cse81*e_beta_y + cse82 + cse83 + cse84*e_alpha_y + cse85*e_beta_x + cse86*e_alpha_x + cse87*e_beta_y - cse88*e_alpha_x - cse89*e_beta_x + e_alpha_dd_x*e_beta_y*weights[16] - e_alpha_dd_x*weights[9] - e_alpha_dd_y*weights[21] + e_alpha_y*e_beta_dd_x*weights[16] - e_alpha_y*weights[22] + e_beta_dd_x*weights[32] - e_beta_dd_y*weights[23] - e_beta_y*weights[24] + weights[31] + weights[33]*xdd
+    out[6] = cse64*omega_alpha_per_xd_x + cse65*omega_beta_per_xd_x + cse67*e_beta_per_xd_z + cse68*e_alpha_per_xd_z - cse72*e_alpha_per_xd_z - cse73*e_beta_per_xd_z - cse74*e_beta_per_xd_z + cse75*omega_alpha_per_xd_y + cse76*omega_beta_per_xd_y + cse77*e_beta_per_xd_x + cse78*e_alpha_per_xd_x - cse81*e_beta_per_xd_x + cse82*omega_alpha_per_xd_z + cse83*omega_beta_per_xd_z - cse84*e_alpha_per_xd_x + cse85*e_beta_per_xd_y + cse86*e_alpha_per_xd_y - cse87*e_beta_per_xd_x - cse88*e_alpha_per_xd_y - cse89*e_beta_per_xd_y + cse90*e_alpha_per_xd_z + e_alpha_per_xd_x*weights[22] + e_alpha_per_xd_z*weights[10] - e_beta_dd_x*weights[29] + e_beta_per_xd_x*weights[24] + e_beta_per_xd_z*weights[13] + weights[34] + weights[35]*xdd
+    out[7] = cse63 + cse64*omega_alpha_per_zd_x + cse65*omega_beta_per_zd_x + cse67*e_beta_per_zd_z + cse68*e_alpha_per_zd_z - cse72*e_alpha_per_zd_z - cse73*e_beta_per_zd_z - cse74*e_beta_per_zd_z + cse75*omega_alpha_per_zd_y + cse76*omega_beta_per_zd_y + cse77*e_beta_per_zd_x + cse78*e_alpha_per_zd_x - cse81*e_beta_per_zd_x + cse82*omega_alpha_per_zd_z + cse83*omega_beta_per_zd_z - cse84*e_alpha_per_zd_x + cse85*e_beta_per_zd_y + cse86*e_alpha_per_zd_y - cse87*e_beta_per_zd_x - cse88*e_alpha_per_zd_y - cse89*e_beta_per_zd_y + cse90*e_alpha_per_zd_z + e_alpha_per_zd_x*weights[22] + e_alpha_per_zd_z*weights[10] - e_beta_dd_z*weights[19] + e_beta_per_zd_x*weights[24] + e_beta_per_zd_z*weights[13] + weights[36] + weights[37]*zdd
     out[8] = e_alpha_x*weights[39] + e_beta_x*weights[40] + weights[38]
     out[9] = e_alpha_y*weights[39] + e_beta_y*weights[40] + weights[41]
     out[10] = e_alpha_z*weights[39] + e_beta_z*weights[40] + z
@@ -284,6 +293,8 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
     out[14] = e_alpha_per_zd_x*weights[39] + e_beta_per_zd_x*weights[40]
     out[15] = e_alpha_per_zd_y*weights[39] + e_beta_per_zd_y*weights[40]
     out[16] = e_alpha_per_zd_z*weights[39] + e_beta_per_zd_z*weights[40] + 1.0
+    out[17] = -cse80 + e_beta_x*weights[43] + weights[42] + weights[44]*x
+    out[18] = -cse69 + e_beta_y*weights[43] + weights[45]
 
 
 @block_kernel
@@ -335,6 +346,10 @@ def leg_dynamics_block(points: np.ndarray, x_A: float, y_A: float, y_D: float, z
     weights_39 = weights[39]
     weights_40 = weights[40]
     weights_41 = weights[41]
+    weights_42 = weights[42]
+    weights_43 = weights[43]
+    weights_44 = weights[44]
+    weights_45 = weights[45]
     x_row = points[0]
     xd_row = points[1]
     xdd_row = points[2]
@@ -358,6 +373,8 @@ def leg_dynamics_block(points: np.ndarray, x_A: float, y_A: float, y_D: float, z
     out_14 = out[14]
     out_15 = out[15]
     out_16 = out[16]
+    out_17 = out[17]
+    out_18 = out[18]
     for point in range(points.shape[1]):
         x = x_row[point]
         xd = xd_row[point]
@@ -371,11 +388,11 @@ def leg_dynamics_block(points: np.ndarray, x_A: float, y_A: float, y_D: float, z
         cse3 = (cse0*cse0) + (cse2*cse2)
         cse4 = z - z_D
         cse5 = (1.0/L1)
-        cse69 = weights_1*zdd
         cse71 = weights_19*z
         cse74 = weights_19*zdd
         cse79 = weights_29*x
-        cse80 = weights_29*xdd
+        cse81 = weights_29*xdd
+        cse90 = weights_1*zdd
         rho = math.sqrt(cse3)
         cse7 = (1.0/rho)
         ad_length = math.sqrt((cse4*cse4) + (rho*rho))
@@ -455,17 +472,19 @@ def leg_dynamics_block(points: np.ndarray, x_A: float, y_A: float, y_D: float, z
         cse57 = cos_phi*cse55 + cse49
         cse58 = cos_beta*phidd - cse12*cse57 - cse23*cse56
         e_alpha_x = cse16
+        cse80 = e_alpha_x*weights_1
         e_alpha_y = cse26
+        cse69 = e_alpha_y*weights_1
         e_alpha_z = cos_alpha
         cse66 = e_alpha_z*weights_15
         e_alpha_dd_x = alphad*(-alphad*cse16 - cse29*phid) + cos_alpha*cse28 - cse26*phidd - cse30*phid
         cse61 = e_alpha_dd_x*weights_1
         cse77 = e_alpha_dd_x*weights_17
-        cse83 = e_alpha_dd_x*weights_15
+        cse84 = e_alpha_dd_x*weights_15
         e_alpha_dd_y = alphad*(-alphad*cse26 + cos_alpha*cos_phi*phid) + cos_alpha*cse31 + cse16*phidd + cse32
         cse62 = e_alpha_dd_y*weights_1
-        cse84 = e_alpha_dd_y*weights_17
-        cse87 = e_alpha_dd_y*weights_15
+        cse85 = e_alpha_dd_y*weights_17
+        cse88 = e_alpha_dd_y*weights_15
         e_alpha_dd_z = -(alphad*alphad)*cos_alpha - alphadd*sin_alpha
         cse63 = e_alpha_dd_z*weights_1
         cse67 = e_alpha_dd_z*weights_17
@@ -481,7 +500,7 @@ def leg_dynamics_block(points: np.ndarray, x_A: float, y_A: float, y_D: float, z
         couple_alpha_y = cse26*cse40 + cse30*cse41 + cse38
         cse75 = couple_alpha_y*weights_7
         couple_alpha_z = cos_alpha*cse40 + cse41*(-cse43*cse44 - cse44*cse45) + cse42
-        cse81 = couple_alpha_z*weights_7
+        cse82 = couple_alpha_z*weights_7
         omega_alpha_per_xd_x = -cse34
         omega_alpha_per_xd_y = cse33
         omega_alpha_per_xd_z = phi_x
@@ -494,10 +513,10 @@ def leg_dynamics_block(points: np.ndarray, x_A: float, y_A: float, y_D: float, z
         cse70 = e_beta_z*weights_18
         e_beta_dd_x = betad*(-betad*cse12 - cse47*phid) + cos_beta*cse46 - cse23*phidd - cse48*phid
         cse78 = e_beta_dd_x*weights_17
-        cse86 = e_beta_dd_x*weights_18
+        cse87 = e_beta_dd_x*weights_18
         e_beta_dd_y = betad*(-betad*cse23 + cos_beta*cos_phi*phid) + cos_beta*cse49 + cse12*phidd + cse50
-        cse85 = e_beta_dd_y*weights_17
-        cse88 = e_beta_dd_y*weights_18
+        cse86 = e_beta_dd_y*weights_17
+        cse89 = e_beta_dd_y*weights_18
         e_beta_dd_z = -(betad*betad)*cos_beta - betadd*sin_beta
         cse68 = e_beta_dd_z*weights_17
         cse73 = e_beta_dd_z*weights_18
@@ -512,7 +531,7 @@ def leg_dynamics_block(points: np.ndarray, x_A: float, y_A: float, y_D: float, z
         couple_beta_y = cse23*cse58 + cse48*cse59 + cse56
         cse76 = couple_beta_y*weights_8
         couple_beta_z = cos_beta*cse58 + cse42 + cse59*(-cse43*cse60 - cse45*cse60)
-        cse82 = couple_beta_z*weights_8
+        cse83 = couple_beta_z*weights_8
         omega_beta_per_xd_x = -cse52
         omega_beta_per_xd_y = cse51
         omega_beta_per_xd_z = phi_x
@@ -522,11 +541,11 @@ def leg_dynamics_block(points: np.ndarray, x_A: float, y_A: float, y_D: float, z
         out_0[point] = cse61 + e_beta_dd_x*weights_2 + weights_0 + weights_3*xdd
         out_1[point] = cse62 + e_beta_dd_y*weights_2
         out_2[point] = cse63 + e_beta_dd_z*weights_2 + weights_4 + weights_5*zdd
-        out_3[point] = -cse62*z + cse64 + cse65 + cse66*e_alpha_dd_y + cse67*e_beta_y + cse68*e_alpha_y + cse69*e_alpha_y + cse70*e_beta_dd_y + cse71*e_beta_dd_y - cse72*e_alpha_y - cse73*e_beta_y - cse74*e_beta_y + e_alpha_dd_y*e_beta_z*weights_16 + e_alpha_dd_z*weights_9 + e_alpha_y*weights_10 + e_alpha_z*e_beta_dd_y*weights_16 + e_beta_dd_y*weights_11 + e_beta_dd_z*weights_12 + e_beta_y*weights_13 + weights_14*zdd + weights_6
-        out_4[point] = cse61*z - cse66*e_alpha_dd_x - cse69*e_alpha_x - cse70*e_beta_dd_x - cse71*e_beta_dd_x + cse72*e_alpha_x + cse73*e_beta_x + cse74*e_beta_x + cse75 + cse76 + cse77*e_beta_z + cse78*e_alpha_z + cse79*e_beta_dd_z - cse80*e_beta_z + e_alpha_dd_z*e_beta_x*weights_16 + e_alpha_dd_z*weights_21 + e_alpha_x*e_beta_dd_z*weights_16 - e_alpha_x*weights_10 + e_alpha_z*weights_22 - e_beta_dd_x*weights_11 + e_beta_dd_z*weights_23 - e_beta_x*weights_13 + e_beta_z*weights_24 + weights_20 + weights_25*x + weights_26*xdd + weights_27*z + weights_28*zdd + weights_30*x*zdd - weights_30*xdd*z
-        out_5[point] = -cse79*e_beta_dd_y + cse80*e_beta_y + cse81 + cse82 + cse83*e_alpha_y + cse84*e_beta_x + cse85*e_alpha_x + cse86*e_beta_y - cse87*e_alpha_x - cse88*e_beta_x + e_alpha_dd_x*e_beta_y*weights_16 - e_alpha_dd_x*weights_9 - e_alpha_dd_y*weights_21 + e_alpha_y*e_beta_dd_x*weights_16 - e_alpha_y*weights_22 + e_beta_dd_x*weights_32 - e_beta_dd_y*weights_23 - e_beta_y*weights_24 + weights_31 + weights_33*xdd
-        out_6[point] = cse64*omega_alpha_per_xd_x + cse65*omega_beta_per_xd_x + cse67*e_beta_per_xd_z + cse68*e_alpha_per_xd_z + cse69*e_alpha_per_xd_z - cse72*e_alpha_per_xd_z - cse73*e_beta_per_xd_z - cse74*e_beta_per_xd_z + cse75*omega_alpha_per_xd_y + cse76*omega_beta_per_xd_y + cse77*e_beta_per_xd_x + cse78*e_alpha_per_xd_x - cse80*e_beta_per_xd_x + cse81*omega_alpha_per_xd_z + cse82*omega_beta_per_xd_z - cse83*e_alpha_per_xd_x + cse84*e_beta_per_xd_y + cse85*e_alpha_per_xd_y - cse86*e_beta_per_xd_x - cse87*e_alpha_per_xd_y - cse88*e_beta_per_xd_y + e_alpha_per_xd_x*weights_22 + e_alpha_per_xd_z*weights_10 - e_beta_dd_x*weights_29 + e_beta_per_xd_x*weights_24 + e_beta_per_xd_z*weights_13 + weights_34 + weights_35*xdd
-        out_7[point] = cse63 + cse64*omega_alpha_per_zd_x + cse65*omega_beta_per_zd_x + cse67*e_beta_per_zd_z + cse68*e_alpha_per_zd_z + cse69*e_alpha_per_zd_z - cse72*e_alpha_per_zd_z - cse73*e_beta_per_zd_z - cse74*e_beta_per_zd_z + cse75*omega_alpha_per_zd_y + cse76*omega_beta_per_zd_y + cse77*e_beta_per_zd_x + cse78*e_alpha_per_zd_x - cse80*e_beta_per_zd_x + cse81*omega_alpha_per_zd_z + cse82*omega_beta_per_zd_z - cse83*e_alpha_per_zd_x + cse84*e_beta_per_zd_y + cse85*e_alpha_per_zd_y - cse86*e_beta_per_zd_x - cse87*e_alpha_per_zd_y - cse88*e_beta_per_zd_y + e_alpha_per_zd_x*weights_22 + e_alpha_per_zd_z*weights_10 - e_beta_dd_z*weights_19 + e_beta_per_zd_x*weights_24 + e_beta_per_zd_z*weights_13 + weights_36 + weights_37*zdd
+        out_3[point] = -cse62*z + cse64 + cse65 + cse66*e_alpha_dd_y + cse67*e_beta_y + cse68*e_alpha_y + cse69*zdd + cse70*e_beta_dd_y + cse71*e_beta_dd_y - cse72*e_alpha_y - cse73*e_beta_y - cse74*e_beta_y + e_alpha_dd_y*e_beta_z*weights_16 + e_alpha_dd_z*weights_9 + e_alpha_y*weights_10 + e_alpha_z*e_beta_dd_y*weights_16 + e_beta_dd_y*weights_11 + e_beta_dd_z*weights_12 + e_beta_y*weights_13 + weights_14*zdd + weights_6
+        out_4[point] = cse61*z - cse66*e_alpha_dd_x - cse70*e_beta_dd_x - cse71*e_beta_dd_x + cse72*e_alpha_x + cse73*e_beta_x + cse74*e_beta_x + cse75 + cse76 + cse77*e_beta_z + cse78*e_alpha_z + cse79*e_beta_dd_z - cse80*zdd - cse81*e_beta_z + e_alpha_dd_z*e_beta_x*weights_16 + e_alpha_dd_z*weights_21 + e_alpha_x*e_beta_dd_z*weights_16 - e_alpha_x*weights_10 + e_alpha_z*weights_22 - e_beta_dd_x*weights_11 + e_beta_dd_z*weights_23 - e_beta_x*weights_13 + e_beta_z*weights_24 + weights_20 + weights_25*x + weights_26*xdd + weights_27*z + weights_28*zdd + weights_30*x*zdd - weights_30*xdd*z
+        out_5[point] = -cse79*e_beta_dd_y + cse81*e_beta_y + cse82 + cse83 + cse84*e_alpha_y + cse85*e_beta_x + cse86*e_alpha_x + cse87*e_beta_y - cse88*e_alpha_x - cse89*e_beta_x + e_alpha_dd_x*e_beta_y*weights_16 - e_alpha_dd_x*weights_9 - e_alpha_dd_y*weights_21 + e_alpha_y*e_beta_dd_x*weights_16 - e_alpha_y*weights_22 + e_beta_dd_x*weights_32 - e_beta_dd_y*weights_23 - e_beta_y*weights_24 + weights_31 + weights_33*xdd
+        out_6[point] = cse64*omega_alpha_per_xd_x + cse65*omega_beta_per_xd_x + cse67*e_beta_per_xd_z + cse68*e_alpha_per_xd_z - cse72*e_alpha_per_xd_z - cse73*e_beta_per_xd_z - cse74*e_beta_per_xd_z + cse75*omega_alpha_per_xd_y + cse76*omega_beta_per_xd_y + cse77*e_beta_per_xd_x + cse78*e_alpha_per_xd_x - cse81*e_beta_per_xd_x + cse82*omega_alpha_per_xd_z + cse83*omega_beta_per_xd_z - cse84*e_alpha_per_xd_x + cse85*e_beta_per_xd_y + cse86*e_alpha_per_xd_y - cse87*e_beta_per_xd_x - cse88*e_alpha_per_xd_y - cse89*e_beta_per_xd_y + cse90*e_alpha_per_xd_z + e_alpha_per_xd_x*weights_22 + e_alpha_per_xd_z*weights_10 - e_beta_dd_x*weights_29 + e_beta_per_xd_x*weights_24 + e_beta_per_xd_z*weights_13 + weights_34 + weights_35*xdd
+        out_7[point] = cse63 + cse64*omega_alpha_per_zd_x + cse65*omega_beta_per_zd_x + cse67*e_beta_per_zd_z + cse68*e_alpha_per_zd_z - cse72*e_alpha_per_zd_z - cse73*e_beta_per_zd_z - cse74*e_beta_per_zd_z + cse75*omega_alpha_per_zd_y + cse76*omega_beta_per_zd_y + cse77*e_beta_per_zd_x + cse78*e_alpha_per_zd_x - cse81*e_beta_per_zd_x + cse82*omega_alpha_per_zd_z + cse83*omega_beta_per_zd_z - cse84*e_alpha_per_zd_x + cse85*e_beta_per_zd_y + cse86*e_alpha_per_zd_y - cse87*e_beta_per_zd_x - cse88*e_alpha_per_zd_y - cse89*e_beta_per_zd_y + cse90*e_alpha_per_zd_z + e_alpha_per_zd_x*weights_22 + e_alpha_per_zd_z*weights_10 - e_beta_dd_z*weights_19 + e_beta_per_zd_x*weights_24 + e_beta_per_zd_z*weights_13 + weights_36 + weights_37*zdd
         out_8[point] = e_alpha_x*weights_39 + e_beta_x*weights_40 + weights_38
         out_9[point] = e_alpha_y*weights_39 + e_beta_y*weights_40 + weights_41
         out_10[point] = e_alpha_z*weights_39 + e_beta_z*weights_40 + z
@@ -536,3 +555,5 @@ def leg_dynamics_block(points: np.ndarray, x_A: float, y_A: float, y_D: float, z
         out_14[point] = e_alpha_per_zd_x*weights_39 + e_beta_per_zd_x*weights_40
         out_15[point] = e_alpha_per_zd_y*weights_39 + e_beta_per_zd_y*weights_40
         out_16[point] = e_alpha_per_zd_z*weights_39 + e_beta_per_zd_z*weights_40 + 1.0
+        out_17[point] = -cse80 + e_beta_x*weights_43 + weights_42 + weights_44*x
+        out_18[point] = -cse69 + e_beta_y*weights_43 + weights_45

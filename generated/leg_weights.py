@@ -75,8 +75,12 @@ OUTPUTS = (
     "w39",
     "w40",
     "w41",
+    "w42",
+    "w43",
+    "w44",
+    "w45",
 )
-N_OUTPUTS = 42
+N_OUTPUTS = 46
 
 # Output indices.
 W0 = 0
@@ -121,6 +125,10 @@ W38 = 38
 W39 = 39
 W40 = 40
 W41 = 41
+W42 = 42
+W43 = 43
+W44 = 44
+W45 = 45
 
 
 @kernel
@@ -197,8 +205,12 @@ def leg_weights(x_A: float, y_A: float, y_D: float, z_D: float, d9: float, d10: 
          39 w39
          40 w40
          41 w41
+         42 w42
+         43 w43
+         44 w44
+         45 w45
     
-    Cost: 226 operations after CSE (sympy.count_ops), 0 of them calls to sqrt or trigonometric functions.
+    Cost: 227 operations after CSE (sympy.count_ops), 0 of them calls to sqrt or trigonometric functions.
     """
     cse0 = m4 + m6 + m9
     cse1 = m1 + m10 + m2 + m5 + m7 + m8
@@ -294,3 +306,7 @@ def leg_weights(x_A: float, y_A: float, y_D: float, z_D: float, d9: float, d10: 
     out[39] = -cse51
     out[40] = cse51
     out[41] = y_A
+    out[42] = cse22*x_A
+    out[43] = cse20
+    out[44] = cse21
+    out[45] = cse27

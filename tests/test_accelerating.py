@@ -149,3 +149,11 @@ def test_negative_time_and_periodic_tools_are_refused(robot):
         quadsym.limit_speed(robot, STARTUP)
     with pytest.raises(ValueError, match="sweeps need a constant speed"):
         quadsym.sweep(robot, STARTUP, {"h": [0.15]})
+
+
+@pytest.mark.parametrize("criterion", ["motor-power", "all-motor-power"])
+def test_power_criteria_are_continuous_at_rest(robot, criterion):
+    """At t = 0 of a start from rest every rate vanishes; the split is the limit t -> 0+."""
+    res = quadsym.solve(robot, STARTUP, [0.0, 1e-7], criterion=criterion)
+    np.testing.assert_allclose(res.F[:, 0], res.F[:, 1], atol=1e-5)
+    np.testing.assert_allclose(res.F_D[:, 0], res.F_D[:, 1], atol=1e-5)

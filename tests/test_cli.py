@@ -166,3 +166,39 @@ def test_console_script_is_installed():
     assert script is not None
     done = subprocess.run([script, "sweep", "--help"], capture_output=True, text=True, check=True)
     assert "examples:" in done.stdout and "--grid" in done.stdout
+
+
+def test_solve_command_takes_criterion_acceleration_and_margins(tmp_path, capsys):
+    code, stdout, _ = run(capsys, "solve", "--v", 0, "--a", 0.0075, "--criterion", "friction-ratio", "--n", 33,
+                          "--out", tmp_path)  # fmt: skip
+    assert code == 0 and "t1" not in stdout
+    data = np.genfromtxt(tmp_path / "solve.csv", delimiter=",", names=True)
+    reference = quadsym.solve(quadsym.Robot.paper(), quadsym.Gait(v=0.0, a=0.0075), data["t"], criterion="friction-ratio")
+    np.testing.assert_allclose(data["F_B1"], reference.F[0], atol=1e-12)
+    np.testing.assert_allclose(data["stability_margin"], reference.stability_margin, atol=1e-15)
+    mu = data["mu_required_B2"]
+    np.testing.assert_array_equal(np.isnan(mu), ~reference.support[1])
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["solve", "--criterion", "foot-force", "--stiffness", "1"], "--stiffness expects NORMAL,TANGENTIAL"),
+        (["solve", "--v", "0.2", "--a", "-0.01", "--t1", "30"], "the body stops at t = 20 s"),
+        (["paper", "--a", "0.01"], "leave out --a"),
+        (["limit-speed", "--a", "0.01"], "limit_speed needs a constant speed"),
+    ],
+)
+def test_more_bad_input(tmp_path, capsys, argv, message):
+    out = tmp_path / "out"
+    code, _, stderr = run(capsys, *argv, "--out", out)
+    assert code == 2 and message in stderr and not out.exists()
+
+
+def test_paper_report_lists_every_criterion_and_the_start_up(paper_output):
+    report = (paper_output / "report.md").read_text()
+    for criterion in ("motor-power", "all-motor-power", "actuator-force", "foot-force", "friction-ratio"):
+        assert f"| {criterion} |" in report
+    assert "Start-up from rest" in report and (paper_output / "startup.png").exists()
+    row = next(l for l in report.splitlines() if l.startswith("| friction-ratio |"))
+    assert float(row.split("|")[-2]) < 0.02

@@ -27,6 +27,11 @@ class Result:
     N: normal ground force (> 0 pushes the foot up); F: friction along x (> 0
     pushes the foot forward); F_D: horizontal motor force on S_ix (> 0 forward);
     F_A: vertical motor force on S_iz (> 0 up); support: True while the foot is down.
+    mu_required: |F|/N per support foot, the friction coefficient it needs; NaN for
+    swing feet (this field alone may hold NaN), inf for an unloaded foot with friction.
+    stability_margin: signed distance [m] from the ground projection of the whole
+    robot's centre of mass to the nearest edge of the support triangle (> 0 inside).
+    min_normal: the smallest normal force among the support feet [N].
     """
 
     t: np.ndarray
@@ -40,6 +45,10 @@ class Result:
     robot: Robot
     gait: Gait
     phase_start: np.ndarray  # start times of the tabulated phases (one row at constant speed)
+    criterion: str
+    mu_required: np.ndarray  # (4, n) |F|/N; NaN for swing legs (the only field that may hold NaN)
+    stability_margin: np.ndarray  # (n,) [m], > 0 when the centre of mass is inside the support triangle
+    min_normal: np.ndarray  # (n,) smallest normal force among the support legs [N]
 
     @property
     def tau(self) -> float:
@@ -79,8 +88,13 @@ def leg_geometry(robot: Robot) -> np.ndarray:
     return geometry
 
 
-def solve(robot: Robot, gait: Gait, t) -> Result:
+def solve(robot: Robot, gait: Gait, t, criterion: str = "motor-power", stiffness: tuple = (1.0, 1.0)) -> Result:
     """Ground forces, friction and motor thrusts of the crawl gait at the times t.
+
+    ``criterion`` fixes the split of friction the five equations leave free:
+    "motor-power" (the paper's), "all-motor-power", "actuator-force",
+    "foot-force" (with ``stiffness`` = (normal, tangential) weights) or
+    "friction-ratio"; see the README for the formulas.
 
     t is any 1-D array of times [s]: unsorted, beyond one period, anything finite
     (and >= 0 for an accelerating gait, which starts at t = 0).  A time on a
@@ -90,6 +104,9 @@ def solve(robot: Robot, gait: Gait, t) -> Result:
         raise ValueError(f"robot must be a quadsym.Robot, got {type(robot).__name__}")
     if not isinstance(gait, Gait):
         raise ValueError(f"gait must be a quadsym.Gait, got {type(gait).__name__}")
+    if criterion not in solver.CRITERIA:
+        raise ValueError(f"criterion must be one of {', '.join(solver.CRITERIA)}, got {criterion!r}")
+    tangential = _stiffness(stiffness)
     times = as_time_grid(t)
     if not gait.periodic and times.min() < 0.0:
         raise ValueError(f"t must be >= 0 for an accelerating gait (it starts at t = 0), got {times.min():g} s")
@@ -100,20 +117,49 @@ def solve(robot: Robot, gait: Gait, t) -> Result:
     phase = np.empty(n, dtype=np.int64)
     since = np.empty(n)
     solver.phase_grid(times, plan.laws, phase, since)
-    outputs, support, status = resolve(robot, plan, phase, since)
+    margin = np.empty(n)
+    outputs, support, status = resolve(robot, plan, phase, since, criterion=criterion,
+                                       tangential_stiffness=tangential, margin=margin)  # fmt: skip
     _raise_on_status(status, times, support, robot, plan)
     normal, friction, thrust_x, thrust_z = outputs
     return Result(
         t=times, N=normal, F=friction, F_D=thrust_x, F_A=thrust_z, support=support,
         phase=(phase % 4).astype(np.int8), T=plan.T, robot=robot, gait=gait, phase_start=plan.phase_start,
+        criterion=criterion, mu_required=friction_ratio(normal, friction, support, robot),
+        stability_margin=margin, min_normal=np.min(np.where(support, normal, np.inf), axis=0),
     )  # fmt: skip
 
 
-def resolve(robot: Robot, plan, phase: np.ndarray, since: np.ndarray, geometry=None, weights=None):
+def _stiffness(stiffness) -> float:
+    """Tangential over normal foot stiffness weight: only the ratio matters with N fixed."""
+    try:
+        normal, tangential = (float(w) for w in stiffness)
+    except (TypeError, ValueError):
+        raise ValueError(f"stiffness must be two numbers (normal, tangential), got {stiffness!r}") from None
+    for name, value in (("normal", normal), ("tangential", tangential)):
+        if not (np.isfinite(value) and value > 0):
+            raise ValueError(f"stiffness {name} weight must be finite and > 0, got {value!r}")
+    return tangential / normal
+
+
+def friction_ratio(normal: np.ndarray, friction: np.ndarray, support: np.ndarray, robot: Robot) -> np.ndarray:
+    """|F|/N per support foot; NaN for swing feet; 0 for an unloaded foot without
+    friction and inf for an unloaded foot with friction (both to 1e-9 of the weight)."""
+    tiny = 1e-9 * robot.total_mass * robot.g
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.abs(friction) / normal
+    unloaded = normal <= tiny
+    ratio = np.where(unloaded, np.where(np.abs(friction) <= tiny, 0.0, np.inf), ratio)
+    return np.where(support, ratio, np.nan)
+
+
+def resolve(robot: Robot, plan, phase: np.ndarray, since: np.ndarray, geometry=None, weights=None,
+            criterion: str = "motor-power", tangential_stiffness: float = 1.0, margin: np.ndarray | None = None):
     """Run the numba solver at points given as (phase index, time since phase start).
 
-    Returns ([N, F, F_D, F_A] each (4, n), support (4, n), status (n,)).
-    ``geometry`` and ``weights`` may be passed precomputed for the robot.
+    Returns ([N, F, F_D, F_A] each (4, n), support (4, n), status (n,)); the
+    stability margin goes into ``margin`` when given.  ``geometry`` and
+    ``weights`` may be passed precomputed for the robot.
     """
     geometry = leg_geometry(robot) if geometry is None else geometry
     weights = leg_weights(robot, plan.a) if weights is None else weights
@@ -122,7 +168,11 @@ def resolve(robot: Robot, plan, phase: np.ndarray, since: np.ndarray, geometry=N
     outputs = [np.empty((4, n)) for _ in range(4)]
     support = np.empty((4, n), dtype=np.bool_)
     status = np.empty(n, dtype=np.int8)
-    arguments = (phase, since, plan.laws, geometry, weights, robot.m, robot.g, plan.a, *outputs, support, status)
+    margin = np.empty(n) if margin is None else margin
+    arguments = (
+        phase, since, plan.laws, geometry, weights, robot.m, robot.g, plan.a, solver.CRITERIA[criterion],
+        tangential_stiffness, robot.total_mass, *outputs, margin, support, status,
+    )  # fmt: skip
     solver.resolve_grid(*arguments, max(1, min(8 * numba.get_num_threads(), n // POINTS_PER_CHUNK)))
     return outputs, support, status
 

@@ -19,6 +19,7 @@ import numpy as np
 from .gait import SWING_LAWS, Gait, schedule
 from .robot import LEGS, Robot
 from .robotfile import apply_assignments, load_robot
+from .solver import CRITERIA
 
 # Mechanical range of each leg-plane angle phi in degrees (SPEC.md section 1), B1..B4.
 PHI_RANGE = ((335.0, 360.0), (0.0, 25.0), (180.0, 205.0), (155.0, 180.0))
@@ -48,6 +49,7 @@ SWEEP_LABELS = {
     "peak_F_A": "peak F_A [N]",
     "peak_friction_ratio": "peak |F|/N",
     "min_N": "smallest normal force N [N]",
+    "min_stability_margin": "smallest stability margin [m]",
 }
 
 
@@ -94,6 +96,13 @@ def _common(parser: argparse.ArgumentParser) -> None:
     gait.add_argument("--v", type=float, default=0.12, help="body speed [m/s] (default 0.12)")
     gait.add_argument("--clearance", type=float, default=0.05, help="peak swing-foot height H [m] (default 0.05)")
     gait.add_argument("--swing-z", choices=SWING_LAWS, default="quartic", help="swing z-law (default quartic, as printed)")
+    gait.add_argument("--a", type=float, default=0.0,
+                      help="constant body acceleration [m/s2] from speed --v at t = 0 (default 0: constant speed)")  # fmt: skip
+    forces = parser.add_argument_group("friction split")
+    forces.add_argument("--criterion", choices=tuple(CRITERIA), default="motor-power",
+                        help="how the friction the equations leave free is chosen (default motor-power, the paper's)")  # fmt: skip
+    forces.add_argument("--stiffness", metavar="NORMAL,TANGENTIAL", default="1,1",
+                        help="foot stiffness weights of the foot-force criterion (default 1,1)")  # fmt: skip
     parser.add_argument("--out", metavar="DIR", default="out", help="output directory (default out/)")
 
 
@@ -148,7 +157,18 @@ def _robot_and_gait(args) -> tuple[Robot, Gait, str]:
     source = args.robot or "the paper's robot (robots/paper.toml)"
     if args.set:
         source += " with " + ", ".join(args.set)
-    return robot, Gait(v=args.v, clearance=args.clearance, swing_z=args.swing_z), source
+    return robot, Gait(v=args.v, clearance=args.clearance, swing_z=args.swing_z, a=args.a), source
+
+
+def _stiffness_option(args) -> tuple[float, float]:
+    parts = args.stiffness.split(",")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 2:
+        raise ValueError(f"--stiffness expects NORMAL,TANGENTIAL (two numbers), got {args.stiffness!r}")
+    return values
 
 
 def _csv(header, rows) -> str:
@@ -169,14 +189,22 @@ def _fmt(value) -> str:
 def command_paper(args):
     from . import plots
     from .curves import QUANTITIES, period_curves
-    from .report import clearance_for_speed, limit_speed_table, report_markdown, statements
+    from .report import (
+        clearance_for_speed, criteria_table, limit_speed_table, report_markdown, startup_gait, statements,
+    )  # fmt: skip
 
     robot, gait, source = _robot_and_gait(args)
+    if not gait.periodic:
+        raise ValueError("quadsym paper reproduces the constant-speed case; leave out --a")
     curves = period_curves(robot, gait)
     table = limit_speed_table(robot, gait)
     clearance_0128 = clearance_for_speed(robot, gait, 0.128)
     found = statements(robot, gait, curves, table, clearance_0128)
+    start = startup_gait(robot, gait)
+    start_curves = period_curves(robot, start, points_per_phase=401)
     outputs = Outputs()
+    for name, content in plots.figure_files(plots.startup_figure(start_curves, 0.12, start.a), "startup").items():
+        outputs.add(name, content)
     subtitle = f"{source.split(' (')[0]}, v = {gait.v} m/s, {gait.swing_z} swing law, H = {gait.clearance} m"
     for quantity in QUANTITIES:
         stem = plots.PAPER_FIGURES[quantity][0]
@@ -191,7 +219,9 @@ def command_paper(args):
         for j, t in enumerate(curves.t[k]):
             rows.append([_fmt(t), k] + [_fmt(curves.values[q][k][leg, j]) for q in QUANTITIES for leg in range(4)])
     outputs.add("curves.csv", _csv(header, rows))
-    outputs.add("report.md", report_markdown(robot, gait, source, found, table, clearance_0128))
+    report = report_markdown(robot, gait, source, found, table, clearance_0128, criteria_table(robot, gait),
+                             (start, start_curves))  # fmt: skip
+    outputs.add("report.md", report)
     summary = [f"{s.number}. {s.verdict:7} {s.paper}" for s in found]
     return outputs, summary
 
@@ -213,10 +243,11 @@ def command_solve(args):
     if t1 < args.t0:
         raise ValueError(f"--t1 ({t1:g} s) must not be before --t0 ({args.t0:g} s)")
     t = np.linspace(args.t0, t1, args.n)
-    result = solve(robot, gait, t)
-    states, _, _ = slider_states(plan, t)
+    result = solve(robot, gait, t, criterion=args.criterion, stiffness=_stiffness_option(args))
+    states, _, _ = slider_states(schedule(robot, gait, horizon=float(t.max())), t)
     kin = leg_kinematics_grid(robot, states)
-    columns = {"t": t, "phase": result.phase.astype(np.int64)}
+    columns = {"t": t, "phase": result.phase.astype(np.int64), "stability_margin": result.stability_margin,
+               "min_normal": result.min_normal}  # fmt: skip
     notes = []
     for leg, name in enumerate(LEGS):
         phi = np.degrees(kin["phi"][leg]) % 360.0
@@ -230,6 +261,7 @@ def command_solve(args):
             f"foot_z_{name}": kin["foot_C5_pz"][leg],
             f"phi_deg_{name}": phi, f"alpha_deg_{name}": np.degrees(kin["alpha"][leg]),
             f"beta_deg_{name}": np.degrees(kin["beta"][leg]), f"phi_in_range_{name}": inside.astype(np.int64),
+            f"mu_required_{name}": result.mu_required[leg],
         })  # fmt: skip
         if not inside.all():
             outside = phi[~inside]
@@ -307,7 +339,7 @@ def command_sweep(args):
             raise ValueError(f"--grid {name.strip()} is given twice")
         grid[name.strip()] = linspace_axis(values)
     progress = not args.no_progress and sys.stderr.isatty()
-    result = sweep(robot, gait, grid, progress=progress)
+    result = sweep(robot, gait, grid, progress=progress, criterion=args.criterion, stiffness=_stiffness_option(args))
     outputs = Outputs()
     rows = list(result.rows())
     header = list(rows[0])

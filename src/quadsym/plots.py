@@ -39,22 +39,44 @@ def figure_files(figure, stem: str) -> dict[str, bytes]:
     return files
 
 
-def _phase_axis(axes, T: float, label_swing: bool = True) -> None:
-    """Phase boundaries as dotted lines, ticks at 0, tau/4, ..., tau and the swing leg per phase."""
-    tau = 4 * T
-    ticks = [k * T for k in range(5)]
-    axes.set_xticks(ticks, [f"{t:g}" for t in ticks])
-    axes.set_xlim(0, tau)
-    for k, t in enumerate(ticks):
+def _phase_axis(axes, T: float, label_swing: bool = True, boundaries=None) -> None:
+    """Phase boundaries as dotted lines, ticks at 0, tau/4, ..., tau and the swing leg per phase.
+
+    ``boundaries`` (five times) replaces k T for phases of unequal length.
+    """
+    ticks = [k * T for k in range(5)] if boundaries is None else list(boundaries)
+    axes.set_xticks(ticks, [f"{t:.3g}" for t in ticks])
+    axes.set_xlim(ticks[0], ticks[-1])
+    for t in ticks:
         axes.axvline(t, color="0.6", linestyle=":", linewidth=0.8, zorder=0)
     top = axes.secondary_xaxis("top")
-    top.set_xticks(ticks, ["0", "τ/4", "τ/2", "3τ/4", "τ"])
+    top.set_xticks(ticks, ["t0", "t1", "t2", "t3", "t4"] if boundaries is not None else ["0", "τ/4", "τ/2", "3τ/4", "τ"])
     if label_swing:
         for phase in range(4):
             swing = LEGS[SWING_PHASE.index(phase)]
-            axes.text((phase + 0.5) * T, 1.0, f"{swing} swings", transform=axes.get_xaxis_transform(),
+            axes.text(0.5 * (ticks[phase] + ticks[phase + 1]), 1.0, f"{swing} swings", transform=axes.get_xaxis_transform(),
                       ha="center", va="bottom", fontsize=8, color="0.35")  # fmt: skip
     axes.set_xlabel("t [s]")
+
+
+def startup_figure(curves: PeriodCurves, speed: float, acceleration: float):
+    """The four forces of a start-up from rest, one panel each."""
+    boundaries = [t[0] for t in curves.t] + [curves.t[-1][-1]]
+    figure, grid = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    for axes, quantity in zip(grid.ravel(), ("N", "F", "F_D", "F_A")):
+        t, values = curves.joined(quantity)
+        for leg in range(4):
+            axes.plot(t, values[leg], color=LEG_COLOURS[leg], linestyle=LEG_STYLES[leg], linewidth=LEG_WIDTHS[leg],
+                      label=LEGS[leg])  # fmt: skip
+        axes.axhline(0.0, color="0.2", linewidth=0.6)
+        _phase_axis(axes, curves.T, label_swing=False, boundaries=boundaries)
+        axes.set_ylabel(PAPER_FIGURES[quantity][2])
+        axes.grid(True, axis="y", color="0.9")
+    figure.suptitle(f"Start-up from rest to {speed} m/s in one gait cycle (a = {acceleration:.4g} m/s²)", fontsize=11)
+    figure.tight_layout(rect=(0, 0.04, 1, 1))
+    handles, labels = grid[0, 0].get_legend_handles_labels()
+    figure.legend(handles, labels, ncol=4, fontsize=9, frameon=False, loc="lower center")
+    return figure
 
 
 def force_figure(curves: PeriodCurves, quantity: str, subtitle: str = ""):

@@ -59,6 +59,52 @@ def clearance_for_speed(robot: Robot, gait: Gait, target: float, law: str = "sep
     return 0.5 * (lo + hi)
 
 
+def criteria_table(robot: Robot, gait: Gait, points: int = 8001) -> list[dict]:
+    """Per criterion: peak |F|, peak |F_D|, peak motor power and the friction coefficient needed."""
+    from .api import solve
+    from .gait import schedule
+    from .kinematics import slider_states
+    from .solver import CRITERIA
+
+    t = np.linspace(0.0, schedule(robot, gait).tau, points)
+    states, _, _ = slider_states(schedule(robot, gait), t)
+    xd, zd = states[:, :, 1].T, states[:, :, 4].T
+    rows = []
+    for criterion in CRITERIA:
+        result = solve(robot, gait, t, criterion=criterion)
+        power = np.abs(result.F_D * xd) + np.abs(result.F_A * zd)
+        mu = result.mu_required[result.support]
+        rows.append({
+            "criterion": criterion, "peak_F": float(np.max(np.abs(result.F))),
+            "peak_F_D": float(np.max(np.abs(result.F_D))), "peak_power": float(np.max(power)),
+            "mu_required": float(np.max(mu)),
+        })  # fmt: skip
+    return rows
+
+
+def criteria_markdown(rows: list[dict]) -> list[str]:
+    lines = [
+        "## The friction split under each criterion",
+        "",
+        "Same robot and gait; the normal forces do not depend on the criterion. Peak motor power is the "
+        "largest |F_D x'| + |F_A z'| of a leg. mu_required is the largest |F|/N of a support foot "
+        "(unbounded where a just-landed, unloaded foot is given friction).",
+        "",
+        "| criterion | peak abs F [N] | peak abs F_D [N] | peak motor power [W] | mu_required |",
+        "|---|---|---|---|---|",
+    ]
+    for row in rows:
+        mu = "unbounded" if not np.isfinite(row["mu_required"]) else f"{row['mu_required']:.4f}"
+        lines.append(f"| {row['criterion']} | {row['peak_F']:.3f} | {row['peak_F_D']:.2f} | {row['peak_power']:.2f} | {mu} |")
+    return lines + [""]
+
+
+def startup_gait(robot: Robot, gait: Gait, speed: float = 0.12) -> Gait:
+    """From rest to ``speed`` over one gait cycle (four phases of k l / 3 each)."""
+    step = robot.k * robot.l / 3.0
+    return Gait(v=0.0, a=speed**2 / (2.0 * 4.0 * step), clearance=gait.clearance, swing_z=gait.swing_z)
+
+
 def statements(robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clearance_0128) -> list[Statement]:
     weight = robot.total_mass * robot.g
     jumps = {q: [float(np.max(np.abs(curves.jump(q, k)))) for k in range(4)] for q in QUANTITIES}
@@ -132,7 +178,8 @@ def statements(robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clea
     return found
 
 
-def report_markdown(robot: Robot, gait: Gait, robot_source: str, found: list, table: dict, clearance_0128) -> str:
+def report_markdown(robot: Robot, gait: Gait, robot_source: str, found: list, table: dict, clearance_0128,
+                    criteria_rows=(), startup=None) -> str:
     lines = [
         "# quadsym: the paper reproduced",
         "",
@@ -178,6 +225,20 @@ def report_markdown(robot: Robot, gait: Gait, robot_source: str, found: list, ta
     if clearance_0128 is not None:
         lines.append(f"The septic law gives {PAPER_LIMIT_SPEED} m/s at H = {100 * clearance_0128:.2f} cm.")
     lines += ["", "![limit speed against clearance](limit_speed_vs_clearance.png)", ""]
+    if criteria_rows:
+        lines += criteria_markdown(criteria_rows)
+    if startup is not None:
+        start_gait, start_curves = startup
+        lines += [
+            "## Start-up from rest",
+            "",
+            f"From rest to 0.12 m/s over one gait cycle: a = {start_gait.a:.5g} m/s^2, the four phases last "
+            + ", ".join(f"{d:.3f}" for d in np.diff([t[0] for t in start_curves.t] + [start_curves.t[-1][-1]]))
+            + " s (eq 12).",
+            "",
+            "![start-up forces](startup.png)",
+            "",
+        ]
     return "\n".join(lines)
 
 

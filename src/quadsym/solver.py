@@ -32,6 +32,77 @@ UNREACHABLE = 3  # |AD| >= 2 L1 for some leg
 NO_LEG_PLANE = 4  # rho = 0 for some leg: phi undefined
 NOT_FINITE = 5  # a result is NaN or infinite
 
+# Criteria for the friction split (SPEC.md section 3 and the paper's alternatives).
+MOTOR_POWER = 0  # sum over the double-support pair of (F_D x')^2  (the paper's)
+ALL_MOTOR_POWER = 1  # sum over all legs of (F_D x')^2 + (F_A z')^2
+ACTUATOR_FORCE = 2  # sum over all legs of F_D^2 + F_A^2
+FOOT_FORCE = 3  # sum over the support feet of w_N N^2 + w_T F^2
+FRICTION_RATIO = 4  # max over the feet with free friction of |F| / N
+CRITERIA = {
+    "motor-power": MOTOR_POWER,
+    "all-motor-power": ALL_MOTOR_POWER,
+    "actuator-force": ACTUATOR_FORCE,
+    "foot-force": FOOT_FORCE,
+    "friction-ratio": FRICTION_RATIO,
+}
+
+
+@kernel
+def _edge_distance(px: float, py: float, qx: float, qy: float, rx: float, ry: float, cx: float, cy: float) -> float:
+    """Distance of (cx, cy) to the line PQ, positive on the side of R."""
+    ex, ey = qx - px, qy - py
+    length = math.sqrt(ex * ex + ey * ey)
+    side = ex * (cy - py) - ey * (cx - px)
+    if ex * (ry - py) - ey * (rx - px) < 0.0:
+        side = -side
+    return side / length
+
+
+@kernel
+def _friction_ratio_step(f: np.ndarray, null: np.ndarray, normal: np.ndarray, support: np.ndarray, scale: float) -> float:
+    """s minimising max |f_i + s null_i| / N_i over the feet whose friction is free.
+
+    The maximum of a few |linear| / N_i is convex and piecewise linear in s: its
+    minimum lies where one term vanishes or two meet, so checking those
+    candidates is exact.  A free foot without load (N_i ~ 0, at a transition)
+    can carry no friction: then s makes its friction zero.
+    """
+    largest = 0.0
+    for leg in range(4):
+        largest = max(largest, abs(null[leg]))
+    if largest == 0.0:
+        return 0.0
+    for leg in range(4):
+        if support[leg] and abs(null[leg]) > 1e-9 * largest and normal[leg] <= 1e-9 * scale:
+            return -f[leg] / null[leg]
+    best_step = 0.0
+    best_value = np.inf
+    for first in range(4):
+        if not (support[first] and abs(null[first]) > 1e-9 * largest):
+            continue
+        for second in range(first, 4):
+            if not (support[second] and abs(null[second]) > 1e-9 * largest):
+                continue
+            for sign in (1.0, -1.0):
+                if first == second:
+                    if sign < 0.0:
+                        continue
+                    candidate = -f[first] / null[first]
+                else:
+                    # (f1 + s n1)/N1 = sign (f2 + s n2)/N2
+                    slope = null[first] / normal[first] - sign * null[second] / normal[second]
+                    if slope == 0.0:
+                        continue
+                    candidate = (sign * f[second] / normal[second] - f[first] / normal[first]) / slope
+                value = 0.0
+                for leg in range(4):
+                    if support[leg] and abs(null[leg]) > 1e-9 * largest:
+                        value = max(value, abs(f[leg] + candidate * null[leg]) / normal[leg])
+                if value < best_value:
+                    best_value = value
+                    best_step = candidate
+    return best_step
+
 
 # Time points per block: the leg kernels run vectorized over a block.
 BLOCK = 128
@@ -48,17 +119,23 @@ def _resolve_point(
     body_mass: float,
     g: float,
     a_C: float,
+    criterion: int,
+    tangential_stiffness: float,
+    total_mass: float,
     support: np.ndarray,
     normal: np.ndarray,
     friction: np.ndarray,
     thrust_x: np.ndarray,
     thrust_z: np.ndarray,
+    margin: np.ndarray,
+    work: np.ndarray,
 ) -> int:
     """Forces at point j of the block (time index i); returns the status code.
 
     points: slider states (4, 6, BLOCK); terms: leg_dynamics outputs (4, N_OUTPUTS, BLOCK).
     """
     status = OK
+    weight_scale = total_mass * g
     for leg in range(4):
         c = leg_geometry[leg]
         rho_squared = (points[leg, 0, j] - c[0]) ** 2 + (c[2] - c[1]) ** 2
@@ -123,39 +200,76 @@ def _resolve_point(
     null_b = yc - ya
     null_c = ya - yb
 
-    # Minimise (F_D,a xd_a)^2 + (F_D,b xd_b)^2 along the free direction.
-    value_a = -terms[a, dyn.Q_X, j] - terms[a, dyn.FOOT_VX_PER_XD, j] * f_a - terms[a, dyn.FOOT_VZ_PER_XD, j] * n_a
-    value_b = -terms[b, dyn.Q_X, j] - terms[b, dyn.FOOT_VX_PER_XD, j] * f_b - terms[b, dyn.FOOT_VZ_PER_XD, j] * n_b
-    slope_a = -terms[a, dyn.FOOT_VX_PER_XD, j] * null_a
-    slope_b = -terms[b, dyn.FOOT_VX_PER_XD, j] * null_b
-    weight_a = points[a, 1, j] ** 2
-    weight_b = points[b, 1, j] ** 2
-    denominator = weight_a * slope_a * slope_a + weight_b * slope_b * slope_b
-    if not denominator > 0.0:
-        if status == OK:
-            status = CRITERION_SINGULAR
-        denominator = 1.0
-    step = -(weight_a * value_a * slope_a + weight_b * value_b * slope_b) / denominator
+    # Fix the free direction s: F = f + s * null.
+    null_leg, f_leg, n_leg = work[0], work[1], work[2]
+    work[:, :] = 0.0
+    null_leg[a], null_leg[b], null_leg[single] = null_a, null_b, null_c
+    f_leg[a], f_leg[b], f_leg[single] = f_a, f_b, f_c
+    n_leg[a], n_leg[b], n_leg[single] = n_a, n_b, n_c
+    if criterion == FRICTION_RATIO:
+        step = _friction_ratio_step(f_leg, null_leg, n_leg, support[:, i], weight_scale)
+    else:
+        # At rest the slider rates vanish together: the power criteria then weigh the
+        # thrusts equally, their limit as the speeds go to zero.
+        rates_squared = points[a, 1, j] ** 2 + points[b, 1, j] ** 2
+        if criterion == ALL_MOTOR_POWER:
+            for leg in range(4):
+                rates_squared += points[leg, 1, j] ** 2 + points[leg, 4, j] ** 2
+        rest = rates_squared <= 1e-24
+        numerator = 0.0
+        denominator = 0.0
+        for leg in range(4):
+            # F_D = alpha_d + s beta_d and F_A = alpha_a + s beta_a (Jourdain, eq 27)
+            alpha_d = -terms[leg, dyn.Q_X, j] - terms[leg, dyn.FOOT_VX_PER_XD, j] * f_leg[leg] - terms[leg, dyn.FOOT_VZ_PER_XD, j] * n_leg[leg]
+            beta_d = -terms[leg, dyn.FOOT_VX_PER_XD, j] * null_leg[leg]
+            alpha_a = -terms[leg, dyn.Q_Z, j] - terms[leg, dyn.FOOT_VX_PER_ZD, j] * f_leg[leg] - terms[leg, dyn.FOOT_VZ_PER_ZD, j] * n_leg[leg]
+            beta_a = -terms[leg, dyn.FOOT_VX_PER_ZD, j] * null_leg[leg]
+            w_d = 1.0 if rest else points[leg, 1, j] ** 2
+            w_a = 1.0 if rest else points[leg, 4, j] ** 2
+            if criterion == MOTOR_POWER:
+                if leg == a or leg == b:
+                    numerator += w_d * alpha_d * beta_d
+                    denominator += w_d * beta_d * beta_d
+            elif criterion == ALL_MOTOR_POWER:
+                numerator += w_d * alpha_d * beta_d + w_a * alpha_a * beta_a
+                denominator += w_d * beta_d * beta_d + w_a * beta_a * beta_a
+            elif criterion == ACTUATOR_FORCE:
+                numerator += alpha_d * beta_d + alpha_a * beta_a
+                denominator += beta_d * beta_d + beta_a * beta_a
+            else:  # FOOT_FORCE: w_N N^2 + w_T F^2 with N fixed
+                numerator += tangential_stiffness * f_leg[leg] * null_leg[leg]
+                denominator += tangential_stiffness * null_leg[leg] * null_leg[leg]
+        # Should a criterion leave s free, keep the least-norm friction (s = 0).
+        step = -numerator / denominator if denominator > 1e-30 * (1.0 + abs(numerator)) else 0.0
+
+    # Stability margin: signed distance of the robot's centre of mass (ground
+    # projection) to the nearest edge of the support triangle; > 0 inside.
+    centre_x = 0.0
+    centre_y = 0.0
+    for leg in range(4):
+        centre_x += terms[leg, dyn.MASS_MOMENT_X, j]
+        centre_y += terms[leg, dyn.MASS_MOMENT_Y, j]
+    centre_x /= total_mass
+    centre_y /= total_mass
+    margin[i] = min(
+        _edge_distance(xa, ya, xb, yb, xc, yc, centre_x, centre_y),
+        _edge_distance(xb, yb, xc, yc, xa, ya, centre_x, centre_y),
+        _edge_distance(xc, yc, xa, ya, xb, yb, centre_x, centre_y),
+    )
 
     finite = True
     for leg in range(4):
-        if leg == a:
-            n_leg, f_leg = n_a, f_a + step * null_a
-        elif leg == b:
-            n_leg, f_leg = n_b, f_b + step * null_b
-        elif leg == single:
-            n_leg, f_leg = n_c, f_c + step * null_c
-        else:
-            n_leg, f_leg = 0.0, 0.0
+        n_value = n_leg[leg]
+        f_value = f_leg[leg] + step * null_leg[leg]
         per_xd_f, per_xd_n = terms[leg, dyn.FOOT_VX_PER_XD, j], terms[leg, dyn.FOOT_VZ_PER_XD, j]
         per_zd_f, per_zd_n = terms[leg, dyn.FOOT_VX_PER_ZD, j], terms[leg, dyn.FOOT_VZ_PER_ZD, j]
-        t_x = -terms[leg, dyn.Q_X, j] - f_leg * per_xd_f - n_leg * per_xd_n
-        t_z = -terms[leg, dyn.Q_Z, j] - f_leg * per_zd_f - n_leg * per_zd_n
-        normal[leg, i] = n_leg
-        friction[leg, i] = f_leg
+        t_x = -terms[leg, dyn.Q_X, j] - f_value * per_xd_f - n_value * per_xd_n
+        t_z = -terms[leg, dyn.Q_Z, j] - f_value * per_zd_f - n_value * per_zd_n
+        normal[leg, i] = n_value
+        friction[leg, i] = f_value
         thrust_x[leg, i] = t_x
         thrust_z[leg, i] = t_z
-        finite = finite and math.isfinite(n_leg + f_leg + t_x + t_z)
+        finite = finite and math.isfinite(n_value + f_value + t_x + t_z)
     if not finite and status == OK:
         status = NOT_FINITE
     return status
@@ -180,10 +294,14 @@ def _resolve_range(
     body_mass: float,
     g: float,
     a_C: float,
+    criterion: int,
+    tangential_stiffness: float,
+    total_mass: float,
     normal: np.ndarray,
     friction: np.ndarray,
     thrust_x: np.ndarray,
     thrust_z: np.ndarray,
+    margin: np.ndarray,
     support: np.ndarray,
     status: np.ndarray,
 ) -> None:
@@ -191,6 +309,7 @@ def _resolve_range(
     kernels vectorized over the block, then the per-point force solution."""
     points = np.empty((4, 6, BLOCK))
     terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
+    work = np.empty((3, 4))
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
         for j in range(BLOCK):
@@ -203,8 +322,8 @@ def _resolve_range(
         for j in range(size):
             i = block_start + j
             status[i] = _resolve_point(
-                j, i, phase[i] % 4, points, terms, leg_geometry, body_mass, g, a_C, support, normal, friction,
-                thrust_x, thrust_z,
+                j, i, phase[i] % 4, points, terms, leg_geometry, body_mass, g, a_C, criterion,
+                tangential_stiffness, total_mass, support, normal, friction, thrust_x, thrust_z, margin, work,
             )  # fmt: skip
 
 
@@ -218,10 +337,14 @@ def resolve_grid(
     body_mass: float,
     g: float,
     a_C: float,
+    criterion: int,
+    tangential_stiffness: float,
+    total_mass: float,
     normal: np.ndarray,
     friction: np.ndarray,
     thrust_x: np.ndarray,
     thrust_z: np.ndarray,
+    margin: np.ndarray,
     support: np.ndarray,
     status: np.ndarray,
     chunks: int,
@@ -234,5 +357,6 @@ def resolve_grid(
     for chunk in numba.prange(chunks):
         _resolve_range(
             chunk * n // chunks, (chunk + 1) * n // chunks, phase, since, laws, leg_geometry, leg_weights,
-            body_mass, g, a_C, normal, friction, thrust_x, thrust_z, support, status,
+            body_mass, g, a_C, criterion, tangential_stiffness, total_mass, normal, friction, thrust_x, thrust_z,
+            margin, support, status,
         )  # fmt: skip

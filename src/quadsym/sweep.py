@@ -10,17 +10,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .api import _raise_on_status, leg_geometry, leg_weights, resolve
+from .api import _raise_on_status, _stiffness, leg_geometry, leg_weights, resolve
 from .gait import Gait, schedule
 from .limit import limit_speed
 from .robot import PER_LEG_FIELDS, Robot
+from .solver import CRITERIA
 from .validation import check_reachable
 
 ROBOT_FIELDS = tuple(f.name for f in dataclasses.fields(Robot) if f.name not in PER_LEG_FIELDS)
 GAIT_FIELDS = ("v", "clearance")
 SCALARS = (
     "v_max", "limit_leg", "limit_t", "peak_F_D", "peak_F_A", "peak_friction_ratio", "friction_ratio_unbounded",
-    "min_N",
+    "min_N", "min_stability_margin",
 )  # fmt: skip
 # Sample points per phase for the scalars at the gait's speed (plus both exact ends).
 POINTS_PER_PHASE = 250
@@ -32,7 +33,9 @@ class SweepResult:
 
     v_max [m/s], limit_leg and limit_t [s]: the exact limit speed and where it binds.
     At the gait's speed v: peak_F_D = max |F_D| [N], peak_F_A = max F_A [N],
-    min_N = smallest support normal force [N], peak_friction_ratio = max |F|/N over
+    min_N = smallest support normal force [N], min_stability_margin = smallest
+    signed distance of the centre of mass to the support triangle's edges [m],
+    peak_friction_ratio = max |F|/N over
     support samples with N > 0.  friction_ratio_unbounded is True where a foot
     carries friction with zero load at a phase boundary (the ratio then diverges
     there; peak_friction_ratio reports the largest value on the sample grid).
@@ -48,6 +51,7 @@ class SweepResult:
     peak_friction_ratio: np.ndarray
     friction_ratio_unbounded: np.ndarray
     min_N: np.ndarray
+    min_stability_margin: np.ndarray
     valid: np.ndarray
     error: np.ndarray
 
@@ -116,10 +120,12 @@ class Progress:
         self.stream.flush()
 
 
-def sweep(robot: Robot, gait: Gait, grid: dict, progress: bool = False) -> SweepResult:
+def sweep(robot: Robot, gait: Gait, grid: dict, progress: bool = False, criterion: str = "motor-power",
+          stiffness: tuple = (1.0, 1.0)) -> SweepResult:
     """Scalar results over the Cartesian product of ``grid`` (field name -> values).
 
-    Fields may be any scalar Robot field or the gait's v and clearance.
+    Fields may be any scalar Robot field or the gait's v and clearance; ``criterion``
+    and ``stiffness`` as in ``solve``.
     """
     if not isinstance(robot, Robot):
         raise ValueError(f"robot must be a quadsym.Robot, got {type(robot).__name__}")
@@ -131,7 +137,11 @@ def sweep(robot: Robot, gait: Gait, grid: dict, progress: bool = False) -> Sweep
         raise ValueError(f"sweeps need a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
     axes = {name: parse_axis(name, values) for name, values in grid.items()}
     shape = tuple(axis.size for axis in axes.values())
-    out = {name: np.full(shape, np.nan) for name in ("v_max", "limit_t", "peak_F_D", "peak_F_A", "peak_friction_ratio", "min_N")}
+    if criterion not in CRITERIA:
+        raise ValueError(f"criterion must be one of {', '.join(CRITERIA)}, got {criterion!r}")
+    tangential = _stiffness(stiffness)
+    numeric = ("v_max", "limit_t", "peak_F_D", "peak_F_A", "peak_friction_ratio", "min_N", "min_stability_margin")
+    out = {name: np.full(shape, np.nan) for name in numeric}
     limit_leg = np.full(shape, "", dtype=object)
     unbounded = np.zeros(shape, dtype=bool)
     valid = np.zeros(shape, dtype=bool)
@@ -146,7 +156,8 @@ def sweep(robot: Robot, gait: Gait, grid: dict, progress: bool = False) -> Sweep
             key = (case_robot, case_gait.clearance, case_gait.swing_z)
             if key not in limits:
                 limits[key] = limit_speed(case_robot, case_gait)
-            scalars = case_scalars(case_robot, case_gait, checked=True)
+            scalars = case_scalars(case_robot, case_gait, checked=True, criterion=criterion,
+                                   tangential_stiffness=tangential)  # fmt: skip
         except ValueError as exc:
             error[index] = str(exc)
         else:
@@ -154,7 +165,7 @@ def sweep(robot: Robot, gait: Gait, grid: dict, progress: bool = False) -> Sweep
             out["v_max"][index] = limit.v
             out["limit_t"][index] = limit.t
             limit_leg[index] = limit.leg
-            for name in ("peak_F_D", "peak_F_A", "peak_friction_ratio", "min_N"):
+            for name in ("peak_F_D", "peak_F_A", "peak_friction_ratio", "min_N", "min_stability_margin"):
                 out[name][index] = scalars[name]
             unbounded[index] = scalars["friction_ratio_unbounded"]
             valid[index] = True
@@ -164,7 +175,8 @@ def sweep(robot: Robot, gait: Gait, grid: dict, progress: bool = False) -> Sweep
     )
 
 
-def case_scalars(robot: Robot, gait: Gait, points_per_phase: int = POINTS_PER_PHASE, checked: bool = False) -> dict:
+def case_scalars(robot: Robot, gait: Gait, points_per_phase: int = POINTS_PER_PHASE, checked: bool = False,
+                 criterion: str = "motor-power", tangential_stiffness: float = 1.0) -> dict:
     """Peak thrusts, smallest normal force and friction ratio over one period at gait.v.
 
     Samples every phase at its two exact ends (one-sided) and at points_per_phase
@@ -177,8 +189,9 @@ def case_scalars(robot: Robot, gait: Gait, points_per_phase: int = POINTS_PER_PH
     within = np.concatenate([[0.0], (np.arange(points_per_phase) + 0.5) / points_per_phase, [1.0]])
     phase = np.repeat(np.arange(4, dtype=np.int8), within.size)
     since = np.tile(within, 4) * plan.T
+    margin = np.empty(phase.size)
     (normal, friction, thrust_x, thrust_z), support, status = resolve(
-        robot, plan, phase, since, leg_geometry(robot), leg_weights(robot)
+        robot, plan, phase, since, leg_geometry(robot), leg_weights(robot), criterion, tangential_stiffness, margin
     )
     if np.any(status):
         _raise_on_status(status, phase * plan.T + since, support, robot, plan)
@@ -196,6 +209,7 @@ def case_scalars(robot: Robot, gait: Gait, points_per_phase: int = POINTS_PER_PH
         "min_N": float(np.min(np.where(support, normal, math.inf))),
         "peak_friction_ratio": float(np.max(ratio)),
         "friction_ratio_unbounded": bool(np.any(unloaded_with_friction)),
+        "min_stability_margin": float(np.min(margin)),
     }
 
 

@@ -1,0 +1,145 @@
+"""Optimality criteria for the friction split, each against brute-force minimisation."""
+
+import numpy as np
+import pytest
+
+import quadsym
+from tests.conftest import interior_times
+from tests.reference import leg_points
+from quadsym.gait import schedule
+from quadsym.kinematics import slider_states
+
+ROBOTS = {
+    "paper": quadsym.Robot.paper(),
+    "lopsided": quadsym.Robot.paper().replace(y_D=(-0.3, 0.27, -0.29, 0.26), x_A=(0.07, 0.05, -0.05, -0.07)),
+}
+GAIT = quadsym.Gait(v=0.12, clearance=0.05, swing_z="septic")
+SHIFTS = np.linspace(-2.0, 2.0, 40001)
+
+
+def objective(name, result, i, shifts, rates, free, stiffness=(1.0, 1.0)):
+    """Criterion value when the friction moves by shifts * free from the solution.
+
+    The foot moves k times as fast as its horizontal slider and not at all along x
+    when the vertical slider moves (SPEC erratum eq 29): dF_D/dF = -k, dF_A/dF = 0.
+    """
+    k = result.robot.k
+    support = result.support[:, i]
+    friction = result.F[:, i, None] + free[:, None] * shifts
+    thrust_x = result.F_D[:, i, None] - k * free[:, None] * shifts
+    thrust_z = np.broadcast_to(result.F_A[:, i, None], thrust_x.shape)
+    xd, zd = rates[:, 0, None], rates[:, 1, None]
+    pair = [0, 2] if result.phase[i] <= 1 else [1, 3]
+    if name == "motor-power":
+        return np.sum((thrust_x[pair] * xd[pair]) ** 2, axis=0)
+    if name == "all-motor-power":
+        return np.sum((thrust_x * xd) ** 2 + (thrust_z * zd) ** 2, axis=0)
+    if name == "actuator-force":
+        return np.sum(thrust_x**2 + thrust_z**2, axis=0)
+    if name == "foot-force":
+        w_n, w_t = stiffness
+        return np.sum(np.where(support[:, None], w_n * result.N[:, i, None] ** 2 + w_t * friction**2, 0.0), axis=0)
+    loose = support & (np.abs(free) > 1e-9)
+    return np.max(np.abs(friction[loose]) / result.N[loose, i, None], axis=0)
+
+
+@pytest.mark.parametrize("robot_name", list(ROBOTS))
+@pytest.mark.parametrize("criterion", ["motor-power", "all-motor-power", "actuator-force", "foot-force", "friction-ratio"])
+def test_criterion_is_the_brute_force_minimum(robot_name, criterion):
+    robot = ROBOTS[robot_name]
+    plan = schedule(robot, GAIT)
+    rng = np.random.default_rng(5)
+    t = np.sort(rng.uniform(0.05, 0.95, 8) * plan.tau)
+    stiffness = (1.0, 2.5)
+    result = quadsym.solve(robot, GAIT, t, criterion=criterion, stiffness=stiffness)
+    states, _, _ = slider_states(plan, t)
+    for i in range(t.size):
+        feet_y = np.array([leg_points(robot, leg, states[i : i + 1, leg, 0], states[i : i + 1, leg, 3])["C5"][0, 1]
+                           for leg in range(4)])  # fmt: skip
+        legs = np.flatnonzero(result.support[:, i])
+        a, b, c = legs
+        free = np.zeros(4)
+        free[[a, b, c]] = feet_y[b] - feet_y[c], feet_y[c] - feet_y[a], feet_y[a] - feet_y[b]  # keeps sum F, sum y F
+        free /= np.max(np.abs(free))
+        if criterion == "friction-ratio" and np.any(result.N[legs, i] <= 0):
+            continue
+        values = objective(criterion, result, i, SHIFTS, states[i][:, [1, 4]], free, stiffness)
+        best = SHIFTS[np.argmin(values)]
+        assert abs(best) <= 2 * (SHIFTS[1] - SHIFTS[0]), (criterion, t[i], best)
+        assert values[np.argmin(np.abs(SHIFTS))] <= values.min() * (1 + 1e-9) + 1e-12
+
+
+def test_criteria_that_coincide_for_the_symmetric_robot(robot):
+    """With equal slider rates and F_A independent of the friction, the three
+    actuator criteria all give equal horizontal thrusts on the double-support side."""
+    t = interior_times(2.0, 25)
+    results = [quadsym.solve(robot, GAIT, t, criterion=c) for c in ("motor-power", "all-motor-power", "actuator-force")]
+    for other in results[1:]:
+        np.testing.assert_allclose(other.F, results[0].F, atol=1e-9)
+
+
+def test_friction_ratio_needs_the_least_friction_coefficient(robot):
+    t = np.linspace(0, 8, 4001)
+    ratios = {c: quadsym.solve(robot, GAIT, t, criterion=c).mu_required for c in ("motor-power", "friction-ratio")}
+    # the paper's split loads a just-landed, unloaded foot with friction: mu is unbounded there
+    assert np.isinf(ratios["motor-power"]).any()
+    least = ratios["friction-ratio"]
+    assert np.all(np.isfinite(least[~np.isnan(least)])) and np.nanmax(least) < 0.02
+
+
+def test_mu_required_is_nan_exactly_for_swing_legs(robot):
+    res = quadsym.solve(robot, GAIT, np.linspace(0.1, 7.9, 79), criterion="friction-ratio")
+    np.testing.assert_array_equal(np.isnan(res.mu_required), ~res.support)
+    down = res.support & (res.N > 1.0)
+    np.testing.assert_allclose(res.mu_required[down], np.abs(res.F[down]) / res.N[down])
+    np.testing.assert_array_equal(res.min_normal, np.min(np.where(res.support, res.N, np.inf), axis=0))
+
+
+def test_stability_margin_against_independent_geometry(robot):
+    t = np.linspace(0.05, 7.95, 60)
+    res = quadsym.solve(robot, GAIT, t)
+    plan = schedule(robot, GAIT)
+    states, support, _ = slider_states(plan, t)
+    for i in range(t.size):
+        centre = np.zeros(2)
+        feet = []
+        for leg in range(4):
+            points = leg_points(robot, leg, states[i : i + 1, leg, 0], states[i : i + 1, leg, 3])
+            for position, mass, _, _ in points["elements"]:
+                centre += mass * position[0, :2]
+            if support[i, leg]:
+                feet.append(points["C5"][0, :2])
+        centre /= robot.total_mass
+        distances = []
+        for p, q, r in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+            edge = feet[q] - feet[p]
+            normal = np.array([-edge[1], edge[0]]) / np.linalg.norm(edge)
+            if np.dot(feet[r] - feet[p], normal) < 0:
+                normal = -normal
+            distances.append(np.dot(centre - feet[p], normal))
+        assert res.stability_margin[i] == pytest.approx(min(distances), abs=1e-12)
+    # the centre of mass lies inside the triangle between transitions and on its edge at them
+    assert np.all(res.stability_margin > 0)
+    edge = quadsym.solve(robot, GAIT, [0.0, 4.0])
+    np.testing.assert_allclose(edge.stability_margin, 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(criterion="least-effort"), "criterion must be one of motor-power"),
+        (dict(criterion="foot-force", stiffness=(1.0, 0.0)), "stiffness tangential weight must be finite and > 0"),
+        (dict(criterion="foot-force", stiffness=(1.0,)), "stiffness must be two numbers"),
+    ],
+)
+def test_bad_criteria(robot, kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        quadsym.solve(robot, GAIT, [1.0], **kwargs)
+
+
+def test_criteria_change_only_the_friction(robot):
+    """The criterion changes only the friction: N is the same for every criterion."""
+    t = np.linspace(0.1, 7.9, 50)
+    reference = quadsym.solve(robot, GAIT, t).N
+    for criterion in ("friction-ratio", "foot-force"):
+        np.testing.assert_allclose(quadsym.solve(robot, GAIT, t, criterion=criterion).N, reference, atol=1e-9)
