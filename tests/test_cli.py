@@ -202,3 +202,12 @@ def test_paper_report_lists_every_criterion_and_the_start_up(paper_output):
     assert "Start-up from rest" in report and (paper_output / "startup.png").exists()
     row = next(l for l in report.splitlines() if l.startswith("| friction-ratio |"))
     assert float(row.split("|")[-2]) < 0.02
+
+
+def test_solve_command_with_lateral_friction(tmp_path, capsys):
+    code, _, _ = run(capsys, "solve", "--lateral", "--swing-z", "septic", "--n", 17, "--out", tmp_path)
+    assert code == 0
+    data = np.genfromtxt(tmp_path / "solve.csv", delimiter=",", names=True)
+    reference = quadsym.solve(quadsym.Robot.paper(), quadsym.Gait(swing_z="septic"), data["t"], lateral=True)
+    np.testing.assert_allclose(data["F_y_B3"], reference.F_y[2], atol=1e-12)
+    assert np.max(np.abs(data["F_y_B1"])) > 0.1

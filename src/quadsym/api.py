@@ -27,7 +27,9 @@ class Result:
     N: normal ground force (> 0 pushes the foot up); F: friction along x (> 0
     pushes the foot forward); F_D: horizontal motor force on S_ix (> 0 forward);
     F_A: vertical motor force on S_iz (> 0 up); support: True while the foot is down.
-    mu_required: |F|/N per support foot, the friction coefficient it needs; NaN for
+    F_y: lateral friction, modelled only with ``lateral=True`` (zeros otherwise).
+    mu_required: |F|/N per support foot (|(F, F_y)|/N with lateral friction), the
+    friction coefficient it needs; NaN for
     swing feet (this field alone may hold NaN), inf for an unloaded foot with friction.
     stability_margin: signed distance [m] from the ground projection of the whole
     robot's centre of mass to the nearest edge of the support triangle (> 0 inside).
@@ -46,6 +48,8 @@ class Result:
     gait: Gait
     phase_start: np.ndarray  # start times of the tabulated phases (one row at constant speed)
     criterion: str
+    lateral: bool
+    F_y: np.ndarray  # (4, n) lateral friction [N] (> 0 pushes the foot to the left); zero unless lateral
     mu_required: np.ndarray  # (4, n) |F|/N; NaN for swing legs (the only field that may hold NaN)
     stability_margin: np.ndarray  # (n,) [m], > 0 when the centre of mass is inside the support triangle
     min_normal: np.ndarray  # (n,) smallest normal force among the support legs [N]
@@ -88,13 +92,15 @@ def leg_geometry(robot: Robot) -> np.ndarray:
     return geometry
 
 
-def solve(robot: Robot, gait: Gait, t, criterion: str = "motor-power", stiffness: tuple = (1.0, 1.0)) -> Result:
+def solve(robot: Robot, gait: Gait, t, criterion: str = "motor-power", stiffness: tuple = (1.0, 1.0),
+          lateral: bool = False) -> Result:
     """Ground forces, friction and motor thrusts of the crawl gait at the times t.
 
     ``criterion`` fixes the split of friction the five equations leave free:
     "motor-power" (the paper's), "all-motor-power", "actuator-force",
     "foot-force" (with ``stiffness`` = (normal, tangential) weights) or
-    "friction-ratio"; see the README for the formulas.
+    "friction-ratio"; see the README for the formulas.  ``lateral=True`` adds
+    friction F_y at the support feet and the sum F_y equation (six equations).
 
     t is any 1-D array of times [s]: unsorted, beyond one period, anything finite
     (and >= 0 for an accelerating gait, which starts at t = 0).  A time on a
@@ -118,14 +124,16 @@ def solve(robot: Robot, gait: Gait, t, criterion: str = "motor-power", stiffness
     since = np.empty(n)
     solver.phase_grid(times, plan.laws, phase, since)
     margin = np.empty(n)
-    outputs, support, status = resolve(robot, plan, phase, since, criterion=criterion,
-                                       tangential_stiffness=tangential, margin=margin)  # fmt: skip
+    friction_y = np.empty((4, n))
+    outputs, support, status = resolve(robot, plan, phase, since, criterion=criterion, tangential_stiffness=tangential,
+                                       margin=margin, lateral=lateral, friction_y=friction_y)  # fmt: skip
     _raise_on_status(status, times, support, robot, plan)
     normal, friction, thrust_x, thrust_z = outputs
     return Result(
         t=times, N=normal, F=friction, F_D=thrust_x, F_A=thrust_z, support=support,
         phase=(phase % 4).astype(np.int8), T=plan.T, robot=robot, gait=gait, phase_start=plan.phase_start,
-        criterion=criterion, mu_required=friction_ratio(normal, friction, support, robot),
+        criterion=criterion, lateral=bool(lateral), F_y=friction_y,
+        mu_required=friction_ratio(normal, np.hypot(friction, friction_y), support, robot),
         stability_margin=margin, min_normal=np.min(np.where(support, normal, np.inf), axis=0),
     )  # fmt: skip
 
@@ -154,7 +162,8 @@ def friction_ratio(normal: np.ndarray, friction: np.ndarray, support: np.ndarray
 
 
 def resolve(robot: Robot, plan, phase: np.ndarray, since: np.ndarray, geometry=None, weights=None,
-            criterion: str = "motor-power", tangential_stiffness: float = 1.0, margin: np.ndarray | None = None):
+            criterion: str = "motor-power", tangential_stiffness: float = 1.0, margin: np.ndarray | None = None,
+            lateral: bool = False, friction_y: np.ndarray | None = None):
     """Run the numba solver at points given as (phase index, time since phase start).
 
     Returns ([N, F, F_D, F_A] each (4, n), support (4, n), status (n,)); the
@@ -169,9 +178,12 @@ def resolve(robot: Robot, plan, phase: np.ndarray, since: np.ndarray, geometry=N
     support = np.empty((4, n), dtype=np.bool_)
     status = np.empty(n, dtype=np.int8)
     margin = np.empty(n) if margin is None else margin
+    friction_y = np.empty((4, n)) if friction_y is None else friction_y
+    normal, friction, thrust_x, thrust_z = outputs
     arguments = (
         phase, since, plan.laws, geometry, weights, robot.m, robot.g, plan.a, solver.CRITERIA[criterion],
-        tangential_stiffness, robot.total_mass, *outputs, margin, support, status,
+        tangential_stiffness, robot.total_mass, bool(lateral), normal, friction, friction_y, thrust_x, thrust_z,
+        margin, support, status,
     )  # fmt: skip
     solver.resolve_grid(*arguments, max(1, min(8 * numba.get_num_threads(), n // POINTS_PER_CHUNK)))
     return outputs, support, status

@@ -103,6 +103,8 @@ def _common(parser: argparse.ArgumentParser) -> None:
                         help="how the friction the equations leave free is chosen (default motor-power, the paper's)")  # fmt: skip
     forces.add_argument("--stiffness", metavar="NORMAL,TANGENTIAL", default="1,1",
                         help="foot stiffness weights of the foot-force criterion (default 1,1)")  # fmt: skip
+    forces.add_argument("--lateral", action="store_true",
+                        help="model lateral friction F_y at the feet and the sum F_y equation")  # fmt: skip
     parser.add_argument("--out", metavar="DIR", default="out", help="output directory (default out/)")
 
 
@@ -243,7 +245,7 @@ def command_solve(args):
     if t1 < args.t0:
         raise ValueError(f"--t1 ({t1:g} s) must not be before --t0 ({args.t0:g} s)")
     t = np.linspace(args.t0, t1, args.n)
-    result = solve(robot, gait, t, criterion=args.criterion, stiffness=_stiffness_option(args))
+    result = solve(robot, gait, t, criterion=args.criterion, stiffness=_stiffness_option(args), lateral=args.lateral)
     states, _, _ = slider_states(schedule(robot, gait, horizon=float(t.max())), t)
     kin = leg_kinematics_grid(robot, states)
     columns = {"t": t, "phase": result.phase.astype(np.int64), "stability_margin": result.stability_margin,
@@ -255,7 +257,7 @@ def command_solve(args):
         inside = phi_in_range(phi, lo, hi)
         columns.update({
             f"support_{name}": result.support[leg].astype(np.int64),
-            f"N_{name}": result.N[leg], f"F_{name}": result.F[leg],
+            f"N_{name}": result.N[leg], f"F_{name}": result.F[leg], f"F_y_{name}": result.F_y[leg],
             f"F_D_{name}": result.F_D[leg], f"F_A_{name}": result.F_A[leg],
             f"foot_x_{name}": kin["foot_C5_px"][leg], f"foot_y_{name}": kin["foot_C5_py"][leg],
             f"foot_z_{name}": kin["foot_C5_pz"][leg],
@@ -339,7 +341,8 @@ def command_sweep(args):
             raise ValueError(f"--grid {name.strip()} is given twice")
         grid[name.strip()] = linspace_axis(values)
     progress = not args.no_progress and sys.stderr.isatty()
-    result = sweep(robot, gait, grid, progress=progress, criterion=args.criterion, stiffness=_stiffness_option(args))
+    result = sweep(robot, gait, grid, progress=progress, criterion=args.criterion, stiffness=_stiffness_option(args),
+                   lateral=args.lateral)  # fmt: skip
     outputs = Outputs()
     rows = list(result.rows())
     header = list(rows[0])

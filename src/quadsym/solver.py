@@ -59,6 +59,101 @@ def _edge_distance(px: float, py: float, qx: float, qy: float, rx: float, ry: fl
 
 
 @kernel
+def _lateral_split(a, b, single, points, terms, j, normal, force_x, force_y, moment_z, criterion, scale, f, fy,
+                   curvature, target) -> None:
+    """Friction F and lateral friction F_y of the support feet with sum F_y = -R_y added.
+
+    Unknowns F, F_y of three feet; equations sum F = -R_x, sum F_y = -R_y and
+    sum (x F_y - y F) = -M_z.  The actuator criteria involve F only (the feet do
+    not move sideways); foot-force takes the least-norm (F, F_y); friction-ratio
+    shares F in proportion to N.  F_y then follows by least squares: where a
+    criterion leaves forces undetermined, sum F_y^2 is the tie-break.
+    """
+    legs = (a, b, single)
+    total_f = -force_x
+    if criterion == FOOT_FORCE:
+        # least-norm (F, F_y) of the three equations, through their 3x3 Gram matrix
+        sx = 0.0
+        sy = 0.0
+        sr = 0.0
+        for leg in legs:
+            x, y = terms[leg, dyn.FOOT_X, j], terms[leg, dyn.FOOT_Y, j]
+            sx += x
+            sy += y
+            sr += x * x + y * y
+        # G = [[3, 0, -sy], [0, 3, sx], [-sy, sx, sr]], G lam = (-R_x, -R_y, -M_z)
+        r0, r1, r2 = total_f, -force_y, -moment_z
+        det = 3.0 * sr - sx * sx - sy * sy
+        l2 = (3.0 * r2 + sy * r0 - sx * r1) / det if det != 0.0 else 0.0
+        l0 = (r0 + sy * l2) / 3.0
+        l1 = (r1 - sx * l2) / 3.0
+        for leg in legs:
+            x, y = terms[leg, dyn.FOOT_X, j], terms[leg, dyn.FOOT_Y, j]
+            f[leg] = l0 - y * l2
+            fy[leg] = l1 + x * l2
+        return
+    if criterion == FRICTION_RATIO:
+        loaded = 0.0
+        for leg in legs:
+            if normal[leg] > 1e-9 * scale:
+                loaded += normal[leg]
+        for leg in legs:
+            f[leg] = total_f * normal[leg] / loaded if normal[leg] > 1e-9 * scale and loaded > 0.0 else 0.0
+    else:
+        # sum over the criterion's terms of h_l (F_l - target_l)^2 with sum F = -R_x
+        rates_squared = points[a, 1, j] ** 2 + points[b, 1, j] ** 2
+        if criterion == ALL_MOTOR_POWER:
+            for leg in range(4):
+                rates_squared += points[leg, 1, j] ** 2 + points[leg, 4, j] ** 2
+        rest = rates_squared <= 1e-24
+        for index in range(3):
+            leg = legs[index]
+            w_d = 1.0 if rest else points[leg, 1, j] ** 2
+            w_a = 1.0 if rest else points[leg, 4, j] ** 2
+            if criterion == MOTOR_POWER and leg == single:
+                continue
+            if criterion == ACTUATOR_FORCE:
+                w_d, w_a = 1.0, 1.0
+            k_d, k_a = terms[leg, dyn.FOOT_VX_PER_XD, j], terms[leg, dyn.FOOT_VX_PER_ZD, j]
+            alpha_d = -terms[leg, dyn.Q_X, j] - terms[leg, dyn.FOOT_VZ_PER_XD, j] * normal[leg]
+            alpha_a = -terms[leg, dyn.Q_Z, j] - terms[leg, dyn.FOOT_VZ_PER_ZD, j] * normal[leg]
+            h = w_d * k_d * k_d + w_a * k_a * k_a
+            curvature[index] = h
+            target[index] = (w_d * k_d * alpha_d + w_a * k_a * alpha_a) / h if h > 0.0 else 0.0
+        free = 0
+        for index in range(3):
+            if not curvature[index] > 0.0:
+                free += 1
+        assigned = 0.0
+        inverse_sum = 0.0
+        for index in range(3):
+            if curvature[index] > 0.0:
+                assigned += target[index]
+                inverse_sum += 1.0 / curvature[index]
+        for index in range(3):
+            leg = legs[index]
+            if free > 0:
+                # feet outside the criterion take the rest, equally (least squares)
+                f[leg] = target[index] if curvature[index] > 0.0 else (total_f - assigned) / free
+            else:
+                f[leg] = target[index] + (total_f - assigned) / (curvature[index] * inverse_sum)
+    # F_y: sum F_y = -R_y and sum x F_y = -M_z + sum y F, least squares
+    sx = 0.0
+    sxx = 0.0
+    moment = -moment_z
+    for leg in legs:
+        x = terms[leg, dyn.FOOT_X, j]
+        sx += x
+        sxx += x * x
+        moment += terms[leg, dyn.FOOT_Y, j] * f[leg]
+    gram = 3.0 * sxx - sx * sx
+    l0 = (sxx * -force_y - sx * moment) / gram
+    l1 = (3.0 * moment + sx * force_y) / gram
+    for leg in legs:
+        fy[leg] = l0 + l1 * terms[leg, dyn.FOOT_X, j]
+
+
+@kernel
 def _friction_ratio_step(f: np.ndarray, null: np.ndarray, normal: np.ndarray, support: np.ndarray, scale: float) -> float:
     """s minimising max |f_i + s null_i| / N_i over the feet whose friction is free.
 
@@ -122,9 +217,11 @@ def _resolve_point(
     criterion: int,
     tangential_stiffness: float,
     total_mass: float,
+    lateral: bool,
     support: np.ndarray,
     normal: np.ndarray,
     friction: np.ndarray,
+    friction_y: np.ndarray,
     thrust_x: np.ndarray,
     thrust_z: np.ndarray,
     margin: np.ndarray,
@@ -146,12 +243,14 @@ def _resolve_point(
 
     # Resultants of body and legs (inertia plus gravity) and their moments about C.
     force_x = -body_mass * a_C
+    force_y = 0.0
     force_z = -body_mass * g
     moment_x = 0.0
     moment_y = 0.0
     moment_z = 0.0
     for leg in range(4):
         force_x += terms[leg, dyn.FORCE_X, j]
+        force_y += terms[leg, dyn.FORCE_Y, j]
         force_z += terms[leg, dyn.FORCE_Z, j]
         moment_x += terms[leg, dyn.MOMENT_X, j]
         moment_y += terms[leg, dyn.MOMENT_Y, j]
@@ -169,7 +268,8 @@ def _resolve_point(
     #   sum N = -R_z,  sum y N = -M_x,  sum x N = M_y - z_ground R_x.
     z_ground = (terms[a, dyn.FOOT_Z, j] + terms[b, dyn.FOOT_Z, j] + terms[single, dyn.FOOT_Z, j]) / 3.0
     total_n = -force_z
-    moment_n_y = -moment_x
+    # With lateral friction sum F_y = -R_y enters sum M_x through z F_y.
+    moment_n_y = -moment_x - z_ground * force_y if lateral else -moment_x
     moment_n_x = moment_y - z_ground * force_x
     # Cramer's rule on [[1, 1, 1], [ya, yb, yc], [xa, xb, xc]].
     det = (yb - ya) * (xc - xa) - (yc - ya) * (xb - xa)
@@ -201,12 +301,16 @@ def _resolve_point(
     null_c = ya - yb
 
     # Fix the free direction s: F = f + s * null.
-    null_leg, f_leg, n_leg = work[0], work[1], work[2]
+    null_leg, f_leg, n_leg, fy_leg = work[0], work[1], work[2], work[3]
     work[:, :] = 0.0
     null_leg[a], null_leg[b], null_leg[single] = null_a, null_b, null_c
     f_leg[a], f_leg[b], f_leg[single] = f_a, f_b, f_c
     n_leg[a], n_leg[b], n_leg[single] = n_a, n_b, n_c
-    if criterion == FRICTION_RATIO:
+    if lateral:
+        _lateral_split(a, b, single, points, terms, j, n_leg, force_x, force_y, moment_z, criterion, weight_scale,
+                       f_leg, fy_leg, work[4], work[5])  # fmt: skip
+        step = 0.0
+    elif criterion == FRICTION_RATIO:
         step = _friction_ratio_step(f_leg, null_leg, n_leg, support[:, i], weight_scale)
     else:
         # At rest the slider rates vanish together: the power criteria then weigh the
@@ -261,12 +365,14 @@ def _resolve_point(
     for leg in range(4):
         n_value = n_leg[leg]
         f_value = f_leg[leg] + step * null_leg[leg]
+        fy_value = fy_leg[leg]
         per_xd_f, per_xd_n = terms[leg, dyn.FOOT_VX_PER_XD, j], terms[leg, dyn.FOOT_VZ_PER_XD, j]
         per_zd_f, per_zd_n = terms[leg, dyn.FOOT_VX_PER_ZD, j], terms[leg, dyn.FOOT_VZ_PER_ZD, j]
-        t_x = -terms[leg, dyn.Q_X, j] - f_value * per_xd_f - n_value * per_xd_n
-        t_z = -terms[leg, dyn.Q_Z, j] - f_value * per_zd_f - n_value * per_zd_n
+        t_x = -terms[leg, dyn.Q_X, j] - f_value * per_xd_f - fy_value * terms[leg, dyn.FOOT_VY_PER_XD, j] - n_value * per_xd_n
+        t_z = -terms[leg, dyn.Q_Z, j] - f_value * per_zd_f - fy_value * terms[leg, dyn.FOOT_VY_PER_ZD, j] - n_value * per_zd_n
         normal[leg, i] = n_value
         friction[leg, i] = f_value
+        friction_y[leg, i] = fy_value
         thrust_x[leg, i] = t_x
         thrust_z[leg, i] = t_z
         finite = finite and math.isfinite(n_value + f_value + t_x + t_z)
@@ -297,8 +403,10 @@ def _resolve_range(
     criterion: int,
     tangential_stiffness: float,
     total_mass: float,
+    lateral: bool,
     normal: np.ndarray,
     friction: np.ndarray,
+    friction_y: np.ndarray,
     thrust_x: np.ndarray,
     thrust_z: np.ndarray,
     margin: np.ndarray,
@@ -309,7 +417,7 @@ def _resolve_range(
     kernels vectorized over the block, then the per-point force solution."""
     points = np.empty((4, 6, BLOCK))
     terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
-    work = np.empty((3, 4))
+    work = np.empty((6, 4))
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
         for j in range(BLOCK):
@@ -323,7 +431,8 @@ def _resolve_range(
             i = block_start + j
             status[i] = _resolve_point(
                 j, i, phase[i] % 4, points, terms, leg_geometry, body_mass, g, a_C, criterion,
-                tangential_stiffness, total_mass, support, normal, friction, thrust_x, thrust_z, margin, work,
+                tangential_stiffness, total_mass, lateral, support, normal, friction, friction_y, thrust_x,
+                thrust_z, margin, work,
             )  # fmt: skip
 
 
@@ -340,8 +449,10 @@ def resolve_grid(
     criterion: int,
     tangential_stiffness: float,
     total_mass: float,
+    lateral: bool,
     normal: np.ndarray,
     friction: np.ndarray,
+    friction_y: np.ndarray,
     thrust_x: np.ndarray,
     thrust_z: np.ndarray,
     margin: np.ndarray,
@@ -357,6 +468,6 @@ def resolve_grid(
     for chunk in numba.prange(chunks):
         _resolve_range(
             chunk * n // chunks, (chunk + 1) * n // chunks, phase, since, laws, leg_geometry, leg_weights,
-            body_mass, g, a_C, criterion, tangential_stiffness, total_mass, normal, friction, thrust_x, thrust_z,
-            margin, support, status,
+            body_mass, g, a_C, criterion, tangential_stiffness, total_mass, lateral, normal, friction, friction_y,
+            thrust_x, thrust_z, margin, support, status,
         )  # fmt: skip

@@ -121,11 +121,12 @@ class Progress:
 
 
 def sweep(robot: Robot, gait: Gait, grid: dict, progress: bool = False, criterion: str = "motor-power",
-          stiffness: tuple = (1.0, 1.0)) -> SweepResult:
+          stiffness: tuple = (1.0, 1.0), lateral: bool = False) -> SweepResult:
     """Scalar results over the Cartesian product of ``grid`` (field name -> values).
 
     Fields may be any scalar Robot field or the gait's v and clearance; ``criterion``
-    and ``stiffness`` as in ``solve``.
+    ``stiffness`` and ``lateral`` as in ``solve`` (the limit speed assumes no
+    lateral friction).
     """
     if not isinstance(robot, Robot):
         raise ValueError(f"robot must be a quadsym.Robot, got {type(robot).__name__}")
@@ -157,7 +158,7 @@ def sweep(robot: Robot, gait: Gait, grid: dict, progress: bool = False, criterio
             if key not in limits:
                 limits[key] = limit_speed(case_robot, case_gait)
             scalars = case_scalars(case_robot, case_gait, checked=True, criterion=criterion,
-                                   tangential_stiffness=tangential)  # fmt: skip
+                                   tangential_stiffness=tangential, lateral=lateral)  # fmt: skip
         except ValueError as exc:
             error[index] = str(exc)
         else:
@@ -176,7 +177,7 @@ def sweep(robot: Robot, gait: Gait, grid: dict, progress: bool = False, criterio
 
 
 def case_scalars(robot: Robot, gait: Gait, points_per_phase: int = POINTS_PER_PHASE, checked: bool = False,
-                 criterion: str = "motor-power", tangential_stiffness: float = 1.0) -> dict:
+                 criterion: str = "motor-power", tangential_stiffness: float = 1.0, lateral: bool = False) -> dict:
     """Peak thrusts, smallest normal force and friction ratio over one period at gait.v.
 
     Samples every phase at its two exact ends (one-sided) and at points_per_phase
@@ -190,9 +191,12 @@ def case_scalars(robot: Robot, gait: Gait, points_per_phase: int = POINTS_PER_PH
     phase = np.repeat(np.arange(4, dtype=np.int8), within.size)
     since = np.tile(within, 4) * plan.T
     margin = np.empty(phase.size)
+    friction_y = np.empty((4, phase.size))
     (normal, friction, thrust_x, thrust_z), support, status = resolve(
-        robot, plan, phase, since, leg_geometry(robot), leg_weights(robot), criterion, tangential_stiffness, margin
+        robot, plan, phase, since, leg_geometry(robot), leg_weights(robot), criterion, tangential_stiffness, margin,
+        lateral, friction_y,
     )
+    friction = np.hypot(friction, friction_y)  # the tangential force the friction ratio needs
     if np.any(status):
         _raise_on_status(status, phase * plan.T + since, support, robot, plan)
     weight = robot.total_mass * robot.g
