@@ -34,3 +34,9 @@ def parallel_kernel(function):
 def block_kernel(function):
     """Loop over a block of points with a straight-line body: LLVM vectorizes it."""
     return numba.njit(**_OPTIONS)(function)
+
+
+def outlined_kernel(function):
+    """A helper on a rarely taken path: kept out of line, so that inlining it
+    everywhere does not slow the compilation of the hot loop."""
+    return numba.njit(**_OPTIONS)(function)

@@ -123,18 +123,18 @@ def solve(robot: Robot, gait: Gait, t, criterion: str = "motor-power", stiffness
     phase = np.empty(n, dtype=np.int64)
     since = np.empty(n)
     solver.phase_grid(times, plan.laws, phase, since)
-    margin = np.empty(n)
-    friction_y = np.empty((4, n))
+    margin, min_normal = np.empty(n), np.empty(n)
+    friction_y, mu = np.empty((4, n)), np.empty((4, n))
     outputs, support, status = resolve(robot, plan, phase, since, criterion=criterion, tangential_stiffness=tangential,
-                                       margin=margin, lateral=lateral, friction_y=friction_y)  # fmt: skip
+                                       margin=margin, lateral=lateral, friction_y=friction_y, mu=mu,
+                                       min_normal=min_normal)  # fmt: skip
     _raise_on_status(status, times, support, robot, plan)
     normal, friction, thrust_x, thrust_z = outputs
     return Result(
         t=times, N=normal, F=friction, F_D=thrust_x, F_A=thrust_z, support=support,
         phase=(phase % 4).astype(np.int8), T=plan.T, robot=robot, gait=gait, phase_start=plan.phase_start,
         criterion=criterion, lateral=bool(lateral), F_y=friction_y,
-        mu_required=friction_ratio(normal, np.hypot(friction, friction_y), support, robot),
-        stability_margin=margin, min_normal=np.min(np.where(support, normal, np.inf), axis=0),
+        mu_required=mu, stability_margin=margin, min_normal=min_normal,
     )  # fmt: skip
 
 
@@ -150,20 +150,10 @@ def _stiffness(stiffness) -> float:
     return tangential / normal
 
 
-def friction_ratio(normal: np.ndarray, friction: np.ndarray, support: np.ndarray, robot: Robot) -> np.ndarray:
-    """|F|/N per support foot; NaN for swing feet; 0 for an unloaded foot without
-    friction and inf for an unloaded foot with friction (both to 1e-9 of the weight)."""
-    tiny = 1e-9 * robot.total_mass * robot.g
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.abs(friction) / normal
-    unloaded = normal <= tiny
-    ratio = np.where(unloaded, np.where(np.abs(friction) <= tiny, 0.0, np.inf), ratio)
-    return np.where(support, ratio, np.nan)
-
-
 def resolve(robot: Robot, plan, phase: np.ndarray, since: np.ndarray, geometry=None, weights=None,
             criterion: str = "motor-power", tangential_stiffness: float = 1.0, margin: np.ndarray | None = None,
-            lateral: bool = False, friction_y: np.ndarray | None = None):
+            lateral: bool = False, friction_y: np.ndarray | None = None, mu: np.ndarray | None = None,
+            min_normal: np.ndarray | None = None):
     """Run the numba solver at points given as (phase index, time since phase start).
 
     Returns ([N, F, F_D, F_A] each (4, n), support (4, n), status (n,)); the
@@ -179,11 +169,13 @@ def resolve(robot: Robot, plan, phase: np.ndarray, since: np.ndarray, geometry=N
     status = np.empty(n, dtype=np.int8)
     margin = np.empty(n) if margin is None else margin
     friction_y = np.empty((4, n)) if friction_y is None else friction_y
+    mu = np.empty((4, n)) if mu is None else mu
+    min_normal = np.empty(n) if min_normal is None else min_normal
     normal, friction, thrust_x, thrust_z = outputs
     arguments = (
         phase, since, plan.laws, geometry, weights, robot.m, robot.g, plan.a, solver.CRITERIA[criterion],
         tangential_stiffness, robot.total_mass, bool(lateral), normal, friction, friction_y, thrust_x, thrust_z,
-        margin, support, status,
+        margin, mu, min_normal, support, status,
     )  # fmt: skip
     solver.resolve_grid(*arguments, max(1, min(8 * numba.get_num_threads(), n // POINTS_PER_CHUNK)))
     return outputs, support, status

@@ -222,9 +222,17 @@ def phase_of(t: float, laws: tuple) -> tuple:
 def slider_state(leg: int, k: int, since: float, laws: tuple, out: np.ndarray) -> bool:
     """Write x, xd, xdd, z, zd, zdd of one leg in phase k into ``out``; return True if it supports.
 
-    ``laws`` is ``Schedule.laws``.
+    ``laws`` is ``Schedule.laws``.  Hot loops unpack it once and call ``slider_state_of``.
     """
-    periodic, _, phase_T, phase_speed, phase_coefficients, phase_lambda, l, z0, septic, rear_end, a, ratio = laws
+    periodic, phase_start, phase_T, phase_speed, coefficients, lambdas, l, z0, septic, rear_end, a, ratio = laws
+    return slider_state_of(leg, k, since, periodic, phase_start, phase_T, phase_speed, coefficients, lambdas, l, z0,
+                           septic, rear_end, a, ratio, out)  # fmt: skip
+
+
+@kernel
+def slider_state_of(leg, k, since, periodic, phase_start, phase_T, phase_speed, phase_coefficients, phase_lambda, l,
+                    z0, septic, rear_end, a, ratio, out) -> bool:
+    """slider_state with the laws unpacked (no tuple handling per call)."""
     row = 0 if periodic else k
     phase = k % 4
     T = phase_T[row]

@@ -21,8 +21,8 @@ import numpy as np
 
 from quadsym.generated import leg_dynamics as dyn
 
-from ._jit import kernel, parallel_kernel
-from .gait import DOUBLE_SUPPORT_FIRST, phase_of, slider_state
+from ._jit import kernel, outlined_kernel, parallel_kernel
+from .gait import DOUBLE_SUPPORT_FIRST, phase_of, slider_state_of
 
 # Status codes per time point.
 OK = 0
@@ -47,7 +47,7 @@ CRITERIA = {
 }
 
 
-@kernel
+@outlined_kernel
 def _edge_distance(px: float, py: float, qx: float, qy: float, rx: float, ry: float, cx: float, cy: float) -> float:
     """Distance of (cx, cy) to the line PQ, positive on the side of R."""
     ex, ey = qx - px, qy - py
@@ -58,9 +58,8 @@ def _edge_distance(px: float, py: float, qx: float, qy: float, rx: float, ry: fl
     return side / length
 
 
-@kernel
-def _lateral_split(a, b, single, points, terms, j, normal, force_x, force_y, moment_z, criterion, scale, f, fy,
-                   curvature, target) -> None:
+@outlined_kernel
+def _lateral_split(a, b, single, points, terms, j, force_x, force_y, moment_z, criterion, scale, work) -> None:
     """Friction F and lateral friction F_y of the support feet with sum F_y = -R_y added.
 
     Unknowns F, F_y of three feet; equations sum F = -R_x, sum F_y = -R_y and
@@ -68,7 +67,11 @@ def _lateral_split(a, b, single, points, terms, j, normal, force_x, force_y, mom
     not move sideways); foot-force takes the least-norm (F, F_y); friction-ratio
     shares F in proportion to N.  F_y then follows by least squares: where a
     criterion leaves forces undetermined, sum F_y^2 is the tie-break.
+    Reads N from work row 2, writes F and F_y to rows 1 and 3.
     """
+    normal, f, fy, curvature, target = work[2], work[1], work[3], work[4], work[5]
+    curvature[:] = 0.0
+    target[:] = 0.0
     legs = (a, b, single)
     total_f = -force_x
     if criterion == FOOT_FORCE:
@@ -153,15 +156,16 @@ def _lateral_split(a, b, single, points, terms, j, normal, force_x, force_y, mom
         fy[leg] = l0 + l1 * terms[leg, dyn.FOOT_X, j]
 
 
-@kernel
-def _friction_ratio_step(f: np.ndarray, null: np.ndarray, normal: np.ndarray, support: np.ndarray, scale: float) -> float:
+@outlined_kernel
+def _friction_ratio_step(work: np.ndarray, support: np.ndarray, scale: float) -> float:
     """s minimising max |f_i + s null_i| / N_i over the feet whose friction is free.
 
     The maximum of a few |linear| / N_i is convex and piecewise linear in s: its
     minimum lies where one term vanishes or two meet, so checking those
     candidates is exact.  A free foot without load (N_i ~ 0, at a transition)
-    can carry no friction: then s makes its friction zero.
+    can carry no friction: then s makes its friction zero.  work rows as in _resolve_point.
     """
+    null, f, normal = work[0], work[1], work[2]
     largest = 0.0
     for leg in range(4):
         largest = max(largest, abs(null[leg]))
@@ -225,6 +229,8 @@ def _resolve_point(
     thrust_x: np.ndarray,
     thrust_z: np.ndarray,
     margin: np.ndarray,
+    mu: np.ndarray,
+    min_normal: np.ndarray,
     work: np.ndarray,
 ) -> int:
     """Forces at point j of the block (time index i); returns the status code.
@@ -301,17 +307,18 @@ def _resolve_point(
     null_c = ya - yb
 
     # Fix the free direction s: F = f + s * null.
-    null_leg, f_leg, n_leg, fy_leg = work[0], work[1], work[2], work[3]
-    work[:, :] = 0.0
-    null_leg[a], null_leg[b], null_leg[single] = null_a, null_b, null_c
-    f_leg[a], f_leg[b], f_leg[single] = f_a, f_b, f_c
-    n_leg[a], n_leg[b], n_leg[single] = n_a, n_b, n_c
+    # work rows: 0 null direction, 1 friction, 2 normal force, 3 lateral friction (per leg)
+    for row in range(4):
+        for leg in range(4):
+            work[row, leg] = 0.0
+    work[0, a], work[0, b], work[0, single] = null_a, null_b, null_c
+    work[1, a], work[1, b], work[1, single] = f_a, f_b, f_c
+    work[2, a], work[2, b], work[2, single] = n_a, n_b, n_c
     if lateral:
-        _lateral_split(a, b, single, points, terms, j, n_leg, force_x, force_y, moment_z, criterion, weight_scale,
-                       f_leg, fy_leg, work[4], work[5])  # fmt: skip
+        _lateral_split(a, b, single, points, terms, j, force_x, force_y, moment_z, criterion, weight_scale, work)
         step = 0.0
     elif criterion == FRICTION_RATIO:
-        step = _friction_ratio_step(f_leg, null_leg, n_leg, support[:, i], weight_scale)
+        step = _friction_ratio_step(work, support[:, i], weight_scale)
     else:
         # At rest the slider rates vanish together: the power criteria then weigh the
         # thrusts equally, their limit as the speeds go to zero.
@@ -324,10 +331,11 @@ def _resolve_point(
         denominator = 0.0
         for leg in range(4):
             # F_D = alpha_d + s beta_d and F_A = alpha_a + s beta_a (Jourdain, eq 27)
-            alpha_d = -terms[leg, dyn.Q_X, j] - terms[leg, dyn.FOOT_VX_PER_XD, j] * f_leg[leg] - terms[leg, dyn.FOOT_VZ_PER_XD, j] * n_leg[leg]
-            beta_d = -terms[leg, dyn.FOOT_VX_PER_XD, j] * null_leg[leg]
-            alpha_a = -terms[leg, dyn.Q_Z, j] - terms[leg, dyn.FOOT_VX_PER_ZD, j] * f_leg[leg] - terms[leg, dyn.FOOT_VZ_PER_ZD, j] * n_leg[leg]
-            beta_a = -terms[leg, dyn.FOOT_VX_PER_ZD, j] * null_leg[leg]
+            f_value, null_value, n_value = work[1, leg], work[0, leg], work[2, leg]
+            alpha_d = -terms[leg, dyn.Q_X, j] - terms[leg, dyn.FOOT_VX_PER_XD, j] * f_value - terms[leg, dyn.FOOT_VZ_PER_XD, j] * n_value
+            beta_d = -terms[leg, dyn.FOOT_VX_PER_XD, j] * null_value
+            alpha_a = -terms[leg, dyn.Q_Z, j] - terms[leg, dyn.FOOT_VX_PER_ZD, j] * f_value - terms[leg, dyn.FOOT_VZ_PER_ZD, j] * n_value
+            beta_a = -terms[leg, dyn.FOOT_VX_PER_ZD, j] * null_value
             w_d = 1.0 if rest else points[leg, 1, j] ** 2
             w_a = 1.0 if rest else points[leg, 4, j] ** 2
             if criterion == MOTOR_POWER:
@@ -341,8 +349,8 @@ def _resolve_point(
                 numerator += alpha_d * beta_d + alpha_a * beta_a
                 denominator += beta_d * beta_d + beta_a * beta_a
             else:  # FOOT_FORCE: w_N N^2 + w_T F^2 with N fixed
-                numerator += tangential_stiffness * f_leg[leg] * null_leg[leg]
-                denominator += tangential_stiffness * null_leg[leg] * null_leg[leg]
+                numerator += tangential_stiffness * f_value * null_value
+                denominator += tangential_stiffness * null_value * null_value
         # Should a criterion leave s free, keep the least-norm friction (s = 0).
         step = -numerator / denominator if denominator > 1e-30 * (1.0 + abs(numerator)) else 0.0
 
@@ -362,10 +370,11 @@ def _resolve_point(
     )
 
     finite = True
+    smallest_normal = np.inf
     for leg in range(4):
-        n_value = n_leg[leg]
-        f_value = f_leg[leg] + step * null_leg[leg]
-        fy_value = fy_leg[leg]
+        n_value = work[2, leg]
+        f_value = work[1, leg] + step * work[0, leg]
+        fy_value = work[3, leg]
         per_xd_f, per_xd_n = terms[leg, dyn.FOOT_VX_PER_XD, j], terms[leg, dyn.FOOT_VZ_PER_XD, j]
         per_zd_f, per_zd_n = terms[leg, dyn.FOOT_VX_PER_ZD, j], terms[leg, dyn.FOOT_VZ_PER_ZD, j]
         t_x = -terms[leg, dyn.Q_X, j] - f_value * per_xd_f - fy_value * terms[leg, dyn.FOOT_VY_PER_XD, j] - n_value * per_xd_n
@@ -373,18 +382,29 @@ def _resolve_point(
         normal[leg, i] = n_value
         friction[leg, i] = f_value
         friction_y[leg, i] = fy_value
+        # the friction coefficient the foot needs; NaN for a swing foot
+        tangential = math.sqrt(f_value * f_value + fy_value * fy_value)
+        if not support[leg, i]:
+            mu[leg, i] = np.nan
+        elif n_value <= 1e-9 * weight_scale:
+            mu[leg, i] = 0.0 if tangential <= 1e-9 * weight_scale else np.inf
+        else:
+            mu[leg, i] = tangential / n_value
+        if support[leg, i]:
+            smallest_normal = min(smallest_normal, n_value)
         thrust_x[leg, i] = t_x
         thrust_z[leg, i] = t_z
         finite = finite and math.isfinite(n_value + f_value + t_x + t_z)
+    min_normal[i] = smallest_normal
     if not finite and status == OK:
         status = NOT_FINITE
     return status
 
 
-@parallel_kernel
+@outlined_kernel
 def phase_grid(t: np.ndarray, laws: tuple, phase: np.ndarray, since: np.ndarray) -> None:
-    """Global phase index and time since the phase started, for every time point."""
-    for i in numba.prange(t.shape[0]):
+    """Global phase index and time since the phase started, for every time point (a few ns each)."""
+    for i in range(t.shape[0]):
         phase[i], since[i] = phase_of(t[i], laws)
 
 
@@ -410,6 +430,8 @@ def _resolve_range(
     thrust_x: np.ndarray,
     thrust_z: np.ndarray,
     margin: np.ndarray,
+    mu: np.ndarray,
+    min_normal: np.ndarray,
     support: np.ndarray,
     status: np.ndarray,
 ) -> None:
@@ -418,12 +440,16 @@ def _resolve_range(
     points = np.empty((4, 6, BLOCK))
     terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
     work = np.empty((6, 4))
+    periodic, phase_start, phase_T, phase_speed, coefficients, lambdas, l, z0, septic, rear_end, a, ratio = laws
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
         for j in range(BLOCK):
             i = block_start + min(j, size - 1)  # pad the last block with its last point
             for leg in range(4):
-                support[leg, i] = slider_state(leg, phase[i], since[i], laws, points[leg, :, j])
+                support[leg, i] = slider_state_of(
+                    leg, phase[i], since[i], periodic, phase_start, phase_T, phase_speed, coefficients, lambdas, l,
+                    z0, septic, rear_end, a, ratio, points[leg, :, j],
+                )  # fmt: skip
         for leg in range(4):
             c = leg_geometry[leg]
             dyn.leg_dynamics_block(points[leg], c[0], c[1], c[2], c[3], c[4], leg_weights[leg], terms[leg])
@@ -432,7 +458,7 @@ def _resolve_range(
             status[i] = _resolve_point(
                 j, i, phase[i] % 4, points, terms, leg_geometry, body_mass, g, a_C, criterion,
                 tangential_stiffness, total_mass, lateral, support, normal, friction, friction_y, thrust_x,
-                thrust_z, margin, work,
+                thrust_z, margin, mu, min_normal, work,
             )  # fmt: skip
 
 
@@ -456,6 +482,8 @@ def resolve_grid(
     thrust_x: np.ndarray,
     thrust_z: np.ndarray,
     margin: np.ndarray,
+    mu: np.ndarray,
+    min_normal: np.ndarray,
     support: np.ndarray,
     status: np.ndarray,
     chunks: int,
@@ -469,5 +497,5 @@ def resolve_grid(
         _resolve_range(
             chunk * n // chunks, (chunk + 1) * n // chunks, phase, since, laws, leg_geometry, leg_weights,
             body_mass, g, a_C, criterion, tangential_stiffness, total_mass, lateral, normal, friction, friction_y,
-            thrust_x, thrust_z, margin, support, status,
+            thrust_x, thrust_z, margin, mu, min_normal, support, status,
         )  # fmt: skip
