@@ -7,7 +7,7 @@ import numpy as np
 
 from quadsym.generated import leg_kinematics as kin
 
-from ._jit import outlined_kernel, parallel_kernel
+from ._jit import parallel_kernel
 from .gait import Schedule, phase_of, slider_state
 from .robot import Robot
 
@@ -23,9 +23,9 @@ def _slider_grid(t, laws, states, support, phase):
             support[i, leg] = slider_state(leg, k, since, laws, states[i, leg])
 
 
-@outlined_kernel
+@parallel_kernel
 def _slider_points(k, since, laws, states, support):
-    for i in range(k.shape[0]):
+    for i in numba.prange(k.shape[0]):
         for leg in range(4):
             support[i, leg] = slider_state(leg, k[i], since[i], laws, states[i, leg])
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._jit import kernel
-from .gait import Schedule
+from ._jit import outlined_kernel
+from .gait import Schedule, slider_state_of
 from .kinematics import slider_states, slider_states_at
 from .robot import LEGS, Robot
 
@@ -45,13 +45,13 @@ def check_reachable(robot: Robot, plan: Schedule, times: np.ndarray | None = Non
         row = 0 if plan.periodic else k
         since = np.tile(fraction, phases) * plan.phase_T[row]
         gait_times = plan.phase_start[0 if plan.periodic else k] + since + (k * plan.T if plan.periodic else 0.0)
+        geometry = np.array([[robot.x_A[i], robot.y_A[i], robot.y_D[i]] for i in range(4)])
+        if _sampled_within_reach(k, since, plan.laws, geometry, robot.z_D, robot.L1):
+            return  # the common case, without building the states
         states, _ = slider_states_at(plan, k, since)
     else:
         gait_times = np.asarray(times, dtype=np.float64)
         states, _, _ = slider_states(plan, gait_times)
-    geometry = np.array([[robot.x_A[i], robot.y_A[i], robot.y_D[i]] for i in range(4)])
-    if _within_reach(states, geometry, robot.z_D, robot.L1):
-        return
     x_D = states[:, :, 0]
     z_A = states[:, :, 3]
     dx = x_D - np.array(robot.x_A)
@@ -77,23 +77,27 @@ def check_reachable(robot: Robot, plan: Schedule, times: np.ndarray | None = Non
         )
 
 
-@kernel
-def _within_reach(states: np.ndarray, geometry: np.ndarray, z_D: float, L1: float) -> bool:
-    """True when every sampled leg has rho > 0 and |AD| < 2 L1 (fast path).
+@outlined_kernel
+def _sampled_within_reach(k, since, laws, geometry, z_D, L1) -> bool:
+    """True when every leg at the sample points (k, since) has rho > 0 and |AD| < 2 L1.
 
     A leg with y_D = y_A must also keep x_D - x_A of one sign: rho passes zero otherwise.
     """
+    periodic, phase_start, phase_T, phase_speed, coefficients, lambdas, l, z0, septic, rear_end, a, ratio = laws
+    state = np.empty(6)
     reach_squared = 4.0 * L1 * L1
     for leg in range(4):
         dy = geometry[leg, 2] - geometry[leg, 1]
         lowest = np.inf
         highest = -np.inf
-        for i in range(states.shape[0]):
-            dx = states[i, leg, 0] - geometry[leg, 0]
+        for i in range(k.shape[0]):
+            slider_state_of(leg, k[i], since[i], periodic, phase_start, phase_T, phase_speed, coefficients, lambdas,
+                            l, z0, septic, rear_end, a, ratio, state)  # fmt: skip
+            dx = state[0] - geometry[leg, 0]
             lowest = min(lowest, dx)
             highest = max(highest, dx)
             rho_squared = dx * dx + dy * dy
-            if rho_squared == 0.0 or rho_squared + (states[i, leg, 3] - z_D) ** 2 >= reach_squared:
+            if rho_squared == 0.0 or rho_squared + (state[3] - z_D) ** 2 >= reach_squared:
                 return False
         if dy == 0.0 and lowest < 0.0 < highest:
             return False
