@@ -154,3 +154,26 @@ def static_normal_forces(robot: quadsym.Robot, gait: quadsym.Gait, t: np.ndarray
         rhs = weight * np.array([1.0, centre[i, 0], centre[i, 1]])
         normal[legs, i] = np.linalg.solve(matrix, rhs)
     return normal
+
+
+def whole_robot_residuals(robot: quadsym.Robot, a_C: float, result, motion):
+    """Sum of forces and of moments about C on the whole robot, recomputed from the
+    finite-differenced motion and the solved ground forces: both vanish in balance."""
+    n = result.t.size
+    force = np.zeros((n, 3))
+    moment = np.zeros((n, 3))
+    force[:, 0] -= robot.m * a_C  # the body's inertia force
+    force[:, 2] -= robot.m * robot.g
+    for leg in range(4):
+        for e in motion[leg]["elements"]:
+            f = -e.mass * e.acceleration
+            f[:, 0] -= e.mass * a_C
+            f[:, 2] -= e.mass * robot.g
+            force += f
+            moment += np.cross(e.position, f)
+            if e.axis is not None:
+                moment -= e.inertia * np.cross(e.axis, e.axis_acceleration)  # -dH/dt of a slender rod
+        ground = np.stack([result.F[leg], result.F_y[leg], result.N[leg]], axis=1)
+        force += ground
+        moment += np.cross(motion[leg]["foot"], ground)
+    return force, moment

@@ -9,7 +9,7 @@ import pytest
 import quadsym
 from quadsym.gait import schedule
 from quadsym.kinematics import slider_states_at
-from tests.reference import finite_difference_motion, kinetic_energy_rate
+from tests.reference import finite_difference_motion, kinetic_energy_rate, whole_robot_residuals
 
 STARTUP = quadsym.Gait(v=0.0, a=0.12**2 / (8 * 0.24), clearance=0.05, swing_z="septic")  # rest to 0.12 m/s in 4 phases
 GAITS = {
@@ -84,24 +84,7 @@ def test_power_balance_with_the_fictitious_force(case):
 
 def test_whole_robot_balance_with_body_acceleration(case):
     robot, gait, result, motion = case
-    n = result.t.size
-    force = np.zeros((n, 3))
-    moment = np.zeros((n, 3))
-    force[:, 0] -= robot.m * gait.a
-    force[:, 2] -= robot.m * robot.g
-    for leg in range(4):
-        for e in motion[leg]["elements"]:
-            f = -e.mass * e.acceleration
-            f[:, 0] -= e.mass * gait.a
-            f[:, 2] -= e.mass * robot.g
-            force += f
-            moment += np.cross(e.position, f)
-            if e.axis is not None:
-                moment -= e.inertia * np.cross(e.axis, e.axis_acceleration)
-        ground = np.zeros((n, 3))
-        ground[:, 0], ground[:, 2] = result.F[leg], result.N[leg]
-        force += ground
-        moment += np.cross(motion[leg]["foot"], ground)
+    force, moment = whole_robot_residuals(robot, gait.a, result, motion)
     weight = robot.total_mass * robot.g
     assert np.max(np.abs(force[:, [0, 2]])) < 1e-7 * weight
     assert np.max(np.abs(moment)) < 1e-7 * weight

@@ -6,7 +6,7 @@ import pytest
 
 import quadsym
 from tests.conftest import interior_times
-from tests.reference import finite_difference_motion, kinetic_energy_rate
+from tests.reference import finite_difference_motion, kinetic_energy_rate, whole_robot_residuals
 
 GAITS = [
     quadsym.Gait(v=0.12, clearance=0.05, swing_z="quartic"),
@@ -61,23 +61,7 @@ def test_per_leg_power_balance(case):
 def test_whole_robot_balance(case):
     """Sum F_x, F_z and the three moments about C vanish with the solved ground forces."""
     robot, _, result, motion, _ = case
-    n = result.t.size
-    force = np.zeros((n, 3))
-    moment = np.zeros((n, 3))
-    force[:, 2] -= robot.m * robot.g  # body; its inertia force is zero at constant speed
-    for leg in range(4):
-        for e in motion[leg]["elements"]:
-            f = -e.mass * e.acceleration
-            f[:, 2] -= e.mass * robot.g
-            force += f
-            moment += np.cross(e.position, f)
-            if e.axis is not None:
-                moment -= e.inertia * np.cross(e.axis, e.axis_acceleration)  # -dH/dt of a slender rod
-        ground = np.zeros((n, 3))
-        ground[:, 0] = result.F[leg]
-        ground[:, 2] = result.N[leg]
-        force += ground
-        moment += np.cross(motion[leg]["foot"], ground)
+    force, moment = whole_robot_residuals(robot, 0.0, result, motion)
     weight = robot.total_mass * robot.g
     assert np.max(np.abs(force[:, [0, 2]])) < 1e-7 * weight
     assert np.max(np.abs(moment)) < 1e-7 * weight  # lever arms are about 1 m

@@ -7,7 +7,7 @@ import quadsym
 from quadsym.gait import schedule
 from quadsym.kinematics import slider_states
 from tests.conftest import interior_times
-from tests.reference import finite_difference_motion, leg_points
+from tests.reference import finite_difference_motion, leg_points, whole_robot_residuals
 
 GAIT = quadsym.Gait(v=0.12, clearance=0.05, swing_z="septic")
 CRITERIA = ["motor-power", "all-motor-power", "actuator-force", "foot-force", "friction-ratio"]
@@ -18,20 +18,7 @@ def test_all_six_equations_balance(robot, criterion):
     t = interior_times(2.0, 5)
     result = quadsym.solve(robot, GAIT, t, criterion=criterion, lateral=True)
     motion, _ = finite_difference_motion(robot, GAIT, t)
-    force = np.zeros((t.size, 3))
-    moment = np.zeros((t.size, 3))
-    force[:, 2] -= robot.m * robot.g
-    for leg in range(4):
-        for e in motion[leg]["elements"]:
-            f = -e.mass * e.acceleration
-            f[:, 2] -= e.mass * robot.g
-            force += f
-            moment += np.cross(e.position, f)
-            if e.axis is not None:
-                moment -= e.inertia * np.cross(e.axis, e.axis_acceleration)
-        ground = np.stack([result.F[leg], result.F_y[leg], result.N[leg]], axis=1)
-        force += ground
-        moment += np.cross(motion[leg]["foot"], ground)
+    force, moment = whole_robot_residuals(robot, 0.0, result, motion)
     weight = robot.total_mass * robot.g
     assert np.max(np.abs(force)) < 1e-7 * weight  # sum F_y included now
     assert np.max(np.abs(moment)) < 1e-7 * weight
