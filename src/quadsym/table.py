@@ -20,7 +20,7 @@ def format_table(result: Result, quantities=("N", "F", "F_D", "F_A")) -> str:
     """Rows per time point, a column per leg for each quantity; swing feet show '-'."""
     blocks = []
     for pair in (quantities[i : i + 2] for i in range(0, len(quantities), 2)):
-        titles = "".join(f" | {QUANTITIES[q]:^39}" for q in pair)
+        titles = "".join(f" | {QUANTITIES[q]:^38}" for q in pair)
         legs = "".join(" | " + "".join(f"{leg:>9}" for leg in LEGS)[1:] + "   " for _ in pair)
         lines = [f"{'':>7}{titles}", f"{'t [s]':>7}{legs}".rstrip()]
         lines.append("-" * len(lines[0]))
