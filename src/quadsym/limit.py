@@ -111,8 +111,8 @@ def limit_speed(robot: Robot, gait: Gait) -> LimitSpeed:
         raise ValueError(f"gait must be a quadsym.Gait, got {type(gait).__name__}")
     if not gait.periodic:
         raise ValueError(f"limit_speed needs a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
-    check_reachable(robot, schedule(robot, gait))
     parts = NormalForceParts(robot, gait)
+    check_reachable(robot, parts.plans[0])  # slider positions at a gait fraction do not depend on v
     within = np.linspace(0.0, 1.0, SAMPLES_PER_PHASE)  # both ends of every phase
     phase = np.repeat(np.arange(4, dtype=np.int8), within.size)
     fraction = np.tile(within, 4)
@@ -161,7 +161,7 @@ def limit_speed(robot: Robot, gait: Gait) -> LimitSpeed:
 
 def _result(robot, gait, v, leg, p, at, reason) -> LimitSpeed:
     at_speed = v if v > 0 else gait.v
-    T = schedule(robot, Gait(v=at_speed, clearance=gait.clearance, swing_z=gait.swing_z)).T
+    T = robot.k * robot.l / (3.0 * at_speed)  # eq 12 at constant speed
     return LimitSpeed(
         v=float(v), leg=LEGS[int(leg)], t=float((p + at) * T), phase=int(p), fraction=float((p + at) / 4.0),
         swing_z=gait.swing_z, clearance=gait.clearance, reason=reason,
