@@ -92,5 +92,5 @@ def test_progress_bar_reaches_the_end():
     bar = Progress(5, stream=stream)
     for done in range(1, 6):
         bar.update(done)
-    assert stream.getvalue().rstrip().endswith("100%    0.0 s elapsed,   0.0 s left")
-    assert "5/5" in stream.getvalue()
+    last = stream.getvalue().rstrip().split("\r")[-1]
+    assert last.startswith("sweep 5/5 [" + "#" * 30 + "] 100%") and last.endswith("0.0 s left")
