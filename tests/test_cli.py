@@ -12,7 +12,7 @@ import pytest
 
 import quadsym
 from quadsym import cli
-from quadsym.robotfile import load_robot, paper_robot_text, robot_from_toml
+from quadsym.robotfile import load_robot, paper_robot_text
 
 
 def run(capsys, *argv):

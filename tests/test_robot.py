@@ -2,7 +2,6 @@ import math
 
 import pytest
 
-import quadsym
 
 
 def test_paper_defaults_match_spec(robot):
