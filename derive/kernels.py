@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import sympy as sp
 
 from .dynamics import TIME_VARYING, jet_definitions, structured_leg_terms
@@ -81,6 +83,7 @@ def leg_kinematics_kernel() -> Kernel:
 DYNAMICS_GEOMETRY = (x_A, y_A, y_D, z_D, L1)
 
 
+@functools.lru_cache(maxsize=None)
 def _split():
     """Robot-only weights and the hoisted leg outputs (shared by two kernels)."""
     return split_weights(structured_leg_terms(), TIME_VARYING)

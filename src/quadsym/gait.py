@@ -111,10 +111,6 @@ class Schedule:
         return float(self.phase_lambda[0])
 
     @property
-    def swing_coefficients(self) -> np.ndarray:
-        return self.phase_coefficients[0]
-
-    @property
     def laws(self) -> tuple:
         """The slider laws' numbers as one tuple, the form the numba loops take."""
         return (self.periodic, self.phase_start, self.phase_T, self.phase_speed, self.phase_coefficients,

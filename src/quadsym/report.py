@@ -66,8 +66,9 @@ def criteria_table(robot: Robot, gait: Gait, points: int = 8001) -> list[dict]:
     from .kinematics import slider_states
     from .solver import CRITERIA
 
-    t = np.linspace(0.0, schedule(robot, gait).tau, points)
-    states, _, _ = slider_states(schedule(robot, gait), t)
+    plan = schedule(robot, gait)
+    t = np.linspace(0.0, plan.tau, points)
+    states, _, _ = slider_states(plan, t)
     xd, zd = states[:, :, 1].T, states[:, :, 4].T
     rows = []
     for criterion in CRITERIA:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 import sys
 import time
 from dataclasses import dataclass
@@ -190,19 +189,17 @@ def case_scalars(robot: Robot, gait: Gait, points_per_phase: int = POINTS_PER_PH
     within = np.concatenate([[0.0], (np.arange(points_per_phase) + 0.5) / points_per_phase, [1.0]])
     phase = np.repeat(np.arange(4, dtype=np.int8), within.size)
     since = np.tile(within, 4) * plan.T
-    margin = np.empty(phase.size)
-    friction_y = np.empty((4, phase.size))
+    margin, min_normal = np.empty(phase.size), np.empty(phase.size)
+    friction_y, mu = np.empty((4, phase.size)), np.empty((4, phase.size))
     (normal, friction, thrust_x, thrust_z), support, status = resolve(
         robot, plan, phase, since, leg_geometry(robot), leg_weights(robot), criterion, tangential_stiffness, margin,
-        lateral, friction_y,
+        lateral, friction_y, mu, min_normal,
     )
-    friction = np.hypot(friction, friction_y)  # the tangential force the friction ratio needs
     if np.any(status):
         _raise_on_status(status, phase * plan.T + since, support, robot, plan)
     weight = robot.total_mass * robot.g
     loaded = support & (normal > 1e-9 * weight)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(loaded, np.abs(friction) / normal, 0.0)
+    friction = np.hypot(friction, friction_y)  # the tangential force
     ends = np.zeros_like(support)
     ends[:, :: within.size] = True
     ends[:, within.size - 1 :: within.size] = True
@@ -210,8 +207,8 @@ def case_scalars(robot: Robot, gait: Gait, points_per_phase: int = POINTS_PER_PH
     return {
         "peak_F_D": float(np.max(np.abs(thrust_x))),
         "peak_F_A": float(np.max(thrust_z)),
-        "min_N": float(np.min(np.where(support, normal, math.inf))),
-        "peak_friction_ratio": float(np.max(ratio)),
+        "min_N": float(np.min(min_normal)),
+        "peak_friction_ratio": float(np.max(mu[loaded], initial=0.0)),
         "friction_ratio_unbounded": bool(np.any(unloaded_with_friction)),
         "min_stability_margin": float(np.min(margin)),
     }
