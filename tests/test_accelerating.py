@@ -64,7 +64,7 @@ def case(request):
     inside = np.linspace(0.02, 0.98, 9)
     t = np.concatenate([plan.phase_start[k] + inside * plan.phase_T[k] for k in range(4)])
     result = quadsym.solve(robot, gait, t)
-    motion, _ = finite_difference_motion(robot, gait, t, step=1e-4)
+    motion, _ = finite_difference_motion(robot, gait, t)
     return robot, gait, result, motion
 
 

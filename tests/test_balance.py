@@ -12,6 +12,9 @@ GAITS = [
     quadsym.Gait(v=0.12, clearance=0.05, swing_z="quartic"),
     quadsym.Gait(v=0.12, clearance=0.05, swing_z="septic"),
     quadsym.Gait(v=0.25, clearance=0.10, swing_z="quartic"),
+    quadsym.Gait(v=0.12, clearance=0.05, swing_z="septic", swing_x="quintic"),
+    # a custom height law, 64 u^3 (1 - u)^3
+    quadsym.Gait(v=0.2, clearance=0.08, swing_z=(0, 0, 0, 64, -192, 192, -64), swing_x="quintic"),
 ]
 ROBOTS = {
     "paper": quadsym.Robot.paper(),

@@ -21,6 +21,22 @@ def run(capsys, *argv):
     return code, captured.out, captured.err
 
 
+def csv_metadata(path) -> list[str]:
+    """The leading '# ' lines of a CSV file that quadsym wrote."""
+    lines = Path(path).read_text().splitlines()
+    return [line for line in lines[: next(i for i, line in enumerate(lines) if not line.startswith("#"))]]
+
+
+def csv_rows(path) -> list[dict]:
+    with open(path) as handle:
+        return list(csv.DictReader(line for line in handle if not line.startswith("#")))
+
+
+def csv_columns(path) -> dict:
+    rows = csv_rows(path)
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
 def test_shipped_robot_file_is_the_paper_robot():
     assert load_robot(None) == quadsym.Robot.paper()
     assert "m10 = 1.42" in paper_robot_text()
@@ -53,6 +69,13 @@ def test_robot_file_overrides_only_what_it_names(tmp_path):
         (["solve", "--robot", "{dir}/typo.toml"], {"typo.toml": "mass = 1.0"}, "unknown robot field(s) mass"),
         (["solve", "--robot", "{dir}/wrong.toml"], {"wrong.toml": 'm = "heavy"'}, "Robot.m must be a number"),
         (["solve", "--robot", "{dir}/missing.toml"], {}, "cannot read robot file"),
+        (["solve", "--swing-z", "cubic"], {}, "--swing-z expects quartic, septic or polynomial coefficients"),
+        (["solve", "--swing-z", "0,0,8,-16,8"], {}, "needs max f = 1"),
+        (["limit-speed", "--swing-z", "0,1,-1"], {}, "needs f'(0) = 0"),
+        (["paper", "--swing-x", "cubic"], {}, "Gait.swing_x must be one of paper, quintic"),
+        (["solve", "--robot", "{dir}/g.toml"], {"g.toml": '[gait]\nswing_z = "cubic"'}, "g.toml [gait]: Gait.swing_z"),
+        (["solve", "--robot", "{dir}/g.toml"], {"g.toml": "[gait]\nspeed = 1"}, "unknown gait field(s) speed"),
+        (["sweep", "--grid", "swing_z=quartic,cubic"], {}, "Gait.swing_z must be one of"),
     ],
 )
 def test_bad_input_gives_one_line_and_no_files(tmp_path, capsys, argv, files, message):
@@ -66,11 +89,6 @@ def test_bad_input_gives_one_line_and_no_files(tmp_path, capsys, argv, files, me
     assert not out.exists()
 
 
-def test_argparse_rejects_unknown_swing_law(tmp_path, capsys):
-    with pytest.raises(SystemExit) as exit_info:
-        cli.main(["solve", "--swing-z", "cubic", "--out", str(tmp_path / "out")])
-    assert exit_info.value.code == 2 and "invalid choice: 'cubic'" in capsys.readouterr().err
-    assert not (tmp_path / "out").exists()
 
 
 @pytest.mark.parametrize("fmt", ["csv", "npz", "json"])
@@ -78,9 +96,7 @@ def test_solve_writes_forces_and_derived_quantities(tmp_path, capsys, fmt):
     code, stdout, stderr = run(capsys, "solve", "--t0", 0.5, "--t1", 7.5, "--n", 57, "--format", fmt, "--out", tmp_path)
     assert code == 0 and f"solve.{fmt}" in stdout
     if fmt == "csv":
-        with open(tmp_path / "solve.csv") as handle:
-            rows = list(csv.DictReader(handle))
-        columns = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+        columns = csv_columns(tmp_path / "solve.csv")
     elif fmt == "npz":
         columns = dict(np.load(tmp_path / "solve.npz"))
     else:
@@ -117,16 +133,15 @@ def test_limit_speed_command_matches_the_api(tmp_path, capsys):
     record = json.loads((tmp_path / "limit_speed.json").read_text())
     assert code == 0 and record["v_max"] == exact.v and record["leg"] == exact.leg
     assert f"{exact.v:.6g}" in stdout
-    margin = np.loadtxt(tmp_path / "margin.csv", delimiter=",", skiprows=1)
-    assert margin[:, 1].min() > -1e-9 * 911 and (tmp_path / "margin.png").read_bytes()[:4] == b"\x89PNG"
+    margin = csv_columns(tmp_path / "margin.csv")
+    assert margin["min_N"].min() > -1e-9 * 911 and (tmp_path / "margin.png").read_bytes()[:4] == b"\x89PNG"
 
 
 def test_sweep_command_writes_every_case_and_a_heat_map(tmp_path, capsys):
     code, stdout, _ = run(capsys, "sweep", "--grid", "clearance=0.0:0.1:3", "--grid", "h=0.14,0.16",
                           "--swing-z", "septic", "--plot", "peak_F_A", "--out", tmp_path)  # fmt: skip
     assert code == 0 and "swept 6 cases" in stdout
-    with open(tmp_path / "sweep.csv") as handle:
-        rows = list(csv.DictReader(handle))
+    rows = csv_rows(tmp_path / "sweep.csv")
     assert len(rows) == 6 and list(rows[0])[:2] == ["clearance", "h"]
     case = quadsym.limit_speed(quadsym.Robot.paper().replace(h=0.16), quadsym.Gait(clearance=0.05, swing_z="septic"))
     assert float(rows[3]["v_max"]) == pytest.approx(case.v, rel=1e-12)
@@ -154,8 +169,8 @@ def test_paper_command_writes_figures_curves_and_report(paper_output):
 
 
 def test_paper_curves_show_the_jumps(paper_output, robot):
-    data = np.loadtxt(paper_output / "curves.csv", delimiter=",", skiprows=1)
-    t, n_b2 = data[:, 0], data[:, 2 + 1]  # N_B2
+    data = csv_columns(paper_output / "curves.csv")
+    t, n_b2 = data["t"], data["N_B2"]
     # both one-sided values at t = tau/4: B2 carries about half the weight, then lifts off
     at = np.flatnonzero(np.isclose(t, 2.0))
     assert at.size == 2 and n_b2[at[0]] > 450.0 and n_b2[at[1]] == 0.0
@@ -172,7 +187,7 @@ def test_solve_command_takes_criterion_acceleration_and_margins(tmp_path, capsys
     code, stdout, _ = run(capsys, "solve", "--v", 0, "--a", 0.0075, "--criterion", "friction-ratio", "--n", 33,
                           "--out", tmp_path)  # fmt: skip
     assert code == 0 and "t1" not in stdout
-    data = np.genfromtxt(tmp_path / "solve.csv", delimiter=",", names=True)
+    data = csv_columns(tmp_path / "solve.csv")
     reference = quadsym.solve(quadsym.Robot.paper(), quadsym.Gait(v=0.0, a=0.0075), data["t"], criterion="friction-ratio")
     np.testing.assert_allclose(data["F_B1"], reference.F[0], atol=1e-12)
     np.testing.assert_allclose(data["stability_margin"], reference.stability_margin, atol=1e-15)
@@ -207,7 +222,52 @@ def test_paper_report_lists_every_criterion_and_the_start_up(paper_output):
 def test_solve_command_with_lateral_friction(tmp_path, capsys):
     code, _, _ = run(capsys, "solve", "--lateral", "--swing-z", "septic", "--n", 17, "--out", tmp_path)
     assert code == 0
-    data = np.genfromtxt(tmp_path / "solve.csv", delimiter=",", names=True)
+    data = csv_columns(tmp_path / "solve.csv")
     reference = quadsym.solve(quadsym.Robot.paper(), quadsym.Gait(swing_z="septic"), data["t"], lateral=True)
     np.testing.assert_allclose(data["F_y_B3"], reference.F_y[2], atol=1e-12)
     assert np.max(np.abs(data["F_y_B1"])) > 0.1
+
+
+SEXTIC = "0,0,0,64,-192,192,-64"  # 64 u^3 (1 - u)^3
+
+
+def test_solve_takes_the_swing_laws_and_records_them(tmp_path, capsys):
+    code, _, _ = run(capsys, "solve", "--swing-x", "quintic", "--swing-z", SEXTIC, "--n", 41, "--out", tmp_path)
+    assert code == 0
+    gait = quadsym.Gait(swing_x="quintic", swing_z=(0, 0, 0, 64, -192, 192, -64))
+    data = csv_columns(tmp_path / "solve.csv")
+    reference = quadsym.solve(quadsym.Robot.paper(), gait, data["t"])
+    np.testing.assert_allclose(data["N_B3"], reference.N[2], atol=1e-12)
+    metadata = "\n".join(csv_metadata(tmp_path / "solve.csv"))
+    assert f"quadsym {quadsym.__version__}" in metadata
+    assert "swing_x = quintic, swing_z = 0,0,0,64,-192,192,-64" in metadata and "robot: the paper's\n" in metadata
+
+
+def test_a_robot_file_carries_the_gait_and_options_override_it(tmp_path, capsys):
+    path = tmp_path / "robot.toml"
+    path.write_text('m = 60.0\n[gait]\nv = 0.1\nswing_x = "quintic"\nswing_z = [0, 0, 16, -32, 16]\n')
+    code, _, _ = run(capsys, "limit-speed", "--robot", path, "--out", tmp_path / "a")
+    record = json.loads((tmp_path / "a" / "limit_speed.json").read_text())
+    robot = quadsym.Robot.paper().replace(m=60.0)
+    assert code == 0 and record["swing_x"] == "quintic" and record["swing_z"] == [0, 0, 16, -32, 16]
+    assert record["v_max"] == quadsym.limit_speed(robot, quadsym.Gait(v=0.1, swing_x="quintic")).v
+    code, _, _ = run(capsys, "solve", "--robot", path, "--swing-z", "septic", "--n", 9, "--out", tmp_path / "b")
+    data = csv_columns(tmp_path / "b" / "solve.csv")
+    reference = quadsym.solve(robot, quadsym.Gait(v=0.1, swing_x="quintic", swing_z="septic"), data["t"])
+    assert code == 0 and data["t"][-1] == pytest.approx(reference.tau)
+    np.testing.assert_allclose(data["F_A_B1"], reference.F_A[0], atol=1e-12)
+    metadata = "\n".join(csv_metadata(tmp_path / "b" / "solve.csv"))
+    assert "robot: the paper's with m=60.0" in metadata and "v = 0.1 m/s" in metadata
+
+
+def test_sweep_grids_over_the_swing_laws_by_name(tmp_path, capsys):
+    code, stdout, _ = run(capsys, "sweep", "--grid", "swing_z=quartic,septic", "--grid", "swing_x=paper,quintic",
+                          "--out", tmp_path)  # fmt: skip
+    assert code == 0 and "swept 4 cases" in stdout
+    rows = csv_rows(tmp_path / "sweep.csv")
+    for row in rows:
+        gait = quadsym.Gait(swing_z=row["swing_z"], swing_x=row["swing_x"])
+        assert float(row["v_max"]) == quadsym.limit_speed(quadsym.Robot.paper(), gait).v
+    assert [(r["swing_z"], r["swing_x"]) for r in rows] == [
+        ("quartic", "paper"), ("quartic", "quintic"), ("septic", "paper"), ("septic", "quintic")]
+    assert (tmp_path / "sweep_v_max.png").read_bytes()[:4] == b"\x89PNG"

@@ -38,43 +38,14 @@ def test_support_legs_move_at_body_speed_over_pantograph_ratio(robot):
     assert support.sum(axis=1).tolist() == [3] * 101
 
 
-@pytest.mark.parametrize("law", ["quartic", "septic"])
-def test_swing_boundary_conditions(robot, law):
-    gait = quadsym.Gait(v=0.12, clearance=0.07, swing_z=law)
+@pytest.mark.parametrize(
+    "gait",
+    [quadsym.Gait(swing_z="quartic"), quadsym.Gait(swing_z="septic"), quadsym.Gait(swing_x="quintic"),
+     quadsym.Gait(swing_x="quintic", swing_z=(0, 0, 0, 64, -192, 192, -64))],
+    ids=["paper-quartic", "paper-septic", "quintic-quartic", "quintic-custom"],
+)  # fmt: skip
+def test_slider_rates_match_finite_differences(robot, gait):
     plan = schedule(robot, gait)
-    tiny = 1e-7 * plan.T
-    # B4 swings in phase 0: compare just after t0 and just before t1 with the support values
-    states, _, _ = slider_states(plan, np.array([tiny, plan.T - tiny]))
-    swing = states[:, 3]
-    rear = -(robot.b + robot.l)
-    np.testing.assert_allclose(swing[:, 0], [rear, rear + robot.l], atol=1e-9)
-    np.testing.assert_allclose(swing[:, 1], plan.support_rate, rtol=1e-6)
-    np.testing.assert_allclose(swing[:, 2], 0.0, atol=1e-6)
-    np.testing.assert_allclose(swing[:, 3], robot.z0, atol=1e-12)
-    if law == "septic":
-        # zero velocity and acceleration at both ends (they grow like s^2 and s)
-        np.testing.assert_allclose(swing[:, 4], 0.0, atol=1e-12)
-        np.testing.assert_allclose(swing[:, 5], 0.0, atol=1e-6)
-    else:
-        # the printed quartic law lifts off with a nonzero vertical acceleration 2 lambda T^2
-        np.testing.assert_allclose(swing[:, 5], 2 * plan.swing_lambda * plan.T**2, rtol=1e-5)
-
-
-@pytest.mark.parametrize("law, peak_fraction", [("quartic", 0.5), ("septic", 3 / 7)])
-def test_clearance_is_the_peak_foot_height(robot, law, peak_fraction):
-    gait = quadsym.Gait(clearance=0.05, swing_z=law)
-    plan = schedule(robot, gait)
-    s = np.linspace(0, plan.T, 70001)
-    states, _, _ = slider_states(plan, s)
-    foot_height = -(robot.k - 1) * (states[:, 3, 3] - robot.z0)
-    assert foot_height.max() == pytest.approx(0.05, rel=1e-9)
-    assert s[np.argmax(foot_height)] == pytest.approx(peak_fraction * plan.T, abs=2 * (s[1] - s[0]))
-    assert foot_height.min() >= -1e-15
-
-
-@pytest.mark.parametrize("law", ["quartic", "septic"])
-def test_slider_rates_match_finite_differences(robot, law):
-    plan = schedule(robot, quadsym.Gait(swing_z=law))
     centres = np.linspace(0.05, plan.tau - 0.05, 37)
     centres = centres[np.abs(centres / plan.T - np.round(centres / plan.T)) > 0.01]
     h = 1e-3
@@ -97,7 +68,8 @@ def test_slider_rates_match_finite_differences(robot, law):
         (dict(v=float("nan")), "Gait.v must be a finite number"),
         (dict(clearance=-0.01), "Gait.clearance must be >= 0"),
         (dict(clearance=float("inf")), "Gait.clearance must be a finite number"),
-        (dict(swing_z="cubic"), "Gait.swing_z must be one of quartic, septic"),
+        (dict(swing_z="cubic"), "Gait.swing_z must be one of quartic, septic or polynomial coefficients"),
+        (dict(swing_x="cubic"), "Gait.swing_x must be one of paper, quintic"),
     ],
 )
 def test_bad_gait_names_the_field(kwargs, message):

@@ -19,9 +19,10 @@ BARS = ELEMENTS[:4]
 STEP = 1e-4
 
 
-@pytest.fixture(scope="module", params=["quartic", "septic"])
+@pytest.fixture(scope="module", params=[("paper", "quartic"), ("paper", "septic"), ("quintic", "septic")], ids=str)
 def stencil_kinematics(request, robot):
-    plan = schedule(robot, quadsym.Gait(v=0.12, clearance=0.06, swing_z=request.param))
+    swing_x, swing_z = request.param
+    plan = schedule(robot, quadsym.Gait(v=0.12, clearance=0.06, swing_z=swing_z, swing_x=swing_x))
     centres = interior_times(plan.T, 9)
     times = (centres[:, None] + STEP * STENCIL).ravel()
     states, _, _ = slider_states(plan, times)

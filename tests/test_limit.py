@@ -1,4 +1,6 @@
-"""Exact limit speed (SPEC section 4, statement 5) against brute-force bisection."""
+"""Exact limit speed (docs/model.md, "Limit speed") against brute-force bisection."""
+
+import dataclasses
 
 import numpy as np
 import pytest
@@ -24,26 +26,40 @@ def min_normal_force(robot, gait, per_phase=4000):
     return np.min(np.where(res.support, res.N, np.inf)) / (robot.total_mass * robot.g)
 
 
-def bisect_limit(robot, law, clearance, lo=0.01, hi=1.0, steps=30):
-    assert min_normal_force(robot, quadsym.Gait(v=lo, clearance=clearance, swing_z=law)) >= -ROUNDING
-    assert min_normal_force(robot, quadsym.Gait(v=hi, clearance=clearance, swing_z=law)) < -ROUNDING
+def bisect_limit(robot, gait, lo=0.01, hi=1.0, steps=30):
+    assert min_normal_force(robot, dataclasses.replace(gait, v=lo)) >= -ROUNDING
+    assert min_normal_force(robot, dataclasses.replace(gait, v=hi)) < -ROUNDING
     for _ in range(steps):
         mid = 0.5 * (lo + hi)
-        if min_normal_force(robot, quadsym.Gait(v=mid, clearance=clearance, swing_z=law)) >= -ROUNDING:
+        if min_normal_force(robot, dataclasses.replace(gait, v=mid)) >= -ROUNDING:
             lo = mid
         else:
             hi = mid
     return 0.5 * (lo + hi)
 
 
+# A custom height law: 64 u^3 (1 - u)^3, peak 1 at u = 1/2.
+SEXTIC = (0.0, 0.0, 0.0, 64.0, -192.0, 192.0, -64.0)
+
+
 @pytest.mark.parametrize(
-    "robot, clearance",
-    [(quadsym.Robot.paper(), 0.05), (quadsym.Robot.paper(), 0.0), (OTHER, 0.08)],
-    ids=["paper-H0.05", "paper-H0", "other-H0.08"],
+    "robot, gait, published",
+    [
+        (quadsym.Robot.paper(), quadsym.Gait(clearance=0.05, swing_z="septic"), 0.2463),
+        (quadsym.Robot.paper(), quadsym.Gait(clearance=0.0, swing_z="septic"), 0.3835),
+        (quadsym.Robot.paper(), quadsym.Gait(clearance=0.05, swing_z="septic", swing_x="quintic"), 0.2263),
+        (quadsym.Robot.paper(), quadsym.Gait(clearance=0.05, swing_z=SEXTIC), None),
+        (OTHER, quadsym.Gait(clearance=0.08, swing_z="septic"), None),
+    ],
+    ids=["paper-H0.05", "paper-H0", "quintic-H0.05", "custom-z", "other-H0.08"],
 )
-def test_limit_speed_equals_brute_force_bisection(robot, clearance):
-    exact = quadsym.limit_speed(robot, quadsym.Gait(clearance=clearance, swing_z="septic"))
-    assert exact.v == pytest.approx(bisect_limit(robot, "septic", clearance), rel=1e-5)
+def test_limit_speed_equals_brute_force_bisection(robot, gait, published):
+    """The figures the README and the report publish are checked by brute force too."""
+    exact = quadsym.limit_speed(robot, gait)
+    brute_force = bisect_limit(robot, gait)
+    assert exact.v == pytest.approx(brute_force, rel=1e-5)
+    if published is not None:
+        assert brute_force == pytest.approx(published, abs=1e-4)
 
 
 def test_a_robot_asymmetric_left_to_right_cannot_crawl_at_all():
@@ -68,8 +84,6 @@ def test_at_the_limit_the_limiting_foot_just_touches_zero(robot, weight):
 def test_limit_speed_decreases_with_clearance(robot):
     speeds = [quadsym.limit_speed(robot, quadsym.Gait(clearance=h, swing_z="septic")).v for h in (0.0, 0.05, 0.1, 0.2)]
     assert all(a > b for a, b in zip(speeds, speeds[1:]))
-    # paper robot: 0.354 m/s without lift, 0.238 m/s at 5 cm (the paper reports 0.128 m/s)
-    assert speeds[0] == pytest.approx(0.3538, abs=1e-3) and speeds[1] == pytest.approx(0.2378, abs=1e-3)
 
 
 def test_printed_quartic_law_has_no_positive_limit_speed(robot):

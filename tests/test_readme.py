@@ -13,3 +13,4 @@ def test_readme_example_runs():
     exec(compile(blocks[0], "README.md", "exec"), namespace)  # the example, as a user would paste it
     assert namespace["res"].F_y.shape == (4, 801) and namespace["sw"].v_max.shape == (31, 3)
     assert namespace["lim"].v == 0.0  # the printed quartic law: no positive limit speed
+    assert namespace["laws"].v_max.shape == (2, 2) and namespace["laws"].v_max[1, 0] > 0.2  # septic, paper

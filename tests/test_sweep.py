@@ -94,3 +94,18 @@ def test_progress_bar_reaches_the_end():
         bar.update(done)
     last = stream.getvalue().rstrip().split("\r")[-1]
     assert last.startswith("sweep 5/5 [" + "#" * 30 + "] 100%") and last.endswith("0.0 s left")
+
+
+def test_sweep_grids_over_swing_laws(robot):
+    sextic = (0, 0, 0, 64, -192, 192, -64)
+    grid = {"swing_z": ["quartic", "septic", sextic], "swing_x": ["paper", "quintic"], "clearance": [0.03]}
+    result = quadsym.sweep(robot, quadsym.Gait(), grid)
+    assert result.shape == (3, 2, 1) and result.valid.all()
+    for i, swing_z in enumerate(grid["swing_z"]):
+        for j, swing_x in enumerate(grid["swing_x"]):
+            gait = quadsym.Gait(clearance=0.03, swing_z=swing_z, swing_x=swing_x)
+            assert result.v_max[i, j, 0] == quadsym.limit_speed(robot, gait).v
+    rows = list(result.rows())
+    assert rows[4]["swing_z"] == "0,0,0,64,-192,192,-64" and rows[4]["swing_x"] == "paper"
+    with pytest.raises(ValueError, match="Gait.swing_x must be one of"):
+        quadsym.sweep(robot, quadsym.Gait(), {"swing_x": ["paper", "cubic"]})

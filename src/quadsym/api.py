@@ -46,7 +46,7 @@ class Result:
     T: float
     robot: Robot
     gait: Gait
-    phase_start: np.ndarray  # start times of the tabulated phases (one row at constant speed)
+    phase_start: np.ndarray  # start times of the tabulated phases (one period at constant speed)
     criterion: str
     lateral: bool
     F_y: np.ndarray  # (4, n) lateral friction [N] (> 0 pushes the foot to the left); zero unless lateral

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import io
 import json
 import math
@@ -16,10 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .gait import SWING_LAWS, Gait, schedule
+from . import __version__
+from .gait import Gait, schedule
 from .robot import LEGS, Robot
-from .robotfile import apply_assignments, load_robot
+from .robotfile import apply_assignments, load_setup
 from .solver import CRITERIA
+from .swing import SWING_X_LAWS, SWING_Z_LAWS, swing_z_label
 
 # Mechanical range of each leg-plane angle phi in degrees (SPEC.md section 1), B1..B4.
 PHI_RANGE = ((335.0, 360.0), (0.0, 25.0), (180.0, 205.0), (155.0, 180.0))
@@ -28,6 +31,8 @@ EXAMPLES = {
     "paper": """examples:
   quadsym paper                                  the paper's case: figures, curves, report.md in out/
   quadsym paper --swing-z septic --out septic/   the same with the smooth swing law
+  quadsym paper --swing-x quintic --swing-z 0,0,0,64,-192,192,-64
+                                                 minimum-jerk x, a custom height law 64 u^3 (1-u)^3
   quadsym paper --set m=60 --clearance 0.08      a heavier body, a higher step""",
     "solve": """examples:
   quadsym solve                                  one period of the paper's robot, CSV in out/solve.csv
@@ -40,7 +45,8 @@ EXAMPLES = {
     "sweep": """examples:
   quadsym sweep --grid clearance=0.0:0.15:31 --swing-z septic
   quadsym sweep --grid clearance=0.0:0.15:31 --grid h=0.12:0.2:5 --plot peak_F_A
-  quadsym sweep --grid L2=0.35,0.4,0.45 --v 0.1""",
+  quadsym sweep --grid L2=0.35,0.4,0.45 --v 0.1
+  quadsym sweep --grid clearance=0.0:0.15:16 --grid swing_z=quartic,septic""",
 }
 
 SWEEP_LABELS = {
@@ -89,14 +95,20 @@ class Outputs:
 
 def _common(parser: argparse.ArgumentParser) -> None:
     robot = parser.add_argument_group("robot")
-    robot.add_argument("--robot", metavar="FILE", help="robot TOML file (default: the paper's robot, robots/paper.toml)")
+    robot.add_argument("--robot", metavar="FILE",
+                       help="robot TOML file, optionally with a [gait] table (default: the paper's robot, robots/paper.toml)")  # fmt: skip
     robot.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],
                        help="override a robot field; per-leg fields take a 4-item list, e.g. \"y_D=[-0.3, 0.3, -0.3, 0.3]\"")  # fmt: skip
     gait = parser.add_argument_group("gait")
-    gait.add_argument("--v", type=float, default=0.12, help="body speed [m/s] (default 0.12)")
-    gait.add_argument("--clearance", type=float, default=0.05, help="peak swing-foot height H [m] (default 0.05)")
-    gait.add_argument("--swing-z", choices=SWING_LAWS, default="quartic", help="swing z-law (default quartic, as printed)")
-    gait.add_argument("--a", type=float, default=0.0,
+    gait.add_argument("--v", type=float, default=None, help="body speed [m/s] (default 0.12)")
+    gait.add_argument("--clearance", type=float, default=None, help="peak swing-foot height H [m] (default 0.05)")
+    gait.add_argument("--swing-z", metavar="LAW", default=None,
+                      help=f"foot height law during a swing: {', '.join(SWING_Z_LAWS)}, or polynomial coefficients "
+                           "c0,c1,... of f(u), height = H f(u), u = s/T (default quartic, as printed)")  # fmt: skip
+    gait.add_argument("--swing-x", metavar="{" + ",".join(SWING_X_LAWS) + "}", default=None,
+                      help="horizontal slider law during a swing: paper (eq 14 for x_D, the default) or quintic "
+                           "(minimum jerk)")  # fmt: skip
+    gait.add_argument("--a", type=float, default=None,
                       help="constant body acceleration [m/s2] from speed --v at t = 0 (default 0: constant speed)")  # fmt: skip
     forces = parser.add_argument_group("friction split")
     forces.add_argument("--criterion", choices=tuple(CRITERIA), default="motor-power",
@@ -154,12 +166,47 @@ def main(argv=None) -> int:
     return 0
 
 
+def _swing_z_option(text: str):
+    """--swing-z: a law name, or coefficients c0,c1,... (the law is checked when the gait is built)."""
+    name = text.strip()
+    if name in SWING_Z_LAWS:
+        return name
+    try:
+        return tuple(float(c) for c in name.split(","))
+    except ValueError:
+        raise ValueError(
+            f"--swing-z expects {', '.join(SWING_Z_LAWS)} or polynomial coefficients c0,c1,..., got {text[:80]!r}"
+        ) from None
+
+
 def _robot_and_gait(args) -> tuple[Robot, Gait, str]:
-    robot = apply_assignments(load_robot(args.robot), args.set)
+    """The robot and gait of the command: paper defaults, then the robot file, then the options."""
+    robot, gait_fields = load_setup(args.robot)
+    robot = apply_assignments(robot, args.set)
+    for name in ("v", "clearance", "swing_z", "swing_x", "a"):
+        if getattr(args, name, None) is not None:
+            gait_fields[name] = getattr(args, name)
+    if args.swing_z is not None:
+        gait_fields["swing_z"] = _swing_z_option(args.swing_z)
     source = args.robot or "the paper's robot (robots/paper.toml)"
     if args.set:
         source += " with " + ", ".join(args.set)
-    return robot, Gait(v=args.v, clearance=args.clearance, swing_z=args.swing_z, a=args.a), source
+    return robot, Gait(**gait_fields), source
+
+
+def metadata_lines(robot: Robot, gait: Gait, **extra) -> list[str]:
+    """What made a file, as '# ' lines: version, robot fields that differ from the paper's, gait, options."""
+    paper = Robot.paper()
+    changed = [f"{f.name}={getattr(robot, f.name)!r}" for f in dataclasses.fields(Robot)
+               if getattr(robot, f.name) != getattr(paper, f.name)]  # fmt: skip
+    lines = [
+        f"# quadsym {__version__}",
+        "# robot: the paper's" + (" with " + ", ".join(changed) if changed else ""),
+        f"# gait: v = {gait.v!r} m/s, a = {gait.a!r} m/s^2, clearance = {gait.clearance!r} m, "
+        f"swing_x = {gait.swing_x}, swing_z = {swing_z_label(gait.swing_z)}",
+    ]
+    lines += [f"# {name}: {value}" for name, value in extra.items()]
+    return lines
 
 
 def _stiffness_option(args) -> tuple[float, float]:
@@ -173,8 +220,11 @@ def _stiffness_option(args) -> tuple[float, float]:
     return values
 
 
-def _csv(header, rows) -> str:
+def _csv(header, rows, metadata=()) -> str:
+    """CSV text; ``metadata`` lines (each starting with '# ') come first."""
     buffer = io.StringIO()
+    for line in metadata:
+        buffer.write(line + "\n")
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(header)
     writer.writerows(rows)
@@ -193,6 +243,7 @@ def command_paper(args):
     from .curves import QUANTITIES, period_curves
     from .report import (
         clearance_for_speed, criteria_table, limit_speed_table, report_markdown, startup_gait, statements,
+        swing_law_table,
     )  # fmt: skip
 
     robot, gait, source = _robot_and_gait(args)
@@ -207,12 +258,13 @@ def command_paper(args):
     outputs = Outputs()
     for name, content in plots.figure_files(plots.startup_figure(start_curves, 0.12, start.a), "startup").items():
         outputs.add(name, content)
-    subtitle = f"{source.split(' (')[0]}, v = {gait.v} m/s, {gait.swing_z} swing law, H = {gait.clearance} m"
+    subtitle = f"{source.split(' (')[0]}, v = {gait.v} m/s, {gait.laws_label}, H = {gait.clearance} m"
     for quantity in QUANTITIES:
         stem = plots.PAPER_FIGURES[quantity][0]
         for name, content in plots.figure_files(plots.force_figure(curves, quantity, subtitle), stem).items():
             outputs.add(name, content)
-    figure = plots.limit_speed_figure({law: (table[law][0], table[law][1]) for law in table})
+    figure = plots.limit_speed_figure({law: (table[law][0], table[law][1]) for law in table},
+                                      subtitle=f"{source.split(' (')[0]}, swing x-law {gait.swing_x}")  # fmt: skip
     for name, content in plots.figure_files(figure, "limit_speed_vs_clearance").items():
         outputs.add(name, content)
     header = ["t", "phase"] + [f"{q}_{leg}" for q in QUANTITIES for leg in LEGS]
@@ -220,9 +272,9 @@ def command_paper(args):
     for k in range(4):
         for j, t in enumerate(curves.t[k]):
             rows.append([_fmt(t), k] + [_fmt(curves.values[q][k][leg, j]) for q in QUANTITIES for leg in range(4)])
-    outputs.add("curves.csv", _csv(header, rows))
+    outputs.add("curves.csv", _csv(header, rows, metadata_lines(robot, gait, criterion="motor-power")))
     report = report_markdown(robot, gait, source, found, table, clearance_0128, criteria_table(robot, gait),
-                             (start, start_curves))  # fmt: skip
+                             (start, start_curves), swing_law_table(robot, gait))  # fmt: skip
     outputs.add("report.md", report)
     summary = [f"{s.number}. {s.verdict:7} {s.paper}" for s in found]
     return outputs, summary
@@ -276,13 +328,15 @@ def command_solve(args):
     if args.format == "csv":
         names = list(columns)
         rows = zip(*[[_fmt(v) if np.issubdtype(np.asarray(columns[n]).dtype, np.floating) else int(v) for v in columns[n]] for n in names])
-        outputs.add("solve.csv", _csv(names, rows))
+        outputs.add("solve.csv", _csv(names, rows, metadata_lines(robot, gait, criterion=args.criterion,
+                                                                  lateral=args.lateral)))  # fmt: skip
     elif args.format == "npz":
         buffer = io.BytesIO()
         np.savez(buffer, **columns)
         outputs.add("solve.npz", buffer.getvalue())
     else:
         payload = {"units": "SI: s, N, m, degrees", "T": plan.T, "tau": plan.tau,
+                   "metadata": [line[2:] for line in metadata_lines(robot, gait, criterion=args.criterion)],
                    "columns": {k: np.asarray(v).tolist() for k, v in columns.items()}}  # fmt: skip
         outputs.add("solve.json", json.dumps(payload))
     summary = [f"solved {t.size} time points from {args.t0:g} s to {t1:g} s (T = {plan.T:.4g} s, tau = {plan.tau:.4g} s)"]
@@ -302,18 +356,19 @@ def command_limit_speed(args):
     outputs = Outputs()
     record = {
         "v_max": limit.v, "leg": limit.leg, "t": limit.t, "phase": limit.phase, "fraction_of_period": limit.fraction,
-        "swing_z": limit.swing_z, "clearance": limit.clearance, "reason": limit.reason,
+        "swing_x": gait.swing_x, "swing_z": gait.swing_z, "clearance": limit.clearance, "reason": limit.reason,
     }  # fmt: skip
-    summary = [f"limit speed v_max = {limit.v:.6g} m/s ({gait.swing_z} swing law, clearance {gait.clearance} m)"]
+    summary = [f"limit speed v_max = {limit.v:.6g} m/s ({gait.laws_label}, clearance {gait.clearance} m)"]
     summary.append(f"limited by {limit.leg or '-'}: {limit.reason}")
     if 0.0 < limit.v < math.inf:
         summary.append(f"at t = {limit.t:.6g} s, phase {limit.phase}, {100 * limit.fraction:.4g} % into the period")
-        at_limit = Gait(v=limit.v, clearance=gait.clearance, swing_z=gait.swing_z)
+        at_limit = dataclasses.replace(gait, v=limit.v)
         T = schedule(robot, at_limit).T
         t = np.linspace(0.0, 4 * T, 4001)
         result = solve(robot, at_limit, t)
         margin = np.min(np.where(result.support, result.N, np.inf), axis=0)
-        outputs.add("margin.csv", _csv(["t", "min_N"], [[_fmt(a), _fmt(b)] for a, b in zip(t, margin)]))
+        outputs.add("margin.csv", _csv(["t", "min_N"], [[_fmt(a), _fmt(b)] for a, b in zip(t, margin)],
+                                       metadata_lines(robot, at_limit)))  # fmt: skip
         figure = plots.margin_figure(t, margin, T, limit.v, f"{limit.leg}, {limit.reason}")
         for name, content in plots.figure_files(figure, "margin").items():
             outputs.add(name, content)
@@ -329,7 +384,7 @@ def command_limit_speed(args):
 
 def command_sweep(args):
     from . import plots
-    from .sweep import linspace_axis, sweep
+    from .sweep import LAW_FIELDS, linspace_axis, sweep
 
     robot, gait, _ = _robot_and_gait(args)
     grid = {}
@@ -337,16 +392,18 @@ def command_sweep(args):
         name, sep, values = spec.partition("=")
         if not sep or not name.strip():
             raise ValueError(f"--grid expects NAME=SPEC, got {spec!r}")
-        if name.strip() in grid:
-            raise ValueError(f"--grid {name.strip()} is given twice")
-        grid[name.strip()] = linspace_axis(values)
+        name = name.strip()
+        if name in grid:
+            raise ValueError(f"--grid {name} is given twice")
+        grid[name] = values.split(",") if name in LAW_FIELDS else linspace_axis(values)
     progress = not args.no_progress and sys.stderr.isatty()
     result = sweep(robot, gait, grid, progress=progress, criterion=args.criterion, stiffness=_stiffness_option(args),
                    lateral=args.lateral)  # fmt: skip
     outputs = Outputs()
     rows = list(result.rows())
     header = list(rows[0])
-    outputs.add("sweep.csv", _csv(header, [[_fmt(row[h]) for h in header] for row in rows]))
+    outputs.add("sweep.csv", _csv(header, [[_fmt(row[h]) for h in header] for row in rows],
+                                  metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral)))  # fmt: skip
     summary = [f"swept {result.valid.size} cases over {', '.join(result.axes)}; {int(result.valid.sum())} possible"]
     if not result.valid.all():
         first = next(row for row in rows if not row["valid"])

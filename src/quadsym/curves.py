@@ -49,8 +49,8 @@ def period_curves(robot: Robot, gait: Gait, points_per_phase: int = 1001) -> Per
     check_reachable(robot, plan)
     within = np.linspace(0.0, 1.0, points_per_phase)
     phase = np.repeat(np.arange(4), within.size)
-    durations = plan.phase_T[0] if plan.periodic else plan.phase_T[phase]
-    starts = phase * plan.T if plan.periodic else plan.phase_start[phase]
+    durations = plan.phase_T[phase]
+    starts = plan.phase_start[phase]
     since = np.tile(within, 4) * durations
     outputs, support, status = resolve(robot, plan, phase, since)
     if np.any(status):

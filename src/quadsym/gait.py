@@ -1,25 +1,29 @@
-"""The crawl gait with three feet always down (SPEC.md section 2).
+"""The crawl gait with three feet always down (docs/model.md, "Gait").
 
-``Gait`` holds the user's choices; ``Schedule`` turns robot plus gait into the
-numbers the slider laws need (phase duration, swing coefficients, ...), and
-``slider_state`` evaluates x_D, z_A and their derivatives inside numba.
+``Gait`` holds the user's choices; ``schedule`` turns robot plus gait into a
+``Schedule``, the numbers the slider laws need (phase durations, swing
+coefficients, ...), and ``slider_state`` evaluates x_D, z_A and their
+derivatives inside numba from ``Schedule.laws``.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from ._jit import kernel
 from .robot import Robot
+from .swing import SWING_X_LAWS, SWING_Z_LAWS, swing_x_coefficients, swing_x_state, polynomial_state
+from .swing import swing_z_coefficients, swing_z_label
 
-SWING_LAWS = ("quartic", "septic")
-
-# Phase in which each leg swings (B1..B4) and the double-support side per phase.
+# Phase in which each leg swings (B1..B4), and the leg swinging in each phase.
 SWING_PHASE = (3, 1, 2, 0)
+SWING_LEG = tuple(SWING_PHASE.index(phase) for phase in range(4))
 # Double-support pair per phase: right (B1, B3) in phases 0-1, left (B2, B4) in 2-3.
 DOUBLE_SUPPORT_FIRST = (0, 0, 1, 1)  # B1 or B2; the partner is two legs further (B3, B4)
 # Front legs stroke over [b, b + l], rear legs over [-(b + l), -b].
@@ -32,22 +36,36 @@ BOUNDARY_TOLERANCE = 1e-9
 @dataclass(frozen=True)
 class Gait:
     """Body speed v [m/s] at t = 0, constant body acceleration a [m/s^2], peak
-    swing-foot height ``clearance`` [m] and the swing z-law.
+    swing-foot height ``clearance`` [m] and the swing laws.
+
+    swing_z: the foot height over the ground is clearance * f(s/T) during a swing
+    of duration T; "quartic" (eq 17.1, the default), "septic", or the
+    coefficients (c0, c1, ...) of a polynomial f with f(0) = f(1) = 0,
+    f'(0) = f'(1) = 0, f >= 0 and max f = 1 on [0, 1].
+    swing_x: the horizontal slider during a swing; "paper" (eq 14 for x_D
+    itself, the default) or "quintic" (the minimum-jerk polynomial).
 
     With a = 0 the gait is periodic; v = 0 with a > 0 starts from rest.
     """
 
     v: float = 0.12
     clearance: float = 0.05
-    swing_z: str = "quartic"
+    swing_z: str | tuple = "quartic"
     a: float = 0.0
+    swing_x: str = "paper"
 
     def __post_init__(self):
         for name in ("v", "clearance", "a"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise ValueError(f"Gait.{name} must be a finite number, got {value!r}"[:160])
+            try:
+                value = float(value)
+            except OverflowError:
+                raise ValueError(f"Gait.{name} must be a finite number; it is too large for a float") from None
+            if not math.isfinite(value):
                 raise ValueError(f"Gait.{name} must be a finite number, got {value!r}")
-            object.__setattr__(self, name, float(value))
+            object.__setattr__(self, name, value)
         if self.a == 0.0 and not self.v > 0:
             raise ValueError(f"Gait.v must be > 0 (the body speed), got {self.v!r}")
         if self.v < 0:
@@ -56,16 +74,47 @@ class Gait:
             raise ValueError(f"Gait.a must be > 0 to start from rest (v = 0), got {self.a!r}")
         if self.clearance < 0:
             raise ValueError(f"Gait.clearance must be >= 0, got {self.clearance!r}")
-        if self.swing_z not in SWING_LAWS:
-            raise ValueError(f"Gait.swing_z must be one of {', '.join(SWING_LAWS)}, got {self.swing_z!r}")
+        if not isinstance(self.swing_x, str) or self.swing_x not in SWING_X_LAWS:
+            raise ValueError(f"Gait.swing_x must be one of {', '.join(SWING_X_LAWS)}, got {self.swing_x!r}"[:200])
+        coefficients = swing_z_coefficients(self.swing_z)
+        if not isinstance(self.swing_z, str):
+            object.__setattr__(self, "swing_z", coefficients)  # a hashable tuple of floats
 
     @property
     def periodic(self) -> bool:
         return self.a == 0.0
 
+    @property
+    def swing_z_polynomial(self) -> tuple:
+        """Coefficients (c0, c1, ...) of the foot-height law f(u)."""
+        return swing_z_coefficients(self.swing_z)
+
+    @property
+    def laws_label(self) -> str:
+        """The swing laws in words, for titles and file metadata."""
+        return f"x-law {self.swing_x}, z-law {swing_z_label(self.swing_z)}"
+
 
 # At most this many phases are tabulated for an accelerating gait.
 MAX_PHASES = 1_000_000
+
+
+class SliderLaws(NamedTuple):
+    """What the numba kernels need to evaluate every slider at any point (Schedule.laws)."""
+
+    periodic: bool
+    phase_start: np.ndarray
+    phase_T: np.ndarray
+    phase_speed: np.ndarray
+    swing_x_law: int
+    swing_coefficients: np.ndarray
+    swing_z_polynomial: np.ndarray
+    swing_depth: float
+    l: float
+    z0: float
+    rear_end: np.ndarray
+    a: float
+    ratio: float
 
 
 @dataclass(frozen=True)
@@ -73,9 +122,9 @@ class Schedule:
     """Numbers shared by all slider laws for one robot and gait.
 
     Phase k starts at phase_start[k], lasts phase_T[k] and starts at body speed
-    phase_speed[k]; the leg swinging in it follows phase_coefficients[k] (eq 14)
-    and phase_lambda[k] (its z-law).  A periodic gait (a = 0) has one row that
-    serves every phase.
+    phase_speed[k]; the leg swinging in it follows swing_coefficients[k] (its
+    horizontal law).  A periodic gait (a = 0) tabulates one period, four rows,
+    and phase k uses row k mod 4.
     """
 
     periodic: bool
@@ -83,13 +132,14 @@ class Schedule:
     k: float  # pantograph ratio
     l: float  # support stroke [m]
     z0: float  # z_A of a support leg [m]
-    septic: bool
     rear_end: np.ndarray  # x_D at the rear end of each leg's stroke [m]
     phase_start: np.ndarray  # (K + 1,) [s]
     phase_T: np.ndarray  # (K,) [s]
     phase_speed: np.ndarray  # (K,) [m/s]
-    phase_coefficients: np.ndarray  # (K, 6)
-    phase_lambda: np.ndarray  # (K,)
+    swing_x_law: int  # swing.PAPER_SERIES or swing.QUINTIC
+    swing_coefficients: np.ndarray  # (K, 6), the swing leg's x_D law in each phase
+    swing_z_polynomial: np.ndarray  # f(u) coefficients
+    swing_depth: float  # z_A drop at the peak foot height, H / (k - 1) [m]
 
     @property
     def T(self) -> float:
@@ -99,110 +149,87 @@ class Schedule:
     @property
     def tau(self) -> float:
         """The gait period at constant speed; the first four phases otherwise [s]."""
-        return 4.0 * self.T if self.periodic else float(self.phase_start[min(4, self.phase_T.size)])
+        return float(self.phase_start[min(4, self.phase_T.size)])
 
     @property
     def support_rate(self) -> float:
         """dx_D/dt of a support leg at t = 0 [m/s]."""
         return float(-self.phase_speed[0] / self.k)
 
-    @property
-    def swing_lambda(self) -> float:
-        return float(self.phase_lambda[0])
+    @functools.cached_property
+    def laws(self) -> SliderLaws:
+        """The slider laws' numbers as one record, the form the numba loops take."""
+        return SliderLaws(
+            self.periodic, self.phase_start, self.phase_T, self.phase_speed, self.swing_x_law,
+            self.swing_coefficients, self.swing_z_polynomial, self.swing_depth, self.l, self.z0, self.rear_end,
+            self.a, self.k,
+        )  # fmt: skip
 
-    @property
-    def laws(self) -> tuple:
-        """The slider laws' numbers as one tuple, the form the numba loops take."""
-        return (self.periodic, self.phase_start, self.phase_T, self.phase_speed, self.phase_coefficients,
-                self.phase_lambda, self.l, self.z0, self.septic, self.rear_end, self.a, self.k)  # fmt: skip
+
+def phase_durations(robot: Robot, gait: Gait, horizon: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """(durations (K,), body speeds at the phase starts and the last end (K + 1,)).
+
+    Every phase moves the body by k l / 3 (eq 12).  Constant speed: one period,
+    four equal phases.  Accelerating: phases until ``horizon`` [s], at least four.
+    """
+    step = robot.k * robot.l / 3.0  # body displacement per phase
+    if gait.periodic:
+        return np.full(4, step / gait.v), np.full(5, gait.v)
+    speeds, durations = [gait.v], []
+    start = 0.0
+    while start <= horizon or len(durations) < 4:
+        v = speeds[-1]
+        squared = v * v + 2.0 * gait.a * step
+        if squared <= 0.0 or (v == 0.0 and gait.a < 0.0):
+            if start > horizon:
+                break  # the body stops later than asked about: fewer than four phases
+            stop = start + v / -gait.a
+            raise ValueError(
+                f"the body stops at t = {stop:.6g} s (v = {gait.v:g} m/s, a = {gait.a:g} m/s^2), inside "
+                f"the phase that starts at t = {start:.6g} s, which it cannot complete; "
+                f"the time grid must end before {start:.6g} s"
+            )
+        v_next = math.sqrt(squared)
+        durations.append(2.0 * step / (v + v_next))  # eq 12, free of cancellation
+        speeds.append(v_next)
+        start += durations[-1]
+        if len(durations) > MAX_PHASES:
+            raise ValueError(f"the time grid spans more than {MAX_PHASES} phases; shorten it")
+    return np.array(durations), np.array(speeds)
 
 
 def schedule(robot: Robot, gait: Gait, horizon: float = 0.0) -> Schedule:
     """The slider laws for robot and gait; an accelerating gait is tabulated
     phase by phase until ``horizon`` [s] (at least four phases)."""
     k = robot.k
-    step = k * robot.l / 3.0  # body displacement per phase
-    speeds, durations = [gait.v], []
-    if gait.periodic:
-        durations.append(step / gait.v)
-    else:
-        start = 0.0
-        while start <= horizon or len(durations) < 4:
-            v = speeds[-1]
-            squared = v * v + 2.0 * gait.a * step
-            if squared <= 0.0 or (v == 0.0 and gait.a < 0.0):
-                if start > horizon:
-                    break  # the body stops later than asked about: fewer than four phases
-                stop = start + v / -gait.a
-                raise ValueError(
-                    f"the body stops at t = {stop:.6g} s (v = {gait.v:g} m/s, a = {gait.a:g} m/s^2), inside "
-                    f"the phase that starts at t = {start:.6g} s, which it cannot complete; "
-                    f"the time grid must end before {start:.6g} s"
-                )
-            v_next = math.sqrt(squared)
-            durations.append(2.0 * step / (v + v_next))  # eq 12, free of cancellation
-            speeds.append(v_next)
-            start += durations[-1]
-            if len(durations) > MAX_PHASES:
-                raise ValueError(f"the time grid spans more than {MAX_PHASES} phases; shorten it")
-    phase_T = np.array(durations)
-    phase_speed = np.array(speeds[: phase_T.size])
-    end_speed = np.array(speeds[1:] if not gait.periodic else speeds)
-    rate_start, rate_end = -phase_speed / k, -end_speed / k
-    coefficients = np.array([
-        swing_x_coefficients(T, robot.l, r0, r1, -gait.a / k, -gait.a / k)
-        for T, r0, r1 in zip(phase_T, rate_start, rate_end)
-    ])  # fmt: skip
-    if gait.swing_z == "quartic":
-        lam = -16.0 * gait.clearance / ((k - 1.0) * phase_T**4)
-    else:
-        lam = -gait.clearance / ((k - 1.0) * phase_T**7 * (6912.0 / 823543.0))
+    phase_T, speeds = phase_durations(robot, gait, horizon)
     rear_end = np.where(IS_FRONT, robot.b, -(robot.b + robot.l)).astype(np.float64)
+    # The swing leg of each phase goes from the rear end to the front end of its
+    # stroke, with the support legs' rate and acceleration at both ends (eq 13).
+    swinging = np.array(SWING_LEG)[np.arange(phase_T.size) % 4]
+    acceleration = np.full(phase_T.size, -gait.a / k)
+    coefficients = swing_x_coefficients(
+        gait.swing_x, phase_T,
+        (rear_end[swinging], -speeds[:-1] / k, acceleration),
+        (rear_end[swinging] + robot.l, -speeds[1:] / k, acceleration),
+    )  # fmt: skip
     return Schedule(
-        periodic=gait.periodic, a=gait.a, k=k, l=robot.l, z0=robot.z0, septic=gait.swing_z == "septic",
-        rear_end=rear_end, phase_start=np.concatenate([[0.0], np.cumsum(phase_T)]), phase_T=phase_T,
-        phase_speed=phase_speed, phase_coefficients=coefficients, phase_lambda=lam,
+        periodic=gait.periodic, a=gait.a, k=k, l=robot.l, z0=robot.z0, rear_end=rear_end,
+        phase_start=np.concatenate([[0.0], np.cumsum(phase_T)]), phase_T=phase_T, phase_speed=speeds[:-1].copy(),
+        swing_x_law=SWING_X_LAWS[gait.swing_x], swing_coefficients=np.ascontiguousarray(coefficients),
+        swing_z_polynomial=np.array(gait.swing_z_polynomial), swing_depth=gait.clearance / (k - 1.0),
     )  # fmt: skip
 
 
-def swing_x_coefficients(T, l, rate_start, rate_end, acc_start, acc_end) -> np.ndarray:
-    """A1..A6 of eq 14 from the six boundary conditions of eq 13.
-
-    The unknown is the distance from the rear end, d(s) = sum_n A_(2n-1) sin(n w s)
-    + A_(2n) cos(n w s) with w = pi / 2T: d goes from 0 to l, and its rate and
-    acceleration match the support legs' at both ends.
-    """
-    w = math.pi / (2.0 * T)
-    # In x = w s the rows are d, d', d'' at x = 0 and x = pi/2: d/ds = w d/dx.
-    rhs = np.array([0.0, rate_start / w, acc_start / w**2, l, rate_end / w, acc_end / w**2])
-    return _BOUNDARY_INVERSE @ rhs
-
-
-def _boundary_basis() -> np.ndarray:
-    """The eq-13 matrix at w = 1: d^r/dx^r of sin(n x), cos(n x) at x = 0 and x = pi/2."""
-    rows = []
-    for x in (0.0, math.pi / 2.0):
-        for derivative in range(3):
-            row = []
-            for n in (1, 2, 3):
-                shift = derivative * math.pi / 2.0  # d/dx sin(n x) = n sin(n x + pi/2)
-                row += [n**derivative * math.sin(n * x + shift), n**derivative * math.cos(n * x + shift)]
-            rows.append(row)
-    return np.array(rows)
-
-
-_BOUNDARY_INVERSE = np.linalg.inv(_boundary_basis())
-
-
 @kernel
-def phase_of(t: float, laws: tuple) -> tuple:
+def phase_of(t: float, laws: SliderLaws) -> tuple:
     """(global phase index k, time since phase k started) for a time t.
 
     A time within BOUNDARY_TOLERANCE * T after or before a boundary belongs to
     the phase that starts there.
     """
-    periodic, phase_start, phase_T = laws[0], laws[1], laws[2]
-    if periodic:
+    phase_start, phase_T = laws.phase_start, laws.phase_T
+    if laws.periodic:
         T = phase_T[0]
         k = math.floor(t / T + BOUNDARY_TOLERANCE)
         since = t - k * T
@@ -215,60 +242,31 @@ def phase_of(t: float, laws: tuple) -> tuple:
 
 
 @kernel
-def slider_state(leg: int, k: int, since: float, laws: tuple, out: np.ndarray) -> bool:
-    """Write x, xd, xdd, z, zd, zdd of one leg in phase k into ``out``; return True if it supports.
-
-    ``laws`` is ``Schedule.laws``.  Hot loops unpack it once and call ``slider_state_of``.
-    """
-    periodic, phase_start, phase_T, phase_speed, coefficients, lambdas, l, z0, septic, rear_end, a, ratio = laws
-    return slider_state_of(leg, k, since, periodic, phase_start, phase_T, phase_speed, coefficients, lambdas, l, z0,
-                           septic, rear_end, a, ratio, out)  # fmt: skip
-
-
-@kernel
-def slider_state_of(leg, k, since, periodic, phase_start, phase_T, phase_speed, phase_coefficients, phase_lambda, l,
-                    z0, septic, rear_end, a, ratio, out) -> bool:
-    """slider_state with the laws unpacked (no tuple handling per call)."""
-    row = 0 if periodic else k
+def slider_state(leg: int, k: int, since: float, laws: SliderLaws, out: np.ndarray) -> bool:
+    """Write x, xd, xdd, z, zd, zdd of one leg in phase k into ``out``; return True if it supports."""
     phase = k % 4
-    T = phase_T[row]
+    row = phase if laws.periodic else k
+    T = laws.phase_T[row]
     if phase != SWING_PHASE[leg]:
         # Support: the leg has done j = 0, 1, 2 full support phases since touch-down.
         done = (phase - SWING_PHASE[leg] - 1) % 4
-        speed = phase_speed[row]
-        out[0] = rear_end[leg] + l - done * l / 3.0 - (speed * since + 0.5 * a * since * since) / ratio
-        out[1] = -(speed + a * since) / ratio
-        out[2] = -a / ratio
-        out[3] = z0
+        speed = laws.phase_speed[row]
+        a = laws.a
+        out[0] = laws.rear_end[leg] + laws.l - done * laws.l / 3.0 - (speed * since + 0.5 * a * since * since) / laws.ratio
+        out[1] = -(speed + a * since) / laws.ratio
+        out[2] = -a / laws.ratio
+        out[3] = laws.z0
         out[4] = 0.0
         out[5] = 0.0
         return True
-    w = math.pi / (2.0 * T)
-    # Harmonics 2 and 3 from the first by the angle-sum formulas: two trig calls.
-    s1 = math.sin(w * since)
-    c1 = math.cos(w * since)
-    s2 = 2.0 * s1 * c1
-    c2 = c1 * c1 - s1 * s1
-    s3 = s2 * c1 + c2 * s1
-    c3 = c2 * c1 - s2 * s1
-    A = phase_coefficients[row]
-    distance = A[0] * s1 + A[1] * c1 + A[2] * s2 + A[3] * c2 + A[4] * s3 + A[5] * c3
-    rate = w * (A[0] * c1 - A[1] * s1 + 2.0 * (A[2] * c2 - A[3] * s2) + 3.0 * (A[4] * c3 - A[5] * s3))
-    acceleration = -w * w * (A[0] * s1 + A[1] * c1 + 4.0 * (A[2] * s2 + A[3] * c2) + 9.0 * (A[4] * s3 + A[5] * c3))
-    out[0] = rear_end[leg] + distance
-    out[1] = rate
-    out[2] = acceleration
-    swing_lambda = phase_lambda[row]
-    s = since
-    r = since - T
-    if septic:
-        # z - z0 = lambda s^3 r^4
-        out[3] = z0 + swing_lambda * s**3 * r**4
-        out[4] = swing_lambda * (3.0 * s**2 * r**4 + 4.0 * s**3 * r**3)
-        out[5] = swing_lambda * (6.0 * s * r**4 + 24.0 * s**2 * r**3 + 12.0 * s**3 * r**2)
-    else:
-        # z - z0 = lambda s^2 r^2
-        out[3] = z0 + swing_lambda * s**2 * r**2
-        out[4] = swing_lambda * (2.0 * s * r**2 + 2.0 * s**2 * r)
-        out[5] = swing_lambda * (2.0 * r**2 + 8.0 * s * r + 2.0 * s**2)
+    out[0], out[1], out[2] = swing_x_state(laws.swing_x_law, laws.swing_coefficients, row, since, T)
+    # Raising the foot by H f(u) lowers A by H f(u) / (k - 1).
+    height, height_rate, height_acceleration = polynomial_state(laws.swing_z_polynomial, since / T)
+    depth = laws.swing_depth
+    out[3] = laws.z0 - depth * height
+    out[4] = -depth * height_rate / T
+    out[5] = -depth * height_acceleration / (T * T)
     return False
+
+
+__all__ = ["Gait", "Schedule", "SliderLaws", "schedule", "SWING_X_LAWS", "SWING_Z_LAWS"]

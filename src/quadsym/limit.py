@@ -18,6 +18,7 @@ ratio is taken by extrapolation.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -47,7 +48,7 @@ class LimitSpeed:
     leg: the limiting leg, "B1".."B4"; phase: its phase index 0..3;
     fraction: the limiting instant as a fraction of the period (speed independent);
     t: that instant in seconds at speed v (at the gait's own speed when v = 0);
-    reason: how the limit binds, in words.
+    reason: how the limit binds, in words; swing_x: the horizontal swing law.
     """
 
     v: float
@@ -55,9 +56,10 @@ class LimitSpeed:
     t: float
     phase: int
     fraction: float
-    swing_z: str
+    swing_z: str | tuple
     clearance: float
     reason: str
+    swing_x: str = "paper"
 
 
 class NormalForceParts:
@@ -65,7 +67,7 @@ class NormalForceParts:
 
     def __init__(self, robot: Robot, gait: Gait):
         self.robot = robot
-        self.plans = [schedule(robot, Gait(v=v, clearance=gait.clearance, swing_z=gait.swing_z)) for v in REFERENCE_SPEEDS]
+        self.plans = [schedule(robot, dataclasses.replace(gait, v=v, a=0.0)) for v in REFERENCE_SPEEDS]
         self.geometry = leg_geometry(robot)
         self.weights = leg_weights(robot)
         self.scale = robot.total_mass * robot.g
@@ -143,7 +145,7 @@ def limit_speed(robot: Robot, gait: Gait) -> LimitSpeed:
             candidates += _refine(parts, brackets)
     if not candidates:
         return LimitSpeed(math.inf, "", math.nan, -1, math.nan, gait.swing_z, gait.clearance,
-                          "no support foot is ever pulled off the ground")  # fmt: skip
+                          "no support foot is ever pulled off the ground", gait.swing_x)  # fmt: skip
     value, leg, p, at = min(candidates)
     value = max(value, 0.0)
     if at < 1e-6:
@@ -164,7 +166,7 @@ def _result(robot, gait, v, leg, p, at, reason) -> LimitSpeed:
     T = robot.k * robot.l / (3.0 * at_speed)  # eq 12 at constant speed
     return LimitSpeed(
         v=float(v), leg=LEGS[int(leg)], t=float((p + at) * T), phase=int(p), fraction=float((p + at) / 4.0),
-        swing_z=gait.swing_z, clearance=gait.clearance, reason=reason,
+        swing_z=gait.swing_z, clearance=gait.clearance, reason=reason, swing_x=gait.swing_x,
     )  # fmt: skip
 
 

@@ -95,22 +95,22 @@ def force_figure(curves: PeriodCurves, quantity: str, subtitle: str = ""):
     return figure
 
 
-def limit_speed_figure(table: dict, paper_speed: float = 0.128):
-    """table: swing law -> (clearances [m], limit speeds [m/s])."""
+def limit_speed_figure(table: dict, paper_speed: float = 0.128, subtitle: str = "paper's robot"):
+    """table: swing z-law -> (clearances [m], limit speeds [m/s])."""
     figure, axes = plt.subplots(figsize=(6.5, 4))
     for (law, (clearances, speeds)), colour in zip(table.items(), ("#1f77b4", "#d62728")):
         clearances, speeds = np.asarray(clearances) * 100, np.asarray(speeds, dtype=float)
         # Do not draw a line across a drop to zero: the limit jumps there, it does not slide.
         drops = np.flatnonzero((speeds[:-1] > 0) & (speeds[1:] == 0))
         x, y = np.insert(clearances, drops + 1, np.nan), np.insert(speeds, drops + 1, np.nan)
-        axes.plot(x, y, "o-", color=colour, label=f"{law} swing law", markersize=4)
+        axes.plot(x, y, "o-", color=colour, label=f"{law} swing z-law", markersize=4)
         if np.all(speeds[clearances > 0] == 0) and np.any(clearances > 0):
             axes.annotate(f"{law}: v_max = 0 for every H > 0", (clearances[clearances > 0][0], 0.0),
                           xytext=(10, 12), textcoords="offset points", color=colour, fontsize=9)  # fmt: skip
     axes.axhline(paper_speed, color="0.3", linestyle="--", linewidth=1, label=f"paper: {paper_speed} m/s")
     axes.set_xlabel("foot clearance H [cm]")
     axes.set_ylabel("limit speed v_max [m/s]")
-    axes.set_title("Limit speed of tripod walking (paper's robot)", fontsize=10)
+    axes.set_title(f"Limit speed of tripod walking ({subtitle})", fontsize=10)
     axes.set_ylim(bottom=0)
     axes.grid(True, color="0.9")
     axes.legend(frameon=False)
@@ -128,20 +128,37 @@ def margin_figure(t: np.ndarray, margin: np.ndarray, T: float, v: float, limitin
     return figure
 
 
+def _sweep_axis(result, name: str):
+    """Positions of an axis's values, and tick labels for a law axis (categorical)."""
+    values = result.axes[name]
+    if values.dtype == object:
+        from .swing import swing_z_label
+
+        return np.arange(values.size, dtype=float), [swing_z_label(v) for v in values]
+    return np.asarray(values, dtype=float), None
+
+
 def sweep_figure(result, scalar: str, label: str):
     names = list(result.axes)
     values = np.where(result.valid, getattr(result, scalar).astype(float), np.nan)
     if len(names) == 1:
         figure, axes = plt.subplots(figsize=(6.5, 4))
-        axes.plot(result.axes[names[0]], values, "o-", markersize=4)
+        x, labels = _sweep_axis(result, names[0])
+        axes.plot(x, values, "o" if labels else "o-", markersize=4)
+        if labels:
+            axes.set_xticks(x, labels)
         axes.set_xlabel(names[0])
         axes.set_ylabel(label)
         axes.grid(True, color="0.9")
     else:
         figure, axes = plt.subplots(figsize=(6.5, 4.8))
-        x, y = result.axes[names[1]], result.axes[names[0]]
+        (x, x_labels), (y, y_labels) = _sweep_axis(result, names[1]), _sweep_axis(result, names[0])
         image = axes.pcolormesh(x, y, values, shading="nearest", cmap="viridis")
         figure.colorbar(image, ax=axes, label=label)
+        if x_labels:
+            axes.set_xticks(x, x_labels)
+        if y_labels:
+            axes.set_yticks(y, y_labels)
         axes.set_xlabel(names[1])
         axes.set_ylabel(names[0])
     axes.set_title(f"{label} over the sweep", fontsize=10)

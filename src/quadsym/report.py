@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -10,6 +11,7 @@ from .curves import QUANTITIES, PeriodCurves
 from .gait import Gait
 from .limit import limit_speed
 from .robot import Robot
+from .swing import SWING_X_LAWS, SWING_Z_LAWS, swing_z_label
 
 PAPER_LIMIT_SPEED = 0.128
 CLEARANCES = (0.0, 0.01, 0.02, 0.03, 0.05, 0.075, 0.1, 0.15, 0.2)
@@ -30,10 +32,10 @@ class Statement:
 
 
 def limit_speed_table(robot: Robot, gait: Gait, clearances=CLEARANCES) -> dict:
-    """swing law -> (clearances, limit speeds, limiting results)."""
+    """named swing z-law -> (clearances, limit speeds, limiting results), with the gait's swing x-law."""
     table = {}
-    for law in ("quartic", "septic"):
-        results = [limit_speed(robot, Gait(v=gait.v, clearance=h, swing_z=law)) for h in clearances]
+    for law in SWING_Z_LAWS:
+        results = [limit_speed(robot, dataclasses.replace(gait, clearance=h, swing_z=law)) for h in clearances]
         table[law] = (np.array(clearances), np.array([r.v for r in results]), results)
     return table
 
@@ -43,7 +45,7 @@ def clearance_for_speed(robot: Robot, gait: Gait, target: float, law: str = "sep
 
     None when even zero clearance is slower, or ``high`` is still faster or out of reach.
     """
-    speed = lambda h: limit_speed(robot, Gait(v=gait.v, clearance=h, swing_z=law)).v  # noqa: E731
+    speed = lambda h: limit_speed(robot, dataclasses.replace(gait, clearance=h, swing_z=law)).v  # noqa: E731
     lo, hi = 0.0, high
     try:
         if speed(lo) < target or speed(hi) > target:
@@ -103,7 +105,7 @@ def criteria_markdown(rows: list[dict]) -> list[str]:
 def startup_gait(robot: Robot, gait: Gait, speed: float = 0.12) -> Gait:
     """From rest to ``speed`` over one gait cycle (four phases of k l / 3 each)."""
     step = robot.k * robot.l / 3.0
-    return Gait(v=0.0, a=speed**2 / (2.0 * 4.0 * step), clearance=gait.clearance, swing_z=gait.swing_z)
+    return dataclasses.replace(gait, v=0.0, a=speed**2 / (2.0 * 4.0 * step))
 
 
 def statements(robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clearance_0128) -> list[Statement]:
@@ -133,7 +135,7 @@ def statements(robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clea
     if not clean:
         why = (
             f"Besides the paper's jumps there are small ones (up to {worst_other:.3g} N) at the other boundaries: "
-            f"the {gait.swing_z} swing law lifts the foot off with a nonzero vertical acceleration. "
+            f"the {swing_z_label(gait.swing_z)} swing z-law lifts the foot off with a nonzero vertical acceleration. "
             "With the septic law the jumps sit exactly where the paper says."
         )
     found.append(Statement(
@@ -144,7 +146,7 @@ def statements(robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clea
     share = peak["F"] / weight
     found.append(Statement(
         3, "at constant speed the friction forces are small",
-        f"max |F| = {peak['F']:.3g} N = {100 * share:.2g} % of the weight {weight:.0f} N",
+        f"max abs(F) = {peak['F']:.3g} N = {100 * share:.2g} % of the weight {weight:.0f} N",
         "PASS" if share < FRICTION_SMALL else "DIFFERS",
         "" if share < FRICTION_SMALL else f"above {100 * FRICTION_SMALL:g} % of the weight",
     ))  # fmt: skip
@@ -152,7 +154,7 @@ def statements(robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clea
     ratio = peak["F_D"] / peak["F_A"]
     found.append(Statement(
         4, "the horizontal thrusts are much smaller than the vertical thrusts",
-        f"max |F_D| = {peak['F_D']:.3g} N, max |F_A| = {peak['F_A']:.4g} N (ratio {ratio:.3f})",
+        f"max abs(F_D) = {peak['F_D']:.3g} N, max abs(F_A) = {peak['F_A']:.4g} N (ratio {ratio:.3f})",
         "PASS" if ratio < THRUST_RATIO else "DIFFERS",
         "" if ratio < THRUST_RATIO else f"ratio above {THRUST_RATIO}",
     ))  # fmt: skip
@@ -172,7 +174,7 @@ def statements(robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clea
         why += f"; no clearance in reach gives {PAPER_LIMIT_SPEED} m/s."
     found.append(Statement(
         5, f"above v_c,m = {PAPER_LIMIT_SPEED} m/s some normal force becomes negative",
-        f"v_max = {ours.v:.4g} m/s ({gait.swing_z}, H = {100 * gait.clearance:g} cm): {ours.reason}"
+        f"v_max = {ours.v:.4g} m/s ({gait.laws_label}, H = {100 * gait.clearance:g} cm): {ours.reason}"
         + (f", at t = {ours.t:.4g} s" if ours.v > 0 else ""),
         "PASS" if same else "DIFFERS", "" if same else why,
     ))  # fmt: skip
@@ -180,7 +182,7 @@ def statements(robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clea
 
 
 def report_markdown(robot: Robot, gait: Gait, robot_source: str, found: list, table: dict, clearance_0128,
-                    criteria_rows=(), startup=None) -> str:
+                    criteria_rows=(), startup=None, law_rows=()) -> str:
     lines = [
         "# quadsym: the paper reproduced",
         "",
@@ -188,7 +190,8 @@ def report_markdown(robot: Robot, gait: Gait, robot_source: str, found: list, ta
         "walking machine with pantograph legs* (1991). Its Figs 7-10 are lost; these are recomputed.",
         "",
         f"- robot: {robot_source}, weight {robot.total_mass * robot.g:.2f} N",
-        f"- gait: v = {gait.v} m/s, swing law `{gait.swing_z}`, clearance H = {gait.clearance} m",
+        f"- gait: v = {gait.v} m/s, swing x-law `{gait.swing_x}`, swing z-law `{swing_z_label(gait.swing_z)}`, "
+        f"clearance H = {gait.clearance} m",
         "",
         "## The paper's statements",
         "",
@@ -216,6 +219,8 @@ def report_markdown(robot: Robot, gait: Gait, robot_source: str, found: list, ta
         "Exact, not on a grid: N = N0 + v^2 N2 at every instant of the gait, and the limit is the infimum of "
         "sqrt(N0 / -N2) over all support feet and instants.",
         "",
+        f"With the `{gait.swing_x}` swing x-law.",
+        "",
         "| H [cm] | quartic v_max [m/s] | limited by | septic v_max [m/s] | limited by |",
         "|---|---|---|---|---|",
     ]
@@ -226,6 +231,8 @@ def report_markdown(robot: Robot, gait: Gait, robot_source: str, found: list, ta
     if clearance_0128 is not None:
         lines.append(f"The septic law gives {PAPER_LIMIT_SPEED} m/s at H = {100 * clearance_0128:.2f} cm.")
     lines += ["", "![limit speed against clearance](limit_speed_vs_clearance.png)", ""]
+    if law_rows:
+        lines += swing_law_markdown(law_rows)
     if criteria_rows:
         lines += criteria_markdown(criteria_rows)
     if startup is not None:
@@ -243,10 +250,51 @@ def report_markdown(robot: Robot, gait: Gait, robot_source: str, found: list, ta
     return "\n".join(lines)
 
 
+def swing_law_table(robot: Robot, gait: Gait) -> list[dict]:
+    """Per pair of named swing laws at the gait's clearance: the limit speed and the
+    leg-plane angle B1 reaches at the rear of its stroke and during its swing."""
+    from .gait import SWING_PHASE, schedule
+    from .kinematics import slider_states_at
+
+    rows = []
+    for swing_x in SWING_X_LAWS:
+        for swing_z in SWING_Z_LAWS:
+            case = dataclasses.replace(gait, swing_x=swing_x, swing_z=swing_z)
+            plan = schedule(robot, case)
+            since = np.linspace(0.0, plan.T, 4001)
+            states, _ = slider_states_at(plan, np.full(since.size, SWING_PHASE[0]), since)
+            x_D = states[:, 0, 0]  # B1, over its swing
+            phi = np.degrees(np.arctan2(robot.y_D[0] - robot.y_A[0], x_D - robot.x_A[0])) % 360.0
+            rows.append({
+                "swing_x": swing_x, "swing_z": swing_z, "limit": limit_speed(robot, case),
+                "phi_rear": float(phi[0]), "phi_swing": float(phi.min()),
+            })  # fmt: skip
+    return rows
+
+
+def swing_law_markdown(rows: list[dict]) -> list[str]:
+    lines = [
+        "## Swing laws side by side",
+        "",
+        f"The limit speed at H = {100 * rows[0]['limit'].clearance:g} cm under each pair of named swing laws, and "
+        "the leg-plane angle phi of B1 (mechanical range 335-360 deg) at the rear end of its stroke and at its "
+        "lowest during the swing. `paper` is eq 14 for x_D, as printed; `quintic` is the minimum-jerk polynomial "
+        "through the same six conditions.",
+        "",
+        "| swing x-law | swing z-law | v_max [m/s] | limited by | phi of B1 at the stroke's rear end [deg] | "
+        "lowest phi of B1 in its swing [deg] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for row in rows:
+        lines.append(f"| {row['swing_x']} | {row['swing_z']} | {row['limit'].v:.4f} | {_instant(row['limit'])} | "
+                     f"{row['phi_rear']:.2f} | {row['phi_swing']:.2f} |")  # fmt: skip
+    return lines + [""]
+
+
 def _instant(result) -> str:
     if result.v == 0.0:
         return result.reason
     return f"{result.reason}, t = {result.t:.3f} s ({100 * result.fraction:.1f} % of the period)"
 
 
-__all__ = ["Statement", "statements", "report_markdown", "limit_speed_table", "clearance_for_speed"]
+__all__ = ["Statement", "statements", "report_markdown", "limit_speed_table", "clearance_for_speed", "swing_law_table"]

@@ -1,4 +1,8 @@
-"""Robots from TOML files, and NAME=VALUE overrides."""
+"""Robots (and optionally their gait) from TOML files, and NAME=VALUE overrides.
+
+A file holds robot fields at the top level and, optionally, a ``[gait]`` table
+with any of v, clearance, swing_z, swing_x and a.
+"""
 
 from __future__ import annotations
 
@@ -7,9 +11,11 @@ import tomllib
 from importlib import resources
 from pathlib import Path
 
+from .gait import Gait
 from .robot import Robot
 
 FIELDS = tuple(f.name for f in dataclasses.fields(Robot))
+GAIT_FIELDS = tuple(f.name for f in dataclasses.fields(Gait))
 
 
 def paper_robot_text() -> str:
@@ -18,26 +24,46 @@ def paper_robot_text() -> str:
 
 def robot_from_toml(text: str, source: str = "robot file") -> Robot:
     """A Robot from TOML text: every field optional (paper defaults), none unknown."""
+    return setup_from_toml(text, source)[0]
+
+
+def setup_from_toml(text: str, source: str = "robot file") -> tuple[Robot, dict]:
+    """(Robot, gait fields of the optional [gait] table) from TOML text."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{source} is not valid TOML: {exc}") from None
+    gait = data.pop("gait", {})
+    if not isinstance(gait, dict):
+        raise ValueError(f"{source}: 'gait' must be a table ([gait]) of {', '.join(GAIT_FIELDS)}")
     unknown = sorted(set(data) - set(FIELDS))
     if unknown:
         raise ValueError(f"{source}: unknown robot field(s) {', '.join(unknown)}; known: {', '.join(FIELDS)}")
-    return Robot(**data)
+    unknown = sorted(set(gait) - set(GAIT_FIELDS))
+    if unknown:
+        raise ValueError(f"{source}: unknown gait field(s) {', '.join(unknown)} in [gait]; known: {', '.join(GAIT_FIELDS)}")
+    try:
+        Gait(**gait)  # validated here, so that the error names the file
+    except ValueError as exc:
+        raise ValueError(f"{source} [gait]: {exc}") from None
+    return Robot(**data), gait
 
 
 def load_robot(path: str | Path | None) -> Robot:
     """The robot in ``path``, or the shipped paper robot when None."""
+    return load_setup(path)[0]
+
+
+def load_setup(path: str | Path | None) -> tuple[Robot, dict]:
+    """(robot, gait fields) in ``path``, or the shipped paper robot and no gait fields when None."""
     if path is None:
-        return robot_from_toml(paper_robot_text(), "robots/paper.toml")
+        return setup_from_toml(paper_robot_text(), "robots/paper.toml")
     path = Path(path)
     try:
         text = path.read_text()
     except OSError as exc:
         raise ValueError(f"cannot read robot file {path}: {exc.strerror}") from None
-    return robot_from_toml(text, f"robot file {path}")
+    return setup_from_toml(text, f"robot file {path}")
 
 
 def parse_assignment(assignment: str) -> tuple[str, object]:

@@ -22,7 +22,7 @@ import numpy as np
 from quadsym.generated import leg_dynamics as dyn
 
 from ._jit import kernel, outlined_kernel, parallel_kernel
-from .gait import DOUBLE_SUPPORT_FIRST, phase_of, slider_state_of
+from .gait import DOUBLE_SUPPORT_FIRST, phase_of, slider_state
 
 # Status codes per time point.
 OK = 0
@@ -440,16 +440,12 @@ def _resolve_range(
     points = np.empty((4, 6, BLOCK))
     terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
     work = np.empty((6, 4))
-    periodic, phase_start, phase_T, phase_speed, coefficients, lambdas, l, z0, septic, rear_end, a, ratio = laws
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
         for j in range(BLOCK):
             i = block_start + min(j, size - 1)  # pad the last block with its last point
             for leg in range(4):
-                support[leg, i] = slider_state_of(
-                    leg, phase[i], since[i], periodic, phase_start, phase_T, phase_speed, coefficients, lambdas, l,
-                    z0, septic, rear_end, a, ratio, points[leg, :, j],
-                )  # fmt: skip
+                support[leg, i] = slider_state(leg, phase[i], since[i], laws, points[leg, :, j])
         for leg in range(4):
             c = leg_geometry[leg]
             dyn.leg_dynamics_block(points[leg], c[0], c[1], c[2], c[3], c[4], leg_weights[leg], terms[leg])

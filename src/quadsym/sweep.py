@@ -14,10 +14,13 @@ from .gait import Gait, schedule
 from .limit import limit_speed
 from .robot import PER_LEG_FIELDS, Robot
 from .solver import CRITERIA
+from .swing import swing_z_label
 from .validation import check_reachable
 
 ROBOT_FIELDS = tuple(f.name for f in dataclasses.fields(Robot) if f.name not in PER_LEG_FIELDS)
-GAIT_FIELDS = ("v", "clearance")
+# Gait fields a sweep can grid over; the swing laws by name (categorical axes).
+LAW_FIELDS = ("swing_x", "swing_z")
+GAIT_FIELDS = ("v", "clearance", *LAW_FIELDS)
 SCALARS = (
     "v_max", "limit_leg", "limit_t", "peak_F_D", "peak_F_A", "peak_friction_ratio", "friction_ratio_unbounded",
     "min_N", "min_stability_margin",
@@ -62,7 +65,7 @@ class SweepResult:
         """One dict per case, grid fields first: for CSV output."""
         names = list(self.axes)
         for index in np.ndindex(*self.shape):
-            row = {name: float(self.axes[name][i]) for name, i in zip(names, index)}
+            row = {name: _axis_value(name, self.axes[name][i]) for name, i in zip(names, index)}
             for scalar in SCALARS:
                 value = getattr(self, scalar)[index]
                 row[scalar] = value.item() if hasattr(value, "item") else value
@@ -71,8 +74,17 @@ class SweepResult:
             yield row
 
 
+def _axis_value(name: str, value):
+    if name in LAW_FIELDS:
+        return value if isinstance(value, str) else swing_z_label(value)
+    return float(value)
+
+
 def parse_axis(name: str, values) -> np.ndarray:
-    """Validate one grid axis: a known scalar field with at least one finite value."""
+    """Validate one grid axis: a known scalar field with at least one finite value,
+    or a swing-law field with at least one valid law."""
+    if name in LAW_FIELDS:
+        return _law_axis(name, values)
     if name in PER_LEG_FIELDS:
         raise ValueError(f"per-leg field {name} cannot be swept; sweep a scalar field or set it with --set")
     if name not in ROBOT_FIELDS and name not in GAIT_FIELDS:
@@ -86,6 +98,18 @@ def parse_axis(name: str, values) -> np.ndarray:
         raise ValueError(f"sweep axis {name} has zero points; give at least one value")
     if not np.all(np.isfinite(axis)):
         raise ValueError(f"sweep values for {name} must be finite")
+    return axis
+
+
+def _law_axis(name: str, values) -> np.ndarray:
+    if isinstance(values, str) or not hasattr(values, "__iter__"):
+        raise ValueError(f"sweep values for {name} must be a sequence of swing laws, got {values!r}"[:160])
+    laws = list(values)
+    if not laws:
+        raise ValueError(f"sweep axis {name} has zero points; give at least one value")
+    axis = np.empty(len(laws), dtype=object)
+    for i, law in enumerate(laws):
+        axis[i] = getattr(Gait(**{name: law}), name)  # validated; coefficient lists become tuples
     return axis
 
 
@@ -123,7 +147,8 @@ def sweep(robot: Robot, gait: Gait, grid: dict, progress: bool = False, criterio
           stiffness: tuple = (1.0, 1.0), lateral: bool = False) -> SweepResult:
     """Scalar results over the Cartesian product of ``grid`` (field name -> values).
 
-    Fields may be any scalar Robot field or the gait's v and clearance; ``criterion``
+    Fields may be any scalar Robot field, the gait's v and clearance, or its
+    swing laws swing_x and swing_z (by name, or z-law coefficients); ``criterion``
     ``stiffness`` and ``lateral`` as in ``solve`` (the limit speed assumes no
     lateral friction).
     """
@@ -149,11 +174,11 @@ def sweep(robot: Robot, gait: Gait, grid: dict, progress: bool = False, criterio
     limits = {}  # the limit speed does not depend on v
     bar = Progress(int(np.prod(shape)), enabled=progress)
     for done, index in enumerate(np.ndindex(*shape), start=1):
-        values = {name: float(axis[i]) for (name, axis), i in zip(axes.items(), index)}
+        values = {name: axis[i] if name in LAW_FIELDS else float(axis[i]) for (name, axis), i in zip(axes.items(), index)}
         try:
             case_robot = robot.replace(**{k: v for k, v in values.items() if k in ROBOT_FIELDS})
             case_gait = dataclasses.replace(gait, **{k: v for k, v in values.items() if k in GAIT_FIELDS})
-            key = (case_robot, case_gait.clearance, case_gait.swing_z)
+            key = (case_robot, case_gait.clearance, case_gait.swing_z, case_gait.swing_x)
             if key not in limits:
                 limits[key] = limit_speed(case_robot, case_gait)
             scalars = case_scalars(case_robot, case_gait, checked=True, criterion=criterion,

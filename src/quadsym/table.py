@@ -43,7 +43,7 @@ def main() -> None:
     gait = Gait(v=0.12, clearance=0.05, swing_z="quartic")
     result = solve(robot, gait, np.arange(0.0, 9.0))
     print("quadsym: the paper's robot at v_C = 0.12 m/s, h = 0.15 m")
-    print(f"swing law {gait.swing_z}, clearance {gait.clearance} m; '-' marks a swing leg")
+    print(f"{gait.laws_label}, clearance {gait.clearance} m; '-' marks a swing leg")
     print(f"phase duration T = t1 - t0 = {result.T:.4f} s, period tau = 4T = {result.tau:.4f} s")
     print(f"robot weight {robot.total_mass * robot.g:.2f} N (mass {robot.total_mass:.2f} kg)\n")
     print(format_table(result))

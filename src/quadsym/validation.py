@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import outlined_kernel
-from .gait import Schedule, slider_state_of
+from .gait import Schedule, slider_state
 from .kinematics import slider_states, slider_states_at
 from .robot import LEGS, Robot
 
@@ -38,13 +38,12 @@ def check_reachable(robot: Robot, plan: Schedule, times: np.ndarray | None = Non
     zero.  The solver repeats the test exactly at every requested time.
     """
     if times is None:
-        phases = 4 if plan.periodic else plan.phase_T.size
+        phases = plan.phase_T.size
         per_phase = SAMPLES_PER_PHASE if phases <= 64 else 64
         fraction = np.linspace(0.0, 1.0, per_phase + 1)
         k = np.repeat(np.arange(phases), fraction.size)
-        row = 0 if plan.periodic else k
-        since = np.tile(fraction, phases) * plan.phase_T[row]
-        gait_times = plan.phase_start[0 if plan.periodic else k] + since + (k * plan.T if plan.periodic else 0.0)
+        since = np.tile(fraction, phases) * plan.phase_T[k]
+        gait_times = plan.phase_start[k] + since
         geometry = np.array([[robot.x_A[i], robot.y_A[i], robot.y_D[i]] for i in range(4)])
         if _sampled_within_reach(k, since, plan.laws, geometry, robot.z_D, robot.L1):
             return  # the common case, without building the states
@@ -83,7 +82,6 @@ def _sampled_within_reach(k, since, laws, geometry, z_D, L1) -> bool:
 
     A leg with y_D = y_A must also keep x_D - x_A of one sign: rho passes zero otherwise.
     """
-    periodic, phase_start, phase_T, phase_speed, coefficients, lambdas, l, z0, septic, rear_end, a, ratio = laws
     state = np.empty(6)
     reach_squared = 4.0 * L1 * L1
     for leg in range(4):
@@ -91,8 +89,7 @@ def _sampled_within_reach(k, since, laws, geometry, z_D, L1) -> bool:
         lowest = np.inf
         highest = -np.inf
         for i in range(k.shape[0]):
-            slider_state_of(leg, k[i], since[i], periodic, phase_start, phase_T, phase_speed, coefficients, lambdas,
-                            l, z0, septic, rear_end, a, ratio, state)  # fmt: skip
+            slider_state(leg, k[i], since[i], laws, state)
             dx = state[0] - geometry[leg, 0]
             lowest = min(lowest, dx)
             highest = max(highest, dx)
