@@ -34,21 +34,7 @@ def write(directory: Path) -> list[str]:
     stale = [p for p in sorted(directory.glob("*.py")) if p.name not in texts]
     for path in stale:
         path.unlink()
-    if (changed or stale) and directory.resolve() == GENERATED:
-        clear_numba_cache()
     return changed + [p.name for p in stale]
-
-
-def clear_numba_cache() -> None:
-    """Drop numba's on-disk cache of the runtime.
-
-    numba keys a cached function on its own file only: a runtime loop that
-    inlined an old kernel would survive regeneration without this.
-    """
-    for folder in (GENERATED / "__pycache__", ROOT / "src" / "quadsym" / "__pycache__"):
-        for pattern in ("*.nbi", "*.nbc"):
-            for path in folder.glob(pattern):
-                path.unlink()
 
 
 def check(directory: Path) -> str:

@@ -107,7 +107,7 @@ def test_braking_past_the_stop_is_an_error(robot):
     plan = schedule(robot, gait)
     assert plan.phase_T.size == 2
     quadsym.solve(robot, gait, np.linspace(0, plan.phase_start[2] - 1e-3, 50))
-    with pytest.raises(ValueError, match=r"the body stops at t = 10 s .* time grid must end before 8 s"):
+    with pytest.raises(ValueError, match=r"the body stops at t = 10 s .* time grid must end by 8 s"):
         quadsym.solve(robot, gait, np.linspace(0, 9.0, 50))
 
 
@@ -117,7 +117,7 @@ def test_braking_past_the_stop_is_an_error(robot):
         (dict(v=0.0), "Gait.v must be > 0"),
         (dict(v=0.0, a=-0.1), "Gait.a must be > 0 to start from rest"),
         (dict(v=-0.1, a=0.1), "Gait.v must be >= 0"),
-        (dict(a=math.nan), "Gait.a must be a finite number"),
+        (dict(a=math.nan), "Gait.a must be finite"),
     ],
 )
 def test_bad_accelerating_gaits(kwargs, message):

@@ -1,5 +1,7 @@
 """Optimality criteria for the friction split, each against brute-force minimisation."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -128,8 +130,14 @@ def test_stability_margin_against_independent_geometry(robot):
     "kwargs, message",
     [
         (dict(criterion="least-effort"), "criterion must be one of motor-power"),
-        (dict(criterion="foot-force", stiffness=(1.0, 0.0)), "stiffness tangential weight must be finite and > 0"),
-        (dict(criterion="foot-force", stiffness=(1.0,)), "stiffness must be two numbers"),
+        (dict(criterion="foot-force", stiffness=(1.0, 0.0)), "stiffness tangential weight must be > 0"),
+        (dict(criterion="foot-force", stiffness=(1.0,)), r"stiffness \(normal, tangential\) must hold 2 numbers"),
+        (dict(criterion="foot-force", stiffness="12"), r"stiffness \(normal, tangential\) must be a sequence"),
+        (dict(criterion="foot-force", stiffness=(1.0, math.inf)), "must be finite"),
+        (dict(criterion=["motor-power"]), "criterion must be one of"),
+        (dict(criterion={}), "criterion must be one of"),
+        (dict(lateral="off"), "lateral must be True or False, got 'off'"),
+        (dict(lateral=2), "lateral must be True or False, got 2"),
     ],
 )
 def test_bad_criteria(robot, kwargs, message):

@@ -65,9 +65,9 @@ def test_slider_rates_match_finite_differences(robot, gait):
     [
         (dict(v=0.0), "Gait.v must be > 0"),
         (dict(v=-0.1), "Gait.v must be > 0"),
-        (dict(v=float("nan")), "Gait.v must be a finite number"),
+        (dict(v=float("nan")), "Gait.v must be finite"),
         (dict(clearance=-0.01), "Gait.clearance must be >= 0"),
-        (dict(clearance=float("inf")), "Gait.clearance must be a finite number"),
+        (dict(clearance=float("inf")), "Gait.clearance must be finite"),
         (dict(swing_z="cubic"), "Gait.swing_z must be one of quartic, septic or polynomial coefficients"),
         (dict(swing_x="cubic"), "Gait.swing_x must be one of paper, quintic"),
     ],

@@ -57,7 +57,15 @@ def test_paper_robot_speed_and_geometry_variants(robot):
         ([0.0, math.inf], "t must be finite"),
         ([], "at least one time point"),
         (np.zeros((2, 2)), "t must be 1-D"),
-        ("soon", "t must be a 1-D array"),
+        ("soon", "t must hold real numbers"),
+        (np.array([1 + 2j]), "t must hold real numbers"),
+        (np.array([True, False]), "t must hold real numbers"),
+        (np.array(["2026-01-01"], dtype="datetime64[D]"), "t must hold real numbers"),
+        ([0.0, None], "t must hold real numbers"),
+        ([10**400], "t must hold real numbers"),
+        (np.ma.masked_array([0.0, 1.0], mask=[0, 1]), "not a masked array"),
+        ([0.0, 1e7], "more than 1e\\+06 gait periods"),
+        ([-1e7], "more than 1e\\+06 gait periods"),
     ],
 )
 def test_bad_times(robot, t, message):

@@ -2,18 +2,96 @@
 
 from __future__ import annotations
 
+import hashlib
+import os
+import sys
+import tempfile
+from pathlib import Path
+
 import llvmlite.binding
 import numba
+from numba.misc.appdirs import AppDirs
+
+try:  # numba >= 0.60 names them without the underscore
+    from numba.core.caching import CacheImpl, _CacheLocator, _SourceFileBackedLocatorMixin
+except ImportError:  # pragma: no cover
+    from numba.core.caching import _CacheImpl as CacheImpl, _CacheLocator, _SourceFileBackedLocatorMixin
+
+from quadsym import generated
 
 # The block kernels store to ~17 output rows per point; LLVM's loop vectorizer
 # gives up beyond a small number of runtime alias checks unless allowed more.
 # The checks keep the vector code correct; this only lets LLVM use it.
 llvmlite.binding.set_option("quadsym", "-vectorize-memory-check-threshold=100000")
 
+
+def _cache_root() -> Path:
+    """quadsym's own folder in numba's cache: $NUMBA_CACHE_DIR, else the user's cache folder."""
+    base = os.environ.get("NUMBA_CACHE_DIR") or AppDirs(appname="numba", appauthor=False).user_cache_dir
+    return Path(base) / "quadsym"
+
+
+def _source_stamp() -> str:
+    """A hash of every module of the package and of numba's version.
+
+    numba keys a cached function on its own file only, so a kernel that inlines
+    a changed callee from another file would be loaded stale; keying every
+    kernel on all of quadsym's sources cannot be.
+    """
+    digest = hashlib.sha256(numba.__version__.encode())
+    for folder in (Path(__file__).parent, Path(generated.__file__).parent):
+        for path in sorted(folder.glob("*.py")):
+            digest.update(path.name.encode() + path.read_bytes())
+    return digest.hexdigest()
+
+
+class QuadsymCacheLocator(_SourceFileBackedLocatorMixin, _CacheLocator):
+    """Caches quadsym's kernels under _cache_root(), never inside the installed package."""
+
+    stamp = None
+
+    def __init__(self, py_func, py_file):
+        self._py_file = py_file
+        self._lineno = py_func.__code__.co_firstlineno
+        self._cache_path = str(_cache_root() / self.get_suitable_cache_subpath(py_file))
+
+    def get_cache_path(self):
+        return self._cache_path
+
+    def get_source_stamp(self):
+        if QuadsymCacheLocator.stamp is None:
+            QuadsymCacheLocator.stamp = _source_stamp()
+        return QuadsymCacheLocator.stamp
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        package = (Path(__file__).parent, Path(generated.__file__).parent)
+        if Path(py_file).resolve().parent not in [p.resolve() for p in package]:
+            return None
+        return super().from_function(py_func, py_file)
+
+
+def _cache_available() -> bool:
+    """Register the locator if its folder is writable; else say once that nothing is cached."""
+    root = _cache_root()
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryFile(dir=root).close()
+    except OSError as exc:
+        print(f"quadsym: note: compiled kernels are not cached on disk ({root} is not writable: "
+              f"{exc.strerror or exc}); set NUMBA_CACHE_DIR to a writable folder", file=sys.stderr)  # fmt: skip
+        return False
+    if QuadsymCacheLocator not in CacheImpl._locator_classes:
+        CacheImpl._locator_classes.insert(0, QuadsymCacheLocator)
+    return True
+
+
 # error_model="numpy": division by zero gives inf/nan instead of raising, so the
 # kernels carry no per-division checks.  Inputs are validated before any kernel
-# runs and results are checked for finiteness afterwards.
-_OPTIONS = dict(cache=True, nogil=True, error_model="numpy", fastmath={'contract', 'arcp', 'nsz', 'reassoc'})
+# runs and results are checked for finiteness afterwards, outside the kernels:
+# the fastmath flags may fold a finiteness test inside them away.
+_OPTIONS = dict(cache=_cache_available(), nogil=True, error_model="numpy",
+                fastmath={"contract", "arcp", "nsz", "reassoc"})  # fmt: skip
 
 
 def kernel(function):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from dataclasses import dataclass
 
@@ -12,8 +13,21 @@ from quadsym.generated import leg_weights as lw
 
 from . import solver
 from .gait import Gait, schedule
-from .robot import LEGS, Robot
-from .validation import as_time_grid, check_reachable
+from .inputs import choice, flag, real_sequence
+from .robot import LEGS, PER_LEG_FIELDS, Robot
+from .validation import as_time_grid, check_reachable, check_time_range
+
+
+def quiet_numpy(function):
+    """Run ``function`` with numpy's floating-point warnings off: non-finite
+    results are detected explicitly and raised as ValueError."""
+
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        with np.errstate(all="ignore"):
+            return function(*args, **kwargs)
+
+    return wrapper
 
 
 # Small grids use fewer parallel chunks: each chunk costs a thread hand-off.
@@ -56,8 +70,9 @@ class Result:
 
     @property
     def tau(self) -> float:
-        """Gait period 4 T [s] at constant speed; the first four phases of an accelerating gait."""
-        return 4.0 * self.T if self.gait.periodic else float(self.phase_start[4])
+        """Gait period 4 T [s] at constant speed; the first four phases of an accelerating
+        gait (fewer when a braking body cannot complete four)."""
+        return float(self.phase_start[min(4, self.phase_start.size - 1)])
 
 
 def leg_constants(robot: Robot, a_C: float = 0.0) -> np.ndarray:
@@ -92,6 +107,7 @@ def leg_geometry(robot: Robot) -> np.ndarray:
     return geometry
 
 
+@quiet_numpy
 def solve(robot: Robot, gait: Gait, t, criterion: str = "motor-power", stiffness: tuple = (1.0, 1.0),
           lateral: bool = False) -> Result:
     """Ground forces, friction and motor thrusts of the crawl gait at the times t.
@@ -106,17 +122,13 @@ def solve(robot: Robot, gait: Gait, t, criterion: str = "motor-power", stiffness
     (and >= 0 for an accelerating gait, which starts at t = 0).  A time on a
     phase boundary belongs to the phase that starts there.
     """
-    if not isinstance(robot, Robot):
-        raise ValueError(f"robot must be a quadsym.Robot, got {type(robot).__name__}")
-    if not isinstance(gait, Gait):
-        raise ValueError(f"gait must be a quadsym.Gait, got {type(gait).__name__}")
-    if criterion not in solver.CRITERIA:
-        raise ValueError(f"criterion must be one of {', '.join(solver.CRITERIA)}, got {criterion!r}")
-    tangential = _stiffness(stiffness)
+    check_robot_and_gait(robot, gait)
+    tangential, lateral = solver_options(criterion, stiffness, lateral)
     times = as_time_grid(t)
     if not gait.periodic and times.min() < 0.0:
         raise ValueError(f"t must be >= 0 for an accelerating gait (it starts at t = 0), got {times.min():g} s")
     plan = schedule(robot, gait, horizon=float(times.max()))
+    check_time_range(times, plan)
     check_reachable(robot, plan)
 
     n = times.shape[0]
@@ -128,7 +140,7 @@ def solve(robot: Robot, gait: Gait, t, criterion: str = "motor-power", stiffness
     outputs, support, status = resolve(robot, plan, phase, since, criterion=criterion, tangential_stiffness=tangential,
                                        margin=margin, lateral=lateral, friction_y=friction_y, mu=mu,
                                        min_normal=min_normal)  # fmt: skip
-    _raise_on_status(status, times, support, robot, plan)
+    raise_on_status(status, times, support, robot, plan, gait)
     normal, friction, thrust_x, thrust_z = outputs
     return Result(
         t=times, N=normal, F=friction, F_D=thrust_x, F_A=thrust_z, support=support,
@@ -138,16 +150,24 @@ def solve(robot: Robot, gait: Gait, t, criterion: str = "motor-power", stiffness
     )  # fmt: skip
 
 
-def _stiffness(stiffness) -> float:
-    """Tangential over normal foot stiffness weight: only the ratio matters with N fixed."""
-    try:
-        normal, tangential = (float(w) for w in stiffness)
-    except (TypeError, ValueError):
-        raise ValueError(f"stiffness must be two numbers (normal, tangential), got {stiffness!r}") from None
+def check_robot_and_gait(robot, gait) -> None:
+    if not isinstance(robot, Robot):
+        raise ValueError(f"robot must be a quadsym.Robot, got {type(robot).__name__}")
+    if not isinstance(gait, Gait):
+        raise ValueError(f"gait must be a quadsym.Gait, got {type(gait).__name__}")
+
+
+def solver_options(criterion, stiffness, lateral) -> tuple[float, bool]:
+    """Check the friction-split options; (tangential over normal stiffness weight, lateral).
+
+    Only the ratio of the foot stiffness weights matters, the normal forces being fixed.
+    """
+    choice("criterion", criterion, tuple(solver.CRITERIA))
+    normal, tangential = real_sequence("stiffness (normal, tangential)", stiffness, 2)
     for name, value in (("normal", normal), ("tangential", tangential)):
-        if not (np.isfinite(value) and value > 0):
-            raise ValueError(f"stiffness {name} weight must be finite and > 0, got {value!r}")
-    return tangential / normal
+        if not value > 0:
+            raise ValueError(f"stiffness {name} weight must be > 0, got {value!r}")
+    return tangential / normal, flag("lateral", lateral)
 
 
 def resolve(robot: Robot, plan, phase: np.ndarray, since: np.ndarray, geometry=None, weights=None,
@@ -178,10 +198,51 @@ def resolve(robot: Robot, plan, phase: np.ndarray, since: np.ndarray, geometry=N
         margin, mu, min_normal, support, status,
     )  # fmt: skip
     solver.resolve_grid(*arguments, max(1, min(8 * numba.get_num_threads(), n // POINTS_PER_CHUNK)))
+    # Outside the kernels: their fastmath flags may fold a finiteness test away.
+    # A sum is finite only if every term is (or it overflowed, which is out of range too).
+    checked = (normal, friction, thrust_x, thrust_z, friction_y, margin, min_normal)
+    if not all(np.isfinite(np.sum(values)) for values in checked):
+        bad = np.zeros(n, dtype=bool)
+        for values in checked:
+            bad |= ~np.isfinite(values.reshape(-1, n)).all(axis=0)
+        status[bad & (status == solver.OK)] = solver.NOT_FINITE
     return outputs, support, status
 
 
-def _raise_on_status(status, times, support, robot, plan):
+# Beyond these factors from the paper's robot (or these speeds) a number is out of
+# any walking machine's range: named as the likely cause of non-finite forces.
+EXTREME_RATIO = 1e6
+EXTREME_SPEED = (1e-6, 1e3)  # [m/s]
+
+
+def likely_causes(robot: Robot, gait: Gait | None) -> list[str]:
+    """Parameters far outside the range of a walking machine, in words."""
+    paper = Robot.paper()
+    causes = []
+    for name in (f.name for f in dataclasses.fields(Robot)):
+        values, references = getattr(robot, name), getattr(paper, name)
+        pairs = zip(values, references) if name in PER_LEG_FIELDS else [(values, references)]
+        for value, reference in pairs:
+            ratio = abs(value / reference) if reference else 0.0
+            if ratio > EXTREME_RATIO or 0.0 < ratio < 1.0 / EXTREME_RATIO:
+                causes.append(f"Robot.{name} = {value:g} (the paper's robot: {reference:g})")
+                break
+    if gait is not None:
+        for name in ("v", "a"):
+            value = abs(getattr(gait, name))
+            if value > EXTREME_SPEED[1] or 0.0 < value < EXTREME_SPEED[0]:
+                causes.append(f"Gait.{name} = {getattr(gait, name):g}")
+        if gait.clearance > EXTREME_SPEED[1]:
+            causes.append(f"Gait.clearance = {gait.clearance:g} m")
+    return causes
+
+
+def cause_text(causes: list[str]) -> str:
+    return "likely cause: " + "; ".join(causes[:4]) if causes else "a parameter is out of range"
+
+
+def raise_on_status(status, times, support, robot, plan, gait=None):
+    """Raise ValueError for the first time point the solver could not resolve."""
     bad = np.flatnonzero(status != solver.OK)
     if bad.size == 0:
         return
@@ -190,7 +251,11 @@ def _raise_on_status(status, times, support, robot, plan):
         check_reachable(robot, plan, times[i : i + 1])  # raises with the leg and the numbers
     legs = ", ".join(LEGS[j] for j in range(4) if support[j, i])
     if status[i] == solver.NOT_FINITE:
-        raise ValueError(f"the forces are not finite at t = {times[i]:.6g} s; check the robot parameters")
+        causes = likely_causes(robot, gait)
+        raise ValueError(
+            f"the forces are not finite at t = {times[i]:.6g} s (the first of {bad.size} such points): "
+            + cause_text(causes)
+        )
     if status[i] == solver.DEGENERATE_SUPPORT:
         raise ValueError(
             f"support feet {legs} are collinear at t = {times[i]:.6g} s: the normal forces are not determined"

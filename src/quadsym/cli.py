@@ -19,6 +19,7 @@ import numpy as np
 
 from . import __version__
 from .gait import Gait, schedule
+from .inputs import short
 from .robot import LEGS, Robot
 from .robotfile import apply_assignments, load_setup
 from .solver import CRITERIA
@@ -79,18 +80,48 @@ class Outputs:
         self.files[name] = content.encode() if isinstance(content, str) else content
 
     def commit(self, directory: Path) -> list[Path]:
-        directory.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=".quadsym-", dir=directory))
+        """Write every file, or none: stage them all, then move them into place,
+        putting back what was there should a move fail."""
+        try:
+            directory.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ValueError(f"cannot create the output directory {directory}: {exc.strerror or exc}") from None
+        for name in self.files:
+            if (directory / name).is_dir():
+                raise ValueError(f"cannot write {directory / name}: a directory of that name is in the way")
+        try:
+            staging = Path(tempfile.mkdtemp(prefix=".quadsym-", dir=directory))
+        except OSError as exc:
+            raise ValueError(f"cannot write to the output directory {directory}: {exc.strerror or exc}") from None
+        placed = []  # (target, backup or None)
         try:
             for name, content in self.files.items():
                 (staging / name).write_bytes(content)
-            written = []
             for name in self.files:
-                os.replace(staging / name, directory / name)
-                written.append(directory / name)
-            return written
+                target, backup = directory / name, staging / f"{name}.previous"
+                had = target.exists()
+                if had:
+                    os.replace(target, backup)
+                placed.append((target, backup if had else None))
+                os.replace(staging / name, target)
+            return [target for target, _ in placed]
+        except OSError as exc:
+            for target, backup in reversed(placed):
+                target.unlink(missing_ok=True)
+                if backup is not None and backup.exists():
+                    os.replace(backup, target)
+            raise ValueError(f"cannot write to the output directory {directory}: {exc.strerror or exc}") from None
         finally:
             shutil.rmtree(staging, ignore_errors=True)
+
+
+class CommandLineError(ValueError):
+    """A malformed command line: reported in one line, like every other error."""
+
+
+class Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise CommandLineError(f"{message} (see '{self.prog} --help')")
 
 
 def _common(parser: argparse.ArgumentParser) -> None:
@@ -121,7 +152,7 @@ def _common(parser: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="quadsym",
         description="Exact dynamics of the pantograph quadruped's crawl gait (three feet always down).",
         epilog="Run 'quadsym COMMAND --help' for a command's options and examples.",
@@ -149,21 +180,61 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+# An error message is cut to this many characters (a huge value must not flood the terminal).
+MESSAGE_LIMIT = 600
+
+
 def main(argv=None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    """Run one command; every error is one line 'quadsym: error: ...' on stderr, exit status 2
+    (130 for an interrupt), and no file is written unless everything succeeded."""
     try:
+        args = build_parser().parse_args(argv)
+        directory = _out_directory(args.out)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", category=RuntimeWarning)
             outputs, summary = COMMANDS[args.command](args)
-        written = outputs.commit(Path(args.out))
-    except ValueError as exc:
-        print(f"quadsym: error: {exc}", file=sys.stderr)
+        written = outputs.commit(directory)
+    except KeyboardInterrupt:
+        print("quadsym: error: interrupted; no file was written", file=sys.stderr)
+        return 130
+    except (ValueError, OSError) as exc:
+        message = " ".join(str(exc).split())
+        if len(message) > MESSAGE_LIMIT:
+            message = message[: MESSAGE_LIMIT - 3] + "..."
+        print(f"quadsym: error: {message}", file=sys.stderr)
         return 2
     for line in summary:
         print(line)
     print("wrote " + ", ".join(str(p) for p in written))
     return 0
+
+
+def _out_directory(text: str) -> Path:
+    if not text.strip():
+        raise ValueError("--out must name a directory, got an empty string")
+    directory = Path(text)
+    if directory.exists() and not directory.is_dir():
+        raise ValueError(f"--out {text} exists and is not a directory")
+    return directory
+
+
+def _json(payload) -> str:
+    """Strict JSON: NaN and infinities become null."""
+
+    def clean(value):
+        if isinstance(value, dict):
+            return {k: clean(v) for k, v in value.items()}
+        if isinstance(value, (list, tuple)):
+            return [clean(v) for v in value]
+        if isinstance(value, (float, np.floating)):
+            return float(value) if math.isfinite(value) else None
+        if isinstance(value, np.integer):
+            return int(value)
+        if isinstance(value, np.bool_):
+            return bool(value)
+        return value
+
+    return json.dumps(clean(payload), indent=2, allow_nan=False)
 
 
 def _swing_z_option(text: str):
@@ -175,7 +246,7 @@ def _swing_z_option(text: str):
         return tuple(float(c) for c in name.split(","))
     except ValueError:
         raise ValueError(
-            f"--swing-z expects {', '.join(SWING_Z_LAWS)} or polynomial coefficients c0,c1,..., got {text[:80]!r}"
+            f"--swing-z expects {', '.join(SWING_Z_LAWS)} or polynomial coefficients c0,c1,..., got {short(text)}"
         ) from None
 
 
@@ -209,6 +280,12 @@ def metadata_lines(robot: Robot, gait: Gait, **extra) -> list[str]:
     return lines
 
 
+def _stiffness_ratio(args) -> float:
+    from .api import solver_options
+
+    return solver_options(args.criterion, _stiffness_option(args), args.lateral)[0]
+
+
 def _stiffness_option(args) -> tuple[float, float]:
     parts = args.stiffness.split(",")
     try:
@@ -216,7 +293,7 @@ def _stiffness_option(args) -> tuple[float, float]:
     except ValueError:
         values = ()
     if len(values) != 2:
-        raise ValueError(f"--stiffness expects NORMAL,TANGENTIAL (two numbers), got {args.stiffness!r}")
+        raise ValueError(f"--stiffness expects NORMAL,TANGENTIAL (two numbers), got {short(args.stiffness)}")
     return values
 
 
@@ -249,12 +326,16 @@ def command_paper(args):
     robot, gait, source = _robot_and_gait(args)
     if not gait.periodic:
         raise ValueError("quadsym paper reproduces the constant-speed case; leave out --a")
-    curves = period_curves(robot, gait)
-    table = limit_speed_table(robot, gait)
-    clearance_0128 = clearance_for_speed(robot, gait, 0.128)
-    found = statements(robot, gait, curves, table, clearance_0128)
+    # The figures follow the criterion asked for; the normal forces, and so the
+    # limit speeds, depend on lateral friction only.
+    split = dict(criterion=args.criterion, tangential_stiffness=_stiffness_ratio(args), lateral=args.lateral)
+    lateral = args.lateral
+    curves = period_curves(robot, gait, **split)
+    table = limit_speed_table(robot, gait, lateral=lateral)
+    clearance_0128 = clearance_for_speed(robot, gait, 0.128, lateral=lateral)
+    found = statements(robot, gait, curves, table, clearance_0128, lateral=lateral)
     start = startup_gait(robot, gait)
-    start_curves = period_curves(robot, start, points_per_phase=401)
+    start_curves = period_curves(robot, start, points_per_phase=401, **split)
     outputs = Outputs()
     for name, content in plots.figure_files(plots.startup_figure(start_curves, 0.12, start.a), "startup").items():
         outputs.add(name, content)
@@ -272,9 +353,12 @@ def command_paper(args):
     for k in range(4):
         for j, t in enumerate(curves.t[k]):
             rows.append([_fmt(t), k] + [_fmt(curves.values[q][k][leg, j]) for q in QUANTITIES for leg in range(4)])
-    outputs.add("curves.csv", _csv(header, rows, metadata_lines(robot, gait, criterion="motor-power")))
-    report = report_markdown(robot, gait, source, found, table, clearance_0128, criteria_table(robot, gait),
-                             (start, start_curves), swing_law_table(robot, gait))  # fmt: skip
+    outputs.add("curves.csv", _csv(header, rows, metadata_lines(robot, gait, criterion=args.criterion,
+                                                                lateral=lateral)))  # fmt: skip
+    options = "" if (args.criterion, lateral) == ("motor-power", False) else (
+        f"criterion {args.criterion}" + (", lateral friction" if lateral else ""))
+    report = report_markdown(robot, gait, source, found, table, clearance_0128, criteria_table(robot, gait, lateral=lateral),
+                             (start, start_curves), swing_law_table(robot, gait, lateral), options)  # fmt: skip
     outputs.add("report.md", report)
     summary = [f"{s.number}. {s.verdict:7} {s.paper}" for s in found]
     return outputs, summary
@@ -338,7 +422,7 @@ def command_solve(args):
         payload = {"units": "SI: s, N, m, degrees", "T": plan.T, "tau": plan.tau,
                    "metadata": [line[2:] for line in metadata_lines(robot, gait, criterion=args.criterion)],
                    "columns": {k: np.asarray(v).tolist() for k, v in columns.items()}}  # fmt: skip
-        outputs.add("solve.json", json.dumps(payload))
+        outputs.add("solve.json", _json(payload))
     summary = [f"solved {t.size} time points from {args.t0:g} s to {t1:g} s (T = {plan.T:.4g} s, tau = {plan.tau:.4g} s)"]
     return outputs, summary
 
@@ -352,11 +436,14 @@ def command_limit_speed(args):
     from .limit import limit_speed
 
     robot, gait, _ = _robot_and_gait(args)
-    limit = limit_speed(robot, gait)
+    stiffness = _stiffness_option(args)
+    limit = limit_speed(robot, gait, lateral=args.lateral)
     outputs = Outputs()
     record = {
-        "v_max": limit.v, "leg": limit.leg, "t": limit.t, "phase": limit.phase, "fraction_of_period": limit.fraction,
-        "swing_x": gait.swing_x, "swing_z": gait.swing_z, "clearance": limit.clearance, "reason": limit.reason,
+        "v_max": limit.v, "v_max_unbounded": math.isinf(limit.v), "leg": limit.leg, "t": limit.t,
+        "phase": limit.phase, "fraction_of_period": limit.fraction, "swing_x": gait.swing_x, "swing_z": gait.swing_z,
+        "clearance": limit.clearance, "lateral": args.lateral, "reason": limit.reason,
+        "metadata": [line[2:] for line in metadata_lines(robot, gait, lateral=args.lateral)],
     }  # fmt: skip
     summary = [f"limit speed v_max = {limit.v:.6g} m/s ({gait.laws_label}, clearance {gait.clearance} m)"]
     summary.append(f"limited by {limit.leg or '-'}: {limit.reason}")
@@ -365,17 +452,18 @@ def command_limit_speed(args):
         at_limit = dataclasses.replace(gait, v=limit.v)
         T = schedule(robot, at_limit).T
         t = np.linspace(0.0, 4 * T, 4001)
-        result = solve(robot, at_limit, t)
+        # the normal forces depend on lateral friction, not on the criterion
+        result = solve(robot, at_limit, t, criterion=args.criterion, stiffness=stiffness, lateral=args.lateral)
         margin = np.min(np.where(result.support, result.N, np.inf), axis=0)
         outputs.add("margin.csv", _csv(["t", "min_N"], [[_fmt(a), _fmt(b)] for a, b in zip(t, margin)],
-                                       metadata_lines(robot, at_limit)))  # fmt: skip
+                                       metadata_lines(robot, at_limit, lateral=args.lateral)))  # fmt: skip
         figure = plots.margin_figure(t, margin, T, limit.v, f"{limit.leg}, {limit.reason}")
         for name, content in plots.figure_files(figure, "margin").items():
             outputs.add(name, content)
         record["margin_min_N"] = float(margin.min())
     else:
         summary.append("no margin curve: the limit speed is " + ("zero" if limit.v == 0 else "unbounded"))
-    outputs.add("limit_speed.json", json.dumps(record, indent=2))
+    outputs.add("limit_speed.json", _json(record))
     return outputs, summary
 
 
@@ -391,7 +479,7 @@ def command_sweep(args):
     for spec in args.grid:
         name, sep, values = spec.partition("=")
         if not sep or not name.strip():
-            raise ValueError(f"--grid expects NAME=SPEC, got {spec!r}")
+            raise ValueError(f"--grid expects NAME=SPEC, got {short(spec)}")
         name = name.strip()
         if name in grid:
             raise ValueError(f"--grid {name} is given twice")

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .api import _raise_on_status, resolve
+from .api import raise_on_status, resolve
 from .gait import Gait, schedule
 from .robot import Robot
 from .validation import check_reachable
@@ -43,8 +43,10 @@ class PeriodCurves:
         return after - before
 
 
-def period_curves(robot: Robot, gait: Gait, points_per_phase: int = 1001) -> PeriodCurves:
-    """The first four phases (one period at constant speed; a start-up when accelerating)."""
+def period_curves(robot: Robot, gait: Gait, points_per_phase: int = 1001, criterion: str = "motor-power",
+                  tangential_stiffness: float = 1.0, lateral: bool = False) -> PeriodCurves:
+    """The first four phases (one period at constant speed; a start-up when accelerating),
+    with the friction split of ``criterion`` (and lateral friction when asked)."""
     plan = schedule(robot, gait)
     check_reachable(robot, plan)
     within = np.linspace(0.0, 1.0, points_per_phase)
@@ -52,9 +54,10 @@ def period_curves(robot: Robot, gait: Gait, points_per_phase: int = 1001) -> Per
     durations = plan.phase_T[phase]
     starts = plan.phase_start[phase]
     since = np.tile(within, 4) * durations
-    outputs, support, status = resolve(robot, plan, phase, since)
+    outputs, support, status = resolve(robot, plan, phase, since, criterion=criterion,
+                                       tangential_stiffness=tangential_stiffness, lateral=lateral)  # fmt: skip
     if np.any(status):
-        _raise_on_status(status, starts + since, support, robot, plan)
+        raise_on_status(status, starts + since, support, robot, plan, gait)
     split = lambda a: [a[..., k * within.size : (k + 1) * within.size] for k in range(4)]  # noqa: E731
     return PeriodCurves(
         T=plan.T,

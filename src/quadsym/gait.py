@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import functools
 import math
-import numbers
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
 from ._jit import kernel
+from .inputs import choice, real
 from .robot import Robot
 from .swing import SWING_X_LAWS, SWING_Z_LAWS, swing_x_coefficients, swing_x_state, polynomial_state
 from .swing import swing_z_coefficients, swing_z_label
@@ -56,16 +56,7 @@ class Gait:
 
     def __post_init__(self):
         for name in ("v", "clearance", "a"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise ValueError(f"Gait.{name} must be a finite number, got {value!r}"[:160])
-            try:
-                value = float(value)
-            except OverflowError:
-                raise ValueError(f"Gait.{name} must be a finite number; it is too large for a float") from None
-            if not math.isfinite(value):
-                raise ValueError(f"Gait.{name} must be a finite number, got {value!r}")
-            object.__setattr__(self, name, value)
+            object.__setattr__(self, name, real(f"Gait.{name}", getattr(self, name)))
         if self.a == 0.0 and not self.v > 0:
             raise ValueError(f"Gait.v must be > 0 (the body speed), got {self.v!r}")
         if self.v < 0:
@@ -74,8 +65,7 @@ class Gait:
             raise ValueError(f"Gait.a must be > 0 to start from rest (v = 0), got {self.a!r}")
         if self.clearance < 0:
             raise ValueError(f"Gait.clearance must be >= 0, got {self.clearance!r}")
-        if not isinstance(self.swing_x, str) or self.swing_x not in SWING_X_LAWS:
-            raise ValueError(f"Gait.swing_x must be one of {', '.join(SWING_X_LAWS)}, got {self.swing_x!r}"[:200])
+        choice("Gait.swing_x", self.swing_x, tuple(SWING_X_LAWS))
         coefficients = swing_z_coefficients(self.swing_z)
         if not isinstance(self.swing_z, str):
             object.__setattr__(self, "swing_z", coefficients)  # a hashable tuple of floats
@@ -181,13 +171,13 @@ def phase_durations(robot: Robot, gait: Gait, horizon: float = 0.0) -> tuple[np.
         v = speeds[-1]
         squared = v * v + 2.0 * gait.a * step
         if squared <= 0.0 or (v == 0.0 and gait.a < 0.0):
-            if start > horizon:
+            if start >= horizon:
                 break  # the body stops later than asked about: fewer than four phases
             stop = start + v / -gait.a
             raise ValueError(
                 f"the body stops at t = {stop:.6g} s (v = {gait.v:g} m/s, a = {gait.a:g} m/s^2), inside "
                 f"the phase that starts at t = {start:.6g} s, which it cannot complete; "
-                f"the time grid must end before {start:.6g} s"
+                f"the time grid must end by {start:.6g} s"
             )
         v_next = math.sqrt(squared)
         durations.append(2.0 * step / (v + v_next))  # eq 12, free of cancellation

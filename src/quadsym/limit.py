@@ -24,8 +24,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .api import _raise_on_status, leg_geometry, leg_weights, resolve
+from .api import (
+    cause_text, check_robot_and_gait, leg_geometry, leg_weights, likely_causes, quiet_numpy, raise_on_status, resolve,
+)
 from .gait import Gait, schedule
+from .inputs import flag
 from .robot import LEGS, Robot
 from .validation import check_reachable
 
@@ -65,8 +68,8 @@ class LimitSpeed:
 class NormalForceParts:
     """N = N0 + v^2 N2 for one robot, swing law and clearance, at any gait points."""
 
-    def __init__(self, robot: Robot, gait: Gait):
-        self.robot = robot
+    def __init__(self, robot: Robot, gait: Gait, lateral: bool = False):
+        self.robot, self.gait, self.lateral = robot, gait, lateral
         self.plans = [schedule(robot, dataclasses.replace(gait, v=v, a=0.0)) for v in REFERENCE_SPEEDS]
         self.geometry = leg_geometry(robot)
         self.weights = leg_weights(robot)
@@ -78,13 +81,16 @@ class NormalForceParts:
         parts = []
         for plan in self.plans:
             since = np.ascontiguousarray(fraction_in_phase * plan.T)
-            (normal, *_), support, status = resolve(self.robot, plan, phase, since, self.geometry, self.weights)
+            (normal, *_), support, status = resolve(self.robot, plan, phase, since, self.geometry, self.weights,
+                                                    lateral=self.lateral)  # fmt: skip
             if np.any(status):
-                _raise_on_status(status, (phase + fraction_in_phase) * plan.T, support, self.robot, plan)
+                raise_on_status(status, (phase + fraction_in_phase) * plan.T, support, self.robot, plan, self.gait)
             parts.append(normal)
         v1, v2 = REFERENCE_SPEEDS
         n2 = (parts[1] - parts[0]) / (v2**2 - v1**2)
         n0 = parts[0] - v1**2 * n2
+        if not (np.isfinite(np.sum(n0)) and np.isfinite(np.sum(n2))):
+            raise ValueError("the normal forces are not finite: " + cause_text(likely_causes(self.robot, self.gait)))
         return n0, n2, support
 
     def critical_speed(self, n0, n2):
@@ -101,19 +107,19 @@ class NormalForceParts:
         return np.where((n0 == 0.0) & (np.abs(n2) <= tiny), np.nan, speed)
 
 
-def limit_speed(robot: Robot, gait: Gait) -> LimitSpeed:
-    """Exact limit speed of the crawl gait for this robot, swing law and clearance.
+@quiet_numpy
+def limit_speed(robot: Robot, gait: Gait, lateral: bool = False) -> LimitSpeed:
+    """Exact limit speed of the crawl gait for this robot, swing laws and clearance.
 
     ``gait.v`` is used only to express the limiting instant in seconds when
-    the limit speed is zero.
+    the limit speed is zero.  ``lateral=True`` models lateral friction, which
+    changes the normal forces (the friction-split criterion does not).
     """
-    if not isinstance(robot, Robot):
-        raise ValueError(f"robot must be a quadsym.Robot, got {type(robot).__name__}")
-    if not isinstance(gait, Gait):
-        raise ValueError(f"gait must be a quadsym.Gait, got {type(gait).__name__}")
+    check_robot_and_gait(robot, gait)
+    lateral = flag("lateral", lateral)
     if not gait.periodic:
         raise ValueError(f"limit_speed needs a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
-    parts = NormalForceParts(robot, gait)
+    parts = NormalForceParts(robot, gait, lateral)
     check_reachable(robot, parts.plans[0])  # slider positions at a gait fraction do not depend on v
     within = np.linspace(0.0, 1.0, SAMPLES_PER_PHASE)  # both ends of every phase
     phase = np.repeat(np.arange(4, dtype=np.int8), within.size)

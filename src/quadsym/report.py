@@ -31,21 +31,22 @@ class Statement:
     why: str = ""
 
 
-def limit_speed_table(robot: Robot, gait: Gait, clearances=CLEARANCES) -> dict:
+def limit_speed_table(robot: Robot, gait: Gait, clearances=CLEARANCES, lateral: bool = False) -> dict:
     """named swing z-law -> (clearances, limit speeds, limiting results), with the gait's swing x-law."""
     table = {}
     for law in SWING_Z_LAWS:
-        results = [limit_speed(robot, dataclasses.replace(gait, clearance=h, swing_z=law)) for h in clearances]
+        results = [limit_speed(robot, dataclasses.replace(gait, clearance=h, swing_z=law), lateral) for h in clearances]
         table[law] = (np.array(clearances), np.array([r.v for r in results]), results)
     return table
 
 
-def clearance_for_speed(robot: Robot, gait: Gait, target: float, law: str = "septic", high: float = 0.3):
+def clearance_for_speed(robot: Robot, gait: Gait, target: float, law: str = "septic", high: float = 0.3,
+                        lateral: bool = False):
     """The clearance at which the limit speed drops to ``target`` (bisection; it falls with H).
 
     None when even zero clearance is slower, or ``high`` is still faster or out of reach.
     """
-    speed = lambda h: limit_speed(robot, dataclasses.replace(gait, clearance=h, swing_z=law)).v  # noqa: E731
+    speed = lambda h: limit_speed(robot, dataclasses.replace(gait, clearance=h, swing_z=law), lateral).v  # noqa: E731
     lo, hi = 0.0, high
     try:
         if speed(lo) < target or speed(hi) > target:
@@ -61,7 +62,7 @@ def clearance_for_speed(robot: Robot, gait: Gait, target: float, law: str = "sep
     return 0.5 * (lo + hi)
 
 
-def criteria_table(robot: Robot, gait: Gait, points: int = 8001) -> list[dict]:
+def criteria_table(robot: Robot, gait: Gait, points: int = 8001, lateral: bool = False) -> list[dict]:
     """Per criterion: peak |F|, peak |F_D|, peak motor power and the friction coefficient needed."""
     from .api import solve
     from .gait import schedule
@@ -74,7 +75,7 @@ def criteria_table(robot: Robot, gait: Gait, points: int = 8001) -> list[dict]:
     xd, zd = states[:, :, 1].T, states[:, :, 4].T
     rows = []
     for criterion in CRITERIA:
-        result = solve(robot, gait, t, criterion=criterion)
+        result = solve(robot, gait, t, criterion=criterion, lateral=lateral)
         power = np.abs(result.F_D * xd) + np.abs(result.F_A * zd)
         mu = result.mu_required[result.support]
         rows.append({
@@ -108,7 +109,8 @@ def startup_gait(robot: Robot, gait: Gait, speed: float = 0.12) -> Gait:
     return dataclasses.replace(gait, v=0.0, a=speed**2 / (2.0 * 4.0 * step))
 
 
-def statements(robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clearance_0128) -> list[Statement]:
+def statements(robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clearance_0128,
+               lateral: bool = False) -> list[Statement]:
     weight = robot.total_mass * robot.g
     jumps = {q: [float(np.max(np.abs(curves.jump(q, k)))) for k in range(4)] for q in QUANTITIES}
     peak = {q: float(np.max(np.abs(np.concatenate(curves.values[q], axis=1)))) for q in QUANTITIES}
@@ -159,7 +161,7 @@ def statements(robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clea
         "" if ratio < THRUST_RATIO else f"ratio above {THRUST_RATIO}",
     ))  # fmt: skip
 
-    ours = limit_speed(robot, gait)
+    ours = limit_speed(robot, gait, lateral)
     septic = dict(zip(table["septic"][0], table["septic"][1]))
     same = abs(ours.v - PAPER_LIMIT_SPEED) < 5e-4
     why = (
@@ -182,7 +184,7 @@ def statements(robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clea
 
 
 def report_markdown(robot: Robot, gait: Gait, robot_source: str, found: list, table: dict, clearance_0128,
-                    criteria_rows=(), startup=None, law_rows=()) -> str:
+                    criteria_rows=(), startup=None, law_rows=(), options: str = "") -> str:
     lines = [
         "# quadsym: the paper reproduced",
         "",
@@ -192,6 +194,7 @@ def report_markdown(robot: Robot, gait: Gait, robot_source: str, found: list, ta
         f"- robot: {robot_source}, weight {robot.total_mass * robot.g:.2f} N",
         f"- gait: v = {gait.v} m/s, swing x-law `{gait.swing_x}`, swing z-law `{swing_z_label(gait.swing_z)}`, "
         f"clearance H = {gait.clearance} m",
+        *([f"- options: {options}"] if options else []),
         "",
         "## The paper's statements",
         "",
@@ -250,7 +253,7 @@ def report_markdown(robot: Robot, gait: Gait, robot_source: str, found: list, ta
     return "\n".join(lines)
 
 
-def swing_law_table(robot: Robot, gait: Gait) -> list[dict]:
+def swing_law_table(robot: Robot, gait: Gait, lateral: bool = False) -> list[dict]:
     """Per pair of named swing laws at the gait's clearance: the limit speed and the
     leg-plane angle B1 reaches at the rear of its stroke and during its swing."""
     from .gait import SWING_PHASE, schedule
@@ -266,7 +269,7 @@ def swing_law_table(robot: Robot, gait: Gait) -> list[dict]:
             x_D = states[:, 0, 0]  # B1, over its swing
             phi = np.degrees(np.arctan2(robot.y_D[0] - robot.y_A[0], x_D - robot.x_A[0])) % 360.0
             rows.append({
-                "swing_x": swing_x, "swing_z": swing_z, "limit": limit_speed(robot, case),
+                "swing_x": swing_x, "swing_z": swing_z, "limit": limit_speed(robot, case, lateral),
                 "phi_rear": float(phi[0]), "phi_swing": float(phi.min()),
             })  # fmt: skip
     return rows

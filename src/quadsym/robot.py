@@ -1,11 +1,11 @@
-"""Robot parameters: a frozen dataclass in SI units (SPEC.md section 1)."""
+"""Robot parameters: a frozen dataclass in SI units (docs/model.md, "Mechanism")."""
 
 from __future__ import annotations
 
 import dataclasses
-import math
-import numbers
 from dataclasses import dataclass, field
+
+from .inputs import clip, real, real_sequence
 
 LEGS = ("B1", "B2", "B3", "B4")
 PER_LEG_FIELDS = ("x_A", "y_A", "y_D", "d9", "d10")
@@ -52,9 +52,9 @@ class Robot:
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
             if f.name in PER_LEG_FIELDS:
-                object.__setattr__(self, f.name, _leg_tuple(f.name, value))
+                object.__setattr__(self, f.name, real_sequence(f"Robot.{f.name}", value, 4, " (B1..B4)"))
             else:
-                object.__setattr__(self, f.name, _finite(f.name, value))
+                object.__setattr__(self, f.name, real(f"Robot.{f.name}", value))
         for name in _POSITIVE:
             if not getattr(self, name) > 0:
                 raise ValueError(f"Robot.{name} must be > 0, got {getattr(self, name)!r}")
@@ -64,7 +64,7 @@ class Robot:
 
     @classmethod
     def paper(cls) -> "Robot":
-        """The robot of Yang and Le (1991), SPEC.md section 1 defaults."""
+        """The robot of Yang and Le (1991), docs/model.md "Mechanism"."""
         return cls()
 
     def replace(self, **changes) -> "Robot":
@@ -72,7 +72,8 @@ class Robot:
         names = {f.name for f in dataclasses.fields(self)}
         unknown = sorted(set(changes) - names)
         if unknown:
-            raise ValueError(f"unknown Robot field(s): {', '.join(unknown)}; known: {', '.join(sorted(names))}")
+            unknown_text = clip(", ".join(unknown))
+            raise ValueError(f"unknown Robot field(s): {unknown_text}; known: {', '.join(sorted(names))}")
         return dataclasses.replace(self, **changes)
 
     @property
@@ -92,18 +93,3 @@ class Robot:
     @property
     def total_mass(self) -> float:
         return self.m + 4.0 * sum(self.leg_masses)
-
-
-def _finite(name, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"Robot.{name} must be a number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError(f"Robot.{name} must be finite, got {value!r}")
-    return value
-
-
-def _leg_tuple(name, value) -> tuple:
-    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 4:
-        raise ValueError(f"Robot.{name} must be a sequence of 4 numbers (B1..B4), got {value!r}")
-    return tuple(_finite(f"{name}[{i}]", v) for i, v in enumerate(value))

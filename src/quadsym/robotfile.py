@@ -12,6 +12,7 @@ from importlib import resources
 from pathlib import Path
 
 from .gait import Gait
+from .inputs import clip, short
 from .robot import Robot
 
 FIELDS = tuple(f.name for f in dataclasses.fields(Robot))
@@ -32,21 +33,26 @@ def setup_from_toml(text: str, source: str = "robot file") -> tuple[Robot, dict]
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{source} is not valid TOML: {exc}") from None
+        raise ValueError(f"{source} is not valid TOML: {clip(str(exc), 200)}") from None
     gait = data.pop("gait", {})
     if not isinstance(gait, dict):
         raise ValueError(f"{source}: 'gait' must be a table ([gait]) of {', '.join(GAIT_FIELDS)}")
     unknown = sorted(set(data) - set(FIELDS))
     if unknown:
-        raise ValueError(f"{source}: unknown robot field(s) {', '.join(unknown)}; known: {', '.join(FIELDS)}")
+        raise ValueError(f"{source}: unknown robot field(s) {clip(', '.join(unknown))}; known: {', '.join(FIELDS)}")
     unknown = sorted(set(gait) - set(GAIT_FIELDS))
     if unknown:
-        raise ValueError(f"{source}: unknown gait field(s) {', '.join(unknown)} in [gait]; known: {', '.join(GAIT_FIELDS)}")
+        raise ValueError(
+            f"{source}: unknown gait field(s) {clip(', '.join(unknown))} in [gait]; known: {', '.join(GAIT_FIELDS)}"
+        )
     try:
         Gait(**gait)  # validated here, so that the error names the file
     except ValueError as exc:
         raise ValueError(f"{source} [gait]: {exc}") from None
-    return Robot(**data), gait
+    try:
+        return Robot(**data), gait
+    except ValueError as exc:
+        raise ValueError(f"{source}: {exc}") from None
 
 
 def load_robot(path: str | Path | None) -> Robot:
@@ -60,9 +66,11 @@ def load_setup(path: str | Path | None) -> tuple[Robot, dict]:
         return setup_from_toml(paper_robot_text(), "robots/paper.toml")
     path = Path(path)
     try:
-        text = path.read_text()
+        text = path.read_bytes().decode("utf-8-sig")  # a byte-order mark is fine
     except OSError as exc:
-        raise ValueError(f"cannot read robot file {path}: {exc.strerror}") from None
+        raise ValueError(f"cannot read robot file {path}: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"robot file {path} is not UTF-8 text (a TOML file is)") from None
     return setup_from_toml(text, f"robot file {path}")
 
 
@@ -71,13 +79,15 @@ def parse_assignment(assignment: str) -> tuple[str, object]:
     name, sep, value = assignment.partition("=")
     name = name.strip()
     if not sep or not name:
-        raise ValueError(f"--set expects NAME=VALUE, got {assignment!r}")
+        raise ValueError(f"--set expects NAME=VALUE, got {short(assignment)}")
     if name not in FIELDS:
-        raise ValueError(f"--set: unknown robot field {name!r}; known: {', '.join(FIELDS)}")
+        raise ValueError(f"--set: unknown robot field {short(name)}; known: {', '.join(FIELDS)}")
+    if "\n" in value or "\r" in value:
+        raise ValueError(f"--set {name}: the value must be on one line, got {short(value)}")
     try:
         parsed = tomllib.loads(f"value = {value.strip()}")["value"]
     except tomllib.TOMLDecodeError:
-        raise ValueError(f"--set {name}: {value!r} is not a number or a list of numbers") from None
+        raise ValueError(f"--set {name}: {short(value)} is not a number or a list of numbers") from None
     return name, parsed
 
 

@@ -30,7 +30,7 @@ DEGENERATE_SUPPORT = 1  # support triangle collinear: normal forces not determin
 CRITERION_SINGULAR = 2  # the criterion does not fix the friction split
 UNREACHABLE = 3  # |AD| >= 2 L1 for some leg
 NO_LEG_PLANE = 4  # rho = 0 for some leg: phi undefined
-NOT_FINITE = 5  # a result is NaN or infinite
+NOT_FINITE = 5  # a result is NaN or infinite (set after the kernel, outside fastmath)
 
 # Criteria for the friction split (SPEC.md section 3 and the paper's alternatives).
 MOTOR_POWER = 0  # sum over the double-support pair of (F_D x')^2  (the paper's)
@@ -369,7 +369,6 @@ def _resolve_point(
         _edge_distance(xc, yc, xa, ya, xb, yb, centre_x, centre_y),
     )
 
-    finite = True
     smallest_normal = np.inf
     for leg in range(4):
         n_value = work[2, leg]
@@ -394,10 +393,7 @@ def _resolve_point(
             smallest_normal = min(smallest_normal, n_value)
         thrust_x[leg, i] = t_x
         thrust_z[leg, i] = t_z
-        finite = finite and math.isfinite(n_value + f_value + t_x + t_z)
     min_normal[i] = smallest_normal
-    if not finite and status == OK:
-        status = NOT_FINITE
     return status
 
 

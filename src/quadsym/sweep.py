@@ -5,15 +5,16 @@ from __future__ import annotations
 import dataclasses
 import sys
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
-from .api import _raise_on_status, _stiffness, leg_geometry, leg_weights, resolve
+from .api import check_robot_and_gait, leg_geometry, leg_weights, quiet_numpy, raise_on_status, resolve, solver_options
 from .gait import Gait, schedule
 from .limit import limit_speed
 from .robot import PER_LEG_FIELDS, Robot
-from .solver import CRITERIA
+from .inputs import flag, real, short
 from .swing import swing_z_label
 from .validation import check_reachable
 
@@ -25,6 +26,7 @@ SCALARS = (
     "v_max", "limit_leg", "limit_t", "peak_F_D", "peak_F_A", "peak_friction_ratio", "friction_ratio_unbounded",
     "min_N", "min_stability_margin",
 )  # fmt: skip
+MAX_CASES = 10_000_000
 # Sample points per phase for the scalars at the gait's speed (plus both exact ends).
 POINTS_PER_PHASE = 250
 
@@ -80,30 +82,42 @@ def _axis_value(name: str, value):
     return float(value)
 
 
-def parse_axis(name: str, values) -> np.ndarray:
-    """Validate one grid axis: a known scalar field with at least one finite value,
-    or a swing-law field with at least one valid law."""
-    if name in LAW_FIELDS:
-        return _law_axis(name, values)
+def parse_name(name) -> str:
+    """A sweepable field name: a scalar Robot field, v, clearance or a swing law."""
+    if not isinstance(name, str):
+        raise ValueError(f"sweep field names must be strings, got {short(name)}")
     if name in PER_LEG_FIELDS:
         raise ValueError(f"per-leg field {name} cannot be swept; sweep a scalar field or set it with --set")
     if name not in ROBOT_FIELDS and name not in GAIT_FIELDS:
         known = ", ".join(sorted(ROBOT_FIELDS + GAIT_FIELDS))
-        raise ValueError(f"unknown sweep field {name!r}; known: {known}")
-    try:
-        axis = np.asarray(values, dtype=np.float64).ravel()
-    except (TypeError, ValueError):
-        raise ValueError(f"sweep values for {name} must be numbers") from None
+        raise ValueError(f"unknown sweep field {short(name)}; known: {known}")
+    return name
+
+
+def parse_axis(name: str, values) -> np.ndarray:
+    """Validate one grid axis: a known scalar field with a 1-D sequence of finite
+    real values, or a swing-law field with at least one valid law."""
+    name = parse_name(name)
+    if name in LAW_FIELDS:
+        return _law_axis(name, values)
+    if isinstance(values, np.ndarray):
+        if values.ndim != 1 or values.dtype.kind not in "iuf":
+            raise ValueError(f"sweep values for {name} must be a 1-D sequence of real numbers, "
+                             f"got an array of shape {values.shape} and dtype {values.dtype}")  # fmt: skip
+        values = values.tolist()
+    if isinstance(values, range):
+        values = list(values)
+    if not isinstance(values, (list, tuple)):
+        raise ValueError(f"sweep values for {name} must be a 1-D sequence of real numbers, got {short(values)}")
+    axis = np.array([real(f"sweep value {name}[{i}]", v) for i, v in enumerate(values)], dtype=np.float64)
     if axis.size == 0:
         raise ValueError(f"sweep axis {name} has zero points; give at least one value")
-    if not np.all(np.isfinite(axis)):
-        raise ValueError(f"sweep values for {name} must be finite")
     return axis
 
 
 def _law_axis(name: str, values) -> np.ndarray:
-    if isinstance(values, str) or not hasattr(values, "__iter__"):
-        raise ValueError(f"sweep values for {name} must be a sequence of swing laws, got {values!r}"[:160])
+    if not isinstance(values, (list, tuple)):
+        raise ValueError(f"sweep values for {name} must be a list of swing laws, got {short(values)}")
     laws = list(values)
     if not laws:
         raise ValueError(f"sweep axis {name} has zero points; give at least one value")
@@ -143,28 +157,30 @@ class Progress:
         self.stream.flush()
 
 
+@quiet_numpy
 def sweep(robot: Robot, gait: Gait, grid: dict, progress: bool = False, criterion: str = "motor-power",
           stiffness: tuple = (1.0, 1.0), lateral: bool = False) -> SweepResult:
     """Scalar results over the Cartesian product of ``grid`` (field name -> values).
 
     Fields may be any scalar Robot field, the gait's v and clearance, or its
     swing laws swing_x and swing_z (by name, or z-law coefficients); ``criterion``
-    ``stiffness`` and ``lateral`` as in ``solve`` (the limit speed assumes no
-    lateral friction).
+    ``stiffness`` and ``lateral`` as in ``solve`` (with ``lateral`` the limit
+    speed is that of the six-equation model too).  A case that cannot be solved
+    is marked ``valid = False`` with the reason in ``error``.
     """
-    if not isinstance(robot, Robot):
-        raise ValueError(f"robot must be a quadsym.Robot, got {type(robot).__name__}")
-    if not isinstance(gait, Gait):
-        raise ValueError(f"gait must be a quadsym.Gait, got {type(gait).__name__}")
+    check_robot_and_gait(robot, gait)
+    progress = flag("progress", progress)
+    tangential, lateral = solver_options(criterion, stiffness, lateral)
+    if not isinstance(grid, Mapping):
+        raise ValueError(f"the sweep grid must be a mapping of field names to values, got {short(grid)}")
     if not grid:
         raise ValueError("the sweep grid is empty; give at least one field and its values")
     if not gait.periodic:
         raise ValueError(f"sweeps need a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
-    axes = {name: parse_axis(name, values) for name, values in grid.items()}
+    axes = {parse_name(name): parse_axis(name, values) for name, values in grid.items()}
     shape = tuple(axis.size for axis in axes.values())
-    if criterion not in CRITERIA:
-        raise ValueError(f"criterion must be one of {', '.join(CRITERIA)}, got {criterion!r}")
-    tangential = _stiffness(stiffness)
+    if int(np.prod(shape)) > MAX_CASES:
+        raise ValueError(f"the sweep grid has {int(np.prod(shape)):,} cases; at most {MAX_CASES:,} run in one call")
     numeric = ("v_max", "limit_t", "peak_F_D", "peak_F_A", "peak_friction_ratio", "min_N", "min_stability_margin")
     out = {name: np.full(shape, np.nan) for name in numeric}
     limit_leg = np.full(shape, "", dtype=object)
@@ -180,7 +196,7 @@ def sweep(robot: Robot, gait: Gait, grid: dict, progress: bool = False, criterio
             case_gait = dataclasses.replace(gait, **{k: v for k, v in values.items() if k in GAIT_FIELDS})
             key = (case_robot, case_gait.clearance, case_gait.swing_z, case_gait.swing_x)
             if key not in limits:
-                limits[key] = limit_speed(case_robot, case_gait)
+                limits[key] = limit_speed(case_robot, case_gait, lateral=lateral)
             scalars = case_scalars(case_robot, case_gait, checked=True, criterion=criterion,
                                    tangential_stiffness=tangential, lateral=lateral)  # fmt: skip
         except ValueError as exc:
@@ -221,7 +237,7 @@ def case_scalars(robot: Robot, gait: Gait, points_per_phase: int = POINTS_PER_PH
         lateral, friction_y, mu, min_normal,
     )
     if np.any(status):
-        _raise_on_status(status, phase * plan.T + since, support, robot, plan)
+        raise_on_status(status, phase * plan.T + since, support, robot, plan, gait)
     weight = robot.total_mass * robot.g
     loaded = support & (normal > 1e-9 * weight)
     friction = np.hypot(friction, friction_y)  # the tangential force

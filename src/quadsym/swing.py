@@ -15,11 +15,11 @@ f a polynomial given by its coefficients (c0, c1, ...) or by a name below.
 from __future__ import annotations
 
 import math
-import numbers
 
 import numpy as np
 
 from ._jit import kernel
+from .inputs import real, short
 
 # Horizontal law name -> id used inside the kernels.
 PAPER_SERIES = 0
@@ -92,22 +92,14 @@ def swing_z_coefficients(law) -> tuple:
         if law not in SWING_Z_LAWS:
             raise ValueError(
                 f"Gait.swing_z must be one of {', '.join(SWING_Z_LAWS)} or polynomial coefficients "
-                f"(c0, c1, ...), got {_short(law)}"
+                f"(c0, c1, ...), got {short(law)}"
             )
         return SWING_Z_LAWS[law]
-    if isinstance(law, (bytes, dict)) or not hasattr(law, "__len__") or not hasattr(law, "__iter__"):
-        raise ValueError(f"Gait.swing_z must be a law name or a sequence of coefficients, got {_short(law)}")
-    coefficients = []
-    for j, c in enumerate(law):
-        if isinstance(c, bool) or not isinstance(c, numbers.Real):
-            raise ValueError(f"Gait.swing_z[{j}] must be a real number, got {_short(c)}")
-        try:
-            c = float(c)
-        except OverflowError:
-            raise ValueError(f"Gait.swing_z[{j}] is too large for a float") from None
-        if not math.isfinite(c):
-            raise ValueError(f"Gait.swing_z[{j}] must be finite, got {c!r}")
-        coefficients.append(c)
+    if isinstance(law, np.ndarray):
+        law = law.tolist() if law.ndim == 1 else law
+    if not isinstance(law, (list, tuple)):
+        raise ValueError(f"Gait.swing_z must be a law name or a sequence of coefficients, got {short(law)}")
+    coefficients = [real(f"Gait.swing_z[{j}]", c) for j, c in enumerate(law)]
     if not 2 <= len(coefficients) <= MAX_SWING_Z_TERMS:
         raise ValueError(
             f"Gait.swing_z must have 2 to {MAX_SWING_Z_TERMS} coefficients (c0, c1, ...), got {len(coefficients)}"
@@ -156,11 +148,6 @@ def polynomial_range(coefficients) -> tuple[float, float]:
 def swing_z_label(law) -> str:
     """The law's name, or its coefficients as the command line takes them."""
     return law if isinstance(law, str) else ",".join(f"{c:g}" for c in law)
-
-
-def _short(value, limit: int = 80) -> str:
-    text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 @kernel

@@ -6,6 +6,7 @@ import numpy as np
 
 from ._jit import outlined_kernel
 from .gait import Schedule, slider_state
+from .inputs import short
 from .kinematics import slider_states, slider_states_at
 from .robot import LEGS, Robot
 
@@ -13,11 +14,22 @@ from .robot import LEGS, Robot
 SAMPLES_PER_PHASE = 500
 
 
+# Beyond this many periods from t = 0, float64 cannot place a time within
+# BOUNDARY_TOLERANCE * T of its phase boundary (t / T carries ~2e-16 relative error).
+MAX_PERIODS = 1e6
+
+
 def as_time_grid(t) -> np.ndarray:
+    """t as a contiguous 1-D float64 array of finite times [s], or ValueError."""
+    if np.ma.isMaskedArray(t):
+        raise ValueError("t must be a plain array of times in seconds, not a masked array")
     try:
-        times = np.asarray(t, dtype=np.float64)
+        times = np.asarray(t)
     except (TypeError, ValueError):
-        raise ValueError("t must be a 1-D array of times in seconds") from None
+        raise ValueError(f"t must be a 1-D array of times in seconds, got {short(t)}") from None
+    if times.dtype.kind not in "iuf":
+        raise ValueError(f"t must hold real numbers (int or float) in seconds, got dtype {times.dtype}: {short(t)}")
+    times = times.astype(np.float64)
     if times.ndim == 0:
         times = times.reshape(1)
     if times.ndim != 1:
@@ -28,6 +40,20 @@ def as_time_grid(t) -> np.ndarray:
         bad = times[~np.isfinite(times)][0]
         raise ValueError(f"t must be finite, got {bad!r}")
     return np.ascontiguousarray(times)
+
+
+def check_time_range(times: np.ndarray, plan: Schedule) -> None:
+    """Refuse times at which the phase can no longer be resolved to 1e-9 T in float64."""
+    if not plan.periodic:
+        return  # bounded by the tabulated phases
+    limit = MAX_PERIODS * plan.tau
+    largest = float(np.max(np.abs(times)))
+    if largest > limit:
+        raise ValueError(
+            f"t = {largest:.6g} s is more than {MAX_PERIODS:g} gait periods (tau = {plan.tau:.6g} s) from t = 0, "
+            f"where float64 can no longer place a time within 1e-9 T of its phase; keep |t| <= {limit:.6g} s "
+            "(the gait is periodic: shift the times by whole periods)"
+        )
 
 
 def check_reachable(robot: Robot, plan: Schedule, times: np.ndarray | None = None) -> None:
