@@ -271,3 +271,143 @@ def test_sweep_grids_over_the_swing_laws_by_name(tmp_path, capsys):
     assert [(r["swing_z"], r["swing_x"]) for r in rows] == [
         ("quartic", "paper"), ("quartic", "quintic"), ("septic", "paper"), ("septic", "quintic")]
     assert (tmp_path / "sweep_v_max.png").read_bytes()[:4] == b"\x89PNG"
+
+
+# --- reliability: one line, exit 2, nothing written ------------------------------------
+
+
+def _one_line_error(capsys, argv, out):
+    code = cli.main([str(a) for a in argv])
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert code == 2, captured.err
+    assert len(lines) == 1 and lines[0].startswith("quadsym: error: "), captured.err
+    return lines[0]
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["solve", "--n", "abc"], "argument --n: invalid int value: 'abc'"),
+        (["frobnicate"], "invalid choice: 'frobnicate'"),
+        (["sweep"], "the following arguments are required: --grid"),
+        (["solve", "--format", "xml"], "argument --format: invalid choice"),
+        (["solve", "--set", "m=1\nm5=3"], "the value must be on one line"),
+        (["solve", "--set", "m=" + "9" * 400], "Robot.m must be a finite real number"),
+        (["solve", "--set", "x_A=[" + ", ".join(["0.1"] * 10000) + "]"], "Robot.x_A must hold 4 numbers"),
+        (["solve", "--stiffness", "1," * 10000], "--stiffness expects NORMAL,TANGENTIAL"),
+        (["solve", "--t1", "1e15"], "more than 1e+06 gait periods"),
+    ],
+    ids=["int", "command", "required", "choice", "newline", "huge-int", "huge-list", "huge-stiffness", "time-range"],
+)
+def test_every_error_is_one_short_line(tmp_path, capsys, argv, message):
+    line = _one_line_error(capsys, [*argv, "--out", tmp_path / "out"], tmp_path / "out")
+    assert message in line and len(line) <= 620
+    assert not (tmp_path / "out").exists()
+
+
+def test_out_must_be_a_writable_directory(tmp_path, capsys):
+    afile = tmp_path / "afile"
+    afile.write_text("keep")
+    for out, message in ((afile, "exists and is not a directory"), (afile / "sub", "cannot create the output directory"),
+                         ("/dev/null", "exists and is not a directory"), ("", "--out must name a directory")):  # fmt: skip
+        line = _one_line_error(capsys, ["solve", "--n", 3, "--out", out], out)
+        assert message in line
+    assert afile.read_text() == "keep"
+
+
+def test_interrupt_is_one_line_with_status_130(tmp_path, capsys, monkeypatch):
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setitem(cli.COMMANDS, "solve", interrupted)
+    code = cli.main(["solve", "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 130 and err == ["quadsym: error: interrupted; no file was written"]
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_failed_write_leaves_no_partial_output(tmp_path, capsys):
+    """limit-speed writes margin.* and limit_speed.json together or not at all."""
+    out = tmp_path / "out"
+    (out / "limit_speed.json").mkdir(parents=True)
+    line = _one_line_error(capsys, ["limit-speed", "--swing-z", "septic", "--out", out], out)
+    assert "limit_speed.json" in line and sorted(p.name for p in out.iterdir()) == ["limit_speed.json"]
+
+
+def test_a_failed_move_puts_the_previous_files_back(tmp_path, monkeypatch):
+    outputs = cli.Outputs()
+    for name in ("a.txt", "b.txt", "c.txt"):
+        outputs.add(name, "new " + name)
+    (tmp_path / "a.txt").write_text("old a")
+    real_replace, calls = cli.os.replace, []
+
+    def flaky(source, target):
+        calls.append(target)
+        if str(target).endswith("c.txt"):
+            raise OSError(28, "No space left on device")
+        return real_replace(source, target)
+
+    monkeypatch.setattr(cli.os, "replace", flaky)
+    with pytest.raises(ValueError, match="No space left on device"):
+        outputs.commit(tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.txt"] and (tmp_path / "a.txt").read_text() == "old a"
+
+
+def _strict_json(path):
+    def refuse(constant):
+        raise AssertionError(f"non-standard JSON constant {constant}")
+
+    return json.loads(Path(path).read_text(), parse_constant=refuse)
+
+
+def test_json_outputs_are_strict(tmp_path, capsys):
+    code, _, _ = run(capsys, "solve", "--format", "json", "--n", 9, "--out", tmp_path)
+    data = _strict_json(tmp_path / "solve.json")
+    mu = data["columns"]["mu_required_B4"]
+    assert code == 0 and mu[0] is None and all(isinstance(v, float) for v in data["columns"]["N_B1"])
+    # massless legs: no inertia pulls a foot off, the limit speed is unbounded
+    massless = ",".join(f"m{i}=0" for i in range(1, 11)).split(",")
+    argv = ["limit-speed", *[a for m in massless for a in ("--set", m)], "--out", tmp_path / "lim"]
+    code, stdout, _ = run(capsys, *argv)
+    record = _strict_json(tmp_path / "lim" / "limit_speed.json")
+    assert code == 0 and record["v_max"] is None and record["v_max_unbounded"] is True and "unbounded" in stdout
+
+
+def test_robot_files_binary_or_with_a_byte_order_mark(tmp_path, capsys):
+    (tmp_path / "binary.toml").write_bytes(b"\xff\xfe\x00m = 1")
+    line = _one_line_error(capsys, ["solve", "--robot", tmp_path / "binary.toml", "--out", tmp_path / "o"], None)
+    assert "binary.toml is not UTF-8 text" in line
+    (tmp_path / "bom.toml").write_bytes("\ufeffm = 60.0\n".encode())
+    code, _, _ = run(capsys, "solve", "--robot", tmp_path / "bom.toml", "--n", 3, "--out", tmp_path / "o")
+    assert code == 0 and "m=60.0" in "\n".join(csv_metadata(tmp_path / "o" / "solve.csv"))
+
+
+def test_braking_default_grid_ends_before_the_stop(tmp_path, capsys):
+    code, stdout, _ = run(capsys, "solve", "--v", 0.2, "--a", -0.03, "--n", 21, "--out", tmp_path)
+    data = csv_columns(tmp_path / "solve.csv")
+    plan = quadsym.gait.schedule(quadsym.Robot.paper(), quadsym.Gait(v=0.2, a=-0.03))
+    assert code == 0 and data["t"][-1] == pytest.approx(plan.phase_start[-1])
+
+
+def test_limit_speed_and_sweep_honour_lateral_friction(tmp_path, capsys):
+    code, _, _ = run(capsys, "limit-speed", "--swing-z", "septic", "--lateral", "--out", tmp_path / "a")
+    record = _strict_json(tmp_path / "a" / "limit_speed.json")
+    exact = quadsym.limit_speed(quadsym.Robot.paper(), quadsym.Gait(swing_z="septic"), lateral=True)
+    assert code == 0 and record["v_max"] == exact.v and record["lateral"] is True
+    code, _, _ = run(capsys, "sweep", "--grid", "clearance=0.05", "--swing-z", "septic", "--lateral",
+                     "--out", tmp_path / "b")  # fmt: skip
+    assert code == 0 and float(csv_rows(tmp_path / "b" / "sweep.csv")[0]["v_max"]) == exact.v
+
+
+def test_solve_default_grid_of_the_issue_braking_case(tmp_path, capsys):
+    code, _, _ = run(capsys, "solve", "--a", -0.02, "--n", 11, "--out", tmp_path)
+    assert code == 0 and csv_columns(tmp_path / "solve.csv")["t"][-1] > 0
+
+
+def test_paper_honours_lateral_friction(tmp_path, capsys):
+    code, _, _ = run(capsys, "paper", "--swing-z", "septic", "--lateral", "--out", tmp_path)
+    report = (tmp_path / "report.md").read_text()
+    exact = quadsym.limit_speed(quadsym.Robot.paper(), quadsym.Gait(swing_z="septic"), lateral=True)
+    assert code == 0 and "- options: criterion motor-power, lateral friction" in report
+    assert f"v_max = {exact.v:.4g} m/s" in report

@@ -192,20 +192,18 @@ def resolve(robot: Robot, plan, phase: np.ndarray, since: np.ndarray, geometry=N
     mu = np.empty((4, n)) if mu is None else mu
     min_normal = np.empty(n) if min_normal is None else min_normal
     normal, friction, thrust_x, thrust_z = outputs
+    checksum = np.empty(n)
     arguments = (
         phase, since, plan.laws, geometry, weights, robot.m, robot.g, plan.a, solver.CRITERIA[criterion],
         tangential_stiffness, robot.total_mass, bool(lateral), normal, friction, friction_y, thrust_x, thrust_z,
-        margin, mu, min_normal, support, status,
+        margin, mu, min_normal, checksum, support, status,
     )  # fmt: skip
     solver.resolve_grid(*arguments, max(1, min(8 * numba.get_num_threads(), n // POINTS_PER_CHUNK)))
     # Outside the kernels: their fastmath flags may fold a finiteness test away.
-    # A sum is finite only if every term is (or it overflowed, which is out of range too).
-    checked = (normal, friction, thrust_x, thrust_z, friction_y, margin, min_normal)
-    if not all(np.isfinite(np.sum(values)) for values in checked):
-        bad = np.zeros(n, dtype=bool)
-        for values in checked:
-            bad |= ~np.isfinite(values.reshape(-1, n)).all(axis=0)
-        status[bad & (status == solver.OK)] = solver.NOT_FINITE
+    # checksum[i] sums every output at point i: finite only if each is (or, should it
+    # overflow, the outputs are out of range anyway).
+    if not np.isfinite(np.sum(checksum)):
+        status[~np.isfinite(checksum) & (status == solver.OK)] = solver.NOT_FINITE
     return outputs, support, status
 
 

@@ -171,7 +171,7 @@ def phase_durations(robot: Robot, gait: Gait, horizon: float = 0.0) -> tuple[np.
         v = speeds[-1]
         squared = v * v + 2.0 * gait.a * step
         if squared <= 0.0 or (v == 0.0 and gait.a < 0.0):
-            if start >= horizon:
+            if start >= horizon and durations:
                 break  # the body stops later than asked about: fewer than four phases
             stop = start + v / -gait.a
             raise ValueError(

@@ -231,6 +231,7 @@ def _resolve_point(
     margin: np.ndarray,
     mu: np.ndarray,
     min_normal: np.ndarray,
+    checksum: np.ndarray,
     work: np.ndarray,
 ) -> int:
     """Forces at point j of the block (time index i); returns the status code.
@@ -370,6 +371,9 @@ def _resolve_point(
     )
 
     smallest_normal = np.inf
+    # The sum of every output: NaN or infinite exactly when one of them is.  Tested
+    # outside the kernels, where no fastmath flag can fold the test away.
+    total = margin[i]
     for leg in range(4):
         n_value = work[2, leg]
         f_value = work[1, leg] + step * work[0, leg]
@@ -393,7 +397,9 @@ def _resolve_point(
             smallest_normal = min(smallest_normal, n_value)
         thrust_x[leg, i] = t_x
         thrust_z[leg, i] = t_z
+        total += n_value + f_value + fy_value + t_x + t_z
     min_normal[i] = smallest_normal
+    checksum[i] = total + smallest_normal
     return status
 
 
@@ -428,6 +434,7 @@ def _resolve_range(
     margin: np.ndarray,
     mu: np.ndarray,
     min_normal: np.ndarray,
+    checksum: np.ndarray,
     support: np.ndarray,
     status: np.ndarray,
 ) -> None:
@@ -450,7 +457,7 @@ def _resolve_range(
             status[i] = _resolve_point(
                 j, i, phase[i] % 4, points, terms, leg_geometry, body_mass, g, a_C, criterion,
                 tangential_stiffness, total_mass, lateral, support, normal, friction, friction_y, thrust_x,
-                thrust_z, margin, mu, min_normal, work,
+                thrust_z, margin, mu, min_normal, checksum, work,
             )  # fmt: skip
 
 
@@ -476,6 +483,7 @@ def resolve_grid(
     margin: np.ndarray,
     mu: np.ndarray,
     min_normal: np.ndarray,
+    checksum: np.ndarray,
     support: np.ndarray,
     status: np.ndarray,
     chunks: int,
@@ -489,5 +497,5 @@ def resolve_grid(
         _resolve_range(
             chunk * n // chunks, (chunk + 1) * n // chunks, phase, since, laws, leg_geometry, leg_weights,
             body_mass, g, a_C, criterion, tangential_stiffness, total_mass, lateral, normal, friction, friction_y,
-            thrust_x, thrust_z, margin, mu, min_normal, support, status,
+            thrust_x, thrust_z, margin, mu, min_normal, checksum, support, status,
         )  # fmt: skip
