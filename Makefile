@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install derive check-generated test run bench gallery clean
+.PHONY: install derive check-generated lint format test run bench gallery clean
 
 install: $(STAMP)
 
@@ -20,7 +20,16 @@ derive: $(STAMP)
 check-generated: $(STAMP)
 	$(PY) -m derive --check
 
-test: $(STAMP) check-generated
+# Formatting and lint (ruff, pinned in the dev extras); generated/ is formatted by its emitter.
+lint: $(STAMP)
+	$(VENV)/bin/ruff format --check src tests derive bench
+	$(VENV)/bin/ruff check src tests derive bench
+
+format: $(STAMP)
+	$(VENV)/bin/ruff format src tests derive bench
+	$(VENV)/bin/ruff check --fix src tests derive bench
+
+test: $(STAMP) check-generated lint
 	$(PY) -m pytest
 
 run: $(STAMP)

@@ -53,7 +53,9 @@ def start_up_seconds() -> tuple[float, float]:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache)
         runs = []
         for _ in range(2):
-            done = subprocess.run([sys.executable, "-c", FIRST_SOLVE], env=env, check=True, capture_output=True, text=True)
+            done = subprocess.run(
+                [sys.executable, "-c", FIRST_SOLVE], env=env, check=True, capture_output=True, text=True
+            )
             runs.append(float(done.stdout.strip().splitlines()[-1]))
         return runs[0], runs[1]
 
@@ -158,7 +160,9 @@ def main() -> None:
     results["baseline_ns_per_point"] = timed(lambda: [baseline.solve(c) for c in chunks], repeats=1) / t.size * 1e9
     results["lambdify_build_s"] = baseline.lambdify_seconds
     results["speedup_vs_lambdify"] = results["baseline_ns_per_point"] / results["solve_ns_per_point_1_thread"]
-    results["speedup_vs_lambdify_all_cores"] = results["baseline_ns_per_point"] / results["solve_ns_per_point_all_cores"]
+    results["speedup_vs_lambdify_all_cores"] = (
+        results["baseline_ns_per_point"] / results["solve_ns_per_point_all_cores"]
+    )
     results["operations_per_leg"] = operations_per_leg()
     results["operations_per_point"] = 4 * results["operations_per_leg"]
     results["ns_per_operation_1_thread"] = results["solve_ns_per_point_1_thread"] / results["operations_per_point"]

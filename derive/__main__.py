@@ -1,8 +1,8 @@
 """Regenerate ``generated/`` (``make derive``) or check it (``make check-generated``).
 
-    python -m derive                 write generated/ (only files whose text changed)
-    python -m derive --check         regenerate in memory and diff against generated/
-    python -m derive --check --dir D diff against directory D instead
+python -m derive                 write generated/ (only files whose text changed)
+python -m derive --check         regenerate in memory and diff against generated/
+python -m derive --check --dir D diff against directory D instead
 """
 
 from __future__ import annotations

@@ -95,8 +95,15 @@ class BarJets:
     omega_per_zd: sp.Matrix
 
     def symbols(self) -> list[sp.Symbol]:
-        vectors = (self.axis, self.acceleration, self.per_xd, self.per_zd, self.couple_per_inertia,
-                   self.omega_per_xd, self.omega_per_zd)  # fmt: skip
+        vectors = (
+            self.axis,
+            self.acceleration,
+            self.per_xd,
+            self.per_zd,
+            self.couple_per_inertia,
+            self.omega_per_xd,
+            self.omega_per_zd,
+        )
         return [component for vector in vectors for component in vector]
 
 

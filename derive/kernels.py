@@ -8,22 +8,22 @@ import sympy as sp
 
 from .dynamics import TIME_VARYING, jet_definitions, structured_leg_terms
 from .emit import Kernel
-from .hoist import split_weights
 from .geometry import (
+    L1,
+    L2,
     LEG_CONSTANTS,
     SLIDER_INPUTS,
     angle_definitions,
     angle_values,
     d9,
     d10,
-    L1,
-    L2,
     to_trig_symbols,
     x_A,
     y_A,
     y_D,
     z_D,
 )
+from .hoist import split_weights
 from .kinematics import angle_partial_definitions, angle_rate_definitions, kinematics_terms
 
 ARGUMENT_NOTES = {
@@ -43,7 +43,7 @@ ARGUMENT_NOTES = {
     "L2": "long pantograph link [m]",
     "g": "gravitational acceleration [m/s2]",
     "a_C": "body acceleration along x [m/s2]",
-    **{f"m{j}": "mass element %d [kg]" % j for j in range(1, 11)},
+    **{f"m{j}": f"mass element {j} [kg]" for j in range(1, 11)},
 }
 
 GEOMETRY_ARGUMENTS = (*SLIDER_INPUTS, x_A, y_A, y_D, z_D, d9, d10, L1, L2)
@@ -83,7 +83,7 @@ def leg_kinematics_kernel() -> Kernel:
 DYNAMICS_GEOMETRY = (x_A, y_A, y_D, z_D, L1)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _split():
     """Robot-only weights and the hoisted leg outputs (shared by two kernels)."""
     return split_weights(structured_leg_terms(), TIME_VARYING)

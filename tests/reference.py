@@ -48,8 +48,18 @@ def leg_points(robot: quadsym.Robot, leg: int, x_D: np.ndarray, z_A: np.ndarray)
     C5 = C7 - (L1 + L2) * e(alpha)
     j = np.array([0.0, 1.0, 0.0])
     return {
-        "A": A, "D": D, "C5": C5, "C6": C6, "C7": C7, "C8": C8, "C8_from_alpha": D + L1 * e(alpha),
-        "phi": phi, "alpha": alpha, "beta": beta, "e_alpha": e(alpha), "e_beta": e(beta),
+        "A": A,
+        "D": D,
+        "C5": C5,
+        "C6": C6,
+        "C7": C7,
+        "C8": C8,
+        "C8_from_alpha": D + L1 * e(alpha),
+        "phi": phi,
+        "alpha": alpha,
+        "beta": beta,
+        "e_alpha": e(alpha),
+        "e_beta": e(beta),
         # The ten mass elements (position, mass, rod axis or None, rod length).
         "elements": [
             ((C7 + C5) / 2, robot.m1, e(alpha), L1 + L2),
@@ -63,7 +73,7 @@ def leg_points(robot: quadsym.Robot, leg: int, x_D: np.ndarray, z_A: np.ndarray)
             (D + robot.d9[leg] * j, robot.m9, None, None),
             (A + robot.d10[leg] * j, robot.m10, None, None),
         ],
-    }  # fmt: skip
+    }
 
 
 @dataclass

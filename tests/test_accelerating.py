@@ -75,8 +75,13 @@ def test_power_balance_with_the_fictitious_force(case):
         m = motion[leg]
         xd, zd = m["slider"][:, 1], m["slider"][:, 4]
         body_forces = -sum(e.mass * (robot.g * e.velocity[:, 2] + gait.a * e.velocity[:, 0]) for e in m["elements"])
-        terms = [result.F_D[leg] * xd, result.F_A[leg] * zd, result.F[leg] * m["foot_velocity"][:, 0],
-                 result.N[leg] * m["foot_velocity"][:, 2], body_forces]  # fmt: skip
+        terms = [
+            result.F_D[leg] * xd,
+            result.F_A[leg] * zd,
+            result.F[leg] * m["foot_velocity"][:, 0],
+            result.N[leg] * m["foot_velocity"][:, 2],
+            body_forces,
+        ]
         residual = sum(terms) - kinetic_energy_rate(m["elements"])
         scale = sum(np.abs(term) for term in terms)
         assert np.max(np.abs(residual) / scale) < 1e-7, f"B{leg + 1}"

@@ -20,10 +20,18 @@ ROBOTS = {
     "paper": quadsym.Robot.paper(),
     # an asymmetric robot, so that no symmetry hides an error
     "asymmetric": quadsym.Robot.paper().replace(
-        m=60.0, m2=2.0, m5=1.1, m9=4.5, L2=0.42, x_A=(0.07, 0.05, -0.04, -0.08), y_D=(-0.3, 0.27, -0.29, 0.26),
-        d9=(0.1, -0.05, 0.08, -0.11), z_D=-0.04, h=0.16,
+        m=60.0,
+        m2=2.0,
+        m5=1.1,
+        m9=4.5,
+        L2=0.42,
+        x_A=(0.07, 0.05, -0.04, -0.08),
+        y_D=(-0.3, 0.27, -0.29, 0.26),
+        d9=(0.1, -0.05, 0.08, -0.11),
+        z_D=-0.04,
+        h=0.16,
     ),
-}  # fmt: skip
+}
 
 
 @pytest.fixture(scope="module", params=[(r, i) for r in ROBOTS for i in range(len(GAITS))], ids=str)

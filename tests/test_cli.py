@@ -44,7 +44,7 @@ def test_shipped_robot_file_is_the_paper_robot():
 
 def test_robot_file_overrides_only_what_it_names(tmp_path):
     path = tmp_path / "heavy.toml"
-    path.write_text('m = 70.0\ny_D = [-0.3, 0.3, -0.3, 0.3]\n')
+    path.write_text("m = 70.0\ny_D = [-0.3, 0.3, -0.3, 0.3]\n")
     robot = load_robot(path)
     assert robot.m == 70.0 and robot.y_D == (-0.3, 0.3, -0.3, 0.3) and robot.L1 == 0.15
 
@@ -87,8 +87,6 @@ def test_bad_input_gives_one_line_and_no_files(tmp_path, capsys, argv, files, me
     lines = stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("quadsym: error: ") and message in lines[0]
     assert not out.exists()
-
-
 
 
 @pytest.mark.parametrize("fmt", ["csv", "npz", "json"])
@@ -138,8 +136,20 @@ def test_limit_speed_command_matches_the_api(tmp_path, capsys):
 
 
 def test_sweep_command_writes_every_case_and_a_heat_map(tmp_path, capsys):
-    code, stdout, _ = run(capsys, "sweep", "--grid", "clearance=0.0:0.1:3", "--grid", "h=0.14,0.16",
-                          "--swing-z", "septic", "--plot", "peak_F_A", "--out", tmp_path)  # fmt: skip
+    code, stdout, _ = run(
+        capsys,
+        "sweep",
+        "--grid",
+        "clearance=0.0:0.1:3",
+        "--grid",
+        "h=0.14,0.16",
+        "--swing-z",
+        "septic",
+        "--plot",
+        "peak_F_A",
+        "--out",
+        tmp_path,
+    )
     assert code == 0 and "swept 6 cases" in stdout
     rows = csv_rows(tmp_path / "sweep.csv")
     assert len(rows) == 6 and list(rows[0])[:2] == ["clearance", "h"]
@@ -156,8 +166,13 @@ def paper_output(tmp_path_factory):
 
 
 def test_paper_command_writes_figures_curves_and_report(paper_output):
-    for stem in ("figure7_normal_forces", "figure8_friction", "figure9_horizontal_thrust",
-                 "figure10_vertical_thrust", "limit_speed_vs_clearance"):  # fmt: skip
+    for stem in (
+        "figure7_normal_forces",
+        "figure8_friction",
+        "figure9_horizontal_thrust",
+        "figure10_vertical_thrust",
+        "limit_speed_vs_clearance",
+    ):
         assert (paper_output / f"{stem}.png").read_bytes()[:4] == b"\x89PNG"
         svg = (paper_output / f"{stem}.svg").read_text()
         assert "<svg" in svg and "<dc:date>" not in svg
@@ -184,11 +199,14 @@ def test_console_script_is_installed():
 
 
 def test_solve_command_takes_criterion_acceleration_and_margins(tmp_path, capsys):
-    code, stdout, _ = run(capsys, "solve", "--v", 0, "--a", 0.0075, "--criterion", "friction-ratio", "--n", 33,
-                          "--out", tmp_path)  # fmt: skip
+    code, stdout, _ = run(
+        capsys, "solve", "--v", 0, "--a", 0.0075, "--criterion", "friction-ratio", "--n", 33, "--out", tmp_path
+    )
     assert code == 0 and "t1" not in stdout
     data = csv_columns(tmp_path / "solve.csv")
-    reference = quadsym.solve(quadsym.Robot.paper(), quadsym.Gait(v=0.0, a=0.0075), data["t"], criterion="friction-ratio")
+    reference = quadsym.solve(
+        quadsym.Robot.paper(), quadsym.Gait(v=0.0, a=0.0075), data["t"], criterion="friction-ratio"
+    )
     np.testing.assert_allclose(data["F_B1"], reference.F[0], atol=1e-12)
     np.testing.assert_allclose(data["stability_margin"], reference.stability_margin, atol=1e-15)
     mu = data["mu_required_B2"]
@@ -261,15 +279,20 @@ def test_a_robot_file_carries_the_gait_and_options_override_it(tmp_path, capsys)
 
 
 def test_sweep_grids_over_the_swing_laws_by_name(tmp_path, capsys):
-    code, stdout, _ = run(capsys, "sweep", "--grid", "swing_z=quartic,septic", "--grid", "swing_x=paper,quintic",
-                          "--out", tmp_path)  # fmt: skip
+    code, stdout, _ = run(
+        capsys, "sweep", "--grid", "swing_z=quartic,septic", "--grid", "swing_x=paper,quintic", "--out", tmp_path
+    )
     assert code == 0 and "swept 4 cases" in stdout
     rows = csv_rows(tmp_path / "sweep.csv")
     for row in rows:
         gait = quadsym.Gait(swing_z=row["swing_z"], swing_x=row["swing_x"])
         assert float(row["v_max"]) == quadsym.limit_speed(quadsym.Robot.paper(), gait).v
     assert [(r["swing_z"], r["swing_x"]) for r in rows] == [
-        ("quartic", "paper"), ("quartic", "quintic"), ("septic", "paper"), ("septic", "quintic")]
+        ("quartic", "paper"),
+        ("quartic", "quintic"),
+        ("septic", "paper"),
+        ("septic", "quintic"),
+    ]
     assert (tmp_path / "sweep_v_max.png").read_bytes()[:4] == b"\x89PNG"
 
 
@@ -309,8 +332,12 @@ def test_every_error_is_one_short_line(tmp_path, capsys, argv, message):
 def test_out_must_be_a_writable_directory(tmp_path, capsys):
     afile = tmp_path / "afile"
     afile.write_text("keep")
-    for out, message in ((afile, "exists and is not a directory"), (afile / "sub", "cannot create the output directory"),
-                         ("/dev/null", "exists and is not a directory"), ("", "--out must name a directory")):  # fmt: skip
+    for out, message in (
+        (afile, "exists and is not a directory"),
+        (afile / "sub", "cannot create the output directory"),
+        ("/dev/null", "exists and is not a directory"),
+        ("", "--out must name a directory"),
+    ):
         line = _one_line_error(capsys, ["solve", "--n", 3, "--out", out], out)
         assert message in line
     assert afile.read_text() == "keep"
@@ -395,8 +422,9 @@ def test_limit_speed_and_sweep_honour_lateral_friction(tmp_path, capsys):
     record = _strict_json(tmp_path / "a" / "limit_speed.json")
     exact = quadsym.limit_speed(quadsym.Robot.paper(), quadsym.Gait(swing_z="septic"), lateral=True)
     assert code == 0 and record["v_max"] == exact.v and record["lateral"] is True
-    code, _, _ = run(capsys, "sweep", "--grid", "clearance=0.05", "--swing-z", "septic", "--lateral",
-                     "--out", tmp_path / "b")  # fmt: skip
+    code, _, _ = run(
+        capsys, "sweep", "--grid", "clearance=0.05", "--swing-z", "septic", "--lateral", "--out", tmp_path / "b"
+    )
     assert code == 0 and float(csv_rows(tmp_path / "b" / "sweep.csv")[0]["v_max"]) == exact.v
 
 

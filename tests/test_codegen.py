@@ -11,15 +11,18 @@ import pytest
 import sympy as sp
 
 from derive import __main__ as derive_main
-from derive.emit import BANNER
-from derive.kernels import KERNEL_MODULES
 from derive.dynamics import leg_terms
+from derive.emit import BANNER
 from derive.geometry import LEG_CONSTANTS, SLIDER_INPUTS, to_trig_symbols
-from derive.kernels import _intermediates, composed_leg_dynamics, expand_intermediates
+from derive.kernels import KERNEL_MODULES, _intermediates, composed_leg_dynamics, expand_intermediates
 from quadsym.generated import leg_dynamics, leg_kinematics, leg_weights
 
 ROOT = Path(__file__).resolve().parent.parent
-GENERATED_MODULES = {"leg_kinematics.py": leg_kinematics, "leg_weights.py": leg_weights, "leg_dynamics.py": leg_dynamics}
+GENERATED_MODULES = {
+    "leg_kinematics.py": leg_kinematics,
+    "leg_weights.py": leg_weights,
+    "leg_dynamics.py": leg_dynamics,
+}
 
 
 def expanded_outputs(kernel):
@@ -28,8 +31,24 @@ def expanded_outputs(kernel):
 
 def random_arguments(names, rng):
     """Valid random inputs around the paper's robot: reachable legs, any rates."""
-    base = dict(x=0.2, xd=-0.03, xdd=0.01, z=-0.02, zd=0.01, zdd=-0.05, x_A=0.06, y_A=-0.25, y_D=-0.28,
-                z_D=-0.05, d9=0.09, d10=0.06, L1=0.15, L2=0.45, g=9.81, a_C=0.05)  # fmt: skip
+    base = dict(
+        x=0.2,
+        xd=-0.03,
+        xdd=0.01,
+        z=-0.02,
+        zd=0.01,
+        zdd=-0.05,
+        x_A=0.06,
+        y_A=-0.25,
+        y_D=-0.28,
+        z_D=-0.05,
+        d9=0.09,
+        d10=0.06,
+        L1=0.15,
+        L2=0.45,
+        g=9.81,
+        a_C=0.05,
+    )
     values = {}
     for name in names:
         nominal = base.get(name, 1.0)  # masses m1..m10 around 1 kg
@@ -127,8 +146,9 @@ def test_same_bytes_whatever_the_hash_seed(tmp_path):
     for seed in ("0", "12345"):
         out = tmp_path / f"seed{seed}"
         env = dict(os.environ, PYTHONHASHSEED=seed)
-        subprocess.run([sys.executable, "-m", "derive", "--dir", str(out)], cwd=ROOT, env=env, check=True,
-                       capture_output=True)  # fmt: skip
+        subprocess.run(
+            [sys.executable, "-m", "derive", "--dir", str(out)], cwd=ROOT, env=env, check=True, capture_output=True
+        )
         for path in sorted((ROOT / "generated").glob("*.py")):
             assert (out / path.name).read_bytes() == path.read_bytes(), (seed, path.name)
 

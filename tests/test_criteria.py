@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 import quadsym
-from tests.conftest import interior_times
-from tests.reference import leg_points
 from quadsym.gait import schedule
 from quadsym.kinematics import slider_states
+from tests.conftest import interior_times
+from tests.reference import leg_points
 
 ROBOTS = {
     "paper": quadsym.Robot.paper(),
@@ -46,7 +46,9 @@ def objective(name, result, i, shifts, rates, free, stiffness=(1.0, 1.0)):
 
 
 @pytest.mark.parametrize("robot_name", list(ROBOTS))
-@pytest.mark.parametrize("criterion", ["motor-power", "all-motor-power", "actuator-force", "foot-force", "friction-ratio"])
+@pytest.mark.parametrize(
+    "criterion", ["motor-power", "all-motor-power", "actuator-force", "foot-force", "friction-ratio"]
+)
 def test_criterion_is_the_brute_force_minimum(robot_name, criterion):
     robot = ROBOTS[robot_name]
     plan = schedule(robot, GAIT)
@@ -56,8 +58,12 @@ def test_criterion_is_the_brute_force_minimum(robot_name, criterion):
     result = quadsym.solve(robot, GAIT, t, criterion=criterion, stiffness=stiffness)
     states, _, _ = slider_states(plan, t)
     for i in range(t.size):
-        feet_y = np.array([leg_points(robot, leg, states[i : i + 1, leg, 0], states[i : i + 1, leg, 3])["C5"][0, 1]
-                           for leg in range(4)])  # fmt: skip
+        feet_y = np.array(
+            [
+                leg_points(robot, leg, states[i : i + 1, leg, 0], states[i : i + 1, leg, 3])["C5"][0, 1]
+                for leg in range(4)
+            ]
+        )
         legs = np.flatnonzero(result.support[:, i])
         a, b, c = legs
         free = np.zeros(4)

@@ -40,10 +40,14 @@ def test_support_legs_move_at_body_speed_over_pantograph_ratio(robot):
 
 @pytest.mark.parametrize(
     "gait",
-    [quadsym.Gait(swing_z="quartic"), quadsym.Gait(swing_z="septic"), quadsym.Gait(swing_x="quintic"),
-     quadsym.Gait(swing_x="quintic", swing_z=(0, 0, 0, 64, -192, 192, -64))],
+    [
+        quadsym.Gait(swing_z="quartic"),
+        quadsym.Gait(swing_z="septic"),
+        quadsym.Gait(swing_x="quintic"),
+        quadsym.Gait(swing_x="quintic", swing_z=(0, 0, 0, 64, -192, 192, -64)),
+    ],
     ids=["paper-quartic", "paper-septic", "quintic-quartic", "quintic-custom"],
-)  # fmt: skip
+)
 def test_slider_rates_match_finite_differences(robot, gait):
     plan = schedule(robot, gait)
     centres = np.linspace(0.05, plan.tau - 0.05, 37)

@@ -2,7 +2,6 @@
 silent NaN, never another exception."""
 
 import datetime
-import math
 import subprocess
 import sys
 from pathlib import Path
@@ -72,8 +71,9 @@ def test_time_arrays_must_be_real(robot, t):
 
 
 def test_integer_times_are_fine(robot):
-    np.testing.assert_array_equal(quadsym.solve(robot, quadsym.Gait(), [0, 1, 2]).N,
-                                  quadsym.solve(robot, quadsym.Gait(), [0.0, 1.0, 2.0]).N)  # fmt: skip
+    np.testing.assert_array_equal(
+        quadsym.solve(robot, quadsym.Gait(), [0, 1, 2]).N, quadsym.solve(robot, quadsym.Gait(), [0.0, 1.0, 2.0]).N
+    )
 
 
 @pytest.mark.parametrize("t", [8e6 + 1.0, -8e6 - 1.0, 1e15])
@@ -152,8 +152,10 @@ def test_lateral_friction_changes_the_limit_speed(robot):
 def test_no_writable_cache_runs_uncached_and_says_so_once(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("")
-    code = ("import numpy as np, quadsym; "
-            "print(quadsym.solve(quadsym.Robot.paper(), quadsym.Gait(), np.array([0.0])).N[1, 0])")  # fmt: skip
+    code = (
+        "import numpy as np, quadsym; "
+        "print(quadsym.solve(quadsym.Robot.paper(), quadsym.Gait(), np.array([0.0])).N[1, 0])"
+    )
     env = {"NUMBA_CACHE_DIR": str(blocker / "cache"), "PATH": "/usr/bin:/bin"}
     done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr

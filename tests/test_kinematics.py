@@ -12,9 +12,17 @@ from tests.conftest import interior_times
 from tests.reference import FIRST, SECOND, STENCIL, leg_points
 
 ELEMENTS = [
-    "bar1_C7_C5", "bar2_A_C7", "bar3_C8_D", "bar4_D_C6", "foot_C5",
-    "joint_C6", "joint_C7", "joint_C8", "slider_xy_C9", "slider_z_C10",
-]  # fmt: skip
+    "bar1_C7_C5",
+    "bar2_A_C7",
+    "bar3_C8_D",
+    "bar4_D_C6",
+    "foot_C5",
+    "joint_C6",
+    "joint_C7",
+    "joint_C8",
+    "slider_xy_C9",
+    "slider_z_C10",
+]
 BARS = ELEMENTS[:4]
 STEP = 1e-4
 
@@ -99,7 +107,9 @@ def test_angle_rates_match_the_printed_equations(stencil_kinematics, robot):
         dx, dy = x - robot.x_A[leg], robot.y_D[leg] - robot.y_A[leg]
         rho2 = dx**2 + dy**2
         np.testing.assert_allclose(pd, -xd * dy / rho2, atol=1e-14)
-        np.testing.assert_allclose(kin["phidd"][leg, :, 2], -xdd * dy / rho2 + 2 * dx * dy * xd**2 / rho2**2, atol=1e-13)
+        np.testing.assert_allclose(
+            kin["phidd"][leg, :, 2], -xdd * dy / rho2 + 2 * dx * dy * xd**2 / rho2**2, atol=1e-13
+        )
         sine = L1 * np.sin(b - a)
         np.testing.assert_allclose(ad, -(xd * np.cos(p) * np.sin(b) - zd * np.cos(b)) / sine, atol=1e-13)
         np.testing.assert_allclose(bd, -(xd * np.cos(p) * np.sin(a) - zd * np.cos(a)) / sine, atol=1e-13)

@@ -57,8 +57,9 @@ def test_criteria_minimise_over_the_larger_null_space(robot, criterion):
     rng = np.random.default_rng(2)
     for i in range(t.size):
         legs = np.flatnonzero(result.support[:, i])
-        feet = np.array([leg_points(robot, leg, states[i : i + 1, leg, 0], states[i : i + 1, leg, 3])["C5"][0]
-                         for leg in legs])  # fmt: skip
+        feet = np.array(
+            [leg_points(robot, leg, states[i : i + 1, leg, 0], states[i : i + 1, leg, 3])["C5"][0] for leg in legs]
+        )
         null = _null_space(feet)
         moves = np.concatenate([rng.normal(0, 1.0, (400, 3)), np.eye(3), -np.eye(3)]) @ null * 0.5
         F = result.F[legs, i] + moves[:, :3]
@@ -69,7 +70,9 @@ def test_criteria_minimise_over_the_larger_null_space(robot, criterion):
         rates = states[i, legs][:, [1, 4]]
         pair = np.isin(legs, [0, 2] if result.phase[i] <= 1 else [1, 3])
         swing = [leg for leg in range(4) if leg not in legs][0]
-        swing_power = (result.F_D[swing, i] * states[i, swing, 1]) ** 2 + (result.F_A[swing, i] * states[i, swing, 4]) ** 2
+        swing_power = (result.F_D[swing, i] * states[i, swing, 1]) ** 2 + (
+            result.F_A[swing, i] * states[i, swing, 4]
+        ) ** 2
         if criterion == "motor-power":
             value = np.sum((thrust_x[:, pair] * rates[pair, 0]) ** 2, axis=1)
         elif criterion == "all-motor-power":
@@ -82,7 +85,8 @@ def test_criteria_minimise_over_the_larger_null_space(robot, criterion):
             value = np.max(np.abs(F) / N, axis=1)
         reference = {
             "motor-power": np.sum((result.F_D[legs, i][pair] * rates[pair, 0]) ** 2),
-            "all-motor-power": np.sum((result.F_D[legs, i] * rates[:, 0]) ** 2 + (thrust_z * rates[:, 1]) ** 2) + swing_power,
+            "all-motor-power": np.sum((result.F_D[legs, i] * rates[:, 0]) ** 2 + (thrust_z * rates[:, 1]) ** 2)
+            + swing_power,
             "actuator-force": np.sum(result.F_D[legs, i] ** 2 + thrust_z**2),
             "foot-force": np.sum(N**2 + result.F[legs, i] ** 2 + result.F_y[legs, i] ** 2),
             "friction-ratio": np.max(np.abs(result.F[legs, i]) / N),

@@ -18,8 +18,12 @@ from tests.reference import finite_difference_motion, kinetic_energy_rate, whole
 PAPER = quadsym.Robot.paper()
 SCALAR_FIELDS = [f.name for f in dataclasses.fields(quadsym.Robot) if f.name not in PER_LEG_FIELDS]
 # Deterministic in CI: the same examples every run.
-PHYSICS = settings(max_examples=100, deadline=None, derandomize=True,
-                   suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])  # fmt: skip
+PHYSICS = settings(
+    max_examples=100,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow],
+)
 JUNK = settings(max_examples=300, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 
 
@@ -36,7 +40,9 @@ def robots(draw):
 @st.composite
 def gaits(draw):
     """Both swing x-laws and named z-laws; constant speed, speeding up (from rest too) or braking."""
-    swing = dict(swing_x=draw(st.sampled_from(["paper", "quintic"])), swing_z=draw(st.sampled_from(["quartic", "septic"])))
+    swing = dict(
+        swing_x=draw(st.sampled_from(["paper", "quintic"])), swing_z=draw(st.sampled_from(["quartic", "septic"]))
+    )
     clearance = draw(st.floats(0.0, 0.12))
     kind = draw(st.sampled_from(["constant", "speeding-up", "braking"]))
     if kind == "constant":
@@ -75,8 +81,14 @@ def test_random_robots_and_gaits_balance(robot, gait, criterion, lateral):
         m = motion[leg]
         xd, zd = m["slider"][:, 1], m["slider"][:, 4]
         body = -sum(e.mass * (robot.g * e.velocity[:, 2] + gait.a * e.velocity[:, 0]) for e in m["elements"])
-        terms = [result.F_D[leg] * xd, result.F_A[leg] * zd, result.F[leg] * m["foot_velocity"][:, 0],
-                 result.F_y[leg] * m["foot_velocity"][:, 1], result.N[leg] * m["foot_velocity"][:, 2], body]  # fmt: skip
+        terms = [
+            result.F_D[leg] * xd,
+            result.F_A[leg] * zd,
+            result.F[leg] * m["foot_velocity"][:, 0],
+            result.F_y[leg] * m["foot_velocity"][:, 1],
+            result.N[leg] * m["foot_velocity"][:, 2],
+            body,
+        ]
         residual = sum(terms) - kinetic_energy_rate(m["elements"])
         scale = sum(np.abs(term) for term in terms) + 1e-12
         assert np.max(np.abs(residual) / scale) < 1e-7
@@ -91,12 +103,31 @@ def test_random_robots_and_gaits_balance(robot, gait, criterion, lateral):
 # --- junk ------------------------------------------------------------------------
 
 junk = st.one_of(
-    st.none(), st.booleans(), st.integers(), st.integers(min_value=10**300), st.floats(), st.complex_numbers(),
-    st.text(max_size=12), st.binary(max_size=8), st.lists(st.floats(), max_size=6), st.tuples(st.integers(), st.text()),
-    st.dictionaries(st.text(max_size=4), st.integers(), max_size=3), st.sets(st.integers(), max_size=5),
-    st.sampled_from([np.array([1 + 1j]), np.array(["a"]), np.zeros((2, 2)), np.ma.masked_array([1.0], [1]),
-                     np.array([np.datetime64("2026-01-01")]), np.float32(0.1), np.int64(3), np.array([0.06] * 4)]),
-)  # fmt: skip
+    st.none(),
+    st.booleans(),
+    st.integers(),
+    st.integers(min_value=10**300),
+    st.floats(),
+    st.complex_numbers(),
+    st.text(max_size=12),
+    st.binary(max_size=8),
+    st.lists(st.floats(), max_size=6),
+    st.tuples(st.integers(), st.text()),
+    st.dictionaries(st.text(max_size=4), st.integers(), max_size=3),
+    st.sets(st.integers(), max_size=5),
+    st.sampled_from(
+        [
+            np.array([1 + 1j]),
+            np.array(["a"]),
+            np.zeros((2, 2)),
+            np.ma.masked_array([1.0], [1]),
+            np.array([np.datetime64("2026-01-01")]),
+            np.float32(0.1),
+            np.int64(3),
+            np.array([0.06] * 4),
+        ]
+    ),
+)
 
 
 def _valid_or_value_error(call):
@@ -125,8 +156,14 @@ def test_junk_gait_fields(field, value):
 @JUNK
 @given(argument=st.sampled_from(["robot", "gait", "t", "criterion", "stiffness", "lateral"]), value=junk)
 def test_junk_solve_arguments(argument, value):
-    arguments = dict(robot=PAPER, gait=quadsym.Gait(), t=np.linspace(0.0, 8.0, 5), criterion="motor-power",
-                     stiffness=(1.0, 1.0), lateral=False)  # fmt: skip
+    arguments = dict(
+        robot=PAPER,
+        gait=quadsym.Gait(),
+        t=np.linspace(0.0, 8.0, 5),
+        criterion="motor-power",
+        stiffness=(1.0, 1.0),
+        lateral=False,
+    )
     arguments[argument] = value
     result = _valid_or_value_error(lambda: quadsym.solve(**arguments))
     if result is not None:
@@ -161,15 +198,35 @@ def test_junk_sweep_arguments(argument, value):
 
 # --- the command line ------------------------------------------------------------
 
-OPTIONS = ["--v", "--clearance", "--swing-z", "--swing-x", "--a", "--set", "--criterion", "--stiffness", "--robot",
-           "--t0", "--t1", "--n", "--grid", "--format", "--plot"]  # fmt: skip
+OPTIONS = [
+    "--v",
+    "--clearance",
+    "--swing-z",
+    "--swing-x",
+    "--a",
+    "--set",
+    "--criterion",
+    "--stiffness",
+    "--robot",
+    "--t0",
+    "--t1",
+    "--n",
+    "--grid",
+    "--format",
+    "--plot",
+]
 COMMANDS = ["solve", "limit-speed", "sweep"]
 
 
 @settings(max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(command=st.sampled_from(COMMANDS), option=st.sampled_from(OPTIONS),
-       value=st.one_of(st.text(max_size=20), st.sampled_from(["nan", "inf", "-1", "0", "1e400", "[1, 2]", "x=",
-                                                              "m=1e999", "h=0:1:0", "=", "1,2,3", "\n"])))  # fmt: skip
+@given(
+    command=st.sampled_from(COMMANDS),
+    option=st.sampled_from(OPTIONS),
+    value=st.one_of(
+        st.text(max_size=20),
+        st.sampled_from(["nan", "inf", "-1", "0", "1e400", "[1, 2]", "x=", "m=1e999", "h=0:1:0", "=", "1,2,3", "\n"]),
+    ),
+)
 def test_command_line_junk_is_one_line_or_success(tmp_path_factory, capsys, command, option, value):
     out = tmp_path_factory.mktemp("out") / "out"
     argv = [command, option, value, "--out", str(out)]
@@ -191,14 +248,30 @@ def test_command_line_junk_is_one_line_or_success(tmp_path_factory, capsys, comm
 @pytest.mark.parametrize(
     "argv",
     [
-        ["solve", "--v", "nan"], ["solve", "--v", "1e-200"], ["paper", "--v", "1e-200"], ["solve", "--clearance", "inf"],
-        ["solve", "--set", "m=1e999"], ["solve", "--set", "m=nan"], ["solve", "--set", "x_A=[1, 2, 3, 4, 5]"],
-        ["solve", "--set", "m=true"], ["solve", "--set", "m='5'"], ["solve", "--swing-z", "1,2,x"],
-        ["solve", "--swing-z", ""], ["solve", "--n", "-3"], ["solve", "--t0", "nan"], ["solve", "--t1", "inf"],
-        ["limit-speed", "--set", "L1=0.01"], ["sweep", "--grid", "h=a:b:c"], ["sweep", "--grid", "h=1:2:3:4"],
-        ["sweep", "--grid", "v=0.1", "--grid", "v=0.2"], ["sweep", "--grid", "h=0.15", "--plot", "x"], ["solve", "--out"],
-        ["solve", "--criterion", "none"], ["solve", "--stiffness", "1,-1", "--criterion", "foot-force"],
-        ["limit-speed", "--a", "0.1"], ["sweep", "--grid", "h=0.15", "--a", "0.1"],
+        ["solve", "--v", "nan"],
+        ["solve", "--v", "1e-200"],
+        ["paper", "--v", "1e-200"],
+        ["solve", "--clearance", "inf"],
+        ["solve", "--set", "m=1e999"],
+        ["solve", "--set", "m=nan"],
+        ["solve", "--set", "x_A=[1, 2, 3, 4, 5]"],
+        ["solve", "--set", "m=true"],
+        ["solve", "--set", "m='5'"],
+        ["solve", "--swing-z", "1,2,x"],
+        ["solve", "--swing-z", ""],
+        ["solve", "--n", "-3"],
+        ["solve", "--t0", "nan"],
+        ["solve", "--t1", "inf"],
+        ["limit-speed", "--set", "L1=0.01"],
+        ["sweep", "--grid", "h=a:b:c"],
+        ["sweep", "--grid", "h=1:2:3:4"],
+        ["sweep", "--grid", "v=0.1", "--grid", "v=0.2"],
+        ["sweep", "--grid", "h=0.15", "--plot", "x"],
+        ["solve", "--out"],
+        ["solve", "--criterion", "none"],
+        ["solve", "--stiffness", "1,-1", "--criterion", "foot-force"],
+        ["limit-speed", "--a", "0.1"],
+        ["sweep", "--grid", "h=0.15", "--a", "0.1"],
     ],
     ids=str,
 )

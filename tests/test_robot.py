@@ -1,7 +1,7 @@
+import dataclasses
 import math
 
 import pytest
-
 
 
 def test_paper_defaults_match_spec(robot):
@@ -27,7 +27,7 @@ def test_replace_changes_only_named_fields(robot):
     other = robot.replace(m=60.0, L2=0.40)
     assert (other.m, other.L2) == (60.0, 0.40)
     assert other.L1 == robot.L1 and robot.m == 51.0
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         other.m = 1.0  # frozen
 
 

@@ -68,11 +68,13 @@ def test_quintic_equals_the_minimum_jerk_formula():
     T, (x0, v0, a0), (x1, v1, a1) = 1.7, (0.12, -0.03, 0.002), (0.3, -0.04, 0.002)
     d = x1 - x0
     expected = [
-        x0, v0 * T, a0 * T**2 / 2,
+        x0,
+        v0 * T,
+        a0 * T**2 / 2,
         10 * d - (6 * v0 + 4 * v1) * T - (3 * a0 - a1) * T**2 / 2,
         -15 * d + (8 * v0 + 7 * v1) * T + (3 * a0 - 2 * a1) * T**2 / 2,
         6 * d - 3 * (v0 + v1) * T - (a0 - a1) * T**2 / 2,
-    ]  # fmt: skip
+    ]
     np.testing.assert_allclose(swing_x_coefficients("quintic", T, (x0, v0, a0), (x1, v1, a1)), expected, atol=1e-14)
 
 
@@ -121,12 +123,18 @@ def test_named_z_laws_are_the_printed_formulas(robot):
         z, zd, zdd = states[:, 3, 3], states[:, 3, 4], states[:, 3, 5]
         if law == "quartic":
             lam = -16 * H / ((k - 1) * T**4)
-            expected = (z0 + lam * s**2 * r**2, lam * (2 * s * r**2 + 2 * s**2 * r),
-                        lam * (2 * r**2 + 8 * s * r + 2 * s**2))  # fmt: skip
+            expected = (
+                z0 + lam * s**2 * r**2,
+                lam * (2 * s * r**2 + 2 * s**2 * r),
+                lam * (2 * r**2 + 8 * s * r + 2 * s**2),
+            )
         else:
             lam = -H / ((k - 1) * T**7 * (6912 / 823543))
-            expected = (z0 + lam * s**3 * r**4, lam * (3 * s**2 * r**4 + 4 * s**3 * r**3),
-                        lam * (6 * s * r**4 + 24 * s**2 * r**3 + 12 * s**3 * r**2))  # fmt: skip
+            expected = (
+                z0 + lam * s**3 * r**4,
+                lam * (3 * s**2 * r**4 + 4 * s**3 * r**3),
+                lam * (6 * s * r**4 + 24 * s**2 * r**3 + 12 * s**3 * r**2),
+            )
         for value, reference in zip((z, zd, zdd), expected):
             np.testing.assert_allclose(value, reference, rtol=0, atol=1e-12 * max(1.0, np.max(np.abs(reference))))
 
@@ -159,8 +167,11 @@ def test_a_named_law_and_its_coefficients_give_the_same_forces(robot, name):
     for quantity in ("N", "F", "F_D", "F_A"):
         np.testing.assert_allclose(getattr(written, quantity), getattr(named, quantity), rtol=0, atol=1e-9)
     typed = (0, 0, 16, -32, 16)  # the quartic, as a user would type it
-    np.testing.assert_allclose(quadsym.solve(robot, quadsym.Gait(swing_z=typed), t).N,
-                               quadsym.solve(robot, quadsym.Gait(swing_z="quartic"), t).N, atol=1e-9)  # fmt: skip
+    np.testing.assert_allclose(
+        quadsym.solve(robot, quadsym.Gait(swing_z=typed), t).N,
+        quadsym.solve(robot, quadsym.Gait(swing_z="quartic"), t).N,
+        atol=1e-9,
+    )
 
 
 def test_the_swing_laws_change_the_forces(robot):

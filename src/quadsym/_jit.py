@@ -15,7 +15,8 @@ from numba.misc.appdirs import AppDirs
 try:  # numba >= 0.60 names them without the underscore
     from numba.core.caching import CacheImpl, _CacheLocator, _SourceFileBackedLocatorMixin
 except ImportError:  # pragma: no cover
-    from numba.core.caching import _CacheImpl as CacheImpl, _CacheLocator, _SourceFileBackedLocatorMixin
+    from numba.core.caching import _CacheImpl as CacheImpl
+    from numba.core.caching import _CacheLocator, _SourceFileBackedLocatorMixin
 
 from quadsym import generated
 
@@ -78,8 +79,11 @@ def _cache_available() -> bool:
         root.mkdir(parents=True, exist_ok=True)
         tempfile.TemporaryFile(dir=root).close()
     except OSError as exc:
-        print(f"quadsym: note: compiled kernels are not cached on disk ({root} is not writable: "
-              f"{exc.strerror or exc}); set NUMBA_CACHE_DIR to a writable folder", file=sys.stderr)  # fmt: skip
+        print(
+            f"quadsym: note: compiled kernels are not cached on disk ({root} is not writable: "
+            f"{exc.strerror or exc}); set NUMBA_CACHE_DIR to a writable folder",
+            file=sys.stderr,
+        )
         return False
     if QuadsymCacheLocator not in CacheImpl._locator_classes:
         CacheImpl._locator_classes.insert(0, QuadsymCacheLocator)
@@ -90,8 +94,9 @@ def _cache_available() -> bool:
 # kernels carry no per-division checks.  Inputs are validated before any kernel
 # runs and results are checked for finiteness afterwards, outside the kernels:
 # the fastmath flags may fold a finiteness test inside them away.
-_OPTIONS = dict(cache=_cache_available(), nogil=True, error_model="numpy",
-                fastmath={"contract", "arcp", "nsz", "reassoc"})  # fmt: skip
+_OPTIONS = dict(
+    cache=_cache_available(), nogil=True, error_model="numpy", fastmath={"contract", "arcp", "nsz", "reassoc"}
+)
 
 
 def kernel(function):

@@ -79,11 +79,22 @@ def leg_constants(robot: Robot, a_C: float = 0.0) -> np.ndarray:
     """Per-leg arguments of the generated ``leg_weights`` kernel, shape (4, 20)."""
     return np.array(
         [
-            [robot.x_A[i], robot.y_A[i], robot.y_D[i], robot.z_D, robot.d9[i], robot.d10[i], robot.L1, robot.L2,
-             *robot.leg_masses, robot.g, a_C]
+            [
+                robot.x_A[i],
+                robot.y_A[i],
+                robot.y_D[i],
+                robot.z_D,
+                robot.d9[i],
+                robot.d10[i],
+                robot.L1,
+                robot.L2,
+                *robot.leg_masses,
+                robot.g,
+                a_C,
+            ]
             for i in range(4)
         ]
-    )  # fmt: skip
+    )
 
 
 @functools.lru_cache(maxsize=256)
@@ -108,8 +119,9 @@ def leg_geometry(robot: Robot) -> np.ndarray:
 
 
 @quiet_numpy
-def solve(robot: Robot, gait: Gait, t, criterion: str = "motor-power", stiffness: tuple = (1.0, 1.0),
-          lateral: bool = False) -> Result:
+def solve(
+    robot: Robot, gait: Gait, t, criterion: str = "motor-power", stiffness: tuple = (1.0, 1.0), lateral: bool = False
+) -> Result:
     """Ground forces, friction and motor thrusts of the crawl gait at the times t.
 
     ``criterion`` fixes the split of friction the five equations leave free:
@@ -137,17 +149,40 @@ def solve(robot: Robot, gait: Gait, t, criterion: str = "motor-power", stiffness
     solver.phase_grid(times, plan.laws, phase, since)
     margin, min_normal = np.empty(n), np.empty(n)
     friction_y, mu = np.empty((4, n)), np.empty((4, n))
-    outputs, support, status = resolve(robot, plan, phase, since, criterion=criterion, tangential_stiffness=tangential,
-                                       margin=margin, lateral=lateral, friction_y=friction_y, mu=mu,
-                                       min_normal=min_normal)  # fmt: skip
+    outputs, support, status = resolve(
+        robot,
+        plan,
+        phase,
+        since,
+        criterion=criterion,
+        tangential_stiffness=tangential,
+        margin=margin,
+        lateral=lateral,
+        friction_y=friction_y,
+        mu=mu,
+        min_normal=min_normal,
+    )
     raise_on_status(status, times, support, robot, plan, gait)
     normal, friction, thrust_x, thrust_z = outputs
     return Result(
-        t=times, N=normal, F=friction, F_D=thrust_x, F_A=thrust_z, support=support,
-        phase=(phase % 4).astype(np.int8), T=plan.T, robot=robot, gait=gait, phase_start=plan.phase_start,
-        criterion=criterion, lateral=bool(lateral), F_y=friction_y,
-        mu_required=mu, stability_margin=margin, min_normal=min_normal,
-    )  # fmt: skip
+        t=times,
+        N=normal,
+        F=friction,
+        F_D=thrust_x,
+        F_A=thrust_z,
+        support=support,
+        phase=(phase % 4).astype(np.int8),
+        T=plan.T,
+        robot=robot,
+        gait=gait,
+        phase_start=plan.phase_start,
+        criterion=criterion,
+        lateral=bool(lateral),
+        F_y=friction_y,
+        mu_required=mu,
+        stability_margin=margin,
+        min_normal=min_normal,
+    )
 
 
 def check_robot_and_gait(robot, gait) -> None:
@@ -170,10 +205,21 @@ def solver_options(criterion, stiffness, lateral) -> tuple[float, bool]:
     return tangential / normal, flag("lateral", lateral)
 
 
-def resolve(robot: Robot, plan, phase: np.ndarray, since: np.ndarray, geometry=None, weights=None,
-            criterion: str = "motor-power", tangential_stiffness: float = 1.0, margin: np.ndarray | None = None,
-            lateral: bool = False, friction_y: np.ndarray | None = None, mu: np.ndarray | None = None,
-            min_normal: np.ndarray | None = None):
+def resolve(
+    robot: Robot,
+    plan,
+    phase: np.ndarray,
+    since: np.ndarray,
+    geometry=None,
+    weights=None,
+    criterion: str = "motor-power",
+    tangential_stiffness: float = 1.0,
+    margin: np.ndarray | None = None,
+    lateral: bool = False,
+    friction_y: np.ndarray | None = None,
+    mu: np.ndarray | None = None,
+    min_normal: np.ndarray | None = None,
+):
     """Run the numba solver at points given as (phase index, time since phase start).
 
     Returns ([N, F, F_D, F_A] each (4, n), support (4, n), status (n,)); the
@@ -194,10 +240,30 @@ def resolve(robot: Robot, plan, phase: np.ndarray, since: np.ndarray, geometry=N
     normal, friction, thrust_x, thrust_z = outputs
     checksum = np.empty(n)
     arguments = (
-        phase, since, plan.laws, geometry, weights, robot.m, robot.g, plan.a, solver.CRITERIA[criterion],
-        tangential_stiffness, robot.total_mass, bool(lateral), normal, friction, friction_y, thrust_x, thrust_z,
-        margin, mu, min_normal, checksum, support, status,
-    )  # fmt: skip
+        phase,
+        since,
+        plan.laws,
+        geometry,
+        weights,
+        robot.m,
+        robot.g,
+        plan.a,
+        solver.CRITERIA[criterion],
+        tangential_stiffness,
+        robot.total_mass,
+        bool(lateral),
+        normal,
+        friction,
+        friction_y,
+        thrust_x,
+        thrust_z,
+        margin,
+        mu,
+        min_normal,
+        checksum,
+        support,
+        status,
+    )
     solver.resolve_grid(*arguments, max(1, min(8 * numba.get_num_threads(), n // POINTS_PER_CHUNK)))
     # Outside the kernels: their fastmath flags may fold a finiteness test away.
     # checksum[i] sums every output at point i: finite only if each is (or, should it

@@ -126,28 +126,56 @@ class Parser(argparse.ArgumentParser):
 
 def _common(parser: argparse.ArgumentParser) -> None:
     robot = parser.add_argument_group("robot")
-    robot.add_argument("--robot", metavar="FILE",
-                       help="robot TOML file, optionally with a [gait] table (default: the paper's robot, robots/paper.toml)")  # fmt: skip
-    robot.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],
-                       help="override a robot field; per-leg fields take a 4-item list, e.g. \"y_D=[-0.3, 0.3, -0.3, 0.3]\"")  # fmt: skip
+    robot.add_argument(
+        "--robot",
+        metavar="FILE",
+        help="robot TOML file, optionally with a [gait] table (default: the paper's robot, robots/paper.toml)",
+    )
+    robot.add_argument(
+        "--set",
+        metavar="NAME=VALUE",
+        action="append",
+        default=[],
+        help='override a robot field; per-leg fields take a 4-item list, e.g. "y_D=[-0.3, 0.3, -0.3, 0.3]"',
+    )
     gait = parser.add_argument_group("gait")
     gait.add_argument("--v", type=float, default=None, help="body speed [m/s] (default 0.12)")
     gait.add_argument("--clearance", type=float, default=None, help="peak swing-foot height H [m] (default 0.05)")
-    gait.add_argument("--swing-z", metavar="LAW", default=None,
-                      help=f"foot height law during a swing: {', '.join(SWING_Z_LAWS)}, or polynomial coefficients "
-                           "c0,c1,... of f(u), height = H f(u), u = s/T (default quartic, as printed)")  # fmt: skip
-    gait.add_argument("--swing-x", metavar="{" + ",".join(SWING_X_LAWS) + "}", default=None,
-                      help="horizontal slider law during a swing: paper (eq 14 for x_D, the default) or quintic "
-                           "(minimum jerk)")  # fmt: skip
-    gait.add_argument("--a", type=float, default=None,
-                      help="constant body acceleration [m/s2] from speed --v at t = 0 (default 0: constant speed)")  # fmt: skip
+    gait.add_argument(
+        "--swing-z",
+        metavar="LAW",
+        default=None,
+        help=f"foot height law during a swing: {', '.join(SWING_Z_LAWS)}, or polynomial coefficients "
+        "c0,c1,... of f(u), height = H f(u), u = s/T (default quartic, as printed)",
+    )
+    gait.add_argument(
+        "--swing-x",
+        metavar="{" + ",".join(SWING_X_LAWS) + "}",
+        default=None,
+        help="horizontal slider law during a swing: paper (eq 14 for x_D, the default) or quintic (minimum jerk)",
+    )
+    gait.add_argument(
+        "--a",
+        type=float,
+        default=None,
+        help="constant body acceleration [m/s2] from speed --v at t = 0 (default 0: constant speed)",
+    )
     forces = parser.add_argument_group("friction split")
-    forces.add_argument("--criterion", choices=tuple(CRITERIA), default="motor-power",
-                        help="how the friction the equations leave free is chosen (default motor-power, the paper's)")  # fmt: skip
-    forces.add_argument("--stiffness", metavar="NORMAL,TANGENTIAL", default="1,1",
-                        help="foot stiffness weights of the foot-force criterion (default 1,1)")  # fmt: skip
-    forces.add_argument("--lateral", action="store_true",
-                        help="model lateral friction F_y at the feet and the sum F_y equation")  # fmt: skip
+    forces.add_argument(
+        "--criterion",
+        choices=tuple(CRITERIA),
+        default="motor-power",
+        help="how the friction the equations leave free is chosen (default motor-power, the paper's)",
+    )
+    forces.add_argument(
+        "--stiffness",
+        metavar="NORMAL,TANGENTIAL",
+        default="1,1",
+        help="foot stiffness weights of the foot-force criterion (default 1,1)",
+    )
+    forces.add_argument(
+        "--lateral", action="store_true", help="model lateral friction F_y at the feet and the sum F_y equation"
+    )
     parser.add_argument("--out", metavar="DIR", default="out", help="output directory (default out/)")
 
 
@@ -166,16 +194,31 @@ def build_parser() -> argparse.ArgumentParser:
     }
     sub = {}
     for name, help_text in specs.items():
-        sub[name] = commands.add_parser(name, help=help_text, description=help_text, epilog=EXAMPLES[name],
-                                        formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
+        sub[name] = commands.add_parser(
+            name,
+            help=help_text,
+            description=help_text,
+            epilog=EXAMPLES[name],
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+        )
         _common(sub[name])
     sub["solve"].add_argument("--t0", type=float, default=0.0, help="first time [s] (default 0)")
     sub["solve"].add_argument("--t1", type=float, default=None, help="last time [s] (default: one period)")
     sub["solve"].add_argument("--n", type=int, default=801, help="number of time points (default 801)")
-    sub["solve"].add_argument("--format", choices=("csv", "npz", "json"), default="csv", help="output format (default csv)")
-    sub["sweep"].add_argument("--grid", metavar="NAME=SPEC", action="append", default=[], required=True,
-                              help="a swept field: start:stop:count (inclusive) or a,b,c; repeat for more axes")  # fmt: skip
-    sub["sweep"].add_argument("--plot", choices=tuple(SWEEP_LABELS), default="v_max", help="scalar to plot (default v_max)")
+    sub["solve"].add_argument(
+        "--format", choices=("csv", "npz", "json"), default="csv", help="output format (default csv)"
+    )
+    sub["sweep"].add_argument(
+        "--grid",
+        metavar="NAME=SPEC",
+        action="append",
+        default=[],
+        required=True,
+        help="a swept field: start:stop:count (inclusive) or a,b,c; repeat for more axes",
+    )
+    sub["sweep"].add_argument(
+        "--plot", choices=tuple(SWEEP_LABELS), default="v_max", help="scalar to plot (default v_max)"
+    )
     sub["sweep"].add_argument("--no-progress", action="store_true", help="no progress bar")
     return parser
 
@@ -268,8 +311,11 @@ def _robot_and_gait(args) -> tuple[Robot, Gait, str]:
 def metadata_lines(robot: Robot, gait: Gait, **extra) -> list[str]:
     """What made a file, as '# ' lines: version, robot fields that differ from the paper's, gait, options."""
     paper = Robot.paper()
-    changed = [f"{f.name}={getattr(robot, f.name)!r}" for f in dataclasses.fields(Robot)
-               if getattr(robot, f.name) != getattr(paper, f.name)]  # fmt: skip
+    changed = [
+        f"{f.name}={getattr(robot, f.name)!r}"
+        for f in dataclasses.fields(Robot)
+        if getattr(robot, f.name) != getattr(paper, f.name)
+    ]
     lines = [
         f"# quadsym {__version__}",
         "# robot: the paper's" + (" with " + ", ".join(changed) if changed else ""),
@@ -319,9 +365,14 @@ def command_paper(args):
     from . import plots
     from .curves import QUANTITIES, period_curves
     from .report import (
-        clearance_for_speed, criteria_table, limit_speed_table, report_markdown, startup_gait, statements,
+        clearance_for_speed,
+        criteria_table,
+        limit_speed_table,
+        report_markdown,
+        startup_gait,
+        statements,
         swing_law_table,
-    )  # fmt: skip
+    )
 
     robot, gait, source = _robot_and_gait(args)
     if not gait.periodic:
@@ -344,8 +395,10 @@ def command_paper(args):
         stem = plots.PAPER_FIGURES[quantity][0]
         for name, content in plots.figure_files(plots.force_figure(curves, quantity, subtitle), stem).items():
             outputs.add(name, content)
-    figure = plots.limit_speed_figure({law: (table[law][0], table[law][1]) for law in table},
-                                      subtitle=f"{source.split(' (')[0]}, swing x-law {gait.swing_x}")  # fmt: skip
+    figure = plots.limit_speed_figure(
+        {law: (table[law][0], table[law][1]) for law in table},
+        subtitle=f"{source.split(' (')[0]}, swing x-law {gait.swing_x}",
+    )
     for name, content in plots.figure_files(figure, "limit_speed_vs_clearance").items():
         outputs.add(name, content)
     header = ["t", "phase"] + [f"{q}_{leg}" for q in QUANTITIES for leg in LEGS]
@@ -353,12 +406,26 @@ def command_paper(args):
     for k in range(4):
         for j, t in enumerate(curves.t[k]):
             rows.append([_fmt(t), k] + [_fmt(curves.values[q][k][leg, j]) for q in QUANTITIES for leg in range(4)])
-    outputs.add("curves.csv", _csv(header, rows, metadata_lines(robot, gait, criterion=args.criterion,
-                                                                lateral=lateral)))  # fmt: skip
-    options = "" if (args.criterion, lateral) == ("motor-power", False) else (
-        f"criterion {args.criterion}" + (", lateral friction" if lateral else ""))
-    report = report_markdown(robot, gait, source, found, table, clearance_0128, criteria_table(robot, gait, lateral=lateral),
-                             (start, start_curves), swing_law_table(robot, gait, lateral), options)  # fmt: skip
+    outputs.add(
+        "curves.csv", _csv(header, rows, metadata_lines(robot, gait, criterion=args.criterion, lateral=lateral))
+    )
+    options = (
+        ""
+        if (args.criterion, lateral) == ("motor-power", False)
+        else (f"criterion {args.criterion}" + (", lateral friction" if lateral else ""))
+    )
+    report = report_markdown(
+        robot,
+        gait,
+        source,
+        found,
+        table,
+        clearance_0128,
+        criteria_table(robot, gait, lateral=lateral),
+        (start, start_curves),
+        swing_law_table(robot, gait, lateral),
+        options,
+    )
     outputs.add("report.md", report)
     summary = [f"{s.number}. {s.verdict:7} {s.paper}" for s in found]
     return outputs, summary
@@ -384,46 +451,72 @@ def command_solve(args):
     result = solve(robot, gait, t, criterion=args.criterion, stiffness=_stiffness_option(args), lateral=args.lateral)
     states, _, _ = slider_states(schedule(robot, gait, horizon=float(t.max())), t)
     kin = leg_kinematics_grid(robot, states)
-    columns = {"t": t, "phase": result.phase.astype(np.int64), "stability_margin": result.stability_margin,
-               "min_normal": result.min_normal}  # fmt: skip
+    columns = {
+        "t": t,
+        "phase": result.phase.astype(np.int64),
+        "stability_margin": result.stability_margin,
+        "min_normal": result.min_normal,
+    }
     notes = []
     for leg, name in enumerate(LEGS):
         phi = np.degrees(kin["phi"][leg]) % 360.0
         lo, hi = PHI_RANGE[leg]
         inside = phi_in_range(phi, lo, hi)
-        columns.update({
-            f"support_{name}": result.support[leg].astype(np.int64),
-            f"N_{name}": result.N[leg], f"F_{name}": result.F[leg], f"F_y_{name}": result.F_y[leg],
-            f"F_D_{name}": result.F_D[leg], f"F_A_{name}": result.F_A[leg],
-            f"foot_x_{name}": kin["foot_C5_px"][leg], f"foot_y_{name}": kin["foot_C5_py"][leg],
-            f"foot_z_{name}": kin["foot_C5_pz"][leg],
-            f"phi_deg_{name}": phi, f"alpha_deg_{name}": np.degrees(kin["alpha"][leg]),
-            f"beta_deg_{name}": np.degrees(kin["beta"][leg]), f"phi_in_range_{name}": inside.astype(np.int64),
-            f"mu_required_{name}": result.mu_required[leg],
-        })  # fmt: skip
+        columns.update(
+            {
+                f"support_{name}": result.support[leg].astype(np.int64),
+                f"N_{name}": result.N[leg],
+                f"F_{name}": result.F[leg],
+                f"F_y_{name}": result.F_y[leg],
+                f"F_D_{name}": result.F_D[leg],
+                f"F_A_{name}": result.F_A[leg],
+                f"foot_x_{name}": kin["foot_C5_px"][leg],
+                f"foot_y_{name}": kin["foot_C5_py"][leg],
+                f"foot_z_{name}": kin["foot_C5_pz"][leg],
+                f"phi_deg_{name}": phi,
+                f"alpha_deg_{name}": np.degrees(kin["alpha"][leg]),
+                f"beta_deg_{name}": np.degrees(kin["beta"][leg]),
+                f"phi_in_range_{name}": inside.astype(np.int64),
+                f"mu_required_{name}": result.mu_required[leg],
+            }
+        )
         if not inside.all():
             outside = phi[~inside]
             far = outside[np.argmax(np.minimum(np.abs(outside - lo), np.abs(outside - hi)))]
-            message = (f"phi of {name} leaves its mechanical range {lo:g}-{hi:g} deg at {np.count_nonzero(~inside)} "
-                       f"of {t.size} points (reaches {far:.2f} deg)")  # fmt: skip
+            message = (
+                f"phi of {name} leaves its mechanical range {lo:g}-{hi:g} deg at {np.count_nonzero(~inside)} "
+                f"of {t.size} points (reaches {far:.2f} deg)"
+            )
             print(f"quadsym: warning: {message}", file=sys.stderr)
             notes.append(message)
     outputs = Outputs()
     if args.format == "csv":
         names = list(columns)
-        rows = zip(*[[_fmt(v) if np.issubdtype(np.asarray(columns[n]).dtype, np.floating) else int(v) for v in columns[n]] for n in names])
-        outputs.add("solve.csv", _csv(names, rows, metadata_lines(robot, gait, criterion=args.criterion,
-                                                                  lateral=args.lateral)))  # fmt: skip
+        rows = zip(
+            *[
+                [_fmt(v) if np.issubdtype(np.asarray(columns[n]).dtype, np.floating) else int(v) for v in columns[n]]
+                for n in names
+            ]
+        )
+        outputs.add(
+            "solve.csv", _csv(names, rows, metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral))
+        )
     elif args.format == "npz":
         buffer = io.BytesIO()
         np.savez(buffer, **columns)
         outputs.add("solve.npz", buffer.getvalue())
     else:
-        payload = {"units": "SI: s, N, m, degrees", "T": plan.T, "tau": plan.tau,
-                   "metadata": [line[2:] for line in metadata_lines(robot, gait, criterion=args.criterion)],
-                   "columns": {k: np.asarray(v).tolist() for k, v in columns.items()}}  # fmt: skip
+        payload = {
+            "units": "SI: s, N, m, degrees",
+            "T": plan.T,
+            "tau": plan.tau,
+            "metadata": [line[2:] for line in metadata_lines(robot, gait, criterion=args.criterion)],
+            "columns": {k: np.asarray(v).tolist() for k, v in columns.items()},
+        }
         outputs.add("solve.json", _json(payload))
-    summary = [f"solved {t.size} time points from {args.t0:g} s to {t1:g} s (T = {plan.T:.4g} s, tau = {plan.tau:.4g} s)"]
+    summary = [
+        f"solved {t.size} time points from {args.t0:g} s to {t1:g} s (T = {plan.T:.4g} s, tau = {plan.tau:.4g} s)"
+    ]
     return outputs, summary
 
 
@@ -440,11 +533,19 @@ def command_limit_speed(args):
     limit = limit_speed(robot, gait, lateral=args.lateral)
     outputs = Outputs()
     record = {
-        "v_max": limit.v, "v_max_unbounded": math.isinf(limit.v), "leg": limit.leg, "t": limit.t,
-        "phase": limit.phase, "fraction_of_period": limit.fraction, "swing_x": gait.swing_x, "swing_z": gait.swing_z,
-        "clearance": limit.clearance, "lateral": args.lateral, "reason": limit.reason,
+        "v_max": limit.v,
+        "v_max_unbounded": math.isinf(limit.v),
+        "leg": limit.leg,
+        "t": limit.t,
+        "phase": limit.phase,
+        "fraction_of_period": limit.fraction,
+        "swing_x": gait.swing_x,
+        "swing_z": gait.swing_z,
+        "clearance": limit.clearance,
+        "lateral": args.lateral,
+        "reason": limit.reason,
         "metadata": [line[2:] for line in metadata_lines(robot, gait, lateral=args.lateral)],
-    }  # fmt: skip
+    }
     summary = [f"limit speed v_max = {limit.v:.6g} m/s ({gait.laws_label}, clearance {gait.clearance} m)"]
     summary.append(f"limited by {limit.leg or '-'}: {limit.reason}")
     if 0.0 < limit.v < math.inf:
@@ -455,8 +556,14 @@ def command_limit_speed(args):
         # the normal forces depend on lateral friction, not on the criterion
         result = solve(robot, at_limit, t, criterion=args.criterion, stiffness=stiffness, lateral=args.lateral)
         margin = np.min(np.where(result.support, result.N, np.inf), axis=0)
-        outputs.add("margin.csv", _csv(["t", "min_N"], [[_fmt(a), _fmt(b)] for a, b in zip(t, margin)],
-                                       metadata_lines(robot, at_limit, lateral=args.lateral)))  # fmt: skip
+        outputs.add(
+            "margin.csv",
+            _csv(
+                ["t", "min_N"],
+                [[_fmt(a), _fmt(b)] for a, b in zip(t, margin)],
+                metadata_lines(robot, at_limit, lateral=args.lateral),
+            ),
+        )
         figure = plots.margin_figure(t, margin, T, limit.v, f"{limit.leg}, {limit.reason}")
         for name, content in plots.figure_files(figure, "margin").items():
             outputs.add(name, content)
@@ -485,13 +592,26 @@ def command_sweep(args):
             raise ValueError(f"--grid {name} is given twice")
         grid[name] = values.split(",") if name in LAW_FIELDS else linspace_axis(values)
     progress = not args.no_progress and sys.stderr.isatty()
-    result = sweep(robot, gait, grid, progress=progress, criterion=args.criterion, stiffness=_stiffness_option(args),
-                   lateral=args.lateral)  # fmt: skip
+    result = sweep(
+        robot,
+        gait,
+        grid,
+        progress=progress,
+        criterion=args.criterion,
+        stiffness=_stiffness_option(args),
+        lateral=args.lateral,
+    )
     outputs = Outputs()
     rows = list(result.rows())
     header = list(rows[0])
-    outputs.add("sweep.csv", _csv(header, [[_fmt(row[h]) for h in header] for row in rows],
-                                  metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral)))  # fmt: skip
+    outputs.add(
+        "sweep.csv",
+        _csv(
+            header,
+            [[_fmt(row[h]) for h in header] for row in rows],
+            metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral),
+        ),
+    )
     summary = [f"swept {result.valid.size} cases over {', '.join(result.axes)}; {int(result.valid.sum())} possible"]
     if not result.valid.all():
         first = next(row for row in rows if not row["valid"])

@@ -43,8 +43,14 @@ class PeriodCurves:
         return after - before
 
 
-def period_curves(robot: Robot, gait: Gait, points_per_phase: int = 1001, criterion: str = "motor-power",
-                  tangential_stiffness: float = 1.0, lateral: bool = False) -> PeriodCurves:
+def period_curves(
+    robot: Robot,
+    gait: Gait,
+    points_per_phase: int = 1001,
+    criterion: str = "motor-power",
+    tangential_stiffness: float = 1.0,
+    lateral: bool = False,
+) -> PeriodCurves:
     """The first four phases (one period at constant speed; a start-up when accelerating),
     with the friction split of ``criterion`` (and lateral friction when asked)."""
     plan = schedule(robot, gait)
@@ -54,8 +60,9 @@ def period_curves(robot: Robot, gait: Gait, points_per_phase: int = 1001, criter
     durations = plan.phase_T[phase]
     starts = plan.phase_start[phase]
     since = np.tile(within, 4) * durations
-    outputs, support, status = resolve(robot, plan, phase, since, criterion=criterion,
-                                       tangential_stiffness=tangential_stiffness, lateral=lateral)  # fmt: skip
+    outputs, support, status = resolve(
+        robot, plan, phase, since, criterion=criterion, tangential_stiffness=tangential_stiffness, lateral=lateral
+    )
     if np.any(status):
         raise_on_status(status, starts + since, support, robot, plan, gait)
     split = lambda a: [a[..., k * within.size : (k + 1) * within.size] for k in range(4)]  # noqa: E731

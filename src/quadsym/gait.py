@@ -18,8 +18,15 @@ import numpy as np
 from ._jit import kernel
 from .inputs import choice, real
 from .robot import Robot
-from .swing import SWING_X_LAWS, SWING_Z_LAWS, swing_x_coefficients, swing_x_state, polynomial_state
-from .swing import swing_z_coefficients, swing_z_label
+from .swing import (
+    SWING_X_LAWS,
+    SWING_Z_LAWS,
+    polynomial_state,
+    swing_x_coefficients,
+    swing_x_state,
+    swing_z_coefficients,
+    swing_z_label,
+)
 
 # Phase in which each leg swings (B1..B4), and the leg swinging in each phase.
 SWING_PHASE = (3, 1, 2, 0)
@@ -150,10 +157,20 @@ class Schedule:
     def laws(self) -> SliderLaws:
         """The slider laws' numbers as one record, the form the numba loops take."""
         return SliderLaws(
-            self.periodic, self.phase_start, self.phase_T, self.phase_speed, self.swing_x_law,
-            self.swing_coefficients, self.swing_z_polynomial, self.swing_depth, self.l, self.z0, self.rear_end,
-            self.a, self.k,
-        )  # fmt: skip
+            self.periodic,
+            self.phase_start,
+            self.phase_T,
+            self.phase_speed,
+            self.swing_x_law,
+            self.swing_coefficients,
+            self.swing_z_polynomial,
+            self.swing_depth,
+            self.l,
+            self.z0,
+            self.rear_end,
+            self.a,
+            self.k,
+        )
 
 
 def phase_durations(robot: Robot, gait: Gait, horizon: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
@@ -199,16 +216,26 @@ def schedule(robot: Robot, gait: Gait, horizon: float = 0.0) -> Schedule:
     swinging = np.array(SWING_LEG)[np.arange(phase_T.size) % 4]
     acceleration = np.full(phase_T.size, -gait.a / k)
     coefficients = swing_x_coefficients(
-        gait.swing_x, phase_T,
+        gait.swing_x,
+        phase_T,
         (rear_end[swinging], -speeds[:-1] / k, acceleration),
         (rear_end[swinging] + robot.l, -speeds[1:] / k, acceleration),
-    )  # fmt: skip
+    )
     return Schedule(
-        periodic=gait.periodic, a=gait.a, k=k, l=robot.l, z0=robot.z0, rear_end=rear_end,
-        phase_start=np.concatenate([[0.0], np.cumsum(phase_T)]), phase_T=phase_T, phase_speed=speeds[:-1].copy(),
-        swing_x_law=SWING_X_LAWS[gait.swing_x], swing_coefficients=np.ascontiguousarray(coefficients),
-        swing_z_polynomial=np.array(gait.swing_z_polynomial), swing_depth=gait.clearance / (k - 1.0),
-    )  # fmt: skip
+        periodic=gait.periodic,
+        a=gait.a,
+        k=k,
+        l=robot.l,
+        z0=robot.z0,
+        rear_end=rear_end,
+        phase_start=np.concatenate([[0.0], np.cumsum(phase_T)]),
+        phase_T=phase_T,
+        phase_speed=speeds[:-1].copy(),
+        swing_x_law=SWING_X_LAWS[gait.swing_x],
+        swing_coefficients=np.ascontiguousarray(coefficients),
+        swing_z_polynomial=np.array(gait.swing_z_polynomial),
+        swing_depth=gait.clearance / (k - 1.0),
+    )
 
 
 @kernel
@@ -242,7 +269,9 @@ def slider_state(leg: int, k: int, since: float, laws: SliderLaws, out: np.ndarr
         done = (phase - SWING_PHASE[leg] - 1) % 4
         speed = laws.phase_speed[row]
         a = laws.a
-        out[0] = laws.rear_end[leg] + laws.l - done * laws.l / 3.0 - (speed * since + 0.5 * a * since * since) / laws.ratio
+        out[0] = (
+            laws.rear_end[leg] + laws.l - done * laws.l / 3.0 - (speed * since + 0.5 * a * since * since) / laws.ratio
+        )
         out[1] = -(speed + a * since) / laws.ratio
         out[2] = -a / laws.ratio
         out[3] = laws.z0

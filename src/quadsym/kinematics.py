@@ -46,8 +46,13 @@ def slider_states_at(plan: Schedule, k: np.ndarray, since: np.ndarray):
     n = k.shape[0]
     states = np.empty((n, 4, 6))
     support = np.empty((n, 4), dtype=np.bool_)
-    _slider_points(np.ascontiguousarray(k, dtype=np.int64), np.ascontiguousarray(since, dtype=np.float64),
-                   plan.laws, states, support)  # fmt: skip
+    _slider_points(
+        np.ascontiguousarray(k, dtype=np.int64),
+        np.ascontiguousarray(since, dtype=np.float64),
+        plan.laws,
+        states,
+        support,
+    )
     return states, support
 
 

@@ -25,7 +25,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from .api import (
-    cause_text, check_robot_and_gait, leg_geometry, leg_weights, likely_causes, quiet_numpy, raise_on_status, resolve,
+    cause_text,
+    check_robot_and_gait,
+    leg_geometry,
+    leg_weights,
+    likely_causes,
+    quiet_numpy,
+    raise_on_status,
+    resolve,
 )
 from .gait import Gait, schedule
 from .inputs import flag
@@ -81,8 +88,9 @@ class NormalForceParts:
         parts = []
         for plan in self.plans:
             since = np.ascontiguousarray(fraction_in_phase * plan.T)
-            (normal, *_), support, status = resolve(self.robot, plan, phase, since, self.geometry, self.weights,
-                                                    lateral=self.lateral)  # fmt: skip
+            (normal, *_), support, status = resolve(
+                self.robot, plan, phase, since, self.geometry, self.weights, lateral=self.lateral
+            )
             if np.any(status):
                 raise_on_status(status, (phase + fraction_in_phase) * plan.T, support, self.robot, plan, self.gait)
             parts.append(normal)
@@ -130,7 +138,9 @@ def limit_speed(robot: Robot, gait: Gait, lateral: bool = False) -> LimitSpeed:
     # Statically infeasible anywhere: the limit is zero.
     if np.any(speed == -1.0):
         leg, p, k = np.argwhere(speed == -1.0)[0]
-        return _result(robot, gait, 0.0, leg, p, within[k], f"{LEGS[leg]} would need a negative normal force even at rest")
+        return _result(
+            robot, gait, 0.0, leg, p, within[k], f"{LEGS[leg]} would need a negative normal force even at rest"
+        )
 
     candidates = []  # (speed, leg, phase, fraction in phase)
     # Unloaded phase ends: one-sided limits, all in one evaluation.
@@ -146,12 +156,30 @@ def limit_speed(robot: Robot, gait: Gait, lateral: bool = False) -> LimitSpeed:
             for p in range(4):
                 k = int(np.argmin(sampled[leg, p]))
                 if sampled[leg, p, k] <= REFINE_MARGIN * best_sampled:
-                    brackets.append([leg, p, within[max(k - 1, 0)], within[min(k + 1, within.size - 1)], sampled[leg, p, k], within[k]])
+                    brackets.append(
+                        [
+                            leg,
+                            p,
+                            within[max(k - 1, 0)],
+                            within[min(k + 1, within.size - 1)],
+                            sampled[leg, p, k],
+                            within[k],
+                        ]
+                    )
         if brackets:
             candidates += _refine(parts, brackets)
     if not candidates:
-        return LimitSpeed(math.inf, "", math.nan, -1, math.nan, gait.swing_z, gait.clearance,
-                          "no support foot is ever pulled off the ground", gait.swing_x)  # fmt: skip
+        return LimitSpeed(
+            math.inf,
+            "",
+            math.nan,
+            -1,
+            math.nan,
+            gait.swing_z,
+            gait.clearance,
+            "no support foot is ever pulled off the ground",
+            gait.swing_x,
+        )
     value, leg, p, at = min(candidates)
     value = max(value, 0.0)
     if at < 1e-6:
@@ -171,9 +199,16 @@ def _result(robot, gait, v, leg, p, at, reason) -> LimitSpeed:
     at_speed = v if v > 0 else gait.v
     T = robot.k * robot.l / (3.0 * at_speed)  # eq 12 at constant speed
     return LimitSpeed(
-        v=float(v), leg=LEGS[int(leg)], t=float((p + at) * T), phase=int(p), fraction=float((p + at) / 4.0),
-        swing_z=gait.swing_z, clearance=gait.clearance, reason=reason, swing_x=gait.swing_x,
-    )  # fmt: skip
+        v=float(v),
+        leg=LEGS[int(leg)],
+        t=float((p + at) * T),
+        phase=int(p),
+        fraction=float((p + at) / 4.0),
+        swing_z=gait.swing_z,
+        clearance=gait.clearance,
+        reason=reason,
+        swing_x=gait.swing_x,
+    )
 
 
 def _refine(parts: NormalForceParts, brackets) -> list:
@@ -199,7 +234,7 @@ def _boundary_limits(parts: NormalForceParts, ends, within) -> list:
     """lim sqrt(N0 / -N2) at phase ends where both vanish (Richardson on the slopes)."""
     offsets = np.array([1e-4, 2e-4])
     phase, fraction = [], []
-    for leg, p, k in ends:
+    for _, p, k in ends:
         sign = 1.0 if k == 0 else -1.0
         phase += [p, p]
         fraction += list(within[k] + sign * offsets)

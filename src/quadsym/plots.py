@@ -23,7 +23,11 @@ LEG_WIDTHS = (3.0, 2.4, 1.5, 1.2)
 PAPER_FIGURES = {
     "N": ("figure7_normal_forces", "Fig. 7  Normal forces N", "N [N]"),
     "F": ("figure8_friction", "Fig. 8  Friction forces F", "F [N]"),
-    "F_D": ("figure9_horizontal_thrust", "Fig. 9  Horizontal thrusts F_D (equal on the double-support side)", "F_D [N]"),
+    "F_D": (
+        "figure9_horizontal_thrust",
+        "Fig. 9  Horizontal thrusts F_D (equal on the double-support side)",
+        "F_D [N]",
+    ),
     "F_A": ("figure10_vertical_thrust", "Fig. 10  Vertical thrusts F_A", "F_A [N]"),
 }
 
@@ -50,12 +54,22 @@ def _phase_axis(axes, T: float, label_swing: bool = True, boundaries=None) -> No
     for t in ticks:
         axes.axvline(t, color="0.6", linestyle=":", linewidth=0.8, zorder=0)
     top = axes.secondary_xaxis("top")
-    top.set_xticks(ticks, ["t0", "t1", "t2", "t3", "t4"] if boundaries is not None else ["0", "τ/4", "τ/2", "3τ/4", "τ"])
+    top.set_xticks(
+        ticks, ["t0", "t1", "t2", "t3", "t4"] if boundaries is not None else ["0", "τ/4", "τ/2", "3τ/4", "τ"]
+    )
     if label_swing:
         for phase in range(4):
             swing = LEGS[SWING_PHASE.index(phase)]
-            axes.text(0.5 * (ticks[phase] + ticks[phase + 1]), 1.0, f"{swing} swings", transform=axes.get_xaxis_transform(),
-                      ha="center", va="bottom", fontsize=8, color="0.35")  # fmt: skip
+            axes.text(
+                0.5 * (ticks[phase] + ticks[phase + 1]),
+                1.0,
+                f"{swing} swings",
+                transform=axes.get_xaxis_transform(),
+                ha="center",
+                va="bottom",
+                fontsize=8,
+                color="0.35",
+            )
     axes.set_xlabel("t [s]")
 
 
@@ -66,8 +80,14 @@ def startup_figure(curves: PeriodCurves, speed: float, acceleration: float):
     for axes, quantity in zip(grid.ravel(), ("N", "F", "F_D", "F_A")):
         t, values = curves.joined(quantity)
         for leg in range(4):
-            axes.plot(t, values[leg], color=LEG_COLOURS[leg], linestyle=LEG_STYLES[leg], linewidth=LEG_WIDTHS[leg],
-                      label=LEGS[leg])  # fmt: skip
+            axes.plot(
+                t,
+                values[leg],
+                color=LEG_COLOURS[leg],
+                linestyle=LEG_STYLES[leg],
+                linewidth=LEG_WIDTHS[leg],
+                label=LEGS[leg],
+            )
         axes.axhline(0.0, color="0.2", linewidth=0.6)
         _phase_axis(axes, curves.T, label_swing=False, boundaries=boundaries)
         axes.set_ylabel(PAPER_FIGURES[quantity][2])
@@ -84,8 +104,14 @@ def force_figure(curves: PeriodCurves, quantity: str, subtitle: str = ""):
     figure, axes = plt.subplots(figsize=(8, 4.2))
     t, values = curves.joined(quantity)
     for leg in range(4):
-        axes.plot(t, values[leg], color=LEG_COLOURS[leg], linestyle=LEG_STYLES[leg], linewidth=LEG_WIDTHS[leg],
-                  label=LEGS[leg])  # fmt: skip
+        axes.plot(
+            t,
+            values[leg],
+            color=LEG_COLOURS[leg],
+            linestyle=LEG_STYLES[leg],
+            linewidth=LEG_WIDTHS[leg],
+            label=LEGS[leg],
+        )
     axes.axhline(0.0, color="0.2", linewidth=0.6)
     _phase_axis(axes, curves.T)
     axes.set_ylabel(ylabel)
@@ -105,8 +131,14 @@ def limit_speed_figure(table: dict, paper_speed: float = 0.128, subtitle: str = 
         x, y = np.insert(clearances, drops + 1, np.nan), np.insert(speeds, drops + 1, np.nan)
         axes.plot(x, y, "o-", color=colour, label=f"{law} swing z-law", markersize=4)
         if np.all(speeds[clearances > 0] == 0) and np.any(clearances > 0):
-            axes.annotate(f"{law}: v_max = 0 for every H > 0", (clearances[clearances > 0][0], 0.0),
-                          xytext=(10, 12), textcoords="offset points", color=colour, fontsize=9)  # fmt: skip
+            axes.annotate(
+                f"{law}: v_max = 0 for every H > 0",
+                (clearances[clearances > 0][0], 0.0),
+                xytext=(10, 12),
+                textcoords="offset points",
+                color=colour,
+                fontsize=9,
+            )
     axes.axhline(paper_speed, color="0.3", linestyle="--", linewidth=1, label=f"paper: {paper_speed} m/s")
     axes.set_xlabel("foot clearance H [cm]")
     axes.set_ylabel("limit speed v_max [m/s]")

@@ -40,8 +40,9 @@ def limit_speed_table(robot: Robot, gait: Gait, clearances=CLEARANCES, lateral: 
     return table
 
 
-def clearance_for_speed(robot: Robot, gait: Gait, target: float, law: str = "septic", high: float = 0.3,
-                        lateral: bool = False):
+def clearance_for_speed(
+    robot: Robot, gait: Gait, target: float, law: str = "septic", high: float = 0.3, lateral: bool = False
+):
     """The clearance at which the limit speed drops to ``target`` (bisection; it falls with H).
 
     None when even zero clearance is slower, or ``high`` is still faster or out of reach.
@@ -78,11 +79,15 @@ def criteria_table(robot: Robot, gait: Gait, points: int = 8001, lateral: bool =
         result = solve(robot, gait, t, criterion=criterion, lateral=lateral)
         power = np.abs(result.F_D * xd) + np.abs(result.F_A * zd)
         mu = result.mu_required[result.support]
-        rows.append({
-            "criterion": criterion, "peak_F": float(np.max(np.abs(result.F))),
-            "peak_F_D": float(np.max(np.abs(result.F_D))), "peak_power": float(np.max(power)),
-            "mu_required": float(np.max(mu)),
-        })  # fmt: skip
+        rows.append(
+            {
+                "criterion": criterion,
+                "peak_F": float(np.max(np.abs(result.F))),
+                "peak_F_D": float(np.max(np.abs(result.F_D))),
+                "peak_power": float(np.max(power)),
+                "mu_required": float(np.max(mu)),
+            }
+        )
     return rows
 
 
@@ -99,7 +104,9 @@ def criteria_markdown(rows: list[dict]) -> list[str]:
     ]
     for row in rows:
         mu = "unbounded" if not np.isfinite(row["mu_required"]) else f"{row['mu_required']:.4f}"
-        lines.append(f"| {row['criterion']} | {row['peak_F']:.3f} | {row['peak_F_D']:.2f} | {row['peak_power']:.2f} | {mu} |")
+        lines.append(
+            f"| {row['criterion']} | {row['peak_F']:.3f} | {row['peak_F_D']:.2f} | {row['peak_power']:.2f} | {mu} |"
+        )
     return lines + [""]
 
 
@@ -109,18 +116,24 @@ def startup_gait(robot: Robot, gait: Gait, speed: float = 0.12) -> Gait:
     return dataclasses.replace(gait, v=0.0, a=speed**2 / (2.0 * 4.0 * step))
 
 
-def statements(robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clearance_0128,
-               lateral: bool = False) -> list[Statement]:
+def statements(
+    robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clearance_0128, lateral: bool = False
+) -> list[Statement]:
     weight = robot.total_mass * robot.g
     jumps = {q: [float(np.max(np.abs(curves.jump(q, k)))) for k in range(4)] for q in QUANTITIES}
     peak = {q: float(np.max(np.abs(np.concatenate(curves.values[q], axis=1)))) for q in QUANTITIES}
     found = []
 
     ok = abs(curves.T - 2.0) < 1e-9 and gait.v == 0.12
-    found.append(Statement(
-        1, "t1 - t0 = 2 s and tau = 8 s at v = 0.12 m/s", f"T = {curves.T:.4f} s, tau = {curves.tau:.4f} s",
-        "PASS" if ok else "DIFFERS", "" if ok else "the gait speed is not the paper's 0.12 m/s",
-    ))  # fmt: skip
+    found.append(
+        Statement(
+            1,
+            "t1 - t0 = 2 s and tau = 8 s at v = 0.12 m/s",
+            f"T = {curves.T:.4f} s, tau = {curves.tau:.4f} s",
+            "PASS" if ok else "DIFFERS",
+            "" if ok else "the gait speed is not the paper's 0.12 m/s",
+        )
+    )
 
     main = {"N": (1, 3), "F_A": (1, 3), "F": (0, 2), "F_D": (0, 2)}
     clean = True
@@ -131,7 +144,8 @@ def statements(robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clea
         worst_other = max(worst_other, max(jumps[q][k] for k in others))
     clean &= worst_other < CLEAN_JUMP * weight
     summary = "; ".join(
-        f"{q}: " + ", ".join(f"{label} {jumps[q][k]:.3g}" for k, label in enumerate(BOUNDARY_LABELS)) for q in QUANTITIES
+        f"{q}: " + ", ".join(f"{label} {jumps[q][k]:.3g}" for k, label in enumerate(BOUNDARY_LABELS))
+        for q in QUANTITIES
     )
     why = ""
     if not clean:
@@ -140,26 +154,37 @@ def statements(robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clea
             f"the {swing_z_label(gait.swing_z)} swing z-law lifts the foot off with a nonzero vertical acceleration. "
             "With the septic law the jumps sit exactly where the paper says."
         )
-    found.append(Statement(
-        2, "N and F_A jump at tau/4 and 3tau/4; F and F_D jump at 0 and tau/2",
-        f"largest jump over the legs [N] at each boundary - {summary}", "PASS" if clean else "DIFFERS", why,
-    ))  # fmt: skip
+    found.append(
+        Statement(
+            2,
+            "N and F_A jump at tau/4 and 3tau/4; F and F_D jump at 0 and tau/2",
+            f"largest jump over the legs [N] at each boundary - {summary}",
+            "PASS" if clean else "DIFFERS",
+            why,
+        )
+    )
 
     share = peak["F"] / weight
-    found.append(Statement(
-        3, "at constant speed the friction forces are small",
-        f"max abs(F) = {peak['F']:.3g} N = {100 * share:.2g} % of the weight {weight:.0f} N",
-        "PASS" if share < FRICTION_SMALL else "DIFFERS",
-        "" if share < FRICTION_SMALL else f"above {100 * FRICTION_SMALL:g} % of the weight",
-    ))  # fmt: skip
+    found.append(
+        Statement(
+            3,
+            "at constant speed the friction forces are small",
+            f"max abs(F) = {peak['F']:.3g} N = {100 * share:.2g} % of the weight {weight:.0f} N",
+            "PASS" if share < FRICTION_SMALL else "DIFFERS",
+            "" if share < FRICTION_SMALL else f"above {100 * FRICTION_SMALL:g} % of the weight",
+        )
+    )
 
     ratio = peak["F_D"] / peak["F_A"]
-    found.append(Statement(
-        4, "the horizontal thrusts are much smaller than the vertical thrusts",
-        f"max abs(F_D) = {peak['F_D']:.3g} N, max abs(F_A) = {peak['F_A']:.4g} N (ratio {ratio:.3f})",
-        "PASS" if ratio < THRUST_RATIO else "DIFFERS",
-        "" if ratio < THRUST_RATIO else f"ratio above {THRUST_RATIO}",
-    ))  # fmt: skip
+    found.append(
+        Statement(
+            4,
+            "the horizontal thrusts are much smaller than the vertical thrusts",
+            f"max abs(F_D) = {peak['F_D']:.3g} N, max abs(F_A) = {peak['F_A']:.4g} N (ratio {ratio:.3f})",
+            "PASS" if ratio < THRUST_RATIO else "DIFFERS",
+            "" if ratio < THRUST_RATIO else f"ratio above {THRUST_RATIO}",
+        )
+    )
 
     ours = limit_speed(robot, gait, lateral)
     septic = dict(zip(table["septic"][0], table["septic"][1]))
@@ -174,17 +199,31 @@ def statements(robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clea
         why += f" and falls to {PAPER_LIMIT_SPEED} m/s at H = {100 * clearance_0128:.1f} cm."
     else:
         why += f"; no clearance in reach gives {PAPER_LIMIT_SPEED} m/s."
-    found.append(Statement(
-        5, f"above v_c,m = {PAPER_LIMIT_SPEED} m/s some normal force becomes negative",
-        f"v_max = {ours.v:.4g} m/s ({gait.laws_label}, H = {100 * gait.clearance:g} cm): {ours.reason}"
-        + (f", at t = {ours.t:.4g} s" if ours.v > 0 else ""),
-        "PASS" if same else "DIFFERS", "" if same else why,
-    ))  # fmt: skip
+    found.append(
+        Statement(
+            5,
+            f"above v_c,m = {PAPER_LIMIT_SPEED} m/s some normal force becomes negative",
+            f"v_max = {ours.v:.4g} m/s ({gait.laws_label}, H = {100 * gait.clearance:g} cm): {ours.reason}"
+            + (f", at t = {ours.t:.4g} s" if ours.v > 0 else ""),
+            "PASS" if same else "DIFFERS",
+            "" if same else why,
+        )
+    )
     return found
 
 
-def report_markdown(robot: Robot, gait: Gait, robot_source: str, found: list, table: dict, clearance_0128,
-                    criteria_rows=(), startup=None, law_rows=(), options: str = "") -> str:
+def report_markdown(
+    robot: Robot,
+    gait: Gait,
+    robot_source: str,
+    found: list,
+    table: dict,
+    clearance_0128,
+    criteria_rows=(),
+    startup=None,
+    law_rows=(),
+    options: str = "",
+) -> str:
     lines = [
         "# quadsym: the paper reproduced",
         "",
@@ -268,10 +307,15 @@ def swing_law_table(robot: Robot, gait: Gait, lateral: bool = False) -> list[dic
             states, _ = slider_states_at(plan, np.full(since.size, SWING_PHASE[0]), since)
             x_D = states[:, 0, 0]  # B1, over its swing
             phi = np.degrees(np.arctan2(robot.y_D[0] - robot.y_A[0], x_D - robot.x_A[0])) % 360.0
-            rows.append({
-                "swing_x": swing_x, "swing_z": swing_z, "limit": limit_speed(robot, case, lateral),
-                "phi_rear": float(phi[0]), "phi_swing": float(phi.min()),
-            })  # fmt: skip
+            rows.append(
+                {
+                    "swing_x": swing_x,
+                    "swing_z": swing_z,
+                    "limit": limit_speed(robot, case, lateral),
+                    "phi_rear": float(phi[0]),
+                    "phi_swing": float(phi.min()),
+                }
+            )
     return rows
 
 
@@ -289,8 +333,10 @@ def swing_law_markdown(rows: list[dict]) -> list[str]:
         "|---|---|---|---|---|---|",
     ]
     for row in rows:
-        lines.append(f"| {row['swing_x']} | {row['swing_z']} | {row['limit'].v:.4f} | {_instant(row['limit'])} | "
-                     f"{row['phi_rear']:.2f} | {row['phi_swing']:.2f} |")  # fmt: skip
+        lines.append(
+            f"| {row['swing_x']} | {row['swing_z']} | {row['limit'].v:.4f} | {_instant(row['limit'])} | "
+            f"{row['phi_rear']:.2f} | {row['phi_swing']:.2f} |"
+        )
     return lines + [""]
 
 

@@ -63,11 +63,11 @@ class Robot:
                 raise ValueError(f"Robot.{name} must be >= 0, got {getattr(self, name)!r}")
 
     @classmethod
-    def paper(cls) -> "Robot":
+    def paper(cls) -> Robot:
         """The robot of Yang and Le (1991), docs/model.md "Mechanism"."""
         return cls()
 
-    def replace(self, **changes) -> "Robot":
+    def replace(self, **changes) -> Robot:
         """A copy with some fields changed, validated like a new robot."""
         names = {f.name for f in dataclasses.fields(self)}
         unknown = sorted(set(changes) - names)

@@ -333,9 +333,17 @@ def _resolve_point(
         for leg in range(4):
             # F_D = alpha_d + s beta_d and F_A = alpha_a + s beta_a (Jourdain, eq 27)
             f_value, null_value, n_value = work[1, leg], work[0, leg], work[2, leg]
-            alpha_d = -terms[leg, dyn.Q_X, j] - terms[leg, dyn.FOOT_VX_PER_XD, j] * f_value - terms[leg, dyn.FOOT_VZ_PER_XD, j] * n_value
+            alpha_d = (
+                -terms[leg, dyn.Q_X, j]
+                - terms[leg, dyn.FOOT_VX_PER_XD, j] * f_value
+                - terms[leg, dyn.FOOT_VZ_PER_XD, j] * n_value
+            )
             beta_d = -terms[leg, dyn.FOOT_VX_PER_XD, j] * null_value
-            alpha_a = -terms[leg, dyn.Q_Z, j] - terms[leg, dyn.FOOT_VX_PER_ZD, j] * f_value - terms[leg, dyn.FOOT_VZ_PER_ZD, j] * n_value
+            alpha_a = (
+                -terms[leg, dyn.Q_Z, j]
+                - terms[leg, dyn.FOOT_VX_PER_ZD, j] * f_value
+                - terms[leg, dyn.FOOT_VZ_PER_ZD, j] * n_value
+            )
             beta_a = -terms[leg, dyn.FOOT_VX_PER_ZD, j] * null_value
             w_d = 1.0 if rest else points[leg, 1, j] ** 2
             w_a = 1.0 if rest else points[leg, 4, j] ** 2
@@ -380,8 +388,18 @@ def _resolve_point(
         fy_value = work[3, leg]
         per_xd_f, per_xd_n = terms[leg, dyn.FOOT_VX_PER_XD, j], terms[leg, dyn.FOOT_VZ_PER_XD, j]
         per_zd_f, per_zd_n = terms[leg, dyn.FOOT_VX_PER_ZD, j], terms[leg, dyn.FOOT_VZ_PER_ZD, j]
-        t_x = -terms[leg, dyn.Q_X, j] - f_value * per_xd_f - fy_value * terms[leg, dyn.FOOT_VY_PER_XD, j] - n_value * per_xd_n
-        t_z = -terms[leg, dyn.Q_Z, j] - f_value * per_zd_f - fy_value * terms[leg, dyn.FOOT_VY_PER_ZD, j] - n_value * per_zd_n
+        t_x = (
+            -terms[leg, dyn.Q_X, j]
+            - f_value * per_xd_f
+            - fy_value * terms[leg, dyn.FOOT_VY_PER_XD, j]
+            - n_value * per_xd_n
+        )
+        t_z = (
+            -terms[leg, dyn.Q_Z, j]
+            - f_value * per_zd_f
+            - fy_value * terms[leg, dyn.FOOT_VY_PER_ZD, j]
+            - n_value * per_zd_n
+        )
         normal[leg, i] = n_value
         friction[leg, i] = f_value
         friction_y[leg, i] = fy_value
@@ -455,10 +473,31 @@ def _resolve_range(
         for j in range(size):
             i = block_start + j
             status[i] = _resolve_point(
-                j, i, phase[i] % 4, points, terms, leg_geometry, body_mass, g, a_C, criterion,
-                tangential_stiffness, total_mass, lateral, support, normal, friction, friction_y, thrust_x,
-                thrust_z, margin, mu, min_normal, checksum, work,
-            )  # fmt: skip
+                j,
+                i,
+                phase[i] % 4,
+                points,
+                terms,
+                leg_geometry,
+                body_mass,
+                g,
+                a_C,
+                criterion,
+                tangential_stiffness,
+                total_mass,
+                lateral,
+                support,
+                normal,
+                friction,
+                friction_y,
+                thrust_x,
+                thrust_z,
+                margin,
+                mu,
+                min_normal,
+                checksum,
+                work,
+            )
 
 
 @parallel_kernel
@@ -495,7 +534,29 @@ def resolve_grid(
     chunks = max(1, min(n, chunks))
     for chunk in numba.prange(chunks):
         _resolve_range(
-            chunk * n // chunks, (chunk + 1) * n // chunks, phase, since, laws, leg_geometry, leg_weights,
-            body_mass, g, a_C, criterion, tangential_stiffness, total_mass, lateral, normal, friction, friction_y,
-            thrust_x, thrust_z, margin, mu, min_normal, checksum, support, status,
-        )  # fmt: skip
+            chunk * n // chunks,
+            (chunk + 1) * n // chunks,
+            phase,
+            since,
+            laws,
+            leg_geometry,
+            leg_weights,
+            body_mass,
+            g,
+            a_C,
+            criterion,
+            tangential_stiffness,
+            total_mass,
+            lateral,
+            normal,
+            friction,
+            friction_y,
+            thrust_x,
+            thrust_z,
+            margin,
+            mu,
+            min_normal,
+            checksum,
+            support,
+            status,
+        )

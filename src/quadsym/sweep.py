@@ -12,9 +12,9 @@ import numpy as np
 
 from .api import check_robot_and_gait, leg_geometry, leg_weights, quiet_numpy, raise_on_status, resolve, solver_options
 from .gait import Gait, schedule
+from .inputs import flag, real, short
 from .limit import limit_speed
 from .robot import PER_LEG_FIELDS, Robot
-from .inputs import flag, real, short
 from .swing import swing_z_label
 from .validation import check_reachable
 
@@ -23,9 +23,16 @@ ROBOT_FIELDS = tuple(f.name for f in dataclasses.fields(Robot) if f.name not in 
 LAW_FIELDS = ("swing_x", "swing_z")
 GAIT_FIELDS = ("v", "clearance", *LAW_FIELDS)
 SCALARS = (
-    "v_max", "limit_leg", "limit_t", "peak_F_D", "peak_F_A", "peak_friction_ratio", "friction_ratio_unbounded",
-    "min_N", "min_stability_margin",
-)  # fmt: skip
+    "v_max",
+    "limit_leg",
+    "limit_t",
+    "peak_F_D",
+    "peak_F_A",
+    "peak_friction_ratio",
+    "friction_ratio_unbounded",
+    "min_N",
+    "min_stability_margin",
+)
 MAX_CASES = 10_000_000
 # Sample points per phase for the scalars at the gait's speed (plus both exact ends).
 POINTS_PER_PHASE = 250
@@ -102,8 +109,10 @@ def parse_axis(name: str, values) -> np.ndarray:
         return _law_axis(name, values)
     if isinstance(values, np.ndarray):
         if values.ndim != 1 or values.dtype.kind not in "iuf":
-            raise ValueError(f"sweep values for {name} must be a 1-D sequence of real numbers, "
-                             f"got an array of shape {values.shape} and dtype {values.dtype}")  # fmt: skip
+            raise ValueError(
+                f"sweep values for {name} must be a 1-D sequence of real numbers, "
+                f"got an array of shape {values.shape} and dtype {values.dtype}"
+            )
         values = values.tolist()
     if isinstance(values, range):
         values = list(values)
@@ -158,8 +167,15 @@ class Progress:
 
 
 @quiet_numpy
-def sweep(robot: Robot, gait: Gait, grid: dict, progress: bool = False, criterion: str = "motor-power",
-          stiffness: tuple = (1.0, 1.0), lateral: bool = False) -> SweepResult:
+def sweep(
+    robot: Robot,
+    gait: Gait,
+    grid: dict,
+    progress: bool = False,
+    criterion: str = "motor-power",
+    stiffness: tuple = (1.0, 1.0),
+    lateral: bool = False,
+) -> SweepResult:
     """Scalar results over the Cartesian product of ``grid`` (field name -> values).
 
     Fields may be any scalar Robot field, the gait's v and clearance, or its
@@ -190,15 +206,23 @@ def sweep(robot: Robot, gait: Gait, grid: dict, progress: bool = False, criterio
     limits = {}  # the limit speed does not depend on v
     bar = Progress(int(np.prod(shape)), enabled=progress)
     for done, index in enumerate(np.ndindex(*shape), start=1):
-        values = {name: axis[i] if name in LAW_FIELDS else float(axis[i]) for (name, axis), i in zip(axes.items(), index)}
+        values = {
+            name: axis[i] if name in LAW_FIELDS else float(axis[i]) for (name, axis), i in zip(axes.items(), index)
+        }
         try:
             case_robot = robot.replace(**{k: v for k, v in values.items() if k in ROBOT_FIELDS})
             case_gait = dataclasses.replace(gait, **{k: v for k, v in values.items() if k in GAIT_FIELDS})
             key = (case_robot, case_gait.clearance, case_gait.swing_z, case_gait.swing_x)
             if key not in limits:
                 limits[key] = limit_speed(case_robot, case_gait, lateral=lateral)
-            scalars = case_scalars(case_robot, case_gait, checked=True, criterion=criterion,
-                                   tangential_stiffness=tangential, lateral=lateral)  # fmt: skip
+            scalars = case_scalars(
+                case_robot,
+                case_gait,
+                checked=True,
+                criterion=criterion,
+                tangential_stiffness=tangential,
+                lateral=lateral,
+            )
         except ValueError as exc:
             error[index] = str(exc)
         else:
@@ -216,8 +240,15 @@ def sweep(robot: Robot, gait: Gait, grid: dict, progress: bool = False, criterio
     )
 
 
-def case_scalars(robot: Robot, gait: Gait, points_per_phase: int = POINTS_PER_PHASE, checked: bool = False,
-                 criterion: str = "motor-power", tangential_stiffness: float = 1.0, lateral: bool = False) -> dict:
+def case_scalars(
+    robot: Robot,
+    gait: Gait,
+    points_per_phase: int = POINTS_PER_PHASE,
+    checked: bool = False,
+    criterion: str = "motor-power",
+    tangential_stiffness: float = 1.0,
+    lateral: bool = False,
+) -> dict:
     """Peak thrusts, smallest normal force and friction ratio over one period at gait.v.
 
     Samples every phase at its two exact ends (one-sided) and at points_per_phase
@@ -233,8 +264,19 @@ def case_scalars(robot: Robot, gait: Gait, points_per_phase: int = POINTS_PER_PH
     margin, min_normal = np.empty(phase.size), np.empty(phase.size)
     friction_y, mu = np.empty((4, phase.size)), np.empty((4, phase.size))
     (normal, friction, thrust_x, thrust_z), support, status = resolve(
-        robot, plan, phase, since, leg_geometry(robot), leg_weights(robot), criterion, tangential_stiffness, margin,
-        lateral, friction_y, mu, min_normal,
+        robot,
+        plan,
+        phase,
+        since,
+        leg_geometry(robot),
+        leg_weights(robot),
+        criterion,
+        tangential_stiffness,
+        margin,
+        lateral,
+        friction_y,
+        mu,
+        min_normal,
     )
     if np.any(status):
         raise_on_status(status, phase * plan.T + since, support, robot, plan, gait)

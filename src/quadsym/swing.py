@@ -124,11 +124,15 @@ def check_height_law(coefficients) -> None:
             raise ValueError(f"Gait.swing_z: the height law f(u) = sum c_j u^j needs {condition}, got {value:.6g}")
     lowest, highest = polynomial_range(c)
     if lowest < -LAW_TOLERANCE:
-        raise ValueError(f"Gait.swing_z: the height law needs f(u) >= 0 on [0, 1] (the foot stays above the ground), "
-                         f"got a minimum of {lowest:.6g}")  # fmt: skip
+        raise ValueError(
+            f"Gait.swing_z: the height law needs f(u) >= 0 on [0, 1] (the foot stays above the ground), "
+            f"got a minimum of {lowest:.6g}"
+        )
     if abs(highest - 1.0) > LAW_TOLERANCE:
-        raise ValueError(f"Gait.swing_z: the height law needs max f = 1 on [0, 1] (so the clearance H is the peak "
-                         f"height), got {highest:.12g}; divide the coefficients by it")  # fmt: skip
+        raise ValueError(
+            f"Gait.swing_z: the height law needs max f = 1 on [0, 1] (so the clearance H is the peak "
+            f"height), got {highest:.12g}; divide the coefficients by it"
+        )
 
 
 def polynomial_range(coefficients) -> tuple[float, float]:
@@ -167,7 +171,14 @@ def swing_x_state(law: int, table: np.ndarray, row: int, since: float, T: float)
         c2 = c1 * c1 - s1 * s1
         s3 = s2 * c1 + c2 * s1
         c3 = c2 * c1 - s2 * s1
-        a1, a2, a3, a4, a5, a6 = table[row, 0], table[row, 1], table[row, 2], table[row, 3], table[row, 4], table[row, 5]
+        a1, a2, a3, a4, a5, a6 = (
+            table[row, 0],
+            table[row, 1],
+            table[row, 2],
+            table[row, 3],
+            table[row, 4],
+            table[row, 5],
+        )
         x = a1 * s1 + a2 * c1 + a3 * s2 + a4 * c2 + a5 * s3 + a6 * c3
         rate = w * (a1 * c1 - a2 * s1 + 2.0 * (a3 * c2 - a4 * s2) + 3.0 * (a5 * c3 - a6 * s3))
         acceleration = -w * w * (a1 * s1 + a2 * c1 + 4.0 * (a3 * s2 + a4 * c2) + 9.0 * (a5 * s3 + a6 * c3))

@@ -89,7 +89,8 @@ def check_reachable(robot: Robot, plan: Schedule, times: np.ndarray | None = Non
         i, leg = worst
         raise ValueError(
             f"unreachable geometry: leg {LEGS[leg]} needs |AD| = {ad[worst]:.4g} m at t = {gait_times[i]:.4g} s, "
-            f"but the pantograph reaches at most 2*L1 = {reach:.4g} m (x_D = {x_D[worst]:.4g} m, z_A = {z_A[worst]:.4g} m)"
+            f"but the pantograph reaches at most 2*L1 = {reach:.4g} m "
+            f"(x_D = {x_D[worst]:.4g} m, z_A = {z_A[worst]:.4g} m)"
         )
     tiny = 1e-9 * max(robot.L1, robot.l)
     closest = np.unravel_index(np.argmin(rho), rho.shape)
