@@ -72,9 +72,9 @@ class LambdifyBaseline:
         import sympy as sp
 
         from derive.kernels import composed_leg_dynamics
-        from quadsym.api import leg_constants
         from quadsym.gait import schedule
-        from quadsym.generated import leg_dynamics
+        from quadsym.generated import leg_dynamics, leg_weights
+        from quadsym.legs import leg_arrays
 
         arguments, outputs = composed_leg_dynamics()
         start = time.perf_counter()
@@ -83,7 +83,7 @@ class LambdifyBaseline:
         self.names = list(leg_dynamics.OUTPUTS)
         self.robot = robot
         self.plan = schedule(robot, gait)
-        self.constants = leg_constants(robot)
+        self.constants = leg_arrays(robot, leg_weights.CONSTANTS)
 
     def solve(self, t):
         from quadsym.kinematics import slider_states

@@ -23,8 +23,8 @@ PACKAGE_INIT = BANNER + '"""Kernels emitted by quadsym\'s derivation; importable
 def generate() -> dict[str, str]:
     """File name -> text of every generated file.  The single generator."""
     texts = {"__init__.py": PACKAGE_INIT}
-    for filename, (doc, factory, block_inputs) in KERNEL_MODULES.items():
-        texts[filename] = render_module(doc, factory(), block_inputs)
+    for filename, (doc, factory, block_points) in KERNEL_MODULES.items():
+        texts[filename] = render_module(doc, factory(), block_points)
     return texts
 
 

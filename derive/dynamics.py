@@ -1,4 +1,4 @@
-"""D'Alembert and Jourdain terms of one leg (SPEC.md section 3, paper eqs 18-29).
+"""D'Alembert and Jourdain terms of one leg (docs/model.md, "Dynamics"; paper eqs 18-29).
 
 For every mass element the *applied-plus-inertia* force is
 

@@ -30,17 +30,17 @@ BANNER = f"""\
 
 @dataclass
 class Kernel:
-    """A generated scalar function writing its outputs into ``out``."""
+    """A generated scalar function: array inputs, intermediate definitions and
+    named outputs written into ``out``."""
 
     name: str
     summary: str
-    arguments: tuple[sp.Symbol, ...]
+    # Array arguments, in order: name -> the symbols of its elements, in order.
+    inputs: dict[str, tuple[sp.Symbol, ...]]
     argument_notes: dict[str, str]
     intermediates: list[tuple[sp.Symbol, sp.Expr]]
     outputs: dict[str, sp.Expr]
     details: str = ""
-    # Array arguments after the scalars: name -> the symbols of its elements, in order.
-    array_arguments: dict[str, tuple[sp.Symbol, ...]] = field(default_factory=dict)
     # Filled by ``lower``.
     assignments: list[tuple[sp.Symbol, sp.Expr]] = field(default_factory=list)
     output_exprs: list[sp.Expr] = field(default_factory=list)
@@ -53,16 +53,17 @@ class Kernel:
         n_intermediate = len(self.intermediates)
         pending = replacements + list(zip(defined, reduced[:n_intermediate]))
         self.output_exprs = reduced[n_intermediate:]
-        available = set(self.arguments)
-        for elements in self.array_arguments.values():
-            available |= set(elements)
+        available = {symbol for elements in self.inputs.values() for symbol in elements}
         self.assignments = _topological(pending, available)
 
+    def intermediate_operations(self) -> int:
+        return int(sum(sp.count_ops(expr) for _, expr in self.assignments))
+
+    def output_operations(self) -> int:
+        return int(sum(sp.count_ops(expr) for expr in self.output_exprs))
+
     def operation_count(self) -> int:
-        return int(
-            sum(sp.count_ops(expr) for _, expr in self.assignments)
-            + sum(sp.count_ops(expr) for expr in self.output_exprs)
-        )
+        return self.intermediate_operations() + self.output_operations()
 
     def function_calls(self) -> int:
         calls = 0
@@ -101,15 +102,6 @@ def _topological(pending, available):
 class KernelPrinter(PythonCodePrinter):
     """Scalar float64 code: small integer powers become products."""
 
-    def __init__(self, element_names=None, **settings):
-        super().__init__(settings or None)
-        self._element_names = element_names or {}
-
-    def _print_Symbol(self, expr):
-        if expr in self._element_names:
-            return self._element_names[expr]
-        return super()._print_Symbol(expr)
-
     def _print_Pow(self, expr, rational=False):
         base, exp = expr.as_base_exp()
         if exp.is_Integer:
@@ -133,101 +125,153 @@ class KernelPrinter(PythonCodePrinter):
         return f"{int(expr)}.0" if abs(int(expr)) < 2**53 else str(expr)
 
 
-def _format_docstring(kernel: Kernel) -> str:
+# Generated lines are wrapped at this width (sums break between terms).
+LINE_WIDTH = 100
+
+
+def _format_docstring(kernel: Kernel) -> list[str]:
     lines = [kernel.summary, ""]
     if kernel.details:
         lines += [kernel.details.strip(), ""]
-    lines.append("Arguments, in order:")
-    for symbol in kernel.arguments:
-        note = kernel.argument_notes.get(str(symbol), "")
-        lines.append(f"    {symbol}" + (f": {note}" if note else ""))
-    for name, elements in kernel.array_arguments.items():
+    lines.append("Arguments (float64 arrays), in order:")
+    for name, elements in kernel.inputs.items():
         note = kernel.argument_notes.get(name, "")
-        lines.append(f"    {name}: float64 array of length {len(elements)}" + (f", {note}" if note else ""))
-    lines.append("    out: float64 array of length N_OUTPUTS, overwritten")
+        layout = "leg_weights.OUTPUTS" if name == "weights" else name.upper()
+        lines.append(f"    {name} ({len(elements)}): " + (f"{note}; " if note else "") + f"layout {layout}")
+    lines.append("    out (N_OUTPUTS): overwritten with the outputs, in the order of OUTPUTS")
     lines.append("")
-    lines.append("Outputs, by index:")
-    for index, name in enumerate(kernel.outputs):
-        lines.append(f"    {index:3d} {name}")
+    lines.append("Inputs:")
+    for elements in kernel.inputs.values():
+        for symbol in elements:
+            note = kernel.argument_notes.get(str(symbol), "")
+            if note:
+                lines.append(f"    {symbol}: {note}")
     lines.append("")
-    lines.append(
-        f"Cost: {kernel.operation_count()} operations after CSE (sympy.count_ops), "
-        f"{kernel.function_calls()} of them calls to sqrt or trigonometric functions."
-    )
-    return "\n".join(lines)
+    lines.append(f"Cost: {kernel.operation_count()} operations after CSE (sympy.count_ops),")
+    lines.append(f"{kernel.function_calls()} of them calls to sqrt or trigonometric functions.")
+    return lines
+
+
+def _docstring(lines: list[str], indent: str) -> list[str]:
+    lines = [part for line in lines for part in line.split("\n")]
+    body = [f"{indent}{line}".rstrip() for line in lines]
+    return [f'{indent}"""{lines[0]}', *body[1:], f'{indent}"""']
+
+
+def _split_terms(text: str) -> list[str]:
+    """Split printed code at the top-level binary + and - (outside parentheses)."""
+    terms, depth, start = [], 0, 0
+    for i, char in enumerate(text):
+        if char in "([":
+            depth += 1
+        elif char in ")]":
+            depth -= 1
+        elif depth == 0 and char in "+-" and i > 1 and text[i - 1] == " " and text[i + 1 : i + 2] == " ":
+            terms.append(text[start : i - 1])
+            start = i
+    terms.append(text[start:])
+    return terms
+
+
+def _statement(target: str, code: str, indent: str) -> list[str]:
+    """``target = code``, wrapped in parentheses between terms when too wide."""
+    line = f"{indent}{target} = {code}"
+    terms = _split_terms(code)
+    if len(line) <= LINE_WIDTH or len(terms) == 1:
+        return [line]
+    inner = indent + "    "
+    lines, current = [f"{indent}{target} = ("], inner
+    for term in terms:
+        piece = term if current == inner else " " + term
+        if current != inner and len(current) + len(piece) > LINE_WIDTH:
+            lines.append(current)
+            current, piece = inner, term
+        current += piece
+    lines.append(current)
+    lines.append(f"{indent})")
+    return lines
+
+
+def _body(kernel: Kernel, indent: str, target) -> list[str]:
+    """Sections with operation counts: intermediate terms, then outputs."""
+    printer = KernelPrinter({"fully_qualified_modules": True, "standard": "python3"})
+    lines = [f"{indent}# Intermediate terms ({len(kernel.assignments)}, {kernel.intermediate_operations()} operations)"]
+    for symbol, expr in kernel.assignments:
+        lines += _statement(str(symbol), printer.doprint(expr), indent)
+    lines.append(f"{indent}# Outputs ({len(kernel.output_exprs)}, {kernel.output_operations()} operations)")
+    for index, (name, expr) in enumerate(zip(kernel.outputs, kernel.output_exprs)):
+        lines += _statement(target(index, name), printer.doprint(expr), indent)
+    return lines
+
+
+def _signature(name: str, arguments: str) -> list[str]:
+    line = f"def {name}({arguments}) -> None:"
+    return [line] if len(line) <= LINE_WIDTH else [f"def {name}(", f"    {arguments}", ") -> None:"]
+
+
+def _unpack(name: str, elements, indent: str, source=None) -> list[str]:
+    source = source or name
+    return [f"{indent}{symbol} = {source}[{index}]" for index, symbol in enumerate(elements)]
 
 
 def render_kernel(kernel: Kernel) -> str:
     """Python source of one kernel function (assumes ``kernel.lower()`` ran)."""
-    element_names = {
-        symbol: f"{name}[{index}]"
-        for name, elements in kernel.array_arguments.items()
-        for index, symbol in enumerate(elements)
-    }
-    printer = KernelPrinter(element_names, fully_qualified_modules=True, standard="python3")
-    arguments = ", ".join(
-        [f"{symbol}: float" for symbol in kernel.arguments] + [f"{name}: np.ndarray" for name in kernel.array_arguments]
-    )
-    doc = _format_docstring(kernel).replace("\n", "\n    ")
-    body = [f'    """{doc}\n    """']
-    for symbol, expr in kernel.assignments:
-        body.append(f"    {symbol} = {printer.doprint(expr)}")
-    for index, expr in enumerate(kernel.output_exprs):
-        body.append(f"    out[{index}] = {printer.doprint(expr)}")
-    return "\n".join(
-        [
-            "@kernel",
-            f"def {kernel.name}({arguments}, out: np.ndarray) -> None:",
-            *body,
-        ]
-    )
+    arguments = ", ".join([f"{name}: np.ndarray" for name in kernel.inputs] + ["out: np.ndarray"])
+    lines = ["@kernel", *_signature(kernel.name, arguments), *_docstring(_format_docstring(kernel), "    ")]
+    sizes = ", ".join(f"{name} ({len(elements)})" for name, elements in kernel.inputs.items())
+    lines.append(f"    # Inputs: {sizes}")
+    for name, elements in kernel.inputs.items():
+        lines += _unpack(name, elements, "    ")
+    lines += _body(kernel, "    ", lambda index, name: f"out[{name.upper()}]")
+    return "\n".join(lines)
 
 
-def render_block_kernel(kernel: Kernel, inputs: tuple[sp.Symbol, ...]) -> str:
+def render_block_kernel(kernel: Kernel, points: str) -> str:
     """The same kernel looped over a block of points, written for SIMD.
 
-    ``inputs`` (leading scalar arguments) become the rows of one (len(inputs), n)
-    array; the other scalars and the array arguments stay per call.  The loop
-    body is straight-line code, so LLVM vectorizes it across points.
+    The input ``points`` becomes a (len(inputs[points]), n) array, a row per
+    element; the other inputs stay per call.  The loop body is straight-line
+    code, so LLVM vectorizes it across points.
     """
-    element_names = {
-        symbol: f"{name}_{index}"
-        for name, elements in kernel.array_arguments.items()
-        for index, symbol in enumerate(elements)
-    }
-    printer = KernelPrinter(element_names, fully_qualified_modules=True, standard="python3")
-    fixed = [symbol for symbol in kernel.arguments if symbol not in inputs]
-    arguments = ", ".join(
-        ["points: np.ndarray"]
-        + [f"{symbol}: float" for symbol in fixed]
-        + [f"{name}: np.ndarray" for name in kernel.array_arguments]
-        + ["out: np.ndarray"]
-    )
-    doc = (
-        f"{kernel.summary.rstrip('.')}, over a block of points.\n\n"
-        f"points: float64 array (len(POINT_INPUTS), n), rows {', '.join(str(s) for s in inputs)}.\n"
-        f"out: float64 array (N_OUTPUTS, n), rows as in {kernel.name}.  Other arguments as in {kernel.name}."
-    ).replace("\n", "\n    ")
-    body = [f'    """{doc}\n    """']
-    for name, elements in kernel.array_arguments.items():
-        body += [f"    {name}_{index} = {name}[{index}]" for index in range(len(elements))]
-    body += [f"    {symbol}_row = points[{index}]" for index, symbol in enumerate(inputs)]
-    body += [f"    out_{index} = out[{index}]" for index in range(len(kernel.output_exprs))]
-    body.append("    for point in range(points.shape[1]):")
-    body += [f"        {symbol} = {symbol}_row[point]" for symbol in inputs]
-    for symbol, expr in kernel.assignments:
-        body.append(f"        {symbol} = {printer.doprint(expr)}")
-    for index, expr in enumerate(kernel.output_exprs):
-        body.append(f"        out_{index}[point] = {printer.doprint(expr)}")
-    return "\n".join(["@block_kernel", f"def {kernel.name}_block({arguments}) -> None:", *body])
+    fixed = [name for name in kernel.inputs if name != points]
+    arguments = ", ".join(["points: np.ndarray", *[f"{name}: np.ndarray" for name in fixed], "out: np.ndarray"])
+    doc = [
+        f"{kernel.summary.rstrip('.')}, over a block of points.",
+        "",
+        f"points: float64 array ({points.upper()} rows, n points), rows as {points}.",
+        f"out: float64 array (N_OUTPUTS, n), rows as in {kernel.name}.  Other arguments as in {kernel.name}.",
+    ]
+    lines = ["@block_kernel", *_signature(f"{kernel.name}_block", arguments), *_docstring(doc, "    ")]
+    lines.append("    # Inputs fixed over the block")
+    for name in fixed:
+        lines += _unpack(name, kernel.inputs[name], "    ")
+    elements = kernel.inputs[points]
+    lines += [f"    {symbol}_row = points[{index}]" for index, symbol in enumerate(elements)]
+    lines += [f"    out_{name} = out[{name.upper()}]" for name in kernel.outputs]
+    lines.append("    for point in range(points.shape[1]):")
+    lines += [f"        {symbol} = {symbol}_row[point]" for symbol in elements]
+    lines += _body(kernel, "        ", lambda index, name: f"out_{name}[point]")
+    return "\n".join(lines)
 
 
-def render_module(module_doc: str, kernel: Kernel, block_inputs: tuple = ()) -> str:
-    """One generated module: a kernel, its output index constants and, when
-    ``block_inputs`` is given, its block (SIMD) variant."""
+def _layout(name: str, elements) -> list[str]:
+    """A tuple of element names and one index constant per element."""
+    constant = name.upper()
+    lines = [f"{constant} = (", *[f'    "{symbol}",' for symbol in elements], ")"]
+    lines += [f"{constant}_{str(symbol).upper()} = {index}" for index, symbol in enumerate(elements)]
+    return lines
+
+
+def render_module(module_doc: str, kernel: Kernel, block_points: str | None = None) -> str:
+    """One generated module: the layouts of the kernel's arrays (names and index
+    constants), the kernel and, when ``block_points`` names an input, its block
+    (SIMD) variant over points of that input."""
     kernel.lower()
+    layouts = []
+    for name, elements in kernel.inputs.items():
+        if name != "weights":  # the weights are the outputs of leg_weights, used whole
+            layouts += ["", f"# Layout of the {name} argument.", *_layout(name, elements)]
     names = list(kernel.outputs)
-    index_lines = [f"{name.upper()} = {index}" for index, name in enumerate(names)]
     text = "\n".join(
         [
             BANNER.rstrip("\n"),
@@ -237,24 +281,22 @@ def render_module(module_doc: str, kernel: Kernel, block_inputs: tuple = ()) -> 
             "",
             "import numpy as np",
             "",
-            "from quadsym._jit import block_kernel, kernel" if block_inputs else "from quadsym._jit import kernel",
+            "from quadsym._jit import block_kernel, kernel" if block_points else "from quadsym._jit import kernel",
             "",
-            "ARGUMENTS = (",
-            *[f'    "{symbol}",' for symbol in kernel.arguments],
-            ")",
+            "ARGUMENTS = (" + ", ".join(f'"{name}"' for name in kernel.inputs) + ', "out")',
+            *layouts,
+            "",
+            "# Outputs and their indices.",
             "OUTPUTS = (",
             *[f'    "{name}",' for name in names],
             ")",
             f"N_OUTPUTS = {len(names)}",
-            *([f"POINT_INPUTS = ({', '.join(repr(str(s)) for s in block_inputs)})"] if block_inputs else []),
-            "",
-            "# Output indices.",
-            *index_lines,
+            *[f"{name.upper()} = {index}" for index, name in enumerate(names)],
             "",
             "",
             render_kernel(kernel),
             "",
-            *(["", render_block_kernel(kernel, block_inputs), ""] if block_inputs else []),
+            *(["", render_block_kernel(kernel, block_points), ""] if block_points else []),
         ]
     )
     return text

@@ -1,4 +1,4 @@
-"""Symbols and closed-form geometry of one pantograph leg (SPEC.md section 1).
+"""Symbols and closed-form geometry of one pantograph leg (docs/model.md, "Mechanism").
 
 Everything is expressed in the body frame C-xyz.  The leg is driven by two
 slider inputs: ``x`` = x_D (horizontal slider S_ix) and ``z`` = z_A
@@ -51,7 +51,6 @@ j_hat = sp.Matrix([0, 1, 0])
 k_hat = sp.Matrix([0, 0, 1])
 
 # Pantograph ratio k = (L1 + L2) / L1.
-pantograph_ratio = (L1 + L2) / L1
 
 
 def angle_definitions() -> list[tuple[sp.Symbol, sp.Expr]]:
@@ -129,7 +128,7 @@ def in_plane(delta: sp.Expr) -> sp.Matrix:
 
 
 def joint_points(e_alpha: sp.Matrix | None = None, e_beta: sp.Matrix | None = None) -> dict[str, sp.Matrix]:
-    """Hinges and joints of the pantograph (SPEC.md section 1).
+    """Hinges and joints of the pantograph (docs/model.md, "Mechanism").
 
     ``e_alpha`` and ``e_beta`` are the bars' unit vectors: by default
     e(alpha) and e(beta) written out, or any vectors of symbols standing for them.

@@ -44,9 +44,13 @@ ARGUMENT_NOTES = {
     "g": "gravitational acceleration [m/s2]",
     "a_C": "body acceleration along x [m/s2]",
     **{f"m{j}": f"mass element {j} [kg]" for j in range(1, 11)},
+    "state": "slider positions, rates and accelerations",
+    "geometry": "the leg's hinge geometry",
+    "constants": "the leg's geometry and masses, g and a_C",
+    "weights": "the output of leg_weights for this leg",
 }
 
-GEOMETRY_ARGUMENTS = (*SLIDER_INPUTS, x_A, y_A, y_D, z_D, d9, d10, L1, L2)
+KINEMATICS_GEOMETRY = (x_A, y_A, y_D, z_D, d9, d10, L1, L2)
 
 
 def _intermediates():
@@ -72,7 +76,7 @@ def leg_kinematics_kernel() -> Kernel:
             "elements relative to the body; angular velocity (omega) and acceleration\n"
             "(eps) of the four bars."
         ),
-        arguments=GEOMETRY_ARGUMENTS,
+        inputs={"state": SLIDER_INPUTS, "geometry": KINEMATICS_GEOMETRY},
         argument_notes=ARGUMENT_NOTES,
         intermediates=intermediates + angle_values(),
         outputs=_algebraic(kinematics_terms(partial_map)),
@@ -99,7 +103,7 @@ def leg_weights_kernel() -> Kernel:
             "terms they multiply).  Evaluate once per robot and leg; pass the result to\n"
             "leg_dynamics as its ``weights`` argument."
         ),
-        arguments=LEG_CONSTANTS,
+        inputs={"constants": LEG_CONSTANTS},
         argument_notes=ARGUMENT_NOTES,
         intermediates=[],
         outputs={str(symbol): expr for symbol, expr in weights.items()},
@@ -123,19 +127,18 @@ def leg_dynamics_kernel() -> Kernel:
             "mass_moment_x/y: sum of m_j r_j over the leg's mass elements (x and y).\n"
             "The robot enters through ``weights`` (from leg_weights) and the hinge geometry."
         ),
-        arguments=(*SLIDER_INPUTS, *DYNAMICS_GEOMETRY),
-        argument_notes={**ARGUMENT_NOTES, "weights": "the output of leg_weights for this leg"},
+        inputs={"state": SLIDER_INPUTS, "geometry": DYNAMICS_GEOMETRY, "weights": tuple(weights)},
+        argument_notes=ARGUMENT_NOTES,
         intermediates=intermediates + jets,
         outputs=outputs,
-        array_arguments={"weights": tuple(weights)},
     )
 
 
-# file name -> (module docstring, kernel factory, inputs of the block variant)
+# file name -> (module docstring, kernel factory, the input a block variant loops over)
 KERNEL_MODULES = {
-    "leg_kinematics.py": ("Leg kinematics kernel.", leg_kinematics_kernel, ()),
-    "leg_weights.py": ("Robot-only weights of the leg dynamics kernel.", leg_weights_kernel, ()),
-    "leg_dynamics.py": ("Leg d'Alembert and Jourdain kernel.", leg_dynamics_kernel, SLIDER_INPUTS),
+    "leg_kinematics.py": ("Leg kinematics kernel.", leg_kinematics_kernel, None),
+    "leg_weights.py": ("Robot-only weights of the leg dynamics kernel.", leg_weights_kernel, None),
+    "leg_dynamics.py": ("Leg d'Alembert and Jourdain kernel.", leg_dynamics_kernel, "state"),
 }
 
 

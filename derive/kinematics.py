@@ -171,12 +171,15 @@ def kinematics_terms(partial_definitions) -> dict[str, sp.Expr]:
         for label, vector in (("p", position), ("v", velocity), ("a", acceleration)):
             for axis, component in zip("xyz", vector):
                 terms[f"{element.name}_{label}{axis}"] = component
+    # Bars at the same angle turn together: bars 1 and 3 at alpha, 2 and 4 at beta.
+    done = set()
     for element in mass_elements():
-        if not element.is_bar:
+        if not element.is_bar or element.angle in done:
             continue
+        done.add(element.angle)
         omega = bar_angular_velocity(element)
         epsilon = time_derivative(omega, partial_definitions)
         for label, vector in (("omega", omega), ("eps", epsilon)):
             for axis, component in zip("xyz", vector):
-                terms[f"{element.name}_{label}{axis}"] = component
+                terms[f"{label}_{element.angle}_{axis}"] = component
     return terms

@@ -10,19 +10,39 @@ import numpy as np
 
 from quadsym._jit import block_kernel, kernel
 
-ARGUMENTS = (
+ARGUMENTS = ("state", "geometry", "weights", "out")
+
+# Layout of the state argument.
+STATE = (
     "x",
     "xd",
     "xdd",
     "z",
     "zd",
     "zdd",
+)
+STATE_X = 0
+STATE_XD = 1
+STATE_XDD = 2
+STATE_Z = 3
+STATE_ZD = 4
+STATE_ZDD = 5
+
+# Layout of the geometry argument.
+GEOMETRY = (
     "x_A",
     "y_A",
     "y_D",
     "z_D",
     "L1",
 )
+GEOMETRY_X_A = 0
+GEOMETRY_Y_A = 1
+GEOMETRY_Y_D = 2
+GEOMETRY_Z_D = 3
+GEOMETRY_L1 = 4
+
+# Outputs and their indices.
 OUTPUTS = (
     "force_x",
     "force_y",
@@ -45,9 +65,6 @@ OUTPUTS = (
     "mass_moment_y",
 )
 N_OUTPUTS = 19
-POINT_INPUTS = ('x', 'xd', 'xdd', 'z', 'zd', 'zdd')
-
-# Output indices.
 FORCE_X = 0
 FORCE_Y = 1
 FORCE_Z = 2
@@ -70,9 +87,11 @@ MASS_MOMENT_Y = 18
 
 
 @kernel
-def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: float, x_A: float, y_A: float, y_D: float, z_D: float, L1: float, weights: np.ndarray, out: np.ndarray) -> None:
+def leg_dynamics(
+    state: np.ndarray, geometry: np.ndarray, weights: np.ndarray, out: np.ndarray
+) -> None:
     """D'Alembert and Jourdain terms of one pantograph leg.
-    
+
     force_* and moment_*: resultant of gravity and inertia forces of the leg's
     ten mass elements and the bars' inertia couples, moment about C, body frame.
     Q_x, Q_z: Jourdain generalized forces of the same for a unit virtual slider
@@ -81,8 +100,14 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
     foot_*: foot position C5 relative to C; foot_v*_per_*: foot virtual velocity.
     mass_moment_x/y: sum of m_j r_j over the leg's mass elements (x and y).
     The robot enters through ``weights`` (from leg_weights) and the hinge geometry.
-    
-    Arguments, in order:
+
+    Arguments (float64 arrays), in order:
+        state (6): slider positions, rates and accelerations; layout STATE
+        geometry (5): the leg's hinge geometry; layout GEOMETRY
+        weights (46): the output of leg_weights for this leg; layout leg_weights.OUTPUTS
+        out (N_OUTPUTS): overwritten with the outputs, in the order of OUTPUTS
+
+    Inputs:
         x: x_D, position of the horizontal slider S_ix in the body frame [m]
         xd: dx_D/dt [m/s]
         xdd: d2x_D/dt2 [m/s2]
@@ -94,43 +119,80 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
         y_D: hinge D, y [m]
         z_D: hinge D, z [m]
         L1: short pantograph link [m]
-        weights: float64 array of length 46, the output of leg_weights for this leg
-        out: float64 array of length N_OUTPUTS, overwritten
-    
-    Outputs, by index:
-          0 force_x
-          1 force_y
-          2 force_z
-          3 moment_x
-          4 moment_y
-          5 moment_z
-          6 Q_x
-          7 Q_z
-          8 foot_x
-          9 foot_y
-         10 foot_z
-         11 foot_vx_per_xd
-         12 foot_vy_per_xd
-         13 foot_vz_per_xd
-         14 foot_vx_per_zd
-         15 foot_vy_per_zd
-         16 foot_vz_per_zd
-         17 mass_moment_x
-         18 mass_moment_y
-    
-    Cost: 618 operations after CSE (sympy.count_ops), 3 of them calls to sqrt or trigonometric functions.
+
+    Cost: 618 operations after CSE (sympy.count_ops),
+    3 of them calls to sqrt or trigonometric functions.
     """
+    # Inputs: state (6), geometry (5), weights (46)
+    x = state[0]
+    xd = state[1]
+    xdd = state[2]
+    z = state[3]
+    zd = state[4]
+    zdd = state[5]
+    x_A = geometry[0]
+    y_A = geometry[1]
+    y_D = geometry[2]
+    z_D = geometry[3]
+    L1 = geometry[4]
+    w0 = weights[0]
+    w1 = weights[1]
+    w2 = weights[2]
+    w3 = weights[3]
+    w4 = weights[4]
+    w5 = weights[5]
+    w6 = weights[6]
+    w7 = weights[7]
+    w8 = weights[8]
+    w9 = weights[9]
+    w10 = weights[10]
+    w11 = weights[11]
+    w12 = weights[12]
+    w13 = weights[13]
+    w14 = weights[14]
+    w15 = weights[15]
+    w16 = weights[16]
+    w17 = weights[17]
+    w18 = weights[18]
+    w19 = weights[19]
+    w20 = weights[20]
+    w21 = weights[21]
+    w22 = weights[22]
+    w23 = weights[23]
+    w24 = weights[24]
+    w25 = weights[25]
+    w26 = weights[26]
+    w27 = weights[27]
+    w28 = weights[28]
+    w29 = weights[29]
+    w30 = weights[30]
+    w31 = weights[31]
+    w32 = weights[32]
+    w33 = weights[33]
+    w34 = weights[34]
+    w35 = weights[35]
+    w36 = weights[36]
+    w37 = weights[37]
+    w38 = weights[38]
+    w39 = weights[39]
+    w40 = weights[40]
+    w41 = weights[41]
+    w42 = weights[42]
+    w43 = weights[43]
+    w44 = weights[44]
+    w45 = weights[45]
+    # Intermediate terms (156, 320 operations)
     cse0 = x - x_A
     cse1 = y_A - y_D
     cse2 = -cse1
     cse3 = (cse0*cse0) + (cse2*cse2)
     cse4 = z - z_D
     cse5 = (1.0/L1)
-    cse71 = weights[19]*z
-    cse74 = weights[19]*zdd
-    cse79 = weights[29]*x
-    cse81 = weights[29]*xdd
-    cse90 = weights[1]*zdd
+    cse71 = w19*z
+    cse74 = w19*zdd
+    cse79 = w29*x
+    cse81 = w29*xdd
+    cse90 = w1*zdd
     rho = math.sqrt(cse3)
     cse7 = (1.0/rho)
     ad_length = math.sqrt((cse4*cse4) + (rho*rho))
@@ -197,36 +259,46 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
     cse60 = betad*sin_beta
     phidd = cse1*(xd*xd)*(-2.0*x + 2.0*x_A)/(cse3*cse3) + phi_x*xdd
     cse42 = -phidd
-    alphadd = alpha_x*xdd + alpha_z*zdd + xd*(betad*(-cos_phi*cse15 - cse12*cse22) - cse12*cse21 + cse14*cse24) + zd*(betad*(cos_beta*cse22 - cse14*sin_beta) + cos_beta*cse21)
+    alphadd = (
+        alpha_x*xdd + alpha_z*zdd
+        + xd*(betad*(-cos_phi*cse15 - cse12*cse22) - cse12*cse21 + cse14*cse24)
+        + zd*(betad*(cos_beta*cse22 - cse14*sin_beta) + cos_beta*cse21)
+    )
     cse28 = alphadd*cos_phi
     cse31 = alphadd*sin_phi
     cse38 = -cse28 + cse37*sin_phi
     cse39 = cos_phi*cse37 + cse31
     cse40 = cos_alpha*phidd - cse16*cse39 - cse26*cse38
-    betadd = beta_x*xdd + beta_z*zdd + xd*(alphad*(-cos_phi*cse17 - cse16*cse20) + cse14*cse27 - cse16*cse25) + zd*(alphad*(cos_alpha*cse20 - cse14*sin_alpha) + cos_alpha*cse25)
+    betadd = (
+        beta_x*xdd + beta_z*zdd
+        + xd*(alphad*(-cos_phi*cse17 - cse16*cse20) + cse14*cse27 - cse16*cse25)
+        + zd*(alphad*(cos_alpha*cse20 - cse14*sin_alpha) + cos_alpha*cse25)
+    )
     cse46 = betadd*cos_phi
     cse49 = betadd*sin_phi
     cse56 = -cse46 + cse55*sin_phi
     cse57 = cos_phi*cse55 + cse49
     cse58 = cos_beta*phidd - cse12*cse57 - cse23*cse56
     e_alpha_x = cse16
-    cse80 = e_alpha_x*weights[1]
+    cse80 = e_alpha_x*w1
     e_alpha_y = cse26
-    cse69 = e_alpha_y*weights[1]
+    cse69 = e_alpha_y*w1
     e_alpha_z = cos_alpha
-    cse66 = e_alpha_z*weights[15]
+    cse66 = e_alpha_z*w15
     e_alpha_dd_x = alphad*(-alphad*cse16 - cse29*phid) + cos_alpha*cse28 - cse26*phidd - cse30*phid
-    cse61 = e_alpha_dd_x*weights[1]
-    cse77 = e_alpha_dd_x*weights[17]
-    cse84 = e_alpha_dd_x*weights[15]
-    e_alpha_dd_y = alphad*(-alphad*cse26 + cos_alpha*cos_phi*phid) + cos_alpha*cse31 + cse16*phidd + cse32
-    cse62 = e_alpha_dd_y*weights[1]
-    cse85 = e_alpha_dd_y*weights[17]
-    cse88 = e_alpha_dd_y*weights[15]
+    cse61 = e_alpha_dd_x*w1
+    cse77 = e_alpha_dd_x*w17
+    cse84 = e_alpha_dd_x*w15
+    e_alpha_dd_y = (
+        alphad*(-alphad*cse26 + cos_alpha*cos_phi*phid) + cos_alpha*cse31 + cse16*phidd + cse32
+    )
+    cse62 = e_alpha_dd_y*w1
+    cse85 = e_alpha_dd_y*w17
+    cse88 = e_alpha_dd_y*w15
     e_alpha_dd_z = -(alphad*alphad)*cos_alpha - alphadd*sin_alpha
-    cse63 = e_alpha_dd_z*weights[1]
-    cse67 = e_alpha_dd_z*weights[17]
-    cse72 = e_alpha_dd_z*weights[15]
+    cse63 = e_alpha_dd_z*w1
+    cse67 = e_alpha_dd_z*w17
+    cse72 = e_alpha_dd_z*w15
     e_alpha_per_xd_x = cos_alpha*cse33 - cse26*phi_x
     e_alpha_per_xd_y = cos_alpha*cse34 + cse16*phi_x
     e_alpha_per_xd_z = -alpha_x*sin_alpha
@@ -234,11 +306,11 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
     e_alpha_per_zd_y = cos_alpha*cse36
     e_alpha_per_zd_z = -alpha_z*sin_alpha
     couple_alpha_x = cos_alpha*cse32 + cse16*cse40 + cse39
-    cse64 = couple_alpha_x*weights[7]
+    cse64 = couple_alpha_x*w7
     couple_alpha_y = cse26*cse40 + cse30*cse41 + cse38
-    cse75 = couple_alpha_y*weights[7]
+    cse75 = couple_alpha_y*w7
     couple_alpha_z = cos_alpha*cse40 + cse41*(-cse43*cse44 - cse44*cse45) + cse42
-    cse82 = couple_alpha_z*weights[7]
+    cse82 = couple_alpha_z*w7
     omega_alpha_per_xd_x = -cse34
     omega_alpha_per_xd_y = cse33
     omega_alpha_per_xd_z = phi_x
@@ -248,16 +320,18 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
     e_beta_x = cse12
     e_beta_y = cse23
     e_beta_z = cos_beta
-    cse70 = e_beta_z*weights[18]
+    cse70 = e_beta_z*w18
     e_beta_dd_x = betad*(-betad*cse12 - cse47*phid) + cos_beta*cse46 - cse23*phidd - cse48*phid
-    cse78 = e_beta_dd_x*weights[17]
-    cse87 = e_beta_dd_x*weights[18]
-    e_beta_dd_y = betad*(-betad*cse23 + cos_beta*cos_phi*phid) + cos_beta*cse49 + cse12*phidd + cse50
-    cse86 = e_beta_dd_y*weights[17]
-    cse89 = e_beta_dd_y*weights[18]
+    cse78 = e_beta_dd_x*w17
+    cse87 = e_beta_dd_x*w18
+    e_beta_dd_y = (
+        betad*(-betad*cse23 + cos_beta*cos_phi*phid) + cos_beta*cse49 + cse12*phidd + cse50
+    )
+    cse86 = e_beta_dd_y*w17
+    cse89 = e_beta_dd_y*w18
     e_beta_dd_z = -(betad*betad)*cos_beta - betadd*sin_beta
-    cse68 = e_beta_dd_z*weights[17]
-    cse73 = e_beta_dd_z*weights[18]
+    cse68 = e_beta_dd_z*w17
+    cse73 = e_beta_dd_z*w18
     e_beta_per_xd_x = cos_beta*cse51 - cse23*phi_x
     e_beta_per_xd_y = cos_beta*cse52 + cse12*phi_x
     e_beta_per_xd_z = -beta_x*sin_beta
@@ -265,116 +339,162 @@ def leg_dynamics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: floa
     e_beta_per_zd_y = cos_beta*cse54
     e_beta_per_zd_z = -beta_z*sin_beta
     couple_beta_x = cos_beta*cse50 + cse12*cse58 + cse57
-    cse65 = couple_beta_x*weights[8]
+    cse65 = couple_beta_x*w8
     couple_beta_y = cse23*cse58 + cse48*cse59 + cse56
-    cse76 = couple_beta_y*weights[8]
+    cse76 = couple_beta_y*w8
     couple_beta_z = cos_beta*cse58 + cse42 + cse59*(-cse43*cse60 - cse45*cse60)
-    cse83 = couple_beta_z*weights[8]
+    cse83 = couple_beta_z*w8
     omega_beta_per_xd_x = -cse52
     omega_beta_per_xd_y = cse51
     omega_beta_per_xd_z = phi_x
     omega_beta_per_zd_x = -cse54
     omega_beta_per_zd_y = cse53
     omega_beta_per_zd_z = 0.0
-    out[0] = cse61 + e_beta_dd_x*weights[2] + weights[0] + weights[3]*xdd
-    out[1] = cse62 + e_beta_dd_y*weights[2]
-    out[2] = cse63 + e_beta_dd_z*weights[2] + weights[4] + weights[5]*zdd
-    out[3] = -cse62*z + cse64 + cse65 + cse66*e_alpha_dd_y + cse67*e_beta_y + cse68*e_alpha_y + cse69*zdd + cse70*e_beta_dd_y + cse71*e_beta_dd_y - cse72*e_alpha_y - cse73*e_beta_y - cse74*e_beta_y + e_alpha_dd_y*e_beta_z*weights[16] + e_alpha_dd_z*weights[9] + e_alpha_y*weights[10] + e_alpha_z*e_beta_dd_y*weights[16] + e_beta_dd_y*weights[11] + e_beta_dd_z*weights[12] + e_beta_y*weights[13] + weights[14]*zdd + weights[6]
-    out[4] = cse61*z - cse66*e_alpha_dd_x - cse70*e_beta_dd_x - cse71*e_beta_dd_x + cse72*e_alpha_x + cse73*e_beta_x + cse74*e_beta_x + cse75 + cse76 + cse77*e_beta_z + cse78*e_alpha_z + cse79*e_beta_dd_z - cse80*zdd - cse81*e_beta_z + e_alpha_dd_z*e_beta_x*weights[16] + e_alpha_dd_z*weights[21] + e_alpha_x*e_beta_dd_z*weights[16] - e_alpha_x*weights[10] + e_alpha_z*weights[22] - e_beta_dd_x*weights[11] + e_beta_dd_z*weights[23] - e_beta_x*weights[13] + e_beta_z*weights[24] + weights[20] + weights[25]*x + weights[26]*xdd + weights[27]*z + weights[28]*zdd + weights[30]*x*zdd - weights[30]*xdd*z
-    out[5] = -cse79*e_beta_dd_y + cse81*e_beta_y + cse82 + cse83 + cse84*e_alpha_y + cse85*e_beta_x + cse86*e_alpha_x + cse87*e_beta_y - cse88*e_alpha_x - cse89*e_beta_x + e_alpha_dd_x*e_beta_y*weights[16] - e_alpha_dd_x*weights[9] - e_alpha_dd_y*weights[21] + e_alpha_y*e_beta_dd_x*weights[16] - e_alpha_y*weights[22] + e_beta_dd_x*weights[32] - e_beta_dd_y*weights[23] - e_beta_y*weights[24] + weights[31] + weights[33]*xdd
-    out[6] = cse64*omega_alpha_per_xd_x + cse65*omega_beta_per_xd_x + cse67*e_beta_per_xd_z + cse68*e_alpha_per_xd_z - cse72*e_alpha_per_xd_z - cse73*e_beta_per_xd_z - cse74*e_beta_per_xd_z + cse75*omega_alpha_per_xd_y + cse76*omega_beta_per_xd_y + cse77*e_beta_per_xd_x + cse78*e_alpha_per_xd_x - cse81*e_beta_per_xd_x + cse82*omega_alpha_per_xd_z + cse83*omega_beta_per_xd_z - cse84*e_alpha_per_xd_x + cse85*e_beta_per_xd_y + cse86*e_alpha_per_xd_y - cse87*e_beta_per_xd_x - cse88*e_alpha_per_xd_y - cse89*e_beta_per_xd_y + cse90*e_alpha_per_xd_z + e_alpha_per_xd_x*weights[22] + e_alpha_per_xd_z*weights[10] - e_beta_dd_x*weights[29] + e_beta_per_xd_x*weights[24] + e_beta_per_xd_z*weights[13] + weights[34] + weights[35]*xdd
-    out[7] = cse63 + cse64*omega_alpha_per_zd_x + cse65*omega_beta_per_zd_x + cse67*e_beta_per_zd_z + cse68*e_alpha_per_zd_z - cse72*e_alpha_per_zd_z - cse73*e_beta_per_zd_z - cse74*e_beta_per_zd_z + cse75*omega_alpha_per_zd_y + cse76*omega_beta_per_zd_y + cse77*e_beta_per_zd_x + cse78*e_alpha_per_zd_x - cse81*e_beta_per_zd_x + cse82*omega_alpha_per_zd_z + cse83*omega_beta_per_zd_z - cse84*e_alpha_per_zd_x + cse85*e_beta_per_zd_y + cse86*e_alpha_per_zd_y - cse87*e_beta_per_zd_x - cse88*e_alpha_per_zd_y - cse89*e_beta_per_zd_y + cse90*e_alpha_per_zd_z + e_alpha_per_zd_x*weights[22] + e_alpha_per_zd_z*weights[10] - e_beta_dd_z*weights[19] + e_beta_per_zd_x*weights[24] + e_beta_per_zd_z*weights[13] + weights[36] + weights[37]*zdd
-    out[8] = e_alpha_x*weights[39] + e_beta_x*weights[40] + weights[38]
-    out[9] = e_alpha_y*weights[39] + e_beta_y*weights[40] + weights[41]
-    out[10] = e_alpha_z*weights[39] + e_beta_z*weights[40] + z
-    out[11] = e_alpha_per_xd_x*weights[39] + e_beta_per_xd_x*weights[40]
-    out[12] = e_alpha_per_xd_y*weights[39] + e_beta_per_xd_y*weights[40]
-    out[13] = e_alpha_per_xd_z*weights[39] + e_beta_per_xd_z*weights[40]
-    out[14] = e_alpha_per_zd_x*weights[39] + e_beta_per_zd_x*weights[40]
-    out[15] = e_alpha_per_zd_y*weights[39] + e_beta_per_zd_y*weights[40]
-    out[16] = e_alpha_per_zd_z*weights[39] + e_beta_per_zd_z*weights[40] + 1.0
-    out[17] = -cse80 + e_beta_x*weights[43] + weights[42] + weights[44]*x
-    out[18] = -cse69 + e_beta_y*weights[43] + weights[45]
+    # Outputs (19, 298 operations)
+    out[FORCE_X] = cse61 + e_beta_dd_x*w2 + w0 + w3*xdd
+    out[FORCE_Y] = cse62 + e_beta_dd_y*w2
+    out[FORCE_Z] = cse63 + e_beta_dd_z*w2 + w4 + w5*zdd
+    out[MOMENT_X] = (
+        -cse62*z + cse64 + cse65 + cse66*e_alpha_dd_y + cse67*e_beta_y + cse68*e_alpha_y + cse69*zdd
+        + cse70*e_beta_dd_y + cse71*e_beta_dd_y - cse72*e_alpha_y - cse73*e_beta_y - cse74*e_beta_y
+        + e_alpha_dd_y*e_beta_z*w16 + e_alpha_dd_z*w9 + e_alpha_y*w10 + e_alpha_z*e_beta_dd_y*w16
+        + e_beta_dd_y*w11 + e_beta_dd_z*w12 + e_beta_y*w13 + w14*zdd + w6
+    )
+    out[MOMENT_Y] = (
+        cse61*z - cse66*e_alpha_dd_x - cse70*e_beta_dd_x - cse71*e_beta_dd_x + cse72*e_alpha_x
+        + cse73*e_beta_x + cse74*e_beta_x + cse75 + cse76 + cse77*e_beta_z + cse78*e_alpha_z
+        + cse79*e_beta_dd_z - cse80*zdd - cse81*e_beta_z + e_alpha_dd_z*e_beta_x*w16
+        + e_alpha_dd_z*w21 + e_alpha_x*e_beta_dd_z*w16 - e_alpha_x*w10 + e_alpha_z*w22
+        - e_beta_dd_x*w11 + e_beta_dd_z*w23 - e_beta_x*w13 + e_beta_z*w24 + w20 + w25*x + w26*xdd
+        + w27*z + w28*zdd + w30*x*zdd - w30*xdd*z
+    )
+    out[MOMENT_Z] = (
+        -cse79*e_beta_dd_y + cse81*e_beta_y + cse82 + cse83 + cse84*e_alpha_y + cse85*e_beta_x
+        + cse86*e_alpha_x + cse87*e_beta_y - cse88*e_alpha_x - cse89*e_beta_x
+        + e_alpha_dd_x*e_beta_y*w16 - e_alpha_dd_x*w9 - e_alpha_dd_y*w21 + e_alpha_y*e_beta_dd_x*w16
+        - e_alpha_y*w22 + e_beta_dd_x*w32 - e_beta_dd_y*w23 - e_beta_y*w24 + w31 + w33*xdd
+    )
+    out[Q_X] = (
+        cse64*omega_alpha_per_xd_x + cse65*omega_beta_per_xd_x + cse67*e_beta_per_xd_z
+        + cse68*e_alpha_per_xd_z - cse72*e_alpha_per_xd_z - cse73*e_beta_per_xd_z
+        - cse74*e_beta_per_xd_z + cse75*omega_alpha_per_xd_y + cse76*omega_beta_per_xd_y
+        + cse77*e_beta_per_xd_x + cse78*e_alpha_per_xd_x - cse81*e_beta_per_xd_x
+        + cse82*omega_alpha_per_xd_z + cse83*omega_beta_per_xd_z - cse84*e_alpha_per_xd_x
+        + cse85*e_beta_per_xd_y + cse86*e_alpha_per_xd_y - cse87*e_beta_per_xd_x
+        - cse88*e_alpha_per_xd_y - cse89*e_beta_per_xd_y + cse90*e_alpha_per_xd_z
+        + e_alpha_per_xd_x*w22 + e_alpha_per_xd_z*w10 - e_beta_dd_x*w29 + e_beta_per_xd_x*w24
+        + e_beta_per_xd_z*w13 + w34 + w35*xdd
+    )
+    out[Q_Z] = (
+        cse63 + cse64*omega_alpha_per_zd_x + cse65*omega_beta_per_zd_x + cse67*e_beta_per_zd_z
+        + cse68*e_alpha_per_zd_z - cse72*e_alpha_per_zd_z - cse73*e_beta_per_zd_z
+        - cse74*e_beta_per_zd_z + cse75*omega_alpha_per_zd_y + cse76*omega_beta_per_zd_y
+        + cse77*e_beta_per_zd_x + cse78*e_alpha_per_zd_x - cse81*e_beta_per_zd_x
+        + cse82*omega_alpha_per_zd_z + cse83*omega_beta_per_zd_z - cse84*e_alpha_per_zd_x
+        + cse85*e_beta_per_zd_y + cse86*e_alpha_per_zd_y - cse87*e_beta_per_zd_x
+        - cse88*e_alpha_per_zd_y - cse89*e_beta_per_zd_y + cse90*e_alpha_per_zd_z
+        + e_alpha_per_zd_x*w22 + e_alpha_per_zd_z*w10 - e_beta_dd_z*w19 + e_beta_per_zd_x*w24
+        + e_beta_per_zd_z*w13 + w36 + w37*zdd
+    )
+    out[FOOT_X] = e_alpha_x*w39 + e_beta_x*w40 + w38
+    out[FOOT_Y] = e_alpha_y*w39 + e_beta_y*w40 + w41
+    out[FOOT_Z] = e_alpha_z*w39 + e_beta_z*w40 + z
+    out[FOOT_VX_PER_XD] = e_alpha_per_xd_x*w39 + e_beta_per_xd_x*w40
+    out[FOOT_VY_PER_XD] = e_alpha_per_xd_y*w39 + e_beta_per_xd_y*w40
+    out[FOOT_VZ_PER_XD] = e_alpha_per_xd_z*w39 + e_beta_per_xd_z*w40
+    out[FOOT_VX_PER_ZD] = e_alpha_per_zd_x*w39 + e_beta_per_zd_x*w40
+    out[FOOT_VY_PER_ZD] = e_alpha_per_zd_y*w39 + e_beta_per_zd_y*w40
+    out[FOOT_VZ_PER_ZD] = e_alpha_per_zd_z*w39 + e_beta_per_zd_z*w40 + 1.0
+    out[MASS_MOMENT_X] = -cse80 + e_beta_x*w43 + w42 + w44*x
+    out[MASS_MOMENT_Y] = -cse69 + e_beta_y*w43 + w45
 
 
 @block_kernel
-def leg_dynamics_block(points: np.ndarray, x_A: float, y_A: float, y_D: float, z_D: float, L1: float, weights: np.ndarray, out: np.ndarray) -> None:
+def leg_dynamics_block(
+    points: np.ndarray, geometry: np.ndarray, weights: np.ndarray, out: np.ndarray
+) -> None:
     """D'Alembert and Jourdain terms of one pantograph leg, over a block of points.
-    
-    points: float64 array (len(POINT_INPUTS), n), rows x, xd, xdd, z, zd, zdd.
+
+    points: float64 array (STATE rows, n points), rows as state.
     out: float64 array (N_OUTPUTS, n), rows as in leg_dynamics.  Other arguments as in leg_dynamics.
     """
-    weights_0 = weights[0]
-    weights_1 = weights[1]
-    weights_2 = weights[2]
-    weights_3 = weights[3]
-    weights_4 = weights[4]
-    weights_5 = weights[5]
-    weights_6 = weights[6]
-    weights_7 = weights[7]
-    weights_8 = weights[8]
-    weights_9 = weights[9]
-    weights_10 = weights[10]
-    weights_11 = weights[11]
-    weights_12 = weights[12]
-    weights_13 = weights[13]
-    weights_14 = weights[14]
-    weights_15 = weights[15]
-    weights_16 = weights[16]
-    weights_17 = weights[17]
-    weights_18 = weights[18]
-    weights_19 = weights[19]
-    weights_20 = weights[20]
-    weights_21 = weights[21]
-    weights_22 = weights[22]
-    weights_23 = weights[23]
-    weights_24 = weights[24]
-    weights_25 = weights[25]
-    weights_26 = weights[26]
-    weights_27 = weights[27]
-    weights_28 = weights[28]
-    weights_29 = weights[29]
-    weights_30 = weights[30]
-    weights_31 = weights[31]
-    weights_32 = weights[32]
-    weights_33 = weights[33]
-    weights_34 = weights[34]
-    weights_35 = weights[35]
-    weights_36 = weights[36]
-    weights_37 = weights[37]
-    weights_38 = weights[38]
-    weights_39 = weights[39]
-    weights_40 = weights[40]
-    weights_41 = weights[41]
-    weights_42 = weights[42]
-    weights_43 = weights[43]
-    weights_44 = weights[44]
-    weights_45 = weights[45]
+    # Inputs fixed over the block
+    x_A = geometry[0]
+    y_A = geometry[1]
+    y_D = geometry[2]
+    z_D = geometry[3]
+    L1 = geometry[4]
+    w0 = weights[0]
+    w1 = weights[1]
+    w2 = weights[2]
+    w3 = weights[3]
+    w4 = weights[4]
+    w5 = weights[5]
+    w6 = weights[6]
+    w7 = weights[7]
+    w8 = weights[8]
+    w9 = weights[9]
+    w10 = weights[10]
+    w11 = weights[11]
+    w12 = weights[12]
+    w13 = weights[13]
+    w14 = weights[14]
+    w15 = weights[15]
+    w16 = weights[16]
+    w17 = weights[17]
+    w18 = weights[18]
+    w19 = weights[19]
+    w20 = weights[20]
+    w21 = weights[21]
+    w22 = weights[22]
+    w23 = weights[23]
+    w24 = weights[24]
+    w25 = weights[25]
+    w26 = weights[26]
+    w27 = weights[27]
+    w28 = weights[28]
+    w29 = weights[29]
+    w30 = weights[30]
+    w31 = weights[31]
+    w32 = weights[32]
+    w33 = weights[33]
+    w34 = weights[34]
+    w35 = weights[35]
+    w36 = weights[36]
+    w37 = weights[37]
+    w38 = weights[38]
+    w39 = weights[39]
+    w40 = weights[40]
+    w41 = weights[41]
+    w42 = weights[42]
+    w43 = weights[43]
+    w44 = weights[44]
+    w45 = weights[45]
     x_row = points[0]
     xd_row = points[1]
     xdd_row = points[2]
     z_row = points[3]
     zd_row = points[4]
     zdd_row = points[5]
-    out_0 = out[0]
-    out_1 = out[1]
-    out_2 = out[2]
-    out_3 = out[3]
-    out_4 = out[4]
-    out_5 = out[5]
-    out_6 = out[6]
-    out_7 = out[7]
-    out_8 = out[8]
-    out_9 = out[9]
-    out_10 = out[10]
-    out_11 = out[11]
-    out_12 = out[12]
-    out_13 = out[13]
-    out_14 = out[14]
-    out_15 = out[15]
-    out_16 = out[16]
-    out_17 = out[17]
-    out_18 = out[18]
+    out_force_x = out[FORCE_X]
+    out_force_y = out[FORCE_Y]
+    out_force_z = out[FORCE_Z]
+    out_moment_x = out[MOMENT_X]
+    out_moment_y = out[MOMENT_Y]
+    out_moment_z = out[MOMENT_Z]
+    out_Q_x = out[Q_X]
+    out_Q_z = out[Q_Z]
+    out_foot_x = out[FOOT_X]
+    out_foot_y = out[FOOT_Y]
+    out_foot_z = out[FOOT_Z]
+    out_foot_vx_per_xd = out[FOOT_VX_PER_XD]
+    out_foot_vy_per_xd = out[FOOT_VY_PER_XD]
+    out_foot_vz_per_xd = out[FOOT_VZ_PER_XD]
+    out_foot_vx_per_zd = out[FOOT_VX_PER_ZD]
+    out_foot_vy_per_zd = out[FOOT_VY_PER_ZD]
+    out_foot_vz_per_zd = out[FOOT_VZ_PER_ZD]
+    out_mass_moment_x = out[MASS_MOMENT_X]
+    out_mass_moment_y = out[MASS_MOMENT_Y]
     for point in range(points.shape[1]):
         x = x_row[point]
         xd = xd_row[point]
@@ -382,17 +502,18 @@ def leg_dynamics_block(points: np.ndarray, x_A: float, y_A: float, y_D: float, z
         z = z_row[point]
         zd = zd_row[point]
         zdd = zdd_row[point]
+        # Intermediate terms (156, 320 operations)
         cse0 = x - x_A
         cse1 = y_A - y_D
         cse2 = -cse1
         cse3 = (cse0*cse0) + (cse2*cse2)
         cse4 = z - z_D
         cse5 = (1.0/L1)
-        cse71 = weights_19*z
-        cse74 = weights_19*zdd
-        cse79 = weights_29*x
-        cse81 = weights_29*xdd
-        cse90 = weights_1*zdd
+        cse71 = w19*z
+        cse74 = w19*zdd
+        cse79 = w29*x
+        cse81 = w29*xdd
+        cse90 = w1*zdd
         rho = math.sqrt(cse3)
         cse7 = (1.0/rho)
         ad_length = math.sqrt((cse4*cse4) + (rho*rho))
@@ -459,36 +580,48 @@ def leg_dynamics_block(points: np.ndarray, x_A: float, y_A: float, y_D: float, z
         cse60 = betad*sin_beta
         phidd = cse1*(xd*xd)*(-2.0*x + 2.0*x_A)/(cse3*cse3) + phi_x*xdd
         cse42 = -phidd
-        alphadd = alpha_x*xdd + alpha_z*zdd + xd*(betad*(-cos_phi*cse15 - cse12*cse22) - cse12*cse21 + cse14*cse24) + zd*(betad*(cos_beta*cse22 - cse14*sin_beta) + cos_beta*cse21)
+        alphadd = (
+            alpha_x*xdd + alpha_z*zdd
+            + xd*(betad*(-cos_phi*cse15 - cse12*cse22) - cse12*cse21 + cse14*cse24)
+            + zd*(betad*(cos_beta*cse22 - cse14*sin_beta) + cos_beta*cse21)
+        )
         cse28 = alphadd*cos_phi
         cse31 = alphadd*sin_phi
         cse38 = -cse28 + cse37*sin_phi
         cse39 = cos_phi*cse37 + cse31
         cse40 = cos_alpha*phidd - cse16*cse39 - cse26*cse38
-        betadd = beta_x*xdd + beta_z*zdd + xd*(alphad*(-cos_phi*cse17 - cse16*cse20) + cse14*cse27 - cse16*cse25) + zd*(alphad*(cos_alpha*cse20 - cse14*sin_alpha) + cos_alpha*cse25)
+        betadd = (
+            beta_x*xdd + beta_z*zdd
+            + xd*(alphad*(-cos_phi*cse17 - cse16*cse20) + cse14*cse27 - cse16*cse25)
+            + zd*(alphad*(cos_alpha*cse20 - cse14*sin_alpha) + cos_alpha*cse25)
+        )
         cse46 = betadd*cos_phi
         cse49 = betadd*sin_phi
         cse56 = -cse46 + cse55*sin_phi
         cse57 = cos_phi*cse55 + cse49
         cse58 = cos_beta*phidd - cse12*cse57 - cse23*cse56
         e_alpha_x = cse16
-        cse80 = e_alpha_x*weights_1
+        cse80 = e_alpha_x*w1
         e_alpha_y = cse26
-        cse69 = e_alpha_y*weights_1
+        cse69 = e_alpha_y*w1
         e_alpha_z = cos_alpha
-        cse66 = e_alpha_z*weights_15
-        e_alpha_dd_x = alphad*(-alphad*cse16 - cse29*phid) + cos_alpha*cse28 - cse26*phidd - cse30*phid
-        cse61 = e_alpha_dd_x*weights_1
-        cse77 = e_alpha_dd_x*weights_17
-        cse84 = e_alpha_dd_x*weights_15
-        e_alpha_dd_y = alphad*(-alphad*cse26 + cos_alpha*cos_phi*phid) + cos_alpha*cse31 + cse16*phidd + cse32
-        cse62 = e_alpha_dd_y*weights_1
-        cse85 = e_alpha_dd_y*weights_17
-        cse88 = e_alpha_dd_y*weights_15
+        cse66 = e_alpha_z*w15
+        e_alpha_dd_x = (
+            alphad*(-alphad*cse16 - cse29*phid) + cos_alpha*cse28 - cse26*phidd - cse30*phid
+        )
+        cse61 = e_alpha_dd_x*w1
+        cse77 = e_alpha_dd_x*w17
+        cse84 = e_alpha_dd_x*w15
+        e_alpha_dd_y = (
+            alphad*(-alphad*cse26 + cos_alpha*cos_phi*phid) + cos_alpha*cse31 + cse16*phidd + cse32
+        )
+        cse62 = e_alpha_dd_y*w1
+        cse85 = e_alpha_dd_y*w17
+        cse88 = e_alpha_dd_y*w15
         e_alpha_dd_z = -(alphad*alphad)*cos_alpha - alphadd*sin_alpha
-        cse63 = e_alpha_dd_z*weights_1
-        cse67 = e_alpha_dd_z*weights_17
-        cse72 = e_alpha_dd_z*weights_15
+        cse63 = e_alpha_dd_z*w1
+        cse67 = e_alpha_dd_z*w17
+        cse72 = e_alpha_dd_z*w15
         e_alpha_per_xd_x = cos_alpha*cse33 - cse26*phi_x
         e_alpha_per_xd_y = cos_alpha*cse34 + cse16*phi_x
         e_alpha_per_xd_z = -alpha_x*sin_alpha
@@ -496,11 +629,11 @@ def leg_dynamics_block(points: np.ndarray, x_A: float, y_A: float, y_D: float, z
         e_alpha_per_zd_y = cos_alpha*cse36
         e_alpha_per_zd_z = -alpha_z*sin_alpha
         couple_alpha_x = cos_alpha*cse32 + cse16*cse40 + cse39
-        cse64 = couple_alpha_x*weights_7
+        cse64 = couple_alpha_x*w7
         couple_alpha_y = cse26*cse40 + cse30*cse41 + cse38
-        cse75 = couple_alpha_y*weights_7
+        cse75 = couple_alpha_y*w7
         couple_alpha_z = cos_alpha*cse40 + cse41*(-cse43*cse44 - cse44*cse45) + cse42
-        cse82 = couple_alpha_z*weights_7
+        cse82 = couple_alpha_z*w7
         omega_alpha_per_xd_x = -cse34
         omega_alpha_per_xd_y = cse33
         omega_alpha_per_xd_z = phi_x
@@ -510,16 +643,18 @@ def leg_dynamics_block(points: np.ndarray, x_A: float, y_A: float, y_D: float, z
         e_beta_x = cse12
         e_beta_y = cse23
         e_beta_z = cos_beta
-        cse70 = e_beta_z*weights_18
+        cse70 = e_beta_z*w18
         e_beta_dd_x = betad*(-betad*cse12 - cse47*phid) + cos_beta*cse46 - cse23*phidd - cse48*phid
-        cse78 = e_beta_dd_x*weights_17
-        cse87 = e_beta_dd_x*weights_18
-        e_beta_dd_y = betad*(-betad*cse23 + cos_beta*cos_phi*phid) + cos_beta*cse49 + cse12*phidd + cse50
-        cse86 = e_beta_dd_y*weights_17
-        cse89 = e_beta_dd_y*weights_18
+        cse78 = e_beta_dd_x*w17
+        cse87 = e_beta_dd_x*w18
+        e_beta_dd_y = (
+            betad*(-betad*cse23 + cos_beta*cos_phi*phid) + cos_beta*cse49 + cse12*phidd + cse50
+        )
+        cse86 = e_beta_dd_y*w17
+        cse89 = e_beta_dd_y*w18
         e_beta_dd_z = -(betad*betad)*cos_beta - betadd*sin_beta
-        cse68 = e_beta_dd_z*weights_17
-        cse73 = e_beta_dd_z*weights_18
+        cse68 = e_beta_dd_z*w17
+        cse73 = e_beta_dd_z*w18
         e_beta_per_xd_x = cos_beta*cse51 - cse23*phi_x
         e_beta_per_xd_y = cos_beta*cse52 + cse12*phi_x
         e_beta_per_xd_z = -beta_x*sin_beta
@@ -527,33 +662,73 @@ def leg_dynamics_block(points: np.ndarray, x_A: float, y_A: float, y_D: float, z
         e_beta_per_zd_y = cos_beta*cse54
         e_beta_per_zd_z = -beta_z*sin_beta
         couple_beta_x = cos_beta*cse50 + cse12*cse58 + cse57
-        cse65 = couple_beta_x*weights_8
+        cse65 = couple_beta_x*w8
         couple_beta_y = cse23*cse58 + cse48*cse59 + cse56
-        cse76 = couple_beta_y*weights_8
+        cse76 = couple_beta_y*w8
         couple_beta_z = cos_beta*cse58 + cse42 + cse59*(-cse43*cse60 - cse45*cse60)
-        cse83 = couple_beta_z*weights_8
+        cse83 = couple_beta_z*w8
         omega_beta_per_xd_x = -cse52
         omega_beta_per_xd_y = cse51
         omega_beta_per_xd_z = phi_x
         omega_beta_per_zd_x = -cse54
         omega_beta_per_zd_y = cse53
         omega_beta_per_zd_z = 0.0
-        out_0[point] = cse61 + e_beta_dd_x*weights_2 + weights_0 + weights_3*xdd
-        out_1[point] = cse62 + e_beta_dd_y*weights_2
-        out_2[point] = cse63 + e_beta_dd_z*weights_2 + weights_4 + weights_5*zdd
-        out_3[point] = -cse62*z + cse64 + cse65 + cse66*e_alpha_dd_y + cse67*e_beta_y + cse68*e_alpha_y + cse69*zdd + cse70*e_beta_dd_y + cse71*e_beta_dd_y - cse72*e_alpha_y - cse73*e_beta_y - cse74*e_beta_y + e_alpha_dd_y*e_beta_z*weights_16 + e_alpha_dd_z*weights_9 + e_alpha_y*weights_10 + e_alpha_z*e_beta_dd_y*weights_16 + e_beta_dd_y*weights_11 + e_beta_dd_z*weights_12 + e_beta_y*weights_13 + weights_14*zdd + weights_6
-        out_4[point] = cse61*z - cse66*e_alpha_dd_x - cse70*e_beta_dd_x - cse71*e_beta_dd_x + cse72*e_alpha_x + cse73*e_beta_x + cse74*e_beta_x + cse75 + cse76 + cse77*e_beta_z + cse78*e_alpha_z + cse79*e_beta_dd_z - cse80*zdd - cse81*e_beta_z + e_alpha_dd_z*e_beta_x*weights_16 + e_alpha_dd_z*weights_21 + e_alpha_x*e_beta_dd_z*weights_16 - e_alpha_x*weights_10 + e_alpha_z*weights_22 - e_beta_dd_x*weights_11 + e_beta_dd_z*weights_23 - e_beta_x*weights_13 + e_beta_z*weights_24 + weights_20 + weights_25*x + weights_26*xdd + weights_27*z + weights_28*zdd + weights_30*x*zdd - weights_30*xdd*z
-        out_5[point] = -cse79*e_beta_dd_y + cse81*e_beta_y + cse82 + cse83 + cse84*e_alpha_y + cse85*e_beta_x + cse86*e_alpha_x + cse87*e_beta_y - cse88*e_alpha_x - cse89*e_beta_x + e_alpha_dd_x*e_beta_y*weights_16 - e_alpha_dd_x*weights_9 - e_alpha_dd_y*weights_21 + e_alpha_y*e_beta_dd_x*weights_16 - e_alpha_y*weights_22 + e_beta_dd_x*weights_32 - e_beta_dd_y*weights_23 - e_beta_y*weights_24 + weights_31 + weights_33*xdd
-        out_6[point] = cse64*omega_alpha_per_xd_x + cse65*omega_beta_per_xd_x + cse67*e_beta_per_xd_z + cse68*e_alpha_per_xd_z - cse72*e_alpha_per_xd_z - cse73*e_beta_per_xd_z - cse74*e_beta_per_xd_z + cse75*omega_alpha_per_xd_y + cse76*omega_beta_per_xd_y + cse77*e_beta_per_xd_x + cse78*e_alpha_per_xd_x - cse81*e_beta_per_xd_x + cse82*omega_alpha_per_xd_z + cse83*omega_beta_per_xd_z - cse84*e_alpha_per_xd_x + cse85*e_beta_per_xd_y + cse86*e_alpha_per_xd_y - cse87*e_beta_per_xd_x - cse88*e_alpha_per_xd_y - cse89*e_beta_per_xd_y + cse90*e_alpha_per_xd_z + e_alpha_per_xd_x*weights_22 + e_alpha_per_xd_z*weights_10 - e_beta_dd_x*weights_29 + e_beta_per_xd_x*weights_24 + e_beta_per_xd_z*weights_13 + weights_34 + weights_35*xdd
-        out_7[point] = cse63 + cse64*omega_alpha_per_zd_x + cse65*omega_beta_per_zd_x + cse67*e_beta_per_zd_z + cse68*e_alpha_per_zd_z - cse72*e_alpha_per_zd_z - cse73*e_beta_per_zd_z - cse74*e_beta_per_zd_z + cse75*omega_alpha_per_zd_y + cse76*omega_beta_per_zd_y + cse77*e_beta_per_zd_x + cse78*e_alpha_per_zd_x - cse81*e_beta_per_zd_x + cse82*omega_alpha_per_zd_z + cse83*omega_beta_per_zd_z - cse84*e_alpha_per_zd_x + cse85*e_beta_per_zd_y + cse86*e_alpha_per_zd_y - cse87*e_beta_per_zd_x - cse88*e_alpha_per_zd_y - cse89*e_beta_per_zd_y + cse90*e_alpha_per_zd_z + e_alpha_per_zd_x*weights_22 + e_alpha_per_zd_z*weights_10 - e_beta_dd_z*weights_19 + e_beta_per_zd_x*weights_24 + e_beta_per_zd_z*weights_13 + weights_36 + weights_37*zdd
-        out_8[point] = e_alpha_x*weights_39 + e_beta_x*weights_40 + weights_38
-        out_9[point] = e_alpha_y*weights_39 + e_beta_y*weights_40 + weights_41
-        out_10[point] = e_alpha_z*weights_39 + e_beta_z*weights_40 + z
-        out_11[point] = e_alpha_per_xd_x*weights_39 + e_beta_per_xd_x*weights_40
-        out_12[point] = e_alpha_per_xd_y*weights_39 + e_beta_per_xd_y*weights_40
-        out_13[point] = e_alpha_per_xd_z*weights_39 + e_beta_per_xd_z*weights_40
-        out_14[point] = e_alpha_per_zd_x*weights_39 + e_beta_per_zd_x*weights_40
-        out_15[point] = e_alpha_per_zd_y*weights_39 + e_beta_per_zd_y*weights_40
-        out_16[point] = e_alpha_per_zd_z*weights_39 + e_beta_per_zd_z*weights_40 + 1.0
-        out_17[point] = -cse80 + e_beta_x*weights_43 + weights_42 + weights_44*x
-        out_18[point] = -cse69 + e_beta_y*weights_43 + weights_45
+        # Outputs (19, 298 operations)
+        out_force_x[point] = cse61 + e_beta_dd_x*w2 + w0 + w3*xdd
+        out_force_y[point] = cse62 + e_beta_dd_y*w2
+        out_force_z[point] = cse63 + e_beta_dd_z*w2 + w4 + w5*zdd
+        out_moment_x[point] = (
+            -cse62*z + cse64 + cse65 + cse66*e_alpha_dd_y + cse67*e_beta_y + cse68*e_alpha_y
+            + cse69*zdd + cse70*e_beta_dd_y + cse71*e_beta_dd_y - cse72*e_alpha_y - cse73*e_beta_y
+            - cse74*e_beta_y + e_alpha_dd_y*e_beta_z*w16 + e_alpha_dd_z*w9 + e_alpha_y*w10
+            + e_alpha_z*e_beta_dd_y*w16 + e_beta_dd_y*w11 + e_beta_dd_z*w12 + e_beta_y*w13 + w14*zdd
+            + w6
+        )
+        out_moment_y[point] = (
+            cse61*z - cse66*e_alpha_dd_x - cse70*e_beta_dd_x - cse71*e_beta_dd_x + cse72*e_alpha_x
+            + cse73*e_beta_x + cse74*e_beta_x + cse75 + cse76 + cse77*e_beta_z + cse78*e_alpha_z
+            + cse79*e_beta_dd_z - cse80*zdd - cse81*e_beta_z + e_alpha_dd_z*e_beta_x*w16
+            + e_alpha_dd_z*w21 + e_alpha_x*e_beta_dd_z*w16 - e_alpha_x*w10 + e_alpha_z*w22
+            - e_beta_dd_x*w11 + e_beta_dd_z*w23 - e_beta_x*w13 + e_beta_z*w24 + w20 + w25*x
+            + w26*xdd + w27*z + w28*zdd + w30*x*zdd - w30*xdd*z
+        )
+        out_moment_z[point] = (
+            -cse79*e_beta_dd_y + cse81*e_beta_y + cse82 + cse83 + cse84*e_alpha_y + cse85*e_beta_x
+            + cse86*e_alpha_x + cse87*e_beta_y - cse88*e_alpha_x - cse89*e_beta_x
+            + e_alpha_dd_x*e_beta_y*w16 - e_alpha_dd_x*w9 - e_alpha_dd_y*w21
+            + e_alpha_y*e_beta_dd_x*w16 - e_alpha_y*w22 + e_beta_dd_x*w32 - e_beta_dd_y*w23
+            - e_beta_y*w24 + w31 + w33*xdd
+        )
+        out_Q_x[point] = (
+            cse64*omega_alpha_per_xd_x + cse65*omega_beta_per_xd_x + cse67*e_beta_per_xd_z
+            + cse68*e_alpha_per_xd_z - cse72*e_alpha_per_xd_z - cse73*e_beta_per_xd_z
+            - cse74*e_beta_per_xd_z + cse75*omega_alpha_per_xd_y + cse76*omega_beta_per_xd_y
+            + cse77*e_beta_per_xd_x + cse78*e_alpha_per_xd_x - cse81*e_beta_per_xd_x
+            + cse82*omega_alpha_per_xd_z + cse83*omega_beta_per_xd_z - cse84*e_alpha_per_xd_x
+            + cse85*e_beta_per_xd_y + cse86*e_alpha_per_xd_y - cse87*e_beta_per_xd_x
+            - cse88*e_alpha_per_xd_y - cse89*e_beta_per_xd_y + cse90*e_alpha_per_xd_z
+            + e_alpha_per_xd_x*w22 + e_alpha_per_xd_z*w10 - e_beta_dd_x*w29 + e_beta_per_xd_x*w24
+            + e_beta_per_xd_z*w13 + w34 + w35*xdd
+        )
+        out_Q_z[point] = (
+            cse63 + cse64*omega_alpha_per_zd_x + cse65*omega_beta_per_zd_x + cse67*e_beta_per_zd_z
+            + cse68*e_alpha_per_zd_z - cse72*e_alpha_per_zd_z - cse73*e_beta_per_zd_z
+            - cse74*e_beta_per_zd_z + cse75*omega_alpha_per_zd_y + cse76*omega_beta_per_zd_y
+            + cse77*e_beta_per_zd_x + cse78*e_alpha_per_zd_x - cse81*e_beta_per_zd_x
+            + cse82*omega_alpha_per_zd_z + cse83*omega_beta_per_zd_z - cse84*e_alpha_per_zd_x
+            + cse85*e_beta_per_zd_y + cse86*e_alpha_per_zd_y - cse87*e_beta_per_zd_x
+            - cse88*e_alpha_per_zd_y - cse89*e_beta_per_zd_y + cse90*e_alpha_per_zd_z
+            + e_alpha_per_zd_x*w22 + e_alpha_per_zd_z*w10 - e_beta_dd_z*w19 + e_beta_per_zd_x*w24
+            + e_beta_per_zd_z*w13 + w36 + w37*zdd
+        )
+        out_foot_x[point] = e_alpha_x*w39 + e_beta_x*w40 + w38
+        out_foot_y[point] = e_alpha_y*w39 + e_beta_y*w40 + w41
+        out_foot_z[point] = e_alpha_z*w39 + e_beta_z*w40 + z
+        out_foot_vx_per_xd[point] = e_alpha_per_xd_x*w39 + e_beta_per_xd_x*w40
+        out_foot_vy_per_xd[point] = e_alpha_per_xd_y*w39 + e_beta_per_xd_y*w40
+        out_foot_vz_per_xd[point] = e_alpha_per_xd_z*w39 + e_beta_per_xd_z*w40
+        out_foot_vx_per_zd[point] = e_alpha_per_zd_x*w39 + e_beta_per_zd_x*w40
+        out_foot_vy_per_zd[point] = e_alpha_per_zd_y*w39 + e_beta_per_zd_y*w40
+        out_foot_vz_per_zd[point] = e_alpha_per_zd_z*w39 + e_beta_per_zd_z*w40 + 1.0
+        out_mass_moment_x[point] = -cse80 + e_beta_x*w43 + w42 + w44*x
+        out_mass_moment_y[point] = -cse69 + e_beta_y*w43 + w45

@@ -10,13 +10,26 @@ import numpy as np
 
 from quadsym._jit import kernel
 
-ARGUMENTS = (
+ARGUMENTS = ("state", "geometry", "out")
+
+# Layout of the state argument.
+STATE = (
     "x",
     "xd",
     "xdd",
     "z",
     "zd",
     "zdd",
+)
+STATE_X = 0
+STATE_XD = 1
+STATE_XDD = 2
+STATE_Z = 3
+STATE_ZD = 4
+STATE_ZDD = 5
+
+# Layout of the geometry argument.
+GEOMETRY = (
     "x_A",
     "y_A",
     "y_D",
@@ -26,6 +39,16 @@ ARGUMENTS = (
     "L1",
     "L2",
 )
+GEOMETRY_X_A = 0
+GEOMETRY_Y_A = 1
+GEOMETRY_Y_D = 2
+GEOMETRY_Z_D = 3
+GEOMETRY_D9 = 4
+GEOMETRY_D10 = 5
+GEOMETRY_L1 = 6
+GEOMETRY_L2 = 7
+
+# Outputs and their indices.
 OUTPUTS = (
     "phi",
     "alpha",
@@ -126,34 +149,20 @@ OUTPUTS = (
     "slider_z_C10_ax",
     "slider_z_C10_ay",
     "slider_z_C10_az",
-    "bar1_C7_C5_omegax",
-    "bar1_C7_C5_omegay",
-    "bar1_C7_C5_omegaz",
-    "bar1_C7_C5_epsx",
-    "bar1_C7_C5_epsy",
-    "bar1_C7_C5_epsz",
-    "bar2_A_C7_omegax",
-    "bar2_A_C7_omegay",
-    "bar2_A_C7_omegaz",
-    "bar2_A_C7_epsx",
-    "bar2_A_C7_epsy",
-    "bar2_A_C7_epsz",
-    "bar3_C8_D_omegax",
-    "bar3_C8_D_omegay",
-    "bar3_C8_D_omegaz",
-    "bar3_C8_D_epsx",
-    "bar3_C8_D_epsy",
-    "bar3_C8_D_epsz",
-    "bar4_D_C6_omegax",
-    "bar4_D_C6_omegay",
-    "bar4_D_C6_omegaz",
-    "bar4_D_C6_epsx",
-    "bar4_D_C6_epsy",
-    "bar4_D_C6_epsz",
+    "omega_alpha_x",
+    "omega_alpha_y",
+    "omega_alpha_z",
+    "eps_alpha_x",
+    "eps_alpha_y",
+    "eps_alpha_z",
+    "omega_beta_x",
+    "omega_beta_y",
+    "omega_beta_z",
+    "eps_beta_x",
+    "eps_beta_y",
+    "eps_beta_z",
 )
-N_OUTPUTS = 123
-
-# Output indices.
+N_OUTPUTS = 111
 PHI = 0
 ALPHA = 1
 BETA = 2
@@ -253,42 +262,35 @@ SLIDER_Z_C10_VZ = 95
 SLIDER_Z_C10_AX = 96
 SLIDER_Z_C10_AY = 97
 SLIDER_Z_C10_AZ = 98
-BAR1_C7_C5_OMEGAX = 99
-BAR1_C7_C5_OMEGAY = 100
-BAR1_C7_C5_OMEGAZ = 101
-BAR1_C7_C5_EPSX = 102
-BAR1_C7_C5_EPSY = 103
-BAR1_C7_C5_EPSZ = 104
-BAR2_A_C7_OMEGAX = 105
-BAR2_A_C7_OMEGAY = 106
-BAR2_A_C7_OMEGAZ = 107
-BAR2_A_C7_EPSX = 108
-BAR2_A_C7_EPSY = 109
-BAR2_A_C7_EPSZ = 110
-BAR3_C8_D_OMEGAX = 111
-BAR3_C8_D_OMEGAY = 112
-BAR3_C8_D_OMEGAZ = 113
-BAR3_C8_D_EPSX = 114
-BAR3_C8_D_EPSY = 115
-BAR3_C8_D_EPSZ = 116
-BAR4_D_C6_OMEGAX = 117
-BAR4_D_C6_OMEGAY = 118
-BAR4_D_C6_OMEGAZ = 119
-BAR4_D_C6_EPSX = 120
-BAR4_D_C6_EPSY = 121
-BAR4_D_C6_EPSZ = 122
+OMEGA_ALPHA_X = 99
+OMEGA_ALPHA_Y = 100
+OMEGA_ALPHA_Z = 101
+EPS_ALPHA_X = 102
+EPS_ALPHA_Y = 103
+EPS_ALPHA_Z = 104
+OMEGA_BETA_X = 105
+OMEGA_BETA_Y = 106
+OMEGA_BETA_Z = 107
+EPS_BETA_X = 108
+EPS_BETA_Y = 109
+EPS_BETA_Z = 110
 
 
 @kernel
-def leg_kinematics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: float, x_A: float, y_A: float, y_D: float, z_D: float, d9: float, d10: float, L1: float, L2: float, out: np.ndarray) -> None:
+def leg_kinematics(state: np.ndarray, geometry: np.ndarray, out: np.ndarray) -> None:
     """Kinematics of one pantograph leg relative to the body.
-    
+
     Angles phi, alpha, beta with their first and second time derivatives;
     centroid position (p), velocity (v) and acceleration (a) of the ten mass
     elements relative to the body; angular velocity (omega) and acceleration
     (eps) of the four bars.
-    
-    Arguments, in order:
+
+    Arguments (float64 arrays), in order:
+        state (6): slider positions, rates and accelerations; layout STATE
+        geometry (8): the leg's hinge geometry; layout GEOMETRY
+        out (N_OUTPUTS): overwritten with the outputs, in the order of OUTPUTS
+
+    Inputs:
         x: x_D, position of the horizontal slider S_ix in the body frame [m]
         xd: dx_D/dt [m/s]
         xdd: d2x_D/dt2 [m/s2]
@@ -303,135 +305,26 @@ def leg_kinematics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: fl
         d10: offset of slider S_iz centroid C10 from A along y [m]
         L1: short pantograph link [m]
         L2: long pantograph link [m]
-        out: float64 array of length N_OUTPUTS, overwritten
-    
-    Outputs, by index:
-          0 phi
-          1 alpha
-          2 beta
-          3 phid
-          4 alphad
-          5 betad
-          6 phidd
-          7 alphadd
-          8 betadd
-          9 bar1_C7_C5_px
-         10 bar1_C7_C5_py
-         11 bar1_C7_C5_pz
-         12 bar1_C7_C5_vx
-         13 bar1_C7_C5_vy
-         14 bar1_C7_C5_vz
-         15 bar1_C7_C5_ax
-         16 bar1_C7_C5_ay
-         17 bar1_C7_C5_az
-         18 bar2_A_C7_px
-         19 bar2_A_C7_py
-         20 bar2_A_C7_pz
-         21 bar2_A_C7_vx
-         22 bar2_A_C7_vy
-         23 bar2_A_C7_vz
-         24 bar2_A_C7_ax
-         25 bar2_A_C7_ay
-         26 bar2_A_C7_az
-         27 bar3_C8_D_px
-         28 bar3_C8_D_py
-         29 bar3_C8_D_pz
-         30 bar3_C8_D_vx
-         31 bar3_C8_D_vy
-         32 bar3_C8_D_vz
-         33 bar3_C8_D_ax
-         34 bar3_C8_D_ay
-         35 bar3_C8_D_az
-         36 bar4_D_C6_px
-         37 bar4_D_C6_py
-         38 bar4_D_C6_pz
-         39 bar4_D_C6_vx
-         40 bar4_D_C6_vy
-         41 bar4_D_C6_vz
-         42 bar4_D_C6_ax
-         43 bar4_D_C6_ay
-         44 bar4_D_C6_az
-         45 foot_C5_px
-         46 foot_C5_py
-         47 foot_C5_pz
-         48 foot_C5_vx
-         49 foot_C5_vy
-         50 foot_C5_vz
-         51 foot_C5_ax
-         52 foot_C5_ay
-         53 foot_C5_az
-         54 joint_C6_px
-         55 joint_C6_py
-         56 joint_C6_pz
-         57 joint_C6_vx
-         58 joint_C6_vy
-         59 joint_C6_vz
-         60 joint_C6_ax
-         61 joint_C6_ay
-         62 joint_C6_az
-         63 joint_C7_px
-         64 joint_C7_py
-         65 joint_C7_pz
-         66 joint_C7_vx
-         67 joint_C7_vy
-         68 joint_C7_vz
-         69 joint_C7_ax
-         70 joint_C7_ay
-         71 joint_C7_az
-         72 joint_C8_px
-         73 joint_C8_py
-         74 joint_C8_pz
-         75 joint_C8_vx
-         76 joint_C8_vy
-         77 joint_C8_vz
-         78 joint_C8_ax
-         79 joint_C8_ay
-         80 joint_C8_az
-         81 slider_xy_C9_px
-         82 slider_xy_C9_py
-         83 slider_xy_C9_pz
-         84 slider_xy_C9_vx
-         85 slider_xy_C9_vy
-         86 slider_xy_C9_vz
-         87 slider_xy_C9_ax
-         88 slider_xy_C9_ay
-         89 slider_xy_C9_az
-         90 slider_z_C10_px
-         91 slider_z_C10_py
-         92 slider_z_C10_pz
-         93 slider_z_C10_vx
-         94 slider_z_C10_vy
-         95 slider_z_C10_vz
-         96 slider_z_C10_ax
-         97 slider_z_C10_ay
-         98 slider_z_C10_az
-         99 bar1_C7_C5_omegax
-        100 bar1_C7_C5_omegay
-        101 bar1_C7_C5_omegaz
-        102 bar1_C7_C5_epsx
-        103 bar1_C7_C5_epsy
-        104 bar1_C7_C5_epsz
-        105 bar2_A_C7_omegax
-        106 bar2_A_C7_omegay
-        107 bar2_A_C7_omegaz
-        108 bar2_A_C7_epsx
-        109 bar2_A_C7_epsy
-        110 bar2_A_C7_epsz
-        111 bar3_C8_D_omegax
-        112 bar3_C8_D_omegay
-        113 bar3_C8_D_omegaz
-        114 bar3_C8_D_epsx
-        115 bar3_C8_D_epsy
-        116 bar3_C8_D_epsz
-        117 bar4_D_C6_omegax
-        118 bar4_D_C6_omegay
-        119 bar4_D_C6_omegaz
-        120 bar4_D_C6_epsx
-        121 bar4_D_C6_epsy
-        122 bar4_D_C6_epsz
-    
-    Cost: 541 operations after CSE (sympy.count_ops), 6 of them calls to sqrt or trigonometric functions.
+
+    Cost: 541 operations after CSE (sympy.count_ops),
+    6 of them calls to sqrt or trigonometric functions.
     """
+    # Inputs: state (6), geometry (8)
+    x = state[0]
+    xd = state[1]
+    xdd = state[2]
+    z = state[3]
+    zd = state[4]
+    zdd = state[5]
+    x_A = geometry[0]
+    y_A = geometry[1]
+    y_D = geometry[2]
+    z_D = geometry[3]
+    d9 = geometry[4]
+    d10 = geometry[5]
+    L1 = geometry[6]
+    L2 = geometry[7]
+    # Intermediate terms (142, 261 operations)
     cse0 = x - x_A
     cse1 = y_A - y_D
     cse2 = -cse1
@@ -525,7 +418,6 @@ def leg_kinematics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: fl
     cse60 = cse26*cse46
     cse66 = (alphad*alphad)
     cse106 = cse36*cse46
-    cse116 = -cse46
     betad = beta_x*xd + beta_z*zd
     cse24 = betad*cos_phi
     cse40 = cse24*cse38
@@ -558,15 +450,20 @@ def leg_kinematics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: fl
     cse113 = cse30*phid + cse45
     cse114 = cse24*cse83 - cse81*phid
     cse115 = cse44*cse83 + cse79*phid
-    cse119 = -cse44
     phidd = cse1*(xd*xd)*(-2.0*x + 2.0*x_A)/(cse3*cse3) + phi_x*xdd
-    alphadd = alpha_x*xdd + alpha_z*zdd + xd*(betad*(-cos_phi*cse15 - cos_phi*cse21*sin_beta) + cse14*cse22 - cse20*cse23*sin_beta) + zd*(alphad*cos_beta*cse20 + betad*(cos_beta*cse21 - cse14))
+    alphadd = (
+        alpha_x*xdd + alpha_z*zdd
+        + xd*(betad*(-cos_phi*cse15 - cos_phi*cse21*sin_beta) + cse14*cse22 - cse20*cse23*sin_beta)
+        + zd*(alphad*cos_beta*cse20 + betad*(cos_beta*cse21 - cse14))
+    )
     cse56 = alphadd*cos_phi
     cse61 = alphadd*sin_phi
     cse65 = alphadd*cse26
-    cse117 = -cse23*phid - cse61
-    cse118 = alphadd*cos_phi - cse46*phid
-    betadd = beta_x*xdd + beta_z*zdd + xd*(alphad*(-cos_phi*cse17 - cos_phi*cse20*sin_alpha) + cse16*cse22 - cse21*cse24*sin_alpha) + zd*(alphad*(cos_alpha*cse20 - cse16) + betad*cos_alpha*cse21)
+    betadd = (
+        beta_x*xdd + beta_z*zdd
+        + xd*(alphad*(-cos_phi*cse17 - cos_phi*cse20*sin_alpha) + cse16*cse22 - cse21*cse24*sin_alpha)
+        + zd*(alphad*(cos_alpha*cse20 - cse16) + betad*cos_alpha*cse21)
+    )
     cse58 = betadd*cos_phi
     cse59 = betad*(-cse38*phid*sin_phi - cse57) + cse38*cse58
     cse63 = betadd*sin_phi
@@ -575,131 +472,145 @@ def leg_kinematics(x: float, xd: float, xdd: float, z: float, zd: float, zdd: fl
     cse70 = -cse67 - cse69 + zdd
     cse90 = betadd*cse78
     cse103 = betadd*cse91
-    cse120 = -cse24*phid - cse63
-    cse121 = betadd*cos_phi - cse44*phid
     phi = math.atan2(sin_phi, cos_phi)
     alpha = math.atan2(sin_alpha, cos_alpha)
     beta = math.atan2(sin_beta, cos_beta)
-    out[0] = phi
-    out[1] = alpha
-    out[2] = beta
-    out[3] = phid
-    out[4] = alphad
-    out[5] = betad
-    out[6] = phidd
-    out[7] = alphadd
-    out[8] = betadd
-    out[9] = -cse28 + cse31
-    out[10] = -cse33 + cse35
-    out[11] = -cse37 + cse39
-    out[12] = cse43
-    out[13] = cse45 - cse47 + cse50*phid
-    out[14] = (0.5)*cse51 + cse53
-    out[15] = alphad*(cse22*cse37 + (0.5)*cse54) - cse37*cse56 + cse42*phidd + cse59 + phid*(cse47 + cse49*phid + cse55)
-    out[16] = alphad*(-cos_phi*cse37*phid + (0.5)*cse60) - cse37*cse61 + cse43*phid + cse50*phidd + cse64
-    out[17] = cse37*cse66 + (0.5)*cse65 + cse70
-    out[18] = cse71 + x_A
-    out[19] = cse72 + y_A
-    out[20] = cse73 + z
-    out[21] = cse74
-    out[22] = cse75
-    out[23] = -0.5*cse52 - cse76
-    out[24] = betad*(-cse22*cse73 - 0.5*cse57) + cse58*cse73 - cse72*phidd - cse75*phid
-    out[25] = betad*((0.5)*cos_beta*cos_phi*cse25*phid - 0.5*cse62) + cse63*cse73 + cse71*phidd + cse74*phid
-    out[26] = -0.5*cse67 - 0.5*cse69 - cse77
-    out[27] = cse80 + (0.5)*x + (0.5)*x_A
-    out[28] = cse82 + (0.5)*y_A + (0.5)*y_D
-    out[29] = cse84 + (0.5)*z + (0.5)*z_D
-    out[30] = cse85 + (0.5)*xd
-    out[31] = cse86
-    out[32] = -0.5*cse87 + (0.5)*zd
-    out[33] = betad*(-cse22*cse84 - 0.5*cse88) + cse58*cse84 - cse82*phidd - cse86*phid + (0.5)*xdd
-    out[34] = betad*((0.5)*L1*cos_beta*cos_phi*phid - 0.5*cse89) + cse63*cse84 + cse80*phidd + cse85*phid
-    out[35] = -cse68*cse84 - 0.5*cse90 + (0.5)*zdd
-    out[36] = cse93 + x
-    out[37] = cse95 + y_D
-    out[38] = cse97 + z_D
-    out[39] = cse98 + xd
-    out[40] = cse99
-    out[41] = -0.5*cse100
-    out[42] = betad*(-0.5*cse101 - cse22*cse97) + cse58*cse97 - cse95*phidd - cse99*phid + xdd
-    out[43] = betad*((0.5)*L2*cos_beta*cos_phi*phid - 0.5*cse102) + cse63*cse97 + cse93*phidd + cse98*phid
-    out[44] = -0.5*cse103 - cse68*cse97
-    out[45] = -cse27 + cse31
-    out[46] = -cse32 + cse35
-    out[47] = -cse36 + cse39
-    out[48] = cse105
-    out[49] = -cse106 + cse108*phid + cse45
-    out[50] = cse51 + cse53
-    out[51] = alphad*(cse109*sin_phi + cse54) + cse104*phidd - cse36*cse56 + cse59 + phid*(cse106 + cse107*phid + cse55)
-    out[52] = alphad*(-cos_phi*cse109 + cse60) + cse105*phid + cse108*phidd - cse36*cse61 + cse64
-    out[53] = cse36*cse66 + cse65 + cse70
-    out[54] = cse92 + x
-    out[55] = cse94 + y_D
-    out[56] = cse96 + z_D
-    out[57] = cse110 + xd
-    out[58] = cse111
-    out[59] = -cse100
-    out[60] = betad*(-cse101 - cse96*phid*sin_phi) - cse111*phid + cse58*cse96 - cse94*phidd + xdd
-    out[61] = betad*(L2*cos_beta*cos_phi*phid - cse102) + cse110*phid + cse63*cse96 + cse92*phidd
-    out[62] = -cse103 - cse68*cse96
-    out[63] = cse31
-    out[64] = cse35
-    out[65] = cse39
-    out[66] = cse112
-    out[67] = cse113
-    out[68] = -cse52 - cse76
-    out[69] = -cse113*phid - cse34*phidd + cse59
-    out[70] = cse112*phid + cse30*phidd + cse64
-    out[71] = -cse67 - cse69 - cse77
-    out[72] = cse79 + x_A
-    out[73] = cse81 + y_A
-    out[74] = cse83 + z
-    out[75] = cse114
-    out[76] = cse115
-    out[77] = -cse76 - cse87
-    out[78] = betad*(-cse83*phid*sin_phi - cse88) - cse115*phid + cse58*cse83 - cse81*phidd
-    out[79] = betad*(L1*cos_beta*cos_phi*phid - cse89) + cse114*phid + cse63*cse83 + cse79*phidd
-    out[80] = -cse68*cse83 - cse77 - cse90
-    out[81] = x
-    out[82] = d9 + y_D
-    out[83] = z_D
-    out[84] = xd
-    out[85] = 0.0
-    out[86] = 0.0
-    out[87] = xdd
-    out[88] = 0.0
-    out[89] = 0.0
-    out[90] = x_A
-    out[91] = d10 + y_A
-    out[92] = z
-    out[93] = 0.0
-    out[94] = 0.0
-    out[95] = zd
-    out[96] = 0.0
-    out[97] = 0.0
-    out[98] = zdd
-    out[99] = cse116
-    out[100] = cse23
-    out[101] = phid
-    out[102] = cse117
-    out[103] = cse118
-    out[104] = phidd
-    out[105] = cse119
-    out[106] = cse24
-    out[107] = phid
-    out[108] = cse120
-    out[109] = cse121
-    out[110] = phidd
-    out[111] = cse116
-    out[112] = cse23
-    out[113] = phid
-    out[114] = cse117
-    out[115] = cse118
-    out[116] = phidd
-    out[117] = cse119
-    out[118] = cse24
-    out[119] = phid
-    out[120] = cse120
-    out[121] = cse121
-    out[122] = phidd
+    # Outputs (111, 280 operations)
+    out[PHI] = phi
+    out[ALPHA] = alpha
+    out[BETA] = beta
+    out[PHID] = phid
+    out[ALPHAD] = alphad
+    out[BETAD] = betad
+    out[PHIDD] = phidd
+    out[ALPHADD] = alphadd
+    out[BETADD] = betadd
+    out[BAR1_C7_C5_PX] = -cse28 + cse31
+    out[BAR1_C7_C5_PY] = -cse33 + cse35
+    out[BAR1_C7_C5_PZ] = -cse37 + cse39
+    out[BAR1_C7_C5_VX] = cse43
+    out[BAR1_C7_C5_VY] = cse45 - cse47 + cse50*phid
+    out[BAR1_C7_C5_VZ] = (0.5)*cse51 + cse53
+    out[BAR1_C7_C5_AX] = (
+        alphad*(cse22*cse37 + (0.5)*cse54) - cse37*cse56 + cse42*phidd + cse59
+        + phid*(cse47 + cse49*phid + cse55)
+    )
+    out[BAR1_C7_C5_AY] = (
+        alphad*(-cos_phi*cse37*phid + (0.5)*cse60) - cse37*cse61 + cse43*phid + cse50*phidd + cse64
+    )
+    out[BAR1_C7_C5_AZ] = cse37*cse66 + (0.5)*cse65 + cse70
+    out[BAR2_A_C7_PX] = cse71 + x_A
+    out[BAR2_A_C7_PY] = cse72 + y_A
+    out[BAR2_A_C7_PZ] = cse73 + z
+    out[BAR2_A_C7_VX] = cse74
+    out[BAR2_A_C7_VY] = cse75
+    out[BAR2_A_C7_VZ] = -0.5*cse52 - cse76
+    out[BAR2_A_C7_AX] = betad*(-cse22*cse73 - 0.5*cse57) + cse58*cse73 - cse72*phidd - cse75*phid
+    out[BAR2_A_C7_AY] = (
+        betad*((0.5)*cos_beta*cos_phi*cse25*phid - 0.5*cse62) + cse63*cse73 + cse71*phidd
+        + cse74*phid
+    )
+    out[BAR2_A_C7_AZ] = -0.5*cse67 - 0.5*cse69 - cse77
+    out[BAR3_C8_D_PX] = cse80 + (0.5)*x + (0.5)*x_A
+    out[BAR3_C8_D_PY] = cse82 + (0.5)*y_A + (0.5)*y_D
+    out[BAR3_C8_D_PZ] = cse84 + (0.5)*z + (0.5)*z_D
+    out[BAR3_C8_D_VX] = cse85 + (0.5)*xd
+    out[BAR3_C8_D_VY] = cse86
+    out[BAR3_C8_D_VZ] = -0.5*cse87 + (0.5)*zd
+    out[BAR3_C8_D_AX] = (
+        betad*(-cse22*cse84 - 0.5*cse88) + cse58*cse84 - cse82*phidd - cse86*phid + (0.5)*xdd
+    )
+    out[BAR3_C8_D_AY] = (
+        betad*((0.5)*L1*cos_beta*cos_phi*phid - 0.5*cse89) + cse63*cse84 + cse80*phidd + cse85*phid
+    )
+    out[BAR3_C8_D_AZ] = -cse68*cse84 - 0.5*cse90 + (0.5)*zdd
+    out[BAR4_D_C6_PX] = cse93 + x
+    out[BAR4_D_C6_PY] = cse95 + y_D
+    out[BAR4_D_C6_PZ] = cse97 + z_D
+    out[BAR4_D_C6_VX] = cse98 + xd
+    out[BAR4_D_C6_VY] = cse99
+    out[BAR4_D_C6_VZ] = -0.5*cse100
+    out[BAR4_D_C6_AX] = (
+        betad*(-0.5*cse101 - cse22*cse97) + cse58*cse97 - cse95*phidd - cse99*phid + xdd
+    )
+    out[BAR4_D_C6_AY] = (
+        betad*((0.5)*L2*cos_beta*cos_phi*phid - 0.5*cse102) + cse63*cse97 + cse93*phidd + cse98*phid
+    )
+    out[BAR4_D_C6_AZ] = -0.5*cse103 - cse68*cse97
+    out[FOOT_C5_PX] = -cse27 + cse31
+    out[FOOT_C5_PY] = -cse32 + cse35
+    out[FOOT_C5_PZ] = -cse36 + cse39
+    out[FOOT_C5_VX] = cse105
+    out[FOOT_C5_VY] = -cse106 + cse108*phid + cse45
+    out[FOOT_C5_VZ] = cse51 + cse53
+    out[FOOT_C5_AX] = (
+        alphad*(cse109*sin_phi + cse54) + cse104*phidd - cse36*cse56 + cse59
+        + phid*(cse106 + cse107*phid + cse55)
+    )
+    out[FOOT_C5_AY] = (
+        alphad*(-cos_phi*cse109 + cse60) + cse105*phid + cse108*phidd - cse36*cse61 + cse64
+    )
+    out[FOOT_C5_AZ] = cse36*cse66 + cse65 + cse70
+    out[JOINT_C6_PX] = cse92 + x
+    out[JOINT_C6_PY] = cse94 + y_D
+    out[JOINT_C6_PZ] = cse96 + z_D
+    out[JOINT_C6_VX] = cse110 + xd
+    out[JOINT_C6_VY] = cse111
+    out[JOINT_C6_VZ] = -cse100
+    out[JOINT_C6_AX] = (
+        betad*(-cse101 - cse96*phid*sin_phi) - cse111*phid + cse58*cse96 - cse94*phidd + xdd
+    )
+    out[JOINT_C6_AY] = (
+        betad*(L2*cos_beta*cos_phi*phid - cse102) + cse110*phid + cse63*cse96 + cse92*phidd
+    )
+    out[JOINT_C6_AZ] = -cse103 - cse68*cse96
+    out[JOINT_C7_PX] = cse31
+    out[JOINT_C7_PY] = cse35
+    out[JOINT_C7_PZ] = cse39
+    out[JOINT_C7_VX] = cse112
+    out[JOINT_C7_VY] = cse113
+    out[JOINT_C7_VZ] = -cse52 - cse76
+    out[JOINT_C7_AX] = -cse113*phid - cse34*phidd + cse59
+    out[JOINT_C7_AY] = cse112*phid + cse30*phidd + cse64
+    out[JOINT_C7_AZ] = -cse67 - cse69 - cse77
+    out[JOINT_C8_PX] = cse79 + x_A
+    out[JOINT_C8_PY] = cse81 + y_A
+    out[JOINT_C8_PZ] = cse83 + z
+    out[JOINT_C8_VX] = cse114
+    out[JOINT_C8_VY] = cse115
+    out[JOINT_C8_VZ] = -cse76 - cse87
+    out[JOINT_C8_AX] = betad*(-cse83*phid*sin_phi - cse88) - cse115*phid + cse58*cse83 - cse81*phidd
+    out[JOINT_C8_AY] = (
+        betad*(L1*cos_beta*cos_phi*phid - cse89) + cse114*phid + cse63*cse83 + cse79*phidd
+    )
+    out[JOINT_C8_AZ] = -cse68*cse83 - cse77 - cse90
+    out[SLIDER_XY_C9_PX] = x
+    out[SLIDER_XY_C9_PY] = d9 + y_D
+    out[SLIDER_XY_C9_PZ] = z_D
+    out[SLIDER_XY_C9_VX] = xd
+    out[SLIDER_XY_C9_VY] = 0.0
+    out[SLIDER_XY_C9_VZ] = 0.0
+    out[SLIDER_XY_C9_AX] = xdd
+    out[SLIDER_XY_C9_AY] = 0.0
+    out[SLIDER_XY_C9_AZ] = 0.0
+    out[SLIDER_Z_C10_PX] = x_A
+    out[SLIDER_Z_C10_PY] = d10 + y_A
+    out[SLIDER_Z_C10_PZ] = z
+    out[SLIDER_Z_C10_VX] = 0.0
+    out[SLIDER_Z_C10_VY] = 0.0
+    out[SLIDER_Z_C10_VZ] = zd
+    out[SLIDER_Z_C10_AX] = 0.0
+    out[SLIDER_Z_C10_AY] = 0.0
+    out[SLIDER_Z_C10_AZ] = zdd
+    out[OMEGA_ALPHA_X] = -cse46
+    out[OMEGA_ALPHA_Y] = cse23
+    out[OMEGA_ALPHA_Z] = phid
+    out[EPS_ALPHA_X] = -cse23*phid - cse61
+    out[EPS_ALPHA_Y] = alphadd*cos_phi - cse46*phid
+    out[EPS_ALPHA_Z] = phidd
+    out[OMEGA_BETA_X] = -cse44
+    out[OMEGA_BETA_Y] = cse24
+    out[OMEGA_BETA_Z] = phid
+    out[EPS_BETA_X] = -cse24*phid - cse63
+    out[EPS_BETA_Y] = betadd*cos_phi - cse44*phid
+    out[EPS_BETA_Z] = phidd

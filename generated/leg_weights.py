@@ -10,7 +10,10 @@ import numpy as np
 
 from quadsym._jit import kernel
 
-ARGUMENTS = (
+ARGUMENTS = ("constants", "out")
+
+# Layout of the constants argument.
+CONSTANTS = (
     "x_A",
     "y_A",
     "y_D",
@@ -32,6 +35,28 @@ ARGUMENTS = (
     "g",
     "a_C",
 )
+CONSTANTS_X_A = 0
+CONSTANTS_Y_A = 1
+CONSTANTS_Y_D = 2
+CONSTANTS_Z_D = 3
+CONSTANTS_D9 = 4
+CONSTANTS_D10 = 5
+CONSTANTS_L1 = 6
+CONSTANTS_L2 = 7
+CONSTANTS_M1 = 8
+CONSTANTS_M2 = 9
+CONSTANTS_M3 = 10
+CONSTANTS_M4 = 11
+CONSTANTS_M5 = 12
+CONSTANTS_M6 = 13
+CONSTANTS_M7 = 14
+CONSTANTS_M8 = 15
+CONSTANTS_M9 = 16
+CONSTANTS_M10 = 17
+CONSTANTS_G = 18
+CONSTANTS_A_C = 19
+
+# Outputs and their indices.
 OUTPUTS = (
     "w0",
     "w1",
@@ -81,8 +106,6 @@ OUTPUTS = (
     "w45",
 )
 N_OUTPUTS = 46
-
-# Output indices.
 W0 = 0
 W1 = 1
 W2 = 2
@@ -132,14 +155,18 @@ W45 = 45
 
 
 @kernel
-def leg_weights(x_A: float, y_A: float, y_D: float, z_D: float, d9: float, d10: float, L1: float, L2: float, m1: float, m2: float, m3: float, m4: float, m5: float, m6: float, m7: float, m8: float, m9: float, m10: float, g: float, a_C: float, out: np.ndarray) -> None:
+def leg_weights(constants: np.ndarray, out: np.ndarray) -> None:
     """Robot-only weights of the leg's d'Alembert and Jourdain terms.
-    
+
     Mass moments and inertia sums of one leg (and the gravity and body-acceleration
     terms they multiply).  Evaluate once per robot and leg; pass the result to
     leg_dynamics as its ``weights`` argument.
-    
-    Arguments, in order:
+
+    Arguments (float64 arrays), in order:
+        constants (20): the leg's geometry and masses, g and a_C; layout CONSTANTS
+        out (N_OUTPUTS): overwritten with the outputs, in the order of OUTPUTS
+
+    Inputs:
         x_A: hinge A, x [m]
         y_A: hinge A, y [m]
         y_D: hinge D, y [m]
@@ -160,58 +187,32 @@ def leg_weights(x_A: float, y_A: float, y_D: float, z_D: float, d9: float, d10: 
         m10: mass element 10 [kg]
         g: gravitational acceleration [m/s2]
         a_C: body acceleration along x [m/s2]
-        out: float64 array of length N_OUTPUTS, overwritten
-    
-    Outputs, by index:
-          0 w0
-          1 w1
-          2 w2
-          3 w3
-          4 w4
-          5 w5
-          6 w6
-          7 w7
-          8 w8
-          9 w9
-         10 w10
-         11 w11
-         12 w12
-         13 w13
-         14 w14
-         15 w15
-         16 w16
-         17 w17
-         18 w18
-         19 w19
-         20 w20
-         21 w21
-         22 w22
-         23 w23
-         24 w24
-         25 w25
-         26 w26
-         27 w27
-         28 w28
-         29 w29
-         30 w30
-         31 w31
-         32 w32
-         33 w33
-         34 w34
-         35 w35
-         36 w36
-         37 w37
-         38 w38
-         39 w39
-         40 w40
-         41 w41
-         42 w42
-         43 w43
-         44 w44
-         45 w45
-    
-    Cost: 227 operations after CSE (sympy.count_ops), 0 of them calls to sqrt or trigonometric functions.
+
+    Cost: 227 operations after CSE (sympy.count_ops),
+    0 of them calls to sqrt or trigonometric functions.
     """
+    # Inputs: constants (20)
+    x_A = constants[0]
+    y_A = constants[1]
+    y_D = constants[2]
+    z_D = constants[3]
+    d9 = constants[4]
+    d10 = constants[5]
+    L1 = constants[6]
+    L2 = constants[7]
+    m1 = constants[8]
+    m2 = constants[9]
+    m3 = constants[10]
+    m4 = constants[11]
+    m5 = constants[12]
+    m6 = constants[13]
+    m7 = constants[14]
+    m8 = constants[15]
+    m9 = constants[16]
+    m10 = constants[17]
+    g = constants[18]
+    a_C = constants[19]
+    # Intermediate terms (52, 127 operations)
     cse0 = m4 + m6 + m9
     cse1 = m1 + m10 + m2 + m5 + m7 + m8
     cse2 = cse0 + cse1 + m3
@@ -254,7 +255,10 @@ def leg_weights(x_A: float, y_A: float, y_D: float, z_D: float, d9: float, d10: 
     cse39 = (0.25)*m3
     cse40 = L1*cse39
     cse41 = cse13 + cse40
-    cse42 = (0.5)*L1*cse25 + cse11*y_D + cse12*cse23 + cse12*cse25 + cse14*y_A + cse15*y_A + cse16*y_A + cse3*y_A + cse40*y_A + cse40*y_D + cse5*y_A + cse6*y_A + cse7*y_A
+    cse42 = (
+        (0.5)*L1*cse25 + cse11*y_D + cse12*cse23 + cse12*cse25 + cse14*y_A + cse15*y_A + cse16*y_A
+        + cse3*y_A + cse40*y_A + cse40*y_D + cse5*y_A + cse6*y_A + cse7*y_A
+    )
     cse43 = cse39*y_A + cse39*y_D
     cse44 = cse28*m5 + cse31*m5 + cse38*cse6
     cse45 = (0.5)*cse30 + (0.5)*cse32 + cse33 + cse44
@@ -264,49 +268,59 @@ def leg_weights(x_A: float, y_A: float, y_D: float, z_D: float, d9: float, d10: 
     cse49 = cse0 + cse39
     cse50 = cse1 + cse39
     cse51 = L1 + L2
-    out[0] = -a_C*cse2
-    out[1] = cse9
-    out[2] = -cse20
-    out[3] = -cse21
-    out[4] = -cse2*g
-    out[5] = -cse22
-    out[6] = -cse27*g
-    out[7] = (0.08333333333333333)*cse29 + (0.08333333333333333)*cse34
-    out[8] = (0.08333333333333333)*L1*cse38*m2 + (0.08333333333333333)*cse35 + (0.08333333333333333)*cse36 + (0.08333333333333333)*cse37
-    out[9] = cse9*y_A
-    out[10] = cse9*g
-    out[11] = cse41*z_D
-    out[12] = -cse42
-    out[13] = -cse20*g
-    out[14] = -cse26 - cse43
-    out[15] = L2*cse4 + (0.25)*cse30 + (0.25)*cse32 + cse44
-    out[16] = -cse45
-    out[17] = cse45
-    out[18] = L2*cse18 + cse14*cse38 + cse28*m7 + cse28*m8 + (0.25)*cse29 + cse31*m6 + cse31*m7 + cse34 + (0.25)*cse35 + (0.25)*cse36 + (0.25)*cse37 + cse44
-    out[19] = cse46
-    out[20] = cse10*cse47 - cse10*cse48 + cse47*m1 + cse47*m10 + cse47*m2 + cse47*m5 + cse47*m7 + cse47*m8 - cse48*m4 - cse48*m6 - cse48*m9
-    out[21] = -cse9*x_A
-    out[22] = a_C*cse9
-    out[23] = cse46*x_A
-    out[24] = -a_C*cse20
-    out[25] = cse21*g
-    out[26] = -cse49*z_D
-    out[27] = -a_C*cse22
-    out[28] = cse50*x_A
-    out[29] = cse41
-    out[30] = cse39
-    out[31] = a_C*cse27
-    out[32] = cse42
-    out[33] = cse24 + cse43
-    out[34] = -a_C*cse21
-    out[35] = -cse49
-    out[36] = -cse22*g
-    out[37] = -cse50
-    out[38] = x_A
-    out[39] = -cse51
-    out[40] = cse51
-    out[41] = y_A
-    out[42] = cse22*x_A
-    out[43] = cse20
-    out[44] = cse21
-    out[45] = cse27
+    # Outputs (46, 100 operations)
+    out[W0] = -a_C*cse2
+    out[W1] = cse9
+    out[W2] = -cse20
+    out[W3] = -cse21
+    out[W4] = -cse2*g
+    out[W5] = -cse22
+    out[W6] = -cse27*g
+    out[W7] = (0.08333333333333333)*cse29 + (0.08333333333333333)*cse34
+    out[W8] = (
+        (0.08333333333333333)*L1*cse38*m2 + (0.08333333333333333)*cse35
+        + (0.08333333333333333)*cse36 + (0.08333333333333333)*cse37
+    )
+    out[W9] = cse9*y_A
+    out[W10] = cse9*g
+    out[W11] = cse41*z_D
+    out[W12] = -cse42
+    out[W13] = -cse20*g
+    out[W14] = -cse26 - cse43
+    out[W15] = L2*cse4 + (0.25)*cse30 + (0.25)*cse32 + cse44
+    out[W16] = -cse45
+    out[W17] = cse45
+    out[W18] = (
+        L2*cse18 + cse14*cse38 + cse28*m7 + cse28*m8 + (0.25)*cse29 + cse31*m6 + cse31*m7 + cse34
+        + (0.25)*cse35 + (0.25)*cse36 + (0.25)*cse37 + cse44
+    )
+    out[W19] = cse46
+    out[W20] = (
+        cse10*cse47 - cse10*cse48 + cse47*m1 + cse47*m10 + cse47*m2 + cse47*m5 + cse47*m7 + cse47*m8
+        - cse48*m4 - cse48*m6 - cse48*m9
+    )
+    out[W21] = -cse9*x_A
+    out[W22] = a_C*cse9
+    out[W23] = cse46*x_A
+    out[W24] = -a_C*cse20
+    out[W25] = cse21*g
+    out[W26] = -cse49*z_D
+    out[W27] = -a_C*cse22
+    out[W28] = cse50*x_A
+    out[W29] = cse41
+    out[W30] = cse39
+    out[W31] = a_C*cse27
+    out[W32] = cse42
+    out[W33] = cse24 + cse43
+    out[W34] = -a_C*cse21
+    out[W35] = -cse49
+    out[W36] = -cse22*g
+    out[W37] = -cse50
+    out[W38] = x_A
+    out[W39] = -cse51
+    out[W40] = cse51
+    out[W41] = y_A
+    out[W42] = cse22*x_A
+    out[W43] = cse20
+    out[W44] = cse21
+    out[W45] = cse27

@@ -1,6 +1,6 @@
 """An independent numpy model of the robot, for checks that do not trust the derivation.
 
-It recomputes the closed-form pantograph geometry of SPEC.md section 1 from
+It recomputes the closed-form pantograph geometry of docs/model.md ("Mechanism") from
 scratch and takes every velocity and acceleration by finite differences of
 positions.  It shares nothing with derive/ or the generated kernels; only the
 slider laws (the gait) come from quadsym.

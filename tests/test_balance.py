@@ -1,4 +1,4 @@
-"""SPEC section 5: per-leg power balance and whole-robot balance, recomputed
+"""docs/model.md, "Checks": per-leg power balance and whole-robot balance, recomputed
 from an independent geometry with finite-differenced motion."""
 
 import numpy as np
@@ -95,7 +95,7 @@ def test_support_feet_rest_on_the_ground(case):
 def test_friction_split_minimises_motor_power_by_brute_force(case):
     """Move the friction along the one direction the five equations leave free and
     scan: the summed squared power of the double-support horizontal motors is least
-    at the solution.  The foot moves k times as fast as its slider (SPEC erratum eq 29)."""
+    at the solution.  The foot moves k times as fast as its slider (docs/model.md erratum, eq 29)."""
     robot, _, result, motion, _ = case
     shifts = np.linspace(-3.0, 3.0, 60001)
     for i in range(result.t.size):

@@ -1,6 +1,7 @@
 """Generated code: equal to sympy.lambdify, free of drift, byte-reproducible."""
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -61,23 +62,35 @@ def kernels():
     return {name: factory() for name, (_, factory, _) in KERNEL_MODULES.items()}
 
 
+def layout(module, name) -> list[str]:
+    """The element names of a generated kernel's array argument (weights: leg_weights' outputs)."""
+    return list(leg_weights.OUTPUTS) if name == "weights" else list(getattr(module, name.upper()))
+
+
 @pytest.mark.parametrize("filename", list(KERNEL_MODULES))
 def test_generated_kernel_equals_lambdify(kernels, filename):
     kernel = kernels[filename]
     module = GENERATED_MODULES[filename]
     function = getattr(module, kernel.name)
-    arrays = [symbol for elements in kernel.array_arguments.values() for symbol in elements]
-    reference = sp.lambdify([*kernel.arguments, *arrays], expanded_outputs(kernel), "numpy", cse=True)
-    names = [str(a) for a in kernel.arguments]
-    assert list(module.ARGUMENTS) == names and list(module.OUTPUTS) == list(kernel.outputs)
+    symbols = [symbol for elements in kernel.inputs.values() for symbol in elements]
+    reference = sp.lambdify(symbols, expanded_outputs(kernel), "numpy", cse=True)
+    assert list(module.ARGUMENTS) == [*kernel.inputs, "out"] and list(module.OUTPUTS) == list(kernel.outputs)
+    for name, elements in kernel.inputs.items():
+        assert layout(module, name) == [str(s) for s in elements]
+        for index, element in enumerate(elements):  # the index constants match the layout
+            if name != "weights":
+                assert getattr(module, f"{name.upper()}_{str(element).upper()}") == index
     rng = np.random.default_rng(7)
     out = np.empty(module.N_OUTPUTS)
     for _ in range(25):
-        values = random_arguments(names, rng)
-        array_values = rng.normal(0.0, 1.0, len(arrays))
-        function(*[values[n] for n in names], *([array_values] if arrays else []), out)
-        expected = np.array(reference(*[values[n] for n in names], *array_values), dtype=float)
+        values = random_arguments([str(s) for s in symbols], rng)
+        arrays = [np.array([values[str(s)] for s in elements]) for elements in kernel.inputs.values()]
+        function(*arrays, out)
+        expected = np.array(reference(*[values[str(s)] for s in symbols]), dtype=float)
         np.testing.assert_allclose(out, expected, rtol=1e-10, atol=1e-12)
+    # every output index constant points at its output
+    for index, name in enumerate(module.OUTPUTS):
+        assert getattr(module, name.upper()) == index
 
 
 def test_hoisted_kernels_equal_the_per_element_formulation():
@@ -98,8 +111,9 @@ def test_hoisted_kernels_equal_the_per_element_formulation():
     out = np.empty(leg_dynamics.N_OUTPUTS)
     for _ in range(25):
         values = random_arguments(names, rng)
-        leg_weights.leg_weights(*[values[n] for n in leg_weights.ARGUMENTS], weights)
-        leg_dynamics.leg_dynamics(*[values[n] for n in leg_dynamics.ARGUMENTS], weights, out)
+        leg_weights.leg_weights(np.array([values[n] for n in leg_weights.CONSTANTS]), weights)
+        state = np.array([values[n] for n in leg_dynamics.STATE])
+        leg_dynamics.leg_dynamics(state, np.array([values[n] for n in leg_dynamics.GEOMETRY]), weights, out)
         expected = np.array(reference(*[values[n] for n in names]), dtype=float)
         np.testing.assert_allclose(out, expected, rtol=1e-9, atol=1e-10)
         same_expressions = np.array(hoisted(*[values[n] for n in names]), dtype=float)
@@ -123,12 +137,12 @@ def test_check_fails_on_a_hand_edit(tmp_path, capsys):
     copy = tmp_path / "generated"
     shutil.copytree(ROOT / "generated", copy, ignore=shutil.ignore_patterns("__pycache__"))
     target = copy / "leg_dynamics.py"
-    target.write_text(target.read_text().replace("out[0] = ", "out[0] = 1.0 + ", 1))
+    target.write_text(target.read_text().replace("out[FORCE_X] = ", "out[FORCE_X] = 1.0 + ", 1))
     assert derive_main.main(["--check", "--dir", str(copy)]) == 1
     printed = capsys.readouterr().out
     assert "--- generated/leg_dynamics.py (on disk)" in printed
     assert "+++ generated/leg_dynamics.py (derived)" in printed
-    assert "-    out[0] = 1.0 + " in printed
+    assert "-    out[FORCE_X] = 1.0 + " in printed
     assert "Run `make derive`" in printed
 
 
@@ -159,3 +173,29 @@ def test_write_skips_unchanged_files(tmp_path):
     stamps = {p.name: p.stat().st_mtime_ns for p in out.glob("*.py")}
     assert derive_main.write(out) == []
     assert stamps == {p.name: p.stat().st_mtime_ns for p in out.glob("*.py")}
+
+
+def test_generated_code_is_readable():
+    """Wrapped lines, section comments with operation counts, no trailing blanks, one quote style."""
+    for path in sorted((ROOT / "generated").glob("*.py")):
+        lines = path.read_text().splitlines()
+        assert max(len(line) for line in lines) <= 120, path.name
+        assert not [line for line in lines if line != line.rstrip()], path.name
+        assert not [line for line in lines if re.search(r"[=(,]\s*'", line)], path.name  # double quotes only
+        if path.name != "__init__.py":
+            assert any(line.strip().startswith("# Intermediate terms (") for line in lines)
+            assert any(line.strip().startswith("# Outputs (") and "operations)" in line for line in lines)
+
+
+def test_block_kernel_equals_the_scalar_kernel():
+    rng = np.random.default_rng(3)
+    values = random_arguments(list(leg_dynamics.STATE) + list(leg_dynamics.GEOMETRY) + ["g", "a_C"], rng)
+    states = np.array([[values[n] * rng.uniform(0.98, 1.02) for n in leg_dynamics.STATE] for _ in range(9)]).T
+    geometry = np.array([values[n] for n in leg_dynamics.GEOMETRY])
+    weights = rng.normal(0.0, 1.0, leg_weights.N_OUTPUTS)
+    block = np.empty((leg_dynamics.N_OUTPUTS, states.shape[1]))
+    leg_dynamics.leg_dynamics_block(np.ascontiguousarray(states), geometry, weights, block)
+    single = np.empty(leg_dynamics.N_OUTPUTS)
+    for point in range(states.shape[1]):
+        leg_dynamics.leg_dynamics(np.ascontiguousarray(states[:, point]), geometry, weights, single)
+        np.testing.assert_allclose(block[:, point], single, rtol=1e-13, atol=1e-13)

@@ -23,7 +23,7 @@ def objective(name, result, i, shifts, rates, free, stiffness=(1.0, 1.0)):
     """Criterion value when the friction moves by shifts * free from the solution.
 
     The foot moves k times as fast as its horizontal slider and not at all along x
-    when the vertical slider moves (SPEC erratum eq 29): dF_D/dF = -k, dF_A/dF = 0.
+    when the vertical slider moves (docs/model.md erratum, eq 29): dF_D/dF = -k, dF_A/dF = 0.
     """
     k = result.robot.k
     support = result.support[:, i]

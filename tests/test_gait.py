@@ -19,10 +19,10 @@ def test_stroke_positions_at_t0_and_t1(robot):
     states, support, phase = slider_states(plan, np.array([0.0, plan.T]))
     l, b = robot.l, robot.b
     rear = np.array([b, b, -(b + l), -(b + l)])
-    # distance from the rear end of the stroke: l, l/3, 2l/3, 0 at t0 (SPEC section 2)
+    # distance from the rear end of the stroke: l, l/3, 2l/3, 0 at t0 (docs/model.md, "Gait")
     np.testing.assert_allclose(states[0, :, 0] - rear, [l, l / 3, 2 * l / 3, 0.0], atol=1e-15)
     np.testing.assert_allclose(states[1, :, 0] - rear, [2 * l / 3, 0.0, l / 3, l], atol=1e-15)
-    # eq 10.2 as corrected in SPEC section 6: x_1 = b + l at t0, b + 2l/3 at t1
+    # eq 10.2 as corrected in docs/model.md ("Errata"): x_1 = b + l at t0, b + 2l/3 at t1
     assert states[0, 0, 0] == pytest.approx(b + l) and states[1, 0, 0] == pytest.approx(b + 2 * l / 3)
     # the new phase applies at t = t_k: B4 swings in phase 0, B2 in phase 1
     assert phase.tolist() == [0, 1]

@@ -1,4 +1,4 @@
-"""SPEC section 5, kinematics: generated rates and accelerations against finite
+"""docs/model.md, "Checks", kinematics: generated rates and accelerations against finite
 differences of the generated positions, and generated positions against an
 independent numpy geometry."""
 
@@ -72,15 +72,15 @@ def test_angle_rates(stencil_kinematics):
 def test_bar_angular_velocity_turns_the_bar_axis(stencil_kinematics):
     """omega x e = de/dt for each bar axis e, and eps = d omega / dt."""
     kin, _ = stencil_kinematics
-    for bar in BARS:
-        angle = "alpha" if bar in ("bar1_C7_C5", "bar3_C8_D") else "beta"
+    for angle in ("alpha", "beta"):  # bars 1 and 3 turn at alpha, bars 2 and 4 at beta
+        bar = angle
         u = np.stack([np.cos(kin["phi"]), np.sin(kin["phi"]), np.zeros_like(kin["phi"])], axis=-1)
         e = np.sin(kin[angle])[..., None] * u
         e[..., 2] += np.cos(kin[angle])
         e_rate = np.einsum("s,lnsc->lnc", FIRST, e) / STEP
-        omega = np.stack([kin[f"{bar}_omega{a}"] for a in "xyz"], axis=-1)
+        omega = np.stack([kin[f"omega_{angle}_{a}"] for a in "xyz"], axis=-1)
         np.testing.assert_allclose(np.cross(omega[:, :, 2], e[:, :, 2]), e_rate, atol=1e-9, err_msg=bar)
-        eps = np.stack([kin[f"{bar}_eps{a}"][:, :, 2] for a in "xyz"], axis=-1)
+        eps = np.stack([kin[f"eps_{angle}_{a}"][:, :, 2] for a in "xyz"], axis=-1)
         np.testing.assert_allclose(eps, np.einsum("s,lnsc->lnc", FIRST, omega) / STEP, atol=1e-7, err_msg=bar)
 
 

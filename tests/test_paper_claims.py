@@ -1,4 +1,4 @@
-"""The paper's statements (SPEC section 4, items 1-4) for the paper's robot at 0.12 m/s."""
+"""The paper's statements (docs/model.md, "Findings"; statements 1-4) for the paper's robot at 0.12 m/s."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""SPEC section 5: as v -> 0 the normal forces tend to the statics of the support triangle."""
+"""docs/model.md, "Checks": as v -> 0 the normal forces tend to the statics of the support triangle."""
 
 import numpy as np
 import pytest

@@ -20,12 +20,13 @@ import numpy as np
 from . import __version__
 from .gait import Gait, schedule
 from .inputs import short
+from .quantities import PLOTTABLE_SCALARS, with_unit
 from .robot import LEGS, Robot
 from .robotfile import apply_assignments, load_setup
 from .solver import CRITERIA
 from .swing import SWING_X_LAWS, SWING_Z_LAWS, swing_z_label
 
-# Mechanical range of each leg-plane angle phi in degrees (SPEC.md section 1), B1..B4.
+# Mechanical range of each leg-plane angle phi in degrees (docs/model.md, "Mechanism"), B1..B4.
 PHI_RANGE = ((335.0, 360.0), (0.0, 25.0), (180.0, 205.0), (155.0, 180.0))
 
 EXAMPLES = {
@@ -50,14 +51,7 @@ EXAMPLES = {
   quadsym sweep --grid clearance=0.0:0.15:16 --grid swing_z=quartic,septic""",
 }
 
-SWEEP_LABELS = {
-    "v_max": "limit speed v_max [m/s]",
-    "peak_F_D": "peak |F_D| [N]",
-    "peak_F_A": "peak F_A [N]",
-    "peak_friction_ratio": "peak |F|/N",
-    "min_N": "smallest normal force N [N]",
-    "min_stability_margin": "smallest stability margin [m]",
-}
+SWEEP_LABELS = {name: with_unit(q) for name, q in PLOTTABLE_SCALARS.items()}
 
 
 def phi_in_range(phi_deg: np.ndarray, lo: float, hi: float, tolerance: float = 1e-9) -> np.ndarray:
@@ -326,10 +320,10 @@ def metadata_lines(robot: Robot, gait: Gait, **extra) -> list[str]:
     return lines
 
 
-def _stiffness_ratio(args) -> float:
-    from .api import solver_options
+def _split(args):
+    from .engine import solver_options
 
-    return solver_options(args.criterion, _stiffness_option(args), args.lateral)[0]
+    return solver_options(args.criterion, _stiffness_option(args), args.lateral)
 
 
 def _stiffness_option(args) -> tuple[float, float]:
@@ -379,14 +373,14 @@ def command_paper(args):
         raise ValueError("quadsym paper reproduces the constant-speed case; leave out --a")
     # The figures follow the criterion asked for; the normal forces, and so the
     # limit speeds, depend on lateral friction only.
-    split = dict(criterion=args.criterion, tangential_stiffness=_stiffness_ratio(args), lateral=args.lateral)
+    split = _split(args)
     lateral = args.lateral
-    curves = period_curves(robot, gait, **split)
+    curves = period_curves(robot, gait, split=split)
     table = limit_speed_table(robot, gait, lateral=lateral)
     clearance_0128 = clearance_for_speed(robot, gait, 0.128, lateral=lateral)
     found = statements(robot, gait, curves, table, clearance_0128, lateral=lateral)
     start = startup_gait(robot, gait)
-    start_curves = period_curves(robot, start, points_per_phase=401, **split)
+    start_curves = period_curves(robot, start, points_per_phase=401, split=split)
     outputs = Outputs()
     for name, content in plots.figure_files(plots.startup_figure(start_curves, 0.12, start.a), "startup").items():
         outputs.add(name, content)

@@ -6,12 +6,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .api import raise_on_status, resolve
+from .engine import DEFAULT_SPLIT, raise_on_status, resolve
 from .gait import Gait, schedule
+from .quantities import FORCE_NAMES
 from .robot import Robot
 from .validation import check_reachable
 
-QUANTITIES = ("N", "F", "F_D", "F_A")
+QUANTITIES = FORCE_NAMES
 
 
 @dataclass(frozen=True)
@@ -43,16 +44,9 @@ class PeriodCurves:
         return after - before
 
 
-def period_curves(
-    robot: Robot,
-    gait: Gait,
-    points_per_phase: int = 1001,
-    criterion: str = "motor-power",
-    tangential_stiffness: float = 1.0,
-    lateral: bool = False,
-) -> PeriodCurves:
+def period_curves(robot: Robot, gait: Gait, points_per_phase: int = 1001, split=DEFAULT_SPLIT) -> PeriodCurves:
     """The first four phases (one period at constant speed; a start-up when accelerating),
-    with the friction split of ``criterion`` (and lateral friction when asked)."""
+    with the friction split ``split`` (engine.solver_options)."""
     plan = schedule(robot, gait)
     check_reachable(robot, plan)
     within = np.linspace(0.0, 1.0, points_per_phase)
@@ -60,15 +54,13 @@ def period_curves(
     durations = plan.phase_T[phase]
     starts = plan.phase_start[phase]
     since = np.tile(within, 4) * durations
-    outputs, support, status = resolve(
-        robot, plan, phase, since, criterion=criterion, tangential_stiffness=tangential_stiffness, lateral=lateral
-    )
-    if np.any(status):
-        raise_on_status(status, starts + since, support, robot, plan, gait)
-    split = lambda a: [a[..., k * within.size : (k + 1) * within.size] for k in range(4)]  # noqa: E731
+    forces = resolve(robot, plan, phase, since, split)
+    raise_on_status(forces, starts + since, robot, plan, gait)
+    outputs = (forces.normal, forces.friction, forces.thrust_x, forces.thrust_z)
+    by_phase = lambda a: [a[..., k * within.size : (k + 1) * within.size] for k in range(4)]  # noqa: E731
     return PeriodCurves(
         T=plan.T,
-        t=split(starts + since),
-        values={q: split(values) for q, values in zip(QUANTITIES, outputs)},
-        support=split(support),
+        t=by_phase(starts + since),
+        values={q: by_phase(values) for q, values in zip(QUANTITIES, outputs)},
+        support=by_phase(forces.support),
     )

@@ -15,6 +15,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from quadsym.generated import leg_dynamics as dyn
+
 from ._jit import kernel
 from .inputs import choice, real
 from .robot import Robot
@@ -28,13 +30,32 @@ from .swing import (
     swing_z_label,
 )
 
-# Phase in which each leg swings (B1..B4), and the leg swinging in each phase.
+# The gait table (docs/model.md, "Gait"): phase in which each leg swings (B1..B4),
+# the leg swinging in each phase, and the double-support pair of each phase:
+# right (B1, B3) in phases 0-1, left (B2, B4) in 2-3.
 SWING_PHASE = (3, 1, 2, 0)
 SWING_LEG = tuple(SWING_PHASE.index(phase) for phase in range(4))
-# Double-support pair per phase: right (B1, B3) in phases 0-1, left (B2, B4) in 2-3.
 DOUBLE_SUPPORT_FIRST = (0, 0, 1, 1)  # B1 or B2; the partner is two legs further (B3, B4)
+SUPPORT_LEGS = tuple(tuple(leg for leg in range(4) if leg != SWING_LEG[phase]) for phase in range(4))
 # Front legs stroke over [b, b + l], rear legs over [-(b + l), -b].
 IS_FRONT = np.array([True, True, False, False])
+
+
+def phase_step(robot: Robot) -> float:
+    """Body displacement per phase, k l / 3 [m] (eq 12)."""
+    return robot.k * robot.l / 3.0
+
+
+def period(phase_start: np.ndarray) -> float:
+    """The gait period: the first four phases (fewer when a braking body cannot complete four) [s]."""
+    return float(phase_start[min(4, phase_start.size - 1)])
+
+
+def time_of(plan: Schedule, phase, fraction) -> np.ndarray:
+    """Times [s] at ``fraction`` (0..1) of the tabulated phases ``phase``."""
+    phase = np.asarray(phase)
+    return plan.phase_start[phase] + np.asarray(fraction) * plan.phase_T[phase]
+
 
 # Times within this fraction of T after a phase boundary belong to the new phase.
 BOUNDARY_TOLERANCE = 1e-9
@@ -146,7 +167,7 @@ class Schedule:
     @property
     def tau(self) -> float:
         """The gait period at constant speed; the first four phases otherwise [s]."""
-        return float(self.phase_start[min(4, self.phase_T.size)])
+        return period(self.phase_start)
 
     @property
     def support_rate(self) -> float:
@@ -179,7 +200,7 @@ def phase_durations(robot: Robot, gait: Gait, horizon: float = 0.0) -> tuple[np.
     Every phase moves the body by k l / 3 (eq 12).  Constant speed: one period,
     four equal phases.  Accelerating: phases until ``horizon`` [s], at least four.
     """
-    step = robot.k * robot.l / 3.0  # body displacement per phase
+    step = phase_step(robot)
     if gait.periodic:
         return np.full(4, step / gait.v), np.full(5, gait.v)
     speeds, durations = [gait.v], []
@@ -259,8 +280,12 @@ def phase_of(t: float, laws: SliderLaws) -> tuple:
 
 
 @kernel
-def slider_state(leg: int, k: int, since: float, laws: SliderLaws, out: np.ndarray) -> bool:
-    """Write x, xd, xdd, z, zd, zdd of one leg in phase k into ``out``; return True if it supports."""
+def slider_state(leg: int, k: int, since: float, laws: SliderLaws) -> tuple:
+    """(supports, x, xd, xdd, z, zd, zdd) of one leg in phase k, ``since`` after the phase started.
+
+    Returned, not written into an array: a view made per call to write into costs
+    more than the whole evaluation.
+    """
     phase = k % 4
     row = phase if laws.periodic else k
     T = laws.phase_T[row]
@@ -269,23 +294,28 @@ def slider_state(leg: int, k: int, since: float, laws: SliderLaws, out: np.ndarr
         done = (phase - SWING_PHASE[leg] - 1) % 4
         speed = laws.phase_speed[row]
         a = laws.a
-        out[0] = (
-            laws.rear_end[leg] + laws.l - done * laws.l / 3.0 - (speed * since + 0.5 * a * since * since) / laws.ratio
-        )
-        out[1] = -(speed + a * since) / laws.ratio
-        out[2] = -a / laws.ratio
-        out[3] = laws.z0
-        out[4] = 0.0
-        out[5] = 0.0
-        return True
-    out[0], out[1], out[2] = swing_x_state(laws.swing_x_law, laws.swing_coefficients, row, since, T)
+        travelled = (speed * since + 0.5 * a * since * since) / laws.ratio
+        x = laws.rear_end[leg] + laws.l - done * laws.l / 3.0 - travelled
+        return True, x, -(speed + a * since) / laws.ratio, -a / laws.ratio, laws.z0, 0.0, 0.0
+    x, rate, acceleration = swing_x_state(laws.swing_x_law, laws.swing_coefficients, row, since, T)
     # Raising the foot by H f(u) lowers A by H f(u) / (k - 1).
     height, height_rate, height_acceleration = polynomial_state(laws.swing_z_polynomial, since / T)
     depth = laws.swing_depth
-    out[3] = laws.z0 - depth * height
-    out[4] = -depth * height_rate / T
-    out[5] = -depth * height_acceleration / (T * T)
-    return False
+    z = laws.z0 - depth * height
+    return False, x, rate, acceleration, z, -depth * height_rate / T, -depth * height_acceleration / (T * T)
+
+
+@kernel
+def store_state(state: tuple, out: np.ndarray, leg: int, j: int) -> bool:
+    """Write a slider_state into out[leg, :, j] (rows in the layout leg_dynamics.STATE); return its support flag."""
+    supports, x, xd, xdd, z, zd, zdd = state
+    out[leg, dyn.STATE_X, j] = x
+    out[leg, dyn.STATE_XD, j] = xd
+    out[leg, dyn.STATE_XDD, j] = xdd
+    out[leg, dyn.STATE_Z, j] = z
+    out[leg, dyn.STATE_ZD, j] = zd
+    out[leg, dyn.STATE_ZDD, j] = zdd
+    return supports
 
 
 __all__ = ["Gait", "Schedule", "SliderLaws", "schedule", "SWING_X_LAWS", "SWING_Z_LAWS"]

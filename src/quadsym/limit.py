@@ -1,4 +1,4 @@
-"""The exact limit speed of tripod walking (SPEC.md section 4, statement 5).
+"""The exact limit speed of tripod walking (docs/model.md, "Margins and limit speed").
 
 At constant speed the slider positions at a fixed fraction of the gait period
 do not depend on v, their rates scale as v and their accelerations as v^2.
@@ -24,17 +24,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .api import (
+from .engine import (
+    DEFAULT_SPLIT,
     cause_text,
     check_robot_and_gait,
-    leg_geometry,
-    leg_weights,
     likely_causes,
     quiet_numpy,
     raise_on_status,
     resolve,
 )
-from .gait import Gait, schedule
+from .gait import Gait, phase_step, schedule
 from .inputs import flag
 from .robot import LEGS, Robot
 from .validation import check_reachable
@@ -78,8 +77,7 @@ class NormalForceParts:
     def __init__(self, robot: Robot, gait: Gait, lateral: bool = False):
         self.robot, self.gait, self.lateral = robot, gait, lateral
         self.plans = [schedule(robot, dataclasses.replace(gait, v=v, a=0.0)) for v in REFERENCE_SPEEDS]
-        self.geometry = leg_geometry(robot)
-        self.weights = leg_weights(robot)
+        self.split = DEFAULT_SPLIT._replace(lateral=lateral)  # N depends on lateral friction only
         self.scale = robot.total_mass * robot.g
 
     def __call__(self, phase: np.ndarray, fraction_in_phase: np.ndarray):
@@ -88,12 +86,10 @@ class NormalForceParts:
         parts = []
         for plan in self.plans:
             since = np.ascontiguousarray(fraction_in_phase * plan.T)
-            (normal, *_), support, status = resolve(
-                self.robot, plan, phase, since, self.geometry, self.weights, lateral=self.lateral
-            )
-            if np.any(status):
-                raise_on_status(status, (phase + fraction_in_phase) * plan.T, support, self.robot, plan, self.gait)
-            parts.append(normal)
+            forces = resolve(self.robot, plan, phase, since, self.split)
+            raise_on_status(forces, (phase + fraction_in_phase) * plan.T, self.robot, plan, self.gait)
+            support = forces.support
+            parts.append(forces.normal)
         v1, v2 = REFERENCE_SPEEDS
         n2 = (parts[1] - parts[0]) / (v2**2 - v1**2)
         n0 = parts[0] - v1**2 * n2
@@ -197,7 +193,7 @@ def limit_speed(robot: Robot, gait: Gait, lateral: bool = False) -> LimitSpeed:
 
 def _result(robot, gait, v, leg, p, at, reason) -> LimitSpeed:
     at_speed = v if v > 0 else gait.v
-    T = robot.k * robot.l / (3.0 * at_speed)  # eq 12 at constant speed
+    T = phase_step(robot) / at_speed  # eq 12 at constant speed
     return LimitSpeed(
         v=float(v),
         leg=LEGS[int(leg)],

@@ -12,6 +12,7 @@ import numpy as np  # noqa: E402
 
 from .curves import PeriodCurves  # noqa: E402
 from .gait import SWING_PHASE  # noqa: E402
+from .quantities import FORCES  # noqa: E402
 from .robot import LEGS  # noqa: E402
 
 plt.rcParams.update({"svg.hashsalt": "quadsym", "figure.dpi": 100, "font.size": 10})
@@ -20,16 +21,14 @@ LEG_STYLES = ("-", "--", "-", "--")
 # Decreasing widths: equal curves (the double-support pair's thrusts) stay visible.
 LEG_WIDTHS = (3.0, 2.4, 1.5, 1.2)
 
-PAPER_FIGURES = {
-    "N": ("figure7_normal_forces", "Fig. 7  Normal forces N", "N [N]"),
-    "F": ("figure8_friction", "Fig. 8  Friction forces F", "F [N]"),
-    "F_D": (
-        "figure9_horizontal_thrust",
-        "Fig. 9  Horizontal thrusts F_D (equal on the double-support side)",
-        "F_D [N]",
-    ),
-    "F_A": ("figure10_vertical_thrust", "Fig. 10  Vertical thrusts F_A", "F_A [N]"),
+# Quantity -> (file stem, title); the axis label comes from the quantities table.
+_PAPER_TITLES = {
+    "N": ("figure7_normal_forces", "Fig. 7  Normal forces $N$"),
+    "F": ("figure8_friction", "Fig. 8  Friction forces $F$"),
+    "F_D": ("figure9_horizontal_thrust", "Fig. 9  Horizontal thrusts $F_D$ (equal on the double-support side)"),
+    "F_A": ("figure10_vertical_thrust", "Fig. 10  Vertical thrusts $F_A$"),
 }
+PAPER_FIGURES = {q.name: (*_PAPER_TITLES[q.name], f"{q.math} [{q.unit}]") for q in FORCES}
 
 
 def figure_files(figure, stem: str) -> dict[str, bytes]:

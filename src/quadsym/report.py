@@ -7,8 +7,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from quadsym.generated.leg_dynamics import STATE_X, STATE_XD, STATE_ZD
+
 from .curves import QUANTITIES, PeriodCurves
-from .gait import Gait
+from .gait import Gait, phase_step
 from .limit import limit_speed
 from .robot import Robot
 from .swing import SWING_X_LAWS, SWING_Z_LAWS, swing_z_label
@@ -73,7 +75,7 @@ def criteria_table(robot: Robot, gait: Gait, points: int = 8001, lateral: bool =
     plan = schedule(robot, gait)
     t = np.linspace(0.0, plan.tau, points)
     states, _, _ = slider_states(plan, t)
-    xd, zd = states[:, :, 1].T, states[:, :, 4].T
+    xd, zd = states[:, :, STATE_XD].T, states[:, :, STATE_ZD].T
     rows = []
     for criterion in CRITERIA:
         result = solve(robot, gait, t, criterion=criterion, lateral=lateral)
@@ -112,7 +114,7 @@ def criteria_markdown(rows: list[dict]) -> list[str]:
 
 def startup_gait(robot: Robot, gait: Gait, speed: float = 0.12) -> Gait:
     """From rest to ``speed`` over one gait cycle (four phases of k l / 3 each)."""
-    step = robot.k * robot.l / 3.0
+    step = phase_step(robot)
     return dataclasses.replace(gait, v=0.0, a=speed**2 / (2.0 * 4.0 * step))
 
 
@@ -305,7 +307,7 @@ def swing_law_table(robot: Robot, gait: Gait, lateral: bool = False) -> list[dic
             plan = schedule(robot, case)
             since = np.linspace(0.0, plan.T, 4001)
             states, _ = slider_states_at(plan, np.full(since.size, SWING_PHASE[0]), since)
-            x_D = states[:, 0, 0]  # B1, over its swing
+            x_D = states[:, 0, STATE_X]  # B1, over its swing
             phi = np.degrees(np.arctan2(robot.y_D[0] - robot.y_A[0], x_D - robot.x_A[0])) % 360.0
             rows.append(
                 {

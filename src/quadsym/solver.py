@@ -1,20 +1,23 @@
-"""Per-time-point force resolution, inside numba (SPEC.md section 3).
+"""Per-time-point force resolution inside numba (docs/model.md, "Dynamics" and "Friction split").
 
 At every time point:
-1. each leg's slider state comes from the gait laws;
+1. each leg's slider state comes from the gait laws (``gait.slider_state``);
 2. the generated ``leg_dynamics`` kernel gives the leg's inertia-plus-gravity
    resultant and moment about C and its Jourdain generalized forces;
 3. the five whole-robot equations (sum F_x, F_z, M_x, M_y, M_z) in the six
    unknowns (N_i, F_i) of the support feet are solved in closed form: the
    normal forces from the support triangle, the friction up to one free
-   direction, which is fixed by minimising the summed squared power of the
-   horizontal motors on the double-support side;
+   direction, which the chosen criterion fixes;
 4. the motor forces follow from Jourdain's principle for every leg.
+
+The kernels take three bundles: ``LegTerms`` (the robot), ``Split`` (the
+friction-split options) and ``Forces`` (the output arrays).
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -22,29 +25,118 @@ import numpy as np
 from quadsym.generated import leg_dynamics as dyn
 
 from ._jit import kernel, outlined_kernel, parallel_kernel
-from .gait import DOUBLE_SUPPORT_FIRST, phase_of, slider_state
+from .gait import DOUBLE_SUPPORT_FIRST, SliderLaws, slider_state, store_state
+from .validation import REACHABLE, reach_status
 
-# Status codes per time point.
-OK = 0
+# Status codes per time point (UNREACHABLE and NO_LEG_PLANE from the reachability test).
+OK = REACHABLE
 DEGENERATE_SUPPORT = 1  # support triangle collinear: normal forces not determined
-CRITERION_SINGULAR = 2  # the criterion does not fix the friction split
-UNREACHABLE = 3  # |AD| >= 2 L1 for some leg
-NO_LEG_PLANE = 4  # rho = 0 for some leg: phi undefined
 NOT_FINITE = 5  # a result is NaN or infinite (set after the kernel, outside fastmath)
 
-# Criteria for the friction split (SPEC.md section 3 and the paper's alternatives).
-MOTOR_POWER = 0  # sum over the double-support pair of (F_D x')^2  (the paper's)
-ALL_MOTOR_POWER = 1  # sum over all legs of (F_D x')^2 + (F_A z')^2
-ACTUATOR_FORCE = 2  # sum over all legs of F_D^2 + F_A^2
-FOOT_FORCE = 3  # sum over the support feet of w_N N^2 + w_T F^2
-FRICTION_RATIO = 4  # max over the feet with free friction of |F| / N
-CRITERIA = {
-    "motor-power": MOTOR_POWER,
-    "all-motor-power": ALL_MOTOR_POWER,
-    "actuator-force": ACTUATOR_FORCE,
-    "foot-force": FOOT_FORCE,
-    "friction-ratio": FRICTION_RATIO,
-}
+
+class Criterion(NamedTuple):
+    id: int
+    name: str
+    minimises: str
+
+
+# The friction-split criteria (docs/model.md, "Friction split"): the one table the
+# command line, the report and the docs iterate over.  Each id has a branch in
+# ``_criterion_step`` (and in ``_lateral_split`` for lateral friction).
+MOTOR_POWER, ALL_MOTOR_POWER, ACTUATOR_FORCE, FOOT_FORCE, FRICTION_RATIO = range(5)
+CRITERION_TABLE = (
+    Criterion(MOTOR_POWER, "motor-power", "(F_D,a x'_a)^2 + (F_D,b x'_b)^2 over the double-support pair (eq 24)"),
+    Criterion(ALL_MOTOR_POWER, "all-motor-power", "sum over all legs of (F_D x')^2 + (F_A z')^2"),
+    Criterion(ACTUATOR_FORCE, "actuator-force", "sum over all legs of F_D^2 + F_A^2"),
+    Criterion(FOOT_FORCE, "foot-force", "sum over the support feet of w_N N^2 + w_T F^2"),
+    Criterion(FRICTION_RATIO, "friction-ratio", "max over the feet whose friction is free of abs(F) / N"),
+)
+CRITERIA = {criterion.name: criterion.id for criterion in CRITERION_TABLE}
+
+# Rows of a slider state (the generated kernel's layout).
+X, XD, Z, ZD = dyn.STATE_X, dyn.STATE_XD, dyn.STATE_Z, dyn.STATE_ZD
+# Time points per block: the leg kernels run vectorized over a block.
+BLOCK = 128
+# Rows of the per-point scratch array ``work`` (a column per leg).
+NULL, FRICTION, NORMAL, LATERAL, CURVATURE, TARGET = range(6)
+
+
+class LegTerms(NamedTuple):
+    """The robot as the kernels see it."""
+
+    geometry: np.ndarray  # (4, len(dyn.GEOMETRY)) per-leg hinge geometry
+    weights: np.ndarray  # (4, leg_weights.N_OUTPUTS) robot-only weights of leg_dynamics
+    body_mass: float  # [kg]
+    total_mass: float  # body and legs [kg]
+    g: float  # [m/s^2]
+    a_C: float  # body acceleration [m/s^2]
+
+
+class Split(NamedTuple):
+    """How the friction the equations leave free is chosen."""
+
+    criterion: int  # a Criterion id
+    tangential_stiffness: float  # w_T / w_N of foot-force
+    lateral: bool  # model F_y and sum F_y
+
+
+class Forces(NamedTuple):
+    """Output arrays: (4, n) per leg or (n,) per point."""
+
+    normal: np.ndarray
+    friction: np.ndarray
+    friction_y: np.ndarray
+    thrust_x: np.ndarray
+    thrust_z: np.ndarray
+    mu: np.ndarray
+    margin: np.ndarray
+    min_normal: np.ndarray
+    checksum: np.ndarray  # sum of every output at a point: non-finite exactly when one is
+    support: np.ndarray  # bool
+    status: np.ndarray  # int8 status code
+
+
+def empty_forces(n: int) -> Forces:
+    legs = [np.empty((4, n)) for _ in range(6)]
+    return Forces(*legs, np.empty(n), np.empty(n), np.empty(n), np.empty((4, n), dtype=np.bool_),
+                  np.empty(n, dtype=np.int8))  # fmt: skip
+
+
+@kernel
+def jourdain_thrusts(terms: np.ndarray, leg: int, j: int, f: float, f_y: float, n: float) -> tuple:
+    """(F_D, F_A) of a leg with ground force (F, F_y, N) at point j, by Jourdain's principle (eq 27)."""
+    thrust_x = (
+        -terms[leg, dyn.Q_X, j]
+        - f * terms[leg, dyn.FOOT_VX_PER_XD, j]
+        - f_y * terms[leg, dyn.FOOT_VY_PER_XD, j]
+        - n * terms[leg, dyn.FOOT_VZ_PER_XD, j]
+    )
+    thrust_z = (
+        -terms[leg, dyn.Q_Z, j]
+        - f * terms[leg, dyn.FOOT_VX_PER_ZD, j]
+        - f_y * terms[leg, dyn.FOOT_VY_PER_ZD, j]
+        - n * terms[leg, dyn.FOOT_VZ_PER_ZD, j]
+    )
+    return thrust_x, thrust_z
+
+
+@kernel
+def _at_rest(points: np.ndarray, j: int, a: int, b: int, criterion: int) -> bool:
+    """All slider rates of the power criterion vanish (the first instant of a start from rest)."""
+    rates_squared = points[a, XD, j] ** 2 + points[b, XD, j] ** 2
+    if criterion == ALL_MOTOR_POWER:
+        for leg in range(4):
+            rates_squared += points[leg, XD, j] ** 2 + points[leg, ZD, j] ** 2
+    return rates_squared <= 1e-24
+
+
+@kernel
+def _power_weights(points: np.ndarray, j: int, leg: int, rest: bool, criterion: int) -> tuple:
+    """Weights of F_D^2 and F_A^2 in the criterion: the squared slider rates for the
+    power criteria, 1 for actuator-force and, at rest, their limit as the rates vanish together."""
+    if criterion == ACTUATOR_FORCE or rest:
+        return 1.0, 1.0
+    return points[leg, XD, j] ** 2, points[leg, ZD, j] ** 2
 
 
 @outlined_kernel
@@ -58,8 +150,102 @@ def _edge_distance(px: float, py: float, qx: float, qy: float, rx: float, ry: fl
     return side / length
 
 
+@kernel
+def _resultants(terms: np.ndarray, j: int, robot: LegTerms) -> tuple:
+    """Resultant force and moment about C of body and legs (inertia plus gravity)."""
+    force_x = -robot.body_mass * robot.a_C
+    force_y = 0.0
+    force_z = -robot.body_mass * robot.g
+    moment_x = 0.0
+    moment_y = 0.0
+    moment_z = 0.0
+    for leg in range(4):
+        force_x += terms[leg, dyn.FORCE_X, j]
+        force_y += terms[leg, dyn.FORCE_Y, j]
+        force_z += terms[leg, dyn.FORCE_Z, j]
+        moment_x += terms[leg, dyn.MOMENT_X, j]
+        moment_y += terms[leg, dyn.MOMENT_Y, j]
+        moment_z += terms[leg, dyn.MOMENT_Z, j]
+    return force_x, force_y, force_z, moment_x, moment_y, moment_z
+
+
+@kernel
+def _normal_forces(terms: np.ndarray, j: int, legs: tuple, resultants: tuple, lateral: bool) -> tuple:
+    """(N_a, N_b, N_c, collinear) of the support feet from sum F_z, sum M_x and sum M_y.
+
+    All support feet stand on the ground plane, so sum z F = z_ground sum F and the
+    normal forces decouple from the friction:
+      sum N = -R_z,  sum y N = -M_x,  sum x N = M_y - z_ground R_x.
+    """
+    a, b, single = legs
+    force_x, force_y, force_z, moment_x, moment_y, _ = resultants
+    xa, ya = terms[a, dyn.FOOT_X, j], terms[a, dyn.FOOT_Y, j]
+    xb, yb = terms[b, dyn.FOOT_X, j], terms[b, dyn.FOOT_Y, j]
+    xc, yc = terms[single, dyn.FOOT_X, j], terms[single, dyn.FOOT_Y, j]
+    z_ground = (terms[a, dyn.FOOT_Z, j] + terms[b, dyn.FOOT_Z, j] + terms[single, dyn.FOOT_Z, j]) / 3.0
+    total_n = -force_z
+    # With lateral friction sum F_y = -R_y enters sum M_x through z F_y.
+    moment_n_y = -moment_x - z_ground * force_y if lateral else -moment_x
+    moment_n_x = moment_y - z_ground * force_x
+    # Cramer's rule on [[1, 1, 1], [ya, yb, yc], [xa, xb, xc]].
+    det = (yb - ya) * (xc - xa) - (yc - ya) * (xb - xa)
+    span = max(abs(xa - xc), abs(xb - xc), abs(ya - yc), abs(yb - yc))
+    collinear = not abs(det) > 1e-9 * span * span
+    if collinear:
+        det = 1.0
+    n_a = (total_n * (yb * xc - yc * xb) - moment_n_y * (xc - xb) + moment_n_x * (yc - yb)) / det
+    n_b = (total_n * (yc * xa - ya * xc) - moment_n_y * (xa - xc) + moment_n_x * (ya - yc)) / det
+    return n_a, n_b, total_n - n_a - n_b, collinear
+
+
+@kernel
+def _least_norm_friction(terms: np.ndarray, j: int, legs: tuple, total_f: float, moment_f: float, work) -> None:
+    """Least-norm friction of sum F = total_f and sum y F = moment_f, and the free
+    direction (yb - yc, yc - ya, ya - yb): work rows FRICTION and NULL."""
+    a, b, single = legs
+    ya, yb, yc = terms[a, dyn.FOOT_Y, j], terms[b, dyn.FOOT_Y, j], terms[single, dyn.FOOT_Y, j]
+    sum_y = ya + yb + yc
+    sum_yy = ya * ya + yb * yb + yc * yc
+    gram = 3.0 * sum_yy - sum_y * sum_y
+    if not gram > 0.0:
+        gram = 1.0
+    lam0 = (sum_yy * total_f - sum_y * moment_f) / gram
+    lam1 = (3.0 * moment_f - sum_y * total_f) / gram
+    work[FRICTION, a], work[FRICTION, b], work[FRICTION, single] = lam0 + lam1 * ya, lam0 + lam1 * yb, lam0 + lam1 * yc
+    work[NULL, a], work[NULL, b], work[NULL, single] = yb - yc, yc - ya, ya - yb
+
+
+@kernel
+def _criterion_step(points: np.ndarray, terms: np.ndarray, j: int, a: int, b: int, split: Split, work) -> float:
+    """s of F = f + s null minimising a quadratic criterion, exactly (its minimum along s)."""
+    criterion = split.criterion
+    rest = _at_rest(points, j, a, b, criterion)
+    numerator = 0.0
+    denominator = 0.0
+    for leg in range(4):
+        f_value, null_value, n_value = work[FRICTION, leg], work[NULL, leg], work[NORMAL, leg]
+        if criterion == FOOT_FORCE:  # w_N N^2 + w_T F^2 with N fixed
+            numerator += split.tangential_stiffness * f_value * null_value
+            denominator += split.tangential_stiffness * null_value * null_value
+            continue
+        if criterion == MOTOR_POWER and leg != a and leg != b:
+            continue
+        # F_D = alpha_d + s beta_d and F_A = alpha_a + s beta_a (Jourdain, eq 27)
+        alpha_d, alpha_a = jourdain_thrusts(terms, leg, j, f_value, 0.0, n_value)
+        beta_d = -terms[leg, dyn.FOOT_VX_PER_XD, j] * null_value
+        beta_a = -terms[leg, dyn.FOOT_VX_PER_ZD, j] * null_value
+        w_d, w_a = _power_weights(points, j, leg, rest, criterion)
+        numerator += w_d * alpha_d * beta_d
+        denominator += w_d * beta_d * beta_d
+        if criterion != MOTOR_POWER:
+            numerator += w_a * alpha_a * beta_a
+            denominator += w_a * beta_a * beta_a
+    # Should a criterion leave s free, keep the least-norm friction (s = 0).
+    return -numerator / denominator if denominator > 1e-30 * (1.0 + abs(numerator)) else 0.0
+
+
 @outlined_kernel
-def _lateral_split(a, b, single, points, terms, j, force_x, force_y, moment_z, criterion, scale, work) -> None:
+def _lateral_split(points, terms, j, legs, resultants, split, scale, work) -> None:
     """Friction F and lateral friction F_y of the support feet with sum F_y = -R_y added.
 
     Unknowns F, F_y of three feet; equations sum F = -R_x, sum F_y = -R_y and
@@ -67,33 +253,17 @@ def _lateral_split(a, b, single, points, terms, j, force_x, force_y, moment_z, c
     not move sideways); foot-force takes the least-norm (F, F_y); friction-ratio
     shares F in proportion to N.  F_y then follows by least squares: where a
     criterion leaves forces undetermined, sum F_y^2 is the tie-break.
-    Reads N from work row 2, writes F and F_y to rows 1 and 3.
+    Reads N from work row NORMAL, writes F and F_y to rows FRICTION and LATERAL.
     """
-    normal, f, fy, curvature, target = work[2], work[1], work[3], work[4], work[5]
+    a, b, single = legs
+    force_x, force_y, _, _, _, moment_z = resultants
+    criterion = split.criterion
+    normal, f, fy, curvature, target = work[NORMAL], work[FRICTION], work[LATERAL], work[CURVATURE], work[TARGET]
     curvature[:] = 0.0
     target[:] = 0.0
-    legs = (a, b, single)
     total_f = -force_x
     if criterion == FOOT_FORCE:
-        # least-norm (F, F_y) of the three equations, through their 3x3 Gram matrix
-        sx = 0.0
-        sy = 0.0
-        sr = 0.0
-        for leg in legs:
-            x, y = terms[leg, dyn.FOOT_X, j], terms[leg, dyn.FOOT_Y, j]
-            sx += x
-            sy += y
-            sr += x * x + y * y
-        # G = [[3, 0, -sy], [0, 3, sx], [-sy, sx, sr]], G lam = (-R_x, -R_y, -M_z)
-        r0, r1, r2 = total_f, -force_y, -moment_z
-        det = 3.0 * sr - sx * sx - sy * sy
-        l2 = (3.0 * r2 + sy * r0 - sx * r1) / det if det != 0.0 else 0.0
-        l0 = (r0 + sy * l2) / 3.0
-        l1 = (r1 - sx * l2) / 3.0
-        for leg in legs:
-            x, y = terms[leg, dyn.FOOT_X, j], terms[leg, dyn.FOOT_Y, j]
-            f[leg] = l0 - y * l2
-            fy[leg] = l1 + x * l2
+        _least_norm_lateral(terms, j, legs, total_f, -force_y, -moment_z, f, fy)
         return
     if criterion == FRICTION_RATIO:
         loaded = 0.0
@@ -104,43 +274,67 @@ def _lateral_split(a, b, single, points, terms, j, force_x, force_y, moment_z, c
             f[leg] = total_f * normal[leg] / loaded if normal[leg] > 1e-9 * scale and loaded > 0.0 else 0.0
     else:
         # sum over the criterion's terms of h_l (F_l - target_l)^2 with sum F = -R_x
-        rates_squared = points[a, 1, j] ** 2 + points[b, 1, j] ** 2
-        if criterion == ALL_MOTOR_POWER:
-            for leg in range(4):
-                rates_squared += points[leg, 1, j] ** 2 + points[leg, 4, j] ** 2
-        rest = rates_squared <= 1e-24
+        rest = _at_rest(points, j, a, b, criterion)
         for index in range(3):
             leg = legs[index]
-            w_d = 1.0 if rest else points[leg, 1, j] ** 2
-            w_a = 1.0 if rest else points[leg, 4, j] ** 2
             if criterion == MOTOR_POWER and leg == single:
                 continue
-            if criterion == ACTUATOR_FORCE:
-                w_d, w_a = 1.0, 1.0
+            w_d, w_a = _power_weights(points, j, leg, rest, criterion)
             k_d, k_a = terms[leg, dyn.FOOT_VX_PER_XD, j], terms[leg, dyn.FOOT_VX_PER_ZD, j]
-            alpha_d = -terms[leg, dyn.Q_X, j] - terms[leg, dyn.FOOT_VZ_PER_XD, j] * normal[leg]
-            alpha_a = -terms[leg, dyn.Q_Z, j] - terms[leg, dyn.FOOT_VZ_PER_ZD, j] * normal[leg]
+            alpha_d, alpha_a = jourdain_thrusts(terms, leg, j, 0.0, 0.0, normal[leg])
             h = w_d * k_d * k_d + w_a * k_a * k_a
             curvature[index] = h
             target[index] = (w_d * k_d * alpha_d + w_a * k_a * alpha_a) / h if h > 0.0 else 0.0
-        free = 0
-        for index in range(3):
-            if not curvature[index] > 0.0:
-                free += 1
-        assigned = 0.0
-        inverse_sum = 0.0
-        for index in range(3):
-            if curvature[index] > 0.0:
-                assigned += target[index]
-                inverse_sum += 1.0 / curvature[index]
-        for index in range(3):
-            leg = legs[index]
-            if free > 0:
-                # feet outside the criterion take the rest, equally (least squares)
-                f[leg] = target[index] if curvature[index] > 0.0 else (total_f - assigned) / free
-            else:
-                f[leg] = target[index] + (total_f - assigned) / (curvature[index] * inverse_sum)
-    # F_y: sum F_y = -R_y and sum x F_y = -M_z + sum y F, least squares
+        _share_friction(legs, total_f, curvature, target, f)
+    _lateral_least_squares(terms, j, legs, force_y, moment_z, f, fy)
+
+
+@kernel
+def _least_norm_lateral(terms, j, legs, r0, r1, r2, f, fy) -> None:
+    """Least-norm (F, F_y) of sum F = r0, sum F_y = r1, sum (x F_y - y F) = r2 (3x3 Gram matrix)."""
+    sx = 0.0
+    sy = 0.0
+    sr = 0.0
+    for leg in legs:
+        x, y = terms[leg, dyn.FOOT_X, j], terms[leg, dyn.FOOT_Y, j]
+        sx += x
+        sy += y
+        sr += x * x + y * y
+    # G = [[3, 0, -sy], [0, 3, sx], [-sy, sx, sr]], G lam = (r0, r1, r2)
+    det = 3.0 * sr - sx * sx - sy * sy
+    l2 = (3.0 * r2 + sy * r0 - sx * r1) / det if det != 0.0 else 0.0
+    l0 = (r0 + sy * l2) / 3.0
+    l1 = (r1 - sx * l2) / 3.0
+    for leg in legs:
+        x, y = terms[leg, dyn.FOOT_X, j], terms[leg, dyn.FOOT_Y, j]
+        f[leg] = l0 - y * l2
+        fy[leg] = l1 + x * l2
+
+
+@kernel
+def _share_friction(legs, total_f, curvature, target, f) -> None:
+    """Minimise sum h_l (F_l - target_l)^2 subject to sum F = total_f; feet outside
+    the criterion (h = 0) take the rest equally (least squares)."""
+    free = 0
+    assigned = 0.0
+    inverse_sum = 0.0
+    for index in range(3):
+        if curvature[index] > 0.0:
+            assigned += target[index]
+            inverse_sum += 1.0 / curvature[index]
+        else:
+            free += 1
+    for index in range(3):
+        leg = legs[index]
+        if free > 0:
+            f[leg] = target[index] if curvature[index] > 0.0 else (total_f - assigned) / free
+        else:
+            f[leg] = target[index] + (total_f - assigned) / (curvature[index] * inverse_sum)
+
+
+@kernel
+def _lateral_least_squares(terms, j, legs, force_y, moment_z, f, fy) -> None:
+    """F_y from sum F_y = -R_y and sum x F_y = -M_z + sum y F, least squares."""
     sx = 0.0
     sxx = 0.0
     moment = -moment_z
@@ -157,13 +351,14 @@ def _lateral_split(a, b, single, points, terms, j, force_x, force_y, moment_z, c
 
 
 @outlined_kernel
-def _friction_ratio_step(work: np.ndarray, support: np.ndarray, scale: float) -> float:
+def _friction_ratio_step(work: np.ndarray, support: np.ndarray, i: int, scale: float) -> float:
     """s minimising max |f_i + s null_i| / N_i over the feet whose friction is free.
 
     The maximum of a few |linear| / N_i is convex and piecewise linear in s: its
     minimum lies where one term vanishes or two meet, so checking those
     candidates is exact.  A free foot without load (N_i ~ 0, at a transition)
-    can carry no friction: then s makes its friction zero.  work rows as in _resolve_point.
+    can carry no friction: then s makes its friction zero.  ``work`` rows as in ``_resolve_point``;
+    ``support[:, i]`` the support flags.
     """
     null, f, normal = work[0], work[1], work[2]
     largest = 0.0
@@ -172,15 +367,15 @@ def _friction_ratio_step(work: np.ndarray, support: np.ndarray, scale: float) ->
     if largest == 0.0:
         return 0.0
     for leg in range(4):
-        if support[leg] and abs(null[leg]) > 1e-9 * largest and normal[leg] <= 1e-9 * scale:
+        if support[leg, i] and abs(null[leg]) > 1e-9 * largest and normal[leg] <= 1e-9 * scale:
             return -f[leg] / null[leg]
     best_step = 0.0
     best_value = np.inf
     for first in range(4):
-        if not (support[first] and abs(null[first]) > 1e-9 * largest):
+        if not (support[first, i] and abs(null[first]) > 1e-9 * largest):
             continue
         for second in range(first, 4):
-            if not (support[second] and abs(null[second]) > 1e-9 * largest):
+            if not (support[second, i] and abs(null[second]) > 1e-9 * largest):
                 continue
             for sign in (1.0, -1.0):
                 if first == second:
@@ -195,7 +390,7 @@ def _friction_ratio_step(work: np.ndarray, support: np.ndarray, scale: float) ->
                     candidate = (sign * f[second] / normal[second] - f[first] / normal[first]) / slope
                 value = 0.0
                 for leg in range(4):
-                    if support[leg] and abs(null[leg]) > 1e-9 * largest:
+                    if support[leg, i] and abs(null[leg]) > 1e-9 * largest:
                         value = max(value, abs(f[leg] + candidate * null[leg]) / normal[leg])
                 if value < best_value:
                     best_value = value
@@ -203,168 +398,14 @@ def _friction_ratio_step(work: np.ndarray, support: np.ndarray, scale: float) ->
     return best_step
 
 
-# Time points per block: the leg kernels run vectorized over a block.
-BLOCK = 128
-
-
 @kernel
-def _resolve_point(
-    j: int,
-    i: int,
-    phase: int,
-    points: np.ndarray,
-    terms: np.ndarray,
-    leg_geometry: np.ndarray,
-    body_mass: float,
-    g: float,
-    a_C: float,
-    criterion: int,
-    tangential_stiffness: float,
-    total_mass: float,
-    lateral: bool,
-    support: np.ndarray,
-    normal: np.ndarray,
-    friction: np.ndarray,
-    friction_y: np.ndarray,
-    thrust_x: np.ndarray,
-    thrust_z: np.ndarray,
-    margin: np.ndarray,
-    mu: np.ndarray,
-    min_normal: np.ndarray,
-    checksum: np.ndarray,
-    work: np.ndarray,
-) -> int:
-    """Forces at point j of the block (time index i); returns the status code.
-
-    points: slider states (4, 6, BLOCK); terms: leg_dynamics outputs (4, N_OUTPUTS, BLOCK).
-    """
-    status = OK
-    weight_scale = total_mass * g
-    for leg in range(4):
-        c = leg_geometry[leg]
-        rho_squared = (points[leg, 0, j] - c[0]) ** 2 + (c[2] - c[1]) ** 2
-        if rho_squared + (points[leg, 3, j] - c[3]) ** 2 >= 4.0 * c[4] * c[4]:
-            status = UNREACHABLE
-        elif rho_squared == 0.0:
-            status = NO_LEG_PLANE
-
-    # Resultants of body and legs (inertia plus gravity) and their moments about C.
-    force_x = -body_mass * a_C
-    force_y = 0.0
-    force_z = -body_mass * g
-    moment_x = 0.0
-    moment_y = 0.0
-    moment_z = 0.0
-    for leg in range(4):
-        force_x += terms[leg, dyn.FORCE_X, j]
-        force_y += terms[leg, dyn.FORCE_Y, j]
-        force_z += terms[leg, dyn.FORCE_Z, j]
-        moment_x += terms[leg, dyn.MOMENT_X, j]
-        moment_y += terms[leg, dyn.MOMENT_Y, j]
-        moment_z += terms[leg, dyn.MOMENT_Z, j]
-
-    # Support legs: the double-support pair a, b and the single leg on the other side.
-    a = DOUBLE_SUPPORT_FIRST[phase]
-    b = a + 2
-    single = 1 - a if support[1 - a, i] else 3 - a
+def _stability_margin(terms: np.ndarray, j: int, legs: tuple, total_mass: float) -> float:
+    """Signed distance of the robot's centre of mass (ground projection) to the nearest
+    edge of the support triangle; > 0 inside."""
+    a, b, single = legs
     xa, ya = terms[a, dyn.FOOT_X, j], terms[a, dyn.FOOT_Y, j]
     xb, yb = terms[b, dyn.FOOT_X, j], terms[b, dyn.FOOT_Y, j]
     xc, yc = terms[single, dyn.FOOT_X, j], terms[single, dyn.FOOT_Y, j]
-    # All support feet stand on the ground plane, so sum z F = z_ground sum F and the
-    # normal forces decouple from the friction:
-    #   sum N = -R_z,  sum y N = -M_x,  sum x N = M_y - z_ground R_x.
-    z_ground = (terms[a, dyn.FOOT_Z, j] + terms[b, dyn.FOOT_Z, j] + terms[single, dyn.FOOT_Z, j]) / 3.0
-    total_n = -force_z
-    # With lateral friction sum F_y = -R_y enters sum M_x through z F_y.
-    moment_n_y = -moment_x - z_ground * force_y if lateral else -moment_x
-    moment_n_x = moment_y - z_ground * force_x
-    # Cramer's rule on [[1, 1, 1], [ya, yb, yc], [xa, xb, xc]].
-    det = (yb - ya) * (xc - xa) - (yc - ya) * (xb - xa)
-    span = max(abs(xa - xc), abs(xb - xc), abs(ya - yc), abs(yb - yc))
-    if not abs(det) > 1e-9 * span * span:
-        if status == OK:
-            status = DEGENERATE_SUPPORT
-        det = 1.0
-    n_a = (total_n * (yb * xc - yc * xb) - moment_n_y * (xc - xb) + moment_n_x * (yc - yb)) / det
-    n_b = (total_n * (yc * xa - ya * xc) - moment_n_y * (xa - xc) + moment_n_x * (ya - yc)) / det
-    n_c = total_n - n_a - n_b
-
-    # Friction: sum F = -R_x and sum y F = M_z leave one free direction
-    # (yb - yc, yc - ya, ya - yb); start from the least-norm solution.
-    total_f = -force_x
-    moment_f = moment_z
-    sum_y = ya + yb + yc
-    sum_yy = ya * ya + yb * yb + yc * yc
-    gram = 3.0 * sum_yy - sum_y * sum_y
-    if not gram > 0.0:
-        gram = 1.0
-    lam0 = (sum_yy * total_f - sum_y * moment_f) / gram
-    lam1 = (3.0 * moment_f - sum_y * total_f) / gram
-    f_a = lam0 + lam1 * ya
-    f_b = lam0 + lam1 * yb
-    f_c = lam0 + lam1 * yc
-    null_a = yb - yc
-    null_b = yc - ya
-    null_c = ya - yb
-
-    # Fix the free direction s: F = f + s * null.
-    # work rows: 0 null direction, 1 friction, 2 normal force, 3 lateral friction (per leg)
-    for row in range(4):
-        for leg in range(4):
-            work[row, leg] = 0.0
-    work[0, a], work[0, b], work[0, single] = null_a, null_b, null_c
-    work[1, a], work[1, b], work[1, single] = f_a, f_b, f_c
-    work[2, a], work[2, b], work[2, single] = n_a, n_b, n_c
-    if lateral:
-        _lateral_split(a, b, single, points, terms, j, force_x, force_y, moment_z, criterion, weight_scale, work)
-        step = 0.0
-    elif criterion == FRICTION_RATIO:
-        step = _friction_ratio_step(work, support[:, i], weight_scale)
-    else:
-        # At rest the slider rates vanish together: the power criteria then weigh the
-        # thrusts equally, their limit as the speeds go to zero.
-        rates_squared = points[a, 1, j] ** 2 + points[b, 1, j] ** 2
-        if criterion == ALL_MOTOR_POWER:
-            for leg in range(4):
-                rates_squared += points[leg, 1, j] ** 2 + points[leg, 4, j] ** 2
-        rest = rates_squared <= 1e-24
-        numerator = 0.0
-        denominator = 0.0
-        for leg in range(4):
-            # F_D = alpha_d + s beta_d and F_A = alpha_a + s beta_a (Jourdain, eq 27)
-            f_value, null_value, n_value = work[1, leg], work[0, leg], work[2, leg]
-            alpha_d = (
-                -terms[leg, dyn.Q_X, j]
-                - terms[leg, dyn.FOOT_VX_PER_XD, j] * f_value
-                - terms[leg, dyn.FOOT_VZ_PER_XD, j] * n_value
-            )
-            beta_d = -terms[leg, dyn.FOOT_VX_PER_XD, j] * null_value
-            alpha_a = (
-                -terms[leg, dyn.Q_Z, j]
-                - terms[leg, dyn.FOOT_VX_PER_ZD, j] * f_value
-                - terms[leg, dyn.FOOT_VZ_PER_ZD, j] * n_value
-            )
-            beta_a = -terms[leg, dyn.FOOT_VX_PER_ZD, j] * null_value
-            w_d = 1.0 if rest else points[leg, 1, j] ** 2
-            w_a = 1.0 if rest else points[leg, 4, j] ** 2
-            if criterion == MOTOR_POWER:
-                if leg == a or leg == b:
-                    numerator += w_d * alpha_d * beta_d
-                    denominator += w_d * beta_d * beta_d
-            elif criterion == ALL_MOTOR_POWER:
-                numerator += w_d * alpha_d * beta_d + w_a * alpha_a * beta_a
-                denominator += w_d * beta_d * beta_d + w_a * beta_a * beta_a
-            elif criterion == ACTUATOR_FORCE:
-                numerator += alpha_d * beta_d + alpha_a * beta_a
-                denominator += beta_d * beta_d + beta_a * beta_a
-            else:  # FOOT_FORCE: w_N N^2 + w_T F^2 with N fixed
-                numerator += tangential_stiffness * f_value * null_value
-                denominator += tangential_stiffness * null_value * null_value
-        # Should a criterion leave s free, keep the least-norm friction (s = 0).
-        step = -numerator / denominator if denominator > 1e-30 * (1.0 + abs(numerator)) else 0.0
-
-    # Stability margin: signed distance of the robot's centre of mass (ground
-    # projection) to the nearest edge of the support triangle; > 0 inside.
     centre_x = 0.0
     centre_y = 0.0
     for leg in range(4):
@@ -372,191 +413,134 @@ def _resolve_point(
         centre_y += terms[leg, dyn.MASS_MOMENT_Y, j]
     centre_x /= total_mass
     centre_y /= total_mass
-    margin[i] = min(
+    return min(
         _edge_distance(xa, ya, xb, yb, xc, yc, centre_x, centre_y),
         _edge_distance(xb, yb, xc, yc, xa, ya, centre_x, centre_y),
         _edge_distance(xc, yc, xa, ya, xb, yb, centre_x, centre_y),
     )
 
-    smallest_normal = np.inf
-    # The sum of every output: NaN or infinite exactly when one of them is.  Tested
-    # outside the kernels, where no fastmath flag can fold the test away.
-    total = margin[i]
-    for leg in range(4):
-        n_value = work[2, leg]
-        f_value = work[1, leg] + step * work[0, leg]
-        fy_value = work[3, leg]
-        per_xd_f, per_xd_n = terms[leg, dyn.FOOT_VX_PER_XD, j], terms[leg, dyn.FOOT_VZ_PER_XD, j]
-        per_zd_f, per_zd_n = terms[leg, dyn.FOOT_VX_PER_ZD, j], terms[leg, dyn.FOOT_VZ_PER_ZD, j]
-        t_x = (
-            -terms[leg, dyn.Q_X, j]
-            - f_value * per_xd_f
-            - fy_value * terms[leg, dyn.FOOT_VY_PER_XD, j]
-            - n_value * per_xd_n
-        )
-        t_z = (
-            -terms[leg, dyn.Q_Z, j]
-            - f_value * per_zd_f
-            - fy_value * terms[leg, dyn.FOOT_VY_PER_ZD, j]
-            - n_value * per_zd_n
-        )
-        normal[leg, i] = n_value
-        friction[leg, i] = f_value
-        friction_y[leg, i] = fy_value
-        # the friction coefficient the foot needs; NaN for a swing foot
-        tangential = math.sqrt(f_value * f_value + fy_value * fy_value)
-        if not support[leg, i]:
-            mu[leg, i] = np.nan
-        elif n_value <= 1e-9 * weight_scale:
-            mu[leg, i] = 0.0 if tangential <= 1e-9 * weight_scale else np.inf
-        else:
-            mu[leg, i] = tangential / n_value
-        if support[leg, i]:
-            smallest_normal = min(smallest_normal, n_value)
-        thrust_x[leg, i] = t_x
-        thrust_z[leg, i] = t_z
-        total += n_value + f_value + fy_value + t_x + t_z
-    min_normal[i] = smallest_normal
-    checksum[i] = total + smallest_normal
-    return status
 
-
-@outlined_kernel
-def phase_grid(t: np.ndarray, laws: tuple, phase: np.ndarray, since: np.ndarray) -> None:
-    """Global phase index and time since the phase started, for every time point (a few ns each)."""
-    for i in range(t.shape[0]):
-        phase[i], since[i] = phase_of(t[i], laws)
+# Rows of the per-point result array ``point`` (a column per leg).
+P_NORMAL, P_FRICTION, P_LATERAL, P_THRUST_X, P_THRUST_Z, P_MU = range(6)
 
 
 @kernel
-def _resolve_range(
-    start: int,
-    stop: int,
-    phase: np.ndarray,
-    since: np.ndarray,
-    laws: tuple,
-    leg_geometry: np.ndarray,
-    leg_weights: np.ndarray,
-    body_mass: float,
-    g: float,
-    a_C: float,
-    criterion: int,
-    tangential_stiffness: float,
-    total_mass: float,
-    lateral: bool,
-    normal: np.ndarray,
-    friction: np.ndarray,
-    friction_y: np.ndarray,
-    thrust_x: np.ndarray,
-    thrust_z: np.ndarray,
-    margin: np.ndarray,
-    mu: np.ndarray,
-    min_normal: np.ndarray,
-    checksum: np.ndarray,
-    support: np.ndarray,
-    status: np.ndarray,
-) -> None:
+def _point_outputs(terms, j: int, step: float, scale: float, support, i: int, work, point) -> tuple:
+    """Forces of the four legs into ``point`` from the work rows and the step s;
+    returns (smallest support normal force, sum of the per-leg outputs)."""
+    smallest_normal = np.inf
+    total = 0.0
+    for leg in range(4):
+        n_value = work[NORMAL, leg]
+        f_value = work[FRICTION, leg] + step * work[NULL, leg]
+        fy_value = work[LATERAL, leg]
+        thrust_x, thrust_z = jourdain_thrusts(terms, leg, j, f_value, fy_value, n_value)
+        point[P_NORMAL, leg] = n_value
+        point[P_FRICTION, leg] = f_value
+        point[P_LATERAL, leg] = fy_value
+        point[P_THRUST_X, leg] = thrust_x
+        point[P_THRUST_Z, leg] = thrust_z
+        # the friction coefficient the foot needs; NaN for a swing foot
+        tangential = math.sqrt(f_value * f_value + fy_value * fy_value)
+        if not support[leg, i]:
+            point[P_MU, leg] = np.nan
+        elif n_value <= 1e-9 * scale:
+            point[P_MU, leg] = 0.0 if tangential <= 1e-9 * scale else np.inf
+        else:
+            point[P_MU, leg] = tangential / n_value
+        if support[leg, i]:
+            smallest_normal = min(smallest_normal, n_value)
+        total += n_value + f_value + fy_value + thrust_x + thrust_z
+    return smallest_normal, total
+
+
+@kernel
+def _resolve_point(j, i, phase, points, terms, support, robot: LegTerms, split: Split, work, point) -> tuple:
+    """Forces at point j of the block (time index i) into ``point``;
+    returns (status, stability margin, smallest normal force, checksum).
+
+    points: slider states (4, 6, BLOCK); terms: leg_dynamics outputs (4, N_OUTPUTS, BLOCK).
+    Per-point helpers take plain arrays: writing through arrays held in a tuple
+    argument is slow in numba.
+    """
+    status = OK
+    for leg in range(4):
+        leg_status = reach_status(points[leg, X, j], points[leg, Z, j], robot.geometry, leg)
+        if status == OK:
+            status = leg_status
+    resultants = _resultants(terms, j, robot)
+    # Support legs: the double-support pair a, b and the single leg on the other side.
+    a = DOUBLE_SUPPORT_FIRST[phase]
+    b = a + 2
+    single = 1 - a if support[1 - a, i] else 3 - a
+    legs = (a, b, single)
+    n_a, n_b, n_c, collinear = _normal_forces(terms, j, legs, resultants, split.lateral)
+    if collinear and status == OK:
+        status = DEGENERATE_SUPPORT
+    # work rows: NULL direction, FRICTION, NORMAL force, LATERAL friction (a column per leg)
+    for row in range(4):
+        for leg in range(4):
+            work[row, leg] = 0.0
+    work[NORMAL, a], work[NORMAL, b], work[NORMAL, single] = n_a, n_b, n_c
+    # Friction: sum F = -R_x and sum y F = M_z leave one free direction; F = f + s null.
+    _least_norm_friction(terms, j, legs, -resultants[0], resultants[5], work)
+    scale = robot.total_mass * robot.g
+    if split.lateral:
+        _lateral_split(points, terms, j, legs, resultants, split, scale, work)
+        step = 0.0
+    elif split.criterion == FRICTION_RATIO:
+        step = _friction_ratio_step(work, support, i, scale)
+    else:
+        step = _criterion_step(points, terms, j, a, b, split, work)
+    margin = _stability_margin(terms, j, legs, robot.total_mass)
+    smallest_normal, total = _point_outputs(terms, j, step, scale, support, i, work, point)
+    # The sum of every output: NaN or infinite exactly when one of them is.  Tested
+    # outside the kernels, where no fastmath flag can fold the test away.
+    return status, margin, smallest_normal, total + margin + smallest_normal
+
+
+# Outlined, not inlined: inside a parallel region numba loses the writes made through
+# arrays held in a tuple (the Forces bundle) by inlined code; a call keeps them.
+@outlined_kernel
+def _resolve_range(start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, out: Forces) -> None:
     """Points start..stop-1 in blocks of BLOCK: slider states, then the four leg
     kernels vectorized over the block, then the per-point force solution."""
-    points = np.empty((4, 6, BLOCK))
+    points = np.empty((4, len(dyn.STATE), BLOCK))
     terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
     work = np.empty((6, 4))
+    point = np.empty((6, 4))
+    support = out.support
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
         for j in range(BLOCK):
             i = block_start + min(j, size - 1)  # pad the last block with its last point
             for leg in range(4):
-                support[leg, i] = slider_state(leg, phase[i], since[i], laws, points[leg, :, j])
+                support[leg, i] = store_state(slider_state(leg, phase[i], since[i], laws), points, leg, j)
         for leg in range(4):
-            c = leg_geometry[leg]
-            dyn.leg_dynamics_block(points[leg], c[0], c[1], c[2], c[3], c[4], leg_weights[leg], terms[leg])
+            dyn.leg_dynamics_block(points[leg], robot.geometry[leg], robot.weights[leg], terms[leg])
         for j in range(size):
             i = block_start + j
-            status[i] = _resolve_point(
-                j,
-                i,
-                phase[i] % 4,
-                points,
-                terms,
-                leg_geometry,
-                body_mass,
-                g,
-                a_C,
-                criterion,
-                tangential_stiffness,
-                total_mass,
-                lateral,
-                support,
-                normal,
-                friction,
-                friction_y,
-                thrust_x,
-                thrust_z,
-                margin,
-                mu,
-                min_normal,
-                checksum,
-                work,
+            status, margin, smallest_normal, checksum = _resolve_point(
+                j, i, phase[i] % 4, points, terms, support, robot, split, work, point
             )
+            out.status[i] = status
+            out.margin[i] = margin
+            out.min_normal[i] = smallest_normal
+            out.checksum[i] = checksum
+            for leg in range(4):
+                out.normal[leg, i] = point[P_NORMAL, leg]
+                out.friction[leg, i] = point[P_FRICTION, leg]
+                out.friction_y[leg, i] = point[P_LATERAL, leg]
+                out.thrust_x[leg, i] = point[P_THRUST_X, leg]
+                out.thrust_z[leg, i] = point[P_THRUST_Z, leg]
+                out.mu[leg, i] = point[P_MU, leg]
 
 
 @parallel_kernel
-def resolve_grid(
-    phase: np.ndarray,
-    since: np.ndarray,
-    laws: tuple,
-    leg_geometry: np.ndarray,
-    leg_weights: np.ndarray,
-    body_mass: float,
-    g: float,
-    a_C: float,
-    criterion: int,
-    tangential_stiffness: float,
-    total_mass: float,
-    lateral: bool,
-    normal: np.ndarray,
-    friction: np.ndarray,
-    friction_y: np.ndarray,
-    thrust_x: np.ndarray,
-    thrust_z: np.ndarray,
-    margin: np.ndarray,
-    mu: np.ndarray,
-    min_normal: np.ndarray,
-    checksum: np.ndarray,
-    support: np.ndarray,
-    status: np.ndarray,
-    chunks: int,
-) -> None:
-    """Solve every point, given as (phase index, time since the phase started);
-    outputs are (4, n) arrays, a row per leg.  ``chunks`` contiguous pieces run
-    in parallel."""
+def resolve_grid(phase, since, laws: SliderLaws, robot: LegTerms, split: Split, out: Forces, chunks: int) -> None:
+    """Solve every point, given as (phase index, time since the phase started), into
+    ``out``; ``chunks`` contiguous pieces run in parallel."""
     n = phase.shape[0]
     chunks = max(1, min(n, chunks))
     for chunk in numba.prange(chunks):
-        _resolve_range(
-            chunk * n // chunks,
-            (chunk + 1) * n // chunks,
-            phase,
-            since,
-            laws,
-            leg_geometry,
-            leg_weights,
-            body_mass,
-            g,
-            a_C,
-            criterion,
-            tangential_stiffness,
-            total_mass,
-            lateral,
-            normal,
-            friction,
-            friction_y,
-            thrust_x,
-            thrust_z,
-            margin,
-            mu,
-            min_normal,
-            checksum,
-            support,
-            status,
-        )
+        _resolve_range(chunk * n // chunks, (chunk + 1) * n // chunks, phase, since, laws, robot, split, out)

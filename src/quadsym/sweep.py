@@ -10,10 +10,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .api import check_robot_and_gait, leg_geometry, leg_weights, quiet_numpy, raise_on_status, resolve, solver_options
+from .engine import DEFAULT_SPLIT, check_robot_and_gait, quiet_numpy, raise_on_status, resolve, solver_options
 from .gait import Gait, schedule
 from .inputs import flag, real, short
 from .limit import limit_speed
+from .quantities import SWEEP_SCALARS
 from .robot import PER_LEG_FIELDS, Robot
 from .swing import swing_z_label
 from .validation import check_reachable
@@ -22,17 +23,7 @@ ROBOT_FIELDS = tuple(f.name for f in dataclasses.fields(Robot) if f.name not in 
 # Gait fields a sweep can grid over; the swing laws by name (categorical axes).
 LAW_FIELDS = ("swing_x", "swing_z")
 GAIT_FIELDS = ("v", "clearance", *LAW_FIELDS)
-SCALARS = (
-    "v_max",
-    "limit_leg",
-    "limit_t",
-    "peak_F_D",
-    "peak_F_A",
-    "peak_friction_ratio",
-    "friction_ratio_unbounded",
-    "min_N",
-    "min_stability_margin",
-)
+SCALARS = tuple(q.name for q in SWEEP_SCALARS)
 MAX_CASES = 10_000_000
 # Sample points per phase for the scalars at the gait's speed (plus both exact ends).
 POINTS_PER_PHASE = 250
@@ -186,7 +177,7 @@ def sweep(
     """
     check_robot_and_gait(robot, gait)
     progress = flag("progress", progress)
-    tangential, lateral = solver_options(criterion, stiffness, lateral)
+    split = solver_options(criterion, stiffness, lateral)
     if not isinstance(grid, Mapping):
         raise ValueError(f"the sweep grid must be a mapping of field names to values, got {short(grid)}")
     if not grid:
@@ -214,15 +205,8 @@ def sweep(
             case_gait = dataclasses.replace(gait, **{k: v for k, v in values.items() if k in GAIT_FIELDS})
             key = (case_robot, case_gait.clearance, case_gait.swing_z, case_gait.swing_x)
             if key not in limits:
-                limits[key] = limit_speed(case_robot, case_gait, lateral=lateral)
-            scalars = case_scalars(
-                case_robot,
-                case_gait,
-                checked=True,
-                criterion=criterion,
-                tangential_stiffness=tangential,
-                lateral=lateral,
-            )
+                limits[key] = limit_speed(case_robot, case_gait, lateral=split.lateral)
+            scalars = case_scalars(case_robot, case_gait, checked=True, split=split)
         except ValueError as exc:
             error[index] = str(exc)
         else:
@@ -241,13 +225,7 @@ def sweep(
 
 
 def case_scalars(
-    robot: Robot,
-    gait: Gait,
-    points_per_phase: int = POINTS_PER_PHASE,
-    checked: bool = False,
-    criterion: str = "motor-power",
-    tangential_stiffness: float = 1.0,
-    lateral: bool = False,
+    robot: Robot, gait: Gait, points_per_phase: int = POINTS_PER_PHASE, checked: bool = False, split=DEFAULT_SPLIT
 ) -> dict:
     """Peak thrusts, smallest normal force and friction ratio over one period at gait.v.
 
@@ -261,39 +239,23 @@ def case_scalars(
     within = np.concatenate([[0.0], (np.arange(points_per_phase) + 0.5) / points_per_phase, [1.0]])
     phase = np.repeat(np.arange(4, dtype=np.int8), within.size)
     since = np.tile(within, 4) * plan.T
-    margin, min_normal = np.empty(phase.size), np.empty(phase.size)
-    friction_y, mu = np.empty((4, phase.size)), np.empty((4, phase.size))
-    (normal, friction, thrust_x, thrust_z), support, status = resolve(
-        robot,
-        plan,
-        phase,
-        since,
-        leg_geometry(robot),
-        leg_weights(robot),
-        criterion,
-        tangential_stiffness,
-        margin,
-        lateral,
-        friction_y,
-        mu,
-        min_normal,
-    )
-    if np.any(status):
-        raise_on_status(status, phase * plan.T + since, support, robot, plan, gait)
+    forces = resolve(robot, plan, phase, since, split)
+    raise_on_status(forces, phase * plan.T + since, robot, plan, gait)
+    support, mu = forces.support, forces.mu
     weight = robot.total_mass * robot.g
-    loaded = support & (normal > 1e-9 * weight)
-    friction = np.hypot(friction, friction_y)  # the tangential force
+    loaded = support & (forces.normal > 1e-9 * weight)
+    friction = np.hypot(forces.friction, forces.friction_y)  # the tangential force
     ends = np.zeros_like(support)
     ends[:, :: within.size] = True
     ends[:, within.size - 1 :: within.size] = True
     unloaded_with_friction = support & ends & ~loaded & (np.abs(friction) > 1e-6 * weight)
     return {
-        "peak_F_D": float(np.max(np.abs(thrust_x))),
-        "peak_F_A": float(np.max(thrust_z)),
-        "min_N": float(np.min(min_normal)),
+        "peak_F_D": float(np.max(np.abs(forces.thrust_x))),
+        "peak_F_A": float(np.max(forces.thrust_z)),
+        "min_N": float(np.min(forces.min_normal)),
         "peak_friction_ratio": float(np.max(mu[loaded], initial=0.0)),
         "friction_ratio_unbounded": bool(np.any(unloaded_with_friction)),
-        "min_stability_margin": float(np.min(margin)),
+        "min_stability_margin": float(np.min(forces.margin)),
     }
 
 

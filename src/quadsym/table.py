@@ -6,14 +6,10 @@ import numpy as np
 
 from .api import Result, solve
 from .gait import Gait
+from .quantities import FORCES, with_unit
 from .robot import LEGS, Robot
 
-QUANTITIES = {
-    "N": "normal force N [N]",
-    "F": "friction F [N]",
-    "F_D": "horizontal thrust F_D [N]",
-    "F_A": "vertical thrust F_A [N]",
-}
+QUANTITIES = {q.name: with_unit(q) for q in FORCES}
 
 
 def format_table(result: Result, quantities=("N", "F", "F_D", "F_A")) -> str:

@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._jit import outlined_kernel
-from .gait import Schedule, slider_state
+from quadsym.generated import leg_dynamics as dyn
+
+from ._jit import kernel, outlined_kernel
+from .gait import Schedule, phase_of, slider_state
 from .inputs import short
-from .kinematics import slider_states, slider_states_at
+from .kinematics import slider_states_at
+from .legs import leg_geometry
 from .robot import LEGS, Robot
 
 # Samples per phase used to check the whole gait, in addition to the user's grid.
@@ -56,12 +59,53 @@ def check_time_range(times: np.ndarray, plan: Schedule) -> None:
         )
 
 
+# Why a leg cannot take its slider positions (status codes shared with the solver).
+REACHABLE = 0
+UNREACHABLE = 3  # |AD| >= 2 L1
+NO_LEG_PLANE = 4  # rho = 0: phi undefined
+
+
+@kernel
+def reach_status(x_D: float, z_A: float, geometry: np.ndarray, leg: int) -> int:
+    """REACHABLE, or why leg ``leg`` cannot take slider positions x_D, z_A (geometry
+    in the layout leg_dynamics.GEOMETRY): the one home of the reachability test."""
+    rho_squared = (x_D - geometry[leg, dyn.GEOMETRY_X_A]) ** 2 + (
+        geometry[leg, dyn.GEOMETRY_Y_D] - geometry[leg, dyn.GEOMETRY_Y_A]
+    ) ** 2
+    if rho_squared + (z_A - geometry[leg, dyn.GEOMETRY_Z_D]) ** 2 >= 4.0 * geometry[leg, dyn.GEOMETRY_L1] ** 2:
+        return UNREACHABLE
+    if rho_squared == 0.0:
+        return NO_LEG_PLANE
+    return REACHABLE
+
+
+@outlined_kernel
+def _first_unreachable(k, since, laws, geometry) -> tuple:
+    """(point, leg, status) of the first point where a leg cannot take its slider
+    positions, or (-1, -1, REACHABLE).  A leg with y_D = y_A must also keep
+    x_D - x_A of one sign over the points: rho passes zero between them otherwise."""
+    for leg in range(4):
+        lowest = np.inf
+        highest = -np.inf
+        for i in range(k.shape[0]):
+            _, x_D, _, _, z_A, _, _ = slider_state(leg, k[i], since[i], laws)
+            status = reach_status(x_D, z_A, geometry, leg)
+            if status != REACHABLE:
+                return i, leg, status
+            dx = x_D - geometry[leg, dyn.GEOMETRY_X_A]
+            lowest = min(lowest, dx)
+            highest = max(highest, dx)
+        if geometry[leg, dyn.GEOMETRY_Y_D] == geometry[leg, dyn.GEOMETRY_Y_A] and lowest < 0.0 < highest:
+            return -1, leg, NO_LEG_PLANE
+    return -1, -1, REACHABLE
+
+
 def check_reachable(robot: Robot, plan: Schedule, times: np.ndarray | None = None) -> None:
     """Raise if a leg cannot reach its slider positions anywhere in the gait.
 
-    Checks a dense sampling of one period (every phase, both ends included),
-    or only ``times`` when given: |AD| must stay below 2 L1 and rho above
-    zero.  The solver repeats the test exactly at every requested time.
+    Checks a dense sampling of every tabulated phase (both ends included), or
+    only ``times`` when given: |AD| must stay below 2 L1 and rho above zero.
+    The solver repeats the test exactly at every requested time.
     """
     if times is None:
         phases = plan.phase_T.size
@@ -69,60 +113,35 @@ def check_reachable(robot: Robot, plan: Schedule, times: np.ndarray | None = Non
         fraction = np.linspace(0.0, 1.0, per_phase + 1)
         k = np.repeat(np.arange(phases), fraction.size)
         since = np.tile(fraction, phases) * plan.phase_T[k]
-        gait_times = plan.phase_start[k] + since
-        geometry = np.array([[robot.x_A[i], robot.y_A[i], robot.y_D[i]] for i in range(4)])
-        if _sampled_within_reach(k, since, plan.laws, geometry, robot.z_D, robot.L1):
-            return  # the common case, without building the states
-        states, _ = slider_states_at(plan, k, since)
     else:
-        gait_times = np.asarray(times, dtype=np.float64)
-        states, _, _ = slider_states(plan, gait_times)
-    x_D = states[:, :, 0]
-    z_A = states[:, :, 3]
-    dx = x_D - np.array(robot.x_A)
-    dy = np.array(robot.y_D) - np.array(robot.y_A)
-    rho = np.hypot(dx, dy)
-    ad = np.hypot(rho, z_A - robot.z_D)
-    reach = 2.0 * robot.L1
-    worst = np.unravel_index(np.argmax(ad), ad.shape)
-    if ad[worst] >= reach:
-        i, leg = worst
-        raise ValueError(
-            f"unreachable geometry: leg {LEGS[leg]} needs |AD| = {ad[worst]:.4g} m at t = {gait_times[i]:.4g} s, "
-            f"but the pantograph reaches at most 2*L1 = {reach:.4g} m "
-            f"(x_D = {x_D[worst]:.4g} m, z_A = {z_A[worst]:.4g} m)"
-        )
-    tiny = 1e-9 * max(robot.L1, robot.l)
-    closest = np.unravel_index(np.argmin(rho), rho.shape)
-    crosses = (dy == 0) & (np.min(dx, axis=0) < 0) & (np.max(dx, axis=0) > 0)
-    if rho[closest] <= tiny or np.any(crosses):
-        leg = closest[1] if rho[closest] <= tiny else int(np.argmax(crosses))
+        k, since = phase_points(plan, np.asarray(times, dtype=np.float64))
+    point, leg, status = _first_unreachable(k, since, plan.laws, leg_geometry(robot))
+    if status == REACHABLE:
+        return
+    if status == NO_LEG_PLANE:
         raise ValueError(
             f"degenerate geometry: leg {LEGS[leg]} has rho = 0 (hinge D straight above or below A) "
             f"during the gait, so the leg-plane angle phi is undefined; need rho > 0"
         )
+    states, _ = slider_states_at(plan, k[point : point + 1], since[point : point + 1])
+    x_D, z_A = states[0, leg, dyn.STATE_X], states[0, leg, dyn.STATE_Z]
+    rho = np.hypot(x_D - robot.x_A[leg], robot.y_D[leg] - robot.y_A[leg])
+    raise ValueError(
+        f"unreachable geometry: leg {LEGS[leg]} needs |AD| = {np.hypot(rho, z_A - robot.z_D):.4g} m at "
+        f"t = {plan.phase_start[k[point]] + since[point]:.4g} s, but the pantograph reaches at most "
+        f"2*L1 = {2.0 * robot.L1:.4g} m (x_D = {x_D:.4g} m, z_A = {z_A:.4g} m)"
+    )
+
+
+def phase_points(plan: Schedule, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(phase index, time since the phase started) of every time [s]."""
+    phase = np.empty(times.size, dtype=np.int64)
+    since = np.empty(times.size)
+    _phase_grid(times, plan.laws, phase, since)
+    return phase, since
 
 
 @outlined_kernel
-def _sampled_within_reach(k, since, laws, geometry, z_D, L1) -> bool:
-    """True when every leg at the sample points (k, since) has rho > 0 and |AD| < 2 L1.
-
-    A leg with y_D = y_A must also keep x_D - x_A of one sign: rho passes zero otherwise.
-    """
-    state = np.empty(6)
-    reach_squared = 4.0 * L1 * L1
-    for leg in range(4):
-        dy = geometry[leg, 2] - geometry[leg, 1]
-        lowest = np.inf
-        highest = -np.inf
-        for i in range(k.shape[0]):
-            slider_state(leg, k[i], since[i], laws, state)
-            dx = state[0] - geometry[leg, 0]
-            lowest = min(lowest, dx)
-            highest = max(highest, dx)
-            rho_squared = dx * dx + dy * dy
-            if rho_squared == 0.0 or rho_squared + (state[3] - z_D) ** 2 >= reach_squared:
-                return False
-        if dy == 0.0 and lowest < 0.0 < highest:
-            return False
-    return True
+def _phase_grid(t: np.ndarray, laws, phase: np.ndarray, since: np.ndarray) -> None:
+    for i in range(t.shape[0]):
+        phase[i], since[i] = phase_of(t[i], laws)

@@ -1,0 +1,131 @@
+"""The internal layer that solve, limit_speed, sweep and the period curves share:
+robot -> kernel arguments, option checks, one call of the numba solver, and
+its status codes turned into errors.  Nothing here is user-facing API."""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import numba
+import numpy as np
+
+from . import solver
+from .gait import Gait, Schedule
+from .inputs import choice, flag, real_sequence
+from .legs import leg_geometry, leg_weights
+from .robot import LEGS, PER_LEG_FIELDS, Robot
+from .validation import NO_LEG_PLANE, UNREACHABLE, check_reachable
+
+# Small grids use fewer parallel chunks: each chunk costs a thread hand-off.
+POINTS_PER_CHUNK = 256
+
+
+def quiet_numpy(function):
+    """Run ``function`` with numpy's floating-point warnings off: non-finite
+    results are detected explicitly and raised as ValueError."""
+
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        with np.errstate(all="ignore"):
+            return function(*args, **kwargs)
+
+    return wrapper
+
+
+def leg_terms(robot: Robot, a_C: float = 0.0) -> solver.LegTerms:
+    """The robot as the numba solver takes it."""
+    return solver.LegTerms(leg_geometry(robot), leg_weights(robot, a_C), robot.m, robot.total_mass, robot.g, a_C)
+
+
+def check_robot_and_gait(robot, gait) -> None:
+    if not isinstance(robot, Robot):
+        raise ValueError(f"robot must be a quadsym.Robot, got {type(robot).__name__}")
+    if not isinstance(gait, Gait):
+        raise ValueError(f"gait must be a quadsym.Gait, got {type(gait).__name__}")
+
+
+def solver_options(criterion="motor-power", stiffness=(1.0, 1.0), lateral=False) -> solver.Split:
+    """Check the friction-split options and bundle them for the solver.
+
+    Only the ratio of the foot stiffness weights matters, the normal forces being fixed.
+    """
+    choice("criterion", criterion, tuple(solver.CRITERIA))
+    normal, tangential = real_sequence("stiffness (normal, tangential)", stiffness, 2)
+    for name, value in (("normal", normal), ("tangential", tangential)):
+        if not value > 0:
+            raise ValueError(f"stiffness {name} weight must be > 0, got {value!r}")
+    return solver.Split(solver.CRITERIA[criterion], tangential / normal, flag("lateral", lateral))
+
+
+DEFAULT_SPLIT = solver.Split(solver.MOTOR_POWER, 1.0, False)
+
+
+def resolve(robot: Robot, plan: Schedule, phase, since, split: solver.Split = DEFAULT_SPLIT) -> solver.Forces:
+    """Run the numba solver at points given as (phase index, time since phase start).
+
+    Points the solver could not resolve carry a status code (``raise_on_status``),
+    non-finite outputs included.
+    """
+    phase = np.ascontiguousarray(phase, dtype=np.int64)
+    since = np.ascontiguousarray(since, dtype=np.float64)
+    n = phase.shape[0]
+    out = solver.empty_forces(n)
+    chunks = max(1, min(8 * numba.get_num_threads(), n // POINTS_PER_CHUNK))
+    solver.resolve_grid(phase, since, plan.laws, leg_terms(robot, plan.a), split, out, chunks)
+    # Outside the kernels: their fastmath flags may fold a finiteness test away.
+    # checksum[i] sums every output at point i: finite only if each is (or, should it
+    # overflow, the outputs are out of range anyway).
+    if not np.isfinite(np.sum(out.checksum)):
+        out.status[~np.isfinite(out.checksum) & (out.status == solver.OK)] = solver.NOT_FINITE
+    return out
+
+
+# Beyond these factors from the paper's robot (or these speeds) a number is out of
+# any walking machine's range: named as the likely cause of non-finite forces.
+EXTREME_RATIO = 1e6
+EXTREME_SPEED = (1e-6, 1e3)  # [m/s]
+
+
+def likely_causes(robot: Robot, gait: Gait | None) -> list[str]:
+    """Parameters far outside the range of a walking machine, in words."""
+    paper = Robot.paper()
+    causes = []
+    for name in (f.name for f in dataclasses.fields(Robot)):
+        values, references = getattr(robot, name), getattr(paper, name)
+        pairs = zip(values, references) if name in PER_LEG_FIELDS else [(values, references)]
+        for value, reference in pairs:
+            ratio = abs(value / reference) if reference else 0.0
+            if ratio > EXTREME_RATIO or 0.0 < ratio < 1.0 / EXTREME_RATIO:
+                causes.append(f"Robot.{name} = {value:g} (the paper's robot: {reference:g})")
+                break
+    if gait is not None:
+        for name in ("v", "a"):
+            value = abs(getattr(gait, name))
+            if value > EXTREME_SPEED[1] or 0.0 < value < EXTREME_SPEED[0]:
+                causes.append(f"Gait.{name} = {getattr(gait, name):g}")
+        if gait.clearance > EXTREME_SPEED[1]:
+            causes.append(f"Gait.clearance = {gait.clearance:g} m")
+    return causes
+
+
+def cause_text(causes: list[str]) -> str:
+    return "likely cause: " + "; ".join(causes[:4]) if causes else "a parameter is out of range"
+
+
+def raise_on_status(forces: solver.Forces, times, robot, plan, gait=None) -> None:
+    """Raise ValueError for the first time point the solver could not resolve."""
+    status, support = forces.status, forces.support
+    bad = np.flatnonzero(status != solver.OK)
+    if bad.size == 0:
+        return
+    i = int(bad[0])
+    if status[i] in (UNREACHABLE, NO_LEG_PLANE):
+        check_reachable(robot, plan, times[i : i + 1])  # raises with the leg and the numbers
+    legs = ", ".join(LEGS[j] for j in range(4) if support[j, i])
+    if status[i] == solver.NOT_FINITE:
+        raise ValueError(
+            f"the forces are not finite at t = {times[i]:.6g} s (the first of {bad.size} such points): "
+            + cause_text(likely_causes(robot, gait))
+        )
+    raise ValueError(f"support feet {legs} are collinear at t = {times[i]:.6g} s: the normal forces are not determined")

@@ -1,0 +1,51 @@
+"""The output quantities: one table that the tables, figures, files and sweeps read.
+
+A force quantity names a ``Result`` field; a sweep scalar names a ``SweepResult``
+field.  Adding an output is one entry here plus the code that computes it.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+
+class Quantity(NamedTuple):
+    name: str  # the field name
+    unit: str
+    label: str  # plain text, for tables and headers
+    math: str  # matplotlib mathtext, for axes
+    description: str
+
+
+# Forces per leg (Result fields), in the order the paper's Figs 7-10 show them.
+FORCES = (
+    Quantity("N", "N", "normal force N", "$N$", "normal ground force (> 0 pushes the foot up)"),
+    Quantity("F", "N", "friction F", "$F$", "friction along x (> 0 pushes the foot forward)"),
+    Quantity("F_D", "N", "horizontal thrust F_D", "$F_D$", "motor force on the horizontal slider (> 0 forward)"),
+    Quantity("F_A", "N", "vertical thrust F_A", "$F_A$", "motor force on the vertical slider (> 0 up)"),
+)
+FORCE_NAMES = tuple(q.name for q in FORCES)
+
+# Scalars per case of a sweep (SweepResult fields).
+SWEEP_SCALARS = (
+    Quantity("v_max", "m/s", "limit speed v_max", "$v_{max}$", "exact limit speed"),
+    Quantity("limit_leg", "", "limiting leg", "", "the leg whose normal force reaches zero first"),
+    Quantity("limit_t", "s", "limiting instant", "$t$", "the instant the limit binds, at speed v_max"),
+    Quantity("peak_F_D", "N", "peak abs(F_D)", "peak $|F_D|$", "largest horizontal thrust over a period"),
+    Quantity("peak_F_A", "N", "peak F_A", "peak $F_A$", "largest vertical thrust over a period"),
+    Quantity("peak_friction_ratio", "", "peak abs(F)/N", "peak $|F|/N$", "largest friction ratio of a loaded foot"),
+    Quantity("friction_ratio_unbounded", "", "friction ratio unbounded", "", "an unloaded foot is given friction"),
+    Quantity("min_N", "N", "smallest normal force N", "min $N$", "smallest support normal force over a period"),
+    Quantity("min_stability_margin", "m", "smallest stability margin", "min margin", "smallest static margin"),
+)
+PLOTTABLE_SCALARS = {q.name: q for q in SWEEP_SCALARS if q.math}
+
+
+def with_unit(quantity: Quantity, text: str | None = None) -> str:
+    """'label [unit]' (or the given text with the unit)."""
+    text = quantity.label if text is None else text
+    return f"{text} [{quantity.unit}]" if quantity.unit else text
+
+
+def by_name(table, name: str) -> Quantity:
+    return next(q for q in table if q.name == name)
