@@ -72,7 +72,10 @@ def resolve(robot: Robot, plan: Schedule, phase, since, split: solver.Split = DE
     n = phase.shape[0]
     out = solver.empty_forces(n)
     chunks = max(1, min(8 * numba.get_num_threads(), n // POINTS_PER_CHUNK))
-    solver.resolve_grid(phase, since, plan.laws, leg_terms(robot, plan.a), split, out, chunks)
+    terms = leg_terms(robot, plan.a)
+    solver.resolve_grid(
+        phase, since, plan.laws, terms, split, out.per_leg, out.per_point, out.support, out.status, chunks
+    )
     # Outside the kernels: their fastmath flags may fold a finiteness test away.
     # checksum[i] sums every output at point i: finite only if each is (or, should it
     # overflow, the outputs are out of range anyway).

@@ -305,17 +305,4 @@ def slider_state(leg: int, k: int, since: float, laws: SliderLaws) -> tuple:
     return False, x, rate, acceleration, z, -depth * height_rate / T, -depth * height_acceleration / (T * T)
 
 
-@kernel
-def store_state(state: tuple, out: np.ndarray, leg: int, j: int) -> bool:
-    """Write a slider_state into out[leg, :, j] (rows in the layout leg_dynamics.STATE); return its support flag."""
-    supports, x, xd, xdd, z, zd, zdd = state
-    out[leg, dyn.STATE_X, j] = x
-    out[leg, dyn.STATE_XD, j] = xd
-    out[leg, dyn.STATE_XDD, j] = xdd
-    out[leg, dyn.STATE_Z, j] = z
-    out[leg, dyn.STATE_ZD, j] = zd
-    out[leg, dyn.STATE_ZDD, j] = zdd
-    return supports
-
-
 __all__ = ["Gait", "Schedule", "SliderLaws", "schedule", "SWING_X_LAWS", "SWING_Z_LAWS"]

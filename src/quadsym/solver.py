@@ -25,7 +25,7 @@ import numpy as np
 from quadsym.generated import leg_dynamics as dyn
 
 from ._jit import kernel, outlined_kernel, parallel_kernel
-from .gait import DOUBLE_SUPPORT_FIRST, SliderLaws, slider_state, store_state
+from .gait import DOUBLE_SUPPORT_FIRST, SliderLaws, slider_state
 from .validation import REACHABLE, reach_status
 
 # Status codes per time point (UNREACHABLE and NO_LEG_PLANE from the reachability test).
@@ -80,8 +80,14 @@ class Split(NamedTuple):
     lateral: bool  # model F_y and sum F_y
 
 
+# Rows of the per-leg outputs (a (6, 4, n) table) and of the per-point outputs ((3, n)).
+P_NORMAL, P_FRICTION, P_LATERAL, P_THRUST_X, P_THRUST_Z, P_MU = range(6)
+P_MARGIN, P_MIN_NORMAL, P_CHECKSUM = range(3)
+
+
 class Forces(NamedTuple):
-    """Output arrays: (4, n) per leg or (n,) per point."""
+    """Output arrays: (4, n) per leg or (n,) per point.  The solver writes the two
+    tables behind them (``per_leg``, ``per_point``); the named fields are views."""
 
     normal: np.ndarray
     friction: np.ndarray
@@ -94,12 +100,16 @@ class Forces(NamedTuple):
     checksum: np.ndarray  # sum of every output at a point: non-finite exactly when one is
     support: np.ndarray  # bool
     status: np.ndarray  # int8 status code
+    per_leg: np.ndarray  # (6, 4, n), rows P_NORMAL ... P_MU
+    per_point: np.ndarray  # (3, n), rows P_MARGIN, P_MIN_NORMAL, P_CHECKSUM
 
 
 def empty_forces(n: int) -> Forces:
-    legs = [np.empty((4, n)) for _ in range(6)]
-    return Forces(*legs, np.empty(n), np.empty(n), np.empty(n), np.empty((4, n), dtype=np.bool_),
-                  np.empty(n, dtype=np.int8))  # fmt: skip
+    per_leg = np.empty((6, 4, n))
+    per_point = np.empty((3, n))
+    support = np.empty((4, n), dtype=np.bool_)
+    status = np.empty(n, dtype=np.int8)
+    return Forces(*per_leg, *per_point, support, status, per_leg, per_point)
 
 
 @kernel
@@ -420,10 +430,6 @@ def _stability_margin(terms: np.ndarray, j: int, legs: tuple, total_mass: float)
     )
 
 
-# Rows of the per-point result array ``point`` (a column per leg).
-P_NORMAL, P_FRICTION, P_LATERAL, P_THRUST_X, P_THRUST_Z, P_MU = range(6)
-
-
 @kernel
 def _point_outputs(terms, j: int, step: float, scale: float, support, i: int, work, point) -> tuple:
     """Forces of the four legs into ``point`` from the work rows and the step s;
@@ -499,48 +505,56 @@ def _resolve_point(j, i, phase, points, terms, support, robot: LegTerms, split: 
     return status, margin, smallest_normal, total + margin + smallest_normal
 
 
-# Outlined, not inlined: inside a parallel region numba loses the writes made through
-# arrays held in a tuple (the Forces bundle) by inlined code; a call keeps them.
-@outlined_kernel
-def _resolve_range(start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, out: Forces) -> None:
+@kernel
+def _resolve_range(start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point,
+                   support, status) -> None:  # fmt: skip
     """Points start..stop-1 in blocks of BLOCK: slider states, then the four leg
-    kernels vectorized over the block, then the per-point force solution."""
+    kernels vectorized over the block, then the per-point force solution.
+
+    The outputs come as plain arrays (the tables behind ``Forces``): inside a
+    parallel region numba loses writes made through arrays held in a tuple.
+    """
     points = np.empty((4, len(dyn.STATE), BLOCK))
     terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
     work = np.empty((6, 4))
     point = np.empty((6, 4))
-    support = out.support
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
         for j in range(BLOCK):
             i = block_start + min(j, size - 1)  # pad the last block with its last point
+            k, time_in_phase = phase[i], since[i]
             for leg in range(4):
-                support[leg, i] = store_state(slider_state(leg, phase[i], since[i], laws), points, leg, j)
+                supports, x, xd, xdd, z, zd, zdd = slider_state(leg, k, time_in_phase, laws)
+                support[leg, i] = supports
+                points[leg, dyn.STATE_X, j] = x
+                points[leg, dyn.STATE_XD, j] = xd
+                points[leg, dyn.STATE_XDD, j] = xdd
+                points[leg, dyn.STATE_Z, j] = z
+                points[leg, dyn.STATE_ZD, j] = zd
+                points[leg, dyn.STATE_ZDD, j] = zdd
         for leg in range(4):
             dyn.leg_dynamics_block(points[leg], robot.geometry[leg], robot.weights[leg], terms[leg])
         for j in range(size):
             i = block_start + j
-            status, margin, smallest_normal, checksum = _resolve_point(
+            status[i], margin, smallest_normal, checksum = _resolve_point(
                 j, i, phase[i] % 4, points, terms, support, robot, split, work, point
             )
-            out.status[i] = status
-            out.margin[i] = margin
-            out.min_normal[i] = smallest_normal
-            out.checksum[i] = checksum
-            for leg in range(4):
-                out.normal[leg, i] = point[P_NORMAL, leg]
-                out.friction[leg, i] = point[P_FRICTION, leg]
-                out.friction_y[leg, i] = point[P_LATERAL, leg]
-                out.thrust_x[leg, i] = point[P_THRUST_X, leg]
-                out.thrust_z[leg, i] = point[P_THRUST_Z, leg]
-                out.mu[leg, i] = point[P_MU, leg]
+            per_point[P_MARGIN, i] = margin
+            per_point[P_MIN_NORMAL, i] = smallest_normal
+            per_point[P_CHECKSUM, i] = checksum
+            for row in range(6):
+                for leg in range(4):
+                    per_leg[row, leg, i] = point[row, leg]
 
 
 @parallel_kernel
-def resolve_grid(phase, since, laws: SliderLaws, robot: LegTerms, split: Split, out: Forces, chunks: int) -> None:
+def resolve_grid(phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status,
+                 chunks: int) -> None:  # fmt: skip
     """Solve every point, given as (phase index, time since the phase started), into
-    ``out``; ``chunks`` contiguous pieces run in parallel."""
+    the output tables of a ``Forces`` (``empty_forces``); ``chunks`` contiguous pieces
+    run in parallel."""
     n = phase.shape[0]
     chunks = max(1, min(n, chunks))
     for chunk in numba.prange(chunks):
-        _resolve_range(chunk * n // chunks, (chunk + 1) * n // chunks, phase, since, laws, robot, split, out)
+        start, stop = chunk * n // chunks, (chunk + 1) * n // chunks
+        _resolve_range(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
