@@ -15,8 +15,6 @@ from typing import NamedTuple
 
 import numpy as np
 
-from quadsym.generated import leg_dynamics as dyn
-
 from ._jit import kernel
 from .inputs import choice, real
 from .robot import Robot
