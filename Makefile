@@ -35,8 +35,9 @@ test: $(STAMP) check-generated lint
 run: $(STAMP)
 	$(PY) -m quadsym.table
 
+# BASELINE=REV also times git revision REV side by side (solve and sweep ratios).
 bench: $(STAMP)
-	$(PY) bench/bench.py
+	BASELINE="$(BASELINE)" $(PY) bench/bench.py
 
 # The README's gallery: the paper's case, figures and report.
 gallery: $(STAMP)

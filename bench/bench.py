@@ -60,6 +60,54 @@ def start_up_seconds() -> tuple[float, float]:
         return runs[0], runs[1]
 
 
+# Per-point and sweep timing through the public API only, so that any revision runs it.
+REVISION_TIMING = """
+import sys, time, numba, numpy as np, quadsym
+numba.set_num_threads(1)
+robot, gait = quadsym.Robot.paper(), quadsym.Gait(swing_z="septic")
+t = np.linspace(0.0, 80.0, 1_000_000)
+quadsym.solve(robot, gait, t[:1000])
+best = min(timing(lambda: quadsym.solve(robot, gait, t)) for _ in range(3))
+grid = {"clearance": np.linspace(0.0, 0.1, 25), "h": [0.14, 0.15, 0.16, 0.17]}
+quadsym.sweep(robot, gait, {"clearance": [0.05]})
+sweep = min(timing(lambda: quadsym.sweep(robot, gait, grid)) for _ in range(2))
+print(best / t.size * 1e9, sweep / 100 * 1e3)
+"""
+TIMING_HELPER = "import time\ndef timing(f):\n    s = time.perf_counter(); f(); return time.perf_counter() - s\n"
+
+
+def against_revision(revision: str, rounds: int = 3) -> dict:
+    """Solve ns/point and sweep ms/case of this tree and of ``revision`` (git), on one
+    thread, alternating fresh processes: the ratios are side by side in one run."""
+    with tempfile.TemporaryDirectory() as scratch:
+        package = Path(scratch) / "package"
+        archive = subprocess.run(["git", "archive", revision, "src/quadsym", "generated"], cwd=ROOT, check=True,
+                                 capture_output=True).stdout  # fmt: skip
+        subprocess.run(["tar", "-x", "-C", scratch], input=archive, check=True)
+        package.mkdir()
+        (Path(scratch) / "src" / "quadsym").rename(package / "quadsym")
+        (Path(scratch) / "generated").rename(package / "quadsym" / "generated")
+        runs = {"baseline": [], "current": []}
+        for _ in range(rounds):
+            for name in runs:
+                env = dict(os.environ, NUMBA_CACHE_DIR=str(Path(scratch) / f"cache-{name}"))
+                if name == "baseline":
+                    env["PYTHONPATH"] = str(package)
+                done = subprocess.run([sys.executable, "-c", TIMING_HELPER + REVISION_TIMING], env=env, check=True,
+                                      capture_output=True, text=True, cwd=scratch)  # fmt: skip
+                runs[name].append([float(v) for v in done.stdout.split()[-2:]])
+    best = {name: np.min(np.array(values), axis=0) for name, values in runs.items()}
+    return {
+        "baseline_revision": revision,
+        "baseline_solve_ns_per_point_1_thread": float(best["baseline"][0]),
+        "current_solve_ns_per_point_1_thread": float(best["current"][0]),
+        "solve_ratio_current_over_baseline": float(best["current"][0] / best["baseline"][0]),
+        "baseline_sweep_ms_per_case": float(best["baseline"][1]),
+        "current_sweep_ms_per_case": float(best["current"][1]),
+        "sweep_ratio_current_over_baseline": float(best["current"][1] / best["baseline"][1]),
+    }
+
+
 def operations_per_leg() -> int:
     text = (ROOT / "generated" / "leg_dynamics.py").read_text()
     return int(re.search(r"Cost: (\d+) operations", text).group(1))
@@ -176,6 +224,11 @@ def main() -> None:
     results["sweep_ms_per_case"] = (time.perf_counter() - start) / swept.valid.size * 1e3
     results["sweep_cases"] = int(swept.valid.size)
 
+    baseline = os.environ.get("BASELINE", "").strip()
+    if baseline:
+        print(f"timing against revision {baseline} (alternating fresh processes) ...", flush=True)
+        results.update(against_revision(baseline))
+
     targets = {
         "derive_s": ("<=", 20.0),
         "cold_start_s": ("<=", 20.0),
@@ -191,7 +244,7 @@ def main() -> None:
             op, limit = targets[key]
             met = value <= limit if op == "<=" else value >= limit
             target = f"{op} {limit:g}  {'met' if met else 'MISSED'}"
-        shown = f"{value:12.4g}" if isinstance(value, float) else f"{value:12d}"
+        shown = f"{value:12.4g}" if isinstance(value, float) else f"{value:>12}"
         print(f"{key:36} {shown}  {target}")
     out = ROOT / "bench" / "results.json"
     out.write_text(json.dumps(results, indent=2, sort_keys=True) + "\n")

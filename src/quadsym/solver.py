@@ -431,9 +431,9 @@ def _stability_margin(terms: np.ndarray, j: int, legs: tuple, total_mass: float)
 
 
 @kernel
-def _point_outputs(terms, j: int, step: float, scale: float, support, i: int, work, point) -> tuple:
-    """Forces of the four legs into ``point`` from the work rows and the step s;
-    returns (smallest support normal force, sum of the per-leg outputs)."""
+def _point_outputs(terms, j: int, step: float, scale: float, support, i: int, work, per_leg) -> tuple:
+    """Forces of the four legs at time index i into ``per_leg`` from the work rows and
+    the step s; returns (smallest support normal force, sum of the per-leg outputs)."""
     smallest_normal = np.inf
     total = 0.0
     for leg in range(4):
@@ -441,19 +441,19 @@ def _point_outputs(terms, j: int, step: float, scale: float, support, i: int, wo
         f_value = work[FRICTION, leg] + step * work[NULL, leg]
         fy_value = work[LATERAL, leg]
         thrust_x, thrust_z = jourdain_thrusts(terms, leg, j, f_value, fy_value, n_value)
-        point[P_NORMAL, leg] = n_value
-        point[P_FRICTION, leg] = f_value
-        point[P_LATERAL, leg] = fy_value
-        point[P_THRUST_X, leg] = thrust_x
-        point[P_THRUST_Z, leg] = thrust_z
+        per_leg[P_NORMAL, leg, i] = n_value
+        per_leg[P_FRICTION, leg, i] = f_value
+        per_leg[P_LATERAL, leg, i] = fy_value
+        per_leg[P_THRUST_X, leg, i] = thrust_x
+        per_leg[P_THRUST_Z, leg, i] = thrust_z
         # the friction coefficient the foot needs; NaN for a swing foot
         tangential = math.sqrt(f_value * f_value + fy_value * fy_value)
         if not support[leg, i]:
-            point[P_MU, leg] = np.nan
+            per_leg[P_MU, leg, i] = np.nan
         elif n_value <= 1e-9 * scale:
-            point[P_MU, leg] = 0.0 if tangential <= 1e-9 * scale else np.inf
+            per_leg[P_MU, leg, i] = 0.0 if tangential <= 1e-9 * scale else np.inf
         else:
-            point[P_MU, leg] = tangential / n_value
+            per_leg[P_MU, leg, i] = tangential / n_value
         if support[leg, i]:
             smallest_normal = min(smallest_normal, n_value)
         total += n_value + f_value + fy_value + thrust_x + thrust_z
@@ -461,8 +461,8 @@ def _point_outputs(terms, j: int, step: float, scale: float, support, i: int, wo
 
 
 @kernel
-def _resolve_point(j, i, phase, points, terms, support, robot: LegTerms, split: Split, work, point) -> tuple:
-    """Forces at point j of the block (time index i) into ``point``;
+def _resolve_point(j, i, phase, points, terms, support, robot: LegTerms, split: Split, work, per_leg) -> tuple:
+    """Forces at point j of the block (time index i) into ``per_leg``;
     returns (status, stability margin, smallest normal force, checksum).
 
     points: slider states (4, 6, BLOCK); terms: leg_dynamics outputs (4, N_OUTPUTS, BLOCK).
@@ -499,7 +499,7 @@ def _resolve_point(j, i, phase, points, terms, support, robot: LegTerms, split: 
     else:
         step = _criterion_step(points, terms, j, a, b, split, work)
     margin = _stability_margin(terms, j, legs, robot.total_mass)
-    smallest_normal, total = _point_outputs(terms, j, step, scale, support, i, work, point)
+    smallest_normal, total = _point_outputs(terms, j, step, scale, support, i, work, per_leg)
     # The sum of every output: NaN or infinite exactly when one of them is.  Tested
     # outside the kernels, where no fastmath flag can fold the test away.
     return status, margin, smallest_normal, total + margin + smallest_normal
@@ -517,7 +517,6 @@ def _resolve_range(start, stop, phase, since, laws: SliderLaws, robot: LegTerms,
     points = np.empty((4, len(dyn.STATE), BLOCK))
     terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
     work = np.empty((6, 4))
-    point = np.empty((6, 4))
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
         for j in range(BLOCK):
@@ -537,14 +536,11 @@ def _resolve_range(start, stop, phase, since, laws: SliderLaws, robot: LegTerms,
         for j in range(size):
             i = block_start + j
             status[i], margin, smallest_normal, checksum = _resolve_point(
-                j, i, phase[i] % 4, points, terms, support, robot, split, work, point
+                j, i, phase[i] % 4, points, terms, support, robot, split, work, per_leg
             )
             per_point[P_MARGIN, i] = margin
             per_point[P_MIN_NORMAL, i] = smallest_normal
             per_point[P_CHECKSUM, i] = checksum
-            for row in range(6):
-                for leg in range(4):
-                    per_leg[row, leg, i] = point[row, leg]
 
 
 @parallel_kernel
