@@ -105,3 +105,30 @@ def test_wrong_argument_types(robot):
         quadsym.solve({"m": 1}, quadsym.Gait(), [0.0])
     with pytest.raises(ValueError, match="gait must be a quadsym.Gait"):
         quadsym.solve(robot, 0.12, [0.0])
+
+
+def test_result_carries_the_motion_and_the_motor_powers(robot):
+    """Slider rates against finite differences of the slider positions, powers as
+    F times rate, foot and angles against the independent geometry."""
+    from tests.reference import leg_points
+
+    gait = quadsym.Gait(swing_z="septic")
+    t = np.linspace(0.31, 7.7, 23)
+    h = 1e-3
+    res = quadsym.solve(robot, gait, t)
+    ahead, behind = quadsym.solve(robot, gait, t + h), quadsym.solve(robot, gait, t - h)
+    # x_D from the foot (x_foot = k x_D - (k - 1) x_A), independent of the rates
+    x_D = lambda r: (r.foot[0] + (robot.k - 1) * np.array(robot.x_A)[:, None]) / robot.k  # noqa: E731
+    np.testing.assert_allclose(res.xd, (x_D(ahead) - x_D(behind)) / (2 * h), atol=1e-6)
+    np.testing.assert_allclose(res.P_D, res.F_D * res.xd, rtol=1e-15)
+    np.testing.assert_allclose(res.P_A, res.F_A * res.zd, rtol=1e-15)
+    assert res.foot.shape == (3, 4, t.size) and res.phi.shape == (4, t.size)
+    for leg in range(4):
+        points = leg_points(robot, leg, x_D(res)[leg], robot.z0 + 0 * t)
+        down = res.support[leg]
+        np.testing.assert_allclose(res.foot[:, leg, down].T, points["C5"][down], atol=1e-12)
+        np.testing.assert_allclose(res.phi[leg], points["phi"], atol=1e-12)
+        np.testing.assert_allclose(res.alpha[leg, down], points["alpha"][down], atol=1e-12)
+        np.testing.assert_allclose(res.beta[leg, down], points["beta"][down], atol=1e-12)
+    # support feet do not move: their vertical slider is still
+    np.testing.assert_array_equal(res.zd[res.support], 0.0)

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
+
+from quadsym.generated.leg_dynamics import STATE_XD, STATE_ZD
 
 from .engine import check_robot_and_gait, quiet_numpy, raise_on_status, resolve, solver_options
 from .gait import Gait, period, schedule
@@ -26,6 +29,12 @@ class Result:
     stability_margin: signed distance [m] from the ground projection of the whole
     robot's centre of mass to the nearest edge of the support triangle (> 0 inside).
     min_normal: the smallest normal force among the support feet [N].
+
+    The motion, computed on first access (it costs as much as the forces):
+    xd, zd: slider rates dx_D/dt, dz_A/dt [m/s]; P_D = F_D xd, P_A = F_A zd: motor
+    powers [W] (> 0 when the motor does work); foot: foot position C5 in the body
+    frame, shape (3, 4, n) (x, y, z) [m]; phi, alpha, beta: leg-plane and bar
+    angles [rad] (docs/model.md, "Mechanism").
     """
 
     t: np.ndarray
@@ -45,6 +54,57 @@ class Result:
     mu_required: np.ndarray  # (4, n) |F|/N; NaN for swing legs (the only field that may hold NaN)
     stability_margin: np.ndarray  # (n,) [m], > 0 when the centre of mass is inside the support triangle
     min_normal: np.ndarray  # (n,) smallest normal force among the support legs [N]
+
+    @functools.cached_property
+    def _motion(self) -> dict:
+        from .kinematics import leg_kinematics_grid, slider_states
+
+        plan = schedule(self.robot, self.gait, horizon=float(self.t.max()))
+        states, _, _ = slider_states(plan, self.t)
+        motion = leg_kinematics_grid(self.robot, states)
+        motion["xd"] = np.ascontiguousarray(states[:, :, STATE_XD].T)
+        motion["zd"] = np.ascontiguousarray(states[:, :, STATE_ZD].T)
+        return motion
+
+    @property
+    def xd(self) -> np.ndarray:
+        """(4, n) rate of the horizontal slider dx_D/dt [m/s]."""
+        return self._motion["xd"]
+
+    @property
+    def zd(self) -> np.ndarray:
+        """(4, n) rate of the vertical slider dz_A/dt [m/s]."""
+        return self._motion["zd"]
+
+    @property
+    def P_D(self) -> np.ndarray:
+        """(4, n) power of the horizontal motor, F_D xd [W]."""
+        return self.F_D * self.xd
+
+    @property
+    def P_A(self) -> np.ndarray:
+        """(4, n) power of the vertical motor, F_A zd [W]."""
+        return self.F_A * self.zd
+
+    @property
+    def foot(self) -> np.ndarray:
+        """(3, 4, n) foot position C5 relative to C in the body frame, (x, y, z) [m]."""
+        return np.stack([self._motion[f"foot_C5_p{axis}"] for axis in "xyz"])
+
+    @property
+    def phi(self) -> np.ndarray:
+        """(4, n) leg-plane angle [rad] (atan2 of D - A in the horizontal plane)."""
+        return self._motion["phi"]
+
+    @property
+    def alpha(self) -> np.ndarray:
+        """(4, n) angle of bars 1 and 3 from +z in the leg plane [rad]."""
+        return self._motion["alpha"]
+
+    @property
+    def beta(self) -> np.ndarray:
+        """(4, n) angle of bars 2 and 4 from +z in the leg plane [rad]."""
+        return self._motion["beta"]
 
     @property
     def tau(self) -> float:

@@ -430,7 +430,6 @@ def command_paper(args):
 
 def command_solve(args):
     from .api import solve
-    from .kinematics import leg_kinematics_grid, slider_states
 
     robot, gait, _ = _robot_and_gait(args)
     plan = schedule(robot, gait)
@@ -443,8 +442,6 @@ def command_solve(args):
         raise ValueError(f"--t1 ({t1:g} s) must not be before --t0 ({args.t0:g} s)")
     t = np.linspace(args.t0, t1, args.n)
     result = solve(robot, gait, t, criterion=args.criterion, stiffness=_stiffness_option(args), lateral=args.lateral)
-    states, _, _ = slider_states(schedule(robot, gait, horizon=float(t.max())), t)
-    kin = leg_kinematics_grid(robot, states)
     columns = {
         "t": t,
         "phase": result.phase.astype(np.int64),
@@ -453,7 +450,7 @@ def command_solve(args):
     }
     notes = []
     for leg, name in enumerate(LEGS):
-        phi = np.degrees(kin["phi"][leg]) % 360.0
+        phi = np.degrees(result.phi[leg]) % 360.0
         lo, hi = PHI_RANGE[leg]
         inside = phi_in_range(phi, lo, hi)
         columns.update(
@@ -464,12 +461,16 @@ def command_solve(args):
                 f"F_y_{name}": result.F_y[leg],
                 f"F_D_{name}": result.F_D[leg],
                 f"F_A_{name}": result.F_A[leg],
-                f"foot_x_{name}": kin["foot_C5_px"][leg],
-                f"foot_y_{name}": kin["foot_C5_py"][leg],
-                f"foot_z_{name}": kin["foot_C5_pz"][leg],
+                f"foot_x_{name}": result.foot[0, leg],
+                f"foot_y_{name}": result.foot[1, leg],
+                f"foot_z_{name}": result.foot[2, leg],
+                f"xd_{name}": result.xd[leg],
+                f"zd_{name}": result.zd[leg],
+                f"P_D_{name}": result.P_D[leg],
+                f"P_A_{name}": result.P_A[leg],
                 f"phi_deg_{name}": phi,
-                f"alpha_deg_{name}": np.degrees(kin["alpha"][leg]),
-                f"beta_deg_{name}": np.degrees(kin["beta"][leg]),
+                f"alpha_deg_{name}": np.degrees(result.alpha[leg]),
+                f"beta_deg_{name}": np.degrees(result.beta[leg]),
                 f"phi_in_range_{name}": inside.astype(np.int64),
                 f"mu_required_{name}": result.mu_required[leg],
             }
