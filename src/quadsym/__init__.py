@@ -7,10 +7,23 @@
 """
 
 from .api import Result, solve
+from .energy import Energy, energy
 from .gait import Gait
 from .limit import LimitSpeed, limit_speed
 from .robot import LEGS, Robot
 from .sweep import SweepResult, sweep
 
-__all__ = ["Gait", "LEGS", "LimitSpeed", "Result", "Robot", "SweepResult", "limit_speed", "solve", "sweep"]
+__all__ = [
+    "Energy",
+    "Gait",
+    "LEGS",
+    "LimitSpeed",
+    "Result",
+    "Robot",
+    "SweepResult",
+    "energy",
+    "limit_speed",
+    "solve",
+    "sweep",
+]
 __version__ = "0.1.0"

@@ -1,0 +1,113 @@
+"""Motor work, power and cost of transport over one gait period at constant speed.
+
+Power jumps at phase boundaries, so every phase is integrated on its own, by
+composite Gauss-Legendre quadrature (no node on a boundary).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .api import solve
+from .engine import check_robot_and_gait, quiet_numpy
+from .gait import Gait, schedule
+from .inputs import real
+from .robot import Robot
+
+# Composite Gauss-Legendre rule per phase: panels x nodes per panel.
+PANELS_PER_PHASE = 32
+NODES_PER_PANEL = 8
+MOTORS = ("D", "A")  # columns: the horizontal motor (on S_ix), the vertical motor (on S_iz)
+
+
+@dataclass(frozen=True)
+class Energy:
+    """Motor figures over one period.  Arrays are (4, 2): rows B1..B4, columns the
+    horizontal motor D and the vertical motor A.
+
+    period [s], distance [m] walked in it; positive_work and net_work [J per period];
+    peak_force and rms_force [N]; peak_speed [m/s] of the slider; peak_power [W];
+    cost_of_transport: electrical energy per period without regeneration (positive
+    work / efficiency) over (total mass g distance); cost_of_transport_regen: with
+    regeneration (positive work / efficiency - efficiency x absorbed work).
+    """
+
+    period: float
+    distance: float
+    efficiency: float
+    positive_work: np.ndarray
+    net_work: np.ndarray
+    peak_force: np.ndarray
+    rms_force: np.ndarray
+    peak_speed: np.ndarray
+    peak_power: np.ndarray
+    cost_of_transport: float
+    cost_of_transport_regen: float
+
+    @property
+    def absorbed_work(self) -> np.ndarray:
+        """Work the motors absorb (brake) per period, >= 0 [J]."""
+        return self.positive_work - self.net_work
+
+    @property
+    def energy_per_metre(self) -> float:
+        """Electrical energy per metre walked, without regeneration [J/m]."""
+        return float(self.positive_work.sum() / self.efficiency / self.distance)
+
+
+def quadrature(plan, panels: int = PANELS_PER_PHASE, nodes: int = NODES_PER_PANEL):
+    """(times, weights) of the composite Gauss-Legendre rule over each of the four phases."""
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    times, weights = [], []
+    for k in range(4):
+        edges = np.linspace(plan.phase_start[k], plan.phase_start[k + 1], panels + 1)
+        half = 0.5 * np.diff(edges)
+        middle = 0.5 * (edges[1:] + edges[:-1])
+        times.append((middle[:, None] + half[:, None] * x).ravel())
+        weights.append((half[:, None] * w).ravel())
+    return np.concatenate(times), np.concatenate(weights)
+
+
+@quiet_numpy
+def energy(
+    robot: Robot,
+    gait: Gait,
+    efficiency: float = 1.0,
+    criterion: str = "motor-power",
+    stiffness: tuple = (1.0, 1.0),
+    lateral: bool = False,
+) -> Energy:
+    """Work, power and cost of transport of the eight slider motors over one period."""
+    check_robot_and_gait(robot, gait)
+    efficiency = real("efficiency", efficiency)
+    if not 0.0 < efficiency <= 1.0:
+        raise ValueError(f"efficiency must be in (0, 1], got {efficiency!r}")
+    if not gait.periodic:
+        raise ValueError(f"energy needs a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
+    plan = schedule(robot, gait)
+    t, w = quadrature(plan)
+    result = solve(robot, gait, t, criterion=criterion, stiffness=stiffness, lateral=lateral)
+    force = np.stack([result.F_D, result.F_A], axis=-1)  # (4, n, 2)
+    speed = np.stack([result.xd, result.zd], axis=-1)
+    power = force * speed
+    positive = np.einsum("lnm,n->lm", np.maximum(power, 0.0), w)
+    net = np.einsum("lnm,n->lm", power, w)
+    tau = plan.tau
+    distance = gait.v * tau
+    weight_distance = robot.total_mass * robot.g * distance
+    absorbed = positive - net
+    return Energy(
+        period=tau,
+        distance=distance,
+        efficiency=efficiency,
+        positive_work=positive,
+        net_work=net,
+        peak_force=np.max(np.abs(force), axis=1),
+        rms_force=np.sqrt(np.einsum("lnm,n->lm", force**2, w) / tau),
+        peak_speed=np.max(np.abs(speed), axis=1),
+        peak_power=np.max(np.abs(power), axis=1),
+        cost_of_transport=float(positive.sum() / efficiency / weight_distance),
+        cost_of_transport_regen=float((positive.sum() / efficiency - efficiency * absorbed.sum()) / weight_distance),
+    )
