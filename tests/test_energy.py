@@ -29,13 +29,18 @@ def test_work_equals_a_dense_trapezoid_of_force_times_finite_difference_speed(ro
     T = e.period / 4
     h = 1e-5 * T
     positive = np.zeros((4, 2))
+    x_A = np.array(robot.x_A)[:, None]
+
+    def x_D(r):
+        return (r.foot[0] + (robot.k - 1) * x_A) / robot.k
+
+    def z_A(r):
+        return (robot.k * robot.z_D - r.foot[2]) / (robot.k - 1)
+
     for k in range(4):
         t = np.linspace(k * T + 2 * h, (k + 1) * T - 2 * h, 20001)
         res = quadsym.solve(robot, gait, t)
         ahead, behind = quadsym.solve(robot, gait, t + h), quadsym.solve(robot, gait, t - h)
-        x_A = np.array(robot.x_A)[:, None]
-        x_D = lambda r: (r.foot[0] + (robot.k - 1) * x_A) / robot.k  # noqa: E731
-        z_A = lambda r: (robot.k * robot.z_D - r.foot[2]) / (robot.k - 1)  # noqa: E731
         xd = (x_D(ahead) - x_D(behind)) / (2 * h)
         zd = (z_A(ahead) - z_A(behind)) / (2 * h)
         for column, power in enumerate((res.F_D * xd, res.F_A * zd)):
