@@ -81,8 +81,9 @@ def against_revision(revision: str, rounds: int = 3) -> dict:
     thread, alternating fresh processes: the ratios are side by side in one run."""
     with tempfile.TemporaryDirectory() as scratch:
         package = Path(scratch) / "package"
-        archive = subprocess.run(["git", "archive", revision, "src/quadsym", "generated"], cwd=ROOT, check=True,
-                                 capture_output=True).stdout  # fmt: skip
+        archive = subprocess.run(
+            ["git", "archive", revision, "src/quadsym", "generated"], cwd=ROOT, check=True, capture_output=True
+        ).stdout
         subprocess.run(["tar", "-x", "-C", scratch], input=archive, check=True)
         package.mkdir()
         (Path(scratch) / "src" / "quadsym").rename(package / "quadsym")
@@ -93,8 +94,14 @@ def against_revision(revision: str, rounds: int = 3) -> dict:
                 env = dict(os.environ, NUMBA_CACHE_DIR=str(Path(scratch) / f"cache-{name}"))
                 if name == "baseline":
                     env["PYTHONPATH"] = str(package)
-                done = subprocess.run([sys.executable, "-c", TIMING_HELPER + REVISION_TIMING], env=env, check=True,
-                                      capture_output=True, text=True, cwd=scratch)  # fmt: skip
+                done = subprocess.run(
+                    [sys.executable, "-c", TIMING_HELPER + REVISION_TIMING],
+                    env=env,
+                    check=True,
+                    capture_output=True,
+                    text=True,
+                    cwd=scratch,
+                )
                 runs[name].append([float(v) for v in done.stdout.split()[-2:]])
     best = {name: np.min(np.array(values), axis=0) for name, values in runs.items()}
     return {

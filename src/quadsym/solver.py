@@ -506,8 +506,9 @@ def _resolve_point(j, i, phase, points, terms, support, robot: LegTerms, split: 
 
 
 @kernel
-def _resolve_range(start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point,
-                   support, status) -> None:  # fmt: skip
+def _resolve_range(
+    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
+) -> None:
     """Points start..stop-1 in blocks of BLOCK: slider states, then the four leg
     kernels vectorized over the block, then the per-point force solution.
 
@@ -544,8 +545,9 @@ def _resolve_range(start, stop, phase, since, laws: SliderLaws, robot: LegTerms,
 
 
 @parallel_kernel
-def resolve_grid(phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status,
-                 chunks: int) -> None:  # fmt: skip
+def resolve_grid(
+    phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status, chunks: int
+) -> None:
     """Solve every point, given as (phase index, time since the phase started), into
     the output tables of a ``Forces`` (``empty_forces``); ``chunks`` contiguous pieces
     run in parallel."""
