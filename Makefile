@@ -43,8 +43,9 @@ bench: $(STAMP)
 gallery: $(STAMP)
 	rm -rf build/paper
 	$(VENV)/bin/quadsym paper --out build/paper
+	$(VENV)/bin/quadsym energy --out build/energy
 	mkdir -p docs/gallery
-	cp build/paper/*.png build/paper/report.md docs/gallery/
+	cp build/paper/*.png build/paper/report.md build/energy/energy_vs_speed.png docs/gallery/
 
 clean:
 	rm -rf $(VENV) *.egg-info .pytest_cache bench/results.json

@@ -439,3 +439,32 @@ def test_paper_honours_lateral_friction(tmp_path, capsys):
     exact = quadsym.limit_speed(quadsym.Robot.paper(), quadsym.Gait(swing_z="septic"), lateral=True)
     assert code == 0 and "- options: criterion motor-power, lateral friction" in report
     assert f"v_max = {exact.v:.4g} m/s" in report
+
+
+def test_motors_command_writes_the_sizing_table(tmp_path, capsys):
+    argv = ["motors", "--swing-z", "septic", "--screw-lead", 5, "--efficiency", 0.8, "--out", tmp_path]
+    code, stdout, _ = run(capsys, *argv)
+    assert code == 0 and "| B1 | horizontal (S_ix) |" in stdout
+    rows = csv_rows(tmp_path / "motors.csv")
+    work = quadsym.energy(quadsym.Robot.paper(), quadsym.Gait(swing_z="septic"), efficiency=0.8)
+    assert len(rows) == 8 and [r["leg"] for r in rows[:2]] == ["B1", "B1"]
+    vertical_b3 = rows[5]
+    assert float(vertical_b3["peak force [N]"]) == pytest.approx(work.peak_force[2, 1], rel=1e-12)
+    # lead screw: torque = F lead / (2 pi), speed in rpm = v / lead * 60
+    assert float(vertical_b3["peak torque [N m]"]) == pytest.approx(work.peak_force[2, 1] * 0.005 / (2 * np.pi))
+    assert float(vertical_b3["peak speed [rpm]"]) == pytest.approx(work.peak_speed[2, 1] / 0.005 * 60)
+    markdown = (tmp_path / "motors.md").read_text()
+    assert "efficiency: 0.8" in markdown and f"{work.cost_of_transport:.4f}" in markdown
+
+
+def test_energy_command_plots_cost_of_transport_against_speed(tmp_path, capsys):
+    code, stdout, _ = run(capsys, "energy", "--v", "0.05:0.25:5", "--out", tmp_path)
+    data = csv_columns(tmp_path / "energy_vs_speed.csv")
+    assert code == 0 and data["v [m/s]"].tolist() == pytest.approx([0.05, 0.1, 0.15, 0.2, 0.25])
+    work = quadsym.energy(quadsym.Robot.paper(), quadsym.Gait(v=0.15, swing_z="septic", swing_x="quintic"))
+    assert data["cost_of_transport_quintic_septic [-]"][2] == pytest.approx(work.cost_of_transport, rel=1e-12)
+    assert data["peak_power_quintic_septic [W]"][2] == pytest.approx(work.peak_power.max(), rel=1e-12)
+    assert "limit speed, paper x, septic z: 0.2463" in stdout
+    assert (tmp_path / "energy_vs_speed.png").read_bytes()[:4] == b"\x89PNG"
+    line = _one_line_error(capsys, ["energy", "--v", "0:0.2:3", "--out", tmp_path / "bad"], None)
+    assert "--v must give speeds > 0" in line

@@ -36,7 +36,15 @@ def test_sweep_matches_case_by_case(robot, swept):
             res = quadsym.solve(case_robot, case_gait, t)
             assert result.peak_F_D[i, j] == pytest.approx(np.max(np.abs(res.F_D)), rel=1e-3)
             assert result.peak_F_A[i, j] == pytest.approx(np.max(res.F_A), rel=1e-4)
-            assert result.min_N[i, j] == pytest.approx(np.min(np.where(res.support, res.N, np.inf)), abs=1e-6)
+            # settled feet: down for 5 % of T after touch-down and before lift-off
+            fraction = (t / T) % 1.0
+            down = np.array([((res.phase - quadsym.gait.SWING_PHASE[leg] - 1) % 4 + fraction) for leg in range(4)])
+            settled = res.support & (down >= 0.05) & (down <= 2.95)
+            assert result.min_N_settled[i, j] == pytest.approx(np.min(res.N[settled]), abs=1e-3)
+            work = quadsym.energy(case_robot, case_gait)
+            assert result.cost_of_transport[i, j] == pytest.approx(work.cost_of_transport, rel=1e-12)
+            assert result.energy_per_metre[i, j] == pytest.approx(work.energy_per_metre, rel=1e-12)
+            assert result.peak_power[i, j] == pytest.approx(np.max(np.abs([res.P_D, res.P_A])), rel=1e-3)
 
 
 def test_sweeping_speed_shows_the_limit(robot):
@@ -44,8 +52,10 @@ def test_sweeping_speed_shows_the_limit(robot):
     result = quadsym.sweep(robot, gait, {"v": [0.1, 0.2, 0.3]})
     v_max = result.v_max[0]
     assert np.all(result.v_max == v_max)
-    # at v = 0.3 > v_max some foot is pulled; below it none is (up to rounding)
-    assert result.min_N[2] < -1.0 and result.min_N[0] > -1e-9 and result.min_N[1] > -1e-9
+    # the settled normal force falls with speed; v = 0.3 > v_max pulls a foot off
+    assert result.min_N_settled[0] > result.min_N_settled[1] > result.min_N_settled[2]
+    res = quadsym.solve(robot, quadsym.Gait(v=0.3, clearance=0.05, swing_z="septic"), np.linspace(0, 3.2, 3201))
+    assert np.min(np.where(res.support, res.N, np.inf)) < -1.0
 
 
 def test_friction_ratio_flags_an_unloaded_foot_with_friction(robot, swept):
@@ -115,3 +125,15 @@ def test_sweep_grids_over_swing_laws(robot):
     assert rows[4]["swing_z"] == "0,0,0,64,-192,192,-64" and rows[4]["swing_x"] == "paper"
     with pytest.raises(ValueError, match="Gait.swing_x must be one of"):
         quadsym.sweep(robot, quadsym.Gait(), {"swing_x": ["paper", "cubic"]})
+
+
+def test_no_design_scalar_is_constant_over_a_grid(robot):
+    """Every design scalar of a sweep carries information (descriptors aside)."""
+    from quadsym.quantities import DESCRIPTORS, SWEEP_SCALARS
+
+    result = quadsym.sweep(robot, quadsym.Gait(swing_z="septic"), {"h": [0.14, 0.16], "L2": [0.42, 0.45]})
+    for quantity in SWEEP_SCALARS:
+        if quantity.name in DESCRIPTORS:
+            continue
+        values = getattr(result, quantity.name)
+        assert np.ptp(values) > 1e-6 * np.max(np.abs(values)), quantity.name

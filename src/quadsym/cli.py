@@ -30,6 +30,12 @@ from .swing import SWING_X_LAWS, SWING_Z_LAWS, swing_z_label
 PHI_RANGE = ((335.0, 360.0), (0.0, 25.0), (180.0, 205.0), (155.0, 180.0))
 
 EXAMPLES = {
+    "motors": """examples:
+  quadsym motors                                 the paper's robot: motors.md, motors.csv in out/
+  quadsym motors --screw-lead 5 --efficiency 0.8 with a 5 mm lead screw, 80 % efficient drives""",
+    "energy": """examples:
+  quadsym energy                                 cost of transport and peak power, 0.02 to 0.24 m/s
+  quadsym energy --v 0.02:0.22:41 --clearance 0.08""",
     "paper": """examples:
   quadsym paper                                  the paper's case: figures, curves, report.md in out/
   quadsym paper --swing-z septic --out septic/   the same with the smooth swing law
@@ -118,7 +124,7 @@ class Parser(argparse.ArgumentParser):
         raise CommandLineError(f"{message} (see '{self.prog} --help')")
 
 
-def _common(parser: argparse.ArgumentParser) -> None:
+def _common(parser: argparse.ArgumentParser, speed_range: bool = False) -> None:
     robot = parser.add_argument_group("robot")
     robot.add_argument(
         "--robot",
@@ -133,7 +139,15 @@ def _common(parser: argparse.ArgumentParser) -> None:
         help='override a robot field; per-leg fields take a 4-item list, e.g. "y_D=[-0.3, 0.3, -0.3, 0.3]"',
     )
     gait = parser.add_argument_group("gait")
-    gait.add_argument("--v", type=float, default=None, help="body speed [m/s] (default 0.12)")
+    if speed_range:
+        gait.add_argument(
+            "--v",
+            default="0.02:0.24:23",
+            metavar="START:STOP:COUNT",
+            help="body speeds [m/s], inclusive range or a,b,c (default 0.02:0.24:23)",
+        )
+    else:
+        gait.add_argument("--v", type=float, default=None, help="body speed [m/s] (default 0.12)")
     gait.add_argument("--clearance", type=float, default=None, help="peak swing-foot height H [m] (default 0.05)")
     gait.add_argument(
         "--swing-z",
@@ -185,6 +199,8 @@ def build_parser() -> argparse.ArgumentParser:
         "solve": "forces, foot positions and leg angles over a time grid",
         "limit-speed": "the exact limit speed, the limiting leg and instant, the margin curve",
         "sweep": "scalar results over a grid of robot or gait fields",
+        "motors": "motor sizing: peak and RMS force, speed, power and work of the eight slider motors",
+        "energy": "cost of transport and peak motor power against speed, for each pair of swing laws",
     }
     sub = {}
     for name, help_text in specs.items():
@@ -195,7 +211,7 @@ def build_parser() -> argparse.ArgumentParser:
             epilog=EXAMPLES[name],
             formatter_class=argparse.RawDescriptionHelpFormatter,
         )
-        _common(sub[name])
+        _common(sub[name], speed_range=name == "energy")
     sub["solve"].add_argument("--t0", type=float, default=0.0, help="first time [s] (default 0)")
     sub["solve"].add_argument("--t1", type=float, default=None, help="last time [s] (default: one period)")
     sub["solve"].add_argument("--n", type=int, default=801, help="number of time points (default 801)")
@@ -214,6 +230,17 @@ def build_parser() -> argparse.ArgumentParser:
         "--plot", choices=tuple(SWEEP_LABELS), default="v_max", help="scalar to plot (default v_max)"
     )
     sub["sweep"].add_argument("--no-progress", action="store_true", help="no progress bar")
+    for name in ("motors", "energy"):
+        sub[name].add_argument(
+            "--efficiency", type=float, default=1.0, help="motor and drive efficiency, 0 < eta <= 1 (default 1)"
+        )
+    sub["motors"].add_argument(
+        "--screw-lead",
+        type=float,
+        default=None,
+        metavar="MM",
+        help="lead of a lead screw per slider [mm]: adds torque [N m] and speed [rpm]",
+    )
     return parser
 
 
@@ -358,6 +385,7 @@ def _fmt(value) -> str:
 def command_paper(args):
     from . import plots
     from .curves import QUANTITIES, period_curves
+    from .energy import energy
     from .report import (
         clearance_for_speed,
         criteria_table,
@@ -419,6 +447,7 @@ def command_paper(args):
         (start, start_curves),
         swing_law_table(robot, gait, lateral),
         options,
+        energy(robot, gait, 1.0, args.criterion, _stiffness_option(args), lateral),
     )
     outputs.add("report.md", report)
     summary = [f"{s.number}. {s.verdict:7} {s.paper}" for s in found]
@@ -620,7 +649,88 @@ def command_sweep(args):
     return outputs, summary
 
 
-COMMANDS = {"paper": command_paper, "solve": command_solve, "limit-speed": command_limit_speed, "sweep": command_sweep}
+# --- quadsym motors and quadsym energy --------------------------------------------
+
+
+def command_motors(args):
+    from .energy import MOTOR_COLUMNS, MOTOR_NAMES, energy, motor_markdown, motor_rows
+
+    robot, gait, source = _robot_and_gait(args)
+    lead = None if args.screw_lead is None else args.screw_lead / 1000.0
+    result = energy(robot, gait, args.efficiency, args.criterion, _stiffness_option(args), args.lateral)
+    rows = motor_rows(result, lead)
+    metadata = metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral, efficiency=args.efficiency)
+    table = motor_markdown(result, rows)
+    text = [f"# Motor sizing: {source}", "", *[f"- {line[2:]}" for line in metadata], "", *table, ""]
+    outputs = Outputs()
+    outputs.add("motors.md", "\n".join(text))
+    keys = [k for k in MOTOR_COLUMNS if k in rows[0]]
+    header = ["leg", "motor"] + [MOTOR_COLUMNS[k][0] for k in keys]
+    body = [[row["leg"], MOTOR_NAMES[row["motor"]]] + [_fmt(row[k]) for k in keys] for row in rows]
+    outputs.add("motors.csv", _csv(header, body, metadata))
+    return outputs, table
+
+
+def command_energy(args):
+    from . import plots
+    from .energy import energy
+    from .limit import limit_speed
+    from .sweep import linspace_axis
+
+    speeds = linspace_axis(args.v)
+    if speeds.size == 0 or not np.all(speeds > 0):
+        raise ValueError(f"--v must give speeds > 0 m/s, got {short(args.v)}")
+    args.v = None
+    robot, gait, source = _robot_and_gait(args)
+    if not gait.periodic:
+        raise ValueError("quadsym energy is defined at constant speed; leave out --a")
+    stiffness = _stiffness_option(args)
+    curves, limits = {}, {}
+    for swing_x in SWING_X_LAWS:
+        for swing_z in SWING_Z_LAWS:
+            laws = dataclasses.replace(gait, swing_x=swing_x, swing_z=swing_z)
+            label = f"{swing_x} x, {swing_z} z"
+            figures = [
+                energy(
+                    robot,
+                    dataclasses.replace(laws, v=float(v)),
+                    args.efficiency,
+                    args.criterion,
+                    stiffness,
+                    args.lateral,
+                )
+                for v in speeds
+            ]
+            curves[label] = (
+                np.array([f.cost_of_transport for f in figures]),
+                np.array([f.peak_power.max() for f in figures]),
+            )
+            limits[label] = limit_speed(robot, laws, lateral=args.lateral).v
+    outputs = Outputs()
+    figure = plots.energy_figure(speeds, curves, limits, f"{source.split(' (')[0]}, H = {gait.clearance} m")
+    for name, content in plots.figure_files(figure, "energy_vs_speed").items():
+        outputs.add(name, content)
+    header = ["v [m/s]"]
+    for label in curves:
+        tag = label.replace(" x, ", "_").replace(" z", "")
+        header += [f"cost_of_transport_{tag} [-]", f"peak_power_{tag} [W]"]
+    rows = [[_fmt(v)] + [_fmt(c[j][i]) for c in curves.values() for j in range(2)] for i, v in enumerate(speeds)]
+    limit_lines = [f"# limit speed, {label}: {value!r} m/s" for label, value in limits.items()]
+    metadata = metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral, efficiency=args.efficiency)
+    outputs.add("energy_vs_speed.csv", _csv(header, rows, metadata + limit_lines))
+    summary = [f"cost of transport and peak motor power at {speeds.size} speeds for {len(curves)} pairs of swing laws"]
+    summary += [f"limit speed, {label}: {value:.4g} m/s" for label, value in limits.items()]
+    return outputs, summary
+
+
+COMMANDS = {
+    "paper": command_paper,
+    "solve": command_solve,
+    "limit-speed": command_limit_speed,
+    "sweep": command_sweep,
+    "motors": command_motors,
+    "energy": command_energy,
+}
 
 if __name__ == "__main__":
     sys.exit(main())

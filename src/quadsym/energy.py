@@ -14,7 +14,7 @@ from .api import solve
 from .engine import check_robot_and_gait, quiet_numpy
 from .gait import Gait, schedule
 from .inputs import real
-from .robot import Robot
+from .robot import LEGS, Robot
 
 # Composite Gauss-Legendre rule per phase: panels x nodes per panel.
 PANELS_PER_PHASE = 32
@@ -111,3 +111,69 @@ def energy(
         cost_of_transport=float(positive.sum() / efficiency / weight_distance),
         cost_of_transport_regen=float((positive.sum() / efficiency - efficiency * absorbed.sum()) / weight_distance),
     )
+
+
+MOTOR_NAMES = {"D": "horizontal (S_ix)", "A": "vertical (S_iz)"}
+
+
+def motor_rows(result: Energy, screw_lead: float | None = None) -> list[dict]:
+    """One row per leg and motor: the sizing figures, and with a lead screw of lead
+    ``screw_lead`` [m] the torque F lead / (2 pi) [N m] and speed v / lead [rpm]."""
+    if screw_lead is not None:
+        screw_lead = real("screw lead", screw_lead)
+        if not screw_lead > 0:
+            raise ValueError(f"the screw lead must be > 0, got {screw_lead!r} m")
+    rows = []
+    for leg, name in enumerate(LEGS):
+        for column, motor in enumerate(MOTORS):
+            row = {
+                "leg": name,
+                "motor": motor,
+                "peak_force_N": float(result.peak_force[leg, column]),
+                "rms_force_N": float(result.rms_force[leg, column]),
+                "peak_speed_m_per_s": float(result.peak_speed[leg, column]),
+                "peak_power_W": float(result.peak_power[leg, column]),
+                "positive_work_J": float(result.positive_work[leg, column]),
+                "net_work_J": float(result.net_work[leg, column]),
+            }
+            if screw_lead is not None:
+                row["peak_torque_N_m"] = row["peak_force_N"] * screw_lead / (2.0 * np.pi)
+                row["rms_torque_N_m"] = row["rms_force_N"] * screw_lead / (2.0 * np.pi)
+                row["peak_speed_rpm"] = row["peak_speed_m_per_s"] / screw_lead * 60.0
+            rows.append(row)
+    return rows
+
+
+MOTOR_COLUMNS = {
+    "peak_force_N": ("peak force [N]", "{:.1f}"),
+    "rms_force_N": ("RMS force [N]", "{:.1f}"),
+    "peak_speed_m_per_s": ("peak speed [m/s]", "{:.4f}"),
+    "peak_power_W": ("peak power [W]", "{:.2f}"),
+    "positive_work_J": ("positive work [J/period]", "{:.3f}"),
+    "net_work_J": ("net work [J/period]", "{:.3f}"),
+    "peak_torque_N_m": ("peak torque [N m]", "{:.3f}"),
+    "rms_torque_N_m": ("RMS torque [N m]", "{:.3f}"),
+    "peak_speed_rpm": ("peak speed [rpm]", "{:.0f}"),
+}
+
+
+def motor_markdown(result: Energy, rows: list[dict]) -> list[str]:
+    """The motor sizing table and the totals, as markdown lines."""
+    keys = [key for key in MOTOR_COLUMNS if key in rows[0]]
+    lines = [
+        "| leg | motor | " + " | ".join(MOTOR_COLUMNS[k][0] for k in keys) + " |",
+        "|---|---|" + "---|" * len(keys),
+    ]
+    for row in rows:
+        cells = [MOTOR_COLUMNS[k][1].format(row[k]) for k in keys]
+        lines.append(f"| {row['leg']} | {MOTOR_NAMES[row['motor']]} | " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        f"Per period ({result.period:.4g} s, {result.distance:.4g} m): positive work "
+        f"{result.positive_work.sum():.3f} J, net work of all motors {result.net_work.sum():.2e} J "
+        "(zero up to rounding: energy conservation).",
+        f"Cost of transport {result.cost_of_transport:.4f} without regeneration, "
+        f"{result.cost_of_transport_regen:.4f} with it (efficiency {result.efficiency:g}); "
+        f"{result.energy_per_metre:.3f} J per metre.",
+    ]
+    return lines

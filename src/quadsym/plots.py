@@ -194,3 +194,27 @@ def sweep_figure(result, scalar: str, label: str):
         axes.set_ylabel(names[0])
     axes.set_title(f"{label} over the sweep", fontsize=10)
     return figure
+
+
+def energy_figure(speeds: np.ndarray, curves: dict, limits: dict, subtitle: str):
+    """Cost of transport and peak motor power against speed, a line per pair of swing
+    laws, with each pair's limit speed marked (dotted, same colour)."""
+    figure, (cost, power) = plt.subplots(1, 2, figsize=(11, 4.2))
+    colours = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e")
+    for (label, (cot, peak)), colour in zip(curves.items(), colours):
+        cost.plot(speeds, cot, "o-", color=colour, markersize=3, label=label)
+        power.plot(speeds, peak, "o-", color=colour, markersize=3, label=label)
+        limit = limits[label]
+        if 0.0 < limit < np.inf and limit <= speeds.max() * 1.05:
+            for axes in (cost, power):
+                axes.axvline(limit, color=colour, linestyle=":", linewidth=1.2)
+    cost.set_ylabel("cost of transport [-]")
+    power.set_ylabel("peak motor power [W]")
+    for axes in (cost, power):
+        axes.set_xlabel("body speed $v$ [m/s]")
+        axes.grid(True, color="0.9")
+        axes.set_ylim(bottom=0)
+    power.legend(frameon=False, fontsize=9, title="swing laws (dotted: limit speed)", title_fontsize=9)
+    figure.suptitle(f"Motor energy against speed ({subtitle})", fontsize=11)
+    figure.tight_layout()
+    return figure

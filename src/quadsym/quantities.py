@@ -30,14 +30,24 @@ FORCE_NAMES = tuple(q.name for q in FORCES)
 SWEEP_SCALARS = (
     Quantity("v_max", "m/s", "limit speed v_max", "$v_{max}$", "exact limit speed"),
     Quantity("limit_leg", "", "limiting leg", "", "the leg whose normal force reaches zero first"),
-    Quantity("limit_t", "s", "limiting instant", "$t$", "the instant the limit binds, at speed v_max"),
+    Quantity("limit_t", "s", "limiting instant", "", "the instant the limit binds, at speed v_max"),
     Quantity("peak_F_D", "N", "peak abs(F_D)", "peak $|F_D|$", "largest horizontal thrust over a period"),
     Quantity("peak_F_A", "N", "peak F_A", "peak $F_A$", "largest vertical thrust over a period"),
+    Quantity("peak_power", "W", "peak motor power", "peak $|P|$", "largest power of the eight motors"),
     Quantity("peak_friction_ratio", "", "peak abs(F)/N", "peak $|F|/N$", "largest friction ratio of a loaded foot"),
     Quantity("friction_ratio_unbounded", "", "friction ratio unbounded", "", "an unloaded foot is given friction"),
-    Quantity("min_N", "N", "smallest normal force N", "min $N$", "smallest support normal force over a period"),
-    Quantity("min_stability_margin", "m", "smallest stability margin", "min margin", "smallest static margin"),
+    Quantity(
+        "min_N_settled",
+        "N",
+        "smallest settled normal force",
+        "min $N$ (settled)",
+        "smallest N of the feet down for at least a settle fraction of T since touch-down and before lift-off",
+    ),
+    Quantity("cost_of_transport", "", "cost of transport", "CoT", "positive motor work / (M g distance)"),
+    Quantity("energy_per_metre", "J/m", "energy per metre", "$E/d$", "positive motor work per metre walked"),
 )
+# Where and whether, not design figures: not expected to vary over a grid.
+DESCRIPTORS = ("limit_leg", "limit_t", "friction_ratio_unbounded")
 PLOTTABLE_SCALARS = {q.name: q for q in SWEEP_SCALARS if q.math}
 
 

@@ -225,6 +225,7 @@ def report_markdown(
     startup=None,
     law_rows=(),
     options: str = "",
+    motors=None,
 ) -> str:
     lines = [
         "# quadsym: the paper reproduced",
@@ -279,6 +280,18 @@ def report_markdown(
         lines += swing_law_markdown(law_rows)
     if criteria_rows:
         lines += criteria_markdown(criteria_rows)
+    if motors is not None:
+        from .energy import motor_markdown, motor_rows
+
+        lines += [
+            "## Motor sizing",
+            "",
+            f"The eight slider motors over one period at v = {gait.v} m/s (`quadsym motors` writes this table "
+            "as CSV, and with `--screw-lead` as torque and rpm).",
+            "",
+            *motor_markdown(motors, motor_rows(motors)),
+            "",
+        ]
     if startup is not None:
         start_gait, start_curves = startup
         lines += [

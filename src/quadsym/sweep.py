@@ -10,9 +10,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from quadsym.generated.leg_dynamics import STATE_XD, STATE_ZD
+
+from .energy import quadrature
 from .engine import DEFAULT_SPLIT, check_robot_and_gait, quiet_numpy, raise_on_status, resolve, solver_options
-from .gait import Gait, schedule
+from .gait import SWING_PHASE, Gait, schedule
 from .inputs import flag, real, short
+from .kinematics import slider_states_at
 from .limit import limit_speed
 from .quantities import SWEEP_SCALARS
 from .robot import PER_LEG_FIELDS, Robot
@@ -25,8 +29,9 @@ LAW_FIELDS = ("swing_x", "swing_z")
 GAIT_FIELDS = ("v", "clearance", *LAW_FIELDS)
 SCALARS = tuple(q.name for q in SWEEP_SCALARS)
 MAX_CASES = 10_000_000
-# Sample points per phase for the scalars at the gait's speed (plus both exact ends).
-POINTS_PER_PHASE = 250
+# A foot counts as settled this fraction of T after touch-down and before lift-off
+# (min_N_settled): at both instants the unloaded transition makes N exactly zero.
+SETTLE_FRACTION = 0.05
 
 
 @dataclass(frozen=True)
@@ -35,10 +40,11 @@ class SweepResult:
 
     v_max [m/s], limit_leg and limit_t [s]: the exact limit speed and where it binds.
     At the gait's speed v: peak_F_D = max |F_D| [N], peak_F_A = max F_A [N],
-    min_N = smallest support normal force [N], min_stability_margin = smallest
-    signed distance of the centre of mass to the support triangle's edges [m],
-    peak_friction_ratio = max |F|/N over
-    support samples with N > 0.  friction_ratio_unbounded is True where a foot
+    peak_power = max |P| of the eight motors [W], cost_of_transport = positive motor
+    work / (total mass g distance) and energy_per_metre [J/m] (no regeneration,
+    efficiency 1), min_N_settled = smallest normal force of the feet that have been
+    down for at least SETTLE_FRACTION T and will stay down as long [N],
+    peak_friction_ratio = max |F|/N over support samples with N > 0.  friction_ratio_unbounded is True where a foot
     carries friction with zero load at a phase boundary (the ratio then diverges
     there; peak_friction_ratio reports the largest value on the sample grid).
     valid is False where the case is impossible (error says why); its scalars are NaN.
@@ -52,8 +58,10 @@ class SweepResult:
     peak_F_A: np.ndarray
     peak_friction_ratio: np.ndarray
     friction_ratio_unbounded: np.ndarray
-    min_N: np.ndarray
-    min_stability_margin: np.ndarray
+    peak_power: np.ndarray
+    min_N_settled: np.ndarray
+    cost_of_transport: np.ndarray
+    energy_per_metre: np.ndarray
     valid: np.ndarray
     error: np.ndarray
 
@@ -188,7 +196,7 @@ def sweep(
     shape = tuple(axis.size for axis in axes.values())
     if int(np.prod(shape)) > MAX_CASES:
         raise ValueError(f"the sweep grid has {int(np.prod(shape)):,} cases; at most {MAX_CASES:,} run in one call")
-    numeric = ("v_max", "limit_t", "peak_F_D", "peak_F_A", "peak_friction_ratio", "min_N", "min_stability_margin")
+    numeric = [name for name in SCALARS if name not in ("limit_leg", "friction_ratio_unbounded")]
     out = {name: np.full(shape, np.nan) for name in numeric}
     limit_leg = np.full(shape, "", dtype=object)
     unbounded = np.zeros(shape, dtype=bool)
@@ -214,8 +222,9 @@ def sweep(
             out["v_max"][index] = limit.v
             out["limit_t"][index] = limit.t
             limit_leg[index] = limit.leg
-            for name in ("peak_F_D", "peak_F_A", "peak_friction_ratio", "min_N", "min_stability_margin"):
-                out[name][index] = scalars[name]
+            for name in numeric:
+                if name in scalars:
+                    out[name][index] = scalars[name]
             unbounded[index] = scalars["friction_ratio_unbounded"]
             valid[index] = True
         bar.update(done)
@@ -224,38 +233,56 @@ def sweep(
     )
 
 
-def case_scalars(
-    robot: Robot, gait: Gait, points_per_phase: int = POINTS_PER_PHASE, checked: bool = False, split=DEFAULT_SPLIT
-) -> dict:
-    """Peak thrusts, smallest normal force and friction ratio over one period at gait.v.
+def case_scalars(robot: Robot, gait: Gait, checked: bool = False, split=DEFAULT_SPLIT) -> dict:
+    """Peak thrusts and power, friction ratio, settled normal force and motor energy
+    over one period at gait.v.
 
-    Samples every phase at its two exact ends (one-sided) and at points_per_phase
-    midpoints.  ``checked``: reachability was already checked for this robot, swing
-    law and clearance (slider positions at a gait fraction do not depend on v).
+    Samples every phase at its two exact ends (one-sided) and at the nodes of the
+    composite Gauss-Legendre rule that integrates the motor work.  ``checked``:
+    reachability was already checked for this robot, swing law and clearance
+    (slider positions at a gait fraction do not depend on v).
     """
     plan = schedule(robot, gait)
     if not checked:
         check_reachable(robot, plan)
-    within = np.concatenate([[0.0], (np.arange(points_per_phase) + 0.5) / points_per_phase, [1.0]])
-    phase = np.repeat(np.arange(4, dtype=np.int8), within.size)
-    since = np.tile(within, 4) * plan.T
+    nodes, weights = quadrature(plan)
+    # First the exact ends and the settle instants of every phase, then the quadrature nodes.
+    within = np.array([0.0, 1.0, SETTLE_FRACTION, 1.0 - SETTLE_FRACTION])
+    first = within.size * 4
+    phase = np.concatenate(
+        [np.repeat(np.arange(4), within.size), np.searchsorted(plan.phase_start, nodes, "right") - 1]
+    )
+    since = np.concatenate([np.tile(within * plan.T, 4), nodes - plan.phase_start[phase[first:]]])
     forces = resolve(robot, plan, phase, since, split)
-    raise_on_status(forces, phase * plan.T + since, robot, plan, gait)
-    support, mu = forces.support, forces.mu
+    raise_on_status(forces, plan.phase_start[phase] + since, robot, plan, gait)
+    support, mu, normal = forces.support, forces.mu, forces.normal
     weight = robot.total_mass * robot.g
-    loaded = support & (forces.normal > 1e-9 * weight)
+    loaded = support & (normal > 1e-9 * weight)
     friction = np.hypot(forces.friction, forces.friction_y)  # the tangential force
     ends = np.zeros_like(support)
-    ends[:, :: within.size] = True
-    ends[:, within.size - 1 :: within.size] = True
+    ends[:, :first] = np.tile((within == 0.0) | (within == 1.0), 4)
     unloaded_with_friction = support & ends & ~loaded & (np.abs(friction) > 1e-6 * weight)
+    # Settled feet: down for SETTLE_FRACTION T since touch-down and for as long before lift-off.
+    down_for = ((phase[None, :] - np.array(SWING_PHASE)[:, None] - 1) % 4) * plan.T + since[None, :]
+    tolerance = 1e-9 * plan.T  # the settle instants themselves count
+    settled = (
+        support
+        & (down_for >= SETTLE_FRACTION * plan.T - tolerance)
+        & (down_for <= (3.0 - SETTLE_FRACTION) * plan.T + tolerance)
+    )
+    states, _ = slider_states_at(plan, phase, since)
+    power = np.stack([forces.thrust_x * states[:, :, STATE_XD].T, forces.thrust_z * states[:, :, STATE_ZD].T])
+    positive = float(np.sum(np.maximum(power[:, :, first:], 0.0) * weights))
+    distance = gait.v * plan.tau
     return {
         "peak_F_D": float(np.max(np.abs(forces.thrust_x))),
         "peak_F_A": float(np.max(forces.thrust_z)),
-        "min_N": float(np.min(forces.min_normal)),
+        "peak_power": float(np.max(np.abs(power))),
         "peak_friction_ratio": float(np.max(mu[loaded], initial=0.0)),
         "friction_ratio_unbounded": bool(np.any(unloaded_with_friction)),
-        "min_stability_margin": float(np.min(forces.margin)),
+        "min_N_settled": float(np.min(normal[settled])),
+        "cost_of_transport": positive / (weight * distance),
+        "energy_per_metre": positive / distance,
     }
 
 
