@@ -28,13 +28,19 @@ def csv_metadata(path) -> list[str]:
 
 
 def csv_rows(path) -> list[dict]:
+    """Rows keyed by column name without its unit ('N_B1 [N]' -> 'N_B1')."""
     with open(path) as handle:
-        return list(csv.DictReader(line for line in handle if not line.startswith("#")))
+        rows = list(csv.DictReader(line for line in handle if not line.startswith("#")))
+    return [{key.split(" [")[0]: value for key, value in row.items()} for row in rows]
+
+
+def _value(text):
+    return {"True": True, "False": False}.get(text, None) if text in ("True", "False") else float(text)
 
 
 def csv_columns(path) -> dict:
     rows = csv_rows(path)
-    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+    return {k: np.array([_value(r[k]) for r in rows]) for k in rows[0]}
 
 
 def test_shipped_robot_file_is_the_paper_robot():
@@ -107,22 +113,22 @@ def test_solve_writes_forces_and_derived_quantities(tmp_path, capsys, fmt):
             np.testing.assert_allclose(columns[f"{q}_{name}"], getattr(reference, q)[leg], rtol=1e-12, atol=1e-12)
     np.testing.assert_array_equal(columns["support_B2"], reference.support[1])
     # support feet sit at z = -h; the foot lies on the pantograph line A + k (D - A)
-    down = columns["support_B1"] == 1
+    down = columns["support_B1"].astype(bool)
     np.testing.assert_allclose(columns["foot_z_B1"][down], -0.15, atol=1e-12)
     np.testing.assert_allclose(columns["foot_y_B1"], 4 * -0.28 - 3 * -0.25, atol=1e-12)
     # B1's plane angle is below zero (right front leg points outward-forward)
-    assert np.all(columns["phi_deg_B1"] > 330) and np.all(columns["alpha_deg_B1"] < columns["beta_deg_B1"])
+    assert np.all(columns["phi_B1"] > 330) and np.all(columns["alpha_B1"] < columns["beta_B1"])
 
 
 def test_solve_warns_when_phi_leaves_the_mechanical_range(tmp_path, capsys):
     code, _, stderr = run(capsys, "solve", "--n", 81, "--out", tmp_path)
     assert code == 0
     # at the rear end of its stroke B1's leg plane turns to 333.4 deg, below the paper's 335,
-    # and the swing overshoots the stroke end a little further
-    line = next(l for l in stderr.splitlines() if "phi of B1" in l)
-    assert line.startswith("quadsym: warning: phi of B1 leaves its mechanical range 335-360 deg")
-    reached = float(line.split("reaches ")[1].split(" deg")[0])
-    assert reached < 333.44
+    # and the swing overshoots the stroke end a little further; one line for all legs
+    lines = [line for line in stderr.splitlines() if line.startswith("quadsym: warning:")]
+    assert len(lines) == 1 and "phi leaves the mechanical range of 4 legs" in lines[0]
+    reached = float(lines[0].split("B1 reaches ")[1].split(" deg")[0])
+    assert reached < 333.44 and "(range 335-360)" in lines[0]
 
 
 def test_limit_speed_command_matches_the_api(tmp_path, capsys):
@@ -218,8 +224,8 @@ def test_solve_command_takes_criterion_acceleration_and_margins(tmp_path, capsys
     [
         (["solve", "--criterion", "foot-force", "--stiffness", "1"], "--stiffness expects NORMAL,TANGENTIAL"),
         (["solve", "--v", "0.2", "--a", "-0.01", "--t1", "30"], "the body stops at t = 20 s"),
-        (["paper", "--a", "0.01"], "leave out --a"),
-        (["limit-speed", "--a", "0.01"], "limit_speed needs a constant speed"),
+        (["paper", "--a", "0.01"], "unrecognized arguments: --a 0.01"),
+        (["limit-speed", "--a", "0.01"], "unrecognized arguments: --a 0.01"),
     ],
 )
 def test_more_bad_input(tmp_path, capsys, argv, message):
@@ -449,10 +455,10 @@ def test_motors_command_writes_the_sizing_table(tmp_path, capsys):
     work = quadsym.energy(quadsym.Robot.paper(), quadsym.Gait(swing_z="septic"), efficiency=0.8)
     assert len(rows) == 8 and [r["leg"] for r in rows[:2]] == ["B1", "B1"]
     vertical_b3 = rows[5]
-    assert float(vertical_b3["peak force [N]"]) == pytest.approx(work.peak_force[2, 1], rel=1e-12)
+    assert float(vertical_b3["peak force"]) == pytest.approx(work.peak_force[2, 1], rel=1e-12)
     # lead screw: torque = F lead / (2 pi), speed in rpm = v / lead * 60
-    assert float(vertical_b3["peak torque [N m]"]) == pytest.approx(work.peak_force[2, 1] * 0.005 / (2 * np.pi))
-    assert float(vertical_b3["peak speed [rpm]"]) == pytest.approx(work.peak_speed[2, 1] / 0.005 * 60)
+    assert float(vertical_b3["peak torque"]) == pytest.approx(work.peak_force[2, 1] * 0.005 / (2 * np.pi))
+    assert float(vertical_b3["peak shaft speed"]) == pytest.approx(work.peak_speed[2, 1] / 0.005 * 60)
     markdown = (tmp_path / "motors.md").read_text()
     assert "efficiency: 0.8" in markdown and f"{work.cost_of_transport:.4f}" in markdown
 
@@ -460,11 +466,51 @@ def test_motors_command_writes_the_sizing_table(tmp_path, capsys):
 def test_energy_command_plots_cost_of_transport_against_speed(tmp_path, capsys):
     code, stdout, _ = run(capsys, "energy", "--v", "0.05:0.25:5", "--out", tmp_path)
     data = csv_columns(tmp_path / "energy_vs_speed.csv")
-    assert code == 0 and data["v [m/s]"].tolist() == pytest.approx([0.05, 0.1, 0.15, 0.2, 0.25])
+    assert code == 0 and data["v"].tolist() == pytest.approx([0.05, 0.1, 0.15, 0.2, 0.25])
     work = quadsym.energy(quadsym.Robot.paper(), quadsym.Gait(v=0.15, swing_z="septic", swing_x="quintic"))
-    assert data["cost_of_transport_quintic_septic [-]"][2] == pytest.approx(work.cost_of_transport, rel=1e-12)
-    assert data["peak_power_quintic_septic [W]"][2] == pytest.approx(work.peak_power.max(), rel=1e-12)
+    assert data["cost_of_transport_quintic_septic"][2] == pytest.approx(work.cost_of_transport, rel=1e-12)
+    assert data["peak_power_quintic_septic"][2] == pytest.approx(work.peak_power.max(), rel=1e-12)
     assert "limit speed, paper x, septic z: 0.2463" in stdout
     assert (tmp_path / "energy_vs_speed.png").read_bytes()[:4] == b"\x89PNG"
     line = _one_line_error(capsys, ["energy", "--v", "0:0.2:3", "--out", tmp_path / "bad"], None)
     assert "--v must give speeds > 0" in line
+
+
+def test_version_and_python_dash_m(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["--version"])
+    assert exit_info.value.code == 0 and capsys.readouterr().out.strip() == f"quadsym {quadsym.__version__}"
+    done = subprocess.run([sys.executable, "-m", "quadsym", "--version"], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == f"quadsym {quadsym.__version__}"
+
+
+@pytest.mark.parametrize("command, has_a", [("solve", True), ("paper", False), ("sweep", False), ("motors", False)])
+def test_help_lists_only_the_options_a_command_takes(capsys, command, has_a):
+    with pytest.raises(SystemExit):
+        cli.main([command, "--help"])
+    assert ("--a A" in capsys.readouterr().out) == has_a
+
+
+def test_files_load_with_pandas_and_numpy_and_say_what_made_them(tmp_path, capsys):
+    import pandas
+
+    code, _, _ = run(capsys, "solve", "--n", 9, "--set", "m=60", "--out", tmp_path)
+    frame = pandas.read_csv(tmp_path / "solve.csv", comment="#")
+    assert code == 0 and list(frame.columns[:2]) == ["t [s]", "phase"] and "phi_B1 [deg]" in frame.columns
+    assert frame["support_B4"].dtype == bool and frame["phi_in_range_B1"].dtype == bool
+    metadata = csv_metadata(tmp_path / "solve.csv")
+    array = np.loadtxt(tmp_path / "solve.csv", delimiter=",", skiprows=len(metadata) + 1, usecols=(0, 2))
+    reference = quadsym.solve(quadsym.Robot.paper().replace(m=60.0), quadsym.Gait(), frame["t [s]"].to_numpy())
+    np.testing.assert_allclose(array[:, 1], reference.stability_margin, atol=1e-15)
+    np.testing.assert_allclose(frame["N_B2 [N]"], reference.N[1], atol=1e-12)
+    keys = ["# quadsym 0.1.0", "# robot", "# gait", "# criterion", "# lateral", "# date"]
+    assert [line.split(":")[0] for line in metadata] == keys
+    code, _, _ = run(capsys, "solve", "--n", 9, "--format", "npz", "--out", tmp_path / "npz")
+    with np.load(tmp_path / "npz" / "solve.npz") as data:
+        assert "swing_x = paper" in str(data["metadata"]) and data["support_B1"].dtype == bool
+    code, _, _ = run(capsys, "solve", "--n", 9, "--format", "json", "--out", tmp_path / "json")
+    payload = json.loads((tmp_path / "json" / "solve.json").read_text())
+    assert payload["units"]["N_B1"] == "N" and payload["columns"]["support_B1"][0] is True
+    code, _, _ = run(capsys, "sweep", "--grid", "h=0.14,0.15", "--out", tmp_path / "sweep")
+    sweep = pandas.read_csv(tmp_path / "sweep" / "sweep.csv", comment="#")
+    assert "h [m]" in sweep.columns and "v_max [m/s]" in sweep.columns and sweep["valid"].dtype == bool

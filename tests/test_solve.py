@@ -132,3 +132,30 @@ def test_result_carries_the_motion_and_the_motor_powers(robot):
         np.testing.assert_allclose(res.beta[leg, down], points["beta"][down], atol=1e-12)
     # support feet do not move: their vertical slider is still
     np.testing.assert_array_equal(res.zd[res.support], 0.0)
+
+
+def test_short_reprs_and_dataframes(robot):
+    res = quadsym.solve(robot, quadsym.Gait(), np.linspace(0, 8, 801))
+    text = repr(res)
+    assert len(text) < 300 and "801 points" in text and "T = 2 s" in text
+    frame = res.to_dataframe()
+    assert frame.shape == (801, 3 + 4 * 7) and frame["N_B2 [N]"].to_numpy() == pytest.approx(res.N[1])
+    sweep = quadsym.sweep(robot, quadsym.Gait(swing_z="septic"), {"h": [0.14, 0.15]})
+    assert len(repr(sweep)) < 200 and "2 valid" in repr(sweep)
+    assert sweep.to_dataframe()["v_max"].to_numpy() == pytest.approx(sweep.v_max)
+    assert "cost of transport" in repr(quadsym.energy(robot, quadsym.Gait()))
+
+
+def test_to_dataframe_names_the_extra_without_pandas(robot, monkeypatch):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_pandas(name, *args, **kwargs):
+        if name == "pandas":
+            raise ImportError("No module named 'pandas'")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_pandas)
+    with pytest.raises(ImportError, match=r"pip install 'quadsym\[pandas\]'"):
+        quadsym.solve(robot, quadsym.Gait(), [0.0]).to_dataframe()

@@ -11,11 +11,11 @@ from quadsym.generated.leg_dynamics import STATE_XD, STATE_ZD
 
 from .engine import check_robot_and_gait, quiet_numpy, raise_on_status, resolve, solver_options
 from .gait import Gait, period, schedule
-from .robot import Robot
+from .robot import LEGS, Robot
 from .validation import as_time_grid, check_reachable, check_time_range, phase_points
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Result:
     """Forces over a time grid.  Arrays have shape (4, len(t)), rows B1..B4, in N.
 
@@ -106,11 +106,40 @@ class Result:
         """(4, n) angle of bars 2 and 4 from +z in the leg plane [rad]."""
         return self._motion["beta"]
 
+    def __repr__(self) -> str:
+        t = self.t
+        return (
+            f"Result({t.size} points, t = {t.min():.4g}..{t.max():.4g} s, T = {self.T:.4g} s, tau = {self.tau:.4g} s, "
+            f"criterion={self.criterion!r}, lateral={self.lateral}, peak N = {np.max(self.N):.4g} N, "
+            f"peak abs(F_D) = {np.max(np.abs(self.F_D)):.4g} N, peak F_A = {np.max(self.F_A):.4g} N)"
+        )
+
+    def to_dataframe(self):
+        """A pandas DataFrame, a row per time point: t [s], phase, the stability margin
+        [m] and per leg support, N, F, F_y, F_D, F_A [N] and mu_required."""
+        pandas = require_pandas("Result.to_dataframe")
+        columns = {"t [s]": self.t, "phase": self.phase, "stability_margin [m]": self.stability_margin}
+        for leg, name in enumerate(LEGS):
+            columns[f"support_{name}"] = self.support[leg]
+            for quantity in ("N", "F", "F_y", "F_D", "F_A"):
+                columns[f"{quantity}_{name} [N]"] = getattr(self, quantity)[leg]
+            columns[f"mu_required_{name}"] = self.mu_required[leg]
+        return pandas.DataFrame(columns)
+
     @property
     def tau(self) -> float:
         """Gait period 4 T [s] at constant speed; the first four phases of an accelerating
         gait (fewer when a braking body cannot complete four)."""
         return period(self.phase_start)
+
+
+def require_pandas(what: str):
+    """pandas, or an ImportError that names the extra to install."""
+    try:
+        import pandas
+    except ImportError:
+        raise ImportError(f"{what} needs pandas: pip install 'quadsym[pandas]'") from None
+    return pandas
 
 
 @quiet_numpy

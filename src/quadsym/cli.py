@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import csv
 import dataclasses
+import datetime
 import io
 import json
 import math
@@ -20,8 +21,8 @@ import numpy as np
 from . import __version__
 from .gait import Gait, schedule
 from .inputs import short
-from .quantities import PLOTTABLE_SCALARS, with_unit
-from .robot import LEGS, Robot
+from .quantities import PLOTTABLE_SCALARS, SWEEP_SCALARS, with_unit
+from .robot import FIELD_UNITS, LEGS, Robot
 from .robotfile import apply_assignments, load_setup
 from .solver import CRITERIA
 from .swing import SWING_X_LAWS, SWING_Z_LAWS, swing_z_label
@@ -124,7 +125,8 @@ class Parser(argparse.ArgumentParser):
         raise CommandLineError(f"{message} (see '{self.prog} --help')")
 
 
-def _common(parser: argparse.ArgumentParser, speed_range: bool = False) -> None:
+def _common(parser: argparse.ArgumentParser, speed_range: bool = False, accelerating: bool = False) -> None:
+    """The robot, gait, friction-split and output options; --a only where a command honours it."""
     robot = parser.add_argument_group("robot")
     robot.add_argument(
         "--robot",
@@ -162,12 +164,13 @@ def _common(parser: argparse.ArgumentParser, speed_range: bool = False) -> None:
         default=None,
         help="horizontal slider law during a swing: paper (eq 14 for x_D, the default) or quintic (minimum jerk)",
     )
-    gait.add_argument(
-        "--a",
-        type=float,
-        default=None,
-        help="constant body acceleration [m/s2] from speed --v at t = 0 (default 0: constant speed)",
-    )
+    if accelerating:
+        gait.add_argument(
+            "--a",
+            type=float,
+            default=None,
+            help="constant body acceleration [m/s2] from speed --v at t = 0 (default 0: constant speed)",
+        )
     forces = parser.add_argument_group("friction split")
     forces.add_argument(
         "--criterion",
@@ -193,6 +196,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Exact dynamics of the pantograph quadruped's crawl gait (three feet always down).",
         epilog="Run 'quadsym COMMAND --help' for a command's options and examples.",
     )
+    parser.add_argument("--version", action="version", version=f"quadsym {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     specs = {
         "paper": "reproduce the paper: Figs 7-10, curves, limit speeds and report.md",
@@ -211,7 +215,7 @@ def build_parser() -> argparse.ArgumentParser:
             epilog=EXAMPLES[name],
             formatter_class=argparse.RawDescriptionHelpFormatter,
         )
-        _common(sub[name], speed_range=name == "energy")
+        _common(sub[name], speed_range=name == "energy", accelerating=name == "solve")
     sub["solve"].add_argument("--t0", type=float, default=0.0, help="first time [s] (default 0)")
     sub["solve"].add_argument("--t1", type=float, default=None, help="last time [s] (default: one period)")
     sub["solve"].add_argument("--n", type=int, default=801, help="number of time points (default 801)")
@@ -344,7 +348,46 @@ def metadata_lines(robot: Robot, gait: Gait, **extra) -> list[str]:
         f"swing_x = {gait.swing_x}, swing_z = {swing_z_label(gait.swing_z)}",
     ]
     lines += [f"# {name}: {value}" for name, value in extra.items()]
+    lines.append(f"# date: {datetime.date.today().isoformat()}")
     return lines
+
+
+# Units of the columns of quadsym solve, by column name without the leg.
+SOLVE_UNITS = {
+    "t": "s",
+    "stability_margin": "m",
+    "min_normal": "N",
+    "N": "N",
+    "F": "N",
+    "F_y": "N",
+    "F_D": "N",
+    "F_A": "N",
+    "foot_x": "m",
+    "foot_y": "m",
+    "foot_z": "m",
+    "xd": "m/s",
+    "zd": "m/s",
+    "P_D": "W",
+    "P_A": "W",
+    "phi": "deg",
+    "alpha": "deg",
+    "beta": "deg",
+}
+
+
+def _with_unit(name: str) -> str:
+    """'N_B1' -> 'N_B1 [N]' (columns without a unit keep their name)."""
+    base = name.rsplit("_B", 1)[0] if name[-3:-1] == "_B" else name
+    unit = SOLVE_UNITS.get(base, "")
+    return f"{name} [{unit}]" if unit else name
+
+
+def _cell(value) -> str:
+    if isinstance(value, (bool, np.bool_)):
+        return str(bool(value))
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    return str(value)
 
 
 def _split(args):
@@ -423,7 +466,7 @@ def command_paper(args):
     )
     for name, content in plots.figure_files(figure, "limit_speed_vs_clearance").items():
         outputs.add(name, content)
-    header = ["t", "phase"] + [f"{q}_{leg}" for q in QUANTITIES for leg in LEGS]
+    header = ["t [s]", "phase"] + [f"{q}_{leg} [N]" for q in QUANTITIES for leg in LEGS]
     rows = []
     for k in range(4):
         for j, t in enumerate(curves.t[k]):
@@ -484,7 +527,7 @@ def command_solve(args):
         inside = phi_in_range(phi, lo, hi)
         columns.update(
             {
-                f"support_{name}": result.support[leg].astype(np.int64),
+                f"support_{name}": result.support[leg],
                 f"N_{name}": result.N[leg],
                 f"F_{name}": result.F[leg],
                 f"F_y_{name}": result.F_y[leg],
@@ -497,44 +540,45 @@ def command_solve(args):
                 f"zd_{name}": result.zd[leg],
                 f"P_D_{name}": result.P_D[leg],
                 f"P_A_{name}": result.P_A[leg],
-                f"phi_deg_{name}": phi,
-                f"alpha_deg_{name}": np.degrees(result.alpha[leg]),
-                f"beta_deg_{name}": np.degrees(result.beta[leg]),
-                f"phi_in_range_{name}": inside.astype(np.int64),
+                f"phi_{name}": phi,
+                f"alpha_{name}": np.degrees(result.alpha[leg]),
+                f"beta_{name}": np.degrees(result.beta[leg]),
+                f"phi_in_range_{name}": inside,
                 f"mu_required_{name}": result.mu_required[leg],
             }
         )
         if not inside.all():
             outside = phi[~inside]
             far = outside[np.argmax(np.minimum(np.abs(outside - lo), np.abs(outside - hi)))]
-            message = (
-                f"phi of {name} leaves its mechanical range {lo:g}-{hi:g} deg at {np.count_nonzero(~inside)} "
-                f"of {t.size} points (reaches {far:.2f} deg)"
-            )
-            print(f"quadsym: warning: {message}", file=sys.stderr)
-            notes.append(message)
+            notes.append(f"{name} reaches {far:.2f} deg (range {lo:g}-{hi:g}) at {np.count_nonzero(~inside)} points")
+    if notes:
+        print(
+            f"quadsym: warning: phi leaves the mechanical range of {len(notes)} legs of {t.size} points: "
+            + "; ".join(notes),
+            file=sys.stderr,
+        )
     outputs = Outputs()
+    metadata = metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral)
+    units = {name: _with_unit(name)[len(name) + 2 : -1] for name in columns}
     if args.format == "csv":
         names = list(columns)
-        rows = zip(
-            *[
-                [_fmt(v) if np.issubdtype(np.asarray(columns[n]).dtype, np.floating) else int(v) for v in columns[n]]
-                for n in names
-            ]
-        )
-        outputs.add(
-            "solve.csv", _csv(names, rows, metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral))
-        )
+        rows = zip(*[[_cell(v) for v in columns[n]] for n in names])
+        outputs.add("solve.csv", _csv([_with_unit(n) for n in names], rows, metadata))
     elif args.format == "npz":
         buffer = io.BytesIO()
-        np.savez(buffer, **columns)
+        np.savez(
+            buffer,
+            metadata=np.array("\n".join(line[2:] for line in metadata)),
+            units=np.array([f"{k}={v}" for k, v in units.items()]),
+            **columns,
+        )
         outputs.add("solve.npz", buffer.getvalue())
     else:
         payload = {
-            "units": "SI: s, N, m, degrees",
+            "units": units,
             "T": plan.T,
             "tau": plan.tau,
-            "metadata": [line[2:] for line in metadata_lines(robot, gait, criterion=args.criterion)],
+            "metadata": [line[2:] for line in metadata],
             "columns": {k: np.asarray(v).tolist() for k, v in columns.items()},
         }
         outputs.add("solve.json", _json(payload))
@@ -583,7 +627,7 @@ def command_limit_speed(args):
         outputs.add(
             "margin.csv",
             _csv(
-                ["t", "min_N"],
+                ["t [s]", "min_N [N]"],
                 [[_fmt(a), _fmt(b)] for a, b in zip(t, margin)],
                 metadata_lines(robot, at_limit, lateral=args.lateral),
             ),
@@ -628,14 +672,10 @@ def command_sweep(args):
     outputs = Outputs()
     rows = list(result.rows())
     header = list(rows[0])
-    outputs.add(
-        "sweep.csv",
-        _csv(
-            header,
-            [[_fmt(row[h]) for h in header] for row in rows],
-            metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral),
-        ),
-    )
+    units = {**FIELD_UNITS, "v": "m/s", "clearance": "m", **{q.name: q.unit for q in SWEEP_SCALARS}}
+    titled = [f"{name} [{units[name]}]" if units.get(name) else name for name in header]
+    metadata = metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral)
+    outputs.add("sweep.csv", _csv(titled, [[_cell(row[h]) for h in header] for row in rows], metadata))
     summary = [f"swept {result.valid.size} cases over {', '.join(result.axes)}; {int(result.valid.sum())} possible"]
     if not result.valid.all():
         first = next(row for row in rows if not row["valid"])

@@ -22,7 +22,7 @@ NODES_PER_PANEL = 8
 MOTORS = ("D", "A")  # columns: the horizontal motor (on S_ix), the vertical motor (on S_iz)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Energy:
     """Motor figures over one period.  Arrays are (4, 2): rows B1..B4, columns the
     horizontal motor D and the vertical motor A.
@@ -45,6 +45,12 @@ class Energy:
     peak_power: np.ndarray
     cost_of_transport: float
     cost_of_transport_regen: float
+
+    def __repr__(self) -> str:
+        return (
+            f"Energy(period {self.period:.4g} s, {self.distance:.4g} m, "
+            f"positive work {self.positive_work.sum():.4g} J, cost of transport {self.cost_of_transport:.4g}, peak power {self.peak_power.max():.4g} W)"
+        )
 
     @property
     def absorbed_work(self) -> np.ndarray:
@@ -153,7 +159,7 @@ MOTOR_COLUMNS = {
     "net_work_J": ("net work [J/period]", "{:.3f}"),
     "peak_torque_N_m": ("peak torque [N m]", "{:.3f}"),
     "rms_torque_N_m": ("RMS torque [N m]", "{:.3f}"),
-    "peak_speed_rpm": ("peak speed [rpm]", "{:.0f}"),
+    "peak_speed_rpm": ("peak shaft speed [rpm]", "{:.0f}"),
 }
 
 

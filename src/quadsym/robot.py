@@ -11,6 +11,10 @@ LEGS = ("B1", "B2", "B3", "B4")
 PER_LEG_FIELDS = ("x_A", "y_A", "y_D", "d9", "d10")
 MASS_FIELDS = ("m1", "m2", "m3", "m4", "m5", "m6", "m7", "m8", "m9", "m10")
 
+# Units of every field (SI).
+FIELD_UNITS = {"m": "kg", **{name: "kg" for name in MASS_FIELDS}, "g": "m/s^2"}
+FIELD_UNITS.update({name: "m" for name in ("L1", "L2", "l", "b", "h", "z_D", *PER_LEG_FIELDS)})
+
 # Lower limits for fields that cannot be negative; the rest may be any finite number.
 _POSITIVE = ("m", "L1", "L2", "l", "h")
 _NON_NEGATIVE = (*MASS_FIELDS, "b", "g")

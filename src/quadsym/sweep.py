@@ -34,7 +34,7 @@ MAX_CASES = 10_000_000
 SETTLE_FRACTION = 0.05
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class SweepResult:
     """Scalars per case; every array has the grid's shape (one axis per grid field).
 
@@ -68,6 +68,18 @@ class SweepResult:
     @property
     def shape(self) -> tuple:
         return self.valid.shape
+
+    def __repr__(self) -> str:
+        axes = ", ".join(f"{name} ({axis.size})" for name, axis in self.axes.items())
+        speeds = self.v_max[self.valid]
+        span = f", v_max {np.min(speeds):.4g}..{np.max(speeds):.4g} m/s" if speeds.size else ""
+        return f"SweepResult({self.valid.size} cases over {axes}: {int(self.valid.sum())} valid{span})"
+
+    def to_dataframe(self):
+        """A pandas DataFrame, a row per case: the grid fields, every scalar, valid and error."""
+        from .api import require_pandas
+
+        return require_pandas("SweepResult.to_dataframe").DataFrame(list(self.rows()))
 
     def rows(self):
         """One dict per case, grid fields first: for CSV output."""
