@@ -49,7 +49,8 @@ class Energy:
     def __repr__(self) -> str:
         return (
             f"Energy(period {self.period:.4g} s, {self.distance:.4g} m, "
-            f"positive work {self.positive_work.sum():.4g} J, cost of transport {self.cost_of_transport:.4g}, peak power {self.peak_power.max():.4g} W)"
+            f"positive work {self.positive_work.sum():.4g} J, cost of transport {self.cost_of_transport:.4g}, "
+            f"peak power {self.peak_power.max():.4g} W)"
         )
 
     @property
