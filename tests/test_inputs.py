@@ -161,7 +161,8 @@ def test_no_writable_cache_runs_uncached_and_says_so_once(tmp_path):
     assert done.returncode == 0, done.stderr
     assert float(done.stdout) == pytest.approx(456.16, abs=0.01)
     notes = [line for line in done.stderr.splitlines() if line.strip()]
-    assert len(notes) == 1 and notes[0].startswith("quadsym: note: compiled kernels are not cached")
+    assert len(notes) == 2 and notes[0].startswith("quadsym: note: compiled kernels are not cached")
+    assert notes[1] == "quadsym: compiling the kernels (once, not cached, about 15 s) ..."
     assert not list((blocker.parent).glob("**/*.nbi"))
 
 
@@ -170,3 +171,17 @@ def test_kernels_are_never_cached_inside_the_package(robot):
     package = Path(quadsym.__file__).parent
     generated = Path(quadsym.generated.__file__).parent
     assert not [p for folder in (package, generated) for p in folder.glob("**/*.nb[ic]")]
+
+
+def test_a_cold_cache_says_once_that_it_compiles(tmp_path):
+    code = (
+        "import numpy as np, quadsym; r, g = quadsym.Robot.paper(), quadsym.Gait(); "
+        "quadsym.solve(r, g, np.array([0.0])); quadsym.solve(r, g, np.array([1.0]))"
+    )
+    env = {"NUMBA_CACHE_DIR": str(tmp_path / "cache"), "PATH": "/usr/bin:/bin"}
+    runs = [
+        subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
+        for _ in range(2)
+    ]
+    assert runs[0].returncode == 0 and runs[0].stderr.count("quadsym: compiling the kernels (once") == 1
+    assert runs[1].returncode == 0 and "compiling" not in runs[1].stderr  # warm: silent

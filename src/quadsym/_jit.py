@@ -123,3 +123,33 @@ def outlined_kernel(function):
     """A helper on a rarely taken path: kept out of line, so that inlining it
     everywhere does not slow the compilation of the hot loop."""
     return numba.njit(**_OPTIONS)(function)
+
+
+_announced = False
+
+
+def announce_compilation() -> None:
+    """Say once per process, on stderr, that the kernels compile now, when the cache is cold."""
+    global _announced
+    if _announced:
+        return
+    _announced = True
+    if _OPTIONS["cache"] and _ready_marker().exists():
+        return
+    where = "" if _OPTIONS["cache"] else ", not cached"
+    print(f"quadsym: compiling the kernels (once{where}, about 15 s) ...", file=sys.stderr, flush=True)
+
+
+def mark_compiled() -> None:
+    """Record that the kernels of these sources are in the cache."""
+    if _OPTIONS["cache"]:
+        try:
+            _ready_marker().touch()
+        except OSError:
+            pass
+
+
+def _ready_marker() -> Path:
+    if QuadsymCacheLocator.stamp is None:
+        QuadsymCacheLocator.stamp = _source_stamp()
+    return _cache_root() / f"compiled-{QuadsymCacheLocator.stamp[:16]}"

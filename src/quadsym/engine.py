@@ -11,6 +11,7 @@ import numba
 import numpy as np
 
 from . import solver
+from ._jit import announce_compilation, mark_compiled
 from .gait import Gait, Schedule
 from .inputs import choice, flag, real_sequence
 from .legs import leg_geometry, leg_weights
@@ -22,13 +23,17 @@ POINTS_PER_CHUNK = 256
 
 
 def quiet_numpy(function):
-    """Run ``function`` with numpy's floating-point warnings off: non-finite
-    results are detected explicitly and raised as ValueError."""
+    """A public entry point: numpy's floating-point warnings off (non-finite results
+    are detected explicitly and raised as ValueError), and a note on stderr while
+    the kernels compile for the first time."""
 
     @functools.wraps(function)
     def wrapper(*args, **kwargs):
+        announce_compilation()
         with np.errstate(all="ignore"):
-            return function(*args, **kwargs)
+            result = function(*args, **kwargs)
+        mark_compiled()
+        return result
 
     return wrapper
 
