@@ -514,3 +514,27 @@ def test_files_load_with_pandas_and_numpy_and_say_what_made_them(tmp_path, capsy
     code, _, _ = run(capsys, "sweep", "--grid", "h=0.14,0.15", "--out", tmp_path / "sweep")
     sweep = pandas.read_csv(tmp_path / "sweep" / "sweep.csv", comment="#")
     assert "h [m]" in sweep.columns and "v_max [m/s]" in sweep.columns and sweep["valid"].dtype == bool
+
+
+def test_report_tables_render(paper_output):
+    """Every row of every markdown table has the header's number of cells (no stray '|')."""
+    lines = (paper_output / "report.md").read_text().splitlines()
+    tables, current = [], []
+    for line in lines + [""]:
+        if line.startswith("|"):
+            current.append(line)
+        elif current:
+            tables.append(current)
+            current = []
+    assert len(tables) >= 5
+    for table in tables:
+        cells = [len(row.strip().strip("|").split("|")) for row in table]
+        assert len(set(cells)) == 1, table[0]
+    jumps = next(t for t in tables if t[0].startswith("| boundary |"))
+    assert len(jumps) == 6 and jumps[2].startswith("| 0 |")
+
+
+def test_limit_speed_ties_go_to_the_lowest_leg(robot):
+    """B1 and B2 limit the symmetric robot equally; the report must not flip between them."""
+    assert quadsym.limit_speed(robot, quadsym.Gait(swing_z="septic")).leg == "B1"
+    assert quadsym.limit_speed(robot, quadsym.Gait(swing_z="septic", swing_x="quintic", clearance=0.1)).leg == "B1"

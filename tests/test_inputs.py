@@ -156,7 +156,7 @@ def test_no_writable_cache_runs_uncached_and_says_so_once(tmp_path):
         "import numpy as np, quadsym; "
         "print(quadsym.solve(quadsym.Robot.paper(), quadsym.Gait(), np.array([0.0])).N[1, 0])"
     )
-    env = {"NUMBA_CACHE_DIR": str(blocker / "cache"), "PATH": "/usr/bin:/bin"}
+    env = {"NUMBA_CACHE_DIR": str(blocker / "cache"), "PATH": "/usr/bin:/bin", "QUADSYM_COMPILE_NOTICE": "1"}
     done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     assert float(done.stdout) == pytest.approx(456.16, abs=0.01)
@@ -178,7 +178,7 @@ def test_a_cold_cache_says_once_that_it_compiles(tmp_path):
         "import numpy as np, quadsym; r, g = quadsym.Robot.paper(), quadsym.Gait(); "
         "quadsym.solve(r, g, np.array([0.0])); quadsym.solve(r, g, np.array([1.0]))"
     )
-    env = {"NUMBA_CACHE_DIR": str(tmp_path / "cache"), "PATH": "/usr/bin:/bin"}
+    env = {"NUMBA_CACHE_DIR": str(tmp_path / "cache"), "PATH": "/usr/bin:/bin", "QUADSYM_COMPILE_NOTICE": "1"}
     runs = [
         subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
         for _ in range(2)

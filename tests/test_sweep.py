@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import quadsym
-from quadsym.sweep import Progress, linspace_axis
+from quadsym.sweep import linspace_axis
 
 
 @pytest.fixture(scope="module")
@@ -101,15 +101,12 @@ def test_grid_specs():
             linspace_axis(bad)
 
 
-def test_progress_bar_reaches_the_end():
-    import io
-
-    stream = io.StringIO()
-    bar = Progress(5, stream=stream)
-    for done in range(1, 6):
-        bar.update(done)
-    last = stream.getvalue().rstrip().split("\r")[-1]
-    assert last.startswith("sweep 5/5 [" + "#" * 30 + "] 100%") and last.endswith("0.0 s left")
+def test_progress_bar_on_request(robot, capsys):
+    quadsym.sweep(robot, quadsym.Gait(swing_z="septic"), {"h": [0.14, 0.15, 0.16]}, progress=True)
+    err = capsys.readouterr().err
+    assert "sweep" in err and "3/3" in err and "100%" in err
+    quadsym.sweep(robot, quadsym.Gait(swing_z="septic"), {"h": [0.14, 0.15, 0.16]})
+    assert "sweep" not in capsys.readouterr().err  # off by default in the API
 
 
 def test_sweep_grids_over_swing_laws(robot):

@@ -129,12 +129,19 @@ _announced = False
 
 
 def announce_compilation() -> None:
-    """Say once per process, on stderr, that the kernels compile now, when the cache is cold."""
+    """Say once per process, on stderr, that the kernels compile now, when the cache is cold
+    (interactive sessions only, or as QUADSYM_COMPILE_NOTICE says)."""
     global _announced
     if _announced:
         return
     _announced = True
     if _OPTIONS["cache"] and _ready_marker().exists():
+        return
+    # On a terminal or in a notebook; not in pipes, where stderr carries only errors
+    # (QUADSYM_COMPILE_NOTICE=1 or 0 decides otherwise).
+    wanted = os.environ.get("QUADSYM_COMPILE_NOTICE")
+    interactive = sys.stderr.isatty() or "IPython" in sys.modules
+    if not (interactive if wanted is None else wanted == "1"):
         return
     where = "" if _OPTIONS["cache"] else ", not cached"
     print(f"quadsym: compiling the kernels (once{where}, about 15 s) ...", file=sys.stderr, flush=True)

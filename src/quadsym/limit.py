@@ -45,6 +45,8 @@ REFINE_SAMPLES = 65
 REFINE_ROUNDS = 2
 # Brackets whose sampled minimum is within this factor of the best candidate are refined.
 REFINE_MARGIN = 1.02
+# Limit speeds this close (relative) count as a tie.
+TIE = 1e-9
 # A normal force this small against the weight counts as an unloaded foot.
 UNLOADED = 1e-10
 
@@ -176,7 +178,11 @@ def limit_speed(robot: Robot, gait: Gait, lateral: bool = False) -> LimitSpeed:
             "no support foot is ever pulled off the ground",
             gait.swing_x,
         )
-    value, leg, p, at = min(candidates)
+    # Ties within rounding (the paper's robot is symmetric) go to the lowest leg, then the earliest instant.
+    best = min(c[0] for c in candidates)
+    tied = [c for c in candidates if c[0] <= best + TIE * max(abs(best), 1e-300)]
+    value, leg, p, at = min(tied, key=lambda c: (c[1], c[2], c[3]))
+    value = min(value, best)
     value = max(value, 0.0)
     if at < 1e-6:
         moment = "just after its touch-down"

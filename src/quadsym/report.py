@@ -31,6 +31,7 @@ class Statement:
     quadsym: str
     verdict: str  # PASS or DIFFERS
     why: str = ""
+    table: tuple = ()  # markdown lines of a detail table
 
 
 def limit_speed_table(robot: Robot, gait: Gait, clearances=CLEARANCES, lateral: bool = False) -> dict:
@@ -145,9 +146,16 @@ def statements(
         clean &= min(jumps[q][k] for k in where) > 100 * CLEAN_JUMP * weight
         worst_other = max(worst_other, max(jumps[q][k] for k in others))
     clean &= worst_other < CLEAN_JUMP * weight
-    summary = "; ".join(
-        f"{q}: " + ", ".join(f"{label} {jumps[q][k]:.3g}" for k, label in enumerate(BOUNDARY_LABELS))
-        for q in QUANTITIES
+    # The largest jump over the legs, per boundary and quantity; bold where the paper says a jump.
+    jump_table = (
+        "| boundary | " + " | ".join(f"{q} [N]" for q in QUANTITIES) + " |",
+        "|---|" + "---|" * len(QUANTITIES),
+        *(
+            f"| {label} | "
+            + " | ".join(f"**{jumps[q][k]:.3g}**" if k in main[q] else f"{jumps[q][k]:.3g}" for q in QUANTITIES)
+            + " |"
+            for k, label in enumerate(BOUNDARY_LABELS)
+        ),
     )
     why = ""
     if not clean:
@@ -160,9 +168,10 @@ def statements(
         Statement(
             2,
             "N and F_A jump at tau/4 and 3tau/4; F and F_D jump at 0 and tau/2",
-            f"largest jump over the legs [N] at each boundary - {summary}",
+            "the largest jumps per boundary are in the table below (bold: where the paper puts them)",
             "PASS" if clean else "DIFFERS",
             why,
+            jump_table,
         )
     )
 
@@ -247,6 +256,13 @@ def report_markdown(
         lines.append(f"| {s.number} | {s.paper} | {s.quadsym} | **{s.verdict}** |")
     lines.append("")
     for s in found:
+        if s.table:
+            lines += [
+                f"**Statement {s.number}: the largest jump over the legs at each phase boundary.**",
+                "",
+                *s.table,
+                "",
+            ]
         if s.why:
             lines += [f"**Statement {s.number} differs.** {s.why}", ""]
     lines += [

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import sys
-import time
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -147,34 +146,19 @@ def _law_axis(name: str, values) -> np.ndarray:
     return axis
 
 
-class Progress:
-    """A one-line progress bar on stderr for long loops."""
+def progress_bar(total: int, enabled: bool, label: str = "sweep"):
+    """A tqdm progress bar on stderr (a notebook widget under Jupyter), or a silent one."""
+    from tqdm.auto import tqdm
 
-    def __init__(self, total: int, label: str = "sweep", stream=None, enabled: bool = True):
-        self.total, self.label = total, label
-        self.stream = stream or sys.stderr
-        self.enabled = enabled and total > 1
-        self.start = time.perf_counter()
-        self.shown = 0.0
-
-    def update(self, done: int) -> None:
-        if not self.enabled:
-            return
-        now = time.perf_counter()
-        if done < self.total and now - self.shown < 0.1:
-            return
-        self.shown = now
-        width = 30
-        filled = int(width * done / self.total)
-        elapsed = now - self.start
-        remaining = elapsed / done * (self.total - done) if done else 0.0
-        self.stream.write(
-            f"\r{self.label} {done:>{len(str(self.total))}}/{self.total} [{'#' * filled}{'.' * (width - filled)}] "
-            f"{100 * done / self.total:3.0f}%  {elapsed:5.1f} s elapsed, {remaining:5.1f} s left"
-        )
-        if done == self.total:
-            self.stream.write("\n")
-        self.stream.flush()
+    return tqdm(
+        total=total,
+        desc=label,
+        unit="case",
+        disable=not enabled or total <= 1,
+        file=sys.stderr,
+        leave=True,
+        dynamic_ncols=True,
+    )
 
 
 @quiet_numpy
@@ -215,8 +199,8 @@ def sweep(
     valid = np.zeros(shape, dtype=bool)
     error = np.full(shape, "", dtype=object)
     limits = {}  # the limit speed does not depend on v
-    bar = Progress(int(np.prod(shape)), enabled=progress)
-    for done, index in enumerate(np.ndindex(*shape), start=1):
+    bar = progress_bar(int(np.prod(shape)), progress)
+    for index in np.ndindex(*shape):
         values = {
             name: axis[i] if name in LAW_FIELDS else float(axis[i]) for (name, axis), i in zip(axes.items(), index)
         }
@@ -239,7 +223,8 @@ def sweep(
                     out[name][index] = scalars[name]
             unbounded[index] = scalars["friction_ratio_unbounded"]
             valid[index] = True
-        bar.update(done)
+        bar.update(1)
+    bar.close()
     return SweepResult(
         axes=axes, limit_leg=limit_leg, friction_ratio_unbounded=unbounded, valid=valid, error=error, **out
     )
@@ -317,4 +302,4 @@ def linspace_axis(spec: str) -> np.ndarray:
         raise ValueError(f"grid values {spec!r} must be numbers separated by commas") from None
 
 
-__all__ = ["SweepResult", "sweep", "case_scalars", "linspace_axis", "Progress"]
+__all__ = ["SweepResult", "sweep", "case_scalars", "linspace_axis", "progress_bar"]
