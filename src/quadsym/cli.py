@@ -216,6 +216,8 @@ def build_parser() -> argparse.ArgumentParser:
             formatter_class=argparse.RawDescriptionHelpFormatter,
         )
         _common(sub[name], speed_range=name == "energy", accelerating=name == "solve")
+    for name in ("paper", "limit-speed", "sweep", "energy"):
+        sub[name].add_argument("--no-title", action="store_true", help="figures without titles (for a paper)")
     sub["solve"].add_argument("--t0", type=float, default=0.0, help="first time [s] (default 0)")
     sub["solve"].add_argument("--t1", type=float, default=None, help="last time [s] (default: one period)")
     sub["solve"].add_argument("--n", type=int, default=801, help="number of time points (default 801)")
@@ -265,7 +267,11 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("quadsym: error: interrupted; no file was written", file=sys.stderr)
         return 130
-    except (ValueError, OSError) as exc:
+    except (ValueError, OSError, ImportError, Exception) as exc:  # noqa: B014 - the command line shows no traceback
+        if not isinstance(exc, (ValueError, OSError)):
+            if os.environ.get("QUADSYM_DEBUG") == "1":
+                raise
+            exc = f"internal error ({type(exc).__name__}: {exc}); QUADSYM_DEBUG=1 shows the traceback"
         message = " ".join(str(exc).split())
         if len(message) > MESSAGE_LIMIT:
             message = message[: MESSAGE_LIMIT - 3] + "..."
@@ -333,14 +339,28 @@ def _robot_and_gait(args) -> tuple[Robot, Gait, str]:
     return robot, Gait(**gait_fields), source
 
 
-def metadata_lines(robot: Robot, gait: Gait, **extra) -> list[str]:
-    """What made a file, as '# ' lines: version, robot fields that differ from the paper's, gait, options."""
+def _changed_fields(robot: Robot) -> list[str]:
+    """'name=value' of the robot fields that differ from the paper's robot."""
     paper = Robot.paper()
-    changed = [
+    return [
         f"{f.name}={getattr(robot, f.name)!r}"
         for f in dataclasses.fields(Robot)
         if getattr(robot, f.name) != getattr(paper, f.name)
     ]
+
+
+def robot_label(robot: Robot) -> str:
+    """The robot in a few words, for figure subtitles: the paper's, or what differs from it."""
+    changed = _changed_fields(robot)
+    if not changed:
+        return "the paper's robot"
+    shown = ", ".join(changed[:3]) + (f" and {len(changed) - 3} more" if len(changed) > 3 else "")
+    return f"the paper's robot with {shown}"
+
+
+def metadata_lines(robot: Robot, gait: Gait, **extra) -> list[str]:
+    """What made a file, as '# ' lines: version, robot fields that differ from the paper's, gait, options."""
+    changed = _changed_fields(robot)
     lines = [
         f"# quadsym {__version__}",
         "# robot: the paper's" + (" with " + ", ".join(changed) if changed else ""),
@@ -453,18 +473,22 @@ def command_paper(args):
     start = startup_gait(robot, gait)
     start_curves = period_curves(robot, start, points_per_phase=401, split=split)
     outputs = Outputs()
-    for name, content in plots.figure_files(plots.startup_figure(start_curves, 0.12, start.a), "startup").items():
+    startup = plots.startup_figure(start_curves, 0.12, start.a)
+    for name, content in plots.figure_files(startup, "startup", title=not getattr(args, "no_title", False)).items():
         outputs.add(name, content)
-    subtitle = f"{source.split(' (')[0]}, v = {gait.v} m/s, {gait.laws_label}, H = {gait.clearance} m"
+    subtitle = f"{robot_label(robot)}, v = {gait.v} m/s, {gait.laws_label}, H = {gait.clearance} m"
     for quantity in QUANTITIES:
         stem = plots.PAPER_FIGURES[quantity][0]
-        for name, content in plots.figure_files(plots.force_figure(curves, quantity, subtitle), stem).items():
+        figure = plots.force_figure(curves, quantity, subtitle)
+        for name, content in plots.figure_files(figure, stem, title=not getattr(args, "no_title", False)).items():
             outputs.add(name, content)
     figure = plots.limit_speed_figure(
         {law: (table[law][0], table[law][1]) for law in table},
-        subtitle=f"{source.split(' (')[0]}, swing x-law {gait.swing_x}",
+        subtitle=f"{robot_label(robot)}, swing x-law {gait.swing_x}",
     )
-    for name, content in plots.figure_files(figure, "limit_speed_vs_clearance").items():
+    for name, content in plots.figure_files(
+        figure, "limit_speed_vs_clearance", title=not getattr(args, "no_title", False)
+    ).items():
         outputs.add(name, content)
     header = ["t [s]", "phase"] + [f"{q}_{leg} [N]" for q in QUANTITIES for leg in LEGS]
     rows = []
@@ -633,7 +657,7 @@ def command_limit_speed(args):
             ),
         )
         figure = plots.margin_figure(t, margin, T, limit.v, f"{limit.leg}, {limit.reason}")
-        for name, content in plots.figure_files(figure, "margin").items():
+        for name, content in plots.figure_files(figure, "margin", title=not getattr(args, "no_title", False)).items():
             outputs.add(name, content)
         record["margin_min_N"] = float(margin.min())
     else:
@@ -681,8 +705,11 @@ def command_sweep(args):
         first = next(row for row in rows if not row["valid"])
         summary.append(f"{int((~result.valid).sum())} impossible, e.g. {first['error']}")
     if len(result.axes) <= 2 and result.valid.any():
-        figure = plots.sweep_figure(result, args.plot, SWEEP_LABELS[args.plot])
-        for name, content in plots.figure_files(figure, f"sweep_{args.plot}").items():
+        laws = f"{robot_label(robot)}, v = {gait.v} m/s, {gait.laws_label}, H = {gait.clearance} m"
+        figure = plots.sweep_figure(result, args.plot, SWEEP_LABELS[args.plot], laws, units)
+        for name, content in plots.figure_files(
+            figure, f"sweep_{args.plot}", title=not getattr(args, "no_title", False)
+        ).items():
             outputs.add(name, content)
     elif len(result.axes) > 2:
         summary.append("no plot for more than two grid fields")
@@ -747,8 +774,10 @@ def command_energy(args):
             )
             limits[label] = limit_speed(robot, laws, lateral=args.lateral).v
     outputs = Outputs()
-    figure = plots.energy_figure(speeds, curves, limits, f"{source.split(' (')[0]}, H = {gait.clearance} m")
-    for name, content in plots.figure_files(figure, "energy_vs_speed").items():
+    figure = plots.energy_figure(speeds, curves, limits, f"{robot_label(robot)}, H = {gait.clearance} m")
+    for name, content in plots.figure_files(
+        figure, "energy_vs_speed", title=not getattr(args, "no_title", False)
+    ).items():
         outputs.add(name, content)
     header = ["v [m/s]"]
     for label in curves:

@@ -24,6 +24,7 @@ class PeriodCurves:
     t: list  # per phase, (points,)
     values: dict  # quantity -> list per phase of (4, points)
     support: list  # per phase, (4, points)
+    periodic: bool = True  # phase 4 is phase 0 again (constant speed)
 
     @property
     def tau(self) -> float:
@@ -63,4 +64,5 @@ def period_curves(robot: Robot, gait: Gait, points_per_phase: int = 1001, split=
         t=by_phase(starts + since),
         values={q: by_phase(values) for q, values in zip(QUANTITIES, outputs)},
         support=by_phase(forces.support),
+        periodic=plan.periodic,
     )

@@ -20,6 +20,9 @@ LEG_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e")
 LEG_STYLES = ("-", "--", "-", "--")
 # Decreasing widths: equal curves (the double-support pair's thrusts) stay visible.
 LEG_WIDTHS = (3.0, 2.4, 1.5, 1.2)
+# Jump markers: a shape per leg, so that two legs swapping values stay distinguishable.
+LEG_MARKERS = ("o", "s", "^", "D")
+LEG_MARKER_SIZES = (7.5, 6.5, 5.5, 4.5)
 
 # Quantity -> (file stem, title); the axis label comes from the quantities table.
 _PAPER_TITLES = {
@@ -31,8 +34,14 @@ _PAPER_TITLES = {
 PAPER_FIGURES = {q.name: (*_PAPER_TITLES[q.name], f"{q.math} [{q.unit}]") for q in FORCES}
 
 
-def figure_files(figure, stem: str) -> dict[str, bytes]:
-    """PNG and SVG bytes of a figure (no timestamps in the SVG)."""
+def figure_files(figure, stem: str, title: bool = True) -> dict[str, bytes]:
+    """PNG and SVG bytes of a figure (no timestamps in the SVG); ``title=False`` drops
+    the titles (for a paper, whose caption says it)."""
+    if not title:
+        if figure._suptitle is not None:
+            figure._suptitle.set_text("")
+        for axes in figure.axes:
+            axes.set_title("")
     files = {}
     for extension, options in (("png", {"dpi": 150}), ("svg", {"metadata": {"Date": None}})):
         buffer = io.BytesIO()
@@ -72,49 +81,79 @@ def _phase_axis(axes, T: float, label_swing: bool = True, boundaries=None) -> No
     axes.set_xlabel("t [s]")
 
 
-def startup_figure(curves: PeriodCurves, speed: float, acceleration: float):
-    """The four forces of a start-up from rest, one panel each."""
+# Quantities that vanish on a swing leg (no ground contact): drawn only during support.
+CONTACT_QUANTITIES = ("N", "F")
+
+
+def _draw_curves(axes, curves: PeriodCurves, quantity: str) -> None:
+    """A leg's curve per phase, blank where the leg swings (for the ground forces),
+    and at every phase boundary where the value jumps an open marker at the value
+    before, a filled one at the value after (a shape per leg), joined by a thin
+    dotted line."""
+    for leg in range(4):
+        style = dict(color=LEG_COLOURS[leg], linestyle=LEG_STYLES[leg], linewidth=LEG_WIDTHS[leg])
+        for k in range(4):
+            values = curves.values[quantity][k][leg]
+            if quantity in CONTACT_QUANTITIES:
+                values = np.where(curves.support[k][leg], values, np.nan)
+            axes.plot(curves.t[k], values, label=LEGS[leg] if k == 0 else None, **style)
+        scale = max(1e-9, float(np.nanmax(np.abs(np.concatenate(curves.values[quantity], axis=1)))))
+        for k in range(1, 5):
+            before_phase, after_phase = (k - 1) % 4, k % 4
+            if k == 4 and not curves.periodic:
+                continue  # an accelerating gait does not wrap around
+            before = curves.values[quantity][before_phase][leg, -1]
+            after = curves.values[quantity][after_phase][leg, 0]
+            if quantity in CONTACT_QUANTITIES:
+                before = before if curves.support[before_phase][leg, -1] else np.nan
+                after = after if curves.support[after_phase][leg, 0] else np.nan
+            if not abs(np.nan_to_num(after) - np.nan_to_num(before)) > 1e-3 * scale:
+                continue
+            t = curves.t[before_phase][-1]
+            colour = LEG_COLOURS[leg]
+            axes.plot([t, t], [np.nan_to_num(before), np.nan_to_num(after)], color=colour, linestyle=":", linewidth=0.9)
+            marker = dict(marker=LEG_MARKERS[leg], markersize=LEG_MARKER_SIZES[leg], linestyle="none", zorder=5)
+            if np.isfinite(before):
+                axes.plot(t, before, markerfacecolor="white", markeredgecolor=colour, **marker)
+            if np.isfinite(after):
+                axes.plot(t, after, color=colour, **marker)
+
+
+def startup_figure(curves: PeriodCurves, speed: float, acceleration: float, title: bool = True):
+    """The body speed and the four forces of a start-up from rest."""
     boundaries = [t[0] for t in curves.t] + [curves.t[-1][-1]]
-    figure, grid = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
-    for axes, quantity in zip(grid.ravel(), ("N", "F", "F_D", "F_A")):
-        t, values = curves.joined(quantity)
-        for leg in range(4):
-            axes.plot(
-                t,
-                values[leg],
-                color=LEG_COLOURS[leg],
-                linestyle=LEG_STYLES[leg],
-                linewidth=LEG_WIDTHS[leg],
-                label=LEGS[leg],
-            )
+    figure = plt.figure(figsize=(11, 9))
+    grid = figure.add_gridspec(3, 2, height_ratios=(0.6, 1, 1))
+    speed_axes = figure.add_subplot(grid[0, :])
+    times = np.linspace(boundaries[0], boundaries[-1], 200)
+    speed_axes.plot(times, acceleration * times, color="0.2", linewidth=1.6)
+    speed_axes.set_ylabel("body speed $v$ [m/s]")
+    _phase_axis(speed_axes, curves.T, label_swing=False, boundaries=boundaries)
+    speed_axes.grid(True, axis="y", color="0.9")
+    panels = [figure.add_subplot(grid[1 + i // 2, i % 2], sharex=speed_axes) for i in range(4)]
+    for axes, quantity in zip(panels, ("N", "F", "F_D", "F_A")):
+        _draw_curves(axes, curves, quantity)
         axes.axhline(0.0, color="0.2", linewidth=0.6)
         _phase_axis(axes, curves.T, label_swing=False, boundaries=boundaries)
         axes.set_ylabel(PAPER_FIGURES[quantity][2])
         axes.grid(True, axis="y", color="0.9")
-    figure.suptitle(f"Start-up from rest to {speed} m/s in one gait cycle (a = {acceleration:.4g} m/s²)", fontsize=11)
+    if title:
+        figure.suptitle(f"Start-up from rest to {speed} m/s in one gait cycle ($a$ = {acceleration:.4g} m/s²)")
     figure.tight_layout(rect=(0, 0.04, 1, 1))
-    handles, labels = grid[0, 0].get_legend_handles_labels()
+    handles, labels = panels[0].get_legend_handles_labels()
     figure.legend(handles, labels, ncol=4, fontsize=9, frameon=False, loc="lower center")
     return figure
 
 
-def force_figure(curves: PeriodCurves, quantity: str, subtitle: str = ""):
-    stem, title, ylabel = PAPER_FIGURES[quantity]
+def force_figure(curves: PeriodCurves, quantity: str, subtitle: str = "", title: bool = True):
+    stem, heading, ylabel = PAPER_FIGURES[quantity]
     figure, axes = plt.subplots(figsize=(8, 4.2))
-    t, values = curves.joined(quantity)
-    for leg in range(4):
-        axes.plot(
-            t,
-            values[leg],
-            color=LEG_COLOURS[leg],
-            linestyle=LEG_STYLES[leg],
-            linewidth=LEG_WIDTHS[leg],
-            label=LEGS[leg],
-        )
+    _draw_curves(axes, curves, quantity)
     axes.axhline(0.0, color="0.2", linewidth=0.6)
     _phase_axis(axes, curves.T)
     axes.set_ylabel(ylabel)
-    axes.set_title(title + (f"\n{subtitle}" if subtitle else ""), fontsize=10, pad=22)
+    if title:
+        axes.set_title(heading + (f"\n{subtitle}" if subtitle else ""), fontsize=10, pad=22)
     axes.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=4, fontsize=9, frameon=False)
     axes.grid(True, axis="y", color="0.9")
     return figure
@@ -169,8 +208,11 @@ def _sweep_axis(result, name: str):
     return np.asarray(values, dtype=float), None
 
 
-def sweep_figure(result, scalar: str, label: str):
+def sweep_figure(result, scalar: str, label: str, subtitle: str = "", units: dict | None = None):
+    """A line (one field) or a heat map with contour lines (two fields)."""
+    units = units or {}
     names = list(result.axes)
+    axis_label = {name: f"{name} [{units[name]}]" if units.get(name) else name for name in names}
     values = np.where(result.valid, getattr(result, scalar).astype(float), np.nan)
     if len(names) == 1:
         figure, axes = plt.subplots(figsize=(6.5, 4))
@@ -178,7 +220,7 @@ def sweep_figure(result, scalar: str, label: str):
         axes.plot(x, values, "o" if labels else "o-", markersize=4)
         if labels:
             axes.set_xticks(x, labels)
-        axes.set_xlabel(names[0])
+        axes.set_xlabel(axis_label[names[0]])
         axes.set_ylabel(label)
         axes.grid(True, color="0.9")
     else:
@@ -186,13 +228,21 @@ def sweep_figure(result, scalar: str, label: str):
         (x, x_labels), (y, y_labels) = _sweep_axis(result, names[1]), _sweep_axis(result, names[0])
         image = axes.pcolormesh(x, y, values, shading="nearest", cmap="viridis")
         figure.colorbar(image, ax=axes, label=label)
+        if (
+            values.shape[0] > 1
+            and values.shape[1] > 1
+            and np.isfinite(values).sum() > 3
+            and np.nanmax(values) > np.nanmin(values)
+        ):
+            lines = axes.contour(x, y, values, levels=6, colors="white", linewidths=0.8)
+            axes.clabel(lines, fontsize=7, fmt="%.3g")
         if x_labels:
             axes.set_xticks(x, x_labels)
         if y_labels:
             axes.set_yticks(y, y_labels)
-        axes.set_xlabel(names[1])
-        axes.set_ylabel(names[0])
-    axes.set_title(f"{label} over the sweep", fontsize=10)
+        axes.set_xlabel(axis_label[names[1]])
+        axes.set_ylabel(axis_label[names[0]])
+    axes.set_title(f"{label} over the sweep" + (f"\n{subtitle}" if subtitle else ""), fontsize=10)
     return figure
 
 
