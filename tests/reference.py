@@ -91,11 +91,12 @@ class ElementMotion:
     inertia: float = 0.0
 
 
-def finite_difference_motion(robot: quadsym.Robot, gait: quadsym.Gait, t: np.ndarray, step: float = 1e-3):
+def finite_difference_motion(robot: quadsym.Robot, gait: quadsym.Gait, t: np.ndarray, step: float = 3e-4):
     """Per leg, the element motions and foot motion at the times t (no phase boundary within 2 steps).
 
     The step balances truncation (~step^4) against rounding (~eps / step^2): below
-    about 3e-4 s rounding of the slider laws dominates the second differences.
+    about 1e-4 s rounding of the slider laws dominates the second differences, above
+    about 1e-3 s truncation does for fast gaits.
     """
     stencil_times = (t[:, None] + step * STENCIL[None, :]).ravel()
     plan = schedule(robot, gait, horizon=float(stencil_times.max()))
