@@ -44,8 +44,9 @@ gallery: $(STAMP)
 	rm -rf build/paper
 	$(VENV)/bin/quadsym paper --out build/paper
 	$(VENV)/bin/quadsym energy --out build/energy
+	$(VENV)/bin/quadsym animate --swing-z septic --fps 6 --out build/animate
 	mkdir -p docs/gallery
-	cp build/paper/*.png build/paper/report.md build/energy/energy_vs_speed.png docs/gallery/
+	cp build/paper/*.png build/paper/report.md build/energy/energy_vs_speed.png build/animate/walk.gif docs/gallery/
 
 clean:
 	rm -rf $(VENV) *.egg-info .pytest_cache bench/results.json

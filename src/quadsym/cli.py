@@ -31,6 +31,9 @@ from .swing import SWING_X_LAWS, SWING_Z_LAWS, swing_z_label
 PHI_RANGE = ((335.0, 360.0), (0.0, 25.0), (180.0, 205.0), (155.0, 180.0))
 
 EXAMPLES = {
+    "animate": """examples:
+  quadsym animate                                one period of the paper's robot, out/walk.gif
+  quadsym animate --swing-z septic --periods 2 --fps 8""",
     "motors": """examples:
   quadsym motors                                 the paper's robot: motors.md, motors.csv in out/
   quadsym motors --screw-lead 5 --efficiency 0.8 with a 5 mm lead screw, 80 % efficient drives""",
@@ -205,6 +208,7 @@ def build_parser() -> argparse.ArgumentParser:
         "sweep": "scalar results over a grid of robot or gait fields",
         "motors": "motor sizing: peak and RMS force, speed, power and work of the eight slider motors",
         "energy": "cost of transport and peak motor power against speed, for each pair of swing laws",
+        "animate": "an animation of the walking machine (GIF): side and top views, forces, support triangle",
     }
     sub = {}
     for name, help_text in specs.items():
@@ -240,6 +244,8 @@ def build_parser() -> argparse.ArgumentParser:
         sub[name].add_argument(
             "--efficiency", type=float, default=1.0, help="motor and drive efficiency, 0 < eta <= 1 (default 1)"
         )
+    sub["animate"].add_argument("--fps", type=float, default=12.0, help="frames per second of gait time (default 12)")
+    sub["animate"].add_argument("--periods", type=float, default=1.0, help="gait periods to show (default 1)")
     sub["motors"].add_argument(
         "--screw-lead",
         type=float,
@@ -716,6 +722,19 @@ def command_sweep(args):
     return outputs, summary
 
 
+# --- quadsym animate ----------------------------------------------------------------
+
+
+def command_animate(args):
+    from .animation import animate
+
+    robot, gait, _ = _robot_and_gait(args)
+    subtitle = f"{robot_label(robot)}, v = {gait.v} m/s, {gait.laws_label}, H = {gait.clearance} m"
+    outputs = Outputs()
+    outputs.add("walk.gif", animate(robot, gait, args.fps, args.periods, subtitle))
+    return outputs, [f"animated {args.periods:g} period(s) at {args.fps:g} frames per second"]
+
+
 # --- quadsym motors and quadsym energy --------------------------------------------
 
 
@@ -799,6 +818,7 @@ COMMANDS = {
     "sweep": command_sweep,
     "motors": command_motors,
     "energy": command_energy,
+    "animate": command_animate,
 }
 
 if __name__ == "__main__":
