@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install derive check-generated lint format test run bench gallery clean
+.PHONY: install derive check-generated lint format test run bench gallery notebook clean
 
 install: $(STAMP)
 
@@ -22,12 +22,12 @@ check-generated: $(STAMP)
 
 # Formatting and lint (ruff, pinned in the dev extras); generated/ is formatted by its emitter.
 lint: $(STAMP)
-	$(VENV)/bin/ruff format --check src tests derive bench
-	$(VENV)/bin/ruff check src tests derive bench
+	$(VENV)/bin/ruff format --check src tests derive bench docs/examples
+	$(VENV)/bin/ruff check src tests derive bench docs/examples
 
 format: $(STAMP)
-	$(VENV)/bin/ruff format src tests derive bench
-	$(VENV)/bin/ruff check --fix src tests derive bench
+	$(VENV)/bin/ruff format src tests derive bench docs/examples
+	$(VENV)/bin/ruff check --fix src tests derive bench docs/examples
 
 test: $(STAMP) check-generated lint
 	$(PY) -m pytest
@@ -47,6 +47,10 @@ gallery: $(STAMP)
 	$(VENV)/bin/quadsym animate --swing-z septic --fps 6 --out build/animate
 	mkdir -p docs/gallery
 	cp build/paper/*.png build/paper/report.md build/energy/energy_vs_speed.png build/animate/walk.gif docs/gallery/
+
+# The worked notebook, run and written with its outputs.
+notebook: $(STAMP)
+	QUADSYM_COMPILE_NOTICE=0 $(PY) docs/examples/make_notebook.py
 
 clean:
 	rm -rf $(VENV) *.egg-info .pytest_cache bench/results.json
