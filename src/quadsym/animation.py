@@ -180,21 +180,30 @@ def draw(frames: Frames, robot: Robot, subtitle: str = ""):
     return figure, update
 
 
-def animate(robot: Robot, gait: Gait, fps: float = 12.0, periods: float = 1.0, subtitle: str = "") -> bytes:
-    """GIF bytes of the walking machine."""
-    from matplotlib.animation import FuncAnimation, PillowWriter
+def animate(
+    robot: Robot, gait: Gait, fps: float = 12.0, periods: float = 1.0, subtitle: str = "", mp4: bool = False
+) -> bytes | tuple[bytes, bytes | None]:
+    """GIF bytes of the walking machine; with ``mp4=True`` (GIF, MP4 or None when
+    ffmpeg is not installed)."""
+    import shutil
+
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
 
     data = frames(robot, gait, fps, periods)
     figure, update = draw(data, robot, subtitle)
     animation = FuncAnimation(figure, update, frames=data.t.size, blit=False)
+    video = None
     with tempfile.TemporaryDirectory() as scratch:
         path = Path(scratch) / "walk.gif"
         animation.save(path, writer=PillowWriter(fps=fps), dpi=72)
         content = path.read_bytes()
-    import matplotlib.pyplot as plt
-
+        if mp4 and shutil.which("ffmpeg"):
+            movie = Path(scratch) / "walk.mp4"
+            animation.save(movie, writer=FFMpegWriter(fps=fps), dpi=100)
+            video = movie.read_bytes()
     plt.close(figure)
-    return content
+    return (content, video) if mp4 else content
 
 
 __all__ = ["Frames", "frames", "draw", "animate"]

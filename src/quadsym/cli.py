@@ -731,8 +731,12 @@ def command_animate(args):
     robot, gait, _ = _robot_and_gait(args)
     subtitle = f"{robot_label(robot)}, v = {gait.v} m/s, {gait.laws_label}, H = {gait.clearance} m"
     outputs = Outputs()
-    outputs.add("walk.gif", animate(robot, gait, args.fps, args.periods, subtitle))
-    return outputs, [f"animated {args.periods:g} period(s) at {args.fps:g} frames per second"]
+    gif, mp4 = animate(robot, gait, args.fps, args.periods, subtitle, mp4=True)
+    outputs.add("walk.gif", gif)
+    if mp4 is not None:
+        outputs.add("walk.mp4", mp4)
+    note = "" if mp4 is not None else " (no MP4: ffmpeg is not installed)"
+    return outputs, [f"animated {args.periods:g} period(s) at {args.fps:g} frames per second{note}"]
 
 
 # --- quadsym motors and quadsym energy --------------------------------------------
