@@ -115,6 +115,58 @@ def against_revision(revision: str, rounds: int = 3) -> dict:
     }
 
 
+CONTENTION_TIMING = """
+import sys, time, numba, numpy as np, quadsym
+threads = int(sys.argv[1])
+quadsym.set_threads(threads)
+robot, gait = quadsym.Robot.paper(), quadsym.Gait(swing_z="septic")
+t = np.linspace(0.0, 80.0, 1_000_000)
+quadsym.solve(robot, gait, t[:20000])
+grid = {"clearance": np.linspace(0.0, 0.1, 50), "h": np.linspace(0.13, 0.17, 40)}
+quadsym.sweep(robot, gait, {"clearance": [0.05]})
+solve = min(timing(lambda: quadsym.solve(robot, gait, t)) for _ in range(3))
+sweep = timing(lambda: quadsym.sweep(robot, gait, grid))
+print(solve / t.size * 1e9, sweep / 2000 * 1e3)
+"""
+
+
+def threads_and_contention() -> dict:
+    """1e6-point solve and 2000-case sweep, default threads against 1, on an idle
+    machine and beside one CPU-bound process (fresh processes, same cache)."""
+    cores = numba.config.NUMBA_NUM_THREADS
+    results = {}
+    with tempfile.TemporaryDirectory() as scratch:
+        env = dict(os.environ, NUMBA_CACHE_DIR=str(Path(scratch) / "cache"))
+        script = TIMING_HELPER + CONTENTION_TIMING
+        subprocess.run([sys.executable, "-c", script, "1"], env=env, check=True, capture_output=True)  # warm the cache
+        for load in ("idle", "contended"):
+            busy = None
+            if load == "contended":
+                busy = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+            try:
+                for threads in sorted({1, cores}):
+                    done = subprocess.run(
+                        [sys.executable, "-c", script, str(threads)],
+                        env=env,
+                        check=True,
+                        capture_output=True,
+                        text=True,
+                    )
+                    solve, sweep = (float(v) for v in done.stdout.split()[-2:])
+                    results[f"{load}_solve_ns_per_point_{threads}_threads"] = solve
+                    results[f"{load}_sweep_ms_per_case_{threads}_threads"] = sweep
+            finally:
+                if busy is not None:
+                    busy.kill()
+                    busy.wait()
+        for load in ("idle", "contended"):
+            for what in ("solve_ns_per_point", "sweep_ms_per_case"):
+                results[f"{load}_{what}_ratio_default_over_1_thread"] = (
+                    results[f"{load}_{what}_{cores}_threads"] / results[f"{load}_{what}_1_threads"]
+                )
+    return results
+
+
 def operations_per_leg() -> int:
     text = (ROOT / "generated" / "leg_dynamics.py").read_text()
     return int(re.search(r"Cost: (\d+) operations", text).group(1))
@@ -230,6 +282,9 @@ def main() -> None:
     swept = quadsym.sweep(robot, septic, grid)
     results["sweep_ms_per_case"] = (time.perf_counter() - start) / swept.valid.size * 1e3
     results["sweep_cases"] = int(swept.valid.size)
+
+    print("threads, idle and beside a busy process ...", flush=True)
+    results.update(threads_and_contention())
 
     baseline = os.environ.get("BASELINE", "").strip()
     if baseline:

@@ -8,6 +8,7 @@
 
 from .api import Result, solve
 from .energy import Energy, energy
+from .engine import set_threads
 from .gait import Gait
 from .limit import LimitSpeed, limit_speed
 from .robot import LEGS, Robot
@@ -23,6 +24,7 @@ __all__ = [
     "SweepResult",
     "energy",
     "limit_speed",
+    "set_threads",
     "solve",
     "sweep",
 ]

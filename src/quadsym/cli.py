@@ -191,6 +191,7 @@ def _common(parser: argparse.ArgumentParser, speed_range: bool = False, accelera
         "--lateral", action="store_true", help="model lateral friction F_y at the feet and the sum F_y equation"
     )
     parser.add_argument("--out", metavar="DIR", default="out", help="output directory (default out/)")
+    parser.add_argument("--threads", type=int, default=None, help="threads for large solves (default: all cores)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -266,6 +267,10 @@ def main(argv=None) -> int:
     try:
         args = build_parser().parse_args(argv)
         directory = _out_directory(args.out)
+        if args.threads is not None:
+            from .engine import set_threads
+
+            set_threads(args.threads)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", category=RuntimeWarning)
             outputs, summary = COMMANDS[args.command](args)
