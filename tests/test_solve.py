@@ -161,20 +161,6 @@ def test_to_dataframe_names_the_extra_without_pandas(robot, monkeypatch):
         quadsym.solve(robot, quadsym.Gait(), [0.0]).to_dataframe()
 
 
-def test_serial_and_parallel_solves_agree(robot, monkeypatch):
-    """Small grids run on one thread, large ones in parallel: the same numbers (to the
-    last bits: the two compiled loops may contract multiply-adds differently)."""
-    from quadsym import engine
-
-    t = np.linspace(0.0, 8.0, 3001)
-    monkeypatch.setattr(engine, "PARALLEL_POINTS", 10**9)
-    serial = quadsym.solve(robot, quadsym.Gait(), t)
-    monkeypatch.setattr(engine, "PARALLEL_POINTS", 1)
-    parallel = quadsym.solve(robot, quadsym.Gait(), t)
-    for name in ("N", "F", "F_D", "F_A", "stability_margin"):
-        np.testing.assert_allclose(getattr(serial, name), getattr(parallel, name), rtol=1e-12, atol=1e-12)
-
-
 def test_set_threads_checks_its_argument():
     import numba
 

@@ -6,6 +6,7 @@ composite Gauss-Legendre quadrature (no node on a boundary).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,17 +65,21 @@ class Energy:
         return float(self.positive_work.sum() / self.efficiency / self.distance)
 
 
+@functools.lru_cache(maxsize=8)
+def unit_rule(panels: int = PANELS_PER_PHASE, nodes: int = NODES_PER_PANEL) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes in (0, 1) and weights of the composite Gauss-Legendre rule over one phase."""
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    edges = np.linspace(0.0, 1.0, panels + 1)
+    half = 0.5 * np.diff(edges)
+    middle = 0.5 * (edges[1:] + edges[:-1])
+    return (middle[:, None] + half[:, None] * x).ravel(), (half[:, None] * w).ravel()
+
+
 def quadrature(plan, panels: int = PANELS_PER_PHASE, nodes: int = NODES_PER_PANEL):
     """(times, weights) of the composite Gauss-Legendre rule over each of the four phases."""
-    x, w = np.polynomial.legendre.leggauss(nodes)
-    times, weights = [], []
-    for k in range(4):
-        edges = np.linspace(plan.phase_start[k], plan.phase_start[k + 1], panels + 1)
-        half = 0.5 * np.diff(edges)
-        middle = 0.5 * (edges[1:] + edges[:-1])
-        times.append((middle[:, None] + half[:, None] * x).ravel())
-        weights.append((half[:, None] * w).ravel())
-    return np.concatenate(times), np.concatenate(weights)
+    u, w = unit_rule(panels, nodes)
+    durations = plan.phase_T[:4, None]
+    return (plan.phase_start[:4, None] + durations * u).ravel(), (durations * w).ravel()
 
 
 @quiet_numpy

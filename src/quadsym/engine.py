@@ -20,12 +20,6 @@ from .validation import NO_LEG_PLANE, UNREACHABLE, check_reachable
 
 # Small grids use fewer parallel chunks: each chunk costs a thread hand-off.
 POINTS_PER_CHUNK = 256
-# Below this many points a solve runs on one thread.  Measured on 2 cores: idle,
-# 2 threads already win at 1e3 points (400 against 530 ns/point), but beside one
-# busy process a 1e3-point region took 7800 ns/point against 970 on one thread (a
-# descheduled worker stalls the whole region); from 1e4 points 2 threads win by
-# about 2x either way.  Sweep cases (about 1e3 points each) therefore run serially.
-PARALLEL_POINTS = 10_000
 
 
 def set_threads(count: int) -> None:
@@ -90,13 +84,10 @@ def resolve(robot: Robot, plan: Schedule, phase, since, split: solver.Split = DE
     n = phase.shape[0]
     out = solver.empty_forces(n)
     chunks = max(1, min(8 * numba.get_num_threads(), n // POINTS_PER_CHUNK))
-    parallel = n >= PARALLEL_POINTS and numba.get_num_threads() > 1
     terms = leg_terms(robot, plan.a)
-    arrays = (out.per_leg, out.per_point, out.support, out.status)
-    if parallel:
-        solver.resolve_grid(phase, since, plan.laws, terms, split, *arrays, chunks)
-    else:
-        solver.resolve_serial(phase, since, plan.laws, terms, split, *arrays)
+    solver.resolve_grid(
+        phase, since, plan.laws, terms, split, out.per_leg, out.per_point, out.support, out.status, chunks
+    )
     # Outside the kernels: their fastmath flags may fold a finiteness test away.
     # checksum[i] sums every output at point i: finite only if each is (or, should it
     # overflow, the outputs are out of range anyway).

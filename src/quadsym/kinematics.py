@@ -8,7 +8,7 @@ import numpy as np
 from quadsym.generated import leg_dynamics as dyn
 from quadsym.generated import leg_kinematics as kin
 
-from ._jit import kernel, parallel_kernel
+from ._jit import kernel, outlined_kernel, parallel_kernel
 from .gait import Schedule, phase_of, slider_state
 from .legs import leg_arrays
 from .robot import Robot
@@ -36,9 +36,11 @@ def _slider_grid(t, laws, states, support, phase):
             support[i, leg] = _store(slider_state(leg, k, since, laws), states, i, leg)
 
 
-@parallel_kernel
+# Serial: called once per sweep case on about 1e3 points, where a parallel region
+# costs more than it saves (and stalls on a busy machine).
+@outlined_kernel
 def _slider_points(k, since, laws, states, support):
-    for i in numba.prange(k.shape[0]):
+    for i in range(k.shape[0]):
         for leg in range(4):
             support[i, leg] = _store(slider_state(leg, k[i], since[i], laws), states, i, leg)
 

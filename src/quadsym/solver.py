@@ -556,13 +556,3 @@ def resolve_grid(
     for chunk in numba.prange(chunks):
         start, stop = chunk * n // chunks, (chunk + 1) * n // chunks
         _resolve_range(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
-
-
-@outlined_kernel
-def resolve_serial(
-    phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
-) -> None:
-    """resolve_grid on the calling thread alone: for grids too small to pay for a
-    parallel region (each waits for its slowest thread, and on a busy machine a
-    descheduled worker stalls it)."""
-    _resolve_range(0, phase.shape[0], phase, since, laws, robot, split, per_leg, per_point, support, status)

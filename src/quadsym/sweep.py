@@ -11,7 +11,7 @@ import numpy as np
 
 from quadsym.generated.leg_dynamics import STATE_XD, STATE_ZD
 
-from .energy import quadrature
+from .energy import unit_rule
 from .engine import DEFAULT_SPLIT, check_robot_and_gait, quiet_numpy, raise_on_status, resolve, solver_options
 from .gait import SWING_PHASE, Gait, schedule
 from .inputs import flag, real, short
@@ -242,14 +242,13 @@ def case_scalars(robot: Robot, gait: Gait, checked: bool = False, split=DEFAULT_
     plan = schedule(robot, gait)
     if not checked:
         check_reachable(robot, plan)
-    nodes, weights = quadrature(plan)
+    nodes, unit_weights = unit_rule()
+    weights = np.tile(unit_weights * plan.T, 4)
     # First the exact ends and the settle instants of every phase, then the quadrature nodes.
     within = np.array([0.0, 1.0, SETTLE_FRACTION, 1.0 - SETTLE_FRACTION])
     first = within.size * 4
-    phase = np.concatenate(
-        [np.repeat(np.arange(4), within.size), np.searchsorted(plan.phase_start, nodes, "right") - 1]
-    )
-    since = np.concatenate([np.tile(within * plan.T, 4), nodes - plan.phase_start[phase[first:]]])
+    phase = np.concatenate([np.repeat(np.arange(4), within.size), np.repeat(np.arange(4), nodes.size)])
+    since = np.concatenate([np.tile(within, 4), np.tile(nodes, 4)]) * plan.T
     forces = resolve(robot, plan, phase, since, split)
     raise_on_status(forces, plan.phase_start[phase] + since, robot, plan, gait)
     support, mu, normal = forces.support, forces.mu, forces.normal
