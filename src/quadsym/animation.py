@@ -18,7 +18,7 @@ from quadsym.generated.leg_dynamics import STATE_X, STATE_Z
 from .api import Result, solve
 from .gait import Gait, schedule
 from .kinematics import leg_kinematics_grid, slider_states
-from .robot import LEGS, MASS_FIELDS, Robot
+from .robot import LEGS, MASS_FIELDS, PHI_RANGE, Robot, phi_in_range
 
 # The ten mass elements in the order of MASS_FIELDS (m1..m10).
 ELEMENTS = (
@@ -33,8 +33,6 @@ ELEMENTS = (
     "slider_xy_C9",
     "slider_z_C10",
 )
-# Mechanical range of each leg-plane angle phi in degrees, B1..B4 (docs/model.md, "Mechanism").
-PHI_RANGE = ((335.0, 360.0), (0.0, 25.0), (180.0, 205.0), (155.0, 180.0))
 
 
 @dataclass(frozen=True)
@@ -85,12 +83,7 @@ def frames(robot: Robot, gait: Gait, fps: float = 12.0, periods: float = 1.0) ->
     )
     centre = moment / robot.total_mass  # the body's centre C is the origin
     phi = np.degrees(result.phi) % 360.0
-    outside = np.zeros((4, t.size), dtype=bool)
-    for leg, (lo, hi) in enumerate(PHI_RANGE):
-        inside = (phi[leg] >= lo - 1e-9) & (phi[leg] <= hi + 1e-9)
-        if hi >= 360.0:
-            inside |= phi[leg] <= hi - 360.0
-        outside[leg] = ~inside
+    outside = np.array([~phi_in_range(phi[leg], *PHI_RANGE[leg]) for leg in range(4)])
     return Frames(t=t, points=points, centre=centre, outside=outside, result=result)
 
 

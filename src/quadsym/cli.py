@@ -22,13 +22,10 @@ from . import __version__
 from .gait import Gait, schedule
 from .inputs import short
 from .quantities import PLOTTABLE_SCALARS, SWEEP_SCALARS, with_unit
-from .robot import FIELD_UNITS, LEGS, Robot
+from .robot import FIELD_UNITS, LEGS, PHI_RANGE, Robot, phi_in_range
 from .robotfile import apply_assignments, load_setup
 from .solver import CRITERIA
 from .swing import SWING_X_LAWS, SWING_Z_LAWS, swing_z_label
-
-# Mechanical range of each leg-plane angle phi in degrees (docs/model.md, "Mechanism"), B1..B4.
-PHI_RANGE = ((335.0, 360.0), (0.0, 25.0), (180.0, 205.0), (155.0, 180.0))
 
 EXAMPLES = {
     "animate": """examples:
@@ -62,16 +59,6 @@ EXAMPLES = {
 }
 
 SWEEP_LABELS = {name: with_unit(q) for name, q in PLOTTABLE_SCALARS.items()}
-
-
-def phi_in_range(phi_deg: np.ndarray, lo: float, hi: float, tolerance: float = 1e-9) -> np.ndarray:
-    """phi in [lo, hi] degrees on the circle (phi in [0, 360); 360 and 0 are the same angle)."""
-    inside = (phi_deg >= lo - tolerance) & (phi_deg <= hi + tolerance)
-    if hi >= 360.0:
-        inside |= phi_deg <= hi - 360.0 + tolerance
-    if lo <= 0.0:
-        inside |= phi_deg >= 360.0 + lo - tolerance
-    return inside
 
 
 class Outputs:

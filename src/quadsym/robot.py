@@ -5,11 +5,17 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from .inputs import clip, real, real_sequence
 
 LEGS = ("B1", "B2", "B3", "B4")
 PER_LEG_FIELDS = ("x_A", "y_A", "y_D", "d9", "d10")
 MASS_FIELDS = ("m1", "m2", "m3", "m4", "m5", "m6", "m7", "m8", "m9", "m10")
+
+# The paper's mechanical range of each leg-plane angle phi in degrees, B1..B4
+# (docs/model.md, "Mechanism").
+PHI_RANGE = ((335.0, 360.0), (0.0, 25.0), (180.0, 205.0), (155.0, 180.0))
 
 # Units of every field (SI).
 FIELD_UNITS = {"m": "kg", **{name: "kg" for name in MASS_FIELDS}, "g": "m/s^2"}
@@ -97,3 +103,13 @@ class Robot:
     @property
     def total_mass(self) -> float:
         return self.m + 4.0 * sum(self.leg_masses)
+
+
+def phi_in_range(phi_deg: np.ndarray, lo: float, hi: float, tolerance: float = 1e-9) -> np.ndarray:
+    """phi in [lo, hi] degrees on the circle (phi in [0, 360); 360 and 0 are the same angle)."""
+    inside = (phi_deg >= lo - tolerance) & (phi_deg <= hi + tolerance)
+    if hi >= 360.0:
+        inside |= phi_deg <= hi - 360.0 + tolerance
+    if lo <= 0.0:
+        inside |= phi_deg >= 360.0 + lo - tolerance
+    return inside
