@@ -171,3 +171,19 @@ def test_set_threads_checks_its_argument():
     quadsym.set_threads(1)
     assert numba.get_num_threads() == 1
     quadsym.set_threads(before)
+
+
+def test_small_solves_run_on_one_thread_and_agree(robot, monkeypatch):
+    """Below PARALLEL_POINTS the same loop runs on the calling thread; the threads are restored."""
+    import numba
+
+    from quadsym import engine
+
+    t = np.linspace(0.0, 8.0, 3001)
+    before = numba.get_num_threads()
+    small = quadsym.solve(robot, quadsym.Gait(), t)
+    monkeypatch.setattr(engine, "PARALLEL_POINTS", 1)
+    large = quadsym.solve(robot, quadsym.Gait(), t)
+    assert numba.get_num_threads() == before
+    for name in ("N", "F", "F_D", "F_A", "stability_margin"):
+        np.testing.assert_array_equal(getattr(small, name), getattr(large, name))

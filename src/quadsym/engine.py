@@ -20,6 +20,13 @@ from .validation import NO_LEG_PLANE, UNREACHABLE, check_reachable
 
 # Small grids use fewer parallel chunks: each chunk costs a thread hand-off.
 POINTS_PER_CHUNK = 256
+# Below this many points a solve runs on one thread.  Measured on 2 cores: idle,
+# 2 threads win from about 1e3 points (400 against 530 ns/point), but beside one
+# busy process a 1e3-point region took 7800 ns/point against 970 on one thread
+# (a parallel region waits for its slowest thread, and a descheduled one stalls
+# it); from 1e4 points 2 threads win by about 2x either way.  Sweep cases, about
+# 1e3 points each, therefore run on one thread.
+PARALLEL_POINTS = 10_000
 
 
 def set_threads(count: int) -> None:
@@ -83,11 +90,18 @@ def resolve(robot: Robot, plan: Schedule, phase, since, split: solver.Split = DE
     since = np.ascontiguousarray(since, dtype=np.float64)
     n = phase.shape[0]
     out = solver.empty_forces(n)
-    chunks = max(1, min(8 * numba.get_num_threads(), n // POINTS_PER_CHUNK))
     terms = leg_terms(robot, plan.a)
-    solver.resolve_grid(
-        phase, since, plan.laws, terms, split, out.per_leg, out.per_point, out.support, out.status, chunks
-    )
+    threads = numba.get_num_threads()
+    used = threads if n >= PARALLEL_POINTS else 1
+    chunks = max(1, min(8 * used, n // POINTS_PER_CHUNK))
+    arrays = (out.per_leg, out.per_point, out.support, out.status)
+    if used != threads:
+        numba.set_num_threads(used)  # the same compiled loop, on the calling thread alone
+    try:
+        solver.resolve_grid(phase, since, plan.laws, terms, split, *arrays, chunks)
+    finally:
+        if used != threads:
+            numba.set_num_threads(threads)
     # Outside the kernels: their fastmath flags may fold a finiteness test away.
     # checksum[i] sums every output at point i: finite only if each is (or, should it
     # overflow, the outputs are out of range anyway).
