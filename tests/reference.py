@@ -192,3 +192,22 @@ def whole_robot_residuals(robot: quadsym.Robot, a_C: float, result, motion):
         force += ground
         moment += np.cross(motion[leg]["foot"], ground)
     return force, moment
+
+
+def power_balance_residual(robot: quadsym.Robot, a_C: float, result, motion, leg: int) -> np.ndarray:
+    """Per leg, relative to the size of its terms, the residual of the power balance in the
+    body frame: F_D x' + F_A z' + (F i + F_y j + N k).v_foot + the power of gravity and of
+    the fictitious force -m a_C i - dT_rel/dt (all from the finite-differenced motion)."""
+    m = motion[leg]
+    xd, zd = m["slider"][:, 1], m["slider"][:, 4]
+    body_forces = -sum(e.mass * (robot.g * e.velocity[:, 2] + a_C * e.velocity[:, 0]) for e in m["elements"])
+    terms = [
+        result.F_D[leg] * xd,
+        result.F_A[leg] * zd,
+        result.F[leg] * m["foot_velocity"][:, 0],
+        result.F_y[leg] * m["foot_velocity"][:, 1],
+        result.N[leg] * m["foot_velocity"][:, 2],
+        body_forces,
+    ]
+    residual = sum(terms) - kinetic_energy_rate(m["elements"])
+    return residual / (sum(np.abs(term) for term in terms) + 1e-12)

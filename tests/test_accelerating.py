@@ -9,7 +9,7 @@ import pytest
 import quadsym
 from quadsym.gait import schedule
 from quadsym.kinematics import slider_states_at
-from tests.reference import finite_difference_motion, kinetic_energy_rate, whole_robot_residuals
+from tests.reference import finite_difference_motion, power_balance_residual, whole_robot_residuals
 
 STARTUP = quadsym.Gait(v=0.0, a=0.12**2 / (8 * 0.24), clearance=0.05, swing_z="septic")  # rest to 0.12 m/s in 4 phases
 GAITS = {
@@ -72,19 +72,8 @@ def test_power_balance_with_the_fictitious_force(case):
     """In the accelerating body frame every mass also feels -m a_C i."""
     robot, gait, result, motion = case
     for leg in range(4):
-        m = motion[leg]
-        xd, zd = m["slider"][:, 1], m["slider"][:, 4]
-        body_forces = -sum(e.mass * (robot.g * e.velocity[:, 2] + gait.a * e.velocity[:, 0]) for e in m["elements"])
-        terms = [
-            result.F_D[leg] * xd,
-            result.F_A[leg] * zd,
-            result.F[leg] * m["foot_velocity"][:, 0],
-            result.N[leg] * m["foot_velocity"][:, 2],
-            body_forces,
-        ]
-        residual = sum(terms) - kinetic_energy_rate(m["elements"])
-        scale = sum(np.abs(term) for term in terms)
-        assert np.max(np.abs(residual) / scale) < 1e-7, f"B{leg + 1}"
+        residual = power_balance_residual(robot, gait.a, result, motion, leg)
+        assert np.max(np.abs(residual)) < 1e-7, f"B{leg + 1}"
 
 
 def test_whole_robot_balance_with_body_acceleration(case):

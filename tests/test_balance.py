@@ -6,7 +6,7 @@ import pytest
 
 import quadsym
 from tests.conftest import interior_times
-from tests.reference import finite_difference_motion, kinetic_energy_rate, whole_robot_residuals
+from tests.reference import finite_difference_motion, power_balance_residual, whole_robot_residuals
 
 GAITS = [
     quadsym.Gait(v=0.12, clearance=0.05, swing_z="quartic"),
@@ -54,19 +54,8 @@ def test_per_leg_power_balance(case):
     """F_D x' + F_A z' + (F i + N k).v_foot - sum m g z'_P = dT_rel/dt for every leg."""
     robot, _, result, motion, _ = case
     for leg in range(4):
-        m = motion[leg]
-        xd, zd = m["slider"][:, 1], m["slider"][:, 4]
-        gravity_power = -robot.g * sum(e.mass * e.velocity[:, 2] for e in m["elements"])
-        terms = [
-            result.F_D[leg] * xd,
-            result.F_A[leg] * zd,
-            result.F[leg] * m["foot_velocity"][:, 0],
-            result.N[leg] * m["foot_velocity"][:, 2],
-            gravity_power,
-        ]
-        residual = sum(terms) - kinetic_energy_rate(m["elements"])
-        scale = sum(np.abs(term) for term in terms)
-        assert np.max(np.abs(residual) / scale) < 1e-7, f"B{leg + 1}"
+        residual = power_balance_residual(robot, 0.0, result, motion, leg)
+        assert np.max(np.abs(residual)) < 1e-7, f"B{leg + 1}"
 
 
 def test_whole_robot_balance(case):

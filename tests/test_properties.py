@@ -13,7 +13,7 @@ import quadsym
 from quadsym import cli
 from quadsym.robot import PER_LEG_FIELDS
 from quadsym.solver import CRITERIA
-from tests.reference import finite_difference_motion, kinetic_energy_rate, whole_robot_residuals
+from tests.reference import finite_difference_motion, power_balance_residual, whole_robot_residuals
 
 PAPER = quadsym.Robot.paper()
 SCALAR_FIELDS = [f.name for f in dataclasses.fields(quadsym.Robot) if f.name not in PER_LEG_FIELDS]
@@ -78,20 +78,7 @@ def test_random_robots_and_gaits_balance(robot, gait, criterion, lateral):
     motion, _ = finite_difference_motion(robot, gait, t)
     # per-leg power balance, relative to the size of its terms
     for leg in range(4):
-        m = motion[leg]
-        xd, zd = m["slider"][:, 1], m["slider"][:, 4]
-        body = -sum(e.mass * (robot.g * e.velocity[:, 2] + gait.a * e.velocity[:, 0]) for e in m["elements"])
-        terms = [
-            result.F_D[leg] * xd,
-            result.F_A[leg] * zd,
-            result.F[leg] * m["foot_velocity"][:, 0],
-            result.F_y[leg] * m["foot_velocity"][:, 1],
-            result.N[leg] * m["foot_velocity"][:, 2],
-            body,
-        ]
-        residual = sum(terms) - kinetic_energy_rate(m["elements"])
-        scale = sum(np.abs(term) for term in terms) + 1e-12
-        assert np.max(np.abs(residual) / scale) < 1e-7
+        assert np.max(np.abs(power_balance_residual(robot, gait.a, result, motion, leg))) < 1e-7
     # whole robot: sum F and sum M about C vanish, relative to the weight (and weight x size)
     force, moment = whole_robot_residuals(robot, gait.a, result, motion)
     weight = robot.total_mass * robot.g
