@@ -34,7 +34,6 @@ from .swing import (
 SWING_PHASE = (3, 1, 2, 0)
 SWING_LEG = tuple(SWING_PHASE.index(phase) for phase in range(4))
 DOUBLE_SUPPORT_FIRST = (0, 0, 1, 1)  # B1 or B2; the partner is two legs further (B3, B4)
-SUPPORT_LEGS = tuple(tuple(leg for leg in range(4) if leg != SWING_LEG[phase]) for phase in range(4))
 # Front legs stroke over [b, b + l], rear legs over [-(b + l), -b].
 IS_FRONT = np.array([True, True, False, False])
 
@@ -47,12 +46,6 @@ def phase_step(robot: Robot) -> float:
 def period(phase_start: np.ndarray) -> float:
     """The gait period: the first four phases (fewer when a braking body cannot complete four) [s]."""
     return float(phase_start[min(4, phase_start.size - 1)])
-
-
-def time_of(plan: Schedule, phase, fraction) -> np.ndarray:
-    """Times [s] at ``fraction`` (0..1) of the tabulated phases ``phase``."""
-    phase = np.asarray(phase)
-    return plan.phase_start[phase] + np.asarray(fraction) * plan.phase_T[phase]
 
 
 # Times within this fraction of T after a phase boundary belong to the new phase.
@@ -95,6 +88,7 @@ class Gait:
         coefficients = swing_z_coefficients(self.swing_z)
         if not isinstance(self.swing_z, str):
             object.__setattr__(self, "swing_z", coefficients)  # a hashable tuple of floats
+        object.__setattr__(self, "_polynomial", coefficients)  # checked once, not a field
 
     @property
     def periodic(self) -> bool:
@@ -103,7 +97,7 @@ class Gait:
     @property
     def swing_z_polynomial(self) -> tuple:
         """Coefficients (c0, c1, ...) of the foot-height law f(u)."""
-        return swing_z_coefficients(self.swing_z)
+        return self._polynomial
 
     @property
     def laws_label(self) -> str:

@@ -119,7 +119,7 @@ def _draw_curves(axes, curves: PeriodCurves, quantity: str) -> None:
                 axes.plot(t, after, color=colour, **marker)
 
 
-def startup_figure(curves: PeriodCurves, speed: float, acceleration: float, title: bool = True):
+def startup_figure(curves: PeriodCurves, speed: float, acceleration: float):
     """The body speed and the four forces of a start-up from rest."""
     boundaries = [t[0] for t in curves.t] + [curves.t[-1][-1]]
     figure = plt.figure(figsize=(11, 9))
@@ -137,23 +137,21 @@ def startup_figure(curves: PeriodCurves, speed: float, acceleration: float, titl
         _phase_axis(axes, curves.T, label_swing=False, boundaries=boundaries)
         axes.set_ylabel(PAPER_FIGURES[quantity][2])
         axes.grid(True, axis="y", color="0.9")
-    if title:
-        figure.suptitle(f"Start-up from rest to {speed} m/s in one gait cycle ($a$ = {acceleration:.4g} m/s²)")
+    figure.suptitle(f"Start-up from rest to {speed} m/s in one gait cycle ($a$ = {acceleration:.4g} m/s²)")
     figure.tight_layout(rect=(0, 0.04, 1, 1))
     handles, labels = panels[0].get_legend_handles_labels()
     figure.legend(handles, labels, ncol=4, fontsize=9, frameon=False, loc="lower center")
     return figure
 
 
-def force_figure(curves: PeriodCurves, quantity: str, subtitle: str = "", title: bool = True):
+def force_figure(curves: PeriodCurves, quantity: str, subtitle: str = ""):
     stem, heading, ylabel = PAPER_FIGURES[quantity]
     figure, axes = plt.subplots(figsize=(8, 4.2))
     _draw_curves(axes, curves, quantity)
     axes.axhline(0.0, color="0.2", linewidth=0.6)
     _phase_axis(axes, curves.T)
     axes.set_ylabel(ylabel)
-    if title:
-        axes.set_title(heading + (f"\n{subtitle}" if subtitle else ""), fontsize=10, pad=22)
+    axes.set_title(heading + (f"\n{subtitle}" if subtitle else ""), fontsize=10, pad=22)
     axes.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=4, fontsize=9, frameon=False)
     axes.grid(True, axis="y", color="0.9")
     return figure

@@ -55,7 +55,3 @@ def with_unit(quantity: Quantity, text: str | None = None) -> str:
     """'label [unit]' (or the given text with the unit)."""
     text = quantity.label if text is None else text
     return f"{text} [{quantity.unit}]" if quantity.unit else text
-
-
-def by_name(table, name: str) -> Quantity:
-    return next(q for q in table if q.name == name)
