@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import sys
 import tempfile
+import warnings
 from pathlib import Path
 
 import llvmlite.binding
 import numba
+from numba.core.errors import NumbaPerformanceWarning
 from numba.misc.appdirs import AppDirs
 
 try:  # numba >= 0.60 names them without the underscore
@@ -123,6 +126,37 @@ def outlined_kernel(function):
     """A helper on a rarely taken path: kept out of line, so that inlining it
     everywhere does not slow the compilation of the hot loop."""
     return numba.njit(**_OPTIONS)(function)
+
+
+# numba's parallel pipeline with every parallel transformation off: the code runs
+# on the calling thread (so it may be called inside a prange), and the pipeline's
+# own passes make the solver loop about 1.35x faster than the default one does
+# (measured: 173 against 233 ns/point).  numba warns that nothing was
+# parallelised; ``serial_pipeline_note_off`` silences exactly that note.
+_SERIAL_PIPELINE = dict.fromkeys(
+    ("comprehension", "prange", "setitem", "numpy", "reduction", "stencil", "fusion", "inplace_binop"), False
+)
+
+
+def serial_kernel(function):
+    """A hot loop on the calling thread (see _SERIAL_PIPELINE)."""
+    return numba.njit(parallel=_SERIAL_PIPELINE, **_OPTIONS)(function)
+
+
+@contextlib.contextmanager
+def serial_pipeline_note_off():
+    """Around a call that may compile a serial kernel: no note that it is not parallel."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings(
+            "ignore", message=r"(?s).*'parallel=True' was specified", category=NumbaPerformanceWarning
+        )
+        yield
+
+
+def checked_kernel(function):
+    """A driver that tests results for NaN or inf: compiled without fastmath, which
+    could fold such a test away.  Its hot work goes through outlined kernels."""
+    return numba.njit(**dict(_OPTIONS, fastmath=False))(function)
 
 
 _announced = False

@@ -11,7 +11,7 @@ import numba
 import numpy as np
 
 from . import solver
-from ._jit import announce_compilation, mark_compiled
+from ._jit import announce_compilation, mark_compiled, serial_pipeline_note_off
 from .gait import Gait, Schedule
 from .inputs import choice, flag, real_sequence
 from .legs import leg_geometry, leg_weights
@@ -91,17 +91,14 @@ def resolve(robot: Robot, plan: Schedule, phase, since, split: solver.Split = DE
     n = phase.shape[0]
     out = solver.empty_forces(n)
     terms = leg_terms(robot, plan.a)
-    threads = numba.get_num_threads()
-    used = threads if n >= PARALLEL_POINTS else 1
-    chunks = max(1, min(8 * used, n // POINTS_PER_CHUNK))
     arrays = (out.per_leg, out.per_point, out.support, out.status)
-    if used != threads:
-        numba.set_num_threads(used)  # the same compiled loop, on the calling thread alone
-    try:
-        solver.resolve_grid(phase, since, plan.laws, terms, split, *arrays, chunks)
-    finally:
-        if used != threads:
-            numba.set_num_threads(threads)
+    threads = numba.get_num_threads()
+    with serial_pipeline_note_off():
+        if n < PARALLEL_POINTS or threads == 1:
+            solver.resolve_points(0, n, phase, since, plan.laws, terms, split, *arrays)  # the calling thread
+        else:
+            chunks = max(1, min(8 * threads, n // POINTS_PER_CHUNK))
+            solver.resolve_grid(phase, since, plan.laws, terms, split, *arrays, chunks)
     # Outside the kernels: their fastmath flags may fold a finiteness test away.
     # checksum[i] sums every output at point i: finite only if each is (or, should it
     # overflow, the outputs are out of range anyway).
@@ -151,10 +148,17 @@ def raise_on_status(forces: solver.Forces, times, robot, plan, gait=None) -> Non
     i = int(bad[0])
     if status[i] in (UNREACHABLE, NO_LEG_PLANE):
         check_reachable(robot, plan, times[i : i + 1])  # raises with the leg and the numbers
-    legs = ", ".join(LEGS[j] for j in range(4) if support[j, i])
+    legs = [j for j in range(4) if support[j, i]]
     if status[i] == solver.NOT_FINITE:
-        raise ValueError(
-            f"the forces are not finite at t = {times[i]:.6g} s (the first of {bad.size} such points): "
-            + cause_text(likely_causes(robot, gait))
-        )
-    raise ValueError(f"support feet {legs} are collinear at t = {times[i]:.6g} s: the normal forces are not determined")
+        raise ValueError(not_finite_message(times[i], robot, gait, bad.size))
+    raise ValueError(collinear_message(legs, times[i]))
+
+
+def not_finite_message(t: float, robot, gait, count: int | None = None) -> str:
+    where = f"t = {t:.6g} s (the first of {count} such points)" if count else f"t = {t:.6g} s"
+    return f"the forces are not finite at {where}: " + cause_text(likely_causes(robot, gait))
+
+
+def collinear_message(legs, t: float) -> str:
+    names = ", ".join(LEGS[j] for j in legs)
+    return f"support feet {names} are collinear at t = {t:.6g} s: the normal forces are not determined"

@@ -24,7 +24,7 @@ import numpy as np
 
 from quadsym.generated import leg_dynamics as dyn
 
-from ._jit import kernel, outlined_kernel, parallel_kernel
+from ._jit import kernel, outlined_kernel, parallel_kernel, serial_kernel
 from .gait import DOUBLE_SUPPORT_FIRST, SliderLaws, slider_state
 from .validation import REACHABLE, reach_status
 
@@ -52,6 +52,9 @@ CRITERION_TABLE = (
     Criterion(FRICTION_RATIO, "friction-ratio", "max over the feet whose friction is free of abs(F) / N"),
 )
 CRITERIA = {criterion.name: criterion.id for criterion in CRITERION_TABLE}
+# Not a criterion: only the normal forces (the limit speed needs nothing else); the
+# other outputs are left unset and the checksum covers the normal forces alone.
+NORMAL_FORCES_ONLY = -1
 
 # Rows of a slider state (the generated kernel's layout).
 X, XD, Z, ZD = dyn.STATE_X, dyn.STATE_XD, dyn.STATE_Z, dyn.STATE_ZD
@@ -488,6 +491,12 @@ def _resolve_point(j, i, phase, points, terms, support, robot: LegTerms, split: 
         for leg in range(4):
             work[row, leg] = 0.0
     work[NORMAL, a], work[NORMAL, b], work[NORMAL, single] = n_a, n_b, n_c
+    if split.criterion == NORMAL_FORCES_ONLY:
+        total = 0.0
+        for leg in range(4):
+            per_leg[P_NORMAL, leg, i] = work[NORMAL, leg]
+            total += work[NORMAL, leg]
+        return status, 0.0, 0.0, total
     # Friction: sum F = -R_x and sum y F = M_z leave one free direction; F = f + s null.
     _least_norm_friction(terms, j, legs, -resultants[0], resultants[5], work)
     scale = robot.total_mass * robot.g
@@ -544,15 +553,23 @@ def _resolve_range(
             per_point[P_CHECKSUM, i] = checksum
 
 
+@serial_kernel
+def resolve_points(
+    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
+) -> None:
+    """Points start..stop-1 on the calling thread, into the output tables of a
+    ``Forces`` (``empty_forces``).  The one compiled copy of the solver loop."""
+    _resolve_range(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
+
+
 @parallel_kernel
 def resolve_grid(
     phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status, chunks: int
 ) -> None:
     """Solve every point, given as (phase index, time since the phase started), into
-    the output tables of a ``Forces`` (``empty_forces``); ``chunks`` contiguous pieces
-    run in parallel."""
+    the output tables of a ``Forces``; ``chunks`` contiguous pieces run in parallel."""
     n = phase.shape[0]
     chunks = max(1, min(n, chunks))
     for chunk in numba.prange(chunks):
         start, stop = chunk * n // chunks, (chunk + 1) * n // chunks
-        _resolve_range(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
+        resolve_points(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)

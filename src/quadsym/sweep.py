@@ -9,18 +9,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quadsym.generated.leg_dynamics import STATE_XD, STATE_ZD
-
-from .energy import unit_rule
-from .engine import DEFAULT_SPLIT, check_robot_and_gait, quiet_numpy, raise_on_status, resolve, solver_options
-from .gait import SWING_PHASE, Gait, schedule
+from . import batch
+from .engine import check_robot_and_gait, quiet_numpy, solver_options
+from .gait import Gait
 from .inputs import flag, real, short
-from .kinematics import slider_states_at
-from .limit import limit_speed
+from .limit import limit_split
 from .quantities import SWEEP_SCALARS
-from .robot import PER_LEG_FIELDS, Robot
+from .robot import LEGS, MASS_FIELDS, PER_LEG_FIELDS, Robot
 from .swing import swing_z_label
-from .validation import check_reachable
 
 ROBOT_FIELDS = tuple(f.name for f in dataclasses.fields(Robot) if f.name not in PER_LEG_FIELDS)
 # Gait fields a sweep can grid over; the swing laws by name (categorical axes).
@@ -28,9 +24,7 @@ LAW_FIELDS = ("swing_x", "swing_z")
 GAIT_FIELDS = ("v", "clearance", *LAW_FIELDS)
 SCALARS = tuple(q.name for q in SWEEP_SCALARS)
 MAX_CASES = 10_000_000
-# A foot counts as settled this fraction of T after touch-down and before lift-off
-# (min_N_settled): at both instants the unloaded transition makes N exactly zero.
-SETTLE_FRACTION = 0.05
+SETTLE_FRACTION = batch.SETTLE_FRACTION
 
 
 @dataclass(frozen=True, repr=False)
@@ -170,6 +164,8 @@ def sweep(
     criterion: str = "motor-power",
     stiffness: tuple = (1.0, 1.0),
     lateral: bool = False,
+    client=None,
+    threads: int | None = None,
 ) -> SweepResult:
     """Scalar results over the Cartesian product of ``grid`` (field name -> values).
 
@@ -178,10 +174,16 @@ def sweep(
     ``stiffness`` and ``lateral`` as in ``solve`` (with ``lateral`` the limit
     speed is that of the six-equation model too).  A case that cannot be solved
     is marked ``valid = False`` with the reason in ``error``.
+
+    ``client``: a ``dask.distributed.Client``; the cases then go to its workers
+    in chunks, with the same results bit for bit.  ``threads``: at most this
+    many threads here (default: numba's thread count, ``quadsym.set_threads``).
     """
     check_robot_and_gait(robot, gait)
     progress = flag("progress", progress)
     split = solver_options(criterion, stiffness, lateral)
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
+        raise ValueError(f"threads must be a whole number >= 1, got {short(threads)}")
     if not isinstance(grid, Mapping):
         raise ValueError(f"the sweep grid must be a mapping of field names to values, got {short(grid)}")
     if not grid:
@@ -192,94 +194,185 @@ def sweep(
     shape = tuple(axis.size for axis in axes.values())
     if int(np.prod(shape)) > MAX_CASES:
         raise ValueError(f"the sweep grid has {int(np.prod(shape)):,} cases; at most {MAX_CASES:,} run in one call")
-    numeric = [name for name in SCALARS if name not in ("limit_leg", "friction_ratio_unbounded")]
-    out = {name: np.full(shape, np.nan) for name in numeric}
-    limit_leg = np.full(shape, "", dtype=object)
-    unbounded = np.zeros(shape, dtype=bool)
-    valid = np.zeros(shape, dtype=bool)
-    error = np.full(shape, "", dtype=object)
-    limits = {}  # the limit speed does not depend on v
-    bar = progress_bar(int(np.prod(shape)), progress)
-    for index in np.ndindex(*shape):
-        values = {
-            name: axis[i] if name in LAW_FIELDS else float(axis[i]) for (name, axis), i in zip(axes.items(), index)
-        }
-        try:
-            case_robot = robot.replace(**{k: v for k, v in values.items() if k in ROBOT_FIELDS})
-            case_gait = dataclasses.replace(gait, **{k: v for k, v in values.items() if k in GAIT_FIELDS})
-            key = (case_robot, case_gait.clearance, case_gait.swing_z, case_gait.swing_x)
-            if key not in limits:
-                limits[key] = limit_speed(case_robot, case_gait, lateral=split.lateral)
-            scalars = case_scalars(case_robot, case_gait, checked=True, split=split)
-        except ValueError as exc:
-            error[index] = str(exc)
-        else:
-            limit = limits[key]
-            out["v_max"][index] = limit.v
-            out["limit_t"][index] = limit.t
-            limit_leg[index] = limit.leg
-            for name in numeric:
-                if name in scalars:
-                    out[name][index] = scalars[name]
-            unbounded[index] = scalars["friction_ratio_unbounded"]
-            valid[index] = True
-        bar.update(1)
+    plan = CasePlan(robot, gait, axes)
+    bar = progress_bar(plan.cases, progress)
+    if client is None:
+        chunks = (evaluate_chunk(robot, gait, split, cases, plan.speeds, threads) for cases in plan.chunks())
+        tables = []
+        for table in chunks:
+            tables.append(table)
+            bar.update(table["scalars"].shape[0] * table["scalars"].shape[1])
+    else:
+        from .distributed import evaluate_on
+
+        tables = evaluate_on(client, robot, gait, split, plan, bar.update)
     bar.close()
-    return SweepResult(
-        axes=axes, limit_leg=limit_leg, friction_ratio_unbounded=unbounded, valid=valid, error=error, **out
-    )
+    return plan.result(tables, split)
 
 
-def case_scalars(robot: Robot, gait: Gait, checked: bool = False, split=DEFAULT_SPLIT) -> dict:
-    """Peak thrusts and power, friction ratio, settled normal force and motor energy
-    over one period at gait.v.
+# Designs per chunk: the unit of work of a local sweep (a progress step) and of a
+# Dask task (thousands of cases each once multiplied by the speeds).
+DESIGNS_PER_CHUNK = 256
+DESIGNS_PER_TASK = 2048
 
-    Samples every phase at its two exact ends (one-sided) and at the nodes of the
-    composite Gauss-Legendre rule that integrates the motor work.  ``checked``:
-    reachability was already checked for this robot, swing law and clearance
-    (slider positions at a gait fraction do not depend on v).
-    """
-    plan = schedule(robot, gait)
-    if not checked:
-        check_reachable(robot, plan)
-    nodes, unit_weights = unit_rule()
-    weights = np.tile(unit_weights * plan.T, 4)
-    # First the exact ends and the settle instants of every phase, then the quadrature nodes.
-    within = np.array([0.0, 1.0, SETTLE_FRACTION, 1.0 - SETTLE_FRACTION])
-    first = within.size * 4
-    phase = np.concatenate([np.repeat(np.arange(4), within.size), np.repeat(np.arange(4), nodes.size)])
-    since = np.concatenate([np.tile(within, 4), np.tile(nodes, 4)]) * plan.T
-    forces = resolve(robot, plan, phase, since, split)
-    raise_on_status(forces, plan.phase_start[phase] + since, robot, plan, gait)
-    support, mu, normal = forces.support, forces.mu, forces.normal
-    weight = robot.total_mass * robot.g
-    loaded = support & (normal > 1e-9 * weight)
-    friction = np.hypot(forces.friction, forces.friction_y)  # the tangential force
-    ends = np.zeros_like(support)
-    ends[:, :first] = np.tile((within == 0.0) | (within == 1.0), 4)
-    unloaded_with_friction = support & ends & ~loaded & (np.abs(friction) > 1e-6 * weight)
-    # Settled feet: down for SETTLE_FRACTION T since touch-down and for as long before lift-off.
-    down_for = ((phase[None, :] - np.array(SWING_PHASE)[:, None] - 1) % 4) * plan.T + since[None, :]
-    tolerance = 1e-9 * plan.T  # the settle instants themselves count
-    settled = (
-        support
-        & (down_for >= SETTLE_FRACTION * plan.T - tolerance)
-        & (down_for <= (3.0 - SETTLE_FRACTION) * plan.T + tolerance)
-    )
-    states, _ = slider_states_at(plan, phase, since)
-    power = np.stack([forces.thrust_x * states[:, :, STATE_XD].T, forces.thrust_z * states[:, :, STATE_ZD].T])
-    positive = float(np.sum(np.maximum(power[:, :, first:], 0.0) * weights))
-    distance = gait.v * plan.tau
-    return {
-        "peak_F_D": float(np.max(np.abs(forces.thrust_x))),
-        "peak_F_A": float(np.max(forces.thrust_z)),
-        "peak_power": float(np.max(np.abs(power))),
-        "peak_friction_ratio": float(np.max(mu[loaded], initial=0.0)),
-        "friction_ratio_unbounded": bool(np.any(unloaded_with_friction)),
-        "min_N_settled": float(np.min(normal[settled])),
-        "cost_of_transport": positive / (weight * distance),
-        "energy_per_metre": positive / distance,
-    }
+
+class CasePlan:
+    """A sweep grid as designs (every field but v) times speeds: the limit speed is
+    computed once per design, the scalars per design and speed."""
+
+    def __init__(self, robot: Robot, gait: Gait, axes: dict):
+        self.robot, self.gait, self.axes = robot, gait, axes
+        self.names = list(axes)
+        self.speed_axis = self.names.index("v") if "v" in axes else None
+        self.speeds = axes["v"] if "v" in axes else np.array([gait.v])
+        self.design_names = [name for name in self.names if name != "v"]
+        self.design_shape = tuple(axes[name].size for name in self.design_names)
+        self.designs = int(np.prod(self.design_shape))
+        self.cases = self.designs * self.speeds.size
+        # Every axis value is checked once: a case is impossible if one of its values is.
+        self.value_errors = {name: [_value_error(robot, gait, name, value) for value in axes[name]] for name in axes}
+        index = np.unravel_index(np.arange(self.designs), self.design_shape) if self.design_names else ()
+        self.design_index = dict(zip(self.design_names, index))
+        errors = np.zeros(self.designs, dtype=bool)
+        for name in self.design_names:
+            bad = np.array([bool(e) for e in self.value_errors[name]])
+            errors |= bad[self.design_index[name]]
+        self.runnable = np.flatnonzero(~errors)
+        self.speed_ok = np.array([not e for e in self.value_errors.get("v", [""] * self.speeds.size)])
+
+    def chunks(self, size: int | None = None):
+        """Case arrays (field -> values) of the runnable designs, ``size`` designs at a time."""
+        size = size or DESIGNS_PER_CHUNK
+        for start in range(0, self.runnable.size, size):
+            designs = self.runnable[start : start + size]
+            yield {name: self.axes[name][self.design_index[name][designs]] for name in self.design_names}
+
+    def result(self, tables: list, split) -> SweepResult:
+        m, nv = self.designs, self.speeds.size
+        limits = np.full((m, 5), np.nan)
+        limit_failure = np.zeros((m, 6))
+        scalars = np.full((m, nv, 8), np.nan)
+        scalar_failure = np.zeros((m, nv, 6))
+        if tables:
+            rows = self.runnable
+            limits[rows] = np.concatenate([t["limits"] for t in tables])
+            limit_failure[rows] = np.concatenate([t["limit_failure"] for t in tables])
+            scalars[rows] = np.concatenate([t["scalars"] for t in tables])
+            scalar_failure[rows] = np.concatenate([t["scalar_failure"] for t in tables])
+        error = np.full((m, nv), "", dtype=object)
+        failed = (limit_failure[:, None, batch.F_STATUS] != 0) | (scalar_failure[..., batch.F_STATUS] != 0)
+        failed |= ~self.speed_ok[None, :]
+        failed[np.setdiff1d(np.arange(m), self.runnable)] = True
+        for design, s in zip(*np.nonzero(failed)):
+            error[design, s] = self._error(design, s, limit_failure[design], scalar_failure[design, s])
+        valid = error == ""
+        kind = limits[:, batch.L_KIND]
+        v_max = np.where(valid, limits[:, batch.L_V, None], np.nan)
+        legs = np.array(["", *LEGS], dtype=object)
+        leg_index = np.where(np.isnan(limits[:, batch.L_LEG]), -1, limits[:, batch.L_LEG]).astype(int)
+        limit_leg = np.where(valid & (kind[:, None] != batch.NO_LIMIT), legs[leg_index + 1][:, None], "")
+        # The limiting instant in seconds at the limit speed (at the case's speed when it is 0).
+        step = self._steps()
+        at_speed = np.where(limits[:, batch.L_V, None] > 0, limits[:, batch.L_V, None], self.speeds[None, :])
+        limit_t = (limits[:, batch.L_PHASE, None] + limits[:, batch.L_AT, None]) * (step[:, None] / at_speed)
+        limit_t = np.where(valid & (kind[:, None] != batch.NO_LIMIT), limit_t, np.nan)
+        weight = self._weights()[:, None]
+        positive, distance = scalars[..., batch.S_POSITIVE_WORK], scalars[..., batch.S_DISTANCE]
+        out = {
+            "v_max": v_max,
+            "limit_t": limit_t,
+            "peak_F_D": scalars[..., batch.S_PEAK_F_D],
+            "peak_F_A": scalars[..., batch.S_PEAK_F_A],
+            "peak_power": scalars[..., batch.S_PEAK_POWER],
+            "peak_friction_ratio": scalars[..., batch.S_PEAK_FRICTION_RATIO],
+            "min_N_settled": scalars[..., batch.S_MIN_N_SETTLED],
+            "cost_of_transport": positive / (weight * distance),
+            "energy_per_metre": positive / distance,
+        }
+        out = {name: np.where(valid, values, np.nan) for name, values in out.items()}
+        unbounded = valid & (scalars[..., batch.S_UNBOUNDED] == 1.0)
+        arranged = {
+            name: self._arrange(values)
+            for name, values in {**out, "limit_leg": limit_leg, "friction_ratio_unbounded": unbounded}.items()
+        }
+        return SweepResult(axes=self.axes, valid=self._arrange(valid), error=self._arrange(error), **arranged)
+
+    def _arrange(self, values: np.ndarray) -> np.ndarray:
+        """(designs, speeds) -> the grid's shape, axes in the grid's order."""
+        values = values.reshape(self.design_shape + (self.speeds.size,))
+        if self.speed_axis is None:
+            return values[..., 0]
+        return np.moveaxis(values, -1, self.speed_axis)
+
+    def _field(self, name: str) -> np.ndarray:
+        """A robot field's value per design."""
+        if name in self.design_index:
+            return self.axes[name][self.design_index[name]].astype(np.float64)
+        return np.full(self.designs, float(getattr(self.robot, name)))
+
+    def _steps(self) -> np.ndarray:
+        L1, L2 = self._field("L1"), self._field("L2")
+        return (L1 + L2) / L1 * self._field("l") / 3.0
+
+    def _weights(self) -> np.ndarray:
+        legs = 0
+        for name in MASS_FIELDS:
+            legs = legs + self._field(name)
+        return (self._field("m") + 4.0 * legs) * self._field("g")
+
+    def _case(self, design: int, s: int):
+        values = {name: self.axes[name][self.design_index[name][design]] for name in self.design_names}
+        values["v"] = self.speeds[s]
+        robot = self.robot.replace(**{k: float(v) for k, v in values.items() if k in ROBOT_FIELDS})
+        gait = dataclasses.replace(
+            self.gait, **{k: (v if k in LAW_FIELDS else float(v)) for k, v in values.items() if k in GAIT_FIELDS}
+        )
+        return robot, gait
+
+    def _error(self, design: int, s: int, limit_failure, scalar_failure) -> str:
+        for name in self.design_names:
+            message = self.value_errors[name][self.design_index[name][design]]
+            if message:
+                return message
+        if "v" in self.value_errors and self.value_errors["v"][s]:
+            return self.value_errors["v"][s]
+        for record in (limit_failure, scalar_failure):
+            if record[batch.F_STATUS] != 0:
+                robot, gait = self._case(design, s)
+                return batch.failure_message(record, robot, gait)
+        return ""
+
+
+def _value_error(robot: Robot, gait: Gait, name: str, value) -> str:
+    """Why one axis value makes an impossible robot or gait, or ''."""
+    try:
+        if name in ROBOT_FIELDS:
+            robot.replace(**{name: float(value)})
+        else:
+            dataclasses.replace(gait, **{name: value if name in LAW_FIELDS else float(value)})
+    except ValueError as exc:
+        return str(exc)
+    return ""
+
+
+def evaluate_chunk(robot: Robot, gait: Gait, split, cases: dict, speeds: np.ndarray, threads=None) -> dict:
+    """The batch kernels' tables for m designs (``cases``: field -> m values) at every
+    speed: limits (m, 5) and limit_failure (m, 6) per design; scalars (m, nv, 8) and
+    scalar_failure (m, nv, 6) per design and speed.  The one unit of work of a
+    sweep, local or on Dask workers."""
+    m = len(next(iter(cases.values()))) if cases else 1
+    nv = speeds.size
+    limits, limit_failure = batch.limits(batch.designs(robot, gait, cases, m), limit_split(split.lateral), threads)
+    scalars = np.full((m, nv, 8), np.nan)
+    scalar_failure = np.zeros((m, nv, 6))
+    runs = np.flatnonzero(limit_failure[:, batch.F_STATUS] == 0)
+    if runs.size:
+        values = {name: np.repeat(np.asarray(column)[runs], nv) for name, column in cases.items()}
+        values["v"] = np.tile(speeds, runs.size)
+        table, failure = batch.scalars(batch.designs(robot, gait, values, runs.size * nv), split, threads)
+        scalars[runs] = table.reshape(runs.size, nv, 8)
+        scalar_failure[runs] = failure.reshape(runs.size, nv, 6)
+    return {"limits": limits, "limit_failure": limit_failure, "scalars": scalars, "scalar_failure": scalar_failure}
 
 
 def linspace_axis(spec: str) -> np.ndarray:
@@ -301,4 +394,4 @@ def linspace_axis(spec: str) -> np.ndarray:
         raise ValueError(f"grid values {spec!r} must be numbers separated by commas") from None
 
 
-__all__ = ["SweepResult", "sweep", "case_scalars", "linspace_axis", "progress_bar"]
+__all__ = ["SweepResult", "sweep", "evaluate_chunk", "linspace_axis", "progress_bar"]

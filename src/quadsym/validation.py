@@ -119,16 +119,25 @@ def check_reachable(robot: Robot, plan: Schedule, times: np.ndarray | None = Non
     if status == REACHABLE:
         return
     if status == NO_LEG_PLANE:
-        raise ValueError(
-            f"degenerate geometry: leg {LEGS[leg]} has rho = 0 (hinge D straight above or below A) "
-            f"during the gait, so the leg-plane angle phi is undefined; need rho > 0"
-        )
+        raise ValueError(no_leg_plane_message(leg))
     states, _ = slider_states_at(plan, k[point : point + 1], since[point : point + 1])
     x_D, z_A = states[0, leg, dyn.STATE_X], states[0, leg, dyn.STATE_Z]
+    raise ValueError(unreachable_message(robot, leg, plan.phase_start[k[point]] + since[point], x_D, z_A))
+
+
+def no_leg_plane_message(leg: int) -> str:
+    return (
+        f"degenerate geometry: leg {LEGS[leg]} has rho = 0 (hinge D straight above or below A) "
+        f"during the gait, so the leg-plane angle phi is undefined; need rho > 0"
+    )
+
+
+def unreachable_message(robot: Robot, leg: int, t: float, x_D: float, z_A: float) -> str:
+    """Why leg ``leg`` cannot take slider positions x_D, z_A at time t, with the numbers."""
     rho = np.hypot(x_D - robot.x_A[leg], robot.y_D[leg] - robot.y_A[leg])
-    raise ValueError(
+    return (
         f"unreachable geometry: leg {LEGS[leg]} needs |AD| = {np.hypot(rho, z_A - robot.z_D):.4g} m at "
-        f"t = {plan.phase_start[k[point]] + since[point]:.4g} s, but the pantograph reaches at most "
+        f"t = {t:.4g} s, but the pantograph reaches at most "
         f"2*L1 = {2.0 * robot.L1:.4g} m (x_D = {x_D:.4g} m, z_A = {z_A:.4g} m)"
     )
 
