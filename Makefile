@@ -11,8 +11,14 @@ install: $(STAMP)
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[dev]'
+	$(PY) -m pip install --quiet -e '.[dev,dask]'
 	touch $(STAMP)
+
+# The bench's peers (JAX, CasADi): optional; the bench notes any it cannot import.
+BENCH_STAMP := $(VENV)/.bench-installed
+$(BENCH_STAMP): $(STAMP)
+	$(PY) -m pip install --quiet -e '.[bench]' || echo "make: the bench extra did not install; its peers will be skipped"
+	touch $(BENCH_STAMP)
 
 derive: $(STAMP)
 	$(PY) -m derive
@@ -36,7 +42,7 @@ run: $(STAMP)
 	$(PY) -m quadsym.table
 
 # BASELINE=REV also times git revision REV side by side (solve and sweep ratios).
-bench: $(STAMP)
+bench: $(BENCH_STAMP)
 	BASELINE="$(BASELINE)" $(PY) bench/bench.py
 
 # The README's gallery: the paper's case, figures and report.

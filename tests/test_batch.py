@@ -103,3 +103,17 @@ def test_limit_speed_is_finer_than_its_sampling(robot):
     # At the limit speed the limiting foot's normal force touches zero from above.
     assert np.min(normal) == pytest.approx(0.0, abs=1e-6 * robot.total_mass * robot.g)
     assert np.min(normal) > -1e-7 * robot.total_mass * robot.g
+
+
+def test_one_compiled_solver_for_every_path(robot):
+    """solve, limit_speed and sweeps of any size pass the kernels the same types: one
+    specialisation each, so a case's bits cannot depend on the path that asked for it."""
+    from quadsym import solver
+
+    gait = quadsym.Gait(swing_z="septic")
+    quadsym.solve(robot, gait, np.linspace(0.0, 2.0, 50))
+    quadsym.limit_speed(robot, gait)
+    for grid in ({"h": [0.15]}, {"h": np.linspace(0.14, 0.16, 9)}, {"swing_z": ["septic"], "v": [0.1, 0.2]}):
+        quadsym.sweep(robot, gait, grid)
+    for kernel in (solver.resolve_points, batch._limit_grid, batch._scalar_grid):
+        assert len(kernel.signatures) == 1, kernel.signatures

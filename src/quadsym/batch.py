@@ -149,6 +149,9 @@ def designs(robot: Robot, gait, values: Mapping | None = None, n: int = 1) -> De
     """The kernels' arrays for n cases: ``robot`` and ``gait`` with the fields in
     ``values`` (name -> array of n values) replaced case by case.
 
+    Every array is a fresh, writable, C-ordered one whatever n is: the kernels then
+    compile once, and a case gets the same bits alone or among many.
+
     Scalar Robot fields and v, clearance take float arrays; swing_x takes law
     names and swing_z law names or coefficient tuples (object arrays).  The
     values must be valid for their fields (``sweep`` checks every axis value).
@@ -157,7 +160,7 @@ def designs(robot: Robot, gait, values: Mapping | None = None, n: int = 1) -> De
 
     def field(name):
         if name in values:
-            return np.asarray(values[name], dtype=np.float64)
+            return np.array(values[name], dtype=np.float64)  # a writable copy: one kernel type
         source = gait if name in ("v", "clearance") else robot
         return np.full(n, float(getattr(source, name)))
 
@@ -196,7 +199,7 @@ def designs(robot: Robot, gait, values: Mapping | None = None, n: int = 1) -> De
     polynomial = np.zeros((len(rows), terms))
     for index, row in enumerate(rows):
         polynomial[index, : len(row)] = row
-    polynomial = np.ascontiguousarray(np.broadcast_to(polynomial, (n, terms)))
+    polynomial = np.array(np.broadcast_to(polynomial, (n, terms)), order="C")  # writable
     return Designs(
         geometry=per_leg(dyn.GEOMETRY),
         constants=per_leg(lw.CONSTANTS),
@@ -303,7 +306,10 @@ def _fail_at_point(failure, c, status, k, since, t, laws, geometry, support, i) 
 def _solve_checked(phase, since, laws, terms, split, per_leg, per_point, support, status) -> int:
     """Solve the points; the index of the first that failed (status set, a
     non-finite checksum marked NOT_FINITE), or -1."""
-    solver.resolve_points(0, phase.shape[0], phase, since, laws, terms, split, per_leg, per_point, support, status)
+    # np.int64(0), not 0: a literal start would compile a second copy of the solver loop.
+    solver.resolve_points(
+        np.int64(0), phase.shape[0], phase, since, laws, terms, split, per_leg, per_point, support, status
+    )
     for i in range(phase.shape[0]):
         if status[i] != solver.OK:
             return i

@@ -53,8 +53,10 @@ def quiet_numpy(function):
 
 
 def leg_terms(robot: Robot, a_C: float = 0.0) -> solver.LegTerms:
-    """The robot as the numba solver takes it."""
-    return solver.LegTerms(leg_geometry(robot), leg_weights(robot, a_C), robot.m, robot.total_mass, robot.g, a_C)
+    """The robot as the numba solver takes it.  Writable copies of the cached arrays:
+    the batch kernels pass writable arrays, and one array type means one compiled solver."""
+    geometry, weights = leg_geometry(robot).copy(), leg_weights(robot, a_C).copy()
+    return solver.LegTerms(geometry, weights, robot.m, robot.total_mass, robot.g, a_C)
 
 
 def check_robot_and_gait(robot, gait) -> None:

@@ -9,13 +9,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import batch
+from . import batch, cluster
 from .engine import check_robot_and_gait, quiet_numpy, solver_options
 from .gait import Gait
 from .inputs import flag, real, short
 from .limit import limit_split
 from .quantities import SWEEP_SCALARS
-from .robot import LEGS, MASS_FIELDS, PER_LEG_FIELDS, Robot
+from .robot import LEGS, PER_LEG_FIELDS, Robot
 from .swing import swing_z_label
 
 ROBOT_FIELDS = tuple(f.name for f in dataclasses.fields(Robot) if f.name not in PER_LEG_FIELDS)
@@ -190,6 +190,8 @@ def sweep(
         raise ValueError("the sweep grid is empty; give at least one field and its values")
     if not gait.periodic:
         raise ValueError(f"sweeps need a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
+    if client is not None:
+        cluster.check_client(client)
     axes = {parse_name(name): parse_axis(name, values) for name, values in grid.items()}
     shape = tuple(axis.size for axis in axes.values())
     if int(np.prod(shape)) > MAX_CASES:
@@ -203,17 +205,13 @@ def sweep(
             tables.append(table)
             bar.update(table["scalars"].shape[0] * table["scalars"].shape[1])
     else:
-        from .distributed import evaluate_on
-
-        tables = evaluate_on(client, robot, gait, split, plan, bar.update)
+        tables = cluster.evaluate_on(client, robot, gait, split, plan, bar.update)
     bar.close()
     return plan.result(tables, split)
 
 
-# Designs per chunk: the unit of work of a local sweep (a progress step) and of a
-# Dask task (thousands of cases each once multiplied by the speeds).
+# Designs per chunk of a local sweep: its progress step.
 DESIGNS_PER_CHUNK = 256
-DESIGNS_PER_TASK = 2048
 
 
 class CasePlan:
@@ -253,8 +251,11 @@ class CasePlan:
         limit_failure = np.zeros((m, 6))
         scalars = np.full((m, nv, 8), np.nan)
         scalar_failure = np.zeros((m, nv, 6))
+        step, weight = np.full(m, np.nan), np.full(m, np.nan)
         if tables:
             rows = self.runnable
+            step[rows] = np.concatenate([t["step"] for t in tables])
+            weight[rows] = np.concatenate([t["weight"] for t in tables])
             limits[rows] = np.concatenate([t["limits"] for t in tables])
             limit_failure[rows] = np.concatenate([t["limit_failure"] for t in tables])
             scalars[rows] = np.concatenate([t["scalars"] for t in tables])
@@ -272,23 +273,10 @@ class CasePlan:
         leg_index = np.where(np.isnan(limits[:, batch.L_LEG]), -1, limits[:, batch.L_LEG]).astype(int)
         limit_leg = np.where(valid & (kind[:, None] != batch.NO_LIMIT), legs[leg_index + 1][:, None], "")
         # The limiting instant in seconds at the limit speed (at the case's speed when it is 0).
-        step = self._steps()
         at_speed = np.where(limits[:, batch.L_V, None] > 0, limits[:, batch.L_V, None], self.speeds[None, :])
         limit_t = (limits[:, batch.L_PHASE, None] + limits[:, batch.L_AT, None]) * (step[:, None] / at_speed)
         limit_t = np.where(valid & (kind[:, None] != batch.NO_LIMIT), limit_t, np.nan)
-        weight = self._weights()[:, None]
-        positive, distance = scalars[..., batch.S_POSITIVE_WORK], scalars[..., batch.S_DISTANCE]
-        out = {
-            "v_max": v_max,
-            "limit_t": limit_t,
-            "peak_F_D": scalars[..., batch.S_PEAK_F_D],
-            "peak_F_A": scalars[..., batch.S_PEAK_F_A],
-            "peak_power": scalars[..., batch.S_PEAK_POWER],
-            "peak_friction_ratio": scalars[..., batch.S_PEAK_FRICTION_RATIO],
-            "min_N_settled": scalars[..., batch.S_MIN_N_SETTLED],
-            "cost_of_transport": positive / (weight * distance),
-            "energy_per_metre": positive / distance,
-        }
+        out = {**named_scalars(v_max, scalars, weight[:, None]), "limit_t": limit_t}
         out = {name: np.where(valid, values, np.nan) for name, values in out.items()}
         unbounded = valid & (scalars[..., batch.S_UNBOUNDED] == 1.0)
         arranged = {
@@ -303,22 +291,6 @@ class CasePlan:
         if self.speed_axis is None:
             return values[..., 0]
         return np.moveaxis(values, -1, self.speed_axis)
-
-    def _field(self, name: str) -> np.ndarray:
-        """A robot field's value per design."""
-        if name in self.design_index:
-            return self.axes[name][self.design_index[name]].astype(np.float64)
-        return np.full(self.designs, float(getattr(self.robot, name)))
-
-    def _steps(self) -> np.ndarray:
-        L1, L2 = self._field("L1"), self._field("L2")
-        return (L1 + L2) / L1 * self._field("l") / 3.0
-
-    def _weights(self) -> np.ndarray:
-        legs = 0
-        for name in MASS_FIELDS:
-            legs = legs + self._field(name)
-        return (self._field("m") + 4.0 * legs) * self._field("g")
 
     def _case(self, design: int, s: int):
         values = {name: self.axes[name][self.design_index[name][design]] for name in self.design_names}
@@ -362,7 +334,8 @@ def evaluate_chunk(robot: Robot, gait: Gait, split, cases: dict, speeds: np.ndar
     sweep, local or on Dask workers."""
     m = len(next(iter(cases.values()))) if cases else 1
     nv = speeds.size
-    limits, limit_failure = batch.limits(batch.designs(robot, gait, cases, m), limit_split(split.lateral), threads)
+    designs = batch.designs(robot, gait, cases, m)
+    limits, limit_failure = batch.limits(designs, limit_split(split.lateral), threads)
     scalars = np.full((m, nv, 8), np.nan)
     scalar_failure = np.zeros((m, nv, 6))
     runs = np.flatnonzero(limit_failure[:, batch.F_STATUS] == 0)
@@ -372,7 +345,45 @@ def evaluate_chunk(robot: Robot, gait: Gait, split, cases: dict, speeds: np.ndar
         table, failure = batch.scalars(batch.designs(robot, gait, values, runs.size * nv), split, threads)
         scalars[runs] = table.reshape(runs.size, nv, 8)
         scalar_failure[runs] = failure.reshape(runs.size, nv, 6)
-    return {"limits": limits, "limit_failure": limit_failure, "scalars": scalars, "scalar_failure": scalar_failure}
+    return {
+        "limits": limits,
+        "limit_failure": limit_failure,
+        "scalars": scalars,
+        "scalar_failure": scalar_failure,
+        "step": designs.step,
+        "weight": designs.total_mass * designs.g,
+    }
+
+
+def named_scalars(v_max: np.ndarray, table: np.ndarray, weight: np.ndarray) -> dict:
+    """The numeric sweep scalars by name, from the limit speeds, a scalar table
+    (columns batch.S_*, last axis) and the weights [N]."""
+    positive, distance = table[..., batch.S_POSITIVE_WORK], table[..., batch.S_DISTANCE]
+    return {
+        "v_max": v_max,
+        "peak_F_D": table[..., batch.S_PEAK_F_D],
+        "peak_F_A": table[..., batch.S_PEAK_F_A],
+        "peak_power": table[..., batch.S_PEAK_POWER],
+        "peak_friction_ratio": table[..., batch.S_PEAK_FRICTION_RATIO],
+        "min_N_settled": table[..., batch.S_MIN_N_SETTLED],
+        "cost_of_transport": positive / (weight * distance),
+        "energy_per_metre": positive / distance,
+    }
+
+
+def evaluate_cases(robot: Robot, gait: Gait, split, cases: dict, threads=None) -> dict:
+    """Every sweep scalar of n arbitrary cases (``cases``: field -> n values, v
+    included if it varies): name -> (n,) array, with ``valid`` and the failure
+    tables (``limit_failure``, ``scalar_failure``).  The values must be valid
+    for their fields.  What an optimiser evaluates, a population at a time."""
+    n = len(next(iter(cases.values())))
+    designs = batch.designs(robot, gait, cases, n)
+    limits, limit_failure = batch.limits(designs, limit_split(split.lateral), threads)
+    table, scalar_failure = batch.scalars(designs, split, threads)
+    valid = (limit_failure[:, batch.F_STATUS] == 0) & (scalar_failure[:, batch.F_STATUS] == 0)
+    values = named_scalars(limits[:, batch.L_V], table, designs.total_mass * designs.g)
+    values = {name: np.where(valid, column, np.nan) for name, column in values.items()}
+    return {**values, "valid": valid, "limit_failure": limit_failure, "scalar_failure": scalar_failure}
 
 
 def linspace_axis(spec: str) -> np.ndarray:
