@@ -538,3 +538,55 @@ def test_limit_speed_ties_go_to_the_lowest_leg(robot):
     """B1 and B2 limit the symmetric robot equally; the report must not flip between them."""
     assert quadsym.limit_speed(robot, quadsym.Gait(swing_z="septic")).leg == "B1"
     assert quadsym.limit_speed(robot, quadsym.Gait(swing_z="septic", swing_x="quintic", clearance=0.1)).leg == "B1"
+
+
+def test_optimize_writes_a_robot_file_the_other_commands_take(capsys, tmp_path):
+    out = tmp_path / "best"
+    code, stdout, err = run(
+        capsys,
+        *("optimize", "--bound", "L2=0.30:0.60", "--maximize", "v_max", "--subject-to", "peak_F_A=1100"),
+        *("--swing-z", "septic", "--generations", "40", "--out", out),
+    )
+    assert code == 0, err
+    record = json.loads((out / "optimum.json").read_text())
+    assert (out / "convergence.png").stat().st_size > 10_000
+    robot, gait_fields = quadsym.robotfile.load_setup(out / "optimum.toml")
+    assert robot.L2 == record["x"]["L2"] and gait_fields["swing_z"] == "septic"
+    assert record["scalars"]["peak_F_A"] <= 1100.0
+    assert f"v_max = {record['value']:.6g} m/s at L2 = {robot.L2:.6g} m" in stdout
+    code, stdout, err = run(capsys, "limit-speed", "--robot", out / "optimum.toml", "--out", tmp_path / "limit")
+    assert code == 0, err
+    assert json.loads((tmp_path / "limit" / "limit_speed.json").read_text())["v_max"] == record["value"]
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--bound", "L2=0.3", "--maximize", "v_max"], "--bound L2 expects LOW:HIGH"),
+        (["--bound", "L2=0.3:0.6", "--bound", "L2=0.3:0.5", "--maximize", "v_max"], "--bound L2 is given twice"),
+        (["--bound", "L2=0.3:0.6", "--maximize", "speed"], "cannot optimise 'speed'"),
+        (["--bound", "L2=0.3:0.6"], "one of the arguments --maximize --minimize is required"),
+        (["--bound", "L2=0.3:0.6", "--maximize", "v_max", "--subject-to", "peak_F_A=big"], "expects a number"),
+        (["--bound", "L2=0.3:0.6", "--maximize", "v_max", "--generations", "0"], "at least 1"),
+        (["--bound", "L2=0.3:0.6", "--maximize", "v_max", "--workers", "0"], "--workers must be at least 1"),
+    ],
+)
+def test_optimize_refuses_bad_problems_in_one_line(capsys, tmp_path, argv, message):
+    code, _, err = run(capsys, "optimize", *argv, "--out", tmp_path / "x")
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "x").exists()
+
+
+def test_a_sweep_on_local_workers_writes_the_same_file(capsys, tmp_path):
+    pytest.importorskip("distributed")
+    grid = ("--grid", "h=0.14:0.16:3", "--grid", "clearance=0:0.1:3", "--swing-z", "septic")
+    assert run(capsys, "sweep", *grid, "--out", tmp_path / "here")[0] == 0
+    code, _, err = run(capsys, "sweep", *grid, "--workers", "2", "--out", tmp_path / "there")
+    assert code == 0, err
+    assert csv_rows(tmp_path / "here" / "sweep.csv") == csv_rows(tmp_path / "there" / "sweep.csv")
+
+
+def test_an_unreachable_scheduler_is_one_line(capsys, tmp_path):
+    pytest.importorskip("distributed")
+    code, _, err = run(capsys, "sweep", "--grid", "h=0.15", "--scheduler", "tcp://127.0.0.1:9", "--out", tmp_path)
+    assert code == 2 and "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in err

@@ -23,6 +23,7 @@ def local_cluster():
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
     ) as two_workers:
         yield two_workers
+    cluster.collect_closed_sockets()
 
 
 @pytest.fixture(scope="module")

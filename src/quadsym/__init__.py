@@ -11,6 +11,7 @@ from .energy import Energy, energy
 from .engine import set_threads
 from .gait import Gait
 from .limit import LimitSpeed, limit_speed
+from .optimize import Optimum, optimize
 from .robot import LEGS, Robot
 from .sweep import SweepResult, sweep
 
@@ -19,11 +20,13 @@ __all__ = [
     "Gait",
     "LEGS",
     "LimitSpeed",
+    "Optimum",
     "Result",
     "Robot",
     "SweepResult",
     "energy",
     "limit_speed",
+    "optimize",
     "set_threads",
     "solve",
     "sweep",

@@ -97,9 +97,11 @@ def _cache_available() -> bool:
 # kernels carry no per-division checks.  Inputs are validated before any kernel
 # runs and results are checked for finiteness afterwards, outside the kernels:
 # the fastmath flags may fold a finiteness test inside them away.
-_OPTIONS = dict(
-    cache=_cache_available(), nogil=True, error_model="numpy", fastmath={"contract", "arcp", "nsz", "reassoc"}
-)
+# No "reassoc": with it the rounding of a kernel depended on how it was compiled
+# (in this process, or loaded from the cache: 1e-13 apart), and a sweep on Dask
+# workers must give the same bits as one here.  It cost about 6 % (182 against
+# 171 ns/point).
+_OPTIONS = dict(cache=_cache_available(), nogil=True, error_model="numpy", fastmath={"contract", "arcp", "nsz"})
 
 
 def kernel(function):

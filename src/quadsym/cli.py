@@ -55,7 +55,15 @@ EXAMPLES = {
   quadsym sweep --grid clearance=0.0:0.15:31 --swing-z septic
   quadsym sweep --grid clearance=0.0:0.15:31 --grid h=0.12:0.2:5 --plot peak_F_A
   quadsym sweep --grid L2=0.35,0.4,0.45 --v 0.1
-  quadsym sweep --grid clearance=0.0:0.15:16 --grid swing_z=quartic,septic""",
+  quadsym sweep --grid clearance=0.0:0.15:16 --grid swing_z=quartic,septic
+  quadsym sweep --grid L2=0.3:0.6:301 --grid h=0.1:0.22:241 --workers 2
+                                                 on a local Dask cluster of 2 worker processes
+  quadsym sweep --grid L2=0.3:0.6:1001 --grid h=0.1:0.22:1001 --scheduler tcp://HOST:8786""",
+    "optimize": """examples:
+  quadsym optimize --bound L2=0.30:0.60 --bound h=0.10:0.22 --maximize v_max --subject-to peak_F_A=1100 \\
+                   --swing-z septic               the fastest robot whose vertical motors stay under 1100 N
+  quadsym optimize --bound v=0.05:0.2 --minimize cost_of_transport --subject-to peak_power=40
+  quadsym paper --robot out/optimum.toml         the optimum, as any command takes it""",
 }
 
 SWEEP_LABELS = {name: with_unit(q) for name, q in PLOTTABLE_SCALARS.items()}
@@ -197,6 +205,7 @@ def build_parser() -> argparse.ArgumentParser:
         "motors": "motor sizing: peak and RMS force, speed, power and work of the eight slider motors",
         "energy": "cost of transport and peak motor power against speed, for each pair of swing laws",
         "animate": "an animation of the walking machine (GIF): side and top views, forces, support triangle",
+        "optimize": "the best design within bounds: maximise or minimise a sweep scalar under upper limits",
     }
     sub = {}
     for name, help_text in specs.items():
@@ -227,7 +236,35 @@ def build_parser() -> argparse.ArgumentParser:
     sub["sweep"].add_argument(
         "--plot", choices=tuple(SWEEP_LABELS), default="v_max", help="scalar to plot (default v_max)"
     )
-    sub["sweep"].add_argument("--no-progress", action="store_true", help="no progress bar")
+    for name in ("sweep", "optimize"):
+        sub[name].add_argument("--no-progress", action="store_true", help="no progress bar")
+        where = sub[name].add_argument_group("cluster (needs quadsym[dask])").add_mutually_exclusive_group()
+        where.add_argument(
+            "--scheduler", metavar="ADDRESS", help="run on the Dask cluster at ADDRESS (tcp://HOST:8786)"
+        )
+        where.add_argument("--workers", type=int, metavar="N", help="run on a local Dask cluster of N worker processes")
+    optimize = sub["optimize"]
+    optimize.add_argument(
+        "--bound",
+        metavar="NAME=LOW:HIGH",
+        action="append",
+        default=[],
+        required=True,
+        help="a robot field or v, clearance and its range; repeat for more fields",
+    )
+    goal = optimize.add_mutually_exclusive_group(required=True)
+    goal.add_argument("--maximize", metavar="SCALAR", help="a sweep scalar to maximise (e.g. v_max)")
+    goal.add_argument("--minimize", metavar="SCALAR", help="a sweep scalar to minimise (e.g. cost_of_transport)")
+    optimize.add_argument(
+        "--subject-to",
+        metavar="SCALAR=LIMIT",
+        action="append",
+        default=[],
+        help="an upper limit on a sweep scalar, e.g. peak_F_A=1100; repeat for more",
+    )
+    optimize.add_argument("--seed", type=int, default=0, help="seed of the search (default 0): same seed, same result")
+    optimize.add_argument("--generations", type=int, default=300, help="generations at most (default 300)")
+    optimize.add_argument("--no-polish", action="store_true", help="no local polish after the evolution")
     for name in ("motors", "energy"):
         sub[name].add_argument(
             "--efficiency", type=float, default=1.0, help="motor and drive efficiency, 0 < eta <= 1 (default 1)"
@@ -682,15 +719,17 @@ def command_sweep(args):
             raise ValueError(f"--grid {name} is given twice")
         grid[name] = values.split(",") if name in LAW_FIELDS else linspace_axis(values)
     progress = not args.no_progress and sys.stderr.isatty()
-    result = sweep(
-        robot,
-        gait,
-        grid,
-        progress=progress,
-        criterion=args.criterion,
-        stiffness=_stiffness_option(args),
-        lateral=args.lateral,
-    )
+    with _cluster(args) as client:
+        result = sweep(
+            robot,
+            gait,
+            grid,
+            progress=progress,
+            criterion=args.criterion,
+            stiffness=_stiffness_option(args),
+            lateral=args.lateral,
+            client=client,
+        )
     outputs = Outputs()
     rows = list(result.rows())
     header = list(rows[0])
@@ -711,6 +750,117 @@ def command_sweep(args):
             outputs.add(name, content)
     elif len(result.axes) > 2:
         summary.append("no plot for more than two grid fields")
+    return outputs, summary
+
+
+def _cluster(args):
+    """The Dask client that --scheduler or --workers asks for (a context; None without them)."""
+    from .cluster import cluster_client
+
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers must be at least 1, got {args.workers}")
+    return cluster_client(args.scheduler, args.workers)
+
+
+# --- quadsym optimize ---------------------------------------------------------------
+
+
+def _pairs(specs, option: str, parse) -> dict:
+    pairs = {}
+    for spec in specs:
+        name, sep, value = spec.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise ValueError(f"{option} expects NAME=VALUE, got {short(spec)}")
+        if name in pairs:
+            raise ValueError(f"{option} {name} is given twice")
+        pairs[name] = parse(name, value.strip())
+    return pairs
+
+
+def _bound(name: str, text: str) -> tuple[float, float]:
+    low, sep, high = text.partition(":")
+    try:
+        if not sep:
+            raise ValueError
+        return float(low), float(high)
+    except ValueError:
+        raise ValueError(f"--bound {name} expects LOW:HIGH, got {short(text)}") from None
+
+
+def _limit(name: str, text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise ValueError(f"--subject-to {name} expects a number, got {short(text)}") from None
+
+
+def command_optimize(args):
+    from . import plots
+    from .optimize import optimize
+    from .robotfile import setup_to_toml
+
+    robot, gait, _ = _robot_and_gait(args)
+    bounds = _pairs(args.bound, "--bound", _bound)
+    limits = _pairs(args.subject_to, "--subject-to", _limit)
+    if args.generations < 1:
+        raise ValueError(f"--generations must be at least 1, got {args.generations}")
+    progress = not args.no_progress and sys.stderr.isatty()
+    with _cluster(args) as client:
+        best = optimize(
+            robot,
+            gait,
+            bounds,
+            maximize=args.maximize,
+            minimize=args.minimize,
+            subject_to=limits,
+            criterion=args.criterion,
+            stiffness=_stiffness_option(args),
+            lateral=args.lateral,
+            seed=args.seed,
+            generations=args.generations,
+            polish=not args.no_polish,
+            progress=progress,
+            client=client,
+        )
+    units = {**FIELD_UNITS, "v": "m/s", "clearance": "m", **{q.name: q.unit for q in SWEEP_SCALARS}}
+
+    def with_units(name, value):
+        return f"{name} = {value:.6g}" + (f" {units[name]}" if units.get(name) else "")
+
+    where = ", ".join(with_units(name, value) for name, value in best.x.items())
+    problem = f"{best.sense} {best.objective}" + (
+        " subject to " + ", ".join(f"{n} <= {v:g}" for n, v in limits.items()) if limits else ""
+    )
+    header = "\n".join(
+        [
+            f"The optimum of quadsym {__version__} optimize: {problem}",
+            f"over {', '.join(f'{n} in [{lo:g}, {hi:g}]' for n, (lo, hi) in bounds.items())}, seed {args.seed}.",
+            f"{with_units(best.objective, best.value)} at {where}.",
+        ]
+    )
+    outputs = Outputs()
+    outputs.add("optimum.toml", setup_to_toml(best.robot, best.gait, header))
+    record = {
+        "objective": best.objective,
+        "sense": best.sense,
+        "value": best.value,
+        "x": best.x,
+        "subject_to": limits,
+        "bounds": {name: list(pair) for name, pair in bounds.items()},
+        "scalars": best.scalars,
+        "evaluations": best.evaluations,
+        "seed": args.seed,
+        "history": best.history.tolist(),
+    }
+    outputs.add("optimum.json", _json(record))
+    label = SWEEP_LABELS.get(best.objective, best.objective)
+    figure = plots.convergence_figure(best.history, label, best.sense, problem, polished=not args.no_polish)
+    for name, content in plots.figure_files(figure, "convergence").items():
+        outputs.add(name, content)
+    summary = [f"{with_units(best.objective, best.value)} at {where} ({best.evaluations} evaluations)"]
+    summary += [f"  {with_units(name, best.scalars[name])} (limit {limit:g})" for name, limit in limits.items()]
+    summary.append(f"use it: quadsym paper --robot {Path(args.out) / 'optimum.toml'}")
     return outputs, summary
 
 
@@ -815,6 +965,7 @@ COMMANDS = {
     "motors": command_motors,
     "energy": command_energy,
     "animate": command_animate,
+    "optimize": command_optimize,
 }
 
 if __name__ == "__main__":

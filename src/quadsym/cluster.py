@@ -82,10 +82,25 @@ def cluster_client(scheduler: str | None = None, workers: int | None = None):
         with client:
             yield client
         return
-    with (
-        distributed.LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
-        ) as cluster,
-        distributed.Client(cluster) as client,
-    ):
-        yield client
+    try:
+        with (
+            distributed.LocalCluster(
+                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+            ) as cluster,
+            distributed.Client(cluster) as client,
+        ):
+            yield client
+    finally:
+        collect_closed_sockets()
+
+
+def collect_closed_sockets() -> None:
+    """A closed LocalCluster leaves sockets and an event loop to the garbage
+    collector, which warns (ResourceWarning) whenever it gets to them: collect them
+    now, quietly."""
+    import gc
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ResourceWarning)
+        gc.collect()

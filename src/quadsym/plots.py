@@ -266,3 +266,18 @@ def energy_figure(speeds: np.ndarray, curves: dict, limits: dict, subtitle: str)
     figure.suptitle(f"Motor energy against speed ({subtitle})", fontsize=11)
     figure.tight_layout()
     return figure
+
+
+def convergence_figure(history: np.ndarray, label: str, sense: str, subtitle: str = "", polished: bool = True):
+    """The best feasible objective after each generation (and after the polish)."""
+    figure, axes = plt.subplots(figsize=(6.5, 4))
+    generations = history[:-1] if polished else history
+    axes.plot(np.arange(1, generations.size + 1), generations, "-", color="C0", label="differential evolution")
+    if polished:
+        axes.plot([generations.size + 1], history[-1:], "o", color="C3", label="after the local polish")
+    axes.set_xlabel("generation")
+    axes.set_ylabel(f"best feasible {label}")
+    axes.grid(True, color="0.9")
+    axes.legend(loc="lower right" if sense == "maximize" else "upper right", fontsize=8)
+    axes.set_title(f"Convergence: {sense} {label}" + (f"\n{subtitle}" if subtitle else ""), fontsize=10)
+    return figure

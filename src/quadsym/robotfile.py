@@ -55,6 +55,26 @@ def setup_from_toml(text: str, source: str = "robot file") -> tuple[Robot, dict]
         raise ValueError(f"{source}: {exc}") from None
 
 
+def setup_to_toml(robot: Robot, gait: Gait | None = None, header: str = "") -> str:
+    """TOML text of a robot (every field) and, optionally, its gait as a [gait] table,
+    that ``load_setup`` reads back exactly (floats by repr)."""
+    lines = [f"# {line}" if line else "#" for line in header.splitlines()]
+    if lines:
+        lines.append("")
+    for name in FIELDS:
+        value = getattr(robot, name)
+        text = "[" + ", ".join(repr(float(v)) for v in value) + "]" if isinstance(value, tuple) else repr(float(value))
+        lines.append(f"{name} = {text}")
+    if gait is not None:
+        swing_z = gait.swing_z
+        swing_z = f'"{swing_z}"' if isinstance(swing_z, str) else "[" + ", ".join(repr(c) for c in swing_z) + "]"
+        lines += ["", "[gait]", f"v = {gait.v!r}", f"clearance = {gait.clearance!r}", f"swing_z = {swing_z}"]
+        lines.append(f'swing_x = "{gait.swing_x}"')
+        if gait.a:
+            lines.append(f"a = {gait.a!r}")
+    return "\n".join(lines) + "\n"
+
+
 def load_robot(path: str | Path | None) -> Robot:
     """The robot in ``path``, or the shipped paper robot when None."""
     return load_setup(path)[0]
