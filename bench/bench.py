@@ -1,6 +1,7 @@
-"""``make bench``: quadsym against a sympy.lambdify baseline, side by side in one run.
+"""``make bench``: quadsym against its peers on the same work, side by side in one run.
 
-Prints a table and writes bench/results.json (a flat object, one key per figure).
+Prints a table, writes bench/results.json (a flat object, one key per figure)
+and the README's performance table from it (between the bench markers).
 """
 
 from __future__ import annotations
@@ -21,8 +22,9 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 GRID_POINTS = 1_000_000
-BASELINE_CHUNK = 100_000  # lambdify keeps every CSE temporary alive: evaluate in chunks
 REPEATS = 3
+README = ROOT / "README.md"
+TABLE_START, TABLE_END = "<!-- bench table: start -->", "<!-- bench table: end -->"
 
 FIRST_SOLVE = (
     "import time; t0 = time.perf_counter(); import numpy as np, quadsym; "
@@ -125,7 +127,7 @@ quadsym.solve(robot, gait, t[:20000])
 grid = {"clearance": np.linspace(0.0, 0.1, 50), "h": np.linspace(0.13, 0.17, 40)}
 quadsym.sweep(robot, gait, {"clearance": [0.05]})
 solve = min(timing(lambda: quadsym.solve(robot, gait, t)) for _ in range(3))
-sweep = timing(lambda: quadsym.sweep(robot, gait, grid))
+sweep = min(timing(lambda: quadsym.sweep(robot, gait, grid)) for _ in range(2))
 print(solve / t.size * 1e9, sweep / 2000 * 1e3)
 """
 
@@ -172,116 +174,123 @@ def operations_per_leg() -> int:
     return int(re.search(r"Cost: (\d+) operations", text).group(1))
 
 
-class LambdifyBaseline:
-    """The same leg expressions through sympy.lambdify(..., "numpy", cse=True) and a numpy solve."""
+FMA_PROBE = """
+import time, numba, numpy as np
+numba.set_num_threads(1)
+@numba.njit(fastmath={"contract"})
+def chains(x, out):
+    # eight independent Horner chains per element: 64 multiply-adds each, in the L1 cache
+    for i in range(x.shape[0]):
+        v = x[i]
+        a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = 0.5
+        for _ in range(64):
+            a0 = a0 * v + 0.1; a1 = a1 * v + 0.2; a2 = a2 * v + 0.3; a3 = a3 * v + 0.4
+            a4 = a4 * v + 0.5; a5 = a5 * v + 0.6; a6 = a6 * v + 0.7; a7 = a7 * v + 0.8
+        out[i] = a0 + a1 + a2 + a3 + a4 + a5 + a6 + a7
+x = np.random.default_rng(0).uniform(0.1, 0.9, 4096); out = np.empty_like(x)
+chains(x, out)
+best = min(timing(lambda: [chains(x, out) for _ in range(200)]) for _ in range(3))
+print(200 * x.size * 8 * 64 * 2 / best / 1e9)
+"""
 
-    def __init__(self, robot, gait):
-        import sympy as sp
 
-        from derive.kernels import composed_leg_dynamics
-        from quadsym.gait import schedule
-        from quadsym.generated import leg_dynamics, leg_weights
-        from quadsym.legs import leg_arrays
+def peak_operations_per_ns() -> float:
+    """Additions and multiplications per ns that one core sustains in fused, vectorised
+    multiply-add chains: the arithmetic ceiling of this CPU for the kernels."""
+    done = subprocess.run([sys.executable, "-c", TIMING_HELPER + FMA_PROBE], check=True, capture_output=True, text=True)
+    return float(done.stdout.split()[-1])
 
-        arguments, outputs = composed_leg_dynamics()
-        start = time.perf_counter()
-        self.function = sp.lambdify(arguments, outputs, "numpy", cse=True)
-        self.lambdify_seconds = time.perf_counter() - start
-        self.names = list(leg_dynamics.OUTPUTS)
-        self.robot = robot
-        self.plan = schedule(robot, gait)
-        self.constants = leg_arrays(robot, leg_weights.CONSTANTS)
 
-    def solve(self, t):
-        from quadsym.kinematics import slider_states
+DASK_TIMING = """
+import sys, time, numba, numpy as np, quadsym
+from distributed import Client, LocalCluster
+if __name__ == "__main__":
+    robot, gait = quadsym.Robot.paper(), quadsym.Gait(swing_z="septic")
+    grid = {"clearance": np.linspace(0.0, 0.1, 100), "h": np.linspace(0.13, 0.17, 100)}
+    quadsym.set_threads(1)
+    quadsym.sweep(robot, gait, {"clearance": [0.05]})
+    serial = min(timing(lambda: quadsym.sweep(robot, gait, grid)) for _ in range(2))
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with Client(cluster) as client:
+            quadsym.sweep(robot, gait, {"clearance": [0.05, 0.06]}, client=client)
+            spread = min(timing(lambda: quadsym.sweep(robot, gait, grid, client=client)) for _ in range(2))
+    print(serial, spread)
+"""
 
-        states, support, phase = slider_states(self.plan, t)
-        index = {name: i for i, name in enumerate(self.names)}
-        n = t.size
-        terms = np.empty((4, len(self.names), n))
-        for leg in range(4):
-            values = self.function(*[states[:, leg, j] for j in range(6)], *self.constants[leg])
-            for i, value in enumerate(values):
-                terms[leg, i] = value
-        rhs = np.zeros((n, 6))
-        rhs[:, 0] = -terms[:, index["force_x"]].sum(0)
-        rhs[:, 1] = -terms[:, index["force_z"]].sum(0) + self.robot.m * self.robot.g
-        rhs[:, 2] = -terms[:, index["moment_x"]].sum(0)
-        rhs[:, 3] = -terms[:, index["moment_y"]].sum(0)
-        rhs[:, 4] = -terms[:, index["moment_z"]].sum(0)
-        matrix = np.zeros((n, 6, 6))
-        slots = np.cumsum(support, axis=1) - 1  # column pair of each support leg
-        rows = np.arange(n)
-        double_first = np.where(phase <= 1, 0, 1)
-        for leg in range(4):
-            on = support[:, leg]
-            r, s = rows[on], slots[on, leg]
-            fx, fy, fz = (terms[leg, index[f"foot_{a}"], on] for a in "xyz")
-            matrix[r, 0, 2 * s + 1] = 1.0
-            matrix[r, 1, 2 * s] = 1.0
-            matrix[r, 2, 2 * s] = fy
-            matrix[r, 3, 2 * s] = -fx
-            matrix[r, 3, 2 * s + 1] = fz
-            matrix[r, 4, 2 * s + 1] = -fy
-            # stationarity of sum (F_D xd)^2 along F_a = -F_b: w_a k F_D,a - w_b k F_D,b = 0
-            for sign, first in ((1.0, True), (-1.0, False)):
-                sel = on & (double_first + (0 if first else 2) == leg)
-                r2, s2 = rows[sel], slots[sel, leg]
-                w = states[sel, leg, 1] ** 2 * terms[leg, index["foot_vx_per_xd"], sel]
-                matrix[r2, 5, 2 * s2 + 1] += -sign * w * terms[leg, index["foot_vx_per_xd"], sel]
-                matrix[r2, 5, 2 * s2] += -sign * w * terms[leg, index["foot_vz_per_xd"], sel]
-                rhs[r2, 5] += sign * w * terms[leg, index["Q_x"], sel]
-        return np.linalg.solve(matrix, rhs[..., None])[..., 0]
+
+def dask_sweep() -> dict:
+    """A 10^4-case sweep on one thread here against 2 single-thread Dask worker processes."""
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        return {"dask_note": "dask not installed: pip install 'quadsym[dask]'"}
+    done = subprocess.run(
+        [sys.executable, "-c", TIMING_HELPER + DASK_TIMING], check=True, capture_output=True, text=True, cwd=ROOT
+    )
+    serial, spread = (float(v) for v in done.stdout.split()[-2:])
+    return {
+        "dask_sweep_cases": 10_000,
+        "dask_serial_1_thread_s": serial,
+        "dask_2_workers_s": spread,
+        "dask_ratio_2_workers_over_serial": spread / serial,
+    }
+
+
+TARGETS = {
+    "derive_s": ("<=", 20.0),
+    "cold_start_s": ("<=", 10.0),
+    "warm_start_s": ("<=", 0.5),
+    "solve_ns_per_point_1_thread": ("<=", 150.0),
+    "limit_speed_ms": ("<=", 5.0),
+    "sweep_ms_per_case_1_thread": ("<=", 0.5),
+    "dask_ratio_2_workers_over_serial": ("<=", 0.7),
+    "peer_casadi_c_O3_over_quadsym": (">=", 3.5),
+}
 
 
 def main() -> None:
+    sys.path.insert(0, str(ROOT / "bench"))
+    import peers
+
     import quadsym
 
-    robot, gait = quadsym.Robot.paper(), quadsym.Gait()
+    robot, gait = quadsym.Robot.paper(), quadsym.Gait(swing_z="septic")
     results = {}
     print("measuring derive, cold compile and warm start (fresh processes) ...", flush=True)
     results["derive_s"] = derive_seconds()
     results["cold_start_s"], results["warm_start_s"] = start_up_seconds()
 
-    t = np.linspace(0.0, 8.0, GRID_POINTS)
-    quadsym.solve(robot, gait, t[:100])
+    t = np.linspace(0.0, 80.0, GRID_POINTS)
+    quadsym.solve(robot, gait, t[:20000])
     cores = numba.config.NUMBA_NUM_THREADS
-    numba.set_num_threads(1)
+    quadsym.set_threads(1)
     results["solve_ns_per_point_1_thread"] = timed(lambda: quadsym.solve(robot, gait, t)) / t.size * 1e9
-    numba.set_num_threads(cores)
+    quadsym.set_threads(cores)
     results["solve_ns_per_point_all_cores"] = timed(lambda: quadsym.solve(robot, gait, t)) / t.size * 1e9
     results["cores"] = cores
-
-    print("building the lambdify baseline ...", flush=True)
-    baseline = LambdifyBaseline(robot, gait)
-    chunks = [t[i : i + BASELINE_CHUNK] for i in range(0, t.size, BASELINE_CHUNK)]
-    check = baseline.solve(t[:2000])
-    reference = quadsym.solve(robot, gait, t[:2000])
-    ours = np.stack([reference.N, reference.F], axis=1)  # (4, 2, n)
-    baseline_by_leg = np.zeros_like(ours)
-    for i in range(2000):
-        legs = np.flatnonzero(reference.support[:, i])
-        for slot, leg in enumerate(legs):
-            baseline_by_leg[leg, :, i] = check[i, 2 * slot], check[i, 2 * slot + 1]
-    results["baseline_max_abs_difference_N"] = float(np.max(np.abs(ours - baseline_by_leg)))
-    results["baseline_ns_per_point"] = timed(lambda: [baseline.solve(c) for c in chunks], repeats=1) / t.size * 1e9
-    results["lambdify_build_s"] = baseline.lambdify_seconds
-    results["speedup_vs_lambdify"] = results["baseline_ns_per_point"] / results["solve_ns_per_point_1_thread"]
-    results["speedup_vs_lambdify_all_cores"] = (
-        results["baseline_ns_per_point"] / results["solve_ns_per_point_all_cores"]
+    results["operations_per_point"] = 4 * operations_per_leg()
+    results["peak_operations_per_ns"] = peak_operations_per_ns()
+    results["arithmetic_floor_ns_per_point"] = results["operations_per_point"] / results["peak_operations_per_ns"]
+    results["solve_over_arithmetic_floor"] = (
+        results["solve_ns_per_point_1_thread"] / results["arithmetic_floor_ns_per_point"]
     )
-    results["operations_per_leg"] = operations_per_leg()
-    results["operations_per_point"] = 4 * results["operations_per_leg"]
-    results["ns_per_operation_1_thread"] = results["solve_ns_per_point_1_thread"] / results["operations_per_point"]
 
-    print("running a 1000-case sweep ...", flush=True)
+    print("the peers on the same work (each checked against quadsym) ...", flush=True)
+    peer_results, notes = peers.measure(robot, gait, t, results["solve_ns_per_point_1_thread"])
+    results.update(peer_results)
+    for index, note in enumerate(notes):
+        results[f"peer_note_{index}"] = note
+
+    print("limit speed and sweeps ...", flush=True)
+    quadsym.limit_speed(robot, gait)
+    results["limit_speed_ms"] = timed(lambda: [quadsym.limit_speed(robot, gait) for _ in range(20)]) / 20 * 1e3
     grid = {"clearance": np.linspace(0.0, 0.15, 40), "h": np.linspace(0.12, 0.2, 25)}
-    septic = quadsym.Gait(swing_z="septic")
-    quadsym.sweep(robot, septic, {"clearance": [0.05]})
-    start = time.perf_counter()
-    swept = quadsym.sweep(robot, septic, grid)
-    results["sweep_ms_per_case"] = (time.perf_counter() - start) / swept.valid.size * 1e3
-    results["sweep_cases"] = int(swept.valid.size)
+    quadsym.sweep(robot, gait, {"clearance": [0.05]})
+    for threads, key in ((1, "1_thread"), (cores, "all_cores")):
+        quadsym.set_threads(threads)
+        results[f"sweep_ms_per_case_{key}"] = timed(lambda: quadsym.sweep(robot, gait, grid)) / 1000 * 1e3
+    results["sweep_cases"] = 1000
+    results.update(dask_sweep())
 
     print("threads, idle and beside a busy process ...", flush=True)
     results.update(threads_and_contention())
@@ -291,26 +300,105 @@ def main() -> None:
         print(f"timing against revision {baseline} (alternating fresh processes) ...", flush=True)
         results.update(against_revision(baseline))
 
-    targets = {
-        "derive_s": ("<=", 20.0),
-        "cold_start_s": ("<=", 20.0),
-        "warm_start_s": ("<=", 1.5),
-        "solve_ns_per_point_1_thread": ("<=", 500.0),
-        "speedup_vs_lambdify": (">=", 20.0),
-        "sweep_ms_per_case": ("<=", 2.0),
-    }
-    print(f"\n{'figure':36} {'value':>12}  target")
+    print(f"\n{'figure':44} {'value':>12}  target")
     for key, value in results.items():
         target = ""
-        if key in targets:
-            op, limit = targets[key]
+        if key in TARGETS:
+            op, limit = TARGETS[key]
             met = value <= limit if op == "<=" else value >= limit
             target = f"{op} {limit:g}  {'met' if met else 'MISSED'}"
-        shown = f"{value:12.4g}" if isinstance(value, float) else f"{value:>12}"
-        print(f"{key:36} {shown}  {target}")
+        shown = f"{value:12.4g}" if isinstance(value, float) else f"{value!s:>12}"
+        print(f"{key:44} {shown}  {target}")
     out = ROOT / "bench" / "results.json"
     out.write_text(json.dumps(results, indent=2, sort_keys=True) + "\n")
-    print(f"\nwrote {out.relative_to(ROOT)}")
+    write_readme_table(results)
+    print(f"\nwrote {out.relative_to(ROOT)} and the table in {README.name}")
+
+
+def readme_table(results: dict) -> str:
+    """The README's performance table from bench results."""
+
+    def get(key, form="{:.3g}"):
+        return form.format(results[key]) if key in results else "n/a"
+
+    quadsym_ns = results["solve_ns_per_point_1_thread"]
+    rows = [
+        ("`make derive`", get("derive_s", "{:.1f} s"), "<= 20 s"),
+        ("import + first solve, cold numba cache", get("cold_start_s", "{:.1f} s"), "<= 10 s"),
+        ("import + first solve, warm cache", get("warm_start_s", "{:.2f} s"), "<= 0.5 s"),
+        ("`solve`, 10^6 points, 1 thread", get("solve_ns_per_point_1_thread", "{:.0f} ns/point"), "<= 150 ns"),
+        (
+            f"`solve`, 10^6 points, {results['cores']} threads",
+            get("solve_ns_per_point_all_cores", "{:.0f} ns/point"),
+            "",
+        ),
+        (
+            "arithmetic floor: 4 x {} operations at {:.1f} per ns".format(
+                results["operations_per_point"] // 4, results["peak_operations_per_ns"]
+            ),
+            get("arithmetic_floor_ns_per_point", "{:.0f} ns/point")
+            + f" (solve is {results['solve_over_arithmetic_floor']:.1f}x it)",
+            "",
+        ),
+    ]
+    peer_names = (
+        ("lambdify_numpy", "sympy.lambdify numpy, chunked, closed-form split"),
+        ("jax_jit_vmap", "JAX jit + vmap (float64)"),
+        ("casadi_map", "CasADi `Function.map`"),
+        ("casadi_c_O3", "CasADi's generated C, gcc -O3 -march=native, via ctypes"),
+    )
+    for key, label in peer_names:
+        if f"peer_{key}_ns_per_point" in results:
+            ratio = results[f"peer_{key}_ns_per_point"] / quadsym_ns
+            target = ">= 3.5x" if key == "casadi_c_O3" else ""
+            rows.append(
+                (
+                    f"peer: {label}",
+                    f"{results[f'peer_{key}_ns_per_point']:.0f} ns/point, {ratio:.1f}x quadsym's time"
+                    f" (agrees to {results[f'peer_{key}_max_relative_difference']:.0e})",
+                    target,
+                )
+            )
+    rows += [
+        ("`limit_speed`, one call", get("limit_speed_ms", "{:.2f} ms"), "<= 5 ms"),
+        ("1000-case sweep, 1 thread", get("sweep_ms_per_case_1_thread", "{:.2f} ms per case"), "<= 0.5 ms"),
+        (f"1000-case sweep, {results['cores']} threads", get("sweep_ms_per_case_all_cores", "{:.2f} ms per case"), ""),
+        (
+            "10^4-case sweep, 2 Dask workers (1 thread each) / 1 thread here",
+            get("dask_ratio_2_workers_over_serial", "{:.2f}"),
+            "<= 0.7",
+        ),
+        (
+            "beside a busy process: default threads / 1 thread (solve, sweep)",
+            get("contended_solve_ns_per_point_ratio_default_over_1_thread", "{:.2f}")
+            + ", "
+            + get("contended_sweep_ms_per_case_ratio_default_over_1_thread", "{:.2f}"),
+            "<= 1.2",
+        ),
+        (
+            "idle machine: default threads / 1 thread (solve, sweep)",
+            get("idle_solve_ns_per_point_ratio_default_over_1_thread", "{:.2f}")
+            + ", "
+            + get("idle_sweep_ms_per_case_ratio_default_over_1_thread", "{:.2f}"),
+            "",
+        ),
+    ]
+    lines = ["| figure | value | target |", "|---|---|---|"]
+    lines += [f"| {a} | {b} | {c} |" for a, b, c in rows]
+    notes = [results[k] for k in sorted(results) if k.startswith("peer_note_")]
+    if notes:
+        lines += ["", "Skipped: " + "; ".join(notes) + "."]
+    return "\n".join(lines)
+
+
+def write_readme_table(results: dict) -> None:
+    text = README.read_text()
+    start, end = text.find(TABLE_START), text.find(TABLE_END)
+    if start < 0 or end < start:
+        print(f"note: {README.name} has no bench markers; its table is not updated")
+        return
+    table = readme_table(results)
+    README.write_text(text[: start + len(TABLE_START)] + "\n" + table + "\n" + text[end:])
 
 
 if __name__ == "__main__":

@@ -58,8 +58,9 @@ NORMAL_FORCES_ONLY = -1
 
 # Rows of a slider state (the generated kernel's layout).
 X, XD, Z, ZD = dyn.STATE_X, dyn.STATE_XD, dyn.STATE_Z, dyn.STATE_ZD
-# Time points per block: the leg kernels run vectorized over a block.
-BLOCK = 128
+# Time points per block: the leg kernels run vectorized over a block.  64 keeps the
+# block of leg terms (~39 KB) inside the 48 KB L1 cache: 175 against 182 ns/point at 128.
+BLOCK = 64
 # Rows of the per-point scratch array ``work`` (a column per leg).
 NULL, FRICTION, NORMAL, LATERAL, CURVATURE, TARGET = range(6)
 
