@@ -174,24 +174,28 @@ def operations_per_leg() -> int:
     return int(re.search(r"Cost: (\d+) operations", text).group(1))
 
 
-FMA_PROBE = """
+# Eight independent multiply-add chains per element, written out (64 steps each) so
+# that the element loop is innermost and LLVM vectorises it; all in the L1 cache.
+_CHAIN_STEPS = "\n".join("        " + "; ".join(f"a{j} = a{j} * v + 0.{j + 1}" for j in range(8)) for _ in range(64))
+FMA_PROBE = (
+    """
 import time, numba, numpy as np
 numba.set_num_threads(1)
 @numba.njit(fastmath={"contract"})
 def chains(x, out):
-    # eight independent Horner chains per element: 64 multiply-adds each, in the L1 cache
     for i in range(x.shape[0]):
         v = x[i]
         a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = 0.5
-        for _ in range(64):
-            a0 = a0 * v + 0.1; a1 = a1 * v + 0.2; a2 = a2 * v + 0.3; a3 = a3 * v + 0.4
-            a4 = a4 * v + 0.5; a5 = a5 * v + 0.6; a6 = a6 * v + 0.7; a7 = a7 * v + 0.8
+"""
+    + _CHAIN_STEPS
+    + """
         out[i] = a0 + a1 + a2 + a3 + a4 + a5 + a6 + a7
 x = np.random.default_rng(0).uniform(0.1, 0.9, 4096); out = np.empty_like(x)
 chains(x, out)
 best = min(timing(lambda: [chains(x, out) for _ in range(200)]) for _ in range(3))
 print(200 * x.size * 8 * 64 * 2 / best / 1e9)
 """
+)
 
 
 def peak_operations_per_ns() -> float:

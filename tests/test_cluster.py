@@ -1,5 +1,7 @@
 """Sweeps on a Dask cluster: the same bits as a local sweep, and a lost worker survived."""
 
+import os
+import signal
 import threading
 import time
 
@@ -61,7 +63,7 @@ def test_a_worker_lost_mid_sweep_is_survived(robot, local_cluster, serial):
         running = [address for address, tasks in client.processing().items() if tasks]
         assert running, "no task started within a minute"
         nanny = next(n for n in local_cluster.workers.values() if n.worker_address == running[0])
-        nanny.process.process.kill()  # the worker process dies with its task
+        os.kill(nanny.process.pid, signal.SIGKILL)  # the worker process dies with its task
         thread.join(300.0)
         assert not thread.is_alive()
         assert running[0] not in client.scheduler_info()["workers"]  # it was lost, not idle

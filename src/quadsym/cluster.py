@@ -74,15 +74,15 @@ def cluster_client(scheduler: str | None = None, workers: int | None = None):
         yield None
         return
     distributed = require_distributed("--scheduler and --workers")
-    if scheduler is not None:
-        try:
-            client = distributed.Client(scheduler, timeout="10s")
-        except OSError as exc:
-            raise ValueError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
-        with client:
-            yield client
-        return
     try:
+        if scheduler is not None:
+            try:
+                client = distributed.Client(scheduler, timeout="10s")
+            except OSError as exc:
+                raise ValueError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+            with client:
+                yield client
+            return
         with (
             distributed.LocalCluster(
                 n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
@@ -95,12 +95,22 @@ def cluster_client(scheduler: str | None = None, workers: int | None = None):
 
 
 def collect_closed_sockets() -> None:
-    """A closed LocalCluster leaves sockets and an event loop to the garbage
-    collector, which warns (ResourceWarning) whenever it gets to them: collect them
-    now, quietly."""
+    """A closed LocalCluster or Client leaves sockets, and on this thread an idle
+    event loop, to the garbage collector, which warns (ResourceWarning) whenever it
+    gets to them: close the loop and collect the rest now, quietly.  A running
+    loop (a notebook's) is left alone."""
+    import asyncio
     import gc
     import warnings
 
     with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
         warnings.simplefilter("ignore", ResourceWarning)
+        try:
+            loop = asyncio.get_event_loop_policy().get_event_loop()
+        except RuntimeError:
+            loop = None
+        if loop is not None and not loop.is_running():
+            loop.close()
+            asyncio.set_event_loop(None)
         gc.collect()
