@@ -280,7 +280,7 @@ def main() -> None:
     )
 
     print("the peers on the same work (each checked against quadsym) ...", flush=True)
-    peer_results, notes = peers.measure(robot, gait, t, results["solve_ns_per_point_1_thread"])
+    peer_results, notes = peers.measure(robot, gait, t, results["solve_ns_per_point_1_thread"], timed)
     results.update(peer_results)
     for index, note in enumerate(notes):
         results[f"peer_note_{index}"] = note

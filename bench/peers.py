@@ -19,7 +19,6 @@ import ctypes
 import shutil
 import subprocess
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -132,15 +131,6 @@ def split(legs, states, roles, body_mass: float, g: float):
         outputs["F_D"].append(-legs[leg]["Q_x"] - f * legs[leg]["foot_vx_per_xd"] - n * legs[leg]["foot_vz_per_xd"])
         outputs["F_A"].append(-legs[leg]["Q_z"] - f * legs[leg]["foot_vx_per_zd"] - n * legs[leg]["foot_vz_per_zd"])
     return [value for name in OUTPUTS for value in outputs[name]]
-
-
-def best_time(function, repeats: int = 3) -> float:
-    best = float("inf")
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        best = min(best, time.perf_counter() - start)
-    return best
 
 
 def numpy_peer(work: Work, points: np.ndarray, chunk: int = 8192):
@@ -277,9 +267,10 @@ def casadi_c_peer(function, scratch: Path):
     return solve
 
 
-def measure(robot, gait, t: np.ndarray, quadsym_ns: float) -> tuple[dict, list[str]]:
+def measure(robot, gait, t: np.ndarray, quadsym_ns: float, best_time) -> tuple[dict, list[str]]:
     """ns/point of every peer that runs here, its difference from quadsym and its
-    ratio to quadsym; notes for those skipped."""
+    ratio to quadsym; notes for those skipped.  ``best_time(function, repeats)``:
+    the bench's timer (the best of the repeats, in seconds)."""
     work = Work(robot, gait, t)
     check = np.arange(2000)
     everything = np.arange(t.size)

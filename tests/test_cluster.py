@@ -76,3 +76,11 @@ def test_clients_are_checked_and_chunks_hold_thousands_of_cases(robot):
     assert cluster.cases_per_task(10_000, 2) == 1250
     assert cluster.cases_per_task(100, 2) == cluster.MIN_CASES_PER_TASK
     assert cluster.cases_per_task(10**7, 8) == cluster.MAX_CASES_PER_TASK
+
+
+def test_an_optimisation_on_the_cluster_finds_the_same_design(robot, local_cluster):
+    problem = dict(bounds={"L2": (0.30, 0.60)}, maximize="v_max", subject_to={"peak_F_A": 1100.0}, generations=30)
+    here = quadsym.optimize(robot, GAIT, **problem)
+    with distributed.Client(local_cluster) as client:
+        there = quadsym.optimize(robot, GAIT, **problem, client=client)
+    assert there.x == here.x and there.value == here.value and there.evaluations == here.evaluations

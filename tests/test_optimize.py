@@ -90,6 +90,7 @@ def test_the_search_is_reproducible(robot, fastest):
         ({"bounds": BOUNDS, "maximize": "limit_leg"}, "cannot optimise 'limit_leg'"),
         ({"bounds": BOUNDS, "maximize": "v_max", "subject_to": {"mass": 1}}, "cannot limit 'mass'"),
         ({"bounds": BOUNDS, "maximize": "v_max", "seed": 1.5}, "seed must be a whole number"),
+        ({"bounds": BOUNDS, "maximize": "v_max", "threads": 0}, "threads must be a whole number >= 1"),
         ({"bounds": BOUNDS, "maximize": "v_max", "subject_to": {"peak_F_A": 10.0}, "generations": 3}, "no design"),
     ],
 )

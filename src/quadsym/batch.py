@@ -37,7 +37,9 @@ from .validation import (
     NO_LEG_PLANE,
     REACHABLE,
     UNREACHABLE,
+    crosses_leg_plane,
     no_leg_plane_message,
+    reach_sample,
     reach_status,
     unreachable_message,
 )
@@ -374,14 +376,11 @@ def _first_unreachable_in_gait(laws, geometry, fraction) -> tuple:
             for sample in range(per_phase):
                 if not swinging and 0 < sample < per_phase - 1:
                     continue
-                _, x_D, _, _, z_A, _, _ = slider_state(leg, phase, fraction[sample] * T, laws)
-                status = reach_status(x_D, z_A, geometry, leg)
+                since = fraction[sample] * T
+                status, lowest, highest = reach_sample(leg, phase, since, laws, geometry, lowest, highest)
                 if status != REACHABLE:
                     return phase * per_phase + sample, leg, status
-                dx = x_D - geometry[leg, dyn.GEOMETRY_X_A]
-                lowest = min(lowest, dx)
-                highest = max(highest, dx)
-        if geometry[leg, dyn.GEOMETRY_Y_D] == geometry[leg, dyn.GEOMETRY_Y_A] and lowest < 0.0 < highest:
+        if crosses_leg_plane(geometry, leg, lowest, highest):
             return -1, leg, NO_LEG_PLANE
     return -1, -1, REACHABLE
 

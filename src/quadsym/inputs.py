@@ -65,3 +65,10 @@ def real_sequence(name: str, value, length: int | None = None, order: str = "") 
     if length is not None and len(value) != length:
         raise ValueError(f"{name} must hold {length} numbers{order}, got {len(value)}: {short(value)}")
     return tuple(real(f"{name}[{i}]", v) for i, v in enumerate(value))
+
+
+def thread_cap(value) -> int | None:
+    """An optional cap on threads: None, or a whole number >= 1."""
+    if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
+        raise ValueError(f"threads must be a whole number >= 1, got {short(value)}")
+    return value

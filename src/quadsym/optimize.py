@@ -19,7 +19,7 @@ import numpy as np
 from . import cluster
 from .engine import check_robot_and_gait, quiet_numpy, solver_options
 from .gait import Gait
-from .inputs import flag, real, short
+from .inputs import flag, real, short, thread_cap
 from .robot import Robot
 from .sweep import GAIT_FIELDS, LAW_FIELDS, ROBOT_FIELDS, evaluate_cases, progress_bar
 
@@ -208,7 +208,7 @@ def optimize(
         raise ValueError(f"seed must be a whole number, got {short(seed)}")
     if isinstance(generations, bool) or not isinstance(generations, int) or generations < 1:
         raise ValueError(f"generations must be a whole number >= 1, got {short(generations)}")
-    polish, progress = flag("polish", polish), flag("progress", progress)
+    polish, progress, threads = flag("polish", polish), flag("progress", progress), thread_cap(threads)
     problem = _Problem(robot, gait, split, names, objective, sense, limits, client, threads)
     history = []
     bar = progress_bar(generations, progress, label="optimize")

@@ -12,7 +12,7 @@ import numpy as np
 from . import batch, cluster
 from .engine import check_robot_and_gait, quiet_numpy, solver_options
 from .gait import Gait
-from .inputs import flag, real, short
+from .inputs import flag, real, short, thread_cap
 from .limit import limit_split
 from .quantities import SWEEP_SCALARS
 from .robot import LEGS, PER_LEG_FIELDS, Robot
@@ -182,8 +182,7 @@ def sweep(
     check_robot_and_gait(robot, gait)
     progress = flag("progress", progress)
     split = solver_options(criterion, stiffness, lateral)
-    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
-        raise ValueError(f"threads must be a whole number >= 1, got {short(threads)}")
+    threads = thread_cap(threads)
     if not isinstance(grid, Mapping):
         raise ValueError(f"the sweep grid must be a mapping of field names to values, got {short(grid)}")
     if not grid:
@@ -207,7 +206,7 @@ def sweep(
     else:
         tables = cluster.evaluate_on(client, robot, gait, split, plan, bar.update)
     bar.close()
-    return plan.result(tables, split)
+    return plan.result(tables)
 
 
 # Designs per chunk of a local sweep: its progress step.
@@ -245,7 +244,7 @@ class CasePlan:
             designs = self.runnable[start : start + size]
             yield {name: self.axes[name][self.design_index[name][designs]] for name in self.design_names}
 
-    def result(self, tables: list, split) -> SweepResult:
+    def result(self, tables: list) -> SweepResult:
         m, nv = self.designs, self.speeds.size
         limits = np.full((m, 5), np.nan)
         limit_failure = np.zeros((m, 6))

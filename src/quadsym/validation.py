@@ -88,16 +88,27 @@ def _first_unreachable(k, since, laws, geometry) -> tuple:
         lowest = np.inf
         highest = -np.inf
         for i in range(k.shape[0]):
-            _, x_D, _, _, z_A, _, _ = slider_state(leg, k[i], since[i], laws)
-            status = reach_status(x_D, z_A, geometry, leg)
+            status, lowest, highest = reach_sample(leg, k[i], since[i], laws, geometry, lowest, highest)
             if status != REACHABLE:
                 return i, leg, status
-            dx = x_D - geometry[leg, dyn.GEOMETRY_X_A]
-            lowest = min(lowest, dx)
-            highest = max(highest, dx)
-        if geometry[leg, dyn.GEOMETRY_Y_D] == geometry[leg, dyn.GEOMETRY_Y_A] and lowest < 0.0 < highest:
+        if crosses_leg_plane(geometry, leg, lowest, highest):
             return -1, leg, NO_LEG_PLANE
     return -1, -1, REACHABLE
+
+
+@kernel
+def reach_sample(leg, k, since, laws, geometry, lowest, highest) -> tuple:
+    """(status, lowest, highest) of leg ``leg`` at one point: its reach status, and
+    the range of x_D - x_A so far extended by the point."""
+    _, x_D, _, _, z_A, _, _ = slider_state(leg, k, since, laws)
+    dx = x_D - geometry[leg, dyn.GEOMETRY_X_A]
+    return reach_status(x_D, z_A, geometry, leg), min(lowest, dx), max(highest, dx)
+
+
+@kernel
+def crosses_leg_plane(geometry, leg, lowest, highest) -> bool:
+    """With y_D = y_A, rho passes zero between points where x_D - x_A changes sign."""
+    return geometry[leg, dyn.GEOMETRY_Y_D] == geometry[leg, dyn.GEOMETRY_Y_A] and lowest < 0.0 < highest
 
 
 def check_reachable(robot: Robot, plan: Schedule, times: np.ndarray | None = None) -> None:
