@@ -186,7 +186,9 @@ def _common(parser: argparse.ArgumentParser, speed_range: bool = False, accelera
         "--lateral", action="store_true", help="model lateral friction F_y at the feet and the sum F_y equation"
     )
     parser.add_argument("--out", metavar="DIR", default="out", help="output directory (default out/)")
-    parser.add_argument("--threads", type=int, default=None, help="threads for large solves (default: all cores)")
+    parser.add_argument(
+        "--threads", type=int, default=None, help="threads for large solves and for sweeps (default: all cores)"
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -250,7 +252,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="append",
         default=[],
         required=True,
-        help="a robot field or v, clearance and its range; repeat for more fields",
+        help="a scalar robot field, v or clearance, and its range; repeat for more fields",
     )
     goal = optimize.add_mutually_exclusive_group(required=True)
     goal.add_argument("--maximize", metavar="SCALAR", help="a sweep scalar to maximise (e.g. v_max)")
