@@ -12,7 +12,7 @@ CELLS = [
     (
         "markdown",
         "# A design study with quadsym\n\nThe paper's robot reproduced, the swing laws compared, a small "
-        "design sweep, the motors sized, and the machine animated.",
+        "design sweep, the best design under a motor limit, the motors sized, and the machine animated.",
     ),
     (
         "code",
@@ -37,6 +37,19 @@ CELLS = [
         "code",
         'sweep = quadsym.sweep(robot, gait, {"h": [0.14, 0.15, 0.16], "L2": [0.42, 0.45]})\n'
         'sweep.to_dataframe()[["h", "L2", "v_max", "cost_of_transport", "min_N_settled"]]',
+    ),
+    (
+        "markdown",
+        "## The best design under a motor limit\n\nThe fastest robot, over link length and body height, whose "
+        "vertical motors stay under 1100 N.",
+    ),
+    (
+        "code",
+        'best = quadsym.optimize(\n    robot, gait, bounds={"L2": (0.30, 0.60), "h": (0.10, 0.22)},\n'
+        '    maximize="v_max", subject_to={"peak_F_A": 1100.0},\n)\n'
+        "print(best)\nprint(f\"peak F_A there: {best.scalars['peak_F_A']:.1f} N\")\n"
+        "import matplotlib.pyplot as plt\n\n"
+        'plt.plot(best.history[:-1])\nplt.xlabel("generation")\nplt.ylabel("best feasible v_max [m/s]");',
     ),
     ("markdown", "## Motors\n\nWork, peaks and cost of transport of the eight slider motors over one period."),
     (
