@@ -12,6 +12,7 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[dev,dask]'
+	$(PY) -m quadsym.precompile
 	touch $(STAMP)
 
 # The bench's peers (JAX, CasADi): optional; the bench notes any it cannot import.

@@ -16,7 +16,7 @@ CELLS = [
     ),
     (
         "code",
-        "import numpy as np\nimport quadsym\n\nrobot = quadsym.Robot.paper()\ngait = quadsym.Gait(v=0.12, "
+        "import numpy as np\n\nimport quadsym\n\nrobot = quadsym.Robot.paper()\ngait = quadsym.Gait(v=0.12, "
         'swing_z="septic")\nresult = quadsym.solve(robot, gait, np.linspace(0, 8, 801))\nresult',
     ),
     ("markdown", "## The paper's statement 1\n\nAt 0.12 m/s one phase lasts 2 s and the period is 8 s."),
@@ -45,11 +45,10 @@ CELLS = [
     ),
     (
         "code",
-        'best = quadsym.optimize(\n    robot, gait, bounds={"L2": (0.30, 0.60), "h": (0.10, 0.22)},\n'
-        '    maximize="v_max", subject_to={"peak_F_A": 1100.0},\n)\n'
+        'best = quadsym.optimize(\n    robot,\n    gait,\n    bounds={"L2": (0.30, 0.60), "h": (0.10, 0.22)},\n'
+        '    maximize="v_max",\n    subject_to={"peak_F_A": 1100.0},\n)\n'
         "print(best)\nprint(f\"peak F_A there: {best.scalars['peak_F_A']:.1f} N\")\n"
-        "import matplotlib.pyplot as plt\n\n"
-        'plt.plot(best.history[:-1])\nplt.xlabel("generation")\nplt.ylabel("best feasible v_max [m/s]");',
+        'print("best feasible v_max after generations 1, 10, 20 and the polish:", best.history[[0, 9, 19, -1]])',
     ),
     ("markdown", "## Motors\n\nWork, peaks and cost of transport of the eight slider motors over one period."),
     (
@@ -60,7 +59,7 @@ CELLS = [
     ("markdown", "## The walking machine\n\nOne period, two frames per second."),
     (
         "code",
-        "from IPython.display import Image\nfrom quadsym.animation import animate\n\n"
+        "from IPython.display import Image\n\nfrom quadsym.animation import animate\n\n"
         "Image(data=animate(robot, gait, fps=2.0))",
     ),
 ]

@@ -1,0 +1,45 @@
+"""``python -m quadsym.precompile``: compile every kernel into numba's cache now.
+
+``make install`` runs it, so that the first solve, limit speed, sweep or
+optimisation afterwards starts warm (about 0.5 s) instead of compiling.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+
+def compile_all() -> float:
+    """Run each entry point once on a small case; the seconds it took."""
+    import quadsym
+
+    start = time.perf_counter()
+    robot, gait = quadsym.Robot.paper(), quadsym.Gait(swing_z="septic")
+    result = quadsym.solve(robot, gait, np.linspace(0.0, 8.0, 11))
+    kinematics = result.foot, result.phi  # computed on access: the kinematics kernels
+    if not all(np.all(np.isfinite(k)) for k in kinematics):
+        raise RuntimeError("the kinematics of the paper's robot are not finite")
+    quadsym.solve(robot, gait, np.linspace(0.0, 8.0, 20_000))  # the parallel loop
+    quadsym.solve(robot, quadsym.Gait(v=0.0, a=0.02), np.linspace(0.0, 4.0, 11))
+    quadsym.limit_speed(robot, gait)
+    quadsym.sweep(robot, gait, {"h": [0.15, 0.16]})
+    quadsym.energy(robot, gait)
+    return time.perf_counter() - start
+
+
+def main() -> int:
+    from ._jit import _OPTIONS
+
+    if not _OPTIONS["cache"]:
+        print("quadsym: the numba cache is not writable; nothing to prepare", file=sys.stderr)
+        return 0
+    print("quadsym: compiling the kernels into numba's cache (once, about a minute) ...", flush=True)
+    print(f"quadsym: done in {compile_all():.0f} s", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

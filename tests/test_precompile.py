@@ -1,0 +1,26 @@
+"""python -m quadsym.precompile fills the numba cache, so that a fresh process starts warm."""
+
+import os
+import subprocess
+import sys
+
+
+def test_after_precompiling_a_fresh_process_compiles_nothing(tmp_path):
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    done = subprocess.run([sys.executable, "-m", "quadsym.precompile"], env=env, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert "compiling the kernels into numba's cache" in done.stdout
+    probe = (
+        "import numpy as np, quadsym\n"
+        "from quadsym import batch, solver\n"
+        "r, g = quadsym.Robot.paper(), quadsym.Gait(swing_z='septic')\n"
+        "quadsym.solve(r, g, np.linspace(0, 8, 101)); quadsym.limit_speed(r, g)\n"
+        "quadsym.sweep(r, g, {'h': [0.15]})\n"
+        "kernels = (solver.resolve_points, batch._limit_grid, batch._scalar_grid)\n"
+        "print(sum(k.stats.cache_misses.get(s, 0) for k in kernels for s in k.signatures))\n"
+        "print(sum(len(k.stats.cache_hits) for k in kernels))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    misses, hits = (int(v) for v in done.stdout.split())
+    assert misses == 0 and hits == 3
