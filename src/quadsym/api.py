@@ -166,7 +166,7 @@ def solve(
     plan = schedule(robot, gait, horizon=float(times.max()))
     check_time_range(times, plan)
     check_reachable(robot, plan)
-    phase, since = phase_points(plan, times)
+    phase, since, cycle = phase_points(plan, times)
     forces = resolve(robot, plan, phase, since, split)
     raise_on_status(forces, times, robot, plan, gait)
     return Result(
@@ -176,7 +176,7 @@ def solve(
         F_D=forces.thrust_x,
         F_A=forces.thrust_z,
         support=forces.support,
-        phase=(phase % 4).astype(np.int8),
+        phase=cycle,
         T=plan.T,
         robot=robot,
         gait=gait,

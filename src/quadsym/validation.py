@@ -50,7 +50,7 @@ def check_time_range(times: np.ndarray, plan: Schedule) -> None:
     if not plan.periodic:
         return  # bounded by the tabulated phases
     limit = MAX_PERIODS * plan.tau
-    largest = float(np.max(np.abs(times)))
+    largest = max(float(times.max()), -float(times.min()))  # max |t| without a temporary array
     if largest > limit:
         raise ValueError(
             f"t = {largest:.6g} s is more than {MAX_PERIODS:g} gait periods (tau = {plan.tau:.6g} s) from t = 0, "
@@ -125,7 +125,7 @@ def check_reachable(robot: Robot, plan: Schedule, times: np.ndarray | None = Non
         k = np.repeat(np.arange(phases), fraction.size)
         since = np.tile(fraction, phases) * plan.phase_T[k]
     else:
-        k, since = phase_points(plan, np.asarray(times, dtype=np.float64))
+        k, since, _ = phase_points(plan, np.asarray(times, dtype=np.float64))
     point, leg, status = _first_unreachable(k, since, plan.laws, leg_geometry(robot))
     if status == REACHABLE:
         return
@@ -153,15 +153,18 @@ def unreachable_message(robot: Robot, leg: int, t: float, x_D: float, z_A: float
     )
 
 
-def phase_points(plan: Schedule, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(phase index, time since the phase started) of every time [s]."""
+def phase_points(plan: Schedule, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(phase index, time since the phase started, phase within the cycle 0..3 as int8)
+    of every time [s]."""
     phase = np.empty(times.size, dtype=np.int64)
     since = np.empty(times.size)
-    _phase_grid(times, plan.laws, phase, since)
-    return phase, since
+    cycle = np.empty(times.size, dtype=np.int8)
+    _phase_grid(times, plan.laws, phase, since, cycle)
+    return phase, since, cycle
 
 
 @outlined_kernel
-def _phase_grid(t: np.ndarray, laws, phase: np.ndarray, since: np.ndarray) -> None:
+def _phase_grid(t: np.ndarray, laws, phase: np.ndarray, since: np.ndarray, cycle: np.ndarray) -> None:
     for i in range(t.shape[0]):
         phase[i], since[i] = phase_of(t[i], laws)
+        cycle[i] = phase[i] % 4
