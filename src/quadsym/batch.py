@@ -43,6 +43,7 @@ from .validation import (
     reach_status,
     unreachable_message,
 )
+from .validation import SAMPLES_PER_PHASE as REACH_SAMPLES_PER_PHASE  # as check_reachable samples
 
 # Reference speeds of N = N0 + v^2 N2; any two distinct speeds give the same N0, N2.
 REFERENCE_SPEEDS = (0.5, 1.0)
@@ -60,8 +61,6 @@ TIE = 1e-9
 UNLOADED = 1e-10
 # One-sided offsets (fractions of a phase) of the extrapolation at unloaded phase ends.
 END_OFFSETS = (1e-4, 2e-4)
-# Samples per phase of the reachability check (both ends included: one more).
-REACH_SAMPLES_PER_PHASE = 500
 # A foot counts as settled this fraction of T after touch-down and before lift-off
 # (min_N_settled): at both instants the unloaded transition makes N exactly zero.
 SETTLE_FRACTION = 0.05
