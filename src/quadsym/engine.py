@@ -24,13 +24,13 @@ POINTS_PER_CHUNK = 256
 # 2 threads win from about 1e3 points (400 against 530 ns/point), but beside one
 # busy process a 1e3-point region took 7800 ns/point against 970 on one thread
 # (a parallel region waits for its slowest thread, and a descheduled one stalls
-# it); from 1e4 points 2 threads win by about 2x either way.  Sweep cases, about
-# 1e3 points each, therefore run on one thread.
+# it); from 1e4 points 2 threads win by about 2x either way.  (Sweeps parallelise
+# across cases instead: batch.py.)
 PARALLEL_POINTS = 10_000
 
 
 def set_threads(count: int) -> None:
-    """Threads for large solves (at most NUMBA_NUM_THREADS, the cores by default)."""
+    """Threads for large solves and for sweeps (at most NUMBA_NUM_THREADS, the cores by default)."""
     if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= numba.config.NUMBA_NUM_THREADS:
         raise ValueError(f"threads must be a whole number from 1 to {numba.config.NUMBA_NUM_THREADS}, got {count!r}")
     numba.set_num_threads(count)
