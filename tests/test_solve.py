@@ -187,3 +187,25 @@ def test_small_solves_run_on_one_thread_and_agree(robot, monkeypatch):
     assert numba.get_num_threads() == before
     for name in ("N", "F", "F_D", "F_A", "stability_margin"):
         np.testing.assert_array_equal(getattr(small, name), getattr(large, name))
+
+
+@pytest.mark.parametrize("criterion", ["motor-power", "all-motor-power", "actuator-force", "foot-force"])
+def test_block_and_point_paths_agree(robot, criterion):
+    """A block of points in one support phase is solved vectorized over the block; a
+    block across a phase change point by point.  Interleaving the times puts every
+    block across a change: both paths give the same forces (to an ulp or so)."""
+    from quadsym import solver
+
+    gait = quadsym.Gait(swing_z="septic")
+    t = np.linspace(0.0, 8.0, 6400)
+    order = np.arange(t.size).reshape(2, -1).T.ravel()  # t[0], t[3200], t[1], t[3201], ...
+    in_blocks = quadsym.solve(robot, gait, t, criterion=criterion)
+    by_point = quadsym.solve(robot, gait, t[order], criterion=criterion)
+    blocks = by_point.phase.reshape(-1, solver.BLOCK)  # the solver's blocks of points
+    assert np.all(np.any(np.diff(blocks, axis=1) != 0, axis=1)), "every block should cross a phase change"
+    assert np.all(np.diff(in_blocks.phase.reshape(-1, solver.BLOCK), axis=1) == 0, axis=1).mean() > 0.9
+    back = np.argsort(order)
+    for name in ("N", "F", "F_D", "F_A", "stability_margin", "mu_required", "min_normal"):
+        np.testing.assert_allclose(
+            getattr(by_point, name)[..., back], getattr(in_blocks, name), rtol=1e-14, atol=1e-11, err_msg=name
+        )

@@ -119,9 +119,21 @@ def parallel_kernel(function):
     return numba.njit(parallel=True, **_OPTIONS)(function)
 
 
+# numba's "noalias" flag (set by its own parallel lowering) marks a function's array
+# arguments as not overlapping; it has no decorator option, so one is registered here.
+if not hasattr(numba.core.cpu.CPUTargetOptions, "noalias"):
+    numba.core.cpu.CPUTargetOptions.noalias = numba.core.options.TargetOptions.Mapping("noalias")
+
+
 def block_kernel(function):
-    """Loop over a block of points with a straight-line body: LLVM vectorizes it."""
-    return numba.njit(**_OPTIONS)(function)
+    """Loop over a block of points with a straight-line body: LLVM vectorizes it.
+
+    Compiled with non-overlapping array arguments (every caller passes distinct
+    arrays): without that promise LLVM guards the vector loop with a runtime
+    overlap test of every pair of rows it reads and writes, thousands of
+    comparisons per call.
+    """
+    return numba.njit(noalias=True, **_OPTIONS)(function)
 
 
 def outlined_kernel(function):

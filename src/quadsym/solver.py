@@ -24,9 +24,9 @@ import numpy as np
 
 from quadsym.generated import leg_dynamics as dyn
 
-from ._jit import kernel, outlined_kernel, parallel_kernel, serial_kernel
-from .gait import DOUBLE_SUPPORT_FIRST, SliderLaws, slider_state
-from .validation import REACHABLE, reach_status
+from ._jit import block_kernel, kernel, outlined_kernel, parallel_kernel, serial_kernel
+from .gait import DOUBLE_SUPPORT_FIRST, SWING_LEG, SliderLaws, slider_state
+from .validation import REACHABLE, reach_status, reach_status_of
 
 # Status codes per time point (UNREACHABLE and NO_LEG_PLANE from the reachability test).
 OK = REACHABLE
@@ -153,109 +153,119 @@ def _power_weights(points: np.ndarray, j: int, leg: int, rest: bool, criterion: 
     return points[leg, XD, j] ** 2, points[leg, ZD, j] ** 2
 
 
+@kernel
+def _edge_distance_of(px, py, qx, qy, rx, ry, cx, cy) -> float:
+    """Distance of (cx, cy) to the line PQ, positive on the side of R (scalars only)."""
+    ex, ey = qx - px, qy - py
+    side = ex * (cy - py) - ey * (cx - px)
+    side = -side if ex * (ry - py) - ey * (rx - px) < 0.0 else side
+    return side / math.sqrt(ex * ex + ey * ey)
+
+
 @outlined_kernel
 def _edge_distance(px: float, py: float, qx: float, qy: float, rx: float, ry: float, cx: float, cy: float) -> float:
-    """Distance of (cx, cy) to the line PQ, positive on the side of R."""
-    ex, ey = qx - px, qy - py
-    length = math.sqrt(ex * ex + ey * ey)
-    side = ex * (cy - py) - ey * (cx - px)
-    if ex * (ry - py) - ey * (rx - px) < 0.0:
-        side = -side
-    return side / length
+    """_edge_distance_of out of line (the per-point path)."""
+    return _edge_distance_of(px, py, qx, qy, rx, ry, cx, cy)
 
 
 @kernel
-def _resultants(terms: np.ndarray, j: int, robot: LegTerms) -> tuple:
+def _leg_sum(terms, row: int, j: int, start: float) -> float:
+    """start + terms[leg, row, j] over the four legs, in leg order (written out: an
+    inner loop would keep LLVM from vectorizing the block loop around it)."""
+    return ((start + terms[0, row, j]) + terms[1, row, j]) + terms[2, row, j] + terms[3, row, j]
+
+
+@kernel
+def body_constants(robot: LegTerms) -> tuple:
+    """(body inertia force x, body weight z, total mass, the force scale below which a
+    foot counts as unloaded): robot numbers the per-point code needs, taken out of
+    ``robot`` once (reading an array-holding tuple inside a loop costs a reference count)."""
+    return -robot.body_mass * robot.a_C, -robot.body_mass * robot.g, robot.total_mass, 1e-9 * robot.total_mass * robot.g
+
+
+@kernel
+def _resultants(terms: np.ndarray, j: int, body: tuple) -> tuple:
     """Resultant force and moment about C of body and legs (inertia plus gravity)."""
-    force_x = -robot.body_mass * robot.a_C
-    force_y = 0.0
-    force_z = -robot.body_mass * robot.g
-    moment_x = 0.0
-    moment_y = 0.0
-    moment_z = 0.0
-    for leg in range(4):
-        force_x += terms[leg, dyn.FORCE_X, j]
-        force_y += terms[leg, dyn.FORCE_Y, j]
-        force_z += terms[leg, dyn.FORCE_Z, j]
-        moment_x += terms[leg, dyn.MOMENT_X, j]
-        moment_y += terms[leg, dyn.MOMENT_Y, j]
-        moment_z += terms[leg, dyn.MOMENT_Z, j]
-    return force_x, force_y, force_z, moment_x, moment_y, moment_z
+    return (
+        _leg_sum(terms, dyn.FORCE_X, j, body[0]),
+        _leg_sum(terms, dyn.FORCE_Y, j, 0.0),
+        _leg_sum(terms, dyn.FORCE_Z, j, body[1]),
+        _leg_sum(terms, dyn.MOMENT_X, j, 0.0),
+        _leg_sum(terms, dyn.MOMENT_Y, j, 0.0),
+        _leg_sum(terms, dyn.MOMENT_Z, j, 0.0),
+    )
 
 
 @kernel
-def _normal_forces(terms: np.ndarray, j: int, legs: tuple, resultants: tuple, lateral: bool) -> tuple:
-    """(N_a, N_b, N_c, collinear) of the support feet from sum F_z, sum M_x and sum M_y.
+def _larger(first: float, second: float) -> float:
+    """max of two floats as a select (numba's max keeps LLVM from vectorizing a loop)."""
+    return first if first > second else second
+
+
+@kernel
+def support_normals(xa, ya, za, xb, yb, zb, xc, yc, zc, force_x, force_y, force_z, moment_x, moment_y, lateral):
+    """(N_a, N_b, N_c, collinear) of support feet at (x, y, z) from sum F_z, sum M_x and sum M_y.
 
     All support feet stand on the ground plane, so sum z F = z_ground sum F and the
     normal forces decouple from the friction:
       sum N = -R_z,  sum y N = -M_x,  sum x N = M_y - z_ground R_x.
     """
-    a, b, single = legs
-    force_x, force_y, force_z, moment_x, moment_y, _ = resultants
-    xa, ya = terms[a, dyn.FOOT_X, j], terms[a, dyn.FOOT_Y, j]
-    xb, yb = terms[b, dyn.FOOT_X, j], terms[b, dyn.FOOT_Y, j]
-    xc, yc = terms[single, dyn.FOOT_X, j], terms[single, dyn.FOOT_Y, j]
-    z_ground = (terms[a, dyn.FOOT_Z, j] + terms[b, dyn.FOOT_Z, j] + terms[single, dyn.FOOT_Z, j]) / 3.0
+    z_ground = (za + zb + zc) / 3.0
     total_n = -force_z
     # With lateral friction sum F_y = -R_y enters sum M_x through z F_y.
     moment_n_y = -moment_x - z_ground * force_y if lateral else -moment_x
     moment_n_x = moment_y - z_ground * force_x
     # Cramer's rule on [[1, 1, 1], [ya, yb, yc], [xa, xb, xc]].
     det = (yb - ya) * (xc - xa) - (yc - ya) * (xb - xa)
-    span = max(abs(xa - xc), abs(xb - xc), abs(ya - yc), abs(yb - yc))
+    span = _larger(_larger(abs(xa - xc), abs(xb - xc)), _larger(abs(ya - yc), abs(yb - yc)))
     collinear = not abs(det) > 1e-9 * span * span
-    if collinear:
-        det = 1.0
+    det = 1.0 if collinear else det
     n_a = (total_n * (yb * xc - yc * xb) - moment_n_y * (xc - xb) + moment_n_x * (yc - yb)) / det
     n_b = (total_n * (yc * xa - ya * xc) - moment_n_y * (xa - xc) + moment_n_x * (ya - yc)) / det
     return n_a, n_b, total_n - n_a - n_b, collinear
 
 
 @kernel
-def _least_norm_friction(terms: np.ndarray, j: int, legs: tuple, total_f: float, moment_f: float, work) -> None:
-    """Least-norm friction of sum F = total_f and sum y F = moment_f, and the free
-    direction (yb - yc, yc - ya, ya - yb): work rows FRICTION and NULL."""
+def _normal_forces(terms: np.ndarray, j: int, legs: tuple, resultants: tuple, lateral: bool) -> tuple:
+    """support_normals of the support legs (a, b, single) at point j."""
     a, b, single = legs
-    ya, yb, yc = terms[a, dyn.FOOT_Y, j], terms[b, dyn.FOOT_Y, j], terms[single, dyn.FOOT_Y, j]
+    force_x, force_y, force_z, moment_x, moment_y, _ = resultants
+    return support_normals(
+        terms[a, dyn.FOOT_X, j], terms[a, dyn.FOOT_Y, j], terms[a, dyn.FOOT_Z, j],
+        terms[b, dyn.FOOT_X, j], terms[b, dyn.FOOT_Y, j], terms[b, dyn.FOOT_Z, j],
+        terms[single, dyn.FOOT_X, j], terms[single, dyn.FOOT_Y, j], terms[single, dyn.FOOT_Z, j],
+        force_x, force_y, force_z, moment_x, moment_y, lateral,
+    )  # fmt: skip
+
+
+@kernel
+def least_norm_friction(ya: float, yb: float, yc: float, total_f: float, moment_f: float) -> tuple:
+    """Least-norm friction (F_a, F_b, F_c) of sum F = total_f and sum y F = moment_f;
+    the free direction is (yb - yc, yc - ya, ya - yb)."""
     sum_y = ya + yb + yc
     sum_yy = ya * ya + yb * yb + yc * yc
     gram = 3.0 * sum_yy - sum_y * sum_y
-    if not gram > 0.0:
-        gram = 1.0
+    gram = gram if gram > 0.0 else 1.0
     lam0 = (sum_yy * total_f - sum_y * moment_f) / gram
     lam1 = (3.0 * moment_f - sum_y * total_f) / gram
-    work[FRICTION, a], work[FRICTION, b], work[FRICTION, single] = lam0 + lam1 * ya, lam0 + lam1 * yb, lam0 + lam1 * yc
+    return lam0 + lam1 * ya, lam0 + lam1 * yb, lam0 + lam1 * yc
+
+
+@kernel
+def _least_norm_friction(terms: np.ndarray, j: int, legs: tuple, total_f: float, moment_f: float, work) -> None:
+    """least_norm_friction of the support legs and the free direction: work rows FRICTION and NULL."""
+    a, b, single = legs
+    ya, yb, yc = terms[a, dyn.FOOT_Y, j], terms[b, dyn.FOOT_Y, j], terms[single, dyn.FOOT_Y, j]
+    work[FRICTION, a], work[FRICTION, b], work[FRICTION, single] = least_norm_friction(ya, yb, yc, total_f, moment_f)
     work[NULL, a], work[NULL, b], work[NULL, single] = yb - yc, yc - ya, ya - yb
 
 
 @kernel
-def _criterion_step(points: np.ndarray, terms: np.ndarray, j: int, a: int, b: int, split: Split, work) -> float:
-    """s of F = f + s null minimising a quadratic criterion, exactly (its minimum along s)."""
-    criterion = split.criterion
-    rest = _at_rest(points, j, a, b, criterion)
-    numerator = 0.0
-    denominator = 0.0
-    for leg in range(4):
-        f_value, null_value, n_value = work[FRICTION, leg], work[NULL, leg], work[NORMAL, leg]
-        if criterion == FOOT_FORCE:  # w_N N^2 + w_T F^2 with N fixed
-            numerator += split.tangential_stiffness * f_value * null_value
-            denominator += split.tangential_stiffness * null_value * null_value
-            continue
-        if criterion == MOTOR_POWER and leg != a and leg != b:
-            continue
-        # F_D = alpha_d + s beta_d and F_A = alpha_a + s beta_a (Jourdain, eq 27)
-        alpha_d, alpha_a = jourdain_thrusts(terms, leg, j, f_value, 0.0, n_value)
-        beta_d = -terms[leg, dyn.FOOT_VX_PER_XD, j] * null_value
-        beta_a = -terms[leg, dyn.FOOT_VX_PER_ZD, j] * null_value
-        w_d, w_a = _power_weights(points, j, leg, rest, criterion)
-        numerator += w_d * alpha_d * beta_d
-        denominator += w_d * beta_d * beta_d
-        if criterion != MOTOR_POWER:
-            numerator += w_a * alpha_a * beta_a
-            denominator += w_a * beta_a * beta_a
-    # Should a criterion leave s free, keep the least-norm friction (s = 0).
-    return -numerator / denominator if denominator > 1e-30 * (1.0 + abs(numerator)) else 0.0
+def friction_ratio(tangential: float, normal: float, small: float) -> float:
+    """The friction coefficient a support foot needs: |friction| / N; for an unloaded
+    foot (N <= small) 0 without friction and inf with it."""
+    unloaded = 0.0 if tangential <= small else np.inf
+    return unloaded if normal <= small else tangential / normal
 
 
 @outlined_kernel
@@ -452,12 +462,7 @@ def _point_outputs(terms, j: int, step: float, scale: float, support, i: int, wo
         per_leg[P_THRUST_Z, leg, i] = thrust_z
         # the friction coefficient the foot needs; NaN for a swing foot
         tangential = math.sqrt(f_value * f_value + fy_value * fy_value)
-        if not support[leg, i]:
-            per_leg[P_MU, leg, i] = np.nan
-        elif n_value <= 1e-9 * scale:
-            per_leg[P_MU, leg, i] = 0.0 if tangential <= 1e-9 * scale else np.inf
-        else:
-            per_leg[P_MU, leg, i] = tangential / n_value
+        per_leg[P_MU, leg, i] = friction_ratio(tangential, n_value, 1e-9 * scale) if support[leg, i] else np.nan
         if support[leg, i]:
             smallest_normal = min(smallest_normal, n_value)
         total += n_value + f_value + fy_value + thrust_x + thrust_z
@@ -478,7 +483,7 @@ def _resolve_point(j, i, phase, points, terms, support, robot: LegTerms, split: 
         leg_status = reach_status(points[leg, X, j], points[leg, Z, j], robot.geometry, leg)
         if status == OK:
             status = leg_status
-    resultants = _resultants(terms, j, robot)
+    resultants = _resultants(terms, j, body_constants(robot))
     # Support legs: the double-support pair a, b and the single leg on the other side.
     a = DOUBLE_SUPPORT_FIRST[phase]
     b = a + 2
@@ -492,27 +497,276 @@ def _resolve_point(j, i, phase, points, terms, support, robot: LegTerms, split: 
         for leg in range(4):
             work[row, leg] = 0.0
     work[NORMAL, a], work[NORMAL, b], work[NORMAL, single] = n_a, n_b, n_c
-    if split.criterion == NORMAL_FORCES_ONLY:
-        total = 0.0
-        for leg in range(4):
-            per_leg[P_NORMAL, leg, i] = work[NORMAL, leg]
-            total += work[NORMAL, leg]
-        return status, 0.0, 0.0, total
     # Friction: sum F = -R_x and sum y F = M_z leave one free direction; F = f + s null.
     _least_norm_friction(terms, j, legs, -resultants[0], resultants[5], work)
     scale = robot.total_mass * robot.g
     if split.lateral:
         _lateral_split(points, terms, j, legs, resultants, split, scale, work)
         step = 0.0
-    elif split.criterion == FRICTION_RATIO:
-        step = _friction_ratio_step(work, support, i, scale)
     else:
-        step = _criterion_step(points, terms, j, a, b, split, work)
+        step = _friction_ratio_step(work, support, i, scale)
     margin = _stability_margin(terms, j, legs, robot.total_mass)
     smallest_normal, total = _point_outputs(terms, j, step, scale, support, i, work, per_leg)
     # The sum of every output: NaN or infinite exactly when one of them is.  Tested
     # outside the kernels, where no fastmath flag can fold the test away.
     return status, margin, smallest_normal, total + margin + smallest_normal
+
+
+# The support-phase solution: non-lateral quadratic criteria (and the normal
+# forces alone).  One function per point, called by the block loops below over a
+# block of points that share a support phase (the support roles then fixed, LLVM
+# vectorizes over the block) and, point by point, for a block across a phase
+# change: the same code and the same bits either way.  Written for the
+# vectorizer: no inner loops (the legs are written out), no ``** 2`` (a loop in
+# numba), selects instead of branches, and an unsigned output index (a signed
+# one carries a negative-index fix-up).  Lateral friction and friction-ratio
+# take _resolve_point.
+@kernel
+def support_roles(phase: int) -> tuple:
+    """(a, b, single, swing) in support phase 0..3: the double-support pair a, b
+    (b = a + 2), the third support leg and the swing leg."""
+    a = DOUBLE_SUPPORT_FIRST[phase]
+    swing = SWING_LEG[phase]
+    return a, a + 2, 3 - a if swing == 1 - a else 1 - a, swing
+
+
+@kernel
+def _phase_uniform(phase, start: int, size: int) -> bool:
+    """Whether points start..start+size-1 are all in the same support phase."""
+    first = phase[start] % 4
+    for i in range(start + 1, start + size):
+        if phase[i] % 4 != first:
+            return False
+    return True
+
+
+@kernel
+def _square(value: float) -> float:
+    return value * value
+
+
+@kernel
+def _leg_reach(points, geometry, j: int, leg: int) -> int:
+    return reach_status_of(
+        points[leg, X, j],
+        points[leg, Z, j],
+        geometry[leg, dyn.GEOMETRY_X_A],
+        geometry[leg, dyn.GEOMETRY_Y_D] - geometry[leg, dyn.GEOMETRY_Y_A],
+        geometry[leg, dyn.GEOMETRY_Z_D],
+        geometry[leg, dyn.GEOMETRY_L1],
+    )
+
+
+@kernel
+def _reach_and_support(points, terms, j: int, roles: tuple, geometry, resultants: tuple, lateral: bool):
+    """(status, N_a, N_b, N_c) at point j: the first leg's non-REACHABLE
+    status, else DEGENERATE_SUPPORT if the support feet are collinear, else OK."""
+    a, b, single, _ = roles
+    status_0, status_1 = _leg_reach(points, geometry, j, 0), _leg_reach(points, geometry, j, 1)
+    status_2, status_3 = _leg_reach(points, geometry, j, 2), _leg_reach(points, geometry, j, 3)
+    n_a, n_b, n_c, collinear = support_normals(
+        terms[a, dyn.FOOT_X, j], terms[a, dyn.FOOT_Y, j], terms[a, dyn.FOOT_Z, j],
+        terms[b, dyn.FOOT_X, j], terms[b, dyn.FOOT_Y, j], terms[b, dyn.FOOT_Z, j],
+        terms[single, dyn.FOOT_X, j], terms[single, dyn.FOOT_Y, j], terms[single, dyn.FOOT_Z, j],
+        resultants[0], resultants[1], resultants[2], resultants[3], resultants[4], lateral,
+    )  # fmt: skip
+    status = DEGENERATE_SUPPORT if collinear else OK
+    status = status_3 if status_3 != OK else status
+    status = status_2 if status_2 != OK else status
+    status = status_1 if status_1 != OK else status
+    status = status_0 if status_0 != OK else status
+    return status, n_a, n_b, n_c
+
+
+@kernel
+def _normals_point(points, terms, j, roles, geometry, body, lateral: bool) -> tuple:
+    """(status, N_a, N_b, N_c) at point j of the block."""
+    return _reach_and_support(points, terms, j, roles, geometry, _resultants(terms, j, body), lateral)
+
+
+@kernel
+def support_thrusts(terms, leg, j, f, n) -> tuple:
+    """(F_D, F_A) of a leg with ground force (F, 0, N) by Jourdain's principle (eq 27)."""
+    thrust_x = -terms[leg, dyn.Q_X, j] - f * terms[leg, dyn.FOOT_VX_PER_XD, j] - n * terms[leg, dyn.FOOT_VZ_PER_XD, j]
+    thrust_z = -terms[leg, dyn.Q_Z, j] - f * terms[leg, dyn.FOOT_VX_PER_ZD, j] - n * terms[leg, dyn.FOOT_VZ_PER_ZD, j]
+    return thrust_x, thrust_z
+
+
+@kernel
+def _role_sums(points, terms, j, leg, least_norm, null, normal, unit_weights, both) -> tuple:
+    """A support leg's terms of the numerator and denominator of the criterion step s:
+    with F = least_norm + s null, F_D = alpha_d + s beta_d and F_A = alpha_a + s beta_a,
+    the criterion sum w_d F_D^2 + w_a F_A^2 is least at s = -numerator / denominator."""
+    alpha_d, alpha_a = support_thrusts(terms, leg, j, least_norm, normal)
+    beta_d = -terms[leg, dyn.FOOT_VX_PER_XD, j] * null
+    beta_a = -terms[leg, dyn.FOOT_VX_PER_ZD, j] * null
+    # the power criteria weigh by the squared slider rates; actuator-force, and the
+    # limit at rest, by 1
+    rate_x, rate_z = points[leg, XD, j], points[leg, ZD, j]  # loaded outside the selects
+    w_d = 1.0 if unit_weights else rate_x * rate_x
+    w_a = 1.0 if unit_weights else rate_z * rate_z
+    w_a = w_a if both else 0.0
+    return w_d * alpha_d * beta_d + w_a * alpha_a * beta_a, w_d * beta_d * beta_d + w_a * beta_a * beta_a
+
+
+@kernel
+def criterion_terms(split: Split) -> tuple:
+    """The criterion as the per-point code reads it: (F_A terms and the third support
+    leg count, every slider rate counts, unit weights, foot-force, w_T / w_N).  Taken
+    out of ``split`` once per block: compared inside the loop, the criterion id
+    becomes a switch, which LLVM cannot vectorize."""
+    criterion = split.criterion
+    return (
+        criterion != MOTOR_POWER,
+        criterion == ALL_MOTOR_POWER,
+        criterion == ACTUATOR_FORCE,
+        criterion == FOOT_FORCE,
+        split.tangential_stiffness,
+    )
+
+
+@kernel
+def _support_step(points, terms, j, roles, criterion: tuple, normals, least_norm, nulls) -> float:
+    """s of F = least_norm + s null minimising the criterion, exactly (its minimum along s)."""
+    a, b, single, _ = roles
+    both, all_rates, actuator_force, foot_force, stiffness = criterion
+    rates_squared = _square(points[a, XD, j]) + _square(points[b, XD, j])
+    every_rate = (_square(points[0, XD, j]) + _square(points[0, ZD, j])) + (
+        _square(points[1, XD, j]) + _square(points[1, ZD, j])
+    )
+    every_rate += (_square(points[2, XD, j]) + _square(points[2, ZD, j])) + (
+        _square(points[3, XD, j]) + _square(points[3, ZD, j])
+    )
+    rates_squared = rates_squared + every_rate if all_rates else rates_squared
+    unit_weights = actuator_force or rates_squared <= 1e-24  # at rest: the rates vanish together
+    sum_a = _role_sums(points, terms, j, a, least_norm[0], nulls[0], normals[0], unit_weights, both)
+    sum_b = _role_sums(points, terms, j, b, least_norm[1], nulls[1], normals[1], unit_weights, both)
+    sum_c = _role_sums(points, terms, j, single, least_norm[2], nulls[2], normals[2], unit_weights, both)
+    numerator = sum_a[0] + sum_b[0] + (sum_c[0] if both else 0.0)
+    denominator = sum_a[1] + sum_b[1] + (sum_c[1] if both else 0.0)
+    if foot_force:  # w_N N^2 + w_T F^2 with N fixed
+        numerator = stiffness * (least_norm[0] * nulls[0] + least_norm[1] * nulls[1] + least_norm[2] * nulls[2])
+        denominator = stiffness * (nulls[0] * nulls[0] + nulls[1] * nulls[1] + nulls[2] * nulls[2])
+    # Should a criterion leave s free, keep the least-norm friction (s = 0).
+    return -numerator / denominator if denominator > 1e-30 * (1.0 + abs(numerator)) else 0.0
+
+
+@kernel
+def _forces_point(points, terms, j, roles, geometry, body, criterion) -> tuple:
+    """Every output at point j of the block, non-lateral quadratic criteria:
+    (status, N, F, F_D, F_A, mu, margin, smallest N, checksum), the per-leg ones
+    as tuples by role (a, b, single; F_D, F_A also of the swing leg)."""
+    a, b, single, swing = roles
+    resultants = _resultants(terms, j, body)
+    status, n_a, n_b, n_c = _reach_and_support(points, terms, j, roles, geometry, resultants, False)
+    # Friction: sum F = -R_x and sum y F = M_z leave one free direction; F = f + s null.
+    xa, ya = terms[a, dyn.FOOT_X, j], terms[a, dyn.FOOT_Y, j]
+    xb, yb = terms[b, dyn.FOOT_X, j], terms[b, dyn.FOOT_Y, j]
+    xc, yc = terms[single, dyn.FOOT_X, j], terms[single, dyn.FOOT_Y, j]
+    least_norm = least_norm_friction(ya, yb, yc, -resultants[0], resultants[5])
+    nulls = (yb - yc, yc - ya, ya - yb)
+    normals = (n_a, n_b, n_c)
+    step = _support_step(points, terms, j, roles, criterion, normals, least_norm, nulls)
+    f_a, f_b, f_c = least_norm[0] + step * nulls[0], least_norm[1] + step * nulls[1], least_norm[2] + step * nulls[2]
+    thrust_xa, thrust_za = support_thrusts(terms, a, j, f_a, n_a)
+    thrust_xb, thrust_zb = support_thrusts(terms, b, j, f_b, n_b)
+    thrust_xc, thrust_zc = support_thrusts(terms, single, j, f_c, n_c)
+    thrust_xs, thrust_zs = support_thrusts(terms, swing, j, 0.0, 0.0)
+    total_mass, small = body[2], body[3]
+    ratios = (
+        friction_ratio(abs(f_a), n_a, small),
+        friction_ratio(abs(f_b), n_b, small),
+        friction_ratio(abs(f_c), n_c, small),
+    )
+    centre_x = _leg_sum(terms, dyn.MASS_MOMENT_X, j, 0.0) / total_mass
+    centre_y = _leg_sum(terms, dyn.MASS_MOMENT_Y, j, 0.0) / total_mass
+    margin = min(
+        min(
+            _edge_distance_of(xa, ya, xb, yb, xc, yc, centre_x, centre_y),
+            _edge_distance_of(xb, yb, xc, yc, xa, ya, centre_x, centre_y),
+        ),
+        _edge_distance_of(xc, yc, xa, ya, xb, yb, centre_x, centre_y),
+    )
+    smallest_normal = min(min(n_a, n_b), n_c)
+    total = (
+        (n_a + f_a + thrust_xa + thrust_za)
+        + (n_b + f_b + thrust_xb + thrust_zb)
+        + (n_c + f_c + thrust_xc + thrust_zc)
+        + (thrust_xs + thrust_zs)
+    )
+    # The sum of every output: NaN or infinite exactly when one of them is.  Tested
+    # outside the kernels, where no fastmath flag can fold the test away.
+    checksum = total + margin + smallest_normal
+    return (
+        status,
+        normals,
+        (f_a, f_b, f_c),
+        (thrust_xa, thrust_xb, thrust_xc, thrust_xs),
+        (thrust_za, thrust_zb, thrust_zc, thrust_zs),
+        ratios,
+        margin,
+        smallest_normal,
+        checksum,
+    )
+
+
+# The block loops take the robot and the criterion already unpacked (by
+# body_constants and criterion_terms): unpacked here, the criterion id would be
+# folded back into a switch inside the loop.  They store the outputs themselves:
+# stores made inside an inlined helper keep LLVM from vectorizing the loop.
+@block_kernel
+def _block_normals(start, first, count, roles, points, terms, geometry, body, lateral, per_leg, per_point, status):
+    """Points j = first..first+count-1 of the block (output index start + j), normal forces only."""
+    a, b, single, swing = roles
+    for j in range(first, first + count):
+        i = np.uint64(start + j)
+        status[i], n_a, n_b, n_c = _normals_point(points, terms, j, roles, geometry, body, lateral)
+        per_leg[P_NORMAL, a, i] = n_a
+        per_leg[P_NORMAL, b, i] = n_b
+        per_leg[P_NORMAL, single, i] = n_c
+        per_leg[P_NORMAL, swing, i] = 0.0
+        per_point[P_MARGIN, i] = 0.0
+        per_point[P_MIN_NORMAL, i] = 0.0
+        per_point[P_CHECKSUM, i] = n_a + n_b + n_c
+
+
+@block_kernel
+def _block_forces(start, first, count, roles, points, terms, geometry, body, criterion, per_leg, per_point, status):
+    """Points j = first..first+count-1 of the block (output index start + j), every output."""
+    a, b, single, swing = roles
+    for j in range(first, first + count):
+        i = np.uint64(start + j)
+        point_status, normals, friction, thrust_x, thrust_z, ratios, margin, smallest_normal, checksum = _forces_point(
+            points, terms, j, roles, geometry, body, criterion
+        )
+        status[i] = point_status
+        per_leg[P_NORMAL, a, i] = normals[0]
+        per_leg[P_NORMAL, b, i] = normals[1]
+        per_leg[P_NORMAL, single, i] = normals[2]
+        per_leg[P_NORMAL, swing, i] = 0.0
+        per_leg[P_FRICTION, a, i] = friction[0]
+        per_leg[P_FRICTION, b, i] = friction[1]
+        per_leg[P_FRICTION, single, i] = friction[2]
+        per_leg[P_FRICTION, swing, i] = 0.0
+        per_leg[P_THRUST_X, a, i] = thrust_x[0]
+        per_leg[P_THRUST_X, b, i] = thrust_x[1]
+        per_leg[P_THRUST_X, single, i] = thrust_x[2]
+        per_leg[P_THRUST_X, swing, i] = thrust_x[3]
+        per_leg[P_THRUST_Z, a, i] = thrust_z[0]
+        per_leg[P_THRUST_Z, b, i] = thrust_z[1]
+        per_leg[P_THRUST_Z, single, i] = thrust_z[2]
+        per_leg[P_THRUST_Z, swing, i] = thrust_z[3]
+        per_leg[P_MU, a, i] = ratios[0]
+        per_leg[P_MU, b, i] = ratios[1]
+        per_leg[P_MU, single, i] = ratios[2]
+        per_leg[P_MU, swing, i] = np.nan
+        per_leg[P_LATERAL, a, i] = 0.0
+        per_leg[P_LATERAL, b, i] = 0.0
+        per_leg[P_LATERAL, single, i] = 0.0
+        per_leg[P_LATERAL, swing, i] = 0.0
+        per_point[P_MARGIN, i] = margin
+        per_point[P_MIN_NORMAL, i] = smallest_normal
+        per_point[P_CHECKSUM, i] = checksum
 
 
 @kernel
@@ -528,6 +782,9 @@ def _resolve_range(
     points = np.empty((4, len(dyn.STATE), BLOCK))
     terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
     work = np.empty((6, 4))
+    geometry, body, criterion, lateral = robot.geometry, body_constants(robot), criterion_terms(split), split.lateral
+    normals_only = split.criterion == NORMAL_FORCES_ONLY
+    quadratic = not (lateral or split.criterion == FRICTION_RATIO)  # the support-phase solution applies
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
         for j in range(BLOCK):
@@ -544,6 +801,43 @@ def _resolve_range(
                 points[leg, dyn.STATE_ZDD, j] = zdd
         for leg in range(4):
             dyn.leg_dynamics_block(points[leg], robot.geometry[leg], robot.weights[leg], terms[leg])
+        if normals_only or quadratic:
+            # A block in one support phase at once; one across a phase change point by point.
+            uniform = _phase_uniform(phase, block_start, size)
+            for first in range(0, size, size if uniform else 1):
+                count = size if uniform else 1
+                roles = support_roles(phase[block_start + first] % 4)
+                if normals_only:
+                    _block_normals(
+                        block_start,
+                        first,
+                        count,
+                        roles,
+                        points,
+                        terms,
+                        geometry,
+                        body,
+                        lateral,
+                        per_leg,
+                        per_point,
+                        status,
+                    )
+                else:
+                    _block_forces(
+                        block_start,
+                        first,
+                        count,
+                        roles,
+                        points,
+                        terms,
+                        geometry,
+                        body,
+                        criterion,
+                        per_leg,
+                        per_point,
+                        status,
+                    )
+            continue
         for j in range(size):
             i = block_start + j
             status[i], margin, smallest_normal, checksum = _resolve_point(
@@ -572,5 +866,8 @@ def resolve_grid(
     n = phase.shape[0]
     chunks = max(1, min(n, chunks))
     for chunk in numba.prange(chunks):
-        start, stop = chunk * n // chunks, (chunk + 1) * n // chunks
+        # Chunks start on a multiple of BLOCK: the blocks, and so every bit of the
+        # results, are those of a solve on one thread.
+        start = chunk * n // chunks // BLOCK * BLOCK
+        stop = n if chunk == chunks - 1 else (chunk + 1) * n // chunks // BLOCK * BLOCK
         resolve_points(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)

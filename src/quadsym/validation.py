@@ -66,17 +66,28 @@ NO_LEG_PLANE = 4  # rho = 0: phi undefined
 
 
 @kernel
+def reach_status_of(x_D: float, z_A: float, x_A: float, y_offset: float, z_D: float, L1: float) -> int:
+    """REACHABLE, or why a leg with hinges x_A, y_D - y_A = y_offset, z_D and short link L1
+    cannot take slider positions x_D, z_A: the one home of the reachability test."""
+    # Products, not ** 2: numba's integer power is a loop, which would keep LLVM
+    # from vectorizing the solver's block loop around this test.
+    dx, dz = x_D - x_A, z_A - z_D
+    rho_squared = dx * dx + y_offset * y_offset
+    unreachable = rho_squared + dz * dz >= 4.0 * (L1 * L1)
+    return UNREACHABLE if unreachable else (NO_LEG_PLANE if rho_squared == 0.0 else REACHABLE)
+
+
+@kernel
 def reach_status(x_D: float, z_A: float, geometry: np.ndarray, leg: int) -> int:
-    """REACHABLE, or why leg ``leg`` cannot take slider positions x_D, z_A (geometry
-    in the layout leg_dynamics.GEOMETRY): the one home of the reachability test."""
-    rho_squared = (x_D - geometry[leg, dyn.GEOMETRY_X_A]) ** 2 + (
-        geometry[leg, dyn.GEOMETRY_Y_D] - geometry[leg, dyn.GEOMETRY_Y_A]
-    ) ** 2
-    if rho_squared + (z_A - geometry[leg, dyn.GEOMETRY_Z_D]) ** 2 >= 4.0 * geometry[leg, dyn.GEOMETRY_L1] ** 2:
-        return UNREACHABLE
-    if rho_squared == 0.0:
-        return NO_LEG_PLANE
-    return REACHABLE
+    """reach_status_of leg ``leg`` (geometry in the layout leg_dynamics.GEOMETRY)."""
+    return reach_status_of(
+        x_D,
+        z_A,
+        geometry[leg, dyn.GEOMETRY_X_A],
+        geometry[leg, dyn.GEOMETRY_Y_D] - geometry[leg, dyn.GEOMETRY_Y_A],
+        geometry[leg, dyn.GEOMETRY_Z_D],
+        geometry[leg, dyn.GEOMETRY_L1],
+    )
 
 
 @outlined_kernel
