@@ -9,6 +9,7 @@ import numpy as np
 
 from quadsym.generated.leg_dynamics import STATE_XD, STATE_ZD
 
+from . import solver
 from .engine import check_robot_and_gait, quiet_numpy, raise_on_status, resolve, solver_options
 from .gait import Gait, period, schedule
 from .robot import LEGS, Robot
@@ -23,12 +24,13 @@ class Result:
     pushes the foot forward); F_D: horizontal motor force on S_ix (> 0 forward);
     F_A: vertical motor force on S_iz (> 0 up); support: True while the foot is down.
     F_y: lateral friction, modelled only with ``lateral=True`` (zeros otherwise).
-    mu_required: |F|/N per support foot (|(F, F_y)|/N with lateral friction), the
-    friction coefficient it needs; NaN for
-    swing feet (this field alone may hold NaN), inf for an unloaded foot with friction.
     stability_margin: signed distance [m] from the ground projection of the whole
     robot's centre of mass to the nearest edge of the support triangle (> 0 inside).
-    min_normal: the smallest normal force among the support feet [N].
+
+    From the forces, on first access: mu_required: |F|/N per support foot
+    (|(F, F_y)|/N with lateral friction), the friction coefficient it needs; NaN
+    for swing feet (this field alone may hold NaN), inf for an unloaded foot with
+    friction.  min_normal: the smallest normal force among the support feet [N].
 
     The motion, computed on first access (it costs as much as the forces):
     xd, zd: slider rates dx_D/dt, dz_A/dt [m/s]; P_D = F_D xd, P_A = F_A zd: motor
@@ -51,9 +53,25 @@ class Result:
     criterion: str
     lateral: bool
     F_y: np.ndarray  # (4, n) lateral friction [N] (> 0 pushes the foot to the left); zero unless lateral
-    mu_required: np.ndarray  # (4, n) |F|/N; NaN for swing legs (the only field that may hold NaN)
     stability_margin: np.ndarray  # (n,) [m], > 0 when the centre of mass is inside the support triangle
-    min_normal: np.ndarray  # (n,) smallest normal force among the support legs [N]
+
+    @functools.cached_property
+    def _ratios(self) -> tuple:
+        ratio, smallest = np.empty_like(self.N), np.empty(self.t.size)
+        small = 1e-9 * self.robot.total_mass * self.robot.g
+        solver.friction_ratios(self.N, self.F, self.F_y, self.support, small, ratio, smallest)
+        return ratio, smallest
+
+    @property
+    def mu_required(self) -> np.ndarray:
+        """(4, n) |F|/N (|(F, F_y)|/N with lateral friction); NaN for swing legs (the only
+        field that may hold NaN), inf for an unloaded foot with friction (computed on first access)."""
+        return self._ratios[0]
+
+    @property
+    def min_normal(self) -> np.ndarray:
+        """(n,) the smallest normal force among the support legs [N] (computed on first access)."""
+        return self._ratios[1]
 
     @functools.cached_property
     def _motion(self) -> dict:
@@ -184,7 +202,5 @@ def solve(
         criterion=criterion,
         lateral=split.lateral,
         F_y=forces.friction_y,
-        mu_required=forces.mu,
         stability_margin=forces.margin,
-        min_normal=forces.min_normal,
     )

@@ -325,8 +325,8 @@ def _normal_parts(phase, fraction, laws0, laws1, terms, split, n0, n2, support, 
     """N0 and N2 (4, n) at the points (phase, fraction of it), from solves at the two
     reference speeds; False, with the failure recorded, if a point cannot be solved."""
     n = phase.shape[0]
-    per_leg = np.empty((6, 4, n))
-    per_point = np.empty((3, n))
+    per_leg = np.zeros((5, 4, n))  # zeros: the solver leaves known zeros unwritten
+    per_point = np.empty((2, n))
     status = np.empty(n, dtype=np.int8)
     since = np.empty(n)
     for reference in range(2):
@@ -608,8 +608,8 @@ def _scalar_case(c, designs, split, samples, scalars, failure) -> None:
     phase = samples.scalar_phase
     n = phase.shape[0]
     since = samples.scalar_fraction * T
-    per_leg = np.empty((6, 4, n))
-    per_point = np.empty((3, n))
+    per_leg = np.zeros((5, 4, n))  # zeros: the solver leaves known zeros unwritten
+    per_point = np.empty((2, n))
     support = np.empty((4, n), dtype=np.bool_)
     status = np.empty(n, dtype=np.int8)
     bad = _solve_checked(phase, since, laws, terms, split, per_leg, per_point, support, status)
@@ -641,9 +641,11 @@ def _scalar_case(c, designs, split, samples, scalars, failure) -> None:
             if not support[leg, i]:
                 continue
             loaded = normal > 1e-9 * weight
+            friction_x, friction_y = per_leg[solver.P_FRICTION, leg, i], per_leg[solver.P_LATERAL, leg, i]
+            tangential = math.sqrt(friction_x * friction_x + friction_y * friction_y)
             if loaded:
-                peak_ratio = max(peak_ratio, per_leg[solver.P_MU, leg, i])
-            friction = math.hypot(per_leg[solver.P_FRICTION, leg, i], per_leg[solver.P_LATERAL, leg, i])
+                peak_ratio = max(peak_ratio, solver.friction_ratio(tangential, normal, 1e-9 * weight))
+            friction = math.hypot(friction_x, friction_y)
             if samples.scalar_end[i] and not loaded and friction > 1e-6 * weight:
                 unbounded = True
             # Settled: down for SETTLE_FRACTION T since touch-down and for as long before lift-off.

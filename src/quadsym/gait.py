@@ -272,6 +272,23 @@ def phase_of(t: float, laws: SliderLaws) -> tuple:
 
 
 @kernel
+def stroke_start(leg: int, phase: int, laws: SliderLaws) -> float:
+    """x_D of support leg ``leg`` at the start of support phase ``phase`` (0..3): the
+    leg has done 0, 1 or 2 full support phases since touch-down."""
+    done = (phase - SWING_PHASE[leg] - 1) % 4
+    return laws.rear_end[leg] + laws.l - done * laws.l / 3.0
+
+
+@kernel
+def support_slider(since: float, speed: float, a: float, ratio: float, start: float) -> tuple:
+    """(x_D, rate, acceleration) of a support leg ``since`` into a phase that started at
+    body speed ``speed`` with x_D = start: the foot stays put while the body moves on."""
+    inverse_ratio = 1.0 / ratio  # one division, hoisted out of a block of points
+    travelled = (speed * since + 0.5 * a * since * since) * inverse_ratio
+    return start - travelled, -(speed + a * since) * inverse_ratio, -a * inverse_ratio
+
+
+@kernel
 def slider_state(leg: int, k: int, since: float, laws: SliderLaws) -> tuple:
     """(supports, x, xd, xdd, z, zd, zdd) of one leg in phase k, ``since`` after the phase started.
 
@@ -282,13 +299,10 @@ def slider_state(leg: int, k: int, since: float, laws: SliderLaws) -> tuple:
     row = phase if laws.periodic else k
     T = laws.phase_T[row]
     if phase != SWING_PHASE[leg]:
-        # Support: the leg has done j = 0, 1, 2 full support phases since touch-down.
-        done = (phase - SWING_PHASE[leg] - 1) % 4
-        speed = laws.phase_speed[row]
-        a = laws.a
-        travelled = (speed * since + 0.5 * a * since * since) / laws.ratio
-        x = laws.rear_end[leg] + laws.l - done * laws.l / 3.0 - travelled
-        return True, x, -(speed + a * since) / laws.ratio, -a / laws.ratio, laws.z0, 0.0, 0.0
+        x, rate, acceleration = support_slider(
+            since, laws.phase_speed[row], laws.a, laws.ratio, stroke_start(leg, phase, laws)
+        )
+        return True, x, rate, acceleration, laws.z0, 0.0, 0.0
     x, rate, acceleration = swing_x_state(laws.swing_x_law, laws.swing_coefficients, row, since, T)
     # Raising the foot by H f(u) lowers A by H f(u) / (k - 1).
     height, height_rate, height_acceleration = polynomial_state(laws.swing_z_polynomial, since / T)

@@ -25,7 +25,7 @@ import numpy as np
 from quadsym.generated import leg_dynamics as dyn
 
 from ._jit import block_kernel, kernel, outlined_kernel, parallel_kernel, serial_kernel
-from .gait import DOUBLE_SUPPORT_FIRST, SWING_LEG, SliderLaws, slider_state
+from .gait import DOUBLE_SUPPORT_FIRST, SWING_LEG, SWING_PHASE, SliderLaws, slider_state, stroke_start, support_slider
 from .validation import REACHABLE, reach_status, reach_status_of
 
 # Status codes per time point (UNREACHABLE and NO_LEG_PLANE from the reachability test).
@@ -84,33 +84,38 @@ class Split(NamedTuple):
     lateral: bool  # model F_y and sum F_y
 
 
-# Rows of the per-leg outputs (a (6, 4, n) table) and of the per-point outputs ((3, n)).
-P_NORMAL, P_FRICTION, P_LATERAL, P_THRUST_X, P_THRUST_Z, P_MU = range(6)
-P_MARGIN, P_MIN_NORMAL, P_CHECKSUM = range(3)
+# Rows of the per-leg outputs (a (5, 4, n) table) and of the per-point outputs ((2, n)).
+P_NORMAL, P_FRICTION, P_LATERAL, P_THRUST_X, P_THRUST_Z = range(5)
+P_MARGIN, P_CHECKSUM = range(2)
 
 
 class Forces(NamedTuple):
     """Output arrays: (4, n) per leg or (n,) per point.  The solver writes the two
-    tables behind them (``per_leg``, ``per_point``); the named fields are views."""
+    tables behind them (``per_leg``, ``per_point``); the named fields are views.
+
+    The tables start as zeros, and the solver leaves the forces it knows to be
+    zero unwritten: a swing foot's N and F, and F_y without lateral friction.
+    (Every output is a store to memory: fewer stores and untouched pages are
+    most of what a solve costs beyond its arithmetic.)  The friction ratio and
+    the smallest normal force follow from these (``friction_ratios``)."""
 
     normal: np.ndarray
     friction: np.ndarray
     friction_y: np.ndarray
     thrust_x: np.ndarray
     thrust_z: np.ndarray
-    mu: np.ndarray
     margin: np.ndarray
-    min_normal: np.ndarray
     checksum: np.ndarray  # sum of every output at a point: non-finite exactly when one is
     support: np.ndarray  # bool
     status: np.ndarray  # int8 status code
-    per_leg: np.ndarray  # (6, 4, n), rows P_NORMAL ... P_MU
-    per_point: np.ndarray  # (3, n), rows P_MARGIN, P_MIN_NORMAL, P_CHECKSUM
+    per_leg: np.ndarray  # (5, 4, n), rows P_NORMAL ... P_THRUST_Z
+    per_point: np.ndarray  # (2, n), rows P_MARGIN, P_CHECKSUM
 
 
 def empty_forces(n: int) -> Forces:
-    per_leg = np.empty((6, 4, n))
-    per_point = np.empty((3, n))
+    """Output tables for n points: zeros (pages the solver never touches cost nothing)."""
+    per_leg = np.zeros((5, 4, n))
+    per_point = np.empty((2, n))
     support = np.empty((4, n), dtype=np.bool_)
     status = np.empty(n, dtype=np.int8)
     return Forces(*per_leg, *per_point, support, status, per_leg, per_point)
@@ -266,6 +271,21 @@ def friction_ratio(tangential: float, normal: float, small: float) -> float:
     foot (N <= small) 0 without friction and inf with it."""
     unloaded = 0.0 if tangential <= small else np.inf
     return unloaded if normal <= small else tangential / normal
+
+
+@outlined_kernel
+def friction_ratios(normal, friction, friction_y, support, small: float, ratio, smallest_normal) -> None:
+    """The friction coefficient each support foot needs (NaN for a swing foot) into
+    ``ratio`` (4, n), and the smallest normal force of the support feet into
+    ``smallest_normal`` (n,), from a solve's N, F, F_y and support flags."""
+    for i in range(normal.shape[1]):
+        smallest = np.inf
+        for leg in range(4):
+            f, fy, n = friction[leg, i], friction_y[leg, i], normal[leg, i]
+            down = support[leg, i]
+            ratio[leg, i] = friction_ratio(math.sqrt(f * f + fy * fy), n, small) if down else np.nan
+            smallest = min(smallest, n) if down else smallest
+        smallest_normal[i] = smallest
 
 
 @outlined_kernel
@@ -445,10 +465,9 @@ def _stability_margin(terms: np.ndarray, j: int, legs: tuple, total_mass: float)
 
 
 @kernel
-def _point_outputs(terms, j: int, step: float, scale: float, support, i: int, work, per_leg) -> tuple:
+def _point_outputs(terms, j: int, step: float, support, i: int, work, per_leg) -> float:
     """Forces of the four legs at time index i into ``per_leg`` from the work rows and
-    the step s; returns (smallest support normal force, sum of the per-leg outputs)."""
-    smallest_normal = np.inf
+    the step s; returns the sum of the outputs."""
     total = 0.0
     for leg in range(4):
         n_value = work[NORMAL, leg]
@@ -460,19 +479,14 @@ def _point_outputs(terms, j: int, step: float, scale: float, support, i: int, wo
         per_leg[P_LATERAL, leg, i] = fy_value
         per_leg[P_THRUST_X, leg, i] = thrust_x
         per_leg[P_THRUST_Z, leg, i] = thrust_z
-        # the friction coefficient the foot needs; NaN for a swing foot
-        tangential = math.sqrt(f_value * f_value + fy_value * fy_value)
-        per_leg[P_MU, leg, i] = friction_ratio(tangential, n_value, 1e-9 * scale) if support[leg, i] else np.nan
-        if support[leg, i]:
-            smallest_normal = min(smallest_normal, n_value)
         total += n_value + f_value + fy_value + thrust_x + thrust_z
-    return smallest_normal, total
+    return total
 
 
 @kernel
 def _resolve_point(j, i, phase, points, terms, support, robot: LegTerms, split: Split, work, per_leg) -> tuple:
     """Forces at point j of the block (time index i) into ``per_leg``;
-    returns (status, stability margin, smallest normal force, checksum).
+    returns (status, stability margin, checksum).
 
     points: slider states (4, 6, BLOCK); terms: leg_dynamics outputs (4, N_OUTPUTS, BLOCK).
     Per-point helpers take plain arrays: writing through arrays held in a tuple
@@ -506,10 +520,10 @@ def _resolve_point(j, i, phase, points, terms, support, robot: LegTerms, split: 
     else:
         step = _friction_ratio_step(work, support, i, scale)
     margin = _stability_margin(terms, j, legs, robot.total_mass)
-    smallest_normal, total = _point_outputs(terms, j, step, scale, support, i, work, per_leg)
+    total = _point_outputs(terms, j, step, support, i, work, per_leg)
     # The sum of every output: NaN or infinite exactly when one of them is.  Tested
     # outside the kernels, where no fastmath flag can fold the test away.
-    return status, margin, smallest_normal, total + margin + smallest_normal
+    return status, margin, total + margin
 
 
 # The support-phase solution: non-lateral quadratic criteria (and the normal
@@ -672,12 +686,7 @@ def _forces_point(points, terms, j, roles, geometry, body, criterion) -> tuple:
     thrust_xb, thrust_zb = support_thrusts(terms, b, j, f_b, n_b)
     thrust_xc, thrust_zc = support_thrusts(terms, single, j, f_c, n_c)
     thrust_xs, thrust_zs = support_thrusts(terms, swing, j, 0.0, 0.0)
-    total_mass, small = body[2], body[3]
-    ratios = (
-        friction_ratio(abs(f_a), n_a, small),
-        friction_ratio(abs(f_b), n_b, small),
-        friction_ratio(abs(f_c), n_c, small),
-    )
+    total_mass = body[2]
     centre_x = _leg_sum(terms, dyn.MASS_MOMENT_X, j, 0.0) / total_mass
     centre_y = _leg_sum(terms, dyn.MASS_MOMENT_Y, j, 0.0) / total_mass
     margin = min(
@@ -687,7 +696,6 @@ def _forces_point(points, terms, j, roles, geometry, body, criterion) -> tuple:
         ),
         _edge_distance_of(xc, yc, xa, ya, xb, yb, centre_x, centre_y),
     )
-    smallest_normal = min(min(n_a, n_b), n_c)
     total = (
         (n_a + f_a + thrust_xa + thrust_za)
         + (n_b + f_b + thrust_xb + thrust_zb)
@@ -696,16 +704,14 @@ def _forces_point(points, terms, j, roles, geometry, body, criterion) -> tuple:
     )
     # The sum of every output: NaN or infinite exactly when one of them is.  Tested
     # outside the kernels, where no fastmath flag can fold the test away.
-    checksum = total + margin + smallest_normal
+    checksum = total + margin
     return (
         status,
         normals,
         (f_a, f_b, f_c),
         (thrust_xa, thrust_xb, thrust_xc, thrust_xs),
         (thrust_za, thrust_zb, thrust_zc, thrust_zs),
-        ratios,
         margin,
-        smallest_normal,
         checksum,
     )
 
@@ -724,9 +730,7 @@ def _block_normals(start, first, count, roles, points, terms, geometry, body, la
         per_leg[P_NORMAL, a, i] = n_a
         per_leg[P_NORMAL, b, i] = n_b
         per_leg[P_NORMAL, single, i] = n_c
-        per_leg[P_NORMAL, swing, i] = 0.0
         per_point[P_MARGIN, i] = 0.0
-        per_point[P_MIN_NORMAL, i] = 0.0
         per_point[P_CHECKSUM, i] = n_a + n_b + n_c
 
 
@@ -736,18 +740,16 @@ def _block_forces(start, first, count, roles, points, terms, geometry, body, cri
     a, b, single, swing = roles
     for j in range(first, first + count):
         i = np.uint64(start + j)
-        point_status, normals, friction, thrust_x, thrust_z, ratios, margin, smallest_normal, checksum = _forces_point(
+        point_status, normals, friction, thrust_x, thrust_z, margin, checksum = _forces_point(
             points, terms, j, roles, geometry, body, criterion
         )
         status[i] = point_status
         per_leg[P_NORMAL, a, i] = normals[0]
         per_leg[P_NORMAL, b, i] = normals[1]
         per_leg[P_NORMAL, single, i] = normals[2]
-        per_leg[P_NORMAL, swing, i] = 0.0
         per_leg[P_FRICTION, a, i] = friction[0]
         per_leg[P_FRICTION, b, i] = friction[1]
         per_leg[P_FRICTION, single, i] = friction[2]
-        per_leg[P_FRICTION, swing, i] = 0.0
         per_leg[P_THRUST_X, a, i] = thrust_x[0]
         per_leg[P_THRUST_X, b, i] = thrust_x[1]
         per_leg[P_THRUST_X, single, i] = thrust_x[2]
@@ -756,17 +758,42 @@ def _block_forces(start, first, count, roles, points, terms, geometry, body, cri
         per_leg[P_THRUST_Z, b, i] = thrust_z[1]
         per_leg[P_THRUST_Z, single, i] = thrust_z[2]
         per_leg[P_THRUST_Z, swing, i] = thrust_z[3]
-        per_leg[P_MU, a, i] = ratios[0]
-        per_leg[P_MU, b, i] = ratios[1]
-        per_leg[P_MU, single, i] = ratios[2]
-        per_leg[P_MU, swing, i] = np.nan
-        per_leg[P_LATERAL, a, i] = 0.0
-        per_leg[P_LATERAL, b, i] = 0.0
-        per_leg[P_LATERAL, single, i] = 0.0
-        per_leg[P_LATERAL, swing, i] = 0.0
         per_point[P_MARGIN, i] = margin
-        per_point[P_MIN_NORMAL, i] = smallest_normal
         per_point[P_CHECKSUM, i] = checksum
+
+
+@kernel
+def _same_phase(phase, start: int, size: int) -> bool:
+    """Whether points start..start+size-1 are all in the same phase (index k)."""
+    for i in range(start + 1, start + size):
+        if phase[i] != phase[start]:
+            return False
+    return True
+
+
+@block_kernel
+def _block_sliders(start, size, k, since, laws: SliderLaws, points, support) -> None:
+    """Slider states of points start..start+size-1, all in phase k, into points[:, :, :size]:
+    the support legs vectorized over the block, the swing leg point by point."""
+    phase = k % 4
+    row = phase if laws.periodic else k
+    speed, a, ratio, z0 = laws.phase_speed[row], laws.a, laws.ratio, laws.z0
+    for leg in range(4):
+        if phase == SWING_PHASE[leg]:
+            for j in range(size):
+                i = np.uint64(start + j)
+                supports, x, xd, xdd, z, zd, zdd = slider_state(leg, k, since[i], laws)
+                support[leg, i] = supports
+                points[leg, X, j], points[leg, XD, j], points[leg, dyn.STATE_XDD, j] = x, xd, xdd
+                points[leg, Z, j], points[leg, ZD, j], points[leg, dyn.STATE_ZDD, j] = z, zd, zdd
+            continue
+        stroke = stroke_start(leg, phase, laws)
+        for j in range(size):
+            i = np.uint64(start + j)
+            x, xd, xdd = support_slider(since[i], speed, a, ratio, stroke)
+            support[leg, i] = True
+            points[leg, X, j], points[leg, XD, j], points[leg, dyn.STATE_XDD, j] = x, xd, xdd
+            points[leg, Z, j], points[leg, ZD, j], points[leg, dyn.STATE_ZDD, j] = z0, 0.0, 0.0
 
 
 @kernel
@@ -787,7 +814,10 @@ def _resolve_range(
     quadratic = not (lateral or split.criterion == FRICTION_RATIO)  # the support-phase solution applies
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
-        for j in range(BLOCK):
+        uniform_sliders = _same_phase(phase, block_start, size)
+        if uniform_sliders:
+            _block_sliders(block_start, size, phase[block_start], since, laws, points, support)
+        for j in range(size if uniform_sliders else 0, BLOCK):
             i = block_start + min(j, size - 1)  # pad the last block with its last point
             k, time_in_phase = phase[i], since[i]
             for leg in range(4):
@@ -840,11 +870,10 @@ def _resolve_range(
             continue
         for j in range(size):
             i = block_start + j
-            status[i], margin, smallest_normal, checksum = _resolve_point(
+            status[i], margin, checksum = _resolve_point(
                 j, i, phase[i] % 4, points, terms, support, robot, split, work, per_leg
             )
             per_point[P_MARGIN, i] = margin
-            per_point[P_MIN_NORMAL, i] = smallest_normal
             per_point[P_CHECKSUM, i] = checksum
 
 
