@@ -206,6 +206,8 @@ def test_block_and_point_paths_agree(robot, criterion):
     assert np.all(np.diff(in_blocks.phase.reshape(-1, solver.BLOCK), axis=1) == 0, axis=1).mean() > 0.9
     back = np.argsort(order)
     for name in ("N", "F", "F_D", "F_A", "stability_margin", "mu_required", "min_normal"):
+        # |F| / N, near a touch-down where N is small, magnifies an ulp of N
+        rtol = 1e-12 if name == "mu_required" else 1e-14
         np.testing.assert_allclose(
-            getattr(by_point, name)[..., back], getattr(in_blocks, name), rtol=1e-14, atol=1e-11, err_msg=name
+            getattr(by_point, name)[..., back], getattr(in_blocks, name), rtol=rtol, atol=1e-11, err_msg=name
         )

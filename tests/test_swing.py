@@ -213,3 +213,16 @@ def test_height_law_tolerance_is_1e_9():
 def test_custom_law_is_stored_as_a_tuple_and_hashable():
     gait = quadsym.Gait(swing_z=[0, 0, 16, -32, 16])
     assert gait.swing_z == (0.0, 0.0, 16.0, -32.0, 16.0) and hash(gait) == hash(quadsym.Gait(swing_z=gait.swing_z))
+
+
+def test_quarter_sin_cos_matches_libm_over_the_swing():
+    """The swing's sine and cosine are polynomials (they vectorize); over the quarter
+    period a swing spans they agree with libm to two units in the last place."""
+    import math
+
+    from quadsym.swing import quarter_sin_cos
+
+    for theta in np.linspace(0.0, math.pi / 2.0, 20001):
+        sine, cosine = quarter_sin_cos(theta)
+        assert abs(sine - math.sin(theta)) <= 4.5e-16
+        assert abs(cosine - math.cos(theta)) <= 4.5e-16

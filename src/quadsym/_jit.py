@@ -29,6 +29,28 @@ from quadsym import generated
 llvmlite.binding.set_option("quadsym", "-vectorize-memory-check-threshold=100000")
 
 
+def _allow_512_bit_vectors() -> None:
+    """On a CPU with AVX-512, let LLVM vectorize with 512-bit registers.
+
+    LLVM tunes such CPUs to prefer 256-bit vectors; the leg kernels, long
+    straight-line blocks of FMAs, run about 1.3x faster 8 points at a time (measured
+    59 against 80 ns per point).  numba has one code generator per process, so
+    this holds for every numba function compiled in it; it is skipped when
+    NUMBA_CPU_FEATURES is set (which then decides) or when numba code was compiled
+    before quadsym was imported (the generator exists already).
+    """
+    from numba.core import codegen, registry
+
+    if numba.config.CPU_FEATURES is not None or "_toplevel_target_context" in vars(registry.cpu_target):
+        return
+    features = codegen.get_host_cpu_features()
+    if "+avx512f" in features.split(","):
+        numba.config.CPU_FEATURES = features + ",-prefer-256-bit"
+
+
+_allow_512_bit_vectors()
+
+
 def _cache_root() -> Path:
     """quadsym's own folder in numba's cache: $NUMBA_CACHE_DIR, else the user's cache folder."""
     base = os.environ.get("NUMBA_CACHE_DIR") or AppDirs(appname="numba", appauthor=False).user_cache_dir

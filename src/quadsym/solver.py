@@ -26,6 +26,7 @@ from quadsym.generated import leg_dynamics as dyn
 
 from ._jit import block_kernel, kernel, outlined_kernel, parallel_kernel, serial_kernel
 from .gait import DOUBLE_SUPPORT_FIRST, SWING_LEG, SWING_PHASE, SliderLaws, slider_state, stroke_start, support_slider
+from .swing import PAPER_SERIES, paper_series_state, quintic_state
 from .validation import REACHABLE, reach_status, reach_status_of
 
 # Status codes per time point (UNREACHABLE and NO_LEG_PLANE from the reachability test).
@@ -772,28 +773,52 @@ def _same_phase(phase, start: int, size: int) -> bool:
 
 
 @block_kernel
-def _block_sliders(start, size, k, since, laws: SliderLaws, points, support) -> None:
-    """Slider states of points start..start+size-1, all in phase k, into points[:, :, :size]:
-    the support legs vectorized over the block, the swing leg point by point."""
+def _block_sliders(start, size, k, since, laws: SliderLaws, points, scratch) -> None:
+    """Slider states of points start..start+size-1, all in phase k, into points[:, :, :size]
+    (slider_state's formulas, vectorized over the block).  scratch: (BLOCK,)."""
     phase = k % 4
     row = phase if laws.periodic else k
     speed, a, ratio, z0 = laws.phase_speed[row], laws.a, laws.ratio, laws.z0
     for leg in range(4):
-        if phase == SWING_PHASE[leg]:
+        if phase != SWING_PHASE[leg]:
+            stroke = stroke_start(leg, phase, laws)
             for j in range(size):
-                i = np.uint64(start + j)
-                supports, x, xd, xdd, z, zd, zdd = slider_state(leg, k, since[i], laws)
-                support[leg, i] = supports
+                x, xd, xdd = support_slider(since[np.uint64(start + j)], speed, a, ratio, stroke)
                 points[leg, X, j], points[leg, XD, j], points[leg, dyn.STATE_XDD, j] = x, xd, xdd
-                points[leg, Z, j], points[leg, ZD, j], points[leg, dyn.STATE_ZDD, j] = z, zd, zdd
-            continue
-        stroke = stroke_start(leg, phase, laws)
+                points[leg, Z, j], points[leg, ZD, j], points[leg, dyn.STATE_ZDD, j] = z0, 0.0, 0.0
+    _block_swing(start, size, row, since, laws, points[SWING_LEG[phase]], scratch)
+
+
+@block_kernel
+def _block_swing(start, size, row, since, laws: SliderLaws, state, scratch) -> None:
+    """The swing leg's slider states into ``state`` (6, BLOCK): swing_x_state and the
+    height polynomial by Horner's rule, a coefficient at a time over the block."""
+    T, table = laws.phase_T[row], laws.swing_coefficients
+    if laws.swing_x_law == PAPER_SERIES:
         for j in range(size):
-            i = np.uint64(start + j)
-            x, xd, xdd = support_slider(since[i], speed, a, ratio, stroke)
-            support[leg, i] = True
-            points[leg, X, j], points[leg, XD, j], points[leg, dyn.STATE_XDD, j] = x, xd, xdd
-            points[leg, Z, j], points[leg, ZD, j], points[leg, dyn.STATE_ZDD, j] = z0, 0.0, 0.0
+            x, xd, xdd = paper_series_state(table, row, since[np.uint64(start + j)], T)
+            state[X, j], state[XD, j], state[dyn.STATE_XDD, j] = x, xd, xdd
+    else:
+        for j in range(size):
+            x, xd, xdd = quintic_state(table, row, since[np.uint64(start + j)], T)
+            state[X, j], state[XD, j], state[dyn.STATE_XDD, j] = x, xd, xdd
+    # polynomial_state(c, since / T), in the same operations: rows Z, ZD, ZDD hold
+    # the value and the two derivatives as they build up
+    value, first, second = state[Z], state[ZD], state[dyn.STATE_ZDD]
+    for j in range(size):
+        scratch[j] = since[np.uint64(start + j)] / T
+        value[j], first[j], second[j] = 0.0, 0.0, 0.0
+    coefficients = laws.swing_z_polynomial
+    for c in range(coefficients.shape[0] - 1, -1, -1):
+        coefficient = coefficients[c]
+        for j in range(size):
+            u = scratch[j]
+            second[j] = second[j] * u + 2.0 * first[j]
+            first[j] = first[j] * u + value[j]
+            value[j] = value[j] * u + coefficient
+    depth, z0 = laws.swing_depth, laws.z0
+    for j in range(size):
+        value[j], first[j], second[j] = z0 - depth * value[j], -depth * first[j] / T, -depth * second[j] / (T * T)
 
 
 @kernel
@@ -809,6 +834,7 @@ def _resolve_range(
     points = np.empty((4, len(dyn.STATE), BLOCK))
     terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
     work = np.empty((6, 4))
+    scratch = np.empty(BLOCK)
     geometry, body, criterion, lateral = robot.geometry, body_constants(robot), criterion_terms(split), split.lateral
     normals_only = split.criterion == NORMAL_FORCES_ONLY
     quadratic = not (lateral or split.criterion == FRICTION_RATIO)  # the support-phase solution applies
@@ -816,7 +842,11 @@ def _resolve_range(
         size = min(BLOCK, stop - block_start)
         uniform_sliders = _same_phase(phase, block_start, size)
         if uniform_sliders:
-            _block_sliders(block_start, size, phase[block_start], since, laws, points, support)
+            _block_sliders(block_start, size, phase[block_start], since, laws, points, scratch)
+            swing_leg = SWING_LEG[phase[block_start] % 4]
+            for leg in range(4):
+                for i in range(block_start, block_start + size):
+                    support[leg, i] = leg != swing_leg
         for j in range(size if uniform_sliders else 0, BLOCK):
             i = block_start + min(j, size - 1)  # pad the last block with its last point
             k, time_in_phase = phase[i], since[i]

@@ -154,36 +154,49 @@ def swing_z_label(law) -> str:
     return law if isinstance(law, str) else ",".join(f"{c:g}" for c in law)
 
 
-@kernel
-def swing_x_state(law: int, table: np.ndarray, row: int, since: float, T: float) -> tuple:
-    """(x_D, rate, acceleration) of the swing leg at time ``since`` into a swing of
-    duration T, with the coefficients in row ``row`` of ``table``.
+# Taylor coefficients of sin and cos to degree 25 and 24: on [0, pi/2] the first
+# omitted terms are below 1e-20, under a unit in the last place of the result.
+# (Arrays, not tuples: numba indexes a global tuple through a switch, which stops
+# the vectorizer; a global array is constant data.)
+_SIN_TAYLOR = np.array([(-1.0) ** n / math.factorial(2 * n + 1) for n in range(13)])
+_COS_TAYLOR = np.array([(-1.0) ** n / math.factorial(2 * n) for n in range(13)])
 
-    The table and a row index, not a row view: a view made per call costs
-    reference counting that dominates this function in the hot loops.
-    """
-    if law == PAPER_SERIES:
-        w = math.pi / (2.0 * T)
-        # Harmonics 2 and 3 from the first by the angle-sum formulas: two trig calls.
-        s1 = math.sin(w * since)
-        c1 = math.cos(w * since)
-        s2 = 2.0 * s1 * c1
-        c2 = c1 * c1 - s1 * s1
-        s3 = s2 * c1 + c2 * s1
-        c3 = c2 * c1 - s2 * s1
-        a1, a2, a3, a4, a5, a6 = (
-            table[row, 0],
-            table[row, 1],
-            table[row, 2],
-            table[row, 3],
-            table[row, 4],
-            table[row, 5],
-        )
-        x = a1 * s1 + a2 * c1 + a3 * s2 + a4 * c2 + a5 * s3 + a6 * c3
-        rate = w * (a1 * c1 - a2 * s1 + 2.0 * (a3 * c2 - a4 * s2) + 3.0 * (a5 * c3 - a6 * s3))
-        acceleration = -w * w * (a1 * s1 + a2 * c1 + 4.0 * (a3 * s2 + a4 * c2) + 9.0 * (a5 * s3 + a6 * c3))
-        return x, rate, acceleration
-    # quintic in u = s / T, by Horner's rule
+
+@kernel
+def quarter_sin_cos(theta: float) -> tuple:
+    """(sin theta, cos theta) for theta in [0, pi/2], as polynomials: unlike a call to
+    libm they vectorize over a block of points (the swing spans a quarter period)."""
+    square = theta * theta
+    sine = _SIN_TAYLOR[12]
+    cosine = _COS_TAYLOR[12]
+    for n in range(11, -1, -1):
+        sine = sine * square + _SIN_TAYLOR[n]
+        cosine = cosine * square + _COS_TAYLOR[n]
+    return sine * theta, cosine
+
+
+@kernel
+def paper_series_state(table: np.ndarray, row: int, since: float, T: float) -> tuple:
+    """(x_D, rate, acceleration) of the paper's swing-x series (eq 14) with the
+    coefficients in row ``row`` of ``table``, ``since`` into a swing of duration T."""
+    w = math.pi / (2.0 * T)
+    # Harmonics 2 and 3 from the first by the angle-sum formulas.
+    s1, c1 = quarter_sin_cos(w * since)
+    s2 = 2.0 * s1 * c1
+    c2 = c1 * c1 - s1 * s1
+    s3 = s2 * c1 + c2 * s1
+    c3 = c2 * c1 - s2 * s1
+    a1, a2, a3 = table[row, 0], table[row, 1], table[row, 2]
+    a4, a5, a6 = table[row, 3], table[row, 4], table[row, 5]
+    x = a1 * s1 + a2 * c1 + a3 * s2 + a4 * c2 + a5 * s3 + a6 * c3
+    rate = w * (a1 * c1 - a2 * s1 + 2.0 * (a3 * c2 - a4 * s2) + 3.0 * (a5 * c3 - a6 * s3))
+    acceleration = -w * w * (a1 * s1 + a2 * c1 + 4.0 * (a3 * s2 + a4 * c2) + 9.0 * (a5 * s3 + a6 * c3))
+    return x, rate, acceleration
+
+
+@kernel
+def quintic_state(table: np.ndarray, row: int, since: float, T: float) -> tuple:
+    """(x_D, rate, acceleration) of the quintic swing-x law in u = since / T, by Horner's rule."""
     u = since / T
     value = 0.0
     first = 0.0
@@ -193,6 +206,19 @@ def swing_x_state(law: int, table: np.ndarray, row: int, since: float, T: float)
         first = first * u + value
         value = value * u + table[row, j]
     return value, first / T, second / (T * T)
+
+
+@kernel
+def swing_x_state(law: int, table: np.ndarray, row: int, since: float, T: float) -> tuple:
+    """(x_D, rate, acceleration) of the swing leg at time ``since`` into a swing of
+    duration T, with the coefficients in row ``row`` of ``table``.
+
+    The table and a row index, not a row view: a view made per call costs
+    reference counting that dominates this function in the hot loops.
+    """
+    if law == PAPER_SERIES:
+        return paper_series_state(table, row, since, T)
+    return quintic_state(table, row, since, T)
 
 
 @kernel
