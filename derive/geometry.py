@@ -45,6 +45,15 @@ TRIG_SYMBOLS = {
 rho, ad_length, sin_sigma1, cos_sigma1, sin_sigma2, cos_sigma2 = sp.symbols(
     "rho ad_length sin_sigma1 cos_sigma1 sin_sigma2 cos_sigma2", real=True
 )
+# Reciprocals shared by every quotient that needs them (a division costs the
+# kernels several multiplications' time): 1/rho and 1/|AD| from one division,
+# and 1/sin(beta - alpha), the angle partials' denominator.
+inverse_rho_ad, inverse_rho, inverse_ad, inverse_spread = sp.symbols(
+    "inverse_rho_ad inverse_rho inverse_ad inverse_spread", real=True
+)
+# rho^2 and sin(beta - alpha) as they appear in the differentiated expressions.
+RHO_SQUARED = (x - x_A) ** 2 + (y_D - y_A) ** 2
+SPREAD = cos_alpha * sin_beta - cos_beta * sin_alpha
 
 i_hat = sp.Matrix([1, 0, 0])
 j_hat = sp.Matrix([0, 1, 0])
@@ -66,17 +75,36 @@ def angle_definitions() -> list[tuple[sp.Symbol, sp.Expr]]:
     return [
         (rho, sp.sqrt(dx**2 + dy**2)),
         (ad_length, sp.sqrt(rho**2 + dz**2)),
+        (inverse_rho_ad, 1 / (rho * ad_length)),
+        (inverse_rho, ad_length * inverse_rho_ad),
+        (inverse_ad, rho * inverse_rho_ad),
         (sin_sigma1, ad_length / (2 * L1)),
         (cos_sigma1, sp.sqrt(1 - sin_sigma1**2)),  # sigma1 in [0, pi/2]
-        (sin_sigma2, dz / ad_length),
-        (cos_sigma2, rho / ad_length),  # sigma2 in (-pi/2, pi/2)
-        (cos_phi, dx / rho),
-        (sin_phi, dy / rho),
+        (sin_sigma2, dz * inverse_ad),
+        (cos_sigma2, rho * inverse_ad),  # sigma2 in (-pi/2, pi/2)
+        (cos_phi, dx * inverse_rho),
+        (sin_phi, dy * inverse_rho),
         (sin_alpha, sin_sigma2 * cos_sigma1 - cos_sigma2 * sin_sigma1),
         (cos_alpha, cos_sigma2 * cos_sigma1 + sin_sigma2 * sin_sigma1),
         (sin_beta, sin_sigma2 * cos_sigma1 + cos_sigma2 * sin_sigma1),
         (cos_beta, cos_sigma2 * cos_sigma1 - sin_sigma2 * sin_sigma1),
+        (inverse_spread, 1 / SPREAD),
     ]
+
+
+def share_reciprocals(expr):
+    """expr with powers 1/rho^2k and 1/sin(beta - alpha)^k written through the shared
+    reciprocals (inverse_rho, inverse_spread): the same value, without its divisions."""
+
+    def rewrite(power):
+        if power.base == RHO_SQUARED:
+            return inverse_rho ** (-2 * power.exp)
+        return inverse_spread ** (-power.exp)
+
+    def shared(e):
+        return e.is_Pow and e.exp.is_negative and e.exp.is_integer and e.base in (RHO_SQUARED, SPREAD)
+
+    return expr.replace(shared, rewrite)
 
 
 def angle_values() -> list[tuple[sp.Symbol, sp.Expr]]:

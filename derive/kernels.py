@@ -17,6 +17,7 @@ from .geometry import (
     angle_values,
     d9,
     d10,
+    share_reciprocals,
     to_trig_symbols,
     x_A,
     y_A,
@@ -57,7 +58,10 @@ def _intermediates():
     """Angle sines/cosines, angle partials and angle rates, in dependency order."""
     partials = angle_partial_definitions()
     partial_map = dict(partials)
-    derived = [(symbol, to_trig_symbols(expr)) for symbol, expr in partials + angle_rate_definitions(partial_map)]
+    derived = [
+        (symbol, share_reciprocals(to_trig_symbols(expr)))
+        for symbol, expr in partials + angle_rate_definitions(partial_map)
+    ]
     return angle_definitions() + derived, partial_map
 
 

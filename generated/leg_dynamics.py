@@ -120,7 +120,7 @@ def leg_dynamics(
         z_D: hinge D, z [m]
         L1: short pantograph link [m]
 
-    Cost: 618 operations after CSE (sympy.count_ops),
+    Cost: 622 operations after CSE (sympy.count_ops),
     3 of them calls to sqrt or trigonometric functions.
     """
     # Inputs: state (6), geometry (5), weights (46)
@@ -181,218 +181,219 @@ def leg_dynamics(
     w43 = weights[43]
     w44 = weights[44]
     w45 = weights[45]
-    # Intermediate terms (156, 320 operations)
+    # Intermediate terms (156, 324 operations)
     cse0 = x - x_A
     cse1 = y_A - y_D
     cse2 = -cse1
-    cse3 = (cse0*cse0) + (cse2*cse2)
-    cse4 = z - z_D
-    cse5 = (1.0/L1)
-    cse71 = w19*z
-    cse74 = w19*zdd
-    cse79 = w29*x
-    cse81 = w29*xdd
-    cse90 = w1*zdd
-    rho = math.sqrt(cse3)
-    cse7 = (1.0/rho)
-    ad_length = math.sqrt((cse4*cse4) + (rho*rho))
-    cse6 = (1.0/ad_length)
-    sin_sigma1 = (0.5)*ad_length*cse5
+    cse3 = z - z_D
+    cse4 = (1.0/L1)
+    cse67 = w19*z
+    cse70 = w19*zdd
+    cse75 = w29*x
+    cse77 = w29*xdd
+    cse86 = w1*zdd
+    rho = math.sqrt((cse0*cse0) + (cse2*cse2))
+    ad_length = math.sqrt((cse3*cse3) + (rho*rho))
+    inverse_rho_ad = 1.0/(ad_length*rho)
+    inverse_rho = ad_length*inverse_rho_ad
+    inverse_ad = inverse_rho_ad*rho
+    sin_sigma1 = (0.5)*ad_length*cse4
     cos_sigma1 = math.sqrt(1.0 - (sin_sigma1*sin_sigma1))
-    sin_sigma2 = cse4*cse6
-    cse8 = cos_sigma1*sin_sigma2
-    cse11 = sin_sigma1*sin_sigma2
-    cos_sigma2 = cse6*rho
-    cse9 = cos_sigma2*sin_sigma1
-    cse10 = cos_sigma1*cos_sigma2
-    cos_phi = cse0*cse7
-    cse43 = (cos_phi*cos_phi)
-    sin_phi = cse2*cse7
-    cse45 = (sin_phi*sin_phi)
-    sin_alpha = cse8 - cse9
-    cse16 = cos_phi*sin_alpha
-    cse26 = sin_alpha*sin_phi
-    cos_alpha = cse10 + cse11
-    cse29 = cos_alpha*sin_phi
-    sin_beta = cse8 + cse9
-    cse12 = cos_phi*sin_beta
-    cse23 = sin_beta*sin_phi
-    cos_beta = cse10 - cse11
-    cse13 = cos_alpha*sin_beta - cos_beta*sin_alpha
-    cse14 = cse5/cse13
-    cse15 = cos_beta*cse14
-    cse17 = cos_alpha*cse14
-    cse18 = cos_alpha*cos_beta + sin_alpha*sin_beta
-    cse19 = cse5/(cse13*cse13)
-    cse20 = cse18*cse19
-    cse22 = -cse18*cse19
-    cse47 = cos_beta*sin_phi
-    phi_x = cse1/cse3
-    alpha_x = -cse12*cse14
-    cse33 = alpha_x*cos_phi
-    cse34 = alpha_x*sin_phi
-    alpha_z = cse15
-    cse35 = alpha_z*cos_phi
-    cse36 = alpha_z*sin_phi
-    beta_x = -cse14*cse16
-    cse51 = beta_x*cos_phi
-    cse52 = beta_x*sin_phi
-    beta_z = cse17
-    cse53 = beta_z*cos_phi
-    cse54 = beta_z*sin_phi
+    sin_sigma2 = cse3*inverse_ad
+    cse5 = cos_sigma1*sin_sigma2
+    cse8 = sin_sigma1*sin_sigma2
+    cos_sigma2 = inverse_ad*rho
+    cse6 = cos_sigma2*sin_sigma1
+    cse7 = cos_sigma1*cos_sigma2
+    cos_phi = cse0*inverse_rho
+    cse39 = (cos_phi*cos_phi)
+    sin_phi = cse2*inverse_rho
+    cse41 = (sin_phi*sin_phi)
+    sin_alpha = cse5 - cse6
+    cse12 = cos_phi*sin_alpha
+    cse22 = sin_alpha*sin_phi
+    cos_alpha = cse7 + cse8
+    cse25 = cos_alpha*sin_phi
+    sin_beta = cse5 + cse6
+    cse9 = cos_phi*sin_beta
+    cse19 = sin_beta*sin_phi
+    cos_beta = cse7 - cse8
+    cse14 = cos_alpha*cos_beta + sin_alpha*sin_beta
+    cse43 = cos_beta*sin_phi
+    inverse_spread = (1.0/(cos_alpha*sin_beta - cos_beta*sin_alpha))
+    cse10 = cse4*inverse_spread
+    cse11 = cos_beta*cse10
+    cse13 = cos_alpha*cse10
+    cse15 = cse4*(inverse_spread*inverse_spread)
+    cse16 = cse14*cse15
+    cse18 = -cse14*cse15
+    phi_x = cse1*(inverse_rho*inverse_rho)
+    alpha_x = -cse10*cse9
+    cse29 = alpha_x*cos_phi
+    cse30 = alpha_x*sin_phi
+    alpha_z = cse11
+    cse31 = alpha_z*cos_phi
+    cse32 = alpha_z*sin_phi
+    beta_x = -cse10*cse12
+    cse47 = beta_x*cos_phi
+    cse48 = beta_x*sin_phi
+    beta_z = cse13
+    cse49 = beta_z*cos_phi
+    cse50 = beta_z*sin_phi
     phid = phi_x*xd
-    cse24 = cse23*phid
-    cse27 = cse26*phid
-    cse41 = cos_alpha*phid
-    cse59 = cos_beta*phid
+    cse20 = cse19*phid
+    cse23 = cse22*phid
+    cse37 = cos_alpha*phid
+    cse55 = cos_beta*phid
     alphad = alpha_x*xd + alpha_z*zd
-    cse21 = alphad*cse20
-    cse30 = alphad*cse29 + cse16*phid
-    cse32 = phid*(alphad*cos_alpha*cos_phi - cse27)
-    cse37 = alphad*phid
-    cse44 = alphad*sin_alpha
+    cse17 = alphad*cse16
+    cse26 = alphad*cse25 + cse12*phid
+    cse28 = phid*(alphad*cos_alpha*cos_phi - cse23)
+    cse33 = alphad*phid
+    cse40 = alphad*sin_alpha
     betad = beta_x*xd + beta_z*zd
-    cse25 = betad*cse22
-    cse48 = betad*cse47 + cse12*phid
-    cse50 = phid*(betad*cos_beta*cos_phi - cse24)
-    cse55 = betad*phid
-    cse60 = betad*sin_beta
-    phidd = cse1*(xd*xd)*(-2.0*x + 2.0*x_A)/(cse3*cse3) + phi_x*xdd
-    cse42 = -phidd
+    cse21 = betad*cse18
+    cse44 = betad*cse43 + cse9*phid
+    cse46 = phid*(betad*cos_beta*cos_phi - cse20)
+    cse51 = betad*phid
+    cse56 = betad*sin_beta
+    phidd = (
+        cse1*(inverse_rho*inverse_rho*inverse_rho*inverse_rho)*(xd*xd)*(-2.0*x + 2.0*x_A)
+        + phi_x*xdd
+    )
+    cse38 = -phidd
     alphadd = (
         alpha_x*xdd + alpha_z*zdd
-        + xd*(betad*(-cos_phi*cse15 - cse12*cse22) - cse12*cse21 + cse14*cse24)
-        + zd*(betad*(cos_beta*cse22 - cse14*sin_beta) + cos_beta*cse21)
+        + xd*(betad*(-cos_phi*cse11 - cse18*cse9) + cse10*cse20 - cse17*cse9)
+        + zd*(betad*(cos_beta*cse18 - cse10*sin_beta) + cos_beta*cse17)
     )
-    cse28 = alphadd*cos_phi
-    cse31 = alphadd*sin_phi
-    cse38 = -cse28 + cse37*sin_phi
-    cse39 = cos_phi*cse37 + cse31
-    cse40 = cos_alpha*phidd - cse16*cse39 - cse26*cse38
+    cse24 = alphadd*cos_phi
+    cse27 = alphadd*sin_phi
+    cse34 = -cse24 + cse33*sin_phi
+    cse35 = cos_phi*cse33 + cse27
+    cse36 = cos_alpha*phidd - cse12*cse35 - cse22*cse34
     betadd = (
         beta_x*xdd + beta_z*zdd
-        + xd*(alphad*(-cos_phi*cse17 - cse16*cse20) + cse14*cse27 - cse16*cse25)
-        + zd*(alphad*(cos_alpha*cse20 - cse14*sin_alpha) + cos_alpha*cse25)
+        + xd*(alphad*(-cos_phi*cse13 - cse12*cse16) + cse10*cse23 - cse12*cse21)
+        + zd*(alphad*(cos_alpha*cse16 - cse10*sin_alpha) + cos_alpha*cse21)
     )
-    cse46 = betadd*cos_phi
-    cse49 = betadd*sin_phi
-    cse56 = -cse46 + cse55*sin_phi
-    cse57 = cos_phi*cse55 + cse49
-    cse58 = cos_beta*phidd - cse12*cse57 - cse23*cse56
-    e_alpha_x = cse16
-    cse80 = e_alpha_x*w1
-    e_alpha_y = cse26
-    cse69 = e_alpha_y*w1
+    cse42 = betadd*cos_phi
+    cse45 = betadd*sin_phi
+    cse52 = -cse42 + cse51*sin_phi
+    cse53 = cos_phi*cse51 + cse45
+    cse54 = cos_beta*phidd - cse19*cse52 - cse53*cse9
+    e_alpha_x = cse12
+    cse76 = e_alpha_x*w1
+    e_alpha_y = cse22
+    cse65 = e_alpha_y*w1
     e_alpha_z = cos_alpha
-    cse66 = e_alpha_z*w15
-    e_alpha_dd_x = alphad*(-alphad*cse16 - cse29*phid) + cos_alpha*cse28 - cse26*phidd - cse30*phid
-    cse61 = e_alpha_dd_x*w1
-    cse77 = e_alpha_dd_x*w17
-    cse84 = e_alpha_dd_x*w15
+    cse62 = e_alpha_z*w15
+    e_alpha_dd_x = alphad*(-alphad*cse12 - cse25*phid) + cos_alpha*cse24 - cse22*phidd - cse26*phid
+    cse57 = e_alpha_dd_x*w1
+    cse73 = e_alpha_dd_x*w17
+    cse80 = e_alpha_dd_x*w15
     e_alpha_dd_y = (
-        alphad*(-alphad*cse26 + cos_alpha*cos_phi*phid) + cos_alpha*cse31 + cse16*phidd + cse32
+        alphad*(-alphad*cse22 + cos_alpha*cos_phi*phid) + cos_alpha*cse27 + cse12*phidd + cse28
     )
-    cse62 = e_alpha_dd_y*w1
-    cse85 = e_alpha_dd_y*w17
-    cse88 = e_alpha_dd_y*w15
+    cse58 = e_alpha_dd_y*w1
+    cse81 = e_alpha_dd_y*w17
+    cse84 = e_alpha_dd_y*w15
     e_alpha_dd_z = -(alphad*alphad)*cos_alpha - alphadd*sin_alpha
-    cse63 = e_alpha_dd_z*w1
-    cse67 = e_alpha_dd_z*w17
-    cse72 = e_alpha_dd_z*w15
-    e_alpha_per_xd_x = cos_alpha*cse33 - cse26*phi_x
-    e_alpha_per_xd_y = cos_alpha*cse34 + cse16*phi_x
+    cse59 = e_alpha_dd_z*w1
+    cse63 = e_alpha_dd_z*w17
+    cse68 = e_alpha_dd_z*w15
+    e_alpha_per_xd_x = cos_alpha*cse29 - cse22*phi_x
+    e_alpha_per_xd_y = cos_alpha*cse30 + cse12*phi_x
     e_alpha_per_xd_z = -alpha_x*sin_alpha
-    e_alpha_per_zd_x = cos_alpha*cse35
-    e_alpha_per_zd_y = cos_alpha*cse36
+    e_alpha_per_zd_x = cos_alpha*cse31
+    e_alpha_per_zd_y = cos_alpha*cse32
     e_alpha_per_zd_z = -alpha_z*sin_alpha
-    couple_alpha_x = cos_alpha*cse32 + cse16*cse40 + cse39
-    cse64 = couple_alpha_x*w7
-    couple_alpha_y = cse26*cse40 + cse30*cse41 + cse38
-    cse75 = couple_alpha_y*w7
-    couple_alpha_z = cos_alpha*cse40 + cse41*(-cse43*cse44 - cse44*cse45) + cse42
-    cse82 = couple_alpha_z*w7
-    omega_alpha_per_xd_x = -cse34
-    omega_alpha_per_xd_y = cse33
+    couple_alpha_x = cos_alpha*cse28 + cse12*cse36 + cse35
+    cse60 = couple_alpha_x*w7
+    couple_alpha_y = cse22*cse36 + cse26*cse37 + cse34
+    cse71 = couple_alpha_y*w7
+    couple_alpha_z = cos_alpha*cse36 + cse37*(-cse39*cse40 - cse40*cse41) + cse38
+    cse78 = couple_alpha_z*w7
+    omega_alpha_per_xd_x = -cse30
+    omega_alpha_per_xd_y = cse29
     omega_alpha_per_xd_z = phi_x
-    omega_alpha_per_zd_x = -cse36
-    omega_alpha_per_zd_y = cse35
+    omega_alpha_per_zd_x = -cse32
+    omega_alpha_per_zd_y = cse31
     omega_alpha_per_zd_z = 0.0
-    e_beta_x = cse12
-    e_beta_y = cse23
+    e_beta_x = cse9
+    e_beta_y = cse19
     e_beta_z = cos_beta
-    cse70 = e_beta_z*w18
-    e_beta_dd_x = betad*(-betad*cse12 - cse47*phid) + cos_beta*cse46 - cse23*phidd - cse48*phid
-    cse78 = e_beta_dd_x*w17
-    cse87 = e_beta_dd_x*w18
-    e_beta_dd_y = (
-        betad*(-betad*cse23 + cos_beta*cos_phi*phid) + cos_beta*cse49 + cse12*phidd + cse50
-    )
-    cse86 = e_beta_dd_y*w17
-    cse89 = e_beta_dd_y*w18
+    cse66 = e_beta_z*w18
+    e_beta_dd_x = betad*(-betad*cse9 - cse43*phid) + cos_beta*cse42 - cse19*phidd - cse44*phid
+    cse74 = e_beta_dd_x*w17
+    cse83 = e_beta_dd_x*w18
+    e_beta_dd_y = betad*(-betad*cse19 + cos_beta*cos_phi*phid) + cos_beta*cse45 + cse46 + cse9*phidd
+    cse82 = e_beta_dd_y*w17
+    cse85 = e_beta_dd_y*w18
     e_beta_dd_z = -(betad*betad)*cos_beta - betadd*sin_beta
-    cse68 = e_beta_dd_z*w17
-    cse73 = e_beta_dd_z*w18
-    e_beta_per_xd_x = cos_beta*cse51 - cse23*phi_x
-    e_beta_per_xd_y = cos_beta*cse52 + cse12*phi_x
+    cse64 = e_beta_dd_z*w17
+    cse69 = e_beta_dd_z*w18
+    e_beta_per_xd_x = cos_beta*cse47 - cse19*phi_x
+    e_beta_per_xd_y = cos_beta*cse48 + cse9*phi_x
     e_beta_per_xd_z = -beta_x*sin_beta
-    e_beta_per_zd_x = cos_beta*cse53
-    e_beta_per_zd_y = cos_beta*cse54
+    e_beta_per_zd_x = cos_beta*cse49
+    e_beta_per_zd_y = cos_beta*cse50
     e_beta_per_zd_z = -beta_z*sin_beta
-    couple_beta_x = cos_beta*cse50 + cse12*cse58 + cse57
-    cse65 = couple_beta_x*w8
-    couple_beta_y = cse23*cse58 + cse48*cse59 + cse56
-    cse76 = couple_beta_y*w8
-    couple_beta_z = cos_beta*cse58 + cse42 + cse59*(-cse43*cse60 - cse45*cse60)
-    cse83 = couple_beta_z*w8
-    omega_beta_per_xd_x = -cse52
-    omega_beta_per_xd_y = cse51
+    couple_beta_x = cos_beta*cse46 + cse53 + cse54*cse9
+    cse61 = couple_beta_x*w8
+    couple_beta_y = cse19*cse54 + cse44*cse55 + cse52
+    cse72 = couple_beta_y*w8
+    couple_beta_z = cos_beta*cse54 + cse38 + cse55*(-cse39*cse56 - cse41*cse56)
+    cse79 = couple_beta_z*w8
+    omega_beta_per_xd_x = -cse48
+    omega_beta_per_xd_y = cse47
     omega_beta_per_xd_z = phi_x
-    omega_beta_per_zd_x = -cse54
-    omega_beta_per_zd_y = cse53
+    omega_beta_per_zd_x = -cse50
+    omega_beta_per_zd_y = cse49
     omega_beta_per_zd_z = 0.0
     # Outputs (19, 298 operations)
-    out[FORCE_X] = cse61 + e_beta_dd_x*w2 + w0 + w3*xdd
-    out[FORCE_Y] = cse62 + e_beta_dd_y*w2
-    out[FORCE_Z] = cse63 + e_beta_dd_z*w2 + w4 + w5*zdd
+    out[FORCE_X] = cse57 + e_beta_dd_x*w2 + w0 + w3*xdd
+    out[FORCE_Y] = cse58 + e_beta_dd_y*w2
+    out[FORCE_Z] = cse59 + e_beta_dd_z*w2 + w4 + w5*zdd
     out[MOMENT_X] = (
-        -cse62*z + cse64 + cse65 + cse66*e_alpha_dd_y + cse67*e_beta_y + cse68*e_alpha_y + cse69*zdd
-        + cse70*e_beta_dd_y + cse71*e_beta_dd_y - cse72*e_alpha_y - cse73*e_beta_y - cse74*e_beta_y
+        -cse58*z + cse60 + cse61 + cse62*e_alpha_dd_y + cse63*e_beta_y + cse64*e_alpha_y + cse65*zdd
+        + cse66*e_beta_dd_y + cse67*e_beta_dd_y - cse68*e_alpha_y - cse69*e_beta_y - cse70*e_beta_y
         + e_alpha_dd_y*e_beta_z*w16 + e_alpha_dd_z*w9 + e_alpha_y*w10 + e_alpha_z*e_beta_dd_y*w16
         + e_beta_dd_y*w11 + e_beta_dd_z*w12 + e_beta_y*w13 + w14*zdd + w6
     )
     out[MOMENT_Y] = (
-        cse61*z - cse66*e_alpha_dd_x - cse70*e_beta_dd_x - cse71*e_beta_dd_x + cse72*e_alpha_x
-        + cse73*e_beta_x + cse74*e_beta_x + cse75 + cse76 + cse77*e_beta_z + cse78*e_alpha_z
-        + cse79*e_beta_dd_z - cse80*zdd - cse81*e_beta_z + e_alpha_dd_z*e_beta_x*w16
+        cse57*z - cse62*e_alpha_dd_x - cse66*e_beta_dd_x - cse67*e_beta_dd_x + cse68*e_alpha_x
+        + cse69*e_beta_x + cse70*e_beta_x + cse71 + cse72 + cse73*e_beta_z + cse74*e_alpha_z
+        + cse75*e_beta_dd_z - cse76*zdd - cse77*e_beta_z + e_alpha_dd_z*e_beta_x*w16
         + e_alpha_dd_z*w21 + e_alpha_x*e_beta_dd_z*w16 - e_alpha_x*w10 + e_alpha_z*w22
         - e_beta_dd_x*w11 + e_beta_dd_z*w23 - e_beta_x*w13 + e_beta_z*w24 + w20 + w25*x + w26*xdd
         + w27*z + w28*zdd + w30*x*zdd - w30*xdd*z
     )
     out[MOMENT_Z] = (
-        -cse79*e_beta_dd_y + cse81*e_beta_y + cse82 + cse83 + cse84*e_alpha_y + cse85*e_beta_x
-        + cse86*e_alpha_x + cse87*e_beta_y - cse88*e_alpha_x - cse89*e_beta_x
+        -cse75*e_beta_dd_y + cse77*e_beta_y + cse78 + cse79 + cse80*e_alpha_y + cse81*e_beta_x
+        + cse82*e_alpha_x + cse83*e_beta_y - cse84*e_alpha_x - cse85*e_beta_x
         + e_alpha_dd_x*e_beta_y*w16 - e_alpha_dd_x*w9 - e_alpha_dd_y*w21 + e_alpha_y*e_beta_dd_x*w16
         - e_alpha_y*w22 + e_beta_dd_x*w32 - e_beta_dd_y*w23 - e_beta_y*w24 + w31 + w33*xdd
     )
     out[Q_X] = (
-        cse64*omega_alpha_per_xd_x + cse65*omega_beta_per_xd_x + cse67*e_beta_per_xd_z
-        + cse68*e_alpha_per_xd_z - cse72*e_alpha_per_xd_z - cse73*e_beta_per_xd_z
-        - cse74*e_beta_per_xd_z + cse75*omega_alpha_per_xd_y + cse76*omega_beta_per_xd_y
-        + cse77*e_beta_per_xd_x + cse78*e_alpha_per_xd_x - cse81*e_beta_per_xd_x
-        + cse82*omega_alpha_per_xd_z + cse83*omega_beta_per_xd_z - cse84*e_alpha_per_xd_x
-        + cse85*e_beta_per_xd_y + cse86*e_alpha_per_xd_y - cse87*e_beta_per_xd_x
-        - cse88*e_alpha_per_xd_y - cse89*e_beta_per_xd_y + cse90*e_alpha_per_xd_z
+        cse60*omega_alpha_per_xd_x + cse61*omega_beta_per_xd_x + cse63*e_beta_per_xd_z
+        + cse64*e_alpha_per_xd_z - cse68*e_alpha_per_xd_z - cse69*e_beta_per_xd_z
+        - cse70*e_beta_per_xd_z + cse71*omega_alpha_per_xd_y + cse72*omega_beta_per_xd_y
+        + cse73*e_beta_per_xd_x + cse74*e_alpha_per_xd_x - cse77*e_beta_per_xd_x
+        + cse78*omega_alpha_per_xd_z + cse79*omega_beta_per_xd_z - cse80*e_alpha_per_xd_x
+        + cse81*e_beta_per_xd_y + cse82*e_alpha_per_xd_y - cse83*e_beta_per_xd_x
+        - cse84*e_alpha_per_xd_y - cse85*e_beta_per_xd_y + cse86*e_alpha_per_xd_z
         + e_alpha_per_xd_x*w22 + e_alpha_per_xd_z*w10 - e_beta_dd_x*w29 + e_beta_per_xd_x*w24
         + e_beta_per_xd_z*w13 + w34 + w35*xdd
     )
     out[Q_Z] = (
-        cse63 + cse64*omega_alpha_per_zd_x + cse65*omega_beta_per_zd_x + cse67*e_beta_per_zd_z
-        + cse68*e_alpha_per_zd_z - cse72*e_alpha_per_zd_z - cse73*e_beta_per_zd_z
-        - cse74*e_beta_per_zd_z + cse75*omega_alpha_per_zd_y + cse76*omega_beta_per_zd_y
-        + cse77*e_beta_per_zd_x + cse78*e_alpha_per_zd_x - cse81*e_beta_per_zd_x
-        + cse82*omega_alpha_per_zd_z + cse83*omega_beta_per_zd_z - cse84*e_alpha_per_zd_x
-        + cse85*e_beta_per_zd_y + cse86*e_alpha_per_zd_y - cse87*e_beta_per_zd_x
-        - cse88*e_alpha_per_zd_y - cse89*e_beta_per_zd_y + cse90*e_alpha_per_zd_z
+        cse59 + cse60*omega_alpha_per_zd_x + cse61*omega_beta_per_zd_x + cse63*e_beta_per_zd_z
+        + cse64*e_alpha_per_zd_z - cse68*e_alpha_per_zd_z - cse69*e_beta_per_zd_z
+        - cse70*e_beta_per_zd_z + cse71*omega_alpha_per_zd_y + cse72*omega_beta_per_zd_y
+        + cse73*e_beta_per_zd_x + cse74*e_alpha_per_zd_x - cse77*e_beta_per_zd_x
+        + cse78*omega_alpha_per_zd_z + cse79*omega_beta_per_zd_z - cse80*e_alpha_per_zd_x
+        + cse81*e_beta_per_zd_y + cse82*e_alpha_per_zd_y - cse83*e_beta_per_zd_x
+        - cse84*e_alpha_per_zd_y - cse85*e_beta_per_zd_y + cse86*e_alpha_per_zd_z
         + e_alpha_per_zd_x*w22 + e_alpha_per_zd_z*w10 - e_beta_dd_z*w19 + e_beta_per_zd_x*w24
         + e_beta_per_zd_z*w13 + w36 + w37*zdd
     )
@@ -405,8 +406,8 @@ def leg_dynamics(
     out[FOOT_VX_PER_ZD] = e_alpha_per_zd_x*w39 + e_beta_per_zd_x*w40
     out[FOOT_VY_PER_ZD] = e_alpha_per_zd_y*w39 + e_beta_per_zd_y*w40
     out[FOOT_VZ_PER_ZD] = e_alpha_per_zd_z*w39 + e_beta_per_zd_z*w40 + 1.0
-    out[MASS_MOMENT_X] = -cse80 + e_beta_x*w43 + w42 + w44*x
-    out[MASS_MOMENT_Y] = -cse69 + e_beta_y*w43 + w45
+    out[MASS_MOMENT_X] = -cse76 + e_beta_x*w43 + w42 + w44*x
+    out[MASS_MOMENT_Y] = -cse65 + e_beta_y*w43 + w45
 
 
 @block_kernel
@@ -502,222 +503,225 @@ def leg_dynamics_block(
         z = z_row[point]
         zd = zd_row[point]
         zdd = zdd_row[point]
-        # Intermediate terms (156, 320 operations)
+        # Intermediate terms (156, 324 operations)
         cse0 = x - x_A
         cse1 = y_A - y_D
         cse2 = -cse1
-        cse3 = (cse0*cse0) + (cse2*cse2)
-        cse4 = z - z_D
-        cse5 = (1.0/L1)
-        cse71 = w19*z
-        cse74 = w19*zdd
-        cse79 = w29*x
-        cse81 = w29*xdd
-        cse90 = w1*zdd
-        rho = math.sqrt(cse3)
-        cse7 = (1.0/rho)
-        ad_length = math.sqrt((cse4*cse4) + (rho*rho))
-        cse6 = (1.0/ad_length)
-        sin_sigma1 = (0.5)*ad_length*cse5
+        cse3 = z - z_D
+        cse4 = (1.0/L1)
+        cse67 = w19*z
+        cse70 = w19*zdd
+        cse75 = w29*x
+        cse77 = w29*xdd
+        cse86 = w1*zdd
+        rho = math.sqrt((cse0*cse0) + (cse2*cse2))
+        ad_length = math.sqrt((cse3*cse3) + (rho*rho))
+        inverse_rho_ad = 1.0/(ad_length*rho)
+        inverse_rho = ad_length*inverse_rho_ad
+        inverse_ad = inverse_rho_ad*rho
+        sin_sigma1 = (0.5)*ad_length*cse4
         cos_sigma1 = math.sqrt(1.0 - (sin_sigma1*sin_sigma1))
-        sin_sigma2 = cse4*cse6
-        cse8 = cos_sigma1*sin_sigma2
-        cse11 = sin_sigma1*sin_sigma2
-        cos_sigma2 = cse6*rho
-        cse9 = cos_sigma2*sin_sigma1
-        cse10 = cos_sigma1*cos_sigma2
-        cos_phi = cse0*cse7
-        cse43 = (cos_phi*cos_phi)
-        sin_phi = cse2*cse7
-        cse45 = (sin_phi*sin_phi)
-        sin_alpha = cse8 - cse9
-        cse16 = cos_phi*sin_alpha
-        cse26 = sin_alpha*sin_phi
-        cos_alpha = cse10 + cse11
-        cse29 = cos_alpha*sin_phi
-        sin_beta = cse8 + cse9
-        cse12 = cos_phi*sin_beta
-        cse23 = sin_beta*sin_phi
-        cos_beta = cse10 - cse11
-        cse13 = cos_alpha*sin_beta - cos_beta*sin_alpha
-        cse14 = cse5/cse13
-        cse15 = cos_beta*cse14
-        cse17 = cos_alpha*cse14
-        cse18 = cos_alpha*cos_beta + sin_alpha*sin_beta
-        cse19 = cse5/(cse13*cse13)
-        cse20 = cse18*cse19
-        cse22 = -cse18*cse19
-        cse47 = cos_beta*sin_phi
-        phi_x = cse1/cse3
-        alpha_x = -cse12*cse14
-        cse33 = alpha_x*cos_phi
-        cse34 = alpha_x*sin_phi
-        alpha_z = cse15
-        cse35 = alpha_z*cos_phi
-        cse36 = alpha_z*sin_phi
-        beta_x = -cse14*cse16
-        cse51 = beta_x*cos_phi
-        cse52 = beta_x*sin_phi
-        beta_z = cse17
-        cse53 = beta_z*cos_phi
-        cse54 = beta_z*sin_phi
+        sin_sigma2 = cse3*inverse_ad
+        cse5 = cos_sigma1*sin_sigma2
+        cse8 = sin_sigma1*sin_sigma2
+        cos_sigma2 = inverse_ad*rho
+        cse6 = cos_sigma2*sin_sigma1
+        cse7 = cos_sigma1*cos_sigma2
+        cos_phi = cse0*inverse_rho
+        cse39 = (cos_phi*cos_phi)
+        sin_phi = cse2*inverse_rho
+        cse41 = (sin_phi*sin_phi)
+        sin_alpha = cse5 - cse6
+        cse12 = cos_phi*sin_alpha
+        cse22 = sin_alpha*sin_phi
+        cos_alpha = cse7 + cse8
+        cse25 = cos_alpha*sin_phi
+        sin_beta = cse5 + cse6
+        cse9 = cos_phi*sin_beta
+        cse19 = sin_beta*sin_phi
+        cos_beta = cse7 - cse8
+        cse14 = cos_alpha*cos_beta + sin_alpha*sin_beta
+        cse43 = cos_beta*sin_phi
+        inverse_spread = (1.0/(cos_alpha*sin_beta - cos_beta*sin_alpha))
+        cse10 = cse4*inverse_spread
+        cse11 = cos_beta*cse10
+        cse13 = cos_alpha*cse10
+        cse15 = cse4*(inverse_spread*inverse_spread)
+        cse16 = cse14*cse15
+        cse18 = -cse14*cse15
+        phi_x = cse1*(inverse_rho*inverse_rho)
+        alpha_x = -cse10*cse9
+        cse29 = alpha_x*cos_phi
+        cse30 = alpha_x*sin_phi
+        alpha_z = cse11
+        cse31 = alpha_z*cos_phi
+        cse32 = alpha_z*sin_phi
+        beta_x = -cse10*cse12
+        cse47 = beta_x*cos_phi
+        cse48 = beta_x*sin_phi
+        beta_z = cse13
+        cse49 = beta_z*cos_phi
+        cse50 = beta_z*sin_phi
         phid = phi_x*xd
-        cse24 = cse23*phid
-        cse27 = cse26*phid
-        cse41 = cos_alpha*phid
-        cse59 = cos_beta*phid
+        cse20 = cse19*phid
+        cse23 = cse22*phid
+        cse37 = cos_alpha*phid
+        cse55 = cos_beta*phid
         alphad = alpha_x*xd + alpha_z*zd
-        cse21 = alphad*cse20
-        cse30 = alphad*cse29 + cse16*phid
-        cse32 = phid*(alphad*cos_alpha*cos_phi - cse27)
-        cse37 = alphad*phid
-        cse44 = alphad*sin_alpha
+        cse17 = alphad*cse16
+        cse26 = alphad*cse25 + cse12*phid
+        cse28 = phid*(alphad*cos_alpha*cos_phi - cse23)
+        cse33 = alphad*phid
+        cse40 = alphad*sin_alpha
         betad = beta_x*xd + beta_z*zd
-        cse25 = betad*cse22
-        cse48 = betad*cse47 + cse12*phid
-        cse50 = phid*(betad*cos_beta*cos_phi - cse24)
-        cse55 = betad*phid
-        cse60 = betad*sin_beta
-        phidd = cse1*(xd*xd)*(-2.0*x + 2.0*x_A)/(cse3*cse3) + phi_x*xdd
-        cse42 = -phidd
+        cse21 = betad*cse18
+        cse44 = betad*cse43 + cse9*phid
+        cse46 = phid*(betad*cos_beta*cos_phi - cse20)
+        cse51 = betad*phid
+        cse56 = betad*sin_beta
+        phidd = (
+            cse1*(inverse_rho*inverse_rho*inverse_rho*inverse_rho)*(xd*xd)*(-2.0*x + 2.0*x_A)
+            + phi_x*xdd
+        )
+        cse38 = -phidd
         alphadd = (
             alpha_x*xdd + alpha_z*zdd
-            + xd*(betad*(-cos_phi*cse15 - cse12*cse22) - cse12*cse21 + cse14*cse24)
-            + zd*(betad*(cos_beta*cse22 - cse14*sin_beta) + cos_beta*cse21)
+            + xd*(betad*(-cos_phi*cse11 - cse18*cse9) + cse10*cse20 - cse17*cse9)
+            + zd*(betad*(cos_beta*cse18 - cse10*sin_beta) + cos_beta*cse17)
         )
-        cse28 = alphadd*cos_phi
-        cse31 = alphadd*sin_phi
-        cse38 = -cse28 + cse37*sin_phi
-        cse39 = cos_phi*cse37 + cse31
-        cse40 = cos_alpha*phidd - cse16*cse39 - cse26*cse38
+        cse24 = alphadd*cos_phi
+        cse27 = alphadd*sin_phi
+        cse34 = -cse24 + cse33*sin_phi
+        cse35 = cos_phi*cse33 + cse27
+        cse36 = cos_alpha*phidd - cse12*cse35 - cse22*cse34
         betadd = (
             beta_x*xdd + beta_z*zdd
-            + xd*(alphad*(-cos_phi*cse17 - cse16*cse20) + cse14*cse27 - cse16*cse25)
-            + zd*(alphad*(cos_alpha*cse20 - cse14*sin_alpha) + cos_alpha*cse25)
+            + xd*(alphad*(-cos_phi*cse13 - cse12*cse16) + cse10*cse23 - cse12*cse21)
+            + zd*(alphad*(cos_alpha*cse16 - cse10*sin_alpha) + cos_alpha*cse21)
         )
-        cse46 = betadd*cos_phi
-        cse49 = betadd*sin_phi
-        cse56 = -cse46 + cse55*sin_phi
-        cse57 = cos_phi*cse55 + cse49
-        cse58 = cos_beta*phidd - cse12*cse57 - cse23*cse56
-        e_alpha_x = cse16
-        cse80 = e_alpha_x*w1
-        e_alpha_y = cse26
-        cse69 = e_alpha_y*w1
+        cse42 = betadd*cos_phi
+        cse45 = betadd*sin_phi
+        cse52 = -cse42 + cse51*sin_phi
+        cse53 = cos_phi*cse51 + cse45
+        cse54 = cos_beta*phidd - cse19*cse52 - cse53*cse9
+        e_alpha_x = cse12
+        cse76 = e_alpha_x*w1
+        e_alpha_y = cse22
+        cse65 = e_alpha_y*w1
         e_alpha_z = cos_alpha
-        cse66 = e_alpha_z*w15
+        cse62 = e_alpha_z*w15
         e_alpha_dd_x = (
-            alphad*(-alphad*cse16 - cse29*phid) + cos_alpha*cse28 - cse26*phidd - cse30*phid
+            alphad*(-alphad*cse12 - cse25*phid) + cos_alpha*cse24 - cse22*phidd - cse26*phid
         )
-        cse61 = e_alpha_dd_x*w1
-        cse77 = e_alpha_dd_x*w17
-        cse84 = e_alpha_dd_x*w15
+        cse57 = e_alpha_dd_x*w1
+        cse73 = e_alpha_dd_x*w17
+        cse80 = e_alpha_dd_x*w15
         e_alpha_dd_y = (
-            alphad*(-alphad*cse26 + cos_alpha*cos_phi*phid) + cos_alpha*cse31 + cse16*phidd + cse32
+            alphad*(-alphad*cse22 + cos_alpha*cos_phi*phid) + cos_alpha*cse27 + cse12*phidd + cse28
         )
-        cse62 = e_alpha_dd_y*w1
-        cse85 = e_alpha_dd_y*w17
-        cse88 = e_alpha_dd_y*w15
+        cse58 = e_alpha_dd_y*w1
+        cse81 = e_alpha_dd_y*w17
+        cse84 = e_alpha_dd_y*w15
         e_alpha_dd_z = -(alphad*alphad)*cos_alpha - alphadd*sin_alpha
-        cse63 = e_alpha_dd_z*w1
-        cse67 = e_alpha_dd_z*w17
-        cse72 = e_alpha_dd_z*w15
-        e_alpha_per_xd_x = cos_alpha*cse33 - cse26*phi_x
-        e_alpha_per_xd_y = cos_alpha*cse34 + cse16*phi_x
+        cse59 = e_alpha_dd_z*w1
+        cse63 = e_alpha_dd_z*w17
+        cse68 = e_alpha_dd_z*w15
+        e_alpha_per_xd_x = cos_alpha*cse29 - cse22*phi_x
+        e_alpha_per_xd_y = cos_alpha*cse30 + cse12*phi_x
         e_alpha_per_xd_z = -alpha_x*sin_alpha
-        e_alpha_per_zd_x = cos_alpha*cse35
-        e_alpha_per_zd_y = cos_alpha*cse36
+        e_alpha_per_zd_x = cos_alpha*cse31
+        e_alpha_per_zd_y = cos_alpha*cse32
         e_alpha_per_zd_z = -alpha_z*sin_alpha
-        couple_alpha_x = cos_alpha*cse32 + cse16*cse40 + cse39
-        cse64 = couple_alpha_x*w7
-        couple_alpha_y = cse26*cse40 + cse30*cse41 + cse38
-        cse75 = couple_alpha_y*w7
-        couple_alpha_z = cos_alpha*cse40 + cse41*(-cse43*cse44 - cse44*cse45) + cse42
-        cse82 = couple_alpha_z*w7
-        omega_alpha_per_xd_x = -cse34
-        omega_alpha_per_xd_y = cse33
+        couple_alpha_x = cos_alpha*cse28 + cse12*cse36 + cse35
+        cse60 = couple_alpha_x*w7
+        couple_alpha_y = cse22*cse36 + cse26*cse37 + cse34
+        cse71 = couple_alpha_y*w7
+        couple_alpha_z = cos_alpha*cse36 + cse37*(-cse39*cse40 - cse40*cse41) + cse38
+        cse78 = couple_alpha_z*w7
+        omega_alpha_per_xd_x = -cse30
+        omega_alpha_per_xd_y = cse29
         omega_alpha_per_xd_z = phi_x
-        omega_alpha_per_zd_x = -cse36
-        omega_alpha_per_zd_y = cse35
+        omega_alpha_per_zd_x = -cse32
+        omega_alpha_per_zd_y = cse31
         omega_alpha_per_zd_z = 0.0
-        e_beta_x = cse12
-        e_beta_y = cse23
+        e_beta_x = cse9
+        e_beta_y = cse19
         e_beta_z = cos_beta
-        cse70 = e_beta_z*w18
-        e_beta_dd_x = betad*(-betad*cse12 - cse47*phid) + cos_beta*cse46 - cse23*phidd - cse48*phid
-        cse78 = e_beta_dd_x*w17
-        cse87 = e_beta_dd_x*w18
+        cse66 = e_beta_z*w18
+        e_beta_dd_x = betad*(-betad*cse9 - cse43*phid) + cos_beta*cse42 - cse19*phidd - cse44*phid
+        cse74 = e_beta_dd_x*w17
+        cse83 = e_beta_dd_x*w18
         e_beta_dd_y = (
-            betad*(-betad*cse23 + cos_beta*cos_phi*phid) + cos_beta*cse49 + cse12*phidd + cse50
+            betad*(-betad*cse19 + cos_beta*cos_phi*phid) + cos_beta*cse45 + cse46 + cse9*phidd
         )
-        cse86 = e_beta_dd_y*w17
-        cse89 = e_beta_dd_y*w18
+        cse82 = e_beta_dd_y*w17
+        cse85 = e_beta_dd_y*w18
         e_beta_dd_z = -(betad*betad)*cos_beta - betadd*sin_beta
-        cse68 = e_beta_dd_z*w17
-        cse73 = e_beta_dd_z*w18
-        e_beta_per_xd_x = cos_beta*cse51 - cse23*phi_x
-        e_beta_per_xd_y = cos_beta*cse52 + cse12*phi_x
+        cse64 = e_beta_dd_z*w17
+        cse69 = e_beta_dd_z*w18
+        e_beta_per_xd_x = cos_beta*cse47 - cse19*phi_x
+        e_beta_per_xd_y = cos_beta*cse48 + cse9*phi_x
         e_beta_per_xd_z = -beta_x*sin_beta
-        e_beta_per_zd_x = cos_beta*cse53
-        e_beta_per_zd_y = cos_beta*cse54
+        e_beta_per_zd_x = cos_beta*cse49
+        e_beta_per_zd_y = cos_beta*cse50
         e_beta_per_zd_z = -beta_z*sin_beta
-        couple_beta_x = cos_beta*cse50 + cse12*cse58 + cse57
-        cse65 = couple_beta_x*w8
-        couple_beta_y = cse23*cse58 + cse48*cse59 + cse56
-        cse76 = couple_beta_y*w8
-        couple_beta_z = cos_beta*cse58 + cse42 + cse59*(-cse43*cse60 - cse45*cse60)
-        cse83 = couple_beta_z*w8
-        omega_beta_per_xd_x = -cse52
-        omega_beta_per_xd_y = cse51
+        couple_beta_x = cos_beta*cse46 + cse53 + cse54*cse9
+        cse61 = couple_beta_x*w8
+        couple_beta_y = cse19*cse54 + cse44*cse55 + cse52
+        cse72 = couple_beta_y*w8
+        couple_beta_z = cos_beta*cse54 + cse38 + cse55*(-cse39*cse56 - cse41*cse56)
+        cse79 = couple_beta_z*w8
+        omega_beta_per_xd_x = -cse48
+        omega_beta_per_xd_y = cse47
         omega_beta_per_xd_z = phi_x
-        omega_beta_per_zd_x = -cse54
-        omega_beta_per_zd_y = cse53
+        omega_beta_per_zd_x = -cse50
+        omega_beta_per_zd_y = cse49
         omega_beta_per_zd_z = 0.0
         # Outputs (19, 298 operations)
-        out_force_x[point] = cse61 + e_beta_dd_x*w2 + w0 + w3*xdd
-        out_force_y[point] = cse62 + e_beta_dd_y*w2
-        out_force_z[point] = cse63 + e_beta_dd_z*w2 + w4 + w5*zdd
+        out_force_x[point] = cse57 + e_beta_dd_x*w2 + w0 + w3*xdd
+        out_force_y[point] = cse58 + e_beta_dd_y*w2
+        out_force_z[point] = cse59 + e_beta_dd_z*w2 + w4 + w5*zdd
         out_moment_x[point] = (
-            -cse62*z + cse64 + cse65 + cse66*e_alpha_dd_y + cse67*e_beta_y + cse68*e_alpha_y
-            + cse69*zdd + cse70*e_beta_dd_y + cse71*e_beta_dd_y - cse72*e_alpha_y - cse73*e_beta_y
-            - cse74*e_beta_y + e_alpha_dd_y*e_beta_z*w16 + e_alpha_dd_z*w9 + e_alpha_y*w10
+            -cse58*z + cse60 + cse61 + cse62*e_alpha_dd_y + cse63*e_beta_y + cse64*e_alpha_y
+            + cse65*zdd + cse66*e_beta_dd_y + cse67*e_beta_dd_y - cse68*e_alpha_y - cse69*e_beta_y
+            - cse70*e_beta_y + e_alpha_dd_y*e_beta_z*w16 + e_alpha_dd_z*w9 + e_alpha_y*w10
             + e_alpha_z*e_beta_dd_y*w16 + e_beta_dd_y*w11 + e_beta_dd_z*w12 + e_beta_y*w13 + w14*zdd
             + w6
         )
         out_moment_y[point] = (
-            cse61*z - cse66*e_alpha_dd_x - cse70*e_beta_dd_x - cse71*e_beta_dd_x + cse72*e_alpha_x
-            + cse73*e_beta_x + cse74*e_beta_x + cse75 + cse76 + cse77*e_beta_z + cse78*e_alpha_z
-            + cse79*e_beta_dd_z - cse80*zdd - cse81*e_beta_z + e_alpha_dd_z*e_beta_x*w16
+            cse57*z - cse62*e_alpha_dd_x - cse66*e_beta_dd_x - cse67*e_beta_dd_x + cse68*e_alpha_x
+            + cse69*e_beta_x + cse70*e_beta_x + cse71 + cse72 + cse73*e_beta_z + cse74*e_alpha_z
+            + cse75*e_beta_dd_z - cse76*zdd - cse77*e_beta_z + e_alpha_dd_z*e_beta_x*w16
             + e_alpha_dd_z*w21 + e_alpha_x*e_beta_dd_z*w16 - e_alpha_x*w10 + e_alpha_z*w22
             - e_beta_dd_x*w11 + e_beta_dd_z*w23 - e_beta_x*w13 + e_beta_z*w24 + w20 + w25*x
             + w26*xdd + w27*z + w28*zdd + w30*x*zdd - w30*xdd*z
         )
         out_moment_z[point] = (
-            -cse79*e_beta_dd_y + cse81*e_beta_y + cse82 + cse83 + cse84*e_alpha_y + cse85*e_beta_x
-            + cse86*e_alpha_x + cse87*e_beta_y - cse88*e_alpha_x - cse89*e_beta_x
+            -cse75*e_beta_dd_y + cse77*e_beta_y + cse78 + cse79 + cse80*e_alpha_y + cse81*e_beta_x
+            + cse82*e_alpha_x + cse83*e_beta_y - cse84*e_alpha_x - cse85*e_beta_x
             + e_alpha_dd_x*e_beta_y*w16 - e_alpha_dd_x*w9 - e_alpha_dd_y*w21
             + e_alpha_y*e_beta_dd_x*w16 - e_alpha_y*w22 + e_beta_dd_x*w32 - e_beta_dd_y*w23
             - e_beta_y*w24 + w31 + w33*xdd
         )
         out_Q_x[point] = (
-            cse64*omega_alpha_per_xd_x + cse65*omega_beta_per_xd_x + cse67*e_beta_per_xd_z
-            + cse68*e_alpha_per_xd_z - cse72*e_alpha_per_xd_z - cse73*e_beta_per_xd_z
-            - cse74*e_beta_per_xd_z + cse75*omega_alpha_per_xd_y + cse76*omega_beta_per_xd_y
-            + cse77*e_beta_per_xd_x + cse78*e_alpha_per_xd_x - cse81*e_beta_per_xd_x
-            + cse82*omega_alpha_per_xd_z + cse83*omega_beta_per_xd_z - cse84*e_alpha_per_xd_x
-            + cse85*e_beta_per_xd_y + cse86*e_alpha_per_xd_y - cse87*e_beta_per_xd_x
-            - cse88*e_alpha_per_xd_y - cse89*e_beta_per_xd_y + cse90*e_alpha_per_xd_z
+            cse60*omega_alpha_per_xd_x + cse61*omega_beta_per_xd_x + cse63*e_beta_per_xd_z
+            + cse64*e_alpha_per_xd_z - cse68*e_alpha_per_xd_z - cse69*e_beta_per_xd_z
+            - cse70*e_beta_per_xd_z + cse71*omega_alpha_per_xd_y + cse72*omega_beta_per_xd_y
+            + cse73*e_beta_per_xd_x + cse74*e_alpha_per_xd_x - cse77*e_beta_per_xd_x
+            + cse78*omega_alpha_per_xd_z + cse79*omega_beta_per_xd_z - cse80*e_alpha_per_xd_x
+            + cse81*e_beta_per_xd_y + cse82*e_alpha_per_xd_y - cse83*e_beta_per_xd_x
+            - cse84*e_alpha_per_xd_y - cse85*e_beta_per_xd_y + cse86*e_alpha_per_xd_z
             + e_alpha_per_xd_x*w22 + e_alpha_per_xd_z*w10 - e_beta_dd_x*w29 + e_beta_per_xd_x*w24
             + e_beta_per_xd_z*w13 + w34 + w35*xdd
         )
         out_Q_z[point] = (
-            cse63 + cse64*omega_alpha_per_zd_x + cse65*omega_beta_per_zd_x + cse67*e_beta_per_zd_z
-            + cse68*e_alpha_per_zd_z - cse72*e_alpha_per_zd_z - cse73*e_beta_per_zd_z
-            - cse74*e_beta_per_zd_z + cse75*omega_alpha_per_zd_y + cse76*omega_beta_per_zd_y
-            + cse77*e_beta_per_zd_x + cse78*e_alpha_per_zd_x - cse81*e_beta_per_zd_x
-            + cse82*omega_alpha_per_zd_z + cse83*omega_beta_per_zd_z - cse84*e_alpha_per_zd_x
-            + cse85*e_beta_per_zd_y + cse86*e_alpha_per_zd_y - cse87*e_beta_per_zd_x
-            - cse88*e_alpha_per_zd_y - cse89*e_beta_per_zd_y + cse90*e_alpha_per_zd_z
+            cse59 + cse60*omega_alpha_per_zd_x + cse61*omega_beta_per_zd_x + cse63*e_beta_per_zd_z
+            + cse64*e_alpha_per_zd_z - cse68*e_alpha_per_zd_z - cse69*e_beta_per_zd_z
+            - cse70*e_beta_per_zd_z + cse71*omega_alpha_per_zd_y + cse72*omega_beta_per_zd_y
+            + cse73*e_beta_per_zd_x + cse74*e_alpha_per_zd_x - cse77*e_beta_per_zd_x
+            + cse78*omega_alpha_per_zd_z + cse79*omega_beta_per_zd_z - cse80*e_alpha_per_zd_x
+            + cse81*e_beta_per_zd_y + cse82*e_alpha_per_zd_y - cse83*e_beta_per_zd_x
+            - cse84*e_alpha_per_zd_y - cse85*e_beta_per_zd_y + cse86*e_alpha_per_zd_z
             + e_alpha_per_zd_x*w22 + e_alpha_per_zd_z*w10 - e_beta_dd_z*w19 + e_beta_per_zd_x*w24
             + e_beta_per_zd_z*w13 + w36 + w37*zdd
         )
@@ -730,5 +734,5 @@ def leg_dynamics_block(
         out_foot_vx_per_zd[point] = e_alpha_per_zd_x*w39 + e_beta_per_zd_x*w40
         out_foot_vy_per_zd[point] = e_alpha_per_zd_y*w39 + e_beta_per_zd_y*w40
         out_foot_vz_per_zd[point] = e_alpha_per_zd_z*w39 + e_beta_per_zd_z*w40 + 1.0
-        out_mass_moment_x[point] = -cse80 + e_beta_x*w43 + w42 + w44*x
-        out_mass_moment_y[point] = -cse69 + e_beta_y*w43 + w45
+        out_mass_moment_x[point] = -cse76 + e_beta_x*w43 + w42 + w44*x
+        out_mass_moment_y[point] = -cse65 + e_beta_y*w43 + w45

@@ -306,7 +306,7 @@ def leg_kinematics(state: np.ndarray, geometry: np.ndarray, out: np.ndarray) -> 
         L1: short pantograph link [m]
         L2: long pantograph link [m]
 
-    Cost: 541 operations after CSE (sympy.count_ops),
+    Cost: 545 operations after CSE (sympy.count_ops),
     6 of them calls to sqrt or trigonometric functions.
     """
     # Inputs: state (6), geometry (8)
@@ -324,154 +324,157 @@ def leg_kinematics(state: np.ndarray, geometry: np.ndarray, out: np.ndarray) -> 
     d10 = geometry[5]
     L1 = geometry[6]
     L2 = geometry[7]
-    # Intermediate terms (142, 261 operations)
+    # Intermediate terms (142, 265 operations)
     cse0 = x - x_A
     cse1 = y_A - y_D
     cse2 = -cse1
-    cse3 = (cse0*cse0) + (cse2*cse2)
-    cse4 = z - z_D
-    cse5 = (1.0/L1)
-    cse25 = L1 + L2
-    cse76 = -zd
-    cse77 = -zdd
-    rho = math.sqrt(cse3)
-    cse7 = (1.0/rho)
-    ad_length = math.sqrt((cse4*cse4) + (rho*rho))
-    cse6 = (1.0/ad_length)
-    sin_sigma1 = (0.5)*ad_length*cse5
+    cse3 = z - z_D
+    cse4 = (1.0/L1)
+    cse21 = L1 + L2
+    cse72 = -zd
+    cse73 = -zdd
+    rho = math.sqrt((cse0*cse0) + (cse2*cse2))
+    ad_length = math.sqrt((cse3*cse3) + (rho*rho))
+    inverse_rho_ad = 1.0/(ad_length*rho)
+    inverse_rho = ad_length*inverse_rho_ad
+    inverse_ad = inverse_rho_ad*rho
+    sin_sigma1 = (0.5)*ad_length*cse4
     cos_sigma1 = math.sqrt(1.0 - (sin_sigma1*sin_sigma1))
-    sin_sigma2 = cse4*cse6
-    cse8 = cos_sigma1*sin_sigma2
-    cse11 = sin_sigma1*sin_sigma2
-    cos_sigma2 = cse6*rho
-    cse9 = cos_sigma2*sin_sigma1
-    cse10 = cos_sigma1*cos_sigma2
-    cos_phi = cse0*cse7
-    sin_phi = cse2*cse7
-    sin_alpha = cse8 - cse9
-    cse26 = cse25*sin_alpha
-    cse27 = cos_phi*cse26
-    cse28 = (0.5)*cse27
-    cse32 = cse26*sin_phi
+    sin_sigma2 = cse3*inverse_ad
+    cse5 = cos_sigma1*sin_sigma2
+    cse8 = sin_sigma1*sin_sigma2
+    cos_sigma2 = inverse_ad*rho
+    cse6 = cos_sigma2*sin_sigma1
+    cse7 = cos_sigma1*cos_sigma2
+    cos_phi = cse0*inverse_rho
+    sin_phi = cse2*inverse_rho
+    sin_alpha = cse5 - cse6
+    cse22 = cse21*sin_alpha
+    cse23 = cos_phi*cse22
+    cse24 = (0.5)*cse23
+    cse28 = cse22*sin_phi
+    cse29 = (0.5)*cse28
+    cos_alpha = cse7 + cse8
+    cse32 = cos_alpha*cse21
     cse33 = (0.5)*cse32
-    cos_alpha = cse10 + cse11
-    cse36 = cos_alpha*cse25
-    cse37 = (0.5)*cse36
-    sin_beta = cse8 + cse9
-    cse29 = cse25*sin_beta
-    cse30 = cos_phi*cse29
-    cse31 = cse30 + x_A
-    cse34 = cse29*sin_phi
-    cse35 = cse34 + y_A
-    cse41 = -cse34
-    cse42 = cse33 + cse41
-    cse48 = -cos_phi*cse25*sin_beta
-    cse49 = cse28 + cse48
-    cse50 = -cse49
-    cse71 = (0.5)*cse30
-    cse72 = (0.5)*cse34
-    cse78 = L1*sin_beta
-    cse79 = cos_phi*cse78
+    sin_beta = cse5 + cse6
+    cse25 = cse21*sin_beta
+    cse26 = cos_phi*cse25
+    cse27 = cse26 + x_A
+    cse30 = cse25*sin_phi
+    cse31 = cse30 + y_A
+    cse37 = -cse30
+    cse38 = cse29 + cse37
+    cse44 = -cos_phi*cse21*sin_beta
+    cse45 = cse24 + cse44
+    cse46 = -cse45
+    cse67 = (0.5)*cse26
+    cse68 = (0.5)*cse30
+    cse74 = L1*sin_beta
+    cse75 = cos_phi*cse74
+    cse76 = (0.5)*cse75
+    cse77 = cse74*sin_phi
+    cse78 = (0.5)*cse77
+    cse87 = L2*sin_beta
+    cse88 = cos_phi*cse87
+    cse89 = (0.5)*cse88
+    cse90 = cse87*sin_phi
+    cse91 = (0.5)*cse90
+    cse100 = cse28 + cse37
+    cse103 = cse23 + cse44
+    cse104 = -cse103
+    cos_beta = cse7 - cse8
+    cse14 = cos_alpha*cos_beta + sin_alpha*sin_beta
+    cse34 = cos_beta*cse21
+    cse35 = cse34 + z
+    cse69 = (0.5)*cse34
+    cse79 = L1*cos_beta
     cse80 = (0.5)*cse79
-    cse81 = cse78*sin_phi
-    cse82 = (0.5)*cse81
-    cse91 = L2*sin_beta
-    cse92 = cos_phi*cse91
+    cse92 = L2*cos_beta
     cse93 = (0.5)*cse92
-    cse94 = cse91*sin_phi
-    cse95 = (0.5)*cse94
-    cse104 = cse32 + cse41
-    cse107 = cse27 + cse48
-    cse108 = -cse107
-    cos_beta = cse10 - cse11
-    cse12 = cos_alpha*sin_beta - cos_beta*sin_alpha
-    cse13 = cse5/cse12
-    cse14 = cse13*sin_beta
-    cse15 = cos_beta*cse13
-    cse16 = cse13*sin_alpha
-    cse17 = cos_alpha*cse13
-    cse18 = cos_alpha*cos_beta + sin_alpha*sin_beta
-    cse19 = cse5/(cse12*cse12)
-    cse20 = cse18*cse19
-    cse21 = -cse18*cse19
-    cse38 = cos_beta*cse25
-    cse39 = cse38 + z
-    cse73 = (0.5)*cse38
-    cse83 = L1*cos_beta
-    cse84 = (0.5)*cse83
-    cse96 = L2*cos_beta
-    cse97 = (0.5)*cse96
-    phi_x = cse1/cse3
-    alpha_x = -cos_phi*cse14
-    alpha_z = cse15
-    beta_x = -cos_phi*cse16
-    beta_z = cse17
+    inverse_spread = (1.0/(cos_alpha*sin_beta - cos_beta*sin_alpha))
+    cse9 = cse4*inverse_spread
+    cse10 = cse9*sin_beta
+    cse11 = cos_beta*cse9
+    cse12 = cse9*sin_alpha
+    cse13 = cos_alpha*cse9
+    cse15 = cse4*(inverse_spread*inverse_spread)
+    cse16 = cse14*cse15
+    cse17 = -cse14*cse15
+    phi_x = cse1*(inverse_rho*inverse_rho)
+    alpha_x = -cos_phi*cse10
+    alpha_z = cse11
+    beta_x = -cos_phi*cse12
+    beta_z = cse13
     phid = phi_x*xd
-    cse22 = phid*sin_phi
-    cse109 = cse36*phid
+    cse18 = phid*sin_phi
+    cse105 = cse32*phid
     alphad = alpha_x*xd + alpha_z*zd
-    cse23 = alphad*cos_phi
-    cse46 = alphad*sin_phi
-    cse47 = cse37*cse46
-    cse51 = alphad*cse26
-    cse54 = cse23*cse26
-    cse60 = cse26*cse46
-    cse66 = (alphad*alphad)
-    cse106 = cse36*cse46
+    cse19 = alphad*cos_phi
+    cse42 = alphad*sin_phi
+    cse43 = cse33*cse42
+    cse47 = alphad*cse22
+    cse50 = cse19*cse22
+    cse56 = cse22*cse42
+    cse62 = (alphad*alphad)
+    cse102 = cse32*cse42
     betad = beta_x*xd + beta_z*zd
-    cse24 = betad*cos_phi
-    cse40 = cse24*cse38
-    cse43 = -cse23*cse37 + cse40 + cse42*phid
-    cse44 = betad*sin_phi
-    cse45 = cse38*cse44
-    cse52 = betad*cse29
-    cse53 = -cse52 + zd
-    cse55 = -cse45
-    cse57 = cse24*cse29
-    cse62 = cse29*cse44
-    cse68 = (betad*betad)
-    cse69 = cse38*cse68
-    cse74 = cse24*cse73 - cse72*phid
-    cse75 = cse44*cse73 + cse71*phid
-    cse85 = cse24*cse84 - cse82*phid
-    cse86 = cse44*cse84 + cse80*phid
-    cse87 = betad*cse78
-    cse88 = cse24*cse78
-    cse89 = cse44*cse78
-    cse98 = cse24*cse97 - cse95*phid
-    cse99 = cse44*cse97 + cse93*phid
-    cse100 = betad*cse91
-    cse101 = cse24*cse91
-    cse102 = cse44*cse91
-    cse105 = cse104*phid - cse23*cse36 + cse40
-    cse110 = cse24*cse96 - cse94*phid
-    cse111 = cse44*cse96 + cse92*phid
-    cse112 = -cse34*phid + cse40
-    cse113 = cse30*phid + cse45
-    cse114 = cse24*cse83 - cse81*phid
-    cse115 = cse44*cse83 + cse79*phid
-    phidd = cse1*(xd*xd)*(-2.0*x + 2.0*x_A)/(cse3*cse3) + phi_x*xdd
+    cse20 = betad*cos_phi
+    cse36 = cse20*cse34
+    cse39 = -cse19*cse33 + cse36 + cse38*phid
+    cse40 = betad*sin_phi
+    cse41 = cse34*cse40
+    cse48 = betad*cse25
+    cse49 = -cse48 + zd
+    cse51 = -cse41
+    cse53 = cse20*cse25
+    cse58 = cse25*cse40
+    cse64 = (betad*betad)
+    cse65 = cse34*cse64
+    cse70 = cse20*cse69 - cse68*phid
+    cse71 = cse40*cse69 + cse67*phid
+    cse81 = cse20*cse80 - cse78*phid
+    cse82 = cse40*cse80 + cse76*phid
+    cse83 = betad*cse74
+    cse84 = cse20*cse74
+    cse85 = cse40*cse74
+    cse94 = cse20*cse93 - cse91*phid
+    cse95 = cse40*cse93 + cse89*phid
+    cse96 = betad*cse87
+    cse97 = cse20*cse87
+    cse98 = cse40*cse87
+    cse101 = cse100*phid - cse19*cse32 + cse36
+    cse106 = cse20*cse92 - cse90*phid
+    cse107 = cse40*cse92 + cse88*phid
+    cse108 = -cse30*phid + cse36
+    cse109 = cse26*phid + cse41
+    cse110 = cse20*cse79 - cse77*phid
+    cse111 = cse40*cse79 + cse75*phid
+    phidd = (
+        cse1*(inverse_rho*inverse_rho*inverse_rho*inverse_rho)*(xd*xd)*(-2.0*x + 2.0*x_A)
+        + phi_x*xdd
+    )
     alphadd = (
         alpha_x*xdd + alpha_z*zdd
-        + xd*(betad*(-cos_phi*cse15 - cos_phi*cse21*sin_beta) + cse14*cse22 - cse20*cse23*sin_beta)
-        + zd*(alphad*cos_beta*cse20 + betad*(cos_beta*cse21 - cse14))
+        + xd*(betad*(-cos_phi*cse11 - cos_phi*cse17*sin_beta) + cse10*cse18 - cse16*cse19*sin_beta)
+        + zd*(alphad*cos_beta*cse16 + betad*(cos_beta*cse17 - cse10))
     )
-    cse56 = alphadd*cos_phi
-    cse61 = alphadd*sin_phi
-    cse65 = alphadd*cse26
+    cse52 = alphadd*cos_phi
+    cse57 = alphadd*sin_phi
+    cse61 = alphadd*cse22
     betadd = (
         beta_x*xdd + beta_z*zdd
-        + xd*(alphad*(-cos_phi*cse17 - cos_phi*cse20*sin_alpha) + cse16*cse22 - cse21*cse24*sin_alpha)
-        + zd*(alphad*(cos_alpha*cse20 - cse16) + betad*cos_alpha*cse21)
+        + xd*(alphad*(-cos_phi*cse13 - cos_phi*cse16*sin_alpha) + cse12*cse18 - cse17*cse20*sin_alpha)
+        + zd*(alphad*(cos_alpha*cse16 - cse12) + betad*cos_alpha*cse17)
     )
-    cse58 = betadd*cos_phi
-    cse59 = betad*(-cse38*phid*sin_phi - cse57) + cse38*cse58
-    cse63 = betadd*sin_phi
-    cse64 = betad*(cos_beta*cos_phi*cse25*phid - cse62) + cse38*cse63
-    cse67 = betadd*cse29
-    cse70 = -cse67 - cse69 + zdd
-    cse90 = betadd*cse78
-    cse103 = betadd*cse91
+    cse54 = betadd*cos_phi
+    cse55 = betad*(-cse34*phid*sin_phi - cse53) + cse34*cse54
+    cse59 = betadd*sin_phi
+    cse60 = betad*(cos_beta*cos_phi*cse21*phid - cse58) + cse34*cse59
+    cse63 = betadd*cse25
+    cse66 = -cse63 - cse65 + zdd
+    cse86 = betadd*cse74
+    cse99 = betadd*cse87
     phi = math.atan2(sin_phi, cos_phi)
     alpha = math.atan2(sin_alpha, cos_alpha)
     beta = math.atan2(sin_beta, cos_beta)
@@ -485,105 +488,105 @@ def leg_kinematics(state: np.ndarray, geometry: np.ndarray, out: np.ndarray) -> 
     out[PHIDD] = phidd
     out[ALPHADD] = alphadd
     out[BETADD] = betadd
-    out[BAR1_C7_C5_PX] = -cse28 + cse31
-    out[BAR1_C7_C5_PY] = -cse33 + cse35
-    out[BAR1_C7_C5_PZ] = -cse37 + cse39
-    out[BAR1_C7_C5_VX] = cse43
-    out[BAR1_C7_C5_VY] = cse45 - cse47 + cse50*phid
-    out[BAR1_C7_C5_VZ] = (0.5)*cse51 + cse53
+    out[BAR1_C7_C5_PX] = -cse24 + cse27
+    out[BAR1_C7_C5_PY] = -cse29 + cse31
+    out[BAR1_C7_C5_PZ] = -cse33 + cse35
+    out[BAR1_C7_C5_VX] = cse39
+    out[BAR1_C7_C5_VY] = cse41 - cse43 + cse46*phid
+    out[BAR1_C7_C5_VZ] = (0.5)*cse47 + cse49
     out[BAR1_C7_C5_AX] = (
-        alphad*(cse22*cse37 + (0.5)*cse54) - cse37*cse56 + cse42*phidd + cse59
-        + phid*(cse47 + cse49*phid + cse55)
+        alphad*(cse18*cse33 + (0.5)*cse50) - cse33*cse52 + cse38*phidd + cse55
+        + phid*(cse43 + cse45*phid + cse51)
     )
     out[BAR1_C7_C5_AY] = (
-        alphad*(-cos_phi*cse37*phid + (0.5)*cse60) - cse37*cse61 + cse43*phid + cse50*phidd + cse64
+        alphad*(-cos_phi*cse33*phid + (0.5)*cse56) - cse33*cse57 + cse39*phid + cse46*phidd + cse60
     )
-    out[BAR1_C7_C5_AZ] = cse37*cse66 + (0.5)*cse65 + cse70
-    out[BAR2_A_C7_PX] = cse71 + x_A
-    out[BAR2_A_C7_PY] = cse72 + y_A
-    out[BAR2_A_C7_PZ] = cse73 + z
-    out[BAR2_A_C7_VX] = cse74
-    out[BAR2_A_C7_VY] = cse75
-    out[BAR2_A_C7_VZ] = -0.5*cse52 - cse76
-    out[BAR2_A_C7_AX] = betad*(-cse22*cse73 - 0.5*cse57) + cse58*cse73 - cse72*phidd - cse75*phid
+    out[BAR1_C7_C5_AZ] = cse33*cse62 + (0.5)*cse61 + cse66
+    out[BAR2_A_C7_PX] = cse67 + x_A
+    out[BAR2_A_C7_PY] = cse68 + y_A
+    out[BAR2_A_C7_PZ] = cse69 + z
+    out[BAR2_A_C7_VX] = cse70
+    out[BAR2_A_C7_VY] = cse71
+    out[BAR2_A_C7_VZ] = -0.5*cse48 - cse72
+    out[BAR2_A_C7_AX] = betad*(-cse18*cse69 - 0.5*cse53) + cse54*cse69 - cse68*phidd - cse71*phid
     out[BAR2_A_C7_AY] = (
-        betad*((0.5)*cos_beta*cos_phi*cse25*phid - 0.5*cse62) + cse63*cse73 + cse71*phidd
-        + cse74*phid
+        betad*((0.5)*cos_beta*cos_phi*cse21*phid - 0.5*cse58) + cse59*cse69 + cse67*phidd
+        + cse70*phid
     )
-    out[BAR2_A_C7_AZ] = -0.5*cse67 - 0.5*cse69 - cse77
-    out[BAR3_C8_D_PX] = cse80 + (0.5)*x + (0.5)*x_A
-    out[BAR3_C8_D_PY] = cse82 + (0.5)*y_A + (0.5)*y_D
-    out[BAR3_C8_D_PZ] = cse84 + (0.5)*z + (0.5)*z_D
-    out[BAR3_C8_D_VX] = cse85 + (0.5)*xd
-    out[BAR3_C8_D_VY] = cse86
-    out[BAR3_C8_D_VZ] = -0.5*cse87 + (0.5)*zd
+    out[BAR2_A_C7_AZ] = -0.5*cse63 - 0.5*cse65 - cse73
+    out[BAR3_C8_D_PX] = cse76 + (0.5)*x + (0.5)*x_A
+    out[BAR3_C8_D_PY] = cse78 + (0.5)*y_A + (0.5)*y_D
+    out[BAR3_C8_D_PZ] = cse80 + (0.5)*z + (0.5)*z_D
+    out[BAR3_C8_D_VX] = cse81 + (0.5)*xd
+    out[BAR3_C8_D_VY] = cse82
+    out[BAR3_C8_D_VZ] = -0.5*cse83 + (0.5)*zd
     out[BAR3_C8_D_AX] = (
-        betad*(-cse22*cse84 - 0.5*cse88) + cse58*cse84 - cse82*phidd - cse86*phid + (0.5)*xdd
+        betad*(-cse18*cse80 - 0.5*cse84) + cse54*cse80 - cse78*phidd - cse82*phid + (0.5)*xdd
     )
     out[BAR3_C8_D_AY] = (
-        betad*((0.5)*L1*cos_beta*cos_phi*phid - 0.5*cse89) + cse63*cse84 + cse80*phidd + cse85*phid
+        betad*((0.5)*L1*cos_beta*cos_phi*phid - 0.5*cse85) + cse59*cse80 + cse76*phidd + cse81*phid
     )
-    out[BAR3_C8_D_AZ] = -cse68*cse84 - 0.5*cse90 + (0.5)*zdd
-    out[BAR4_D_C6_PX] = cse93 + x
-    out[BAR4_D_C6_PY] = cse95 + y_D
-    out[BAR4_D_C6_PZ] = cse97 + z_D
-    out[BAR4_D_C6_VX] = cse98 + xd
-    out[BAR4_D_C6_VY] = cse99
-    out[BAR4_D_C6_VZ] = -0.5*cse100
+    out[BAR3_C8_D_AZ] = -cse64*cse80 - 0.5*cse86 + (0.5)*zdd
+    out[BAR4_D_C6_PX] = cse89 + x
+    out[BAR4_D_C6_PY] = cse91 + y_D
+    out[BAR4_D_C6_PZ] = cse93 + z_D
+    out[BAR4_D_C6_VX] = cse94 + xd
+    out[BAR4_D_C6_VY] = cse95
+    out[BAR4_D_C6_VZ] = -0.5*cse96
     out[BAR4_D_C6_AX] = (
-        betad*(-0.5*cse101 - cse22*cse97) + cse58*cse97 - cse95*phidd - cse99*phid + xdd
+        betad*(-cse18*cse93 - 0.5*cse97) + cse54*cse93 - cse91*phidd - cse95*phid + xdd
     )
     out[BAR4_D_C6_AY] = (
-        betad*((0.5)*L2*cos_beta*cos_phi*phid - 0.5*cse102) + cse63*cse97 + cse93*phidd + cse98*phid
+        betad*((0.5)*L2*cos_beta*cos_phi*phid - 0.5*cse98) + cse59*cse93 + cse89*phidd + cse94*phid
     )
-    out[BAR4_D_C6_AZ] = -0.5*cse103 - cse68*cse97
-    out[FOOT_C5_PX] = -cse27 + cse31
-    out[FOOT_C5_PY] = -cse32 + cse35
-    out[FOOT_C5_PZ] = -cse36 + cse39
-    out[FOOT_C5_VX] = cse105
-    out[FOOT_C5_VY] = -cse106 + cse108*phid + cse45
-    out[FOOT_C5_VZ] = cse51 + cse53
+    out[BAR4_D_C6_AZ] = -cse64*cse93 - 0.5*cse99
+    out[FOOT_C5_PX] = -cse23 + cse27
+    out[FOOT_C5_PY] = -cse28 + cse31
+    out[FOOT_C5_PZ] = -cse32 + cse35
+    out[FOOT_C5_VX] = cse101
+    out[FOOT_C5_VY] = -cse102 + cse104*phid + cse41
+    out[FOOT_C5_VZ] = cse47 + cse49
     out[FOOT_C5_AX] = (
-        alphad*(cse109*sin_phi + cse54) + cse104*phidd - cse36*cse56 + cse59
-        + phid*(cse106 + cse107*phid + cse55)
+        alphad*(cse105*sin_phi + cse50) + cse100*phidd - cse32*cse52 + cse55
+        + phid*(cse102 + cse103*phid + cse51)
     )
     out[FOOT_C5_AY] = (
-        alphad*(-cos_phi*cse109 + cse60) + cse105*phid + cse108*phidd - cse36*cse61 + cse64
+        alphad*(-cos_phi*cse105 + cse56) + cse101*phid + cse104*phidd - cse32*cse57 + cse60
     )
-    out[FOOT_C5_AZ] = cse36*cse66 + cse65 + cse70
-    out[JOINT_C6_PX] = cse92 + x
-    out[JOINT_C6_PY] = cse94 + y_D
-    out[JOINT_C6_PZ] = cse96 + z_D
-    out[JOINT_C6_VX] = cse110 + xd
-    out[JOINT_C6_VY] = cse111
-    out[JOINT_C6_VZ] = -cse100
+    out[FOOT_C5_AZ] = cse32*cse62 + cse61 + cse66
+    out[JOINT_C6_PX] = cse88 + x
+    out[JOINT_C6_PY] = cse90 + y_D
+    out[JOINT_C6_PZ] = cse92 + z_D
+    out[JOINT_C6_VX] = cse106 + xd
+    out[JOINT_C6_VY] = cse107
+    out[JOINT_C6_VZ] = -cse96
     out[JOINT_C6_AX] = (
-        betad*(-cse101 - cse96*phid*sin_phi) - cse111*phid + cse58*cse96 - cse94*phidd + xdd
+        betad*(-cse92*phid*sin_phi - cse97) - cse107*phid + cse54*cse92 - cse90*phidd + xdd
     )
     out[JOINT_C6_AY] = (
-        betad*(L2*cos_beta*cos_phi*phid - cse102) + cse110*phid + cse63*cse96 + cse92*phidd
+        betad*(L2*cos_beta*cos_phi*phid - cse98) + cse106*phid + cse59*cse92 + cse88*phidd
     )
-    out[JOINT_C6_AZ] = -cse103 - cse68*cse96
-    out[JOINT_C7_PX] = cse31
-    out[JOINT_C7_PY] = cse35
-    out[JOINT_C7_PZ] = cse39
-    out[JOINT_C7_VX] = cse112
-    out[JOINT_C7_VY] = cse113
-    out[JOINT_C7_VZ] = -cse52 - cse76
-    out[JOINT_C7_AX] = -cse113*phid - cse34*phidd + cse59
-    out[JOINT_C7_AY] = cse112*phid + cse30*phidd + cse64
-    out[JOINT_C7_AZ] = -cse67 - cse69 - cse77
-    out[JOINT_C8_PX] = cse79 + x_A
-    out[JOINT_C8_PY] = cse81 + y_A
-    out[JOINT_C8_PZ] = cse83 + z
-    out[JOINT_C8_VX] = cse114
-    out[JOINT_C8_VY] = cse115
-    out[JOINT_C8_VZ] = -cse76 - cse87
-    out[JOINT_C8_AX] = betad*(-cse83*phid*sin_phi - cse88) - cse115*phid + cse58*cse83 - cse81*phidd
+    out[JOINT_C6_AZ] = -cse64*cse92 - cse99
+    out[JOINT_C7_PX] = cse27
+    out[JOINT_C7_PY] = cse31
+    out[JOINT_C7_PZ] = cse35
+    out[JOINT_C7_VX] = cse108
+    out[JOINT_C7_VY] = cse109
+    out[JOINT_C7_VZ] = -cse48 - cse72
+    out[JOINT_C7_AX] = -cse109*phid - cse30*phidd + cse55
+    out[JOINT_C7_AY] = cse108*phid + cse26*phidd + cse60
+    out[JOINT_C7_AZ] = -cse63 - cse65 - cse73
+    out[JOINT_C8_PX] = cse75 + x_A
+    out[JOINT_C8_PY] = cse77 + y_A
+    out[JOINT_C8_PZ] = cse79 + z
+    out[JOINT_C8_VX] = cse110
+    out[JOINT_C8_VY] = cse111
+    out[JOINT_C8_VZ] = -cse72 - cse83
+    out[JOINT_C8_AX] = betad*(-cse79*phid*sin_phi - cse84) - cse111*phid + cse54*cse79 - cse77*phidd
     out[JOINT_C8_AY] = (
-        betad*(L1*cos_beta*cos_phi*phid - cse89) + cse114*phid + cse63*cse83 + cse79*phidd
+        betad*(L1*cos_beta*cos_phi*phid - cse85) + cse110*phid + cse59*cse79 + cse75*phidd
     )
-    out[JOINT_C8_AZ] = -cse68*cse83 - cse77 - cse90
+    out[JOINT_C8_AZ] = -cse64*cse79 - cse73 - cse86
     out[SLIDER_XY_C9_PX] = x
     out[SLIDER_XY_C9_PY] = d9 + y_D
     out[SLIDER_XY_C9_PZ] = z_D
@@ -602,15 +605,15 @@ def leg_kinematics(state: np.ndarray, geometry: np.ndarray, out: np.ndarray) -> 
     out[SLIDER_Z_C10_AX] = 0.0
     out[SLIDER_Z_C10_AY] = 0.0
     out[SLIDER_Z_C10_AZ] = zdd
-    out[OMEGA_ALPHA_X] = -cse46
-    out[OMEGA_ALPHA_Y] = cse23
+    out[OMEGA_ALPHA_X] = -cse42
+    out[OMEGA_ALPHA_Y] = cse19
     out[OMEGA_ALPHA_Z] = phid
-    out[EPS_ALPHA_X] = -cse23*phid - cse61
-    out[EPS_ALPHA_Y] = alphadd*cos_phi - cse46*phid
+    out[EPS_ALPHA_X] = -cse19*phid - cse57
+    out[EPS_ALPHA_Y] = alphadd*cos_phi - cse42*phid
     out[EPS_ALPHA_Z] = phidd
-    out[OMEGA_BETA_X] = -cse44
-    out[OMEGA_BETA_Y] = cse24
+    out[OMEGA_BETA_X] = -cse40
+    out[OMEGA_BETA_Y] = cse20
     out[OMEGA_BETA_Z] = phid
-    out[EPS_BETA_X] = -cse24*phid - cse63
-    out[EPS_BETA_Y] = betadd*cos_phi - cse44*phid
+    out[EPS_BETA_X] = -cse20*phid - cse59
+    out[EPS_BETA_Y] = betadd*cos_phi - cse40*phid
     out[EPS_BETA_Z] = phidd
