@@ -14,13 +14,13 @@ def test_after_precompiling_a_fresh_process_compiles_nothing(tmp_path):
         "import numpy as np, quadsym\n"
         "from quadsym import batch, solver\n"
         "r, g = quadsym.Robot.paper(), quadsym.Gait(swing_z='septic')\n"
-        "quadsym.solve(r, g, np.linspace(0, 8, 101)); quadsym.limit_speed(r, g)\n"
+        "res = quadsym.solve(r, g, np.linspace(0, 8, 101)); res.mu_required; quadsym.limit_speed(r, g)\n"
         "quadsym.sweep(r, g, {'h': [0.15]})\n"
-        "kernels = (solver.resolve_points, batch._limit_grid, batch._scalar_grid)\n"
+        "kernels = (solver.resolve_points, batch._limit_grid, batch._scalar_grid, solver.friction_ratios)\n"
         "print(sum(k.stats.cache_misses.get(s, 0) for k in kernels for s in k.signatures))\n"
         "print(sum(len(k.stats.cache_hits) for k in kernels))\n"
     )
     done = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     misses, hits = (int(v) for v in done.stdout.split())
-    assert misses == 0 and hits == 3
+    assert misses == 0 and hits == 4

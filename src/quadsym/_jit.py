@@ -136,6 +136,17 @@ def kernel(function):
     return numba.njit(inline="always", **_OPTIONS)(function)
 
 
+def scalar_kernel(function):
+    """A small kernel of scalars only (no arrays), compiled once and inlined by LLVM.
+
+    numba inlines ``kernel``s into each caller's IR and types every copy anew,
+    which dominated the compile time of the block loops (tens of call sites);
+    a function of scalars carries no reference counts across its calls, so
+    LLVM inlines it before it vectorizes the loop around it.
+    """
+    return numba.njit(**_OPTIONS)(function)
+
+
 def parallel_kernel(function):
     """Grid loop over time points with prange."""
     return numba.njit(parallel=True, **_OPTIONS)(function)

@@ -308,7 +308,7 @@ def _solve_checked(phase, since, laws, terms, split, per_leg, per_point, support
     """Solve the points; the index of the first that failed (status set, a
     non-finite checksum marked NOT_FINITE), or -1."""
     # np.int64(0), not 0: a literal start would compile a second copy of the solver loop.
-    solver.resolve_points(
+    solver.resolve_any(
         np.int64(0), phase.shape[0], phase, since, laws, terms, split, per_leg, per_point, support, status
     )
     for i in range(phase.shape[0]):

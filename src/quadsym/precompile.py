@@ -20,8 +20,9 @@ def compile_all() -> float:
     robot, gait = quadsym.Robot.paper(), quadsym.Gait(swing_z="septic")
     result = quadsym.solve(robot, gait, np.linspace(0.0, 8.0, 11))
     kinematics = result.foot, result.phi  # computed on access: the kinematics kernels
-    if not all(np.all(np.isfinite(k)) for k in kinematics):
-        raise RuntimeError("the kinematics of the paper's robot are not finite")
+    if not all(np.all(np.isfinite(k)) for k in kinematics) or not np.any(result.mu_required > 0.0):
+        raise RuntimeError("the kinematics or friction ratios of the paper's robot are not finite")
+    quadsym.solve(robot, gait, np.linspace(0.0, 8.0, 11), lateral=True)  # the general loop
     quadsym.solve(robot, gait, np.linspace(0.0, 8.0, 20_000))  # the parallel loop
     quadsym.solve(robot, quadsym.Gait(v=0.0, a=0.02), np.linspace(0.0, 4.0, 11))
     quadsym.limit_speed(robot, gait)

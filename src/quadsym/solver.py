@@ -24,7 +24,7 @@ import numpy as np
 
 from quadsym.generated import leg_dynamics as dyn
 
-from ._jit import block_kernel, kernel, outlined_kernel, parallel_kernel, serial_kernel
+from ._jit import block_kernel, kernel, outlined_kernel, parallel_kernel, scalar_kernel, serial_kernel
 from .gait import DOUBLE_SUPPORT_FIRST, SWING_LEG, SWING_PHASE, SliderLaws, slider_state, stroke_start, support_slider
 from .swing import PAPER_SERIES, paper_series_state, quintic_state
 from .validation import REACHABLE, reach_status, reach_status_of
@@ -159,7 +159,7 @@ def _power_weights(points: np.ndarray, j: int, leg: int, rest: bool, criterion: 
     return points[leg, XD, j] ** 2, points[leg, ZD, j] ** 2
 
 
-@kernel
+@scalar_kernel
 def _edge_distance_of(px, py, qx, qy, rx, ry, cx, cy) -> float:
     """Distance of (cx, cy) to the line PQ, positive on the side of R (scalars only)."""
     ex, ey = qx - px, qy - py
@@ -202,13 +202,13 @@ def _resultants(terms: np.ndarray, j: int, body: tuple) -> tuple:
     )
 
 
-@kernel
+@scalar_kernel
 def _larger(first: float, second: float) -> float:
     """max of two floats as a select (numba's max keeps LLVM from vectorizing a loop)."""
     return first if first > second else second
 
 
-@kernel
+@scalar_kernel
 def support_normals(xa, ya, za, xb, yb, zb, xc, yc, zc, force_x, force_y, force_z, moment_x, moment_y, lateral):
     """(N_a, N_b, N_c, collinear) of support feet at (x, y, z) from sum F_z, sum M_x and sum M_y.
 
@@ -244,7 +244,7 @@ def _normal_forces(terms: np.ndarray, j: int, legs: tuple, resultants: tuple, la
     )  # fmt: skip
 
 
-@kernel
+@scalar_kernel
 def least_norm_friction(ya: float, yb: float, yc: float, total_f: float, moment_f: float) -> tuple:
     """Least-norm friction (F_a, F_b, F_c) of sum F = total_f and sum y F = moment_f;
     the free direction is (yb - yc, yc - ya, ya - yb)."""
@@ -266,7 +266,7 @@ def _least_norm_friction(terms: np.ndarray, j: int, legs: tuple, total_f: float,
     work[NULL, a], work[NULL, b], work[NULL, single] = yb - yc, yc - ya, ya - yb
 
 
-@kernel
+@scalar_kernel
 def friction_ratio(tangential: float, normal: float, small: float) -> float:
     """The friction coefficient a support foot needs: |friction| / N; for an unloaded
     foot (N <= small) 0 without friction and inf with it."""
@@ -484,7 +484,7 @@ def _point_outputs(terms, j: int, step: float, support, i: int, work, per_leg) -
     return total
 
 
-@kernel
+@outlined_kernel
 def _resolve_point(j, i, phase, points, terms, support, robot: LegTerms, split: Split, work, per_leg) -> tuple:
     """Forces at point j of the block (time index i) into ``per_leg``;
     returns (status, stability margin, checksum).
@@ -555,7 +555,7 @@ def _phase_uniform(phase, start: int, size: int) -> bool:
     return True
 
 
-@kernel
+@scalar_kernel
 def _square(value: float) -> float:
     return value * value
 
@@ -821,82 +821,116 @@ def _block_swing(start, size, row, since, laws: SliderLaws, state, scratch) -> N
         value[j], first[j], second[j] = z0 - depth * value[j], -depth * first[j] / T, -depth * second[j] / (T * T)
 
 
+@outlined_kernel
+def _point_sliders(start, first, size, phase, since, laws: SliderLaws, points, support) -> None:
+    """Slider states point by point, j = first..BLOCK-1 of the block at ``start`` (size
+    points; the columns beyond them repeat its last point, so that the block kernels
+    see no garbage)."""
+    for j in range(first, BLOCK):
+        i = start + min(j, size - 1)
+        k, time_in_phase = phase[i], since[i]
+        for leg in range(4):
+            supports, x, xd, xdd, z, zd, zdd = slider_state(leg, k, time_in_phase, laws)
+            support[leg, i] = supports
+            points[leg, dyn.STATE_X, j] = x
+            points[leg, dyn.STATE_XD, j] = xd
+            points[leg, dyn.STATE_XDD, j] = xdd
+            points[leg, dyn.STATE_Z, j] = z
+            points[leg, dyn.STATE_ZD, j] = zd
+            points[leg, dyn.STATE_ZDD, j] = zdd
+
+
 @kernel
-def _resolve_range(
+def _prepare_block(block_start, size, phase, since, laws: SliderLaws, robot: LegTerms, points, terms, scratch, support):
+    """Slider states of the block's points (the columns beyond ``size`` repeat its last
+    point), then the four leg kernels vectorized over the block."""
+    uniform_sliders = _same_phase(phase, block_start, size)
+    if uniform_sliders:
+        _block_sliders(block_start, size, phase[block_start], since, laws, points, scratch)
+        swing_leg = SWING_LEG[phase[block_start] % 4]
+        for leg in range(4):
+            for i in range(block_start, block_start + size):
+                support[leg, i] = leg != swing_leg
+    _point_sliders(block_start, size if uniform_sliders else 0, size, phase, since, laws, points, support)
+    for leg in range(4):
+        dyn.leg_dynamics_block(points[leg], robot.geometry[leg], robot.weights[leg], terms[leg])
+
+
+@kernel
+def _support_phase_solution(block_start, size, phase, points, terms, robot, split, per_leg, per_point, status):
+    """The block's points by the support-phase solution: at once if they share a support
+    phase, else point by point."""
+    geometry, body, criterion = robot.geometry, body_constants(robot), criterion_terms(split)
+    uniform = _phase_uniform(phase, block_start, size)
+    count = size if uniform else 1
+    for first in range(0, size, count):
+        roles = support_roles(phase[block_start + first] % 4)
+        if split.criterion == NORMAL_FORCES_ONLY:
+            _block_normals(
+                block_start,
+                first,
+                count,
+                roles,
+                points,
+                terms,
+                geometry,
+                body,
+                split.lateral,
+                per_leg,
+                per_point,
+                status,
+            )
+        else:
+            _block_forces(
+                block_start, first, count, roles, points, terms, geometry, body, criterion, per_leg, per_point, status
+            )
+
+
+@kernel
+def support_phase_split(split: Split) -> bool:
+    """Whether ``resolve_points`` takes this split: the normal forces alone, or a
+    quadratic criterion without lateral friction (else ``resolve_points_general``)."""
+    return split.criterion == NORMAL_FORCES_ONLY or not (split.lateral or split.criterion == FRICTION_RATIO)
+
+
+# Two compiled loops: the common splits, and one that adds lateral friction and
+# friction-ratio (point by point).  A solve compiles only the loop it runs: the
+# general one doubles the compile time of a first solve.
+@serial_kernel
+def resolve_points(
     start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
 ) -> None:
-    """Points start..stop-1 in blocks of BLOCK: slider states, then the four leg
-    kernels vectorized over the block, then the per-point force solution.
+    """Points start..stop-1 on the calling thread, into the output tables of a
+    ``Forces`` (``empty_forces``), for a ``support_phase_split``: in blocks of BLOCK,
+    slider states, the leg kernels, then the support-phase solution.
 
     The outputs come as plain arrays (the tables behind ``Forces``): inside a
     parallel region numba loses writes made through arrays held in a tuple.
     """
     points = np.empty((4, len(dyn.STATE), BLOCK))
     terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
-    work = np.empty((6, 4))
     scratch = np.empty(BLOCK)
-    geometry, body, criterion, lateral = robot.geometry, body_constants(robot), criterion_terms(split), split.lateral
-    normals_only = split.criterion == NORMAL_FORCES_ONLY
-    quadratic = not (lateral or split.criterion == FRICTION_RATIO)  # the support-phase solution applies
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
-        uniform_sliders = _same_phase(phase, block_start, size)
-        if uniform_sliders:
-            _block_sliders(block_start, size, phase[block_start], since, laws, points, scratch)
-            swing_leg = SWING_LEG[phase[block_start] % 4]
-            for leg in range(4):
-                for i in range(block_start, block_start + size):
-                    support[leg, i] = leg != swing_leg
-        for j in range(size if uniform_sliders else 0, BLOCK):
-            i = block_start + min(j, size - 1)  # pad the last block with its last point
-            k, time_in_phase = phase[i], since[i]
-            for leg in range(4):
-                supports, x, xd, xdd, z, zd, zdd = slider_state(leg, k, time_in_phase, laws)
-                support[leg, i] = supports
-                points[leg, dyn.STATE_X, j] = x
-                points[leg, dyn.STATE_XD, j] = xd
-                points[leg, dyn.STATE_XDD, j] = xdd
-                points[leg, dyn.STATE_Z, j] = z
-                points[leg, dyn.STATE_ZD, j] = zd
-                points[leg, dyn.STATE_ZDD, j] = zdd
-        for leg in range(4):
-            dyn.leg_dynamics_block(points[leg], robot.geometry[leg], robot.weights[leg], terms[leg])
-        if normals_only or quadratic:
-            # A block in one support phase at once; one across a phase change point by point.
-            uniform = _phase_uniform(phase, block_start, size)
-            for first in range(0, size, size if uniform else 1):
-                count = size if uniform else 1
-                roles = support_roles(phase[block_start + first] % 4)
-                if normals_only:
-                    _block_normals(
-                        block_start,
-                        first,
-                        count,
-                        roles,
-                        points,
-                        terms,
-                        geometry,
-                        body,
-                        lateral,
-                        per_leg,
-                        per_point,
-                        status,
-                    )
-                else:
-                    _block_forces(
-                        block_start,
-                        first,
-                        count,
-                        roles,
-                        points,
-                        terms,
-                        geometry,
-                        body,
-                        criterion,
-                        per_leg,
-                        per_point,
-                        status,
-                    )
+        _prepare_block(block_start, size, phase, since, laws, robot, points, terms, scratch, support)
+        _support_phase_solution(block_start, size, phase, points, terms, robot, split, per_leg, per_point, status)
+
+
+@serial_kernel
+def resolve_points_general(
+    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
+) -> None:
+    """resolve_points for any split: lateral friction and friction-ratio point by point."""
+    points = np.empty((4, len(dyn.STATE), BLOCK))
+    terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
+    scratch = np.empty(BLOCK)
+    work = np.empty((6, 4))
+    common = support_phase_split(split)
+    for block_start in range(start, stop, BLOCK):
+        size = min(BLOCK, stop - block_start)
+        _prepare_block(block_start, size, phase, since, laws, robot, points, terms, scratch, support)
+        if common:
+            _support_phase_solution(block_start, size, phase, points, terms, robot, split, per_leg, per_point, status)
             continue
         for j in range(size):
             i = block_start + j
@@ -907,13 +941,15 @@ def _resolve_range(
             per_point[P_CHECKSUM, i] = checksum
 
 
-@serial_kernel
-def resolve_points(
+@kernel
+def resolve_any(
     start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
 ) -> None:
-    """Points start..stop-1 on the calling thread, into the output tables of a
-    ``Forces`` (``empty_forces``).  The one compiled copy of the solver loop."""
-    _resolve_range(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
+    """resolve_points or resolve_points_general, as the split needs (for compiled callers)."""
+    if support_phase_split(split):
+        resolve_points(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
+    else:
+        resolve_points_general(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
 
 
 @parallel_kernel
@@ -929,4 +965,4 @@ def resolve_grid(
         # results, are those of a solve on one thread.
         start = chunk * n // chunks // BLOCK * BLOCK
         stop = n if chunk == chunks - 1 else (chunk + 1) * n // chunks // BLOCK * BLOCK
-        resolve_points(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
+        resolve_any(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
