@@ -49,17 +49,21 @@ def derive_seconds() -> float:
         return time.perf_counter() - start
 
 
+WARM_RUNS = 5
+
+
 def start_up_seconds() -> tuple[float, float]:
-    """Import plus first solve in a fresh process: cold numba cache, then warm."""
+    """Import plus first solve in a fresh process: cold numba cache, then warm (the
+    median of WARM_RUNS processes: one start-up varies by 10 % on this machine)."""
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache)
         runs = []
-        for _ in range(2):
+        for _ in range(1 + WARM_RUNS):
             done = subprocess.run(
                 [sys.executable, "-c", FIRST_SOLVE], env=env, check=True, capture_output=True, text=True
             )
             runs.append(float(done.stdout.strip().splitlines()[-1]))
-        return runs[0], runs[1]
+        return runs[0], float(np.median(runs[1:]))
 
 
 # Per-point and sweep timing through the public API only, so that any revision runs it.
