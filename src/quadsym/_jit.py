@@ -127,11 +127,12 @@ _OPTIONS = dict(cache=_cache_available(), nogil=True, error_model="numpy", fastm
 
 
 def kernel(function):
-    """Scalar kernel, inlined at numba-IR level into its callers.
+    """A kernel that reads arrays, inlined at numba-IR level into its callers.
 
-    Inlining the leg kernels into the grid loop lets the four legs' independent
-    square-root and division chains overlap: about 1.3x faster per time point,
-    for a few seconds more of one-time compilation.
+    Inlined, its array arguments cost no reference counts per call, and the
+    block loops around it vectorize (a call that stays a call stops LLVM's
+    vectorizer).  Each copy is typed anew, which costs compile time: kernels of
+    scalars alone are ``scalar_kernel``s.
     """
     return numba.njit(inline="always", **_OPTIONS)(function)
 
