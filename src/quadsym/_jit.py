@@ -131,21 +131,11 @@ def kernel(function):
 
     Inlined, its array arguments cost no reference counts per call, and the
     block loops around it vectorize (a call that stays a call stops LLVM's
-    vectorizer).  Each copy is typed anew, which costs compile time: kernels of
-    scalars alone are ``scalar_kernel``s.
+    vectorizer).  Each copy is typed anew, which costs compile time.  (Left to
+    LLVM, inlining would depend on whether the callee was compiled in this process
+    or loaded from the cache, and with it the rounding of the results.)
     """
     return numba.njit(inline="always", **_OPTIONS)(function)
-
-
-def scalar_kernel(function):
-    """A small kernel of scalars only (no arrays), compiled once and inlined by LLVM.
-
-    numba inlines ``kernel``s into each caller's IR and types every copy anew,
-    which dominated the compile time of the block loops (tens of call sites);
-    a function of scalars carries no reference counts across its calls, so
-    LLVM inlines it before it vectorizes the loop around it.
-    """
-    return numba.njit(**_OPTIONS)(function)
 
 
 def parallel_kernel(function):

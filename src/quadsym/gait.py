@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._jit import kernel, scalar_kernel
+from ._jit import kernel
 from .inputs import choice, real
 from .robot import Robot
 from .swing import (
@@ -279,7 +279,7 @@ def stroke_start(leg: int, phase: int, laws: SliderLaws) -> float:
     return laws.rear_end[leg] + laws.l - done * laws.l / 3.0
 
 
-@scalar_kernel
+@kernel
 def support_slider(since: float, speed: float, a: float, ratio: float, start: float) -> tuple:
     """(x_D, rate, acceleration) of a support leg ``since`` into a phase that started at
     body speed ``speed`` with x_D = start: the foot stays put while the body moves on."""

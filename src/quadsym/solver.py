@@ -24,7 +24,7 @@ import numpy as np
 
 from quadsym.generated import leg_dynamics as dyn
 
-from ._jit import block_kernel, kernel, outlined_kernel, parallel_kernel, scalar_kernel, serial_kernel
+from ._jit import block_kernel, kernel, outlined_kernel, parallel_kernel, serial_kernel
 from .gait import DOUBLE_SUPPORT_FIRST, SWING_LEG, SWING_PHASE, SliderLaws, slider_state, stroke_start, support_slider
 from .swing import PAPER_SERIES, paper_series_state, quintic_state
 from .validation import REACHABLE, reach_status, reach_status_of
@@ -159,7 +159,7 @@ def _power_weights(points: np.ndarray, j: int, leg: int, rest: bool, criterion: 
     return points[leg, XD, j] ** 2, points[leg, ZD, j] ** 2
 
 
-@scalar_kernel
+@kernel
 def _edge_distance_of(px, py, qx, qy, rx, ry, cx, cy) -> float:
     """Distance of (cx, cy) to the line PQ, positive on the side of R (scalars only)."""
     ex, ey = qx - px, qy - py
@@ -202,13 +202,13 @@ def _resultants(terms: np.ndarray, j: int, body: tuple) -> tuple:
     )
 
 
-@scalar_kernel
+@kernel
 def _larger(first: float, second: float) -> float:
     """max of two floats as a select (numba's max keeps LLVM from vectorizing a loop)."""
     return first if first > second else second
 
 
-@scalar_kernel
+@kernel
 def support_normals(xa, ya, za, xb, yb, zb, xc, yc, zc, force_x, force_y, force_z, moment_x, moment_y, lateral):
     """(N_a, N_b, N_c, collinear) of support feet at (x, y, z) from sum F_z, sum M_x and sum M_y.
 
@@ -244,7 +244,7 @@ def _normal_forces(terms: np.ndarray, j: int, legs: tuple, resultants: tuple, la
     )  # fmt: skip
 
 
-@scalar_kernel
+@kernel
 def least_norm_friction(ya: float, yb: float, yc: float, total_f: float, moment_f: float) -> tuple:
     """Least-norm friction (F_a, F_b, F_c) of sum F = total_f and sum y F = moment_f;
     the free direction is (yb - yc, yc - ya, ya - yb)."""
@@ -266,7 +266,7 @@ def _least_norm_friction(terms: np.ndarray, j: int, legs: tuple, total_f: float,
     work[NULL, a], work[NULL, b], work[NULL, single] = yb - yc, yc - ya, ya - yb
 
 
-@scalar_kernel
+@kernel
 def friction_ratio(tangential: float, normal: float, small: float) -> float:
     """The friction coefficient a support foot needs: |friction| / N; for an unloaded
     foot (N <= small) 0 without friction and inf with it."""
@@ -555,7 +555,7 @@ def _phase_uniform(phase, start: int, size: int) -> bool:
     return True
 
 
-@scalar_kernel
+@kernel
 def _square(value: float) -> float:
     return value * value
 

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from ._jit import kernel, scalar_kernel
+from ._jit import kernel
 from .inputs import real, short
 
 # Horizontal law name -> id used inside the kernels.
@@ -162,7 +162,7 @@ _SIN_TAYLOR = np.array([(-1.0) ** n / math.factorial(2 * n + 1) for n in range(1
 _COS_TAYLOR = np.array([(-1.0) ** n / math.factorial(2 * n) for n in range(13)])
 
 
-@scalar_kernel
+@kernel
 def quarter_sin_cos(theta: float) -> tuple:
     """(sin theta, cos theta) for theta in [0, pi/2], as polynomials: unlike a call to
     libm they vectorize over a block of points (the swing spans a quarter period)."""

@@ -6,7 +6,7 @@ import numpy as np
 
 from quadsym.generated import leg_dynamics as dyn
 
-from ._jit import kernel, outlined_kernel, scalar_kernel
+from ._jit import kernel, outlined_kernel
 from .gait import Schedule, phase_of, slider_state
 from .inputs import short
 from .kinematics import slider_states_at
@@ -65,7 +65,7 @@ UNREACHABLE = 3  # |AD| >= 2 L1
 NO_LEG_PLANE = 4  # rho = 0: phi undefined
 
 
-@scalar_kernel
+@kernel
 def reach_status_of(x_D: float, z_A: float, x_A: float, y_offset: float, z_D: float, L1: float) -> int:
     """REACHABLE, or why a leg with hinges x_A, y_D - y_A = y_offset, z_D and short link L1
     cannot take slider positions x_D, z_A: the one home of the reachability test."""
