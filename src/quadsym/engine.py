@@ -97,9 +97,11 @@ def resolve(robot: Robot, plan: Schedule, phase, since, split: solver.Split = DE
     threads = numba.get_num_threads()
     with serial_pipeline_note_off():
         if n < PARALLEL_POINTS or threads == 1:
-            # the calling thread; the general loop compiles only when a split needs it
-            resolve = solver.resolve_points if solver.support_phase_split(split) else solver.resolve_points_general
-            resolve(0, n, phase, since, plan.laws, terms, split, *arrays)
+            # the calling thread, in the loop for this kind of split (each compiles on first use)
+            loop = (solver.resolve_points, solver.resolve_normals, solver.resolve_points_general)[
+                solver.loop_kind(split)
+            ]
+            loop(0, n, phase, since, plan.laws, terms, split, *arrays)
         else:
             chunks = max(1, min(8 * threads, n // POINTS_PER_CHUNK))
             solver.resolve_grid(phase, since, plan.laws, terms, split, *arrays, chunks)

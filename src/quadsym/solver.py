@@ -20,6 +20,7 @@ import math
 from typing import NamedTuple
 
 import numba
+import numba.extending
 import numpy as np
 
 from quadsym.generated import leg_dynamics as dyn
@@ -556,11 +557,6 @@ def _phase_uniform(phase, start: int, size: int) -> bool:
 
 
 @kernel
-def _square(value: float) -> float:
-    return value * value
-
-
-@kernel
 def _leg_reach(points, geometry, j: int, leg: int) -> int:
     return reach_status_of(
         points[leg, X, j],
@@ -645,13 +641,12 @@ def _support_step(points, terms, j, roles, criterion: tuple, normals, least_norm
     """s of F = least_norm + s null minimising the criterion, exactly (its minimum along s)."""
     a, b, single, _ = roles
     both, all_rates, actuator_force, foot_force, stiffness = criterion
-    rates_squared = _square(points[a, XD, j]) + _square(points[b, XD, j])
-    every_rate = (_square(points[0, XD, j]) + _square(points[0, ZD, j])) + (
-        _square(points[1, XD, j]) + _square(points[1, ZD, j])
-    )
-    every_rate += (_square(points[2, XD, j]) + _square(points[2, ZD, j])) + (
-        _square(points[3, XD, j]) + _square(points[3, ZD, j])
-    )
+    rate_a, rate_b = points[a, XD, j], points[b, XD, j]
+    rates_squared = rate_a * rate_a + rate_b * rate_b
+    x0, x1, x2, x3 = points[0, XD, j], points[1, XD, j], points[2, XD, j], points[3, XD, j]
+    z0, z1, z2, z3 = points[0, ZD, j], points[1, ZD, j], points[2, ZD, j], points[3, ZD, j]
+    every_rate = (x0 * x0 + z0 * z0) + (x1 * x1 + z1 * z1)
+    every_rate += (x2 * x2 + z2 * z2) + (x3 * x3 + z3 * z3)
     rates_squared = rates_squared + every_rate if all_rates else rates_squared
     unit_weights = actuator_force or rates_squared <= 1e-24  # at rest: the rates vanish together
     sum_a = _role_sums(points, terms, j, a, least_norm[0], nulls[0], normals[0], unit_weights, both)
@@ -857,63 +852,74 @@ def _prepare_block(block_start, size, phase, since, laws: SliderLaws, robot: Leg
 
 
 @kernel
-def _support_phase_solution(block_start, size, phase, points, terms, robot, split, per_leg, per_point, status):
-    """The block's points by the support-phase solution: at once if they share a support
-    phase, else point by point."""
+def _forces_blocks(block_start, size, phase, points, terms, robot, split, per_leg, per_point, status):
+    """The block's points by the support-phase solution, every output: at once if they
+    share a support phase, else point by point."""
     geometry, body, criterion = robot.geometry, body_constants(robot), criterion_terms(split)
-    uniform = _phase_uniform(phase, block_start, size)
-    count = size if uniform else 1
+    count = size if _phase_uniform(phase, block_start, size) else 1
     for first in range(0, size, count):
         roles = support_roles(phase[block_start + first] % 4)
-        if split.criterion == NORMAL_FORCES_ONLY:
-            _block_normals(
-                block_start,
-                first,
-                count,
-                roles,
-                points,
-                terms,
-                geometry,
-                body,
-                split.lateral,
-                per_leg,
-                per_point,
-                status,
-            )
-        else:
-            _block_forces(
-                block_start, first, count, roles, points, terms, geometry, body, criterion, per_leg, per_point, status
-            )
+        _block_forces(
+            block_start, first, count, roles, points, terms, geometry, body, criterion, per_leg, per_point, status
+        )
 
 
 @kernel
-def support_phase_split(split: Split) -> bool:
-    """Whether ``resolve_points`` takes this split: the normal forces alone, or a
-    quadratic criterion without lateral friction (else ``resolve_points_general``)."""
-    return split.criterion == NORMAL_FORCES_ONLY or not (split.lateral or split.criterion == FRICTION_RATIO)
+def _normals_blocks(block_start, size, phase, points, terms, robot, lateral, per_leg, per_point, status):
+    """The block's points by the support-phase solution, the normal forces alone."""
+    geometry, body = robot.geometry, body_constants(robot)
+    count = size if _phase_uniform(phase, block_start, size) else 1
+    for first in range(0, size, count):
+        roles = support_roles(phase[block_start + first] % 4)
+        _block_normals(
+            block_start, first, count, roles, points, terms, geometry, body, lateral, per_leg, per_point, status
+        )
 
 
-# Two compiled loops: the common splits, and one that adds lateral friction and
-# friction-ratio (point by point).  A solve compiles only the loop it runs: the
-# general one doubles the compile time of a first solve.
+# Three compiled loops, one per kind of split, so that a first solve compiles only
+# the one it runs: ``resolve_points`` for a quadratic criterion without lateral
+# friction (every solve by default), ``resolve_normals`` for the normal forces
+# alone (the limit speed) and ``resolve_points_general`` for any split, lateral
+# friction and friction-ratio point by point.  ``loop_kind`` says which.
+FORCES_LOOP, NORMALS_LOOP, GENERAL_LOOP = range(3)
+
+
+@numba.extending.register_jitable
+def loop_kind(split: Split) -> int:
+    """FORCES_LOOP, NORMALS_LOOP or GENERAL_LOOP (plain Python when called from Python)."""
+    if split.criterion == NORMAL_FORCES_ONLY:
+        return NORMALS_LOOP
+    return GENERAL_LOOP if split.lateral or split.criterion == FRICTION_RATIO else FORCES_LOOP
+
+
 @serial_kernel
 def resolve_points(
     start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
 ) -> None:
     """Points start..stop-1 on the calling thread, into the output tables of a
-    ``Forces`` (``empty_forces``), for a ``support_phase_split``: in blocks of BLOCK,
+    ``Forces`` (``empty_forces``), for a FORCES_LOOP split: in blocks of BLOCK,
     slider states, the leg kernels, then the support-phase solution.
 
     The outputs come as plain arrays (the tables behind ``Forces``): inside a
     parallel region numba loses writes made through arrays held in a tuple.
     """
-    points = np.empty((4, len(dyn.STATE), BLOCK))
-    terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
-    scratch = np.empty(BLOCK)
+    points, terms, scratch = np.empty((4, len(dyn.STATE), BLOCK)), np.empty((4, dyn.N_OUTPUTS, BLOCK)), np.empty(BLOCK)
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
         _prepare_block(block_start, size, phase, since, laws, robot, points, terms, scratch, support)
-        _support_phase_solution(block_start, size, phase, points, terms, robot, split, per_leg, per_point, status)
+        _forces_blocks(block_start, size, phase, points, terms, robot, split, per_leg, per_point, status)
+
+
+@serial_kernel
+def resolve_normals(
+    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
+) -> None:
+    """resolve_points for a NORMALS_LOOP split: the normal forces alone."""
+    points, terms, scratch = np.empty((4, len(dyn.STATE), BLOCK)), np.empty((4, dyn.N_OUTPUTS, BLOCK)), np.empty(BLOCK)
+    for block_start in range(start, stop, BLOCK):
+        size = min(BLOCK, stop - block_start)
+        _prepare_block(block_start, size, phase, since, laws, robot, points, terms, scratch, support)
+        _normals_blocks(block_start, size, phase, points, terms, robot, split.lateral, per_leg, per_point, status)
 
 
 @serial_kernel
@@ -921,16 +927,17 @@ def resolve_points_general(
     start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
 ) -> None:
     """resolve_points for any split: lateral friction and friction-ratio point by point."""
-    points = np.empty((4, len(dyn.STATE), BLOCK))
-    terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
-    scratch = np.empty(BLOCK)
+    points, terms, scratch = np.empty((4, len(dyn.STATE), BLOCK)), np.empty((4, dyn.N_OUTPUTS, BLOCK)), np.empty(BLOCK)
     work = np.empty((6, 4))
-    common = support_phase_split(split)
+    kind = loop_kind(split)
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
         _prepare_block(block_start, size, phase, since, laws, robot, points, terms, scratch, support)
-        if common:
-            _support_phase_solution(block_start, size, phase, points, terms, robot, split, per_leg, per_point, status)
+        if kind == FORCES_LOOP:
+            _forces_blocks(block_start, size, phase, points, terms, robot, split, per_leg, per_point, status)
+            continue
+        if kind == NORMALS_LOOP:
+            _normals_blocks(block_start, size, phase, points, terms, robot, split.lateral, per_leg, per_point, status)
             continue
         for j in range(size):
             i = block_start + j
@@ -945,9 +952,12 @@ def resolve_points_general(
 def resolve_any(
     start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
 ) -> None:
-    """resolve_points or resolve_points_general, as the split needs (for compiled callers)."""
-    if support_phase_split(split):
+    """The loop the split needs (for compiled callers; each of the three compiles with them)."""
+    kind = loop_kind(split)
+    if kind == FORCES_LOOP:
         resolve_points(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
+    elif kind == NORMALS_LOOP:
+        resolve_normals(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
     else:
         resolve_points_general(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
 
