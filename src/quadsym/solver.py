@@ -28,7 +28,7 @@ from quadsym.generated import leg_dynamics as dyn
 from ._jit import block_kernel, kernel, outlined_kernel, parallel_kernel, serial_kernel
 from .gait import DOUBLE_SUPPORT_FIRST, SWING_LEG, SWING_PHASE, SliderLaws, slider_state, stroke_start, support_slider
 from .swing import PAPER_SERIES, paper_series_state, quintic_state
-from .validation import REACHABLE, reach_status, reach_status_of
+from .validation import REACHABLE, reach_status
 
 # Status codes per time point (UNREACHABLE and NO_LEG_PLANE from the reachability test).
 OK = REACHABLE
@@ -500,10 +500,7 @@ def _resolve_point(j, i, phase, points, terms, support, robot: LegTerms, split: 
         if status == OK:
             status = leg_status
     resultants = _resultants(terms, j, body_constants(robot))
-    # Support legs: the double-support pair a, b and the single leg on the other side.
-    a = DOUBLE_SUPPORT_FIRST[phase]
-    b = a + 2
-    single = 1 - a if support[1 - a, i] else 3 - a
+    a, b, single, _ = support_roles(phase)
     legs = (a, b, single)
     n_a, n_b, n_c, collinear = _normal_forces(terms, j, legs, resultants, split.lateral)
     if collinear and status == OK:
@@ -558,14 +555,7 @@ def _phase_uniform(phase, start: int, size: int) -> bool:
 
 @kernel
 def _leg_reach(points, geometry, j: int, leg: int) -> int:
-    return reach_status_of(
-        points[leg, X, j],
-        points[leg, Z, j],
-        geometry[leg, dyn.GEOMETRY_X_A],
-        geometry[leg, dyn.GEOMETRY_Y_D] - geometry[leg, dyn.GEOMETRY_Y_A],
-        geometry[leg, dyn.GEOMETRY_Z_D],
-        geometry[leg, dyn.GEOMETRY_L1],
-    )
+    return reach_status(points[leg, X, j], points[leg, Z, j], geometry, leg)
 
 
 @kernel
