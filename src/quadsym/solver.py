@@ -43,8 +43,9 @@ class Criterion(NamedTuple):
 
 
 # The friction-split criteria (docs/model.md, "Friction split"): the one table the
-# command line, the report and the docs iterate over.  Each id has a branch in
-# ``_criterion_step`` (and in ``_lateral_split`` for lateral friction).
+# command line, the report and the docs iterate over.  A quadratic criterion is its
+# terms in ``criterion_terms`` and ``_support_step`` (and a branch in
+# ``_lateral_split`` for lateral friction); friction-ratio has ``_friction_ratio_step``.
 MOTOR_POWER, ALL_MOTOR_POWER, ACTUATOR_FORCE, FOOT_FORCE, FRICTION_RATIO = range(5)
 CRITERION_TABLE = (
     Criterion(MOTOR_POWER, "motor-power", "(F_D,a x'_a)^2 + (F_D,b x'_b)^2 over the double-support pair (eq 24)"),
