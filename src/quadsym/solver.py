@@ -527,10 +527,12 @@ def _resolve_point(j, i, phase, points, terms, support, robot: LegTerms, split: 
 
 
 # The support-phase solution: non-lateral quadratic criteria (and the normal
-# forces alone).  One function per point, called by the block loops below over a
+# forces alone).  The block loops below (_block_forces, _block_normals) run over a
 # block of points that share a support phase (the support roles then fixed, LLVM
-# vectorizes over the block) and, point by point, for a block across a phase
-# change: the same code and the same bits either way.  Written for the
+# vectorizes over the block) and, one point at a time, over a block across a phase
+# change: the same code and the same bits either way.  The loop bodies call only
+# small helpers: numba copies an inlined helper's whole IR once per block of it,
+# so a large helper inlined into a loop costs seconds of compilation.  Written for the
 # vectorizer: no inner loops (the legs are written out), no ``** 2`` (a loop in
 # numba), selects instead of branches, and an unsigned output index (a signed
 # one carries a negative-index fix-up).  Lateral friction and friction-ratio
@@ -578,12 +580,6 @@ def _reach_and_support(points, terms, j: int, roles: tuple, geometry, resultants
     status = status_1 if status_1 != OK else status
     status = status_0 if status_0 != OK else status
     return status, n_a, n_b, n_c
-
-
-@kernel
-def _normals_point(points, terms, j, roles, geometry, body, lateral: bool) -> tuple:
-    """(status, N_a, N_b, N_c) at point j of the block."""
-    return _reach_and_support(points, terms, j, roles, geometry, _resultants(terms, j, body), lateral)
 
 
 @kernel
@@ -652,57 +648,6 @@ def _support_step(points, terms, j, roles, criterion: tuple, normals, least_norm
     return -numerator / denominator if denominator > 1e-30 * (1.0 + abs(numerator)) else 0.0
 
 
-@kernel
-def _forces_point(points, terms, j, roles, geometry, body, criterion) -> tuple:
-    """Every output at point j of the block, non-lateral quadratic criteria:
-    (status, N, F, F_D, F_A, mu, margin, smallest N, checksum), the per-leg ones
-    as tuples by role (a, b, single; F_D, F_A also of the swing leg)."""
-    a, b, single, swing = roles
-    resultants = _resultants(terms, j, body)
-    status, n_a, n_b, n_c = _reach_and_support(points, terms, j, roles, geometry, resultants, False)
-    # Friction: sum F = -R_x and sum y F = M_z leave one free direction; F = f + s null.
-    xa, ya = terms[a, dyn.FOOT_X, j], terms[a, dyn.FOOT_Y, j]
-    xb, yb = terms[b, dyn.FOOT_X, j], terms[b, dyn.FOOT_Y, j]
-    xc, yc = terms[single, dyn.FOOT_X, j], terms[single, dyn.FOOT_Y, j]
-    least_norm = least_norm_friction(ya, yb, yc, -resultants[0], resultants[5])
-    nulls = (yb - yc, yc - ya, ya - yb)
-    normals = (n_a, n_b, n_c)
-    step = _support_step(points, terms, j, roles, criterion, normals, least_norm, nulls)
-    f_a, f_b, f_c = least_norm[0] + step * nulls[0], least_norm[1] + step * nulls[1], least_norm[2] + step * nulls[2]
-    thrust_xa, thrust_za = support_thrusts(terms, a, j, f_a, n_a)
-    thrust_xb, thrust_zb = support_thrusts(terms, b, j, f_b, n_b)
-    thrust_xc, thrust_zc = support_thrusts(terms, single, j, f_c, n_c)
-    thrust_xs, thrust_zs = support_thrusts(terms, swing, j, 0.0, 0.0)
-    total_mass = body[2]
-    centre_x = _leg_sum(terms, dyn.MASS_MOMENT_X, j, 0.0) / total_mass
-    centre_y = _leg_sum(terms, dyn.MASS_MOMENT_Y, j, 0.0) / total_mass
-    margin = min(
-        min(
-            _edge_distance_of(xa, ya, xb, yb, xc, yc, centre_x, centre_y),
-            _edge_distance_of(xb, yb, xc, yc, xa, ya, centre_x, centre_y),
-        ),
-        _edge_distance_of(xc, yc, xa, ya, xb, yb, centre_x, centre_y),
-    )
-    total = (
-        (n_a + f_a + thrust_xa + thrust_za)
-        + (n_b + f_b + thrust_xb + thrust_zb)
-        + (n_c + f_c + thrust_xc + thrust_zc)
-        + (thrust_xs + thrust_zs)
-    )
-    # The sum of every output: NaN or infinite exactly when one of them is.  Tested
-    # outside the kernels, where no fastmath flag can fold the test away.
-    checksum = total + margin
-    return (
-        status,
-        normals,
-        (f_a, f_b, f_c),
-        (thrust_xa, thrust_xb, thrust_xc, thrust_xs),
-        (thrust_za, thrust_zb, thrust_zc, thrust_zs),
-        margin,
-        checksum,
-    )
-
-
 # The block loops take the robot and the criterion already unpacked (by
 # body_constants and criterion_terms): unpacked here, the criterion id would be
 # folded back into a switch inside the loop.  They store the outputs themselves:
@@ -713,7 +658,8 @@ def _block_normals(start, first, count, roles, points, terms, geometry, body, la
     a, b, single, swing = roles
     for j in range(first, first + count):
         i = np.uint64(start + j)
-        status[i], n_a, n_b, n_c = _normals_point(points, terms, j, roles, geometry, body, lateral)
+        resultants = _resultants(terms, j, body)
+        status[i], n_a, n_b, n_c = _reach_and_support(points, terms, j, roles, geometry, resultants, lateral)
         per_leg[P_NORMAL, a, i] = n_a
         per_leg[P_NORMAL, b, i] = n_b
         per_leg[P_NORMAL, single, i] = n_c
@@ -723,30 +669,61 @@ def _block_normals(start, first, count, roles, points, terms, geometry, body, la
 
 @block_kernel
 def _block_forces(start, first, count, roles, points, terms, geometry, body, criterion, per_leg, per_point, status):
-    """Points j = first..first+count-1 of the block (output index start + j), every output."""
+    """Points j = first..first+count-1 of the block (output index start + j), every
+    output of the non-lateral quadratic criteria."""
     a, b, single, swing = roles
     for j in range(first, first + count):
         i = np.uint64(start + j)
-        point_status, normals, friction, thrust_x, thrust_z, margin, checksum = _forces_point(
-            points, terms, j, roles, geometry, body, criterion
+        resultants = _resultants(terms, j, body)
+        status[i], n_a, n_b, n_c = _reach_and_support(points, terms, j, roles, geometry, resultants, False)
+        # Friction: sum F = -R_x and sum y F = M_z leave one free direction; F = f + s null.
+        xa, ya = terms[a, dyn.FOOT_X, j], terms[a, dyn.FOOT_Y, j]
+        xb, yb = terms[b, dyn.FOOT_X, j], terms[b, dyn.FOOT_Y, j]
+        xc, yc = terms[single, dyn.FOOT_X, j], terms[single, dyn.FOOT_Y, j]
+        least_norm = least_norm_friction(ya, yb, yc, -resultants[0], resultants[5])
+        nulls = (yb - yc, yc - ya, ya - yb)
+        step = _support_step(points, terms, j, roles, criterion, (n_a, n_b, n_c), least_norm, nulls)
+        f_a = least_norm[0] + step * nulls[0]
+        f_b = least_norm[1] + step * nulls[1]
+        f_c = least_norm[2] + step * nulls[2]
+        thrust_xa, thrust_za = support_thrusts(terms, a, j, f_a, n_a)
+        thrust_xb, thrust_zb = support_thrusts(terms, b, j, f_b, n_b)
+        thrust_xc, thrust_zc = support_thrusts(terms, single, j, f_c, n_c)
+        thrust_xs, thrust_zs = support_thrusts(terms, swing, j, 0.0, 0.0)
+        total_mass = body[2]
+        centre_x = _leg_sum(terms, dyn.MASS_MOMENT_X, j, 0.0) / total_mass
+        centre_y = _leg_sum(terms, dyn.MASS_MOMENT_Y, j, 0.0) / total_mass
+        margin = min(
+            min(
+                _edge_distance_of(xa, ya, xb, yb, xc, yc, centre_x, centre_y),
+                _edge_distance_of(xb, yb, xc, yc, xa, ya, centre_x, centre_y),
+            ),
+            _edge_distance_of(xc, yc, xa, ya, xb, yb, centre_x, centre_y),
         )
-        status[i] = point_status
-        per_leg[P_NORMAL, a, i] = normals[0]
-        per_leg[P_NORMAL, b, i] = normals[1]
-        per_leg[P_NORMAL, single, i] = normals[2]
-        per_leg[P_FRICTION, a, i] = friction[0]
-        per_leg[P_FRICTION, b, i] = friction[1]
-        per_leg[P_FRICTION, single, i] = friction[2]
-        per_leg[P_THRUST_X, a, i] = thrust_x[0]
-        per_leg[P_THRUST_X, b, i] = thrust_x[1]
-        per_leg[P_THRUST_X, single, i] = thrust_x[2]
-        per_leg[P_THRUST_X, swing, i] = thrust_x[3]
-        per_leg[P_THRUST_Z, a, i] = thrust_z[0]
-        per_leg[P_THRUST_Z, b, i] = thrust_z[1]
-        per_leg[P_THRUST_Z, single, i] = thrust_z[2]
-        per_leg[P_THRUST_Z, swing, i] = thrust_z[3]
+        per_leg[P_NORMAL, a, i] = n_a
+        per_leg[P_NORMAL, b, i] = n_b
+        per_leg[P_NORMAL, single, i] = n_c
+        per_leg[P_FRICTION, a, i] = f_a
+        per_leg[P_FRICTION, b, i] = f_b
+        per_leg[P_FRICTION, single, i] = f_c
+        per_leg[P_THRUST_X, a, i] = thrust_xa
+        per_leg[P_THRUST_X, b, i] = thrust_xb
+        per_leg[P_THRUST_X, single, i] = thrust_xc
+        per_leg[P_THRUST_X, swing, i] = thrust_xs
+        per_leg[P_THRUST_Z, a, i] = thrust_za
+        per_leg[P_THRUST_Z, b, i] = thrust_zb
+        per_leg[P_THRUST_Z, single, i] = thrust_zc
+        per_leg[P_THRUST_Z, swing, i] = thrust_zs
         per_point[P_MARGIN, i] = margin
-        per_point[P_CHECKSUM, i] = checksum
+        # The sum of every output: NaN or infinite exactly when one of them is.  Tested
+        # outside the kernels, where no fastmath flag can fold the test away.
+        total = (
+            (n_a + f_a + thrust_xa + thrust_za)
+            + (n_b + f_b + thrust_xb + thrust_zb)
+            + (n_c + f_c + thrust_xc + thrust_zc)
+            + (thrust_xs + thrust_zs)
+        )
+        per_point[P_CHECKSUM, i] = total + margin
 
 
 @kernel
