@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import os
 import sys
@@ -91,10 +92,30 @@ class QuadsymCacheLocator(_SourceFileBackedLocatorMixin, _CacheLocator):
 
     @classmethod
     def from_function(cls, py_func, py_file):
-        package = (Path(__file__).parent, Path(generated.__file__).parent)
-        if Path(py_file).resolve().parent not in [p.resolve() for p in package]:
-            return None
-        return super().from_function(py_func, py_file)
+        # numba asks once per kernel (about 90 at import): the folders are resolved,
+        # and each cache folder tested for writing, once per process.
+        folder = os.path.dirname(py_file)
+        if folder not in _PACKAGE_FOLDERS:
+            if str(Path(folder).resolve()) not in _package_folders_resolved():
+                return None
+            _PACKAGE_FOLDERS.add(folder)
+        locator = cls(py_func, py_file)
+        if locator._cache_path not in _WRITABLE_CACHE_PATHS:
+            try:
+                locator.ensure_cache_path()
+            except OSError:
+                return None
+            _WRITABLE_CACHE_PATHS.add(locator._cache_path)
+        return locator
+
+
+_PACKAGE_FOLDERS: set[str] = set()
+_WRITABLE_CACHE_PATHS: set[str] = set()
+
+
+@functools.cache
+def _package_folders_resolved() -> tuple[str, ...]:
+    return tuple(str(folder.resolve()) for folder in (Path(__file__).parent, Path(generated.__file__).parent))
 
 
 def _cache_available() -> bool:
