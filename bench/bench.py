@@ -55,6 +55,9 @@ WARM_RUNS = 5
 def start_up_seconds() -> tuple[float, float]:
     """Import plus first solve in a fresh process: cold numba cache, then warm (the
     median of WARM_RUNS processes: one start-up varies by 10 % on this machine)."""
+    # Python's bytecode compiled first, as installing a package does (in a shell with
+    # PYTHONDONTWRITEBYTECODE set, every start would compile the sources anew).
+    subprocess.run([sys.executable, "-m", "compileall", "-q", "src", "generated"], cwd=ROOT, check=True)
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache)
         runs = []

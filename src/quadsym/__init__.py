@@ -6,14 +6,17 @@
 (4, 801)
 """
 
-from .api import Result, solve
-from .energy import Energy, energy
-from .engine import set_threads
-from .gait import Gait
-from .limit import LimitSpeed, limit_speed
-from .optimize import Optimum, optimize
-from .robot import LEGS, Robot
-from .sweep import SweepResult, sweep
+from . import _startup
+
+with _startup.collector_paused():  # numba and the kernels' dispatchers: many long-lived objects
+    from .api import Result, solve
+    from .energy import Energy, energy
+    from .engine import set_threads
+    from .gait import Gait
+    from .limit import LimitSpeed, limit_speed
+    from .optimize import Optimum, optimize
+    from .robot import LEGS, Robot
+    from .sweep import SweepResult, sweep
 
 __all__ = [
     "Energy",

@@ -10,7 +10,7 @@ import numpy as np
 from quadsym.generated.leg_dynamics import STATE_XD, STATE_ZD
 
 from . import solver
-from .engine import check_robot_and_gait, quiet_numpy, raise_on_status, resolve, solver_options
+from .engine import check_robot_and_gait, public_entry, raise_on_status, resolve, solver_options
 from .gait import Gait, period, schedule
 from .robot import LEGS, Robot
 from .validation import as_time_grid, check_reachable, check_time_range, phase_points
@@ -160,7 +160,7 @@ def require_pandas(what: str):
     return pandas
 
 
-@quiet_numpy
+@public_entry
 def solve(
     robot: Robot, gait: Gait, t, criterion: str = "motor-power", stiffness: tuple = (1.0, 1.0), lateral: bool = False
 ) -> Result:

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .api import solve
-from .engine import check_robot_and_gait, quiet_numpy
+from .engine import check_robot_and_gait, public_entry
 from .gait import Gait, schedule
 from .inputs import real
 from .robot import LEGS, Robot
@@ -82,7 +82,7 @@ def quadrature(plan, panels: int = PANELS_PER_PHASE, nodes: int = NODES_PER_PANE
     return (plan.phase_start[:4, None] + durations * u).ravel(), (durations * w).ravel()
 
 
-@quiet_numpy
+@public_entry
 def energy(
     robot: Robot,
     gait: Gait,

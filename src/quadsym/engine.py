@@ -4,6 +4,7 @@ its status codes turned into errors.  Nothing here is user-facing API."""
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import functools
 
@@ -12,6 +13,7 @@ import numpy as np
 
 from . import solver
 from ._jit import announce_compilation, mark_compiled, serial_pipeline_note_off
+from ._startup import collector_paused
 from .gait import Gait, Schedule
 from .inputs import choice, flag, real_sequence
 from .legs import leg_geometry, leg_weights
@@ -36,16 +38,20 @@ def set_threads(count: int) -> None:
     numba.set_num_threads(count)
 
 
-def quiet_numpy(function):
+def public_entry(function):
     """A public entry point: numpy's floating-point warnings off (non-finite results
-    are detected explicitly and raised as ValueError), and a note on stderr while
-    the kernels compile for the first time."""
+    are detected explicitly and raised as ValueError), a note on stderr while the
+    kernels compile for the first time, and until its first call returns (which
+    loads or compiles its kernels) the garbage collector paused."""
+    loaded = False
 
     @functools.wraps(function)
     def wrapper(*args, **kwargs):
+        nonlocal loaded
         announce_compilation()
-        with np.errstate(all="ignore"):
+        with contextlib.nullcontext() if loaded else collector_paused(), np.errstate(all="ignore"):
             result = function(*args, **kwargs)
+        loaded = True
         mark_compiled()
         return result
 
@@ -94,9 +100,9 @@ def resolve(robot: Robot, plan: Schedule, phase, since, split: solver.Split = DE
     out = solver.empty_forces(n)
     terms = leg_terms(robot, plan.a)
     arrays = (out.per_leg, out.per_point, out.support, out.status)
-    threads = numba.get_num_threads()
     with serial_pipeline_note_off():
-        if n < PARALLEL_POINTS or threads == 1:
+        # (numba starts its thread pool when first asked for its size: small grids never do)
+        if n < PARALLEL_POINTS or (threads := numba.get_num_threads()) == 1:
             # the calling thread, in the loop for this kind of split (each compiles on first use)
             loop = (solver.resolve_points, solver.resolve_normals, solver.resolve_points_general)[
                 solver.loop_kind(split)

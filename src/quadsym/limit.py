@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import batch, solver
-from .engine import DEFAULT_SPLIT, check_robot_and_gait, quiet_numpy
+from .engine import DEFAULT_SPLIT, check_robot_and_gait, public_entry
 from .gait import Gait, phase_step
 from .inputs import flag
 from .robot import LEGS, Robot
@@ -42,7 +42,7 @@ class LimitSpeed:
     swing_x: str = "paper"
 
 
-@quiet_numpy
+@public_entry
 def limit_speed(robot: Robot, gait: Gait, lateral: bool = False) -> LimitSpeed:
     """Exact limit speed of the crawl gait for this robot, swing laws and clearance.
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import cluster
-from .engine import check_robot_and_gait, quiet_numpy, solver_options
+from .engine import check_robot_and_gait, public_entry, solver_options
 from .gait import Gait
 from .inputs import flag, real, short, thread_cap
 from .robot import Robot
@@ -163,7 +163,7 @@ class _Problem:
         return score
 
 
-@quiet_numpy
+@public_entry
 def optimize(
     robot: Robot,
     gait: Gait,

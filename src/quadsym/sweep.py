@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import batch, cluster
-from .engine import check_robot_and_gait, quiet_numpy, solver_options
+from .engine import check_robot_and_gait, public_entry, solver_options
 from .gait import Gait
 from .inputs import flag, real, short, thread_cap
 from .limit import limit_split
@@ -155,7 +155,7 @@ def progress_bar(total: int, enabled: bool, label: str = "sweep"):
     )
 
 
-@quiet_numpy
+@public_entry
 def sweep(
     robot: Robot,
     gait: Gait,
