@@ -39,6 +39,25 @@ def test_left_off_when_it_was_off(collector_on):
     assert not gc.isenabled()
 
 
+def test_objects_made_inside_go_to_the_oldest_generation(collector_on):
+    with collector_paused():
+        made = [[] for _ in range(3)]
+    oldest = {id(obj) for obj in gc.get_objects(generation=2)}
+    assert all(id(obj) in oldest for obj in made)
+    assert gc.get_freeze_count() == 0
+
+
+def test_objects_the_process_froze_stay_frozen(collector_on):
+    gc.freeze()
+    try:
+        frozen = gc.get_freeze_count()
+        with collector_paused():
+            pass
+        assert gc.get_freeze_count() == frozen > 0
+    finally:
+        gc.unfreeze()
+
+
 def test_an_entry_point_pauses_until_its_first_call_returns(collector_on):
     seen = []
 
