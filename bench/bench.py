@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 GRID_POINTS = 1_000_000
-REPEATS = 3
+REPEATS = 7  # best of: the machine varies by 10-30 % between runs
 README = ROOT / "README.md"
 TABLE_START, TABLE_END = "<!-- bench table: start -->", "<!-- bench table: end -->"
 
