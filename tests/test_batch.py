@@ -115,5 +115,5 @@ def test_one_compiled_solver_for_every_path(robot):
     quadsym.limit_speed(robot, gait)
     for grid in ({"h": [0.15]}, {"h": np.linspace(0.14, 0.16, 9)}, {"swing_z": ["septic"], "v": [0.1, 0.2]}):
         quadsym.sweep(robot, gait, grid)
-    for kernel in (solver.resolve_points, batch._limit_grid, batch._scalar_grid):
+    for kernel in (solver.resolve_points, batch._limit_cases, batch._scalar_cases):
         assert len(kernel.signatures) == 1, kernel.signatures

@@ -162,7 +162,7 @@ def test_no_writable_cache_runs_uncached_and_says_so_once(tmp_path):
     assert float(done.stdout) == pytest.approx(456.16, abs=0.01)
     notes = [line for line in done.stderr.splitlines() if line.strip()]
     assert len(notes) == 2 and notes[0].startswith("quadsym: note: compiled kernels are not cached")
-    assert notes[1] == "quadsym: compiling the kernels (once, not cached, about 15 s) ..."
+    assert notes[1] == "quadsym: compiling the kernels (once, not cached, 10 to 40 s) ..."
     assert not list((blocker.parent).glob("**/*.nbi"))
 
 

@@ -218,6 +218,15 @@ def checked_kernel(function):
     return numba.njit(**dict(_OPTIONS, fastmath=False))(function)
 
 
+def checked_helper(function):
+    """A helper of checked kernels, inlined into them at numba-IR level (fastmath
+    off, as theirs: only checked kernels may call it).  A function compiled on its
+    own links in, and generates machine code anew for, everything it calls: each one
+    fewer on the call chain from a batch grid down to the solver loops saves seconds
+    of compilation."""
+    return numba.njit(inline="always", **dict(_OPTIONS, fastmath=False))(function)
+
+
 _announced = False
 
 
@@ -237,7 +246,7 @@ def announce_compilation() -> None:
     if not (interactive if wanted is None else wanted == "1"):
         return
     where = "" if _OPTIONS["cache"] else ", not cached"
-    print(f"quadsym: compiling the kernels (once{where}, about 15 s) ...", file=sys.stderr, flush=True)
+    print(f"quadsym: compiling the kernels (once{where}, 10 to 40 s) ...", file=sys.stderr, flush=True)
 
 
 def mark_compiled() -> None:

@@ -27,9 +27,9 @@ from quadsym.generated import leg_dynamics as dyn
 from quadsym.generated import leg_weights as lw
 
 from . import solver
-from ._jit import checked_kernel, kernel, parallel_kernel, serial_pipeline_note_off
+from ._jit import checked_helper, checked_kernel, kernel, serial_pipeline_note_off
 from .energy import unit_rule
-from .engine import cause_text, collinear_message, likely_causes, not_finite_message
+from .engine import cause_text, collinear_message, in_threads, likely_causes, not_finite_message
 from .gait import IS_FRONT, SWING_LEG, SWING_PHASE, SliderLaws, slider_state
 from .robot import MASS_FIELDS, PER_LEG_FIELDS, Robot
 from .swing import _CONDITIONS_TO_COEFFICIENTS, PAPER_SERIES, QUINTIC, SWING_X_LAWS, swing_z_coefficients
@@ -303,7 +303,7 @@ def _fail_at_point(failure, c, status, k, since, t, laws, geometry, support, i) 
     _fail(failure, c, status, -1, mask, t, math.nan, math.nan)
 
 
-@checked_kernel
+@checked_helper
 def _solve_checked(phase, since, laws, terms, split, per_leg, per_point, support, status) -> int:
     """Solve the points; the index of the first that failed (status set, a
     non-finite checksum marked NOT_FINITE), or -1."""
@@ -320,7 +320,7 @@ def _solve_checked(phase, since, laws, terms, split, per_leg, per_point, support
     return -1
 
 
-@checked_kernel
+@checked_helper
 def _normal_parts(phase, fraction, laws0, laws1, terms, split, n0, n2, support, failure, c) -> bool:
     """N0 and N2 (4, n) at the points (phase, fraction of it), from solves at the two
     reference speeds; False, with the failure recorded, if a point cannot be solved."""
@@ -559,7 +559,7 @@ def _earlier(first, second) -> bool:
     return False
 
 
-@checked_kernel
+@checked_helper
 def _refine(brackets, laws0, laws1, terms, split, tiny, failure, c) -> bool:
     """Shrink every bracket around its minimum, all brackets in one evaluation per round."""
     count = brackets.shape[0]
@@ -662,20 +662,18 @@ def _scalar_case(c, designs, split, samples, scalars, failure) -> None:
     scalars[c, S_DISTANCE] = speed * laws.phase_start[4]
 
 
-@parallel_kernel
-def _limit_grid(designs, split, samples, limits, failure, chunks) -> None:
-    n = designs.v.shape[0]
-    for chunk in numba.prange(chunks):
-        for c in range(chunk * n // chunks, (chunk + 1) * n // chunks):
-            _limit_case(c, designs, split, samples, limits, failure)
+@checked_kernel
+def _limit_cases(first, stop, designs, split, samples, limits, failure) -> None:
+    """The limit speed of cases first..stop-1, on the calling thread."""
+    for c in range(first, stop):
+        _limit_case(c, designs, split, samples, limits, failure)
 
 
-@parallel_kernel
-def _scalar_grid(designs, split, samples, scalars, failure, chunks) -> None:
-    n = designs.v.shape[0]
-    for chunk in numba.prange(chunks):
-        for c in range(chunk * n // chunks, (chunk + 1) * n // chunks):
-            _scalar_case(c, designs, split, samples, scalars, failure)
+@checked_kernel
+def _scalar_cases(first, stop, designs, split, samples, scalars, failure) -> None:
+    """The sweep scalars of cases first..stop-1, on the calling thread."""
+    for c in range(first, stop):
+        _scalar_case(c, designs, split, samples, scalars, failure)
 
 
 # Cases per parallel task: threads take tasks as they free up, so a thread that
@@ -683,33 +681,35 @@ def _scalar_grid(designs, split, samples, scalars, failure, chunks) -> None:
 CASES_PER_TASK = 4
 
 
-def _run(grid, cases: Designs, split, columns: int, threads: int | None):
+def _run(cases_kernel, cases: Designs, split, columns: int, threads: int | None):
+    """Every case by ``cases_kernel``, on several threads in tasks of CASES_PER_TASK cases."""
     n = cases.v.shape[0]
     table = np.full((n, columns), np.nan)
     failure = np.zeros((n, 6))
     available = numba.get_num_threads()
     used = available if threads is None else min(threads, available)
     used = max(1, min(used, n // (2 * CASES_PER_TASK)))
-    chunks = max(1, min(n, n // CASES_PER_TASK)) if used > 1 else 1
-    if used != available:
-        numba.set_num_threads(used)
-    try:
-        with numba.parallel_chunksize(1), serial_pipeline_note_off():
-            grid(cases, split, SAMPLES, table, failure, chunks)
-    finally:
-        if used != available:
-            numba.set_num_threads(available)
+    with serial_pipeline_note_off():
+        if used == 1:
+            cases_kernel(0, n, cases, split, SAMPLES, table, failure)
+        else:
+
+            def run_task(task: int) -> None:
+                first = task * CASES_PER_TASK
+                cases_kernel(first, min(first + CASES_PER_TASK, n), cases, split, SAMPLES, table, failure)
+
+            in_threads(run_task, -(-n // CASES_PER_TASK), used)
     return table, failure
 
 
 def limits(cases: Designs, split: solver.Split, threads: int | None = None):
     """(limit table (n, 5), failure table (n, 6)) of every case: columns L_* and F_*."""
-    return _run(_limit_grid, cases, split, 5, threads)
+    return _run(_limit_cases, cases, split, 5, threads)
 
 
 def scalars(cases: Designs, split: solver.Split, threads: int | None = None):
     """(scalar table (n, 8), failure table (n, 6)) of every case at its own speed: columns S_* and F_*."""
-    return _run(_scalar_grid, cases, split, 8, threads)
+    return _run(_scalar_cases, cases, split, 8, threads)
 
 
 def failure_message(record: np.ndarray, robot: Robot, gait) -> str:

@@ -4,9 +4,11 @@ its status codes turned into errors.  Nothing here is user-facing API."""
 
 from __future__ import annotations
 
+import concurrent.futures
 import contextlib
 import dataclasses
 import functools
+import itertools
 
 import numba
 import numpy as np
@@ -58,6 +60,26 @@ def public_entry(function):
     return wrapper
 
 
+def in_threads(task, count: int, threads: int) -> None:
+    """task(i) for i = 0..count-1 on ``threads`` threads, each taking the next i as it
+    frees up: a thread the machine deschedules holds back only its current task.
+
+    Python threads, not a numba prange: the kernels release the GIL, and a prange
+    loop compiles into four functions, each of which links in and generates the
+    machine code of the whole solver anew (about 10 s of a first sweep's
+    compilation).
+    """
+    tasks = itertools.count()  # next() on it is atomic under the GIL
+
+    def take_tasks() -> None:
+        while (i := next(tasks)) < count:
+            task(i)
+
+    with concurrent.futures.ThreadPoolExecutor(threads, thread_name_prefix="quadsym") as pool:
+        for done in [pool.submit(take_tasks) for _ in range(threads)]:
+            done.result()
+
+
 def leg_terms(robot: Robot, a_C: float = 0.0) -> solver.LegTerms:
     """The robot as the numba solver takes it.  Writable copies of the cached arrays:
     the batch kernels pass writable arrays, and one array type means one compiled solver."""
@@ -100,17 +122,23 @@ def resolve(robot: Robot, plan: Schedule, phase, since, split: solver.Split = DE
     out = solver.empty_forces(n)
     terms = leg_terms(robot, plan.a)
     arrays = (out.per_leg, out.per_point, out.support, out.status)
+    # the loop for this kind of split (each compiles on first use)
+    loop = (solver.resolve_points, solver.resolve_normals, solver.resolve_points_general)[solver.loop_kind(split)]
     with serial_pipeline_note_off():
         # (numba starts its thread pool when first asked for its size: small grids never do)
         if n < PARALLEL_POINTS or (threads := numba.get_num_threads()) == 1:
-            # the calling thread, in the loop for this kind of split (each compiles on first use)
-            loop = (solver.resolve_points, solver.resolve_normals, solver.resolve_points_general)[
-                solver.loop_kind(split)
-            ]
             loop(0, n, phase, since, plan.laws, terms, split, *arrays)
         else:
             chunks = max(1, min(8 * threads, n // POINTS_PER_CHUNK))
-            solver.resolve_grid(phase, since, plan.laws, terms, split, *arrays, chunks)
+
+            def solve_chunk(chunk: int) -> None:
+                # Chunks start on a multiple of BLOCK: the blocks, and so every bit of
+                # the results, are those of a solve on one thread.
+                start = chunk * n // chunks // solver.BLOCK * solver.BLOCK
+                stop = n if chunk == chunks - 1 else (chunk + 1) * n // chunks // solver.BLOCK * solver.BLOCK
+                loop(start, stop, phase, since, plan.laws, terms, split, *arrays)
+
+            in_threads(solve_chunk, chunks, threads)
     # Outside the kernels: their fastmath flags may fold a finiteness test away.
     # checksum[i] sums every output at point i: finite only if each is (or, should it
     # overflow, the outputs are out of range anyway).

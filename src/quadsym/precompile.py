@@ -37,7 +37,7 @@ def main() -> int:
     if not _OPTIONS["cache"]:
         print("quadsym: the numba cache is not writable; nothing to prepare", file=sys.stderr)
         return 0
-    print("quadsym: compiling the kernels into numba's cache (once, about a minute) ...", flush=True)
+    print("quadsym: compiling the kernels into numba's cache (once, under a minute) ...", flush=True)
     print(f"quadsym: done in {compile_all():.0f} s", flush=True)
     return 0
 

@@ -25,7 +25,7 @@ import numpy as np
 
 from quadsym.generated import leg_dynamics as dyn
 
-from ._jit import block_kernel, kernel, outlined_kernel, parallel_kernel, serial_kernel
+from ._jit import block_kernel, kernel, outlined_kernel, serial_kernel
 from .gait import DOUBLE_SUPPORT_FIRST, SWING_LEG, SWING_PHASE, SliderLaws, slider_state, stroke_start, support_slider
 from .swing import PAPER_SERIES, paper_series_state, quintic_state
 from .validation import REACHABLE, reach_status
@@ -928,19 +928,3 @@ def resolve_any(
         resolve_normals(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
     else:
         resolve_points_general(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
-
-
-@parallel_kernel
-def resolve_grid(
-    phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status, chunks: int
-) -> None:
-    """Solve every point, given as (phase index, time since the phase started), into
-    the output tables of a ``Forces``; ``chunks`` contiguous pieces run in parallel."""
-    n = phase.shape[0]
-    chunks = max(1, min(n, chunks))
-    for chunk in numba.prange(chunks):
-        # Chunks start on a multiple of BLOCK: the blocks, and so every bit of the
-        # results, are those of a solve on one thread.
-        start = chunk * n // chunks // BLOCK * BLOCK
-        stop = n if chunk == chunks - 1 else (chunk + 1) * n // chunks // BLOCK * BLOCK
-        resolve_any(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
