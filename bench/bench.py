@@ -287,7 +287,10 @@ def main() -> None:
     )
 
     print("the peers on the same work (each checked against quadsym) ...", flush=True)
-    peer_results, notes = peers.measure(robot, gait, t, results["solve_ns_per_point_1_thread"], timed)
+    quadsym.set_threads(1)
+    peer_results, notes = peers.measure(
+        robot, gait, t, results["solve_ns_per_point_1_thread"], timed, lambda: quadsym.solve(robot, gait, t), REPEATS
+    )
     results.update(peer_results)
     for index, note in enumerate(notes):
         results[f"peer_note_{index}"] = note
@@ -360,13 +363,15 @@ def readme_table(results: dict) -> str:
     )
     for key, label in peer_names:
         if f"peer_{key}_ns_per_point" in results:
-            ratio = results[f"peer_{key}_ns_per_point"] / quadsym_ns
+            ratio = results[f"peer_{key}_over_quadsym"]
+            reference = results.get(f"peer_{key}_quadsym_ns_per_point", quadsym_ns)
+            alternated = f"; quadsym {reference:.0f} ns in alternating runs" if reference != quadsym_ns else ""
             target = ">= 3.5x" if key == "casadi_c_O3" else ""
             rows.append(
                 (
                     f"peer: {label}",
                     f"{results[f'peer_{key}_ns_per_point']:.0f} ns/point, {ratio:.1f}x quadsym's time"
-                    f" (agrees to {results[f'peer_{key}_max_relative_difference']:.0e})",
+                    f" (agrees to {results[f'peer_{key}_max_relative_difference']:.0e}{alternated})",
                     target,
                 )
             )

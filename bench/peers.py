@@ -267,19 +267,34 @@ def casadi_c_peer(function, scratch: Path):
     return solve
 
 
-def measure(robot, gait, t: np.ndarray, quadsym_ns: float, best_time) -> tuple[dict, list[str]]:
+def measure(robot, gait, t: np.ndarray, quadsym_ns: float, best_time, quadsym_solve, rounds: int):
     """ns/point of every peer that runs here, its difference from quadsym and its
     ratio to quadsym; notes for those skipped.  ``best_time(function, repeats)``:
-    the bench's timer (the best of the repeats, in seconds)."""
+    the bench's timer (the best of the repeats, in seconds).
+
+    The fast peers (JAX, the compiled C) are timed in alternation with
+    ``quadsym_solve`` (the same points, one thread), ``rounds`` times each, and
+    compared with quadsym's best of those rounds: this machine drifts by 10-30 %
+    over a minute, which would otherwise land on one side of the ratio.  The slow
+    peers are compared with ``quadsym_ns``."""
     work = Work(robot, gait, t)
     check = np.arange(2000)
     everything = np.arange(t.size)
     results, notes = {}, []
 
-    def record(name, ns, difference):
+    def record(name, ns, difference, reference_ns=quadsym_ns):
         results[f"peer_{name}_ns_per_point"] = ns
         results[f"peer_{name}_max_relative_difference"] = difference
-        results[f"peer_{name}_over_quadsym"] = ns / quadsym_ns
+        results[f"peer_{name}_over_quadsym"] = ns / reference_ns
+        results[f"peer_{name}_quadsym_ns_per_point"] = reference_ns
+
+    def alternating(peer_solve) -> tuple[float, float]:
+        """(peer, quadsym) ns per point: the best of ``rounds`` alternating runs each."""
+        peer = quadsym = float("inf")
+        for _ in range(rounds):
+            quadsym = min(quadsym, best_time(quadsym_solve, 1))
+            peer = min(peer, best_time(peer_solve, 1))
+        return peer / t.size * 1e9, quadsym / t.size * 1e9
 
     solve = numpy_peer(work, t)
     subset = everything[: min(t.size, 200_000)]
@@ -292,8 +307,8 @@ def measure(robot, gait, t: np.ndarray, quadsym_ns: float, best_time) -> tuple[d
         prepared = prepare(everything)
         solve(prepare(check))
         solve(prepared)
-        ns = best_time(lambda: solve(prepared)) / t.size * 1e9
-        record("jax_jit_vmap", ns, work.difference(np.asarray(solve(prepare(check))).T))
+        ns, reference = alternating(lambda: solve(prepared))
+        record("jax_jit_vmap", ns, work.difference(np.asarray(solve(prepare(check))).T), reference)
     try:
         function = casadi_function(work)
     except ImportError as exc:
@@ -315,6 +330,6 @@ def measure(robot, gait, t: np.ndarray, quadsym_ns: float, best_time) -> tuple[d
         else:
             inputs = tuple(np.ascontiguousarray(a.T) for a in casadi_inputs(work, everything))
             solve(inputs)
-            ns = best_time(lambda: solve(inputs)) / t.size * 1e9
-            record("casadi_c_O3", ns, work.difference(solve(tuple(a[: check.size] for a in inputs))))
+            ns, reference = alternating(lambda: solve(inputs))
+            record("casadi_c_O3", ns, work.difference(solve(tuple(a[: check.size] for a in inputs))), reference)
     return results, notes
