@@ -1,6 +1,7 @@
 """engine.in_threads: every task once, on the threads asked for, errors passed on."""
 
 import threading
+import time
 
 import pytest
 
@@ -35,3 +36,17 @@ def test_an_error_in_a_task_reaches_the_caller():
 
     with pytest.raises(ValueError, match="case 7 failed"):
         in_threads(task, 20, 2)
+
+
+def test_after_an_error_no_thread_takes_another_task():
+    ran = []
+
+    def task(i):
+        ran.append(i)
+        if i == 0:
+            raise ValueError("the first task failed")
+        time.sleep(0.001)  # 1000 tasks would take 0.5 s on 2 threads
+
+    with pytest.raises(ValueError, match="first task"):
+        in_threads(task, 1000, 2)
+    assert len(ran) < 100

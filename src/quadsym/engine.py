@@ -9,6 +9,7 @@ import contextlib
 import dataclasses
 import functools
 import itertools
+import threading
 
 import numba
 import numpy as np
@@ -70,14 +71,23 @@ def in_threads(task, count: int, threads: int) -> None:
     compilation).
     """
     tasks = itertools.count()  # next() on it is atomic under the GIL
+    stopped = threading.Event()  # an error, or Ctrl-C here: no thread takes another task
 
     def take_tasks() -> None:
-        while (i := next(tasks)) < count:
-            task(i)
+        while not stopped.is_set() and (i := next(tasks)) < count:
+            try:
+                task(i)
+            except BaseException:
+                stopped.set()
+                raise
 
     with concurrent.futures.ThreadPoolExecutor(threads, thread_name_prefix="quadsym") as pool:
-        for done in [pool.submit(take_tasks) for _ in range(threads)]:
-            done.result()
+        try:
+            for done in [pool.submit(take_tasks) for _ in range(threads)]:
+                done.result()
+        except BaseException:
+            stopped.set()
+            raise
 
 
 def leg_terms(robot: Robot, a_C: float = 0.0) -> solver.LegTerms:
