@@ -92,30 +92,28 @@ class QuadsymCacheLocator(_SourceFileBackedLocatorMixin, _CacheLocator):
 
     @classmethod
     def from_function(cls, py_func, py_file):
-        # numba asks once per kernel (about 90 at import): the folders are resolved,
-        # and each cache folder tested for writing, once per process.
-        folder = os.path.dirname(py_file)
-        if folder not in _PACKAGE_FOLDERS:
-            if str(Path(folder).resolve()) not in _package_folders_resolved():
-                return None
-            _PACKAGE_FOLDERS.add(folder)
+        if not _in_package(os.path.dirname(py_file)):
+            return None
         locator = cls(py_func, py_file)
-        if locator._cache_path not in _WRITABLE_CACHE_PATHS:
-            try:
-                locator.ensure_cache_path()
-            except OSError:
-                return None
-            _WRITABLE_CACHE_PATHS.add(locator._cache_path)
-        return locator
+        return locator if _writable(locator.get_cache_path()) else None
 
 
-_PACKAGE_FOLDERS: set[str] = set()
-_WRITABLE_CACHE_PATHS: set[str] = set()
+# numba asks the locator once per kernel (about 90 at import): each folder is
+# resolved, and each cache folder tried for writing, once per process.
+@functools.cache
+def _in_package(folder: str) -> bool:
+    package = (Path(__file__).parent, Path(generated.__file__).parent)
+    return Path(folder).resolve() in [path.resolve() for path in package]
 
 
 @functools.cache
-def _package_folders_resolved() -> tuple[str, ...]:
-    return tuple(str(folder.resolve()) for folder in (Path(__file__).parent, Path(generated.__file__).parent))
+def _writable(cache_path: str) -> bool:
+    try:
+        os.makedirs(cache_path, exist_ok=True)
+        tempfile.TemporaryFile(dir=cache_path).close()
+    except OSError:
+        return False
+    return True
 
 
 def _cache_available() -> bool:
