@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install derive check-generated lint format test run bench gallery notebook clean
+.PHONY: install derive check-generated lint format test mutants run bench gallery notebook clean
 
 install: $(STAMP)
 
@@ -38,6 +38,11 @@ format: $(STAMP)
 
 test: $(STAMP) check-generated lint
 	$(PY) -m pytest
+
+# Seeded faults (tests/mutants.py): each in a temporary copy, regenerated and
+# recompiled, against the physics tests.  Fails if a fault survives.  Not in `test`.
+mutants: $(STAMP)
+	$(PY) -m tests.mutants
 
 run: $(STAMP)
 	$(PY) -m quadsym.table

@@ -211,3 +211,114 @@ def power_balance_residual(robot: quadsym.Robot, a_C: float, result, motion, leg
     ]
     residual = sum(terms) - kinetic_energy_rate(m["elements"])
     return residual / (sum(np.abs(term) for term in terms) + 1e-12)
+
+
+# --- Jourdain's principle one generalized coordinate at a time ----------------------
+#
+# Freeze the body and move one slider: the virtual velocity of every point is the
+# partial derivative of its position along that slider coordinate.  Here it is taken
+# by finite differences of the closed-form positions in (x_D, z_A) at a fixed time,
+# and so are the accelerations, by the chain rule
+#     r'' = r_x x'' + r_z z'' + r_xx x'^2 + 2 r_xz x' z' + r_zz z'^2,
+# which keeps them free of the time-step noise of the stencil above (about 1e-10 of
+# a thrust instead of 1e-8).  The motor force along a coordinate is the one that
+# makes the virtual power of all forces on the leg vanish.  The terms stay apart, so
+# that a test can see the size of each.
+
+# Seven-point central differences for the position jets (error ~ step^6).
+JET_OFFSETS = np.arange(-3, 4)
+JET_FIRST = np.array([-1.0, 9.0, -45.0, 0.0, 45.0, -9.0, 1.0]) / 60.0
+JET_SECOND = np.array([2.0, -27.0, 270.0, -490.0, 270.0, -27.0, 2.0]) / 180.0
+# Their step in x_D and z_A [m]: the rounding of a second difference (~eps |r| / step^2)
+# and the truncation (~(step / L)^6, L ~ 0.1 m) both stay near 1e-10 of a thrust.
+JET_STEP = 5e-4
+ROD_ELEMENTS = (0, 1, 2, 3)  # the four bars come first in ``leg_points``'s elements
+
+
+def _tracked_vectors(points: dict) -> np.ndarray:
+    """(n, 15, 3): the ten centroids, the four rod axes and the foot."""
+    centroids = [position for position, _, _, _ in points["elements"]]
+    axes = [points["elements"][j][2] for j in ROD_ELEMENTS]
+    return np.stack([*centroids, *axes, points["C5"]], axis=-2)
+
+
+@dataclass
+class LegJets:
+    """One leg's tracked vectors (ten centroids, four rod axes, the foot: index 0..14)
+    at the given slider states: value, rate, acceleration and partials per x_D and z_A."""
+
+    value: np.ndarray  # (n, 15, 3)
+    rate: np.ndarray
+    acceleration: np.ndarray
+    per_x: np.ndarray
+    per_z: np.ndarray
+
+
+def leg_jets(robot: quadsym.Robot, leg: int, slider: np.ndarray) -> LegJets:
+    """LegJets of one leg at slider states (n, 6) = (x, x', x'', z, z', z'')."""
+    x, xd, xdd, z, zd, zdd = (slider[:, c, None, None] for c in range(6))
+    grid = {
+        (a, b): _tracked_vectors(leg_points(robot, leg, slider[:, 0] + a * JET_STEP, slider[:, 3] + b * JET_STEP))
+        for a in JET_OFFSETS
+        for b in JET_OFFSETS
+    }
+    middle = len(JET_OFFSETS) // 2
+    along_x = [grid[a, 0] for a in JET_OFFSETS]
+    along_z = [grid[0, b] for b in JET_OFFSETS]
+    per_x = sum(w * p for w, p in zip(JET_FIRST, along_x)) / JET_STEP
+    per_z = sum(w * p for w, p in zip(JET_FIRST, along_z)) / JET_STEP
+    per_xx = sum(w * p for w, p in zip(JET_SECOND, along_x)) / JET_STEP**2
+    per_zz = sum(w * p for w, p in zip(JET_SECOND, along_z)) / JET_STEP**2
+    per_xz = (
+        sum(JET_FIRST[a + middle] * JET_FIRST[b + middle] * grid[a, b] for a in JET_OFFSETS for b in JET_OFFSETS)
+        / JET_STEP**2
+    )
+    rate = per_x * xd + per_z * zd
+    acceleration = per_x * xdd + per_z * zdd + per_xx * xd * xd + 2.0 * per_xz * xd * zd + per_zz * zd * zd
+    return LegJets(grid[0, 0], rate, acceleration, per_x, per_z)
+
+
+def gravity_vector(robot: quadsym.Robot) -> np.ndarray:
+    """Gravity in the body frame (flat ground)."""
+    return np.array([0.0, 0.0, -robot.g])
+
+
+def virtual_power_terms(robot: quadsym.Robot, a_C: float, result, slider: np.ndarray, leg: int, coordinate: str):
+    """Per unit virtual rate of one slider coordinate of one leg (``"x"``: x_D, ``"z"``:
+    z_A), the virtual power of every force on the leg but its motor, term by term:
+
+    - ``inertia j``: -m_j (a_j + a_C i) . dr_j/dq of element j (1..10), and for a rod
+      also -J (e x e'') . (e x de/dq): a slender rod's rate of angular momentum about
+      its centroid against its partial angular velocity;
+    - ``gravity j``: m_j g . dr_j/dq;
+    - ``ground``: (F i + F_y j + N k) . dr_foot/dq.
+
+    ``slider``: the leg's slider states (n, 6).  The motor force along q is minus
+    the sum of the terms (its own point of application has partial velocity 1).
+    """
+    jets = leg_jets(robot, leg, slider)
+    partial = jets.per_x if coordinate == "x" else jets.per_z
+    masses = robot.leg_masses
+    gravity = gravity_vector(robot)
+    frame = np.array([a_C, 0.0, 0.0])  # the body frame's acceleration
+    L = {0: robot.L1 + robot.L2, 1: robot.L1 + robot.L2, 2: robot.L1, 3: robot.L2}  # as in leg_points
+    terms = {}
+    for j, mass in enumerate(masses):
+        inertia = -mass * np.sum((jets.acceleration[:, j] + frame) * partial[:, j], axis=-1)
+        if j in ROD_ELEMENTS:
+            axis = jets.value[:, 10 + j]
+            spin_rate = np.cross(axis, jets.acceleration[:, 10 + j])
+            partial_spin = np.cross(axis, partial[:, 10 + j])
+            inertia = inertia - mass * L[j] ** 2 / 12.0 * np.sum(spin_rate * partial_spin, axis=-1)
+        terms[f"inertia {j + 1}"] = inertia
+        terms[f"gravity {j + 1}"] = mass * partial[:, j] @ gravity
+    ground = np.stack([result.F[leg], result.F_y[leg], result.N[leg]], axis=-1)
+    terms["ground"] = np.sum(ground * partial[:, 14], axis=-1)
+    return terms
+
+
+def jourdain_thrust(robot: quadsym.Robot, a_C: float, result, slider: np.ndarray, leg: int, coordinate: str):
+    """(motor force along the coordinate, the sum of the absolute terms) of one leg from
+    ``virtual_power_terms``: F_D for ``"x"``, F_A for ``"z"``."""
+    terms = virtual_power_terms(robot, a_C, result, slider, leg, coordinate)
+    return -sum(terms.values()), sum(np.abs(term) for term in terms.values())
