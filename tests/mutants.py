@@ -51,7 +51,7 @@ PHYSICS_TESTS = (
 )
 # Run beside them to report what else notices a fault (not counted as a catch):
 # two formulations of the derivation compared with each other.
-OTHER_TESTS = ("tests/test_codegen.py",)
+OTHER_TESTS = ("tests/test_codegen.py::test_hoisted_kernels_equal_the_per_element_formulation",)
 
 
 @dataclass(frozen=True)

@@ -322,3 +322,34 @@ def jourdain_thrust(robot: quadsym.Robot, a_C: float, result, slider: np.ndarray
     ``virtual_power_terms``: F_D for ``"x"``, F_A for ``"z"``."""
     terms = virtual_power_terms(robot, a_C, result, slider, leg, coordinate)
     return -sum(terms.values()), sum(np.abs(term) for term in terms.values())
+
+
+def jet_motion(robot: quadsym.Robot, gait: quadsym.Gait, t: np.ndarray):
+    """``finite_difference_motion``'s per-leg motions from the position jets instead of
+    time differences: good to about 1e-12 of the forces, and valid at any time,
+    phase boundaries included (the new phase applies there, as in quadsym)."""
+    plan = schedule(robot, gait, horizon=float(np.max(t)))
+    states, support, _ = slider_states(plan, t)
+    legs = []
+    for leg in range(4):
+        jets = leg_jets(robot, leg, states[:, leg])
+        elements = []
+        for j, (_, mass, _, length) in enumerate(
+            leg_points(robot, leg, states[:, leg, 0], states[:, leg, 3])["elements"]
+        ):
+            motion = ElementMotion(mass, jets.value[:, j], jets.rate[:, j], jets.acceleration[:, j])
+            if j in ROD_ELEMENTS:
+                motion.axis = jets.value[:, 10 + j]
+                motion.axis_rate = jets.rate[:, 10 + j]
+                motion.axis_acceleration = jets.acceleration[:, 10 + j]
+                motion.inertia = mass * length**2 / 12.0
+            elements.append(motion)
+        legs.append(
+            {
+                "elements": elements,
+                "foot": jets.value[:, 14],
+                "foot_velocity": jets.rate[:, 14],
+                "slider": states[:, leg],
+            }
+        )
+    return legs, support

@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 
 import quadsym
+from tests.cases import CASES, case_times
 from tests.conftest import interior_times
-from tests.reference import finite_difference_motion, power_balance_residual, whole_robot_residuals
+from tests.reference import finite_difference_motion, jet_motion, power_balance_residual, whole_robot_residuals
 
 GAITS = [
     quadsym.Gait(v=0.12, clearance=0.05, swing_z="quartic"),
@@ -100,3 +101,34 @@ def test_friction_split_minimises_motor_power_by_brute_force(case):
             thrust = result.F_D[leg, i] - robot.k * free[leg] * shifts
             power = power + (thrust * rate) ** 2
         assert abs(shifts[np.argmin(power)]) <= shifts[1] - shifts[0]
+
+
+# --- At every instant, from the position jets --------------------------------------
+# Without time differences the balances hold to rounding (about 1e-12 of the weight)
+# at any time, phase boundaries included, and over every case of tests/cases.py.
+
+
+@pytest.fixture(scope="module", params=CASES, ids=[case[0] for case in CASES])
+def exact_case(request):
+    _, robot, gait, options = request.param
+    t = case_times(robot, gait)
+    result = quadsym.solve(robot, gait, t, **options)
+    motion, _ = jet_motion(robot, gait, t)
+    return robot, gait, options, result, motion
+
+
+def test_whole_robot_balance_at_every_instant(exact_case):
+    """Sum F and sum M about C vanish with the solved N, F (and F_y) at phase starts,
+    just before phase ends and inside: 1e-4 of any force term would show."""
+    robot, gait, options, result, motion = exact_case
+    force, moment = whole_robot_residuals(robot, gait.a, result, motion)
+    weight = robot.total_mass * robot.g
+    checked = force if options.get("lateral") else force[:, [0, 2]]  # without F_y, sum F_y is not an equation
+    assert np.max(np.abs(checked)) < 1e-10 * weight
+    assert np.max(np.abs(moment)) < 1e-10 * weight * (robot.L1 + robot.L2)
+
+
+def test_per_leg_power_balance_at_every_instant(exact_case):
+    robot, gait, _, result, motion = exact_case
+    for leg in range(4):
+        assert np.max(np.abs(power_balance_residual(robot, gait.a, result, motion, leg))) < 1e-8, f"B{leg + 1}"

@@ -8,8 +8,9 @@ import pytest
 import quadsym
 from quadsym.gait import schedule
 from quadsym.kinematics import slider_states
+from tests.cases import case_times
 from tests.conftest import interior_times
-from tests.reference import leg_points
+from tests.reference import leg_jets, leg_points
 
 ROBOTS = {
     "paper": quadsym.Robot.paper(),
@@ -157,3 +158,50 @@ def test_criteria_change_only_the_friction(robot):
     reference = quadsym.solve(robot, GAIT, t).N
     for criterion in ("friction-ratio", "foot-force"):
         np.testing.assert_allclose(quadsym.solve(robot, GAIT, t, criterion=criterion).N, reference, atol=1e-9)
+
+
+@pytest.mark.parametrize("robot_name", list(ROBOTS))
+@pytest.mark.parametrize("criterion", ["motor-power", "all-motor-power", "actuator-force", "foot-force"])
+def test_quadratic_criteria_are_stationary_along_the_free_friction(robot_name, criterion):
+    """The criterion's derivative along the one friction direction the five equations
+    leave free vanishes at the solution, relative to the size of its terms: a sharper
+    test than the scan above (a 1e-4 error in the step shows).  How the thrusts change
+    with the friction comes from the independent geometry's own partials:
+    dF_D/dF = -dx_foot/dx_D, dF_A/dF = -dx_foot/dz_A (Jourdain with the foot force)."""
+    robot = ROBOTS[robot_name]
+    t = case_times(robot, GAIT)  # phase starts, insides and ends
+    w_n, w_t = 1.0, 2.5
+    result = quadsym.solve(robot, GAIT, t, criterion=criterion, stiffness=(w_n, w_t))
+    states, _, _ = slider_states(schedule(robot, GAIT, horizon=float(t.max())), t)
+    jets = [leg_jets(robot, leg, states[:, leg]) for leg in range(4)]
+    for i in range(t.size):
+        legs = np.flatnonzero(result.support[:, i])
+        y = {leg: jets[leg].value[i, 14, 1] for leg in legs}
+        a, b, c = legs
+        free = {a: y[b] - y[c], b: y[c] - y[a], c: y[a] - y[b]}  # keeps sum F and sum y F
+        pair = [0, 2] if result.phase[i] <= 1 else [1, 3]
+        terms, sizes = [], []  # sizes: the terms were every force as large as the weight
+        weight = robot.total_mass * robot.g
+        for leg in legs:
+            foot_per_x, foot_per_z = jets[leg].per_x[i, 14, 0], jets[leg].per_z[i, 14, 0]
+            # x_foot = k x_D - (k - 1) x_A: zero by construction, bar the differences' 1e-13
+            foot_per_z = 0.0 if abs(foot_per_z) < 1e-10 * abs(foot_per_x) else foot_per_z
+            d_thrust_x, d_thrust_z = -free[leg] * foot_per_x, -free[leg] * foot_per_z
+            thrust_x, thrust_z = result.F_D[leg, i], result.F_A[leg, i]
+            rate_x, rate_z = states[i, leg, 1], states[i, leg, 4]
+            if criterion == "motor-power" and leg in pair:
+                terms.append(thrust_x * rate_x**2 * d_thrust_x)
+                sizes.append(weight * rate_x**2 * abs(d_thrust_x))
+            elif criterion == "all-motor-power":
+                terms += [thrust_x * rate_x**2 * d_thrust_x, thrust_z * rate_z**2 * d_thrust_z]
+                sizes.append(weight * (rate_x**2 * abs(d_thrust_x) + rate_z**2 * abs(d_thrust_z)))
+            elif criterion == "actuator-force":
+                terms += [thrust_x * d_thrust_x, thrust_z * d_thrust_z]
+                sizes.append(weight * (abs(d_thrust_x) + abs(d_thrust_z)))
+            elif criterion == "foot-force":
+                terms.append(w_t * result.F[leg, i] * free[leg])
+                sizes.append(w_t * weight * abs(free[leg]))
+        # rounding: where the thrusts vanish (a symmetric robot at a transition) the
+        # terms are zero but for it
+        tolerance = 1e-9 * sum(abs(term) for term in terms) + 1e-15 * sum(sizes)
+        assert abs(sum(terms)) <= tolerance, (criterion, t[i])

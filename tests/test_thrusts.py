@@ -21,6 +21,7 @@ import pytest
 import quadsym
 from quadsym.gait import schedule
 from quadsym.kinematics import slider_states
+from tests.cases import CASES, PAPER, SEPTIC, case_times
 from tests.reference import virtual_power_terms
 
 # |runtime - reference| <= RTOL * (sum of the absolute terms), at every point.  The
@@ -32,74 +33,11 @@ RTOL = 1e-9
 STRUCTURAL_ZERO = 1e-10
 SEEN = 1e-4  # the size of a single-term error the comparison must see
 
-PAPER = quadsym.Robot.paper()
-ASYMMETRIC = PAPER.replace(
-    m=60.0,
-    m2=2.0,
-    m5=1.1,
-    m9=4.5,
-    L2=0.42,
-    x_A=(0.07, 0.05, -0.04, -0.08),
-    y_D=(-0.3, 0.27, -0.29, 0.26),
-    d9=(0.1, -0.05, 0.08, -0.11),
-    z_D=-0.04,
-    h=0.16,
-)
-SEPTIC = quadsym.Gait(v=0.12, clearance=0.05, swing_z="septic")
-CUSTOM_Z = (0, 0, 0, 64, -192, 192, -64)  # 64 u^3 (1 - u)^3
-CRITERIA = ["motor-power", "all-motor-power", "actuator-force", "foot-force", "friction-ratio"]
-
-
-def _random_cases(count: int, seed: int = 23) -> list:
-    """Robots with every field within +-30 % of the paper's (per-leg fields leg by
-    leg) and a random constant-speed gait, each one that can walk."""
-    rng = np.random.default_rng(seed)
-    scalars = [name for name in ("m", "L1", "L2", "l", "b", "h", "z_D", "g") + tuple(f"m{j}" for j in range(1, 11))]
-    cases = []
-    while len(cases) < count:
-        changes = {name: getattr(PAPER, name) * rng.uniform(0.7, 1.3) for name in scalars}
-        for name in ("x_A", "y_A", "y_D", "d9", "d10"):
-            changes[name] = tuple(value * rng.uniform(0.7, 1.3) for value in getattr(PAPER, name))
-        robot = PAPER.replace(**changes)
-        gait = quadsym.Gait(
-            v=rng.uniform(0.05, 0.3),
-            clearance=rng.uniform(0.0, 0.1),
-            swing_x=str(rng.choice(["paper", "quintic"])),
-            swing_z=str(rng.choice(["quartic", "septic"])),
-        )
-        try:
-            quadsym.solve(robot, gait, _times(robot, gait))
-        except ValueError:
-            continue  # a robot that cannot reach its stroke
-        cases.append((f"random-{len(cases)}", robot, gait, {"criterion": str(rng.choice(CRITERIA))}))
-    return cases
-
-
-def _times(robot, gait) -> np.ndarray:
-    """Every phase: its start (the new phase applies), its inside, and just before its end."""
-    plan = schedule(robot, gait, horizon=0.0)
-    inside = np.array([0.0, 1e-6, 0.07, 0.23, 0.5, 0.61, 0.88, 1.0 - 1e-6])
-    return np.concatenate([plan.phase_start[k] + inside * plan.phase_T[k] for k in range(4)])
-
-
-CASES = [
-    *[(f"criterion-{c}", PAPER, SEPTIC, {"criterion": c}) for c in CRITERIA],
-    *[(f"lateral-{c}", ASYMMETRIC, SEPTIC, {"criterion": c, "lateral": True}) for c in CRITERIA],
-    ("foot-force-stiff", ASYMMETRIC, SEPTIC, {"criterion": "foot-force", "stiffness": (1.0, 2.5)}),
-    ("quartic-fast", PAPER, quadsym.Gait(v=0.25, clearance=0.10, swing_z="quartic"), {}),
-    ("quintic-x", ASYMMETRIC, quadsym.Gait(v=0.12, clearance=0.05, swing_z="septic", swing_x="quintic"), {}),
-    ("custom-z", ASYMMETRIC, quadsym.Gait(v=0.2, clearance=0.08, swing_z=CUSTOM_Z, swing_x="quintic"), {}),
-    ("startup", PAPER, quadsym.Gait(v=0.0, a=0.12**2 / (8 * 0.24), clearance=0.05, swing_z="septic"), {}),
-    ("speeding-up", PAPER, quadsym.Gait(v=0.1, a=0.01, clearance=0.05, swing_z="quartic"), {}),
-    ("braking", ASYMMETRIC, quadsym.Gait(v=0.2, a=-0.004, clearance=0.05, swing_z="septic"), {}),
-    *_random_cases(4),
-]
-
 
 @pytest.fixture(scope="module", params=CASES, ids=[case[0] for case in CASES])
 def case(request):
     _, robot, gait, options = request.param
-    t = _times(robot, gait)
+    t = case_times(robot, gait)
     result = quadsym.solve(robot, gait, t, **options)
     states, _, _ = slider_states(schedule(robot, gait, horizon=float(t.max())), t)
     return robot, gait, result, states
@@ -154,7 +92,7 @@ def test_structural_zeros_are_the_expected_ones():
     """The terms skipped as zero by construction are exactly those the mechanism makes
     zero: gravity along x_D (horizontal), and the elements a coordinate does not move
     (the S_ix slider along z_A, the S_iz slider along x_D)."""
-    t = _times(PAPER, SEPTIC)
+    t = case_times(PAPER, SEPTIC)
     result = quadsym.solve(PAPER, SEPTIC, t)
     states, _, _ = slider_states(schedule(PAPER, SEPTIC, horizon=float(t.max())), t)
     expected = {
