@@ -3,13 +3,21 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+RUN_STAMP := $(VENV)/.runtime-installed
 
 .PHONY: install derive check-generated lint format test mutants run bench gallery notebook clean
 
 install: $(STAMP)
 
-$(STAMP): pyproject.toml
+# What running needs and nothing more: `make run` on a fresh clone answers in about
+# a minute and a half (the first solve compiles only its own kernels, about 10 s).
+$(RUN_STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet -e .
+	touch $(RUN_STAMP)
+
+# Everything else: the test and cluster extras, and every kernel compiled into the cache.
+$(STAMP): $(RUN_STAMP)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[dev,dask]'
 	$(PY) -m quadsym.precompile
@@ -44,8 +52,8 @@ test: $(STAMP) check-generated lint
 mutants: $(STAMP)
 	$(PY) -m tests.mutants
 
-run: $(STAMP)
-	$(PY) -m quadsym.table
+run: $(RUN_STAMP)
+	$(PY) -m quadsym.present.table
 
 # BASELINE=REV also times git revision REV side by side (solve and sweep ratios).
 bench: $(BENCH_STAMP)

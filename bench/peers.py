@@ -36,10 +36,10 @@ class Work:
 
         import quadsym
         from derive.kernels import composed_leg_dynamics
-        from quadsym.gait import DOUBLE_SUPPORT_FIRST, schedule
+        from quadsym.dynamics.kinematics import slider_states
+        from quadsym.dynamics.legs import leg_arrays
         from quadsym.generated import leg_dynamics, leg_weights
-        from quadsym.kinematics import slider_states
-        from quadsym.legs import leg_arrays
+        from quadsym.model.gait import DOUBLE_SUPPORT_FIRST, schedule
 
         self.robot = robot
         self.arguments, self.expressions = composed_leg_dynamics()

@@ -281,7 +281,9 @@ def render_module(module_doc: str, kernel: Kernel, block_points: str | None = No
             "",
             "import numpy as np",
             "",
-            "from quadsym._jit import block_kernel, kernel" if block_points else "from quadsym._jit import kernel",
+            "from quadsym.dynamics._jit import block_kernel, kernel"
+            if block_points
+            else "from quadsym.dynamics._jit import kernel",
             "",
             "ARGUMENTS = (" + ", ".join(f'"{name}"' for name in kernel.inputs) + ', "out")',
             *layouts,

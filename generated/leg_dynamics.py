@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from quadsym._jit import block_kernel, kernel
+from quadsym.dynamics._jit import block_kernel, kernel
 
 ARGUMENTS = ("state", "geometry", "weights", "out")
 

@@ -5,7 +5,7 @@ robots.  Each case: (name, robot, gait, options of ``quadsym.solve``)."""
 import numpy as np
 
 import quadsym
-from quadsym.gait import schedule
+from quadsym.model.gait import schedule
 
 PAPER = quadsym.Robot.paper()
 ASYMMETRIC = PAPER.replace(

@@ -74,8 +74,9 @@ def _scaled(path: str, find: str, term: str) -> Edit:
     return Edit(path, find, find.replace(term, f"{term} * {SCALE}"))
 
 
-SOLVER = "src/quadsym/solver.py"
-SWING = "src/quadsym/swing.py"
+SOLVER = "src/quadsym/dynamics/solver.py"
+SWING = "src/quadsym/model/swing.py"
+SLIDERS = "src/quadsym/dynamics/sliders.py"
 DYNAMICS = "derive/dynamics.py"
 
 FAULTS = (
@@ -130,12 +131,12 @@ FAULTS = (
     Fault(
         "swing-x-paper",
         "the paper's series (eq 14): the third sine harmonic of x_D",
-        (_scaled(SWING, "x = a1 * s1 + a2 * c1 + a3 * s2 + a4 * c2 + a5 * s3 + a6 * c3", "a5 * s3"),),
+        (_scaled(SLIDERS, "x = a1 * s1 + a2 * c1 + a3 * s2 + a4 * c2 + a5 * s3 + a6 * c3", "a5 * s3"),),
     ),
     Fault(
         "swing-x-quintic",
         "the quintic law: the acceleration of x_D",
-        (_scaled(SWING, "return value, first / T, second / (T * T)", "second / (T * T)"),),
+        (_scaled(SLIDERS, "return value, first / T, second / (T * T)", "second / (T * T)"),),
     ),
     Fault(
         "swing-z-quartic",

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 import quadsym
-from quadsym.gait import schedule
-from quadsym.kinematics import slider_states
+from quadsym.dynamics.kinematics import slider_states
+from quadsym.model.gait import schedule
 
 # Five-point central-difference stencil: offsets and weights for d/dt and d2/dt2.
 STENCIL = np.array([-2.0, -1.0, 0.0, 1.0, 2.0])

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import quadsym
-from quadsym.gait import schedule
-from quadsym.kinematics import slider_states_at
+from quadsym.dynamics.kinematics import slider_states_at
+from quadsym.model.gait import schedule
 from tests.reference import finite_difference_motion, power_balance_residual, whole_robot_residuals
 
 STARTUP = quadsym.Gait(v=0.0, a=0.12**2 / (8 * 0.24), clearance=0.05, swing_z="septic")  # rest to 0.12 m/s in 4 phases

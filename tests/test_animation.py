@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import quadsym
-from quadsym.animation import draw, frames
+from quadsym.present.animation import draw, frames
 
 
 @pytest.fixture(scope="module")

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 import quadsym
-from quadsym import batch
-from quadsym.gait import schedule
-from quadsym.validation import check_reachable
+from quadsym.dynamics import batch
+from quadsym.dynamics.validation import check_reachable
+from quadsym.model.gait import schedule
 
-sweep = importlib.import_module("quadsym.sweep")  # the module (quadsym.sweep is the function)
+sweep = importlib.import_module("quadsym.studies.sweep")  # the module (quadsym.studies.sweep is the function)
 GRID = {"L2": [0.40, 0.45, 0.50], "h": [0.14, 0.16], "v": [0.1, 0.2]}
 
 
@@ -108,7 +108,7 @@ def test_limit_speed_is_finer_than_its_sampling(robot):
 def test_one_compiled_solver_for_every_path(robot):
     """solve, limit_speed and sweeps of any size pass the kernels the same types: one
     specialisation each, so a case's bits cannot depend on the path that asked for it."""
-    from quadsym import solver
+    from quadsym.dynamics import solver
 
     gait = quadsym.Gait(swing_z="septic")
     quadsym.solve(robot, gait, np.linspace(0.0, 2.0, 50))

@@ -12,7 +12,7 @@ import pytest
 
 import quadsym
 from quadsym import cli
-from quadsym.robotfile import load_robot, paper_robot_text
+from quadsym.model.robotfile import load_robot, paper_robot_text
 
 
 def run(capsys, *argv):
@@ -419,7 +419,7 @@ def test_robot_files_binary_or_with_a_byte_order_mark(tmp_path, capsys):
 def test_braking_default_grid_ends_before_the_stop(tmp_path, capsys):
     code, stdout, _ = run(capsys, "solve", "--v", 0.2, "--a", -0.03, "--n", 21, "--out", tmp_path)
     data = csv_columns(tmp_path / "solve.csv")
-    plan = quadsym.gait.schedule(quadsym.Robot.paper(), quadsym.Gait(v=0.2, a=-0.03))
+    plan = quadsym.model.gait.schedule(quadsym.Robot.paper(), quadsym.Gait(v=0.2, a=-0.03))
     assert code == 0 and data["t"][-1] == pytest.approx(plan.phase_start[-1])
 
 
@@ -550,7 +550,7 @@ def test_optimize_writes_a_robot_file_the_other_commands_take(capsys, tmp_path):
     assert code == 0, err
     record = json.loads((out / "optimum.json").read_text())
     assert (out / "convergence.png").stat().st_size > 10_000
-    robot, gait_fields = quadsym.robotfile.load_setup(out / "optimum.toml")
+    robot, gait_fields = quadsym.model.robotfile.load_setup(out / "optimum.toml")
     assert robot.L2 == record["x"]["L2"] and gait_fields["swing_z"] == "septic"
     assert record["scalars"]["peak_F_A"] <= 1100.0
     assert f"v_max = {record['value']:.6g} m/s at L2 = {robot.L2:.6g} m" in stdout
@@ -590,3 +590,40 @@ def test_an_unreachable_scheduler_is_one_line(capsys, tmp_path):
     pytest.importorskip("distributed")
     code, _, err = run(capsys, "sweep", "--grid", "h=0.15", "--scheduler", "tcp://127.0.0.1:9", "--out", tmp_path)
     assert code == 2 and "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in err
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["solve", "--n", "100000000"], "--n must be at most 1000000 (time points"),
+        (["energy", "--v", "0.05:0.1:5000"], "--v must be at most 1000 (speeds"),
+        (["sweep", "--grid", "h=0.1:0.2:1000000000000"], "has 1000000000000 points; a sweep takes at most 10000000"),
+        (["sweep", "--grid", "h=0.15", "--workers", "100000"], "--workers must be at most"),
+        (
+            ["optimize", "--bound", "h=0.1:0.2", "--maximize", "v_max", "--generations", "10000000"],
+            "--generations must be at most 100000",
+        ),
+        (["animate", "--fps", "1e9"], "fps must be a number from 1 to 60"),
+        (["animate", "--periods", "1e9"], "periods must be a number in (0, 20]"),
+    ],
+)
+def test_counts_a_user_types_have_upper_limits(tmp_path, capsys, argv, message):
+    """A count large enough would run until killed or exhaust memory: refused at once."""
+    out = tmp_path / "out"
+    line = _one_line_error(capsys, [*argv, "--out", out], out)
+    assert message in line, line
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: quadsym.Gait(swing_z=np.eye(6)),
+        lambda: quadsym.Robot(x_A=np.arange(12.0).reshape(3, 4)),
+        lambda: quadsym.Robot.paper().replace(**{"bad\nname": 1.0}),
+    ],
+)
+def test_messages_stay_on_one_line_whatever_the_value(call):
+    with pytest.raises(ValueError) as raised:
+        call()
+    assert "\n" not in str(raised.value) and len(str(raised.value)) < 400, str(raised.value)

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import quadsym
-from quadsym import cluster
-from quadsym.sweep import SCALARS
+from quadsym.studies import cluster
+from quadsym.studies.sweep import SCALARS
 
 distributed = pytest.importorskip("distributed")
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import quadsym
-from quadsym.gait import schedule
-from quadsym.kinematics import slider_states
+from quadsym.dynamics.kinematics import slider_states
+from quadsym.model.gait import schedule
 from tests.cases import case_times
 from tests.conftest import interior_times
 from tests.reference import leg_jets, leg_points

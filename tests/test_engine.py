@@ -5,7 +5,7 @@ import time
 
 import pytest
 
-from quadsym.engine import in_threads
+from quadsym.dynamics.engine import in_threads
 
 
 def test_every_task_runs_once_on_the_threads_asked_for():

@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 
 import quadsym
-from quadsym.gait import schedule
-from quadsym.kinematics import slider_states
+from quadsym.dynamics.kinematics import slider_states
+from quadsym.model.gait import schedule
 from tests.reference import FIRST, SECOND, STENCIL
 
 

@@ -114,7 +114,7 @@ def test_non_finite_normal_forces_stop_the_limit_speed(robot):
 def test_result_tau_of_a_short_braking_run(robot):
     """A body that stops after two phases has a 'period' of those two phases."""
     gait = quadsym.Gait(v=0.2, a=-0.03)  # stops after 0.67 m: two whole phases of 0.24 m
-    plan = quadsym.gait.schedule(robot, gait)
+    plan = quadsym.model.gait.schedule(robot, gait)
     end = float(plan.phase_start[-1])
     res = quadsym.solve(robot, gait, np.linspace(0.0, end, 11))
     assert res.tau == pytest.approx(end) and plan.phase_T.size < 4
@@ -162,7 +162,10 @@ def test_no_writable_cache_runs_uncached_and_says_so_once(tmp_path):
     assert float(done.stdout) == pytest.approx(456.16, abs=0.01)
     notes = [line for line in done.stderr.splitlines() if line.strip()]
     assert len(notes) == 2 and notes[0].startswith("quadsym: note: compiled kernels are not cached")
-    assert notes[1] == "quadsym: compiling the kernels (once, not cached, 10 to 40 s) ..."
+    assert (
+        notes[1]
+        == "quadsym: compiling the kernels solve needs (not cached: in every process; about 10 to 20 s on 2 cores) ..."
+    )
     assert not list((blocker.parent).glob("**/*.nbi"))
 
 
@@ -183,5 +186,5 @@ def test_a_cold_cache_says_once_that_it_compiles(tmp_path):
         subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
         for _ in range(2)
     ]
-    assert runs[0].returncode == 0 and runs[0].stderr.count("quadsym: compiling the kernels (once") == 1
+    assert runs[0].returncode == 0 and runs[0].stderr.count("quadsym: compiling the kernels solve needs (once") == 1
     assert runs[1].returncode == 0 and "compiling" not in runs[1].stderr  # warm: silent

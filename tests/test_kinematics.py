@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import quadsym
-from quadsym.gait import schedule
-from quadsym.kinematics import leg_kinematics_grid, slider_states
+from quadsym.dynamics.kinematics import leg_kinematics_grid, slider_states
+from quadsym.model.gait import schedule
 from tests.conftest import interior_times
 from tests.reference import FIRST, SECOND, STENCIL, leg_points
 

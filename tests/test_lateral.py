@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import quadsym
-from quadsym.gait import schedule
-from quadsym.kinematics import slider_states
+from quadsym.dynamics.kinematics import slider_states
+from quadsym.model.gait import schedule
 from tests.conftest import interior_times
 from tests.reference import finite_difference_motion, leg_points, whole_robot_residuals
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import quadsym
-from quadsym.optimize import optimize
+from quadsym.studies.optimize import optimize
 
 GAIT = quadsym.Gait(swing_z="septic")
 BOUNDS = {"L2": (0.30, 0.60), "h": (0.10, 0.22)}

@@ -12,7 +12,7 @@ def test_after_precompiling_a_fresh_process_compiles_nothing(tmp_path):
     assert "compiling the kernels into numba's cache" in done.stdout
     probe = (
         "import numpy as np, quadsym\n"
-        "from quadsym import batch, solver\n"
+        "from quadsym.dynamics import batch, solver\n"
         "r, g = quadsym.Robot.paper(), quadsym.Gait(swing_z='septic')\n"
         "res = quadsym.solve(r, g, np.linspace(0, 8, 101)); res.mu_required; quadsym.limit_speed(r, g)\n"
         "quadsym.sweep(r, g, {'h': [0.15]})\n"

@@ -11,8 +11,8 @@ from hypothesis import strategies as st
 
 import quadsym
 from quadsym import cli
-from quadsym.robot import PER_LEG_FIELDS
-from quadsym.solver import CRITERIA
+from quadsym.dynamics.solver import CRITERIA
+from quadsym.model.robot import PER_LEG_FIELDS
 from tests.reference import finite_difference_motion, power_balance_residual, whole_robot_residuals
 
 PAPER = quadsym.Robot.paper()
@@ -55,7 +55,7 @@ def gaits(draw):
 def _solvable(robot, gait):
     """A few interior times of the first four phases, or None where the case is impossible."""
     try:
-        plan = quadsym.gait.schedule(robot, gait, horizon=0.0)
+        plan = quadsym.model.gait.schedule(robot, gait, horizon=0.0)
     except ValueError:
         return None
     inside = np.array([0.13, 0.41, 0.77])

@@ -177,7 +177,7 @@ def test_small_solves_run_on_one_thread_and_agree(robot, monkeypatch):
     """Below PARALLEL_POINTS the same loop runs on the calling thread; the threads are restored."""
     import numba
 
-    from quadsym import engine
+    from quadsym.dynamics import engine
 
     t = np.linspace(0.0, 8.0, 3001)
     before = numba.get_num_threads()
@@ -194,7 +194,7 @@ def test_block_and_point_paths_agree(robot, criterion):
     """A block of points in one support phase is solved vectorized over the block; a
     block across a phase change point by point.  Interleaving the times puts every
     block across a change: both paths give the same forces (to an ulp or so)."""
-    from quadsym import solver
+    from quadsym.dynamics import solver
 
     gait = quadsym.Gait(swing_z="septic")
     t = np.linspace(0.0, 8.0, 6400)

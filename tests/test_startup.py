@@ -7,7 +7,7 @@ import sys
 import pytest
 
 from quadsym._startup import collector_paused
-from quadsym.engine import public_entry
+from quadsym.dynamics.engine import public_entry
 
 
 @pytest.fixture

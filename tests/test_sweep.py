@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import quadsym
-from quadsym.sweep import linspace_axis
+from quadsym.studies.sweep import linspace_axis
 
 
 @pytest.fixture(scope="module")
@@ -38,7 +38,9 @@ def test_sweep_matches_case_by_case(robot, swept):
             assert result.peak_F_A[i, j] == pytest.approx(np.max(res.F_A), rel=1e-4)
             # settled feet: down for 5 % of T after touch-down and before lift-off
             fraction = (t / T) % 1.0
-            down = np.array([((res.phase - quadsym.gait.SWING_PHASE[leg] - 1) % 4 + fraction) for leg in range(4)])
+            down = np.array(
+                [((res.phase - quadsym.model.gait.SWING_PHASE[leg] - 1) % 4 + fraction) for leg in range(4)]
+            )
             settled = res.support & (down >= 0.05) & (down <= 2.95)
             assert result.min_N_settled[i, j] == pytest.approx(np.min(res.N[settled]), abs=1e-3)
             work = quadsym.energy(case_robot, case_gait)
@@ -126,7 +128,7 @@ def test_sweep_grids_over_swing_laws(robot):
 
 def test_no_design_scalar_is_constant_over_a_grid(robot):
     """Every design scalar of a sweep carries information (descriptors aside)."""
-    from quadsym.quantities import DESCRIPTORS, SWEEP_SCALARS
+    from quadsym.model.quantities import DESCRIPTORS, SWEEP_SCALARS
 
     result = quadsym.sweep(robot, quadsym.Gait(swing_z="septic"), {"h": [0.14, 0.16], "L2": [0.42, 0.45]})
     for quantity in SWEEP_SCALARS:

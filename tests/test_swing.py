@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 import quadsym
-from quadsym.gait import SWING_LEG, schedule
-from quadsym.kinematics import slider_states_at
-from quadsym.swing import SWING_Z_LAWS, swing_x_coefficients
+from quadsym.dynamics.kinematics import slider_states_at
+from quadsym.model.gait import SWING_LEG, schedule
+from quadsym.model.swing import SWING_Z_LAWS, swing_x_coefficients
 
 SEXTIC = (0.0, 0.0, 0.0, 64.0, -192.0, 192.0, -64.0)  # 64 u^3 (1 - u)^3
 GAITS = {
@@ -220,7 +220,7 @@ def test_quarter_sin_cos_matches_libm_over_the_swing():
     period a swing spans they agree with libm to two units in the last place."""
     import math
 
-    from quadsym.swing import quarter_sin_cos
+    from quadsym.dynamics.sliders import quarter_sin_cos
 
     for theta in np.linspace(0.0, math.pi / 2.0, 20001):
         sine, cosine = quarter_sin_cos(theta)

@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 
 import quadsym
-from quadsym.gait import schedule
-from quadsym.kinematics import slider_states
+from quadsym.dynamics.kinematics import slider_states
+from quadsym.model.gait import schedule
 from tests.cases import CASES, PAPER, SEPTIC, case_times
 from tests.reference import virtual_power_terms
 

@@ -59,7 +59,7 @@ CELLS = [
     ("markdown", "## The walking machine\n\nOne period, two frames per second."),
     (
         "code",
-        "from IPython.display import Image\n\nfrom quadsym.animation import animate\n\n"
+        "from IPython.display import Image\n\nfrom quadsym.present.animation import animate\n\n"
         "Image(data=animate(robot, gait, fps=2.0))",
     ),
 ]

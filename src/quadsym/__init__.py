@@ -6,17 +6,17 @@
 (4, 801)
 """
 
-from . import _startup
+from quadsym import _startup
 
 with _startup.collector_paused():  # numba and the kernels' dispatchers: many long-lived objects
-    from .api import Result, solve
-    from .energy import Energy, energy
-    from .engine import set_threads
-    from .gait import Gait
-    from .limit import LimitSpeed, limit_speed
-    from .optimize import Optimum, optimize
-    from .robot import LEGS, Robot
-    from .sweep import SweepResult, sweep
+    from quadsym.dynamics.api import Result, solve
+    from quadsym.dynamics.engine import set_threads
+    from quadsym.model.gait import Gait
+    from quadsym.model.robot import LEGS, Robot
+    from quadsym.studies.energy import Energy, energy
+    from quadsym.studies.limit import LimitSpeed, limit_speed
+    from quadsym.studies.optimize import Optimum, optimize
+    from quadsym.studies.sweep import SweepResult, sweep
 
 __all__ = [
     "Energy",

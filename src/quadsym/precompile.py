@@ -32,12 +32,16 @@ def compile_all() -> float:
 
 
 def main() -> int:
-    from ._jit import _OPTIONS
+    from quadsym.dynamics._jit import _OPTIONS
 
     if not _OPTIONS["cache"]:
         print("quadsym: the numba cache is not writable; nothing to prepare", file=sys.stderr)
         return 0
-    print("quadsym: compiling the kernels into numba's cache (once, under a minute) ...", flush=True)
+    print(
+        "quadsym: compiling the kernels into numba's cache: solve (plain, lateral and parallel loops), the limit "
+        "speed, sweeps and energy (once; about 2 to 3 minutes on 2 cores) ...",
+        flush=True,
+    )
     print(f"quadsym: done in {compile_all():.0f} s", flush=True)
     return 0
 

@@ -1,0 +1,91 @@
+"""The ``quadsym`` command line: one module per command, the shared options in
+``options``, and what the commands write in ``output``.
+
+A command module has NAME, HELP and EXAMPLES, ``add_arguments(parser)`` for its
+own options and ``run(args) -> (Outputs, summary lines)``; listing it in
+COMMAND_MODULES is all it takes to add one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import warnings
+
+from quadsym import __version__
+from quadsym.cli import animate, energy, limit_speed, motors, optimize, options, paper, solve, sweep
+from quadsym.cli.output import Outputs
+from quadsym.cli.paths import out_directory
+
+COMMAND_MODULES = (paper, solve, limit_speed, sweep, motors, energy, animate, optimize)
+COMMANDS = {module.NAME: module.run for module in COMMAND_MODULES}
+# An error message is cut to this many characters (a huge value must not flood the terminal).
+MESSAGE_LIMIT = 600
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = options.Parser(
+        prog="quadsym",
+        description="Exact dynamics of the pantograph quadruped's crawl gait (three feet always down).",
+        epilog="Run 'quadsym COMMAND --help' for a command's options and examples.",
+    )
+    parser.add_argument("--version", action="version", version=f"quadsym {__version__}")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for module in COMMAND_MODULES:
+        sub = commands.add_parser(
+            module.NAME,
+            help=module.HELP,
+            description=module.HELP,
+            epilog=module.EXAMPLES,
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+        )
+        options.add_robot_options(sub)
+        speed_range, accelerating = getattr(module, "SPEED_RANGE", False), getattr(module, "ACCELERATING", False)
+        options.add_gait_options(sub, speed_range=speed_range, accelerating=accelerating)
+        options.add_split_options(sub)
+        options.add_output_options(sub)
+        module.add_arguments(sub)
+    return parser
+
+
+def one_line(exc: BaseException | str) -> str:
+    """An error as one line of at most MESSAGE_LIMIT characters."""
+    message = " ".join(str(exc).split())
+    return message if len(message) <= MESSAGE_LIMIT else message[: MESSAGE_LIMIT - 3] + "..."
+
+
+def main(argv=None) -> int:
+    """Run one command; every error is one line 'quadsym: error: ...' on stderr, exit status 2
+    (130 for an interrupt), and no file is written unless everything succeeded."""
+    try:
+        args = build_parser().parse_args(argv)
+        directory = out_directory(args.out)
+        if args.threads is not None:
+            from quadsym.dynamics.engine import set_threads
+
+            set_threads(args.threads)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", category=RuntimeWarning)
+            outputs, summary = COMMANDS[args.command](args)
+        written = outputs.commit(directory)
+    except KeyboardInterrupt:
+        print("quadsym: error: interrupted; no file was written", file=sys.stderr)
+        return 130
+    except (ValueError, OSError, ImportError, Exception) as exc:  # noqa: B014 - the command line shows no traceback
+        if not isinstance(exc, (ValueError, OSError)):
+            if os.environ.get("QUADSYM_DEBUG") == "1":
+                raise
+            exc = f"internal error ({type(exc).__name__}: {exc}); QUADSYM_DEBUG=1 shows the traceback"
+        print(f"quadsym: error: {one_line(exc)}", file=sys.stderr)
+        return 2
+    for line in summary:
+        print(line)
+    print("wrote " + ", ".join(str(p) for p in written))
+    return 0
+
+
+__all__ = ["COMMANDS", "Outputs", "build_parser", "main"]
+
+if __name__ == "__main__":
+    sys.exit(main())

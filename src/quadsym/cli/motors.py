@@ -1,0 +1,42 @@
+"""quadsym motors: peak and RMS force, speed, power and work of the eight slider motors."""
+
+from __future__ import annotations
+
+from quadsym.cli import options
+from quadsym.cli.output import Outputs, csv_text, metadata_lines, number
+
+NAME = "motors"
+HELP = "motor sizing: peak and RMS force, speed, power and work of the eight slider motors"
+EXAMPLES = """examples:
+  quadsym motors                                 the paper's robot: motors.md, motors.csv in out/
+  quadsym motors --screw-lead 5 --efficiency 0.8 with a 5 mm lead screw, 80 % efficient drives"""
+
+
+def add_arguments(parser) -> None:
+    options.add_efficiency_option(parser)
+    parser.add_argument(
+        "--screw-lead",
+        type=float,
+        default=None,
+        metavar="MM",
+        help="lead of a lead screw per slider [mm]: adds torque [N m] and speed [rpm]",
+    )
+
+
+def run(args):
+    from quadsym.studies.energy import MOTOR_COLUMNS, MOTOR_NAMES, energy, motor_markdown, motor_rows
+
+    robot, gait, source = options.robot_and_gait(args)
+    lead = None if args.screw_lead is None else args.screw_lead / 1000.0
+    result = energy(robot, gait, args.efficiency, args.criterion, options.stiffness_option(args), args.lateral)
+    rows = motor_rows(result, lead)
+    metadata = metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral, efficiency=args.efficiency)
+    table = motor_markdown(result, rows)
+    text = [f"# Motor sizing: {source}", "", *[f"- {line[2:]}" for line in metadata], "", *table, ""]
+    outputs = Outputs()
+    outputs.add("motors.md", "\n".join(text))
+    keys = [k for k in MOTOR_COLUMNS if k in rows[0]]
+    header = ["leg", "motor"] + [MOTOR_COLUMNS[k][0] for k in keys]
+    body = [[row["leg"], MOTOR_NAMES[row["motor"]]] + [number(row[k]) for k in keys] for row in rows]
+    outputs.add("motors.csv", csv_text(header, body, metadata))
+    return outputs, table

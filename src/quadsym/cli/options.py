@@ -1,0 +1,214 @@
+"""The option groups the commands share (robot, gait, friction split, output and
+threads, cluster), each defined once, and how their values become a robot, a gait
+and solver options."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+from quadsym.model.gait import Gait
+from quadsym.model.inputs import short
+from quadsym.model.robotfile import apply_assignments, load_setup
+from quadsym.model.swing import SWING_X_LAWS, SWING_Z_LAWS
+
+# Upper limits on counts a user types, tied to memory and time.
+MAX_TIME_POINTS = 1_000_000  # quadsym solve --n: about 80 columns a point, 1.6 GB of CSV at the limit
+MAX_SPEEDS = 1000  # quadsym energy --v: four pairs of swing laws, a few ms each
+MAX_GENERATIONS = 100_000  # quadsym optimize --generations
+MAX_WORKERS_PER_CORE = 4  # quadsym sweep/optimize --workers: one process each, ~0.2 GB
+
+
+class CommandLineError(ValueError):
+    """A malformed command line: reported in one line, like every other error."""
+
+
+class Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise CommandLineError(f"{message} (see '{self.prog} --help')")
+
+
+def add_robot_options(parser: argparse.ArgumentParser) -> None:
+    robot = parser.add_argument_group("robot")
+    robot.add_argument(
+        "--robot",
+        metavar="FILE",
+        help="robot TOML file, optionally with a [gait] table (default: the paper's robot, robots/paper.toml)",
+    )
+    robot.add_argument(
+        "--set",
+        metavar="NAME=VALUE",
+        action="append",
+        default=[],
+        help='override a robot field; per-leg fields take a 4-item list, e.g. "y_D=[-0.3, 0.3, -0.3, 0.3]"',
+    )
+
+
+def add_gait_options(parser: argparse.ArgumentParser, speed_range: bool = False, accelerating: bool = False) -> None:
+    """--v (one speed, or a range of them), --clearance, the swing laws; --a where a command honours it."""
+    gait = parser.add_argument_group("gait")
+    if speed_range:
+        gait.add_argument(
+            "--v",
+            default="0.02:0.24:23",
+            metavar="START:STOP:COUNT",
+            help="body speeds [m/s], inclusive range or a,b,c (default 0.02:0.24:23)",
+        )
+    else:
+        gait.add_argument("--v", type=float, default=None, help="body speed [m/s] (default 0.12)")
+    gait.add_argument("--clearance", type=float, default=None, help="peak swing-foot height H [m] (default 0.05)")
+    gait.add_argument(
+        "--swing-z",
+        metavar="LAW",
+        default=None,
+        help=f"foot height law during a swing: {', '.join(SWING_Z_LAWS)}, or polynomial coefficients "
+        "c0,c1,... of f(u), height = H f(u), u = s/T (default quartic, as printed)",
+    )
+    gait.add_argument(
+        "--swing-x",
+        metavar="{" + ",".join(SWING_X_LAWS) + "}",
+        default=None,
+        help="horizontal slider law during a swing: paper (eq 14 for x_D, the default) or quintic (minimum jerk)",
+    )
+    if accelerating:
+        gait.add_argument(
+            "--a",
+            type=float,
+            default=None,
+            help="constant body acceleration [m/s2] from speed --v at t = 0 (default 0: constant speed)",
+        )
+
+
+def add_split_options(parser: argparse.ArgumentParser) -> None:
+    from quadsym.dynamics.solver import CRITERIA
+
+    forces = parser.add_argument_group("friction split")
+    forces.add_argument(
+        "--criterion",
+        choices=tuple(CRITERIA),
+        default="motor-power",
+        help="how the friction the equations leave free is chosen (default motor-power, the paper's)",
+    )
+    forces.add_argument(
+        "--stiffness",
+        metavar="NORMAL,TANGENTIAL",
+        default="1,1",
+        help="foot stiffness weights of the foot-force criterion (default 1,1)",
+    )
+    forces.add_argument(
+        "--lateral", action="store_true", help="model lateral friction F_y at the feet and the sum F_y equation"
+    )
+
+
+def add_output_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", metavar="DIR", default="out", help="output directory (default out/)")
+    parser.add_argument(
+        "--threads", type=int, default=None, help="threads for large solves and for sweeps (default: all cores)"
+    )
+
+
+def add_title_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--no-title", action="store_true", help="figures without titles (for a paper)")
+
+
+def add_efficiency_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--efficiency", type=float, default=1.0, help="motor and drive efficiency, 0 < eta <= 1 (default 1)"
+    )
+
+
+def add_cluster_options(parser: argparse.ArgumentParser) -> None:
+    """--no-progress, and --scheduler or --workers for a Dask cluster."""
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    where = parser.add_argument_group("cluster (needs quadsym[dask])").add_mutually_exclusive_group()
+    where.add_argument("--scheduler", metavar="ADDRESS", help="run on the Dask cluster at ADDRESS (tcp://HOST:8786)")
+    where.add_argument("--workers", type=int, metavar="N", help="run on a local Dask cluster of N worker processes")
+
+
+def swing_z_option(text: str):
+    """--swing-z: a law name, or coefficients c0,c1,... (the law is checked when the gait is built)."""
+    name = text.strip()
+    if name in SWING_Z_LAWS:
+        return name
+    try:
+        return tuple(float(c) for c in name.split(","))
+    except ValueError:
+        raise ValueError(
+            f"--swing-z expects {', '.join(SWING_Z_LAWS)} or polynomial coefficients c0,c1,..., got {short(text)}"
+        ) from None
+
+
+def robot_and_gait(args):
+    """(robot, gait, where the robot came from) of the command: paper defaults, then
+    the robot file, then the options."""
+    robot, gait_fields = load_setup(args.robot)
+    robot = apply_assignments(robot, args.set)
+    for name in ("v", "clearance", "swing_z", "swing_x", "a"):
+        if getattr(args, name, None) is not None:
+            gait_fields[name] = getattr(args, name)
+    if args.swing_z is not None:
+        gait_fields["swing_z"] = swing_z_option(args.swing_z)
+    source = args.robot or "the paper's robot (robots/paper.toml)"
+    if args.set:
+        source += " with " + ", ".join(args.set)
+    return robot, Gait(**gait_fields), source
+
+
+def stiffness_option(args) -> tuple[float, float]:
+    parts = args.stiffness.split(",")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 2:
+        raise ValueError(f"--stiffness expects NORMAL,TANGENTIAL (two numbers), got {short(args.stiffness)}")
+    return values
+
+
+def split_options(args):
+    """The solver's friction-split options from --criterion, --stiffness and --lateral."""
+    from quadsym.dynamics.engine import solver_options
+
+    return solver_options(args.criterion, stiffness_option(args), args.lateral)
+
+
+def solve_options(args) -> dict:
+    """The keyword arguments of quadsym.solve from --criterion, --stiffness and --lateral."""
+    return {"criterion": args.criterion, "stiffness": stiffness_option(args), "lateral": args.lateral}
+
+
+def pairs(specs, option: str, parse) -> dict:
+    """NAME=VALUE options into {name: parse(name, value)}, each name once."""
+    found = {}
+    for spec in specs:
+        name, sep, value = spec.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise ValueError(f"{option} expects NAME=VALUE, got {short(spec)}")
+        if name in found:
+            raise ValueError(f"{option} {name} is given twice")
+        found[name] = parse(name, value.strip())
+    return found
+
+
+def at_most(option: str, value: int, limit: int, what: str) -> None:
+    """Refuse a count above its limit, naming the option, the limit and why."""
+    if value > limit:
+        raise ValueError(f"{option} must be at most {limit} ({what}), got {value}")
+
+
+def cluster(args):
+    """The Dask client that --scheduler or --workers asks for (a context; None without them)."""
+    from quadsym.studies.cluster import cluster_client
+
+    if args.workers is not None:
+        if args.workers < 1:
+            raise ValueError(f"--workers must be at least 1, got {args.workers}")
+        limit = MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
+        at_most("--workers", args.workers, limit, f"{MAX_WORKERS_PER_CORE} worker processes per core")
+    return cluster_client(args.scheduler, args.workers)
+
+
+def progress_wanted(args) -> bool:
+    return not args.no_progress and sys.stderr.isatty()

@@ -1,0 +1,161 @@
+"""What the commands write: files kept in memory until all succeeded, CSV and JSON
+text, the metadata lines every file carries, and figure files."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import datetime
+import io
+import json
+import math
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from quadsym import __version__
+from quadsym.model.gait import Gait
+from quadsym.model.quantities import PLOTTABLE_SCALARS, SWEEP_SCALARS, with_unit
+from quadsym.model.robot import FIELD_UNITS, Robot
+from quadsym.model.swing import swing_z_label
+
+SWEEP_LABELS = {name: with_unit(q) for name, q in PLOTTABLE_SCALARS.items()}
+# Units of the robot and gait fields a sweep or an optimisation varies, and of the sweep scalars.
+FIELD_AND_SCALAR_UNITS = {**FIELD_UNITS, "v": "m/s", "clearance": "m", **{q.name: q.unit for q in SWEEP_SCALARS}}
+
+
+class Outputs:
+    """Files to write, kept in memory until everything succeeded: no partial output."""
+
+    def __init__(self):
+        self.files: dict[str, bytes] = {}
+
+    def add(self, name: str, content) -> None:
+        self.files[name] = content.encode() if isinstance(content, str) else content
+
+    def add_figure(self, figure, stem: str, title: bool = True) -> None:
+        """A figure's files (PNG and the like, from ``plots.figure_files``)."""
+        from quadsym.present import plots
+
+        for name, content in plots.figure_files(figure, stem, title=title).items():
+            self.add(name, content)
+
+    def commit(self, directory: Path) -> list[Path]:
+        """Write every file, or none: stage them all, then move them into place,
+        putting back what was there should a move fail."""
+        try:
+            directory.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ValueError(f"cannot create the output directory {directory}: {exc.strerror or exc}") from None
+        for name in self.files:
+            if (directory / name).is_dir():
+                raise ValueError(f"cannot write {directory / name}: a directory of that name is in the way")
+        try:
+            staging = Path(tempfile.mkdtemp(prefix=".quadsym-", dir=directory))
+        except OSError as exc:
+            raise ValueError(f"cannot write to the output directory {directory}: {exc.strerror or exc}") from None
+        placed = []  # (target, backup or None)
+        try:
+            for name, content in self.files.items():
+                (staging / name).write_bytes(content)
+            for name in self.files:
+                target, backup = directory / name, staging / f"{name}.previous"
+                had = target.exists()
+                if had:
+                    os.replace(target, backup)
+                placed.append((target, backup if had else None))
+                os.replace(staging / name, target)
+            return [target for target, _ in placed]
+        except OSError as exc:
+            for target, backup in reversed(placed):
+                target.unlink(missing_ok=True)
+                if backup is not None and backup.exists():
+                    os.replace(backup, target)
+            raise ValueError(f"cannot write to the output directory {directory}: {exc.strerror or exc}") from None
+        finally:
+            shutil.rmtree(staging, ignore_errors=True)
+
+
+def json_text(payload) -> str:
+    """Strict JSON: NaN and infinities become null."""
+
+    def clean(value):
+        if isinstance(value, dict):
+            return {k: clean(v) for k, v in value.items()}
+        if isinstance(value, (list, tuple)):
+            return [clean(v) for v in value]
+        if isinstance(value, (float, np.floating)):
+            return float(value) if math.isfinite(value) else None
+        if isinstance(value, np.integer):
+            return int(value)
+        if isinstance(value, np.bool_):
+            return bool(value)
+        return value
+
+    return json.dumps(clean(payload), indent=2, allow_nan=False)
+
+
+def csv_text(header, rows, metadata=()) -> str:
+    """CSV text; ``metadata`` lines (each starting with '# ') come first."""
+    buffer = io.StringIO()
+    for line in metadata:
+        buffer.write(line + "\n")
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(header)
+    writer.writerows(rows)
+    return buffer.getvalue()
+
+
+def cell(value) -> str:
+    """A CSV cell: booleans as True/False, floats exactly (repr)."""
+    if isinstance(value, (bool, np.bool_)):
+        return str(bool(value))
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    return str(value)
+
+
+def number(value) -> str:
+    """A float exactly (repr), anything else as str."""
+    return repr(float(value)) if isinstance(value, (float, np.floating)) else str(value)
+
+
+def changed_fields(robot: Robot) -> list[str]:
+    """'name=value' of the robot fields that differ from the paper's robot."""
+    paper = Robot.paper()
+    return [
+        f"{f.name}={getattr(robot, f.name)!r}"
+        for f in dataclasses.fields(Robot)
+        if getattr(robot, f.name) != getattr(paper, f.name)
+    ]
+
+
+def robot_label(robot: Robot) -> str:
+    """The robot in a few words, for figure subtitles: the paper's, or what differs from it."""
+    changed = changed_fields(robot)
+    if not changed:
+        return "the paper's robot"
+    shown = ", ".join(changed[:3]) + (f" and {len(changed) - 3} more" if len(changed) > 3 else "")
+    return f"the paper's robot with {shown}"
+
+
+def design_subtitle(robot: Robot, gait: Gait) -> str:
+    """Robot, speed, swing laws and clearance, for figure subtitles."""
+    return f"{robot_label(robot)}, v = {gait.v} m/s, {gait.laws_label}, H = {gait.clearance} m"
+
+
+def metadata_lines(robot: Robot, gait: Gait, **extra) -> list[str]:
+    """What made a file, as '# ' lines: version, robot fields that differ from the paper's, gait, options."""
+    changed = changed_fields(robot)
+    lines = [
+        f"# quadsym {__version__}",
+        "# robot: the paper's" + (" with " + ", ".join(changed) if changed else ""),
+        f"# gait: v = {gait.v!r} m/s, a = {gait.a!r} m/s^2, clearance = {gait.clearance!r} m, "
+        f"swing_x = {gait.swing_x}, swing_z = {swing_z_label(gait.swing_z)}",
+    ]
+    lines += [f"# {name}: {value}" for name, value in extra.items()]
+    lines.append(f"# date: {datetime.date.today().isoformat()}")
+    return lines

@@ -1,0 +1,85 @@
+"""quadsym sweep: scalar results over a grid of robot or gait fields, as CSV and a figure."""
+
+from __future__ import annotations
+
+from quadsym.cli import options
+from quadsym.cli.output import (
+    FIELD_AND_SCALAR_UNITS,
+    SWEEP_LABELS,
+    Outputs,
+    cell,
+    csv_text,
+    design_subtitle,
+    metadata_lines,
+)
+from quadsym.model.inputs import short
+
+NAME = "sweep"
+HELP = "scalar results over a grid of robot or gait fields"
+EXAMPLES = """examples:
+  quadsym sweep --grid clearance=0.0:0.15:31 --swing-z septic
+  quadsym sweep --grid clearance=0.0:0.15:31 --grid h=0.12:0.2:5 --plot peak_F_A
+  quadsym sweep --grid L2=0.35,0.4,0.45 --v 0.1
+  quadsym sweep --grid clearance=0.0:0.15:16 --grid swing_z=quartic,septic
+  quadsym sweep --grid L2=0.3:0.6:301 --grid h=0.1:0.22:241 --workers 2
+                                                 on a local Dask cluster of 2 worker processes
+  quadsym sweep --grid L2=0.3:0.6:1001 --grid h=0.1:0.22:1001 --scheduler tcp://HOST:8786"""
+
+
+def add_arguments(parser) -> None:
+    options.add_title_option(parser)
+    parser.add_argument(
+        "--grid",
+        metavar="NAME=SPEC",
+        action="append",
+        default=[],
+        required=True,
+        help="a swept field: start:stop:count (inclusive) or a,b,c; repeat for more axes",
+    )
+    parser.add_argument("--plot", choices=tuple(SWEEP_LABELS), default="v_max", help="scalar to plot (default v_max)")
+    options.add_cluster_options(parser)
+
+
+def grid_axes(specs) -> dict:
+    """--grid NAME=SPEC options into {name: values}."""
+    from quadsym.studies.sweep import LAW_FIELDS, linspace_axis
+
+    grid = {}
+    for spec in specs:
+        name, sep, values = spec.partition("=")
+        if not sep or not name.strip():
+            raise ValueError(f"--grid expects NAME=SPEC, got {short(spec)}")
+        name = name.strip()
+        if name in grid:
+            raise ValueError(f"--grid {name} is given twice")
+        grid[name] = values.split(",") if name in LAW_FIELDS else linspace_axis(values)
+    return grid
+
+
+def run(args):
+    from quadsym.present import plots
+    from quadsym.studies.sweep import sweep
+
+    robot, gait, _ = options.robot_and_gait(args)
+    grid = grid_axes(args.grid)
+    with options.cluster(args) as client:
+        result = sweep(
+            robot, gait, grid, progress=options.progress_wanted(args), client=client, **options.solve_options(args)
+        )
+    outputs = Outputs()
+    rows = list(result.rows())
+    header = list(rows[0])
+    units = FIELD_AND_SCALAR_UNITS
+    titled = [f"{name} [{units[name]}]" if units.get(name) else name for name in header]
+    metadata = metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral)
+    outputs.add("sweep.csv", csv_text(titled, [[cell(row[h]) for h in header] for row in rows], metadata))
+    summary = [f"swept {result.valid.size} cases over {', '.join(result.axes)}; {int(result.valid.sum())} possible"]
+    if not result.valid.all():
+        first = next(row for row in rows if not row["valid"])
+        summary.append(f"{int((~result.valid).sum())} impossible, e.g. {first['error']}")
+    if len(result.axes) <= 2 and result.valid.any():
+        figure = plots.sweep_figure(result, args.plot, SWEEP_LABELS[args.plot], design_subtitle(robot, gait), units)
+        outputs.add_figure(figure, f"sweep_{args.plot}", not args.no_title)
+    elif len(result.axes) > 2:
+        summary.append("no plot for more than two grid fields")
+    return outputs, summary

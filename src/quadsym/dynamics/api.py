@@ -1,0 +1,205 @@
+"""The public entry point: ``solve(robot, gait, t)``."""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+
+from quadsym.dynamics import solver
+from quadsym.dynamics.engine import check_robot_and_gait, public_entry, raise_on_status, resolve, solver_options
+from quadsym.dynamics.validation import as_time_grid, check_reachable, check_time_range, phase_points
+from quadsym.generated.leg_dynamics import STATE_XD, STATE_ZD
+from quadsym.model.gait import Gait, period, schedule
+from quadsym.model.robot import LEGS, Robot
+
+
+@dataclass(frozen=True, repr=False)
+class Result:
+    """Forces over a time grid.  Arrays have shape (4, len(t)), rows B1..B4, in N.
+
+    N: normal ground force (> 0 pushes the foot up); F: friction along x (> 0
+    pushes the foot forward); F_D: horizontal motor force on S_ix (> 0 forward);
+    F_A: vertical motor force on S_iz (> 0 up); support: True while the foot is down.
+    F_y: lateral friction, modelled only with ``lateral=True`` (zeros otherwise).
+    stability_margin: signed distance [m] from the ground projection of the whole
+    robot's centre of mass to the nearest edge of the support triangle (> 0 inside).
+
+    From the forces, on first access: mu_required: |F|/N per support foot
+    (|(F, F_y)|/N with lateral friction), the friction coefficient it needs; NaN
+    for swing feet (this field alone may hold NaN), inf for an unloaded foot with
+    friction.  min_normal: the smallest normal force among the support feet [N].
+
+    The motion, computed on first access (it costs as much as the forces):
+    xd, zd: slider rates dx_D/dt, dz_A/dt [m/s]; P_D = F_D xd, P_A = F_A zd: motor
+    powers [W] (> 0 when the motor does work); foot: foot position C5 in the body
+    frame, shape (3, 4, n) (x, y, z) [m]; phi, alpha, beta: leg-plane and bar
+    angles [rad] (docs/model.md, "Mechanism").
+    """
+
+    t: np.ndarray
+    N: np.ndarray
+    F: np.ndarray
+    F_D: np.ndarray
+    F_A: np.ndarray
+    support: np.ndarray
+    phase: np.ndarray
+    T: float
+    robot: Robot
+    gait: Gait
+    phase_start: np.ndarray  # start times of the tabulated phases (one period at constant speed)
+    criterion: str
+    lateral: bool
+    F_y: np.ndarray  # (4, n) lateral friction [N] (> 0 pushes the foot to the left); zero unless lateral
+    stability_margin: np.ndarray  # (n,) [m], > 0 when the centre of mass is inside the support triangle
+
+    @functools.cached_property
+    def _ratios(self) -> tuple:
+        ratio, smallest = np.empty_like(self.N), np.empty(self.t.size)
+        small = 1e-9 * self.robot.total_mass * self.robot.g
+        solver.friction_ratios(self.N, self.F, self.F_y, self.support, small, ratio, smallest)
+        return ratio, smallest
+
+    @property
+    def mu_required(self) -> np.ndarray:
+        """(4, n) |F|/N (|(F, F_y)|/N with lateral friction); NaN for swing legs (the only
+        field that may hold NaN), inf for an unloaded foot with friction (computed on first access)."""
+        return self._ratios[0]
+
+    @property
+    def min_normal(self) -> np.ndarray:
+        """(n,) the smallest normal force among the support legs [N] (computed on first access)."""
+        return self._ratios[1]
+
+    @functools.cached_property
+    def _motion(self) -> dict:
+        from quadsym.dynamics.kinematics import leg_kinematics_grid, slider_states
+
+        plan = schedule(self.robot, self.gait, horizon=float(self.t.max()))
+        states, _, _ = slider_states(plan, self.t)
+        motion = leg_kinematics_grid(self.robot, states)
+        motion["xd"] = np.ascontiguousarray(states[:, :, STATE_XD].T)
+        motion["zd"] = np.ascontiguousarray(states[:, :, STATE_ZD].T)
+        return motion
+
+    @property
+    def xd(self) -> np.ndarray:
+        """(4, n) rate of the horizontal slider dx_D/dt [m/s]."""
+        return self._motion["xd"]
+
+    @property
+    def zd(self) -> np.ndarray:
+        """(4, n) rate of the vertical slider dz_A/dt [m/s]."""
+        return self._motion["zd"]
+
+    @property
+    def P_D(self) -> np.ndarray:
+        """(4, n) power of the horizontal motor, F_D xd [W]."""
+        return self.F_D * self.xd
+
+    @property
+    def P_A(self) -> np.ndarray:
+        """(4, n) power of the vertical motor, F_A zd [W]."""
+        return self.F_A * self.zd
+
+    @property
+    def foot(self) -> np.ndarray:
+        """(3, 4, n) foot position C5 relative to C in the body frame, (x, y, z) [m]."""
+        return np.stack([self._motion[f"foot_C5_p{axis}"] for axis in "xyz"])
+
+    @property
+    def phi(self) -> np.ndarray:
+        """(4, n) leg-plane angle [rad] (atan2 of D - A in the horizontal plane)."""
+        return self._motion["phi"]
+
+    @property
+    def alpha(self) -> np.ndarray:
+        """(4, n) angle of bars 1 and 3 from +z in the leg plane [rad]."""
+        return self._motion["alpha"]
+
+    @property
+    def beta(self) -> np.ndarray:
+        """(4, n) angle of bars 2 and 4 from +z in the leg plane [rad]."""
+        return self._motion["beta"]
+
+    def __repr__(self) -> str:
+        t = self.t
+        return (
+            f"Result({t.size} points, t = {t.min():.4g}..{t.max():.4g} s, T = {self.T:.4g} s, tau = {self.tau:.4g} s, "
+            f"criterion={self.criterion!r}, lateral={self.lateral}, peak N = {np.max(self.N):.4g} N, "
+            f"peak abs(F_D) = {np.max(np.abs(self.F_D)):.4g} N, peak F_A = {np.max(self.F_A):.4g} N)"
+        )
+
+    def to_dataframe(self):
+        """A pandas DataFrame, a row per time point: t [s], phase, the stability margin
+        [m] and per leg support, N, F, F_y, F_D, F_A [N] and mu_required."""
+        pandas = require_pandas("Result.to_dataframe")
+        columns = {"t [s]": self.t, "phase": self.phase, "stability_margin [m]": self.stability_margin}
+        for leg, name in enumerate(LEGS):
+            columns[f"support_{name}"] = self.support[leg]
+            for quantity in ("N", "F", "F_y", "F_D", "F_A"):
+                columns[f"{quantity}_{name} [N]"] = getattr(self, quantity)[leg]
+            columns[f"mu_required_{name}"] = self.mu_required[leg]
+        return pandas.DataFrame(columns)
+
+    @property
+    def tau(self) -> float:
+        """Gait period 4 T [s] at constant speed; the first four phases of an accelerating
+        gait (fewer when a braking body cannot complete four)."""
+        return period(self.phase_start)
+
+
+def require_pandas(what: str):
+    """pandas, or an ImportError that names the extra to install."""
+    try:
+        import pandas
+    except ImportError:
+        raise ImportError(f"{what} needs pandas: pip install 'quadsym[pandas]'") from None
+    return pandas
+
+
+@public_entry
+def solve(
+    robot: Robot, gait: Gait, t, criterion: str = "motor-power", stiffness: tuple = (1.0, 1.0), lateral: bool = False
+) -> Result:
+    """Ground forces, friction and motor thrusts of the crawl gait at the times t.
+
+    ``criterion`` fixes the split of friction the five equations leave free:
+    "motor-power" (the paper's), "all-motor-power", "actuator-force",
+    "foot-force" (with ``stiffness`` = (normal, tangential) weights) or
+    "friction-ratio"; see the README for the formulas.  ``lateral=True`` adds
+    friction F_y at the support feet and the sum F_y equation (six equations).
+
+    t is any 1-D array of times [s]: unsorted, beyond one period, anything finite
+    (and >= 0 for an accelerating gait, which starts at t = 0).  A time on a
+    phase boundary belongs to the phase that starts there.
+    """
+    check_robot_and_gait(robot, gait)
+    split = solver_options(criterion, stiffness, lateral)
+    times = as_time_grid(t)
+    if not gait.periodic and times.min() < 0.0:
+        raise ValueError(f"t must be >= 0 for an accelerating gait (it starts at t = 0), got {times.min():g} s")
+    plan = schedule(robot, gait, horizon=float(times.max()))
+    check_time_range(times, plan)
+    check_reachable(robot, plan)
+    phase, since, cycle = phase_points(plan, times)
+    forces = resolve(robot, plan, phase, since, split)
+    raise_on_status(forces, times, robot, plan, gait)
+    return Result(
+        t=times,
+        N=forces.normal,
+        F=forces.friction,
+        F_D=forces.thrust_x,
+        F_A=forces.thrust_z,
+        support=forces.support,
+        phase=cycle,
+        T=plan.T,
+        robot=robot,
+        gait=gait,
+        phase_start=plan.phase_start,
+        criterion=criterion,
+        lateral=split.lateral,
+        F_y=forces.friction_y,
+        stability_margin=forces.margin,
+    )

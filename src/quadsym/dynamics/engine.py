@@ -1,0 +1,214 @@
+"""The internal layer that solve, limit_speed, sweep and the period curves share:
+robot -> kernel arguments, option checks, one call of the numba solver, and
+its status codes turned into errors.  Nothing here is user-facing API."""
+
+from __future__ import annotations
+
+import concurrent.futures
+import contextlib
+import dataclasses
+import functools
+import itertools
+import threading
+
+import numba
+import numpy as np
+
+from quadsym._startup import collector_paused
+from quadsym.dynamics import solver
+from quadsym.dynamics._jit import announce_compilation, mark_compiled, serial_pipeline_note_off
+from quadsym.dynamics.legs import leg_geometry, leg_weights
+from quadsym.dynamics.validation import NO_LEG_PLANE, UNREACHABLE, check_reachable
+from quadsym.model.gait import Gait, Schedule
+from quadsym.model.inputs import choice, flag, real_sequence
+from quadsym.model.robot import LEGS, PER_LEG_FIELDS, Robot
+
+# Small grids use fewer parallel chunks: each chunk costs a thread hand-off.
+POINTS_PER_CHUNK = 256
+# Below this many points a solve runs on one thread.  Measured on 2 cores: idle,
+# 2 threads win from about 1e3 points (400 against 530 ns/point), but beside one
+# busy process a 1e3-point region took 7800 ns/point against 970 on one thread
+# (a parallel region waits for its slowest thread, and a descheduled one stalls
+# it); from 1e4 points 2 threads win by about 2x either way.  (Sweeps parallelise
+# across cases instead: batch.py.)
+PARALLEL_POINTS = 10_000
+
+
+def set_threads(count: int) -> None:
+    """Threads for large solves and for sweeps (at most NUMBA_NUM_THREADS, the cores by default)."""
+    if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= numba.config.NUMBA_NUM_THREADS:
+        raise ValueError(f"threads must be a whole number from 1 to {numba.config.NUMBA_NUM_THREADS}, got {count!r}")
+    numba.set_num_threads(count)
+
+
+def public_entry(function):
+    """A public entry point: numpy's floating-point warnings off (non-finite results
+    are detected explicitly and raised as ValueError), a note on stderr while the
+    kernels compile for the first time, and until its first call returns (which
+    loads or compiles its kernels) the garbage collector paused."""
+    loaded = False
+
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        nonlocal loaded
+        announce_compilation(function.__name__)
+        with contextlib.nullcontext() if loaded else collector_paused(), np.errstate(all="ignore"):
+            result = function(*args, **kwargs)
+        loaded = True
+        mark_compiled(function.__name__)
+        return result
+
+    return wrapper
+
+
+def in_threads(task, count: int, threads: int) -> None:
+    """task(i) for i = 0..count-1 on ``threads`` threads, each taking the next i as it
+    frees up: a thread the machine deschedules holds back only its current task.
+
+    Python threads, not a numba prange: the kernels release the GIL, and a prange
+    loop compiles into four functions, each of which links in and generates the
+    machine code of the whole solver anew (about 10 s of a first sweep's
+    compilation).
+    """
+    tasks = itertools.count()  # next() on it is atomic under the GIL
+    stopped = threading.Event()  # an error, or Ctrl-C here: no thread takes another task
+
+    def take_tasks() -> None:
+        while not stopped.is_set() and (i := next(tasks)) < count:
+            try:
+                task(i)
+            except BaseException:
+                stopped.set()
+                raise
+
+    with concurrent.futures.ThreadPoolExecutor(threads, thread_name_prefix="quadsym") as pool:
+        try:
+            for done in [pool.submit(take_tasks) for _ in range(threads)]:
+                done.result()
+        except BaseException:
+            stopped.set()
+            raise
+
+
+def leg_terms(robot: Robot, a_C: float = 0.0) -> solver.LegTerms:
+    """The robot as the numba solver takes it.  Writable copies of the cached arrays:
+    the batch kernels pass writable arrays, and one array type means one compiled solver."""
+    geometry, weights = leg_geometry(robot).copy(), leg_weights(robot, a_C).copy()
+    return solver.LegTerms(geometry, weights, robot.m, robot.total_mass, robot.g, a_C)
+
+
+def check_robot_and_gait(robot, gait) -> None:
+    if not isinstance(robot, Robot):
+        raise ValueError(f"robot must be a quadsym.Robot, got {type(robot).__name__}")
+    if not isinstance(gait, Gait):
+        raise ValueError(f"gait must be a quadsym.Gait, got {type(gait).__name__}")
+
+
+def solver_options(criterion="motor-power", stiffness=(1.0, 1.0), lateral=False) -> solver.Split:
+    """Check the friction-split options and bundle them for the solver.
+
+    Only the ratio of the foot stiffness weights matters, the normal forces being fixed.
+    """
+    choice("criterion", criterion, tuple(solver.CRITERIA))
+    normal, tangential = real_sequence("stiffness (normal, tangential)", stiffness, 2)
+    for name, value in (("normal", normal), ("tangential", tangential)):
+        if not value > 0:
+            raise ValueError(f"stiffness {name} weight must be > 0, got {value!r}")
+    return solver.Split(solver.CRITERIA[criterion], tangential / normal, flag("lateral", lateral))
+
+
+DEFAULT_SPLIT = solver.Split(solver.MOTOR_POWER, 1.0, False)
+
+
+def resolve(robot: Robot, plan: Schedule, phase, since, split: solver.Split = DEFAULT_SPLIT) -> solver.Forces:
+    """Run the numba solver at points given as (phase index, time since phase start).
+
+    Points the solver could not resolve carry a status code (``raise_on_status``),
+    non-finite outputs included.
+    """
+    phase = np.ascontiguousarray(phase, dtype=np.int64)
+    since = np.ascontiguousarray(since, dtype=np.float64)
+    n = phase.shape[0]
+    out = solver.empty_forces(n)
+    terms = leg_terms(robot, plan.a)
+    arrays = (out.per_leg, out.per_point, out.support, out.status)
+    # the loop for this kind of split (each compiles on first use)
+    loop = (solver.resolve_points, solver.resolve_normals, solver.resolve_points_general)[solver.loop_kind(split)]
+    with serial_pipeline_note_off():
+        # (numba starts its thread pool when first asked for its size: small grids never do)
+        if n < PARALLEL_POINTS or (threads := numba.get_num_threads()) == 1:
+            loop(0, n, phase, since, plan.laws, terms, split, *arrays)
+        else:
+            chunks = max(1, min(8 * threads, n // POINTS_PER_CHUNK))
+
+            def solve_chunk(chunk: int) -> None:
+                # Chunks start on a multiple of BLOCK: the blocks, and so every bit of
+                # the results, are those of a solve on one thread.
+                start = chunk * n // chunks // solver.BLOCK * solver.BLOCK
+                stop = n if chunk == chunks - 1 else (chunk + 1) * n // chunks // solver.BLOCK * solver.BLOCK
+                loop(start, stop, phase, since, plan.laws, terms, split, *arrays)
+
+            in_threads(solve_chunk, chunks, threads)
+    # Outside the kernels: their fastmath flags may fold a finiteness test away.
+    # checksum[i] sums every output at point i: finite only if each is (or, should it
+    # overflow, the outputs are out of range anyway).
+    if not np.isfinite(np.sum(out.checksum)):
+        out.status[~np.isfinite(out.checksum) & (out.status == solver.OK)] = solver.NOT_FINITE
+    return out
+
+
+# Beyond these factors from the paper's robot (or these speeds) a number is out of
+# any walking machine's range: named as the likely cause of non-finite forces.
+EXTREME_RATIO = 1e6
+EXTREME_SPEED = (1e-6, 1e3)  # [m/s]
+
+
+def likely_causes(robot: Robot, gait: Gait | None) -> list[str]:
+    """Parameters far outside the range of a walking machine, in words."""
+    paper = Robot.paper()
+    causes = []
+    for name in (f.name for f in dataclasses.fields(Robot)):
+        values, references = getattr(robot, name), getattr(paper, name)
+        pairs = zip(values, references) if name in PER_LEG_FIELDS else [(values, references)]
+        for value, reference in pairs:
+            ratio = abs(value / reference) if reference else 0.0
+            if ratio > EXTREME_RATIO or 0.0 < ratio < 1.0 / EXTREME_RATIO:
+                causes.append(f"Robot.{name} = {value:g} (the paper's robot: {reference:g})")
+                break
+    if gait is not None:
+        for name in ("v", "a"):
+            value = abs(getattr(gait, name))
+            if value > EXTREME_SPEED[1] or 0.0 < value < EXTREME_SPEED[0]:
+                causes.append(f"Gait.{name} = {getattr(gait, name):g}")
+        if gait.clearance > EXTREME_SPEED[1]:
+            causes.append(f"Gait.clearance = {gait.clearance:g} m")
+    return causes
+
+
+def cause_text(causes: list[str]) -> str:
+    return "likely cause: " + "; ".join(causes[:4]) if causes else "a parameter is out of range"
+
+
+def raise_on_status(forces: solver.Forces, times, robot, plan, gait=None) -> None:
+    """Raise ValueError for the first time point the solver could not resolve."""
+    status, support = forces.status, forces.support
+    bad = np.flatnonzero(status != solver.OK)
+    if bad.size == 0:
+        return
+    i = int(bad[0])
+    if status[i] in (UNREACHABLE, NO_LEG_PLANE):
+        check_reachable(robot, plan, times[i : i + 1])  # raises with the leg and the numbers
+    legs = [j for j in range(4) if support[j, i]]
+    if status[i] == solver.NOT_FINITE:
+        raise ValueError(not_finite_message(times[i], robot, gait, bad.size))
+    raise ValueError(collinear_message(legs, times[i]))
+
+
+def not_finite_message(t: float, robot, gait, count: int | None = None) -> str:
+    where = f"t = {t:.6g} s (the first of {count} such points)" if count else f"t = {t:.6g} s"
+    return f"the forces are not finite at {where}: " + cause_text(likely_causes(robot, gait))
+
+
+def collinear_message(legs, t: float) -> str:
+    names = ", ".join(LEGS[j] for j in legs)
+    return f"support feet {names} are collinear at t = {t:.6g} s: the normal forces are not determined"

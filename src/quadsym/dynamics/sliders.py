@@ -1,0 +1,156 @@
+"""The slider laws evaluated inside numba (docs/model.md, "Gait"): x_D, z_A and their
+rates and accelerations of every leg at any point, from ``Schedule.laws``.
+
+``quadsym.model.gait`` and ``quadsym.model.swing`` define the gait and its laws
+(durations, coefficients, checks); this module is their compiled evaluation, the
+first step of every solve.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from quadsym.dynamics._jit import kernel
+from quadsym.model.gait import BOUNDARY_TOLERANCE, SWING_PHASE, SliderLaws
+from quadsym.model.swing import PAPER_SERIES
+
+# Taylor coefficients of sin and cos to degree 25 and 24: on [0, pi/2] the first
+# omitted terms are below 1e-20, under a unit in the last place of the result.
+# (Arrays, not tuples: numba indexes a global tuple through a switch, which stops
+# the vectorizer; a global array is constant data.)
+_SIN_TAYLOR = np.array([(-1.0) ** n / math.factorial(2 * n + 1) for n in range(13)])
+_COS_TAYLOR = np.array([(-1.0) ** n / math.factorial(2 * n) for n in range(13)])
+
+
+@kernel
+def quarter_sin_cos(theta: float) -> tuple:
+    """(sin theta, cos theta) for theta in [0, pi/2], as polynomials: unlike a call to
+    libm they vectorize over a block of points (the swing spans a quarter period)."""
+    square = theta * theta
+    sine = _SIN_TAYLOR[12]
+    cosine = _COS_TAYLOR[12]
+    for n in range(11, -1, -1):
+        sine = sine * square + _SIN_TAYLOR[n]
+        cosine = cosine * square + _COS_TAYLOR[n]
+    return sine * theta, cosine
+
+
+@kernel
+def paper_series_state(table: np.ndarray, row: int, since: float, T: float) -> tuple:
+    """(x_D, rate, acceleration) of the paper's swing-x series (eq 14) with the
+    coefficients in row ``row`` of ``table``, ``since`` into a swing of duration T."""
+    w = math.pi / (2.0 * T)
+    # Harmonics 2 and 3 from the first by the angle-sum formulas.
+    s1, c1 = quarter_sin_cos(w * since)
+    s2 = 2.0 * s1 * c1
+    c2 = c1 * c1 - s1 * s1
+    s3 = s2 * c1 + c2 * s1
+    c3 = c2 * c1 - s2 * s1
+    a1, a2, a3 = table[row, 0], table[row, 1], table[row, 2]
+    a4, a5, a6 = table[row, 3], table[row, 4], table[row, 5]
+    x = a1 * s1 + a2 * c1 + a3 * s2 + a4 * c2 + a5 * s3 + a6 * c3
+    rate = w * (a1 * c1 - a2 * s1 + 2.0 * (a3 * c2 - a4 * s2) + 3.0 * (a5 * c3 - a6 * s3))
+    acceleration = -w * w * (a1 * s1 + a2 * c1 + 4.0 * (a3 * s2 + a4 * c2) + 9.0 * (a5 * s3 + a6 * c3))
+    return x, rate, acceleration
+
+
+@kernel
+def quintic_state(table: np.ndarray, row: int, since: float, T: float) -> tuple:
+    """(x_D, rate, acceleration) of the quintic swing-x law in u = since / T, by Horner's rule."""
+    u = since / T
+    value = 0.0
+    first = 0.0
+    second = 0.0
+    for j in range(5, -1, -1):
+        second = second * u + 2.0 * first
+        first = first * u + value
+        value = value * u + table[row, j]
+    return value, first / T, second / (T * T)
+
+
+@kernel
+def swing_x_state(law: int, table: np.ndarray, row: int, since: float, T: float) -> tuple:
+    """(x_D, rate, acceleration) of the swing leg at time ``since`` into a swing of
+    duration T, with the coefficients in row ``row`` of ``table``.
+
+    The table and a row index, not a row view: a view made per call costs
+    reference counting that dominates this function in the hot loops.
+    """
+    if law == PAPER_SERIES:
+        return paper_series_state(table, row, since, T)
+    return quintic_state(table, row, since, T)
+
+
+@kernel
+def polynomial_state(coefficients: np.ndarray, u: float) -> tuple:
+    """(p(u), p'(u), p''(u)) of p(u) = sum_j c_j u^j, by Horner's rule."""
+    value = 0.0
+    first = 0.0
+    second = 0.0
+    for j in range(coefficients.shape[0] - 1, -1, -1):
+        second = second * u + 2.0 * first
+        first = first * u + value
+        value = value * u + coefficients[j]
+    return value, first, second
+
+
+@kernel
+def phase_of(t: float, laws: SliderLaws) -> tuple:
+    """(global phase index k, time since phase k started) for a time t.
+
+    A time within BOUNDARY_TOLERANCE * T after or before a boundary belongs to
+    the phase that starts there.
+    """
+    phase_start, phase_T = laws.phase_start, laws.phase_T
+    if laws.periodic:
+        T = phase_T[0]
+        k = math.floor(t / T + BOUNDARY_TOLERANCE)
+        since = t - k * T
+        return int(k), max(since, 0.0)
+    k = np.searchsorted(phase_start, t, side="right") - 1
+    k = min(max(k, 0), phase_T.shape[0] - 1)
+    if k + 1 < phase_T.shape[0] and phase_start[k + 1] - t <= BOUNDARY_TOLERANCE * phase_T[k + 1]:
+        k += 1
+    return int(k), max(t - phase_start[k], 0.0)
+
+
+@kernel
+def stroke_start(leg: int, phase: int, laws: SliderLaws) -> float:
+    """x_D of support leg ``leg`` at the start of support phase ``phase`` (0..3): the
+    leg has done 0, 1 or 2 full support phases since touch-down."""
+    done = (phase - SWING_PHASE[leg] - 1) % 4
+    return laws.rear_end[leg] + laws.l - done * laws.l / 3.0
+
+
+@kernel
+def support_slider(since: float, speed: float, a: float, ratio: float, start: float) -> tuple:
+    """(x_D, rate, acceleration) of a support leg ``since`` into a phase that started at
+    body speed ``speed`` with x_D = start: the foot stays put while the body moves on."""
+    inverse_ratio = 1.0 / ratio  # one division, hoisted out of a block of points
+    travelled = (speed * since + 0.5 * a * since * since) * inverse_ratio
+    return start - travelled, -(speed + a * since) * inverse_ratio, -a * inverse_ratio
+
+
+@kernel
+def slider_state(leg: int, k: int, since: float, laws: SliderLaws) -> tuple:
+    """(supports, x, xd, xdd, z, zd, zdd) of one leg in phase k, ``since`` after the phase started.
+
+    Returned, not written into an array: a view made per call to write into costs
+    more than the whole evaluation.
+    """
+    phase = k % 4
+    row = phase if laws.periodic else k
+    T = laws.phase_T[row]
+    if phase != SWING_PHASE[leg]:
+        x, rate, acceleration = support_slider(
+            since, laws.phase_speed[row], laws.a, laws.ratio, stroke_start(leg, phase, laws)
+        )
+        return True, x, rate, acceleration, laws.z0, 0.0, 0.0
+    x, rate, acceleration = swing_x_state(laws.swing_x_law, laws.swing_coefficients, row, since, T)
+    # Raising the foot by H f(u) lowers A by H f(u) / (k - 1).
+    height, height_rate, height_acceleration = polynomial_state(laws.swing_z_polynomial, since / T)
+    depth = laws.swing_depth
+    z = laws.z0 - depth * height
+    return False, x, rate, acceleration, z, -depth * height_rate / T, -depth * height_acceleration / (T * T)

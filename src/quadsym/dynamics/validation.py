@@ -1,0 +1,181 @@
+"""Input checks that need the gait: time grids and reachable geometry."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from quadsym.dynamics._jit import kernel, outlined_kernel
+from quadsym.dynamics.kinematics import slider_states_at
+from quadsym.dynamics.legs import leg_geometry
+from quadsym.dynamics.sliders import phase_of, slider_state
+from quadsym.generated import leg_dynamics as dyn
+from quadsym.model.gait import Schedule
+from quadsym.model.inputs import short
+from quadsym.model.robot import LEGS, Robot
+
+# Samples per phase used to check the whole gait, in addition to the user's grid.
+SAMPLES_PER_PHASE = 500
+
+
+# Beyond this many periods from t = 0, float64 cannot place a time within
+# BOUNDARY_TOLERANCE * T of its phase boundary (t / T carries ~2e-16 relative error).
+MAX_PERIODS = 1e6
+
+
+def as_time_grid(t) -> np.ndarray:
+    """t as a contiguous 1-D float64 array of finite times [s], or ValueError."""
+    if np.ma.isMaskedArray(t):
+        raise ValueError("t must be a plain array of times in seconds, not a masked array")
+    try:
+        times = np.asarray(t)
+    except (TypeError, ValueError):
+        raise ValueError(f"t must be a 1-D array of times in seconds, got {short(t)}") from None
+    if times.dtype.kind not in "iuf":
+        raise ValueError(f"t must hold real numbers (int or float) in seconds, got dtype {times.dtype}: {short(t)}")
+    times = times.astype(np.float64)
+    if times.ndim == 0:
+        times = times.reshape(1)
+    if times.ndim != 1:
+        raise ValueError(f"t must be 1-D, got shape {times.shape}")
+    if times.size == 0:
+        raise ValueError("t must hold at least one time point")
+    if not np.all(np.isfinite(times)):
+        bad = times[~np.isfinite(times)][0]
+        raise ValueError(f"t must be finite, got {bad!r}")
+    return np.ascontiguousarray(times)
+
+
+def check_time_range(times: np.ndarray, plan: Schedule) -> None:
+    """Refuse times at which the phase can no longer be resolved to 1e-9 T in float64."""
+    if not plan.periodic:
+        return  # bounded by the tabulated phases
+    limit = MAX_PERIODS * plan.tau
+    largest = max(float(times.max()), -float(times.min()))  # max |t| without a temporary array
+    if largest > limit:
+        raise ValueError(
+            f"t = {largest:.6g} s is more than {MAX_PERIODS:g} gait periods (tau = {plan.tau:.6g} s) from t = 0, "
+            f"where float64 can no longer place a time within 1e-9 T of its phase; keep |t| <= {limit:.6g} s "
+            "(the gait is periodic: shift the times by whole periods)"
+        )
+
+
+# Why a leg cannot take its slider positions (status codes shared with the solver).
+REACHABLE = 0
+UNREACHABLE = 3  # |AD| >= 2 L1
+NO_LEG_PLANE = 4  # rho = 0: phi undefined
+
+
+@kernel
+def reach_status_of(x_D: float, z_A: float, x_A: float, y_offset: float, z_D: float, L1: float) -> int:
+    """REACHABLE, or why a leg with hinges x_A, y_D - y_A = y_offset, z_D and short link L1
+    cannot take slider positions x_D, z_A: the one home of the reachability test."""
+    # Products, not ** 2: numba's integer power is a loop, which would keep LLVM
+    # from vectorizing the solver's block loop around this test.
+    dx, dz = x_D - x_A, z_A - z_D
+    rho_squared = dx * dx + y_offset * y_offset
+    unreachable = rho_squared + dz * dz >= 4.0 * (L1 * L1)
+    return UNREACHABLE if unreachable else (NO_LEG_PLANE if rho_squared == 0.0 else REACHABLE)
+
+
+@kernel
+def reach_status(x_D: float, z_A: float, geometry: np.ndarray, leg: int) -> int:
+    """reach_status_of leg ``leg`` (geometry in the layout leg_dynamics.GEOMETRY)."""
+    return reach_status_of(
+        x_D,
+        z_A,
+        geometry[leg, dyn.GEOMETRY_X_A],
+        geometry[leg, dyn.GEOMETRY_Y_D] - geometry[leg, dyn.GEOMETRY_Y_A],
+        geometry[leg, dyn.GEOMETRY_Z_D],
+        geometry[leg, dyn.GEOMETRY_L1],
+    )
+
+
+@outlined_kernel
+def _first_unreachable(k, since, laws, geometry) -> tuple:
+    """(point, leg, status) of the first point where a leg cannot take its slider
+    positions, or (-1, -1, REACHABLE).  A leg with y_D = y_A must also keep
+    x_D - x_A of one sign over the points: rho passes zero between them otherwise."""
+    for leg in range(4):
+        lowest = np.inf
+        highest = -np.inf
+        for i in range(k.shape[0]):
+            status, lowest, highest = reach_sample(leg, k[i], since[i], laws, geometry, lowest, highest)
+            if status != REACHABLE:
+                return i, leg, status
+        if crosses_leg_plane(geometry, leg, lowest, highest):
+            return -1, leg, NO_LEG_PLANE
+    return -1, -1, REACHABLE
+
+
+@kernel
+def reach_sample(leg, k, since, laws, geometry, lowest, highest) -> tuple:
+    """(status, lowest, highest) of leg ``leg`` at one point: its reach status, and
+    the range of x_D - x_A so far extended by the point."""
+    _, x_D, _, _, z_A, _, _ = slider_state(leg, k, since, laws)
+    dx = x_D - geometry[leg, dyn.GEOMETRY_X_A]
+    return reach_status(x_D, z_A, geometry, leg), min(lowest, dx), max(highest, dx)
+
+
+@kernel
+def crosses_leg_plane(geometry, leg, lowest, highest) -> bool:
+    """With y_D = y_A, rho passes zero between points where x_D - x_A changes sign."""
+    return geometry[leg, dyn.GEOMETRY_Y_D] == geometry[leg, dyn.GEOMETRY_Y_A] and lowest < 0.0 < highest
+
+
+def check_reachable(robot: Robot, plan: Schedule, times: np.ndarray | None = None) -> None:
+    """Raise if a leg cannot reach its slider positions anywhere in the gait.
+
+    Checks a dense sampling of every tabulated phase (both ends included), or
+    only ``times`` when given: |AD| must stay below 2 L1 and rho above zero.
+    The solver repeats the test exactly at every requested time.
+    """
+    if times is None:
+        phases = plan.phase_T.size
+        per_phase = SAMPLES_PER_PHASE if phases <= 64 else 64
+        fraction = np.linspace(0.0, 1.0, per_phase + 1)
+        k = np.repeat(np.arange(phases), fraction.size)
+        since = np.tile(fraction, phases) * plan.phase_T[k]
+    else:
+        k, since, _ = phase_points(plan, np.asarray(times, dtype=np.float64))
+    point, leg, status = _first_unreachable(k, since, plan.laws, leg_geometry(robot))
+    if status == REACHABLE:
+        return
+    if status == NO_LEG_PLANE:
+        raise ValueError(no_leg_plane_message(leg))
+    states, _ = slider_states_at(plan, k[point : point + 1], since[point : point + 1])
+    x_D, z_A = states[0, leg, dyn.STATE_X], states[0, leg, dyn.STATE_Z]
+    raise ValueError(unreachable_message(robot, leg, plan.phase_start[k[point]] + since[point], x_D, z_A))
+
+
+def no_leg_plane_message(leg: int) -> str:
+    return (
+        f"degenerate geometry: leg {LEGS[leg]} has rho = 0 (hinge D straight above or below A) "
+        f"during the gait, so the leg-plane angle phi is undefined; need rho > 0"
+    )
+
+
+def unreachable_message(robot: Robot, leg: int, t: float, x_D: float, z_A: float) -> str:
+    """Why leg ``leg`` cannot take slider positions x_D, z_A at time t, with the numbers."""
+    rho = np.hypot(x_D - robot.x_A[leg], robot.y_D[leg] - robot.y_A[leg])
+    return (
+        f"unreachable geometry: leg {LEGS[leg]} needs |AD| = {np.hypot(rho, z_A - robot.z_D):.4g} m at "
+        f"t = {t:.4g} s, but the pantograph reaches at most "
+        f"2*L1 = {2.0 * robot.L1:.4g} m (x_D = {x_D:.4g} m, z_A = {z_A:.4g} m)"
+    )
+
+
+def phase_points(plan: Schedule, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(phase index, time since the phase started, phase within the cycle 0..3 as int8)
+    of every time [s]."""
+    phase = np.empty(times.size, dtype=np.int64)
+    since = np.empty(times.size)
+    cycle = np.empty(times.size, dtype=np.int8)
+    _phase_grid(times, plan.laws, phase, since, cycle)
+    return phase, since, cycle
+
+
+@outlined_kernel
+def _phase_grid(t: np.ndarray, laws, phase: np.ndarray, since: np.ndarray, cycle: np.ndarray) -> None:
+    for i in range(t.shape[0]):
+        phase[i], since[i] = phase_of(t[i], laws)
+        cycle[i] = phase[i] % 4

@@ -1,0 +1,245 @@
+"""The crawl gait with three feet always down (docs/model.md, "Gait").
+
+``Gait`` holds the user's choices; ``schedule`` turns robot plus gait into a
+``Schedule``, the numbers the slider laws need (phase durations, swing
+coefficients, ...); ``quadsym.dynamics.sliders`` evaluates x_D, z_A and their
+derivatives inside numba from ``Schedule.laws``.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from quadsym.model.inputs import choice, real
+from quadsym.model.robot import Robot
+from quadsym.model.swing import SWING_X_LAWS, SWING_Z_LAWS, swing_x_coefficients, swing_z_coefficients, swing_z_label
+
+# The gait table (docs/model.md, "Gait"): phase in which each leg swings (B1..B4),
+# the leg swinging in each phase, and the double-support pair of each phase:
+# right (B1, B3) in phases 0-1, left (B2, B4) in 2-3.
+SWING_PHASE = (3, 1, 2, 0)
+SWING_LEG = tuple(SWING_PHASE.index(phase) for phase in range(4))
+DOUBLE_SUPPORT_FIRST = (0, 0, 1, 1)  # B1 or B2; the partner is two legs further (B3, B4)
+# Front legs stroke over [b, b + l], rear legs over [-(b + l), -b].
+IS_FRONT = np.array([True, True, False, False])
+
+
+def phase_step(robot: Robot) -> float:
+    """Body displacement per phase, k l / 3 [m] (eq 12)."""
+    return robot.k * robot.l / 3.0
+
+
+def period(phase_start: np.ndarray) -> float:
+    """The gait period: the first four phases (fewer when a braking body cannot complete four) [s]."""
+    return float(phase_start[min(4, phase_start.size - 1)])
+
+
+# Times within this fraction of T after a phase boundary belong to the new phase.
+BOUNDARY_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class Gait:
+    """Body speed v [m/s] at t = 0, constant body acceleration a [m/s^2], peak
+    swing-foot height ``clearance`` [m] and the swing laws.
+
+    swing_z: the foot height over the ground is clearance * f(s/T) during a swing
+    of duration T; "quartic" (eq 17.1, the default), "septic", or the
+    coefficients (c0, c1, ...) of a polynomial f with f(0) = f(1) = 0,
+    f'(0) = f'(1) = 0, f >= 0 and max f = 1 on [0, 1].
+    swing_x: the horizontal slider during a swing; "paper" (eq 14 for x_D
+    itself, the default) or "quintic" (the minimum-jerk polynomial).
+
+    With a = 0 the gait is periodic; v = 0 with a > 0 starts from rest.
+    """
+
+    v: float = 0.12
+    clearance: float = 0.05
+    swing_z: str | tuple = "quartic"
+    a: float = 0.0
+    swing_x: str = "paper"
+
+    def __post_init__(self):
+        for name in ("v", "clearance", "a"):
+            object.__setattr__(self, name, real(f"Gait.{name}", getattr(self, name)))
+        if self.a == 0.0 and not self.v > 0:
+            raise ValueError(f"Gait.v must be > 0 (the body speed), got {self.v!r}")
+        if self.v < 0:
+            raise ValueError(f"Gait.v must be >= 0 (the body speed at t = 0), got {self.v!r}")
+        if self.v == 0.0 and self.a <= 0:
+            raise ValueError(f"Gait.a must be > 0 to start from rest (v = 0), got {self.a!r}")
+        if self.clearance < 0:
+            raise ValueError(f"Gait.clearance must be >= 0, got {self.clearance!r}")
+        choice("Gait.swing_x", self.swing_x, tuple(SWING_X_LAWS))
+        coefficients = swing_z_coefficients(self.swing_z)
+        if not isinstance(self.swing_z, str):
+            object.__setattr__(self, "swing_z", coefficients)  # a hashable tuple of floats
+        object.__setattr__(self, "_polynomial", coefficients)  # checked once, not a field
+
+    @property
+    def periodic(self) -> bool:
+        return self.a == 0.0
+
+    @property
+    def swing_z_polynomial(self) -> tuple:
+        """Coefficients (c0, c1, ...) of the foot-height law f(u)."""
+        return self._polynomial
+
+    @property
+    def laws_label(self) -> str:
+        """The swing laws in words, for titles and file metadata."""
+        return f"x-law {self.swing_x}, z-law {swing_z_label(self.swing_z)}"
+
+
+# At most this many phases are tabulated for an accelerating gait.
+MAX_PHASES = 1_000_000
+
+
+class SliderLaws(NamedTuple):
+    """What the numba kernels need to evaluate every slider at any point (Schedule.laws)."""
+
+    periodic: bool
+    phase_start: np.ndarray
+    phase_T: np.ndarray
+    phase_speed: np.ndarray
+    swing_x_law: int
+    swing_coefficients: np.ndarray
+    swing_z_polynomial: np.ndarray
+    swing_depth: float
+    l: float
+    z0: float
+    rear_end: np.ndarray
+    a: float
+    ratio: float
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """Numbers shared by all slider laws for one robot and gait.
+
+    Phase k starts at phase_start[k], lasts phase_T[k] and starts at body speed
+    phase_speed[k]; the leg swinging in it follows swing_coefficients[k] (its
+    horizontal law).  A periodic gait (a = 0) tabulates one period, four rows,
+    and phase k uses row k mod 4.
+    """
+
+    periodic: bool
+    a: float  # body acceleration [m/s^2]
+    k: float  # pantograph ratio
+    l: float  # support stroke [m]
+    z0: float  # z_A of a support leg [m]
+    rear_end: np.ndarray  # x_D at the rear end of each leg's stroke [m]
+    phase_start: np.ndarray  # (K + 1,) [s]
+    phase_T: np.ndarray  # (K,) [s]
+    phase_speed: np.ndarray  # (K,) [m/s]
+    swing_x_law: int  # swing.PAPER_SERIES or swing.QUINTIC
+    swing_coefficients: np.ndarray  # (K, 6), the swing leg's x_D law in each phase
+    swing_z_polynomial: np.ndarray  # f(u) coefficients
+    swing_depth: float  # z_A drop at the peak foot height, H / (k - 1) [m]
+
+    @property
+    def T(self) -> float:
+        """Duration of the first phase [s] (of every phase at constant speed)."""
+        return float(self.phase_T[0])
+
+    @property
+    def tau(self) -> float:
+        """The gait period at constant speed; the first four phases otherwise [s]."""
+        return period(self.phase_start)
+
+    @property
+    def support_rate(self) -> float:
+        """dx_D/dt of a support leg at t = 0 [m/s]."""
+        return float(-self.phase_speed[0] / self.k)
+
+    @functools.cached_property
+    def laws(self) -> SliderLaws:
+        """The slider laws' numbers as one record, the form the numba loops take."""
+        return SliderLaws(
+            self.periodic,
+            self.phase_start,
+            self.phase_T,
+            self.phase_speed,
+            self.swing_x_law,
+            self.swing_coefficients,
+            self.swing_z_polynomial,
+            self.swing_depth,
+            self.l,
+            self.z0,
+            self.rear_end,
+            self.a,
+            self.k,
+        )
+
+
+def phase_durations(robot: Robot, gait: Gait, horizon: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """(durations (K,), body speeds at the phase starts and the last end (K + 1,)).
+
+    Every phase moves the body by k l / 3 (eq 12).  Constant speed: one period,
+    four equal phases.  Accelerating: phases until ``horizon`` [s], at least four.
+    """
+    step = phase_step(robot)
+    if gait.periodic:
+        return np.full(4, step / gait.v), np.full(5, gait.v)
+    speeds, durations = [gait.v], []
+    start = 0.0
+    while start <= horizon or len(durations) < 4:
+        v = speeds[-1]
+        squared = v * v + 2.0 * gait.a * step
+        if squared <= 0.0 or (v == 0.0 and gait.a < 0.0):
+            if start >= horizon and durations:
+                break  # the body stops later than asked about: fewer than four phases
+            stop = start + v / -gait.a
+            raise ValueError(
+                f"the body stops at t = {stop:.6g} s (v = {gait.v:g} m/s, a = {gait.a:g} m/s^2), inside "
+                f"the phase that starts at t = {start:.6g} s, which it cannot complete; "
+                f"the time grid must end by {start:.6g} s"
+            )
+        v_next = math.sqrt(squared)
+        durations.append(2.0 * step / (v + v_next))  # eq 12, free of cancellation
+        speeds.append(v_next)
+        start += durations[-1]
+        if len(durations) > MAX_PHASES:
+            raise ValueError(f"the time grid spans more than {MAX_PHASES} phases; shorten it")
+    return np.array(durations), np.array(speeds)
+
+
+def schedule(robot: Robot, gait: Gait, horizon: float = 0.0) -> Schedule:
+    """The slider laws for robot and gait; an accelerating gait is tabulated
+    phase by phase until ``horizon`` [s] (at least four phases)."""
+    k = robot.k
+    phase_T, speeds = phase_durations(robot, gait, horizon)
+    rear_end = np.where(IS_FRONT, robot.b, -(robot.b + robot.l)).astype(np.float64)
+    # The swing leg of each phase goes from the rear end to the front end of its
+    # stroke, with the support legs' rate and acceleration at both ends (eq 13).
+    swinging = np.array(SWING_LEG)[np.arange(phase_T.size) % 4]
+    acceleration = np.full(phase_T.size, -gait.a / k)
+    coefficients = swing_x_coefficients(
+        gait.swing_x,
+        phase_T,
+        (rear_end[swinging], -speeds[:-1] / k, acceleration),
+        (rear_end[swinging] + robot.l, -speeds[1:] / k, acceleration),
+    )
+    return Schedule(
+        periodic=gait.periodic,
+        a=gait.a,
+        k=k,
+        l=robot.l,
+        z0=robot.z0,
+        rear_end=rear_end,
+        phase_start=np.concatenate([[0.0], np.cumsum(phase_T)]),
+        phase_T=phase_T,
+        phase_speed=speeds[:-1].copy(),
+        swing_x_law=SWING_X_LAWS[gait.swing_x],
+        swing_coefficients=np.ascontiguousarray(coefficients),
+        swing_z_polynomial=np.array(gait.swing_z_polynomial),
+        swing_depth=gait.clearance / (k - 1.0),
+    )
+
+
+__all__ = ["Gait", "Schedule", "SliderLaws", "schedule", "SWING_X_LAWS", "SWING_Z_LAWS"]

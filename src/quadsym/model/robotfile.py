@@ -1,0 +1,116 @@
+"""Robots (and optionally their gait) from TOML files, and NAME=VALUE overrides.
+
+A file holds robot fields at the top level and, optionally, a ``[gait]`` table
+with any of v, clearance, swing_z, swing_x and a.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+from quadsym.model.gait import Gait
+from quadsym.model.inputs import clip, short
+from quadsym.model.robot import Robot
+
+FIELDS = tuple(f.name for f in dataclasses.fields(Robot))
+GAIT_FIELDS = tuple(f.name for f in dataclasses.fields(Gait))
+
+
+def paper_robot_text() -> str:
+    return resources.files("quadsym").joinpath("robots/paper.toml").read_text()
+
+
+def robot_from_toml(text: str, source: str = "robot file") -> Robot:
+    """A Robot from TOML text: every field optional (paper defaults), none unknown."""
+    return setup_from_toml(text, source)[0]
+
+
+def setup_from_toml(text: str, source: str = "robot file") -> tuple[Robot, dict]:
+    """(Robot, gait fields of the optional [gait] table) from TOML text."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{source} is not valid TOML: {clip(str(exc), 200)}") from None
+    gait = data.pop("gait", {})
+    if not isinstance(gait, dict):
+        raise ValueError(f"{source}: 'gait' must be a table ([gait]) of {', '.join(GAIT_FIELDS)}")
+    unknown = sorted(set(data) - set(FIELDS))
+    if unknown:
+        raise ValueError(f"{source}: unknown robot field(s) {clip(', '.join(unknown))}; known: {', '.join(FIELDS)}")
+    unknown = sorted(set(gait) - set(GAIT_FIELDS))
+    if unknown:
+        raise ValueError(
+            f"{source}: unknown gait field(s) {clip(', '.join(unknown))} in [gait]; known: {', '.join(GAIT_FIELDS)}"
+        )
+    try:
+        Gait(**gait)  # validated here, so that the error names the file
+    except ValueError as exc:
+        raise ValueError(f"{source} [gait]: {exc}") from None
+    try:
+        return Robot(**data), gait
+    except ValueError as exc:
+        raise ValueError(f"{source}: {exc}") from None
+
+
+def setup_to_toml(robot: Robot, gait: Gait | None = None, header: str = "") -> str:
+    """TOML text of a robot (every field) and, optionally, its gait as a [gait] table,
+    that ``load_setup`` reads back exactly (floats by repr)."""
+    lines = [f"# {line}" if line else "#" for line in header.splitlines()]
+    if lines:
+        lines.append("")
+    for name in FIELDS:
+        value = getattr(robot, name)
+        text = "[" + ", ".join(repr(float(v)) for v in value) + "]" if isinstance(value, tuple) else repr(float(value))
+        lines.append(f"{name} = {text}")
+    if gait is not None:
+        swing_z = gait.swing_z
+        swing_z = f'"{swing_z}"' if isinstance(swing_z, str) else "[" + ", ".join(repr(c) for c in swing_z) + "]"
+        lines += ["", "[gait]", f"v = {gait.v!r}", f"clearance = {gait.clearance!r}", f"swing_z = {swing_z}"]
+        lines.append(f'swing_x = "{gait.swing_x}"')
+        if gait.a:
+            lines.append(f"a = {gait.a!r}")
+    return "\n".join(lines) + "\n"
+
+
+def load_robot(path: str | Path | None) -> Robot:
+    """The robot in ``path``, or the shipped paper robot when None."""
+    return load_setup(path)[0]
+
+
+def load_setup(path: str | Path | None) -> tuple[Robot, dict]:
+    """(robot, gait fields) in ``path``, or the shipped paper robot and no gait fields when None."""
+    if path is None:
+        return setup_from_toml(paper_robot_text(), "robots/paper.toml")
+    path = Path(path)
+    try:
+        text = path.read_bytes().decode("utf-8-sig")  # a byte-order mark is fine
+    except OSError as exc:
+        raise ValueError(f"cannot read robot file {path}: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"robot file {path} is not UTF-8 text (a TOML file is)") from None
+    return setup_from_toml(text, f"robot file {path}")
+
+
+def parse_assignment(assignment: str) -> tuple[str, object]:
+    """'NAME=VALUE' with VALUE in TOML syntax (a number, or a 4-item list for per-leg fields)."""
+    name, sep, value = assignment.partition("=")
+    name = name.strip()
+    if not sep or not name:
+        raise ValueError(f"--set expects NAME=VALUE, got {short(assignment)}")
+    if name not in FIELDS:
+        raise ValueError(f"--set: unknown robot field {short(name)}; known: {', '.join(FIELDS)}")
+    if "\n" in value or "\r" in value:
+        raise ValueError(f"--set {name}: the value must be on one line, got {short(value)}")
+    try:
+        parsed = tomllib.loads(f"value = {value.strip()}")["value"]
+    except tomllib.TOMLDecodeError:
+        raise ValueError(f"--set {name}: {short(value)} is not a number or a list of numbers") from None
+    return name, parsed
+
+
+def apply_assignments(robot: Robot, assignments) -> Robot:
+    changes = dict(parse_assignment(a) for a in assignments or ())
+    return robot.replace(**changes) if changes else robot

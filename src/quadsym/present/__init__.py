@@ -1,0 +1,1 @@
+"""Figures, curves, animation, the paper's report and printed tables."""

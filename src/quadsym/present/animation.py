@@ -1,0 +1,201 @@
+"""An animation of the walking machine: side and top views, ground forces, the
+support triangle with the centre of mass, and a time cursor over N(t).
+
+``frames`` computes what is drawn (from the model, nothing else); ``animate``
+draws it with matplotlib and writes a GIF (Pillow, which matplotlib brings).
+"""
+
+from __future__ import annotations
+
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from quadsym.dynamics.api import Result, solve
+from quadsym.dynamics.kinematics import leg_kinematics_grid, slider_states
+from quadsym.generated.leg_dynamics import STATE_X, STATE_Z
+from quadsym.model.gait import Gait, schedule
+from quadsym.model.robot import LEGS, MASS_FIELDS, PHI_RANGE, Robot, phi_in_range
+
+# The ten mass elements in the order of MASS_FIELDS (m1..m10).
+ELEMENTS = (
+    "bar1_C7_C5",
+    "bar2_A_C7",
+    "bar3_C8_D",
+    "bar4_D_C6",
+    "foot_C5",
+    "joint_C6",
+    "joint_C7",
+    "joint_C8",
+    "slider_xy_C9",
+    "slider_z_C10",
+)
+
+
+@dataclass(frozen=True)
+class Frames:
+    """Everything drawn, per frame (n frames), body frame, SI units.
+
+    points: joint name -> (3, 4, n) positions of A, D, C5 (the foot), C6, C7, C8;
+    centre: (3, n) the whole robot's centre of mass; outside: (4, n) True where a
+    leg's phi is outside its mechanical range; result: the forces at the frame times.
+    """
+
+    t: np.ndarray
+    points: dict
+    centre: np.ndarray
+    outside: np.ndarray
+    result: Result
+
+
+def frames(robot: Robot, gait: Gait, fps: float = 12.0, periods: float = 1.0) -> Frames:
+    """The animation's frames at ``fps`` frames per second of gait time over ``periods`` periods."""
+    if not (isinstance(fps, (int, float)) and 1.0 <= fps <= 60.0):
+        raise ValueError(f"fps must be a number from 1 to 60, got {fps!r}")
+    if not (isinstance(periods, (int, float)) and 0.0 < periods <= 20.0):
+        raise ValueError(f"periods must be a number in (0, 20], got {periods!r}")
+    tau = schedule(robot, gait).tau
+    count = max(2, int(round(fps * periods * tau)))
+    t = np.arange(count) / fps
+    result = solve(robot, gait, t)
+    plan = schedule(robot, gait, horizon=float(t.max()))
+    states, _, _ = slider_states(plan, t)
+    kinematics = leg_kinematics_grid(robot, states)
+    hinge_a = np.stack(
+        [
+            np.repeat(np.array(robot.x_A)[:, None], t.size, 1),
+            np.repeat(np.array(robot.y_A)[:, None], t.size, 1),
+            states[:, :, STATE_Z].T,
+        ]
+    )
+    hinge_d = np.stack(
+        [states[:, :, STATE_X].T, np.repeat(np.array(robot.y_D)[:, None], t.size, 1), np.full((4, t.size), robot.z_D)]
+    )
+    points = {"A": hinge_a, "D": hinge_d}
+    for name, output in (("C5", "foot_C5"), ("C6", "joint_C6"), ("C7", "joint_C7"), ("C8", "joint_C8")):
+        points[name] = np.stack([kinematics[f"{output}_p{axis}"] for axis in "xyz"])
+    masses = [getattr(robot, name) for name in MASS_FIELDS]
+    moment = sum(
+        m * np.stack([kinematics[f"{e}_p{axis}"] for axis in "xyz"]).sum(axis=1) for m, e in zip(masses, ELEMENTS)
+    )
+    centre = moment / robot.total_mass  # the body's centre C is the origin
+    phi = np.degrees(result.phi) % 360.0
+    outside = np.array([~phi_in_range(phi[leg], *PHI_RANGE[leg]) for leg in range(4)])
+    return Frames(t=t, points=points, centre=centre, outside=outside, result=result)
+
+
+LEG_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e")
+OUT_OF_RANGE = "#7f007f"
+
+
+def draw(frames: Frames, robot: Robot, subtitle: str = ""):
+    """The figure and an update function frame index -> artists (matplotlib)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure = plt.figure(figsize=(10, 6.2))
+    grid = figure.add_gridspec(2, 2, height_ratios=(1.6, 1))
+    side, top, curve = figure.add_subplot(grid[0, 0]), figure.add_subplot(grid[0, 1]), figure.add_subplot(grid[1, :])
+    p = frames.points
+    reach_x = np.abs(p["C5"][0]).max() * 1.15
+    width = np.abs(p["C5"][1]).max() * 1.15
+    top_z = max(float(np.max(p[name][2])) for name in p) + 0.03
+    side.set(
+        xlim=(-reach_x, reach_x),
+        ylim=(-robot.h - 0.05, top_z),
+        aspect="equal",
+        title="side view (body frame)",
+        xlabel="x [m]",
+        ylabel="z [m]",
+    )
+    top.set(
+        xlim=(-reach_x, reach_x), ylim=(-width, width), aspect="equal", title="top view", xlabel="x [m]", ylabel="y [m]"
+    )
+    side.axhline(-robot.h, color="0.5", linewidth=1.0)
+    body_x = max(abs(v) for v in robot.x_A) + 0.05
+    body_y = max(abs(v) for v in robot.y_A) - 0.02
+    side.add_patch(plt.Rectangle((-body_x, -0.06), 2 * body_x, 0.12, color="0.85", zorder=0))
+    top.add_patch(plt.Rectangle((-body_x, -body_y), 2 * body_x, 2 * body_y, color="0.85", zorder=0))
+    scale = 0.1 / max(1.0, float(np.max(frames.result.N)))  # 0.1 m per largest normal force
+    legs, feet, arrows, traces = [], [], [], []
+    for leg in range(4):
+        colour = LEG_COLOURS[leg]
+        legs.append(side.plot([], [], "-o", color=colour, markersize=3, linewidth=2)[0])
+        feet.append(top.plot([], [], "o", color=colour, markersize=7, label=LEGS[leg])[0])
+        arrows.append(
+            side.quiver([0], [0], [0], [0], color=colour, angles="xy", scale_units="xy", scale=1, width=0.006)
+        )
+        traces.append(side.plot([], [], ":", color=colour, linewidth=1)[0])
+    triangle = top.fill([0, 0, 0], [0, 0, 0], color="#2ca02c", alpha=0.15)[0]
+    centre = top.plot([], [], "k+", markersize=12, markeredgewidth=2, label="centre of mass")[0]
+    margin_text = top.text(0.02, 0.03, "", transform=top.transAxes, fontsize=8)
+    top.plot([], [], "-", color=OUT_OF_RANGE, label="phi out of range")
+    top.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), fontsize=7, ncol=5, frameon=False)
+    res = frames.result
+    for leg in range(4):
+        curve.plot(res.t, np.where(res.support[leg], res.N[leg], np.nan), color=LEG_COLOURS[leg], label=LEGS[leg])
+    curve.set(xlabel="t [s]", ylabel="$N$ [N]", xlim=(res.t[0], res.t[-1]))
+    cursor = curve.axvline(res.t[0], color="k", linewidth=1)
+    curve.grid(True, color="0.9")
+    if subtitle:
+        figure.suptitle(subtitle, fontsize=10)
+    figure.tight_layout()
+
+    def update(i: int):
+        for leg in range(4):
+            chain = [p[name][:, leg, i] for name in ("A", "C8", "C7", "C6", "C5", "C6", "D", "C8")]
+            x, z = [c[0] for c in chain], [c[2] for c in chain]
+            legs[leg].set_data(x, z)
+            legs[leg].set_color(OUT_OF_RANGE if frames.outside[leg, i] else LEG_COLOURS[leg])
+            foot = p["C5"][:, leg, i]
+            feet[leg].set_data([foot[0]], [foot[1]])
+            down = res.support[leg, i]
+            arrows[leg].set_offsets([foot[0], foot[2]])
+            arrows[leg].set_UVC(res.F[leg, i] * scale if down else 0.0, res.N[leg, i] * scale if down else 0.0)
+            start = i
+            while start > 0 and not res.support[leg, start - 1] and not down:
+                start -= 1
+            trace = slice(start, i + 1) if not down else slice(i, i)
+            traces[leg].set_data(p["C5"][0, leg, trace], p["C5"][2, leg, trace])
+        support = [leg for leg in range(4) if res.support[leg, i]]
+        triangle.set_xy(np.array([[p["C5"][0, leg, i], p["C5"][1, leg, i]] for leg in support]))
+        centre.set_data([frames.centre[0, i]], [frames.centre[1, i]])
+        margin_text.set_text(f"stability margin {100 * res.stability_margin[i]:.1f} cm, t = {res.t[i]:.2f} s")
+        cursor.set_xdata([res.t[i], res.t[i]])
+        return [*legs, *feet, *arrows, *traces, triangle, centre, margin_text, cursor]
+
+    update(0)
+    return figure, update
+
+
+def animate(
+    robot: Robot, gait: Gait, fps: float = 12.0, periods: float = 1.0, subtitle: str = "", mp4: bool = False
+) -> bytes | tuple[bytes, bytes | None]:
+    """GIF bytes of the walking machine; with ``mp4=True`` (GIF, MP4 or None when
+    ffmpeg is not installed)."""
+    import shutil
+
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
+
+    data = frames(robot, gait, fps, periods)
+    figure, update = draw(data, robot, subtitle)
+    animation = FuncAnimation(figure, update, frames=data.t.size, blit=False)
+    video = None
+    with tempfile.TemporaryDirectory() as scratch:
+        path = Path(scratch) / "walk.gif"
+        animation.save(path, writer=PillowWriter(fps=fps), dpi=72)
+        content = path.read_bytes()
+        if mp4 and shutil.which("ffmpeg"):
+            movie = Path(scratch) / "walk.mp4"
+            animation.save(movie, writer=FFMpegWriter(fps=fps), dpi=100)
+            video = movie.read_bytes()
+    plt.close(figure)
+    return (content, video) if mp4 else content
+
+
+__all__ = ["Frames", "frames", "draw", "animate"]

@@ -1,0 +1,68 @@
+"""Force curves over one period, phase by phase, with both one-sided ends of each phase."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from quadsym.dynamics.engine import DEFAULT_SPLIT, raise_on_status, resolve
+from quadsym.dynamics.validation import check_reachable
+from quadsym.model.gait import Gait, schedule
+from quadsym.model.quantities import FORCE_NAMES
+from quadsym.model.robot import Robot
+
+QUANTITIES = FORCE_NAMES
+
+
+@dataclass(frozen=True)
+class PeriodCurves:
+    """Per phase k, arrays of shape (4, points) over [t_k, t_k+1], both ends included
+    (the end value is the limit from inside the phase, so jumps show as gaps)."""
+
+    T: float
+    t: list  # per phase, (points,)
+    values: dict  # quantity -> list per phase of (4, points)
+    support: list  # per phase, (4, points)
+    periodic: bool = True  # phase 4 is phase 0 again (constant speed)
+
+    @property
+    def tau(self) -> float:
+        return 4.0 * self.T
+
+    def joined(self, quantity: str) -> tuple[np.ndarray, np.ndarray]:
+        """(t, values (4, n)) with a NaN column between phases: lines break at the jumps."""
+        times, columns = [], []
+        for k in range(4):
+            times += [self.t[k], [np.nan]]
+            columns += [self.values[quantity][k], np.full((4, 1), np.nan)]
+        return np.concatenate(times[:-1]), np.concatenate(columns[:-1], axis=1)
+
+    def jump(self, quantity: str, boundary: int) -> np.ndarray:
+        """Per leg, value after minus value before the boundary t_k (k = 0..3, t_0 = t_4)."""
+        after = self.values[quantity][boundary][:, 0]
+        before = self.values[quantity][(boundary - 1) % 4][:, -1]
+        return after - before
+
+
+def period_curves(robot: Robot, gait: Gait, points_per_phase: int = 1001, split=DEFAULT_SPLIT) -> PeriodCurves:
+    """The first four phases (one period at constant speed; a start-up when accelerating),
+    with the friction split ``split`` (engine.solver_options)."""
+    plan = schedule(robot, gait)
+    check_reachable(robot, plan)
+    within = np.linspace(0.0, 1.0, points_per_phase)
+    phase = np.repeat(np.arange(4), within.size)
+    durations = plan.phase_T[phase]
+    starts = plan.phase_start[phase]
+    since = np.tile(within, 4) * durations
+    forces = resolve(robot, plan, phase, since, split)
+    raise_on_status(forces, starts + since, robot, plan, gait)
+    outputs = (forces.normal, forces.friction, forces.thrust_x, forces.thrust_z)
+    by_phase = lambda a: [a[..., k * within.size : (k + 1) * within.size] for k in range(4)]  # noqa: E731
+    return PeriodCurves(
+        T=plan.T,
+        t=by_phase(starts + since),
+        values={q: by_phase(values) for q, values in zip(QUANTITIES, outputs)},
+        support=by_phase(forces.support),
+        periodic=plan.periodic,
+    )

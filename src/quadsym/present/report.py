@@ -1,0 +1,379 @@
+"""The paper-reproduction report: the paper's statements against quadsym's numbers."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from quadsym.generated.leg_dynamics import STATE_X, STATE_XD, STATE_ZD
+from quadsym.model.gait import Gait, phase_step
+from quadsym.model.robot import Robot
+from quadsym.model.swing import SWING_X_LAWS, SWING_Z_LAWS, swing_z_label
+from quadsym.present.curves import QUANTITIES, PeriodCurves
+from quadsym.studies.limit import limit_speed
+
+PAPER_LIMIT_SPEED = 0.128
+CLEARANCES = (0.0, 0.01, 0.02, 0.03, 0.05, 0.075, 0.1, 0.15, 0.2)
+BOUNDARY_LABELS = ("0", "τ/4", "τ/2", "3τ/4")
+# Thresholds behind the verdicts, relative to the robot's weight W.
+CLEAN_JUMP = 1e-6  # a jump smaller than this counts as none
+FRICTION_SMALL = 0.05  # "small" friction: below 5 % of W
+THRUST_RATIO = 0.1  # "much smaller": below a tenth
+
+
+@dataclass(frozen=True)
+class Statement:
+    number: int
+    paper: str
+    quadsym: str
+    verdict: str  # PASS or DIFFERS
+    why: str = ""
+    table: tuple = ()  # markdown lines of a detail table
+
+
+def limit_speed_table(robot: Robot, gait: Gait, clearances=CLEARANCES, lateral: bool = False) -> dict:
+    """named swing z-law -> (clearances, limit speeds, limiting results), with the gait's swing x-law."""
+    table = {}
+    for law in SWING_Z_LAWS:
+        results = [limit_speed(robot, dataclasses.replace(gait, clearance=h, swing_z=law), lateral) for h in clearances]
+        table[law] = (np.array(clearances), np.array([r.v for r in results]), results)
+    return table
+
+
+def clearance_for_speed(
+    robot: Robot, gait: Gait, target: float, law: str = "septic", high: float = 0.3, lateral: bool = False
+):
+    """The clearance at which the limit speed drops to ``target`` (bisection; it falls with H).
+
+    None when even zero clearance is slower, or ``high`` is still faster or out of reach.
+    """
+    speed = lambda h: limit_speed(robot, dataclasses.replace(gait, clearance=h, swing_z=law), lateral).v  # noqa: E731
+    lo, hi = 0.0, high
+    try:
+        if speed(lo) < target or speed(hi) > target:
+            return None
+    except ValueError:
+        return None
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        if speed(mid) > target:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def criteria_table(robot: Robot, gait: Gait, points: int = 8001, lateral: bool = False) -> list[dict]:
+    """Per criterion: peak |F|, peak |F_D|, peak motor power and the friction coefficient needed."""
+    from quadsym.dynamics.api import solve
+    from quadsym.dynamics.kinematics import slider_states
+    from quadsym.dynamics.solver import CRITERIA
+    from quadsym.model.gait import schedule
+
+    plan = schedule(robot, gait)
+    t = np.linspace(0.0, plan.tau, points)
+    states, _, _ = slider_states(plan, t)
+    xd, zd = states[:, :, STATE_XD].T, states[:, :, STATE_ZD].T
+    rows = []
+    for criterion in CRITERIA:
+        result = solve(robot, gait, t, criterion=criterion, lateral=lateral)
+        power = np.abs(result.F_D * xd) + np.abs(result.F_A * zd)
+        mu = result.mu_required[result.support]
+        rows.append(
+            {
+                "criterion": criterion,
+                "peak_F": float(np.max(np.abs(result.F))),
+                "peak_F_D": float(np.max(np.abs(result.F_D))),
+                "peak_power": float(np.max(power)),
+                "mu_required": float(np.max(mu)),
+            }
+        )
+    return rows
+
+
+def criteria_markdown(rows: list[dict]) -> list[str]:
+    lines = [
+        "## The friction split under each criterion",
+        "",
+        "Same robot and gait; the normal forces do not depend on the criterion. Peak motor power is the "
+        "largest |F_D x'| + |F_A z'| of a leg. mu_required is the largest |F|/N of a support foot "
+        "(unbounded where a just-landed, unloaded foot is given friction).",
+        "",
+        "| criterion | peak abs F [N] | peak abs F_D [N] | peak motor power [W] | mu_required |",
+        "|---|---|---|---|---|",
+    ]
+    for row in rows:
+        mu = "unbounded" if not np.isfinite(row["mu_required"]) else f"{row['mu_required']:.4f}"
+        lines.append(
+            f"| {row['criterion']} | {row['peak_F']:.3f} | {row['peak_F_D']:.2f} | {row['peak_power']:.2f} | {mu} |"
+        )
+    return lines + [""]
+
+
+def startup_gait(robot: Robot, gait: Gait, speed: float = 0.12) -> Gait:
+    """From rest to ``speed`` over one gait cycle (four phases of k l / 3 each)."""
+    step = phase_step(robot)
+    return dataclasses.replace(gait, v=0.0, a=speed**2 / (2.0 * 4.0 * step))
+
+
+def statements(
+    robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clearance_0128, lateral: bool = False
+) -> list[Statement]:
+    weight = robot.total_mass * robot.g
+    jumps = {q: [float(np.max(np.abs(curves.jump(q, k)))) for k in range(4)] for q in QUANTITIES}
+    peak = {q: float(np.max(np.abs(np.concatenate(curves.values[q], axis=1)))) for q in QUANTITIES}
+    found = []
+
+    ok = abs(curves.T - 2.0) < 1e-9 and gait.v == 0.12
+    found.append(
+        Statement(
+            1,
+            "t1 - t0 = 2 s and tau = 8 s at v = 0.12 m/s",
+            f"T = {curves.T:.4f} s, tau = {curves.tau:.4f} s",
+            "PASS" if ok else "DIFFERS",
+            "" if ok else "the gait speed is not the paper's 0.12 m/s",
+        )
+    )
+
+    main = {"N": (1, 3), "F_A": (1, 3), "F": (0, 2), "F_D": (0, 2)}
+    clean = True
+    worst_other = 0.0
+    for q, where in main.items():
+        others = [k for k in range(4) if k not in where]
+        clean &= min(jumps[q][k] for k in where) > 100 * CLEAN_JUMP * weight
+        worst_other = max(worst_other, max(jumps[q][k] for k in others))
+    clean &= worst_other < CLEAN_JUMP * weight
+    # The largest jump over the legs, per boundary and quantity; bold where the paper says a jump.
+    jump_table = (
+        "| boundary | " + " | ".join(f"{q} [N]" for q in QUANTITIES) + " |",
+        "|---|" + "---|" * len(QUANTITIES),
+        *(
+            f"| {label} | "
+            + " | ".join(f"**{jumps[q][k]:.3g}**" if k in main[q] else f"{jumps[q][k]:.3g}" for q in QUANTITIES)
+            + " |"
+            for k, label in enumerate(BOUNDARY_LABELS)
+        ),
+    )
+    why = ""
+    if not clean:
+        why = (
+            f"Besides the paper's jumps there are small ones (up to {worst_other:.3g} N) at the other boundaries: "
+            f"the {swing_z_label(gait.swing_z)} swing z-law lifts the foot off with a nonzero vertical acceleration. "
+            "With the septic law the jumps sit exactly where the paper says."
+        )
+    found.append(
+        Statement(
+            2,
+            "N and F_A jump at tau/4 and 3tau/4; F and F_D jump at 0 and tau/2",
+            "the largest jumps per boundary are in the table below (bold: where the paper puts them)",
+            "PASS" if clean else "DIFFERS",
+            why,
+            jump_table,
+        )
+    )
+
+    share = peak["F"] / weight
+    found.append(
+        Statement(
+            3,
+            "at constant speed the friction forces are small",
+            f"max abs(F) = {peak['F']:.3g} N = {100 * share:.2g} % of the weight {weight:.0f} N",
+            "PASS" if share < FRICTION_SMALL else "DIFFERS",
+            "" if share < FRICTION_SMALL else f"above {100 * FRICTION_SMALL:g} % of the weight",
+        )
+    )
+
+    ratio = peak["F_D"] / peak["F_A"]
+    found.append(
+        Statement(
+            4,
+            "the horizontal thrusts are much smaller than the vertical thrusts",
+            f"max abs(F_D) = {peak['F_D']:.3g} N, max abs(F_A) = {peak['F_A']:.4g} N (ratio {ratio:.3f})",
+            "PASS" if ratio < THRUST_RATIO else "DIFFERS",
+            "" if ratio < THRUST_RATIO else f"ratio above {THRUST_RATIO}",
+        )
+    )
+
+    ours = limit_speed(robot, gait, lateral)
+    septic = dict(zip(table["septic"][0], table["septic"][1]))
+    same = abs(ours.v - PAPER_LIMIT_SPEED) < 5e-4
+    why = (
+        f"The paper states neither its foot clearance nor its time grid. Under the printed quartic law the "
+        f"limit is {table['quartic'][1][1]:.3g} m/s for any clearance above zero: the foot that touches down "
+        "unloaded is pulled off at once, because the swing leg starts with a nonzero vertical acceleration. "
+        f"Under the septic law the limit is {septic.get(0.05, float('nan')):.3f} m/s at H = 5 cm"
+    )
+    if clearance_0128 is not None:
+        why += f" and falls to {PAPER_LIMIT_SPEED} m/s at H = {100 * clearance_0128:.1f} cm."
+    else:
+        why += f"; no clearance in reach gives {PAPER_LIMIT_SPEED} m/s."
+    found.append(
+        Statement(
+            5,
+            f"above v_c,m = {PAPER_LIMIT_SPEED} m/s some normal force becomes negative",
+            f"v_max = {ours.v:.4g} m/s ({gait.laws_label}, H = {100 * gait.clearance:g} cm): {ours.reason}"
+            + (f", at t = {ours.t:.4g} s" if ours.v > 0 else ""),
+            "PASS" if same else "DIFFERS",
+            "" if same else why,
+        )
+    )
+    return found
+
+
+def report_markdown(
+    robot: Robot,
+    gait: Gait,
+    robot_source: str,
+    found: list,
+    table: dict,
+    clearance_0128,
+    criteria_rows=(),
+    startup=None,
+    law_rows=(),
+    options: str = "",
+    motors=None,
+) -> str:
+    lines = [
+        "# quadsym: the paper reproduced",
+        "",
+        "Yang Haixing and Le Hanfeng, *Dynamic analysis of the walking supported by three feet of a quadruped "
+        "walking machine with pantograph legs* (1991). Its Figs 7-10 are lost; these are recomputed.",
+        "",
+        f"- robot: {robot_source}, weight {robot.total_mass * robot.g:.2f} N",
+        f"- gait: v = {gait.v} m/s, swing x-law `{gait.swing_x}`, swing z-law `{swing_z_label(gait.swing_z)}`, "
+        f"clearance H = {gait.clearance} m",
+        *([f"- options: {options}"] if options else []),
+        "",
+        "## The paper's statements",
+        "",
+        "| # | the paper says | quadsym computes | verdict |",
+        "|---|---|---|---|",
+    ]
+    for s in found:
+        lines.append(f"| {s.number} | {s.paper} | {s.quadsym} | **{s.verdict}** |")
+    lines.append("")
+    for s in found:
+        if s.table:
+            lines += [
+                f"**Statement {s.number}: the largest jump over the legs at each phase boundary.**",
+                "",
+                *s.table,
+                "",
+            ]
+        if s.why:
+            lines += [f"**Statement {s.number} differs.** {s.why}", ""]
+    lines += [
+        "## Figures",
+        "",
+        "![normal forces](figure7_normal_forces.png)",
+        "![friction](figure8_friction.png)",
+        "![horizontal thrusts](figure9_horizontal_thrust.png)",
+        "![vertical thrusts](figure10_vertical_thrust.png)",
+        "",
+        "The curves are in `curves.csv` (one row per time point, both one-sided ends of every phase).",
+        "",
+        "## Limit speed against foot clearance",
+        "",
+        "Exact, not on a grid: N = N0 + v^2 N2 at every instant of the gait, and the limit is the infimum of "
+        "sqrt(N0 / -N2) over all support feet and instants.",
+        "",
+        f"With the `{gait.swing_x}` swing x-law.",
+        "",
+        "| H [cm] | quartic v_max [m/s] | limited by | septic v_max [m/s] | limited by |",
+        "|---|---|---|---|---|",
+    ]
+    for i, h in enumerate(table["septic"][0]):
+        q, s = table["quartic"][2][i], table["septic"][2][i]
+        lines.append(f"| {100 * h:g} | {q.v:.4f} | {_instant(q)} | {s.v:.4f} | {_instant(s)} |")
+    lines += ["", f"The paper reports {PAPER_LIMIT_SPEED} m/s."]
+    if clearance_0128 is not None:
+        lines.append(f"The septic law gives {PAPER_LIMIT_SPEED} m/s at H = {100 * clearance_0128:.2f} cm.")
+    lines += ["", "![limit speed against clearance](limit_speed_vs_clearance.png)", ""]
+    if law_rows:
+        lines += swing_law_markdown(law_rows)
+    if criteria_rows:
+        lines += criteria_markdown(criteria_rows)
+    if motors is not None:
+        from quadsym.studies.energy import motor_markdown, motor_rows
+
+        lines += [
+            "## Motor sizing",
+            "",
+            f"The eight slider motors over one period at v = {gait.v} m/s (`quadsym motors` writes this table "
+            "as CSV, and with `--screw-lead` as torque and rpm).",
+            "",
+            *motor_markdown(motors, motor_rows(motors)),
+            "",
+        ]
+    if startup is not None:
+        start_gait, start_curves = startup
+        lines += [
+            "## Start-up from rest",
+            "",
+            f"From rest to 0.12 m/s over one gait cycle: a = {start_gait.a:.5g} m/s^2, the four phases last "
+            + ", ".join(f"{d:.3f}" for d in np.diff([t[0] for t in start_curves.t] + [start_curves.t[-1][-1]]))
+            + " s (eq 12).",
+            "",
+            "![start-up forces](startup.png)",
+            "",
+        ]
+    return "\n".join(lines)
+
+
+def swing_law_table(robot: Robot, gait: Gait, lateral: bool = False) -> list[dict]:
+    """Per pair of named swing laws at the gait's clearance: the limit speed and the
+    leg-plane angle B1 reaches at the rear of its stroke and during its swing."""
+    from quadsym.dynamics.kinematics import slider_states_at
+    from quadsym.model.gait import SWING_PHASE, schedule
+
+    rows = []
+    for swing_x in SWING_X_LAWS:
+        for swing_z in SWING_Z_LAWS:
+            case = dataclasses.replace(gait, swing_x=swing_x, swing_z=swing_z)
+            plan = schedule(robot, case)
+            since = np.linspace(0.0, plan.T, 4001)
+            states, _ = slider_states_at(plan, np.full(since.size, SWING_PHASE[0]), since)
+            x_D = states[:, 0, STATE_X]  # B1, over its swing
+            phi = np.degrees(np.arctan2(robot.y_D[0] - robot.y_A[0], x_D - robot.x_A[0])) % 360.0
+            rows.append(
+                {
+                    "swing_x": swing_x,
+                    "swing_z": swing_z,
+                    "limit": limit_speed(robot, case, lateral),
+                    "phi_rear": float(phi[0]),
+                    "phi_swing": float(phi.min()),
+                }
+            )
+    return rows
+
+
+def swing_law_markdown(rows: list[dict]) -> list[str]:
+    lines = [
+        "## Swing laws side by side",
+        "",
+        f"The limit speed at H = {100 * rows[0]['limit'].clearance:g} cm under each pair of named swing laws, and "
+        "the leg-plane angle phi of B1 (mechanical range 335-360 deg) at the rear end of its stroke and at its "
+        "lowest during the swing. `paper` is eq 14 for x_D, as printed; `quintic` is the minimum-jerk polynomial "
+        "through the same six conditions.",
+        "",
+        "| swing x-law | swing z-law | v_max [m/s] | limited by | phi of B1 at the stroke's rear end [deg] | "
+        "lowest phi of B1 in its swing [deg] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for row in rows:
+        lines.append(
+            f"| {row['swing_x']} | {row['swing_z']} | {row['limit'].v:.4f} | {_instant(row['limit'])} | "
+            f"{row['phi_rear']:.2f} | {row['phi_swing']:.2f} |"
+        )
+    return lines + [""]
+
+
+def _instant(result) -> str:
+    if result.v == 0.0:
+        return result.reason
+    return f"{result.reason}, t = {result.t:.3f} s ({100 * result.fraction:.1f} % of the period)"
+
+
+__all__ = ["Statement", "statements", "report_markdown", "limit_speed_table", "clearance_for_speed", "swing_law_table"]

@@ -1,0 +1,112 @@
+"""The exact limit speed of tripod walking (docs/model.md, "Margins and limit speed").
+
+At constant speed every normal force is N = N0 + v^2 N2 at a fixed gait
+fraction, and the limit speed is the infimum of sqrt(-N0 / N2) over the
+support feet and instants.  The batch kernels compute it (``batch``), one case
+here or many in a sweep, with the same compiled code; this module words it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from quadsym.dynamics import batch, solver
+from quadsym.dynamics.engine import DEFAULT_SPLIT, check_robot_and_gait, public_entry
+from quadsym.model.gait import Gait, phase_step
+from quadsym.model.inputs import flag
+from quadsym.model.robot import LEGS, Robot
+
+
+@dataclass(frozen=True)
+class LimitSpeed:
+    """The limit speed and where it binds.
+
+    v: largest speed [m/s] with every support normal force >= 0 (0 when none);
+    leg: the limiting leg, "B1".."B4"; phase: its phase index 0..3;
+    fraction: the limiting instant as a fraction of the period (speed independent);
+    t: that instant in seconds at speed v (at the gait's own speed when v = 0);
+    reason: how the limit binds, in words; swing_x: the horizontal swing law.
+    """
+
+    v: float
+    leg: str
+    t: float
+    phase: int
+    fraction: float
+    swing_z: str | tuple
+    clearance: float
+    reason: str
+    swing_x: str = "paper"
+
+
+@public_entry
+def limit_speed(robot: Robot, gait: Gait, lateral: bool = False) -> LimitSpeed:
+    """Exact limit speed of the crawl gait for this robot, swing laws and clearance.
+
+    ``gait.v`` is used only to express the limiting instant in seconds when
+    the limit speed is zero.  ``lateral=True`` models lateral friction, which
+    changes the normal forces (the friction-split criterion does not).
+    """
+    check_robot_and_gait(robot, gait)
+    lateral = flag("lateral", lateral)
+    if not gait.periodic:
+        raise ValueError(f"limit_speed needs a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
+    table, failure = batch.limits(batch.designs(robot, gait), limit_split(lateral), threads=1)
+    if failure[0, batch.F_STATUS] != 0:
+        raise ValueError(batch.failure_message(failure[0], robot, gait))
+    return limit_result(table[0], robot, gait)
+
+
+def limit_split(lateral: bool):
+    """The normal forces depend on lateral friction only, not on the split criterion."""
+    return DEFAULT_SPLIT._replace(criterion=solver.NORMAL_FORCES_ONLY, lateral=lateral)
+
+
+def limit_result(row: np.ndarray, robot: Robot, gait: Gait) -> LimitSpeed:
+    """A row of the batch kernels' limit table as a LimitSpeed, the reason in words."""
+    kind = int(row[batch.L_KIND])
+    if kind == batch.NO_LIMIT:
+        return LimitSpeed(
+            math.inf,
+            "",
+            math.nan,
+            -1,
+            math.nan,
+            gait.swing_z,
+            gait.clearance,
+            "no support foot is ever pulled off the ground",
+            gait.swing_x,
+        )
+    value, leg, p, at = float(row[batch.L_V]), int(row[batch.L_LEG]), int(row[batch.L_PHASE]), float(row[batch.L_AT])
+    if kind == batch.NEGATIVE_AT_REST:
+        return _result(robot, gait, 0.0, leg, p, at, f"{LEGS[leg]} would need a negative normal force even at rest")
+    if at < 1e-6:
+        moment = "just after its touch-down"
+    elif at > 1.0 - 1e-6:
+        moment = "just before its lift-off"
+    else:
+        moment = "during its support"
+    if value == 0.0:
+        reason = f"{LEGS[leg]} is pulled off the ground {moment} at any speed"
+    else:
+        reason = f"the normal force of {LEGS[leg]} reaches zero {moment}"
+    return _result(robot, gait, value, leg, p, at, reason)
+
+
+def _result(robot, gait, v, leg, p, at, reason) -> LimitSpeed:
+    at_speed = v if v > 0 else gait.v
+    T = phase_step(robot) / at_speed  # eq 12 at constant speed
+    return LimitSpeed(
+        v=float(v),
+        leg=LEGS[int(leg)],
+        t=float((p + at) * T),
+        phase=int(p),
+        fraction=float((p + at) / 4.0),
+        swing_z=gait.swing_z,
+        clearance=gait.clearance,
+        reason=reason,
+        swing_x=gait.swing_x,
+    )

@@ -1,0 +1,312 @@
+"""The best design under limits: differential evolution over robot and gait fields.
+
+Every generation is one call of the batch kernels (a population of cases at
+once, or spread over a Dask cluster), then a local polish (SLSQP) from the
+best design found.  A design is feasible when it can walk at all (valid) and
+every scalar in ``subject_to`` is at most its limit; infeasible designs rank
+behind every feasible one, by how far they miss.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from quadsym.dynamics.engine import check_robot_and_gait, public_entry, solver_options
+from quadsym.model.gait import Gait
+from quadsym.model.inputs import flag, real, short, thread_cap
+from quadsym.model.robot import Robot
+from quadsym.studies import cluster
+from quadsym.studies.cases import evaluate_cases
+from quadsym.studies.sweep import GAIT_FIELDS, LAW_FIELDS, ROBOT_FIELDS, progress_bar
+
+# Scalars an optimisation can aim at or limit (every numeric sweep scalar).
+OBJECTIVES = (
+    "v_max",
+    "peak_F_D",
+    "peak_F_A",
+    "peak_power",
+    "peak_friction_ratio",
+    "min_N_settled",
+    "cost_of_transport",
+    "energy_per_metre",
+)
+# Fields with bounds: scalar robot fields, the gait's speed and clearance.
+BOUNDED_FIELDS = ROBOT_FIELDS + tuple(name for name in GAIT_FIELDS if name not in LAW_FIELDS)
+# An infeasible design ranks behind every feasible one: its penalty starts here.
+INFEASIBLE = 1e30
+# Population size per bounded field (scipy's popsize) and generations at most.
+POPULATION_PER_FIELD = 15
+MAX_GENERATIONS = 300
+
+
+@dataclass(frozen=True, repr=False)
+class Optimum:
+    """The best design found.
+
+    robot, gait: the optimum; value: the objective there; scalars: every sweep
+    scalar there; evaluations: cases evaluated in all; history: the best
+    feasible objective after each generation (NaN before one is found), then
+    after the polish; objective, sense: what was optimised ("maximize" or
+    "minimize"); subject_to: the limits; x: the bounded fields' values.
+    """
+
+    robot: Robot
+    gait: Gait
+    value: float
+    scalars: dict
+    evaluations: int
+    history: np.ndarray
+    objective: str
+    sense: str
+    subject_to: dict
+    x: dict = field(default_factory=dict)
+
+    def __repr__(self) -> str:
+        fields = ", ".join(f"{name} = {value:.6g}" for name, value in self.x.items())
+        return f"Optimum({self.objective} = {self.value:.6g} at {fields}; {self.evaluations} evaluations)"
+
+
+def parse_bounds(robot: Robot, gait: Gait, bounds) -> dict:
+    """Check ``bounds`` (field -> (low, high)); both ends must make a valid robot or gait."""
+    if not isinstance(bounds, Mapping) or not bounds:
+        raise ValueError(f"bounds must be a non-empty mapping of field names to (low, high), got {short(bounds)}")
+    parsed = {}
+    for name, pair in bounds.items():
+        if name in LAW_FIELDS:
+            raise ValueError(f"{name} is a choice of law, not a number: optimise each law separately")
+        if name not in BOUNDED_FIELDS:
+            raise ValueError(f"unknown field {short(name)} in bounds; known: {', '.join(sorted(BOUNDED_FIELDS))}")
+        if isinstance(pair, (str, bytes)) or not hasattr(pair, "__len__") or len(pair) != 2:
+            raise ValueError(f"bounds[{name!r}] must be a pair (low, high), got {short(pair)}")
+        low, high = real(f"bounds[{name!r}] low", pair[0]), real(f"bounds[{name!r}] high", pair[1])
+        if not low < high:
+            raise ValueError(f"bounds[{name!r}] needs low < high, got ({low:g}, {high:g})")
+        for end in (low, high):
+            try:
+                if name in ROBOT_FIELDS:
+                    robot.replace(**{name: end})
+                else:
+                    dataclasses.replace(gait, **{name: end})
+            except ValueError as exc:
+                raise ValueError(f"bounds[{name!r}] = ({low:g}, {high:g}) leaves the field's range: {exc}") from None
+        parsed[name] = (low, high)
+    return parsed
+
+
+def _objective(maximize, minimize) -> tuple[str, str]:
+    if (maximize is None) == (minimize is None):
+        raise ValueError("give exactly one of maximize= and minimize= (a sweep scalar)")
+    name = maximize if maximize is not None else minimize
+    if name not in OBJECTIVES:
+        raise ValueError(f"cannot optimise {short(name)}; choose one of {', '.join(OBJECTIVES)}")
+    return name, "maximize" if maximize is not None else "minimize"
+
+
+def _limits(subject_to) -> dict:
+    if subject_to is None:
+        return {}
+    if not isinstance(subject_to, Mapping):
+        raise ValueError(f"subject_to must map sweep scalars to upper limits, got {short(subject_to)}")
+    limits = {}
+    for name, limit in subject_to.items():
+        if name not in OBJECTIVES:
+            raise ValueError(f"cannot limit {short(name)}; choose among {', '.join(OBJECTIVES)}")
+        limits[name] = real(f"subject_to[{name!r}]", limit)
+    return limits
+
+
+class _Problem:
+    """Population evaluation with its bookkeeping (cases counted, best feasible design)."""
+
+    def __init__(self, robot, gait, split, names, objective, sense, limits, client, threads):
+        self.robot, self.gait, self.split, self.names = robot, gait, split, names
+        self.objective, self.sign, self.limits = objective, -1.0 if sense == "maximize" else 1.0, limits
+        self.client, self.threads = client, threads
+        self.evaluations = 0
+        self.best = (math.inf, None)  # (signed objective, x) of the best feasible design
+
+    def scalars(self, population: np.ndarray) -> dict:
+        """Every scalar of the designs in ``population`` (n, fields)."""
+        cases = {name: population[:, j].copy() for j, name in enumerate(self.names)}
+        self.evaluations += population.shape[0]
+        if self.client is None:
+            return evaluate_cases(self.robot, self.gait, self.split, cases, self.threads)
+        future = self.client.submit(
+            evaluate_cases, self.robot, self.gait, self.split, cases, 1, pure=False, retries=cluster.RETRIES
+        )
+        return future.result()
+
+    def violation(self, values: dict) -> np.ndarray:
+        """How far each design misses the limits (0 when feasible; inf when it cannot walk)."""
+        total = np.where(values["valid"], 0.0, np.inf)
+        for name, limit in self.limits.items():
+            excess = (values[name] - limit) / max(abs(limit), 1e-300)
+            total = total + np.where(np.isnan(excess), np.inf, np.maximum(excess, 0.0))
+        return total
+
+    def ranked(self, population: np.ndarray) -> np.ndarray:
+        """What differential evolution minimises: the signed objective where feasible,
+        INFEASIBLE plus the violation (capped) elsewhere."""
+        values = self.scalars(population)
+        signed = self.sign * values[self.objective]
+        miss = self.violation(values)
+        feasible = (miss == 0.0) & np.isfinite(signed)
+        score = np.where(feasible, signed, INFEASIBLE * (1.0 + np.minimum(miss, 1e6)))
+        if feasible.any():
+            i = int(np.argmin(np.where(feasible, signed, np.inf)))
+            if signed[i] < self.best[0]:
+                self.best = (float(signed[i]), population[i].copy())
+        return score
+
+
+@public_entry
+def optimize(
+    robot: Robot,
+    gait: Gait,
+    bounds: dict,
+    maximize: str | None = None,
+    minimize: str | None = None,
+    subject_to: dict | None = None,
+    criterion: str = "motor-power",
+    stiffness: tuple = (1.0, 1.0),
+    lateral: bool = False,
+    seed: int = 0,
+    generations: int = MAX_GENERATIONS,
+    polish: bool = True,
+    progress: bool = False,
+    client=None,
+    threads: int | None = None,
+) -> Optimum:
+    """The design within ``bounds`` (field -> (low, high)) that maximises or minimises
+    a sweep scalar, with every scalar in ``subject_to`` at most its limit.
+
+    Example: ``optimize(robot, gait, bounds={"L2": (0.30, 0.60), "h": (0.10, 0.22)},
+    maximize="v_max", subject_to={"peak_F_A": 1100.0})``.  Scalars other than v_max
+    are taken at the gait's speed (bound "v" to let it vary).  ``seed`` makes the
+    search reproducible; ``client`` (a dask.distributed.Client) evaluates the
+    populations on its workers.  Raises ValueError if no design in the bounds is
+    feasible.
+    """
+    from scipy.optimize import differential_evolution
+    from scipy.optimize import minimize as local_minimize
+
+    check_robot_and_gait(robot, gait)
+    if not gait.periodic:
+        raise ValueError(f"optimize needs a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
+    split = solver_options(criterion, stiffness, lateral)
+    objective, sense = _objective(maximize, minimize)
+    limits = _limits(subject_to)
+    box = parse_bounds(robot, gait, bounds)
+    names = list(box)
+    if client is not None:
+        cluster.check_client(client)
+    if isinstance(seed, bool) or not isinstance(seed, int):
+        raise ValueError(f"seed must be a whole number, got {short(seed)}")
+    if isinstance(generations, bool) or not isinstance(generations, int) or generations < 1:
+        raise ValueError(f"generations must be a whole number >= 1, got {short(generations)}")
+    polish, progress, threads = flag("polish", polish), flag("progress", progress), thread_cap(threads)
+    problem = _Problem(robot, gait, split, names, objective, sense, limits, client, threads)
+    history = []
+    bar = progress_bar(generations, progress, label="optimize")
+    bar.unit = "generation"
+
+    def record(intermediate_result=None) -> None:
+        history.append(problem.sign * problem.best[0] if problem.best[1] is not None else math.nan)
+        bar.update(1)
+
+    search = differential_evolution(
+        lambda x: problem.ranked(np.atleast_2d(x.T)),
+        bounds=[box[name] for name in names],
+        popsize=POPULATION_PER_FIELD,
+        maxiter=generations,
+        tol=1e-10,
+        atol=0.0,
+        seed=seed,
+        polish=False,
+        init="sobol",
+        vectorized=True,
+        updating="deferred",
+        callback=record,
+    )
+    bar.close()
+    if problem.best[1] is None:
+        closest = search.x
+        miss = problem.violation(problem.scalars(closest[None, :]))[0]
+        where = ", ".join(f"{name} = {value:.6g}" for name, value in zip(names, closest))
+        raise ValueError(
+            "no design within the bounds is feasible"
+            + (f" under {_limits_text(limits)}" if limits else "")
+            + f"; the closest found ({where}) misses by {miss:.3g} (relative)"
+        )
+    if polish:
+        _polish(problem, box, names, local_minimize)
+        history.append(problem.sign * problem.best[0])
+    x = problem.best[1]
+    values = {name: float(x[j]) for j, name in enumerate(names)}
+    best_robot = robot.replace(**{k: v for k, v in values.items() if k in ROBOT_FIELDS})
+    best_gait = dataclasses.replace(gait, **{k: v for k, v in values.items() if k in GAIT_FIELDS})
+    at_best = problem.scalars(x[None, :])
+    problem.evaluations -= 1  # the final read-back is not part of the search
+    scalars = {name: float(at_best[name][0]) for name in OBJECTIVES}
+    return Optimum(
+        robot=best_robot,
+        gait=best_gait,
+        value=scalars[objective],
+        scalars=scalars,
+        evaluations=problem.evaluations,
+        history=np.array(history),
+        objective=objective,
+        sense=sense,
+        subject_to=limits,
+        x=values,
+    )
+
+
+def _limits_text(limits: dict) -> str:
+    return ", ".join(f"{name} <= {limit:g}" for name, limit in limits.items())
+
+
+def _polish(problem: _Problem, box: dict, names: list, local_minimize) -> None:
+    """SLSQP from the best design, in coordinates scaled to [0, 1]; kept only if it
+    improves on that design and stays feasible (the problem records only feasible bests)."""
+    low = np.array([box[name][0] for name in names])
+    span = np.array([box[name][1] - box[name][0] for name in names])
+    cache = {}
+
+    def scalars(u):
+        key = np.asarray(u, dtype=np.float64).tobytes()
+        if key not in cache:
+            x = np.clip(low + span * np.asarray(u), low, low + span)
+            values = problem.scalars(x[None, :])
+            cache[key] = values
+            signed = problem.sign * values[problem.objective][0]
+            if problem.violation(values)[0] == 0.0 and np.isfinite(signed) and signed < problem.best[0]:
+                problem.best = (float(signed), x.copy())
+        return cache[key]
+
+    def objective(u):
+        value = problem.sign * scalars(u)[problem.objective][0]
+        return value if np.isfinite(value) else INFEASIBLE
+
+    constraints = [
+        {"type": "ineq", "fun": lambda u, n=name, c=limit: (c - _finite(scalars(u)[n][0])) / max(abs(c), 1e-300)}
+        for name, limit in problem.limits.items()
+    ]
+    start = (problem.best[1] - low) / span
+    local_minimize(
+        objective,
+        start,
+        method="SLSQP",
+        bounds=[(0.0, 1.0)] * len(names),
+        constraints=constraints,
+        options={"maxiter": 100, "ftol": 1e-12, "eps": 1e-7},
+    )
+
+
+def _finite(value: float) -> float:
+    return value if np.isfinite(value) else INFEASIBLE
