@@ -87,7 +87,8 @@ TIMING_HELPER = "import time\ndef timing(f):\n    s = time.perf_counter(); f(); 
 
 def against_revision(revision: str, rounds: int = 3) -> dict:
     """Solve ns/point and sweep ms/case of this tree and of ``revision`` (git), on one
-    thread, alternating fresh processes: the ratios are side by side in one run."""
+    thread, and the cold start (import and first solve, empty cache; the median of the
+    rounds), alternating fresh processes: the ratios are side by side in one run."""
     with tempfile.TemporaryDirectory() as scratch:
         package = Path(scratch) / "package"
         archive = subprocess.run(
@@ -97,12 +98,26 @@ def against_revision(revision: str, rounds: int = 3) -> dict:
         package.mkdir()
         (Path(scratch) / "src" / "quadsym").rename(package / "quadsym")
         (Path(scratch) / "generated").rename(package / "quadsym" / "generated")
+        # Bytecode compiled for both trees, as installing a package does.
+        subprocess.run([sys.executable, "-m", "compileall", "-q", str(package)], check=True, capture_output=True)
         runs = {"baseline": [], "current": []}
-        for _ in range(rounds):
+        cold = {"baseline": [], "current": []}
+        for round_number in range(rounds):
             for name in runs:
                 env = dict(os.environ, NUMBA_CACHE_DIR=str(Path(scratch) / f"cache-{name}"))
                 if name == "baseline":
                     env["PYTHONPATH"] = str(package)
+                # import and first solve with an empty cache of its own
+                first = dict(env, NUMBA_CACHE_DIR=str(Path(scratch) / f"cold-{name}-{round_number}"))
+                started = subprocess.run(
+                    [sys.executable, "-c", FIRST_SOLVE],
+                    env=first,
+                    check=True,
+                    capture_output=True,
+                    text=True,
+                    cwd=scratch,
+                )
+                cold[name].append(float(started.stdout.strip().splitlines()[-1]))
                 done = subprocess.run(
                     [sys.executable, "-c", TIMING_HELPER + REVISION_TIMING],
                     env=env,
@@ -121,6 +136,9 @@ def against_revision(revision: str, rounds: int = 3) -> dict:
         "baseline_sweep_ms_per_case": float(best["baseline"][1]),
         "current_sweep_ms_per_case": float(best["current"][1]),
         "sweep_ratio_current_over_baseline": float(best["current"][1] / best["baseline"][1]),
+        "baseline_cold_start_s": float(np.median(cold["baseline"])),
+        "current_cold_start_s": float(np.median(cold["current"])),
+        "cold_start_ratio_current_over_baseline": float(np.median(cold["current"]) / np.median(cold["baseline"])),
     }
 
 
@@ -255,6 +273,8 @@ TARGETS = {
     "limit_speed_ms": ("<=", 5.0),
     "sweep_ms_per_case_1_thread": ("<=", 0.5),
     "dask_ratio_2_workers_over_serial": ("<=", 0.7),
+    "solve_ratio_current_over_baseline": ("<=", 1.02),
+    "cold_start_ratio_current_over_baseline": ("<=", 1.05),
     "peer_casadi_c_O3_over_quadsym": (">=", 3.5),
 }
 

@@ -39,7 +39,7 @@ def main() -> int:
         return 0
     print(
         "quadsym: compiling the kernels into numba's cache: solve (plain, lateral and parallel loops), the limit "
-        "speed, sweeps and energy (once; about 2 to 3 minutes on 2 cores) ...",
+        "speed, sweeps and energy (once; about 1 to 3 minutes on 2 cores) ...",
         flush=True,
     )
     print(f"quadsym: done in {compile_all():.0f} s", flush=True)

@@ -417,19 +417,8 @@ def _limit_case(c, designs, split, samples, limits, failure) -> None:
     tiny = UNLOADED * scale
     laws0 = _case_laws(designs, c, REFERENCE_SPEEDS[0])
     laws1 = _case_laws(designs, c, REFERENCE_SPEEDS[1])
-    # Reachability over a dense sampling (slider positions at a gait fraction do not depend on v).
-    T0 = laws0.phase_T[0]
-    point, leg, status = _first_unreachable_in_gait(laws0, terms.geometry, samples.reach_fraction)
-    if status != REACHABLE:
-        if point < 0:
-            _fail(failure, c, status, leg, 0, math.nan, math.nan, math.nan)
-        else:
-            per_reach = samples.reach_fraction.shape[0]
-            k, since = point // per_reach, samples.reach_fraction[point % per_reach] * T0
-            _, x, _, _, z, _, _ = slider_state(leg, k, since, laws0)
-            _fail(failure, c, status, leg, 0, laws0.phase_start[k] + since, x, z)
+    if _unreachable(c, laws0, terms, samples, failure):
         return
-
     per_phase = samples.limit_fraction.shape[0] // 4
     n = 4 * per_phase
     n0 = np.empty((4, n))
@@ -450,10 +439,39 @@ def _limit_case(c, designs, split, samples, limits, failure) -> None:
                 phase = i // per_phase
                 _set_limit(limits, c, 0.0, leg, phase, samples.limit_fraction[i], NEGATIVE_AT_REST)
                 return
-
+    context = (laws0, laws1, terms, split, tiny)
     candidates = np.empty((32, 4))  # (speed, leg, phase, fraction of the phase)
+    count = _end_candidates(speed, per_phase, samples, context, failure, c, candidates)
+    if count >= 0:
+        count = _interior_candidates(speed, per_phase, samples, context, failure, c, candidates, count)
+    if count >= 0:
+        _choose_limit(candidates, count, limits, c)
+
+
+@checked_helper
+def _unreachable(c, laws0, terms, samples, failure) -> bool:
+    """Whether some leg cannot reach its sliders' positions somewhere in the gait (a
+    dense sampling: the positions at a gait fraction do not depend on v); if so, why into failure[c]."""
+    T0 = laws0.phase_T[0]
+    point, leg, status = _first_unreachable_in_gait(laws0, terms.geometry, samples.reach_fraction)
+    if status == REACHABLE:
+        return False
+    if point < 0:
+        _fail(failure, c, status, leg, 0, math.nan, math.nan, math.nan)
+    else:
+        per_reach = samples.reach_fraction.shape[0]
+        k, since = point // per_reach, samples.reach_fraction[point % per_reach] * T0
+        _, x, _, _, z, _, _ = slider_state(leg, k, since, laws0)
+        _fail(failure, c, status, leg, 0, laws0.phase_start[k] + since, x, z)
+    return True
+
+
+@checked_helper
+def _end_candidates(speed, per_phase, samples, context, failure, c, candidates) -> int:
+    """Candidates at the unloaded phase ends (one-sided limits, all in one evaluation)
+    into ``candidates``; their count, or -1 if an evaluation failed."""
+    laws0, laws1, terms, split, tiny = context
     count = 0
-    # Unloaded phase ends: one-sided limits, all in one evaluation.
     ends = np.empty((16, 3), dtype=np.int64)  # leg, phase, sample
     end_count = 0
     for leg in range(4):
@@ -462,41 +480,49 @@ def _limit_case(c, designs, split, samples, limits, failure) -> None:
                 if math.isnan(speed[leg, phase * per_phase + sample]):
                     ends[end_count, 0], ends[end_count, 1], ends[end_count, 2] = leg, phase, sample
                     end_count += 1
-    if end_count > 0:
-        offsets = samples.end_offsets
-        end_phase = np.empty(2 * end_count, dtype=np.int64)
-        end_fraction = np.empty(2 * end_count)
-        for index in range(end_count):
-            phase, sample = ends[index, 1], ends[index, 2]
-            sign = 1.0 if sample == 0 else -1.0
-            at = samples.limit_fraction[phase * per_phase + sample]
-            for j in range(2):
-                end_phase[2 * index + j] = phase
-                end_fraction[2 * index + j] = at + sign * offsets[j]
-        e0 = np.empty((4, 2 * end_count))
-        e2 = np.empty((4, 2 * end_count))
-        end_support = np.empty((4, 2 * end_count), dtype=np.bool_)
-        if not _normal_parts(end_phase, end_fraction, laws0, laws1, terms, split, e0, e2, end_support, failure, c):
-            return
-        end_tiny = tiny * offsets[0]
-        for index in range(end_count):
-            leg, phase, sample = ends[index, 0], ends[index, 1], ends[index, 2]
-            at = samples.limit_fraction[phase * per_phase + sample]
-            a, b = 2 * index, 2 * index + 1
-            # N0 and N2 vanish at the end: N = slope * offset + O(offset^2).
-            slope0 = 2.0 * e0[leg, a] - 0.5 * e0[leg, b]
-            slope2 = 2.0 * e2[leg, a] - 0.5 * e2[leg, b]
-            value = -1.0
-            if slope0 < -end_tiny:
-                value = 0.0  # loads negatively even at rest
-            elif slope2 < -end_tiny:
-                value = math.sqrt(max(slope0, 0.0) / -slope2)
-            if value >= 0.0:
-                candidates[count, 0], candidates[count, 1] = value, leg
-                candidates[count, 2], candidates[count, 3] = phase, at
-                count += 1
+    if end_count == 0:
+        return 0
+    offsets = samples.end_offsets
+    end_phase = np.empty(2 * end_count, dtype=np.int64)
+    end_fraction = np.empty(2 * end_count)
+    for index in range(end_count):
+        phase, sample = ends[index, 1], ends[index, 2]
+        sign = 1.0 if sample == 0 else -1.0
+        at = samples.limit_fraction[phase * per_phase + sample]
+        for j in range(2):
+            end_phase[2 * index + j] = phase
+            end_fraction[2 * index + j] = at + sign * offsets[j]
+    e0 = np.empty((4, 2 * end_count))
+    e2 = np.empty((4, 2 * end_count))
+    end_support = np.empty((4, 2 * end_count), dtype=np.bool_)
+    if not _normal_parts(end_phase, end_fraction, laws0, laws1, terms, split, e0, e2, end_support, failure, c):
+        return -1
+    end_tiny = tiny * offsets[0]
+    for index in range(end_count):
+        leg, phase, sample = ends[index, 0], ends[index, 1], ends[index, 2]
+        at = samples.limit_fraction[phase * per_phase + sample]
+        a, b = 2 * index, 2 * index + 1
+        # N0 and N2 vanish at the end: N = slope * offset + O(offset^2).
+        slope0 = 2.0 * e0[leg, a] - 0.5 * e0[leg, b]
+        slope2 = 2.0 * e2[leg, a] - 0.5 * e2[leg, b]
+        value = -1.0
+        if slope0 < -end_tiny:
+            value = 0.0  # loads negatively even at rest
+        elif slope2 < -end_tiny:
+            value = math.sqrt(max(slope0, 0.0) / -slope2)
+        if value >= 0.0:
+            candidates[count, 0], candidates[count, 1] = value, leg
+            candidates[count, 2], candidates[count, 3] = phase, at
+            count += 1
+    return count
 
-    # Interior: refine the brackets of the sampled minima that may hold the infimum.
+
+@checked_helper
+def _interior_candidates(speed, per_phase, samples, context, failure, c, candidates, count) -> int:
+    """Refine the brackets of the sampled minima that may hold the infimum; the refined
+    minima join ``candidates`` after the first ``count``.  The new count, or -1 on failure."""
+    laws0, laws1, terms, split, tiny = context
+    n = 4 * per_phase
     best_sampled = math.inf
     for leg in range(4):
         for i in range(n):
@@ -504,36 +530,44 @@ def _limit_case(c, designs, split, samples, limits, failure) -> None:
                 best_sampled = min(best_sampled, speed[leg, i])
     for index in range(count):
         best_sampled = min(best_sampled, candidates[index, 0])
-    if math.isfinite(best_sampled):
-        brackets = np.empty((16, 6))  # leg, phase, low, high, best speed, its fraction
-        bracket_count = 0
-        for leg in range(4):
-            for phase in range(4):
-                lowest = 0
-                for sample in range(per_phase):
-                    value = speed[leg, phase * per_phase + sample]
-                    if math.isnan(value):
-                        value = math.inf
-                    first = speed[leg, phase * per_phase + lowest]
-                    if math.isnan(first):
-                        first = math.inf
-                    if value < first:
-                        lowest = sample
-                value = speed[leg, phase * per_phase + lowest]
-                if not math.isnan(value) and value <= REFINE_MARGIN * best_sampled:
-                    row = brackets[bracket_count]
-                    row[0], row[1] = leg, phase
-                    row[2] = samples.limit_fraction[phase * per_phase + max(lowest - 1, 0)]
-                    row[3] = samples.limit_fraction[phase * per_phase + min(lowest + 1, per_phase - 1)]
-                    row[4], row[5] = value, samples.limit_fraction[phase * per_phase + lowest]
-                    bracket_count += 1
-        if bracket_count > 0:
-            if not _refine(brackets[:bracket_count], laws0, laws1, terms, split, tiny, failure, c):
-                return
-            for index in range(bracket_count):
-                candidates[count, 0], candidates[count, 1] = brackets[index, 4], brackets[index, 0]
-                candidates[count, 2], candidates[count, 3] = brackets[index, 1], brackets[index, 5]
-                count += 1
+    if not math.isfinite(best_sampled):
+        return count
+    brackets = np.empty((16, 6))  # leg, phase, low, high, best speed, its fraction
+    bracket_count = 0
+    for leg in range(4):
+        for phase in range(4):
+            lowest = 0
+            for sample in range(per_phase):
+                value = speed[leg, phase * per_phase + sample]
+                if math.isnan(value):
+                    value = math.inf
+                first = speed[leg, phase * per_phase + lowest]
+                if math.isnan(first):
+                    first = math.inf
+                if value < first:
+                    lowest = sample
+            value = speed[leg, phase * per_phase + lowest]
+            if not math.isnan(value) and value <= REFINE_MARGIN * best_sampled:
+                row = brackets[bracket_count]
+                row[0], row[1] = leg, phase
+                row[2] = samples.limit_fraction[phase * per_phase + max(lowest - 1, 0)]
+                row[3] = samples.limit_fraction[phase * per_phase + min(lowest + 1, per_phase - 1)]
+                row[4], row[5] = value, samples.limit_fraction[phase * per_phase + lowest]
+                bracket_count += 1
+    if bracket_count == 0:
+        return count
+    if not _refine(brackets[:bracket_count], laws0, laws1, terms, split, tiny, failure, c):
+        return -1
+    for index in range(bracket_count):
+        candidates[count, 0], candidates[count, 1] = brackets[index, 4], brackets[index, 0]
+        candidates[count, 2], candidates[count, 3] = brackets[index, 1], brackets[index, 5]
+        count += 1
+    return count
+
+
+@checked_helper
+def _choose_limit(candidates, count, limits, c) -> None:
+    """The least candidate into limits[c], or no limit at all."""
     if count == 0:
         _set_limit(limits, c, math.inf, -1, -1, math.nan, NO_LIMIT)
         return

@@ -211,13 +211,22 @@ def _larger(first: float, second: float) -> float:
 
 
 @kernel
-def support_normals(xa, ya, za, xb, yb, zb, xc, yc, zc, force_x, force_y, force_z, moment_x, moment_y, lateral):
-    """(N_a, N_b, N_c, collinear) of support feet at (x, y, z) from sum F_z, sum M_x and sum M_y.
+def support_normals(feet: tuple, resultants: tuple, lateral: bool) -> tuple:
+    """(N_a, N_b, N_c, collinear) of support feet at ``feet`` = (x_a, y_a, z_a, x_b, ...,
+    z_c) from the resultants (force x, y, z, moment x, y, ...): sum F_z, sum M_x and sum M_y.
 
     All support feet stand on the ground plane, so sum z F = z_ground sum F and the
     normal forces decouple from the friction:
       sum N = -R_z,  sum y N = -M_x,  sum x N = M_y - z_ground R_x.
     """
+    xa, ya, za, xb, yb, zb, xc, yc, zc = feet
+    force_x, force_y, force_z, moment_x, moment_y = (
+        resultants[0],
+        resultants[1],
+        resultants[2],
+        resultants[3],
+        resultants[4],
+    )
     z_ground = (za + zb + zc) / 3.0
     total_n = -force_z
     # With lateral friction sum F_y = -R_y enters sum M_x through z F_y.
@@ -236,13 +245,17 @@ def support_normals(xa, ya, za, xb, yb, zb, xc, yc, zc, force_x, force_y, force_
 @kernel
 def _normal_forces(terms: np.ndarray, j: int, legs: tuple, resultants: tuple, lateral: bool) -> tuple:
     """support_normals of the support legs (a, b, single) at point j."""
-    a, b, single = legs
-    force_x, force_y, force_z, moment_x, moment_y, _ = resultants
-    return support_normals(
+    return support_normals(_support_feet(terms, j, legs), resultants, lateral)
+
+
+@kernel
+def _support_feet(terms: np.ndarray, j: int, legs: tuple) -> tuple:
+    """(x, y, z) of the feet of support legs (a, b, single) at point j, one after the other."""
+    a, b, single = legs[0], legs[1], legs[2]
+    return (
         terms[a, dyn.FOOT_X, j], terms[a, dyn.FOOT_Y, j], terms[a, dyn.FOOT_Z, j],
         terms[b, dyn.FOOT_X, j], terms[b, dyn.FOOT_Y, j], terms[b, dyn.FOOT_Z, j],
         terms[single, dyn.FOOT_X, j], terms[single, dyn.FOOT_Y, j], terms[single, dyn.FOOT_Z, j],
-        force_x, force_y, force_z, moment_x, moment_y, lateral,
     )  # fmt: skip
 
 
@@ -568,12 +581,7 @@ def _reach_and_support(points, terms, j: int, roles: tuple, geometry, resultants
     a, b, single, _ = roles
     status_0, status_1 = _leg_reach(points, geometry, j, 0), _leg_reach(points, geometry, j, 1)
     status_2, status_3 = _leg_reach(points, geometry, j, 2), _leg_reach(points, geometry, j, 3)
-    n_a, n_b, n_c, collinear = support_normals(
-        terms[a, dyn.FOOT_X, j], terms[a, dyn.FOOT_Y, j], terms[a, dyn.FOOT_Z, j],
-        terms[b, dyn.FOOT_X, j], terms[b, dyn.FOOT_Y, j], terms[b, dyn.FOOT_Z, j],
-        terms[single, dyn.FOOT_X, j], terms[single, dyn.FOOT_Y, j], terms[single, dyn.FOOT_Z, j],
-        resultants[0], resultants[1], resultants[2], resultants[3], resultants[4], lateral,
-    )  # fmt: skip
+    n_a, n_b, n_c, collinear = support_normals(_support_feet(terms, j, (a, b, single)), resultants, lateral)
     status = DEGENERATE_SUPPORT if collinear else OK
     status = status_3 if status_3 != OK else status
     status = status_2 if status_2 != OK else status

@@ -121,22 +121,31 @@ def startup_gait(robot: Robot, gait: Gait, speed: float = 0.12) -> Gait:
 def statements(
     robot: Robot, gait: Gait, curves: PeriodCurves, table: dict, clearance_0128, lateral: bool = False
 ) -> list[Statement]:
+    """The paper's five statements (docs/model.md, "Findings") against what quadsym computes."""
     weight = robot.total_mass * robot.g
-    jumps = {q: [float(np.max(np.abs(curves.jump(q, k)))) for k in range(4)] for q in QUANTITIES}
     peak = {q: float(np.max(np.abs(np.concatenate(curves.values[q], axis=1)))) for q in QUANTITIES}
-    found = []
+    return [
+        _period_statement(gait, curves),
+        _jump_statement(gait, curves, weight),
+        _friction_statement(peak, weight),
+        _thrust_statement(peak),
+        _limit_statement(robot, gait, table, clearance_0128, lateral),
+    ]
 
+
+def _period_statement(gait: Gait, curves: PeriodCurves) -> Statement:
     ok = abs(curves.T - 2.0) < 1e-9 and gait.v == 0.12
-    found.append(
-        Statement(
-            1,
-            "t1 - t0 = 2 s and tau = 8 s at v = 0.12 m/s",
-            f"T = {curves.T:.4f} s, tau = {curves.tau:.4f} s",
-            "PASS" if ok else "DIFFERS",
-            "" if ok else "the gait speed is not the paper's 0.12 m/s",
-        )
+    return Statement(
+        1,
+        "t1 - t0 = 2 s and tau = 8 s at v = 0.12 m/s",
+        f"T = {curves.T:.4f} s, tau = {curves.tau:.4f} s",
+        "PASS" if ok else "DIFFERS",
+        "" if ok else "the gait speed is not the paper's 0.12 m/s",
     )
 
+
+def _jump_statement(gait: Gait, curves: PeriodCurves, weight: float) -> Statement:
+    jumps = {q: [float(np.max(np.abs(curves.jump(q, k)))) for k in range(4)] for q in QUANTITIES}
     main = {"N": (1, 3), "F_A": (1, 3), "F": (0, 2), "F_D": (0, 2)}
     clean = True
     worst_other = 0.0
@@ -163,39 +172,39 @@ def statements(
             f"the {swing_z_label(gait.swing_z)} swing z-law lifts the foot off with a nonzero vertical acceleration. "
             "With the septic law the jumps sit exactly where the paper says."
         )
-    found.append(
-        Statement(
-            2,
-            "N and F_A jump at tau/4 and 3tau/4; F and F_D jump at 0 and tau/2",
-            "the largest jumps per boundary are in the table below (bold: where the paper puts them)",
-            "PASS" if clean else "DIFFERS",
-            why,
-            jump_table,
-        )
+    return Statement(
+        2,
+        "N and F_A jump at tau/4 and 3tau/4; F and F_D jump at 0 and tau/2",
+        "the largest jumps per boundary are in the table below (bold: where the paper puts them)",
+        "PASS" if clean else "DIFFERS",
+        why,
+        jump_table,
     )
 
+
+def _friction_statement(peak: dict, weight: float) -> Statement:
     share = peak["F"] / weight
-    found.append(
-        Statement(
-            3,
-            "at constant speed the friction forces are small",
-            f"max abs(F) = {peak['F']:.3g} N = {100 * share:.2g} % of the weight {weight:.0f} N",
-            "PASS" if share < FRICTION_SMALL else "DIFFERS",
-            "" if share < FRICTION_SMALL else f"above {100 * FRICTION_SMALL:g} % of the weight",
-        )
+    return Statement(
+        3,
+        "at constant speed the friction forces are small",
+        f"max abs(F) = {peak['F']:.3g} N = {100 * share:.2g} % of the weight {weight:.0f} N",
+        "PASS" if share < FRICTION_SMALL else "DIFFERS",
+        "" if share < FRICTION_SMALL else f"above {100 * FRICTION_SMALL:g} % of the weight",
     )
 
+
+def _thrust_statement(peak: dict) -> Statement:
     ratio = peak["F_D"] / peak["F_A"]
-    found.append(
-        Statement(
-            4,
-            "the horizontal thrusts are much smaller than the vertical thrusts",
-            f"max abs(F_D) = {peak['F_D']:.3g} N, max abs(F_A) = {peak['F_A']:.4g} N (ratio {ratio:.3f})",
-            "PASS" if ratio < THRUST_RATIO else "DIFFERS",
-            "" if ratio < THRUST_RATIO else f"ratio above {THRUST_RATIO}",
-        )
+    return Statement(
+        4,
+        "the horizontal thrusts are much smaller than the vertical thrusts",
+        f"max abs(F_D) = {peak['F_D']:.3g} N, max abs(F_A) = {peak['F_A']:.4g} N (ratio {ratio:.3f})",
+        "PASS" if ratio < THRUST_RATIO else "DIFFERS",
+        "" if ratio < THRUST_RATIO else f"ratio above {THRUST_RATIO}",
     )
 
+
+def _limit_statement(robot: Robot, gait: Gait, table: dict, clearance_0128, lateral: bool) -> Statement:
     ours = limit_speed(robot, gait, lateral)
     septic = dict(zip(table["septic"][0], table["septic"][1]))
     same = abs(ours.v - PAPER_LIMIT_SPEED) < 5e-4
@@ -209,17 +218,14 @@ def statements(
         why += f" and falls to {PAPER_LIMIT_SPEED} m/s at H = {100 * clearance_0128:.1f} cm."
     else:
         why += f"; no clearance in reach gives {PAPER_LIMIT_SPEED} m/s."
-    found.append(
-        Statement(
-            5,
-            f"above v_c,m = {PAPER_LIMIT_SPEED} m/s some normal force becomes negative",
-            f"v_max = {ours.v:.4g} m/s ({gait.laws_label}, H = {100 * gait.clearance:g} cm): {ours.reason}"
-            + (f", at t = {ours.t:.4g} s" if ours.v > 0 else ""),
-            "PASS" if same else "DIFFERS",
-            "" if same else why,
-        )
+    return Statement(
+        5,
+        f"above v_c,m = {PAPER_LIMIT_SPEED} m/s some normal force becomes negative",
+        f"v_max = {ours.v:.4g} m/s ({gait.laws_label}, H = {100 * gait.clearance:g} cm): {ours.reason}"
+        + (f", at t = {ours.t:.4g} s" if ours.v > 0 else ""),
+        "PASS" if same else "DIFFERS",
+        "" if same else why,
     )
-    return found
 
 
 def report_markdown(
@@ -295,31 +301,40 @@ def report_markdown(
         lines += swing_law_markdown(law_rows)
     if criteria_rows:
         lines += criteria_markdown(criteria_rows)
-    if motors is not None:
-        from quadsym.studies.energy import motor_markdown, motor_rows
-
-        lines += [
-            "## Motor sizing",
-            "",
-            f"The eight slider motors over one period at v = {gait.v} m/s (`quadsym motors` writes this table "
-            "as CSV, and with `--screw-lead` as torque and rpm).",
-            "",
-            *motor_markdown(motors, motor_rows(motors)),
-            "",
-        ]
-    if startup is not None:
-        start_gait, start_curves = startup
-        lines += [
-            "## Start-up from rest",
-            "",
-            f"From rest to 0.12 m/s over one gait cycle: a = {start_gait.a:.5g} m/s^2, the four phases last "
-            + ", ".join(f"{d:.3f}" for d in np.diff([t[0] for t in start_curves.t] + [start_curves.t[-1][-1]]))
-            + " s (eq 12).",
-            "",
-            "![start-up forces](startup.png)",
-            "",
-        ]
+    lines += _motor_lines(gait, motors) + _startup_lines(startup)
     return "\n".join(lines)
+
+
+def _motor_lines(gait: Gait, motors) -> list[str]:
+    if motors is None:
+        return []
+    from quadsym.studies.energy import motor_markdown, motor_rows
+
+    return [
+        "## Motor sizing",
+        "",
+        f"The eight slider motors over one period at v = {gait.v} m/s (`quadsym motors` writes this table "
+        "as CSV, and with `--screw-lead` as torque and rpm).",
+        "",
+        *motor_markdown(motors, motor_rows(motors)),
+        "",
+    ]
+
+
+def _startup_lines(startup) -> list[str]:
+    if startup is None:
+        return []
+    start_gait, start_curves = startup
+    return [
+        "## Start-up from rest",
+        "",
+        f"From rest to 0.12 m/s over one gait cycle: a = {start_gait.a:.5g} m/s^2, the four phases last "
+        + ", ".join(f"{d:.3f}" for d in np.diff([t[0] for t in start_curves.t] + [start_curves.t[-1][-1]]))
+        + " s (eq 12).",
+        "",
+        "![start-up forces](startup.png)",
+        "",
+    ]
 
 
 def swing_law_table(robot: Robot, gait: Gait, lateral: bool = False) -> list[dict]:

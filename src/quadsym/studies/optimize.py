@@ -205,10 +205,7 @@ def optimize(
     names = list(box)
     if client is not None:
         cluster.check_client(client)
-    if isinstance(seed, bool) or not isinstance(seed, int):
-        raise ValueError(f"seed must be a whole number, got {short(seed)}")
-    if isinstance(generations, bool) or not isinstance(generations, int) or generations < 1:
-        raise ValueError(f"generations must be a whole number >= 1, got {short(generations)}")
+    _check_search(seed, generations)
     polish, progress, threads = flag("polish", polish), flag("progress", progress), thread_cap(threads)
     problem = _Problem(robot, gait, split, names, objective, sense, limits, client, threads)
     history = []
@@ -235,17 +232,35 @@ def optimize(
     )
     bar.close()
     if problem.best[1] is None:
-        closest = search.x
-        miss = problem.violation(problem.scalars(closest[None, :]))[0]
-        where = ", ".join(f"{name} = {value:.6g}" for name, value in zip(names, closest))
-        raise ValueError(
-            "no design within the bounds is feasible"
-            + (f" under {_limits_text(limits)}" if limits else "")
-            + f"; the closest found ({where}) misses by {miss:.3g} (relative)"
-        )
+        _infeasible(problem, search.x, names, limits)
     if polish:
         _polish(problem, box, names, local_minimize)
         history.append(problem.sign * problem.best[0])
+    return _optimum(problem, robot, gait, names, history)
+
+
+def _check_search(seed, generations) -> None:
+    if isinstance(seed, bool) or not isinstance(seed, int):
+        raise ValueError(f"seed must be a whole number, got {short(seed)}")
+    if isinstance(generations, bool) or not isinstance(generations, int) or generations < 1:
+        raise ValueError(f"generations must be a whole number >= 1, got {short(generations)}")
+
+
+def _infeasible(problem: _Problem, closest: np.ndarray, names: list, limits: dict) -> None:
+    """Raise the ValueError of a search that found no feasible design."""
+    miss = problem.violation(problem.scalars(closest[None, :]))[0]
+    where = ", ".join(f"{name} = {value:.6g}" for name, value in zip(names, closest))
+    raise ValueError(
+        "no design within the bounds is feasible"
+        + (f" under {_limits_text(limits)}" if limits else "")
+        + f"; the closest found ({where}) misses by {miss:.3g} (relative)"
+    )
+
+
+def _optimum(problem: _Problem, robot: Robot, gait: Gait, names: list, history: list) -> Optimum:
+    """The Optimum of a finished search: the best design and every scalar there."""
+    objective, limits = problem.objective, problem.limits
+    sense = "maximize" if problem.sign < 0 else "minimize"
     x = problem.best[1]
     values = {name: float(x[j]) for j, name in enumerate(names)}
     best_robot = robot.replace(**{k: v for k, v in values.items() if k in ROBOT_FIELDS})
