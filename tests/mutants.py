@@ -74,7 +74,8 @@ def _scaled(path: str, find: str, term: str) -> Edit:
     return Edit(path, find, find.replace(term, f"{term} * {SCALE}"))
 
 
-SOLVER = "src/quadsym/dynamics/solver.py"
+WHOLE_ROBOT = "src/quadsym/dynamics/whole_robot.py"
+SPLIT = "src/quadsym/dynamics/split_three.py"
 SWING = "src/quadsym/model/swing.py"
 SLIDERS = "src/quadsym/dynamics/sliders.py"
 DYNAMICS = "derive/dynamics.py"
@@ -85,7 +86,7 @@ FAULTS = (
         "N_a: the moment term of Cramer's rule",
         (
             _scaled(
-                SOLVER,
+                WHOLE_ROBOT,
                 "n_a = (total_n * (yb * xc - yc * xb) - moment_n_y * (xc - xb) + moment_n_x * (yc - yb)) / det",
                 "moment_n_y * (xc - xb)",
             ),
@@ -94,14 +95,14 @@ FAULTS = (
     Fault(
         "friction-split",
         "the first support leg's share of the criterion step",
-        (_scaled(SOLVER, "numerator = sum_a[0] + sum_b[0] + (sum_c[0] if both else 0.0)", "numerator = sum_a[0]"),),
+        (_scaled(SPLIT, "numerator = sum_a[0] + sum_b[0] + (sum_c[0] if both else 0.0)", "numerator = sum_a[0]"),),
     ),
     Fault(
         "x-thrust",
         "F_D: the leg's Jourdain force Q_x",
         (
             _scaled(
-                SOLVER,
+                WHOLE_ROBOT,
                 "thrust_x = -terms[leg, dyn.Q_X, j] - f * terms[leg, dyn.FOOT_VX_PER_XD, j]",
                 "-terms[leg, dyn.Q_X, j]",
             ),
@@ -112,7 +113,7 @@ FAULTS = (
         "F_A: the normal force's term N dz_foot/dz_A",
         (
             _scaled(
-                SOLVER,
+                WHOLE_ROBOT,
                 "- n * terms[leg, dyn.FOOT_VZ_PER_ZD, j]\n    return thrust_x, thrust_z",
                 "- n * terms[leg, dyn.FOOT_VZ_PER_ZD, j]",
             ),

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import quadsym
-from quadsym.dynamics.solver import CRITERIA
+from quadsym.dynamics.forces import CRITERIA
 
 GAIT = quadsym.Gait(v=0.12, swing_z="septic")
 

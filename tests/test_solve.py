@@ -194,16 +194,16 @@ def test_block_and_point_paths_agree(robot, criterion):
     """A block of points in one support phase is solved vectorized over the block; a
     block across a phase change point by point.  Interleaving the times puts every
     block across a change: both paths give the same forces (to an ulp or so)."""
-    from quadsym.dynamics import solver
+    from quadsym.dynamics import forces
 
     gait = quadsym.Gait(swing_z="septic")
     t = np.linspace(0.0, 8.0, 6400)
     order = np.arange(t.size).reshape(2, -1).T.ravel()  # t[0], t[3200], t[1], t[3201], ...
     in_blocks = quadsym.solve(robot, gait, t, criterion=criterion)
     by_point = quadsym.solve(robot, gait, t[order], criterion=criterion)
-    blocks = by_point.phase.reshape(-1, solver.BLOCK)  # the solver's blocks of points
+    blocks = by_point.phase.reshape(-1, forces.BLOCK)  # the solver's blocks of points
     assert np.all(np.any(np.diff(blocks, axis=1) != 0, axis=1)), "every block should cross a phase change"
-    assert np.all(np.diff(in_blocks.phase.reshape(-1, solver.BLOCK), axis=1) == 0, axis=1).mean() > 0.9
+    assert np.all(np.diff(in_blocks.phase.reshape(-1, forces.BLOCK), axis=1) == 0, axis=1).mean() > 0.9
     back = np.argsort(order)
     for name in ("N", "F", "F_D", "F_A", "stability_margin", "mu_required", "min_normal"):
         # |F| / N, near a touch-down where N is small, magnifies an ulp of N

@@ -81,7 +81,7 @@ def add_gait_options(parser: argparse.ArgumentParser, speed_range: bool = False,
 
 
 def add_split_options(parser: argparse.ArgumentParser) -> None:
-    from quadsym.dynamics.solver import CRITERIA
+    from quadsym.dynamics.forces import CRITERIA
 
     forces = parser.add_argument_group("friction split")
     forces.add_argument(

@@ -7,12 +7,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quadsym.dynamics import solver
+from quadsym.dynamics import split_three
 from quadsym.dynamics.engine import check_robot_and_gait, public_entry, raise_on_status, resolve, solver_options
 from quadsym.dynamics.validation import as_time_grid, check_reachable, check_time_range, phase_points
-from quadsym.generated.leg_dynamics import STATE_XD, STATE_ZD
+from quadsym.generated.leg_dynamics import STATE, STATE_XD, STATE_ZD
 from quadsym.model.gait import Gait, period, schedule
 from quadsym.model.robot import LEGS, Robot
+
+SLIDER_ROWS = STATE  # rows of Result.sliders: x, xd, xdd, z, zd, zdd
 
 
 @dataclass(frozen=True, repr=False)
@@ -31,9 +33,11 @@ class Result:
     for swing feet (this field alone may hold NaN), inf for an unloaded foot with
     friction.  min_normal: the smallest normal force among the support feet [N].
 
-    The motion, computed on first access (it costs as much as the forces):
+    The motion, computed on first access: sliders: (4, 6, n) every slider state
+    (rows SLIDER_ROWS: x_D, its rate and acceleration, z_A, its rate and acceleration);
     xd, zd: slider rates dx_D/dt, dz_A/dt [m/s]; P_D = F_D xd, P_A = F_A zd: motor
-    powers [W] (> 0 when the motor does work); foot: foot position C5 in the body
+    powers [W] (> 0 when the motor does work).  The leg kinematics cost as much as
+    the forces: foot: foot position C5 in the body
     frame, shape (3, 4, n) (x, y, z) [m]; phi, alpha, beta: leg-plane and bar
     angles [rad] (docs/model.md, "Mechanism").
     """
@@ -58,7 +62,7 @@ class Result:
     def _ratios(self) -> tuple:
         ratio, smallest = np.empty_like(self.N), np.empty(self.t.size)
         small = 1e-9 * self.robot.total_mass * self.robot.g
-        solver.friction_ratios(self.N, self.F, self.F_y, self.support, small, ratio, smallest)
+        split_three.friction_ratios(self.N, self.F, self.F_y, self.support, small, ratio, smallest)
         return ratio, smallest
 
     @property
@@ -73,25 +77,34 @@ class Result:
         return self._ratios[1]
 
     @functools.cached_property
-    def _motion(self) -> dict:
-        from quadsym.dynamics.kinematics import leg_kinematics_grid, slider_states
+    def _slider_states(self) -> np.ndarray:
+        from quadsym.dynamics.kinematics import slider_states
 
         plan = schedule(self.robot, self.gait, horizon=float(self.t.max()))
-        states, _, _ = slider_states(plan, self.t)
-        motion = leg_kinematics_grid(self.robot, states)
-        motion["xd"] = np.ascontiguousarray(states[:, :, STATE_XD].T)
-        motion["zd"] = np.ascontiguousarray(states[:, :, STATE_ZD].T)
-        return motion
+        return slider_states(plan, self.t)[0]  # (n, 4, 6)
 
-    @property
+    @functools.cached_property
+    def sliders(self) -> np.ndarray:
+        """(4, 6, n) the slider states of each leg, rows SLIDER_ROWS: x_D [m], dx_D/dt [m/s],
+        d2x_D/dt2 [m/s^2], z_A [m], dz_A/dt [m/s], d2z_A/dt2 [m/s^2] (computed on first
+        access, from the gait laws alone: fast)."""
+        return np.ascontiguousarray(self._slider_states.transpose(1, 2, 0))
+
+    @functools.cached_property
+    def _motion(self) -> dict:
+        from quadsym.dynamics.kinematics import leg_kinematics_grid
+
+        return leg_kinematics_grid(self.robot, self._slider_states)
+
+    @functools.cached_property
     def xd(self) -> np.ndarray:
         """(4, n) rate of the horizontal slider dx_D/dt [m/s]."""
-        return self._motion["xd"]
+        return np.ascontiguousarray(self.sliders[:, STATE_XD])
 
-    @property
+    @functools.cached_property
     def zd(self) -> np.ndarray:
         """(4, n) rate of the vertical slider dz_A/dt [m/s]."""
-        return self._motion["zd"]
+        return np.ascontiguousarray(self.sliders[:, STATE_ZD])
 
     @property
     def P_D(self) -> np.ndarray:

@@ -23,7 +23,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from quadsym.dynamics import solver
+from quadsym.dynamics import forces, solver, split_three
 from quadsym.dynamics._jit import checked_helper, checked_kernel, kernel, serial_pipeline_note_off
 from quadsym.dynamics.engine import cause_text, collinear_message, in_threads, likely_causes, not_finite_message
 from quadsym.dynamics.sliders import slider_state
@@ -224,12 +224,12 @@ def designs(robot: Robot, gait, values: Mapping | None = None, n: int = 1) -> De
 
 
 @checked_kernel
-def _case_terms(designs: Designs, c: int) -> solver.LegTerms:
+def _case_terms(designs: Designs, c: int) -> forces.LegTerms:
     """The robot of case c as the solver takes it (the leg weights computed here)."""
     weights = np.empty((4, lw.N_OUTPUTS))
     for leg in range(4):
         lw.leg_weights(designs.constants[c, leg], weights[leg])
-    return solver.LegTerms(designs.geometry[c], weights, designs.body_mass[c], designs.total_mass[c], designs.g[c], 0.0)
+    return forces.LegTerms(designs.geometry[c], weights, designs.body_mass[c], designs.total_mass[c], designs.g[c], 0.0)
 
 
 @checked_kernel
@@ -312,10 +312,10 @@ def _solve_checked(phase, since, laws, terms, split, per_leg, per_point, support
         np.int64(0), phase.shape[0], phase, since, laws, terms, split, per_leg, per_point, support, status
     )
     for i in range(phase.shape[0]):
-        if status[i] != solver.OK:
+        if status[i] != forces.OK:
             return i
-        if not math.isfinite(per_point[solver.P_CHECKSUM, i]):
-            status[i] = solver.NOT_FINITE
+        if not math.isfinite(per_point[forces.P_CHECKSUM, i]):
+            status[i] = forces.NOT_FINITE
             return i
     return -1
 
@@ -340,13 +340,13 @@ def _normal_parts(phase, fraction, laws0, laws1, terms, split, n0, n2, support, 
             _fail_at_point(failure, c, status[bad], phase[bad], since[bad], t, laws, terms.geometry, support, bad)
             return False
         if reference == 0:
-            n0[:, :] = per_leg[solver.P_NORMAL]
+            n0[:, :] = per_leg[forces.P_NORMAL]
     v1, v2 = REFERENCE_SPEEDS
     total = 0.0
     for leg in range(4):
         for i in range(n):
             first = n0[leg, i]
-            n2[leg, i] = (per_leg[solver.P_NORMAL, leg, i] - first) / (v2**2 - v1**2)
+            n2[leg, i] = (per_leg[forces.P_NORMAL, leg, i] - first) / (v2**2 - v1**2)
             n0[leg, i] = first - v1**2 * n2[leg, i]
             total += n0[leg, i] + n2[leg, i]
     if not math.isfinite(total):
@@ -663,9 +663,9 @@ def _scalar_case(c, designs, split, samples, scalars, failure) -> None:
     for i in range(n):
         p = phase[i]
         for leg in range(4):
-            normal = per_leg[solver.P_NORMAL, leg, i]
-            thrust_x = per_leg[solver.P_THRUST_X, leg, i]
-            thrust_z = per_leg[solver.P_THRUST_Z, leg, i]
+            normal = per_leg[forces.P_NORMAL, leg, i]
+            thrust_x = per_leg[forces.P_THRUST_X, leg, i]
+            thrust_z = per_leg[forces.P_THRUST_Z, leg, i]
             peak_f_d = max(peak_f_d, abs(thrust_x))
             peak_f_a = max(peak_f_a, thrust_z)
             _, _, rate_x, _, _, rate_z, _ = slider_state(leg, p, since[i], laws)
@@ -675,10 +675,10 @@ def _scalar_case(c, designs, split, samples, scalars, failure) -> None:
             if not support[leg, i]:
                 continue
             loaded = normal > 1e-9 * weight
-            friction_x, friction_y = per_leg[solver.P_FRICTION, leg, i], per_leg[solver.P_LATERAL, leg, i]
+            friction_x, friction_y = per_leg[forces.P_FRICTION, leg, i], per_leg[forces.P_LATERAL, leg, i]
             tangential = math.sqrt(friction_x * friction_x + friction_y * friction_y)
             if loaded:
-                peak_ratio = max(peak_ratio, solver.friction_ratio(tangential, normal, 1e-9 * weight))
+                peak_ratio = max(peak_ratio, split_three.friction_ratio(tangential, normal, 1e-9 * weight))
             friction = math.hypot(friction_x, friction_y)
             if samples.scalar_end[i] and not loaded and friction > 1e-6 * weight:
                 unbounded = True
@@ -736,12 +736,12 @@ def _run(cases_kernel, cases: Designs, split, columns: int, threads: int | None)
     return table, failure
 
 
-def limits(cases: Designs, split: solver.Split, threads: int | None = None):
+def limits(cases: Designs, split: forces.Split, threads: int | None = None):
     """(limit table (n, 5), failure table (n, 6)) of every case: columns L_* and F_*."""
     return _run(_limit_cases, cases, split, 5, threads)
 
 
-def scalars(cases: Designs, split: solver.Split, threads: int | None = None):
+def scalars(cases: Designs, split: forces.Split, threads: int | None = None):
     """(scalar table (n, 8), failure table (n, 6)) of every case at its own speed: columns S_* and F_*."""
     return _run(_scalar_cases, cases, split, 8, threads)
 
@@ -753,7 +753,7 @@ def failure_message(record: np.ndarray, robot: Robot, gait) -> str:
         return unreachable_message(robot, leg, t, float(record[F_X]), float(record[F_Z]))
     if status == NO_LEG_PLANE:
         return no_leg_plane_message(leg)
-    if status == solver.NOT_FINITE:
+    if status == forces.NOT_FINITE:
         return not_finite_message(t, robot, gait)
     if status == NOT_FINITE_PARTS:
         return "the normal forces are not finite: " + cause_text(likely_causes(robot, gait))

@@ -17,6 +17,7 @@ import numpy as np
 from quadsym._startup import collector_paused
 from quadsym.dynamics import solver
 from quadsym.dynamics._jit import announce_compilation, mark_compiled, serial_pipeline_note_off
+from quadsym.dynamics.forces import BLOCK, CRITERIA, MOTOR_POWER, NOT_FINITE, OK, Forces, LegTerms, Split, empty_forces
 from quadsym.dynamics.legs import leg_geometry, leg_weights
 from quadsym.dynamics.validation import NO_LEG_PLANE, UNREACHABLE, check_reachable
 from quadsym.model.gait import Gait, Schedule
@@ -90,11 +91,11 @@ def in_threads(task, count: int, threads: int) -> None:
             raise
 
 
-def leg_terms(robot: Robot, a_C: float = 0.0) -> solver.LegTerms:
+def leg_terms(robot: Robot, a_C: float = 0.0) -> LegTerms:
     """The robot as the numba solver takes it.  Writable copies of the cached arrays:
     the batch kernels pass writable arrays, and one array type means one compiled solver."""
     geometry, weights = leg_geometry(robot).copy(), leg_weights(robot, a_C).copy()
-    return solver.LegTerms(geometry, weights, robot.m, robot.total_mass, robot.g, a_C)
+    return LegTerms(geometry, weights, robot.m, robot.total_mass, robot.g, a_C)
 
 
 def check_robot_and_gait(robot, gait) -> None:
@@ -104,23 +105,23 @@ def check_robot_and_gait(robot, gait) -> None:
         raise ValueError(f"gait must be a quadsym.Gait, got {type(gait).__name__}")
 
 
-def solver_options(criterion="motor-power", stiffness=(1.0, 1.0), lateral=False) -> solver.Split:
+def solver_options(criterion="motor-power", stiffness=(1.0, 1.0), lateral=False) -> Split:
     """Check the friction-split options and bundle them for the solver.
 
     Only the ratio of the foot stiffness weights matters, the normal forces being fixed.
     """
-    choice("criterion", criterion, tuple(solver.CRITERIA))
+    choice("criterion", criterion, tuple(CRITERIA))
     normal, tangential = real_sequence("stiffness (normal, tangential)", stiffness, 2)
     for name, value in (("normal", normal), ("tangential", tangential)):
         if not value > 0:
             raise ValueError(f"stiffness {name} weight must be > 0, got {value!r}")
-    return solver.Split(solver.CRITERIA[criterion], tangential / normal, flag("lateral", lateral))
+    return Split(CRITERIA[criterion], tangential / normal, flag("lateral", lateral))
 
 
-DEFAULT_SPLIT = solver.Split(solver.MOTOR_POWER, 1.0, False)
+DEFAULT_SPLIT = Split(MOTOR_POWER, 1.0, False)
 
 
-def resolve(robot: Robot, plan: Schedule, phase, since, split: solver.Split = DEFAULT_SPLIT) -> solver.Forces:
+def resolve(robot: Robot, plan: Schedule, phase, since, split: Split = DEFAULT_SPLIT) -> Forces:
     """Run the numba solver at points given as (phase index, time since phase start).
 
     Points the solver could not resolve carry a status code (``raise_on_status``),
@@ -129,7 +130,7 @@ def resolve(robot: Robot, plan: Schedule, phase, since, split: solver.Split = DE
     phase = np.ascontiguousarray(phase, dtype=np.int64)
     since = np.ascontiguousarray(since, dtype=np.float64)
     n = phase.shape[0]
-    out = solver.empty_forces(n)
+    out = empty_forces(n)
     terms = leg_terms(robot, plan.a)
     arrays = (out.per_leg, out.per_point, out.support, out.status)
     # the loop for this kind of split (each compiles on first use)
@@ -144,8 +145,8 @@ def resolve(robot: Robot, plan: Schedule, phase, since, split: solver.Split = DE
             def solve_chunk(chunk: int) -> None:
                 # Chunks start on a multiple of BLOCK: the blocks, and so every bit of
                 # the results, are those of a solve on one thread.
-                start = chunk * n // chunks // solver.BLOCK * solver.BLOCK
-                stop = n if chunk == chunks - 1 else (chunk + 1) * n // chunks // solver.BLOCK * solver.BLOCK
+                start = chunk * n // chunks // BLOCK * BLOCK
+                stop = n if chunk == chunks - 1 else (chunk + 1) * n // chunks // BLOCK * BLOCK
                 loop(start, stop, phase, since, plan.laws, terms, split, *arrays)
 
             in_threads(solve_chunk, chunks, threads)
@@ -153,7 +154,7 @@ def resolve(robot: Robot, plan: Schedule, phase, since, split: solver.Split = DE
     # checksum[i] sums every output at point i: finite only if each is (or, should it
     # overflow, the outputs are out of range anyway).
     if not np.isfinite(np.sum(out.checksum)):
-        out.status[~np.isfinite(out.checksum) & (out.status == solver.OK)] = solver.NOT_FINITE
+        out.status[~np.isfinite(out.checksum) & (out.status == OK)] = NOT_FINITE
     return out
 
 
@@ -189,17 +190,17 @@ def cause_text(causes: list[str]) -> str:
     return "likely cause: " + "; ".join(causes[:4]) if causes else "a parameter is out of range"
 
 
-def raise_on_status(forces: solver.Forces, times, robot, plan, gait=None) -> None:
+def raise_on_status(forces: Forces, times, robot, plan, gait=None) -> None:
     """Raise ValueError for the first time point the solver could not resolve."""
     status, support = forces.status, forces.support
-    bad = np.flatnonzero(status != solver.OK)
+    bad = np.flatnonzero(status != OK)
     if bad.size == 0:
         return
     i = int(bad[0])
     if status[i] in (UNREACHABLE, NO_LEG_PLANE):
         check_reachable(robot, plan, times[i : i + 1])  # raises with the leg and the numbers
     legs = [j for j in range(4) if support[j, i]]
-    if status[i] == solver.NOT_FINITE:
+    if status[i] == NOT_FINITE:
         raise ValueError(not_finite_message(times[i], robot, gait, bad.size))
     raise ValueError(collinear_message(legs, times[i]))
 

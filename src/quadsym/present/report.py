@@ -68,8 +68,8 @@ def clearance_for_speed(
 def criteria_table(robot: Robot, gait: Gait, points: int = 8001, lateral: bool = False) -> list[dict]:
     """Per criterion: peak |F|, peak |F_D|, peak motor power and the friction coefficient needed."""
     from quadsym.dynamics.api import solve
+    from quadsym.dynamics.forces import CRITERIA
     from quadsym.dynamics.kinematics import slider_states
-    from quadsym.dynamics.solver import CRITERIA
     from quadsym.model.gait import schedule
 
     plan = schedule(robot, gait)

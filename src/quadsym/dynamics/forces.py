@@ -1,0 +1,105 @@
+"""What the force solution takes and gives: the robot (``LegTerms``), the friction-split
+options (``Split``) and the criteria, the output tables (``Forces``), status codes and
+the row layouts the kernels share (docs/model.md, "Dynamics" and "Friction split")."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from quadsym.dynamics.validation import REACHABLE
+from quadsym.generated import leg_dynamics as dyn
+
+# Status codes per time point (UNREACHABLE and NO_LEG_PLANE from the reachability test).
+OK = REACHABLE
+DEGENERATE_SUPPORT = 1  # support triangle collinear: normal forces not determined
+NOT_FINITE = 5  # a result is NaN or infinite (set after the kernel, outside fastmath)
+
+
+class Criterion(NamedTuple):
+    id: int
+    name: str
+    minimises: str
+
+
+# The friction-split criteria (docs/model.md, "Friction split"): the one table the
+# command line, the report and the docs iterate over.  A quadratic criterion is its
+# terms in ``criterion_terms`` and ``_support_step`` (and a branch in
+# ``_lateral_split`` for lateral friction); friction-ratio has ``_friction_ratio_step``.
+MOTOR_POWER, ALL_MOTOR_POWER, ACTUATOR_FORCE, FOOT_FORCE, FRICTION_RATIO = range(5)
+CRITERION_TABLE = (
+    Criterion(MOTOR_POWER, "motor-power", "(F_D,a x'_a)^2 + (F_D,b x'_b)^2 over the double-support pair (eq 24)"),
+    Criterion(ALL_MOTOR_POWER, "all-motor-power", "sum over all legs of (F_D x')^2 + (F_A z')^2"),
+    Criterion(ACTUATOR_FORCE, "actuator-force", "sum over all legs of F_D^2 + F_A^2"),
+    Criterion(FOOT_FORCE, "foot-force", "sum over the support feet of w_N N^2 + w_T F^2"),
+    Criterion(FRICTION_RATIO, "friction-ratio", "max over the feet whose friction is free of abs(F) / N"),
+)
+CRITERIA = {criterion.name: criterion.id for criterion in CRITERION_TABLE}
+# Not a criterion: only the normal forces (the limit speed needs nothing else); the
+# other outputs are left unset and the checksum covers the normal forces alone.
+NORMAL_FORCES_ONLY = -1
+
+# Rows of a slider state (the generated kernel's layout).
+X, XD, Z, ZD = dyn.STATE_X, dyn.STATE_XD, dyn.STATE_Z, dyn.STATE_ZD
+# Time points per block: the leg kernels run vectorized over a block.  64 keeps the
+# block of leg terms (~39 KB) inside the 48 KB L1 cache: 175 against 182 ns/point at 128.
+BLOCK = 64
+# Rows of the per-point scratch array ``work`` (a column per leg).
+NULL, FRICTION, NORMAL, LATERAL, CURVATURE, TARGET = range(6)
+
+
+class LegTerms(NamedTuple):
+    """The robot as the kernels see it."""
+
+    geometry: np.ndarray  # (4, len(dyn.GEOMETRY)) per-leg hinge geometry
+    weights: np.ndarray  # (4, leg_weights.N_OUTPUTS) robot-only weights of leg_dynamics
+    body_mass: float  # [kg]
+    total_mass: float  # body and legs [kg]
+    g: float  # [m/s^2]
+    a_C: float  # body acceleration [m/s^2]
+
+
+class Split(NamedTuple):
+    """How the friction the equations leave free is chosen."""
+
+    criterion: int  # a Criterion id
+    tangential_stiffness: float  # w_T / w_N of foot-force
+    lateral: bool  # model F_y and sum F_y
+
+
+# Rows of the per-leg outputs (a (5, 4, n) table) and of the per-point outputs ((2, n)).
+P_NORMAL, P_FRICTION, P_LATERAL, P_THRUST_X, P_THRUST_Z = range(5)
+P_MARGIN, P_CHECKSUM = range(2)
+
+
+class Forces(NamedTuple):
+    """Output arrays: (4, n) per leg or (n,) per point.  The solver writes the two
+    tables behind them (``per_leg``, ``per_point``); the named fields are views.
+
+    The tables start as zeros, and the solver leaves the forces it knows to be
+    zero unwritten: a swing foot's N and F, and F_y without lateral friction.
+    (Every output is a store to memory: fewer stores and untouched pages are
+    most of what a solve costs beyond its arithmetic.)  The friction ratio and
+    the smallest normal force follow from these (``friction_ratios``)."""
+
+    normal: np.ndarray
+    friction: np.ndarray
+    friction_y: np.ndarray
+    thrust_x: np.ndarray
+    thrust_z: np.ndarray
+    margin: np.ndarray
+    checksum: np.ndarray  # sum of every output at a point: non-finite exactly when one is
+    support: np.ndarray  # bool
+    status: np.ndarray  # int8 status code
+    per_leg: np.ndarray  # (5, 4, n), rows P_NORMAL ... P_THRUST_Z
+    per_point: np.ndarray  # (2, n), rows P_MARGIN, P_CHECKSUM
+
+
+def empty_forces(n: int) -> Forces:
+    """Output tables for n points: zeros (pages the solver never touches cost nothing)."""
+    per_leg = np.zeros((5, 4, n))
+    per_point = np.empty((2, n))
+    support = np.empty((4, n), dtype=np.bool_)
+    status = np.empty(n, dtype=np.int8)
+    return Forces(*per_leg, *per_point, support, status, per_leg, per_point)

@@ -1,0 +1,169 @@
+"""The whole-robot equations and Jourdain's principle at one point: the resultants of
+body and legs about C, the normal forces of three support feet, each leg's motor forces
+from its ground force (eq 27), and the stability margin."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from quadsym.dynamics._jit import kernel, outlined_kernel
+from quadsym.dynamics.forces import LegTerms
+from quadsym.generated import leg_dynamics as dyn
+from quadsym.model.gait import DOUBLE_SUPPORT_FIRST, SWING_LEG
+
+
+@kernel
+def jourdain_thrusts(terms: np.ndarray, leg: int, j: int, f: float, f_y: float, n: float) -> tuple:
+    """(F_D, F_A) of a leg with ground force (F, F_y, N) at point j, by Jourdain's principle (eq 27)."""
+    thrust_x = (
+        -terms[leg, dyn.Q_X, j]
+        - f * terms[leg, dyn.FOOT_VX_PER_XD, j]
+        - f_y * terms[leg, dyn.FOOT_VY_PER_XD, j]
+        - n * terms[leg, dyn.FOOT_VZ_PER_XD, j]
+    )
+    thrust_z = (
+        -terms[leg, dyn.Q_Z, j]
+        - f * terms[leg, dyn.FOOT_VX_PER_ZD, j]
+        - f_y * terms[leg, dyn.FOOT_VY_PER_ZD, j]
+        - n * terms[leg, dyn.FOOT_VZ_PER_ZD, j]
+    )
+    return thrust_x, thrust_z
+
+
+@kernel
+def _edge_distance_of(px, py, qx, qy, rx, ry, cx, cy) -> float:
+    """Distance of (cx, cy) to the line PQ, positive on the side of R (scalars only)."""
+    ex, ey = qx - px, qy - py
+    side = ex * (cy - py) - ey * (cx - px)
+    side = -side if ex * (ry - py) - ey * (rx - px) < 0.0 else side
+    return side / math.sqrt(ex * ex + ey * ey)
+
+
+@outlined_kernel
+def _edge_distance(px: float, py: float, qx: float, qy: float, rx: float, ry: float, cx: float, cy: float) -> float:
+    """_edge_distance_of out of line (the per-point path)."""
+    return _edge_distance_of(px, py, qx, qy, rx, ry, cx, cy)
+
+
+@kernel
+def _leg_sum(terms, row: int, j: int, start: float) -> float:
+    """start + terms[leg, row, j] over the four legs, in leg order (written out: an
+    inner loop would keep LLVM from vectorizing the block loop around it)."""
+    return ((start + terms[0, row, j]) + terms[1, row, j]) + terms[2, row, j] + terms[3, row, j]
+
+
+@kernel
+def body_constants(robot: LegTerms) -> tuple:
+    """(body inertia force x, body weight z, total mass, the force scale below which a
+    foot counts as unloaded): robot numbers the per-point code needs, taken out of
+    ``robot`` once (reading an array-holding tuple inside a loop costs a reference count)."""
+    return -robot.body_mass * robot.a_C, -robot.body_mass * robot.g, robot.total_mass, 1e-9 * robot.total_mass * robot.g
+
+
+@kernel
+def _resultants(terms: np.ndarray, j: int, body: tuple) -> tuple:
+    """Resultant force and moment about C of body and legs (inertia plus gravity)."""
+    return (
+        _leg_sum(terms, dyn.FORCE_X, j, body[0]),
+        _leg_sum(terms, dyn.FORCE_Y, j, 0.0),
+        _leg_sum(terms, dyn.FORCE_Z, j, body[1]),
+        _leg_sum(terms, dyn.MOMENT_X, j, 0.0),
+        _leg_sum(terms, dyn.MOMENT_Y, j, 0.0),
+        _leg_sum(terms, dyn.MOMENT_Z, j, 0.0),
+    )
+
+
+@kernel
+def _larger(first: float, second: float) -> float:
+    """max of two floats as a select (numba's max keeps LLVM from vectorizing a loop)."""
+    return first if first > second else second
+
+
+@kernel
+def support_normals(feet: tuple, resultants: tuple, lateral: bool) -> tuple:
+    """(N_a, N_b, N_c, collinear) of support feet at ``feet`` = (x_a, y_a, z_a, x_b, ...,
+    z_c) from the resultants (force x, y, z, moment x, y, ...): sum F_z, sum M_x and sum M_y.
+
+    All support feet stand on the ground plane, so sum z F = z_ground sum F and the
+    normal forces decouple from the friction:
+      sum N = -R_z,  sum y N = -M_x,  sum x N = M_y - z_ground R_x.
+    """
+    xa, ya, za, xb, yb, zb, xc, yc, zc = feet
+    force_x, force_y, force_z, moment_x, moment_y = (
+        resultants[0],
+        resultants[1],
+        resultants[2],
+        resultants[3],
+        resultants[4],
+    )
+    z_ground = (za + zb + zc) / 3.0
+    total_n = -force_z
+    # With lateral friction sum F_y = -R_y enters sum M_x through z F_y.
+    moment_n_y = -moment_x - z_ground * force_y if lateral else -moment_x
+    moment_n_x = moment_y - z_ground * force_x
+    # Cramer's rule on [[1, 1, 1], [ya, yb, yc], [xa, xb, xc]].
+    det = (yb - ya) * (xc - xa) - (yc - ya) * (xb - xa)
+    span = _larger(_larger(abs(xa - xc), abs(xb - xc)), _larger(abs(ya - yc), abs(yb - yc)))
+    collinear = not abs(det) > 1e-9 * span * span
+    det = 1.0 if collinear else det
+    n_a = (total_n * (yb * xc - yc * xb) - moment_n_y * (xc - xb) + moment_n_x * (yc - yb)) / det
+    n_b = (total_n * (yc * xa - ya * xc) - moment_n_y * (xa - xc) + moment_n_x * (ya - yc)) / det
+    return n_a, n_b, total_n - n_a - n_b, collinear
+
+
+@kernel
+def _normal_forces(terms: np.ndarray, j: int, legs: tuple, resultants: tuple, lateral: bool) -> tuple:
+    """support_normals of the support legs (a, b, single) at point j."""
+    return support_normals(_support_feet(terms, j, legs), resultants, lateral)
+
+
+@kernel
+def _support_feet(terms: np.ndarray, j: int, legs: tuple) -> tuple:
+    """(x, y, z) of the feet of support legs (a, b, single) at point j, one after the other."""
+    a, b, single = legs[0], legs[1], legs[2]
+    return (
+        terms[a, dyn.FOOT_X, j], terms[a, dyn.FOOT_Y, j], terms[a, dyn.FOOT_Z, j],
+        terms[b, dyn.FOOT_X, j], terms[b, dyn.FOOT_Y, j], terms[b, dyn.FOOT_Z, j],
+        terms[single, dyn.FOOT_X, j], terms[single, dyn.FOOT_Y, j], terms[single, dyn.FOOT_Z, j],
+    )  # fmt: skip
+
+
+@kernel
+def _stability_margin(terms: np.ndarray, j: int, legs: tuple, total_mass: float) -> float:
+    """Signed distance of the robot's centre of mass (ground projection) to the nearest
+    edge of the support triangle; > 0 inside."""
+    a, b, single = legs
+    xa, ya = terms[a, dyn.FOOT_X, j], terms[a, dyn.FOOT_Y, j]
+    xb, yb = terms[b, dyn.FOOT_X, j], terms[b, dyn.FOOT_Y, j]
+    xc, yc = terms[single, dyn.FOOT_X, j], terms[single, dyn.FOOT_Y, j]
+    centre_x = 0.0
+    centre_y = 0.0
+    for leg in range(4):
+        centre_x += terms[leg, dyn.MASS_MOMENT_X, j]
+        centre_y += terms[leg, dyn.MASS_MOMENT_Y, j]
+    centre_x /= total_mass
+    centre_y /= total_mass
+    return min(
+        _edge_distance(xa, ya, xb, yb, xc, yc, centre_x, centre_y),
+        _edge_distance(xb, yb, xc, yc, xa, ya, centre_x, centre_y),
+        _edge_distance(xc, yc, xa, ya, xb, yb, centre_x, centre_y),
+    )
+
+
+@kernel
+def support_roles(phase: int) -> tuple:
+    """(a, b, single, swing) in support phase 0..3: the double-support pair a, b
+    (b = a + 2), the third support leg and the swing leg."""
+    a = DOUBLE_SUPPORT_FIRST[phase]
+    swing = SWING_LEG[phase]
+    return a, a + 2, 3 - a if swing == 1 - a else 1 - a, swing
+
+
+@kernel
+def support_thrusts(terms, leg, j, f, n) -> tuple:
+    """(F_D, F_A) of a leg with ground force (F, 0, N) by Jourdain's principle (eq 27)."""
+    thrust_x = -terms[leg, dyn.Q_X, j] - f * terms[leg, dyn.FOOT_VX_PER_XD, j] - n * terms[leg, dyn.FOOT_VZ_PER_XD, j]
+    thrust_z = -terms[leg, dyn.Q_Z, j] - f * terms[leg, dyn.FOOT_VX_PER_ZD, j] - n * terms[leg, dyn.FOOT_VZ_PER_ZD, j]
+    return thrust_x, thrust_z
