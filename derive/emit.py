@@ -264,8 +264,9 @@ def _layout(name: str, elements) -> list[str]:
 
 def render_module(module_doc: str, kernel: Kernel, block_points: str | None = None) -> str:
     """One generated module: the layouts of the kernel's arrays (names and index
-    constants), the kernel and, when ``block_points`` names an input, its block
-    (SIMD) variant over points of that input."""
+    constants) and the kernel; when ``block_points`` names an input, the kernel is
+    emitted only in its block (SIMD) form over points of that input, the form the
+    runtime calls."""
     kernel.lower()
     layouts = []
     for name, elements in kernel.inputs.items():
@@ -281,7 +282,7 @@ def render_module(module_doc: str, kernel: Kernel, block_points: str | None = No
             "",
             "import numpy as np",
             "",
-            "from quadsym.dynamics._jit import block_kernel, kernel"
+            "from quadsym.dynamics._jit import block_kernel"
             if block_points
             else "from quadsym.dynamics._jit import kernel",
             "",
@@ -296,9 +297,8 @@ def render_module(module_doc: str, kernel: Kernel, block_points: str | None = No
             *[f"{name.upper()} = {index}" for index, name in enumerate(names)],
             "",
             "",
-            render_kernel(kernel),
+            render_block_kernel(kernel, block_points) if block_points else render_kernel(kernel),
             "",
-            *(["", render_block_kernel(kernel, block_points), ""] if block_points else []),
         ]
     )
     return text

@@ -62,6 +62,17 @@ def kernels():
     return {name: factory() for name, (_, factory, _) in KERNEL_MODULES.items()}
 
 
+def call_kernel(module, name: str, arrays: list, out: np.ndarray) -> None:
+    """A generated kernel at one point: the per-point kernel, or the block kernel
+    (the only form some modules emit) over a block of one point."""
+    if hasattr(module, name):
+        getattr(module, name)(*arrays, out)
+        return
+    block = out[:, None].copy()
+    getattr(module, f"{name}_block")(np.ascontiguousarray(arrays[0][:, None]), *arrays[1:], block)
+    out[:] = block[:, 0]
+
+
 def layout(module, name) -> list[str]:
     """The element names of a generated kernel's array argument (weights: leg_weights' outputs)."""
     return list(leg_weights.OUTPUTS) if name == "weights" else list(getattr(module, name.upper()))
@@ -71,7 +82,6 @@ def layout(module, name) -> list[str]:
 def test_generated_kernel_equals_lambdify(kernels, filename):
     kernel = kernels[filename]
     module = GENERATED_MODULES[filename]
-    function = getattr(module, kernel.name)
     symbols = [symbol for elements in kernel.inputs.values() for symbol in elements]
     reference = sp.lambdify(symbols, expanded_outputs(kernel), "numpy", cse=True)
     assert list(module.ARGUMENTS) == [*kernel.inputs, "out"] and list(module.OUTPUTS) == list(kernel.outputs)
@@ -85,7 +95,7 @@ def test_generated_kernel_equals_lambdify(kernels, filename):
     for _ in range(25):
         values = random_arguments([str(s) for s in symbols], rng)
         arrays = [np.array([values[str(s)] for s in elements]) for elements in kernel.inputs.values()]
-        function(*arrays, out)
+        call_kernel(module, kernel.name, arrays, out)
         expected = np.array(reference(*[values[str(s)] for s in symbols]), dtype=float)
         np.testing.assert_allclose(out, expected, rtol=1e-10, atol=1e-12)
     # every output index constant points at its output
@@ -113,7 +123,8 @@ def test_hoisted_kernels_equal_the_per_element_formulation():
         values = random_arguments(names, rng)
         leg_weights.leg_weights(np.array([values[n] for n in leg_weights.CONSTANTS]), weights)
         state = np.array([values[n] for n in leg_dynamics.STATE])
-        leg_dynamics.leg_dynamics(state, np.array([values[n] for n in leg_dynamics.GEOMETRY]), weights, out)
+        geometry = np.array([values[n] for n in leg_dynamics.GEOMETRY])
+        call_kernel(leg_dynamics, "leg_dynamics", [state, geometry, weights], out)
         expected = np.array(reference(*[values[n] for n in names]), dtype=float)
         np.testing.assert_allclose(out, expected, rtol=1e-9, atol=1e-10)
         same_expressions = np.array(hoisted(*[values[n] for n in names]), dtype=float)
@@ -137,12 +148,12 @@ def test_check_fails_on_a_hand_edit(tmp_path, capsys):
     copy = tmp_path / "generated"
     shutil.copytree(ROOT / "generated", copy, ignore=shutil.ignore_patterns("__pycache__"))
     target = copy / "leg_dynamics.py"
-    target.write_text(target.read_text().replace("out[FORCE_X] = ", "out[FORCE_X] = 1.0 + ", 1))
+    target.write_text(target.read_text().replace("out_force_x[point] = ", "out_force_x[point] = 1.0 + ", 1))
     assert derive_main.main(["--check", "--dir", str(copy)]) == 1
     printed = capsys.readouterr().out
     assert "--- generated/leg_dynamics.py (on disk)" in printed
     assert "+++ generated/leg_dynamics.py (derived)" in printed
-    assert "-    out[FORCE_X] = 1.0 + " in printed
+    assert "-        out_force_x[point] = 1.0 + " in printed
     assert "Run `make derive`" in printed
 
 
@@ -187,7 +198,8 @@ def test_generated_code_is_readable():
             assert any(line.strip().startswith("# Outputs (") and "operations)" in line for line in lines)
 
 
-def test_block_kernel_equals_the_scalar_kernel():
+def test_block_kernel_gives_each_point_its_own_result():
+    """Over a block of different points, each column equals the kernel on that point alone."""
     rng = np.random.default_rng(3)
     values = random_arguments(list(leg_dynamics.STATE) + list(leg_dynamics.GEOMETRY) + ["g", "a_C"], rng)
     states = np.array([[values[n] * rng.uniform(0.98, 1.02) for n in leg_dynamics.STATE] for _ in range(9)]).T
@@ -197,5 +209,5 @@ def test_block_kernel_equals_the_scalar_kernel():
     leg_dynamics.leg_dynamics_block(np.ascontiguousarray(states), geometry, weights, block)
     single = np.empty(leg_dynamics.N_OUTPUTS)
     for point in range(states.shape[1]):
-        leg_dynamics.leg_dynamics(np.ascontiguousarray(states[:, point]), geometry, weights, single)
+        call_kernel(leg_dynamics, "leg_dynamics", [np.ascontiguousarray(states[:, point]), geometry, weights], single)
         np.testing.assert_allclose(block[:, point], single, rtol=1e-13, atol=1e-13)
