@@ -236,10 +236,12 @@ def render_block_kernel(kernel: Kernel, points: str) -> str:
     fixed = [name for name in kernel.inputs if name != points]
     arguments = ", ".join(["points: np.ndarray", *[f"{name}: np.ndarray" for name in fixed], "out: np.ndarray"])
     doc = [
-        f"{kernel.summary.rstrip('.')}, over a block of points.",
+        f"{kernel.summary.rstrip('.')}, over a block of n points.",
         "",
-        f"points: float64 array ({points.upper()} rows, n points), rows as {points}.",
-        f"out: float64 array (N_OUTPUTS, n), rows as in {kernel.name}.  Other arguments as in {kernel.name}.",
+        f"points: float64 array ({points.upper()} rows, n points) in place of {points}, rows as {points}.",
+        "out: float64 array (N_OUTPUTS, n), a column per point.  The rest per point:",
+        "",
+        *_format_docstring(kernel)[2:],
     ]
     lines = ["@block_kernel", *_signature(f"{kernel.name}_block", arguments), *_docstring(doc, "    ")]
     lines.append("    # Inputs fixed over the block")

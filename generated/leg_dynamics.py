@@ -90,10 +90,41 @@ MASS_MOMENT_Y = 18
 def leg_dynamics_block(
     points: np.ndarray, geometry: np.ndarray, weights: np.ndarray, out: np.ndarray
 ) -> None:
-    """D'Alembert and Jourdain terms of one pantograph leg, over a block of points.
+    """D'Alembert and Jourdain terms of one pantograph leg, over a block of n points.
 
-    points: float64 array (STATE rows, n points), rows as state.
-    out: float64 array (N_OUTPUTS, n), rows as in leg_dynamics.  Other arguments as in leg_dynamics.
+    points: float64 array (STATE rows, n points) in place of state, rows as state.
+    out: float64 array (N_OUTPUTS, n), a column per point.  The rest per point:
+
+    force_* and moment_*: resultant of gravity and inertia forces of the leg's
+    ten mass elements and the bars' inertia couples, moment about C, body frame.
+    Q_x, Q_z: Jourdain generalized forces of the same for a unit virtual slider
+    rate (body frozen).  Motor forces:  F_D = -Q_x - F*foot_vx_per_xd - N*foot_vz_per_xd
+    and F_A = -Q_z - F*foot_vx_per_zd - N*foot_vz_per_zd.
+    foot_*: foot position C5 relative to C; foot_v*_per_*: foot virtual velocity.
+    mass_moment_x/y: sum of m_j r_j over the leg's mass elements (x and y).
+    The robot enters through ``weights`` (from leg_weights) and the hinge geometry.
+
+    Arguments (float64 arrays), in order:
+        state (6): slider positions, rates and accelerations; layout STATE
+        geometry (5): the leg's hinge geometry; layout GEOMETRY
+        weights (46): the output of leg_weights for this leg; layout leg_weights.OUTPUTS
+        out (N_OUTPUTS): overwritten with the outputs, in the order of OUTPUTS
+
+    Inputs:
+        x: x_D, position of the horizontal slider S_ix in the body frame [m]
+        xd: dx_D/dt [m/s]
+        xdd: d2x_D/dt2 [m/s2]
+        z: z_A, position of the vertical slider S_iz in the body frame [m]
+        zd: dz_A/dt [m/s]
+        zdd: d2z_A/dt2 [m/s2]
+        x_A: hinge A, x [m]
+        y_A: hinge A, y [m]
+        y_D: hinge D, y [m]
+        z_D: hinge D, z [m]
+        L1: short pantograph link [m]
+
+    Cost: 622 operations after CSE (sympy.count_ops),
+    3 of them calls to sqrt or trigonometric functions.
     """
     # Inputs fixed over the block
     x_A = geometry[0]
