@@ -42,7 +42,7 @@ from quadsym.generated import leg_dynamics as dyn
 from quadsym.generated import leg_weights as lw
 from quadsym.model.gait import IS_FRONT, SWING_LEG, SWING_PHASE, SliderLaws
 from quadsym.model.quadrature import unit_rule
-from quadsym.model.robot import MASS_FIELDS, PER_LEG_FIELDS, Robot
+from quadsym.model.robot import MASS_FIELDS, PER_LEG_FIELDS, Robot, pantograph_ratio, support_slider_height, whole_mass
 from quadsym.model.swing import _CONDITIONS_TO_COEFFICIENTS, PAPER_SERIES, QUINTIC, SWING_X_LAWS, swing_z_coefficients
 
 # Reference speeds of N = N0 + v^2 N2; any two distinct speeds give the same N0, N2.
@@ -179,12 +179,9 @@ def designs(robot: Robot, gait, values: Mapping | None = None, n: int = 1) -> De
                 table[:, :, column] = fields[name][:, None]
         return table
 
-    # As the Robot properties compute them, operation for operation.
-    k = (fields["L1"] + fields["L2"]) / fields["L1"]
-    legs = 0
-    for name in MASS_FIELDS:
-        legs = legs + fields[name]
-    total_mass = fields["m"] + 4.0 * legs
+    # The Robot properties' own formulas, on arrays.
+    k = pantograph_ratio(fields["L1"], fields["L2"])
+    total_mass = whole_mass(fields["m"], [fields[name] for name in MASS_FIELDS])
     b, stroke = fields["b"], fields["l"]
     rear_end = np.where(IS_FRONT[None, :], b[:, None], -(b + stroke)[:, None])
 
@@ -209,7 +206,7 @@ def designs(robot: Robot, gait, values: Mapping | None = None, n: int = 1) -> De
         g=fields["g"],
         ratio=k,
         stroke=stroke,
-        z0=(k * fields["z_D"] + fields["h"]) / (k - 1.0),
+        z0=support_slider_height(k, fields["z_D"], fields["h"]),
         rear_end=np.ascontiguousarray(rear_end),
         step=k * stroke / 3.0,
         v=fields["v"],

@@ -89,12 +89,12 @@ class Robot:
     @property
     def k(self) -> float:
         """Pantograph ratio (L1 + L2) / L1."""
-        return (self.L1 + self.L2) / self.L1
+        return pantograph_ratio(self.L1, self.L2)
 
     @property
     def z0(self) -> float:
         """Vertical slider position of a support leg: puts the foot at height -h."""
-        return (self.k * self.z_D + self.h) / (self.k - 1.0)
+        return support_slider_height(self.k, self.z_D, self.h)
 
     @property
     def leg_masses(self) -> tuple:
@@ -102,7 +102,29 @@ class Robot:
 
     @property
     def total_mass(self) -> float:
-        return self.m + 4.0 * sum(self.leg_masses)
+        return whole_mass(self.m, self.leg_masses)
+
+
+# The quantities derived from the robot's fields, written once: for a Robot's floats
+# and, operation for operation, for the arrays of many designs (dynamics/batch.py).
+
+
+def pantograph_ratio(L1, L2):
+    """k = (L1 + L2) / L1."""
+    return (L1 + L2) / L1
+
+
+def support_slider_height(k, z_D, h):
+    """z_A of a support leg, (k z_D + h) / (k - 1): the foot at height -h."""
+    return (k * z_D + h) / (k - 1.0)
+
+
+def whole_mass(m, leg_masses):
+    """The body and four legs of masses ``leg_masses`` (summed in order) [kg]."""
+    legs = 0
+    for mass in leg_masses:
+        legs = legs + mass
+    return m + 4.0 * legs
 
 
 def phi_in_range(phi_deg: np.ndarray, lo: float, hi: float, tolerance: float = 1e-9) -> np.ndarray:
