@@ -79,3 +79,30 @@ def test_slider_rates_match_finite_differences(robot, gait):
 def test_bad_gait_names_the_field(kwargs, message):
     with pytest.raises(ValueError, match=message):
         quadsym.Gait(**kwargs)
+
+
+def test_the_gait_field_table_is_the_gait_and_every_layer_reads_it():
+    """One entry per Gait field, in order; each reaches Gait from its command-line
+    option and from a robot file's [gait] table, and the sweepable ones are sweep axes."""
+    import dataclasses
+
+    from quadsym.cli import build_parser, options
+    from quadsym.model.gait import GAIT_FIELD_TABLE
+    from quadsym.model.robotfile import setup_from_toml
+    from quadsym.studies.sweep import parse_name
+
+    assert [f.name for f in GAIT_FIELD_TABLE] == [f.name for f in dataclasses.fields(quadsym.Gait)]
+    values = {"v": ("0.1", 0.1), "clearance": ("0.04", 0.04), "swing_z": ("septic", "septic")}
+    values.update({"a": ("0.01", 0.01), "swing_x": ("quintic", "quintic")})
+    assert set(values) == {f.name for f in GAIT_FIELD_TABLE}
+    argv = ["solve"] + [text for f in GAIT_FIELD_TABLE for text in (f.flag, values[f.name][0])]
+    _, gait, _ = options.robot_and_gait(build_parser().parse_args(argv))
+    assert {f.name: getattr(gait, f.name) for f in GAIT_FIELD_TABLE} == {k: v[1] for k, v in values.items()}
+    toml = "[gait]\n" + "".join(f"{name} = {value!r}\n".replace("'", '"') for name, (_, value) in values.items())
+    assert setup_from_toml(toml, "test.toml")[1] == {k: v[1] for k, v in values.items()}
+    for field in GAIT_FIELD_TABLE:
+        if field.sweepable:
+            assert parse_name(field.name) == field.name
+        else:
+            with pytest.raises(ValueError, match="unknown sweep field"):
+                parse_name(field.name)

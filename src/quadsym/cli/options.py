@@ -8,7 +8,7 @@ import argparse
 import os
 import sys
 
-from quadsym.model.gait import Gait
+from quadsym.model.gait import GAIT_FIELDS, Gait
 from quadsym.model.inputs import short
 from quadsym.model.robotfile import apply_assignments, load_setup
 from quadsym.model.swing import SWING_X_LAWS, SWING_Z_LAWS
@@ -144,7 +144,7 @@ def robot_and_gait(args):
     the robot file, then the options."""
     robot, gait_fields = load_setup(args.robot)
     robot = apply_assignments(robot, args.set)
-    for name in ("v", "clearance", "swing_z", "swing_x", "a"):
+    for name in GAIT_FIELDS:
         if getattr(args, name, None) is not None:
             gait_fields[name] = getattr(args, name)
     if args.swing_z is not None:

@@ -39,6 +39,34 @@ def period(phase_start: np.ndarray) -> float:
     return float(phase_start[min(4, phase_start.size - 1)])
 
 
+class GaitField(NamedTuple):
+    """One field of ``Gait`` as every layer sees it: its name (also its key in a robot
+    file's [gait] table), its unit, whether it is a swing law (chosen by name), whether
+    a sweep can grid it (and, for a number, ``optimize`` bound it), and its
+    command-line option."""
+
+    name: str
+    unit: str  # SI; "" for a swing law
+    law: bool
+    sweepable: bool
+    flag: str
+    description: str
+
+
+# The gait fields, in the order of ``Gait``'s own: a new field is an entry here, its
+# check in ``Gait.__post_init__`` and what ``schedule`` makes of it.
+GAIT_FIELD_TABLE = (
+    GaitField("v", "m/s", False, True, "--v", "body speed at t = 0"),
+    GaitField("clearance", "m", False, True, "--clearance", "peak swing-foot height H"),
+    GaitField("swing_z", "", True, True, "--swing-z", "foot height law during a swing"),
+    GaitField("a", "m/s^2", False, False, "--a", "constant body acceleration"),
+    GaitField("swing_x", "", True, True, "--swing-x", "horizontal slider law during a swing"),
+)
+GAIT_FIELDS = {field.name: field for field in GAIT_FIELD_TABLE}
+NUMBER_FIELDS = tuple(field.name for field in GAIT_FIELD_TABLE if not field.law)
+SWEEPABLE_FIELDS = tuple(field.name for field in GAIT_FIELD_TABLE if field.sweepable)
+LAW_FIELDS = tuple(field.name for field in GAIT_FIELD_TABLE if field.law)
+
 # Times within this fraction of T after a phase boundary belong to the new phase.
 BOUNDARY_TOLERANCE = 1e-9
 
@@ -65,7 +93,7 @@ class Gait:
     swing_x: str = "paper"
 
     def __post_init__(self):
-        for name in ("v", "clearance", "a"):
+        for name in NUMBER_FIELDS:
             object.__setattr__(self, name, real(f"Gait.{name}", getattr(self, name)))
         if self.a == 0.0 and not self.v > 0:
             raise ValueError(f"Gait.v must be > 0 (the body speed), got {self.v!r}")

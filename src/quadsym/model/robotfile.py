@@ -11,12 +11,11 @@ import tomllib
 from importlib import resources
 from pathlib import Path
 
-from quadsym.model.gait import Gait
+from quadsym.model.gait import GAIT_FIELDS, Gait
 from quadsym.model.inputs import clip, short
 from quadsym.model.robot import Robot
 
 FIELDS = tuple(f.name for f in dataclasses.fields(Robot))
-GAIT_FIELDS = tuple(f.name for f in dataclasses.fields(Gait))
 
 
 def paper_robot_text() -> str:

@@ -11,7 +11,7 @@ import numpy as np
 
 from quadsym.dynamics import batch
 from quadsym.dynamics.engine import check_robot_and_gait, public_entry, solver_options
-from quadsym.model.gait import Gait
+from quadsym.model.gait import LAW_FIELDS, SWEEPABLE_FIELDS, Gait
 from quadsym.model.inputs import flag, real, short, thread_cap
 from quadsym.model.quantities import SWEEP_SCALARS
 from quadsym.model.robot import LEGS, PER_LEG_FIELDS, Robot
@@ -20,9 +20,9 @@ from quadsym.studies import cluster
 from quadsym.studies.cases import evaluate_chunk, named_scalars
 
 ROBOT_FIELDS = tuple(f.name for f in dataclasses.fields(Robot) if f.name not in PER_LEG_FIELDS)
-# Gait fields a sweep can grid over; the swing laws by name (categorical axes).
-LAW_FIELDS = ("swing_x", "swing_z")
-GAIT_FIELDS = ("v", "clearance", *LAW_FIELDS)
+# Gait fields a sweep can grid over (the gait's field table); the swing laws by
+# name (categorical axes).
+GAIT_FIELDS = SWEEPABLE_FIELDS
 SCALARS = tuple(q.name for q in SWEEP_SCALARS)
 MAX_CASES = 10_000_000
 SETTLE_FRACTION = batch.SETTLE_FRACTION
