@@ -1,4 +1,4 @@
-"""The one place that sets quadsym's numba policy."""
+"""The one place that sets quadsym's numba policy; the rules the kernels follow are in NUMBA.md beside it."""
 
 from __future__ import annotations
 
