@@ -8,6 +8,7 @@ import quadsym
 from quadsym.model.gait import schedule
 
 PAPER = quadsym.Robot.paper()
+# An asymmetric robot, so that no symmetry hides an error.
 ASYMMETRIC = PAPER.replace(
     m=60.0,
     m2=2.0,

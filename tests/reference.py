@@ -296,32 +296,38 @@ def virtual_power_terms(robot: quadsym.Robot, a_C: float, result, slider: np.nda
     ``slider``: the leg's slider states (n, 6).  The motor force along q is minus
     the sum of the terms (its own point of application has partial velocity 1).
     """
-    jets = leg_jets(robot, leg, slider)
+    jets, elements = jet_elements(robot, leg, slider)
     partial = jets.per_x if coordinate == "x" else jets.per_z
-    masses = robot.leg_masses
     gravity = gravity_vector(robot)
     frame = np.array([a_C, 0.0, 0.0])  # the body frame's acceleration
-    L = {0: robot.L1 + robot.L2, 1: robot.L1 + robot.L2, 2: robot.L1, 3: robot.L2}  # as in leg_points
     terms = {}
-    for j, mass in enumerate(masses):
-        inertia = -mass * np.sum((jets.acceleration[:, j] + frame) * partial[:, j], axis=-1)
-        if j in ROD_ELEMENTS:
-            axis = jets.value[:, 10 + j]
-            spin_rate = np.cross(axis, jets.acceleration[:, 10 + j])
-            partial_spin = np.cross(axis, partial[:, 10 + j])
-            inertia = inertia - mass * L[j] ** 2 / 12.0 * np.sum(spin_rate * partial_spin, axis=-1)
+    for j, element in enumerate(elements):
+        inertia = -element.mass * np.sum((element.acceleration + frame) * partial[:, j], axis=-1)
+        if element.axis is not None:
+            spin_rate = np.cross(element.axis, element.axis_acceleration)
+            partial_spin = np.cross(element.axis, partial[:, 10 + j])
+            inertia = inertia - element.inertia * np.sum(spin_rate * partial_spin, axis=-1)
         terms[f"inertia {j + 1}"] = inertia
-        terms[f"gravity {j + 1}"] = mass * partial[:, j] @ gravity
+        terms[f"gravity {j + 1}"] = element.mass * partial[:, j] @ gravity
     ground = np.stack([result.F[leg], result.F_y[leg], result.N[leg]], axis=-1)
     terms["ground"] = np.sum(ground * partial[:, 14], axis=-1)
     return terms
 
 
-def jourdain_thrust(robot: quadsym.Robot, a_C: float, result, slider: np.ndarray, leg: int, coordinate: str):
-    """(motor force along the coordinate, the sum of the absolute terms) of one leg from
-    ``virtual_power_terms``: F_D for ``"x"``, F_A for ``"z"``."""
-    terms = virtual_power_terms(robot, a_C, result, slider, leg, coordinate)
-    return -sum(terms.values()), sum(np.abs(term) for term in terms.values())
+def jet_elements(robot: quadsym.Robot, leg: int, slider: np.ndarray) -> tuple[LegJets, list]:
+    """The position jets of one leg at slider states (n, 6) and the motions of its ten
+    mass elements from them (``ElementMotion``, as ``finite_difference_motion`` gives)."""
+    jets = leg_jets(robot, leg, slider)
+    elements = []
+    for j, (_, mass, _, length) in enumerate(leg_points(robot, leg, slider[:, 0], slider[:, 3])["elements"]):
+        motion = ElementMotion(mass, jets.value[:, j], jets.rate[:, j], jets.acceleration[:, j])
+        if j in ROD_ELEMENTS:
+            motion.axis = jets.value[:, 10 + j]
+            motion.axis_rate = jets.rate[:, 10 + j]
+            motion.axis_acceleration = jets.acceleration[:, 10 + j]
+            motion.inertia = mass * length**2 / 12.0
+        elements.append(motion)
+    return jets, elements
 
 
 def jet_motion(robot: quadsym.Robot, gait: quadsym.Gait, t: np.ndarray):
@@ -332,18 +338,7 @@ def jet_motion(robot: quadsym.Robot, gait: quadsym.Gait, t: np.ndarray):
     states, support, _ = slider_states(plan, t)
     legs = []
     for leg in range(4):
-        jets = leg_jets(robot, leg, states[:, leg])
-        elements = []
-        for j, (_, mass, _, length) in enumerate(
-            leg_points(robot, leg, states[:, leg, 0], states[:, leg, 3])["elements"]
-        ):
-            motion = ElementMotion(mass, jets.value[:, j], jets.rate[:, j], jets.acceleration[:, j])
-            if j in ROD_ELEMENTS:
-                motion.axis = jets.value[:, 10 + j]
-                motion.axis_rate = jets.rate[:, 10 + j]
-                motion.axis_acceleration = jets.acceleration[:, 10 + j]
-                motion.inertia = mass * length**2 / 12.0
-            elements.append(motion)
+        jets, elements = jet_elements(robot, leg, states[:, leg])
         legs.append(
             {
                 "elements": elements,

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import quadsym
-from tests.cases import CASES, case_times
+from tests.cases import ASYMMETRIC, CASES, case_times
 from tests.conftest import interior_times
 from tests.reference import finite_difference_motion, jet_motion, power_balance_residual, whole_robot_residuals
 
@@ -20,18 +20,7 @@ GAITS = [
 ROBOTS = {
     "paper": quadsym.Robot.paper(),
     # an asymmetric robot, so that no symmetry hides an error
-    "asymmetric": quadsym.Robot.paper().replace(
-        m=60.0,
-        m2=2.0,
-        m5=1.1,
-        m9=4.5,
-        L2=0.42,
-        x_A=(0.07, 0.05, -0.04, -0.08),
-        y_D=(-0.3, 0.27, -0.29, 0.26),
-        d9=(0.1, -0.05, 0.08, -0.11),
-        z_D=-0.04,
-        h=0.16,
-    ),
+    "asymmetric": ASYMMETRIC,
 }
 
 

@@ -46,14 +46,20 @@ def case(request):
 OUTPUTS = {"x": "F_D", "z": "F_A"}
 
 
+def _against_reference(case, leg: int, coordinate: str) -> tuple[dict, np.ndarray, np.ndarray]:
+    """(the terms of the virtual power, the runtime's motor force minus the reference's,
+    the sum of the terms' sizes) of one leg along one coordinate."""
+    robot, gait, result, states = case
+    terms = virtual_power_terms(robot, gait.a, result, states[:, leg], leg, coordinate)
+    error = getattr(result, OUTPUTS[coordinate])[leg] + sum(terms.values())
+    return terms, error, sum(np.abs(term) for term in terms.values())
+
+
 @pytest.mark.parametrize("coordinate", list(OUTPUTS))
 def test_each_slider_force_is_the_virtual_power_of_the_rest(case, coordinate):
-    robot, gait, result, states = case
+    result = case[2]
     for leg in range(4):
-        terms = virtual_power_terms(robot, gait.a, result, states[:, leg], leg, coordinate)
-        reference = -sum(terms.values())
-        scale = sum(np.abs(term) for term in terms.values())
-        error = getattr(result, OUTPUTS[coordinate])[leg] - reference
+        _, error, scale = _against_reference(case, leg, coordinate)
         worst = int(np.argmax(np.abs(error) / scale))
         assert np.all(np.abs(error) <= RTOL * scale), (
             f"{OUTPUTS[coordinate]} of B{leg + 1} at t = {result.t[worst]:.6g} s: off by {error[worst]:.3g} N "
@@ -66,12 +72,8 @@ def test_the_tolerance_sees_every_term(case, coordinate):
     """Scaling any one term that is not zero by construction by 1 + 1e-4 moves the
     reference outside the tolerance at some point of every case: no term, however
     small, hides under it."""
-    robot, gait, result, states = case
     for leg in range(4):
-        terms = virtual_power_terms(robot, gait.a, result, states[:, leg], leg, coordinate)
-        reference = -sum(terms.values())
-        scale = sum(np.abs(term) for term in terms.values())
-        error = getattr(result, OUTPUTS[coordinate])[leg] - reference
+        terms, error, scale = _against_reference(case, leg, coordinate)
         for name, term in terms.items():
             if np.max(np.abs(term)) < STRUCTURAL_ZERO * np.max(scale):
                 continue

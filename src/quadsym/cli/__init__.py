@@ -15,8 +15,7 @@ import warnings
 
 from quadsym import __version__
 from quadsym.cli import animate, energy, limit_speed, motors, optimize, options, paper, solve, sweep
-from quadsym.cli.output import Outputs
-from quadsym.cli.paths import out_directory
+from quadsym.cli.output import Outputs, out_directory
 
 COMMAND_MODULES = (paper, solve, limit_speed, sweep, motors, energy, animate, optimize)
 COMMANDS = {module.NAME: module.run for module in COMMAND_MODULES}

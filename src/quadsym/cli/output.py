@@ -159,3 +159,13 @@ def metadata_lines(robot: Robot, gait: Gait, **extra) -> list[str]:
     lines += [f"# {name}: {value}" for name, value in extra.items()]
     lines.append(f"# date: {datetime.date.today().isoformat()}")
     return lines
+
+
+def out_directory(text: str) -> Path:
+    """--out as a directory (made when the files are written), checked."""
+    if not text.strip():
+        raise ValueError("--out must name a directory, got an empty string")
+    directory = Path(text)
+    if directory.exists() and not directory.is_dir():
+        raise ValueError(f"--out {text} exists and is not a directory")
+    return directory
