@@ -114,8 +114,8 @@ FAULTS = (
         (
             _scaled(
                 WHOLE_ROBOT,
-                "- n * terms[leg, dyn.FOOT_VZ_PER_ZD, j]\n    return thrust_x, thrust_z",
-                "- n * terms[leg, dyn.FOOT_VZ_PER_ZD, j]",
+                "thrust_z = thrust_z - n * terms[leg, dyn.FOOT_VZ_PER_ZD, j]",
+                "n * terms[leg, dyn.FOOT_VZ_PER_ZD, j]",
             ),
         ),
     ),

@@ -84,16 +84,34 @@ def swing_x_state(law: int, table: np.ndarray, row: int, since: float, T: float)
 
 
 @kernel
+def horner_step(value: float, first: float, second: float, u: float, coefficient: float) -> tuple:
+    """One step of Horner's rule for (p, p', p'') at u, taking in the next lower
+    coefficient (the point and block paths both build the height law from it)."""
+    second = second * u + 2.0 * first
+    first = first * u + value
+    value = value * u + coefficient
+    return value, first, second
+
+
+@kernel
 def polynomial_state(coefficients: np.ndarray, u: float) -> tuple:
     """(p(u), p'(u), p''(u)) of p(u) = sum_j c_j u^j, by Horner's rule."""
     value = 0.0
     first = 0.0
     second = 0.0
     for j in range(coefficients.shape[0] - 1, -1, -1):
-        second = second * u + 2.0 * first
-        first = first * u + value
-        value = value * u + coefficients[j]
+        value, first, second = horner_step(value, first, second, u, coefficients[j])
     return value, first, second
+
+
+@kernel
+def swing_slider_height(
+    height: float, height_rate: float, height_acceleration: float, depth: float, z0: float, T: float
+) -> tuple:
+    """(z_A, rate, acceleration) of the swing leg from the height law f(u) and its
+    u-derivatives, u = since / T: raising the foot by H f(u) lowers A by
+    depth f(u), depth = H / (k - 1)."""
+    return z0 - depth * height, -depth * height_rate / T, -depth * height_acceleration / (T * T)
 
 
 @kernel
@@ -149,8 +167,8 @@ def slider_state(leg: int, k: int, since: float, laws: SliderLaws) -> tuple:
         )
         return True, x, rate, acceleration, laws.z0, 0.0, 0.0
     x, rate, acceleration = swing_x_state(laws.swing_x_law, laws.swing_coefficients, row, since, T)
-    # Raising the foot by H f(u) lowers A by H f(u) / (k - 1).
     height, height_rate, height_acceleration = polynomial_state(laws.swing_z_polynomial, since / T)
-    depth = laws.swing_depth
-    z = laws.z0 - depth * height
-    return False, x, rate, acceleration, z, -depth * height_rate / T, -depth * height_acceleration / (T * T)
+    z, z_rate, z_acceleration = swing_slider_height(
+        height, height_rate, height_acceleration, laws.swing_depth, laws.z0, T
+    )
+    return False, x, rate, acceleration, z, z_rate, z_acceleration

@@ -45,7 +45,14 @@ from quadsym.dynamics.forces import (
     X,
     Z,
 )
-from quadsym.dynamics.sliders import paper_series_state, quintic_state, slider_state, stroke_start, support_slider
+from quadsym.dynamics.sliders import (
+    paper_series_state,
+    quintic_state,
+    slider_state,
+    stroke_start,
+    support_slider,
+    swing_slider_height,
+)
 from quadsym.dynamics.split_three import (
     _friction_ratio_step,
     _lateral_split,
@@ -212,10 +219,10 @@ def _block_forces(start, first, count, roles, points, terms, geometry, body, cri
         f_a = least_norm[0] + step * nulls[0]
         f_b = least_norm[1] + step * nulls[1]
         f_c = least_norm[2] + step * nulls[2]
-        thrust_xa, thrust_za = support_thrusts(terms, a, j, f_a, n_a)
-        thrust_xb, thrust_zb = support_thrusts(terms, b, j, f_b, n_b)
-        thrust_xc, thrust_zc = support_thrusts(terms, single, j, f_c, n_c)
-        thrust_xs, thrust_zs = support_thrusts(terms, swing, j, 0.0, 0.0)
+        thrust_xa, thrust_za = support_thrusts(terms, a, j, f_a, 0.0, n_a)
+        thrust_xb, thrust_zb = support_thrusts(terms, b, j, f_b, 0.0, n_b)
+        thrust_xc, thrust_zc = support_thrusts(terms, single, j, f_c, 0.0, n_c)
+        thrust_xs, thrust_zs = support_thrusts(terms, swing, j, 0.0, 0.0, 0.0)
         total_mass = body[2]
         centre_x = _leg_sum(terms, dyn.MASS_MOMENT_X, j, 0.0) / total_mass
         centre_y = _leg_sum(terms, dyn.MASS_MOMENT_Y, j, 0.0) / total_mass
@@ -291,8 +298,9 @@ def _block_swing(start, size, row, since, laws: SliderLaws, state, scratch) -> N
         for j in range(size):
             x, xd, xdd = quintic_state(table, row, since[np.uint64(start + j)], T)
             state[X, j], state[XD, j], state[dyn.STATE_XDD, j] = x, xd, xdd
-    # polynomial_state(c, since / T), in the same operations: rows Z, ZD, ZDD hold
-    # the value and the two derivatives as they build up
+    # polynomial_state(c, since / T) a coefficient at a time over the block (the loop
+    # over points innermost, so that it vectorizes): rows Z, ZD, ZDD hold the value
+    # and the two derivatives as they build up
     value, first, second = state[Z], state[ZD], state[dyn.STATE_ZDD]
     for j in range(size):
         scratch[j] = since[np.uint64(start + j)] / T
@@ -301,13 +309,16 @@ def _block_swing(start, size, row, since, laws: SliderLaws, state, scratch) -> N
     for c in range(coefficients.shape[0] - 1, -1, -1):
         coefficient = coefficients[c]
         for j in range(size):
+            # sliders.horner_step written out: through the inlined helper LLVM fuses
+            # the vector loop's multiply-adds differently (last-bit changes in the
+            # forces); test_solve checks that the block and point paths agree
             u = scratch[j]
             second[j] = second[j] * u + 2.0 * first[j]
             first[j] = first[j] * u + value[j]
             value[j] = value[j] * u + coefficient
     depth, z0 = laws.swing_depth, laws.z0
     for j in range(size):
-        value[j], first[j], second[j] = z0 - depth * value[j], -depth * first[j] / T, -depth * second[j] / (T * T)
+        value[j], first[j], second[j] = swing_slider_height(value[j], first[j], second[j], depth, z0, T)
 
 
 @outlined_kernel

@@ -30,22 +30,28 @@ from quadsym.generated import leg_dynamics as dyn
 
 
 @kernel
-def _at_rest(points: np.ndarray, j: int, a: int, b: int, criterion: int) -> bool:
-    """All slider rates of the power criterion vanish (the first instant of a start from rest)."""
-    rates_squared = points[a, XD, j] ** 2 + points[b, XD, j] ** 2
-    if criterion == ALL_MOTOR_POWER:
-        for leg in range(4):
-            rates_squared += points[leg, XD, j] ** 2 + points[leg, ZD, j] ** 2
-    return rates_squared <= 1e-24
+def _unit_weights(points: np.ndarray, j: int, a: int, b: int, all_rates: bool, actuator_force: bool) -> bool:
+    """Every criterion weight is 1: for actuator-force, and for the power criteria at rest,
+    where all their slider rates vanish together (the limit t -> 0+ of a start from rest)."""
+    rate_a, rate_b = points[a, XD, j], points[b, XD, j]
+    rates_squared = rate_a * rate_a + rate_b * rate_b
+    x0, x1, x2, x3 = points[0, XD, j], points[1, XD, j], points[2, XD, j], points[3, XD, j]
+    z0, z1, z2, z3 = points[0, ZD, j], points[1, ZD, j], points[2, ZD, j], points[3, ZD, j]
+    every_rate = (x0 * x0 + z0 * z0) + (x1 * x1 + z1 * z1)
+    every_rate += (x2 * x2 + z2 * z2) + (x3 * x3 + z3 * z3)
+    rates_squared = rates_squared + every_rate if all_rates else rates_squared
+    return actuator_force or rates_squared <= 1e-24
 
 
 @kernel
-def _power_weights(points: np.ndarray, j: int, leg: int, rest: bool, criterion: int) -> tuple:
-    """Weights of F_D^2 and F_A^2 in the criterion: the squared slider rates for the
-    power criteria, 1 for actuator-force and, at rest, their limit as the rates vanish together."""
-    if criterion == ACTUATOR_FORCE or rest:
-        return 1.0, 1.0
-    return points[leg, XD, j] ** 2, points[leg, ZD, j] ** 2
+def _criterion_weights(points: np.ndarray, j: int, leg: int, unit_weights: bool, both: bool) -> tuple:
+    """Weights (w_d, w_a) of a support leg's F_D^2 and F_A^2 in the criterion: the
+    squared slider rates for the power criteria, else 1; F_A's weight is 0 where the
+    criterion counts F_D only (motor-power)."""
+    rate_x, rate_z = points[leg, XD, j], points[leg, ZD, j]  # loaded outside the selects
+    w_d = 1.0 if unit_weights else rate_x * rate_x
+    w_a = 1.0 if unit_weights else rate_z * rate_z
+    return w_d, (w_a if both else 0.0)
 
 
 @kernel
@@ -123,12 +129,13 @@ def _lateral_split(points, terms, j, legs, resultants, split, scale, work) -> No
             f[leg] = total_f * normal[leg] / loaded if normal[leg] > 1e-9 * scale and loaded > 0.0 else 0.0
     else:
         # sum over the criterion's terms of h_l (F_l - target_l)^2 with sum F = -R_x
-        rest = _at_rest(points, j, a, b, criterion)
+        both, all_rates, actuator_force, _, _ = criterion_terms(split)
+        unit_weights = _unit_weights(points, j, a, b, all_rates, actuator_force)
         for index in range(3):
             leg = legs[index]
-            if criterion == MOTOR_POWER and leg == single:
+            if not both and leg == single:
                 continue
-            w_d, w_a = _power_weights(points, j, leg, rest, criterion)
+            w_d, w_a = _criterion_weights(points, j, leg, unit_weights, both)
             k_d, k_a = terms[leg, dyn.FOOT_VX_PER_XD, j], terms[leg, dyn.FOOT_VX_PER_ZD, j]
             alpha_d, alpha_a = jourdain_thrusts(terms, leg, j, 0.0, 0.0, normal[leg])
             h = w_d * k_d * k_d + w_a * k_a * k_a
@@ -252,15 +259,10 @@ def _role_sums(points, terms, j, leg, least_norm, null, normal, unit_weights, bo
     """A support leg's terms of the numerator and denominator of the criterion step s:
     with F = least_norm + s null, F_D = alpha_d + s beta_d and F_A = alpha_a + s beta_a,
     the criterion sum w_d F_D^2 + w_a F_A^2 is least at s = -numerator / denominator."""
-    alpha_d, alpha_a = support_thrusts(terms, leg, j, least_norm, normal)
+    alpha_d, alpha_a = support_thrusts(terms, leg, j, least_norm, 0.0, normal)
     beta_d = -terms[leg, dyn.FOOT_VX_PER_XD, j] * null
     beta_a = -terms[leg, dyn.FOOT_VX_PER_ZD, j] * null
-    # the power criteria weigh by the squared slider rates; actuator-force, and the
-    # limit at rest, by 1
-    rate_x, rate_z = points[leg, XD, j], points[leg, ZD, j]  # loaded outside the selects
-    w_d = 1.0 if unit_weights else rate_x * rate_x
-    w_a = 1.0 if unit_weights else rate_z * rate_z
-    w_a = w_a if both else 0.0
+    w_d, w_a = _criterion_weights(points, j, leg, unit_weights, both)
     return w_d * alpha_d * beta_d + w_a * alpha_a * beta_a, w_d * beta_d * beta_d + w_a * beta_a * beta_a
 
 
@@ -285,14 +287,7 @@ def _support_step(points, terms, j, roles, criterion: tuple, normals, least_norm
     """s of F = least_norm + s null minimising the criterion, exactly (its minimum along s)."""
     a, b, single, _ = roles
     both, all_rates, actuator_force, foot_force, stiffness = criterion
-    rate_a, rate_b = points[a, XD, j], points[b, XD, j]
-    rates_squared = rate_a * rate_a + rate_b * rate_b
-    x0, x1, x2, x3 = points[0, XD, j], points[1, XD, j], points[2, XD, j], points[3, XD, j]
-    z0, z1, z2, z3 = points[0, ZD, j], points[1, ZD, j], points[2, ZD, j], points[3, ZD, j]
-    every_rate = (x0 * x0 + z0 * z0) + (x1 * x1 + z1 * z1)
-    every_rate += (x2 * x2 + z2 * z2) + (x3 * x3 + z3 * z3)
-    rates_squared = rates_squared + every_rate if all_rates else rates_squared
-    unit_weights = actuator_force or rates_squared <= 1e-24  # at rest: the rates vanish together
+    unit_weights = _unit_weights(points, j, a, b, all_rates, actuator_force)
     sum_a = _role_sums(points, terms, j, a, least_norm[0], nulls[0], normals[0], unit_weights, both)
     sum_b = _role_sums(points, terms, j, b, least_norm[1], nulls[1], normals[1], unit_weights, both)
     sum_c = _role_sums(points, terms, j, single, least_norm[2], nulls[2], normals[2], unit_weights, both)

@@ -14,22 +14,30 @@ from quadsym.generated import leg_dynamics as dyn
 from quadsym.model.gait import DOUBLE_SUPPORT_FIRST, SWING_LEG
 
 
-@kernel
-def jourdain_thrusts(terms: np.ndarray, leg: int, j: int, f: float, f_y: float, n: float) -> tuple:
-    """(F_D, F_A) of a leg with ground force (F, F_y, N) at point j, by Jourdain's principle (eq 27)."""
-    thrust_x = (
-        -terms[leg, dyn.Q_X, j]
-        - f * terms[leg, dyn.FOOT_VX_PER_XD, j]
-        - f_y * terms[leg, dyn.FOOT_VY_PER_XD, j]
-        - n * terms[leg, dyn.FOOT_VZ_PER_XD, j]
-    )
-    thrust_z = (
-        -terms[leg, dyn.Q_Z, j]
-        - f * terms[leg, dyn.FOOT_VX_PER_ZD, j]
-        - f_y * terms[leg, dyn.FOOT_VY_PER_ZD, j]
-        - n * terms[leg, dyn.FOOT_VZ_PER_ZD, j]
-    )
-    return thrust_x, thrust_z
+def _thrusts_kernel(with_lateral: bool):
+    """The (F_D, F_A) kernel of eq 27, written once: Jourdain's principle for a leg
+    with ground force (F, F_y, N) at point j.  Without lateral friction the F_y terms
+    are left out when the kernel is built, not multiplied by zero at every point
+    (a product with 0.0 is not folded away and cost the block loop 2 %)."""
+
+    @kernel
+    def thrusts(terms: np.ndarray, leg: int, j: int, f: float, f_y: float, n: float) -> tuple:
+        thrust_x = -terms[leg, dyn.Q_X, j] - f * terms[leg, dyn.FOOT_VX_PER_XD, j]
+        thrust_z = -terms[leg, dyn.Q_Z, j] - f * terms[leg, dyn.FOOT_VX_PER_ZD, j]
+        if with_lateral:
+            thrust_x = thrust_x - f_y * terms[leg, dyn.FOOT_VY_PER_XD, j]
+            thrust_z = thrust_z - f_y * terms[leg, dyn.FOOT_VY_PER_ZD, j]
+        thrust_x = thrust_x - n * terms[leg, dyn.FOOT_VZ_PER_XD, j]
+        thrust_z = thrust_z - n * terms[leg, dyn.FOOT_VZ_PER_ZD, j]
+        return thrust_x, thrust_z
+
+    return thrusts
+
+
+jourdain_thrusts = _thrusts_kernel(with_lateral=True)
+"""(F_D, F_A) of a leg with ground force (F, F_y, N) at point j (eq 27)."""
+support_thrusts = _thrusts_kernel(with_lateral=False)
+"""(F_D, F_A) of a leg with ground force (F, 0, N): f_y is not read."""
 
 
 @kernel
@@ -159,11 +167,3 @@ def support_roles(phase: int) -> tuple:
     a = DOUBLE_SUPPORT_FIRST[phase]
     swing = SWING_LEG[phase]
     return a, a + 2, 3 - a if swing == 1 - a else 1 - a, swing
-
-
-@kernel
-def support_thrusts(terms, leg, j, f, n) -> tuple:
-    """(F_D, F_A) of a leg with ground force (F, 0, N) by Jourdain's principle (eq 27)."""
-    thrust_x = -terms[leg, dyn.Q_X, j] - f * terms[leg, dyn.FOOT_VX_PER_XD, j] - n * terms[leg, dyn.FOOT_VZ_PER_XD, j]
-    thrust_z = -terms[leg, dyn.Q_Z, j] - f * terms[leg, dyn.FOOT_VX_PER_ZD, j] - n * terms[leg, dyn.FOOT_VZ_PER_ZD, j]
-    return thrust_x, thrust_z
