@@ -43,7 +43,14 @@ from quadsym.generated import leg_weights as lw
 from quadsym.model.gait import IS_FRONT, SWING_LEG, SWING_PHASE, SliderLaws
 from quadsym.model.quadrature import unit_rule
 from quadsym.model.robot import MASS_FIELDS, PER_LEG_FIELDS, Robot, pantograph_ratio, support_slider_height, whole_mass
-from quadsym.model.swing import _CONDITIONS_TO_COEFFICIENTS, PAPER_SERIES, QUINTIC, SWING_X_LAWS, swing_z_coefficients
+from quadsym.model.swing import (
+    _CONDITIONS_TO_COEFFICIENTS,
+    PAPER_SERIES,
+    QUINTIC,
+    SWING_X_LAWS,
+    coefficients_from_conditions,
+    swing_z_coefficients,
+)
 
 # Reference speeds of N = N0 + v^2 N2; any two distinct speeds give the same N0, N2.
 REFERENCE_SPEEDS = (0.5, 1.0)
@@ -229,6 +236,11 @@ def _case_terms(designs: Designs, c: int) -> forces.LegTerms:
     return forces.LegTerms(designs.geometry[c], weights, designs.body_mass[c], designs.total_mass[c], designs.g[c], 0.0)
 
 
+# model.swing's function, compiled for the batch kernels: one implementation of the
+# swing laws' coefficients for solve and sweep alike
+_coefficients_from_conditions = checked_helper(coefficients_from_conditions)
+
+
 @checked_kernel
 def _case_laws(designs: Designs, c: int, speed: float) -> SliderLaws:
     """The slider laws of case c at constant speed ``speed``.
@@ -243,16 +255,13 @@ def _case_laws(designs: Designs, c: int, speed: float) -> SliderLaws:
     unit = 2.0 * T / math.pi if law == PAPER_SERIES else T
     rate = -speed / k * unit
     acceleration = -0.0 / k * unit**2
-    matrix = designs.conditions_to_coefficients[law]
-    coefficients = np.empty((4, 6))
+    conditions = np.empty((4, 6))
     for phase in range(4):
         start = designs.rear_end[c, SWING_LEG[phase]]
-        conditions = (start, rate, acceleration, start + designs.stroke[c], rate, acceleration)
-        for row in range(6):
-            total = 0.0
-            for column in range(6):
-                total += conditions[column] * matrix[row, column]
-            coefficients[phase, row] = total
+        conditions[phase, 0], conditions[phase, 1], conditions[phase, 2] = start, rate, acceleration
+        conditions[phase, 3], conditions[phase, 4] = start + designs.stroke[c], rate
+        conditions[phase, 5] = acceleration
+    coefficients = _coefficients_from_conditions(designs.conditions_to_coefficients[law], conditions)
     phase_start = np.empty(5)
     phase_start[0] = 0.0
     for phase in range(4):

@@ -78,7 +78,20 @@ def swing_x_coefficients(law: str, T, start, end) -> np.ndarray:
     x0, r0, a0 = (np.asarray(v, dtype=np.float64) for v in start)
     x1, r1, a1 = (np.asarray(v, dtype=np.float64) for v in end)
     conditions = np.stack(np.broadcast_arrays(x0, r0 * unit, a0 * unit**2, x1, r1 * unit, a1 * unit**2), axis=-1)
-    return conditions @ _CONDITIONS_TO_COEFFICIENTS[law_id].T
+    rows = np.ascontiguousarray(conditions.reshape(-1, 6))
+    coefficients = coefficients_from_conditions(_CONDITIONS_TO_COEFFICIENTS[law_id], rows)
+    return coefficients.reshape(conditions.shape)
+
+
+def coefficients_from_conditions(matrix: np.ndarray, conditions: np.ndarray) -> np.ndarray:
+    """The coefficients (n, 6) of the swings with boundary conditions (n, 6): each row
+    times matrix transposed, summed a column at a time.  The batch kernels compile this
+    same function, so a sweep and a solve build the same laws; and unlike a BLAS
+    product, its rounding does not depend on the machine."""
+    coefficients = np.zeros((conditions.shape[0], matrix.shape[0]))
+    for column in range(matrix.shape[1]):
+        coefficients = coefficients + np.outer(conditions[:, column], matrix[:, column])
+    return coefficients
 
 
 def swing_z_coefficients(law) -> tuple:
