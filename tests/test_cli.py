@@ -264,7 +264,8 @@ def test_solve_takes_the_swing_laws_and_records_them(tmp_path, capsys):
     np.testing.assert_allclose(data["N_B3"], reference.N[2], atol=1e-12)
     metadata = "\n".join(csv_metadata(tmp_path / "solve.csv"))
     assert f"quadsym {quadsym.__version__}" in metadata
-    assert "swing_x = quintic, swing_z = 0,0,0,64,-192,192,-64" in metadata and "robot: the paper's\n" in metadata
+    assert "swing_x = quintic" in metadata and "swing_z = 0,0,0,64,-192,192,-64" in metadata
+    assert "robot: the paper's\n" in metadata
 
 
 def test_a_robot_file_carries_the_gait_and_options_override_it(tmp_path, capsys):

@@ -106,3 +106,21 @@ def test_the_gait_field_table_is_the_gait_and_every_layer_reads_it():
         else:
             with pytest.raises(ValueError, match="unknown sweep field"):
                 parse_name(field.name)
+
+
+def test_metadata_titles_and_help_follow_the_gait_field_table():
+    """A file's '# gait:' line names every field with its unit; a title shows the
+    numbers by symbol (a only when nonzero); each option's help gives unit and bounds."""
+    from quadsym.cli.options import gait_help
+    from quadsym.model.gait import GAIT_FIELD_TABLE
+
+    gait = quadsym.Gait(v=0.1, clearance=0.04, swing_z="septic", a=0.01, swing_x="quintic")
+    assert gait.metadata_text == (
+        "v = 0.1 m/s, clearance = 0.04 m, swing_z = septic, a = 0.01 m/s^2, swing_x = quintic"
+    )
+    assert gait.title_text == "v = 0.1 m/s, H = 0.04 m, a = 0.01 m/s^2, x-law quintic, z-law septic"
+    assert "a =" not in quadsym.Gait().title_text
+    for field in GAIT_FIELD_TABLE:
+        text = gait_help(field.name)
+        assert text.startswith(field.description) and f"(default {getattr(quadsym.Gait(), field.name)})" in text
+        assert (f"[{field.unit}]" in text) == bool(field.unit) and field.bounds in text

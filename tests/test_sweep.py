@@ -136,3 +136,23 @@ def test_no_design_scalar_is_constant_over_a_grid(robot):
             continue
         values = getattr(result, quantity.name)
         assert np.ptp(values) > 1e-6 * np.max(np.abs(values)), quantity.name
+
+
+def test_the_scalar_table_drives_sweeps_and_optimize():
+    """One table lists the sweep scalars: the sweep's fields, the figures computed
+    from the batch table and what optimize accepts all follow it."""
+    from quadsym.model.quantities import DESCRIPTORS, OBJECTIVES, SWEEP_SCALARS
+    from quadsym.studies import optimize, sweep
+    from quadsym.studies.cases import named_scalars
+
+    names = tuple(q.name for q in SWEEP_SCALARS)
+    assert sweep.SCALARS == names
+    assert set(OBJECTIVES) | set(DESCRIPTORS) == set(names) and not set(OBJECTIVES) & set(DESCRIPTORS)
+    table = np.ones((3, 8))
+    computed = named_scalars(np.full(3, 0.2), table, np.full(3, 100.0))
+    assert tuple(computed) == OBJECTIVES
+    assert optimize.OBJECTIVES == OBJECTIVES
+    with pytest.raises(ValueError, match="choose one of v_max, peak_F_D"):
+        quadsym.optimize(
+            quadsym.Robot.paper(), quadsym.Gait(), {"h": (0.12, 0.18)}, maximize="limit_leg", generations=1
+        )

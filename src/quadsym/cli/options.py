@@ -45,6 +45,16 @@ def add_robot_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def gait_help(name: str, choices: str = "") -> str:
+    """A gait option's help, from the gait-field table and Gait's default."""
+    field = GAIT_FIELDS[name]
+    default = Gait.__dataclass_fields__[name].default
+    unit = f" [{field.unit}]" if field.unit else ""
+    detail = f": {choices}" if choices else ""
+    bounds = f", {field.bounds}" if field.bounds else ""
+    return f"{field.description}{unit}{detail}{bounds} (default {default})"
+
+
 def add_gait_options(parser: argparse.ArgumentParser, speed_range: bool = False, accelerating: bool = False) -> None:
     """--v (one speed, or a range of them), --clearance, the swing laws; --a where a command honours it."""
     gait = parser.add_argument_group("gait")
@@ -56,27 +66,29 @@ def add_gait_options(parser: argparse.ArgumentParser, speed_range: bool = False,
             help="body speeds [m/s], inclusive range or a,b,c (default 0.02:0.24:23)",
         )
     else:
-        gait.add_argument("--v", type=float, default=None, help="body speed [m/s] (default 0.12)")
-    gait.add_argument("--clearance", type=float, default=None, help="peak swing-foot height H [m] (default 0.05)")
+        gait.add_argument("--v", type=float, default=None, help=gait_help("v"))
+    gait.add_argument("--clearance", type=float, default=None, help=gait_help("clearance"))
     gait.add_argument(
         "--swing-z",
         metavar="LAW",
         default=None,
-        help=f"foot height law during a swing: {', '.join(SWING_Z_LAWS)}, or polynomial coefficients "
-        "c0,c1,... of f(u), height = H f(u), u = s/T (default quartic, as printed)",
+        help=gait_help(
+            "swing_z",
+            f"{', '.join(SWING_Z_LAWS)}, or polynomial coefficients c0,c1,... of f(u), height = H f(u), u = s/T",
+        ),
     )
     gait.add_argument(
         "--swing-x",
         metavar="{" + ",".join(SWING_X_LAWS) + "}",
         default=None,
-        help="horizontal slider law during a swing: paper (eq 14 for x_D, the default) or quintic (minimum jerk)",
+        help=gait_help("swing_x", "paper (eq 14 for x_D) or quintic (minimum jerk)"),
     )
     if accelerating:
         gait.add_argument(
             "--a",
             type=float,
             default=None,
-            help="constant body acceleration [m/s2] from speed --v at t = 0 (default 0: constant speed)",
+            help=gait_help("a", "from speed --v at t = 0; 0 walks at constant speed"),
         )
 
 

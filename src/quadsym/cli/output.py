@@ -20,7 +20,6 @@ from quadsym import __version__
 from quadsym.model.gait import Gait
 from quadsym.model.quantities import PLOTTABLE_SCALARS, SWEEP_SCALARS, with_unit
 from quadsym.model.robot import FIELD_UNITS, Robot
-from quadsym.model.swing import swing_z_label
 
 SWEEP_LABELS = {name: with_unit(q) for name, q in PLOTTABLE_SCALARS.items()}
 # Units of the robot and gait fields a sweep or an optimisation varies, and of the sweep scalars.
@@ -144,7 +143,7 @@ def robot_label(robot: Robot) -> str:
 
 def design_subtitle(robot: Robot, gait: Gait) -> str:
     """Robot, speed, swing laws and clearance, for figure subtitles."""
-    return f"{robot_label(robot)}, v = {gait.v} m/s, {gait.laws_label}, H = {gait.clearance} m"
+    return f"{robot_label(robot)}, {gait.title_text}"
 
 
 def metadata_lines(robot: Robot, gait: Gait, **extra) -> list[str]:
@@ -153,8 +152,7 @@ def metadata_lines(robot: Robot, gait: Gait, **extra) -> list[str]:
     lines = [
         f"# quadsym {__version__}",
         "# robot: the paper's" + (" with " + ", ".join(changed) if changed else ""),
-        f"# gait: v = {gait.v!r} m/s, a = {gait.a!r} m/s^2, clearance = {gait.clearance!r} m, "
-        f"swing_x = {gait.swing_x}, swing_z = {swing_z_label(gait.swing_z)}",
+        f"# gait: {gait.metadata_text}",
     ]
     lines += [f"# {name}: {value}" for name, value in extra.items()]
     lines.append(f"# date: {datetime.date.today().isoformat()}")

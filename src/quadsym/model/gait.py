@@ -42,25 +42,27 @@ def period(phase_start: np.ndarray) -> float:
 class GaitField(NamedTuple):
     """One field of ``Gait`` as every layer sees it: its name (also its key in a robot
     file's [gait] table), its unit, whether it is a swing law (chosen by name), whether
-    a sweep can grid it (and, for a number, ``optimize`` bound it), and its
-    command-line option."""
+    a sweep can grid it (and, for a number, ``optimize`` bound it), its command-line
+    option, its symbol in titles, its bounds and what it is."""
 
     name: str
     unit: str  # SI; "" for a swing law
     law: bool
     sweepable: bool
     flag: str
+    symbol: str  # in figure titles; "" where the value is shown in words
+    bounds: str  # as Gait checks them, for help texts
     description: str
 
 
 # The gait fields, in the order of ``Gait``'s own: a new field is an entry here, its
 # check in ``Gait.__post_init__`` and what ``schedule`` makes of it.
 GAIT_FIELD_TABLE = (
-    GaitField("v", "m/s", False, True, "--v", "body speed at t = 0"),
-    GaitField("clearance", "m", False, True, "--clearance", "peak swing-foot height H"),
-    GaitField("swing_z", "", True, True, "--swing-z", "foot height law during a swing"),
-    GaitField("a", "m/s^2", False, False, "--a", "constant body acceleration"),
-    GaitField("swing_x", "", True, True, "--swing-x", "horizontal slider law during a swing"),
+    GaitField("v", "m/s", False, True, "--v", "v", "> 0; 0 with a > 0", "body speed at t = 0"),
+    GaitField("clearance", "m", False, True, "--clearance", "H", ">= 0", "peak swing-foot height H"),
+    GaitField("swing_z", "", True, True, "--swing-z", "", "", "foot height law during a swing"),
+    GaitField("a", "m/s^2", False, False, "--a", "a", "any; > 0 from rest", "constant body acceleration"),
+    GaitField("swing_x", "", True, True, "--swing-x", "", "", "horizontal slider law during a swing"),
 )
 GAIT_FIELDS = {field.name: field for field in GAIT_FIELD_TABLE}
 NUMBER_FIELDS = tuple(field.name for field in GAIT_FIELD_TABLE if not field.law)
@@ -122,6 +124,30 @@ class Gait:
     def laws_label(self) -> str:
         """The swing laws in words, for titles and file metadata."""
         return f"x-law {self.swing_x}, z-law {swing_z_label(self.swing_z)}"
+
+    def field_text(self, name: str) -> str:
+        """One field as 'name = value unit' (a law by its name), for file metadata."""
+        field = GAIT_FIELDS[name]
+        value = getattr(self, name)
+        if field.law:
+            return f"{name} = {swing_z_label(value) if name == 'swing_z' else value}"
+        return f"{name} = {value!r} {field.unit}"
+
+    @property
+    def metadata_text(self) -> str:
+        """Every field, in the table's order: what a file's '# gait:' line says."""
+        return ", ".join(self.field_text(field.name) for field in GAIT_FIELD_TABLE)
+
+    @property
+    def title_text(self) -> str:
+        """The fields a figure title shows, by symbol: the numbers (a only when the
+        body accelerates), then the laws in words."""
+        numbers = [
+            f"{field.symbol} = {getattr(self, field.name)} {field.unit}"
+            for field in GAIT_FIELD_TABLE
+            if field.symbol and not (field.name == "a" and self.periodic)
+        ]
+        return ", ".join([*numbers, self.laws_label])
 
 
 # At most this many phases are tabulated for an accelerating gait.

@@ -15,6 +15,7 @@ class Quantity(NamedTuple):
     label: str  # plain text, for tables and headers
     math: str  # matplotlib mathtext, for axes
     description: str
+    objective: bool = False  # a sweep scalar an optimisation can aim at or limit
 
 
 # Forces per leg (Result fields), in the order the paper's Figs 7-10 show them.
@@ -28,13 +29,22 @@ FORCE_NAMES = tuple(q.name for q in FORCES)
 
 # Scalars per case of a sweep (SweepResult fields).
 SWEEP_SCALARS = (
-    Quantity("v_max", "m/s", "limit speed v_max", "$v_{max}$", "exact limit speed"),
+    Quantity("v_max", "m/s", "limit speed v_max", "$v_{max}$", "exact limit speed", objective=True),
     Quantity("limit_leg", "", "limiting leg", "", "the leg whose normal force reaches zero first"),
     Quantity("limit_t", "s", "limiting instant", "", "the instant the limit binds, at speed v_max"),
-    Quantity("peak_F_D", "N", "peak abs(F_D)", "peak $|F_D|$", "largest horizontal thrust over a period"),
-    Quantity("peak_F_A", "N", "peak F_A", "peak $F_A$", "largest vertical thrust over a period"),
-    Quantity("peak_power", "W", "peak motor power", "peak $|P|$", "largest power of the eight motors"),
-    Quantity("peak_friction_ratio", "", "peak abs(F)/N", "peak $|F|/N$", "largest friction ratio of a loaded foot"),
+    Quantity(
+        "peak_F_D", "N", "peak abs(F_D)", "peak $|F_D|$", "largest horizontal thrust over a period", objective=True
+    ),
+    Quantity("peak_F_A", "N", "peak F_A", "peak $F_A$", "largest vertical thrust over a period", objective=True),
+    Quantity("peak_power", "W", "peak motor power", "peak $|P|$", "largest power of the eight motors", objective=True),
+    Quantity(
+        "peak_friction_ratio",
+        "",
+        "peak abs(F)/N",
+        "peak $|F|/N$",
+        "largest friction ratio of a loaded foot",
+        objective=True,
+    ),
     Quantity("friction_ratio_unbounded", "", "friction ratio unbounded", "", "an unloaded foot is given friction"),
     Quantity(
         "min_N_settled",
@@ -42,12 +52,19 @@ SWEEP_SCALARS = (
         "smallest settled normal force",
         "min $N$ (settled)",
         "smallest N of the feet down for at least a settle fraction of T since touch-down and before lift-off",
+        objective=True,
     ),
-    Quantity("cost_of_transport", "", "cost of transport", "CoT", "positive motor work / (M g distance)"),
-    Quantity("energy_per_metre", "J/m", "energy per metre", "$E/d$", "positive motor work per metre walked"),
+    Quantity(
+        "cost_of_transport", "", "cost of transport", "CoT", "positive motor work / (M g distance)", objective=True
+    ),
+    Quantity(
+        "energy_per_metre", "J/m", "energy per metre", "$E/d$", "positive motor work per metre walked", objective=True
+    ),
 )
+# Scalars an optimisation can aim at or limit: every design figure of a sweep.
+OBJECTIVES = tuple(q.name for q in SWEEP_SCALARS if q.objective)
 # Where and whether, not design figures: not expected to vary over a grid.
-DESCRIPTORS = ("limit_leg", "limit_t", "friction_ratio_unbounded")
+DESCRIPTORS = tuple(q.name for q in SWEEP_SCALARS if not q.objective)
 PLOTTABLE_SCALARS = {q.name: q for q in SWEEP_SCALARS if q.math}
 
 

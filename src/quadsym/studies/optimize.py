@@ -19,22 +19,12 @@ import numpy as np
 from quadsym.dynamics.engine import check_robot_and_gait, public_entry, solver_options
 from quadsym.model.gait import Gait
 from quadsym.model.inputs import flag, real, short, thread_cap
+from quadsym.model.quantities import OBJECTIVES
 from quadsym.model.robot import Robot
 from quadsym.studies import cluster
 from quadsym.studies.cases import evaluate_cases
 from quadsym.studies.sweep import GAIT_FIELDS, LAW_FIELDS, ROBOT_FIELDS, progress_bar
 
-# Scalars an optimisation can aim at or limit (every numeric sweep scalar).
-OBJECTIVES = (
-    "v_max",
-    "peak_F_D",
-    "peak_F_A",
-    "peak_power",
-    "peak_friction_ratio",
-    "min_N_settled",
-    "cost_of_transport",
-    "energy_per_metre",
-)
 # Fields with bounds: scalar robot fields, the gait's speed and clearance.
 BOUNDED_FIELDS = ROBOT_FIELDS + tuple(name for name in GAIT_FIELDS if name not in LAW_FIELDS)
 # An infeasible design ranks behind every feasible one: its penalty starts here.
