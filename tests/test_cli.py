@@ -462,6 +462,39 @@ def test_motors_command_writes_the_sizing_table(tmp_path, capsys):
     assert float(vertical_b3["peak shaft speed"]) == pytest.approx(work.peak_speed[2, 1] / 0.005 * 60)
     markdown = (tmp_path / "motors.md").read_text()
     assert "efficiency: 0.8" in markdown and f"{work.cost_of_transport:.4f}" in markdown
+    assert "motors sized at the gait's speed v = 0.12 m/s" in stdout and "sized: at the gait's speed" in markdown
+
+
+def test_motors_at_the_limit_speed(tmp_path, capsys):
+    """--at-limit sizes at v_max and says so: the table is energy() at that speed."""
+    code, stdout, _ = run(capsys, "motors", "--swing-z", "septic", "--at-limit", "--out", tmp_path)
+    robot, gait = quadsym.Robot.paper(), quadsym.Gait(swing_z="septic")
+    v_max = quadsym.limit_speed(robot, gait).v
+    assert code == 0 and f"motors sized at the limit speed v_max = {v_max:.4g} m/s" in stdout
+    work = quadsym.energy(robot, quadsym.Gait(v=v_max, swing_z="septic"))
+    rows = csv_rows(tmp_path / "motors.csv")
+    assert float(rows[5]["peak force"]) == pytest.approx(work.peak_force[2, 1], rel=1e-12)
+    assert any(f"v = {v_max!r} m/s" in line for line in csv_metadata(tmp_path / "motors.csv"))
+    code, _, stderr = run(capsys, "motors", "--at-limit", "--out", tmp_path / "quartic")
+    assert code == 2 and "no finite limit speed to size at" in stderr
+
+
+def test_sweep_and_optimize_say_where_their_figures_hold(tmp_path, capsys):
+    code, stdout, _ = run(
+        capsys, "sweep", "--grid", "L2=0.42,0.45", "--swing-z", "septic", "--at", "0.9", "--out", tmp_path
+    )
+    assert code == 0 and "figures at 0.9 v_max" in stdout
+    rows = csv_rows(tmp_path / "sweep.csv")
+    assert float(rows[0]["speed"]) == pytest.approx(0.9 * float(rows[0]["v_max"]), rel=1e-12)
+    argv = ["optimize", "--bound", "L2=0.30:0.60", "--bound", "h=0.10:0.22", "--maximize", "v_max"]
+    argv += ["--subject-to", "peak_F_A=1100", "--swing-z", "septic", "--generations", 5, "--no-progress"]
+    code, stdout, _ = run(capsys, *argv, "--out", tmp_path / "opt")
+    record = json.loads((tmp_path / "opt" / "optimum.json").read_text())
+    assert code == 0 and record["at"].startswith("at v_max = ") and record["speed"] == record["value"]
+    assert "the figures hold at v_max" in stdout and record["on_bound"] == {"h": "low"}
+    assert "h is on its low bound" in stdout
+    code, _, stderr = run(capsys, "sweep", "--grid", "h=0.15", "--at", "fast", "--out", tmp_path / "bad")
+    assert code == 2 and "--at expects gait, v_max or a fraction" in stderr
 
 
 def test_energy_command_plots_cost_of_transport_against_speed(tmp_path, capsys):

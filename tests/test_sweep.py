@@ -156,3 +156,42 @@ def test_the_scalar_table_drives_sweeps_and_optimize():
         quadsym.optimize(
             quadsym.Robot.paper(), quadsym.Gait(), {"h": (0.12, 0.18)}, maximize="limit_leg", generations=1
         )
+
+
+def test_figures_at_each_designs_own_limit_speed(robot):
+    """at="v_max" (or a fraction) takes each case's figures at its own limit speed: the
+    same numbers, bit for bit, as a sweep of that one case at that gait speed."""
+    gait = quadsym.Gait()
+    grid = {"L2": [0.42, 0.45, 0.48], "swing_z": ["quartic", "septic"]}  # quartic at 5 cm cannot walk
+    at_limit = quadsym.sweep(robot, gait, grid, at="v_max")
+    at_half = quadsym.sweep(robot, gait, grid, at=0.5)
+    assert at_limit.at == "at v_max" and at_half.at == "at 0.5 v_max"
+    walks = at_limit.valid[:, 1]
+    assert walks.all() and not at_limit.valid[:, 0].any()
+    assert all("cannot walk (v_max = 0)" in e for e in at_limit.error[:, 0])
+    np.testing.assert_array_equal(at_limit.speed[:, 1], at_limit.v_max[:, 1])
+    np.testing.assert_array_equal(at_half.speed[:, 1], 0.5 * at_limit.v_max[:, 1])
+    for i, L2 in enumerate(grid["L2"]):
+        case = robot.replace(L2=L2)
+        for result in (at_limit, at_half):
+            alone = quadsym.sweep(case, quadsym.Gait(v=result.speed[i, 1], swing_z="septic"), {"h": [case.h]})
+            assert alone.peak_F_A[0] == result.peak_F_A[i, 1]
+            assert alone.cost_of_transport[0] == result.cost_of_transport[i, 1]
+    # faster is harder on the vertical motors
+    assert np.all(at_limit.peak_F_A[:, 1] > at_half.peak_F_A[:, 1])
+    at_gait = quadsym.sweep(robot, gait, grid)
+    assert at_gait.at == "at the gait's speed" and np.all(at_gait.speed[at_gait.valid] == gait.v)
+
+
+@pytest.mark.parametrize(
+    "grid, at, message",
+    [
+        ({"v": [0.1, 0.2]}, "v_max", "drop the v axis"),
+        ({"h": [0.15]}, "limit", "at must be 'gait', 'v_max' or a fraction"),
+        ({"h": [0.15]}, 0.0, r"a fraction of v_max in \(0, 1\], got 0"),
+        ({"h": [0.15]}, float("nan"), "at must be finite, got nan"),
+    ],
+)
+def test_bad_at_is_refused(robot, grid, at, message):
+    with pytest.raises(ValueError, match=message):
+        quadsym.sweep(robot, quadsym.Gait(), grid, at=at)

@@ -21,16 +21,24 @@ def add_arguments(parser) -> None:
         metavar="MM",
         help="lead of a lead screw per slider [mm]: adds torque [N m] and speed [rpm]",
     )
+    parser.add_argument(
+        "--at-limit",
+        action="store_true",
+        help="size the motors at the design's own limit speed v_max (default: at the gait's speed --v)",
+    )
 
 
 def run(args):
     from quadsym.studies.energy import MOTOR_COLUMNS, MOTOR_NAMES, energy, motor_markdown, motor_rows
 
     robot, gait, source = options.robot_and_gait(args)
+    gait, speed_text = sizing_speed(robot, gait, args.at_limit, options.split_options(args).lateral)
     lead = None if args.screw_lead is None else args.screw_lead / 1000.0
     result = energy(robot, gait, args.efficiency, args.criterion, options.stiffness_option(args), args.lateral)
     rows = motor_rows(result, lead)
-    metadata = metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral, efficiency=args.efficiency)
+    metadata = metadata_lines(
+        robot, gait, criterion=args.criterion, lateral=args.lateral, efficiency=args.efficiency, sized=speed_text
+    )
     table = motor_markdown(result, rows)
     text = [f"# Motor sizing: {source}", "", *[f"- {line[2:]}" for line in metadata], "", *table, ""]
     outputs = Outputs()
@@ -39,4 +47,21 @@ def run(args):
     header = ["leg", "motor"] + [MOTOR_COLUMNS[k][0] for k in keys]
     body = [[row["leg"], MOTOR_NAMES[row["motor"]]] + [number(row[k]) for k in keys] for row in rows]
     outputs.add("motors.csv", csv_text(header, body, metadata))
-    return outputs, table
+    return outputs, [f"motors sized {speed_text}", *table]
+
+
+def sizing_speed(robot, gait, at_limit: bool, lateral: bool):
+    """(the gait to size at, where that is in words): the gait's own speed, or with
+    --at-limit the design's limit speed (refused where there is none to walk at)."""
+    import dataclasses
+
+    from quadsym.studies.limit import limit_speed
+
+    if not at_limit:
+        return gait, f"at the gait's speed v = {gait.v:.4g} m/s"
+    if not gait.periodic:
+        raise ValueError(f"--at-limit needs a constant speed (--a 0), got a = {gait.a:g} m/s^2")
+    limit = limit_speed(robot, gait, lateral=lateral)
+    if not (0.0 < limit.v < float("inf")):
+        raise ValueError(f"--at-limit: the design has no finite limit speed to size at ({limit.reason})")
+    return dataclasses.replace(gait, v=limit.v), f"at the limit speed v_max = {limit.v:.4g} m/s"

@@ -46,6 +46,7 @@ def add_arguments(parser) -> None:
         help=f"generations at most, up to {options.MAX_GENERATIONS} (default 300)",
     )
     parser.add_argument("--no-polish", action="store_true", help="no local polish after the evolution")
+    options.add_at_option(parser, "v_max when maximising v_max, else gait")
 
 
 def _bound(name: str, text: str) -> tuple[float, float]:
@@ -92,6 +93,7 @@ def run(args):
             polish=not args.no_polish,
             progress=options.progress_wanted(args),
             client=client,
+            at=options.at_option(args.at),
             **options.solve_options(args),
         )
     return _write(args, best, bounds, limits)
@@ -110,7 +112,11 @@ def _write(args, best, bounds: dict, limits: dict):
         [
             f"The optimum of quadsym {__version__} optimize: {problem}",
             f"over {', '.join(f'{n} in [{lo:g}, {hi:g}]' for n, (lo, hi) in bounds.items())}, seed {args.seed}.",
-            f"{with_units(best.objective, best.value)} at {where}.",
+            f"{with_units(best.objective, best.value)} at {where}; the figures hold {best.at}.",
+            *[
+                f"{name} lies on its {end} bound: the best design may lie beyond it."
+                for name, end in best.on_bound.items()
+            ],
         ]
     )
     outputs = Outputs()
@@ -123,6 +129,9 @@ def _write(args, best, bounds: dict, limits: dict):
         "subject_to": limits,
         "bounds": {name: list(pair) for name, pair in bounds.items()},
         "scalars": best.scalars,
+        "speed": best.speed,
+        "at": best.at,
+        "on_bound": best.on_bound,
         "evaluations": best.evaluations,
         "seed": args.seed,
         "history": best.history.tolist(),
@@ -133,5 +142,9 @@ def _write(args, best, bounds: dict, limits: dict):
     outputs.add_figure(figure, "convergence")
     summary = [f"{with_units(best.objective, best.value)} at {where} ({best.evaluations} evaluations)"]
     summary += [f"  {with_units(name, best.scalars[name])} (limit {limit:g})" for name, limit in limits.items()]
+    summary.append(f"  the figures hold {best.at}")
+    summary += [
+        f"  {name} is on its {end} bound: the best design may lie beyond it" for name, end in best.on_bound.items()
+    ]
     summary.append(f"use it: quadsym paper --robot {Path(args.out) / 'optimum.toml'}")
     return outputs, summary

@@ -55,6 +55,27 @@ def gait_help(name: str, choices: str = "") -> str:
     return f"{field.description}{unit}{detail}{bounds} (default {default})"
 
 
+def add_at_option(parser: argparse.ArgumentParser, default: str) -> None:
+    """--at: the speed at which the scalars other than v_max hold."""
+    parser.add_argument(
+        "--at",
+        metavar="gait|v_max|FRACTION",
+        default=None,
+        help="where the scalars other than v_max hold: the gait's speed (gait), each design's own limit "
+        f"speed (v_max) or a fraction of it, e.g. 0.9 (default {default})",
+    )
+
+
+def at_option(text: str | None):
+    """--at as optimize and sweep take it: None (their default), 'gait', 'v_max' or a number."""
+    if text is None or text in ("gait", "v_max"):
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise ValueError(f"--at expects gait, v_max or a fraction of v_max in (0, 1], got {short(text)}") from None
+
+
 def add_gait_options(parser: argparse.ArgumentParser, speed_range: bool = False, accelerating: bool = False) -> None:
     """--v (one speed, or a range of them), --clearance, the swing laws; --a where a command honours it."""
     gait = parser.add_argument_group("gait")

@@ -38,6 +38,7 @@ def add_arguments(parser) -> None:
     )
     parser.add_argument("--plot", choices=tuple(SWEEP_LABELS), default="v_max", help="scalar to plot (default v_max)")
     options.add_cluster_options(parser)
+    options.add_at_option(parser, "gait")
 
 
 def grid_axes(specs) -> dict:
@@ -64,16 +65,25 @@ def run(args):
     grid = grid_axes(args.grid)
     with options.cluster(args) as client:
         result = sweep(
-            robot, gait, grid, progress=options.progress_wanted(args), client=client, **options.solve_options(args)
+            robot,
+            gait,
+            grid,
+            progress=options.progress_wanted(args),
+            client=client,
+            at=options.at_option(args.at) or "gait",
+            **options.solve_options(args),
         )
     outputs = Outputs()
     rows = list(result.rows())
     header = list(rows[0])
     units = FIELD_AND_SCALAR_UNITS
     titled = [f"{name} [{units[name]}]" if units.get(name) else name for name in header]
-    metadata = metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral)
+    metadata = metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral, figures=result.at)
     outputs.add("sweep.csv", csv_text(titled, [[cell(row[h]) for h in header] for row in rows], metadata))
-    summary = [f"swept {result.valid.size} cases over {', '.join(result.axes)}; {int(result.valid.sum())} possible"]
+    summary = [
+        f"swept {result.valid.size} cases over {', '.join(result.axes)}; {int(result.valid.sum())} possible; "
+        f"figures {result.at}"
+    ]
     if not result.valid.all():
         first = next(row for row in rows if not row["valid"])
         summary.append(f"{int((~result.valid).sum())} impossible, e.g. {first['error']}")

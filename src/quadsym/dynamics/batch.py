@@ -91,6 +91,9 @@ L_V, L_LEG, L_PHASE, L_AT, L_KIND = range(5)
 # leg, the support feet as a bit mask, the time [s] and the slider positions there.
 F_STATUS, F_LEG, F_SUPPORT, F_T, F_X, F_Z = range(6)
 NOT_FINITE_PARTS = 6  # N0 or N2 not finite
+# Scalars asked for at a fraction of v_max (studies.cases.speed_fraction) need one:
+NO_WALKING_SPEED = 7  # v_max = 0
+NO_SPEED_LIMIT = 8  # v_max infinite
 
 
 class Designs(NamedTuple):
@@ -763,5 +766,9 @@ def failure_message(record: np.ndarray, robot: Robot, gait) -> str:
         return not_finite_message(t, robot, gait)
     if status == NOT_FINITE_PARTS:
         return "the normal forces are not finite: " + cause_text(likely_causes(robot, gait))
+    if status == NO_WALKING_SPEED:
+        return "the design cannot walk (v_max = 0): it has no speed at a fraction of v_max"
+    if status == NO_SPEED_LIMIT:
+        return "the design has no limit speed (v_max infinite): it has no speed at a fraction of v_max"
     mask = int(record[F_SUPPORT])
     return collinear_message([j for j in range(4) if mask >> j & 1], t)

@@ -54,6 +54,7 @@ SWEEP_SCALARS = (
         "smallest N of the feet down for at least a settle fraction of T since touch-down and before lift-off",
         objective=True,
     ),
+    Quantity("speed", "m/s", "speed of the figures", "", "the body speed at which the figures other than v_max hold"),
     Quantity(
         "cost_of_transport", "", "cost of transport", "CoT", "positive motor work / (M g distance)", objective=True
     ),

@@ -7,19 +7,72 @@ import numpy as np
 
 from quadsym.dynamics import batch
 from quadsym.model.gait import Gait
+from quadsym.model.inputs import real, short
 from quadsym.model.robot import Robot
 from quadsym.studies.limit import limit_split
 
 
-def evaluate_chunk(robot: Robot, gait: Gait, split, cases: dict, speeds: np.ndarray, threads=None) -> dict:
+def speed_fraction(at) -> float | None:
+    """``at=`` as a fraction of each design's own limit speed: None for "gait" (the
+    gait's speed, or the sweep's v axis), 1.0 for "v_max", else a number in (0, 1]."""
+    if isinstance(at, str):
+        if at in ("gait", "v_max"):
+            return None if at == "gait" else 1.0
+        raise ValueError(f"at must be 'gait', 'v_max' or a fraction of v_max in (0, 1], got {short(at)}")
+    fraction = real("at", at)
+    if not 0.0 < fraction <= 1.0:
+        raise ValueError(f"at must be 'gait', 'v_max' or a fraction of v_max in (0, 1], got {fraction:g}")
+    return fraction
+
+
+def at_text(fraction: float | None, speed: float | None = None) -> str:
+    """Where the figures hold, in words: 'at the gait's speed', 'at v_max', 'at 0.9 v_max'."""
+    if fraction is None:
+        return "at the gait's speed" if speed is None else f"at the gait's speed v = {speed:.4g} m/s"
+    where = "v_max" if fraction == 1.0 else f"{fraction:g} v_max"
+    return f"at {where}" + ("" if speed is None else f" = {speed:.4g} m/s")
+
+
+def _own_speeds(designs, limits: np.ndarray, fraction: float, scalar_failure: np.ndarray):
+    """The designs at fraction * v_max each.  A design that cannot walk (v_max = 0) or
+    has no limit (v_max infinite) has no such speed: its scalar failure says which, and
+    it is evaluated at the gait's speed only to keep the arrays whole."""
+    v_max = limits[:, batch.L_V]
+    scalar_failure[v_max == 0.0, batch.F_STATUS] = batch.NO_WALKING_SPEED
+    scalar_failure[np.isinf(v_max), batch.F_STATUS] = batch.NO_SPEED_LIMIT
+    usable = np.isfinite(v_max) & (v_max > 0.0)
+    speed = np.where(usable, fraction * np.where(usable, v_max, 0.0), designs.v)
+    return designs._replace(v=np.ascontiguousarray(speed)), usable
+
+
+def _at_own_speed(designs, limits, limit_failure, split, fraction, threads) -> tuple:
+    """(scalars (m, 1, 8), scalar_failure (m, 1, 6), speed (m, 1)) at fraction * v_max."""
+    m = limits.shape[0]
+    scalar_failure = np.zeros((m, 6))
+    at_speed, usable = _own_speeds(designs, limits, fraction, scalar_failure)
+    table, failure = batch.scalars(at_speed, split, threads)
+    keep = usable & (limit_failure[:, batch.F_STATUS] == 0)
+    scalar_failure[keep] = failure[keep]
+    table[~keep] = np.nan
+    return table[:, None], scalar_failure[:, None], np.where(usable, at_speed.v, np.nan)[:, None]
+
+
+def evaluate_chunk(robot: Robot, gait: Gait, split, cases: dict, speeds: np.ndarray, threads=None, at=None) -> dict:
     """The batch kernels' tables for m designs (``cases``: field -> m values) at every
-    speed: limits (m, 5) and limit_failure (m, 6) per design; scalars (m, nv, 8) and
-    scalar_failure (m, nv, 6) per design and speed.  The one unit of work of a
-    sweep, local or on Dask workers."""
+    speed: limits (m, 5) and limit_failure (m, 6) per design; scalars (m, nv, 8),
+    scalar_failure (m, nv, 6) and speed (m, nv) per design and speed.  With ``at``
+    (a fraction of v_max, see speed_fraction) each design's one speed is that
+    fraction of its own limit speed (``speeds`` is then not read).  The one unit of
+    work of a sweep, local or on Dask workers."""
     m = len(next(iter(cases.values()))) if cases else 1
-    nv = speeds.size
     designs = batch.designs(robot, gait, cases, m)
     limits, limit_failure = batch.limits(designs, limit_split(split.lateral), threads)
+    tables = {"limits": limits, "limit_failure": limit_failure, "step": designs.step}
+    tables["weight"] = designs.total_mass * designs.g
+    if at is not None:
+        scalars, scalar_failure, speed = _at_own_speed(designs, limits, limit_failure, split, at, threads)
+        return {**tables, "scalars": scalars, "scalar_failure": scalar_failure, "speed": speed}
+    nv = speeds.size
     scalars = np.full((m, nv, 8), np.nan)
     scalar_failure = np.zeros((m, nv, 6))
     runs = np.flatnonzero(limit_failure[:, batch.F_STATUS] == 0)
@@ -29,14 +82,8 @@ def evaluate_chunk(robot: Robot, gait: Gait, split, cases: dict, speeds: np.ndar
         table, failure = batch.scalars(batch.designs(robot, gait, values, runs.size * nv), split, threads)
         scalars[runs] = table.reshape(runs.size, nv, 8)
         scalar_failure[runs] = failure.reshape(runs.size, nv, 6)
-    return {
-        "limits": limits,
-        "limit_failure": limit_failure,
-        "scalars": scalars,
-        "scalar_failure": scalar_failure,
-        "step": designs.step,
-        "weight": designs.total_mass * designs.g,
-    }
+    speed = np.broadcast_to(speeds, (m, nv)).copy()
+    return {**tables, "scalars": scalars, "scalar_failure": scalar_failure, "speed": speed}
 
 
 def named_scalars(v_max: np.ndarray, table: np.ndarray, weight: np.ndarray) -> dict:
@@ -55,16 +102,25 @@ def named_scalars(v_max: np.ndarray, table: np.ndarray, weight: np.ndarray) -> d
     }
 
 
-def evaluate_cases(robot: Robot, gait: Gait, split, cases: dict, threads=None) -> dict:
+def evaluate_cases(robot: Robot, gait: Gait, split, cases: dict, threads=None, at=None) -> dict:
     """Every sweep scalar of n arbitrary cases (``cases``: field -> n values, v
-    included if it varies): name -> (n,) array, with ``valid`` and the failure
-    tables (``limit_failure``, ``scalar_failure``).  The values must be valid
-    for their fields.  What an optimiser evaluates, a population at a time."""
+    included if it varies): name -> (n,) array, with ``valid``, ``speed`` (where the
+    figures hold [m/s]) and the failure tables (``limit_failure``,
+    ``scalar_failure``).  ``at``: a fraction of each case's own v_max (see
+    speed_fraction), or None for the gait's speed.  The values must be valid for
+    their fields.  What an optimiser evaluates, a population at a time."""
     n = len(next(iter(cases.values())))
     designs = batch.designs(robot, gait, cases, n)
     limits, limit_failure = batch.limits(designs, limit_split(split.lateral), threads)
-    table, scalar_failure = batch.scalars(designs, split, threads)
+    if at is None:
+        table, scalar_failure = batch.scalars(designs, split, threads)
+        speed = designs.v
+    else:
+        table, scalar_failure, speed = (
+            a[:, 0] for a in _at_own_speed(designs, limits, limit_failure, split, at, threads)
+        )
     valid = (limit_failure[:, batch.F_STATUS] == 0) & (scalar_failure[:, batch.F_STATUS] == 0)
     values = named_scalars(limits[:, batch.L_V], table, designs.total_mass * designs.g)
     values = {name: np.where(valid, column, np.nan) for name, column in values.items()}
-    return {**values, "valid": valid, "limit_failure": limit_failure, "scalar_failure": scalar_failure}
+    extra = {"valid": valid, "speed": speed, "limit_failure": limit_failure, "scalar_failure": scalar_failure}
+    return {**values, **extra}

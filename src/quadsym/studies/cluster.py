@@ -52,7 +52,9 @@ def evaluate_on(client, robot, gait, split, plan, update) -> list:
     futures, sizes = [], {}
     for cases in plan.chunks(designs):
         # One numba thread per task: a worker runs as many tasks as it has threads.
-        future = client.submit(evaluate_chunk, robot, gait, split, cases, plan.speeds, 1, pure=False, retries=RETRIES)
+        future = client.submit(
+            evaluate_chunk, robot, gait, split, cases, plan.speeds, 1, plan.fraction, pure=False, retries=RETRIES
+        )
         futures.append(future)
         sizes[future.key] = len(next(iter(cases.values()))) * plan.speeds.size if cases else plan.speeds.size
     tables = {}

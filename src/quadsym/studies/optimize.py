@@ -16,15 +16,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from quadsym.dynamics import batch
 from quadsym.dynamics.engine import check_robot_and_gait, public_entry, solver_options
 from quadsym.model.gait import Gait
 from quadsym.model.inputs import flag, real, short, thread_cap
-from quadsym.model.quantities import OBJECTIVES
+from quadsym.model.quantities import OBJECTIVES, SWEEP_SCALARS
 from quadsym.model.robot import Robot
 from quadsym.studies import cluster
-from quadsym.studies.cases import evaluate_cases
+from quadsym.studies.cases import at_text, evaluate_cases, speed_fraction
 from quadsym.studies.sweep import GAIT_FIELDS, LAW_FIELDS, ROBOT_FIELDS, progress_bar
 
+SCALAR_UNITS = {q.name: q.unit for q in SWEEP_SCALARS}
 # Fields with bounds: scalar robot fields, the gait's speed and clearance.
 BOUNDED_FIELDS = ROBOT_FIELDS + tuple(name for name in GAIT_FIELDS if name not in LAW_FIELDS)
 # An infeasible design ranks behind every feasible one: its penalty starts here.
@@ -43,6 +45,11 @@ class Optimum:
     feasible objective after each generation (NaN before one is found), then
     after the polish; objective, sense: what was optimised ("maximize" or
     "minimize"); subject_to: the limits; x: the bounded fields' values.
+    speed: the body speed [m/s] at which the scalars other than v_max hold, and
+    ``at`` where that is, in words ("at v_max", "at the gait's speed"); with a
+    fraction of v_max the optimum's gait walks at that speed.  on_bound: the
+    bounded fields whose optimum lies on a bound ("low" or "high"): the best
+    design may lie beyond it.
     """
 
     robot: Robot
@@ -55,10 +62,17 @@ class Optimum:
     sense: str
     subject_to: dict
     x: dict = field(default_factory=dict)
+    speed: float = math.nan
+    at: str = "at the gait's speed"
+    on_bound: dict = field(default_factory=dict)
 
     def __repr__(self) -> str:
         fields = ", ".join(f"{name} = {value:.6g}" for name, value in self.x.items())
-        return f"Optimum({self.objective} = {self.value:.6g} at {fields}; {self.evaluations} evaluations)"
+        bound = "".join(f"; {name} on its {end} bound" for name, end in self.on_bound.items())
+        return (
+            f"Optimum({self.objective} = {self.value:.6g} at {fields}; figures {self.at}{bound}; "
+            f"{self.evaluations} evaluations)"
+        )
 
 
 def parse_bounds(robot: Robot, gait: Gait, bounds) -> dict:
@@ -113,8 +127,8 @@ def _limits(subject_to) -> dict:
 class _Problem:
     """Population evaluation with its bookkeeping (cases counted, best feasible design)."""
 
-    def __init__(self, robot, gait, split, names, objective, sense, limits, client, threads):
-        self.robot, self.gait, self.split, self.names = robot, gait, split, names
+    def __init__(self, robot, gait, split, names, objective, sense, limits, client, threads, fraction=None):
+        self.robot, self.gait, self.split, self.names, self.fraction = robot, gait, split, names, fraction
         self.objective, self.sign, self.limits = objective, -1.0 if sense == "maximize" else 1.0, limits
         self.client, self.threads = client, threads
         self.evaluations = 0
@@ -125,9 +139,17 @@ class _Problem:
         cases = {name: population[:, j].copy() for j, name in enumerate(self.names)}
         self.evaluations += population.shape[0]
         if self.client is None:
-            return evaluate_cases(self.robot, self.gait, self.split, cases, self.threads)
+            return evaluate_cases(self.robot, self.gait, self.split, cases, self.threads, self.fraction)
         future = self.client.submit(
-            evaluate_cases, self.robot, self.gait, self.split, cases, 1, pure=False, retries=cluster.RETRIES
+            evaluate_cases,
+            self.robot,
+            self.gait,
+            self.split,
+            cases,
+            1,
+            self.fraction,
+            pure=False,
+            retries=cluster.RETRIES,
         )
         return future.result()
 
@@ -171,13 +193,17 @@ def optimize(
     progress: bool = False,
     client=None,
     threads: int | None = None,
+    *,
+    at=None,
 ) -> Optimum:
     """The design within ``bounds`` (field -> (low, high)) that maximises or minimises
     a sweep scalar, with every scalar in ``subject_to`` at most its limit.
 
     Example: ``optimize(robot, gait, bounds={"L2": (0.30, 0.60), "h": (0.10, 0.22)},
-    maximize="v_max", subject_to={"peak_F_A": 1100.0})``.  Scalars other than v_max
-    are taken at the gait's speed (bound "v" to let it vary).  ``seed`` makes the
+    maximize="v_max", subject_to={"peak_F_A": 1100.0})``.  ``at``: where the scalars
+    other than v_max hold: "gait" (the gait's speed; bound "v" to let it vary),
+    "v_max" (each design's own limit speed) or a fraction of it in (0, 1]; by
+    default "v_max" when maximising v_max, else "gait".  ``seed`` makes the
     search reproducible; ``client`` (a dask.distributed.Client) evaluates the
     populations on its workers.  Raises ValueError if no design in the bounds is
     feasible.
@@ -192,12 +218,13 @@ def optimize(
     objective, sense = _objective(maximize, minimize)
     limits = _limits(subject_to)
     box = parse_bounds(robot, gait, bounds)
+    fraction = _speed_of_figures(at, objective, sense, box)
     names = list(box)
     if client is not None:
         cluster.check_client(client)
     _check_search(seed, generations)
     polish, progress, threads = flag("polish", polish), flag("progress", progress), thread_cap(threads)
-    problem = _Problem(robot, gait, split, names, objective, sense, limits, client, threads)
+    problem = _Problem(robot, gait, split, names, objective, sense, limits, client, threads, fraction)
     history = []
     bar = progress_bar(generations, progress, label="optimize")
     bar.unit = "generation"
@@ -226,7 +253,20 @@ def optimize(
     if polish:
         _polish(problem, box, names, local_minimize)
         history.append(problem.sign * problem.best[0])
-    return _optimum(problem, robot, gait, names, history)
+    return _optimum(problem, robot, gait, box, history)
+
+
+def _speed_of_figures(at, objective: str, sense: str, box: dict) -> float | None:
+    """``at`` as a fraction of v_max (None: the gait's speed); by default v_max when
+    maximising v_max, so that the limits hold where the design is meant to walk."""
+    if at is None:
+        at = "v_max" if objective == "v_max" and sense == "maximize" else "gait"
+    fraction = speed_fraction(at)
+    if fraction is not None and "v" in box:
+        raise ValueError(
+            "a bound on v and a speed at a fraction of v_max exclude each other: give at='gait' to bound v"
+        )
+    return fraction
 
 
 def _check_search(seed, generations) -> None:
@@ -237,27 +277,62 @@ def _check_search(seed, generations) -> None:
 
 
 def _infeasible(problem: _Problem, closest: np.ndarray, names: list, limits: dict) -> None:
-    """Raise the ValueError of a search that found no feasible design."""
-    miss = problem.violation(problem.scalars(closest[None, :]))[0]
+    """Raise the ValueError of a search that found no feasible design: the closest
+    design found, and by how much it misses each limit, in the limit's own unit."""
+    values = problem.scalars(closest[None, :])
     where = ", ".join(f"{name} = {value:.6g}" for name, value in zip(names, closest))
+    if not values["valid"][0]:
+        miss = "it cannot be evaluated: " + _case_error(problem, closest, values)
+    else:
+        misses = [
+            f"{name} = {_amount(name, values[name][0])}, {_amount(name, values[name][0] - limit)} over its limit"
+            for name, limit in limits.items()
+            if values[name][0] > limit
+        ]
+        miss = "; ".join(misses) if misses else "its objective is not finite"
     raise ValueError(
         "no design within the bounds is feasible"
         + (f" under {_limits_text(limits)}" if limits else "")
-        + f"; the closest found ({where}) misses by {miss:.3g} (relative)"
+        + f" {at_text(problem.fraction)}; the closest found ({where}): {miss}"
     )
 
 
-def _optimum(problem: _Problem, robot: Robot, gait: Gait, names: list, history: list) -> Optimum:
-    """The Optimum of a finished search: the best design and every scalar there."""
-    objective, limits = problem.objective, problem.limits
+def _amount(name: str, value: float) -> str:
+    """A scalar's value with its unit: '1111 N'."""
+    unit = SCALAR_UNITS[name]
+    return f"{value:.4g} {unit}" if unit else f"{value:.4g}"
+
+
+def _case_error(problem: _Problem, x: np.ndarray, values: dict) -> str:
+    """Why the design x could not be evaluated, in words."""
+    robot, gait = _design(problem.robot, problem.gait, dict(zip(problem.names, map(float, x))))
+    for table in ("limit_failure", "scalar_failure"):
+        record = values[table][0]
+        if record[batch.F_STATUS] != 0:
+            return batch.failure_message(record, robot, gait)
+    return "unknown"
+
+
+def _design(robot: Robot, gait: Gait, values: dict) -> tuple:
+    """(robot, gait) with the bounded fields' values."""
+    best_robot = robot.replace(**{k: v for k, v in values.items() if k in ROBOT_FIELDS})
+    return best_robot, dataclasses.replace(gait, **{k: v for k, v in values.items() if k in GAIT_FIELDS})
+
+
+def _optimum(problem: _Problem, robot: Robot, gait: Gait, box: dict, history: list) -> Optimum:
+    """The Optimum of a finished search: the best design, every scalar there, the
+    speed they hold at and the fields on a bound."""
+    objective, limits, names = problem.objective, problem.limits, list(box)
     sense = "maximize" if problem.sign < 0 else "minimize"
     x = problem.best[1]
     values = {name: float(x[j]) for j, name in enumerate(names)}
-    best_robot = robot.replace(**{k: v for k, v in values.items() if k in ROBOT_FIELDS})
-    best_gait = dataclasses.replace(gait, **{k: v for k, v in values.items() if k in GAIT_FIELDS})
+    best_robot, best_gait = _design(robot, gait, values)
     at_best = problem.scalars(x[None, :])
     problem.evaluations -= 1  # the final read-back is not part of the search
     scalars = {name: float(at_best[name][0]) for name in OBJECTIVES}
+    speed = float(at_best["speed"][0])
+    if problem.fraction is not None:
+        best_gait = dataclasses.replace(best_gait, v=speed)
     return Optimum(
         robot=best_robot,
         gait=best_gait,
@@ -269,7 +344,23 @@ def _optimum(problem: _Problem, robot: Robot, gait: Gait, names: list, history: 
         sense=sense,
         subject_to=limits,
         x=values,
+        speed=speed,
+        at=at_text(problem.fraction, speed),
+        on_bound=on_bounds(values, box),
     )
+
+
+def on_bounds(values: dict, box: dict, tolerance: float = 1e-6) -> dict:
+    """The fields whose value lies within ``tolerance`` of the span from a bound: name -> "low" or "high"."""
+    ends = {}
+    for name, value in values.items():
+        low, high = box[name]
+        span = high - low
+        if value - low <= tolerance * span:
+            ends[name] = "low"
+        elif high - value <= tolerance * span:
+            ends[name] = "high"
+    return ends
 
 
 def _limits_text(limits: dict) -> str:

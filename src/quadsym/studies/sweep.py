@@ -17,7 +17,7 @@ from quadsym.model.quantities import SWEEP_SCALARS
 from quadsym.model.robot import LEGS, PER_LEG_FIELDS, Robot
 from quadsym.model.swing import swing_z_label
 from quadsym.studies import cluster
-from quadsym.studies.cases import evaluate_chunk, named_scalars
+from quadsym.studies.cases import at_text, evaluate_chunk, named_scalars, speed_fraction
 
 ROBOT_FIELDS = tuple(f.name for f in dataclasses.fields(Robot) if f.name not in PER_LEG_FIELDS)
 # Gait fields a sweep can grid over (the gait's field table); the swing laws by
@@ -42,6 +42,9 @@ class SweepResult:
     carries friction with zero load at a phase boundary (the ratio then diverges
     there; peak_friction_ratio reports the largest value on the sample grid).
     valid is False where the case is impossible (error says why); its scalars are NaN.
+    speed: the body speed [m/s] at which the figures other than v_max hold: the
+    gait's (or the v axis') with ``at="gait"``, else the fraction ``at`` of each
+    case's own v_max; ``at`` says which, in words.
     """
 
     axes: dict
@@ -58,6 +61,8 @@ class SweepResult:
     energy_per_metre: np.ndarray
     valid: np.ndarray
     error: np.ndarray
+    speed: np.ndarray
+    at: str = "at the gait's speed"
 
     @property
     def shape(self) -> tuple:
@@ -67,7 +72,9 @@ class SweepResult:
         axes = ", ".join(f"{name} ({axis.size})" for name, axis in self.axes.items())
         speeds = self.v_max[self.valid]
         span = f", v_max {np.min(speeds):.4g}..{np.max(speeds):.4g} m/s" if speeds.size else ""
-        return f"SweepResult({self.valid.size} cases over {axes}: {int(self.valid.sum())} valid{span})"
+        return (
+            f"SweepResult({self.valid.size} cases over {axes}: {int(self.valid.sum())} valid{span}; figures {self.at})"
+        )
 
     def to_dataframe(self):
         """A pandas DataFrame, a row per case: the grid fields, every scalar, valid and error."""
@@ -167,6 +174,8 @@ def sweep(
     lateral: bool = False,
     client=None,
     threads: int | None = None,
+    *,
+    at="gait",
 ) -> SweepResult:
     """Scalar results over the Cartesian product of ``grid`` (field name -> values).
 
@@ -176,6 +185,10 @@ def sweep(
     speed is that of the six-equation model too).  A case that cannot be solved
     is marked ``valid = False`` with the reason in ``error``.
 
+    ``at``: where the figures other than v_max hold: "gait" (the gait's speed, or
+    the v axis), "v_max" (each case's own limit speed) or a fraction of it in
+    (0, 1], e.g. 0.9; ``speed`` gives the speed of every case.
+
     ``client``: a ``dask.distributed.Client``; the cases then go to its workers
     in chunks, with the same results bit for bit.  ``threads``: at most this
     many threads here (default: numba's thread count, ``quadsym.set_threads``).
@@ -183,6 +196,7 @@ def sweep(
     check_robot_and_gait(robot, gait)
     progress = flag("progress", progress)
     split = solver_options(criterion, stiffness, lateral)
+    fraction = speed_fraction(at)
     threads = thread_cap(threads)
     if not isinstance(grid, Mapping):
         raise ValueError(f"the sweep grid must be a mapping of field names to values, got {short(grid)}")
@@ -193,13 +207,15 @@ def sweep(
     if client is not None:
         cluster.check_client(client)
     axes = {parse_name(name): parse_axis(name, values) for name, values in grid.items()}
+    if fraction is not None and "v" in axes:
+        raise ValueError(f"a sweep at={at!r} takes each case's speed from its v_max: drop the v axis, or use at='gait'")
     shape = tuple(axis.size for axis in axes.values())
     if int(np.prod(shape)) > MAX_CASES:
         raise ValueError(f"the sweep grid has {int(np.prod(shape)):,} cases; at most {MAX_CASES:,} run in one call")
-    plan = CasePlan(robot, gait, axes)
+    plan = CasePlan(robot, gait, axes, fraction)
     bar = progress_bar(plan.cases, progress)
     if client is None:
-        chunks = (evaluate_chunk(robot, gait, split, cases, plan.speeds, threads) for cases in plan.chunks())
+        chunks = (evaluate_chunk(robot, gait, split, cases, plan.speeds, threads, fraction) for cases in plan.chunks())
         tables = []
         for table in chunks:
             tables.append(table)
@@ -218,8 +234,8 @@ class CasePlan:
     """A sweep grid as designs (every field but v) times speeds: the limit speed is
     computed once per design, the scalars per design and speed."""
 
-    def __init__(self, robot: Robot, gait: Gait, axes: dict):
-        self.robot, self.gait, self.axes = robot, gait, axes
+    def __init__(self, robot: Robot, gait: Gait, axes: dict, fraction: float | None = None):
+        self.robot, self.gait, self.axes, self.fraction = robot, gait, axes, fraction
         self.names = list(axes)
         self.speed_axis = self.names.index("v") if "v" in axes else None
         self.speeds = axes["v"] if "v" in axes else np.array([gait.v])
@@ -252,6 +268,7 @@ class CasePlan:
         scalars = np.full((m, nv, 8), np.nan)
         scalar_failure = np.zeros((m, nv, 6))
         step, weight = np.full(m, np.nan), np.full(m, np.nan)
+        speed = np.full((m, nv), np.nan)
         if tables:
             rows = self.runnable
             step[rows] = np.concatenate([t["step"] for t in tables])
@@ -260,6 +277,7 @@ class CasePlan:
             limit_failure[rows] = np.concatenate([t["limit_failure"] for t in tables])
             scalars[rows] = np.concatenate([t["scalars"] for t in tables])
             scalar_failure[rows] = np.concatenate([t["scalar_failure"] for t in tables])
+            speed[rows] = np.concatenate([t["speed"] for t in tables])
         error = np.full((m, nv), "", dtype=object)
         failed = (limit_failure[:, None, batch.F_STATUS] != 0) | (scalar_failure[..., batch.F_STATUS] != 0)
         failed |= ~self.speed_ok[None, :]
@@ -283,7 +301,9 @@ class CasePlan:
             name: self._arrange(values)
             for name, values in {**out, "limit_leg": limit_leg, "friction_ratio_unbounded": unbounded}.items()
         }
-        return SweepResult(axes=self.axes, valid=self._arrange(valid), error=self._arrange(error), **arranged)
+        arranged["speed"] = self._arrange(np.where(valid, speed, np.nan))
+        at = at_text(self.fraction)
+        return SweepResult(axes=self.axes, valid=self._arrange(valid), error=self._arrange(error), at=at, **arranged)
 
     def _arrange(self, values: np.ndarray) -> np.ndarray:
         """(designs, speeds) -> the grid's shape, axes in the grid's order."""
@@ -294,7 +314,7 @@ class CasePlan:
 
     def _case(self, design: int, s: int):
         values = {name: self.axes[name][self.design_index[name][design]] for name in self.design_names}
-        values["v"] = self.speeds[s]
+        values["v"] = self.speeds[s] if self.fraction is None else self.gait.v
         robot = self.robot.replace(**{k: float(v) for k, v in values.items() if k in ROBOT_FIELDS})
         gait = dataclasses.replace(
             self.gait, **{k: (v if k in LAW_FIELDS else float(v)) for k, v in values.items() if k in GAIT_FIELDS}
