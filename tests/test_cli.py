@@ -44,15 +44,16 @@ def csv_columns(path) -> dict:
 
 
 def test_shipped_robot_file_is_the_paper_robot():
-    assert load_robot(None) == quadsym.Robot.paper()
+    assert load_robot(None) == (quadsym.Robot.paper(), quadsym.Gait())
     assert "m10 = 1.42" in paper_robot_text()
 
 
 def test_robot_file_overrides_only_what_it_names(tmp_path):
     path = tmp_path / "heavy.toml"
-    path.write_text("m = 70.0\ny_D = [-0.3, 0.3, -0.3, 0.3]\n")
-    robot = load_robot(path)
+    path.write_text('m = 70.0\ny_D = [-0.3, 0.3, -0.3, 0.3]\n\n[gait]\nv = 0.2\nswing_z = "septic"\n')
+    robot, gait = quadsym.load_robot(path)
     assert robot.m == 70.0 and robot.y_D == (-0.3, 0.3, -0.3, 0.3) and robot.L1 == 0.15
+    assert gait == quadsym.Gait(v=0.2, swing_z="septic")
 
 
 @pytest.mark.parametrize(
@@ -120,15 +121,24 @@ def test_solve_writes_forces_and_derived_quantities(tmp_path, capsys, fmt):
     assert np.all(columns["phi_B1"] > 330) and np.all(columns["alpha_B1"] < columns["beta_B1"])
 
 
-def test_solve_warns_when_phi_leaves_the_mechanical_range(tmp_path, capsys):
+def test_solve_warns_in_one_line_when_a_foot_is_pulled_off_or_phi_leaves_its_range(tmp_path, capsys):
+    """The paper's quartic law pulls B1 and B2 off the ground just after touch-down
+    (v_max = 0): one line says so.  Its leg planes turn 3.2 deg beyond the paper's
+    ranges, within the paper robot's 4 deg slack: nothing is said about phi, unless
+    the slack is set to 0, and then in one line, with the stroke end's 333.43 deg."""
     code, _, stderr = run(capsys, "solve", "--n", 81, "--out", tmp_path)
-    assert code == 0
-    # at the rear end of its stroke B1's leg plane turns to 333.4 deg, below the paper's 335,
-    # and the swing overshoots the stroke end a little further; one line for all legs
     lines = [line for line in stderr.splitlines() if line.startswith("quadsym: warning:")]
-    assert len(lines) == 1 and "phi leaves the mechanical range of 4 legs" in lines[0]
-    reached = float(lines[0].split("B1 reaches ")[1].split(" deg")[0])
-    assert reached < 333.44 and "(range 335-360)" in lines[0]
+    assert code == 0 and len(lines) == 1 and len(stderr.splitlines()) == 1
+    assert "normal force of B1, B2 goes below zero (down to -0.7522 N, B1 at t = 0 s)" in lines[0]
+    code, _, stderr = run(capsys, "solve", "--n", 81, "--swing-z", "septic", "--out", tmp_path / "septic")
+    assert code == 0 and stderr == ""
+    argv = ["solve", "--n", 81, "--swing-z", "septic", "--set", "phi_slack=0", "--out", tmp_path / "strict"]
+    code, _, stderr = run(capsys, *argv)
+    assert code == 0 and len(stderr.splitlines()) == 1
+    assert "B1's leg plane turns to 331.77 deg" in stderr and "beyond its range 335-360 deg" in stderr
+    assert "(x_D = 0.12 m) is at 333.43 deg: the range is narrower than the stroke" in stderr
+    columns = csv_columns(tmp_path / "strict" / "solve.csv")
+    assert not columns["phi_in_range_B1"].all() and columns["phi_B1"].min() < 333.44
 
 
 def test_limit_speed_command_matches_the_api(tmp_path, capsys):
@@ -661,3 +671,20 @@ def test_messages_stay_on_one_line_whatever_the_value(call):
     with pytest.raises(ValueError) as raised:
         call()
     assert "\n" not in str(raised.value) and len(str(raised.value)) < 400, str(raised.value)
+
+
+def test_scale_masses_on_the_command_line(tmp_path, capsys):
+    """--scale-masses with --set L2: the file names the scaled bar masses; the solve's
+    period follows the new stride (4 k l / 3)."""
+    argv = ["solve", "--set", "L2=0.6", "--scale-masses", "--swing-z", "septic", "--n", 5, "--out", tmp_path]
+    code, stdout, _ = run(capsys, *argv)
+    scaled = quadsym.Robot.paper().replace(L2=0.6, scale_masses=True)
+    metadata = "\n".join(csv_metadata(tmp_path / "solve.csv"))
+    assert code == 0 and f"m4={scaled.m4!r}" in metadata and "L2=0.6" in metadata
+    assert "tau = 10 s" in stdout
+    from quadsym.cli.output import design_subtitle
+
+    assert design_subtitle(scaled, quadsym.Gait()).endswith(
+        "stride 1.2 m, period 10 s (the paper's robot: 0.96 m, 8 s)"
+    )
+    assert "stride" not in design_subtitle(quadsym.Robot.paper(), quadsym.Gait())

@@ -35,4 +35,4 @@ def test_notebook_runs(monkeypatch):
     assert not errors, errors
     text = _text(nbformat.from_dict(executed))
     assert "v_max = 0.2463 m/s" in text and "energy conservation" in text
-    assert "Optimum(v_max = 0.225767 at L2 = 0.373839, h = 0.1" in text
+    assert "Optimum(v_max = 0.224071 at L2 = 0.369214, h = 0.1" in text

@@ -140,3 +140,10 @@ def test_an_infeasible_problem_says_by_how_much_in_newtons(robot):
     closest_L2 = float(message.split("L2 = ")[1].split(")")[0])
     closest = quadsym.sweep(robot.replace(L2=closest_L2), GAIT, {"h": [robot.h]}, at="v_max").peak_F_A[0]
     assert f"peak_F_A = {closest:.4g} N, {closest - 500.0:.4g} N over its limit" in message
+
+
+def test_an_optimum_with_scaled_masses_carries_them(robot):
+    best = optimize(robot, GAIT, bounds={"L2": (0.30, 0.60)}, maximize="v_max", subject_to=LIMIT, scale_masses=True)
+    assert best.robot == robot.replace(L2=best.x["L2"], scale_masses=True)
+    alone = quadsym.sweep(best.robot, GAIT, {"h": [robot.h]}, at="v_max")
+    assert alone.peak_F_A[0] == best.scalars["peak_F_A"] and alone.v_max[0] == best.value

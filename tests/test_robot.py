@@ -3,6 +3,8 @@ import math
 
 import pytest
 
+import quadsym
+
 
 def test_paper_defaults_match_spec(robot):
     assert (robot.m, robot.m1, robot.m2, robot.m3, robot.m4) == (51.0, 1.17, 1.37, 0.48, 0.88)
@@ -48,3 +50,20 @@ def test_replace_changes_only_named_fields(robot):
 def test_bad_parameters_name_the_field(robot, changes, message):
     with pytest.raises(ValueError, match=message):
         robot.replace(**changes)
+
+
+def test_bar_masses_can_follow_the_link_lengths():
+    """scale_masses keeps each bar's mass per metre: bars 1 and 2 are L1 + L2 long,
+    bar 3 L1, bar 4 L2 (docs/model.md, "Mass elements"); the rest keep their masses."""
+    paper = quadsym.Robot.paper()
+    longer = paper.replace(L1=0.17, L2=0.52, scale_masses=True)
+    lengths = {"m1": (0.15 + 0.45, 0.17 + 0.52), "m2": (0.6, 0.69), "m3": (0.15, 0.17), "m4": (0.45, 0.52)}
+    for name, (before, after) in lengths.items():
+        assert getattr(longer, name) / after == pytest.approx(getattr(paper, name) / before, rel=1e-15)
+    for name in ("m", "m5", "m6", "m7", "m8", "m9", "m10"):
+        assert getattr(longer, name) == getattr(paper, name)
+    assert paper.replace(L2=0.52).m4 == paper.m4  # the default keeps the masses
+    assert paper.replace(L2=0.52, m4=2.0, scale_masses=True).m4 == 2.0  # a mass given wins
+    assert longer.total_mass > paper.total_mass
+    with pytest.raises(ValueError, match="scale_masses must be True or False"):
+        paper.replace(L2=0.5, scale_masses="yes")

@@ -211,3 +211,57 @@ def test_block_and_point_paths_agree(robot, criterion):
         np.testing.assert_allclose(
             getattr(by_point, name)[..., back], getattr(in_blocks, name), rtol=rtol, atol=1e-11, err_msg=name
         )
+
+
+def test_a_foot_pulled_off_the_ground_is_a_warning_and_a_field(robot):
+    """Twice the limit speed pulls feet off: N < 0 on support legs, said once, in one
+    line, with the lowest value; at the limit speed itself nothing is said."""
+    septic = quadsym.Gait(swing_z="septic")
+    v_max = quadsym.limit_speed(robot, septic).v
+    t = np.linspace(0.0, 8.0, 4001)
+    with pytest.warns(quadsym.GaitWarning, match="goes below zero") as caught:
+        fast = quadsym.solve(robot, quadsym.Gait(v=2.0 * v_max, swing_z="septic"), t)
+    lowest = np.min(np.where(fast.support, fast.N, np.inf))
+    assert lowest < -10.0 and len(caught) == 1 and "\n" not in str(caught[0].message)
+    assert f"down to {lowest:.4g} N" in str(caught[0].message) and fast.notes == (str(caught[0].message),)
+    np.testing.assert_array_equal(fast.pulled_off, np.min(np.where(fast.support, fast.N, 0.0), axis=1) < -1e-6)
+    assert fast.pulled_off.any()
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", quadsym.GaitWarning)
+        at_limit = quadsym.solve(robot, quadsym.Gait(v=v_max, swing_z="septic"), t)
+    assert not at_limit.pulled_off.any() and at_limit.notes == ()
+
+
+def test_leg_plane_ranges_are_robot_fields_checked_once_per_run(robot):
+    """The paper's ranges (335-360 deg for B1, ...) as radians; a leg plane turning
+    beyond range + slack is one warning whose worst excursion matches phi on a fine grid."""
+    assert np.degrees(robot.phi_min) == pytest.approx([335.0, 0.0, 180.0, 155.0])
+    assert np.degrees(robot.phi_max) == pytest.approx([360.0, 25.0, 205.0, 180.0])
+    gait = quadsym.Gait(swing_z="septic")
+    t = np.linspace(0.0, 8.0, 20001)
+    quiet = quadsym.solve(robot, gait, t)
+    assert quiet.notes == ()
+    fine = np.degrees(quiet.phi[0]) % 360.0
+    assert np.degrees(quiet.phi_excursion[0]) == pytest.approx(335.0 - fine.min(), abs=2e-3)
+    assert np.degrees(quiet.phi_excursion[0]) == pytest.approx(3.23, abs=0.01)  # SPEC: 331.77 deg
+    strict = robot.replace(phi_slack=0.0)
+    with pytest.warns(quadsym.GaitWarning, match=r"B1's leg plane turns to 331\.77 deg") as caught:
+        quadsym.solve(strict, gait, t[:5])
+    assert len(caught) == 1 and "also B2 by 3.23 deg" in str(caught[0].message)
+    wide = strict.replace(phi_min=(5.7, -0.1, 3.0, 2.6), phi_max=(6.3, 0.6, 3.7, 3.2))
+    assert quadsym.solve(wide, gait, t[:5]).notes == ()
+
+
+@pytest.mark.parametrize(
+    "changes, message",
+    [
+        ({"phi_min": (1.0, 0.0, 3.0, 2.7), "phi_max": (0.5, 0.4, 3.5, 3.1)}, "phi_min <= phi_max <= phi_min"),
+        ({"phi_slack": -0.1}, "Robot.phi_slack must be >= 0"),
+        ({"phi_max": (7.0, 0.4, 20.0, 3.1)}, "B3 must satisfy phi_min <= phi_max"),
+    ],
+)
+def test_bad_phi_ranges(robot, changes, message):
+    with pytest.raises(ValueError, match=message):
+        robot.replace(**changes)

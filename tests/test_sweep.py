@@ -195,3 +195,20 @@ def test_figures_at_each_designs_own_limit_speed(robot):
 def test_bad_at_is_refused(robot, grid, at, message):
     with pytest.raises(ValueError, match=message):
         quadsym.sweep(robot, quadsym.Gait(), grid, at=at)
+
+
+def test_swept_geometry_can_carry_its_bar_masses(robot):
+    """scale_masses in a sweep is Robot.replace(scale_masses=True) case by case, bit
+    for bit; the heavier, longer legs change v_max and the thrusts."""
+    gait = quadsym.Gait(swing_z="septic")
+    grid = {"L2": [0.40, 0.50], "L1": [0.14, 0.16]}
+    scaled = quadsym.sweep(robot, gait, grid, scale_masses=True)
+    fixed = quadsym.sweep(robot, gait, grid)
+    for i, L2 in enumerate(grid["L2"]):
+        for j, L1 in enumerate(grid["L1"]):
+            case = robot.replace(L1=L1, L2=L2, scale_masses=True)
+            alone = quadsym.sweep(case, gait, {"h": [case.h]})
+            assert alone.peak_F_A[0] == scaled.peak_F_A[i, j] and alone.v_max[0] == scaled.v_max[i, j]
+    assert not np.array_equal(scaled.peak_F_A, fixed.peak_F_A)
+    with pytest.raises(ValueError, match="do not also vary m2"):
+        quadsym.sweep(robot, gait, {"L2": [0.4, 0.5], "m2": [1.0, 2.0]}, scale_masses=True)

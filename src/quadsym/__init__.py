@@ -9,10 +9,11 @@
 from quadsym import _startup
 
 with _startup.collector_paused():  # numba and the kernels' dispatchers: many long-lived objects
-    from quadsym.dynamics.api import Result, solve
+    from quadsym.dynamics.api import GaitWarning, Result, solve
     from quadsym.dynamics.engine import set_threads
     from quadsym.model.gait import Gait
     from quadsym.model.robot import LEGS, Robot
+    from quadsym.model.robotfile import load_robot
     from quadsym.studies.energy import Energy, energy
     from quadsym.studies.limit import LimitSpeed, limit_speed
     from quadsym.studies.optimize import Optimum, optimize
@@ -21,6 +22,7 @@ with _startup.collector_paused():  # numba and the kernels' dispatchers: many lo
 __all__ = [
     "Energy",
     "Gait",
+    "GaitWarning",
     "LEGS",
     "LimitSpeed",
     "Optimum",
@@ -29,6 +31,7 @@ __all__ = [
     "SweepResult",
     "energy",
     "limit_speed",
+    "load_robot",
     "optimize",
     "set_threads",
     "solve",

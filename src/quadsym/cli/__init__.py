@@ -54,6 +54,39 @@ def one_line(exc: BaseException | str) -> str:
     return message if len(message) <= MESSAGE_LIMIT else message[: MESSAGE_LIMIT - 3] + "..."
 
 
+def collect_gait_warnings(command: str) -> dict:
+    """The GaitWarnings of the run by kind: the first message and how many solves gave
+    one, to print as one line each when the run succeeds; none from ``paper``, whose
+    report discusses the paper's own infeasible case.  Other warnings show as usual."""
+    from quadsym.dynamics.api import GaitWarning
+
+    collected: dict = {}
+    if command == "paper":
+        warnings.simplefilter("ignore", category=GaitWarning)
+        return collected
+    warnings.simplefilter("always", category=GaitWarning)
+    shown = warnings.showwarning
+
+    def collect(message, category, filename, lineno, file=None, line=None):
+        if not issubclass(category, GaitWarning):
+            shown(message, category, filename, lineno, file, line)
+            return
+        first, count = collected.get(message.kind, (one_line(str(message)), 0))
+        collected[message.kind] = (first, count + 1)
+
+    warnings.showwarning = collect
+    return collected
+
+
+def warning_lines(collected: dict) -> list[str]:
+    """One line per kind of GaitWarning: its first message, and how many more solves gave one."""
+    lines = []
+    for first, count in collected.values():
+        more = f" (and in {count - 1} more of this run's solves)" if count > 1 else ""
+        lines.append(f"quadsym: warning: {first}{more}")
+    return lines
+
+
 def main(argv=None) -> int:
     """Run one command; every error is one line 'quadsym: error: ...' on stderr, exit status 2
     (130 for an interrupt), and no file is written unless everything succeeded."""
@@ -66,6 +99,7 @@ def main(argv=None) -> int:
             set_threads(args.threads)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", category=RuntimeWarning)
+            notes = collect_gait_warnings(args.command)
             outputs, summary = COMMANDS[args.command](args)
         written = outputs.commit(directory)
     except KeyboardInterrupt:
@@ -78,6 +112,8 @@ def main(argv=None) -> int:
             exc = f"internal error ({type(exc).__name__}: {exc}); QUADSYM_DEBUG=1 shows the traceback"
         print(f"quadsym: error: {one_line(exc)}", file=sys.stderr)
         return 2
+    for line in warning_lines(notes):
+        print(line, file=sys.stderr)
     for line in summary:
         print(line)
     print("wrote " + ", ".join(str(p) for p in written))

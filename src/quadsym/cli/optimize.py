@@ -94,6 +94,7 @@ def run(args):
             progress=options.progress_wanted(args),
             client=client,
             at=options.at_option(args.at),
+            scale_masses=args.scale_masses,
             **options.solve_options(args),
         )
     return _write(args, best, bounds, limits)

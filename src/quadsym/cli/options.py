@@ -10,7 +10,7 @@ import sys
 
 from quadsym.model.gait import GAIT_FIELDS, Gait
 from quadsym.model.inputs import short
-from quadsym.model.robotfile import apply_assignments, load_setup
+from quadsym.model.robotfile import load_setup, parse_assignment
 from quadsym.model.swing import SWING_X_LAWS, SWING_Z_LAWS
 
 # Upper limits on counts a user types, tied to memory and time.
@@ -42,6 +42,11 @@ def add_robot_options(parser: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         help='override a robot field; per-leg fields take a 4-item list, e.g. "y_D=[-0.3, 0.3, -0.3, 0.3]"',
+    )
+    robot.add_argument(
+        "--scale-masses",
+        action="store_true",
+        help="the bar masses m1..m4 follow L1 and L2 (set, swept or bounded), each bar's mass per metre kept",
     )
 
 
@@ -176,7 +181,8 @@ def robot_and_gait(args):
     """(robot, gait, where the robot came from) of the command: paper defaults, then
     the robot file, then the options."""
     robot, gait_fields = load_setup(args.robot)
-    robot = apply_assignments(robot, args.set)
+    changes = dict(parse_assignment(assignment) for assignment in args.set)
+    robot = robot.replace(scale_masses=args.scale_masses, **changes) if changes else robot
     for name in GAIT_FIELDS:
         if getattr(args, name, None) is not None:
             gait_fields[name] = getattr(args, name)

@@ -142,8 +142,23 @@ def robot_label(robot: Robot) -> str:
 
 
 def design_subtitle(robot: Robot, gait: Gait) -> str:
-    """Robot, speed, swing laws and clearance, for figure subtitles."""
-    return f"{robot_label(robot)}, {gait.title_text}"
+    """Robot, speed, swing laws and clearance, for figure subtitles; and the stride and
+    period where the geometry changed them."""
+    return f"{robot_label(robot)}, {gait.title_text}" + stride_note(robot, gait)
+
+
+def stride_note(robot: Robot, gait: Gait) -> str:
+    """'; stride 1.2 m, period 10 s (the paper's robot: 0.96 m, 8 s)' when the robot's
+    geometry changed the body's travel per period, 4 k l / 3 (four phases of k l / 3),
+    and so the period at speed v."""
+    paper = Robot.paper()
+    stride, paper_stride = 4.0 * robot.k * robot.l / 3.0, 4.0 * paper.k * paper.l / 3.0
+    if stride == paper_stride:
+        return ""
+    return (
+        f"; stride {stride:.4g} m, period {stride / gait.v:.4g} s "
+        f"(the paper's robot: {paper_stride:.4g} m, {paper_stride / gait.v:.4g} s)"
+    )
 
 
 def metadata_lines(robot: Robot, gait: Gait, **extra) -> list[str]:

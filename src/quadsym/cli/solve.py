@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import io
 import math
-import sys
 
 import numpy as np
 
 from quadsym.cli import options
 from quadsym.cli.output import Outputs, cell, csv_text, json_text, metadata_lines
 from quadsym.model.gait import schedule
-from quadsym.model.robot import LEGS, PHI_RANGE, phi_in_range
+from quadsym.model.robot import LEGS, phi_beyond_range
 
 NAME = "solve"
 HELP = "forces, foot positions and leg angles over a time grid"
@@ -80,13 +79,7 @@ def run(args):
     plan = schedule(robot, gait)
     t, t1 = time_grid(args, plan.tau)
     result = solve(robot, gait, t, **options.solve_options(args))
-    columns, notes = result_columns(result)
-    if notes:
-        print(
-            f"quadsym: warning: phi leaves the mechanical range of {len(notes)} legs of {t.size} points: "
-            + "; ".join(notes),
-            file=sys.stderr,
-        )
+    columns = result_columns(result)
     metadata = metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral)
     outputs = Outputs()
     outputs.add(f"solve.{args.format}", encode(args.format, columns, metadata, plan))
@@ -94,19 +87,18 @@ def run(args):
     return outputs, [summary]
 
 
-def result_columns(result) -> tuple[dict, list[str]]:
-    """The output columns by name, and a note for each leg whose phi leaves its range."""
+def result_columns(result) -> dict:
+    """The output columns by name (phi in degrees, and whether it lies in the robot's range)."""
     columns = {
         "t": np.asarray(result.t),
         "phase": result.phase.astype(np.int64),
         "stability_margin": result.stability_margin,
         "min_normal": result.min_normal,
     }
-    notes = []
+    robot = result.robot
     for leg, name in enumerate(LEGS):
         phi = np.degrees(result.phi[leg]) % 360.0
-        lo, hi = PHI_RANGE[leg]
-        inside = phi_in_range(phi, lo, hi)
+        inside = phi_beyond_range(result.phi[leg], robot.phi_min[leg], robot.phi_max[leg]) <= 1e-9
         columns.update(
             {
                 f"support_{name}": result.support[leg],
@@ -129,11 +121,7 @@ def result_columns(result) -> tuple[dict, list[str]]:
                 f"mu_required_{name}": result.mu_required[leg],
             }
         )
-        if not inside.all():
-            outside = phi[~inside]
-            far = outside[np.argmax(np.minimum(np.abs(outside - lo), np.abs(outside - hi)))]
-            notes.append(f"{name} reaches {far:.2f} deg (range {lo:g}-{hi:g}) at {np.count_nonzero(~inside)} points")
-    return columns, notes
+    return columns
 
 
 def encode(format: str, columns: dict, metadata: list[str], plan) -> bytes | str:

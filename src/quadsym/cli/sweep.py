@@ -71,6 +71,7 @@ def run(args):
             progress=options.progress_wanted(args),
             client=client,
             at=options.at_option(args.at) or "gait",
+            scale_masses=args.scale_masses,
             **options.solve_options(args),
         )
     outputs = Outputs()

@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from quadsym.dynamics import split_three
 from quadsym.dynamics.engine import check_robot_and_gait, public_entry, raise_on_status, resolve, solver_options
-from quadsym.dynamics.validation import as_time_grid, check_reachable, check_time_range, phase_points
+from quadsym.dynamics.validation import as_time_grid, check_reachable, check_time_range, leg_plane_notes, phase_points
 from quadsym.generated.leg_dynamics import STATE, STATE_XD, STATE_ZD
 from quadsym.model.gait import Gait, period, schedule
 from quadsym.model.robot import LEGS, Robot
@@ -27,6 +29,12 @@ class Result:
     F_y: lateral friction, modelled only with ``lateral=True`` (zeros otherwise).
     stability_margin: signed distance [m] from the ground projection of the whole
     robot's centre of mass to the nearest edge of the support triangle (> 0 inside).
+
+    pulled_off: per leg, whether its support N goes below zero (the foot would lift:
+    the gait cannot be walked at this speed); phi_excursion: each leg plane's worst
+    turn beyond its range over the gait [rad]; notes: the warnings given, one line
+    each (a GaitWarning when a foot is pulled off, or a leg plane turns further
+    than Robot.phi_slack beyond its range).
 
     From the forces, on first access: mu_required: |F|/N per support foot
     (|(F, F_y)|/N with lateral friction), the friction coefficient it needs; NaN
@@ -57,6 +65,16 @@ class Result:
     lateral: bool
     F_y: np.ndarray  # (4, n) lateral friction [N] (> 0 pushes the foot to the left); zero unless lateral
     stability_margin: np.ndarray  # (n,) [m], > 0 when the centre of mass is inside the support triangle
+    phi_excursion: np.ndarray  # (4,) [rad] each leg plane's worst turn beyond phi_min..phi_max over the gait
+    notes: tuple = ()  # the one-line warnings this solve gave (GaitWarning)
+
+    @property
+    def pulled_off(self) -> np.ndarray:
+        """(4,) True for a leg whose support normal force goes below zero on the grid
+        (beyond 1e-9 of the weight): the foot would be pulled off the ground, and the
+        gait cannot be walked at this speed."""
+        floor = -PULLED_OFF * self.robot.total_mass * self.robot.g
+        return np.min(self.N, axis=1, where=self.support, initial=np.inf) < floor
 
     @functools.cached_property
     def _ratios(self) -> tuple:
@@ -199,7 +217,8 @@ def solve(
     phase, since, cycle = phase_points(plan, times)
     forces = resolve(robot, plan, phase, since, split)
     raise_on_status(forces, times, robot, plan, gait)
-    return Result(
+    excursion, notes = gait_notes(robot, gait, plan)
+    result = Result(
         t=times,
         N=forces.normal,
         F=forces.friction,
@@ -215,4 +234,56 @@ def solve(
         lateral=split.lateral,
         F_y=forces.friction_y,
         stability_margin=forces.margin,
+        phi_excursion=excursion,
     )
+    pulled = pulled_off_notes(result)
+    for note in pulled:
+        warnings.warn(GaitWarning(note, "pulled-off"), stacklevel=3)
+    for note in notes:
+        warnings.warn(GaitWarning(note, "phi-range"), stacklevel=3)
+    notes = (*pulled, *notes)
+    return dataclasses.replace(result, notes=notes) if notes else result
+
+
+class GaitWarning(UserWarning):
+    """The gait leaves what the robot can do: a foot pulled off the ground
+    (``kind`` "pulled-off"), a leg plane beyond its mechanical range ("phi-range")."""
+
+    def __init__(self, message: str, kind: str = ""):
+        super().__init__(message)
+        self.kind = kind
+
+
+# A support normal force below -PULLED_OFF of the weight pulls the foot off.
+PULLED_OFF = 1e-9
+
+
+def pulled_off_notes(result: Result) -> list[str]:
+    """One line if a support foot's N goes below zero on the solve's grid."""
+    legs = np.flatnonzero(result.pulled_off)
+    if not legs.size:
+        return []
+    lowest = np.min(result.N, axis=1, where=result.support, initial=np.inf)
+    leg = int(legs[np.argmin(lowest[legs])])
+    i = int(np.argmin(np.where(result.support[leg], result.N[leg], np.inf)))
+    names = ", ".join(LEGS[j] for j in legs)
+    return [
+        f"the normal force of {names} goes below zero (down to {lowest[leg]:.4g} N, {LEGS[leg]} at t = "
+        f"{result.t[i]:.4g} s): the foot would be pulled off the ground, so the gait cannot be walked at "
+        f"v = {result.gait.v:g} m/s (limit_speed gives the fastest that can)"
+    ]
+
+
+@functools.lru_cache(maxsize=64)
+def _periodic_gait_notes(robot: Robot, gait: Gait) -> tuple:
+    return leg_plane_notes(robot, schedule(robot, gait))
+
+
+def gait_notes(robot: Robot, gait: Gait, plan) -> tuple:
+    """(each leg plane's worst excursion [rad], the warnings about it), once per
+    design at constant speed, over the tabulated phases when accelerating."""
+    if gait.periodic:
+        excursion, notes = _periodic_gait_notes(robot, gait)
+        return excursion.copy(), tuple(notes)
+    excursion, notes = leg_plane_notes(robot, plan)
+    return excursion, tuple(notes)

@@ -9,9 +9,9 @@ from quadsym.dynamics.kinematics import slider_states_at
 from quadsym.dynamics.legs import leg_geometry
 from quadsym.dynamics.sliders import phase_of, slider_state
 from quadsym.generated import leg_dynamics as dyn
-from quadsym.model.gait import Schedule
+from quadsym.model.gait import IS_FRONT, Schedule
 from quadsym.model.inputs import short
-from quadsym.model.robot import LEGS, Robot
+from quadsym.model.robot import LEGS, Robot, phi_beyond_range
 
 # Samples per phase used to check the whole gait, in addition to the user's grid.
 SAMPLES_PER_PHASE = 500
@@ -130,11 +130,7 @@ def check_reachable(robot: Robot, plan: Schedule, times: np.ndarray | None = Non
     The solver repeats the test exactly at every requested time.
     """
     if times is None:
-        phases = plan.phase_T.size
-        per_phase = SAMPLES_PER_PHASE if phases <= 64 else 64
-        fraction = np.linspace(0.0, 1.0, per_phase + 1)
-        k = np.repeat(np.arange(phases), fraction.size)
-        since = np.tile(fraction, phases) * plan.phase_T[k]
+        k, since = gait_samples(plan)
     else:
         k, since, _ = phase_points(plan, np.asarray(times, dtype=np.float64))
     point, leg, status = _first_unreachable(k, since, plan.laws, leg_geometry(robot))
@@ -179,3 +175,63 @@ def _phase_grid(t: np.ndarray, laws, phase: np.ndarray, since: np.ndarray, cycle
     for i in range(t.shape[0]):
         phase[i], since[i] = phase_of(t[i], laws)
         cycle[i] = phase[i] % 4
+
+
+def gait_samples(plan: Schedule) -> tuple[np.ndarray, np.ndarray]:
+    """(phase index k, time since it started) of the dense sampling of every tabulated
+    phase, both ends included, that the whole-gait checks use."""
+    phases = plan.phase_T.size
+    per_phase = SAMPLES_PER_PHASE if phases <= 64 else 64
+    fraction = np.linspace(0.0, 1.0, per_phase + 1)
+    k = np.repeat(np.arange(phases), fraction.size)
+    return k, np.tile(fraction, phases) * plan.phase_T[k]
+
+
+def leg_plane_excursions(robot: Robot, plan: Schedule) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(angle [rad] beyond phi_min..phi_max, the phi there [rad], its time [s]) of each
+    leg's worst excursion over the gait, on the dense sampling of every phase.
+
+    phi = atan2(y_D - y_A, x_D - x_A) is monotonic in x_D, so the samples find the
+    extremes of the slider to (pi / SAMPLES_PER_PHASE)^2 of the swing's amplitude:
+    the excursion to about 1e-3 deg.
+    """
+    k, since = gait_samples(plan)
+    states, _ = slider_states_at(plan, k, since)
+    x_D = states[:, :, dyn.STATE_X].T  # (4, samples)
+    phi = np.arctan2(
+        np.asarray(robot.y_D)[:, None] - np.asarray(robot.y_A)[:, None], x_D - np.asarray(robot.x_A)[:, None]
+    )
+    beyond = np.stack([phi_beyond_range(phi[leg], robot.phi_min[leg], robot.phi_max[leg]) for leg in range(4)])
+    worst = np.argmax(beyond, axis=1)
+    legs = np.arange(4)
+    return beyond[legs, worst], phi[legs, worst], plan.phase_start[k[worst]] + since[worst]
+
+
+def leg_plane_notes(robot: Robot, plan: Schedule) -> tuple[np.ndarray, list[str]]:
+    """(each leg's worst excursion beyond its phi range [rad], one line when a leg plane
+    turns further than Robot.phi_slack beyond its range: the worst leg, and the others)."""
+    beyond, phi, when = leg_plane_excursions(robot, plan)
+    legs = np.flatnonzero(beyond > robot.phi_slack)
+    if not legs.size:
+        return beyond, []
+    leg = int(legs[np.argmax(beyond[legs])])
+    low, high = np.degrees(robot.phi_min[leg]), np.degrees(robot.phi_max[leg])
+    text = (
+        f"{LEGS[leg]}'s leg plane turns to {np.degrees(phi[leg]) % 360.0:.2f} deg at t = {when[leg]:.4g} s, "
+        f"{np.degrees(beyond[leg]):.2f} deg beyond its range {low:g}-{high:g} deg "
+        f"(Robot.phi_slack {np.degrees(robot.phi_slack):g} deg)"
+    )
+    rear_end = robot.b if IS_FRONT[leg] else -(robot.b + robot.l)
+    ends = np.array((rear_end, rear_end + robot.l))
+    stroke = np.arctan2(robot.y_D[leg] - robot.y_A[leg], ends - robot.x_A[leg])
+    outside = phi_beyond_range(stroke, robot.phi_min[leg], robot.phi_max[leg])
+    if outside.max() > 0.0:
+        end = int(np.argmax(outside))
+        text += (
+            f"; an end of its support stroke alone (x_D = {ends[end]:g} m) is at "
+            f"{np.degrees(stroke[end]) % 360.0:.2f} deg: the range is narrower than the stroke"
+        )
+    others = [f"{LEGS[j]} by {np.degrees(beyond[j]):.2f} deg" for j in legs if j != leg]
+    if others:
+        text += "; also " + ", ".join(others)
+    return beyond, [text]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -10,20 +11,24 @@ import numpy as np
 from quadsym.model.inputs import clip, real, real_sequence
 
 LEGS = ("B1", "B2", "B3", "B4")
-PER_LEG_FIELDS = ("x_A", "y_A", "y_D", "d9", "d10")
+PER_LEG_FIELDS = ("x_A", "y_A", "y_D", "d9", "d10", "phi_min", "phi_max")
 MASS_FIELDS = ("m1", "m2", "m3", "m4", "m5", "m6", "m7", "m8", "m9", "m10")
 
 # The paper's mechanical range of each leg-plane angle phi in degrees, B1..B4
-# (docs/model.md, "Mechanism").
+# (docs/model.md, "Mechanism"): the defaults of Robot.phi_min and phi_max.
 PHI_RANGE = ((335.0, 360.0), (0.0, 25.0), (180.0, 205.0), (155.0, 180.0))
+# Fields that bound the motion rather than shape the dynamics: checked once per run,
+# never swept.
+RANGE_FIELDS = ("phi_min", "phi_max", "phi_slack")
 
 # Units of every field (SI).
 FIELD_UNITS = {"m": "kg", **{name: "kg" for name in MASS_FIELDS}, "g": "m/s^2"}
-FIELD_UNITS.update({name: "m" for name in ("L1", "L2", "l", "b", "h", "z_D", *PER_LEG_FIELDS)})
+FIELD_UNITS.update({name: "m" for name in ("L1", "L2", "l", "b", "h", "z_D", "x_A", "y_A", "y_D", "d9", "d10")})
+FIELD_UNITS.update({name: "rad" for name in RANGE_FIELDS})
 
 # Lower limits for fields that cannot be negative; the rest may be any finite number.
 _POSITIVE = ("m", "L1", "L2", "l", "h")
-_NON_NEGATIVE = (*MASS_FIELDS, "b", "g")
+_NON_NEGATIVE = (*MASS_FIELDS, "b", "g", "phi_slack")
 
 
 @dataclass(frozen=True)
@@ -32,6 +37,14 @@ class Robot:
 
     Per-leg fields are 4-tuples ordered B1 (right front), B2 (left front),
     B3 (right rear), B4 (left rear).
+
+    phi_min, phi_max [rad]: the mechanical range of each leg-plane angle phi (on the
+    circle, from phi_min counter-clockwise to phi_max); phi_slack [rad]: how far
+    beyond it a solve lets a leg plane turn before it warns.  The paper's ranges
+    are given to 5 deg and are narrower than its own stroke: its B1 reaches 333.4
+    deg at the rear end of the stroke against 335-360 deg, and about 331.8 deg in
+    the swing; the paper robot's slack, 4 deg, accepts that (docs/model.md, "phi
+    ranges").
     """
 
     m: float = 51.0
@@ -57,6 +70,9 @@ class Robot:
     d9: tuple = field(default=(0.09, -0.09, 0.09, -0.09))
     d10: tuple = field(default=(0.06, -0.06, 0.06, -0.06))
     z_D: float = -0.05
+    phi_min: tuple = field(default=tuple(math.radians(lo) for lo, _ in PHI_RANGE))
+    phi_max: tuple = field(default=tuple(math.radians(hi) for _, hi in PHI_RANGE))
+    phi_slack: float = math.radians(4.0)
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -71,19 +87,36 @@ class Robot:
         for name in _NON_NEGATIVE:
             if getattr(self, name) < 0:
                 raise ValueError(f"Robot.{name} must be >= 0, got {getattr(self, name)!r}")
+        for leg, (low, high) in enumerate(zip(self.phi_min, self.phi_max)):
+            if not low <= high <= low + 2.0 * math.pi:
+                raise ValueError(
+                    f"Robot.phi_min and phi_max of {LEGS[leg]} must satisfy phi_min <= phi_max <= phi_min + 2 pi "
+                    f"[rad], got {low!r} and {high!r}"
+                )
 
     @classmethod
     def paper(cls) -> Robot:
         """The robot of Yang and Le (1991), docs/model.md "Mechanism"."""
         return cls()
 
-    def replace(self, **changes) -> Robot:
-        """A copy with some fields changed, validated like a new robot."""
+    def replace(self, scale_masses: bool = False, **changes) -> Robot:
+        """A copy with some fields changed, validated like a new robot.
+
+        scale_masses=True keeps each bar's mass per metre when L1 or L2 changes: the
+        bar masses m1..m4 follow their lengths (BAR_LENGTHS; docs/model.md, "Mass
+        elements"), unless ``changes`` sets them too.  The joints, foot and sliders keep
+        their masses."""
         names = {f.name for f in dataclasses.fields(self)}
         unknown = sorted(set(changes) - names)
         if unknown:
             unknown_text = clip(", ".join(unknown))
             raise ValueError(f"unknown Robot field(s): {unknown_text}; known: {', '.join(sorted(names))}")
+        if not isinstance(scale_masses, (bool, np.bool_)):
+            raise ValueError(f"scale_masses must be True or False, got {scale_masses!r}")
+        if scale_masses:
+            L1, L2 = (real(f"Robot.{name}", changes.get(name, getattr(self, name))) for name in ("L1", "L2"))
+            scaled = scaled_bar_masses(self, L1, L2)
+            changes = {**{name: scaled[name] for name in scaled if name not in changes}, **changes}
         return dataclasses.replace(self, **changes)
 
     @property
@@ -103,6 +136,25 @@ class Robot:
     @property
     def total_mass(self) -> float:
         return whole_mass(self.m, self.leg_masses)
+
+
+# Each bar's length in units of (L1, L2), by its mass field (docs/model.md, "Mass elements").
+BAR_LENGTHS = {"m1": (1.0, 1.0), "m2": (1.0, 1.0), "m3": (1.0, 0.0), "m4": (0.0, 1.0)}
+
+
+def bar_length(name: str, L1, L2):
+    """The length [m] of the bar whose mass is field ``name`` (floats or arrays)."""
+    per_L1, per_L2 = BAR_LENGTHS[name]
+    return per_L1 * L1 + per_L2 * L2
+
+
+def scaled_bar_masses(robot: Robot, L1, L2) -> dict:
+    """m1..m4 of ``robot`` at link lengths L1, L2 (floats or arrays) with each bar's
+    mass per metre kept: one formula for a Robot and for a sweep's arrays."""
+    return {
+        name: getattr(robot, name) * (bar_length(name, L1, L2) / bar_length(name, robot.L1, robot.L2))
+        for name in BAR_LENGTHS
+    }
 
 
 # The quantities derived from the robot's fields, written once: for a Robot's floats
@@ -135,3 +187,12 @@ def phi_in_range(phi_deg: np.ndarray, lo: float, hi: float, tolerance: float = 1
     if lo <= 0.0:
         inside |= phi_deg >= 360.0 + lo - tolerance
     return inside
+
+
+def phi_beyond_range(phi: np.ndarray, low: float, high: float) -> np.ndarray:
+    """How far [rad] each angle phi lies outside [low, high] on the circle (0 inside)."""
+    span = high - low
+    offset = np.mod(np.asarray(phi) - low, 2.0 * np.pi)  # 0 at low, counter-clockwise
+    above = np.maximum(offset - span, 0.0)
+    below = 2.0 * np.pi - offset
+    return np.where(offset <= span, 0.0, np.minimum(above, below))

@@ -74,9 +74,13 @@ def setup_to_toml(robot: Robot, gait: Gait | None = None, header: str = "") -> s
     return "\n".join(lines) + "\n"
 
 
-def load_robot(path: str | Path | None) -> Robot:
-    """The robot in ``path``, or the shipped paper robot when None."""
-    return load_setup(path)[0]
+def load_robot(path: str | Path | None = None) -> tuple[Robot, Gait]:
+    """(robot, gait) of a TOML robot file, read as ``--robot`` reads it: the robot's
+    fields (those the file leaves out keep the paper's values) and its [gait] table
+    (fields left out keep Gait's defaults).  None gives the shipped paper robot and
+    the default gait.  Raises ValueError naming the file and the bad entry."""
+    robot, gait_fields = load_setup(path)
+    return robot, Gait(**gait_fields)
 
 
 def load_setup(path: str | Path | None) -> tuple[Robot, dict]:

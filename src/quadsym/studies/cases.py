@@ -8,7 +8,7 @@ import numpy as np
 from quadsym.dynamics import batch
 from quadsym.model.gait import Gait
 from quadsym.model.inputs import real, short
-from quadsym.model.robot import Robot
+from quadsym.model.robot import BAR_LENGTHS, Robot, scaled_bar_masses
 from quadsym.studies.limit import limit_split
 
 
@@ -84,6 +84,20 @@ def evaluate_chunk(robot: Robot, gait: Gait, split, cases: dict, speeds: np.ndar
         scalar_failure[runs] = failure.reshape(runs.size, nv, 6)
     speed = np.broadcast_to(speeds, (m, nv)).copy()
     return {**tables, "scalars": scalars, "scalar_failure": scalar_failure, "speed": speed}
+
+
+def with_scaled_masses(robot: Robot, cases: dict) -> dict:
+    """The cases with the bar masses m1..m4 following L1 and L2 case by case (mass per
+    metre kept, as Robot.replace(scale_masses=True)); unchanged if neither varies."""
+    if "L1" not in cases and "L2" not in cases:
+        return cases
+    bars = [name for name in BAR_LENGTHS if name in cases]
+    if bars:
+        raise ValueError(f"scale_masses makes the bar masses follow L1 and L2: do not also vary {', '.join(bars)}")
+    n = len(next(iter(cases.values())))
+    L1 = np.asarray(cases["L1"], dtype=np.float64) if "L1" in cases else np.full(n, robot.L1)
+    L2 = np.asarray(cases["L2"], dtype=np.float64) if "L2" in cases else np.full(n, robot.L2)
+    return {**cases, **scaled_bar_masses(robot, L1, L2)}
 
 
 def named_scalars(v_max: np.ndarray, table: np.ndarray, weight: np.ndarray) -> dict:

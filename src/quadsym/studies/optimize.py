@@ -23,7 +23,7 @@ from quadsym.model.inputs import flag, real, short, thread_cap
 from quadsym.model.quantities import OBJECTIVES, SWEEP_SCALARS
 from quadsym.model.robot import Robot
 from quadsym.studies import cluster
-from quadsym.studies.cases import at_text, evaluate_cases, speed_fraction
+from quadsym.studies.cases import at_text, evaluate_cases, speed_fraction, with_scaled_masses
 from quadsym.studies.sweep import GAIT_FIELDS, LAW_FIELDS, ROBOT_FIELDS, progress_bar
 
 SCALAR_UNITS = {q.name: q.unit for q in SWEEP_SCALARS}
@@ -127,16 +127,25 @@ def _limits(subject_to) -> dict:
 class _Problem:
     """Population evaluation with its bookkeeping (cases counted, best feasible design)."""
 
-    def __init__(self, robot, gait, split, names, objective, sense, limits, client, threads, fraction=None):
+    def __init__(self, robot, gait, split, names, objective, sense, limits, client, threads, fraction):
         self.robot, self.gait, self.split, self.names, self.fraction = robot, gait, split, names, fraction
+        self.scale_masses = False
         self.objective, self.sign, self.limits = objective, -1.0 if sense == "maximize" else 1.0, limits
         self.client, self.threads = client, threads
         self.evaluations = 0
         self.best = (math.inf, None)  # (signed objective, x) of the best feasible design
 
+    def scale_bar_masses(self, scale: bool) -> None:
+        """Let the bar masses follow bounded L1 and L2 (refused with bounds on m1..m4)."""
+        if scale:
+            with_scaled_masses(self.robot, {name: np.zeros(1) for name in self.names})
+        self.scale_masses = scale
+
     def scalars(self, population: np.ndarray) -> dict:
         """Every scalar of the designs in ``population`` (n, fields)."""
         cases = {name: population[:, j].copy() for j, name in enumerate(self.names)}
+        if self.scale_masses:
+            cases = with_scaled_masses(self.robot, cases)
         self.evaluations += population.shape[0]
         if self.client is None:
             return evaluate_cases(self.robot, self.gait, self.split, cases, self.threads, self.fraction)
@@ -195,6 +204,7 @@ def optimize(
     threads: int | None = None,
     *,
     at=None,
+    scale_masses: bool = False,
 ) -> Optimum:
     """The design within ``bounds`` (field -> (low, high)) that maximises or minimises
     a sweep scalar, with every scalar in ``subject_to`` at most its limit.
@@ -203,7 +213,9 @@ def optimize(
     maximize="v_max", subject_to={"peak_F_A": 1100.0})``.  ``at``: where the scalars
     other than v_max hold: "gait" (the gait's speed; bound "v" to let it vary),
     "v_max" (each design's own limit speed) or a fraction of it in (0, 1]; by
-    default "v_max" when maximising v_max, else "gait".  ``seed`` makes the
+    default "v_max" when maximising v_max, else "gait".  ``scale_masses``: the bar
+    masses follow bounded L1 and L2, each bar's mass per metre kept (as
+    ``Robot.replace(scale_masses=True)``).  ``seed`` makes the
     search reproducible; ``client`` (a dask.distributed.Client) evaluates the
     populations on its workers.  Raises ValueError if no design in the bounds is
     feasible.
@@ -211,9 +223,7 @@ def optimize(
     from scipy.optimize import differential_evolution
     from scipy.optimize import minimize as local_minimize
 
-    check_robot_and_gait(robot, gait)
-    if not gait.periodic:
-        raise ValueError(f"optimize needs a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
+    _check_design(robot, gait)
     split = solver_options(criterion, stiffness, lateral)
     objective, sense = _objective(maximize, minimize)
     limits = _limits(subject_to)
@@ -225,6 +235,7 @@ def optimize(
     _check_search(seed, generations)
     polish, progress, threads = flag("polish", polish), flag("progress", progress), thread_cap(threads)
     problem = _Problem(robot, gait, split, names, objective, sense, limits, client, threads, fraction)
+    problem.scale_bar_masses(flag("scale_masses", scale_masses))
     history = []
     bar = progress_bar(generations, progress, label="optimize")
     bar.unit = "generation"
@@ -254,6 +265,12 @@ def optimize(
         _polish(problem, box, names, local_minimize)
         history.append(problem.sign * problem.best[0])
     return _optimum(problem, robot, gait, box, history)
+
+
+def _check_design(robot: Robot, gait: Gait) -> None:
+    check_robot_and_gait(robot, gait)
+    if not gait.periodic:
+        raise ValueError(f"optimize needs a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
 
 
 def _speed_of_figures(at, objective: str, sense: str, box: dict) -> float | None:
@@ -305,7 +322,7 @@ def _amount(name: str, value: float) -> str:
 
 def _case_error(problem: _Problem, x: np.ndarray, values: dict) -> str:
     """Why the design x could not be evaluated, in words."""
-    robot, gait = _design(problem.robot, problem.gait, dict(zip(problem.names, map(float, x))))
+    robot, gait = _design(problem.robot, problem.gait, dict(zip(problem.names, map(float, x))), problem.scale_masses)
     for table in ("limit_failure", "scalar_failure"):
         record = values[table][0]
         if record[batch.F_STATUS] != 0:
@@ -313,9 +330,9 @@ def _case_error(problem: _Problem, x: np.ndarray, values: dict) -> str:
     return "unknown"
 
 
-def _design(robot: Robot, gait: Gait, values: dict) -> tuple:
+def _design(robot: Robot, gait: Gait, values: dict, scale_masses: bool = False) -> tuple:
     """(robot, gait) with the bounded fields' values."""
-    best_robot = robot.replace(**{k: v for k, v in values.items() if k in ROBOT_FIELDS})
+    best_robot = robot.replace(scale_masses=scale_masses, **{k: v for k, v in values.items() if k in ROBOT_FIELDS})
     return best_robot, dataclasses.replace(gait, **{k: v for k, v in values.items() if k in GAIT_FIELDS})
 
 
@@ -326,7 +343,7 @@ def _optimum(problem: _Problem, robot: Robot, gait: Gait, box: dict, history: li
     sense = "maximize" if problem.sign < 0 else "minimize"
     x = problem.best[1]
     values = {name: float(x[j]) for j, name in enumerate(names)}
-    best_robot, best_gait = _design(robot, gait, values)
+    best_robot, best_gait = _design(robot, gait, values, problem.scale_masses)
     at_best = problem.scalars(x[None, :])
     problem.evaluations -= 1  # the final read-back is not part of the search
     scalars = {name: float(at_best[name][0]) for name in OBJECTIVES}

@@ -14,12 +14,14 @@ from quadsym.dynamics.engine import check_robot_and_gait, public_entry, solver_o
 from quadsym.model.gait import LAW_FIELDS, SWEEPABLE_FIELDS, Gait
 from quadsym.model.inputs import flag, real, short, thread_cap
 from quadsym.model.quantities import SWEEP_SCALARS
-from quadsym.model.robot import LEGS, PER_LEG_FIELDS, Robot
+from quadsym.model.robot import LEGS, PER_LEG_FIELDS, RANGE_FIELDS, Robot
 from quadsym.model.swing import swing_z_label
 from quadsym.studies import cluster
-from quadsym.studies.cases import at_text, evaluate_chunk, named_scalars, speed_fraction
+from quadsym.studies.cases import at_text, evaluate_chunk, named_scalars, speed_fraction, with_scaled_masses
 
-ROBOT_FIELDS = tuple(f.name for f in dataclasses.fields(Robot) if f.name not in PER_LEG_FIELDS)
+ROBOT_FIELDS = tuple(
+    f.name for f in dataclasses.fields(Robot) if f.name not in PER_LEG_FIELDS and f.name not in RANGE_FIELDS
+)
 # Gait fields a sweep can grid over (the gait's field table); the swing laws by
 # name (categorical axes).
 GAIT_FIELDS = SWEEPABLE_FIELDS
@@ -176,6 +178,7 @@ def sweep(
     threads: int | None = None,
     *,
     at="gait",
+    scale_masses: bool = False,
 ) -> SweepResult:
     """Scalar results over the Cartesian product of ``grid`` (field name -> values).
 
@@ -187,7 +190,9 @@ def sweep(
 
     ``at``: where the figures other than v_max hold: "gait" (the gait's speed, or
     the v axis), "v_max" (each case's own limit speed) or a fraction of it in
-    (0, 1], e.g. 0.9; ``speed`` gives the speed of every case.
+    (0, 1], e.g. 0.9; ``speed`` gives the speed of every case.  ``scale_masses``:
+    the bar masses follow L1 and L2 case by case, each bar's mass per metre kept
+    (as ``Robot.replace(scale_masses=True)``).
 
     ``client``: a ``dask.distributed.Client``; the cases then go to its workers
     in chunks, with the same results bit for bit.  ``threads``: at most this
@@ -197,6 +202,7 @@ def sweep(
     progress = flag("progress", progress)
     split = solver_options(criterion, stiffness, lateral)
     fraction = speed_fraction(at)
+    scale_masses = flag("scale_masses", scale_masses)
     threads = thread_cap(threads)
     if not isinstance(grid, Mapping):
         raise ValueError(f"the sweep grid must be a mapping of field names to values, got {short(grid)}")
@@ -212,7 +218,9 @@ def sweep(
     shape = tuple(axis.size for axis in axes.values())
     if int(np.prod(shape)) > MAX_CASES:
         raise ValueError(f"the sweep grid has {int(np.prod(shape)):,} cases; at most {MAX_CASES:,} run in one call")
-    plan = CasePlan(robot, gait, axes, fraction)
+    if scale_masses:
+        with_scaled_masses(robot, {name: axis[:1] for name, axis in axes.items()})  # refuses a bar-mass axis
+    plan = CasePlan(robot, gait, axes, fraction, scale_masses)
     bar = progress_bar(plan.cases, progress)
     if client is None:
         chunks = (evaluate_chunk(robot, gait, split, cases, plan.speeds, threads, fraction) for cases in plan.chunks())
@@ -234,8 +242,9 @@ class CasePlan:
     """A sweep grid as designs (every field but v) times speeds: the limit speed is
     computed once per design, the scalars per design and speed."""
 
-    def __init__(self, robot: Robot, gait: Gait, axes: dict, fraction: float | None = None):
+    def __init__(self, robot: Robot, gait: Gait, axes: dict, fraction: float | None = None, scale_masses=False):
         self.robot, self.gait, self.axes, self.fraction = robot, gait, axes, fraction
+        self.scale_masses = scale_masses
         self.names = list(axes)
         self.speed_axis = self.names.index("v") if "v" in axes else None
         self.speeds = axes["v"] if "v" in axes else np.array([gait.v])
@@ -244,7 +253,9 @@ class CasePlan:
         self.designs = int(np.prod(self.design_shape))
         self.cases = self.designs * self.speeds.size
         # Every axis value is checked once: a case is impossible if one of its values is.
-        self.value_errors = {name: [_value_error(robot, gait, name, value) for value in axes[name]] for name in axes}
+        self.value_errors = {
+            name: [_value_error(robot, gait, name, value, scale_masses) for value in axes[name]] for name in axes
+        }
         index = np.unravel_index(np.arange(self.designs), self.design_shape) if self.design_names else ()
         self.design_index = dict(zip(self.design_names, index))
         errors = np.zeros(self.designs, dtype=bool)
@@ -259,7 +270,8 @@ class CasePlan:
         size = size or DESIGNS_PER_CHUNK
         for start in range(0, self.runnable.size, size):
             designs = self.runnable[start : start + size]
-            yield {name: self.axes[name][self.design_index[name][designs]] for name in self.design_names}
+            cases = {name: self.axes[name][self.design_index[name][designs]] for name in self.design_names}
+            yield with_scaled_masses(self.robot, cases) if self.scale_masses else cases
 
     def result(self, tables: list) -> SweepResult:
         m, nv = self.designs, self.speeds.size
@@ -315,7 +327,9 @@ class CasePlan:
     def _case(self, design: int, s: int):
         values = {name: self.axes[name][self.design_index[name][design]] for name in self.design_names}
         values["v"] = self.speeds[s] if self.fraction is None else self.gait.v
-        robot = self.robot.replace(**{k: float(v) for k, v in values.items() if k in ROBOT_FIELDS})
+        robot = self.robot.replace(
+            scale_masses=self.scale_masses, **{k: float(v) for k, v in values.items() if k in ROBOT_FIELDS}
+        )
         gait = dataclasses.replace(
             self.gait, **{k: (v if k in LAW_FIELDS else float(v)) for k, v in values.items() if k in GAIT_FIELDS}
         )
@@ -335,11 +349,11 @@ class CasePlan:
         return ""
 
 
-def _value_error(robot: Robot, gait: Gait, name: str, value) -> str:
+def _value_error(robot: Robot, gait: Gait, name: str, value, scale_masses: bool = False) -> str:
     """Why one axis value makes an impossible robot or gait, or ''."""
     try:
         if name in ROBOT_FIELDS:
-            robot.replace(**{name: float(value)})
+            robot.replace(scale_masses=scale_masses, **{name: float(value)})
         else:
             dataclasses.replace(gait, **{name: value if name in LAW_FIELDS else float(value)})
     except ValueError as exc:
