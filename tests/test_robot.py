@@ -1,6 +1,7 @@
 import dataclasses
 import math
 
+import numpy as np
 import pytest
 
 import quadsym
@@ -67,3 +68,51 @@ def test_bar_masses_can_follow_the_link_lengths():
     assert longer.total_mass > paper.total_mass
     with pytest.raises(ValueError, match="scale_masses must be True or False"):
         paper.replace(L2=0.5, scale_masses="yes")
+
+
+def test_slider_strokes_refuse_a_gait_that_needs_more():
+    """x_stroke, z_stroke: unset (inf) by default; set, a gait that needs more travel is
+    refused by solve and limit_speed with the travel it needs, which equals the sliders'
+    own range on a fine grid (the swing's overshoot included; A drops H / (k - 1))."""
+    paper = quadsym.Robot.paper()
+    assert paper.x_stroke == paper.z_stroke == math.inf
+    gait = quadsym.Gait(swing_z="septic")
+    dense = quadsym.solve(paper, gait, np.linspace(0.0, 8.0, 80001))
+    x_travel = np.ptp(dense.sliders[0, 0])
+    z_travel = np.ptp(dense.sliders[0, 3])
+    assert z_travel == pytest.approx(0.05 / 3.0, rel=1e-7)  # the grid next to the peak
+    from quadsym.dynamics.validation import needed_strokes
+
+    needed = needed_strokes({"b": paper.b, "l": paper.l, "k": paper.k}, 0.05, 0)  # the paper's x law
+    assert x_travel == pytest.approx(float(needed[0]), abs=1e-9) and needed[1] == pytest.approx(z_travel, rel=1e-7)
+    assert x_travel - paper.l == pytest.approx(0.00866, abs=1e-5)  # the paper's series overshoots both ends
+    roomy = paper.replace(x_stroke=x_travel + 1e-6, z_stroke=z_travel + 1e-9)
+    quadsym.solve(roomy, gait, [0.0])
+    tight = paper.replace(x_stroke=x_travel - 1e-6)
+    with pytest.raises(ValueError, match=r"needs a horizontal \(x_D\) slider stroke of 0.1887 m.*x_stroke is 0.188655"):
+        quadsym.solve(tight, gait, [0.0])
+    with pytest.raises(ValueError, match="x_stroke"):
+        quadsym.limit_speed(tight, gait)
+    low = paper.replace(z_stroke=0.015)
+    with pytest.raises(ValueError, match=r"vertical \(z_A\) slider stroke of 0.01667 m \(clearance 0.05 m"):
+        quadsym.solve(low, gait, [0.0])
+    quadsym.solve(low, quadsym.Gait(swing_z="septic", clearance=0.04), [0.0])  # 0.0133 m fits
+    for bad in (0.0, -1.0):
+        with pytest.raises(ValueError, match="Robot.x_stroke must be > 0"):
+            paper.replace(x_stroke=bad)
+
+
+def test_sweeps_flag_the_cases_that_need_more_stroke(robot):
+    """The closed form a sweep uses agrees with solve's check case by case."""
+    tight = robot.replace(x_stroke=0.1882, z_stroke=0.02)
+    grid = {"clearance": [0.03, 0.05, 0.07], "swing_x": ["paper", "quintic"], "b": [0.11, 0.12]}
+    result = quadsym.sweep(tight, quadsym.Gait(swing_z="septic"), grid)
+    for index in np.ndindex(*result.shape):
+        clearance, law, b = (grid[name][i] for name, i in zip(grid, index))
+        try:
+            quadsym.solve(tight.replace(b=b), quadsym.Gait(clearance=clearance, swing_x=law, swing_z="septic"), [0.0])
+            refused = ""
+        except ValueError as exc:
+            refused = str(exc)
+        assert result.error[index] == refused
+    assert 0 < result.valid.sum() < result.valid.size

@@ -11,7 +11,14 @@ import numpy as np
 
 from quadsym.dynamics import split_three
 from quadsym.dynamics.engine import check_robot_and_gait, public_entry, raise_on_status, resolve, solver_options
-from quadsym.dynamics.validation import as_time_grid, check_reachable, check_time_range, leg_plane_notes, phase_points
+from quadsym.dynamics.validation import (
+    as_time_grid,
+    check_reachable,
+    check_strokes,
+    check_time_range,
+    leg_plane_notes,
+    phase_points,
+)
 from quadsym.generated.leg_dynamics import STATE, STATE_XD, STATE_ZD
 from quadsym.model.gait import Gait, period, schedule
 from quadsym.model.robot import LEGS, Robot
@@ -214,6 +221,7 @@ def solve(
     plan = schedule(robot, gait, horizon=float(times.max()))
     check_time_range(times, plan)
     check_reachable(robot, plan)
+    check_strokes(robot, gait, plan)
     phase, since, cycle = phase_points(plan, times)
     forces = resolve(robot, plan, phase, since, split)
     raise_on_status(forces, times, robot, plan, gait)

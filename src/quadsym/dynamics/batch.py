@@ -31,7 +31,9 @@ from quadsym.dynamics.validation import (
     NO_LEG_PLANE,
     REACHABLE,
     UNREACHABLE,
+    check_strokes,
     crosses_leg_plane,
+    needed_strokes,
     no_leg_plane_message,
     reach_sample,
     reach_status,
@@ -94,6 +96,9 @@ NOT_FINITE_PARTS = 6  # N0 or N2 not finite
 # Scalars asked for at a fraction of v_max (studies.cases.speed_fraction) need one:
 NO_WALKING_SPEED = 7  # v_max = 0
 NO_SPEED_LIMIT = 8  # v_max infinite
+# A gait that needs more slider travel than the robot's stated strokes:
+STROKE_X = 9
+STROKE_Z = 10
 
 
 class Designs(NamedTuple):
@@ -766,9 +771,32 @@ def failure_message(record: np.ndarray, robot: Robot, gait) -> str:
         return not_finite_message(t, robot, gait)
     if status == NOT_FINITE_PARTS:
         return "the normal forces are not finite: " + cause_text(likely_causes(robot, gait))
+    if status in (STROKE_X, STROKE_Z):
+        return stroke_failure_message(robot, gait, "x" if status == STROKE_X else "z")
     if status == NO_WALKING_SPEED:
         return "the design cannot walk (v_max = 0): it has no speed at a fraction of v_max"
     if status == NO_SPEED_LIMIT:
         return "the design has no limit speed (v_max infinite): it has no speed at a fraction of v_max"
     mask = int(record[F_SUPPORT])
     return collinear_message([j for j in range(4) if mask >> j & 1], t)
+
+
+def stroke_failure_message(robot: Robot, gait, slider: str) -> str:
+    """check_strokes' message for a case a sweep refused."""
+    try:
+        check_strokes(robot, gait, None)
+    except ValueError as exc:
+        return str(exc)
+    return f"the gait needs more {slider}-slider stroke than Robot.{slider}_stroke"
+
+
+def stroke_failures(robot: Robot, designs: Designs, failure: np.ndarray) -> None:
+    """Mark, in a failure table, the cases whose gait needs more slider travel than the
+    robot's strokes (nothing to do when it states none)."""
+    if robot.x_stroke == math.inf and robot.z_stroke == math.inf:
+        return
+    fields = {"b": designs.rear_end[:, 0], "l": designs.stroke, "k": designs.ratio}
+    x_needed, _ = needed_strokes(fields, 0.0, designs.swing_x_law)
+    free = failure[:, F_STATUS] == 0
+    failure[free & (designs.swing_depth > robot.z_stroke), F_STATUS] = STROKE_Z
+    failure[free & (x_needed > robot.x_stroke), F_STATUS] = STROKE_X

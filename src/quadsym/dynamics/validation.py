@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from quadsym.dynamics._jit import kernel, outlined_kernel
 from quadsym.dynamics.kinematics import slider_states_at
 from quadsym.dynamics.legs import leg_geometry
-from quadsym.dynamics.sliders import phase_of, slider_state
+from quadsym.dynamics.sliders import phase_of, slider_state, swing_x_state
 from quadsym.generated import leg_dynamics as dyn
 from quadsym.model.gait import IS_FRONT, Schedule
 from quadsym.model.inputs import short
 from quadsym.model.robot import LEGS, Robot, phi_beyond_range
+from quadsym.model.swing import SWING_X_LAWS, swing_x_coefficients
 
 # Samples per phase used to check the whole gait, in addition to the user's grid.
 SAMPLES_PER_PHASE = 500
@@ -235,3 +238,94 @@ def leg_plane_notes(robot: Robot, plan: Schedule) -> tuple[np.ndarray, list[str]
     if others:
         text += "; also " + ", ".join(others)
     return beyond, [text]
+
+
+# Swing-x law names by id.
+SWING_X_NAMES = {code: name for name, code in SWING_X_LAWS.items()}
+
+
+@functools.lru_cache(maxsize=4)
+def swing_x_shapes(law: int) -> tuple[np.ndarray, np.ndarray]:
+    """(P, Q) on SWING_SHAPE_SAMPLES points of a swing: at constant speed a swing from
+    x0 to x0 + l is x_D = x0 P(u) + l Q(u), u = s / T.
+
+    The boundary rates, in the law's own variable, are -l / 3 (the support rate -v / k
+    over a phase T = k l / (3 v)), so speed and pantograph ratio drop out.  P is not 1
+    for the paper's series, which has no constant term: its swing depends on where the
+    stroke lies, not only on its length.
+    """
+    name = SWING_X_NAMES[law]
+    u = np.linspace(0.0, 1.0, SWING_SHAPE_SAMPLES)
+    shapes = []
+    for start, end in (((1.0, 0.0, 0.0), (1.0, 0.0, 0.0)), ((0.0, -1.0 / 3.0, 0.0), (1.0, -1.0 / 3.0, 0.0))):
+        table = np.ascontiguousarray(swing_x_coefficients(name, 1.0, start, end)[None, :])
+        shapes.append(np.array([swing_x_state(law, table, 0, at, 1.0)[0] for at in u]))
+    return shapes[0], shapes[1]
+
+
+# Samples of a swing for its extremes, refined by a parabola through the largest
+# sample and its neighbours: the travel to about 1e-12 m on the paper's robot.
+SWING_SHAPE_SAMPLES = 2049
+
+
+def refined_maximum(values: np.ndarray) -> np.ndarray:
+    """The largest value along the last axis of a smooth function's samples, refined by
+    the parabola through the largest sample and its two neighbours (the sample itself
+    at either end)."""
+    top = np.argmax(values, axis=-1)[..., None]
+    inner = np.clip(top, 1, values.shape[-1] - 2)
+    before, at, after = (np.take_along_axis(values, inner + d, axis=-1)[..., 0] for d in (-1, 0, 1))
+    curvature = before - 2.0 * at + after
+    safe = np.where(curvature < 0.0, curvature, -1.0)
+    vertex = np.where(curvature < 0.0, at - (after - before) ** 2 / (8.0 * safe), at)
+    edge = (top[..., 0] == 0) | (top[..., 0] == values.shape[-1] - 1)
+    return np.where(edge, np.max(values, axis=-1), np.maximum(vertex, np.max(values, axis=-1)))
+
+
+def needed_strokes(robot_fields: dict, clearance, law) -> tuple:
+    """(x, z) slider travel [m] a gait at constant speed needs: each leg's support
+    stroke [x0, x0 + l] widened by its swing's overshoot (front legs x0 = b, rear legs
+    x0 = -(b + l)), and the swing's drop of A, H / (k - 1).  ``robot_fields``: b, l and
+    k as floats or (n,) arrays; clearance and law (swing-x law ids) alike."""
+    b, l, k = (np.asarray(robot_fields[name], dtype=np.float64) for name in ("b", "l", "k"))
+    laws = np.asarray(law)
+    x_needed = np.zeros(np.broadcast(b, l, laws).shape)
+    for code in np.unique(laws):
+        offset, shape = swing_x_shapes(int(code))
+        mine = laws == code
+        for x0 in (b, -(b + l)):
+            swing = x0[..., None] * offset + l[..., None] * shape
+            low = np.minimum(-refined_maximum(-swing), x0)
+            high = np.maximum(refined_maximum(swing), x0 + l)
+            x_needed = np.where(mine, np.maximum(x_needed, high - low), x_needed)
+    return x_needed, np.asarray(clearance) / (k - 1.0)
+
+
+def stroke_message(robot: Robot, slider: str, needed: float, extra: str = "") -> str:
+    limit = robot.x_stroke if slider == "x" else robot.z_stroke
+    what = "horizontal (x_D)" if slider == "x" else "vertical (z_A)"
+    return (
+        f"the gait needs a {what} slider stroke of {needed:.4g} m{extra}, but Robot.{slider}_stroke is "
+        f"{limit:g} m" + (": lower the clearance" if slider == "z" else ": shorten the support stroke l")
+    )
+
+
+def check_strokes(robot: Robot, gait, plan: Schedule | None) -> None:
+    """Refuse a gait whose sliders travel further than the robot's strokes (where set):
+    in closed form at constant speed, on the dense sampling of every phase when accelerating."""
+    if robot.x_stroke == np.inf and robot.z_stroke == np.inf:
+        return
+    if gait.periodic or plan is None:
+        fields = {"b": robot.b, "l": robot.l, "k": robot.k}
+        x_needed, z_needed = needed_strokes(fields, gait.clearance, SWING_X_LAWS[gait.swing_x])
+    else:
+        k, since = gait_samples(plan)
+        states, _ = slider_states_at(plan, k, since)
+        x_needed = float(np.max(np.ptp(states[:, :, dyn.STATE_X], axis=0)))
+        z_needed = float(np.max(np.ptp(states[:, :, dyn.STATE_Z], axis=0)))
+    if x_needed > robot.x_stroke:
+        raise ValueError(
+            stroke_message(robot, "x", float(x_needed), " (the support stroke l and the swing's overshoot)")
+        )
+    if z_needed > robot.z_stroke:
+        raise ValueError(stroke_message(robot, "z", float(z_needed), f" (clearance {gait.clearance:g} m / (k - 1))"))

@@ -19,15 +19,18 @@ MASS_FIELDS = ("m1", "m2", "m3", "m4", "m5", "m6", "m7", "m8", "m9", "m10")
 PHI_RANGE = ((335.0, 360.0), (0.0, 25.0), (180.0, 205.0), (155.0, 180.0))
 # Fields that bound the motion rather than shape the dynamics: checked once per run,
 # never swept.
-RANGE_FIELDS = ("phi_min", "phi_max", "phi_slack")
+RANGE_FIELDS = ("phi_min", "phi_max", "phi_slack", "x_stroke", "z_stroke")
+# Slider strokes [m]: inf where the robot does not state one.
+STROKE_FIELDS = ("x_stroke", "z_stroke")
 
 # Units of every field (SI).
 FIELD_UNITS = {"m": "kg", **{name: "kg" for name in MASS_FIELDS}, "g": "m/s^2"}
 FIELD_UNITS.update({name: "m" for name in ("L1", "L2", "l", "b", "h", "z_D", "x_A", "y_A", "y_D", "d9", "d10")})
-FIELD_UNITS.update({name: "rad" for name in RANGE_FIELDS})
+FIELD_UNITS.update({name: "rad" for name in ("phi_min", "phi_max", "phi_slack")})
+FIELD_UNITS.update({name: "m" for name in STROKE_FIELDS})
 
 # Lower limits for fields that cannot be negative; the rest may be any finite number.
-_POSITIVE = ("m", "L1", "L2", "l", "h")
+_POSITIVE = ("m", "L1", "L2", "l", "h", "x_stroke", "z_stroke")
 _NON_NEGATIVE = (*MASS_FIELDS, "b", "g", "phi_slack")
 
 
@@ -45,6 +48,10 @@ class Robot:
     deg at the rear end of the stroke against 335-360 deg, and about 331.8 deg in
     the swing; the paper robot's slack, 4 deg, accepts that (docs/model.md, "phi
     ranges").
+
+    x_stroke, z_stroke [m]: the travel of the horizontal and vertical sliders, where
+    the robot states one (inf, the default, where it does not: the paper gives the
+    support stroke l but not the sliders' travel).  A gait that needs more is refused.
     """
 
     m: float = 51.0
@@ -73,12 +80,16 @@ class Robot:
     phi_min: tuple = field(default=tuple(math.radians(lo) for lo, _ in PHI_RANGE))
     phi_max: tuple = field(default=tuple(math.radians(hi) for _, hi in PHI_RANGE))
     phi_slack: float = math.radians(4.0)
+    x_stroke: float = math.inf
+    z_stroke: float = math.inf
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
             if f.name in PER_LEG_FIELDS:
                 object.__setattr__(self, f.name, real_sequence(f"Robot.{f.name}", value, 4, " (B1..B4)"))
+            elif f.name in STROKE_FIELDS and value is not None and value == math.inf:
+                object.__setattr__(self, f.name, math.inf)  # unset
             else:
                 object.__setattr__(self, f.name, real(f"Robot.{f.name}", value))
         for name in _POSITIVE:

@@ -67,6 +67,7 @@ def evaluate_chunk(robot: Robot, gait: Gait, split, cases: dict, speeds: np.ndar
     m = len(next(iter(cases.values()))) if cases else 1
     designs = batch.designs(robot, gait, cases, m)
     limits, limit_failure = batch.limits(designs, limit_split(split.lateral), threads)
+    batch.stroke_failures(robot, designs, limit_failure)
     tables = {"limits": limits, "limit_failure": limit_failure, "step": designs.step}
     tables["weight"] = designs.total_mass * designs.g
     if at is not None:
@@ -126,6 +127,7 @@ def evaluate_cases(robot: Robot, gait: Gait, split, cases: dict, threads=None, a
     n = len(next(iter(cases.values())))
     designs = batch.designs(robot, gait, cases, n)
     limits, limit_failure = batch.limits(designs, limit_split(split.lateral), threads)
+    batch.stroke_failures(robot, designs, limit_failure)
     if at is None:
         table, scalar_failure = batch.scalars(designs, split, threads)
         speed = designs.v
