@@ -82,6 +82,22 @@ def test_robot_file_overrides_only_what_it_names(tmp_path):
         (["solve", "--robot", "{dir}/g.toml"], {"g.toml": '[gait]\nswing_z = "cubic"'}, "g.toml [gait]: Gait.swing_z"),
         (["solve", "--robot", "{dir}/g.toml"], {"g.toml": "[gait]\nspeed = 1"}, "unknown gait field(s) speed"),
         (["sweep", "--grid", "swing_z=quartic,cubic"], {}, "Gait.swing_z must be one of"),
+        (
+            ["solve", "--robot", "{dir}/t.toml"],
+            {"t.toml": "[gate]\nv = 0.1"},
+            "unknown table(s) [gate] (did you mean [gait]?); a robot file holds robot fields and a [gait] table",
+        ),
+        (
+            ["solve", "--robot", "{dir}/k.toml"],
+            {"k.toml": "L_2 = 0.4"},
+            "unknown robot field(s) L_2 (did you mean L2?)",
+        ),
+        (
+            ["solve", "--robot", "{dir}/g.toml"],
+            {"g.toml": "[gait]\nclearence = 0.1"},
+            "unknown gait field(s) clearence in [gait] (did you mean clearance?)",
+        ),
+        (["solve", "--set", "L_2=0.4"], {}, "unknown robot field 'L_2' (did you mean L2?)"),
     ],
 )
 def test_bad_input_gives_one_line_and_no_files(tmp_path, capsys, argv, files, message):

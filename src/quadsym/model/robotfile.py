@@ -7,6 +7,7 @@ with any of v, clearance, swing_z, swing_x and a.
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import tomllib
 from importlib import resources
 from pathlib import Path
@@ -16,6 +17,13 @@ from quadsym.model.inputs import clip, short
 from quadsym.model.robot import Robot
 
 FIELDS = tuple(f.name for f in dataclasses.fields(Robot))
+TABLES = ("gait",)  # the tables a robot file may hold
+
+
+def suggestion(unknown, known, form: str = "{}") -> str:
+    """' (did you mean X?)' with the known names closest to the unknown ones (difflib), or ''."""
+    close = dict.fromkeys(match for name in unknown for match in difflib.get_close_matches(name, known, n=1))
+    return f" (did you mean {' or '.join(form.format(name) for name in close)}?)" if close else ""
 
 
 def paper_robot_text() -> str:
@@ -36,13 +44,24 @@ def setup_from_toml(text: str, source: str = "robot file") -> tuple[Robot, dict]
     gait = data.pop("gait", {})
     if not isinstance(gait, dict):
         raise ValueError(f"{source}: 'gait' must be a table ([gait]) of {', '.join(GAIT_FIELDS)}")
+    tables = sorted(name for name, value in data.items() if isinstance(value, dict) and name not in FIELDS)
+    if tables:
+        named = ", ".join(f"[{name}]" for name in tables)
+        raise ValueError(
+            f"{source}: unknown table(s) {clip(named)}{suggestion(tables, TABLES, '[{}]')}; "
+            f"a robot file holds robot fields and a [gait] table"
+        )
     unknown = sorted(set(data) - set(FIELDS))
     if unknown:
-        raise ValueError(f"{source}: unknown robot field(s) {clip(', '.join(unknown))}; known: {', '.join(FIELDS)}")
+        raise ValueError(
+            f"{source}: unknown robot field(s) {clip(', '.join(unknown))}{suggestion(unknown, FIELDS)}; "
+            f"known: {', '.join(FIELDS)}"
+        )
     unknown = sorted(set(gait) - set(GAIT_FIELDS))
     if unknown:
         raise ValueError(
-            f"{source}: unknown gait field(s) {clip(', '.join(unknown))} in [gait]; known: {', '.join(GAIT_FIELDS)}"
+            f"{source}: unknown gait field(s) {clip(', '.join(unknown))} in [gait]{suggestion(unknown, GAIT_FIELDS)}; "
+            f"known: {', '.join(GAIT_FIELDS)}"
         )
     try:
         Gait(**gait)  # validated here, so that the error names the file
@@ -100,7 +119,9 @@ def parse_assignment(assignment: str) -> tuple[str, object]:
     if not sep or not name:
         raise ValueError(f"--set expects NAME=VALUE, got {short(assignment)}")
     if name not in FIELDS:
-        raise ValueError(f"--set: unknown robot field {short(name)}; known: {', '.join(FIELDS)}")
+        raise ValueError(
+            f"--set: unknown robot field {short(name)}{suggestion([name], FIELDS)}; known: {', '.join(FIELDS)}"
+        )
     if "\n" in value or "\r" in value:
         raise ValueError(f"--set {name}: the value must be on one line, got {short(value)}")
     try:
