@@ -39,7 +39,76 @@ def test_animate_command_writes_a_gif(tmp_path, capsys):
     code = cli.main(["animate", "--fps", "1", "--out", str(tmp_path)])
     assert code == 0
     with Image.open(tmp_path / "walk.gif") as image:
-        assert image.n_frames == 8
+        assert image.n_frames == 8 and image.size[0] >= 900  # large enough to read
+    assert "animate:" not in capsys.readouterr().err  # no progress bar into a pipe or file
+
+
+def test_animate_shows_its_progress_on_a_terminal_unless_told_not_to(tmp_path, capsys, monkeypatch):
+    import sys
+
+    from quadsym import cli
+
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    assert cli.main(["animate", "--fps", "1", "--out", str(tmp_path)]) == 0
+    stderr = capsys.readouterr().err
+    assert "animate: 100%" in stderr and "8/8 [" in stderr and "frame" in stderr
+    assert cli.main(["animate", "--fps", "1", "--no-progress", "--out", str(tmp_path)]) == 0
+    assert "animate:" not in capsys.readouterr().err
+
+
+def test_legend_and_margin_text_are_clear_of_the_axes(robot, data):
+    figure, update = draw(data, robot, "the paper's robot, v = 0.12 m/s, H = 0.05 m, x-law paper, z-law septic")
+    margin_text = update(5)[-2]
+    figure.canvas.draw()
+    renderer = figure.canvas.get_renderer()
+    (legend,) = figure.legends
+    assert "stability margin" in margin_text.get_text()
+    texts = [t.get_text() for t in legend.get_texts()]
+    assert texts[:4] == list(quadsym.LEGS) and "open: swinging foot" in texts and "φ out of range" in texts
+    for artist in (legend, margin_text, figure._suptitle):
+        extent = artist.get_window_extent(renderer)
+        assert figure.bbox.x0 <= extent.x0 and extent.x1 <= figure.bbox.x1
+        assert figure.bbox.y0 <= extent.y0 and extent.y1 <= figure.bbox.y1
+        for axes in figure.axes:
+            overlap = extent.intersection(extent, axes.get_window_extent(renderer))
+            assert overlap is None or overlap.width * overlap.height == 0, (artist, axes.get_title())
+
+
+def test_the_swinging_foot_is_open_in_the_top_view(robot, data):
+    from quadsym.present.animation import LEG_COLOURS
+
+    figure, update = draw(data, robot)
+    swinging = 0
+    for i in range(data.t.size):
+        feet = update(i)[4:8]
+        for leg, foot in enumerate(feet):
+            down = data.result.support[leg, i]
+            assert foot.get_markerfacecolor() == (LEG_COLOURS[leg] if down else "white")
+            swinging += not down
+    assert swinging > 0
+
+
+def _lab(colour) -> np.ndarray:
+    """CIELAB (D65) of a matplotlib colour."""
+    from matplotlib.colors import to_rgb
+
+    rgb = np.array(to_rgb(colour))
+    linear = np.where(rgb > 0.04045, ((rgb + 0.055) / 1.055) ** 2.4, rgb / 12.92)
+    xyz = np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]]) @ linear
+    f = np.cbrt(xyz / np.array([0.95047, 1.0, 1.08883]))  # every colour here is far from black
+    return np.array([116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])])
+
+
+def test_phi_out_of_range_has_a_colour_of_its_own(robot, data):
+    from matplotlib.colors import same_color
+
+    from quadsym.present.animation import LEG_COLOURS, OUT_OF_RANGE
+
+    for colour in LEG_COLOURS:
+        assert np.linalg.norm(_lab(OUT_OF_RANGE) - _lab(colour)) > 50  # CIE76: clearly a different colour
+    figure, update = draw(data, robot)
+    leg, i = np.argwhere(data.outside)[0]  # B1 leaves its range at the rear end of its stroke
+    assert same_color(update(i)[leg].get_color(), OUT_OF_RANGE)
 
 
 def test_bad_animation_options(robot):

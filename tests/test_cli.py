@@ -1,6 +1,8 @@
 """The quadsym command line: outputs, numbers, and one-line errors with no partial files."""
 
+import contextlib
 import csv
+import io
 import json
 import shutil
 import subprocess
@@ -180,11 +182,33 @@ def test_sweep_command_writes_every_case_and_a_heat_map(tmp_path, capsys):
     assert (tmp_path / "sweep_peak_F_A.png").exists() and (tmp_path / "sweep_peak_F_A.svg").exists()
 
 
+class Terminal(io.StringIO):
+    """Captured text that says it is a terminal, as stderr is in an interactive shell."""
+
+    def isatty(self):
+        return True
+
+
 @pytest.fixture(scope="module")
-def paper_output(tmp_path_factory):
-    out = tmp_path_factory.mktemp("paper")
-    assert cli.main(["paper", "--out", str(out)]) == 0
-    return out
+def paper_run(tmp_path_factory):
+    """quadsym paper's output directory and what it wrote on a terminal's stderr."""
+    out, terminal = tmp_path_factory.mktemp("paper"), Terminal()
+    with contextlib.redirect_stderr(terminal):
+        assert cli.main(["paper", "--out", str(out)]) == 0
+    return out, terminal.getvalue()
+
+
+@pytest.fixture(scope="module")
+def paper_output(paper_run):
+    return paper_run[0]
+
+
+def test_paper_shows_its_progress_on_a_terminal(paper_run):
+    from quadsym.cli.paper import PAPER_STEPS
+
+    stderr = paper_run[1]
+    assert "paper: 100%" in stderr and f"{PAPER_STEPS}/{PAPER_STEPS} [" in stderr and "step/s" in stderr
+    assert f"{PAPER_STEPS + 1}/{PAPER_STEPS}" not in stderr  # every step counted once
 
 
 def test_paper_command_writes_figures_curves_and_report(paper_output):
@@ -488,6 +512,7 @@ def test_energy_command_plots_cost_of_transport_against_speed(tmp_path, capsys):
     assert data["cost_of_transport_quintic_septic"][2] == pytest.approx(work.cost_of_transport, rel=1e-12)
     assert data["peak_power_quintic_septic"][2] == pytest.approx(work.peak_power.max(), rel=1e-12)
     assert "limit speed, paper x, septic z: 0.2463" in stdout
+    assert "cost of transport and peak motor power at speeds 0.05, 0.1, 0.15, 0.2, 0.25 m/s" in stdout
     assert (tmp_path / "energy_vs_speed.png").read_bytes()[:4] == b"\x89PNG"
     line = _one_line_error(capsys, ["energy", "--v", "0:0.2:3", "--out", tmp_path / "bad"], None)
     assert "--v must give speeds > 0" in line
@@ -644,3 +669,309 @@ def test_messages_stay_on_one_line_whatever_the_value(call):
     with pytest.raises(ValueError) as raised:
         call()
     assert "\n" not in str(raised.value) and len(str(raised.value)) < 400, str(raised.value)
+
+
+def test_energy_summary_gives_the_speeds_used():
+    from quadsym.cli.energy import speeds_text
+
+    assert speeds_text(np.array([0.12])) == "at speed 0.12 m/s"
+    assert speeds_text(np.linspace(0.02, 0.24, 23)) == "at 23 speeds from 0.02 to 0.24 m/s"
+
+
+def _drawn_figures(monkeypatch) -> dict:
+    """The figures the commands write from now on, by file stem (kept open for a look at their artists)."""
+    from quadsym.cli.output import Outputs
+
+    drawn, add_figure = {}, Outputs.add_figure
+
+    def keep(self, figure, stem, title=True):
+        figure.canvas.draw()
+        drawn[stem] = figure
+        add_figure(self, figure, stem, title)
+
+    monkeypatch.setattr(Outputs, "add_figure", keep)
+    return drawn
+
+
+def test_plot_redraws_a_saved_sweep_with_its_limit_and_optimum(tmp_path, capsys, monkeypatch):
+    grid = ("--grid", "L2=0.35:0.45:3", "--grid", "h=0.12:0.18:4", "--swing-z", "septic")
+    assert run(capsys, "sweep", *grid, "--out", tmp_path / "sweep")[0] == 0
+    bounds = ("--bound", "L2=0.35:0.45", "--bound", "h=0.12:0.18", "--maximize", "v_max")
+    optimize = ("optimize", *bounds, "--subject-to", "peak_F_A=1150", "--swing-z", "septic", "--generations", "5")
+    assert run(capsys, *optimize, "--out", tmp_path / "best")[0] == 0
+    drawn = _drawn_figures(monkeypatch)
+    saved = tmp_path / "sweep" / "sweep.csv"
+    argv = [
+        "plot",
+        saved,
+        "--scalar",
+        "v_max",
+        "--contour",
+        "peak_F_A=1150",
+        "--optimum",
+        tmp_path / "best" / "optimum.json",
+    ]
+    code, stdout, stderr = run(capsys, *argv, "--out", tmp_path / "plot")
+    assert code == 0, stderr
+    assert "replotted v_max over L2, h (12 cases)" in stdout and (tmp_path / "plot" / "sweep_v_max.png").exists()
+    rows = csv_rows(saved)
+    axes = drawn["sweep_v_max"].axes[0]
+    mesh = next(c for c in axes.collections if type(c).__name__ == "QuadMesh")
+    # the heat map's cells are the file's numbers, h along x (fastest in the file), L2 along y
+    np.testing.assert_array_equal(mesh.get_array(), np.array([float(r["v_max"]) for r in rows]).reshape(3, 4))
+    limit = next(c for c in axes.collections if list(getattr(c, "levels", [])) == [1150.0])
+    assert len(limit.get_paths()[0].vertices) > 1
+    best = json.loads((tmp_path / "best" / "optimum.json").read_text())
+    star = next(line for line in axes.lines if line.get_marker() == "*")
+    np.testing.assert_array_equal(star.get_xydata()[0], [best["x"]["h"], best["x"]["L2"]])
+    legend = [t.get_text() for t in drawn["sweep_v_max"].legends[0].get_texts()]
+    assert legend == ["peak_F_A = 1150 N", f"optimum: max v_max = {best['value']:.4g} m/s"]
+    title = axes.get_title()
+    assert "v = 0.12 m/s" in title and "z-law septic" in title and "L2" not in title and "h=" not in title
+
+
+def test_plot_redraws_a_line_and_where_it_crosses_a_limit(tmp_path, capsys, monkeypatch):
+    assert run(capsys, "sweep", "--grid", "v=0.05:0.2:4", "--set", "m=60", "--out", tmp_path)[0] == 0
+    drawn = _drawn_figures(monkeypatch)
+    argv = ["plot", tmp_path / "sweep.csv", "--scalar", "peak_F_A", "--out", tmp_path / "plot", "--contour"]
+    code, stdout, _ = run(capsys, *argv, "peak_F_A=1e9")
+    assert code == 0 and "no line for --contour peak_F_A=1e+09: the sweep's values do not cross it" in stdout
+    rows = csv_rows(tmp_path / "sweep.csv")
+    v, peak = (np.array([float(r[name]) for r in rows]) for name in ("v", "peak_F_A"))
+    middle = float(0.5 * (peak[1] + peak[2]))
+    assert run(capsys, *argv, f"peak_F_A={middle!r}")[0] == 0
+    axes = drawn["sweep_peak_F_A"].axes[0]
+    curve = next(line for line in axes.lines if line.get_marker() == "o")
+    np.testing.assert_array_equal(curve.get_xydata(), np.column_stack([v, peak]))
+    crossing = next(line for line in axes.lines if line.get_linestyle() == "--")
+    assert crossing.get_xdata()[0] == pytest.approx(0.5 * (v[1] + v[2]), rel=1e-12)
+    title = axes.get_title()
+    assert "m=60.0" in title and "v =" not in title and "H = 0.05 m" in title
+
+
+SWEEP_HEADER = "L2 [m],h [m],v_max [m/s],peak_F_A [N],valid,error"
+
+
+@pytest.mark.parametrize(
+    "text, argv, message",
+    [
+        (None, ["--scalar", "v_max"], "cannot read sweep file {file}: No such file or directory"),
+        ("t [s],N_B1 [N]\n0.0,1.0\n", ["--scalar", "v_max"], "is not a sweep file: its columns t, N_B1 hold no"),
+        (SWEEP_HEADER + "\n", ["--scalar", "v_max"], "holds no cases, only its header"),
+        (
+            "a,b,c,v_max [m/s],valid,error\n1,2,3,0.1,True,\n",
+            ["--scalar", "v_max"],
+            "is a sweep over 3 grid fields (a, b, c); quadsym plot draws a sweep over 1 or 2 fields",
+        ),
+        (
+            SWEEP_HEADER + "\n0.4,0.2,0.1,1000,True,\n0.3,0.2,0.1,1000,True,\n0.4,0.1,0.1,1000,True,\n",
+            ["--scalar", "v_max"],
+            "is not a sweep grid: its 3 rows are not the 2 x 2 cases of L2, h",
+        ),
+        (
+            SWEEP_HEADER + "\n0.3,0.1,0.1,1000,True,\n0.3,0.2,0.1,1000,True,\n"
+            "0.4,0.2,0.1,1000,True,\n0.4,0.1,0.1,1000,True,\n",
+            ["--scalar", "v_max"],
+            "in the order quadsym sweep writes them (the last field fastest)",
+        ),
+        (SWEEP_HEADER + "\n0.3,0.1,0.1\n", ["--scalar", "v_max"], "line 2 has 3 cells; its header has 6"),
+        (
+            SWEEP_HEADER + "\n0.3,0.1,0.1,1000,True,\n",
+            ["--scalar", "speed"],
+            "--scalar 'speed' is not a plottable scalar of {file}; known: v_max, peak_F_A",
+        ),
+        (SWEEP_HEADER + "\n0.3,0.1,0.1,1000,True,\n", ["--scalar", "v_max", "--contour", "peak_F_A"], "NAME=VALUE"),
+        (
+            SWEEP_HEADER + "\n0.3,0.1,0.1,1000,True,\n",
+            ["--scalar", "v_max", "--contour", "peak_F_A=high"],
+            "--contour peak_F_A expects a finite number as its limit, got 'high'",
+        ),
+        (
+            SWEEP_HEADER + "\n0.3,0.1,nan,1000,False,impossible\n",
+            ["--scalar", "v_max"],
+            "holds no possible case with a finite v_max; nothing to plot",
+        ),
+        (
+            SWEEP_HEADER + "\n0.3,0.1,0.1,1000,True,\n",
+            ["--scalar", "v_max", "--optimum", "{dir}/optimum.json"],
+            "cannot read optimum file",
+        ),
+    ],
+)
+def test_plot_refuses_what_it_cannot_draw_in_one_line(tmp_path, capsys, text, argv, message):
+    path = tmp_path / "sweep.csv"
+    if text is not None:
+        path.write_text(text)
+    out = tmp_path / "out"
+    line = _one_line_error(capsys, ["plot", path, *[a.format(dir=tmp_path) for a in argv], "--out", out], out)
+    assert message.format(file=path) in line, line
+
+
+def test_plot_places_an_optimum_only_over_its_own_fields(tmp_path, capsys):
+    (tmp_path / "sweep.csv").write_text(SWEEP_HEADER + "\n0.3,0.1,0.1,1000,True,\n0.3,0.2,0.2,1100,True,\n")
+    (tmp_path / "other.json").write_text(json.dumps({"x": {"L2": 0.3}, "objective": "v_max", "value": 0.2}))
+    (tmp_path / "broken.json").write_text("{")
+    argv = ["plot", tmp_path / "sweep.csv", "--scalar", "v_max", "--out", tmp_path / "out", "--optimum"]
+    line = _one_line_error(capsys, [*argv, tmp_path / "other.json"], tmp_path / "out")
+    assert "varies L2 and the sweep L2, h: it can be marked only on a sweep over the same fields" in line
+    assert "is not JSON" in _one_line_error(capsys, [*argv, tmp_path / "broken.json"], tmp_path / "out")
+
+
+def test_plot_draws_limit_lines_along_numbers_only(tmp_path, capsys):
+    (tmp_path / "sweep.csv").write_text(
+        "swing_z,v_max [m/s],peak_F_A [N],valid,error\nquartic,0.0,1300,True,\nseptic,0.25,1310,True,\n"
+    )
+    argv = ["plot", tmp_path / "sweep.csv", "--scalar", "v_max", "--out", tmp_path / "out"]
+    line = _one_line_error(capsys, [*argv, "--contour", "peak_F_A=1305"], tmp_path / "out")
+    assert "--contour needs numeric grid fields; swing_z is a swing law, not a number" in line
+    code, stdout, _ = run(capsys, *argv)
+    assert code == 0 and "replotted v_max over swing_z (2 cases)" in stdout
+
+
+def test_plot_takes_no_robot_or_gait_options(capsys):
+    with pytest.raises(SystemExit):
+        cli.main(["plot", "--help"])
+    shown = capsys.readouterr().out
+    assert "--contour NAME=LIMIT" in shown and "--optimum FILE" in shown
+    assert "--robot" not in shown and "--swing-z" not in shown and "--criterion" not in shown
+
+
+def test_sweep_titles_leave_out_the_swept_fields(tmp_path, capsys, monkeypatch):
+    drawn = _drawn_figures(monkeypatch)
+    argv = ("sweep", "--grid", "v=0.08,0.12", "--grid", "swing_x=paper,quintic", "--set", "h=0.16", "--out", tmp_path)
+    assert run(capsys, *argv)[0] == 0
+    title = drawn["sweep_v_max"].axes[0].get_title()
+    assert "v = " not in title and "x-law" not in title
+    assert "h=0.16" in title and "H = 0.05 m" in title and "z-law quartic" in title
+
+
+def test_the_subtitle_of_a_saved_file_is_the_figure_subtitle(robot):
+    from quadsym.cli.output import design_subtitle, metadata_lines, subtitle_from_metadata
+
+    changed = robot.replace(m=60.0, y_D=(-0.3, 0.3, -0.3, 0.3), h=0.16)
+    sextic = tuple(float(c) for c in SEXTIC.split(","))
+    for gait in (quadsym.Gait(), quadsym.Gait(clearance=0.08, swing_z=sextic, swing_x="quintic")):
+        for omitted in ((), ("h",), ("v", "swing_z"), ("clearance", "y_D", "m")):
+            lines = metadata_lines(changed, gait, criterion="motor-power")
+            assert subtitle_from_metadata(lines, omitted) == design_subtitle(changed, gait, omitted)
+    assert design_subtitle(changed, quadsym.Gait(), ("m", "y_D", "h")) == (
+        "the paper's robot, v = 0.12 m/s, H = 0.05 m, x-law paper, z-law quartic"
+    )
+    assert subtitle_from_metadata([]) == ""
+
+
+def _synthetic_sweep(values: np.ndarray, names=("L2", "h")):
+    """A sweep's result as the figures read it, with ``values`` as its v_max."""
+    from types import SimpleNamespace
+
+    axes = {name: np.linspace(0.1, 0.2, size) for name, size in zip(names, values.shape)}
+    return SimpleNamespace(axes=axes, valid=np.ones(values.shape, dtype=bool), v_max=values)
+
+
+@pytest.mark.parametrize("scale, offset", [(1e-3, 0.0), (10.0, 1100.0), (1e-6, 0.02)])
+def test_contour_and_colour_bar_labels_are_plain_numbers(scale, offset):
+    from quadsym.present import plots
+
+    grid = np.add.outer(np.arange(5.0), 2 * np.arange(6.0))
+    figure = plots.sweep_figure(_synthetic_sweep(offset + scale * grid), "v_max", "v_max", "", {})
+    figure.canvas.draw()
+    heat, bar = figure.axes
+    labels = [t.get_text() for t in heat.texts]
+    contour = next(c for c in heat.collections if hasattr(c, "levels"))
+    assert len(labels) >= 3
+    for text in labels:
+        assert "e" not in text and "+" not in text and "×" not in text
+        assert any(float(text) == pytest.approx(level, abs=1e-9 * scale) for level in contour.levels)
+    ticks = [t.get_text() for t in bar.get_yticklabels()]
+    assert bar.yaxis.get_offset_text().get_text() == "" and not any("e" in t or "+" in t for t in ticks)
+    plots.plt.close(figure)
+    line = plots.sweep_figure(_synthetic_sweep(offset + scale * np.arange(5.0), ("h",)), "v_max", "v_max", "", {})
+    line.canvas.draw()
+    assert line.axes[0].yaxis.get_offset_text().get_text() == ""
+    plots.plt.close(line)
+
+
+def test_energy_figure_dashes_curves_above_their_limit_speed_and_reaches_its_limit_lines():
+    from quadsym.present import plots
+
+    speeds = np.linspace(0.05, 0.25, 9)
+    limits = {"slow": 0.12, "never": 0.0, "just beyond": 0.3, "far beyond": 1.0}
+    curves = {label: (speeds**2, 10 * speeds) for label in limits}
+    figure = plots.energy_figure(speeds, curves, limits, "test")
+    for axes in figure.axes:
+        for line, limit in zip(_by_colour(axes), limits.values()):
+            solid, dashed = line
+            assert solid is None or np.all(solid.get_xdata() <= limit)
+            assert dashed is None or np.all(dashed.get_xdata()[1:] > limit)
+        marked = [line.get_xdata()[0] for line in axes.lines if line.get_linestyle() == ":" and len(line.get_xdata())]
+        assert sorted(marked) == [0.12, 0.3] and axes.get_xlim()[1] >= 0.3 and axes.get_xlim()[0] <= 0.05
+    legend = [t.get_text() for t in figure.axes[1].get_legend().get_texts()]
+    assert "far beyond (v_max 1 m/s, beyond the plot)" in legend and "slow (v_max 0.12 m/s)" in legend
+    plots.plt.close(figure)
+
+
+def _by_colour(axes):
+    """Per curve colour, in drawing order: its solid line and its dashed line (None if absent)."""
+    pairs = {}
+    for line in axes.lines:
+        if len(line.get_xdata()) > 1 and line.get_linestyle() in ("-", "--"):
+            solid, dashed = pairs.get(line.get_color(), (None, None))
+            pairs[line.get_color()] = (line, dashed) if line.get_linestyle() == "-" else (solid, line)
+    return list(pairs.values())
+
+
+LONG_SUBTITLE = (
+    "the paper's robot with m=60.0, L1=0.16, L2=0.4 and 2 more, v = 0.12 m/s, H = 0.08 m, "
+    "x-law quintic, z-law 0,0,0,64,-192,192,-64"
+)
+
+
+def _every_figure(robot):
+    from quadsym.present import plots
+    from quadsym.present.curves import period_curves
+
+    gait = quadsym.Gait(swing_z="septic")
+    curves = period_curves(robot, gait, points_per_phase=21)
+    start = period_curves(robot, quadsym.Gait(v=0.0, a=0.0075), points_per_phase=21)
+    clearances = [0.0, 0.01, 0.05, 0.1]
+    table = {"quartic": (clearances, [0.3, 0.0, 0.0, 0.0]), "septic": (clearances, [0.38, 0.36, 0.25, 0.2])}
+    speeds = np.linspace(0.05, 0.25, 5)
+    yield plots.force_figure(curves, "F_D", LONG_SUBTITLE)
+    yield plots.startup_figure(start, 0.12, 0.0075)
+    yield plots.limit_speed_figure(table, subtitle=LONG_SUBTITLE)
+    yield plots.margin_figure(np.linspace(0, 8, 9), np.ones(9), 2.0, 0.25, LONG_SUBTITLE)
+    yield plots.sweep_figure(_synthetic_sweep(np.arange(12.0).reshape(3, 4)), "v_max", "v_max", LONG_SUBTITLE)
+    yield plots.sweep_figure(_synthetic_sweep(np.arange(4.0), ("h",)), "v_max", "v_max", LONG_SUBTITLE)
+    yield plots.energy_figure(speeds, {"a": (speeds, speeds)}, {"a": 0.2}, LONG_SUBTITLE)
+    yield plots.convergence_figure(np.linspace(0.1, 0.2, 6), "v_max", "maximize", LONG_SUBTITLE)
+
+
+def test_titles_fit_inside_their_figures(robot):
+    from quadsym.present import plots
+
+    for figure in _every_figure(robot):
+        figure.canvas.draw()
+        renderer, box = figure.canvas.get_renderer(), figure.bbox
+        titles = [figure._suptitle] + [axes.title for axes in figure.axes]
+        shown = [title for title in titles if title is not None and title.get_text()]
+        assert shown
+        for title in shown:
+            extent = title.get_window_extent(renderer)
+            inside = box.x0 <= extent.x0 and extent.x1 <= box.x1 and box.y0 <= extent.y0 and extent.y1 <= box.y1
+            assert inside, (title.get_text(), extent, box)
+        plots.plt.close(figure)
+
+
+def test_force_figures_say_what_the_open_and_filled_markers_mean(robot):
+    from quadsym.present import plots
+    from quadsym.present.curves import period_curves
+
+    curves = period_curves(robot, quadsym.Gait(), points_per_phase=21)
+    for figure in (plots.force_figure(curves, "N"), plots.startup_figure(curves, 0.12, 0.0)):
+        legend = figure.legends[0] if figure.legends else figure.axes[0].get_legend()
+        entries = dict(zip([t.get_text() for t in legend.get_texts()], legend.legend_handles))
+        open_marker, filled_marker = entries["open: just before a jump"], entries["filled: just after"]
+        assert open_marker.get_markerfacecolor() in ("white", "w") and filled_marker.get_markerfacecolor() == "0.3"
+        drawn = [line for axes in figure.axes for line in axes.lines if line.get_marker() in plots.LEG_MARKERS]
+        assert {line.get_markerfacecolor() == "white" for line in drawn} == {True, False}  # both kinds are drawn
+        plots.plt.close(figure)

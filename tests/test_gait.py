@@ -124,3 +124,19 @@ def test_metadata_titles_and_help_follow_the_gait_field_table():
         text = gait_help(field.name)
         assert text.startswith(field.description) and f"(default {getattr(quadsym.Gait(), field.name)})" in text
         assert (f"[{field.unit}]" in text) == bool(field.unit) and field.bounds in text
+
+
+def test_a_title_leaves_out_any_field_a_figure_varies():
+    """Sweeps and the energy figure vary gait fields; their subtitles must not show them as fixed."""
+    from quadsym.model.gait import GAIT_FIELD_TABLE, LAW_TITLE_WORDS
+
+    gait = quadsym.Gait(v=0.1, clearance=0.04, swing_z="septic", a=0.01, swing_x="quintic")
+    shown = {
+        field.name: f"{field.symbol} = " if field.symbol else LAW_TITLE_WORDS[field.name] for field in GAIT_FIELD_TABLE
+    }
+    for field in GAIT_FIELD_TABLE:
+        title = gait.title_text_without((field.name,))
+        assert shown[field.name] not in title
+        assert all(text in title for name, text in shown.items() if name != field.name)
+    assert gait.title_text_without(()) == gait.title_text
+    assert gait.title_text_without(tuple(shown)) == ""

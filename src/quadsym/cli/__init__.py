@@ -3,7 +3,8 @@
 
 A command module has NAME, HELP and EXAMPLES, ``add_arguments(parser)`` for its
 own options and ``run(args) -> (Outputs, summary lines)``; listing it in
-COMMAND_MODULES is all it takes to add one.
+COMMAND_MODULES is all it takes to add one.  ``DESIGN = False`` leaves out the
+robot, gait and friction-split options (a command that reads a saved file).
 """
 
 from __future__ import annotations
@@ -14,10 +15,10 @@ import sys
 import warnings
 
 from quadsym import __version__
-from quadsym.cli import animate, energy, limit_speed, motors, optimize, options, paper, solve, sweep
+from quadsym.cli import animate, energy, limit_speed, motors, optimize, options, paper, plot, solve, sweep
 from quadsym.cli.output import Outputs, out_directory
 
-COMMAND_MODULES = (paper, solve, limit_speed, sweep, motors, energy, animate, optimize)
+COMMAND_MODULES = (paper, solve, limit_speed, sweep, plot, motors, energy, animate, optimize)
 COMMANDS = {module.NAME: module.run for module in COMMAND_MODULES}
 # An error message is cut to this many characters (a huge value must not flood the terminal).
 MESSAGE_LIMIT = 600
@@ -39,10 +40,11 @@ def build_parser() -> argparse.ArgumentParser:
             epilog=module.EXAMPLES,
             formatter_class=argparse.RawDescriptionHelpFormatter,
         )
-        options.add_robot_options(sub)
-        speed_range, accelerating = getattr(module, "SPEED_RANGE", False), getattr(module, "ACCELERATING", False)
-        options.add_gait_options(sub, speed_range=speed_range, accelerating=accelerating)
-        options.add_split_options(sub)
+        if getattr(module, "DESIGN", True):  # a command that reads a saved file takes no robot or gait
+            options.add_robot_options(sub)
+            speed_range, accelerating = getattr(module, "SPEED_RANGE", False), getattr(module, "ACCELERATING", False)
+            options.add_gait_options(sub, speed_range=speed_range, accelerating=accelerating)
+            options.add_split_options(sub)
         options.add_output_options(sub)
         module.add_arguments(sub)
     return parser

@@ -7,7 +7,8 @@ import dataclasses
 import numpy as np
 
 from quadsym.cli import options
-from quadsym.cli.output import Outputs, csv_text, metadata_lines, number, robot_label
+from quadsym.cli.output import Outputs, csv_text, design_subtitle, metadata_lines, number
+from quadsym.model.gait import LAW_FIELDS
 from quadsym.model.inputs import short
 from quadsym.model.swing import SWING_X_LAWS, SWING_Z_LAWS
 
@@ -35,6 +36,17 @@ def speeds_option(text: str) -> np.ndarray:
     return speeds
 
 
+# Up to this many speeds the summary lists them all.
+LISTED_SPEEDS = 8
+
+
+def speeds_text(speeds: np.ndarray) -> str:
+    """The speeds used, for the summary: listed when few, else their count and range."""
+    if speeds.size <= LISTED_SPEEDS:
+        return f"at {'speed' if speeds.size == 1 else 'speeds'} {', '.join(f'{v:g}' for v in speeds)} m/s"
+    return f"at {speeds.size} speeds from {speeds.min():g} to {speeds.max():g} m/s"
+
+
 def run(args):
     from quadsym.present import plots
 
@@ -45,7 +57,8 @@ def run(args):
         raise ValueError("quadsym energy is defined at constant speed; leave out --a")
     curves, limits = _curves(args, robot, gait, speeds)
     outputs = Outputs()
-    figure = plots.energy_figure(speeds, curves, limits, f"{robot_label(robot)}, H = {gait.clearance} m")
+    # The figure varies the speed and the swing laws; the subtitle names the rest.
+    figure = plots.energy_figure(speeds, curves, limits, design_subtitle(robot, gait, ("v", *LAW_FIELDS)))
     outputs.add_figure(figure, "energy_vs_speed", not args.no_title)
     header = ["v [m/s]"]
     for label in curves:
@@ -55,7 +68,7 @@ def run(args):
     limit_lines = [f"# limit speed, {label}: {value!r} m/s" for label, value in limits.items()]
     metadata = metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral, efficiency=args.efficiency)
     outputs.add("energy_vs_speed.csv", csv_text(header, rows, metadata + limit_lines))
-    summary = [f"cost of transport and peak motor power at {speeds.size} speeds for {len(curves)} pairs of swing laws"]
+    summary = [f"cost of transport and peak motor power {speeds_text(speeds)} for {len(curves)} pairs of swing laws"]
     summary += [f"limit speed, {label}: {value:.4g} m/s" for label, value in limits.items()]
     return outputs, summary
 

@@ -10,14 +10,16 @@ import io
 import json
 import math
 import os
+import re
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from quadsym import __version__
-from quadsym.model.gait import Gait
+from quadsym.model.gait import GAIT_FIELDS, Gait, title_from_texts
 from quadsym.model.quantities import PLOTTABLE_SCALARS, SWEEP_SCALARS, with_unit
 from quadsym.model.robot import FIELD_UNITS, Robot
 
@@ -78,6 +80,15 @@ class Outputs:
             shutil.rmtree(staging, ignore_errors=True)
 
 
+def command_progress(total: int, enabled: bool, label: str, unit: str):
+    """A progress bar on stderr over a command's ``total`` steps, counted in ``unit``s,
+    set up as the sweeps' (``studies.sweep.progress_bar``), which counts cases."""
+    from tqdm.auto import tqdm
+
+    disable = not enabled or total <= 1
+    return tqdm(total=total, desc=label, unit=unit, disable=disable, file=sys.stderr, leave=True, dynamic_ncols=True)
+
+
 def json_text(payload) -> str:
     """Strict JSON: NaN and infinities become null."""
 
@@ -132,18 +143,24 @@ def changed_fields(robot: Robot) -> list[str]:
     ]
 
 
-def robot_label(robot: Robot) -> str:
-    """The robot in a few words, for figure subtitles: the paper's, or what differs from it."""
-    changed = changed_fields(robot)
+def robot_label(robot: Robot, omitted=()) -> str:
+    """The robot in a few words, for figure subtitles: the paper's, or what differs from
+    it, leaving out the fields named in ``omitted`` (those a figure varies)."""
+    return changes_label([change for change in changed_fields(robot) if change.split("=")[0] not in omitted])
+
+
+def changes_label(changed: list[str]) -> str:
+    """'the paper's robot', with the first three of ``changed`` ('name=value') named."""
     if not changed:
         return "the paper's robot"
     shown = ", ".join(changed[:3]) + (f" and {len(changed) - 3} more" if len(changed) > 3 else "")
     return f"the paper's robot with {shown}"
 
 
-def design_subtitle(robot: Robot, gait: Gait) -> str:
-    """Robot, speed, swing laws and clearance, for figure subtitles."""
-    return f"{robot_label(robot)}, {gait.title_text}"
+def design_subtitle(robot: Robot, gait: Gait, omitted=()) -> str:
+    """Robot, speed, swing laws and clearance, for figure subtitles; a field named in
+    ``omitted`` (a swept one) is not shown, since the figure varies it."""
+    return ", ".join(part for part in (robot_label(robot, omitted), gait.title_text_without(omitted)) if part)
 
 
 def metadata_lines(robot: Robot, gait: Gait, **extra) -> list[str]:
@@ -157,6 +174,31 @@ def metadata_lines(robot: Robot, gait: Gait, **extra) -> list[str]:
     lines += [f"# {name}: {value}" for name, value in extra.items()]
     lines.append(f"# date: {datetime.date.today().isoformat()}")
     return lines
+
+
+# A robot change 'name=value' starts after ', ' (tuple values hold ', ' too); so does a gait field 'name = value'.
+_NEXT_CHANGE = re.compile(r", (?=\w+=)")
+_NEXT_GAIT_FIELD = re.compile(r", (?=\w+ = )")
+
+
+def subtitle_from_metadata(lines, omitted=()) -> str:
+    """``design_subtitle`` of the robot and gait that a file's metadata lines (from
+    ``metadata_lines``) name, leaving out the fields in ``omitted``; "" without them."""
+    found = dict(line[2:].partition(": ")[::2] for line in lines if line.startswith("# ") and ": " in line)
+    parts = []
+    if "robot" in found:
+        changes = found["robot"].partition(" with ")[2]
+        named = [c for c in _NEXT_CHANGE.split(changes) if c and c.split("=")[0] not in omitted]
+        parts.append(changes_label(named))
+    if "gait" in found:
+        texts = {}
+        for item in _NEXT_GAIT_FIELD.split(found["gait"]):
+            name, _, value = item.partition(" = ")
+            if name in GAIT_FIELDS and name not in omitted:
+                unit = GAIT_FIELDS[name].unit
+                texts[name] = value.removesuffix(f" {unit}") if unit else value
+        parts.append(title_from_texts(texts))  # a saved sweep is at constant speed
+    return ", ".join(part for part in parts if part)
 
 
 def out_directory(text: str) -> Path:

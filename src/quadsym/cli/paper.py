@@ -3,7 +3,15 @@
 from __future__ import annotations
 
 from quadsym.cli import options
-from quadsym.cli.output import Outputs, csv_text, design_subtitle, metadata_lines, number, robot_label
+from quadsym.cli.output import (
+    Outputs,
+    command_progress,
+    csv_text,
+    design_subtitle,
+    metadata_lines,
+    number,
+    robot_label,
+)
 from quadsym.model.robot import LEGS
 
 NAME = "paper"
@@ -16,8 +24,13 @@ EXAMPLES = """examples:
   quadsym paper --set m=60 --clearance 0.08      a heavier body, a higher step"""
 
 
+# What a progress bar of the command counts: the studies, the figures, the report's tables.
+PAPER_STEPS = 12
+
+
 def add_arguments(parser) -> None:
     options.add_title_option(parser)
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def run(args):
@@ -31,22 +44,29 @@ def run(args):
     # The figures follow the criterion asked for; the normal forces, and so the
     # limit speeds, depend on lateral friction only.
     split, lateral, title = options.split_options(args), args.lateral, not args.no_title
+    bar = command_progress(PAPER_STEPS, options.progress_wanted(args), "paper", "step")
     curves = period_curves(robot, gait, split=split)
+    bar.update()
     table = limit_speed_table(robot, gait, lateral=lateral)
+    bar.update()
     clearance_0128 = clearance_for_speed(robot, gait, 0.128, lateral=lateral)
     found = statements(robot, gait, curves, table, clearance_0128, lateral=lateral)
+    bar.update()
     start = startup_gait(robot, gait)
     start_curves = period_curves(robot, start, points_per_phase=401, split=split)
     outputs = Outputs()
     outputs.add_figure(plots.startup_figure(start_curves, 0.12, start.a), "startup", title)
+    bar.update()
     for quantity in QUANTITIES:
         figure = plots.force_figure(curves, quantity, design_subtitle(robot, gait))
         outputs.add_figure(figure, plots.PAPER_FIGURES[quantity][0], title)
+        bar.update()
     figure = plots.limit_speed_figure(
         {law: (table[law][0], table[law][1]) for law in table},
         subtitle=f"{robot_label(robot)}, swing x-law {gait.swing_x}",
     )
     outputs.add_figure(figure, "limit_speed_vs_clearance", title)
+    bar.update()
     header = ["t [s]", "phase"] + [f"{q}_{leg} [N]" for q in QUANTITIES for leg in LEGS]
     rows = []
     for k in range(4):
@@ -55,12 +75,14 @@ def run(args):
     metadata = metadata_lines(robot, gait, criterion=args.criterion, lateral=lateral)
     outputs.add("curves.csv", csv_text(header, rows, metadata))
     studies = (found, table, clearance_0128, (start, start_curves))
-    outputs.add("report.md", _report(args, robot, gait, source, studies))
+    outputs.add("report.md", _report(args, robot, gait, source, studies, bar))
+    bar.close()
     return outputs, [f"{s.number}. {s.verdict:7} {s.paper}" for s in found]
 
 
-def _report(args, robot, gait, source, studies) -> str:
-    """report.md: the statements, the limit speeds, the criteria, start-up, swing laws and energy."""
+def _report(args, robot, gait, source, studies, bar) -> str:
+    """report.md: the statements, the limit speeds, the criteria, start-up, swing laws and
+    energy (three steps of the progress ``bar``)."""
     from quadsym.present.report import criteria_table, report_markdown, swing_law_table
     from quadsym.studies.energy import energy
 
@@ -68,16 +90,12 @@ def _report(args, robot, gait, source, studies) -> str:
     lateral = args.lateral
     changed = (args.criterion, lateral) != ("motor-power", False)
     described = f"criterion {args.criterion}" + (", lateral friction" if lateral else "") if changed else ""
+    criteria = criteria_table(robot, gait, lateral=lateral)
+    bar.update()
+    swing_laws = swing_law_table(robot, gait, lateral)
+    bar.update()
+    motors = energy(robot, gait, 1.0, args.criterion, options.stiffness_option(args), lateral)
+    bar.update()
     return report_markdown(
-        robot,
-        gait,
-        source,
-        found,
-        table,
-        clearance_0128,
-        criteria_table(robot, gait, lateral=lateral),
-        startup,
-        swing_law_table(robot, gait, lateral),
-        described,
-        energy(robot, gait, 1.0, args.criterion, options.stiffness_option(args), lateral),
+        robot, gait, source, found, table, clearance_0128, criteria, startup, swing_laws, described, motors
     )

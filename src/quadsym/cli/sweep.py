@@ -78,7 +78,9 @@ def run(args):
         first = next(row for row in rows if not row["valid"])
         summary.append(f"{int((~result.valid).sum())} impossible, e.g. {first['error']}")
     if len(result.axes) <= 2 and result.valid.any():
-        figure = plots.sweep_figure(result, args.plot, SWEEP_LABELS[args.plot], design_subtitle(robot, gait), units)
+        # The subtitle names what is fixed; the axes show what the sweep varies.
+        subtitle = design_subtitle(robot, gait, tuple(result.axes))
+        figure = plots.sweep_figure(result, args.plot, SWEEP_LABELS[args.plot], subtitle, units)
         outputs.add_figure(figure, f"sweep_{args.plot}", not args.no_title)
     elif len(result.axes) > 2:
         summary.append("no plot for more than two grid fields")

@@ -123,7 +123,12 @@ class Gait:
     @property
     def laws_label(self) -> str:
         """The swing laws in words, for titles and file metadata."""
-        return f"x-law {self.swing_x}, z-law {swing_z_label(self.swing_z)}"
+        return title_from_texts({name: self.value_text(name) for name in LAW_FIELDS})
+
+    def value_text(self, name: str) -> str:
+        """One field's value as titles show it (a law by its name or its coefficients)."""
+        value = getattr(self, name)
+        return swing_z_label(value) if name == "swing_z" else str(value)
 
     def field_text(self, name: str) -> str:
         """One field as 'name = value unit' (a law by its name), for file metadata."""
@@ -142,12 +147,29 @@ class Gait:
     def title_text(self) -> str:
         """The fields a figure title shows, by symbol: the numbers (a only when the
         body accelerates), then the laws in words."""
-        numbers = [
-            f"{field.symbol} = {getattr(self, field.name)} {field.unit}"
-            for field in GAIT_FIELD_TABLE
-            if field.symbol and not (field.name == "a" and self.periodic)
-        ]
-        return ", ".join([*numbers, self.laws_label])
+        return self.title_text_without(())
+
+    def title_text_without(self, omitted) -> str:
+        """``title_text`` without the fields named in ``omitted`` (those a figure varies)."""
+        texts = {field.name: self.value_text(field.name) for field in GAIT_FIELD_TABLE if field.name not in omitted}
+        return title_from_texts(texts, self.periodic)
+
+
+# How a figure title names the swing laws (they have no symbol), the x-law first.
+LAW_TITLE_WORDS = {"swing_x": "x-law", "swing_z": "z-law"}
+
+
+def title_from_texts(texts: dict, periodic: bool = True) -> str:
+    """A title's gait part from field name -> value as text, for the fields given: the
+    numbers by symbol in the table's order (a only when the body accelerates), then
+    the laws in words.  Also what replots a saved file's '# gait:' line."""
+    numbers = [
+        f"{field.symbol} = {texts[field.name]} {field.unit}"
+        for field in GAIT_FIELD_TABLE
+        if field.symbol and field.name in texts and not (field.name == "a" and periodic)
+    ]
+    laws = [f"{word} {texts[name]}" for name, word in LAW_TITLE_WORDS.items() if name in texts]
+    return ", ".join([*numbers, *laws])
 
 
 # At most this many phases are tabulated for an accelerating gait.

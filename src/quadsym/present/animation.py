@@ -87,63 +87,55 @@ def frames(robot: Robot, gait: Gait, fps: float = 12.0, periods: float = 1.0) ->
 
 
 LEG_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e")
-OUT_OF_RANGE = "#7f007f"
+# A leg whose phi leaves its range: magenta, far from every leg's colour.
+OUT_OF_RANGE = "#ff00ff"
+FIGURE_SIZE = (12.0, 7.0)  # inches; the GIF is written at GIF_DPI
+GIF_DPI = 80
 
 
 def draw(frames: Frames, robot: Robot, subtitle: str = ""):
-    """The figure and an update function frame index -> artists (matplotlib)."""
+    """The figure and an update function frame index -> artists (matplotlib).
+
+    The side view over the top view, N(t) beside them.  Legs in their colours
+    (OUT_OF_RANGE where phi leaves the range), feet in the top view filled when down
+    and open while they swing; the legend below the panels and the stability margin
+    in the top view's title, clear of the axes."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    figure = plt.figure(figsize=(10, 6.2))
-    grid = figure.add_gridspec(2, 2, height_ratios=(1.6, 1))
-    side, top, curve = figure.add_subplot(grid[0, 0]), figure.add_subplot(grid[0, 1]), figure.add_subplot(grid[1, :])
-    p = frames.points
-    reach_x = np.abs(p["C5"][0]).max() * 1.15
-    width = np.abs(p["C5"][1]).max() * 1.15
-    top_z = max(float(np.max(p[name][2])) for name in p) + 0.03
-    side.set(
-        xlim=(-reach_x, reach_x),
-        ylim=(-robot.h - 0.05, top_z),
-        aspect="equal",
-        title="side view (body frame)",
-        xlabel="x [m]",
-        ylabel="z [m]",
-    )
-    top.set(
-        xlim=(-reach_x, reach_x), ylim=(-width, width), aspect="equal", title="top view", xlabel="x [m]", ylabel="y [m]"
-    )
-    side.axhline(-robot.h, color="0.5", linewidth=1.0)
-    body_x = max(abs(v) for v in robot.x_A) + 0.05
-    body_y = max(abs(v) for v in robot.y_A) - 0.02
-    side.add_patch(plt.Rectangle((-body_x, -0.06), 2 * body_x, 0.12, color="0.85", zorder=0))
-    top.add_patch(plt.Rectangle((-body_x, -body_y), 2 * body_x, 2 * body_y, color="0.85", zorder=0))
-    scale = 0.1 / max(1.0, float(np.max(frames.result.N)))  # 0.1 m per largest normal force
+    from quadsym.present.plots import fitted
+
+    figure = plt.figure(figsize=FIGURE_SIZE, layout="constrained")
+    extent = _extent(frames, robot)
+    # The views stacked on the left, as tall as their equal-aspect drawings; N(t) on the right.
+    heights = (extent[1][1] - extent[1][0], extent[2][1] - extent[2][0])
+    grid = figure.add_gridspec(2, 2, width_ratios=(1.5, 1), height_ratios=heights)
+    side, top, curve = figure.add_subplot(grid[0, 0]), figure.add_subplot(grid[1, 0]), figure.add_subplot(grid[:, 1])
+    _views(side, top, extent, robot)
+    p, res = frames.points, frames.result
+    scale = 0.1 / max(1.0, float(np.max(res.N)))  # 0.1 m per largest normal force
     legs, feet, arrows, traces = [], [], [], []
     for leg in range(4):
         colour = LEG_COLOURS[leg]
         legs.append(side.plot([], [], "-o", color=colour, markersize=3, linewidth=2)[0])
-        feet.append(top.plot([], [], "o", color=colour, markersize=7, label=LEGS[leg])[0])
+        feet.append(top.plot([], [], "o", color=colour, markersize=9, markeredgewidth=2)[0])
         arrows.append(
             side.quiver([0], [0], [0], [0], color=colour, angles="xy", scale_units="xy", scale=1, width=0.006)
         )
         traces.append(side.plot([], [], ":", color=colour, linewidth=1)[0])
     triangle = top.fill([0, 0, 0], [0, 0, 0], color="#2ca02c", alpha=0.15)[0]
-    centre = top.plot([], [], "k+", markersize=12, markeredgewidth=2, label="centre of mass")[0]
-    margin_text = top.text(0.02, 0.03, "", transform=top.transAxes, fontsize=8)
-    top.plot([], [], "-", color=OUT_OF_RANGE, label="phi out of range")
-    top.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), fontsize=7, ncol=5, frameon=False)
-    res = frames.result
+    centre = top.plot([], [], "k+", markersize=12, markeredgewidth=2)[0]
+    margin_text = top.set_title(" ", fontsize=10)
     for leg in range(4):
-        curve.plot(res.t, np.where(res.support[leg], res.N[leg], np.nan), color=LEG_COLOURS[leg], label=LEGS[leg])
-    curve.set(xlabel="t [s]", ylabel="$N$ [N]", xlim=(res.t[0], res.t[-1]))
+        curve.plot(res.t, np.where(res.support[leg], res.N[leg], np.nan), color=LEG_COLOURS[leg])
+    curve.set(xlabel="t [s]", ylabel="$N$ [N]", xlim=(res.t[0], res.t[-1]), title="normal forces (support feet)")
     cursor = curve.axvline(res.t[0], color="k", linewidth=1)
     curve.grid(True, color="0.9")
+    figure.legend(handles=_legend(), loc="outside lower center", ncol=8, fontsize=10, frameon=False)
     if subtitle:
-        figure.suptitle(subtitle, fontsize=10)
-    figure.tight_layout()
+        figure.suptitle(fitted(subtitle, figure, 11, share=0.95), fontsize=11)
 
     def update(i: int):
         for leg in range(4):
@@ -152,8 +144,9 @@ def draw(frames: Frames, robot: Robot, subtitle: str = ""):
             legs[leg].set_data(x, z)
             legs[leg].set_color(OUT_OF_RANGE if frames.outside[leg, i] else LEG_COLOURS[leg])
             foot = p["C5"][:, leg, i]
-            feet[leg].set_data([foot[0]], [foot[1]])
             down = res.support[leg, i]
+            feet[leg].set_data([foot[0]], [foot[1]])
+            feet[leg].set_markerfacecolor(LEG_COLOURS[leg] if down else "white")
             arrows[leg].set_offsets([foot[0], foot[2]])
             arrows[leg].set_UVC(res.F[leg, i] * scale if down else 0.0, res.N[leg, i] * scale if down else 0.0)
             start = i
@@ -164,35 +157,104 @@ def draw(frames: Frames, robot: Robot, subtitle: str = ""):
         support = [leg for leg in range(4) if res.support[leg, i]]
         triangle.set_xy(np.array([[p["C5"][0, leg, i], p["C5"][1, leg, i]] for leg in support]))
         centre.set_data([frames.centre[0, i]], [frames.centre[1, i]])
-        margin_text.set_text(f"stability margin {100 * res.stability_margin[i]:.1f} cm, t = {res.t[i]:.2f} s")
+        margin_text.set_text(f"top view: stability margin {100 * res.stability_margin[i]:.1f} cm, t = {res.t[i]:.2f} s")
         cursor.set_xdata([res.t[i], res.t[i]])
         return [*legs, *feet, *arrows, *traces, triangle, centre, margin_text, cursor]
 
     update(0)
+    figure.canvas.draw()
+    figure.set_layout_engine("none")  # the first frame's layout holds for every frame: nothing jitters
     return figure, update
 
 
+def _extent(frames: Frames, robot: Robot) -> tuple:
+    """The views' ranges [m]: x (both views), z (side view from below the ground), y (top view)."""
+    p = frames.points
+    reach_x = np.abs(p["C5"][0]).max() * 1.15
+    width = np.abs(p["C5"][1]).max() * 1.15
+    top_z = max(float(np.max(p[name][2])) for name in p) + 0.03
+    return (-reach_x, reach_x), (-robot.h - 0.05, top_z), (-width, width)
+
+
+def _views(side, top, extent: tuple, robot: Robot) -> None:
+    """The side and top views' ranges, titles, labels, ground line and body."""
+    import matplotlib.pyplot as plt
+
+    x_range, z_range, y_range = extent
+    side.set(xlim=x_range, ylim=z_range, aspect="equal", xlabel="x [m]", ylabel="z [m]")
+    side.set_title("side view (body frame); arrows: ground forces, dotted: the swing foot's path", fontsize=10)
+    top.set(xlim=x_range, ylim=y_range, aspect="equal", xlabel="x [m]", ylabel="y [m]")
+    side.axhline(-robot.h, color="0.5", linewidth=1.0)
+    body_x = max(abs(v) for v in robot.x_A) + 0.05
+    body_y = max(abs(v) for v in robot.y_A) - 0.02
+    side.add_patch(plt.Rectangle((-body_x, -0.06), 2 * body_x, 0.12, color="0.85", zorder=0))
+    top.add_patch(plt.Rectangle((-body_x, -body_y), 2 * body_x, 2 * body_y, color="0.85", zorder=0))
+
+
+def _legend() -> list:
+    """The figure legend: the legs, the open foot of the swinging leg, the centre of mass,
+    the support triangle and the colour of phi out of range."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles = [Line2D([], [], marker="o", color=colour, label=leg) for colour, leg in zip(LEG_COLOURS, LEGS)]
+    return handles + [
+        Line2D(
+            [],
+            [],
+            marker="o",
+            linestyle="none",
+            markerfacecolor="white",
+            markeredgecolor="0.3",
+            label="open: swinging foot",
+        ),
+        Line2D(
+            [], [], marker="+", linestyle="none", color="k", markersize=10, markeredgewidth=2, label="centre of mass"
+        ),
+        Patch(color="#2ca02c", alpha=0.15, label="support triangle"),
+        Line2D([], [], color=OUT_OF_RANGE, linewidth=2, label="φ out of range"),
+    ]
+
+
 def animate(
-    robot: Robot, gait: Gait, fps: float = 12.0, periods: float = 1.0, subtitle: str = "", mp4: bool = False
+    robot: Robot,
+    gait: Gait,
+    fps: float = 12.0,
+    periods: float = 1.0,
+    subtitle: str = "",
+    mp4: bool = False,
+    progress=None,
 ) -> bytes | tuple[bytes, bytes | None]:
     """GIF bytes of the walking machine; with ``mp4=True`` (GIF, MP4 or None when
-    ffmpeg is not installed)."""
+    ffmpeg is not installed).  ``progress``: None, or called as progress(done, total)
+    after each frame written (total: the frames of the GIF and of the MP4)."""
     import shutil
 
     import matplotlib.pyplot as plt
     from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
 
+    if progress is not None and not callable(progress):
+        raise ValueError(f"progress must be None or a function (done, total), got {type(progress).__name__}")
     data = frames(robot, gait, fps, periods)
     figure, update = draw(data, robot, subtitle)
     animation = FuncAnimation(figure, update, frames=data.t.size, blit=False)
+    movies = mp4 and shutil.which("ffmpeg") is not None
+    total, written = data.t.size * (2 if movies else 1), 0
+
+    def step(frame: int, frames_of_file: int) -> None:
+        nonlocal written
+        written += 1
+        progress(written, total)
+
+    step = None if progress is None else step
     video = None
     with tempfile.TemporaryDirectory() as scratch:
         path = Path(scratch) / "walk.gif"
-        animation.save(path, writer=PillowWriter(fps=fps), dpi=72)
+        animation.save(path, writer=PillowWriter(fps=fps), dpi=GIF_DPI, progress_callback=step)
         content = path.read_bytes()
-        if mp4 and shutil.which("ffmpeg"):
+        if movies:
             movie = Path(scratch) / "walk.mp4"
-            animation.save(movie, writer=FFMpegWriter(fps=fps), dpi=100)
+            animation.save(movie, writer=FFMpegWriter(fps=fps), dpi=100, progress_callback=step)
             video = movie.read_bytes()
     plt.close(figure)
     return (content, video) if mp4 else content

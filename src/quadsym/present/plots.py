@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import io
+import textwrap
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.ticker import ScalarFormatter  # noqa: E402
 
 from quadsym.model.gait import SWING_PHASE  # noqa: E402
 from quadsym.model.quantities import FORCES  # noqa: E402
@@ -32,6 +35,63 @@ _PAPER_TITLES = {
     "F_A": ("figure10_vertical_thrust", "Fig. 10  Vertical thrusts $F_A$"),
 }
 PAPER_FIGURES = {q.name: (*_PAPER_TITLES[q.name], f"{q.math} [{q.unit}]") for q in FORCES}
+
+
+def jump_legend() -> list:
+    """Legend handles that say what the open and filled jump markers mean."""
+    shape = dict(marker="o", linestyle="none", markeredgecolor="0.3")
+    return [
+        Line2D([], [], markerfacecolor="white", label="open: just before a jump", **shape),
+        Line2D([], [], markerfacecolor="0.3", label="filled: just after", **shape),
+    ]
+
+
+# Average character width of the title font in ems (DejaVu Sans runs about 0.52 in
+# a subtitle): a little more, so that a wrapped title fits.
+CHARACTER_WIDTH = 0.55
+# The optimum's marker in a sweep figure.
+OPTIMUM_COLOUR = "#ff7f0e"
+
+
+def fitted(text: str, figure, fontsize: float, share: float = 0.85) -> str:
+    """``text`` with each line broken to fit ``share`` of the figure's width: after a
+    comma where it can (a subtitle lists its items so), else at spaces."""
+    width = max(20, int(share * figure.get_figwidth() * 72 / (CHARACTER_WIDTH * fontsize)))
+    lines = []
+    for line in text.split("\n"):
+        current = ""
+        for item in line.split(", "):
+            joined = f"{current}, {item}" if current else item
+            if current and len(joined) > width:
+                lines.append(current + ",")
+                current = item
+            else:
+                current = joined
+        lines.append(current)
+    return "\n".join(textwrap.fill(line, width, break_long_words=False, break_on_hyphens=False) for line in lines)
+
+
+def _title(axes, heading: str, subtitle: str = "", fontsize: float = 10, **options) -> None:
+    """An axes title, the subtitle on its own line(s), wrapped to fit the figure."""
+    text = heading + (f"\n{subtitle}" if subtitle else "")
+    axes.set_title(fitted(text, axes.figure, fontsize), fontsize=fontsize, **options)
+
+
+def plain_formatter(levels):
+    """Numbers in plain decimals (no exponent), with the fewest decimals that give
+    ``levels`` exactly (to a millionth of their spacing)."""
+    levels = np.asarray(levels, dtype=float)
+    spacing = np.diff(np.sort(levels)).min() if levels.size > 1 else abs(levels[0]) if levels.size else 1.0
+    tolerance = 1e-6 * (spacing or 1.0)
+    decimals = next((d for d in range(16) if np.all(np.abs(np.round(levels, d) - levels) <= tolerance)), 15)
+    return lambda value: f"{round(float(value), decimals) + 0.0:.{decimals}f}"  # + 0.0: no "-0"
+
+
+def _plain_ticks(axis) -> None:
+    """Tick labels without an offset ("+1.1e3") or a power of ten ("1e-3")."""
+    formatter = ScalarFormatter(useOffset=False)
+    formatter.set_scientific(False)
+    axis.set_major_formatter(formatter)
 
 
 def figure_files(figure, stem: str, title: bool = True) -> dict[str, bytes]:
@@ -89,7 +149,8 @@ def _draw_curves(axes, curves: PeriodCurves, quantity: str) -> None:
     """A leg's curve per phase, blank where the leg swings (for the ground forces),
     and at every phase boundary where the value jumps an open marker at the value
     before, a filled one at the value after (a shape per leg), joined by a thin
-    dotted line."""
+    dotted line.  True when a jump was marked (``jump_legend`` says what the markers mean)."""
+    marked = False
     for leg in range(4):
         style = dict(color=LEG_COLOURS[leg], linestyle=LEG_STYLES[leg], linewidth=LEG_WIDTHS[leg])
         for k in range(4):
@@ -109,6 +170,7 @@ def _draw_curves(axes, curves: PeriodCurves, quantity: str) -> None:
                 after = after if curves.support[after_phase][leg, 0] else np.nan
             if not abs(np.nan_to_num(after) - np.nan_to_num(before)) > 1e-3 * scale:
                 continue
+            marked = True
             t = curves.t[before_phase][-1]
             colour = LEG_COLOURS[leg]
             axes.plot([t, t], [np.nan_to_num(before), np.nan_to_num(after)], color=colour, linestyle=":", linewidth=0.9)
@@ -117,12 +179,13 @@ def _draw_curves(axes, curves: PeriodCurves, quantity: str) -> None:
                 axes.plot(t, before, markerfacecolor="white", markeredgecolor=colour, **marker)
             if np.isfinite(after):
                 axes.plot(t, after, color=colour, **marker)
+    return marked
 
 
 def startup_figure(curves: PeriodCurves, speed: float, acceleration: float):
     """The body speed and the four forces of a start-up from rest."""
     boundaries = [t[0] for t in curves.t] + [curves.t[-1][-1]]
-    figure = plt.figure(figsize=(11, 9))
+    figure = plt.figure(figsize=(11, 9), layout="constrained")
     grid = figure.add_gridspec(3, 2, height_ratios=(0.6, 1, 1))
     speed_axes = figure.add_subplot(grid[0, :])
     times = np.linspace(boundaries[0], boundaries[-1], 200)
@@ -131,35 +194,36 @@ def startup_figure(curves: PeriodCurves, speed: float, acceleration: float):
     _phase_axis(speed_axes, curves.T, label_swing=False, boundaries=boundaries)
     speed_axes.grid(True, axis="y", color="0.9")
     panels = [figure.add_subplot(grid[1 + i // 2, i % 2], sharex=speed_axes) for i in range(4)]
+    marked = False
     for axes, quantity in zip(panels, ("N", "F", "F_D", "F_A")):
-        _draw_curves(axes, curves, quantity)
+        marked = _draw_curves(axes, curves, quantity) or marked
         axes.axhline(0.0, color="0.2", linewidth=0.6)
         _phase_axis(axes, curves.T, label_swing=False, boundaries=boundaries)
         axes.set_ylabel(PAPER_FIGURES[quantity][2])
         axes.grid(True, axis="y", color="0.9")
     figure.suptitle(f"Start-up from rest to {speed} m/s in one gait cycle ($a$ = {acceleration:.4g} m/s²)")
-    figure.tight_layout(rect=(0, 0.04, 1, 1))
-    handles, labels = panels[0].get_legend_handles_labels()
-    figure.legend(handles, labels, ncol=4, fontsize=9, frameon=False, loc="lower center")
+    handles = panels[0].get_legend_handles_labels()[0] + (jump_legend() if marked else [])
+    figure.legend(handles=handles, ncol=len(handles), fontsize=9, frameon=False, loc="outside lower center")
     return figure
 
 
 def force_figure(curves: PeriodCurves, quantity: str, subtitle: str = ""):
     stem, heading, ylabel = PAPER_FIGURES[quantity]
-    figure, axes = plt.subplots(figsize=(8, 4.2))
-    _draw_curves(axes, curves, quantity)
+    figure, axes = plt.subplots(figsize=(8, 4.6), layout="constrained")
+    marked = _draw_curves(axes, curves, quantity)
     axes.axhline(0.0, color="0.2", linewidth=0.6)
     _phase_axis(axes, curves.T)
     axes.set_ylabel(ylabel)
-    axes.set_title(heading + (f"\n{subtitle}" if subtitle else ""), fontsize=10, pad=22)
-    axes.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=4, fontsize=9, frameon=False)
+    _title(axes, heading, subtitle, pad=22)
+    handles = axes.get_legend_handles_labels()[0] + (jump_legend() if marked else [])
+    axes.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=4, fontsize=9, frameon=False)
     axes.grid(True, axis="y", color="0.9")
     return figure
 
 
 def limit_speed_figure(table: dict, paper_speed: float = 0.128, subtitle: str = "paper's robot"):
     """table: swing z-law -> (clearances [m], limit speeds [m/s])."""
-    figure, axes = plt.subplots(figsize=(6.5, 4))
+    figure, axes = plt.subplots(figsize=(6.5, 4), layout="constrained")
     for (law, (clearances, speeds)), colour in zip(table.items(), ("#1f77b4", "#d62728")):
         clearances, speeds = np.asarray(clearances) * 100, np.asarray(speeds, dtype=float)
         # Do not draw a line across a drop to zero: the limit jumps there, it does not slide.
@@ -178,7 +242,7 @@ def limit_speed_figure(table: dict, paper_speed: float = 0.128, subtitle: str = 
     axes.axhline(paper_speed, color="0.3", linestyle="--", linewidth=1, label=f"paper: {paper_speed} m/s")
     axes.set_xlabel("foot clearance H [cm]")
     axes.set_ylabel("limit speed v_max [m/s]")
-    axes.set_title(f"Limit speed of tripod walking ({subtitle})", fontsize=10)
+    _title(axes, f"Limit speed of tripod walking ({subtitle})")
     axes.set_ylim(bottom=0)
     axes.grid(True, color="0.9")
     axes.legend(frameon=False)
@@ -186,12 +250,12 @@ def limit_speed_figure(table: dict, paper_speed: float = 0.128, subtitle: str = 
 
 
 def margin_figure(t: np.ndarray, margin: np.ndarray, T: float, v: float, limiting: str):
-    figure, axes = plt.subplots(figsize=(8, 3.6))
+    figure, axes = plt.subplots(figsize=(8, 3.6), layout="constrained")
     axes.plot(t, margin, color="#1f77b4", linewidth=1.5)
     axes.axhline(0.0, color="#d62728", linewidth=0.8)
     _phase_axis(axes, T)
     axes.set_ylabel("min over support feet of N [N]")
-    axes.set_title(f"Normal-force margin at the limit speed v = {v:.4g} m/s ({limiting})", fontsize=10, pad=22)
+    _title(axes, f"Normal-force margin at the limit speed v = {v:.4g} m/s ({limiting})", pad=22)
     axes.grid(True, axis="y", color="0.9")
     return figure
 
@@ -206,71 +270,158 @@ def _sweep_axis(result, name: str):
     return np.asarray(values, dtype=float), None
 
 
-def sweep_figure(result, scalar: str, label: str, subtitle: str = "", units: dict | None = None):
-    """A line (one field) or a heat map with contour lines (two fields)."""
+def limit_line_drawn(values: np.ndarray, limit: float) -> bool:
+    """Whether ``sweep_figure`` draws a line where ``values`` (the grid's shape, NaN
+    where impossible) cross ``limit``: along one field, two neighbouring cases lie on
+    either side; over two fields, cases lie on both sides, on a grid of at least 2 x 2."""
+    values = np.asarray(values, dtype=float)
+    if values.ndim == 1:
+        return crossings(np.arange(values.size, dtype=float), values, limit).size > 0
+    finite = values[np.isfinite(values)]
+    return min(values.shape) > 1 and finite.size > 1 and bool(finite.min() < limit < finite.max())
+
+
+def crossings(x: np.ndarray, values: np.ndarray, limit: float) -> np.ndarray:
+    """Where the line through (x, values) crosses ``limit`` (linear between neighbours, NaN gaps left out)."""
+    below = values - limit
+    ends = np.flatnonzero(np.isfinite(below[:-1]) & np.isfinite(below[1:]) & (below[:-1] * below[1:] <= 0))
+    ends = ends[below[ends] != below[ends + 1]]
+    return np.unique(x[ends] + below[ends] / (below[ends] - below[ends + 1]) * (x[ends + 1] - x[ends]))
+
+
+# Constraint lines of a sweep figure, one colour each.
+LIMIT_COLOURS = ("#d62728", "#e377c2", "#8c564b", "#17becf")
+
+
+def sweep_figure(
+    result, scalar: str, label: str, subtitle: str = "", units: dict | None = None, contours=(), optimum=None
+):
+    """A line (one field) or a heat map with contour lines (two fields) of ``scalar``.
+
+    ``result`` holds ``axes`` (field -> values), ``valid`` and the scalar, each of the
+    grid's shape (a SweepResult, or a sweep read back from its file).  ``contours``:
+    (values of the grid's shape, limit, text) per constraint, a dashed line where the
+    values cross the limit (along numeric fields); ``optimum``: (field -> value, the scalar's value there, text),
+    marked with a star.
+    """
     units = units or {}
     names = list(result.axes)
     axis_label = {name: f"{name} [{units[name]}]" if units.get(name) else name for name in names}
     values = np.where(result.valid, getattr(result, scalar).astype(float), np.nan)
+    figure, axes = plt.subplots(figsize=(6.5, 4.4 if len(names) == 1 else 5.2), layout="constrained")
     if len(names) == 1:
-        figure, axes = plt.subplots(figsize=(6.5, 4))
-        x, labels = _sweep_axis(result, names[0])
-        axes.plot(x, values, "o" if labels else "o-", markersize=4)
-        if labels:
-            axes.set_xticks(x, labels)
-        axes.set_xlabel(axis_label[names[0]])
+        x = _sweep_line(axes, result, names[0], values)
         axes.set_ylabel(label)
-        axes.grid(True, color="0.9")
+        axes.set_xlabel(axis_label[names[0]])
     else:
-        figure, axes = plt.subplots(figsize=(6.5, 4.8))
-        (x, x_labels), (y, y_labels) = _sweep_axis(result, names[1]), _sweep_axis(result, names[0])
-        image = axes.pcolormesh(x, y, values, shading="nearest", cmap="viridis")
-        figure.colorbar(image, ax=axes, label=label)
-        if (
-            values.shape[0] > 1
-            and values.shape[1] > 1
-            and np.isfinite(values).sum() > 3
-            and np.nanmax(values) > np.nanmin(values)
-        ):
-            lines = axes.contour(x, y, values, levels=6, colors="white", linewidths=0.8)
-            axes.clabel(lines, fontsize=7, fmt="%.3g")
-        if x_labels:
-            axes.set_xticks(x, x_labels)
-        if y_labels:
-            axes.set_yticks(y, y_labels)
+        x, y = _sweep_map(figure, axes, result, names, values, label)
         axes.set_xlabel(axis_label[names[1]])
         axes.set_ylabel(axis_label[names[0]])
-    axes.set_title(f"{label} over the sweep" + (f"\n{subtitle}" if subtitle else ""), fontsize=10)
+    handles = []
+    for (limit_values, limit, text), colour in zip(contours, LIMIT_COLOURS * len(contours)):
+        style = dict(color=colour, linestyle="--", linewidth=1.6)
+        if len(names) == 1:
+            for position in crossings(x, np.asarray(limit_values, dtype=float), limit):
+                axes.axvline(position, **style)
+        elif limit_line_drawn(limit_values, limit):
+            axes.contour(x, y, limit_values, levels=[limit], colors=colour, linestyles="--", linewidths=1.6)
+        handles.append(Line2D([], [], label=text, **style))
+    if optimum is not None:
+        position, value, text = optimum
+        where = (position[names[0]], value) if len(names) == 1 else (position[names[1]], position[names[0]])
+        star = dict(marker="*", markersize=16, color=OPTIMUM_COLOUR, markeredgecolor="black", linestyle="none")
+        axes.plot(*where, zorder=6, **star)
+        handles.append(Line2D([], [], label=text, **star))
+    if handles:
+        figure.legend(handles=handles, loc="outside lower center", ncol=min(2, len(handles)), fontsize=8, frameon=False)
+    _title(axes, f"{label} over the sweep", subtitle)
     return figure
+
+
+def _sweep_line(axes, result, name: str, values: np.ndarray):
+    """One field: the scalar against it (points alone on a law axis)."""
+    x, labels = _sweep_axis(result, name)
+    axes.plot(x, values, "o" if labels else "o-", markersize=4)
+    _plain_ticks(axes.yaxis)
+    if labels:
+        axes.set_xticks(x, labels)
+    else:
+        _plain_ticks(axes.xaxis)
+    axes.grid(True, color="0.9")
+    return x
+
+
+def _sweep_map(figure, axes, result, names: list, values: np.ndarray, label: str):
+    """Two fields: a heat map, the second field along x, with contour lines labelled in plain numbers."""
+    (x, x_labels), (y, y_labels) = _sweep_axis(result, names[1]), _sweep_axis(result, names[0])
+    image = axes.pcolormesh(x, y, values, shading="nearest", cmap="viridis")
+    colorbar = figure.colorbar(image, ax=axes, label=label)
+    _plain_ticks(colorbar.ax.yaxis)
+    if min(values.shape) > 1 and np.isfinite(values).sum() > 3 and np.nanmax(values) > np.nanmin(values):
+        lines = axes.contour(x, y, values, levels=6, colors="white", linewidths=0.8)
+        axes.clabel(lines, fontsize=7, fmt=plain_formatter(lines.levels))
+    for axis, labels, positions in ((axes.xaxis, x_labels, x), (axes.yaxis, y_labels, y)):
+        if labels:
+            axis.set_ticks(positions, labels)
+        else:
+            _plain_ticks(axis)
+    return x, y
+
+
+# A limit speed up to this many times the fastest speed plotted is drawn (the axis reaches it).
+LIMIT_REACH = 1.5
 
 
 def energy_figure(speeds: np.ndarray, curves: dict, limits: dict, subtitle: str):
     """Cost of transport and peak motor power against speed, a line per pair of swing
-    laws, with each pair's limit speed marked (dotted, same colour)."""
-    figure, (cost, power) = plt.subplots(1, 2, figsize=(11, 4.2))
+    laws: solid up to the pair's limit speed, dashed above it (a foot loses its load
+    there), and the limit speed a dotted line of the same colour; the speed axis
+    reaches every limit line drawn, and the legend gives each pair's limit speed."""
+    figure, (cost, power) = plt.subplots(1, 2, figsize=(11, 4.6), layout="constrained")
     colours = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e")
+    order = np.argsort(speeds, kind="stable")
+    speeds, drawn = np.asarray(speeds, dtype=float)[order], []
     for (label, (cot, peak)), colour in zip(curves.items(), colours):
-        cost.plot(speeds, cot, "o-", color=colour, markersize=3, label=label)
-        power.plot(speeds, peak, "o-", color=colour, markersize=3, label=label)
         limit = limits[label]
-        if 0.0 < limit < np.inf and limit <= speeds.max() * 1.05:
-            for axes in (cost, power):
+        shown = 0.0 < limit < np.inf and limit <= LIMIT_REACH * speeds.max()
+        for axes, values in ((cost, cot), (power, peak)):
+            _below_and_above(axes, speeds, np.asarray(values, dtype=float)[order], limit, colour)
+            if shown:
                 axes.axvline(limit, color=colour, linestyle=":", linewidth=1.2)
+        drawn += [limit] if shown else []
+        beyond = "" if shown or limit <= 0.0 else ", beyond the plot"
+        power.plot([], [], "o-", color=colour, markersize=3, label=f"{label} (v_max {limit:.3g} m/s{beyond})")
+    power.plot([], [], "--", color="0.4", linewidth=1.0, label="above the limit speed")
+    power.plot([], [], ":", color="0.4", linewidth=1.2, label="limit speed v_max")
+    low, high = float(speeds.min()), float(max([speeds.max(), *drawn]))
+    margin = 0.03 * (high - low) if high > low else 0.05 * high
     cost.set_ylabel("cost of transport [-]")
     power.set_ylabel("peak motor power [W]")
     for axes in (cost, power):
         axes.set_xlabel("body speed $v$ [m/s]")
+        axes.set_xlim(low - margin, high + margin)
         axes.grid(True, color="0.9")
         axes.set_ylim(bottom=0)
-    power.legend(frameon=False, fontsize=9, title="swing laws (dotted: limit speed)", title_fontsize=9)
-    figure.suptitle(f"Motor energy against speed ({subtitle})", fontsize=11)
-    figure.tight_layout()
+        _plain_ticks(axes.yaxis)
+    power.legend(frameon=False, fontsize=8, title="swing laws", title_fontsize=9)
+    figure.suptitle(fitted(f"Motor energy against speed ({subtitle})", figure, 11, share=0.95), fontsize=11)
     return figure
+
+
+def _below_and_above(axes, speeds: np.ndarray, values: np.ndarray, limit: float, colour: str) -> None:
+    """A curve over increasing speeds, solid up to ``limit``, dashed and thinner above
+    it (from the last solid point on)."""
+    solid = int(np.count_nonzero(speeds <= limit))
+    if solid:
+        axes.plot(speeds[:solid], values[:solid], "o-", color=colour, markersize=3)
+    if solid < speeds.size:
+        dashed = slice(max(solid - 1, 0), None)
+        axes.plot(speeds[dashed], values[dashed], "o--", color=colour, markersize=2.5, linewidth=1.0)
 
 
 def convergence_figure(history: np.ndarray, label: str, sense: str, subtitle: str = "", polished: bool = True):
     """The best feasible objective after each generation (and after the polish)."""
-    figure, axes = plt.subplots(figsize=(6.5, 4))
+    figure, axes = plt.subplots(figsize=(6.5, 4), layout="constrained")
     generations = history[:-1] if polished else history
     axes.plot(np.arange(1, generations.size + 1), generations, "-", color="C0", label="differential evolution")
     if polished:
@@ -279,5 +430,5 @@ def convergence_figure(history: np.ndarray, label: str, sense: str, subtitle: st
     axes.set_ylabel(f"best feasible {label}")
     axes.grid(True, color="0.9")
     axes.legend(loc="lower right" if sense == "maximize" else "upper right", fontsize=8)
-    axes.set_title(f"Convergence: {sense} {label}" + (f"\n{subtitle}" if subtitle else ""), fontsize=10)
+    _title(axes, f"Convergence: {sense} {label}", subtitle)
     return figure
