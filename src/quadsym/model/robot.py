@@ -190,16 +190,6 @@ def whole_mass(m, leg_masses):
     return m + 4.0 * legs
 
 
-def phi_in_range(phi_deg: np.ndarray, lo: float, hi: float, tolerance: float = 1e-9) -> np.ndarray:
-    """phi in [lo, hi] degrees on the circle (phi in [0, 360); 360 and 0 are the same angle)."""
-    inside = (phi_deg >= lo - tolerance) & (phi_deg <= hi + tolerance)
-    if hi >= 360.0:
-        inside |= phi_deg <= hi - 360.0 + tolerance
-    if lo <= 0.0:
-        inside |= phi_deg >= 360.0 + lo - tolerance
-    return inside
-
-
 def phi_beyond_range(phi: np.ndarray, low: float, high: float) -> np.ndarray:
     """How far [rad] each angle phi lies outside [low, high] on the circle (0 inside)."""
     span = high - low
