@@ -153,7 +153,7 @@ def test_no_writable_cache_runs_uncached_and_says_so_once(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("")
     code = (
-        "import numpy as np, quadsym; "
+        "import warnings, numpy as np, quadsym; warnings.simplefilter('ignore', quadsym.GaitWarning); "
         "print(quadsym.solve(quadsym.Robot.paper(), quadsym.Gait(), np.array([0.0])).N[1, 0])"
     )
     env = {"NUMBA_CACHE_DIR": str(blocker / "cache"), "PATH": "/usr/bin:/bin", "QUADSYM_COMPILE_NOTICE": "1"}

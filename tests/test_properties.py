@@ -12,11 +12,13 @@ from hypothesis import strategies as st
 import quadsym
 from quadsym import cli
 from quadsym.dynamics.forces import CRITERIA
-from quadsym.model.robot import PER_LEG_FIELDS
+from quadsym.model.robot import PER_LEG_FIELDS, RANGE_FIELDS, STROKE_FIELDS
 from tests.reference import finite_difference_motion, power_balance_residual, whole_robot_residuals
 
 PAPER = quadsym.Robot.paper()
-SCALAR_FIELDS = [f.name for f in dataclasses.fields(quadsym.Robot) if f.name not in PER_LEG_FIELDS]
+# The fields that shape the dynamics (not the ranges and strokes checked against the motion).
+SCALAR_FIELDS = [f.name for f in dataclasses.fields(quadsym.Robot) if f.name not in (*PER_LEG_FIELDS, *RANGE_FIELDS)]
+SHAPE_PER_LEG_FIELDS = [name for name in PER_LEG_FIELDS if name not in RANGE_FIELDS]
 # Deterministic in CI: the same examples every run.
 PHYSICS = settings(
     max_examples=100,
@@ -32,7 +34,7 @@ def robots(draw):
     """Every field within +-30 % of the paper's robot (per-leg fields leg by leg)."""
     factor = st.floats(0.7, 1.3)
     changes = {name: getattr(PAPER, name) * draw(factor) for name in SCALAR_FIELDS}
-    for name in PER_LEG_FIELDS:
+    for name in SHAPE_PER_LEG_FIELDS:
         changes[name] = tuple(v * draw(factor) for v in getattr(PAPER, name))
     return PAPER.replace(**changes)
 
@@ -129,9 +131,11 @@ def _valid_or_value_error(call):
 def test_junk_robot_fields(field, value):
     robot = _valid_or_value_error(lambda: PAPER.replace(**{field: value}))
     if robot is not None:
-        values = [getattr(robot, f.name) for f in dataclasses.fields(robot)]
+        values = [getattr(robot, f.name) for f in dataclasses.fields(robot) if f.name not in STROKE_FIELDS]
         flat = [v for value in values for v in (value if isinstance(value, tuple) else (value,))]
         assert all(isinstance(v, float) and math.isfinite(v) for v in flat)
+        strokes = [getattr(robot, name) for name in STROKE_FIELDS]  # unset: inf
+        assert all(isinstance(v, float) and v > 0 and not math.isnan(v) for v in strokes)
 
 
 @JUNK

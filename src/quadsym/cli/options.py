@@ -25,6 +25,12 @@ class CommandLineError(ValueError):
 
 
 class Parser(argparse.ArgumentParser):
+    """Errors as one line; no abbreviated options (``--a`` must not mean ``--at``)."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kwargs)
+
     def error(self, message):
         raise CommandLineError(f"{message} (see '{self.prog} --help')")
 
