@@ -274,9 +274,25 @@ TARGETS = {
     "sweep_ms_per_case_1_thread": ("<=", 0.5),
     "dask_ratio_2_workers_over_serial": ("<=", 0.7),
     "solve_ratio_current_over_baseline": ("<=", 1.02),
+    "motion_fields_ratio_over_solve": ("<=", 2.0),
     "cold_start_ratio_current_over_baseline": ("<=", 1.05),
     "peer_casadi_c_O3_over_quadsym": (">=", 3.5),
 }
+
+
+def motion_fields(quadsym, robot, gait, t) -> dict:
+    """Result's motion fields (xd, zd, P_D, P_A, foot and the angles, from a fresh
+    Result each time) per point, beside the solve, on the current threads."""
+    solved = quadsym.solve(robot, gait, t)
+
+    def motion():
+        fresh = quadsym.solve(robot, gait, t[:1])  # a Result whose fields are not cached yet
+        fresh = type(fresh)(**{**{f: getattr(solved, f) for f in solved.__dataclass_fields__}})
+        return fresh.xd, fresh.zd, fresh.P_D, fresh.P_A, fresh.foot, fresh.phi, fresh.alpha, fresh.beta
+
+    motion_ns = timed(motion) / t.size * 1e9
+    solve_ns = timed(lambda: quadsym.solve(robot, gait, t)) / t.size * 1e9
+    return {"motion_fields_ns_per_point": motion_ns, "motion_fields_ratio_over_solve": motion_ns / solve_ns}
 
 
 def main() -> None:
@@ -296,6 +312,7 @@ def main() -> None:
     cores = numba.config.NUMBA_NUM_THREADS
     quadsym.set_threads(1)
     results["solve_ns_per_point_1_thread"] = timed(lambda: quadsym.solve(robot, gait, t)) / t.size * 1e9
+    results.update(motion_fields(quadsym, robot, gait, t))
     quadsym.set_threads(cores)
     results["solve_ns_per_point_all_cores"] = timed(lambda: quadsym.solve(robot, gait, t)) / t.size * 1e9
     results["cores"] = cores
@@ -361,6 +378,16 @@ def readme_table(results: dict) -> str:
         ("import + first solve, cold numba cache", get("cold_start_s", "{:.1f} s"), "<= 10 s"),
         ("import + first solve, warm cache", get("warm_start_s", "{:.2f} s"), "<= 0.5 s"),
         ("`solve`, 10^6 points, 1 thread", get("solve_ns_per_point_1_thread", "{:.0f} ns/point"), "<= 150 ns"),
+        (
+            "motion fields (xd, zd, P_D, P_A, foot, angles), 10^6 points, 1 thread",
+            get("motion_fields_ns_per_point", "{:.0f} ns/point"),
+            "",
+        ),
+        (
+            "motion fields / solve, per point",
+            get("motion_fields_ratio_over_solve", "{:.2f}"),
+            "<= 2",
+        ),
         (
             f"`solve`, 10^6 points, {results['cores']} threads",
             get("solve_ns_per_point_all_cores", "{:.0f} ns/point"),

@@ -87,6 +87,27 @@ def leg_kinematics_kernel() -> Kernel:
     )
 
 
+# The pose: what Result reports of the motion beyond the sliders.
+POSE_OUTPUTS = ("phi", "alpha", "beta", "foot_C5_px", "foot_C5_py", "foot_C5_pz")
+
+
+def leg_pose_kernel() -> Kernel:
+    _, partial_map = _intermediates()
+    terms = _algebraic(kinematics_terms(partial_map))
+    return Kernel(
+        name="leg_pose",
+        summary="Pose of one pantograph leg: its angles and its foot.",
+        details=(
+            "Angles phi, alpha, beta and the foot C5 relative to C, body frame: the\n"
+            "positions of leg_kinematics alone, a few operations per point."
+        ),
+        inputs={"state": SLIDER_INPUTS, "geometry": KINEMATICS_GEOMETRY},
+        argument_notes=ARGUMENT_NOTES,
+        intermediates=angle_definitions() + angle_values(),
+        outputs={name: terms[name] for name in POSE_OUTPUTS},
+    )
+
+
 # Geometry the per-time-point dynamics kernel needs beyond the weights.
 DYNAMICS_GEOMETRY = (x_A, y_A, y_D, z_D, L1)
 
@@ -143,6 +164,7 @@ KERNEL_MODULES = {
     "leg_kinematics.py": ("Leg kinematics kernel.", leg_kinematics_kernel, None),
     "leg_weights.py": ("Robot-only weights of the leg dynamics kernel.", leg_weights_kernel, None),
     "leg_dynamics.py": ("Leg d'Alembert and Jourdain kernel.", leg_dynamics_kernel, "state"),
+    "leg_pose.py": ("Leg pose kernel: angles and foot.", leg_pose_kernel, "state"),
 }
 
 

@@ -118,3 +118,22 @@ def test_angle_rates_match_the_printed_equations(stencil_kinematics, robot):
         beta_dd = -(L1 * (bd**2 * np.cos(b - a) - ad**2) + drive * np.sin(a) - zdd * np.cos(a)) / sine
         np.testing.assert_allclose(kin["alphadd"][leg, :, 2], alpha_dd, atol=1e-12)
         np.testing.assert_allclose(kin["betadd"][leg, :, 2], beta_dd, atol=1e-12)
+
+
+def test_the_pose_kernel_is_the_kinematics_kernel_in_brief(robot):
+    """Result.foot and the angles come from leg_pose, the positions of leg_kinematics
+    alone: both generated from one derivation, they agree to rounding; the sliders are
+    those the forces were solved with, and every motion field is read-only."""
+    gait = quadsym.Gait(swing_z="septic", swing_x="quintic")
+    t = np.linspace(0.0, 16.0, 3001)
+    res = quadsym.solve(robot.replace(x_A=(0.07, 0.05, -0.04, -0.08)), gait, t)
+    states, _, _ = slider_states(schedule(res.robot, gait, horizon=16.0), t)
+    full = leg_kinematics_grid(res.robot, states)
+    np.testing.assert_array_equal(res.sliders, states.transpose(1, 2, 0))
+    for name in ("phi", "alpha", "beta"):
+        np.testing.assert_allclose(getattr(res, name), full[name], rtol=0, atol=1e-15)
+    for axis, component in zip("xyz", res.foot):
+        np.testing.assert_allclose(component, full[f"foot_C5_p{axis}"], rtol=0, atol=1e-15)
+    for field in ("sliders", "xd", "zd", "foot", "phi", "alpha", "beta"):
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(res, field)[0, 0] = 1.0

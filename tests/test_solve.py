@@ -139,7 +139,15 @@ def test_short_reprs_and_dataframes(robot):
     text = repr(res)
     assert len(text) < 300 and "801 points" in text and "T = 2 s" in text
     frame = res.to_dataframe()
-    assert frame.shape == (801, 3 + 4 * 7) and frame["N_B2 [N]"].to_numpy() == pytest.approx(res.N[1])
+    assert frame.shape == (801, 3 + 4 * 7) and frame["N_B2"].to_numpy() == pytest.approx(res.N[1])
+    assert frame.attrs["units"]["N_B2"] == "N" and frame.attrs["units"]["t"] == "s"
+    moving = res.to_dataframe(motion=True)
+    assert moving.shape == (801, 3 + 4 * 21) and set(moving.attrs["units"]) == set(moving.columns)
+    np.testing.assert_array_equal(moving["xd_B3"], res.xd[2])
+    np.testing.assert_array_equal(moving["foot_z_B4"], res.foot[2, 3])
+    np.testing.assert_array_equal(moving["P_A_B1"], res.F_A[0] * res.zd[0])
+    assert moving.attrs["units"]["phi_B1"] == "rad" and moving.attrs["units"]["zdd_B2"] == "m/s^2"
+    assert all(column.isidentifier() for column in moving.columns)  # easy to type: frame.N_B1 works
     sweep = quadsym.sweep(robot, quadsym.Gait(swing_z="septic"), {"h": [0.14, 0.15]})
     assert len(repr(sweep)) < 200 and "2 valid" in repr(sweep)
     assert sweep.to_dataframe()["v_max"].to_numpy() == pytest.approx(sweep.v_max)

@@ -19,11 +19,14 @@ from quadsym.dynamics.validation import (
     leg_plane_notes,
     phase_points,
 )
+from quadsym.generated import leg_pose as pose
 from quadsym.generated.leg_dynamics import STATE, STATE_XD, STATE_ZD
 from quadsym.model.gait import Gait, period, schedule
 from quadsym.model.robot import LEGS, Robot
 
 SLIDER_ROWS = STATE  # rows of Result.sliders: x, xd, xdd, z, zd, zdd
+# The slider rows as data-frame columns, with their units.
+MOTION_COLUMNS = (("x_D", "m"), ("xd", "m/s"), ("xdd", "m/s^2"), ("z_A", "m"), ("zd", "m/s"), ("zdd", "m/s^2"))
 
 
 @dataclass(frozen=True, repr=False)
@@ -51,10 +54,10 @@ class Result:
     The motion, computed on first access: sliders: (4, 6, n) every slider state
     (rows SLIDER_ROWS: x_D, its rate and acceleration, z_A, its rate and acceleration);
     xd, zd: slider rates dx_D/dt, dz_A/dt [m/s]; P_D = F_D xd, P_A = F_A zd: motor
-    powers [W] (> 0 when the motor does work).  The leg kinematics cost as much as
-    the forces: foot: foot position C5 in the body
+    powers [W] (> 0 when the motor does work); foot: foot position C5 in the body
     frame, shape (3, 4, n) (x, y, z) [m]; phi, alpha, beta: leg-plane and bar
-    angles [rad] (docs/model.md, "Mechanism").
+    angles [rad] (docs/model.md, "Mechanism").  Together they cost about as much
+    per point as the forces; they are read-only views into two cached arrays.
     """
 
     t: np.ndarray
@@ -102,34 +105,29 @@ class Result:
         return self._ratios[1]
 
     @functools.cached_property
-    def _slider_states(self) -> np.ndarray:
-        from quadsym.dynamics.kinematics import slider_states
-
-        plan = schedule(self.robot, self.gait, horizon=float(self.t.max()))
-        return slider_states(plan, self.t)[0]  # (n, 4, 6)
-
-    @functools.cached_property
     def sliders(self) -> np.ndarray:
         """(4, 6, n) the slider states of each leg, rows SLIDER_ROWS: x_D [m], dx_D/dt [m/s],
         d2x_D/dt2 [m/s^2], z_A [m], dz_A/dt [m/s], d2z_A/dt2 [m/s^2] (computed on first
         access, from the gait laws alone: fast)."""
-        return np.ascontiguousarray(self._slider_states.transpose(1, 2, 0))
+        from quadsym.dynamics.kinematics import slider_rows
+
+        return _read_only(slider_rows(schedule(self.robot, self.gait, horizon=float(self.t.max())), self.t))
 
     @functools.cached_property
-    def _motion(self) -> dict:
-        from quadsym.dynamics.kinematics import leg_kinematics_grid
+    def _pose(self) -> np.ndarray:
+        from quadsym.dynamics.kinematics import leg_pose_grid
 
-        return leg_kinematics_grid(self.robot, self._slider_states)
+        return _read_only(leg_pose_grid(self.robot, self.sliders))  # (4, leg_pose.N_OUTPUTS, n)
 
     @functools.cached_property
     def xd(self) -> np.ndarray:
         """(4, n) rate of the horizontal slider dx_D/dt [m/s]."""
-        return np.ascontiguousarray(self.sliders[:, STATE_XD])
+        return self.sliders[:, STATE_XD]
 
     @functools.cached_property
     def zd(self) -> np.ndarray:
         """(4, n) rate of the vertical slider dz_A/dt [m/s]."""
-        return np.ascontiguousarray(self.sliders[:, STATE_ZD])
+        return self.sliders[:, STATE_ZD]
 
     @property
     def P_D(self) -> np.ndarray:
@@ -141,25 +139,25 @@ class Result:
         """(4, n) power of the vertical motor, F_A zd [W]."""
         return self.F_A * self.zd
 
-    @property
+    @functools.cached_property
     def foot(self) -> np.ndarray:
         """(3, 4, n) foot position C5 relative to C in the body frame, (x, y, z) [m]."""
-        return np.stack([self._motion[f"foot_C5_p{axis}"] for axis in "xyz"])
+        return self._pose[:, pose.FOOT_C5_PX : pose.FOOT_C5_PZ + 1].transpose(1, 0, 2)
 
-    @property
+    @functools.cached_property
     def phi(self) -> np.ndarray:
         """(4, n) leg-plane angle [rad] (atan2 of D - A in the horizontal plane)."""
-        return self._motion["phi"]
+        return self._pose[:, pose.PHI]
 
-    @property
+    @functools.cached_property
     def alpha(self) -> np.ndarray:
         """(4, n) angle of bars 1 and 3 from +z in the leg plane [rad]."""
-        return self._motion["alpha"]
+        return self._pose[:, pose.ALPHA]
 
-    @property
+    @functools.cached_property
     def beta(self) -> np.ndarray:
         """(4, n) angle of bars 2 and 4 from +z in the leg plane [rad]."""
-        return self._motion["beta"]
+        return self._pose[:, pose.BETA]
 
     def __repr__(self) -> str:
         t = self.t
@@ -169,23 +167,51 @@ class Result:
             f"peak abs(F_D) = {np.max(np.abs(self.F_D)):.4g} N, peak F_A = {np.max(self.F_A):.4g} N)"
         )
 
-    def to_dataframe(self):
-        """A pandas DataFrame, a row per time point: t [s], phase, the stability margin
-        [m] and per leg support, N, F, F_y, F_D, F_A [N] and mu_required."""
+    def to_dataframe(self, motion: bool = False):
+        """A pandas DataFrame, a row per time point: t, phase, stability_margin and per
+        leg support_B1, N_B1, F_B1, F_y_B1, F_D_B1, F_A_B1 and mu_required_B1 (B1..B4).
+        ``motion=True`` adds per leg x_D, xd, xdd, z_A, zd, zdd (the sliders), P_D,
+        P_A, foot_x, foot_y, foot_z, phi, alpha and beta.  Column names carry no units:
+        ``frame.attrs["units"]`` maps each column to its unit (SI, angles in rad)."""
         pandas = require_pandas("Result.to_dataframe")
-        columns = {"t [s]": self.t, "phase": self.phase, "stability_margin [m]": self.stability_margin}
+        columns = {"t": self.t, "phase": self.phase, "stability_margin": self.stability_margin}
+        units = {"t": "s", "phase": "", "stability_margin": "m"}
         for leg, name in enumerate(LEGS):
             columns[f"support_{name}"] = self.support[leg]
             for quantity in ("N", "F", "F_y", "F_D", "F_A"):
-                columns[f"{quantity}_{name} [N]"] = getattr(self, quantity)[leg]
+                columns[f"{quantity}_{name}"] = getattr(self, quantity)[leg]
             columns[f"mu_required_{name}"] = self.mu_required[leg]
-        return pandas.DataFrame(columns)
+            units.update({f"{q}_{name}": "N" for q in ("N", "F", "F_y", "F_D", "F_A")})
+            units.update({f"support_{name}": "", f"mu_required_{name}": ""})
+            if motion:
+                self._motion_columns(leg, name, columns, units)
+        frame = pandas.DataFrame(columns)
+        frame.attrs["units"] = units
+        return frame
+
+    def _motion_columns(self, leg: int, name: str, columns: dict, units: dict) -> None:
+        """A leg's motion columns and their units, for to_dataframe(motion=True)."""
+        for row, (label, unit) in enumerate(MOTION_COLUMNS):
+            columns[f"{label}_{name}"] = self.sliders[leg, row]
+            units[f"{label}_{name}"] = unit
+        pieces = {"P_D": (self.P_D[leg], "W"), "P_A": (self.P_A[leg], "W")}
+        pieces.update({f"foot_{axis}": (self.foot[i, leg], "m") for i, axis in enumerate("xyz")})
+        pieces.update({angle: (getattr(self, angle)[leg], "rad") for angle in ("phi", "alpha", "beta")})
+        for label, (values, unit) in pieces.items():
+            columns[f"{label}_{name}"] = values
+            units[f"{label}_{name}"] = unit
 
     @property
     def tau(self) -> float:
         """Gait period 4 T [s] at constant speed; the first four phases of an accelerating
         gait (fewer when a braking body cannot complete four)."""
         return period(self.phase_start)
+
+
+def _read_only(values: np.ndarray) -> np.ndarray:
+    """A cached motion array, locked: the fields are views into it."""
+    values.flags.writeable = False
+    return values
 
 
 def require_pandas(what: str):

@@ -10,6 +10,7 @@ from quadsym.dynamics.legs import leg_arrays
 from quadsym.dynamics.sliders import phase_of, slider_state
 from quadsym.generated import leg_dynamics as dyn
 from quadsym.generated import leg_kinematics as kin
+from quadsym.generated import leg_pose as pose
 from quadsym.model.gait import Schedule
 from quadsym.model.robot import Robot
 
@@ -82,3 +83,52 @@ def leg_kinematics_grid(robot: Robot, states: np.ndarray) -> dict:
     out = np.empty((states.shape[0], 4, kin.N_OUTPUTS))
     _kinematics_grid(states, leg_arrays(robot, kin.GEOMETRY), out)
     return {name: np.ascontiguousarray(out[:, :, index].T) for index, name in enumerate(kin.OUTPUTS)}
+
+
+@kernel
+def _store_rows(state, rows, i, leg) -> None:
+    """A slider_state into rows[leg, :, i] (layout leg_dynamics.STATE)."""
+    _, x, xd, xdd, z, zd, zdd = state
+    rows[leg, dyn.STATE_X, i] = x
+    rows[leg, dyn.STATE_XD, i] = xd
+    rows[leg, dyn.STATE_XDD, i] = xdd
+    rows[leg, dyn.STATE_Z, i] = z
+    rows[leg, dyn.STATE_ZD, i] = zd
+    rows[leg, dyn.STATE_ZDD, i] = zdd
+
+
+@parallel_kernel
+def _slider_rows(t, laws, rows):
+    for i in numba.prange(t.shape[0]):
+        k, since = phase_of(t[i], laws)
+        for leg in range(4):
+            _store_rows(slider_state(leg, k, since, laws), rows, i, leg)
+
+
+# Points per task of the pose loop: a block long enough to vectorize, short enough to share.
+POSE_CHUNK = 4096
+
+
+@parallel_kernel
+def _pose_grid(rows, geometry, out):
+    n = rows.shape[2]
+    for chunk in numba.prange((n + POSE_CHUNK - 1) // POSE_CHUNK):
+        start = chunk * POSE_CHUNK
+        stop = min(start + POSE_CHUNK, n)
+        for leg in range(4):
+            pose.leg_pose_block(rows[leg, :, start:stop], geometry[leg], out[leg, :, start:stop])
+
+
+def slider_rows(plan: Schedule, t: np.ndarray) -> np.ndarray:
+    """The slider states (4, 6, n) at the times t: a leg's block of rows (layout
+    leg_dynamics.STATE) as the leg kernels take it, written in place."""
+    rows = np.empty((4, 6, t.shape[0]))
+    _slider_rows(np.ascontiguousarray(t, dtype=np.float64), plan.laws, rows)
+    return rows
+
+
+def leg_pose_grid(robot: Robot, rows: np.ndarray) -> np.ndarray:
+    """The generated leg pose (4, leg_pose.N_OUTPUTS, n) of slider states (4, 6, n)."""
+    out = np.empty((4, pose.N_OUTPUTS, rows.shape[2]))
+    _pose_grid(rows, leg_arrays(robot, pose.GEOMETRY), out)
+    return out
