@@ -1035,3 +1035,16 @@ def test_force_figures_say_what_the_open_and_filled_markers_mean(robot):
         drawn = [line for axes in figure.axes for line in axes.lines if line.get_marker() in plots.LEG_MARKERS]
         assert {line.get_markerfacecolor() == "white" for line in drawn} == {True, False}  # both kinds are drawn
         plots.plt.close(figure)
+
+
+def test_the_report_says_when_the_geometry_changed_the_stride(tmp_path, capsys):
+    from quadsym.present.report import geometry_note
+
+    longer = quadsym.Robot.paper().replace(L2=0.6)
+    assert longer.stride == pytest.approx(4.0 * 5.0 * 0.18 / 3.0, rel=1e-15)
+    note = geometry_note(longer, quadsym.Gait())
+    assert note == [
+        "- stride 1.2 m and period 10 s at v = 0.12 m/s, changed with the geometry (the paper's robot: 0.96 m, 8 s); "
+        "the paper's statements below are about its own robot"
+    ]
+    assert geometry_note(quadsym.Robot.paper().replace(m=60.0), quadsym.Gait()) == []

@@ -169,8 +169,7 @@ def stride_note(robot: Robot, gait: Gait, omitted=()) -> str:
     """'; stride 1.2 m, period 10 s (the paper's robot: 0.96 m, 8 s)' when the robot's
     geometry changed the body's travel per period, 4 k l / 3 (four phases of k l / 3),
     and so the period at speed v; nothing where a figure varies the geometry or v."""
-    paper = Robot.paper()
-    stride, paper_stride = 4.0 * robot.k * robot.l / 3.0, 4.0 * paper.k * paper.l / 3.0
+    stride, paper_stride = robot.stride, Robot.paper().stride
     if stride == paper_stride or {"L1", "L2", "l", "v"} & set(omitted):
         return ""
     return (

@@ -136,6 +136,11 @@ class Robot:
         return pantograph_ratio(self.L1, self.L2)
 
     @property
+    def stride(self) -> float:
+        """The body's travel per gait period [m]: four phases of k l / 3."""
+        return 4.0 * self.k * self.l / 3.0
+
+    @property
     def z0(self) -> float:
         """Vertical slider position of a support leg: puts the foot at height -h."""
         return support_slider_height(self.k, self.z_D, self.h)

@@ -228,6 +228,18 @@ def _limit_statement(robot: Robot, gait: Gait, table: dict, clearance_0128, late
     )
 
 
+def geometry_note(robot: Robot, gait: Gait) -> list[str]:
+    """A line when the robot's geometry changed the stride (4 k l / 3) and so the period."""
+    stride, paper_stride = robot.stride, Robot.paper().stride
+    if stride == paper_stride:
+        return []
+    return [
+        f"- stride {stride:.4g} m and period {stride / gait.v:.4g} s at v = {gait.v} m/s, changed with the "
+        f"geometry (the paper's robot: {paper_stride:.4g} m, {paper_stride / gait.v:.4g} s); the paper's "
+        "statements below are about its own robot"
+    ]
+
+
 def report_markdown(
     robot: Robot,
     gait: Gait,
@@ -248,6 +260,7 @@ def report_markdown(
         "walking machine with pantograph legs* (1991). Its Figs 7-10 are lost; these are recomputed.",
         "",
         f"- robot: {robot_source}, weight {robot.total_mass * robot.g:.2f} N",
+        *geometry_note(robot, gait),
         f"- gait: v = {gait.v} m/s, swing x-law `{gait.swing_x}`, swing z-law `{swing_z_label(gait.swing_z)}`, "
         f"clearance H = {gait.clearance} m",
         *([f"- options: {options}"] if options else []),
