@@ -16,13 +16,14 @@ from derive.dynamics import leg_terms
 from derive.emit import BANNER
 from derive.geometry import LEG_CONSTANTS, SLIDER_INPUTS, to_trig_symbols
 from derive.kernels import KERNEL_MODULES, _intermediates, composed_leg_dynamics, expand_intermediates
-from quadsym.generated import leg_dynamics, leg_kinematics, leg_weights
+from quadsym.generated import leg_dynamics, leg_kinematics, leg_pose, leg_weights
 
 ROOT = Path(__file__).resolve().parent.parent
 GENERATED_MODULES = {
     "leg_kinematics.py": leg_kinematics,
     "leg_weights.py": leg_weights,
     "leg_dynamics.py": leg_dynamics,
+    "leg_pose.py": leg_pose,
 }
 
 
