@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import sys
 import time
+import warnings
 
 import numpy as np
 
@@ -17,6 +18,13 @@ def compile_all() -> float:
     import quadsym
 
     start = time.perf_counter()
+    with warnings.catch_warnings():  # the cases are there to compile, not to be judged
+        warnings.simplefilter("ignore", quadsym.GaitWarning)
+        _run_every_entry(quadsym)
+    return time.perf_counter() - start
+
+
+def _run_every_entry(quadsym) -> None:
     robot, gait = quadsym.Robot.paper(), quadsym.Gait(swing_z="septic")
     result = quadsym.solve(robot, gait, np.linspace(0.0, 8.0, 11))
     kinematics = result.foot, result.phi  # computed on access: the kinematics kernels
@@ -28,7 +36,6 @@ def compile_all() -> float:
     quadsym.limit_speed(robot, gait)
     quadsym.sweep(robot, gait, {"h": [0.15, 0.16]})
     quadsym.energy(robot, gait)
-    return time.perf_counter() - start
 
 
 def main() -> int:

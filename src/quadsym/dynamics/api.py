@@ -303,8 +303,12 @@ def pulled_off_notes(result: Result) -> list[str]:
     names = ", ".join(LEGS[j] for j in legs)
     return [
         f"the normal force of {names} goes below zero (down to {lowest[leg]:.4g} N, {LEGS[leg]} at t = "
-        f"{result.t[i]:.4g} s): the foot would be pulled off the ground, so the gait cannot be walked at "
-        f"v = {result.gait.v:g} m/s (limit_speed gives the fastest that can)"
+        f"{result.t[i]:.4g} s): the foot would be pulled off the ground, so the gait cannot be walked "
+        + (
+            f"at v = {result.gait.v:g} m/s (limit_speed gives the fastest that can)"
+            if result.gait.periodic
+            else f"with this acceleration (a = {result.gait.a:g} m/s^2 from v = {result.gait.v:g} m/s)"
+        )
     ]
 
 
