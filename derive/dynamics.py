@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from .geometry import a_C, alpha, beta, g, i_hat, joint_points, k_hat, mass_elements, x, xd, xdd, z, zd, zdd
+from .geometry import a_C, alpha, beta, g, g_y, i_hat, j_hat, joint_points, k_hat, mass_elements, x, xd, xdd, z, zd, zdd
 from .kinematics import bar_angular_velocity, element_kinematics, time_derivative, virtual_velocity
 
 
@@ -47,7 +47,7 @@ def leg_terms(partial_definitions):
     q_x = sp.S.Zero
     q_z = sp.S.Zero
     for element, position, velocity, acceleration in element_kinematics(partial_definitions):
-        f = -element.mass * (a_C * i_hat + acceleration) - element.mass * g * k_hat
+        f = -element.mass * (a_C * i_hat + acceleration) - element.mass * g * k_hat + element.mass * g_y * j_hat
         mass_moment += element.mass * position
         force += f
         moment += position.cross(f)
@@ -173,7 +173,11 @@ def structured_leg_terms() -> dict[str, sp.Expr]:
     q_z = sp.S.Zero
     for element in mass_elements(alpha_jets.axis, beta_jets.axis):
         r = element.centroid
-        f = -element.mass * (a_C * i_hat + _linear_map(r, accelerations)) - element.mass * g * k_hat
+        f = (
+            -element.mass * (a_C * i_hat + _linear_map(r, accelerations))
+            - element.mass * g * k_hat
+            + element.mass * g_y * j_hat
+        )
         mass_moment += element.mass * r
         force += f
         moment += r.cross(f)

@@ -22,8 +22,11 @@ SLIDER_INPUTS = (x, xd, xdd, z, zd, zdd)
 x_A, y_A, y_D, z_D, d9, d10 = sp.symbols("x_A y_A y_D z_D d9 d10", real=True)
 L1, L2 = sp.symbols("L1 L2", positive=True)
 LEG_MASSES = sp.symbols("m1:11", nonnegative=True)  # m1 .. m10
-g, a_C = sp.symbols("g a_C", real=True)
-LEG_CONSTANTS = (x_A, y_A, y_D, z_D, d9, d10, L1, L2, *LEG_MASSES, g, a_C)
+# Gravity in the body frame is (-a_g, g_y, -g) + body acceleration terms: a_C carries the body's
+# acceleration plus the slope's share of gravity along x, g the share along -z, and g_y the
+# bank's share along y (docs/model.md, "Slopes").
+g, a_C, g_y = sp.symbols("g a_C g_y", real=True)
+LEG_CONSTANTS = (x_A, y_A, y_D, z_D, d9, d10, L1, L2, *LEG_MASSES, g, a_C, g_y)
 
 # Intermediate angle symbols: leg-plane angle phi and in-plane bar angles.
 phi, alpha, beta = sp.symbols("phi alpha beta", real=True)

@@ -107,7 +107,7 @@ def leg_dynamics_block(
     Arguments (float64 arrays), in order:
         state (6): slider positions, rates and accelerations; layout STATE
         geometry (5): the leg's hinge geometry; layout GEOMETRY
-        weights (46): the output of leg_weights for this leg; layout leg_weights.OUTPUTS
+        weights (51): the output of leg_weights for this leg; layout leg_weights.OUTPUTS
         out (N_OUTPUTS): overwritten with the outputs, in the order of OUTPUTS
 
     Inputs:
@@ -123,7 +123,7 @@ def leg_dynamics_block(
         z_D: hinge D, z [m]
         L1: short pantograph link [m]
 
-    Cost: 622 operations after CSE (sympy.count_ops),
+    Cost: 643 operations after CSE (sympy.count_ops),
     3 of them calls to sqrt or trigonometric functions.
     """
     # Inputs fixed over the block
@@ -178,6 +178,11 @@ def leg_dynamics_block(
     w43 = weights[43]
     w44 = weights[44]
     w45 = weights[45]
+    w46 = weights[46]
+    w47 = weights[47]
+    w48 = weights[48]
+    w49 = weights[49]
+    w50 = weights[50]
     x_row = points[0]
     xd_row = points[1]
     xdd_row = points[2]
@@ -216,10 +221,10 @@ def leg_dynamics_block(
         cse2 = -cse1
         cse3 = z - z_D
         cse4 = (1.0/L1)
-        cse67 = w19*z
-        cse70 = w19*zdd
-        cse75 = w29*x
-        cse77 = w29*xdd
+        cse67 = w23*z
+        cse70 = w23*zdd
+        cse75 = w33*x
+        cse77 = w33*xdd
         cse86 = w1*zdd
         rho = math.sqrt((cse0*cse0) + (cse2*cse2))
         ad_length = math.sqrt((cse3*cse3) + (rho*rho))
@@ -316,23 +321,23 @@ def leg_dynamics_block(
         e_alpha_y = cse22
         cse65 = e_alpha_y*w1
         e_alpha_z = cos_alpha
-        cse62 = e_alpha_z*w15
+        cse62 = e_alpha_z*w19
         e_alpha_dd_x = (
             alphad*(-alphad*cse12 - cse25*phid) + cos_alpha*cse24 - cse22*phidd - cse26*phid
         )
         cse57 = e_alpha_dd_x*w1
-        cse73 = e_alpha_dd_x*w17
-        cse80 = e_alpha_dd_x*w15
+        cse73 = e_alpha_dd_x*w21
+        cse80 = e_alpha_dd_x*w19
         e_alpha_dd_y = (
             alphad*(-alphad*cse22 + cos_alpha*cos_phi*phid) + cos_alpha*cse27 + cse12*phidd + cse28
         )
         cse58 = e_alpha_dd_y*w1
-        cse81 = e_alpha_dd_y*w17
-        cse84 = e_alpha_dd_y*w15
+        cse81 = e_alpha_dd_y*w21
+        cse84 = e_alpha_dd_y*w19
         e_alpha_dd_z = -(alphad*alphad)*cos_alpha - alphadd*sin_alpha
         cse59 = e_alpha_dd_z*w1
-        cse63 = e_alpha_dd_z*w17
-        cse68 = e_alpha_dd_z*w15
+        cse63 = e_alpha_dd_z*w21
+        cse68 = e_alpha_dd_z*w19
         e_alpha_per_xd_x = cos_alpha*cse29 - cse22*phi_x
         e_alpha_per_xd_y = cos_alpha*cse30 + cse12*phi_x
         e_alpha_per_xd_z = -alpha_x*sin_alpha
@@ -340,11 +345,11 @@ def leg_dynamics_block(
         e_alpha_per_zd_y = cos_alpha*cse32
         e_alpha_per_zd_z = -alpha_z*sin_alpha
         couple_alpha_x = cos_alpha*cse28 + cse12*cse36 + cse35
-        cse60 = couple_alpha_x*w7
+        cse60 = couple_alpha_x*w8
         couple_alpha_y = cse22*cse36 + cse26*cse37 + cse34
-        cse71 = couple_alpha_y*w7
+        cse71 = couple_alpha_y*w8
         couple_alpha_z = cos_alpha*cse36 + cse37*(-cse39*cse40 - cse40*cse41) + cse38
-        cse78 = couple_alpha_z*w7
+        cse78 = couple_alpha_z*w8
         omega_alpha_per_xd_x = -cse30
         omega_alpha_per_xd_y = cse29
         omega_alpha_per_xd_z = phi_x
@@ -354,18 +359,18 @@ def leg_dynamics_block(
         e_beta_x = cse9
         e_beta_y = cse19
         e_beta_z = cos_beta
-        cse66 = e_beta_z*w18
+        cse66 = e_beta_z*w22
         e_beta_dd_x = betad*(-betad*cse9 - cse43*phid) + cos_beta*cse42 - cse19*phidd - cse44*phid
-        cse74 = e_beta_dd_x*w17
-        cse83 = e_beta_dd_x*w18
+        cse74 = e_beta_dd_x*w21
+        cse83 = e_beta_dd_x*w22
         e_beta_dd_y = (
             betad*(-betad*cse19 + cos_beta*cos_phi*phid) + cos_beta*cse45 + cse46 + cse9*phidd
         )
-        cse82 = e_beta_dd_y*w17
-        cse85 = e_beta_dd_y*w18
+        cse82 = e_beta_dd_y*w21
+        cse85 = e_beta_dd_y*w22
         e_beta_dd_z = -(betad*betad)*cos_beta - betadd*sin_beta
-        cse64 = e_beta_dd_z*w17
-        cse69 = e_beta_dd_z*w18
+        cse64 = e_beta_dd_z*w21
+        cse69 = e_beta_dd_z*w22
         e_beta_per_xd_x = cos_beta*cse47 - cse19*phi_x
         e_beta_per_xd_y = cos_beta*cse48 + cse9*phi_x
         e_beta_per_xd_z = -beta_x*sin_beta
@@ -373,42 +378,42 @@ def leg_dynamics_block(
         e_beta_per_zd_y = cos_beta*cse50
         e_beta_per_zd_z = -beta_z*sin_beta
         couple_beta_x = cos_beta*cse46 + cse53 + cse54*cse9
-        cse61 = couple_beta_x*w8
+        cse61 = couple_beta_x*w9
         couple_beta_y = cse19*cse54 + cse44*cse55 + cse52
-        cse72 = couple_beta_y*w8
+        cse72 = couple_beta_y*w9
         couple_beta_z = cos_beta*cse54 + cse38 + cse55*(-cse39*cse56 - cse41*cse56)
-        cse79 = couple_beta_z*w8
+        cse79 = couple_beta_z*w9
         omega_beta_per_xd_x = -cse48
         omega_beta_per_xd_y = cse47
         omega_beta_per_xd_z = phi_x
         omega_beta_per_zd_x = -cse50
         omega_beta_per_zd_y = cse49
         omega_beta_per_zd_z = 0.0
-        # Outputs (19, 298 operations)
+        # Outputs (19, 319 operations)
         out_force_x[point] = cse57 + e_beta_dd_x*w2 + w0 + w3*xdd
-        out_force_y[point] = cse58 + e_beta_dd_y*w2
-        out_force_z[point] = cse59 + e_beta_dd_z*w2 + w4 + w5*zdd
+        out_force_y[point] = cse58 + e_beta_dd_y*w2 + w4
+        out_force_z[point] = cse59 + e_beta_dd_z*w2 + w5 + w6*zdd
         out_moment_x[point] = (
             -cse58*z + cse60 + cse61 + cse62*e_alpha_dd_y + cse63*e_beta_y + cse64*e_alpha_y
             + cse65*zdd + cse66*e_beta_dd_y + cse67*e_beta_dd_y - cse68*e_alpha_y - cse69*e_beta_y
-            - cse70*e_beta_y + e_alpha_dd_y*e_beta_z*w16 + e_alpha_dd_z*w9 + e_alpha_y*w10
-            + e_alpha_z*e_beta_dd_y*w16 + e_beta_dd_y*w11 + e_beta_dd_z*w12 + e_beta_y*w13 + w14*zdd
-            + w6
+            - cse70*e_beta_y + e_alpha_dd_y*e_beta_z*w20 + e_alpha_dd_z*w10 + e_alpha_y*w11
+            + e_alpha_z*e_beta_dd_y*w20 + e_alpha_z*w12 + e_beta_dd_y*w13 + e_beta_dd_z*w14
+            + e_beta_y*w15 + e_beta_z*w16 + w17*z + w18*zdd + w7
         )
         out_moment_y[point] = (
             cse57*z - cse62*e_alpha_dd_x - cse66*e_beta_dd_x - cse67*e_beta_dd_x + cse68*e_alpha_x
             + cse69*e_beta_x + cse70*e_beta_x + cse71 + cse72 + cse73*e_beta_z + cse74*e_alpha_z
-            + cse75*e_beta_dd_z - cse76*zdd - cse77*e_beta_z + e_alpha_dd_z*e_beta_x*w16
-            + e_alpha_dd_z*w21 + e_alpha_x*e_beta_dd_z*w16 - e_alpha_x*w10 + e_alpha_z*w22
-            - e_beta_dd_x*w11 + e_beta_dd_z*w23 - e_beta_x*w13 + e_beta_z*w24 + w20 + w25*x
-            + w26*xdd + w27*z + w28*zdd + w30*x*zdd - w30*xdd*z
+            + cse75*e_beta_dd_z - cse76*zdd - cse77*e_beta_z + e_alpha_dd_z*e_beta_x*w20
+            + e_alpha_dd_z*w25 + e_alpha_x*e_beta_dd_z*w20 - e_alpha_x*w11 + e_alpha_z*w26
+            - e_beta_dd_x*w13 + e_beta_dd_z*w27 - e_beta_x*w15 + e_beta_z*w28 + w24 + w29*x
+            + w30*xdd + w31*z + w32*zdd + w34*x*zdd - w34*xdd*z
         )
         out_moment_z[point] = (
             -cse75*e_beta_dd_y + cse77*e_beta_y + cse78 + cse79 + cse80*e_alpha_y + cse81*e_beta_x
             + cse82*e_alpha_x + cse83*e_beta_y - cse84*e_alpha_x - cse85*e_beta_x
-            + e_alpha_dd_x*e_beta_y*w16 - e_alpha_dd_x*w9 - e_alpha_dd_y*w21
-            + e_alpha_y*e_beta_dd_x*w16 - e_alpha_y*w22 + e_beta_dd_x*w32 - e_beta_dd_y*w23
-            - e_beta_y*w24 + w31 + w33*xdd
+            + e_alpha_dd_x*e_beta_y*w20 - e_alpha_dd_x*w10 - e_alpha_dd_y*w25 - e_alpha_x*w12
+            + e_alpha_y*e_beta_dd_x*w20 - e_alpha_y*w26 + e_beta_dd_x*w36 - e_beta_dd_y*w27
+            - e_beta_x*w16 - e_beta_y*w28 + w35 + w37*x + w38*xdd
         )
         out_Q_x[point] = (
             cse60*omega_alpha_per_xd_x + cse61*omega_beta_per_xd_x + cse63*e_beta_per_xd_z
@@ -418,8 +423,8 @@ def leg_dynamics_block(
             + cse78*omega_alpha_per_xd_z + cse79*omega_beta_per_xd_z - cse80*e_alpha_per_xd_x
             + cse81*e_beta_per_xd_y + cse82*e_alpha_per_xd_y - cse83*e_beta_per_xd_x
             - cse84*e_alpha_per_xd_y - cse85*e_beta_per_xd_y + cse86*e_alpha_per_xd_z
-            + e_alpha_per_xd_x*w22 + e_alpha_per_xd_z*w10 - e_beta_dd_x*w29 + e_beta_per_xd_x*w24
-            + e_beta_per_xd_z*w13 + w34 + w35*xdd
+            + e_alpha_per_xd_x*w26 - e_alpha_per_xd_y*w12 + e_alpha_per_xd_z*w11 - e_beta_dd_x*w33
+            + e_beta_per_xd_x*w28 - e_beta_per_xd_y*w16 + e_beta_per_xd_z*w15 + w39 + w40*xdd
         )
         out_Q_z[point] = (
             cse59 + cse60*omega_alpha_per_zd_x + cse61*omega_beta_per_zd_x + cse63*e_beta_per_zd_z
@@ -429,17 +434,17 @@ def leg_dynamics_block(
             + cse78*omega_alpha_per_zd_z + cse79*omega_beta_per_zd_z - cse80*e_alpha_per_zd_x
             + cse81*e_beta_per_zd_y + cse82*e_alpha_per_zd_y - cse83*e_beta_per_zd_x
             - cse84*e_alpha_per_zd_y - cse85*e_beta_per_zd_y + cse86*e_alpha_per_zd_z
-            + e_alpha_per_zd_x*w22 + e_alpha_per_zd_z*w10 - e_beta_dd_z*w19 + e_beta_per_zd_x*w24
-            + e_beta_per_zd_z*w13 + w36 + w37*zdd
+            + e_alpha_per_zd_x*w26 - e_alpha_per_zd_y*w12 + e_alpha_per_zd_z*w11 - e_beta_dd_z*w23
+            + e_beta_per_zd_x*w28 - e_beta_per_zd_y*w16 + e_beta_per_zd_z*w15 + w41 + w42*zdd
         )
-        out_foot_x[point] = e_alpha_x*w39 + e_beta_x*w40 + w38
-        out_foot_y[point] = e_alpha_y*w39 + e_beta_y*w40 + w41
-        out_foot_z[point] = e_alpha_z*w39 + e_beta_z*w40 + z
-        out_foot_vx_per_xd[point] = e_alpha_per_xd_x*w39 + e_beta_per_xd_x*w40
-        out_foot_vy_per_xd[point] = e_alpha_per_xd_y*w39 + e_beta_per_xd_y*w40
-        out_foot_vz_per_xd[point] = e_alpha_per_xd_z*w39 + e_beta_per_xd_z*w40
-        out_foot_vx_per_zd[point] = e_alpha_per_zd_x*w39 + e_beta_per_zd_x*w40
-        out_foot_vy_per_zd[point] = e_alpha_per_zd_y*w39 + e_beta_per_zd_y*w40
-        out_foot_vz_per_zd[point] = e_alpha_per_zd_z*w39 + e_beta_per_zd_z*w40 + 1.0
-        out_mass_moment_x[point] = -cse76 + e_beta_x*w43 + w42 + w44*x
-        out_mass_moment_y[point] = -cse65 + e_beta_y*w43 + w45
+        out_foot_x[point] = e_alpha_x*w44 + e_beta_x*w45 + w43
+        out_foot_y[point] = e_alpha_y*w44 + e_beta_y*w45 + w46
+        out_foot_z[point] = e_alpha_z*w44 + e_beta_z*w45 + z
+        out_foot_vx_per_xd[point] = e_alpha_per_xd_x*w44 + e_beta_per_xd_x*w45
+        out_foot_vy_per_xd[point] = e_alpha_per_xd_y*w44 + e_beta_per_xd_y*w45
+        out_foot_vz_per_xd[point] = e_alpha_per_xd_z*w44 + e_beta_per_xd_z*w45
+        out_foot_vx_per_zd[point] = e_alpha_per_zd_x*w44 + e_beta_per_zd_x*w45
+        out_foot_vy_per_zd[point] = e_alpha_per_zd_y*w44 + e_beta_per_zd_y*w45
+        out_foot_vz_per_zd[point] = e_alpha_per_zd_z*w44 + e_beta_per_zd_z*w45 + 1.0
+        out_mass_moment_x[point] = -cse76 + e_beta_x*w48 + w47 + w49*x
+        out_mass_moment_y[point] = -cse65 + e_beta_y*w48 + w50

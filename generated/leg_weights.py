@@ -34,6 +34,7 @@ CONSTANTS = (
     "m10",
     "g",
     "a_C",
+    "g_y",
 )
 CONSTANTS_X_A = 0
 CONSTANTS_Y_A = 1
@@ -55,6 +56,7 @@ CONSTANTS_M9 = 16
 CONSTANTS_M10 = 17
 CONSTANTS_G = 18
 CONSTANTS_A_C = 19
+CONSTANTS_G_Y = 20
 
 # Outputs and their indices.
 OUTPUTS = (
@@ -104,8 +106,13 @@ OUTPUTS = (
     "w43",
     "w44",
     "w45",
+    "w46",
+    "w47",
+    "w48",
+    "w49",
+    "w50",
 )
-N_OUTPUTS = 46
+N_OUTPUTS = 51
 W0 = 0
 W1 = 1
 W2 = 2
@@ -152,6 +159,11 @@ W42 = 42
 W43 = 43
 W44 = 44
 W45 = 45
+W46 = 46
+W47 = 47
+W48 = 48
+W49 = 49
+W50 = 50
 
 
 @kernel
@@ -163,7 +175,7 @@ def leg_weights(constants: np.ndarray, out: np.ndarray) -> None:
     leg_dynamics as its ``weights`` argument.
 
     Arguments (float64 arrays), in order:
-        constants (20): the leg's geometry and masses, g and a_C; layout CONSTANTS
+        constants (21): the leg's geometry and masses, g and a_C; layout CONSTANTS
         out (N_OUTPUTS): overwritten with the outputs, in the order of OUTPUTS
 
     Inputs:
@@ -185,13 +197,14 @@ def leg_weights(constants: np.ndarray, out: np.ndarray) -> None:
         m8: mass element 8 [kg]
         m9: mass element 9 [kg]
         m10: mass element 10 [kg]
-        g: gravitational acceleration [m/s2]
-        a_C: body acceleration along x [m/s2]
+        g: gravity along -z, the ground's normal (g cos(slope) cos(bank)) [m/s2]
+        a_C: body acceleration along x plus gravity's share along -x (g sin(slope)) [m/s2]
+        g_y: gravity along y (-g cos(slope) sin(bank)) [m/s2]
 
-    Cost: 227 operations after CSE (sympy.count_ops),
+    Cost: 306 operations after CSE (sympy.count_ops),
     0 of them calls to sqrt or trigonometric functions.
     """
-    # Inputs: constants (20)
+    # Inputs: constants (21)
     x_A = constants[0]
     y_A = constants[1]
     y_D = constants[2]
@@ -212,7 +225,8 @@ def leg_weights(constants: np.ndarray, out: np.ndarray) -> None:
     m10 = constants[17]
     g = constants[18]
     a_C = constants[19]
-    # Intermediate terms (52, 127 operations)
+    g_y = constants[20]
+    # Intermediate terms (64, 126 operations)
     cse0 = m4 + m6 + m9
     cse1 = m1 + m10 + m2 + m5 + m7 + m8
     cse2 = cse0 + cse1 + m3
@@ -236,91 +250,115 @@ def leg_weights(constants: np.ndarray, out: np.ndarray) -> None:
     cse20 = L1*cse10 + cse13 + cse19
     cse21 = cse0 + cse10
     cse22 = cse1 + cse10
-    cse23 = m4*y_D
-    cse24 = cse23 + d9*m9 + m6*y_D + m9*y_D
-    cse25 = m2*y_A
-    cse26 = cse25 + d10*m10 + m1*y_A + m10*y_A + m5*y_A + m7*y_A + m8*y_A
-    cse27 = cse10*y_A + cse10*y_D + cse24 + cse26
-    cse28 = (L1*L1)
-    cse29 = cse28*m3
-    cse30 = cse28*m1
-    cse31 = (L2*L2)
-    cse32 = cse31*m1
-    cse33 = L2*cse3
-    cse34 = cse30 + cse32 + 2.0*cse33
-    cse35 = cse28*m2
-    cse36 = cse31*m2
-    cse37 = cse31*m4
-    cse38 = 2.0*L2
-    cse39 = (0.25)*m3
-    cse40 = L1*cse39
-    cse41 = cse13 + cse40
-    cse42 = (
-        (0.5)*L1*cse25 + cse11*y_D + cse12*cse23 + cse12*cse25 + cse14*y_A + cse15*y_A + cse16*y_A
-        + cse3*y_A + cse40*y_A + cse40*y_D + cse5*y_A + cse6*y_A + cse7*y_A
+    cse23 = d10*m10
+    cse24 = d9*m9
+    cse25 = m1*y_A
+    cse26 = m10*y_A
+    cse27 = m2*y_A
+    cse28 = m4*y_D
+    cse29 = m5*y_A
+    cse30 = m6*y_D
+    cse31 = m7*y_A
+    cse32 = m8*y_A
+    cse33 = m9*y_D
+    cse34 = g_y*z_D
+    cse35 = cse10*y_A
+    cse36 = cse10*y_D
+    cse37 = (L1*L1)
+    cse38 = cse37*m3
+    cse39 = cse37*m1
+    cse40 = (L2*L2)
+    cse41 = cse40*m1
+    cse42 = L2*cse3
+    cse43 = cse39 + cse41 + 2.0*cse42
+    cse44 = cse37*m2
+    cse45 = cse40*m2
+    cse46 = cse40*m4
+    cse47 = 2.0*L2
+    cse48 = (0.25)*m3
+    cse49 = L1*cse48
+    cse50 = cse13 + cse49
+    cse51 = (
+        (0.5)*L1*cse27 + cse11*y_D + cse12*cse27 + cse12*cse28 + cse14*y_A + cse15*y_A + cse16*y_A
+        + cse3*y_A + cse49*y_A + cse49*y_D + cse5*y_A + cse6*y_A + cse7*y_A
     )
-    cse43 = cse39*y_A + cse39*y_D
-    cse44 = cse28*m5 + cse31*m5 + cse38*cse6
-    cse45 = (0.5)*cse30 + (0.5)*cse32 + cse33 + cse44
-    cse46 = cse19 + cse40
-    cse47 = g*x_A
-    cse48 = a_C*z_D
-    cse49 = cse0 + cse39
-    cse50 = cse1 + cse39
-    cse51 = L1 + L2
-    # Outputs (46, 100 operations)
+    cse52 = cse48*y_A + cse48*y_D
+    cse53 = cse23 + cse25 + cse26 + cse27 + cse29 + cse31 + cse32
+    cse54 = cse37*m5 + cse40*m5 + cse47*cse6
+    cse55 = (0.5)*cse39 + (0.5)*cse41 + cse42 + cse54
+    cse56 = cse19 + cse49
+    cse57 = g*x_A
+    cse58 = a_C*z_D
+    cse59 = cse0 + cse48
+    cse60 = cse1 + cse48
+    cse61 = g_y*x_A
+    cse62 = cse24 + cse28 + cse30 + cse33
+    cse63 = L1 + L2
+    # Outputs (51, 180 operations)
     out[W0] = -a_C*cse2
     out[W1] = cse9
     out[W2] = -cse20
     out[W3] = -cse21
-    out[W4] = -cse2*g
-    out[W5] = -cse22
-    out[W6] = -cse27*g
-    out[W7] = (0.08333333333333333)*cse29 + (0.08333333333333333)*cse34
-    out[W8] = (
-        (0.08333333333333333)*L1*cse38*m2 + (0.08333333333333333)*cse35
-        + (0.08333333333333333)*cse36 + (0.08333333333333333)*cse37
+    out[W4] = cse2*g_y
+    out[W5] = -cse2*g
+    out[W6] = -cse22
+    out[W7] = (
+        -cse10*cse34 - cse23*g - cse24*g - cse25*g - cse26*g - cse27*g - cse28*g - cse29*g - cse30*g
+        - cse31*g - cse32*g - cse33*g - cse34*m4 - cse34*m6 - cse34*m9 - cse35*g - cse36*g
     )
-    out[W9] = cse9*y_A
-    out[W10] = cse9*g
-    out[W11] = cse41*z_D
-    out[W12] = -cse42
-    out[W13] = -cse20*g
-    out[W14] = -cse26 - cse43
-    out[W15] = L2*cse4 + (0.25)*cse30 + (0.25)*cse32 + cse44
-    out[W16] = -cse45
-    out[W17] = cse45
-    out[W18] = (
-        L2*cse18 + cse14*cse38 + cse28*m7 + cse28*m8 + (0.25)*cse29 + cse31*m6 + cse31*m7 + cse34
-        + (0.25)*cse35 + (0.25)*cse36 + (0.25)*cse37 + cse44
+    out[W8] = (0.08333333333333333)*cse38 + (0.08333333333333333)*cse43
+    out[W9] = (
+        (0.08333333333333333)*L1*cse47*m2 + (0.08333333333333333)*cse44
+        + (0.08333333333333333)*cse45 + (0.08333333333333333)*cse46
     )
-    out[W19] = cse46
-    out[W20] = (
-        cse10*cse47 - cse10*cse48 + cse47*m1 + cse47*m10 + cse47*m2 + cse47*m5 + cse47*m7 + cse47*m8
-        - cse48*m4 - cse48*m6 - cse48*m9
+    out[W10] = cse9*y_A
+    out[W11] = cse9*g
+    out[W12] = cse9*g_y
+    out[W13] = cse50*z_D
+    out[W14] = -cse51
+    out[W15] = -cse20*g
+    out[W16] = -cse20*g_y
+    out[W17] = -cse22*g_y
+    out[W18] = -cse52 - cse53
+    out[W19] = L2*cse4 + (0.25)*cse39 + (0.25)*cse41 + cse54
+    out[W20] = -cse55
+    out[W21] = cse55
+    out[W22] = (
+        L2*cse18 + cse14*cse47 + cse37*m7 + cse37*m8 + (0.25)*cse38 + cse40*m6 + cse40*m7 + cse43
+        + (0.25)*cse44 + (0.25)*cse45 + (0.25)*cse46 + cse54
     )
-    out[W21] = -cse9*x_A
-    out[W22] = a_C*cse9
-    out[W23] = cse46*x_A
-    out[W24] = -a_C*cse20
-    out[W25] = cse21*g
-    out[W26] = -cse49*z_D
-    out[W27] = -a_C*cse22
-    out[W28] = cse50*x_A
-    out[W29] = cse41
-    out[W30] = cse39
-    out[W31] = a_C*cse27
-    out[W32] = cse42
-    out[W33] = cse24 + cse43
-    out[W34] = -a_C*cse21
-    out[W35] = -cse49
-    out[W36] = -cse22*g
-    out[W37] = -cse50
-    out[W38] = x_A
-    out[W39] = -cse51
-    out[W40] = cse51
-    out[W41] = y_A
-    out[W42] = cse22*x_A
-    out[W43] = cse20
-    out[W44] = cse21
-    out[W45] = cse27
+    out[W23] = cse56
+    out[W24] = (
+        cse10*cse57 - cse10*cse58 + cse57*m1 + cse57*m10 + cse57*m2 + cse57*m5 + cse57*m7 + cse57*m8
+        - cse58*m4 - cse58*m6 - cse58*m9
+    )
+    out[W25] = -cse9*x_A
+    out[W26] = a_C*cse9
+    out[W27] = cse56*x_A
+    out[W28] = -a_C*cse20
+    out[W29] = cse21*g
+    out[W30] = -cse59*z_D
+    out[W31] = -a_C*cse22
+    out[W32] = cse60*x_A
+    out[W33] = cse50
+    out[W34] = cse48
+    out[W35] = (
+        a_C*cse23 + a_C*cse24 + a_C*cse25 + a_C*cse26 + a_C*cse27 + a_C*cse28 + a_C*cse29
+        + a_C*cse30 + a_C*cse31 + a_C*cse32 + a_C*cse33 + a_C*cse35 + a_C*cse36 + cse10*cse61
+        + cse61*m1 + cse61*m10 + cse61*m2 + cse61*m5 + cse61*m7 + cse61*m8
+    )
+    out[W36] = cse51
+    out[W37] = cse21*g_y
+    out[W38] = cse52 + cse62
+    out[W39] = -a_C*cse21
+    out[W40] = -cse59
+    out[W41] = -cse22*g
+    out[W42] = -cse60
+    out[W43] = x_A
+    out[W44] = -cse63
+    out[W45] = cse63
+    out[W46] = y_A
+    out[W47] = cse22*x_A
+    out[W48] = cse20
+    out[W49] = cse21
+    out[W50] = cse35 + cse36 + cse53 + cse62

@@ -68,5 +68,18 @@ CASES = [
     ("startup", PAPER, quadsym.Gait(v=0.0, a=0.12**2 / (8 * 0.24), clearance=0.05, swing_z="septic"), {}),
     ("speeding-up", PAPER, quadsym.Gait(v=0.1, a=0.01, clearance=0.05, swing_z="quartic"), {}),
     ("braking", ASYMMETRIC, quadsym.Gait(v=0.2, a=-0.004, clearance=0.05, swing_z="septic"), {}),
+    ("slope-up", ASYMMETRIC, quadsym.Gait(v=0.1, clearance=0.05, swing_z="septic", slope=0.12), {}),
+    (
+        "slope-banked",
+        ASYMMETRIC,
+        quadsym.Gait(v=0.1, clearance=0.05, swing_z="septic", slope=-0.08, bank=0.06),
+        {"criterion": "foot-force", "lateral": True},
+    ),
+    (
+        "slope-banked-ratio",
+        PAPER,
+        quadsym.Gait(v=0.08, clearance=0.04, swing_z="septic", swing_x="quintic", slope=0.05, bank=-0.1),
+        {"criterion": "friction-ratio", "lateral": True},
+    ),
     *_random_cases(4),
 ]

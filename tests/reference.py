@@ -177,13 +177,14 @@ def whole_robot_residuals(robot: quadsym.Robot, a_C: float, result, motion):
     n = result.t.size
     force = np.zeros((n, 3))
     moment = np.zeros((n, 3))
+    gravity = gravity_vector(robot, result.gait)
     force[:, 0] -= robot.m * a_C  # the body's inertia force
-    force[:, 2] -= robot.m * robot.g
+    force += robot.m * gravity
     for leg in range(4):
         for e in motion[leg]["elements"]:
             f = -e.mass * e.acceleration
             f[:, 0] -= e.mass * a_C
-            f[:, 2] -= e.mass * robot.g
+            f += e.mass * gravity
             force += f
             moment += np.cross(e.position, f)
             if e.axis is not None:
@@ -200,7 +201,8 @@ def power_balance_residual(robot: quadsym.Robot, a_C: float, result, motion, leg
     the fictitious force -m a_C i - dT_rel/dt (all from the finite-differenced motion)."""
     m = motion[leg]
     xd, zd = m["slider"][:, 1], m["slider"][:, 4]
-    body_forces = -sum(e.mass * (robot.g * e.velocity[:, 2] + a_C * e.velocity[:, 0]) for e in m["elements"])
+    gravity = gravity_vector(robot, result.gait)
+    body_forces = sum(e.mass * (e.velocity @ gravity - a_C * e.velocity[:, 0]) for e in m["elements"])
     terms = [
         result.F_D[leg] * xd,
         result.F_A[leg] * zd,
@@ -278,9 +280,11 @@ def leg_jets(robot: quadsym.Robot, leg: int, slider: np.ndarray) -> LegJets:
     return LegJets(grid[0, 0], rate, acceleration, per_x, per_z)
 
 
-def gravity_vector(robot: quadsym.Robot) -> np.ndarray:
-    """Gravity in the body frame (flat ground)."""
-    return np.array([0.0, 0.0, -robot.g])
+def gravity_vector(robot: quadsym.Robot, gait=None) -> np.ndarray:
+    """Gravity in the body frame, g (-sin slope, -cos slope sin bank, -cos slope cos bank):
+    the body stays parallel to the ground plane (flat ground without a gait)."""
+    slope, bank = (0.0, 0.0) if gait is None else (gait.slope, gait.bank)
+    return robot.g * np.array([-np.sin(slope), -np.cos(slope) * np.sin(bank), -np.cos(slope) * np.cos(bank)])
 
 
 def virtual_power_terms(robot: quadsym.Robot, a_C: float, result, slider: np.ndarray, leg: int, coordinate: str):
@@ -298,7 +302,7 @@ def virtual_power_terms(robot: quadsym.Robot, a_C: float, result, slider: np.nda
     """
     jets, elements = jet_elements(robot, leg, slider)
     partial = jets.per_x if coordinate == "x" else jets.per_z
-    gravity = gravity_vector(robot)
+    gravity = gravity_vector(robot, result.gait)
     frame = np.array([a_C, 0.0, 0.0])  # the body frame's acceleration
     terms = {}
     for j, element in enumerate(elements):

@@ -5,6 +5,7 @@ import re
 import shutil
 import subprocess
 import sys
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -51,11 +52,22 @@ def random_arguments(names, rng):
         g=9.81,
         a_C=0.05,
     )
-    values = {}
-    for name in names:
-        nominal = base.get(name, 1.0)  # masses m1..m10 around 1 kg
-        values[name] = nominal * rng.uniform(0.7, 1.3) + (rng.normal(0, 0.02) if name.endswith("d") else 0.0)
-    return values
+    seed = int(rng.integers(2**32))
+    while True:
+        values = {}
+        for name in names:  # a generator per name: adding an input leaves the others' values
+            own = np.random.default_rng([seed, zlib.crc32(name.encode())])
+            nominal = base.get(name, 1.0)  # masses m1..m10 around 1 kg
+            values[name] = nominal * own.uniform(0.7, 1.3) + (own.normal(0, 0.02) if name.endswith("d") else 0.0)
+        if _reachable({**base, **values}):
+            return values
+        seed += 1
+
+
+def _reachable(values: dict) -> bool:
+    """The leg reaches its sliders: |AD| below 2 L1 with a margin, rho above zero."""
+    rho = np.hypot(values["x"] - values["x_A"], values["y_D"] - values["y_A"])
+    return bool(np.hypot(rho, values["z"] - values["z_D"]) < 1.9 * values["L1"] and rho > 1e-3)
 
 
 @pytest.fixture(scope="module")

@@ -1,3 +1,5 @@
+import math
+
 import numpy as np
 import pytest
 
@@ -94,6 +96,9 @@ def test_the_gait_field_table_is_the_gait_and_every_layer_reads_it():
     assert [f.name for f in GAIT_FIELD_TABLE] == [f.name for f in dataclasses.fields(quadsym.Gait)]
     values = {"v": ("0.1", 0.1), "clearance": ("0.04", 0.04), "swing_z": ("septic", "septic")}
     values.update({"a": ("0.01", 0.01), "swing_x": ("quintic", "quintic")})
+    values.update(
+        {"slope": ("5", math.radians(5.0)), "bank": ("-3", math.radians(-3.0))}
+    )  # degrees on the command line
     assert set(values) == {f.name for f in GAIT_FIELD_TABLE}
     argv = ["solve"] + [text for f in GAIT_FIELD_TABLE for text in (f.flag, values[f.name][0])]
     _, gait, _ = options.robot_and_gait(build_parser().parse_args(argv))
@@ -116,23 +121,37 @@ def test_metadata_titles_and_help_follow_the_gait_field_table():
 
     gait = quadsym.Gait(v=0.1, clearance=0.04, swing_z="septic", a=0.01, swing_x="quintic")
     assert gait.metadata_text == (
-        "v = 0.1 m/s, clearance = 0.04 m, swing_z = septic, a = 0.01 m/s^2, swing_x = quintic"
+        "v = 0.1 m/s, clearance = 0.04 m, swing_z = septic, a = 0.01 m/s^2, swing_x = quintic, "
+        "slope = 0.0 rad, bank = 0.0 rad"
     )
     assert gait.title_text == "v = 0.1 m/s, H = 0.04 m, a = 0.01 m/s^2, x-law quintic, z-law septic"
     assert "a =" not in quadsym.Gait().title_text
+    uphill = quadsym.Gait(slope=math.radians(5.0), bank=math.radians(-2.0))
+    assert "slope 5 deg, bank -2 deg" in uphill.title_text  # degrees in titles, nothing on flat ground
     for field in GAIT_FIELD_TABLE:
+        if field.name in ("slope", "bank"):  # the command line takes them in degrees
+            assert "in degrees (the field is in rad)" in gait_help_text(field.flag)
+            continue
         text = gait_help(field.name)
         assert text.startswith(field.description) and f"(default {getattr(quadsym.Gait(), field.name)})" in text
         assert (f"[{field.unit}]" in text) == bool(field.unit) and field.bounds in text
+
+
+def gait_help_text(flag: str) -> str:
+    """The --help text of one gait option of quadsym solve."""
+    from quadsym.cli import build_parser
+
+    solve = build_parser()._subparsers._group_actions[0].choices["solve"]
+    return next(action.help for action in solve._actions if flag in action.option_strings)
 
 
 def test_a_title_leaves_out_any_field_a_figure_varies():
     """Sweeps and the energy figure vary gait fields; their subtitles must not show them as fixed."""
     from quadsym.model.gait import GAIT_FIELD_TABLE, LAW_TITLE_WORDS
 
-    gait = quadsym.Gait(v=0.1, clearance=0.04, swing_z="septic", a=0.01, swing_x="quintic")
+    gait = quadsym.Gait(v=0.1, clearance=0.04, swing_z="septic", a=0.01, swing_x="quintic", slope=0.1, bank=0.05)
     shown = {
-        field.name: f"{field.symbol} = " if field.symbol else LAW_TITLE_WORDS[field.name] for field in GAIT_FIELD_TABLE
+        field.name: f"{field.symbol} " if field.symbol else LAW_TITLE_WORDS[field.name] for field in GAIT_FIELD_TABLE
     }
     for field in GAIT_FIELD_TABLE:
         title = gait.title_text_without((field.name,))

@@ -5,10 +5,11 @@ and solver options."""
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 
-from quadsym.model.gait import GAIT_FIELDS, Gait
+from quadsym.model.gait import DEGREE_OPTIONS, GAIT_FIELDS, Gait
 from quadsym.model.inputs import short
 from quadsym.model.robotfile import load_setup, parse_assignment
 from quadsym.model.swing import SWING_X_LAWS, SWING_Z_LAWS
@@ -115,6 +116,15 @@ def add_gait_options(parser: argparse.ArgumentParser, speed_range: bool = False,
         default=None,
         help=gait_help("swing_x", "paper (eq 14 for x_D) or quintic (minimum jerk)"),
     )
+    for name in DEGREE_OPTIONS:
+        field = GAIT_FIELDS[name]
+        gait.add_argument(
+            field.flag,
+            type=float,
+            default=None,
+            metavar="DEG",
+            help=f"{field.description} in degrees (the field is in rad), {field.bounds} (default 0: flat)",
+        )
     if accelerating:
         gait.add_argument(
             "--a",
@@ -191,7 +201,8 @@ def robot_and_gait(args):
     robot = robot.replace(scale_masses=args.scale_masses, **changes) if changes else robot
     for name in GAIT_FIELDS:
         if getattr(args, name, None) is not None:
-            gait_fields[name] = getattr(args, name)
+            value = getattr(args, name)
+            gait_fields[name] = math.radians(value) if name in DEGREE_OPTIONS else value
     if args.swing_z is not None:
         gait_fields["swing_z"] = swing_z_option(args.swing_z)
     source = args.robot or "the paper's robot (robots/paper.toml)"

@@ -10,7 +10,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from quadsym.dynamics import split_three
-from quadsym.dynamics.engine import check_robot_and_gait, public_entry, raise_on_status, resolve, solver_options
+from quadsym.dynamics.engine import (
+    check_bank,
+    check_robot_and_gait,
+    public_entry,
+    raise_on_status,
+    resolve,
+    solver_options,
+)
 from quadsym.dynamics.validation import (
     as_time_grid,
     check_reachable,
@@ -241,6 +248,7 @@ def solve(
     """
     check_robot_and_gait(robot, gait)
     split = solver_options(criterion, stiffness, lateral)
+    check_bank(gait.bank, split.lateral)
     times = as_time_grid(t)
     if not gait.periodic and times.min() < 0.0:
         raise ValueError(f"t must be >= 0 for an accelerating gait (it starts at t = 0), got {times.min():g} s")

@@ -42,7 +42,7 @@ from quadsym.dynamics.validation import (
 from quadsym.dynamics.validation import SAMPLES_PER_PHASE as REACH_SAMPLES_PER_PHASE  # as check_reachable samples
 from quadsym.generated import leg_dynamics as dyn
 from quadsym.generated import leg_weights as lw
-from quadsym.model.gait import IS_FRONT, SWING_LEG, SWING_PHASE, SliderLaws
+from quadsym.model.gait import IS_FRONT, SWING_LEG, SWING_PHASE, SliderLaws, gravity_parts
 from quadsym.model.quadrature import unit_rule
 from quadsym.model.robot import MASS_FIELDS, PER_LEG_FIELDS, Robot, pantograph_ratio, support_slider_height, whole_mass
 from quadsym.model.swing import (
@@ -108,7 +108,9 @@ class Designs(NamedTuple):
     constants: np.ndarray  # (n, 4, len(leg_weights.CONSTANTS)), a_C = 0
     body_mass: np.ndarray  # (n,) [kg]
     total_mass: np.ndarray  # (n,) [kg]
-    g: np.ndarray  # (n,) [m/s^2]
+    g: np.ndarray  # (n,) gravity along -z, the ground's normal [m/s^2]
+    a_C: np.ndarray  # (n,) gravity's share along -x, a slope's, as a body acceleration [m/s^2]
+    g_y: np.ndarray  # (n,) gravity along y, a bank's [m/s^2]
     ratio: np.ndarray  # (n,) pantograph ratio k
     stroke: np.ndarray  # (n,) l [m]
     z0: np.ndarray  # (n,) z_A of a support leg [m]
@@ -177,18 +179,18 @@ def designs(robot: Robot, gait, values: Mapping | None = None, n: int = 1) -> De
     def field(name):
         if name in values:
             return np.array(values[name], dtype=np.float64)  # a writable copy: one kernel type
-        source = gait if name in ("v", "clearance") else robot
+        source = gait if name in ("v", "clearance", "slope", "bank") else robot
         return np.full(n, float(getattr(source, name)))
 
     fields = {name: field(name) for name in ("m", *MASS_FIELDS, "L1", "L2", "l", "b", "h", "g", "z_D")}
     fields["v"], fields["clearance"] = field("v"), field("clearance")
+    # gravity in the body frame; at constant speed the body does not accelerate
+    fields["a_C"], fields["g"], fields["g_y"] = gravity_parts(fields["g"], field("slope"), field("bank"))
 
     def per_leg(names):
         table = np.empty((n, 4, len(names)))
         for column, name in enumerate(names):
-            if name == "a_C":
-                table[:, :, column] = 0.0
-            elif name in PER_LEG_FIELDS:
+            if name in PER_LEG_FIELDS:
                 table[:, :, column] = np.asarray(getattr(robot, name), dtype=np.float64)
             else:
                 table[:, :, column] = fields[name][:, None]
@@ -219,6 +221,8 @@ def designs(robot: Robot, gait, values: Mapping | None = None, n: int = 1) -> De
         body_mass=fields["m"],
         total_mass=total_mass,
         g=fields["g"],
+        a_C=fields["a_C"],
+        g_y=fields["g_y"],
         ratio=k,
         stroke=stroke,
         z0=support_slider_height(k, fields["z_D"], fields["h"]),
@@ -241,7 +245,15 @@ def _case_terms(designs: Designs, c: int) -> forces.LegTerms:
     weights = np.empty((4, lw.N_OUTPUTS))
     for leg in range(4):
         lw.leg_weights(designs.constants[c, leg], weights[leg])
-    return forces.LegTerms(designs.geometry[c], weights, designs.body_mass[c], designs.total_mass[c], designs.g[c], 0.0)
+    return forces.LegTerms(
+        designs.geometry[c],
+        weights,
+        designs.body_mass[c],
+        designs.total_mass[c],
+        designs.g[c],
+        designs.a_C[c],
+        designs.g_y[c],
+    )
 
 
 # model.swing's function, compiled for the batch kernels: one implementation of the

@@ -20,7 +20,7 @@ from quadsym.dynamics._jit import announce_compilation, mark_compiled, serial_pi
 from quadsym.dynamics.forces import BLOCK, CRITERIA, MOTOR_POWER, NOT_FINITE, OK, Forces, LegTerms, Split, empty_forces
 from quadsym.dynamics.legs import leg_geometry, leg_weights
 from quadsym.dynamics.validation import NO_LEG_PLANE, UNREACHABLE, check_reachable
-from quadsym.model.gait import Gait, Schedule
+from quadsym.model.gait import Gait, Schedule, gravity_parts
 from quadsym.model.inputs import choice, flag, real_sequence
 from quadsym.model.robot import LEGS, PER_LEG_FIELDS, Robot
 
@@ -91,11 +91,16 @@ def in_threads(task, count: int, threads: int) -> None:
             raise
 
 
-def leg_terms(robot: Robot, a_C: float = 0.0) -> LegTerms:
-    """The robot as the numba solver takes it.  Writable copies of the cached arrays:
-    the batch kernels pass writable arrays, and one array type means one compiled solver."""
-    geometry, weights = leg_geometry(robot).copy(), leg_weights(robot, a_C).copy()
-    return LegTerms(geometry, weights, robot.m, robot.total_mass, robot.g, a_C)
+def leg_terms(robot: Robot, a_C: float = 0.0, slope: float = 0.0, bank: float = 0.0) -> LegTerms:
+    """The robot as the numba solver takes it, on ground of that slope and bank (a
+    slope's share of gravity along x acts as a body acceleration).  Writable copies of
+    the cached arrays: the batch kernels pass writable arrays, and one array type means
+    one compiled solver."""
+    along_x, down, sideways = (float(part) for part in gravity_parts(robot.g, slope, bank))
+    accelerating = a_C + along_x
+    geometry = leg_geometry(robot).copy()
+    weights = leg_weights(robot, accelerating, (down, sideways)).copy()
+    return LegTerms(geometry, weights, robot.m, robot.total_mass, down, accelerating, sideways)
 
 
 def check_robot_and_gait(robot, gait) -> None:
@@ -103,6 +108,16 @@ def check_robot_and_gait(robot, gait) -> None:
         raise ValueError(f"robot must be a quadsym.Robot, got {type(robot).__name__}")
     if not isinstance(gait, Gait):
         raise ValueError(f"gait must be a quadsym.Gait, got {type(gait).__name__}")
+
+
+def check_bank(bank, lateral: bool) -> None:
+    """A banked ground pulls the robot sideways: only the lateral-friction model (six
+    equations, friction F_y at the feet) can hold it."""
+    banked = np.any(np.asarray(bank, dtype=np.float64) != 0.0)
+    if banked and not lateral:
+        raise ValueError(
+            "Gait.bank needs the lateral-friction model: pass lateral=True (--lateral on the command line)"
+        )
 
 
 def solver_options(criterion="motor-power", stiffness=(1.0, 1.0), lateral=False) -> Split:
@@ -131,7 +146,7 @@ def resolve(robot: Robot, plan: Schedule, phase, since, split: Split = DEFAULT_S
     since = np.ascontiguousarray(since, dtype=np.float64)
     n = phase.shape[0]
     out = empty_forces(n)
-    terms = leg_terms(robot, plan.a)
+    terms = leg_terms(robot, plan.a, plan.slope, plan.bank)
     arrays = (out.per_leg, out.per_point, out.support, out.status)
     # the loop for this kind of split (each compiles on first use)
     loop = (solver.resolve_points, solver.resolve_normals, solver.resolve_points_general)[solver.loop_kind(split)]

@@ -56,8 +56,9 @@ class LegTerms(NamedTuple):
     weights: np.ndarray  # (4, leg_weights.N_OUTPUTS) robot-only weights of leg_dynamics
     body_mass: float  # [kg]
     total_mass: float  # body and legs [kg]
-    g: float  # [m/s^2]
-    a_C: float  # body acceleration [m/s^2]
+    g: float  # gravity along -z, the ground's normal [m/s^2] (g on flat ground)
+    a_C: float  # body acceleration plus gravity's share along -x (a slope's) [m/s^2]
+    g_y: float  # gravity along y (a bank's) [m/s^2]
 
 
 class Split(NamedTuple):

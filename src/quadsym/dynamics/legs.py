@@ -13,15 +13,19 @@ from quadsym.generated import leg_weights as lw
 from quadsym.model.robot import PER_LEG_FIELDS, Robot
 
 
-def leg_arrays(robot: Robot, names, a_C: float = 0.0) -> np.ndarray:
+def leg_arrays(robot: Robot, names, a_C: float = 0.0, gravity: tuple | None = None) -> np.ndarray:
     """A kernel's per-leg input array, shape (4, len(names)), filled by name from the
-    robot: per-leg fields leg by leg, scalar fields as they are, a_C as given."""
+    robot: per-leg fields leg by leg, scalar fields as they are, a_C as given, and
+    gravity (g along -z, g_y) as given or the robot's g on flat ground."""
+    given = {"a_C": a_C, "g": robot.g, "g_y": 0.0}
+    if gravity is not None:
+        given["g"], given["g_y"] = gravity
     rows = []
     for leg in range(4):
         row = []
         for name in names:
-            if name == "a_C":
-                row.append(a_C)
+            if name in given:
+                row.append(given[name])
             elif name in PER_LEG_FIELDS:
                 row.append(getattr(robot, name)[leg])
             else:
@@ -31,12 +35,12 @@ def leg_arrays(robot: Robot, names, a_C: float = 0.0) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=256)
-def leg_weights(robot: Robot, a_C: float = 0.0) -> np.ndarray:
+def leg_weights(robot: Robot, a_C: float = 0.0, gravity: tuple | None = None) -> np.ndarray:
     """Robot-only weights of the dynamics kernel per leg, shape (4, leg_weights.N_OUTPUTS).
 
     Cached per robot (sweeps ask again and again); the array is read-only.
     """
-    constants = leg_arrays(robot, lw.CONSTANTS, a_C)
+    constants = leg_arrays(robot, lw.CONSTANTS, a_C, gravity)
     weights = np.empty((4, lw.N_OUTPUTS))
     for leg in range(4):
         lw.leg_weights(constants[leg], weights[leg])

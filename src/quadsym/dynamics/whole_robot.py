@@ -64,10 +64,12 @@ def _leg_sum(terms, row: int, j: int, start: float) -> float:
 
 @kernel
 def body_constants(robot: LegTerms) -> tuple:
-    """(body inertia force x, body weight z, total mass, the force scale below which a
-    foot counts as unloaded): robot numbers the per-point code needs, taken out of
-    ``robot`` once (reading an array-holding tuple inside a loop costs a reference count)."""
-    return -robot.body_mass * robot.a_C, -robot.body_mass * robot.g, robot.total_mass, 1e-9 * robot.total_mass * robot.g
+    """(body inertia and gravity force x, z, total mass, the force scale below which a
+    foot counts as unloaded, body gravity force y): robot numbers the per-point code
+    needs, taken out of ``robot`` once (reading an array-holding tuple inside a loop
+    costs a reference count)."""
+    body_mass, total_mass = robot.body_mass, robot.total_mass
+    return -body_mass * robot.a_C, -body_mass * robot.g, total_mass, 1e-9 * total_mass * robot.g, body_mass * robot.g_y
 
 
 @kernel
@@ -75,7 +77,7 @@ def _resultants(terms: np.ndarray, j: int, body: tuple) -> tuple:
     """Resultant force and moment about C of body and legs (inertia plus gravity)."""
     return (
         _leg_sum(terms, dyn.FORCE_X, j, body[0]),
-        _leg_sum(terms, dyn.FORCE_Y, j, 0.0),
+        _leg_sum(terms, dyn.FORCE_Y, j, body[4]),
         _leg_sum(terms, dyn.FORCE_Z, j, body[1]),
         _leg_sum(terms, dyn.MOMENT_X, j, 0.0),
         _leg_sum(terms, dyn.MOMENT_Y, j, 0.0),

@@ -63,7 +63,13 @@ GAIT_FIELD_TABLE = (
     GaitField("swing_z", "", True, True, "--swing-z", "", "", "foot height law during a swing"),
     GaitField("a", "m/s^2", False, False, "--a", "a", "any; > 0 from rest", "constant body acceleration"),
     GaitField("swing_x", "", True, True, "--swing-x", "", "", "horizontal slider law during a swing"),
+    GaitField("slope", "rad", False, True, "--slope", "slope", "|slope| < pi/2; > 0 uphill", "ground slope along x"),
+    GaitField(
+        "bank", "rad", False, True, "--bank", "bank", "|bank| < pi/2; > 0 left side higher", "ground bank along y"
+    ),
 )
+# Fields the command line takes in degrees (and converts to the field's radians).
+DEGREE_OPTIONS = ("slope", "bank")
 GAIT_FIELDS = {field.name: field for field in GAIT_FIELD_TABLE}
 NUMBER_FIELDS = tuple(field.name for field in GAIT_FIELD_TABLE if not field.law)
 SWEEPABLE_FIELDS = tuple(field.name for field in GAIT_FIELD_TABLE if field.sweepable)
@@ -86,6 +92,12 @@ class Gait:
     itself, the default) or "quintic" (the minimum-jerk polynomial).
 
     With a = 0 the gait is periodic; v = 0 with a > 0 starts from rest.
+
+    slope, bank [rad]: the ground plane, which the body stays parallel to at height
+    h.  slope > 0 walks uphill along x; bank > 0 has the left side (+y) higher.  In
+    the body frame gravity is g (-sin slope, -cos slope sin bank, -cos slope cos
+    bank); N is along the body's z axis, F along x, F_y along y.  A bank needs the
+    lateral-friction model.
     """
 
     v: float = 0.12
@@ -93,6 +105,8 @@ class Gait:
     swing_z: str | tuple = "quartic"
     a: float = 0.0
     swing_x: str = "paper"
+    slope: float = 0.0
+    bank: float = 0.0
 
     def __post_init__(self):
         for name in NUMBER_FIELDS:
@@ -105,6 +119,9 @@ class Gait:
             raise ValueError(f"Gait.a must be > 0 to start from rest (v = 0), got {self.a!r}")
         if self.clearance < 0:
             raise ValueError(f"Gait.clearance must be >= 0, got {self.clearance!r}")
+        for name in ("slope", "bank"):
+            if not abs(getattr(self, name)) < math.pi / 2.0:
+                raise ValueError(f"Gait.{name} must lie within (-pi/2, pi/2) rad, got {getattr(self, name)!r}")
         choice("Gait.swing_x", self.swing_x, tuple(SWING_X_LAWS))
         coefficients = swing_z_coefficients(self.swing_z)
         if not isinstance(self.swing_z, str):
@@ -164,12 +181,21 @@ def title_from_texts(texts: dict, periodic: bool = True) -> str:
     numbers by symbol in the table's order (a only when the body accelerates), then
     the laws in words.  Also what replots a saved file's '# gait:' line."""
     numbers = [
-        f"{field.symbol} = {texts[field.name]} {field.unit}"
+        _number_title(field, texts[field.name])
         for field in GAIT_FIELD_TABLE
         if field.symbol and field.name in texts and not (field.name == "a" and periodic)
     ]
+    numbers = [number for number in numbers if number]
     laws = [f"{word} {texts[name]}" for name, word in LAW_TITLE_WORDS.items() if name in texts]
     return ", ".join([*numbers, *laws])
+
+
+def _number_title(field: GaitField, text: str) -> str:
+    """'v = 0.12 m/s'; a slope or bank in degrees, and nothing on flat ground."""
+    if field.name not in DEGREE_OPTIONS:
+        return f"{field.symbol} = {text} {field.unit}"
+    angle = float(text)
+    return f"{field.symbol} {math.degrees(angle):.4g} deg" if angle else ""
 
 
 # At most this many phases are tabulated for an accelerating gait.
@@ -217,6 +243,8 @@ class Schedule:
     swing_coefficients: np.ndarray  # (K, 6), the swing leg's x_D law in each phase
     swing_z_polynomial: np.ndarray  # f(u) coefficients
     swing_depth: float  # z_A drop at the peak foot height, H / (k - 1) [m]
+    slope: float = 0.0  # ground slope along x [rad]
+    bank: float = 0.0  # ground bank along y [rad]
 
     @property
     def T(self) -> float:
@@ -315,7 +343,20 @@ def schedule(robot: Robot, gait: Gait, horizon: float = 0.0) -> Schedule:
         swing_coefficients=np.ascontiguousarray(coefficients),
         swing_z_polynomial=np.array(gait.swing_z_polynomial),
         swing_depth=gait.clearance / (k - 1.0),
+        slope=gait.slope,
+        bank=gait.bank,
     )
 
 
 __all__ = ["Gait", "Schedule", "SliderLaws", "schedule", "SWING_X_LAWS", "SWING_Z_LAWS"]
+
+
+def gravity_parts(g, slope, bank) -> tuple:
+    """Gravity g (-sin slope, -cos slope sin bank, -cos slope cos bank) in the body frame
+    as the kernels take it: (its share along -x, which acts as a body acceleration
+    g sin slope; its share along -z, g cos slope cos bank; its y component,
+    -g cos slope sin bank).  Exactly (0, g, 0) on flat ground.  Floats or arrays."""
+    along_x = g * np.sin(slope)
+    down = g * np.cos(slope) * np.cos(bank)
+    sideways = 0.0 - g * np.cos(slope) * np.sin(bank)  # 0.0 - 0.0: +0 on flat ground
+    return along_x, down, sideways

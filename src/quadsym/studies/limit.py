@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quadsym.dynamics import batch, forces
-from quadsym.dynamics.engine import DEFAULT_SPLIT, check_robot_and_gait, public_entry
+from quadsym.dynamics.engine import DEFAULT_SPLIT, check_bank, check_robot_and_gait, public_entry
 from quadsym.dynamics.validation import check_strokes
 from quadsym.model.gait import Gait, phase_step
 from quadsym.model.inputs import flag
@@ -55,6 +55,7 @@ def limit_speed(robot: Robot, gait: Gait, lateral: bool = False) -> LimitSpeed:
     lateral = flag("lateral", lateral)
     if not gait.periodic:
         raise ValueError(f"limit_speed needs a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
+    check_bank(gait.bank, lateral)
     check_strokes(robot, gait, None)
     table, failure = batch.limits(batch.designs(robot, gait), limit_split(lateral), threads=1)
     if failure[0, batch.F_STATUS] != 0:

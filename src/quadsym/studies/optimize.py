@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from quadsym.dynamics import batch
-from quadsym.dynamics.engine import check_robot_and_gait, public_entry, solver_options
+from quadsym.dynamics.engine import check_bank, check_robot_and_gait, public_entry, solver_options
 from quadsym.model.gait import Gait
 from quadsym.model.inputs import flag, real, short, thread_cap
 from quadsym.model.quantities import OBJECTIVES, SWEEP_SCALARS
@@ -228,6 +228,7 @@ def optimize(
     objective, sense = _objective(maximize, minimize)
     limits = _limits(subject_to)
     box = parse_bounds(robot, gait, bounds)
+    check_bank([gait.bank, *box.get("bank", ())], split.lateral)
     fraction = _speed_of_figures(at, objective, sense, box)
     names = list(box)
     if client is not None:

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quadsym.dynamics import batch
-from quadsym.dynamics.engine import check_robot_and_gait, public_entry, solver_options
+from quadsym.dynamics.engine import check_bank, check_robot_and_gait, public_entry, solver_options
 from quadsym.model.gait import LAW_FIELDS, SWEEPABLE_FIELDS, Gait
 from quadsym.model.inputs import flag, real, short, thread_cap
 from quadsym.model.quantities import SWEEP_SCALARS
@@ -213,6 +213,7 @@ def sweep(
     if client is not None:
         cluster.check_client(client)
     axes = {parse_name(name): parse_axis(name, values) for name, values in grid.items()}
+    check_bank([gait.bank, *axes.get("bank", [])], split.lateral)
     if fraction is not None and "v" in axes:
         raise ValueError(f"a sweep at={at!r} takes each case's speed from its v_max: drop the v axis, or use at='gait'")
     shape = tuple(axis.size for axis in axes.values())
