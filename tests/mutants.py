@@ -158,11 +158,7 @@ FAULTS = (
                 "f = -element.mass * (a_C * i_hat + acceleration) - element.mass * g * k_hat",
                 "element.mass * g",
             ),
-            _scaled(
-                DYNAMICS,
-                "f = -element.mass * (a_C * i_hat + _linear_map(r, accelerations)) - element.mass * g * k_hat",
-                "element.mass * g",
-            ),
+            _scaled(DYNAMICS, "\n            - element.mass * g * k_hat\n", "element.mass * g"),
         ),
     ),
     Fault(
