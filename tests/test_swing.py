@@ -226,3 +226,19 @@ def test_quarter_sin_cos_matches_libm_over_the_swing():
         sine, cosine = quarter_sin_cos(theta)
         assert abs(sine - math.sin(theta)) <= 4.5e-16
         assert abs(cosine - math.cos(theta)) <= 4.5e-16
+
+
+@pytest.mark.parametrize("law", ["paper", "quintic"])
+def test_the_numpy_basis_is_the_kernels_swing_law(law):
+    """model.swing.basis_values (numpy, from the basis that builds the conditions
+    matrix) and the kernels' swing_x_state (numba, quarter-angle Taylor series for the
+    paper's harmonics) give the same swing, to rounding."""
+    from quadsym.dynamics.sliders import swing_x_state
+    from quadsym.model.swing import SWING_X_LAWS, basis_values, swing_x_coefficients
+
+    code = SWING_X_LAWS[law]
+    coefficients = swing_x_coefficients(law, 1.7, (0.12, -0.03, 0.01), (0.3, -0.02, -0.01))
+    table = np.ascontiguousarray(coefficients[None, :])
+    u = np.linspace(0.0, 1.0, 101)
+    kernel = np.array([swing_x_state(code, table, 0, at * 1.7, 1.7)[0] for at in u])
+    np.testing.assert_allclose(coefficients @ basis_values(code, u), kernel, rtol=0, atol=1e-15)

@@ -9,12 +9,12 @@ import numpy as np
 from quadsym.dynamics._jit import kernel, outlined_kernel
 from quadsym.dynamics.kinematics import slider_states_at
 from quadsym.dynamics.legs import leg_geometry
-from quadsym.dynamics.sliders import phase_of, slider_state, swing_x_state
+from quadsym.dynamics.sliders import phase_of, slider_state
 from quadsym.generated import leg_dynamics as dyn
-from quadsym.model.gait import IS_FRONT, Schedule
+from quadsym.model.gait import IS_FRONT, SWING_PHASE, Schedule
 from quadsym.model.inputs import short
 from quadsym.model.robot import LEGS, Robot, phi_beyond_range
-from quadsym.model.swing import SWING_X_LAWS, swing_x_coefficients
+from quadsym.model.swing import SWING_X_LAWS, basis_values, swing_x_coefficients
 
 # Samples per phase used to check the whole gait, in addition to the user's grid.
 SAMPLES_PER_PHASE = 500
@@ -196,8 +196,11 @@ def leg_plane_excursions(robot: Robot, plan: Schedule) -> tuple[np.ndarray, np.n
 
     phi = atan2(y_D - y_A, x_D - x_A) is monotonic in x_D, so the samples find the
     extremes of the slider to (pi / SAMPLES_PER_PHASE)^2 of the swing's amplitude:
-    the excursion to about 1e-3 deg.
+    the excursion to about 1e-3 deg.  At constant speed the slider's own range comes
+    from the swing's two shapes (swing_x_shapes) and the support stroke, in numpy.
     """
+    if plan.periodic:
+        return _periodic_excursions(robot, plan)
     k, since = gait_samples(plan)
     states, _ = slider_states_at(plan, k, since)
     x_D = states[:, :, dyn.STATE_X].T  # (4, samples)
@@ -208,6 +211,24 @@ def leg_plane_excursions(robot: Robot, plan: Schedule) -> tuple[np.ndarray, np.n
     worst = np.argmax(beyond, axis=1)
     legs = np.arange(4)
     return beyond[legs, worst], phi[legs, worst], plan.phase_start[k[worst]] + since[worst]
+
+
+def _periodic_excursions(robot: Robot, plan: Schedule) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """leg_plane_excursions at constant speed: each leg's x_D over its swing,
+    x0 P(u) + l Q(u), and its support stroke [x0, x0 + l] from touch-down to lift-off."""
+    offset, shape = swing_x_shapes(plan.swing_x_law)
+    u = np.linspace(0.0, 1.0, SWING_SHAPE_SAMPLES)
+    T = plan.phase_T[0]
+    results = []
+    for leg in range(4):
+        x0, lift_off = plan.rear_end[leg], plan.phase_start[SWING_PHASE[leg]]
+        x = np.concatenate([x0 * offset + plan.l * shape, [x0, x0 + plan.l]])
+        t = np.concatenate([lift_off + u * T, [lift_off, lift_off + T]])
+        phi = np.arctan2(robot.y_D[leg] - robot.y_A[leg], x - robot.x_A[leg])
+        beyond = phi_beyond_range(phi, robot.phi_min[leg], robot.phi_max[leg])
+        worst = int(np.argmax(beyond))
+        results.append((beyond[worst], phi[worst], t[worst]))
+    return tuple(np.array(column) for column in zip(*results))
 
 
 def leg_plane_notes(robot: Robot, plan: Schedule) -> tuple[np.ndarray, list[str]]:
@@ -255,11 +276,10 @@ def swing_x_shapes(law: int) -> tuple[np.ndarray, np.ndarray]:
     stroke lies, not only on its length.
     """
     name = SWING_X_NAMES[law]
-    u = np.linspace(0.0, 1.0, SWING_SHAPE_SAMPLES)
+    basis = basis_values(law, np.linspace(0.0, 1.0, SWING_SHAPE_SAMPLES))
     shapes = []
     for start, end in (((1.0, 0.0, 0.0), (1.0, 0.0, 0.0)), ((0.0, -1.0 / 3.0, 0.0), (1.0, -1.0 / 3.0, 0.0))):
-        table = np.ascontiguousarray(swing_x_coefficients(name, 1.0, start, end)[None, :])
-        shapes.append(np.array([swing_x_state(law, table, 0, at, 1.0)[0] for at in u]))
+        shapes.append(swing_x_coefficients(name, 1.0, start, end) @ basis)
     return shapes[0], shapes[1]
 
 

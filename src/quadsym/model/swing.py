@@ -83,6 +83,17 @@ def swing_x_coefficients(law: str, T, start, end) -> np.ndarray:
     return coefficients.reshape(conditions.shape)
 
 
+def basis_values(law_id: int, u) -> np.ndarray:
+    """The six basis functions of a horizontal law (rows) at u = s / T, in the order its
+    coefficients multiply them: eq 14's harmonics sin x, cos x, ..., cos 3x of
+    x = pi u / 2 (``_fourier``), or the monomials u^n (``_monomial``)."""
+    u = np.asarray(u, dtype=np.float64)
+    if law_id == PAPER_SERIES:
+        x = 0.5 * math.pi * u
+        return np.array([np.sin((n // 2 + 1) * x + (0.0 if n % 2 == 0 else 0.5 * math.pi)) for n in range(6)])
+    return np.array([u**n for n in range(6)])
+
+
 def coefficients_from_conditions(matrix: np.ndarray, conditions: np.ndarray) -> np.ndarray:
     """The coefficients (n, 6) of the swings with boundary conditions (n, 6): each row
     times matrix transposed, summed a column at a time.  The batch kernels compile this
