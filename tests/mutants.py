@@ -48,6 +48,7 @@ PHYSICS_TESTS = (
     "tests/test_paper_claims.py",
     "tests/test_limit.py",
     "tests/test_energy.py",
+    "tests/test_slopes.py",
 )
 # Run beside them to report what else notices a fault (not counted as a catch):
 # two formulations of the derivation compared with each other.
@@ -159,6 +160,18 @@ FAULTS = (
                 "element.mass * g",
             ),
             _scaled(DYNAMICS, "\n            - element.mass * g * k_hat\n", "element.mass * g"),
+        ),
+    ),
+    Fault(
+        "gravity-sideways",
+        "derive/: a bank's gravity along y on every leg element (both formulations)",
+        (
+            _scaled(
+                DYNAMICS,
+                "- element.mass * g * k_hat + element.mass * g_y * j_hat",
+                "element.mass * g_y",
+            ),
+            _scaled(DYNAMICS, "\n            + element.mass * g_y * j_hat\n", "element.mass * g_y"),
         ),
     ),
     Fault(
