@@ -35,30 +35,21 @@ def test_a_robot_on_a_slope_balances_gravity_as_a_vector(robot, slope, bank):
     gravity = robot.g * np.array(
         [-math.sin(slope), -math.cos(slope) * math.sin(bank), -math.cos(slope) * math.cos(bank)]
     )
-    # the centre of mass from the generated kinematics of two nearby grids (central differences)
-    from quadsym.dynamics.kinematics import leg_kinematics_grid, slider_states
+    # the legs' mass moment from the independent positions (tests/reference.py), differenced twice
+    from quadsym.dynamics.kinematics import slider_states
     from quadsym.model.gait import schedule
-    from quadsym.model.robot import MASS_FIELDS
+    from tests.reference import leg_points
 
     step = 1e-4
     plan = schedule(robot, gait)
-    masses = [getattr(robot, name) for name in MASS_FIELDS]
-    elements = [
-        "bar1_C7_C5",
-        "bar2_A_C7",
-        "bar3_C8_D",
-        "bar4_D_C6",
-        "foot_C5",
-        "joint_C6",
-        "joint_C7",
-        "joint_C8",
-        "slider_xy_C9",
-        "slider_z_C10",
-    ]
 
     def moment(times):
-        kin = leg_kinematics_grid(robot, slider_states(plan, times)[0])
-        return sum(m * np.stack([kin[f"{e}_p{a}"] for a in "xyz"]).sum(axis=1) for m, e in zip(masses, elements))
+        states = slider_states(plan, times)[0]
+        total = np.zeros((times.size, 3))
+        for leg in range(4):
+            for position, mass, _, _ in leg_points(robot, leg, states[:, leg, 0], states[:, leg, 3])["elements"]:
+                total += mass * position
+        return total.T
 
     acceleration = (moment(t + step) - 2.0 * moment(t) + moment(t - step)) / step**2  # legs' mass moment, body frame
     ground = np.stack([np.sum(np.where(res.support, res.F, 0.0), axis=0), res.F_y.sum(axis=0), res.N.sum(axis=0)])

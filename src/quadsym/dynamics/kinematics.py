@@ -7,7 +7,7 @@ import numpy as np
 
 from quadsym.dynamics._jit import kernel, outlined_kernel, parallel_kernel
 from quadsym.dynamics.legs import leg_arrays
-from quadsym.dynamics.sliders import phase_of, slider_state
+from quadsym.dynamics.sliders import phase_of, slider_state, store_slider_rows
 from quadsym.generated import leg_dynamics as dyn
 from quadsym.generated import leg_kinematics as kin
 from quadsym.generated import leg_pose as pose
@@ -85,24 +85,12 @@ def leg_kinematics_grid(robot: Robot, states: np.ndarray) -> dict:
     return {name: np.ascontiguousarray(out[:, :, index].T) for index, name in enumerate(kin.OUTPUTS)}
 
 
-@kernel
-def _store_rows(state, rows, i, leg) -> None:
-    """A slider_state into rows[leg, :, i] (layout leg_dynamics.STATE)."""
-    _, x, xd, xdd, z, zd, zdd = state
-    rows[leg, dyn.STATE_X, i] = x
-    rows[leg, dyn.STATE_XD, i] = xd
-    rows[leg, dyn.STATE_XDD, i] = xdd
-    rows[leg, dyn.STATE_Z, i] = z
-    rows[leg, dyn.STATE_ZD, i] = zd
-    rows[leg, dyn.STATE_ZDD, i] = zdd
-
-
 @parallel_kernel
 def _slider_rows(t, laws, rows):
     for i in numba.prange(t.shape[0]):
         k, since = phase_of(t[i], laws)
         for leg in range(4):
-            _store_rows(slider_state(leg, k, since, laws), rows, i, leg)
+            store_slider_rows(slider_state(leg, k, since, laws), rows, i, leg)
 
 
 # Points per task of the pose loop: a block long enough to vectorize, short enough to share.

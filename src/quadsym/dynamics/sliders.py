@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from quadsym.dynamics._jit import kernel
+from quadsym.generated import leg_dynamics as dyn
 from quadsym.model.gait import BOUNDARY_TOLERANCE, SWING_PHASE, SliderLaws
 from quadsym.model.swing import PAPER_SERIES
 
@@ -149,6 +150,20 @@ def support_slider(since: float, speed: float, a: float, ratio: float, start: fl
     inverse_ratio = 1.0 / ratio  # one division, hoisted out of a block of points
     travelled = (speed * since + 0.5 * a * since * since) * inverse_ratio
     return start - travelled, -(speed + a * since) * inverse_ratio, -a * inverse_ratio
+
+
+@kernel
+def store_slider_rows(state: tuple, rows: np.ndarray, i: int, leg: int) -> bool:
+    """A slider_state into rows[leg, :, i] (layout leg_dynamics.STATE, the leg kernels'
+    block of rows); its support flag."""
+    supports, x, xd, xdd, z, zd, zdd = state
+    rows[leg, dyn.STATE_X, i] = x
+    rows[leg, dyn.STATE_XD, i] = xd
+    rows[leg, dyn.STATE_XDD, i] = xdd
+    rows[leg, dyn.STATE_Z, i] = z
+    rows[leg, dyn.STATE_ZD, i] = zd
+    rows[leg, dyn.STATE_ZDD, i] = zdd
+    return supports
 
 
 @kernel

@@ -49,6 +49,7 @@ from quadsym.dynamics.sliders import (
     paper_series_state,
     quintic_state,
     slider_state,
+    store_slider_rows,
     stroke_start,
     support_slider,
     swing_slider_height,
@@ -330,14 +331,7 @@ def _point_sliders(start, first, size, phase, since, laws: SliderLaws, points, s
         i = start + min(j, size - 1)
         k, time_in_phase = phase[i], since[i]
         for leg in range(4):
-            supports, x, xd, xdd, z, zd, zdd = slider_state(leg, k, time_in_phase, laws)
-            support[leg, i] = supports
-            points[leg, dyn.STATE_X, j] = x
-            points[leg, dyn.STATE_XD, j] = xd
-            points[leg, dyn.STATE_XDD, j] = xdd
-            points[leg, dyn.STATE_Z, j] = z
-            points[leg, dyn.STATE_ZD, j] = zd
-            points[leg, dyn.STATE_ZDD, j] = zdd
+            support[leg, i] = store_slider_rows(slider_state(leg, k, time_in_phase, laws), points, j, leg)
 
 
 @kernel
