@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
-from quadsym.dynamics.api import Result, solve
+from quadsym.dynamics.api import GaitWarning, Result, solve
 from quadsym.model.gait import Gait
 from quadsym.model.quantities import FORCES, with_unit
 from quadsym.model.robot import LEGS, Robot
@@ -37,12 +39,16 @@ def format_table(result: Result, quantities=("N", "F", "F_D", "F_A")) -> str:
 def main() -> None:
     robot = Robot.paper()
     gait = Gait(v=0.12, clearance=0.05, swing_z="quartic")
-    result = solve(robot, gait, np.arange(0.0, 9.0))
+    with warnings.catch_warnings():  # said once below, in one line, not as a Python warning
+        warnings.simplefilter("ignore", GaitWarning)
+        result = solve(robot, gait, np.arange(0.0, 9.0))
     print("quadsym: the paper's robot at v_C = 0.12 m/s, h = 0.15 m")
     print(f"{gait.laws_label}, clearance {gait.clearance} m; '-' marks a swing leg")
     print(f"phase duration T = t1 - t0 = {result.T:.4f} s, period tau = 4T = {result.tau:.4f} s")
     print(f"robot weight {robot.total_mass * robot.g:.2f} N (mass {robot.total_mass:.2f} kg)\n")
     print(format_table(result))
+    for note in result.notes:
+        print(f"\nnote: {note}")
 
 
 if __name__ == "__main__":
