@@ -81,5 +81,21 @@ CASES = [
         quadsym.Gait(v=0.08, clearance=0.04, swing_z="septic", swing_x="quintic", slope=0.05, bank=-0.1),
         {"criterion": "friction-ratio", "lateral": True},
     ),
+    # four feet down after each touch-down, and the swing orders
+    *[(f"duty-{c}", ASYMMETRIC, quadsym.Gait(v=0.1, swing_z="septic", duty=0.85), {"criterion": c}) for c in CRITERIA],
+    (
+        "duty-lateral-slope",
+        ASYMMETRIC,
+        quadsym.Gait(v=0.15, swing_z="septic", swing_x="quintic", duty=0.9, slope=0.1, bank=0.05),
+        {"criterion": "all-motor-power", "lateral": True},
+    ),
+    ("duty-lateral-foot", PAPER, quadsym.Gait(v=0.12, duty=0.8), {"criterion": "foot-force", "lateral": True}),
+    ("order-reversed", ASYMMETRIC, quadsym.Gait(v=0.12, swing_z="septic", order=("B1", "B3", "B2", "B4")), {}),
+    (
+        "order-duty-ratio",
+        ASYMMETRIC,
+        quadsym.Gait(v=0.1, swing_z="septic", duty=0.8, order=("B4", "B1", "B3", "B2"), slope=-0.07),
+        {"criterion": "friction-ratio"},
+    ),
     *_random_cases(4),
 ]

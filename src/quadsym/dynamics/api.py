@@ -12,6 +12,7 @@ import numpy as np
 from quadsym.dynamics import split_three
 from quadsym.dynamics.engine import (
     check_bank,
+    check_four_feet_split,
     check_robot_and_gait,
     public_entry,
     raise_on_status,
@@ -249,6 +250,7 @@ def solve(
     check_robot_and_gait(robot, gait)
     split = solver_options(criterion, stiffness, lateral)
     check_bank(gait.bank, split.lateral)
+    check_four_feet_split(gait.duty, split)
     times = as_time_grid(t)
     if not gait.periodic and times.min() < 0.0:
         raise ValueError(f"t must be >= 0 for an accelerating gait (it starts at t = 0), got {times.min():g} s")

@@ -42,7 +42,7 @@ from quadsym.dynamics.validation import (
 from quadsym.dynamics.validation import SAMPLES_PER_PHASE as REACH_SAMPLES_PER_PHASE  # as check_reachable samples
 from quadsym.generated import leg_dynamics as dyn
 from quadsym.generated import leg_weights as lw
-from quadsym.model.gait import IS_FRONT, SWING_LEG, SWING_PHASE, SliderLaws, gravity_parts
+from quadsym.model.gait import IS_FRONT, SliderLaws, gravity_parts
 from quadsym.model.quadrature import unit_rule
 from quadsym.model.robot import MASS_FIELDS, PER_LEG_FIELDS, Robot, pantograph_ratio, support_slider_height, whole_mass
 from quadsym.model.swing import (
@@ -121,6 +121,9 @@ class Designs(NamedTuple):
     swing_z_polynomial: np.ndarray  # (n, terms) f(u) coefficients, zero-padded
     swing_depth: np.ndarray  # (n,) z_A drop at the peak foot height, H / (k - 1) [m]
     conditions_to_coefficients: np.ndarray  # (2, 6, 6) by swing-x law id
+    duty: np.ndarray  # (n,) fraction of the period a foot is down
+    swing_leg: np.ndarray  # (n, 4) int64, the leg swinging in each phase
+    swing_phase: np.ndarray  # (n, 4) int64, the phase in which each leg swings
 
 
 class Samples(NamedTuple):
@@ -179,11 +182,11 @@ def designs(robot: Robot, gait, values: Mapping | None = None, n: int = 1) -> De
     def field(name):
         if name in values:
             return np.array(values[name], dtype=np.float64)  # a writable copy: one kernel type
-        source = gait if name in ("v", "clearance", "slope", "bank") else robot
+        source = gait if name in ("v", "clearance", "slope", "bank", "duty") else robot
         return np.full(n, float(getattr(source, name)))
 
     fields = {name: field(name) for name in ("m", *MASS_FIELDS, "L1", "L2", "l", "b", "h", "g", "z_D")}
-    fields["v"], fields["clearance"] = field("v"), field("clearance")
+    fields["v"], fields["clearance"], fields["duty"] = field("v"), field("clearance"), field("duty")
     # gravity in the body frame; at constant speed the body does not accelerate
     fields["a_C"], fields["g"], fields["g_y"] = gravity_parts(fields["g"], field("slope"), field("bank"))
 
@@ -227,12 +230,15 @@ def designs(robot: Robot, gait, values: Mapping | None = None, n: int = 1) -> De
         stroke=stroke,
         z0=support_slider_height(k, fields["z_D"], fields["h"]),
         rear_end=np.ascontiguousarray(rear_end),
-        step=k * stroke / 3.0,
+        step=k * stroke / (4.0 * fields["duty"]),
         v=fields["v"],
         swing_x_law=law_ids,
         swing_z_polynomial=polynomial,
         swing_depth=fields["clearance"] / (k - 1.0),
         conditions_to_coefficients=_LAW_MATRICES,
+        duty=fields["duty"],
+        swing_leg=np.tile(np.array(gait.swing_legs, dtype=np.int64), (n, 1)),
+        swing_phase=np.tile(np.array(gait.swing_phases, dtype=np.int64), (n, 1)),
     )
 
 
@@ -271,13 +277,14 @@ def _case_laws(designs: Designs, c: int, speed: float) -> SliderLaws:
     """
     k = designs.ratio[c]
     T = designs.step[c] / speed
+    swing_T = T * (4.0 * (1.0 - designs.duty[c]))  # T itself at the paper's duty factor
     law = designs.swing_x_law[c]
-    unit = 2.0 * T / math.pi if law == PAPER_SERIES else T
+    unit = 2.0 * swing_T / math.pi if law == PAPER_SERIES else swing_T
     rate = -speed / k * unit
     acceleration = -0.0 / k * unit**2
     conditions = np.empty((4, 6))
     for phase in range(4):
-        start = designs.rear_end[c, SWING_LEG[phase]]
+        start = designs.rear_end[c, designs.swing_leg[c, phase]]
         conditions[phase, 0], conditions[phase, 1], conditions[phase, 2] = start, rate, acceleration
         conditions[phase, 3], conditions[phase, 4] = start + designs.stroke[c], rate
         conditions[phase, 5] = acceleration
@@ -300,6 +307,11 @@ def _case_laws(designs: Designs, c: int, speed: float) -> SliderLaws:
         designs.rear_end[c],
         0.0,
         k,
+        np.full(4, swing_T),
+        designs.swing_leg[c],
+        designs.swing_phase[c],
+        4.0 * designs.duty[c],
+        designs.stroke[c] * (designs.duty[c] - 0.75) / designs.duty[c],
     )
 
 
@@ -397,7 +409,7 @@ def _first_unreachable_in_gait(laws, geometry, fraction) -> tuple:
         lowest = np.inf
         highest = -np.inf
         for phase in range(4):
-            swinging = phase == SWING_PHASE[leg]
+            swinging = phase == laws.swing_phase[leg]
             for sample in range(per_phase):
                 if not swinging and 0 < sample < per_phase - 1:
                     continue
@@ -709,7 +721,7 @@ def _scalar_case(c, designs, split, samples, scalars, failure) -> None:
             if samples.scalar_end[i] and not loaded and friction > 1e-6 * weight:
                 unbounded = True
             # Settled: down for SETTLE_FRACTION T since touch-down and for as long before lift-off.
-            down_for = ((p - SWING_PHASE[leg] - 1) % 4) * T + since[i]
+            down_for = ((p - laws.swing_phase[leg] - 1) % 4) * T + since[i]
             if SETTLE_FRACTION * T - tolerance <= down_for <= (3.0 - SETTLE_FRACTION) * T + tolerance:
                 settled_normal = min(settled_normal, normal)
     scalars[c, S_PEAK_F_D] = peak_f_d

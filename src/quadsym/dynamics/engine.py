@@ -120,6 +120,17 @@ def check_bank(bank, lateral: bool) -> None:
         )
 
 
+def check_four_feet_split(duty, split: Split) -> None:
+    """friction-ratio with lateral friction is an SOCP, not a linear programme, with four
+    feet down: not offered there (three feet down share F in proportion to N)."""
+    four_feet = np.any(np.asarray(duty, dtype=np.float64) != 0.75)
+    if four_feet and split.lateral and split.criterion == CRITERIA["friction-ratio"]:
+        raise ValueError(
+            "criterion friction-ratio with lateral friction is not available with four feet down "
+            "(Gait.duty > 0.75): choose another criterion, or lateral=False"
+        )
+
+
 def solver_options(criterion="motor-power", stiffness=(1.0, 1.0), lateral=False) -> Split:
     """Check the friction-split options and bundle them for the solver.
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from quadsym.dynamics._jit import kernel
 from quadsym.generated import leg_dynamics as dyn
-from quadsym.model.gait import BOUNDARY_TOLERANCE, SWING_PHASE, SliderLaws
+from quadsym.model.gait import BOUNDARY_TOLERANCE, SliderLaws
 from quadsym.model.swing import PAPER_SERIES
 
 # Taylor coefficients of sin and cos to degree 25 and 24: on [0, pi/2] the first
@@ -138,9 +138,20 @@ def phase_of(t: float, laws: SliderLaws) -> tuple:
 @kernel
 def stroke_start(leg: int, phase: int, laws: SliderLaws) -> float:
     """x_D of support leg ``leg`` at the start of support phase ``phase`` (0..3): the
-    leg has done 0, 1 or 2 full support phases since touch-down."""
-    done = (phase - SWING_PHASE[leg] - 1) % 4
-    return laws.rear_end[leg] + laws.l - done * laws.l / 3.0
+    leg has done 0, 1 or 2 full support phases since the end of its own phase, and
+    stood through that phase's four-feet part before (touch_down_lag, zero at the
+    paper's duty factor, where stroke_divisor is 3)."""
+    done = (phase - laws.swing_phase[leg] - 1) % 4
+    return laws.rear_end[leg] + laws.l - laws.touch_down_lag - done * laws.l / laws.stroke_divisor
+
+
+@kernel
+def landed(row: int, since: float, laws: SliderLaws) -> bool:
+    """Whether the phase's swing leg is down again ``since`` into the phase (row
+    ``row``): never at the paper's duty factor, where the swing fills the phase; from
+    its touch-down on (within BOUNDARY_TOLERANCE of the phase) with four feet down."""
+    swing_T, phase_T = laws.swing_T[row], laws.phase_T[row]
+    return swing_T < phase_T and since >= swing_T - BOUNDARY_TOLERANCE * phase_T
 
 
 @kernel
@@ -175,10 +186,15 @@ def slider_state(leg: int, k: int, since: float, laws: SliderLaws) -> tuple:
     """
     phase = k % 4
     row = phase if laws.periodic else k
-    T = laws.phase_T[row]
-    if phase != SWING_PHASE[leg]:
+    T = laws.swing_T[row]
+    if phase != laws.swing_phase[leg]:
         x, rate, acceleration = support_slider(
             since, laws.phase_speed[row], laws.a, laws.ratio, stroke_start(leg, phase, laws)
+        )
+        return True, x, rate, acceleration, laws.z0, 0.0, 0.0
+    if landed(row, since, laws):  # down at the front end of its stroke since T
+        x, rate, acceleration = support_slider(
+            max(since - T, 0.0), laws.phase_speed[row], laws.a, laws.ratio, laws.rear_end[leg] + laws.l
         )
         return True, x, rate, acceleration, laws.z0, 0.0, 0.0
     x, rate, acceleration = swing_x_state(laws.swing_x_law, laws.swing_coefficients, row, since, T)

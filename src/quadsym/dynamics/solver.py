@@ -46,6 +46,7 @@ from quadsym.dynamics.forces import (
     Z,
 )
 from quadsym.dynamics.sliders import (
+    landed,
     paper_series_state,
     quintic_state,
     slider_state,
@@ -54,6 +55,7 @@ from quadsym.dynamics.sliders import (
     support_slider,
     swing_slider_height,
 )
+from quadsym.dynamics.split_four import resolve_four_feet
 from quadsym.dynamics.split_three import (
     _friction_ratio_step,
     _lateral_split,
@@ -77,7 +79,7 @@ from quadsym.dynamics.whole_robot import (
     support_thrusts,
 )
 from quadsym.generated import leg_dynamics as dyn
-from quadsym.model.gait import SWING_LEG, SWING_PHASE, SliderLaws
+from quadsym.model.gait import SliderLaws
 from quadsym.model.swing import PAPER_SERIES
 
 
@@ -101,7 +103,7 @@ def _point_outputs(terms, j: int, step: float, support, i: int, work, per_leg) -
 
 
 @outlined_kernel
-def _resolve_point(j, i, phase, points, terms, support, robot: LegTerms, split: Split, work, per_leg) -> tuple:
+def _resolve_point(j, i, swing, points, terms, support, robot: LegTerms, split: Split, work, per_leg) -> tuple:
     """Forces at point j of the block (time index i) into ``per_leg``;
     returns (status, stability margin, checksum).
 
@@ -115,7 +117,7 @@ def _resolve_point(j, i, phase, points, terms, support, robot: LegTerms, split: 
         if status == OK:
             status = leg_status
     resultants = _resultants(terms, j, body_constants(robot))
-    a, b, single, _ = support_roles(phase)
+    a, b, single, _ = support_roles(swing)
     legs = (a, b, single)
     n_a, n_b, n_c, collinear = _normal_forces(terms, j, legs, resultants, split.lateral)
     if collinear and status == OK:
@@ -277,20 +279,20 @@ def _block_sliders(start, size, k, since, laws: SliderLaws, points, scratch) -> 
     row = phase if laws.periodic else k
     speed, a, ratio, z0 = laws.phase_speed[row], laws.a, laws.ratio, laws.z0
     for leg in range(4):
-        if phase != SWING_PHASE[leg]:
+        if phase != laws.swing_phase[leg]:
             stroke = stroke_start(leg, phase, laws)
             for j in range(size):
                 x, xd, xdd = support_slider(since[np.uint64(start + j)], speed, a, ratio, stroke)
                 points[leg, X, j], points[leg, XD, j], points[leg, dyn.STATE_XDD, j] = x, xd, xdd
                 points[leg, Z, j], points[leg, ZD, j], points[leg, dyn.STATE_ZDD, j] = z0, 0.0, 0.0
-    _block_swing(start, size, row, since, laws, points[SWING_LEG[phase]], scratch)
+    _block_swing(start, size, row, since, laws, points[laws.swing_leg[phase]], scratch)
 
 
 @block_kernel
 def _block_swing(start, size, row, since, laws: SliderLaws, state, scratch) -> None:
     """The swing leg's slider states into ``state`` (6, BLOCK): swing_x_state and the
     height polynomial by Horner's rule, a coefficient at a time over the block."""
-    T, table = laws.phase_T[row], laws.swing_coefficients
+    T, table = laws.swing_T[row], laws.swing_coefficients
     if laws.swing_x_law == PAPER_SERIES:
         for j in range(size):
             x, xd, xdd = paper_series_state(table, row, since[np.uint64(start + j)], T)
@@ -335,13 +337,31 @@ def _point_sliders(start, first, size, phase, since, laws: SliderLaws, points, s
 
 
 @kernel
+def _four_feet_gait(laws: SliderLaws) -> bool:
+    """Whether the swings leave part of each phase with four feet down (duty > 3/4)."""
+    return laws.swing_T[0] < laws.phase_T[0]
+
+
+@kernel
+def _all_swinging(start, size, phase, since, laws: SliderLaws) -> bool:
+    """Whether the phase's swing leg is in the air at every point of the block (one phase)."""
+    row = phase[start] % 4 if laws.periodic else phase[start]
+    for i in range(start, start + size):
+        if landed(row, since[i], laws):
+            return False
+    return True
+
+
+@kernel
 def _prepare_block(block_start, size, phase, since, laws: SliderLaws, robot: LegTerms, points, terms, scratch, support):
     """Slider states of the block's points (the columns beyond ``size`` repeat its last
     point), then the four leg kernels vectorized over the block."""
     uniform_sliders = _same_phase(phase, block_start, size)
+    if uniform_sliders and _four_feet_gait(laws):
+        uniform_sliders = _all_swinging(block_start, size, phase, since, laws)
     if uniform_sliders:
         _block_sliders(block_start, size, phase[block_start], since, laws, points, scratch)
-        swing_leg = SWING_LEG[phase[block_start] % 4]
+        swing_leg = laws.swing_leg[phase[block_start] % 4]
         for leg in range(4):
             for i in range(block_start, block_start + size):
                 support[leg, i] = leg != swing_leg
@@ -351,25 +371,25 @@ def _prepare_block(block_start, size, phase, since, laws: SliderLaws, robot: Leg
 
 
 @kernel
-def _forces_blocks(block_start, size, phase, points, terms, robot, split, per_leg, per_point, status):
+def _forces_blocks(block_start, size, phase, swing_leg, points, terms, robot, split, per_leg, per_point, status):
     """The block's points by the support-phase solution, every output: at once if they
-    share a support phase, else point by point."""
+    share a support phase, else point by point.  swing_leg: the leg swinging in each phase."""
     geometry, body, criterion = robot.geometry, body_constants(robot), criterion_terms(split)
     count = size if _phase_uniform(phase, block_start, size) else 1
     for first in range(0, size, count):
-        roles = support_roles(phase[block_start + first] % 4)
+        roles = support_roles(swing_leg[phase[block_start + first] % 4])
         _block_forces(
             block_start, first, count, roles, points, terms, geometry, body, criterion, per_leg, per_point, status
         )
 
 
 @kernel
-def _normals_blocks(block_start, size, phase, points, terms, robot, lateral, per_leg, per_point, status):
+def _normals_blocks(block_start, size, phase, swing_leg, points, terms, robot, lateral, per_leg, per_point, status):
     """The block's points by the support-phase solution, the normal forces alone."""
     geometry, body = robot.geometry, body_constants(robot)
     count = size if _phase_uniform(phase, block_start, size) else 1
     for first in range(0, size, count):
-        roles = support_roles(phase[block_start + first] % 4)
+        roles = support_roles(swing_leg[phase[block_start + first] % 4])
         _block_normals(
             block_start, first, count, roles, points, terms, geometry, body, lateral, per_leg, per_point, status
         )
@@ -391,6 +411,37 @@ def loop_kind(split: Split) -> int:
     return GENERAL_LOOP if split.lateral or split.criterion == FRICTION_RATIO else FORCES_LOOP
 
 
+@outlined_kernel
+def _mixed_block(block_start, size, phase, laws: SliderLaws, points, terms, robot, split, arrays) -> None:
+    """A block of a gait with four feet down part of the time, point by point: the
+    four-feet split where every foot is down, else the three-feet code of the split's
+    kind.  arrays: (per_leg, per_point, support, status, work)."""
+    per_leg, per_point, support, status, work = arrays
+    kind = loop_kind(split)
+    geometry, body, criterion = robot.geometry, body_constants(robot), criterion_terms(split)
+    for j in range(size):
+        i = block_start + j
+        if support[0, i] and support[1, i] and support[2, i] and support[3, i]:
+            status[i] = resolve_four_feet(j, i, points, terms, robot, split, per_leg, per_point)
+            continue
+        swing = laws.swing_leg[phase[i] % 4]
+        roles = support_roles(swing)
+        if kind == FORCES_LOOP:
+            _block_forces(
+                block_start, j, 1, roles, points, terms, geometry, body, criterion, per_leg, per_point, status
+            )
+        elif kind == NORMALS_LOOP:
+            _block_normals(
+                block_start, j, 1, roles, points, terms, geometry, body, split.lateral, per_leg, per_point, status
+            )
+        else:
+            status[i], margin, checksum = _resolve_point(
+                j, i, swing, points, terms, support, robot, split, work, per_leg
+            )
+            per_point[P_MARGIN, i] = margin
+            per_point[P_CHECKSUM, i] = checksum
+
+
 @serial_kernel
 def resolve_points(
     start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
@@ -403,10 +454,16 @@ def resolve_points(
     parallel region numba loses writes made through arrays held in a tuple.
     """
     points, terms, scratch = np.empty((4, len(dyn.STATE), BLOCK)), np.empty((4, dyn.N_OUTPUTS, BLOCK)), np.empty(BLOCK)
+    arrays = (per_leg, per_point, support, status, np.empty((6, 4)))
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
         _prepare_block(block_start, size, phase, since, laws, robot, points, terms, scratch, support)
-        _forces_blocks(block_start, size, phase, points, terms, robot, split, per_leg, per_point, status)
+        if _four_feet_gait(laws):
+            _mixed_block(block_start, size, phase, laws, points, terms, robot, split, arrays)
+            continue
+        _forces_blocks(
+            block_start, size, phase, laws.swing_leg, points, terms, robot, split, per_leg, per_point, status
+        )
 
 
 @serial_kernel
@@ -415,10 +472,16 @@ def resolve_normals(
 ) -> None:
     """resolve_points for a NORMALS_LOOP split: the normal forces alone."""
     points, terms, scratch = np.empty((4, len(dyn.STATE), BLOCK)), np.empty((4, dyn.N_OUTPUTS, BLOCK)), np.empty(BLOCK)
+    arrays = (per_leg, per_point, support, status, np.empty((6, 4)))
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
         _prepare_block(block_start, size, phase, since, laws, robot, points, terms, scratch, support)
-        _normals_blocks(block_start, size, phase, points, terms, robot, split.lateral, per_leg, per_point, status)
+        if _four_feet_gait(laws):
+            _mixed_block(block_start, size, phase, laws, points, terms, robot, split, arrays)
+            continue
+        _normals_blocks(
+            block_start, size, phase, laws.swing_leg, points, terms, robot, split.lateral, per_leg, per_point, status
+        )
 
 
 @serial_kernel
@@ -427,21 +490,39 @@ def resolve_points_general(
 ) -> None:
     """resolve_points for any split: lateral friction and friction-ratio point by point."""
     points, terms, scratch = np.empty((4, len(dyn.STATE), BLOCK)), np.empty((4, dyn.N_OUTPUTS, BLOCK)), np.empty(BLOCK)
-    work = np.empty((6, 4))
+    arrays = (per_leg, per_point, support, status, np.empty((6, 4)))
+    work = arrays[4]
     kind = loop_kind(split)
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
         _prepare_block(block_start, size, phase, since, laws, robot, points, terms, scratch, support)
+        if _four_feet_gait(laws):
+            _mixed_block(block_start, size, phase, laws, points, terms, robot, split, arrays)
+            continue
         if kind == FORCES_LOOP:
-            _forces_blocks(block_start, size, phase, points, terms, robot, split, per_leg, per_point, status)
+            _forces_blocks(
+                block_start, size, phase, laws.swing_leg, points, terms, robot, split, per_leg, per_point, status
+            )
             continue
         if kind == NORMALS_LOOP:
-            _normals_blocks(block_start, size, phase, points, terms, robot, split.lateral, per_leg, per_point, status)
+            _normals_blocks(
+                block_start,
+                size,
+                phase,
+                laws.swing_leg,
+                points,
+                terms,
+                robot,
+                split.lateral,
+                per_leg,
+                per_point,
+                status,
+            )
             continue
         for j in range(size):
             i = block_start + j
             status[i], margin, checksum = _resolve_point(
-                j, i, phase[i] % 4, points, terms, support, robot, split, work, per_leg
+                j, i, laws.swing_leg[phase[i] % 4], points, terms, support, robot, split, work, per_leg
             )
             per_point[P_MARGIN, i] = margin
             per_point[P_CHECKSUM, i] = checksum

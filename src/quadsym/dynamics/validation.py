@@ -11,7 +11,7 @@ from quadsym.dynamics.kinematics import slider_states_at
 from quadsym.dynamics.legs import leg_geometry
 from quadsym.dynamics.sliders import phase_of, slider_state
 from quadsym.generated import leg_dynamics as dyn
-from quadsym.model.gait import IS_FRONT, SWING_PHASE, Schedule
+from quadsym.model.gait import IS_FRONT, Schedule
 from quadsym.model.inputs import short
 from quadsym.model.robot import LEGS, Robot, phi_beyond_range
 from quadsym.model.swing import SWING_X_LAWS, basis_values, swing_x_coefficients
@@ -218,10 +218,10 @@ def _periodic_excursions(robot: Robot, plan: Schedule) -> tuple[np.ndarray, np.n
     x0 P(u) + l Q(u), and its support stroke [x0, x0 + l] from touch-down to lift-off."""
     offset, shape = swing_x_shapes(plan.swing_x_law)
     u = np.linspace(0.0, 1.0, SWING_SHAPE_SAMPLES)
-    T = plan.phase_T[0]
+    T = plan.swing_T[0]
     results = []
     for leg in range(4):
-        x0, lift_off = plan.rear_end[leg], plan.phase_start[SWING_PHASE[leg]]
+        x0, lift_off = plan.rear_end[leg], plan.phase_start[plan.swing_phases[leg]]
         x = np.concatenate([x0 * offset + plan.l * shape, [x0, x0 + plan.l]])
         t = np.concatenate([lift_off + u * T, [lift_off, lift_off + T]])
         phi = np.arctan2(robot.y_D[leg] - robot.y_A[leg], x - robot.x_A[leg])

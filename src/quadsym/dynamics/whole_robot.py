@@ -11,7 +11,6 @@ import numpy as np
 from quadsym.dynamics._jit import kernel, outlined_kernel
 from quadsym.dynamics.forces import LegTerms
 from quadsym.generated import leg_dynamics as dyn
-from quadsym.model.gait import DOUBLE_SUPPORT_FIRST, SWING_LEG
 
 
 def _thrusts_kernel(with_lateral: bool):
@@ -163,9 +162,9 @@ def _stability_margin(terms: np.ndarray, j: int, legs: tuple, total_mass: float)
 
 
 @kernel
-def support_roles(phase: int) -> tuple:
-    """(a, b, single, swing) in support phase 0..3: the double-support pair a, b
-    (b = a + 2), the third support leg and the swing leg."""
-    a = DOUBLE_SUPPORT_FIRST[phase]
-    swing = SWING_LEG[phase]
-    return a, a + 2, 3 - a if swing == 1 - a else 1 - a, swing
+def support_roles(swing: int) -> tuple:
+    """(a, b, single, swing) with leg ``swing`` in the air: the double-support pair a,
+    b = a + 2 on the other side (B1, B3 on the right, B2, B4 on the left), the third
+    support leg (the swing leg's partner on its side) and the swing leg."""
+    a = 1 - swing % 2
+    return a, a + 2, (swing + 2) % 4, swing

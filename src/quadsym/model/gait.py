@@ -9,6 +9,7 @@ derivatives inside numba from ``Schedule.laws``.
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -19,19 +20,25 @@ from quadsym.model.inputs import choice, real
 from quadsym.model.robot import Robot
 from quadsym.model.swing import SWING_X_LAWS, SWING_Z_LAWS, swing_x_coefficients, swing_z_coefficients, swing_z_label
 
-# The gait table (docs/model.md, "Gait"): phase in which each leg swings (B1..B4),
-# the leg swinging in each phase, and the double-support pair of each phase:
-# right (B1, B3) in phases 0-1, left (B2, B4) in 2-3.
+# The paper's gait table (docs/model.md, "Gait"): the legs in the order they lift
+# off (B4, B2, B3, B1), the phase in which each leg swings (B1..B4), the leg swinging
+# in each phase, and the double-support pair of each phase, the side opposite the
+# swing leg: right (B1, B3) in phases 0-1, left (B2, B4) in 2-3.
+PAPER_ORDER = ("B4", "B2", "B3", "B1")
 SWING_PHASE = (3, 1, 2, 0)
 SWING_LEG = tuple(SWING_PHASE.index(phase) for phase in range(4))
 DOUBLE_SUPPORT_FIRST = (0, 0, 1, 1)  # B1 or B2; the partner is two legs further (B3, B4)
+# The paper's duty factor: each foot is down for 3/4 of the period, three always down.
+PAPER_DUTY = 0.75
+LEG_NAMES = ("B1", "B2", "B3", "B4")
 # Front legs stroke over [b, b + l], rear legs over [-(b + l), -b].
 IS_FRONT = np.array([True, True, False, False])
 
 
-def phase_step(robot: Robot) -> float:
-    """Body displacement per phase, k l / 3 [m] (eq 12)."""
-    return robot.k * robot.l / 3.0
+def phase_step(robot: Robot, duty: float = PAPER_DUTY) -> float:
+    """Body displacement per phase, a quarter period: k l / (4 duty) [m], k l / 3 at
+    the paper's duty factor (eq 12)."""
+    return robot.k * robot.l / (4.0 * duty)
 
 
 def period(phase_start: np.ndarray) -> float:
@@ -67,11 +74,14 @@ GAIT_FIELD_TABLE = (
     GaitField(
         "bank", "rad", False, True, "--bank", "bank", "|bank| < pi/2; > 0 left side higher", "ground bank along y"
     ),
+    GaitField("duty", "", False, True, "--duty", "beta", "3/4 <= duty < 1", "fraction of the period each foot is down"),
+    GaitField("order", "", False, False, "--order", "", "", "the legs in the order they lift off"),
 )
 # Fields the command line takes in degrees (and converts to the field's radians).
 DEGREE_OPTIONS = ("slope", "bank")
 GAIT_FIELDS = {field.name: field for field in GAIT_FIELD_TABLE}
-NUMBER_FIELDS = tuple(field.name for field in GAIT_FIELD_TABLE if not field.law)
+# The swing order is a tuple of leg names: neither a number nor a law.
+NUMBER_FIELDS = tuple(field.name for field in GAIT_FIELD_TABLE if not field.law and field.name != "order")
 SWEEPABLE_FIELDS = tuple(field.name for field in GAIT_FIELD_TABLE if field.sweepable)
 LAW_FIELDS = tuple(field.name for field in GAIT_FIELD_TABLE if field.law)
 
@@ -98,6 +108,14 @@ class Gait:
     the body frame gravity is g (-sin slope, -cos slope sin bank, -cos slope cos
     bank); N is along the body's z axis, F along x, F_y along y.  A bank needs the
     lateral-friction model.
+
+    duty: the fraction of the period each foot is down, 3/4 <= duty < 1 (3/4, the
+    paper's, keeps three feet down at every instant).  The period is
+    tau = k l / (duty v); each swing lasts (1 - duty) tau, the swing laws taken over
+    that duration, and after each touch-down all four feet are down for
+    (duty - 3/4) tau.  A duty above 3/4 needs a constant speed.
+    order: the legs in the order they lift off, the first at t = 0 (the paper's
+    B4, B2, B3, B1); a rotation of an order is the same gait started elsewhere.
     """
 
     v: float = 0.12
@@ -107,6 +125,8 @@ class Gait:
     swing_x: str = "paper"
     slope: float = 0.0
     bank: float = 0.0
+    duty: float = PAPER_DUTY
+    order: tuple = PAPER_ORDER
 
     def __post_init__(self):
         for name in NUMBER_FIELDS:
@@ -122,6 +142,16 @@ class Gait:
         for name in ("slope", "bank"):
             if not abs(getattr(self, name)) < math.pi / 2.0:
                 raise ValueError(f"Gait.{name} must lie within (-pi/2, pi/2) rad, got {getattr(self, name)!r}")
+        if not PAPER_DUTY <= self.duty < 1.0:
+            raise ValueError(
+                f"Gait.duty must lie within [0.75, 1) (the fraction of the period a foot is down), got {self.duty!r}"
+            )
+        if self.duty != PAPER_DUTY and self.a != 0.0:
+            raise ValueError(
+                f"Gait.duty = {self.duty!r} needs a constant speed (Gait.a = 0): with four feet down the phases "
+                f"of an accelerating body are not fixed by its displacement alone; got a = {self.a!r} m/s^2"
+            )
+        object.__setattr__(self, "order", swing_order(self.order))
         choice("Gait.swing_x", self.swing_x, tuple(SWING_X_LAWS))
         coefficients = swing_z_coefficients(self.swing_z)
         if not isinstance(self.swing_z, str):
@@ -131,6 +161,21 @@ class Gait:
     @property
     def periodic(self) -> bool:
         return self.a == 0.0
+
+    @property
+    def four_feet(self) -> bool:
+        """Whether all four feet are down for part of each phase (duty > 3/4)."""
+        return self.duty != PAPER_DUTY
+
+    @property
+    def swing_legs(self) -> tuple:
+        """The leg (0..3) swinging in each phase 0..3."""
+        return tuple(LEG_NAMES.index(name) for name in self.order)
+
+    @property
+    def swing_phases(self) -> tuple:
+        """The phase (0..3) in which each leg B1..B4 swings."""
+        return tuple(self.order.index(name) for name in LEG_NAMES)
 
     @property
     def swing_z_polynomial(self) -> tuple:
@@ -143,17 +188,20 @@ class Gait:
         return title_from_texts({name: self.value_text(name) for name in LAW_FIELDS})
 
     def value_text(self, name: str) -> str:
-        """One field's value as titles show it (a law by its name or its coefficients)."""
+        """One field's value as titles show it (a law by its name or its coefficients,
+        the order as B4,B2,B3,B1)."""
         value = getattr(self, name)
+        if name == "order":
+            return ",".join(value)
         return swing_z_label(value) if name == "swing_z" else str(value)
 
     def field_text(self, name: str) -> str:
         """One field as 'name = value unit' (a law by its name), for file metadata."""
         field = GAIT_FIELDS[name]
         value = getattr(self, name)
-        if field.law:
-            return f"{name} = {swing_z_label(value) if name == 'swing_z' else value}"
-        return f"{name} = {value!r} {field.unit}"
+        if field.law or name == "order":
+            return f"{name} = {self.value_text(name)}"
+        return f"{name} = {value!r} {field.unit}".rstrip()
 
     @property
     def metadata_text(self) -> str:
@@ -172,6 +220,33 @@ class Gait:
         return title_from_texts(texts, self.periodic)
 
 
+def swing_order(order) -> tuple:
+    """The swing order as a tuple of the four leg names, checked: a sequence of them, or
+    one string 'B4,B2,B3,B1'."""
+    names = order.split(",") if isinstance(order, str) else order
+    try:
+        names = tuple(str(name).strip() for name in names)
+    except TypeError:
+        names = ()
+    if sorted(names) != list(LEG_NAMES):
+        raise ValueError(
+            f"Gait.order must name each leg B1..B4 once, in the order they lift off "
+            f"(the paper's: {','.join(PAPER_ORDER)}), got {order!r}"
+        )
+    return names
+
+
+def canonical_order(order) -> tuple:
+    """An order's rotation that starts with B4: rotations are one gait started elsewhere."""
+    names = swing_order(order)
+    first = names.index("B4")
+    return names[first:] + names[:first]
+
+
+# The six cyclic swing orders, each as its rotation starting with B4 (the paper's first).
+CYCLIC_ORDERS = tuple(("B4", *rest) for rest in itertools.permutations(("B1", "B2", "B3")))
+
+
 # How a figure title names the swing laws (they have no symbol), the x-law first.
 LAW_TITLE_WORDS = {"swing_x": "x-law", "swing_z": "z-law"}
 
@@ -187,11 +262,16 @@ def title_from_texts(texts: dict, periodic: bool = True) -> str:
     ]
     numbers = [number for number in numbers if number]
     laws = [f"{word} {texts[name]}" for name, word in LAW_TITLE_WORDS.items() if name in texts]
+    if texts.get("order", ",".join(PAPER_ORDER)) != ",".join(PAPER_ORDER):
+        laws.append("order " + texts["order"].replace(",", "-"))
     return ", ".join([*numbers, *laws])
 
 
 def _number_title(field: GaitField, text: str) -> str:
-    """'v = 0.12 m/s'; a slope or bank in degrees, and nothing on flat ground."""
+    """'v = 0.12 m/s'; a slope or bank in degrees, and nothing on flat ground; the duty
+    factor only where it is not the paper's."""
+    if field.name == "duty":
+        return "" if float(text) == PAPER_DUTY else f"{field.symbol} = {text}"
     if field.name not in DEGREE_OPTIONS:
         return f"{field.symbol} = {text} {field.unit}"
     angle = float(text)
@@ -218,6 +298,11 @@ class SliderLaws(NamedTuple):
     rear_end: np.ndarray
     a: float
     ratio: float
+    swing_T: np.ndarray
+    swing_leg: np.ndarray
+    swing_phase: np.ndarray
+    stroke_divisor: float
+    touch_down_lag: float
 
 
 @dataclass(frozen=True)
@@ -245,6 +330,20 @@ class Schedule:
     swing_depth: float  # z_A drop at the peak foot height, H / (k - 1) [m]
     slope: float = 0.0  # ground slope along x [rad]
     bank: float = 0.0  # ground bank along y [rad]
+    duty: float = PAPER_DUTY  # fraction of the period a foot is down
+    swing_legs: tuple = SWING_LEG  # the leg swinging in each phase
+    swing_phases: tuple = SWING_PHASE  # the phase in which each leg swings
+
+    @property
+    def swing_T(self) -> np.ndarray:
+        """Duration of the swing in each phase, (1 - duty) tau = 4 (1 - duty) phase_T [s]
+        (the whole phase at the paper's duty factor)."""
+        return self.phase_T * (4.0 * (1.0 - self.duty))
+
+    @property
+    def four_feet(self) -> bool:
+        """Whether all four feet are down after each touch-down (duty > 3/4)."""
+        return self.duty != PAPER_DUTY
 
     @property
     def T(self) -> float:
@@ -278,16 +377,22 @@ class Schedule:
             self.rear_end,
             self.a,
             self.k,
+            np.ascontiguousarray(self.swing_T),
+            np.array(self.swing_legs, dtype=np.int64),
+            np.array(self.swing_phases, dtype=np.int64),
+            4.0 * self.duty,
+            self.l * (self.duty - PAPER_DUTY) / self.duty,
         )
 
 
 def phase_durations(robot: Robot, gait: Gait, horizon: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """(durations (K,), body speeds at the phase starts and the last end (K + 1,)).
 
-    Every phase moves the body by k l / 3 (eq 12).  Constant speed: one period,
-    four equal phases.  Accelerating: phases until ``horizon`` [s], at least four.
+    Every phase moves the body by a quarter of the stride, k l / 3 at the paper's duty
+    factor (eq 12).  Constant speed: one period, four equal phases.  Accelerating
+    (duty 3/4 only): phases until ``horizon`` [s], at least four.
     """
-    step = phase_step(robot)
+    step = phase_step(robot, gait.duty)
     if gait.periodic:
         return np.full(4, step / gait.v), np.full(5, gait.v)
     speeds, durations = [gait.v], []
@@ -320,12 +425,13 @@ def schedule(robot: Robot, gait: Gait, horizon: float = 0.0) -> Schedule:
     phase_T, speeds = phase_durations(robot, gait, horizon)
     rear_end = np.where(IS_FRONT, robot.b, -(robot.b + robot.l)).astype(np.float64)
     # The swing leg of each phase goes from the rear end to the front end of its
-    # stroke, with the support legs' rate and acceleration at both ends (eq 13).
-    swinging = np.array(SWING_LEG)[np.arange(phase_T.size) % 4]
+    # stroke, with the support legs' rate and acceleration at both ends (eq 13),
+    # over the swing's duration (the whole phase at the paper's duty factor).
+    swinging = np.array(gait.swing_legs)[np.arange(phase_T.size) % 4]
     acceleration = np.full(phase_T.size, -gait.a / k)
     coefficients = swing_x_coefficients(
         gait.swing_x,
-        phase_T,
+        phase_T * (4.0 * (1.0 - gait.duty)),
         (rear_end[swinging], -speeds[:-1] / k, acceleration),
         (rear_end[swinging] + robot.l, -speeds[1:] / k, acceleration),
     )
@@ -345,6 +451,9 @@ def schedule(robot: Robot, gait: Gait, horizon: float = 0.0) -> Schedule:
         swing_depth=gait.clearance / (k - 1.0),
         slope=gait.slope,
         bank=gait.bank,
+        duty=gait.duty,
+        swing_legs=gait.swing_legs,
+        swing_phases=gait.swing_phases,
     )
 
 

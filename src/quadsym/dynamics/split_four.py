@@ -1,0 +1,490 @@
+"""The split with four feet down (docs/model.md, "Four feet down"): the whole-robot
+equations no longer fix the normal forces, and the criterion fixes N and F together.
+
+Unknowns u = (N_1..N_4, F_1..F_4), and F_y,1..F_y,4 with lateral friction; the five
+(six) whole-robot equations A u = b leave three (six) free directions u = u_p + Z s.
+The quadratic criteria are minimised over s exactly, one objective after another
+(``_lexicographic``): the criterion, then the SPEC's tie-break sum (F_D^2 + F_A^2),
+then sum F_y^2, then the least-norm u, each over the minimisers of the ones before.
+friction-ratio minimises the largest |F| / N (``_friction_ratio_split``).
+
+Everything here is small dense linear algebra written out for numba: a point with
+four feet down costs a few microseconds, against a fifth of one for three feet.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from quadsym.dynamics._jit import outlined_kernel
+from quadsym.dynamics.forces import (
+    ACTUATOR_FORCE,
+    FOOT_FORCE,
+    FRICTION_RATIO,
+    NORMAL_FORCES_ONLY,
+    OK,
+    P_CHECKSUM,
+    P_FRICTION,
+    P_LATERAL,
+    P_MARGIN,
+    P_NORMAL,
+    P_THRUST_X,
+    P_THRUST_Z,
+    XD,
+    ZD,
+    LegTerms,
+    Split,
+)
+from quadsym.dynamics.whole_robot import _edge_distance, _resultants, body_constants, jourdain_thrusts
+from quadsym.generated import leg_dynamics as dyn
+
+# Eigenvalues below this fraction of the largest count as zero: the direction is
+# one the objective does not see (the power criteria's internal force mode).
+RANK_TOLERANCE = 1e-10
+# Golden-section steps of friction-ratio's search along the normal forces' free mode:
+# 0.618^90 ~ 1e-19 of the interval, below a unit in the last place.
+GOLDEN_STEPS = 90
+
+
+@outlined_kernel
+def _solve_linear(matrix: np.ndarray, rhs: np.ndarray) -> bool:
+    """Solve matrix x = rhs in place (Gaussian elimination, partial pivoting): x
+    into rhs; False where the matrix is singular."""
+    n = matrix.shape[0]
+    for column in range(n):
+        pivot = column
+        for row in range(column + 1, n):
+            if abs(matrix[row, column]) > abs(matrix[pivot, column]):
+                pivot = row
+        if matrix[pivot, column] == 0.0:
+            return False
+        if pivot != column:
+            for k in range(n):
+                matrix[column, k], matrix[pivot, k] = matrix[pivot, k], matrix[column, k]
+            rhs[column], rhs[pivot] = rhs[pivot], rhs[column]
+        for row in range(column + 1, n):
+            factor = matrix[row, column] / matrix[column, column]
+            for k in range(column, n):
+                matrix[row, k] -= factor * matrix[column, k]
+            rhs[row] -= factor * rhs[column]
+    for row in range(n - 1, -1, -1):
+        total = rhs[row]
+        for k in range(row + 1, n):
+            total -= matrix[row, k] * rhs[k]
+        rhs[row] = total / matrix[row, row]
+    return True
+
+
+@outlined_kernel
+def _symmetric_eigen(matrix: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """Eigenvalues of a small symmetric matrix (cyclic Jacobi; ``matrix`` is
+    overwritten), the eigenvectors into the columns of ``vectors``."""
+    n = matrix.shape[0]
+    for i in range(n):
+        for k in range(n):
+            vectors[i, k] = 1.0 if i == k else 0.0
+    for _ in range(50):
+        off = 0.0
+        scale = 0.0
+        for i in range(n):
+            scale += matrix[i, i] * matrix[i, i]
+            for k in range(i + 1, n):
+                off += matrix[i, k] * matrix[i, k]
+        if off <= 1e-32 * scale or off == 0.0:
+            break
+        for p in range(n - 1):
+            for q in range(p + 1, n):
+                if matrix[p, q] == 0.0:
+                    continue
+                theta = (matrix[q, q] - matrix[p, p]) / (2.0 * matrix[p, q])
+                t = (1.0 if theta >= 0.0 else -1.0) / (abs(theta) + math.sqrt(theta * theta + 1.0))
+                c = 1.0 / math.sqrt(t * t + 1.0)
+                s = t * c
+                for k in range(n):  # columns p, q
+                    mkp, mkq = matrix[k, p], matrix[k, q]
+                    matrix[k, p], matrix[k, q] = c * mkp - s * mkq, s * mkp + c * mkq
+                for k in range(n):  # rows p, q
+                    mpk, mqk = matrix[p, k], matrix[q, k]
+                    matrix[p, k], matrix[q, k] = c * mpk - s * mqk, s * mpk + c * mqk
+                for k in range(n):
+                    vkp, vkq = vectors[k, p], vectors[k, q]
+                    vectors[k, p], vectors[k, q] = c * vkp - s * vkq, s * vkp + c * vkq
+    values = np.empty(n)
+    for i in range(n):
+        values[i] = matrix[i, i]
+    return values
+
+
+@outlined_kernel
+def _constraints(terms, j, resultants, lateral: bool):
+    """(A, b) of the whole-robot equations in u = (N, F[, F_y]) of the four feet.
+
+    All feet stand on the ground plane (z = z_ground), so the moments of the
+    tangential forces about x and y follow from their sums:
+      sum N = -R_z,  sum y N = -M_x (- z_ground R_y),  sum x N = M_y - z_ground R_x,
+      sum F = -R_x,  and sum y F = M_z, or with lateral friction
+      sum F_y = -R_y and sum (x F_y - y F) = -M_z.
+    """
+    force_x, force_y, force_z, moment_x, moment_y, moment_z = resultants
+    rows = 6 if lateral else 5
+    size = 12 if lateral else 8
+    a = np.zeros((rows, size))
+    b = np.zeros(rows)
+    z_ground = 0.0
+    for leg in range(4):
+        z_ground += 0.25 * terms[leg, dyn.FOOT_Z, j]
+    for leg in range(4):
+        x, y = terms[leg, dyn.FOOT_X, j], terms[leg, dyn.FOOT_Y, j]
+        a[0, leg], a[1, leg], a[2, leg] = 1.0, y, x
+        a[3, 4 + leg] = 1.0
+        if lateral:
+            a[4, 8 + leg] = 1.0
+            a[5, 8 + leg], a[5, 4 + leg] = x, -y
+        else:
+            a[4, 4 + leg] = y
+    b[0] = -force_z
+    b[1] = -moment_x - z_ground * force_y if lateral else -moment_x
+    b[2] = moment_y - z_ground * force_x
+    b[3] = -force_x
+    if lateral:
+        b[4], b[5] = -force_y, -moment_z
+    else:
+        b[4] = moment_z
+    return a, b
+
+
+@outlined_kernel
+def _particular_and_null(a: np.ndarray, b: np.ndarray):
+    """(u_p, Z, ok): the least-norm solution of A u = b and an orthonormal basis Z
+    (columns) of A's null space, from the projector I - A^T (A A^T)^-1 A by
+    Gram-Schmidt with pivoting; ok False where A loses rank (collinear feet)."""
+    rows, size = a.shape
+    gram = a @ a.T
+    solution = b.copy()
+    if not _solve_linear(gram.copy(), solution):
+        return np.zeros(size), np.zeros((size, size - rows)), False
+    particular = a.T @ solution
+    projector = np.eye(size)
+    for column in range(size):
+        unit = a[:, column].copy()
+        if not _solve_linear(gram.copy(), unit):
+            return particular, np.zeros((size, size - rows)), False
+        projector[:, column] -= a.T @ unit
+    basis = np.zeros((size, size - rows))
+    for k in range(size - rows):
+        best, best_norm = -1, 0.0
+        for column in range(size):
+            norm = 0.0
+            for i in range(size):
+                norm += projector[i, column] * projector[i, column]
+            if norm > best_norm:
+                best, best_norm = column, norm
+        if best < 0 or best_norm < 1e-20:
+            return particular, basis, False
+        chosen = projector[:, best] / math.sqrt(best_norm)
+        basis[:, k] = chosen
+        for column in range(size):  # remove the chosen direction from every column
+            dot = 0.0
+            for i in range(size):
+                dot += chosen[i] * projector[i, column]
+            for i in range(size):
+                projector[i, column] -= dot * chosen[i]
+    return particular, basis, True
+
+
+@outlined_kernel
+def _minimise_stage(hessian, gradient, particular, basis):
+    """Minimise u^T H u - 2 g^T u over u = particular + basis s: the minimiser
+    along the directions H sees, and the directions it leaves free (the new basis)."""
+    free_count = basis.shape[1]
+    if free_count == 0:
+        return particular, basis
+    reduced = basis.T @ hessian @ basis
+    rhs = basis.T @ (gradient - hessian @ particular)
+    vectors = np.empty((free_count, free_count))
+    values = _symmetric_eigen(reduced, vectors)
+    largest = 0.0
+    for value in values:
+        largest = max(largest, abs(value))
+    if largest == 0.0:
+        return particular, basis
+    step = np.zeros(free_count)
+    left = 0
+    for k in range(free_count):
+        if values[k] > RANK_TOLERANCE * largest:
+            along = 0.0
+            for i in range(free_count):
+                along += vectors[i, k] * rhs[i]
+            for i in range(free_count):
+                step[i] += along / values[k] * vectors[i, k]
+        else:
+            left += 1
+    remaining = np.empty((basis.shape[0], left))
+    column = 0
+    for k in range(free_count):
+        if not values[k] > RANK_TOLERANCE * largest:
+            remaining[:, column] = basis @ vectors[:, k]
+            column += 1
+    return particular + basis @ step, remaining
+
+
+@outlined_kernel
+def _thrust_rows(terms, j, leg: int, size: int):
+    """(d_x, J_x, d_z, J_z): F_D = d_x - J_x . u and F_A = d_z - J_z . u of a leg (eq 27)."""
+    j_x = np.zeros(size)
+    j_z = np.zeros(size)
+    j_x[leg], j_z[leg] = terms[leg, dyn.FOOT_VZ_PER_XD, j], terms[leg, dyn.FOOT_VZ_PER_ZD, j]
+    j_x[4 + leg], j_z[4 + leg] = terms[leg, dyn.FOOT_VX_PER_XD, j], terms[leg, dyn.FOOT_VX_PER_ZD, j]
+    if size == 12:
+        j_x[8 + leg], j_z[8 + leg] = terms[leg, dyn.FOOT_VY_PER_XD, j], terms[leg, dyn.FOOT_VY_PER_ZD, j]
+    return -terms[leg, dyn.Q_X, j], j_x, -terms[leg, dyn.Q_Z, j], j_z
+
+
+@outlined_kernel
+def _thrust_objective(points, terms, j, size: int, power: bool, split: Split):
+    """(H, g) of sum over the legs of w_d F_D^2 + w_a F_A^2: the squared slider rates
+    as weights for the power criteria (F_A's weight (z')^2 is zero for a foot on the
+    ground), else 1."""
+    hessian = np.zeros((size, size))
+    gradient = np.zeros(size)
+    for leg in range(4):
+        d_x, j_x, d_z, j_z = _thrust_rows(terms, j, leg, size)
+        rate_x, rate_z = points[leg, XD, j], points[leg, ZD, j]
+        w_d = rate_x * rate_x if power else 1.0
+        w_a = rate_z * rate_z if power else 1.0
+        hessian += w_d * np.outer(j_x, j_x) + w_a * np.outer(j_z, j_z)
+        gradient += w_d * d_x * j_x + w_a * d_z * j_z
+    return hessian, gradient
+
+
+@outlined_kernel
+def _lexicographic(points, terms, j, particular, basis, split: Split):
+    """u minimising the criterion over the feasible set, then the tie-breaks in turn."""
+    size = particular.shape[0]
+    criterion = split.criterion
+    if criterion == FOOT_FORCE:
+        hessian = np.zeros((size, size))
+        for k in range(size):
+            hessian[k, k] = 1.0 if k < 4 else split.tangential_stiffness
+        particular, basis = _minimise_stage(hessian, np.zeros(size), particular, basis)
+    elif criterion != NORMAL_FORCES_ONLY:
+        power = criterion != ACTUATOR_FORCE
+        hessian, gradient = _thrust_objective(points, terms, j, size, power, split)
+        particular, basis = _minimise_stage(hessian, gradient, particular, basis)
+        if power:  # the SPEC's tie-break among the power criteria's minimisers
+            hessian, gradient = _thrust_objective(points, terms, j, size, False, split)
+            particular, basis = _minimise_stage(hessian, gradient, particular, basis)
+    if size == 12:  # least lateral friction where the criterion leaves it free
+        lateral = np.zeros((size, size))
+        for k in range(8, 12):
+            lateral[k, k] = 1.0
+        particular, basis = _minimise_stage(lateral, np.zeros(size), particular, basis)
+    # whatever is still free: the least-norm forces
+    return _minimise_stage(np.eye(size), np.zeros(size), particular, basis)[0]
+
+
+@outlined_kernel
+def _chebyshev_friction(friction, directions, normal) -> tuple:
+    """(largest |F_i| / N_i, step s) minimising max_i |friction_i + directions_i . s| / N_i
+    over s in R^2, exactly: the optimum of this linear programme in (s, r) is a vertex
+    where three of the eight constraints +-(F_i) <= r N_i hold with equality, so every
+    choice of three feet and signs is solved and the best feasible one kept."""
+    best_value, best_1, best_2 = np.inf, 0.0, 0.0
+    matrix = np.empty((3, 3))
+    rhs = np.empty(3)
+    for skip in range(4):
+        for pattern in range(4):  # the third sign fixed: +-(all three) is one vertex
+            row = 0
+            for leg in range(4):
+                if leg == skip:
+                    continue
+                sign = 1.0
+                if row < 2 and (pattern >> row) & 1:
+                    sign = -1.0
+                matrix[row, 0] = sign * directions[leg, 0] / normal[leg]
+                matrix[row, 1] = sign * directions[leg, 1] / normal[leg]
+                matrix[row, 2] = -1.0
+                rhs[row] = -sign * friction[leg] / normal[leg]
+                row += 1
+            if not _solve_linear(matrix, rhs):
+                continue
+            value = 0.0
+            for leg in range(4):
+                value = max(
+                    value, abs(friction[leg] + directions[leg, 0] * rhs[0] + directions[leg, 1] * rhs[1]) / normal[leg]
+                )
+            if value < best_value:
+                best_value, best_1, best_2 = value, rhs[0], rhs[1]
+    return best_value, best_1, best_2
+
+
+@outlined_kernel
+def _normal_mode(particular, basis):
+    """(N_p, nu): the normal forces as N_p + t nu, nu the free mode of the N equations
+    (unit length); the friction directions are the basis columns with no N part."""
+    normal = particular[:4].copy()
+    mode = np.zeros(4)
+    for k in range(basis.shape[1]):
+        weight = 0.0
+        for leg in range(4):
+            weight += basis[leg, k] * basis[leg, k]
+        if weight > 0.5:  # the N equations decouple from F: a column is one or the other
+            mode[:] = basis[:4, k]
+    return normal, mode
+
+
+@outlined_kernel
+def normal_interval(normal, mode) -> tuple:
+    """(t_low, t_high) where every N_p + t nu > 0 (t_low > t_high where no split keeps
+    all four feet loaded), and the t of the largest smallest N."""
+    low, high = -np.inf, np.inf
+    for leg in range(4):
+        if mode[leg] > 0.0:
+            low = max(low, -normal[leg] / mode[leg])
+        elif mode[leg] < 0.0:
+            high = min(high, -normal[leg] / mode[leg])
+        elif normal[leg] <= 0.0:
+            low, high = np.inf, -np.inf
+    return low, high
+
+
+@outlined_kernel
+def _friction_ratio_split(particular, basis) -> np.ndarray:
+    """u = (N, F) minimising the largest |F_i| / N_i (no lateral friction).
+
+    For fixed normal forces the least ratio is a linear programme in the friction's
+    two free directions (``_chebyshev_friction``, exact).  Along the normal forces'
+    one free mode t the least ratio g(t) is quasi-convex (each sublevel set is the
+    projection of a convex set), so a golden-section search on the interval where
+    every N > 0 finds its minimum to rounding.  Where no split loads all four feet
+    the most balanced normal forces are taken and friction by least norm.
+    """
+    normal, mode = _normal_mode(particular, basis)
+    friction = particular[4:8].copy()
+    directions = np.zeros((4, 2))
+    column = 0
+    for k in range(basis.shape[1]):
+        weight = 0.0
+        for leg in range(4):
+            weight += basis[leg, k] * basis[leg, k]
+        if weight <= 0.5 and column < 2:
+            directions[:, column] = basis[4:8, k]
+            column += 1
+    low, high = normal_interval(normal, mode)
+    u = particular.copy()
+    if not low < high or not math.isfinite(low) or not math.isfinite(high):
+        t = _most_balanced(normal, mode)
+        for leg in range(4):
+            u[leg] = normal[leg] + t * mode[leg]
+        return u
+    ratio = 0.5 * (3.0 - math.sqrt(5.0))
+    left, right = low, high
+    inner_1 = left + ratio * (right - left)
+    inner_2 = right - ratio * (right - left)
+    value_1 = _ratio_at(inner_1, normal, mode, friction, directions)[0]
+    value_2 = _ratio_at(inner_2, normal, mode, friction, directions)[0]
+    for _ in range(GOLDEN_STEPS):
+        if value_1 <= value_2:
+            right, inner_2, value_2 = inner_2, inner_1, value_1
+            inner_1 = left + ratio * (right - left)
+            value_1 = _ratio_at(inner_1, normal, mode, friction, directions)[0]
+        else:
+            left, inner_1, value_1 = inner_1, inner_2, value_2
+            inner_2 = right - ratio * (right - left)
+            value_2 = _ratio_at(inner_2, normal, mode, friction, directions)[0]
+    t = inner_1 if value_1 <= value_2 else inner_2
+    _, s1, s2 = _ratio_at(t, normal, mode, friction, directions)
+    for leg in range(4):
+        u[leg] = normal[leg] + t * mode[leg]
+        u[4 + leg] = friction[leg] + directions[leg, 0] * s1 + directions[leg, 1] * s2
+    return u
+
+
+@outlined_kernel
+def _ratio_at(t, normal, mode, friction, directions) -> tuple:
+    loads = np.empty(4)
+    for leg in range(4):
+        loads[leg] = normal[leg] + t * mode[leg]
+    return _chebyshev_friction(friction, directions, loads)
+
+
+@outlined_kernel
+def _most_balanced(normal, mode) -> float:
+    """t maximising min_i (N_p,i + t nu_i): where two of the lines meet, or at a
+    free end."""
+    best_t, best_value = 0.0, -np.inf
+    for first in range(4):
+        for second in range(first + 1, 4):
+            if mode[first] == mode[second]:
+                continue
+            t = (normal[second] - normal[first]) / (mode[first] - mode[second])
+            value = np.inf
+            for leg in range(4):
+                value = min(value, normal[leg] + t * mode[leg])
+            if value > best_value:
+                best_t, best_value = t, value
+    return best_t
+
+
+@outlined_kernel
+def four_feet_margin(terms, j, total_mass: float) -> float:
+    """Signed distance of the centre of mass (ground projection) to the nearest edge of
+    the support polygon of four feet, the convex hull's edges; > 0 inside."""
+    centre_x = 0.0
+    centre_y = 0.0
+    for leg in range(4):
+        centre_x += terms[leg, dyn.MASS_MOMENT_X, j]
+        centre_y += terms[leg, dyn.MASS_MOMENT_Y, j]
+    centre_x /= total_mass
+    centre_y /= total_mass
+    margin = np.inf
+    for p in range(4):
+        for q in range(p + 1, 4):
+            px, py = terms[p, dyn.FOOT_X, j], terms[p, dyn.FOOT_Y, j]
+            qx, qy = terms[q, dyn.FOOT_X, j], terms[q, dyn.FOOT_Y, j]
+            sides = 0.0
+            other = -1
+            hull_edge = True
+            for r in range(4):
+                if r == p or r == q:
+                    continue
+                side = (qx - px) * (terms[r, dyn.FOOT_Y, j] - py) - (qy - py) * (terms[r, dyn.FOOT_X, j] - px)
+                if sides * side < 0.0:
+                    hull_edge = False
+                sides = side if sides == 0.0 else sides
+                other = r
+            if hull_edge and other >= 0:
+                rx, ry = terms[other, dyn.FOOT_X, j], terms[other, dyn.FOOT_Y, j]
+                margin = min(margin, _edge_distance(px, py, qx, qy, rx, ry, centre_x, centre_y))
+    return margin
+
+
+@outlined_kernel
+def resolve_four_feet(j, i, points, terms, robot: LegTerms, split: Split, per_leg, per_point) -> int:
+    """Every output at point j of the block (time index i) with four feet down; the
+    point's status (DEGENERATE_SUPPORT where the equations lose rank)."""
+    lateral = split.lateral
+    resultants = _resultants(terms, j, body_constants(robot))
+    a, b = _constraints(terms, j, resultants, lateral)
+    particular, basis, ok = _particular_and_null(a, b)
+    if split.criterion == FRICTION_RATIO and not lateral:
+        u = _friction_ratio_split(particular, basis)
+    else:
+        u = _lexicographic(points, terms, j, particular, basis, split)
+    total = 0.0
+    for leg in range(4):
+        n_value, f_value = u[leg], u[4 + leg]
+        fy_value = u[8 + leg] if lateral else 0.0
+        thrust_x, thrust_z = jourdain_thrusts(terms, leg, j, f_value, fy_value, n_value)
+        per_leg[P_NORMAL, leg, i] = n_value
+        per_leg[P_FRICTION, leg, i] = f_value
+        per_leg[P_LATERAL, leg, i] = fy_value
+        per_leg[P_THRUST_X, leg, i] = thrust_x
+        per_leg[P_THRUST_Z, leg, i] = thrust_z
+        total += n_value + f_value + fy_value + thrust_x + thrust_z
+    margin = four_feet_margin(terms, j, robot.total_mass)
+    per_point[P_MARGIN, i] = margin
+    per_point[P_CHECKSUM, i] = total + margin
+    return OK if ok else 1  # forces.DEGENERATE_SUPPORT
