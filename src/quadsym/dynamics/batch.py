@@ -42,7 +42,7 @@ from quadsym.dynamics.validation import (
 from quadsym.dynamics.validation import SAMPLES_PER_PHASE as REACH_SAMPLES_PER_PHASE  # as check_reachable samples
 from quadsym.generated import leg_dynamics as dyn
 from quadsym.generated import leg_weights as lw
-from quadsym.model.gait import IS_FRONT, SliderLaws, gravity_parts
+from quadsym.model.gait import BOUNDARY_TOLERANCE, IS_FRONT, SliderLaws, gravity_parts
 from quadsym.model.quadrature import unit_rule
 from quadsym.model.robot import MASS_FIELDS, PER_LEG_FIELDS, Robot, pantograph_ratio, support_slider_height, whole_mass
 from quadsym.model.swing import (
@@ -127,9 +127,11 @@ class Designs(NamedTuple):
 
 
 class Samples(NamedTuple):
-    """Fixed sample points (gait fractions) of the kernels."""
+    """Fixed sample points of the kernels, by segment: the four phases, or with four
+    feet down their eight parts (``_segment_point``), each sampled from end to end."""
 
-    limit_phase: np.ndarray  # (4 S,) int64
+    segments: int  # 4, or 8 with four feet down
+    limit_phase: np.ndarray  # (segments S,) int64: the segment
     limit_fraction: np.ndarray  # (4 S,) fraction of the phase, both ends included
     end_offsets: np.ndarray  # (2,)
     reach_fraction: np.ndarray  # (R + 1,) fractions of a phase, both ends included
@@ -139,24 +141,31 @@ class Samples(NamedTuple):
     scalar_end: np.ndarray  # bool: an exact phase end
 
 
-def _samples() -> Samples:
+def _samples(segments: int = 4) -> Samples:
     within = np.linspace(0.0, 1.0, SAMPLES_PER_PHASE)
     reach = np.linspace(0.0, 1.0, REACH_SAMPLES_PER_PHASE + 1)
     nodes, weights = unit_rule()
     ends = np.array([0.0, 1.0, SETTLE_FRACTION, 1.0 - SETTLE_FRACTION])
     return Samples(
-        limit_phase=np.repeat(np.arange(4), within.size),
-        limit_fraction=np.tile(within, 4),
+        segments=segments,
+        limit_phase=np.repeat(np.arange(segments), within.size),
+        limit_fraction=np.tile(within, segments),
         end_offsets=np.array(END_OFFSETS),
         reach_fraction=reach,
-        scalar_phase=np.concatenate([np.repeat(np.arange(4), ends.size), np.repeat(np.arange(4), nodes.size)]),
-        scalar_fraction=np.concatenate([np.tile(ends, 4), np.tile(nodes, 4)]),
-        scalar_weight=np.concatenate([np.zeros(4 * ends.size), np.tile(weights, 4)]),
-        scalar_end=np.concatenate([np.tile((ends == 0.0) | (ends == 1.0), 4), np.zeros(4 * nodes.size, bool)]),
+        scalar_phase=np.concatenate(
+            [np.repeat(np.arange(segments), ends.size), np.repeat(np.arange(segments), nodes.size)]
+        ),
+        scalar_fraction=np.concatenate([np.tile(ends, segments), np.tile(nodes, segments)]),
+        scalar_weight=np.concatenate([np.zeros(segments * ends.size), np.tile(weights, segments)]),
+        scalar_end=np.concatenate(
+            [np.tile((ends == 0.0) | (ends == 1.0), segments), np.zeros(segments * nodes.size, bool)]
+        ),
     )
 
 
-SAMPLES = _samples()
+# The samples of three-feet gaits (duty 3/4) and of gaits with four feet down, one
+# tuple: each case takes its own (``_case_samples``).
+SAMPLES = (_samples(4), _samples(8))
 # The conditions-to-coefficients matrices, indexed by law id.
 _LAW_MATRICES = np.ascontiguousarray(
     np.stack([_CONDITIONS_TO_COEFFICIENTS[PAPER_SERIES], _CONDITIONS_TO_COEFFICIENTS[QUINTIC]])
@@ -316,6 +325,38 @@ def _case_laws(designs: Designs, c: int, speed: float) -> SliderLaws:
 
 
 @kernel
+def _case_samples(samples, designs: Designs, c: int):
+    """The samples of case c: by phase, or by the phases' two parts with four feet down."""
+    return samples[0] if designs.duty[c] == 0.75 else samples[1]
+
+
+@kernel
+def _segment_point(segment: int, fraction: float, laws: SliderLaws, segments: int) -> tuple:
+    """(phase index, time since the phase started) of ``fraction`` of a segment.
+
+    With three feet down a segment is a phase.  With four feet down phase k has two:
+    segment 2k, the swing (three feet down; its end is the one-sided limit just
+    before the touch-down), and 2k + 1, four feet down until the next lift-off.
+    """
+    T = laws.phase_T[0]
+    if segments == 4:
+        return segment, fraction * T
+    swing_T = laws.swing_T[0]
+    if segment % 2 == 0:
+        return segment // 2, fraction * (swing_T - 2.0 * BOUNDARY_TOLERANCE * T)
+    return segment // 2, swing_T + fraction * (T - swing_T)
+
+
+@kernel
+def _segment_duration(segment: int, laws: SliderLaws, segments: int) -> float:
+    """Duration of a segment [s] (``_segment_point``)."""
+    T = laws.phase_T[0]
+    if segments == 4:
+        return T
+    return laws.swing_T[0] if segment % 2 == 0 else T - laws.swing_T[0]
+
+
+@kernel
 def _fail(failure, c, status, leg, support_mask, t, x, z) -> None:
     failure[c, F_STATUS] = status
     failure[c, F_LEG] = leg
@@ -359,26 +400,30 @@ def _solve_checked(phase, since, laws, terms, split, per_leg, per_point, support
 
 
 @checked_helper
-def _normal_parts(phase, fraction, laws0, laws1, terms, split, n0, n2, support, failure, c) -> bool:
-    """N0 and N2 (4, n) at the points (phase, fraction of it), from solves at the two
-    reference speeds; False, with the failure recorded, if a point cannot be solved."""
-    n = phase.shape[0]
+def _normal_parts(segment, fraction, laws0, laws1, terms, split, n0, n2, support, failure, c, segments) -> bool:
+    """N0 and N2 (4, n) at the points (segment, fraction of it), from solves at the two
+    reference speeds; False, with the failure recorded, if a point cannot be solved.
+    With four feet down the four rows are the support polygon's edges instead
+    (``_edge_parts``)."""
+    n = segment.shape[0]
     per_leg = np.zeros((5, 4, n))  # zeros: the solver leaves known zeros unwritten
     per_point = np.empty((2, n))
     status = np.empty(n, dtype=np.int8)
+    phase = np.empty(n, dtype=np.int64)
     since = np.empty(n)
     for reference in range(2):
         laws = laws0 if reference == 0 else laws1
-        T = laws.phase_T[0]
         for i in range(n):
-            since[i] = fraction[i] * T
+            phase[i], since[i] = _segment_point(segment[i], fraction[i], laws, segments)
         bad = _solve_checked(phase, since, laws, terms, split, per_leg, per_point, support, status)
         if bad >= 0:
-            t = (phase[bad] + fraction[bad]) * T
+            t = laws.phase_start[phase[bad]] + since[bad]
             _fail_at_point(failure, c, status[bad], phase[bad], since[bad], t, laws, terms.geometry, support, bad)
             return False
         if reference == 0:
             n0[:, :] = per_leg[forces.P_NORMAL]
+    if segments == 8:
+        _edge_parts(n0, per_leg, support)
     v1, v2 = REFERENCE_SPEEDS
     total = 0.0
     for leg in range(4):
@@ -391,6 +436,41 @@ def _normal_parts(phase, fraction, laws0, laws1, terms, split, n0, n2, support, 
         _fail(failure, c, NOT_FINITE_PARTS, -1, 0, math.nan, math.nan, math.nan)
         return False
     return True
+
+
+# The support polygon's edges with four feet down, one per row of N0, N2: (B1, B2) the
+# front, (B2, B4) the left, (B3, B1) the right and (B4, B3) the rear edge.
+EDGES = np.array([[0, 1], [1, 3], [2, 0], [3, 2]])
+EDGE_NAMES = ("front (B1-B2)", "left (B2-B4)", "right (B3-B1)", "rear (B4-B3)")
+
+
+@checked_helper
+def _edge_parts(n0, per_leg, support) -> None:
+    """With four feet down, N0 and N2 of each edge's load instead of each foot's.
+
+    The normal forces are N_p + t nu (N_p from the solves, nu their free mode, which
+    the four-feet split leaves in the friction row with the normal forces alone).
+    Some t keeps every N >= 0 exactly when, for every pair of feet with nu of
+    opposite signs (the polygon's edges), N_i / |nu_i| + N_j / |nu_j| >= 0: that sum
+    is the edge's row, linear in v^2 as N_p is.  n0 holds the first speed's N; the
+    second's is in per_leg.  Rows of pairs with nu of one sign never bind.
+    """
+    for i in range(n0.shape[1]):
+        if not (support[0, i] and support[1, i] and support[2, i] and support[3, i]):
+            continue
+        first = np.empty(4)
+        second = np.empty(4)
+        for edge in range(4):
+            a, b = EDGES[edge, 0], EDGES[edge, 1]
+            nu_a, nu_b = per_leg[forces.P_FRICTION, a, i], per_leg[forces.P_FRICTION, b, i]
+            if nu_a * nu_b < 0.0:
+                first[edge] = n0[a, i] / abs(nu_a) + n0[b, i] / abs(nu_b)
+                second[edge] = per_leg[forces.P_NORMAL, a, i] / abs(nu_a) + per_leg[forces.P_NORMAL, b, i] / abs(nu_b)
+            else:
+                first[edge], second[edge] = 1e300, 1e300  # N2 = 0: never pulled off
+        for edge in range(4):
+            n0[edge, i] = first[edge]
+            per_leg[forces.P_NORMAL, edge, i] = second[edge]
 
 
 @kernel
@@ -439,17 +519,25 @@ def _critical_speed(n0: float, n2: float, tiny: float) -> float:
 
 
 @kernel
-def _set_limit(limits, c, speed, leg, phase, at, kind) -> None:
+def _set_limit(limits, c, speed, leg, segment, at, kind, laws, segments) -> None:
+    """The limit into limits[c], its instant as (phase, fraction of the phase)."""
     limits[c, L_V] = speed
     limits[c, L_LEG] = leg
-    limits[c, L_PHASE] = phase
-    limits[c, L_AT] = at
     limits[c, L_KIND] = kind
+    if segments == 4:
+        limits[c, L_PHASE] = segment
+        limits[c, L_AT] = at
+    else:
+        phase, since = _segment_point(int(segment), at, laws, segments)
+        limits[c, L_PHASE] = phase
+        limits[c, L_AT] = since / laws.phase_T[0]
 
 
 @checked_kernel
-def _limit_case(c, designs, split, samples, limits, failure) -> None:
+def _limit_case(c, designs, split, all_samples, limits, failure) -> None:
     """The limit speed of case c into limits[c] (or why not into failure[c])."""
+    samples = _case_samples(all_samples, designs, c)
+    segments = samples.segments
     terms = _case_terms(designs, c)
     scale = designs.total_mass[c] * designs.g[c]
     tiny = UNLOADED * scale
@@ -457,13 +545,13 @@ def _limit_case(c, designs, split, samples, limits, failure) -> None:
     laws1 = _case_laws(designs, c, REFERENCE_SPEEDS[1])
     if _unreachable(c, laws0, terms, samples, failure):
         return
-    per_phase = samples.limit_fraction.shape[0] // 4
-    n = 4 * per_phase
+    per_phase = samples.limit_fraction.shape[0] // segments
+    n = segments * per_phase
     n0 = np.empty((4, n))
     n2 = np.empty((4, n))
     support = np.empty((4, n), dtype=np.bool_)
     if not _normal_parts(
-        samples.limit_phase, samples.limit_fraction, laws0, laws1, terms, split, n0, n2, support, failure, c
+        samples.limit_phase, samples.limit_fraction, laws0, laws1, terms, split, n0, n2, support, failure, c, segments
     ):
         return
     speed = np.empty((4, n))
@@ -475,15 +563,16 @@ def _limit_case(c, designs, split, samples, limits, failure) -> None:
         for i in range(n):
             if speed[leg, i] == -1.0:
                 phase = i // per_phase
-                _set_limit(limits, c, 0.0, leg, phase, samples.limit_fraction[i], NEGATIVE_AT_REST)
+                at = samples.limit_fraction[i]
+                _set_limit(limits, c, 0.0, leg, phase, at, NEGATIVE_AT_REST, laws0, segments)
                 return
-    context = (laws0, laws1, terms, split, tiny)
-    candidates = np.empty((32, 4))  # (speed, leg, phase, fraction of the phase)
+    context = (laws0, laws1, terms, split, tiny, segments)
+    candidates = np.empty((96, 4))  # (speed, leg, segment, fraction of the segment)
     count = _end_candidates(speed, per_phase, samples, context, failure, c, candidates)
     if count >= 0:
         count = _interior_candidates(speed, per_phase, samples, context, failure, c, candidates, count)
     if count >= 0:
-        _choose_limit(candidates, count, limits, c)
+        _choose_limit(candidates, count, limits, c, laws0, segments)
 
 
 @checked_helper
@@ -508,12 +597,12 @@ def _unreachable(c, laws0, terms, samples, failure) -> bool:
 def _end_candidates(speed, per_phase, samples, context, failure, c, candidates) -> int:
     """Candidates at the unloaded phase ends (one-sided limits, all in one evaluation)
     into ``candidates``; their count, or -1 if an evaluation failed."""
-    laws0, laws1, terms, split, tiny = context
+    laws0, laws1, terms, split, tiny, segments = context
     count = 0
-    ends = np.empty((16, 3), dtype=np.int64)  # leg, phase, sample
+    ends = np.empty((8 * segments, 3), dtype=np.int64)  # leg, segment, sample
     end_count = 0
     for leg in range(4):
-        for phase in range(4):
+        for phase in range(segments):
             for sample in (0, per_phase - 1):
                 if math.isnan(speed[leg, phase * per_phase + sample]):
                     ends[end_count, 0], ends[end_count, 1], ends[end_count, 2] = leg, phase, sample
@@ -533,7 +622,9 @@ def _end_candidates(speed, per_phase, samples, context, failure, c, candidates) 
     e0 = np.empty((4, 2 * end_count))
     e2 = np.empty((4, 2 * end_count))
     end_support = np.empty((4, 2 * end_count), dtype=np.bool_)
-    if not _normal_parts(end_phase, end_fraction, laws0, laws1, terms, split, e0, e2, end_support, failure, c):
+    if not _normal_parts(
+        end_phase, end_fraction, laws0, laws1, terms, split, e0, e2, end_support, failure, c, segments
+    ):
         return -1
     end_tiny = tiny * offsets[0]
     for index in range(end_count):
@@ -559,8 +650,8 @@ def _end_candidates(speed, per_phase, samples, context, failure, c, candidates) 
 def _interior_candidates(speed, per_phase, samples, context, failure, c, candidates, count) -> int:
     """Refine the brackets of the sampled minima that may hold the infimum; the refined
     minima join ``candidates`` after the first ``count``.  The new count, or -1 on failure."""
-    laws0, laws1, terms, split, tiny = context
-    n = 4 * per_phase
+    laws0, laws1, terms, split, tiny, segments = context
+    n = segments * per_phase
     best_sampled = math.inf
     for leg in range(4):
         for i in range(n):
@@ -570,10 +661,10 @@ def _interior_candidates(speed, per_phase, samples, context, failure, c, candida
         best_sampled = min(best_sampled, candidates[index, 0])
     if not math.isfinite(best_sampled):
         return count
-    brackets = np.empty((16, 6))  # leg, phase, low, high, best speed, its fraction
+    brackets = np.empty((4 * segments, 6))  # leg, segment, low, high, best speed, its fraction
     bracket_count = 0
     for leg in range(4):
-        for phase in range(4):
+        for phase in range(segments):
             lowest = 0
             for sample in range(per_phase):
                 value = speed[leg, phase * per_phase + sample]
@@ -594,7 +685,7 @@ def _interior_candidates(speed, per_phase, samples, context, failure, c, candida
                 bracket_count += 1
     if bracket_count == 0:
         return count
-    if not _refine(brackets[:bracket_count], laws0, laws1, terms, split, tiny, failure, c):
+    if not _refine(brackets[:bracket_count], context, failure, c):
         return -1
     for index in range(bracket_count):
         candidates[count, 0], candidates[count, 1] = brackets[index, 4], brackets[index, 0]
@@ -604,10 +695,10 @@ def _interior_candidates(speed, per_phase, samples, context, failure, c, candida
 
 
 @checked_helper
-def _choose_limit(candidates, count, limits, c) -> None:
+def _choose_limit(candidates, count, limits, c, laws, segments) -> None:
     """The least candidate into limits[c], or no limit at all."""
     if count == 0:
-        _set_limit(limits, c, math.inf, -1, -1, math.nan, NO_LIMIT)
+        _set_limit(limits, c, math.inf, -1, -1, math.nan, NO_LIMIT, laws, 4)
         return
     # Ties within rounding (the paper's robot is symmetric) go to the lowest leg, then the earliest instant.
     best = math.inf
@@ -619,7 +710,8 @@ def _choose_limit(candidates, count, limits, c) -> None:
             if chosen < 0 or _earlier(candidates[index], candidates[chosen]):
                 chosen = index
     value = max(min(candidates[chosen, 0], best), 0.0)
-    _set_limit(limits, c, value, candidates[chosen, 1], candidates[chosen, 2], candidates[chosen, 3], BINDS)
+    leg, segment, at = candidates[chosen, 1], candidates[chosen, 2], candidates[chosen, 3]
+    _set_limit(limits, c, value, leg, segment, at, BINDS, laws, segments)
 
 
 @kernel
@@ -632,8 +724,9 @@ def _earlier(first, second) -> bool:
 
 
 @checked_helper
-def _refine(brackets, laws0, laws1, terms, split, tiny, failure, c) -> bool:
+def _refine(brackets, context, failure, c) -> bool:
     """Shrink every bracket around its minimum, all brackets in one evaluation per round."""
+    laws0, laws1, terms, split, tiny, segments = context
     count = brackets.shape[0]
     n = count * REFINE_SAMPLES
     phase = np.empty(n, dtype=np.int64)
@@ -648,7 +741,7 @@ def _refine(brackets, laws0, laws1, terms, split, tiny, failure, c) -> bool:
             for j in range(REFINE_SAMPLES):
                 phase[index * REFINE_SAMPLES + j] = int(brackets[index, 1])
                 fraction[index * REFINE_SAMPLES + j] = points[j]
-        if not _normal_parts(phase, fraction, laws0, laws1, terms, split, n0, n2, support, failure, c):
+        if not _normal_parts(phase, fraction, laws0, laws1, terms, split, n0, n2, support, failure, c, segments):
             return False
         for index in range(count):
             leg = int(brackets[index, 0])
@@ -671,15 +764,26 @@ def _refine(brackets, laws0, laws1, terms, split, tiny, failure, c) -> bool:
 
 
 @checked_kernel
-def _scalar_case(c, designs, split, samples, scalars, failure) -> None:
+def _scalar_case(c, designs, split, all_samples, scalars, failure) -> None:
     """The sweep scalars of case c at its own speed into scalars[c] (or why not into failure[c])."""
+    samples = _case_samples(all_samples, designs, c)
+    segments = samples.segments
     terms = _case_terms(designs, c)
     speed = designs.v[c]
     laws = _case_laws(designs, c, speed)
     T = laws.phase_T[0]
-    phase = samples.scalar_phase
-    n = phase.shape[0]
-    since = samples.scalar_fraction * T
+    segment = samples.scalar_phase
+    n = segment.shape[0]
+    if segments == 4:
+        phase, since = segment, samples.scalar_fraction * T
+    else:
+        phase, since = np.empty(n, dtype=np.int64), np.empty(n)
+        for i in range(n):
+            phase[i], since[i] = _segment_point(segment[i], samples.scalar_fraction[i], laws, segments)
+    # x_D has travelled this long since touch-down at the start of a phase that is not
+    # the leg's own (after 0, 1, 2 whole phases), and a leg stands this long
+    lag = T - laws.swing_T[0]
+    stance = 4.0 * designs.duty[c]
     per_leg = np.zeros((5, 4, n))  # zeros: the solver leaves known zeros unwritten
     per_point = np.empty((2, n))
     support = np.empty((4, n), dtype=np.bool_)
@@ -709,7 +813,8 @@ def _scalar_case(c, designs, split, samples, scalars, failure) -> None:
             _, _, rate_x, _, _, rate_z, _ = slider_state(leg, p, since[i], laws)
             power_x, power_z = thrust_x * rate_x, thrust_z * rate_z
             peak_power = max(peak_power, abs(power_x), abs(power_z))
-            positive += (max(power_x, 0.0) + max(power_z, 0.0)) * samples.scalar_weight[i] * T
+            duration = T if segments == 4 else _segment_duration(segment[i], laws, segments)
+            positive += (max(power_x, 0.0) + max(power_z, 0.0)) * samples.scalar_weight[i] * duration
             if not support[leg, i]:
                 continue
             loaded = normal > 1e-9 * weight
@@ -721,8 +826,11 @@ def _scalar_case(c, designs, split, samples, scalars, failure) -> None:
             if samples.scalar_end[i] and not loaded and friction > 1e-6 * weight:
                 unbounded = True
             # Settled: down for SETTLE_FRACTION T since touch-down and for as long before lift-off.
-            down_for = ((p - laws.swing_phase[leg] - 1) % 4) * T + since[i]
-            if SETTLE_FRACTION * T - tolerance <= down_for <= (3.0 - SETTLE_FRACTION) * T + tolerance:
+            if p % 4 == laws.swing_phase[leg]:  # landed in its own phase
+                down_for = since[i] - laws.swing_T[0]
+            else:
+                down_for = ((p - laws.swing_phase[leg] - 1) % 4) * T + since[i] + lag
+            if SETTLE_FRACTION * T - tolerance <= down_for <= (stance - SETTLE_FRACTION) * T + tolerance:
                 settled_normal = min(settled_normal, normal)
     scalars[c, S_PEAK_F_D] = peak_f_d
     scalars[c, S_PEAK_F_A] = peak_f_a

@@ -21,6 +21,7 @@ import numpy as np
 from quadsym.dynamics._jit import outlined_kernel
 from quadsym.dynamics.forces import (
     ACTUATOR_FORCE,
+    DEGENERATE_SUPPORT,
     FOOT_FORCE,
     FRICTION_RATIO,
     NORMAL_FORCES_ONLY,
@@ -46,6 +47,32 @@ RANK_TOLERANCE = 1e-10
 # Golden-section steps of friction-ratio's search along the normal forces' free mode:
 # 0.618^90 ~ 1e-19 of the interval, below a unit in the last place.
 GOLDEN_STEPS = 90
+
+
+@outlined_kernel
+def _product(first: np.ndarray, second: np.ndarray, transpose_first: bool) -> np.ndarray:
+    """first @ second (first.T @ second with transpose_first) for small 2-D arrays, as
+    loops: numba's @ warns on the strided views these products take."""
+    rows = first.shape[1] if transpose_first else first.shape[0]
+    inner = first.shape[0] if transpose_first else first.shape[1]
+    result = np.zeros((rows, second.shape[1]))
+    for i in range(rows):
+        for k in range(inner):
+            value = first[k, i] if transpose_first else first[i, k]
+            for column in range(second.shape[1]):
+                result[i, column] += value * second[k, column]
+    return result
+
+
+@outlined_kernel
+def _apply(matrix: np.ndarray, vector: np.ndarray, transpose: bool) -> np.ndarray:
+    """matrix @ vector (matrix.T @ vector with transpose), as loops."""
+    rows = matrix.shape[1] if transpose else matrix.shape[0]
+    result = np.zeros(rows)
+    for i in range(rows):
+        for k in range(vector.shape[0]):
+            result[i] += (matrix[k, i] if transpose else matrix[i, k]) * vector[k]
+    return result
 
 
 @outlined_kernel
@@ -161,17 +188,17 @@ def _particular_and_null(a: np.ndarray, b: np.ndarray):
     (columns) of A's null space, from the projector I - A^T (A A^T)^-1 A by
     Gram-Schmidt with pivoting; ok False where A loses rank (collinear feet)."""
     rows, size = a.shape
-    gram = a @ a.T
+    gram = _product(a, np.ascontiguousarray(a.T), False)
     solution = b.copy()
     if not _solve_linear(gram.copy(), solution):
         return np.zeros(size), np.zeros((size, size - rows)), False
-    particular = a.T @ solution
+    particular = _apply(a, solution, True)
     projector = np.eye(size)
     for column in range(size):
         unit = a[:, column].copy()
         if not _solve_linear(gram.copy(), unit):
             return particular, np.zeros((size, size - rows)), False
-        projector[:, column] -= a.T @ unit
+        projector[:, column] -= _apply(a, unit, True)
     basis = np.zeros((size, size - rows))
     for k in range(size - rows):
         best, best_norm = -1, 0.0
@@ -201,8 +228,8 @@ def _minimise_stage(hessian, gradient, particular, basis):
     free_count = basis.shape[1]
     if free_count == 0:
         return particular, basis
-    reduced = basis.T @ hessian @ basis
-    rhs = basis.T @ (gradient - hessian @ particular)
+    reduced = _product(basis, _product(hessian, basis, False), True)
+    rhs = _apply(basis, gradient - _apply(hessian, particular, False), True)
     vectors = np.empty((free_count, free_count))
     values = _symmetric_eigen(reduced, vectors)
     largest = 0.0
@@ -225,9 +252,9 @@ def _minimise_stage(hessian, gradient, particular, basis):
     column = 0
     for k in range(free_count):
         if not values[k] > RANK_TOLERANCE * largest:
-            remaining[:, column] = basis @ vectors[:, k]
+            remaining[:, column] = _apply(basis, np.ascontiguousarray(vectors[:, k]), False)
             column += 1
-    return particular + basis @ step, remaining
+    return particular + _apply(basis, step, False), remaining
 
 
 @outlined_kernel
@@ -254,7 +281,9 @@ def _thrust_objective(points, terms, j, size: int, power: bool, split: Split):
         rate_x, rate_z = points[leg, XD, j], points[leg, ZD, j]
         w_d = rate_x * rate_x if power else 1.0
         w_a = rate_z * rate_z if power else 1.0
-        hessian += w_d * np.outer(j_x, j_x) + w_a * np.outer(j_z, j_z)
+        for row in range(size):
+            for column in range(size):
+                hessian[row, column] += w_d * j_x[row] * j_x[column] + w_a * j_z[row] * j_z[column]
         gradient += w_d * d_x * j_x + w_a * d_z * j_z
     return hessian, gradient
 
@@ -469,8 +498,14 @@ def resolve_four_feet(j, i, points, terms, robot: LegTerms, split: Split, per_le
     resultants = _resultants(terms, j, body_constants(robot))
     a, b = _constraints(terms, j, resultants, lateral)
     particular, basis, ok = _particular_and_null(a, b)
+    normals_only = split.criterion == NORMAL_FORCES_ONLY
     if split.criterion == FRICTION_RATIO and not lateral:
         u = _friction_ratio_split(particular, basis)
+    elif normals_only:
+        # the least-norm normal forces, linear in the resultants (N = N0 + v^2 N2 at a
+        # gait fraction) and, in the friction row, their free mode (batch._edge_parts)
+        u = particular.copy()
+        u[4:8] = _normal_mode(particular, basis)[1]
     else:
         u = _lexicographic(points, terms, j, particular, basis, split)
     total = 0.0
@@ -487,4 +522,4 @@ def resolve_four_feet(j, i, points, terms, robot: LegTerms, split: Split, per_le
     margin = four_feet_margin(terms, j, robot.total_mass)
     per_point[P_MARGIN, i] = margin
     per_point[P_CHECKSUM, i] = total + margin
-    return OK if ok else 1  # forces.DEGENERATE_SUPPORT
+    return OK if ok else DEGENERATE_SUPPORT

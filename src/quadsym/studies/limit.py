@@ -25,8 +25,10 @@ from quadsym.model.robot import LEGS, Robot
 class LimitSpeed:
     """The limit speed and where it binds.
 
-    v: largest speed [m/s] with every support normal force >= 0 (0 when none);
-    leg: the limiting leg, "B1".."B4"; phase: its phase index 0..3;
+    v: largest speed [m/s] with every support normal force >= 0 (0 when none); with
+    four feet down, the largest at which some split keeps all four N >= 0;
+    leg: the limiting leg, "B1".."B4" (with four feet down the support polygon's edge
+    the centre of pressure reaches, e.g. "B1-B2"); phase: its phase index 0..3;
     fraction: the limiting instant as a fraction of the period (speed independent);
     t: that instant in seconds at speed v (at the gait's own speed when v = 0);
     reason: how the limit binds, in words; swing_x: the horizontal swing law.
@@ -84,6 +86,8 @@ def limit_result(row: np.ndarray, robot: Robot, gait: Gait) -> LimitSpeed:
             gait.swing_x,
         )
     value, leg, p, at = float(row[batch.L_V]), int(row[batch.L_LEG]), int(row[batch.L_PHASE]), float(row[batch.L_AT])
+    if gait.four_feet and at >= 4.0 * (1.0 - gait.duty):  # four feet down: leg is an edge
+        return _edge_result(robot, gait, value, leg, p, at, kind == batch.NEGATIVE_AT_REST)
     if kind == batch.NEGATIVE_AT_REST:
         return _result(robot, gait, 0.0, leg, p, at, f"{LEGS[leg]} would need a negative normal force even at rest")
     if at < 1e-6:
@@ -99,12 +103,26 @@ def limit_result(row: np.ndarray, robot: Robot, gait: Gait) -> LimitSpeed:
     return _result(robot, gait, value, leg, p, at, reason)
 
 
+def _edge_result(robot, gait, v, edge, p, at, at_rest: bool) -> LimitSpeed:
+    """A limit that binds with four feet down: no split keeps every foot loaded once
+    the centre of pressure crosses an edge of the support polygon."""
+    name = batch.EDGE_NAMES[edge]
+    if at_rest:
+        reason = f"with four feet down, no split keeps every foot on the ground even at rest ({name} edge)"
+    elif v == 0.0:
+        reason = f"with four feet down, no split keeps every foot on the ground at any speed ({name} edge)"
+    else:
+        reason = f"with four feet down, the centre of pressure reaches the {name} edge of the support polygon"
+    first, second = batch.EDGES[edge]
+    return _result(robot, gait, 0.0 if at_rest else v, f"{LEGS[first]}-{LEGS[second]}", p, at, reason)
+
+
 def _result(robot, gait, v, leg, p, at, reason) -> LimitSpeed:
     at_speed = v if v > 0 else gait.v
-    T = phase_step(robot) / at_speed  # eq 12 at constant speed
+    T = phase_step(robot, gait.duty) / at_speed  # eq 12 at constant speed
     return LimitSpeed(
         v=float(v),
-        leg=LEGS[int(leg)],
+        leg=leg if isinstance(leg, str) else LEGS[int(leg)],
         t=float((p + at) * T),
         phase=int(p),
         fraction=float((p + at) / 4.0),

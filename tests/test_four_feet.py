@@ -1,0 +1,344 @@
+"""The duty factor, four feet down and the swing order (docs/model.md, "Duty factor",
+"Four feet down", "Swing order"): the gait's timing, the split's optimality checked
+from an independent geometry, statics on a slope, friction-ratio against a brute-force
+linear programme, and the limit speed against the feasibility of the normal forces."""
+
+import dataclasses
+import warnings
+
+import numpy as np
+import pytest
+import scipy.linalg
+import scipy.optimize
+
+import quadsym
+from quadsym.model.gait import CYCLIC_ORDERS, PAPER_ORDER
+from tests.cases import ASYMMETRIC, PAPER
+from tests.reference import leg_points
+
+DUTIES = (0.8, 0.85, 0.9)
+QUADRATIC = ("motor-power", "all-motor-power", "actuator-force", "foot-force")
+
+
+def _solve(robot, gait, t, **options):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", quadsym.GaitWarning)
+        return quadsym.solve(robot, gait, t, **options)
+
+
+def _period(robot, gait) -> float:
+    return robot.k * robot.l / (gait.duty * gait.v)
+
+
+# --- timing ------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("duty", (0.75, *DUTIES))
+def test_each_foot_is_down_for_the_duty_factor_and_four_for_the_rest(duty):
+    gait = quadsym.Gait(v=0.1, swing_z="septic", duty=duty)
+    tau = _period(PAPER, gait)
+    t = (np.arange(40_000) + 0.5) / 40_000 * tau
+    result = _solve(PAPER, gait, t)
+    assert result.tau == pytest.approx(tau, rel=1e-12)
+    np.testing.assert_allclose(result.support.mean(axis=1), duty, atol=1e-4)
+    assert result.support.all(axis=0).mean() == pytest.approx(4.0 * (duty - 0.75), abs=1e-4)
+    assert result.support.sum(axis=0).min() >= 3
+
+
+@pytest.mark.parametrize("order", CYCLIC_ORDERS)
+def test_the_legs_lift_off_in_the_order_a_quarter_period_apart(order):
+    gait = quadsym.Gait(v=0.1, swing_z="septic", duty=0.85, order=order)
+    tau = _period(PAPER, gait)
+    step = tau * 1e-5
+    for index, name in enumerate(order):
+        leg = int(name[1]) - 1
+        lift_off = index * tau / 4.0
+        result = _solve(PAPER, gait, [lift_off - step + (tau if index == 0 else 0.0), lift_off + step])
+        assert result.support[leg].tolist() == [True, False], name
+        # it touches down (1 - duty) tau later at the front end of its stroke
+        touch_down = lift_off + 0.15 * tau
+        result = _solve(PAPER, gait, [touch_down - step, touch_down + step])
+        assert result.support[leg].tolist() == [False, True], name
+
+
+@pytest.mark.parametrize("duty", DUTIES)
+def test_a_support_stroke_is_l_at_the_rate_minus_v_over_k(duty):
+    gait = quadsym.Gait(v=0.13, swing_z="septic", swing_x="quintic", duty=duty)
+    tau = _period(ASYMMETRIC, gait)
+    t = np.linspace(0.0, tau, 20_001)
+    result = _solve(ASYMMETRIC, gait, t)
+    x_D = result.sliders[:, 0]
+    for leg in range(4):
+        down = result.support[leg]
+        np.testing.assert_allclose(result.xd[leg, down], -gait.v / ASYMMETRIC.k, rtol=1e-12)
+        assert np.ptp(x_D[leg, down]) == pytest.approx(ASYMMETRIC.l * (1.0 - 1.0 / 20_000 / duty), rel=1e-3)
+
+
+def test_a_rotated_order_is_the_same_gait_started_a_quarter_period_later():
+    gait = quadsym.Gait(v=0.1, swing_z="septic", duty=0.85)
+    rotated = quadsym.Gait(v=0.1, swing_z="septic", duty=0.85, order=(*PAPER_ORDER[1:], PAPER_ORDER[0]))
+    tau = _period(ASYMMETRIC, gait)
+    t = np.linspace(0.013, 0.987, 301) * tau
+    first, second = _solve(ASYMMETRIC, gait, t + tau / 4.0), _solve(ASYMMETRIC, rotated, t)
+    for name in ("N", "F", "F_D", "F_A"):
+        np.testing.assert_allclose(getattr(second, name), getattr(first, name), atol=1e-8, err_msg=name)
+
+
+# --- statics on a slope --------------------------------------------------------------
+
+
+@pytest.mark.parametrize("duty", (0.75, 0.9))
+@pytest.mark.parametrize("criterion", QUADRATIC)
+def test_standing_still_on_a_banked_slope(duty, criterion):
+    """At a crawl of 1e-6 m/s the inertia vanishes: sum N = M g cos(slope) cos(bank),
+    sum F = M g sin(slope), sum F_y = M g cos(slope) sin(bank), with three feet down
+    and with four."""
+    slope, bank = 0.17, -0.09
+    gait = quadsym.Gait(v=1e-6, swing_z="septic", duty=duty, slope=slope, bank=bank)
+    t = np.linspace(0.0, 1.0, 997) * _period(ASYMMETRIC, gait)
+    result = _solve(ASYMMETRIC, gait, t, criterion=criterion, lateral=True)
+    weight = ASYMMETRIC.total_mass * ASYMMETRIC.g
+    tolerance = 1e-9 * weight
+    np.testing.assert_allclose(result.N.sum(axis=0), weight * np.cos(slope) * np.cos(bank), atol=tolerance)
+    np.testing.assert_allclose(result.F.sum(axis=0), weight * np.sin(slope), atol=tolerance)
+    np.testing.assert_allclose(result.F_y.sum(axis=0), weight * np.cos(slope) * np.sin(bank), atol=tolerance)
+    assert result.support.all(axis=0).any() == (duty > 0.75)
+
+
+# --- the split's optimality, from an independent geometry ----------------------------
+
+
+def _jacobians(robot, result, i: int) -> np.ndarray:
+    """(4, 2, 3): d(foot C5)/d(x_D) and d(foot)/d(z_A) of each leg at point i, by
+    central differences of the reference geometry (virtual work: F_D = -Q_x - J_x . f)."""
+    out = np.empty((4, 2, 3))
+    step = 1e-6
+    x_D, z_A = result.sliders[:, 0, i], result.sliders[:, 3, i]
+    for leg in range(4):
+        for column, (dx, dz) in enumerate(((step, 0.0), (0.0, step))):
+            plus = leg_points(robot, leg, np.array([x_D[leg] + dx]), np.array([z_A[leg] + dz]))["C5"][0]
+            minus = leg_points(robot, leg, np.array([x_D[leg] - dx]), np.array([z_A[leg] - dz]))["C5"][0]
+            out[leg, column] = (plus - minus) / (2.0 * step)
+    return out
+
+
+def _constraint_matrix(robot, result, i: int, lateral: bool) -> np.ndarray:
+    """The whole-robot equations' matrix in u = (N, F[, F_y]) from the reference's feet."""
+    feet = np.array(
+        [
+            leg_points(robot, leg, result.sliders[leg, 0, i : i + 1], result.sliders[leg, 3, i : i + 1])["C5"][0]
+            for leg in range(4)
+        ]
+    )
+    x, y = feet[:, 0], feet[:, 1]
+    zero, one = np.zeros(4), np.ones(4)
+    rows = [np.r_[one, zero], np.r_[y, zero], np.r_[x, zero], np.r_[zero, one]]
+    if not lateral:
+        return np.array([*rows, np.r_[zero, y]])
+    rows = [np.r_[row, zero] for row in rows]
+    return np.array([*rows, np.r_[zero, zero, one], np.r_[zero, -y, x]])
+
+
+def _thrust_gradients(jacobians, lateral: bool) -> np.ndarray:
+    """(4, 2, size): d F_D / du and d F_A / du of each leg."""
+    size = 12 if lateral else 8
+    out = np.zeros((4, 2, size))
+    for leg in range(4):
+        for column in range(2):
+            out[leg, column, leg] = -jacobians[leg, column, 2]  # N along z
+            out[leg, column, 4 + leg] = -jacobians[leg, column, 0]  # F along x
+            if lateral:
+                out[leg, column, 8 + leg] = -jacobians[leg, column, 1]
+    return out
+
+
+def _objective_terms(criterion, result, i, gradients, stiffness=1.0):
+    """(values (k,), their gradients (k, size), weights (k,)): the criterion as
+    sum weight * value^2 of affine values, at point i."""
+    if criterion == "foot-force":
+        size = gradients.shape[2]
+        values = np.r_[result.N[:, i], result.F[:, i], result.F_y[:, i]][:size]
+        weights = np.r_[np.ones(4), np.full(size - 4, stiffness)]
+        return values, np.eye(size), weights
+    values = np.r_[result.F_D[:, i], result.F_A[:, i]]
+    rows = np.concatenate([gradients[:, 0], gradients[:, 1]])
+    if criterion == "actuator-force":
+        return values, rows, np.ones(8)
+    rates = np.r_[result.xd[:, i], result.zd[:, i]]
+    return values, rows, rates**2
+
+
+def _gradient_and_hessian(values, rows, weights):
+    return 2.0 * (weights * values) @ rows, 2.0 * (rows.T * weights) @ rows
+
+
+@pytest.mark.parametrize("lateral", (False, True))
+@pytest.mark.parametrize("criterion", QUADRATIC)
+def test_no_step_that_keeps_the_equations_lowers_the_criterion(criterion, lateral):
+    """With four feet down: along every direction of the equations' null space the
+    criterion's gradient vanishes (it is convex: no step lowers it), and for the power
+    criteria, along the directions it does not see, so does the tie-break's,
+    sum F_D^2 + F_A^2."""
+    gait = quadsym.Gait(v=0.14, swing_z="septic", duty=0.88, slope=0.05, bank=0.03 if lateral else 0.0)
+    t = np.linspace(0.0, 1.0, 61) * _period(ASYMMETRIC, gait)
+    result = _solve(ASYMMETRIC, gait, t, criterion=criterion, lateral=lateral)
+    four = np.flatnonzero(result.support.all(axis=0))
+    assert four.size > 10
+    rng = np.random.default_rng(5)
+    for i in four:
+        gradients = _thrust_gradients(_jacobians(ASYMMETRIC, result, i), lateral)
+        null = scipy.linalg.null_space(_constraint_matrix(ASYMMETRIC, result, i, lateral))
+        values, rows, weights = _objective_terms(criterion, result, i, gradients)
+        gradient, hessian = _gradient_and_hessian(values, rows, weights)
+        scale = np.abs(gradient).max() + np.abs(hessian).max() * 100.0
+        assert np.abs(gradient @ null).max() < 1e-7 * scale, (criterion, result.t[i])
+        for _ in range(5):  # a step of 1 N along a random feasible direction
+            step = null @ rng.normal(size=null.shape[1])
+            step /= np.linalg.norm(step)
+            moved = values + rows @ step
+            assert np.sum(weights * moved**2) >= np.sum(weights * values**2) - 1e-9 * scale
+        if criterion in ("motor-power", "all-motor-power"):
+            reduced = null.T @ hessian @ null
+            eigenvalues, vectors = np.linalg.eigh(reduced)
+            unseen = null @ vectors[:, eigenvalues < 1e-9 * eigenvalues.max()]
+            assert unseen.shape[1] >= 1  # the internal force mode the criterion does not see
+            tie_values = np.r_[result.F_D[:, i], result.F_A[:, i]]
+            tie_rows = np.concatenate([gradients[:, 0], gradients[:, 1]])
+            tie_gradient = 2.0 * tie_values @ tie_rows
+            assert np.abs(tie_gradient @ unseen).max() < 1e-7 * (np.abs(tie_gradient).max() + 1.0)
+
+
+def _least_ratio_brute_force(normal, friction, null_n, null_f) -> float:
+    """min over the split of max |F_i| / N_i, by linear programmes in (s, r) on a grid
+    of the normal forces' free mode t, then a bounded search around the best."""
+
+    def at(t):
+        loads = normal + t * null_n
+        if np.any(loads <= 0.0):
+            return np.inf
+        # variables (s1, s2, r): +-(f + S s) <= r N
+        a = np.vstack([np.c_[null_f, -loads], np.c_[-null_f, -loads]])
+        b = np.r_[-friction, friction]
+        solution = scipy.optimize.linprog([0.0, 0.0, 1.0], A_ub=a, b_ub=b, bounds=[(None, None)] * 3)
+        return solution.fun if solution.status == 0 else np.inf
+
+    positive, negative = null_n > 0, null_n < 0
+    low = np.max(-normal[positive] / null_n[positive])
+    high = np.min(-normal[negative] / null_n[negative])
+    grid = np.linspace(low, high, 202)[1:-1]
+    values = [at(t) for t in grid]
+    best = int(np.argmin(values))
+    bracket = (grid[max(best - 1, 0)], grid[min(best + 1, grid.size - 1)])
+    refined = scipy.optimize.minimize_scalar(at, bounds=bracket, method="bounded", options={"xatol": 1e-12})
+    return min(values[best], refined.fun)
+
+
+def test_friction_ratio_with_four_feet_is_the_least_ratio_of_any_split():
+    gait = quadsym.Gait(v=0.12, swing_z="septic", duty=0.85, slope=0.2)
+    t = np.linspace(0.0, 1.0, 41) * _period(ASYMMETRIC, gait)
+    result = _solve(ASYMMETRIC, gait, t, criterion="friction-ratio")
+    four = np.flatnonzero(result.support.all(axis=0))[::3]
+    assert four.size >= 4
+    for i in four:
+        matrix = _constraint_matrix(ASYMMETRIC, result, i, False)
+        null = scipy.linalg.null_space(matrix)
+        # split the null space into its N part (one direction) and its F part (two)
+        null_n = scipy.linalg.null_space(matrix[:3, :4])[:, 0]
+        null_f = scipy.linalg.null_space(matrix[3:, 4:])
+        assert null.shape[1] == 3
+        ratio = np.max(np.abs(result.F[:, i]) / result.N[:, i])
+        brute = _least_ratio_brute_force(result.N[:, i], result.F[:, i], null_n, null_f)
+        assert ratio <= brute * (1.0 + 1e-9) + 1e-12
+        assert brute <= ratio * (1.0 + 1e-6)
+
+
+# --- the limit speed -----------------------------------------------------------------
+
+
+def _feasibility_margin(robot, result) -> float:
+    """The smallest normal force any split could give: with three feet down the solved
+    N; with four, max over t of min_i (N_i + t nu_i), nu the normal forces' free mode
+    from the reference's feet (the lines' crossings hold the maximum)."""
+    worst = np.inf
+    for i in range(result.t.size):
+        down = result.support[:, i]
+        normal = result.N[down, i]
+        if not down.all():
+            worst = min(worst, normal.min())
+            continue
+        null_n = scipy.linalg.null_space(_constraint_matrix(robot, result, i, False)[:3, :4])[:, 0]
+        candidates = [
+            (normal[b] - normal[a]) / (null_n[a] - null_n[b])
+            for a in range(4)
+            for b in range(a + 1, 4)
+            if null_n[a] != null_n[b]
+        ]
+        worst = min(worst, max(np.min(normal + t * null_n) for t in candidates))
+    return worst
+
+
+@pytest.mark.parametrize(
+    ("robot", "gait"),
+    [
+        (PAPER, quadsym.Gait(swing_z="septic", duty=0.85)),
+        (PAPER, quadsym.Gait(swing_z="septic", swing_x="quintic", duty=0.8, slope=-0.02)),
+        (PAPER, quadsym.Gait(swing_z="septic", clearance=0.02, duty=0.95)),
+    ],
+    ids=["paper-0.85", "paper-0.8-downhill", "paper-0.95"],
+)
+def test_the_limit_speed_is_where_no_split_keeps_every_foot_down(robot, gait):
+    limit = quadsym.limit_speed(robot, gait)
+    assert 0.0 < limit.v < np.inf
+    weight = robot.total_mass * robot.g
+    below = dataclasses.replace(gait, v=limit.v * (1.0 - 1e-6))
+    tau = _period(robot, below)
+    t = np.linspace(0.0, 1.0, 4001) * tau
+    assert _feasibility_margin(robot, _solve(robot, below, t)) >= -1e-9 * weight
+    # just above it, a foot (or an edge's pair of feet) is pulled off near the limit's instant
+    above = dataclasses.replace(gait, v=limit.v * (1.0 + 1e-4))
+    tau = _period(robot, above)
+    around = (limit.fraction + np.linspace(-2e-3, 2e-3, 801)) % 1.0 * tau
+    assert _feasibility_margin(robot, _solve(robot, above, around)) < 0.0
+
+
+def test_only_the_papers_swing_order_walks_at_the_papers_duty_factor():
+    speeds = {
+        order: quadsym.limit_speed(PAPER, quadsym.Gait(swing_z="septic", order=order)).v for order in CYCLIC_ORDERS
+    }
+    assert speeds.pop(PAPER_ORDER) == pytest.approx(0.2463, abs=1e-4)
+    assert all(speed == 0.0 for speed in speeds.values())
+
+
+def test_the_papers_figures_are_unchanged_by_the_new_fields():
+    limit = quadsym.limit_speed(PAPER, quadsym.Gait(swing_z="septic", duty=0.75, order=PAPER_ORDER))
+    assert limit.v == pytest.approx(0.2463, abs=1e-4)
+
+
+# --- bad input -----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("fields", "words"),
+    [
+        ({"duty": 0.7}, "Gait.duty must lie within [0.75, 1)"),
+        ({"duty": 1.0}, "Gait.duty must lie within [0.75, 1)"),
+        ({"duty": float("nan")}, "Gait.duty"),
+        ({"duty": 0.8, "a": 0.01}, "needs a constant speed"),
+        ({"order": ("B1", "B1", "B2", "B3")}, "Gait.order must name each leg B1..B4 once"),
+        ({"order": "B1,B2,B3"}, "Gait.order must name each leg B1..B4 once"),
+        ({"order": 5}, "Gait.order must name each leg B1..B4 once"),
+    ],
+)
+def test_bad_duty_and_order_name_the_field_and_the_limit(fields, words):
+    with pytest.raises(ValueError, match=words.replace("(", r"\(").replace(")", r"\)").replace("[", r"\[")):
+        quadsym.Gait(**fields)
+
+
+def test_friction_ratio_with_lateral_friction_and_four_feet_is_refused_clearly():
+    with pytest.raises(ValueError, match="friction-ratio with lateral friction is not available with four feet"):
+        quadsym.solve(PAPER, quadsym.Gait(duty=0.8), [0.0], criterion="friction-ratio", lateral=True)
+
+
+def test_an_order_given_as_text_is_the_same_gait():
+    assert quadsym.Gait(order="B4,B2,B3,B1") == quadsym.Gait()
+    assert quadsym.Gait(order=["B1", "B3", "B2", "B4"]).order == ("B1", "B3", "B2", "B4")
