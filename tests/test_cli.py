@@ -1048,3 +1048,79 @@ def test_the_report_says_when_the_geometry_changed_the_stride(tmp_path, capsys):
         "the paper's statements below are about its own robot"
     ]
     assert geometry_note(quadsym.Robot.paper().replace(m=60.0), quadsym.Gait()) == []
+
+
+# --- duty factor, swing order and terrain ------------------------------------------
+
+
+def test_solve_takes_the_duty_factor_and_the_swing_order(capsys, tmp_path):
+    code, _, err = run(
+        capsys, "solve", "--duty", "0.85", "--order", "B2,B3,B1,B4", "--swing-z", "septic", "--out", tmp_path
+    )
+    assert code == 0, err
+    metadata = " ".join(csv_metadata(tmp_path / "solve.csv"))
+    assert "duty = 0.85" in metadata and "order = B2,B3,B1,B4" in metadata
+    columns = csv_columns(tmp_path / "solve.csv")
+    gait = quadsym.Gait(swing_z="septic", duty=0.85, order=("B2", "B3", "B1", "B4"))
+    expected = quadsym.solve(quadsym.Robot.paper(), gait, columns["t"])
+    np.testing.assert_allclose(columns["N_B3"], expected.N[2], rtol=1e-9, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["--duty", "0.7"], "Gait.duty must lie within [0.75, 1)"),
+        (["--order", "B1,B2,B2,B4"], "Gait.order must name each leg B1..B4 once"),
+        (["--duty", "0.8", "--criterion", "friction-ratio", "--lateral"], "not available with four feet"),
+    ],
+)
+def test_bad_duty_and_order_are_one_line_errors(capsys, tmp_path, argv, words):
+    code, out, err = run(capsys, "solve", *argv, "--out", tmp_path)
+    assert code == 2 and words in err and err.count("\n") == 1
+    assert not any(tmp_path.iterdir())
+
+
+def test_a_robot_file_keeps_the_gaits_new_fields(tmp_path):
+    from quadsym.model.robotfile import setup_to_toml
+
+    gait = quadsym.Gait(swing_z="septic", duty=0.9, order=("B1", "B3", "B2", "B4"), slope=0.1)
+    path = tmp_path / "design.toml"
+    path.write_text(setup_to_toml(quadsym.Robot.paper(), gait))
+    assert quadsym.load_robot(path) == (quadsym.Robot.paper(), gait)
+
+
+def test_terrain_prints_and_writes_the_limit_slopes(capsys, tmp_path):
+    code, out, err = run(
+        capsys,
+        "terrain",
+        "--mu",
+        "0.1,0.5",
+        "--duties",
+        "0.8",
+        "--direction",
+        "up",
+        "--swing-z",
+        "septic",
+        "--out",
+        tmp_path,
+    )
+    assert code == 0, err
+    rows = csv_rows(tmp_path / "terrain_slope.csv")
+    assert [row["mu"] for row in rows] == ["0.1", "0.5"]
+    gait = quadsym.Gait(swing_z="septic", duty=0.8)
+    for row in rows:
+        limit = quadsym.limit_slope(quadsym.Robot.paper(), gait, mu=float(row["mu"]))
+        assert float(row["limit_slope"]) == pytest.approx(limit.degrees, abs=0.01)
+        assert row["reason"] == limit.reason
+    speeds = csv_columns(tmp_path / "terrain_speed.csv")
+    assert speeds["v_max"][0] == pytest.approx(
+        quadsym.limit_speed(quadsym.Robot.paper(), quadsym.Gait(swing_z="septic")).v
+    )
+    assert (tmp_path / "terrain.png").exists() and "limit slopes" in out
+
+
+def test_help_says_the_duty_bounds_and_the_order(capsys):
+    with pytest.raises(SystemExit):
+        cli.main(["solve", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "3/4 <= duty < 1" in text and "the order they lift off" in text and "in degrees" in text

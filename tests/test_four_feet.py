@@ -8,6 +8,7 @@ import warnings
 
 import numpy as np
 import pytest
+import scipy.integrate
 import scipy.linalg
 import scipy.optimize
 
@@ -342,3 +343,33 @@ def test_friction_ratio_with_lateral_friction_and_four_feet_is_refused_clearly()
 def test_an_order_given_as_text_is_the_same_gait():
     assert quadsym.Gait(order="B4,B2,B3,B1") == quadsym.Gait()
     assert quadsym.Gait(order=["B1", "B3", "B2", "B4"]).order == ("B1", "B3", "B2", "B4")
+
+
+# --- energy and sweeps ---------------------------------------------------------------
+
+
+def test_the_energy_with_four_feet_down_is_the_integral_of_the_motor_power():
+    """The quadrature splits each phase at the touch-down, where the forces jump: the
+    positive motor work agrees with a converged trapezoid rule to 5e-5 (the Gauss
+    rule's own error at the kinks of max(P, 0); without the split it is 2.5e-4)."""
+    gait = quadsym.Gait(v=0.12, swing_z="septic", duty=0.85)
+    result = quadsym.energy(PAPER, gait)
+    tau = _period(PAPER, gait)
+    t = np.linspace(0.0, tau, 400_001)
+    solved = _solve(PAPER, gait, t)
+    power = np.clip(solved.P_D, 0.0, None) + np.clip(solved.P_A, 0.0, None)
+    work = scipy.integrate.trapezoid(power.sum(axis=0), t)
+    distance = gait.v * tau
+    assert result.cost_of_transport == pytest.approx(work / (PAPER.total_mass * PAPER.g * distance), rel=5e-5)
+
+
+def test_a_sweep_over_the_duty_factor_gives_each_cases_own_figures():
+    gait = quadsym.Gait(v=0.12, swing_z="septic")
+    duties = [0.75, 0.8, 0.9]
+    swept = quadsym.sweep(PAPER, gait, {"duty": duties})
+    for index, duty in enumerate(duties):
+        alone = dataclasses.replace(gait, duty=duty)
+        assert swept.v_max[index] == quadsym.limit_speed(PAPER, alone).v
+        # the sweep's swing nodes sit 2e-9 of a phase closer together (its one-sided end)
+        energy = quadsym.energy(PAPER, alone).cost_of_transport
+        assert swept.cost_of_transport[index] == pytest.approx(energy, rel=1e-8)

@@ -99,12 +99,18 @@ def test_the_gait_field_table_is_the_gait_and_every_layer_reads_it():
     values.update(
         {"slope": ("5", math.radians(5.0)), "bank": ("-3", math.radians(-3.0))}
     )  # degrees on the command line
+    # (a duty above 3/4 needs a = 0: test_four_feet and test_cli take it apart)
+    values.update({"duty": ("0.75", 0.75), "order": ("B1,B3,B2,B4", ("B1", "B3", "B2", "B4"))})
     assert set(values) == {f.name for f in GAIT_FIELD_TABLE}
     argv = ["solve"] + [text for f in GAIT_FIELD_TABLE for text in (f.flag, values[f.name][0])]
     _, gait, _ = options.robot_and_gait(build_parser().parse_args(argv))
     assert {f.name: getattr(gait, f.name) for f in GAIT_FIELD_TABLE} == {k: v[1] for k, v in values.items()}
-    toml = "[gait]\n" + "".join(f"{name} = {value!r}\n".replace("'", '"') for name, (_, value) in values.items())
-    assert setup_from_toml(toml, "test.toml")[1] == {k: v[1] for k, v in values.items()}
+    toml = "[gait]\n" + "".join(
+        f"{name} = {list(value) if isinstance(value, tuple) else value!r}\n".replace("'", '"')
+        for name, (_, value) in values.items()
+    )
+    fields = setup_from_toml(toml, "test.toml")[1]  # as TOML reads them: the order a list
+    assert {**fields, "order": tuple(fields["order"])} == {k: v[1] for k, v in values.items()}
     for field in GAIT_FIELD_TABLE:
         if field.sweepable:
             assert parse_name(field.name) == field.name
@@ -122,7 +128,7 @@ def test_metadata_titles_and_help_follow_the_gait_field_table():
     gait = quadsym.Gait(v=0.1, clearance=0.04, swing_z="septic", a=0.01, swing_x="quintic")
     assert gait.metadata_text == (
         "v = 0.1 m/s, clearance = 0.04 m, swing_z = septic, a = 0.01 m/s^2, swing_x = quintic, "
-        "slope = 0.0 rad, bank = 0.0 rad"
+        "slope = 0.0 rad, bank = 0.0 rad, duty = 0.75, order = B4,B2,B3,B1"
     )
     assert gait.title_text == "v = 0.1 m/s, H = 0.04 m, a = 0.01 m/s^2, x-law quintic, z-law septic"
     assert "a =" not in quadsym.Gait().title_text
@@ -133,7 +139,7 @@ def test_metadata_titles_and_help_follow_the_gait_field_table():
             assert "in degrees (the field is in rad)" in gait_help_text(field.flag)
             continue
         text = gait_help(field.name)
-        assert text.startswith(field.description) and f"(default {getattr(quadsym.Gait(), field.name)})" in text
+        assert text.startswith(field.description) and f"(default {quadsym.Gait().value_text(field.name)})" in text
         assert (f"[{field.unit}]" in text) == bool(field.unit) and field.bounds in text
 
 
@@ -151,11 +157,18 @@ def test_a_title_leaves_out_any_field_a_figure_varies():
 
     gait = quadsym.Gait(v=0.1, clearance=0.04, swing_z="septic", a=0.01, swing_x="quintic", slope=0.1, bank=0.05)
     shown = {
-        field.name: f"{field.symbol} " if field.symbol else LAW_TITLE_WORDS[field.name] for field in GAIT_FIELD_TABLE
+        field.name: f"{field.symbol} " if field.symbol else LAW_TITLE_WORDS[field.name]
+        for field in GAIT_FIELD_TABLE
+        if field.name not in ("duty", "order")  # shown only where not the paper's (below)
     }
-    for field in GAIT_FIELD_TABLE:
-        title = gait.title_text_without((field.name,))
-        assert shown[field.name] not in title
-        assert all(text in title for name, text in shown.items() if name != field.name)
+    for name in shown:
+        title = gait.title_text_without((name,))
+        assert shown[name] not in title
+        assert all(text in title for other, text in shown.items() if other != name)
     assert gait.title_text_without(()) == gait.title_text
-    assert gait.title_text_without(tuple(shown)) == ""
+    assert gait.title_text_without((*shown, "duty", "order")) == ""
+    walking = quadsym.Gait(duty=0.85, order=("B1", "B3", "B2", "B4"))
+    assert "beta = 0.85" in walking.title_text and "order B1-B3-B2-B4" in walking.title_text
+    assert "beta" not in walking.title_text_without(("duty",))
+    assert "order" not in walking.title_text_without(("order",))
+    assert "beta" not in quadsym.Gait().title_text and "order" not in quadsym.Gait().title_text

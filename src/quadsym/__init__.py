@@ -18,18 +18,21 @@ with _startup.collector_paused():  # numba and the kernels' dispatchers: many lo
     from quadsym.studies.limit import LimitSpeed, limit_speed
     from quadsym.studies.optimize import Optimum, optimize
     from quadsym.studies.sweep import SweepResult, sweep
+    from quadsym.studies.terrain import LimitSlope, limit_slope
 
 __all__ = [
     "Energy",
     "Gait",
     "GaitWarning",
     "LEGS",
+    "LimitSlope",
     "LimitSpeed",
     "Optimum",
     "Result",
     "Robot",
     "SweepResult",
     "energy",
+    "limit_slope",
     "limit_speed",
     "load_robot",
     "optimize",

@@ -15,10 +15,10 @@ import sys
 import warnings
 
 from quadsym import __version__
-from quadsym.cli import animate, energy, limit_speed, motors, optimize, options, paper, plot, solve, sweep
+from quadsym.cli import animate, energy, limit_speed, motors, optimize, options, paper, plot, solve, sweep, terrain
 from quadsym.cli.output import Outputs, out_directory
 
-COMMAND_MODULES = (paper, solve, limit_speed, sweep, plot, motors, energy, animate, optimize)
+COMMAND_MODULES = (paper, solve, limit_speed, sweep, plot, motors, energy, animate, optimize, terrain)
 COMMANDS = {module.NAME: module.run for module in COMMAND_MODULES}
 # An error message is cut to this many characters (a huge value must not flood the terminal).
 MESSAGE_LIMIT = 600
@@ -27,7 +27,7 @@ MESSAGE_LIMIT = 600
 def build_parser() -> argparse.ArgumentParser:
     parser = options.Parser(
         prog="quadsym",
-        description="Exact dynamics of the pantograph quadruped's crawl gait (three feet always down).",
+        description="Exact dynamics of the pantograph quadruped's crawl gait (three or four feet down).",
         epilog="Run 'quadsym COMMAND --help' for a command's options and examples.",
     )
     parser.add_argument("--version", action="version", version=f"quadsym {__version__}")

@@ -60,7 +60,7 @@ def add_robot_options(parser: argparse.ArgumentParser) -> None:
 def gait_help(name: str, choices: str = "") -> str:
     """A gait option's help, from the gait-field table and Gait's default."""
     field = GAIT_FIELDS[name]
-    default = Gait.__dataclass_fields__[name].default
+    default = Gait().value_text(name)
     unit = f" [{field.unit}]" if field.unit else ""
     detail = f": {choices}" if choices else ""
     bounds = f", {field.bounds}" if field.bounds else ""
@@ -115,6 +115,19 @@ def add_gait_options(parser: argparse.ArgumentParser, speed_range: bool = False,
         metavar="{" + ",".join(SWING_X_LAWS) + "}",
         default=None,
         help=gait_help("swing_x", "paper (eq 14 for x_D) or quintic (minimum jerk)"),
+    )
+    gait.add_argument(
+        "--duty",
+        type=float,
+        default=None,
+        metavar="BETA",
+        help=gait_help("duty", "above 3/4 all four feet are down for (duty - 3/4) of the period after each touch-down"),
+    )
+    gait.add_argument(
+        "--order",
+        metavar="B4,B2,B3,B1",
+        default=None,
+        help=gait_help("order", "comma-separated; a rotation is the same gait started elsewhere"),
     )
     for name in DEGREE_OPTIONS:
         field = GAIT_FIELDS[name]

@@ -169,8 +169,8 @@ def stride_note(robot: Robot, gait: Gait, omitted=()) -> str:
     """'; stride 1.2 m, period 10 s (the paper's robot: 0.96 m, 8 s)' when the robot's
     geometry changed the body's travel per period, 4 k l / 3 (four phases of k l / 3),
     and so the period at speed v; nothing where a figure varies the geometry or v."""
-    stride, paper_stride = robot.stride, Robot.paper().stride
-    if stride == paper_stride or {"L1", "L2", "l", "v"} & set(omitted):
+    stride, paper_stride = robot.stride * (0.75 / gait.duty), Robot.paper().stride
+    if stride == paper_stride or {"L1", "L2", "l", "v", "duty"} & set(omitted):
         return ""
     return (
         f"; stride {stride:.4g} m, period {stride / gait.v:.4g} s "

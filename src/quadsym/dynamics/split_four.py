@@ -45,8 +45,8 @@ from quadsym.generated import leg_dynamics as dyn
 # one the objective does not see (the power criteria's internal force mode).
 RANK_TOLERANCE = 1e-10
 # Golden-section steps of friction-ratio's search along the normal forces' free mode:
-# 0.618^90 ~ 1e-19 of the interval, below a unit in the last place.
-GOLDEN_STEPS = 90
+# 0.618^64 ~ 4e-14 of the interval (the ratio, flat at its minimum, to rounding).
+GOLDEN_STEPS = 64
 
 
 @outlined_kernel

@@ -23,7 +23,16 @@ def unit_rule(panels: int = PANELS_PER_PHASE, nodes: int = NODES_PER_PANEL) -> t
 
 
 def quadrature(plan, panels: int = PANELS_PER_PHASE, nodes: int = NODES_PER_PANEL):
-    """(times, weights) of the composite Gauss-Legendre rule over each of the four phases."""
+    """(times, weights) of the composite Gauss-Legendre rule over each of the four phases;
+    with four feet down over each phase's two parts, the swing and four feet down (the
+    forces jump at the touch-down between them)."""
     u, w = unit_rule(panels, nodes)
     durations = plan.phase_T[:4, None]
-    return (plan.phase_start[:4, None] + durations * u).ravel(), (durations * w).ravel()
+    if not plan.four_feet:
+        return (plan.phase_start[:4, None] + durations * u).ravel(), (durations * w).ravel()
+    swing = plan.swing_T[:4, None]
+    rest = durations - swing
+    starts = plan.phase_start[:4, None]
+    times = np.concatenate([starts + swing * u, starts + swing + rest * u], axis=1)
+    weights = np.concatenate([swing * w, rest * w], axis=1)
+    return times.ravel(), weights.ravel()

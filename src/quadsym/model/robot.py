@@ -137,7 +137,8 @@ class Robot:
 
     @property
     def stride(self) -> float:
-        """The body's travel per gait period [m]: four phases of k l / 3."""
+        """The body's travel per gait period [m] at the paper's duty factor: four phases of
+        k l / 3 (k l / duty in general)."""
         return 4.0 * self.k * self.l / 3.0
 
     @property

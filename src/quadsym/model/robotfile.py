@@ -12,7 +12,7 @@ import tomllib
 from importlib import resources
 from pathlib import Path
 
-from quadsym.model.gait import GAIT_FIELDS, Gait
+from quadsym.model.gait import GAIT_FIELDS, PAPER_ORDER, Gait
 from quadsym.model.inputs import clip, short
 from quadsym.model.robot import Robot
 
@@ -88,8 +88,13 @@ def setup_to_toml(robot: Robot, gait: Gait | None = None, header: str = "") -> s
         swing_z = f'"{swing_z}"' if isinstance(swing_z, str) else "[" + ", ".join(repr(c) for c in swing_z) + "]"
         lines += ["", "[gait]", f"v = {gait.v!r}", f"clearance = {gait.clearance!r}", f"swing_z = {swing_z}"]
         lines.append(f'swing_x = "{gait.swing_x}"')
-        if gait.a:
-            lines.append(f"a = {gait.a!r}")
+        for name in ("a", "slope", "bank"):
+            if getattr(gait, name):
+                lines.append(f"{name} = {getattr(gait, name)!r}")
+        if gait.four_feet:
+            lines.append(f"duty = {gait.duty!r}")
+        if gait.order != PAPER_ORDER:
+            lines.append("order = [" + ", ".join(f'"{name}"' for name in gait.order) + "]")
     return "\n".join(lines) + "\n"
 
 

@@ -8,7 +8,7 @@ import numpy as np
 
 from quadsym.dynamics.engine import DEFAULT_SPLIT, raise_on_status, resolve
 from quadsym.dynamics.validation import check_reachable
-from quadsym.model.gait import Gait, schedule
+from quadsym.model.gait import SWING_LEG, Gait, schedule
 from quadsym.model.quantities import FORCE_NAMES
 from quadsym.model.robot import Robot
 
@@ -25,6 +25,7 @@ class PeriodCurves:
     values: dict  # quantity -> list per phase of (4, points)
     support: list  # per phase, (4, points)
     periodic: bool = True  # phase 4 is phase 0 again (constant speed)
+    swing_legs: tuple = SWING_LEG  # the leg swinging in each phase
 
     @property
     def tau(self) -> float:
@@ -65,4 +66,5 @@ def period_curves(robot: Robot, gait: Gait, points_per_phase: int = 1001, split=
         values={q: by_phase(values) for q, values in zip(QUANTITIES, outputs)},
         support=by_phase(forces.support),
         periodic=plan.periodic,
+        swing_legs=plan.swing_legs,
     )

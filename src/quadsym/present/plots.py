@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.ticker import ScalarFormatter  # noqa: E402
 
-from quadsym.model.gait import SWING_PHASE  # noqa: E402
+from quadsym.model.gait import SWING_LEG  # noqa: E402
 from quadsym.model.quantities import FORCES  # noqa: E402
 from quadsym.model.robot import LEGS  # noqa: E402
 from quadsym.present.curves import PeriodCurves  # noqa: E402
@@ -111,7 +111,7 @@ def figure_files(figure, stem: str, title: bool = True) -> dict[str, bytes]:
     return files
 
 
-def _phase_axis(axes, T: float, label_swing: bool = True, boundaries=None) -> None:
+def _phase_axis(axes, T: float, label_swing: bool = True, boundaries=None, swing_legs=SWING_LEG) -> None:
     """Phase boundaries as dotted lines, ticks at 0, tau/4, ..., tau and the swing leg per phase.
 
     ``boundaries`` (five times) replaces k T for phases of unequal length.
@@ -127,7 +127,7 @@ def _phase_axis(axes, T: float, label_swing: bool = True, boundaries=None) -> No
     )
     if label_swing:
         for phase in range(4):
-            swing = LEGS[SWING_PHASE.index(phase)]
+            swing = LEGS[swing_legs[phase]]
             axes.text(
                 0.5 * (ticks[phase] + ticks[phase + 1]),
                 1.0,
@@ -212,7 +212,7 @@ def force_figure(curves: PeriodCurves, quantity: str, subtitle: str = ""):
     figure, axes = plt.subplots(figsize=(8, 4.6), layout="constrained")
     marked = _draw_curves(axes, curves, quantity)
     axes.axhline(0.0, color="0.2", linewidth=0.6)
-    _phase_axis(axes, curves.T)
+    _phase_axis(axes, curves.T, swing_legs=curves.swing_legs)
     axes.set_ylabel(ylabel)
     _title(axes, heading, subtitle, pad=22)
     handles = axes.get_legend_handles_labels()[0] + (jump_legend() if marked else [])
@@ -246,6 +246,41 @@ def limit_speed_figure(table: dict, paper_speed: float = 0.128, subtitle: str = 
     axes.set_ylim(bottom=0)
     axes.grid(True, color="0.9")
     axes.legend(frameon=False)
+    return figure
+
+
+def terrain_figure(mus, slopes: dict, duties, speeds, subtitle: str = ""):
+    """Left: the limit slope [deg] against mu, a line per duty factor (uphill solid,
+    downhill dashed, as its steepness); right: the limit speed against the duty factor."""
+    figure, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
+    colours = plt.cm.viridis(np.linspace(0.0, 0.85, max(1, len({duty for duty, _ in slopes}))))
+    colour_of = {duty: colours[index] for index, duty in enumerate(dict.fromkeys(duty for duty, _ in slopes))}
+    for (duty, direction), degrees in slopes.items():
+        style = "-" if direction == "up" else "--"
+        left.plot(
+            mus,
+            np.abs(degrees),
+            style,
+            marker="o",
+            markersize=3,
+            color=colour_of[duty],
+            label=f"duty {duty:g}, {direction}",
+        )
+    left.plot(mus, np.degrees(np.arctan(mus)), ":", color="0.5", label="statics bound atan(mu)")
+    left.set_xlabel("friction coefficient mu")
+    left.set_ylabel("steepest slope [deg]")
+    left.set_ylim(bottom=0)
+    left.grid(True, color="0.9")
+    left.legend(frameon=False, fontsize=8)
+    _title(left, "Limit slope against friction")
+    right.plot(duties, speeds, "o-", color="#1f77b4", markersize=4)
+    right.set_xlabel("duty factor beta")
+    right.set_ylabel("limit speed v_max [m/s]")
+    right.set_ylim(bottom=0)
+    right.grid(True, color="0.9")
+    _title(right, "Limit speed on flat ground against the duty factor")
+    if subtitle:
+        figure.suptitle(fitted(subtitle, figure, 9), fontsize=9)
     return figure
 
 
