@@ -295,6 +295,26 @@ def motion_fields(quadsym, robot, gait, t) -> dict:
     return {"motion_fields_ns_per_point": motion_ns, "motion_fields_ratio_over_solve": motion_ns / solve_ns}
 
 
+def four_feet(quadsym, robot, t) -> dict:
+    """The points with four feet down, per point, beside the three-feet solve: duty 0.9
+    (40 % of the points have four feet down), the default split and friction-ratio."""
+    results = {}
+    paper = quadsym.Gait(swing_z="septic")
+    three_ns = timed(lambda: quadsym.solve(robot, paper, t)) / t.size * 1e9
+    longer = quadsym.Gait(swing_z="septic", duty=0.9)
+    down = quadsym.solve(robot, longer, t).support.all(axis=0)
+    four, three = t[down], t[~down]
+    for criterion, key in (("motor-power", "motor_power"), ("friction-ratio", "friction_ratio")):
+        quadsym.solve(robot, longer, four[:100], criterion=criterion)
+        seconds = timed(lambda criterion=criterion: quadsym.solve(robot, longer, four, criterion=criterion))
+        results[f"four_feet_{key}_ns_per_point"] = seconds / four.size * 1e9
+    results["three_feet_at_duty_0.9_ns_per_point"] = (
+        timed(lambda: quadsym.solve(robot, longer, three)) / three.size * 1e9
+    )
+    results["four_feet_motor_power_over_three_feet"] = results["four_feet_motor_power_ns_per_point"] / three_ns
+    return results
+
+
 def main() -> None:
     sys.path.insert(0, str(ROOT / "bench"))
     import peers
@@ -313,6 +333,7 @@ def main() -> None:
     quadsym.set_threads(1)
     results["solve_ns_per_point_1_thread"] = timed(lambda: quadsym.solve(robot, gait, t)) / t.size * 1e9
     results.update(motion_fields(quadsym, robot, gait, t))
+    results.update(four_feet(quadsym, robot, t[:100_000]))
     quadsym.set_threads(cores)
     results["solve_ns_per_point_all_cores"] = timed(lambda: quadsym.solve(robot, gait, t)) / t.size * 1e9
     results["cores"] = cores
@@ -387,6 +408,13 @@ def readme_table(results: dict) -> str:
             "motion fields / solve, per point",
             get("motion_fields_ratio_over_solve", "{:.2f}"),
             "<= 2",
+        ),
+        (
+            "four feet down (duty 0.9), motor-power / friction-ratio, 1 thread",
+            get("four_feet_motor_power_ns_per_point", "{:.0f}")
+            + " / "
+            + get("four_feet_friction_ratio_ns_per_point", "{:.0f} ns/point"),
+            "",
         ),
         (
             f"`solve`, 10^6 points, {results['cores']} threads",

@@ -14,8 +14,14 @@ import scipy.optimize
 
 import quadsym
 from quadsym.model.gait import CYCLIC_ORDERS, PAPER_ORDER
-from tests.cases import ASYMMETRIC, PAPER
-from tests.reference import leg_points
+from tests.cases import ASYMMETRIC, PAPER, case_times
+from tests.reference import (
+    finite_difference_motion,
+    jet_motion,
+    leg_points,
+    power_balance_residual,
+    whole_robot_residuals,
+)
 
 DUTIES = (0.8, 0.85, 0.9)
 QUADRATIC = ("motor-power", "all-motor-power", "actuator-force", "foot-force")
@@ -373,3 +379,47 @@ def test_a_sweep_over_the_duty_factor_gives_each_cases_own_figures():
         # the sweep's swing nodes sit 2e-9 of a phase closer together (its one-sided end)
         energy = quadsym.energy(PAPER, alone).cost_of_transport
         assert swept.cost_of_transport[index] == pytest.approx(energy, rel=1e-8)
+
+
+# --- balances over every swing order, and by finite differences -----------------------
+
+
+@pytest.mark.parametrize("order", CYCLIC_ORDERS)
+def test_every_swing_order_balances_the_whole_robot_and_each_leg(order):
+    """Whole-robot balance with the gravity vector and the per-leg power balance, from
+    the independent geometry's position jets, at every swing order with four feet
+    down part of the time, on a banked slope."""
+    gait = quadsym.Gait(v=0.11, swing_z="septic", duty=0.85, order=order, slope=0.06, bank=-0.04)
+    t = case_times(ASYMMETRIC, gait)
+    result = _solve(ASYMMETRIC, gait, t, criterion="actuator-force", lateral=True)
+    motion, _ = jet_motion(ASYMMETRIC, gait, t)
+    force, moment = whole_robot_residuals(ASYMMETRIC, 0.0, result, motion)
+    weight = ASYMMETRIC.total_mass * ASYMMETRIC.g
+    assert np.max(np.abs(force)) < 1e-10 * weight
+    assert np.max(np.abs(moment)) < 1e-10 * weight * (ASYMMETRIC.L1 + ASYMMETRIC.L2)
+    for leg in range(4):
+        assert np.max(np.abs(power_balance_residual(ASYMMETRIC, 0.0, result, motion, leg))) < 1e-8
+
+
+@pytest.mark.parametrize("duty", DUTIES)
+def test_the_balances_hold_with_finite_differenced_motion(duty):
+    """The same balances with every velocity and acceleration taken by finite
+    differences of positions, away from lift-offs and touch-downs (the stencil must
+    not straddle a jump)."""
+    gait = quadsym.Gait(v=0.12, swing_z="septic", duty=duty, slope=-0.05)
+    tau = _period(PAPER, gait)
+    quarter, swing = tau / 4.0, (1.0 - duty) * tau
+    inside = []
+    for phase in range(4):
+        for start, stop in ((0.0, swing), (swing, quarter)):
+            inside += list(phase * quarter + np.linspace(start, stop, 7)[1:-1])
+    t = np.array(inside)
+    result = _solve(PAPER, gait, t)
+    motion, support = finite_difference_motion(PAPER, gait, t)
+    np.testing.assert_array_equal(result.support, support.T)
+    force, moment = whole_robot_residuals(PAPER, 0.0, result, motion)
+    weight = PAPER.total_mass * PAPER.g
+    assert np.max(np.abs(force[:, [0, 2]])) < 1e-7 * weight
+    assert np.max(np.abs(moment)) < 1e-7 * weight
+    for leg in range(4):
+        assert np.max(np.abs(power_balance_residual(PAPER, 0.0, result, motion, leg))) < 1e-7

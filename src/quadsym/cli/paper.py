@@ -25,7 +25,7 @@ EXAMPLES = """examples:
 
 
 # What a progress bar of the command counts: the studies, the figures, the report's tables.
-PAPER_STEPS = 12
+PAPER_STEPS = 13
 
 
 def add_arguments(parser) -> None:
@@ -81,9 +81,9 @@ def run(args):
 
 
 def _report(args, robot, gait, source, studies, bar) -> str:
-    """report.md: the statements, the limit speeds, the criteria, start-up, swing laws and
-    energy (three steps of the progress ``bar``)."""
-    from quadsym.present.report import criteria_table, report_markdown, swing_law_table
+    """report.md: the statements, the limit speeds, the criteria, start-up, swing laws,
+    energy and the gait beyond the paper (four steps of the progress ``bar``)."""
+    from quadsym.present.report import beyond_paper_table, criteria_table, report_markdown, swing_law_table
     from quadsym.studies.energy import energy
 
     found, table, clearance_0128, startup = studies
@@ -96,6 +96,8 @@ def _report(args, robot, gait, source, studies, bar) -> str:
     bar.update()
     motors = energy(robot, gait, 1.0, args.criterion, options.stiffness_option(args), lateral)
     bar.update()
+    beyond = beyond_paper_table(robot, gait, lateral) if gait.bank == 0.0 else None
+    bar.update()
     return report_markdown(
-        robot, gait, source, found, table, clearance_0128, criteria, startup, swing_laws, described, motors
+        robot, gait, source, found, table, clearance_0128, criteria, startup, swing_laws, described, motors, beyond
     )

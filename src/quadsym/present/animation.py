@@ -1,5 +1,5 @@
 """An animation of the walking machine: side and top views, ground forces, the
-support triangle with the centre of mass, and a time cursor over N(t).
+support polygon (three or four feet) with the centre of mass, and a time cursor over N(t).
 
 ``frames`` computes what is drawn (from the model, nothing else); ``animate``
 draws it with matplotlib and writes a GIF (Pillow, which matplotlib brings).
@@ -109,12 +109,13 @@ def draw(frames: Frames, robot: Robot, subtitle: str = ""):
     from quadsym.present.plots import fitted
 
     figure = plt.figure(figsize=FIGURE_SIZE, layout="constrained")
+    slope = frames.result.gait.slope  # the side view is drawn with the ground at its slope
     extent = _extent(frames, robot)
     # The views stacked on the left, as tall as their equal-aspect drawings; N(t) on the right.
     heights = (extent[1][1] - extent[1][0], extent[2][1] - extent[2][0])
     grid = figure.add_gridspec(2, 2, width_ratios=(1.5, 1), height_ratios=heights)
     side, top, curve = figure.add_subplot(grid[0, 0]), figure.add_subplot(grid[1, 0]), figure.add_subplot(grid[:, 1])
-    _views(side, top, extent, robot)
+    _views(side, top, extent, robot, slope)
     p, res = frames.points, frames.result
     scale = 0.1 / max(1.0, float(np.max(res.N)))  # 0.1 m per largest normal force
     legs, feet, arrows, traces = [], [], [], []
@@ -141,21 +142,22 @@ def draw(frames: Frames, robot: Robot, subtitle: str = ""):
     def update(i: int):
         for leg in range(4):
             chain = [p[name][:, leg, i] for name in ("A", "C8", "C7", "C6", "C5", "C6", "D", "C8")]
-            x, z = [c[0] for c in chain], [c[2] for c in chain]
-            legs[leg].set_data(x, z)
+            legs[leg].set_data(*tilted(np.array([c[0] for c in chain]), np.array([c[2] for c in chain]), slope))
             legs[leg].set_color(OUT_OF_RANGE if frames.outside[leg, i] else LEG_COLOURS[leg])
             foot = p["C5"][:, leg, i]
             down = res.support[leg, i]
             feet[leg].set_data([foot[0]], [foot[1]])
             feet[leg].set_markerfacecolor(LEG_COLOURS[leg] if down else "white")
-            arrows[leg].set_offsets([foot[0], foot[2]])
-            arrows[leg].set_UVC(res.F[leg, i] * scale if down else 0.0, res.N[leg, i] * scale if down else 0.0)
+            arrows[leg].set_offsets(tilted(foot[0], foot[2], slope))
+            arrows[leg].set_UVC(
+                *tilted(res.F[leg, i] * scale if down else 0.0, res.N[leg, i] * scale if down else 0.0, slope)
+            )
             start = i
             while start > 0 and not res.support[leg, start - 1] and not down:
                 start -= 1
             trace = slice(start, i + 1) if not down else slice(i, i)
-            traces[leg].set_data(p["C5"][0, leg, trace], p["C5"][2, leg, trace])
-        support = [leg for leg in range(4) if res.support[leg, i]]
+            traces[leg].set_data(*tilted(p["C5"][0, leg, trace], p["C5"][2, leg, trace], slope))
+        support = [leg for leg in POLYGON_ORDER if res.support[leg, i]]
         triangle.set_xy(np.array([[p["C5"][0, leg, i], p["C5"][1, leg, i]] for leg in support]))
         centre.set_data([frames.centre[0, i]], [frames.centre[1, i]])
         margin_text.set_text(f"top view: stability margin {100 * res.stability_margin[i]:.1f} cm, t = {res.t[i]:.2f} s")
@@ -168,33 +170,52 @@ def draw(frames: Frames, robot: Robot, subtitle: str = ""):
     return figure, update
 
 
+# The feet around the support polygon (B1 front right, B2 front left, B4, B3): four
+# feet down fill it without crossing.
+POLYGON_ORDER = (0, 1, 3, 2)
+
+
+def tilted(x, z, slope: float) -> tuple:
+    """Body-frame (x, z) turned by the slope into the side view's level frame: the
+    ground rises along x uphill."""
+    cosine, sine = np.cos(slope), np.sin(slope)
+    return x * cosine - z * sine, x * sine + z * cosine
+
+
 def _extent(frames: Frames, robot: Robot) -> tuple:
     """The views' ranges [m]: x (both views), z (side view from below the ground), y (top view)."""
     p = frames.points
-    reach_x = np.abs(p["C5"][0]).max() * 1.15
+    slope = frames.result.gait.slope
+    reach = np.abs(p["C5"][0]).max() * 1.15
     width = np.abs(p["C5"][1]).max() * 1.15
     top_z = max(float(np.max(p[name][2])) for name in p) + 0.03
-    return (-reach_x, reach_x), (-robot.h - 0.05, top_z), (-width, width)
+    corners = tilted(np.array([-reach, reach, -reach, reach]), np.array([-robot.h - 0.05] * 2 + [top_z] * 2), slope)
+    side_x = (min(-reach, corners[0].min()), max(reach, corners[0].max()))
+    # both views over the same x range: their heights then set the equal-aspect layout
+    return side_x, (float(corners[1].min()), float(corners[1].max())), (-width, width), side_x
 
 
-def _views(side, top, extent: tuple, robot: Robot) -> None:
+def _views(side, top, extent: tuple, robot: Robot, slope: float = 0.0) -> None:
     """The side and top views' ranges, titles, labels, ground line and body."""
     import matplotlib.pyplot as plt
 
-    x_range, z_range, y_range = extent
+    x_range, z_range, y_range, top_x = extent
     side.set(xlim=x_range, ylim=z_range, aspect="equal", xlabel="x [m]", ylabel="z [m]")
-    side.set_title("side view (body frame); arrows: ground forces, dotted: the swing foot's path", fontsize=10)
-    top.set(xlim=x_range, ylim=y_range, aspect="equal", xlabel="x [m]", ylabel="y [m]")
-    side.axhline(-robot.h, color="0.5", linewidth=1.0)
+    frame = "body frame" if slope == 0.0 else f"the ground at {np.degrees(slope):.3g} deg"
+    side.set_title(f"side view ({frame}); arrows: ground forces, dotted: the swing foot's path", fontsize=10)
+    top.set(xlim=top_x, ylim=y_range, aspect="equal", xlabel="x [m]", ylabel="y [m]")
+    ground = tilted(np.array([-10.0, 10.0]), np.array([-robot.h, -robot.h]), slope)
+    side.plot(*ground, color="0.5", linewidth=1.0)
     body_x = max(abs(v) for v in robot.x_A) + 0.05
     body_y = max(abs(v) for v in robot.y_A) - 0.02
-    side.add_patch(plt.Rectangle((-body_x, -0.06), 2 * body_x, 0.12, color="0.85", zorder=0))
+    outline = tilted(np.array([-body_x, body_x, body_x, -body_x]), np.array([-0.06, -0.06, 0.06, 0.06]), slope)
+    side.add_patch(plt.Polygon(np.column_stack(outline), color="0.85", zorder=0))
     top.add_patch(plt.Rectangle((-body_x, -body_y), 2 * body_x, 2 * body_y, color="0.85", zorder=0))
 
 
 def _legend() -> list:
     """The figure legend: the legs, the open foot of the swinging leg, the centre of mass,
-    the support triangle and the colour of phi out of range."""
+    the support polygon and the colour of phi out of range."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
@@ -212,7 +233,7 @@ def _legend() -> list:
         Line2D(
             [], [], marker="+", linestyle="none", color="k", markersize=10, markeredgewidth=2, label="centre of mass"
         ),
-        Patch(color="#2ca02c", alpha=0.15, label="support triangle"),
+        Patch(color="#2ca02c", alpha=0.15, label="support polygon"),
         Line2D([], [], color=OUT_OF_RANGE, linewidth=2, label="φ out of range"),
     ]
 

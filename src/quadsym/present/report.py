@@ -252,6 +252,7 @@ def report_markdown(
     law_rows=(),
     options: str = "",
     motors=None,
+    beyond=None,
 ) -> str:
     lines = [
         "# quadsym: the paper reproduced",
@@ -315,6 +316,8 @@ def report_markdown(
     if criteria_rows:
         lines += criteria_markdown(criteria_rows)
     lines += _motor_lines(gait, motors) + _startup_lines(startup)
+    if beyond:
+        lines += beyond_paper_markdown(beyond, gait)
     return "\n".join(lines)
 
 
@@ -348,6 +351,67 @@ def _startup_lines(startup) -> list[str]:
         "![start-up forces](startup.png)",
         "",
     ]
+
+
+# The duty factors and friction coefficient of the report's "Beyond the paper" section.
+BEYOND_DUTIES = (0.75, 0.8, 0.85, 0.9)
+BEYOND_SLOPE_DUTIES = (0.8, 0.9)
+BEYOND_MU = 0.5
+
+
+def beyond_paper_table(robot: Robot, gait: Gait, lateral: bool = False) -> dict:
+    """The gait beyond the paper: v_max of every swing order at the gait's duty factor
+    and at 0.85, v_max against the duty factor, and the limit slope at mu = 0.5."""
+    from quadsym.model.gait import CYCLIC_ORDERS, canonical_order
+    from quadsym.studies.limit import limit_speed
+    from quadsym.studies.terrain import limit_slopes
+
+    orders = []
+    for order in CYCLIC_ORDERS:
+        row = [order == canonical_order(gait.order), ",".join(order)]
+        for duty in (gait.duty, 0.85):
+            row.append(limit_speed(robot, dataclasses.replace(gait, order=order, duty=duty), lateral=lateral))
+        orders.append(row)
+    duties = [
+        (duty, limit_speed(robot, dataclasses.replace(gait, duty=duty), lateral=lateral)) for duty in BEYOND_DUTIES
+    ]
+    slopes = []
+    flat = dataclasses.replace(gait, slope=0.0, bank=0.0)
+    for duty in BEYOND_SLOPE_DUTIES:
+        for direction in ("up", "down"):
+            limit = limit_slopes(robot, dataclasses.replace(flat, duty=duty), [BEYOND_MU], direction, 1e-5)[0]
+            slopes.append((duty, limit))
+    return {"orders": orders, "duties": duties, "slopes": slopes}
+
+
+def beyond_paper_markdown(table: dict, gait: Gait) -> list[str]:
+    lines = [
+        "## Beyond the paper: swing order, duty factor and slopes",
+        "",
+        f"Swing orders (each as its rotation starting with B4; a rotation is the same gait), at v = {gait.v} m/s:",
+        "",
+        f"| order | v_max at duty {gait.duty:g} [m/s] | limited by | v_max at duty 0.85 [m/s] | can walk |",
+        "|---|---|---|---|---|",
+    ]
+    for own, order, at_gait, at_085 in table["orders"]:
+        walks = "yes" if at_gait.v > 0 or at_085.v > 0 else f"no: {at_085.reason}"
+        name = f"**{order}** (this gait's)" if own else order
+        lines.append(f"| {name} | {at_gait.v:.4f} | {at_gait.leg or '-'} | {at_085.v:.4f} | {walks} |")
+    lines += ["", "Limit speed against the duty factor (all four feet down for (duty - 3/4) of the period):", ""]
+    lines += ["| duty | v_max [m/s] | limited by |", "|---|---|---|"]
+    for duty, limit in table["duties"]:
+        lines.append(f"| {duty:g} | {limit.v:.4f} | {limit.leg or '-'}: {limit.reason} |")
+    lines += ["", f"Steepest slope at mu = {BEYOND_MU} (`quadsym terrain` for the whole curve):", ""]
+    lines += ["| duty | direction | slope [deg] | binds by | foot |", "|---|---|---|---|---|"]
+    for duty, limit in table["slopes"]:
+        lines.append(f"| {duty:g} | {limit.direction} | {limit.degrees:.3f} | {limit.reason} | {limit.leg or '-'} |")
+    lines += [
+        "",
+        "At the paper's duty factor 3/4 the gait stands on no slope at all: at each diagonal change of "
+        "support the centre of mass lies on the line between two feet, and any slope pulls one off.",
+        "",
+    ]
+    return lines
 
 
 def swing_law_table(robot: Robot, gait: Gait, lateral: bool = False) -> list[dict]:
