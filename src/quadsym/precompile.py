@@ -33,6 +33,7 @@ def _run_every_entry(quadsym) -> None:
     quadsym.solve(robot, gait, np.linspace(0.0, 8.0, 11), lateral=True)  # the general loop
     quadsym.solve(robot, gait, np.linspace(0.0, 8.0, 20_000))  # the parallel loop
     quadsym.solve(robot, quadsym.Gait(v=0.0, a=0.02), np.linspace(0.0, 4.0, 11))
+    quadsym.solve(robot, quadsym.Gait(swing_z="septic", duty=0.85), np.linspace(0.0, 8.0, 11))  # four feet down
     quadsym.limit_speed(robot, gait)
     quadsym.sweep(robot, gait, {"h": [0.15, 0.16]})
     quadsym.energy(robot, gait)
@@ -45,7 +46,7 @@ def main() -> int:
         print("quadsym: the numba cache is not writable; nothing to prepare", file=sys.stderr)
         return 0
     print(
-        "quadsym: compiling the kernels into numba's cache: solve (plain, lateral and parallel loops), the limit "
+        "quadsym: compiling the kernels into numba's cache: solve (plain, lateral, parallel and four-feet loops), the limit "
         "speed, sweeps and energy (once; about 1 to 3 minutes on 2 cores) ...",
         flush=True,
     )

@@ -159,8 +159,10 @@ def resolve(robot: Robot, plan: Schedule, phase, since, split: Split = DEFAULT_S
     out = empty_forces(n)
     terms = leg_terms(robot, plan.a, plan.slope, plan.bank)
     arrays = (out.per_leg, out.per_point, out.support, out.status)
-    # the loop for this kind of split (each compiles on first use)
+    # the loop for this kind of split and gait (each compiles on first use)
     loop = (solver.resolve_points, solver.resolve_normals, solver.resolve_points_general)[solver.loop_kind(split)]
+    if plan.four_feet:
+        loop = solver.resolve_mixed
     with serial_pipeline_note_off():
         # (numba starts its thread pool when first asked for its size: small grids never do)
         if n < PARALLEL_POINTS or (threads := numba.get_num_threads()) == 1:

@@ -399,7 +399,8 @@ def _normals_blocks(block_start, size, phase, swing_leg, points, terms, robot, l
 # the one it runs: ``resolve_points`` for a quadratic criterion without lateral
 # friction (every solve by default), ``resolve_normals`` for the normal forces
 # alone (the limit speed) and ``resolve_points_general`` for any split, lateral
-# friction and friction-ratio point by point.  ``loop_kind`` says which.
+# friction and friction-ratio point by point.  ``loop_kind`` says which.  A gait
+# with four feet down part of the time takes a fourth, ``resolve_mixed``.
 FORCES_LOOP, NORMALS_LOOP, GENERAL_LOOP = range(3)
 
 
@@ -454,13 +455,9 @@ def resolve_points(
     parallel region numba loses writes made through arrays held in a tuple.
     """
     points, terms, scratch = np.empty((4, len(dyn.STATE), BLOCK)), np.empty((4, dyn.N_OUTPUTS, BLOCK)), np.empty(BLOCK)
-    arrays = (per_leg, per_point, support, status, np.empty((6, 4)))
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
         _prepare_block(block_start, size, phase, since, laws, robot, points, terms, scratch, support)
-        if _four_feet_gait(laws):
-            _mixed_block(block_start, size, phase, laws, points, terms, robot, split, arrays)
-            continue
         _forces_blocks(
             block_start, size, phase, laws.swing_leg, points, terms, robot, split, per_leg, per_point, status
         )
@@ -472,13 +469,9 @@ def resolve_normals(
 ) -> None:
     """resolve_points for a NORMALS_LOOP split: the normal forces alone."""
     points, terms, scratch = np.empty((4, len(dyn.STATE), BLOCK)), np.empty((4, dyn.N_OUTPUTS, BLOCK)), np.empty(BLOCK)
-    arrays = (per_leg, per_point, support, status, np.empty((6, 4)))
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
         _prepare_block(block_start, size, phase, since, laws, robot, points, terms, scratch, support)
-        if _four_feet_gait(laws):
-            _mixed_block(block_start, size, phase, laws, points, terms, robot, split, arrays)
-            continue
         _normals_blocks(
             block_start, size, phase, laws.swing_leg, points, terms, robot, split.lateral, per_leg, per_point, status
         )
@@ -490,15 +483,11 @@ def resolve_points_general(
 ) -> None:
     """resolve_points for any split: lateral friction and friction-ratio point by point."""
     points, terms, scratch = np.empty((4, len(dyn.STATE), BLOCK)), np.empty((4, dyn.N_OUTPUTS, BLOCK)), np.empty(BLOCK)
-    arrays = (per_leg, per_point, support, status, np.empty((6, 4)))
-    work = arrays[4]
+    work = np.empty((6, 4))
     kind = loop_kind(split)
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
         _prepare_block(block_start, size, phase, since, laws, robot, points, terms, scratch, support)
-        if _four_feet_gait(laws):
-            _mixed_block(block_start, size, phase, laws, points, terms, robot, split, arrays)
-            continue
         if kind == FORCES_LOOP:
             _forces_blocks(
                 block_start, size, phase, laws.swing_leg, points, terms, robot, split, per_leg, per_point, status
@@ -528,13 +517,30 @@ def resolve_points_general(
             per_point[P_CHECKSUM, i] = checksum
 
 
+@serial_kernel
+def resolve_mixed(
+    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
+) -> None:
+    """resolve_points for a gait with four feet down part of the time (duty > 3/4), any
+    split: point by point, the four-feet split where every foot is down.  A loop of its
+    own, so that the paper's gait never compiles the four-feet code."""
+    points, terms, scratch = np.empty((4, len(dyn.STATE), BLOCK)), np.empty((4, dyn.N_OUTPUTS, BLOCK)), np.empty(BLOCK)
+    arrays = (per_leg, per_point, support, status, np.empty((6, 4)))
+    for block_start in range(start, stop, BLOCK):
+        size = min(BLOCK, stop - block_start)
+        _prepare_block(block_start, size, phase, since, laws, robot, points, terms, scratch, support)
+        _mixed_block(block_start, size, phase, laws, points, terms, robot, split, arrays)
+
+
 @kernel
 def resolve_any(
     start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
 ) -> None:
-    """The loop the split needs (for compiled callers; each of the three compiles with them)."""
+    """The loop the gait and split need (for compiled callers; each of the four compiles with them)."""
     kind = loop_kind(split)
-    if kind == FORCES_LOOP:
+    if _four_feet_gait(laws):
+        resolve_mixed(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
+    elif kind == FORCES_LOOP:
         resolve_points(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
     elif kind == NORMALS_LOOP:
         resolve_normals(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
