@@ -46,8 +46,8 @@ def main() -> int:
         print("quadsym: the numba cache is not writable; nothing to prepare", file=sys.stderr)
         return 0
     print(
-        "quadsym: compiling the kernels into numba's cache: solve (plain, lateral, parallel and four-feet loops), the limit "
-        "speed, sweeps and energy (once; about 1 to 3 minutes on 2 cores) ...",
+        "quadsym: compiling the kernels into numba's cache: solve (plain, lateral, parallel and four-feet "
+        "loops), the limit speed, sweeps and energy (once; about 1 to 3 minutes on 2 cores) ...",
         flush=True,
     )
     print(f"quadsym: done in {compile_all():.0f} s", flush=True)
