@@ -382,14 +382,26 @@ def _fail_at_point(failure, c, status, k, since, t, laws, geometry, support, i) 
     _fail(failure, c, status, -1, mask, t, math.nan, math.nan)
 
 
-@checked_helper
-def _solve_checked(phase, since, laws, terms, split, per_leg, per_point, support, status) -> int:
+@checked_kernel
+def _solve_checked(phase, since, laws, terms, split, per_leg, per_point, support, status, four_feet) -> int:
     """Solve the points; the index of the first that failed (status set, a
-    non-finite checksum marked NOT_FINITE), or -1."""
+    non-finite checksum marked NOT_FINITE), or -1.
+
+    four_feet: None where no case of the batch has four feet down, else True.  A None
+    argument prunes the four-feet loop from this function when it compiles (numba
+    drops a branch on ``is None`` of a None-typed argument), so that the batches of
+    three-feet gaits, the paper's and most sweeps, never compile it; this function is
+    compiled on its own, not inlined, for that.
+    """
     # np.int64(0), not 0: a literal start would compile a second copy of the solver loop.
-    solver.resolve_any(
-        np.int64(0), phase.shape[0], phase, since, laws, terms, split, per_leg, per_point, support, status
-    )
+    if four_feet is None:
+        solver.resolve_three(
+            np.int64(0), phase.shape[0], phase, since, laws, terms, split, per_leg, per_point, support, status
+        )
+    else:
+        solver.resolve_any(
+            np.int64(0), phase.shape[0], phase, since, laws, terms, split, per_leg, per_point, support, status
+        )
     for i in range(phase.shape[0]):
         if status[i] != forces.OK:
             return i
@@ -400,7 +412,9 @@ def _solve_checked(phase, since, laws, terms, split, per_leg, per_point, support
 
 
 @checked_helper
-def _normal_parts(segment, fraction, laws0, laws1, terms, split, n0, n2, support, failure, c, segments) -> bool:
+def _normal_parts(
+    segment, fraction, laws0, laws1, terms, split, n0, n2, support, failure, c, segments, four_feet
+) -> bool:
     """N0 and N2 (4, n) at the points (segment, fraction of it), from solves at the two
     reference speeds; False, with the failure recorded, if a point cannot be solved.
     With four feet down the four rows are the support polygon's edges instead
@@ -415,7 +429,7 @@ def _normal_parts(segment, fraction, laws0, laws1, terms, split, n0, n2, support
         laws = laws0 if reference == 0 else laws1
         for i in range(n):
             phase[i], since[i] = _segment_point(segment[i], fraction[i], laws, segments)
-        bad = _solve_checked(phase, since, laws, terms, split, per_leg, per_point, support, status)
+        bad = _solve_checked(phase, since, laws, terms, split, per_leg, per_point, support, status, four_feet)
         if bad >= 0:
             t = laws.phase_start[phase[bad]] + since[bad]
             _fail_at_point(failure, c, status[bad], phase[bad], since[bad], t, laws, terms.geometry, support, bad)
@@ -534,7 +548,7 @@ def _set_limit(limits, c, speed, leg, segment, at, kind, laws, segments) -> None
 
 
 @checked_kernel
-def _limit_case(c, designs, split, all_samples, limits, failure) -> None:
+def _limit_case(c, designs, split, all_samples, limits, failure, four_feet) -> None:
     """The limit speed of case c into limits[c] (or why not into failure[c])."""
     samples = _case_samples(all_samples, designs, c)
     segments = samples.segments
@@ -551,7 +565,19 @@ def _limit_case(c, designs, split, all_samples, limits, failure) -> None:
     n2 = np.empty((4, n))
     support = np.empty((4, n), dtype=np.bool_)
     if not _normal_parts(
-        samples.limit_phase, samples.limit_fraction, laws0, laws1, terms, split, n0, n2, support, failure, c, segments
+        samples.limit_phase,
+        samples.limit_fraction,
+        laws0,
+        laws1,
+        terms,
+        split,
+        n0,
+        n2,
+        support,
+        failure,
+        c,
+        segments,
+        four_feet,
     ):
         return
     speed = np.empty((4, n))
@@ -566,7 +592,7 @@ def _limit_case(c, designs, split, all_samples, limits, failure) -> None:
                 at = samples.limit_fraction[i]
                 _set_limit(limits, c, 0.0, leg, phase, at, NEGATIVE_AT_REST, laws0, segments)
                 return
-    context = (laws0, laws1, terms, split, tiny, segments)
+    context = (laws0, laws1, terms, split, tiny, segments, four_feet)
     candidates = np.empty((96, 4))  # (speed, leg, segment, fraction of the segment)
     count = _end_candidates(speed, per_phase, samples, context, failure, c, candidates)
     if count >= 0:
@@ -597,7 +623,7 @@ def _unreachable(c, laws0, terms, samples, failure) -> bool:
 def _end_candidates(speed, per_phase, samples, context, failure, c, candidates) -> int:
     """Candidates at the unloaded phase ends (one-sided limits, all in one evaluation)
     into ``candidates``; their count, or -1 if an evaluation failed."""
-    laws0, laws1, terms, split, tiny, segments = context
+    laws0, laws1, terms, split, tiny, segments, four_feet = context
     count = 0
     ends = np.empty((8 * segments, 3), dtype=np.int64)  # leg, segment, sample
     end_count = 0
@@ -623,7 +649,7 @@ def _end_candidates(speed, per_phase, samples, context, failure, c, candidates) 
     e2 = np.empty((4, 2 * end_count))
     end_support = np.empty((4, 2 * end_count), dtype=np.bool_)
     if not _normal_parts(
-        end_phase, end_fraction, laws0, laws1, terms, split, e0, e2, end_support, failure, c, segments
+        end_phase, end_fraction, laws0, laws1, terms, split, e0, e2, end_support, failure, c, segments, four_feet
     ):
         return -1
     end_tiny = tiny * offsets[0]
@@ -650,7 +676,7 @@ def _end_candidates(speed, per_phase, samples, context, failure, c, candidates) 
 def _interior_candidates(speed, per_phase, samples, context, failure, c, candidates, count) -> int:
     """Refine the brackets of the sampled minima that may hold the infimum; the refined
     minima join ``candidates`` after the first ``count``.  The new count, or -1 on failure."""
-    laws0, laws1, terms, split, tiny, segments = context
+    laws0, laws1, terms, split, tiny, segments, four_feet = context
     n = segments * per_phase
     best_sampled = math.inf
     for leg in range(4):
@@ -726,7 +752,7 @@ def _earlier(first, second) -> bool:
 @checked_helper
 def _refine(brackets, context, failure, c) -> bool:
     """Shrink every bracket around its minimum, all brackets in one evaluation per round."""
-    laws0, laws1, terms, split, tiny, segments = context
+    laws0, laws1, terms, split, tiny, segments, four_feet = context
     count = brackets.shape[0]
     n = count * REFINE_SAMPLES
     phase = np.empty(n, dtype=np.int64)
@@ -741,7 +767,9 @@ def _refine(brackets, context, failure, c) -> bool:
             for j in range(REFINE_SAMPLES):
                 phase[index * REFINE_SAMPLES + j] = int(brackets[index, 1])
                 fraction[index * REFINE_SAMPLES + j] = points[j]
-        if not _normal_parts(phase, fraction, laws0, laws1, terms, split, n0, n2, support, failure, c, segments):
+        if not _normal_parts(
+            phase, fraction, laws0, laws1, terms, split, n0, n2, support, failure, c, segments, four_feet
+        ):
             return False
         for index in range(count):
             leg = int(brackets[index, 0])
@@ -764,7 +792,7 @@ def _refine(brackets, context, failure, c) -> bool:
 
 
 @checked_kernel
-def _scalar_case(c, designs, split, all_samples, scalars, failure) -> None:
+def _scalar_case(c, designs, split, all_samples, scalars, failure, four_feet) -> None:
     """The sweep scalars of case c at its own speed into scalars[c] (or why not into failure[c])."""
     samples = _case_samples(all_samples, designs, c)
     segments = samples.segments
@@ -788,7 +816,7 @@ def _scalar_case(c, designs, split, all_samples, scalars, failure) -> None:
     per_point = np.empty((2, n))
     support = np.empty((4, n), dtype=np.bool_)
     status = np.empty(n, dtype=np.int8)
-    bad = _solve_checked(phase, since, laws, terms, split, per_leg, per_point, support, status)
+    bad = _solve_checked(phase, since, laws, terms, split, per_leg, per_point, support, status, four_feet)
     if bad >= 0:
         t = laws.phase_start[phase[bad]] + since[bad]
         _fail_at_point(failure, c, status[bad], phase[bad], since[bad], t, laws, terms.geometry, support, bad)
@@ -843,17 +871,17 @@ def _scalar_case(c, designs, split, all_samples, scalars, failure) -> None:
 
 
 @checked_kernel
-def _limit_cases(first, stop, designs, split, samples, limits, failure) -> None:
+def _limit_cases(first, stop, designs, split, samples, limits, failure, four_feet) -> None:
     """The limit speed of cases first..stop-1, on the calling thread."""
     for c in range(first, stop):
-        _limit_case(c, designs, split, samples, limits, failure)
+        _limit_case(c, designs, split, samples, limits, failure, four_feet)
 
 
 @checked_kernel
-def _scalar_cases(first, stop, designs, split, samples, scalars, failure) -> None:
+def _scalar_cases(first, stop, designs, split, samples, scalars, failure, four_feet) -> None:
     """The sweep scalars of cases first..stop-1, on the calling thread."""
     for c in range(first, stop):
-        _scalar_case(c, designs, split, samples, scalars, failure)
+        _scalar_case(c, designs, split, samples, scalars, failure, four_feet)
 
 
 # Cases per parallel task: threads take tasks as they free up, so a thread that
@@ -866,17 +894,18 @@ def _run(cases_kernel, cases: Designs, split, columns: int, threads: int | None)
     n = cases.v.shape[0]
     table = np.full((n, columns), np.nan)
     failure = np.zeros((n, 6))
+    four_feet = True if np.any(cases.duty != 0.75) else None  # None: the kernels compile without four feet
     available = numba.get_num_threads()
     used = available if threads is None else min(threads, available)
     used = max(1, min(used, n // (2 * CASES_PER_TASK)))
     with serial_pipeline_note_off():
         if used == 1:
-            cases_kernel(0, n, cases, split, SAMPLES, table, failure)
+            cases_kernel(0, n, cases, split, SAMPLES, table, failure, four_feet)
         else:
 
             def run_task(task: int) -> None:
                 first = task * CASES_PER_TASK
-                cases_kernel(first, min(first + CASES_PER_TASK, n), cases, split, SAMPLES, table, failure)
+                cases_kernel(first, min(first + CASES_PER_TASK, n), cases, split, SAMPLES, table, failure, four_feet)
 
             in_threads(run_task, -(-n // CASES_PER_TASK), used)
     return table, failure

@@ -533,16 +533,25 @@ def resolve_mixed(
 
 
 @kernel
-def resolve_any(
+def resolve_three(
     start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
 ) -> None:
-    """The loop the gait and split need (for compiled callers; each of the four compiles with them)."""
+    """The loop the split needs for a gait with three feet down at every instant."""
     kind = loop_kind(split)
-    if _four_feet_gait(laws):
-        resolve_mixed(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
-    elif kind == FORCES_LOOP:
+    if kind == FORCES_LOOP:
         resolve_points(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
     elif kind == NORMALS_LOOP:
         resolve_normals(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
     else:
         resolve_points_general(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
+
+
+@kernel
+def resolve_any(
+    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
+) -> None:
+    """The loop the gait and split need (for compiled callers; each of the four compiles with them)."""
+    if _four_feet_gait(laws):
+        resolve_mixed(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
+    else:
+        resolve_three(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
