@@ -15,7 +15,6 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.optimize
 
 from quadsym.dynamics.api import GaitWarning, solve
 from quadsym.dynamics.engine import DEFAULT_SPLIT, check_robot_and_gait, public_entry, raise_on_status, resolve
@@ -224,6 +223,8 @@ class _SlopeCheck:
         """(value, t) of a measure's maximum between the neighbours of the sample at ``where``."""
         step = (last - first) / (SAMPLES_PER_SEGMENT - 1)
         low, high = max(first, where - step), min(last, where + step)
+
+        import scipy.optimize  # here, not at import: quadsym's import stays light
 
         def negated(t):
             return -self._measures_at(slope, [t])[kind][0][0]
