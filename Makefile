@@ -44,8 +44,9 @@ format: $(STAMP)
 	$(VENV)/bin/ruff format src tests derive bench docs/examples
 	$(VENV)/bin/ruff check --fix src tests derive bench docs/examples
 
+# On two processes (pytest-xdist): the cold-cache tests compile side by side.
 test: $(STAMP) check-generated lint
-	$(PY) -m pytest
+	$(PY) -m pytest -n 2
 
 # Seeded faults (tests/mutants.py): each in a temporary copy, regenerated and
 # recompiled, against the physics tests.  Fails if a fault survives.  Not in `test`.

@@ -412,13 +412,12 @@ def _solve_checked(phase, since, laws, terms, split, per_leg, per_point, support
 
 
 @checked_helper
-def _normal_parts(
-    segment, fraction, laws0, laws1, terms, split, n0, n2, support, failure, c, segments, four_feet
-) -> bool:
+def _normal_parts(segment, fraction, laws0, laws1, terms, split, n0, n2, support, failure, c, sampling) -> bool:
     """N0 and N2 (4, n) at the points (segment, fraction of it), from solves at the two
     reference speeds; False, with the failure recorded, if a point cannot be solved.
     With four feet down the four rows are the support polygon's edges instead
-    (``_edge_parts``)."""
+    (``_edge_parts``).  sampling: (segments, four_feet), as ``_solve_checked`` takes them."""
+    segments, four_feet = sampling
     n = segment.shape[0]
     per_leg = np.zeros((5, 4, n))  # zeros: the solver leaves known zeros unwritten
     per_point = np.empty((2, n))
@@ -576,8 +575,7 @@ def _limit_case(c, designs, split, all_samples, limits, failure, four_feet) -> N
         support,
         failure,
         c,
-        segments,
-        four_feet,
+        (segments, four_feet),
     ):
         return
     speed = np.empty((4, n))
@@ -649,7 +647,7 @@ def _end_candidates(speed, per_phase, samples, context, failure, c, candidates) 
     e2 = np.empty((4, 2 * end_count))
     end_support = np.empty((4, 2 * end_count), dtype=np.bool_)
     if not _normal_parts(
-        end_phase, end_fraction, laws0, laws1, terms, split, e0, e2, end_support, failure, c, segments, four_feet
+        end_phase, end_fraction, laws0, laws1, terms, split, e0, e2, end_support, failure, c, (segments, four_feet)
     ):
         return -1
     end_tiny = tiny * offsets[0]
@@ -768,7 +766,7 @@ def _refine(brackets, context, failure, c) -> bool:
                 phase[index * REFINE_SAMPLES + j] = int(brackets[index, 1])
                 fraction[index * REFINE_SAMPLES + j] = points[j]
         if not _normal_parts(
-            phase, fraction, laws0, laws1, terms, split, n0, n2, support, failure, c, segments, four_feet
+            phase, fraction, laws0, laws1, terms, split, n0, n2, support, failure, c, (segments, four_feet)
         ):
             return False
         for index in range(count):

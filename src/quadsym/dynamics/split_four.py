@@ -38,7 +38,13 @@ from quadsym.dynamics.forces import (
     LegTerms,
     Split,
 )
-from quadsym.dynamics.whole_robot import _edge_distance, _resultants, body_constants, jourdain_thrusts
+from quadsym.dynamics.whole_robot import (
+    _edge_distance,
+    _resultants,
+    body_constants,
+    centre_of_mass,
+    jourdain_thrusts,
+)
 from quadsym.generated import leg_dynamics as dyn
 
 # Eigenvalues below this fraction of the largest count as zero: the direction is
@@ -461,13 +467,7 @@ def _most_balanced(normal, mode) -> float:
 def four_feet_margin(terms, j, total_mass: float) -> float:
     """Signed distance of the centre of mass (ground projection) to the nearest edge of
     the support polygon of four feet, the convex hull's edges; > 0 inside."""
-    centre_x = 0.0
-    centre_y = 0.0
-    for leg in range(4):
-        centre_x += terms[leg, dyn.MASS_MOMENT_X, j]
-        centre_y += terms[leg, dyn.MASS_MOMENT_Y, j]
-    centre_x /= total_mass
-    centre_y /= total_mass
+    centre_x, centre_y = centre_of_mass(terms, j, total_mass)
     margin = np.inf
     for p in range(4):
         for q in range(p + 1, 4):

@@ -140,6 +140,18 @@ def _support_feet(terms: np.ndarray, j: int, legs: tuple) -> tuple:
 
 
 @kernel
+def centre_of_mass(terms: np.ndarray, j: int, total_mass: float) -> tuple:
+    """(x, y) of the whole robot's centre of mass at point j: the body's centroid is C,
+    the origin, so only the legs' mass moments count; total_mass includes the body."""
+    centre_x = 0.0
+    centre_y = 0.0
+    for leg in range(4):
+        centre_x += terms[leg, dyn.MASS_MOMENT_X, j]
+        centre_y += terms[leg, dyn.MASS_MOMENT_Y, j]
+    return centre_x / total_mass, centre_y / total_mass
+
+
+@kernel
 def _stability_margin(terms: np.ndarray, j: int, legs: tuple, total_mass: float) -> float:
     """Signed distance of the robot's centre of mass (ground projection) to the nearest
     edge of the support triangle; > 0 inside."""
@@ -147,13 +159,7 @@ def _stability_margin(terms: np.ndarray, j: int, legs: tuple, total_mass: float)
     xa, ya = terms[a, dyn.FOOT_X, j], terms[a, dyn.FOOT_Y, j]
     xb, yb = terms[b, dyn.FOOT_X, j], terms[b, dyn.FOOT_Y, j]
     xc, yc = terms[single, dyn.FOOT_X, j], terms[single, dyn.FOOT_Y, j]
-    centre_x = 0.0
-    centre_y = 0.0
-    for leg in range(4):
-        centre_x += terms[leg, dyn.MASS_MOMENT_X, j]
-        centre_y += terms[leg, dyn.MASS_MOMENT_Y, j]
-    centre_x /= total_mass
-    centre_y /= total_mass
+    centre_x, centre_y = centre_of_mass(terms, j, total_mass)
     return min(
         _edge_distance(xa, ya, xb, yb, xc, yc, centre_x, centre_y),
         _edge_distance(xb, yb, xc, yc, xa, ya, centre_x, centre_y),
