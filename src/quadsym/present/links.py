@@ -1,0 +1,113 @@
+"""A design as a link: the robot, the gait and the friction split as a URL query string
+(``swing_z=septic&clearance=0.05&L2=0.42``), and back.
+
+Only what differs from the paper's robot, the default gait and the default split is
+written, floats by repr, so that a link reads back exactly.  Reading applies each field
+on its own: a bad value gets the API's own one-line message under its name, and the
+rest of the design is as the link has it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from urllib.parse import parse_qsl, urlencode
+
+from quadsym.dynamics.engine import solver_options
+from quadsym.model.gait import GAIT_FIELDS, Gait
+from quadsym.model.inputs import short
+from quadsym.model.robot import PER_LEG_FIELDS, Robot
+from quadsym.model.robotfile import suggestion
+
+ROBOT_NAMES = tuple(f.name for f in dataclasses.fields(Robot))
+# The friction split's options and their defaults (solve's).
+SPLIT_DEFAULTS = {"criterion": "motor-power", "stiffness": (1.0, 1.0), "lateral": False}
+KNOWN = (*ROBOT_NAMES, *GAIT_FIELDS, *SPLIT_DEFAULTS)
+
+
+@dataclass(frozen=True)
+class Design:
+    """What a link holds: the robot, the gait and solve's friction-split options."""
+
+    robot: Robot = field(default_factory=Robot.paper)
+    gait: Gait = field(default_factory=Gait)
+    criterion: str = "motor-power"
+    stiffness: tuple = (1.0, 1.0)
+    lateral: bool = False
+
+    @property
+    def split(self) -> dict:
+        return {"criterion": self.criterion, "stiffness": self.stiffness, "lateral": self.lateral}
+
+
+def _text(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (tuple, list)):
+        return ",".join(_text(item) for item in value)
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+def design_query(design: Design) -> str:
+    """The query string of a design: its fields that differ from the defaults."""
+    paper, default = Robot.paper(), Gait()
+    pairs = [(name, getattr(design.robot, name)) for name in ROBOT_NAMES]
+    pairs = [(name, value) for name, value in pairs if value != getattr(paper, name)]
+    pairs += [
+        (name, getattr(design.gait, name))
+        for name in GAIT_FIELDS
+        if getattr(design.gait, name) != getattr(default, name)
+    ]
+    pairs += [(name, getattr(design, name)) for name, value in SPLIT_DEFAULTS.items() if getattr(design, name) != value]
+    return urlencode([(name, _text(value)) for name, value in pairs], safe=",")
+
+
+def _numbers(name: str, text: str) -> tuple:
+    try:
+        return tuple(float(part) for part in text.split(","))
+    except ValueError:
+        raise ValueError(f"{name} expects a number or comma-separated numbers, got {short(text)}") from None
+
+
+def _value(name: str, text: str):
+    """A field's value from its text in a link."""
+    if name in ("swing_x", "criterion", "order"):
+        return text
+    if name == "swing_z":
+        return text if text.replace("_", "").isalpha() else _numbers(name, text)
+    if name == "lateral":
+        if text not in ("true", "false"):
+            raise ValueError(f"lateral expects true or false, got {short(text)}")
+        return text == "true"
+    numbers = _numbers(name, text)
+    if name in PER_LEG_FIELDS or name == "stiffness":
+        return numbers
+    if len(numbers) != 1:
+        raise ValueError(f"{name} expects one number, got {short(text)}")
+    return numbers[0]
+
+
+def design_from_query(query: str) -> tuple[Design, dict]:
+    """(the design, the errors by field name) of a query string (a leading '?' is
+    fine); an empty one is the default design."""
+    robot, gait, split = Robot.paper(), Gait(), dict(SPLIT_DEFAULTS)
+    errors = {}
+    for name, text in parse_qsl(query.lstrip("?"), keep_blank_values=True):
+        if name not in KNOWN:
+            errors[name] = f"unknown field {short(name)}{suggestion([name], KNOWN)}"
+            continue
+        try:
+            value = _value(name, text)
+            if name in ROBOT_NAMES:
+                robot = robot.replace(**{name: value})
+            elif name in GAIT_FIELDS:
+                gait = dataclasses.replace(gait, **{name: value})
+            else:
+                solver_options(**{**split, name: value})
+                split[name] = value
+        except ValueError as exc:
+            errors[name] = str(exc)
+    return Design(robot, gait, split["criterion"], tuple(split["stiffness"]), split["lateral"]), errors
+
+
+__all__ = ["Design", "design_from_query", "design_query"]

@@ -1,0 +1,61 @@
+"""quadsym.present.links: a design as a URL query string, read back exactly, with each
+bad field named and the rest of the design kept."""
+
+import math
+
+import pytest
+
+import quadsym
+from quadsym.present.links import Design, design_from_query, design_query
+from tests.cases import ASYMMETRIC, CUSTOM_Z
+
+DESIGNS = [
+    Design(),
+    Design(robot=quadsym.Robot.paper().replace(L2=0.42), gait=quadsym.Gait(swing_z="septic", clearance=0.03)),
+    Design(
+        robot=ASYMMETRIC,
+        gait=quadsym.Gait(v=0.2, swing_z=CUSTOM_Z, swing_x="quintic", duty=0.85, order=("B1", "B3", "B2", "B4")),
+        criterion="foot-force",
+        stiffness=(1.0, 2.5),
+        lateral=True,
+    ),
+    Design(gait=quadsym.Gait(v=0.1, a=0.01, slope=math.radians(5.0), bank=-0.1), lateral=True),
+    Design(robot=quadsym.Robot.paper().replace(m=1 / 3, x_stroke=0.3), criterion="friction-ratio"),
+]
+
+
+@pytest.mark.parametrize("design", DESIGNS, ids=range(len(DESIGNS)))
+def test_a_design_reads_back_from_its_link_exactly(design):
+    query = design_query(design)
+    assert design_from_query(query) == (design, {})
+    assert design_from_query("?" + query) == (design, {})
+
+
+def test_the_issues_example_link_is_that_design():
+    design, errors = design_from_query("swing_z=septic&clearance=0.05&L2=0.42")
+    assert errors == {}
+    assert design == Design(robot=quadsym.Robot.paper().replace(L2=0.42), gait=quadsym.Gait(swing_z="septic"))
+    assert design_query(design) == "L2=0.42&swing_z=septic"  # robot fields first, then the gait
+
+
+def test_the_default_design_is_the_empty_link():
+    assert design_query(Design()) == ""
+    assert design_from_query("") == (Design(), {})
+
+
+def test_a_bad_field_is_named_with_the_apis_message_and_the_rest_is_kept():
+    design, errors = design_from_query("L2=-1&clearance=0.03&v=fast&clearence=0.4&x_A=0.1,0.2&lateral=maybe")
+    assert set(errors) == {"L2", "v", "clearence", "x_A", "lateral"}
+    with pytest.raises(ValueError) as raised:
+        quadsym.Robot.paper().replace(L2=-1.0)
+    assert errors["L2"] == str(raised.value)
+    assert "v expects a number" in errors["v"]
+    assert "unknown field" in errors["clearence"] and "did you mean clearance" in errors["clearence"]
+    assert "x_A" in errors["x_A"] and "lateral expects true or false" in errors["lateral"]
+    assert design == Design(gait=quadsym.Gait(clearance=0.03))
+
+
+def test_a_field_that_conflicts_with_an_earlier_one_is_refused_alone():
+    design, errors = design_from_query("a=0.01&duty=0.85&criterion=friction-ratio&stiffness=1,0")
+    assert design.gait == quadsym.Gait(a=0.01) and design.criterion == "friction-ratio"
+    assert "needs a constant speed" in errors["duty"] and "stiffness" in errors["stiffness"]
