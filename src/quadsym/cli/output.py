@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from quadsym import __version__
-from quadsym.model.gait import GAIT_FIELDS, Gait, title_from_texts
+from quadsym.model.gait import GAIT_FIELDS, PAPER_DUTY, Gait, title_from_texts
 from quadsym.model.quantities import PLOTTABLE_SCALARS, SWEEP_SCALARS, with_unit
 from quadsym.model.robot import FIELD_UNITS, Robot
 
@@ -169,7 +169,7 @@ def stride_note(robot: Robot, gait: Gait, omitted=()) -> str:
     """'; stride 1.2 m, period 10 s (the paper's robot: 0.96 m, 8 s)' when the robot's
     geometry changed the body's travel per period, 4 k l / 3 (four phases of k l / 3),
     and so the period at speed v; nothing where a figure varies the geometry or v."""
-    stride, paper_stride = robot.stride * (0.75 / gait.duty), Robot.paper().stride
+    stride, paper_stride = robot.stride * (PAPER_DUTY / gait.duty), Robot.paper().stride
     if stride == paper_stride or {"L1", "L2", "l", "v", "duty"} & set(omitted):
         return ""
     return (

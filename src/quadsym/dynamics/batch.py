@@ -42,7 +42,7 @@ from quadsym.dynamics.validation import (
 from quadsym.dynamics.validation import SAMPLES_PER_PHASE as REACH_SAMPLES_PER_PHASE  # as check_reachable samples
 from quadsym.generated import leg_dynamics as dyn
 from quadsym.generated import leg_weights as lw
-from quadsym.model.gait import BOUNDARY_TOLERANCE, IS_FRONT, SliderLaws, gravity_parts
+from quadsym.model.gait import BOUNDARY_TOLERANCE, IS_FRONT, PAPER_DUTY, SliderLaws, gravity_parts, stroke_constants
 from quadsym.model.quadrature import unit_rule
 from quadsym.model.robot import MASS_FIELDS, PER_LEG_FIELDS, Robot, pantograph_ratio, support_slider_height, whole_mass
 from quadsym.model.swing import (
@@ -274,6 +274,7 @@ def _case_terms(designs: Designs, c: int) -> forces.LegTerms:
 # model.swing's function, compiled for the batch kernels: one implementation of the
 # swing laws' coefficients for solve and sweep alike
 _coefficients_from_conditions = checked_helper(coefficients_from_conditions)
+_stroke_constants = checked_helper(stroke_constants)
 
 
 @checked_kernel
@@ -287,6 +288,7 @@ def _case_laws(designs: Designs, c: int, speed: float) -> SliderLaws:
     k = designs.ratio[c]
     T = designs.step[c] / speed
     swing_T = T * (4.0 * (1.0 - designs.duty[c]))  # T itself at the paper's duty factor
+    divisor, lag = _stroke_constants(designs.stroke[c], designs.duty[c])
     law = designs.swing_x_law[c]
     unit = 2.0 * swing_T / math.pi if law == PAPER_SERIES else swing_T
     rate = -speed / k * unit
@@ -319,15 +321,15 @@ def _case_laws(designs: Designs, c: int, speed: float) -> SliderLaws:
         np.full(4, swing_T),
         designs.swing_leg[c],
         designs.swing_phase[c],
-        4.0 * designs.duty[c],
-        designs.stroke[c] * (designs.duty[c] - 0.75) / designs.duty[c],
+        divisor,
+        lag,
     )
 
 
 @kernel
 def _case_samples(samples, designs: Designs, c: int):
     """The samples of case c: by phase, or by the phases' two parts with four feet down."""
-    return samples[0] if designs.duty[c] == 0.75 else samples[1]
+    return samples[0] if designs.duty[c] == PAPER_DUTY else samples[1]
 
 
 @kernel
@@ -892,7 +894,7 @@ def _run(cases_kernel, cases: Designs, split, columns: int, threads: int | None)
     n = cases.v.shape[0]
     table = np.full((n, columns), np.nan)
     failure = np.zeros((n, 6))
-    four_feet = True if np.any(cases.duty != 0.75) else None  # None: the kernels compile without four feet
+    four_feet = True if np.any(cases.duty != PAPER_DUTY) else None  # None: the kernels compile without four feet
     available = numba.get_num_threads()
     used = available if threads is None else min(threads, available)
     used = max(1, min(used, n // (2 * CASES_PER_TASK)))

@@ -20,7 +20,7 @@ from quadsym.dynamics._jit import announce_compilation, mark_compiled, serial_pi
 from quadsym.dynamics.forces import BLOCK, CRITERIA, MOTOR_POWER, NOT_FINITE, OK, Forces, LegTerms, Split, empty_forces
 from quadsym.dynamics.legs import leg_geometry, leg_weights
 from quadsym.dynamics.validation import NO_LEG_PLANE, UNREACHABLE, check_reachable
-from quadsym.model.gait import Gait, Schedule, gravity_parts
+from quadsym.model.gait import PAPER_DUTY, Gait, Schedule, gravity_parts
 from quadsym.model.inputs import choice, flag, real_sequence
 from quadsym.model.robot import LEGS, PER_LEG_FIELDS, Robot
 
@@ -123,7 +123,7 @@ def check_bank(bank, lateral: bool) -> None:
 def check_four_feet_split(duty, split: Split) -> None:
     """friction-ratio with lateral friction is an SOCP, not a linear programme, with four
     feet down: not offered there (three feet down share F in proportion to N)."""
-    four_feet = np.any(np.asarray(duty, dtype=np.float64) != 0.75)
+    four_feet = np.any(np.asarray(duty, dtype=np.float64) != PAPER_DUTY)
     if four_feet and split.lateral and split.criterion == CRITERIA["friction-ratio"]:
         raise ValueError(
             "criterion friction-ratio with lateral friction is not available with four feet down "

@@ -276,7 +276,7 @@ def _thrust_rows(terms, j, leg: int, size: int):
 
 
 @outlined_kernel
-def _thrust_objective(points, terms, j, size: int, power: bool, split: Split):
+def _thrust_objective(points, terms, j, size: int, power: bool):
     """(H, g) of sum over the legs of w_d F_D^2 + w_a F_A^2: the squared slider rates
     as weights for the power criteria (F_A's weight (z')^2 is zero for a foot on the
     ground), else 1."""
@@ -306,10 +306,10 @@ def _lexicographic(points, terms, j, particular, basis, split: Split):
         particular, basis = _minimise_stage(hessian, np.zeros(size), particular, basis)
     elif criterion != NORMAL_FORCES_ONLY:
         power = criterion != ACTUATOR_FORCE
-        hessian, gradient = _thrust_objective(points, terms, j, size, power, split)
+        hessian, gradient = _thrust_objective(points, terms, j, size, power)
         particular, basis = _minimise_stage(hessian, gradient, particular, basis)
         if power:  # the SPEC's tie-break among the power criteria's minimisers
-            hessian, gradient = _thrust_objective(points, terms, j, size, False, split)
+            hessian, gradient = _thrust_objective(points, terms, j, size, False)
             particular, basis = _minimise_stage(hessian, gradient, particular, basis)
     if size == 12:  # least lateral friction where the criterion leaves it free
         lateral = np.zeros((size, size))
@@ -357,17 +357,23 @@ def _chebyshev_friction(friction, directions, normal) -> tuple:
 
 @outlined_kernel
 def _normal_mode(particular, basis):
-    """(N_p, nu): the normal forces as N_p + t nu, nu the free mode of the N equations
-    (unit length); the friction directions are the basis columns with no N part."""
+    """(N_p, nu, directions): the normal forces as N_p + t nu, nu the free mode of the N
+    equations (unit length), and the friction's free directions (4, 2) without lateral
+    friction: the basis columns with no N part."""
     normal = particular[:4].copy()
     mode = np.zeros(4)
+    directions = np.zeros((4, 2))
+    column = 0
     for k in range(basis.shape[1]):
         weight = 0.0
         for leg in range(4):
             weight += basis[leg, k] * basis[leg, k]
         if weight > 0.5:  # the N equations decouple from F: a column is one or the other
             mode[:] = basis[:4, k]
-    return normal, mode
+        elif column < 2:
+            directions[:, column] = basis[4:8, k]
+            column += 1
+    return normal, mode, directions
 
 
 @outlined_kernel
@@ -396,17 +402,8 @@ def _friction_ratio_split(particular, basis) -> np.ndarray:
     every N > 0 finds its minimum to rounding.  Where no split loads all four feet
     the most balanced normal forces are taken and friction by least norm.
     """
-    normal, mode = _normal_mode(particular, basis)
+    normal, mode, directions = _normal_mode(particular, basis)
     friction = particular[4:8].copy()
-    directions = np.zeros((4, 2))
-    column = 0
-    for k in range(basis.shape[1]):
-        weight = 0.0
-        for leg in range(4):
-            weight += basis[leg, k] * basis[leg, k]
-        if weight <= 0.5 and column < 2:
-            directions[:, column] = basis[4:8, k]
-            column += 1
     low, high = normal_interval(normal, mode)
     u = particular.copy()
     if not low < high or not math.isfinite(low) or not math.isfinite(high):

@@ -35,6 +35,13 @@ LEG_NAMES = ("B1", "B2", "B3", "B4")
 IS_FRONT = np.array([True, True, False, False])
 
 
+def stroke_constants(l, duty) -> tuple:
+    """(stroke_divisor, touch_down_lag) of the slider laws: a support leg's x_D runs back
+    l / stroke_divisor per whole phase, and touch_down_lag [m] while four feet are down
+    after its touch-down (3 and 0 at the paper's duty factor)."""
+    return 4.0 * duty, l * (duty - PAPER_DUTY) / duty
+
+
 def phase_step(robot: Robot, duty: float = PAPER_DUTY) -> float:
     """Body displacement per phase, a quarter period: k l / (4 duty) [m], k l / 3 at
     the paper's duty factor (eq 12)."""
@@ -380,8 +387,7 @@ class Schedule:
             np.ascontiguousarray(self.swing_T),
             np.array(self.swing_legs, dtype=np.int64),
             np.array(self.swing_phases, dtype=np.int64),
-            4.0 * self.duty,
-            self.l * (self.duty - PAPER_DUTY) / self.duty,
+            *stroke_constants(self.l, self.duty),
         )
 
 
