@@ -19,7 +19,7 @@ $(RUN_STAMP): pyproject.toml
 # Everything else: the test and cluster extras, and every kernel compiled into the cache.
 $(STAMP): $(RUN_STAMP)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[dev,dask]'
+	$(PY) -m pip install --quiet -e '.[dev,dask,explore]'
 	$(PY) -m quadsym.precompile
 	touch $(STAMP)
 

@@ -15,11 +15,26 @@ import sys
 import warnings
 
 from quadsym import __version__
-from quadsym.cli import animate, energy, limit_speed, motors, optimize, options, paper, plot, solve, sweep, terrain
+from quadsym.cli import (
+    animate,
+    energy,
+    explore,
+    limit_speed,
+    motors,
+    optimize,
+    options,
+    paper,
+    plot,
+    solve,
+    sweep,
+    terrain,
+)
 from quadsym.cli.output import Outputs, out_directory
 
-COMMAND_MODULES = (paper, solve, limit_speed, sweep, plot, motors, energy, animate, optimize, terrain)
+COMMAND_MODULES = (paper, solve, limit_speed, sweep, plot, motors, energy, animate, optimize, terrain, explore)
 COMMANDS = {module.NAME: module.run for module in COMMAND_MODULES}
+# What Ctrl-C prints, for a command that runs until it is stopped.
+INTERRUPTED = {module.NAME: module.INTERRUPTED for module in COMMAND_MODULES if hasattr(module, "INTERRUPTED")}
 # An error message is cut to this many characters (a huge value must not flood the terminal).
 MESSAGE_LIMIT = 600
 
@@ -48,6 +63,12 @@ def build_parser() -> argparse.ArgumentParser:
         options.add_output_options(sub)
         module.add_arguments(sub)
     return parser
+
+
+def command_of(argv) -> str | None:
+    """The command named on a command line (None before it is known)."""
+    words = sys.argv[1:] if argv is None else argv
+    return next((word for word in words if word in COMMANDS), None)
 
 
 def one_line(exc: BaseException | str) -> str:
@@ -105,7 +126,9 @@ def main(argv=None) -> int:
             outputs, summary = COMMANDS[args.command](args)
         written = outputs.commit(directory)
     except KeyboardInterrupt:
-        print("quadsym: error: interrupted; no file was written", file=sys.stderr)
+        print(
+            f"quadsym: {INTERRUPTED.get(command_of(argv), 'error: interrupted; no file was written')}", file=sys.stderr
+        )
         return 130
     except (ValueError, OSError, ImportError, Exception) as exc:  # noqa: B014 - the command line shows no traceback
         if not isinstance(exc, (ValueError, OSError)):

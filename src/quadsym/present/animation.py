@@ -58,8 +58,12 @@ def frames(robot: Robot, gait: Gait, fps: float = 12.0, periods: float = 1.0) ->
         raise ValueError(f"periods must be a number in (0, 20], got {periods!r}")
     tau = schedule(robot, gait).tau
     count = max(2, int(round(fps * periods * tau)))
-    t = np.arange(count) / fps
-    result = solve(robot, gait, t)
+    return frames_at(robot, gait, np.arange(count) / fps)
+
+
+def frames_at(robot: Robot, gait: Gait, t: np.ndarray, split: dict | None = None) -> Frames:
+    """The frames at the times ``t`` [s], the forces with solve's friction-split options ``split``."""
+    result = solve(robot, gait, t, **(split or {}))
     plan = schedule(robot, gait, horizon=float(t.max()))
     states, _, _ = slider_states(plan, t)
     kinematics = leg_kinematics_grid(robot, states)

@@ -40,11 +40,11 @@ class Design:
         return {"criterion": self.criterion, "stiffness": self.stiffness, "lateral": self.lateral}
 
 
-def _text(value) -> str:
+def field_text(value) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, (tuple, list)):
-        return ",".join(_text(item) for item in value)
+        return ",".join(field_text(item) for item in value)
     return repr(value) if isinstance(value, float) else str(value)
 
 
@@ -59,7 +59,7 @@ def design_query(design: Design) -> str:
         if getattr(design.gait, name) != getattr(default, name)
     ]
     pairs += [(name, getattr(design, name)) for name, value in SPLIT_DEFAULTS.items() if getattr(design, name) != value]
-    return urlencode([(name, _text(value)) for name, value in pairs], safe=",")
+    return urlencode([(name, field_text(value)) for name, value in pairs], safe=",")
 
 
 def _numbers(name: str, text: str) -> tuple:
@@ -69,7 +69,7 @@ def _numbers(name: str, text: str) -> tuple:
         raise ValueError(f"{name} expects a number or comma-separated numbers, got {short(text)}") from None
 
 
-def _value(name: str, text: str):
+def field_value(name: str, text: str):
     """A field's value from its text in a link."""
     if name in ("swing_x", "criterion", "order"):
         return text
@@ -87,27 +87,31 @@ def _value(name: str, text: str):
     return numbers[0]
 
 
-def design_from_query(query: str) -> tuple[Design, dict]:
+def with_field(design: Design, name: str, value) -> Design:
+    """The design with one field set (the value as the API takes it), checked as the
+    API checks it: a bad value raises the API's own ValueError."""
+    if name not in KNOWN:
+        raise ValueError(f"unknown field {short(name)}{suggestion([name], KNOWN)}")
+    if name in ROBOT_NAMES:
+        return dataclasses.replace(design, robot=design.robot.replace(**{name: value}))
+    if name in GAIT_FIELDS:
+        return dataclasses.replace(design, gait=dataclasses.replace(design.gait, **{name: value}))
+    split = {**design.split, name: value}
+    solver_options(**split)
+    return dataclasses.replace(design, **{name: tuple(value) if name == "stiffness" else value})
+
+
+def design_from_query(query: str, base: Design | None = None) -> tuple[Design, dict]:
     """(the design, the errors by field name) of a query string (a leading '?' is
-    fine); an empty one is the default design."""
-    robot, gait, split = Robot.paper(), Gait(), dict(SPLIT_DEFAULTS)
+    fine) over ``base`` (default: the default design, which an empty query gives)."""
+    design = Design() if base is None else base
     errors = {}
     for name, text in parse_qsl(query.lstrip("?"), keep_blank_values=True):
-        if name not in KNOWN:
-            errors[name] = f"unknown field {short(name)}{suggestion([name], KNOWN)}"
-            continue
         try:
-            value = _value(name, text)
-            if name in ROBOT_NAMES:
-                robot = robot.replace(**{name: value})
-            elif name in GAIT_FIELDS:
-                gait = dataclasses.replace(gait, **{name: value})
-            else:
-                solver_options(**{**split, name: value})
-                split[name] = value
+            design = with_field(design, name, field_value(name, text) if name in KNOWN else text)
         except ValueError as exc:
             errors[name] = str(exc)
-    return Design(robot, gait, split["criterion"], tuple(split["stiffness"]), split["lateral"]), errors
+    return design, errors
 
 
-__all__ = ["Design", "design_from_query", "design_query"]
+__all__ = ["Design", "design_from_query", "design_query", "field_text", "field_value", "with_field"]

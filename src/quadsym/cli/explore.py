@@ -1,0 +1,56 @@
+"""quadsym explore: the design studio in the browser, live on the exact kernels."""
+
+from __future__ import annotations
+
+import signal
+import webbrowser
+
+from quadsym.cli import options
+from quadsym.cli.output import Outputs
+
+NAME = "explore"
+HELP = "the design studio in the browser: every field a knob, the forces, machine, limit speed and motors live"
+EXAMPLES = """examples:
+  quadsym explore                                the paper's robot; opens the default browser
+  quadsym explore --robot my.toml --swing-z septic --no-browser
+  quadsym explore --port 5006 --host 0.0.0.0     serve other machines too (no authentication!)"""
+# Ctrl-C is how the server stops: not an error.
+INTERRUPTED = "explore stopped"
+# Ports a user may ask for (0: any free one).
+MAX_PORT = 65535
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument(
+        "--port", type=int, default=5006, metavar="N", help="port to serve on, 0 for any free one (default 5006)"
+    )
+    parser.add_argument(
+        "--host", default="127.0.0.1", metavar="ADDRESS", help="address to bind (default 127.0.0.1, this machine only)"
+    )
+    parser.add_argument("--no-browser", action="store_true", help="do not open a browser; just print the address")
+
+
+def run(args):
+    from quadsym.explore import require_panel
+
+    require_panel()
+    from quadsym.explore.server import make_server, url_of
+    from quadsym.present.links import Design
+
+    if not 0 <= args.port <= MAX_PORT:
+        raise ValueError(f"--port must be from 0 to {MAX_PORT}, got {args.port}")
+    robot, gait, _ = options.robot_and_gait(args)
+    split = options.split_options(args)
+    design = Design(robot, gait, args.criterion, options.stiffness_option(args), split.lateral)
+    server = make_server(design, args.host, args.port)
+    url = url_of(server)
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # Ctrl-C ends the run as in every command
+    server.start()
+    print(f"quadsym explore: serving {url} (Ctrl-C stops it)", flush=True)
+    if not args.no_browser:
+        webbrowser.open(url)
+    try:
+        server.io_loop.start()
+    finally:
+        server.stop()
+    return Outputs(), []

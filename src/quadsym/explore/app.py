@@ -1,0 +1,393 @@
+"""The explorer's page: the inputs on the left, the limit speed and the views on the right.
+
+One ``Explorer`` per browser session.  A changed input is checked as the API checks
+it; a bad entry gets the API's one-line message beside its field, and a design the
+API refuses keeps the last valid views on the page.  The query string is the design
+(``present.links``): opening a link restores it, and every valid change rewrites it."""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import logging
+import math
+import time
+
+import numpy as np
+import panel as pn
+
+from quadsym.explore.figures import ForcePlots, HeatMap, MachineViews, machine_data
+from quadsym.explore.inputs import GAIT_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS, field_inputs
+from quadsym.explore.sweeping import QUANTITIES, SWEEP_FIELDS, SweepJob, sweep_spec
+from quadsym.explore.views import FRAMES_PER_PERIOD, design_views
+from quadsym.model.gait import Gait
+from quadsym.model.robot import FIELD_UNITS
+from quadsym.model.robotfile import setup_from_toml, setup_to_toml
+from quadsym.present.links import Design, design_from_query, design_query, with_field
+from quadsym.studies.energy import MOTOR_COLUMNS, MOTOR_NAMES
+
+LOG = logging.getLogger("quadsym.explore")
+# Milliseconds between looks at a running sweep.
+SWEEP_POLL_MS = 250
+STYLE = """
+.field-error { color: #b00020; font-size: 12px; }
+.status-error { color: #b00020; }
+.notes { background: #fff6d5; padding: 4px 8px; border-radius: 4px; font-size: 13px; }
+table.motors td, table.motors th { padding: 2px 8px; text-align: right; font-size: 13px; }
+table.motors th { border-bottom: 1px solid #888; }
+"""
+
+
+def one_line(exc: BaseException | str) -> str:
+    return " ".join(str(exc).split())
+
+
+def _escape(text: str) -> str:
+    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;").replace('"', "&quot;")
+
+
+class Explorer:
+    """The page of one session, starting from ``start`` or, when given, the link's ``query``."""
+
+    def __init__(self, start: Design | None = None, query: str = ""):
+        start = Design() if start is None else start
+        self.design, link_errors = design_from_query(query) if query else (start, {})
+        self.views = None
+        self.update_seconds = math.nan  # the last update's time, from a change to new plot data
+        self._quiet = False
+        self._blamed: set = set()  # fields showing a design-level message
+        self.inputs = field_inputs(self.design)
+        self.forces, self.machine = ForcePlots(), MachineViews()
+        self.summary = pn.pane.HTML("", name="summary", css_classes=["summary"], width=960)
+        self.notes = pn.pane.HTML("", css_classes=["notes"], visible=False, width=960)
+        self.status = pn.pane.HTML("", css_classes=["status"], width=320)
+        self.motors = pn.pane.HTML("", css_classes=["motor-table"])
+        self.player = pn.widgets.Player(
+            name="time", start=0, end=FRAMES_PER_PERIOD - 1, value=0, interval=150, loop_policy="loop", width=460
+        )
+        self.upload = pn.widgets.FileInput(accept=".toml", name="robot file")
+        self.upload_message = pn.pane.HTML("", css_classes=["field-message"], visible=False)
+        self.download = pn.widgets.FileDownload(
+            callback=self._toml, filename="design.toml", label="Download this design as TOML", width=300
+        )
+        self._build_sweep()
+        self._show_design(self.design)
+        for field in self.inputs.values():
+            field.watch(self._changed)
+        self.player.param.watch(lambda _event: self._draw_frame(), "value")
+        self.upload.param.watch(self._load, "value")
+        unknown = [text for name, text in link_errors.items() if name not in self.inputs]
+        self.link_message = pn.pane.HTML(
+            "<br>".join(f"from the link: {_escape(text)}" for text in unknown),
+            css_classes=["field-error", "link-message"],
+            visible=bool(unknown),
+            width=320,
+        )
+        for name, text in link_errors.items():
+            if name in self.inputs:
+                self.inputs[name].tell(f"from the link: {text}")
+        self.refresh()
+        self.layout = self._layout()
+
+    # --- the design -------------------------------------------------------------------
+    def _show_design(self, design: Design) -> None:
+        """Set every input to the design, callbacks quiet."""
+        self._quiet = True
+        try:
+            for name, field in self.inputs.items():
+                owner = design.robot if name in design.robot.__dataclass_fields__ else design
+                owner = design.gait if name in GAIT_INPUTS else owner
+                field.show(getattr(owner, name))
+        finally:
+            self._quiet = False
+
+    def _changed(self, name: str) -> None:
+        """An input changed: apply it, or say why not."""
+        if self._quiet:
+            return
+        field = self.inputs[name]
+        try:
+            design = with_field(self.design, name, field.read())
+        except ValueError as exc:
+            field.tell(one_line(exc))
+            self._status(f"{name} not applied; the views show the last valid design", error=True)
+            return
+        field.tell("")
+        self.set_design(design, blame=name)
+
+    def set_design(self, design: Design, blame: str | None = None) -> bool:
+        """Show a design; False (and the API's message beside ``blame``) when it is refused."""
+        previous, self.design = self.design, design
+        if self.refresh(blame):
+            return True
+        self.design = previous if blame is None else design
+        return False
+
+    def refresh(self, blame: str | None = None) -> bool:
+        """Recompute and redraw the views of the current design."""
+        started = time.perf_counter()
+        try:
+            views = design_views(self.design)
+        except ValueError as exc:
+            if blame is not None:
+                self.inputs[blame].tell(one_line(exc))
+                self._blamed.add(blame)
+            self._status(f"not shown: {one_line(exc)}; the views show the last valid design", error=True)
+            return False
+        except Exception as exc:  # noqa: BLE001 - the page shows one line, never a traceback
+            LOG.error("internal error (%s: %s)", type(exc).__name__, one_line(exc))
+            self._status(f"internal error ({type(exc).__name__}); the views show the last valid design", error=True)
+            return False
+        for name in self._blamed:
+            self.inputs[name].tell("")
+        self._blamed.clear()
+        self.views = views
+        with pn.io.hold():
+            self.forces.update(views)
+            self.machine.update(views)
+            self._draw_frame()
+            self.summary.object = summary_html(views)
+            self.motors.object = motor_html(views)
+            self.notes.object = "<br>".join(_escape(note) for note in views.notes)
+            self.notes.visible = bool(views.notes)
+            self._status(f"design shown ({1e3 * (time.perf_counter() - started):.0f} ms)")
+        self._write_link()
+        self.update_seconds = time.perf_counter() - started
+        return True
+
+    def _write_link(self) -> None:
+        location = pn.state.location
+        if location is not None:
+            query = design_query(self.design)
+            location.search = f"?{query}" if query else ""
+
+    def _status(self, text: str, error: bool = False) -> None:
+        kind = "status-error" if error else "status-ok"
+        self.status.object = f'<span class="{kind}">{_escape(text)}</span>'
+
+    def _draw_frame(self) -> None:
+        if self.views is None:
+            return
+        i = min(int(self.player.value), self.views.frames.t.size - 1)
+        data = machine_data(self.views, i)
+        self.machine.draw(data)
+        self.forces.move_cursor(data["t"])
+
+    # --- robot files ------------------------------------------------------------------
+    def _load(self, event) -> None:
+        source = f"robot file {self.upload.filename or ''}".strip()
+        try:
+            text = event.new.decode("utf-8-sig")
+            robot, gait_fields = setup_from_toml(text, source)
+            design = dataclasses.replace(self.design, robot=robot, gait=Gait(**gait_fields))
+        except UnicodeDecodeError:
+            self._upload_message(f"{source} is not UTF-8 text (a TOML file is)")
+            return
+        except ValueError as exc:
+            self._upload_message(one_line(exc))
+            return
+        if self.set_design(design):
+            self._show_design(self.design)
+            self._upload_message("")
+        else:
+            self._upload_message(f"{source} was read, but: {self.status.object}")
+
+    def _upload_message(self, text: str) -> None:
+        self.upload_message.object = f'<span class="field-error">{_escape(text)}</span>' if text else ""
+        self.upload_message.visible = bool(text)
+
+    def _toml(self):
+        design = self.design
+        split = f"criterion {design.criterion}, stiffness {design.stiffness}, lateral friction {design.lateral}"
+        header = (
+            "A design from quadsym explore; quadsym explore --robot FILE opens it again.\n"
+            f"Friction split (not part of a robot file): {split}."
+        )
+        return io.StringIO(setup_to_toml(design.robot, design.gait, header=header))
+
+    # --- the sweep tab ----------------------------------------------------------------
+    def _build_sweep(self) -> None:
+        self.sweep_x = pn.widgets.Select(name="x field", options=list(SWEEP_FIELDS), value="L2", width=150)
+        self.sweep_y = pn.widgets.Select(name="y field", options=list(SWEEP_FIELDS), value="h", width=150)
+        self.sweep_x_range = pn.widgets.TextInput(name="x from, to, points", width=200)
+        self.sweep_y_range = pn.widgets.TextInput(name="y from, to, points", width=200)
+        self.sweep_quantity = pn.widgets.Select(name="show", options=list(QUANTITIES), value="v_max", width=180)
+        self.sweep_run = pn.widgets.Button(name="Run sweep", button_type="primary", width=120)
+        self.sweep_progress = pn.indicators.Progress(value=0, max=100, width=400, name="sweep progress")
+        self.sweep_status = pn.pane.HTML("", css_classes=["sweep-status"], width=640)
+        self.heat = HeatMap(self._pick)
+        self.job: SweepJob | None = None
+        self._poller = None
+        for select, text in ((self.sweep_x, self.sweep_x_range), (self.sweep_y, self.sweep_y_range)):
+            text.value = self._default_range(select.value)
+            select.param.watch(lambda event, text=text: setattr(text, "value", self._default_range(event.new)), "value")
+        self.sweep_run.on_click(lambda _event: self.start_sweep())
+
+    def _default_range(self, name: str) -> str:
+        owner = self.design.robot if name in self.design.robot.__dataclass_fields__ else self.design.gait
+        value = float(getattr(owner, name))
+        low, high = (0.8 * value, 1.2 * value) if value else (-0.1, 0.1)
+        if name == "duty":
+            low, high = 0.75, 0.9
+        return f"{min(low, high):.4g}, {max(low, high):.4g}, 11"
+
+    def start_sweep(self) -> bool:
+        """Start the sweep the tab describes (a running one is cancelled)."""
+        try:
+            x_range, y_range = (_range(t.name, t.value) for t in (self.sweep_x_range, self.sweep_y_range))
+            spec = sweep_spec(self.sweep_x.value, x_range, self.sweep_y.value, y_range, self.sweep_quantity.value)
+        except ValueError as exc:
+            self.sweep_status.object = f'<span class="field-error">{_escape(one_line(exc))}</span>'
+            return False
+        if self.job is not None:
+            self.job.cancel()
+        self.job = SweepJob(self.design, spec).start()
+        self.sweep_progress.value = 0
+        self.sweep_status.object = f"running {spec.x_values.size * spec.y_values.size} cases ..."
+        if self._poller is None and pn.state.curdoc is not None:
+            self._poller = pn.state.add_periodic_callback(self.poll_sweep, period=SWEEP_POLL_MS)
+        return True
+
+    def poll_sweep(self) -> None:
+        """Show the running sweep's progress and the rows done so far."""
+        job = self.job
+        if job is None:
+            return
+        spec = job.spec
+        self.sweep_progress.value = int(round(100 * job.done / job.rows))
+        unit = QUANTITIES[spec.quantity]
+        labels = (
+            _axis_label(spec.x_name),
+            _axis_label(spec.y_name),
+            f"{spec.quantity} [{unit}]" if unit else spec.quantity,
+        )
+        self.heat.show(spec.x_values, spec.y_values, job.values, job.errors, labels)
+        if not job.finished:
+            return
+        if job.failure:
+            self.sweep_status.object = f'<span class="field-error">{_escape(job.failure)}</span>'
+        else:
+            valid = int(np.isfinite(job.values).sum())
+            self.sweep_status.object = (
+                f"done: {valid} of {job.values.size} cases valid (grey: invalid, hover for why); "
+                "click a cell to load its design"
+            )
+        if self._poller is not None:
+            self._poller.stop()
+            self._poller = None
+
+    def _pick(self, x: float, y: float) -> None:
+        """A heat-map cell clicked: load the sweep's design with that cell's two values."""
+        job = self.job
+        if job is None:
+            return
+        try:
+            design = with_field(with_field(job.design, job.spec.x_name, x), job.spec.y_name, y)
+        except ValueError as exc:
+            self.sweep_status.object = f'<span class="field-error">{_escape(one_line(exc))}</span>'
+            return
+        if self.set_design(design):
+            self._show_design(self.design)
+            self.sweep_status.object = f"loaded {job.spec.x_name} = {x:.6g}, {job.spec.y_name} = {y:.6g}"
+        else:
+            self.sweep_status.object = f"that case cannot be shown: {self.status.object}"
+
+    # --- the page ---------------------------------------------------------------------
+    def _layout(self):
+        fields = self.inputs
+        cards = [
+            pn.Card(*[fields[n].panel for n in GAIT_INPUTS], title="Gait", collapsed=False, width=330),
+            pn.Card(*[fields[n].panel for n in SPLIT_INPUTS], title="Friction split", collapsed=True, width=330),
+        ]
+        cards += [
+            pn.Card(*[fields[n].panel for n in names], title=title, collapsed=True, width=330)
+            for title, names in ROBOT_GROUPS
+        ]
+        cards.append(
+            pn.Card(
+                pn.pane.HTML("Load a robot TOML file (as <code>--robot</code> reads it):"),
+                self.upload,
+                self.upload_message,
+                self.download,
+                title="Robot file",
+                collapsed=True,
+                width=330,
+            )
+        )
+        sidebar = pn.Column(
+            pn.pane.HTML("<h2 style='margin:4px 0'>quadsym explore</h2>"),
+            self.status,
+            self.link_message,
+            *cards,
+            width=345,
+        )
+        design_tab = pn.Column(
+            pn.Row(self.machine.side, self.machine.top),
+            self.player,
+            pn.GridBox(*self.forces.figures, ncols=2),
+        )
+        sweep_tab = pn.Column(
+            pn.Row(self.sweep_x, self.sweep_x_range, self.sweep_y, self.sweep_y_range),
+            pn.Row(self.sweep_quantity, self.sweep_run, self.sweep_progress),
+            self.sweep_status,
+            self.heat.figure,
+        )
+        tabs = pn.Tabs(("Forces and machine", design_tab), ("Motors", self.motors), ("Sweep", sweep_tab))
+        main = pn.Column(self.summary, self.notes, tabs)
+        return pn.Row(pn.pane.HTML(f"<style>{STYLE}</style>", width=0, height=0, margin=0), sidebar, main)
+
+
+def _range(name: str, text: str) -> tuple:
+    parts = [part.strip() for part in text.split(",")]
+    try:
+        start, stop, points = float(parts[0]), float(parts[1]), int(parts[2])
+        if len(parts) != 3:
+            raise IndexError
+    except (ValueError, IndexError):
+        raise ValueError(f"{name} expects 'from, to, points', e.g. '0.35, 0.55, 11', got {text!r}") from None
+    return start, stop, points
+
+
+def _axis_label(name: str) -> str:
+    unit = FIELD_UNITS.get(name) or {"v": "m/s", "clearance": "m", "slope": "rad", "bank": "rad"}.get(name, "")
+    return f"{name} [{unit}]" if unit else name
+
+
+def summary_html(views) -> str:
+    """The limit speed (with data attributes holding the exact numbers) and the cost of transport."""
+    gait = views.design.gait
+    if views.limit is None:
+        return f'<div class="limit" data-v-max="">{_escape(views.unavailable)}</div>'
+    limit = views.limit
+    share = f", the gait's v = {gait.v:.4g} m/s is {100 * gait.v / limit.v:.0f} % of it" if limit.v > 0 else ""
+    where = f"{limit.leg}, at {100 * limit.fraction:.2f} % of the period (t = {limit.t:.4f} s at v_max)"
+    energy = views.energy
+    return (
+        f'<div class="limit" data-v-max="{limit.v!r}" data-leg="{limit.leg}" data-fraction="{limit.fraction!r}">'
+        f'<b>limit speed v<sub>max</sub> = <span class="v-max">{limit.v:.5f}</span> m/s</b>{share}.<br>'
+        f"Binds at {_escape(where)}: {_escape(limit.reason)}.</div>"
+        f'<div class="cot" data-cot="{energy.cost_of_transport!r}">Cost of transport at v: '
+        f"<b>{energy.cost_of_transport:.4f}</b> (with regeneration {energy.cost_of_transport_regen:.4f}); "
+        f"{energy.energy_per_metre:.3g} J/m, period {energy.period:.3g} s.</div>"
+    )
+
+
+def motor_html(views) -> str:
+    """The motor table: peak and RMS force, speed, power and work per slider motor."""
+    if not views.motors:
+        return f"<p>{_escape(views.unavailable)}</p>"
+    keys = [key for key in MOTOR_COLUMNS if key in views.motors[0]]
+    head = "".join(f"<th>{_escape(MOTOR_COLUMNS[k][0])}</th>" for k in keys)
+    rows = "".join(
+        f"<tr><td>{row['leg']}</td><td>{MOTOR_NAMES[row['motor']]}</td>"
+        + "".join(f"<td>{MOTOR_COLUMNS[k][1].format(row[k])}</td>" for k in keys)
+        + "</tr>"
+        for row in views.motors
+    )
+    return (
+        f"<p>The eight slider motors over one period at v = {views.design.gait.v:.4g} m/s (efficiency 1).</p>"
+        f'<table class="motors"><tr><th>leg</th><th>motor</th>{head}</tr>{rows}</table>'
+    )
+
+
+__all__ = ["Explorer", "motor_html", "summary_html"]

@@ -1,0 +1,295 @@
+"""The explorer's Bokeh figures and the data they draw.
+
+The ``*_data`` functions turn a design's views into plain columns (numpy only); the
+figure classes own the Bokeh models and update them in place, so that a knob sends
+only new columns to the browser.  Styles follow the gallery's: a colour per leg, the
+swing of each leg as a band, jumps as open (before) and filled (after) markers."""
+
+from __future__ import annotations
+
+import numpy as np
+from bokeh.models import (
+    Arrow,
+    BoxAnnotation,
+    ColorBar,
+    ColumnDataSource,
+    HoverTool,
+    Label,
+    LinearColorMapper,
+    Range1d,
+    Span,
+    TapTool,
+    VeeHead,
+)
+from bokeh.palettes import Viridis256
+from bokeh.plotting import figure
+
+from quadsym.explore.views import DesignViews
+from quadsym.model.quantities import FORCES
+from quadsym.model.robot import LEGS
+from quadsym.present.animation import LEG_COLOURS, POLYGON_ORDER, tilted
+from quadsym.present.curves import QUANTITIES
+
+# Quantities that vanish on a swing leg: drawn only while the foot is down.
+CONTACT_QUANTITIES = ("N", "F")
+TITLES = {q.name: f"{q.label} [{q.unit}]" for q in FORCES}
+# Metres of arrow per newton of the largest normal force's 0.1 m.
+ARROW_LENGTH = 0.1
+
+
+def force_data(views: DesignViews, quantity: str) -> dict:
+    """Columns t, B1..B4 over one period, NaN between phases (lines break at the jumps)
+    and, for the ground forces, while the leg swings."""
+    curves = views.curves
+    times, columns = [], []
+    for k in range(4):
+        values = curves.values[quantity][k]
+        if quantity in CONTACT_QUANTITIES:
+            values = np.where(curves.support[k], values, np.nan)
+        times += [curves.t[k], [np.nan]]
+        columns += [values, np.full((4, 1), np.nan)]
+    t, values = np.concatenate(times[:-1]), np.concatenate(columns[:-1], axis=1)
+    return {"t": t, **{leg: values[i] for i, leg in enumerate(LEGS)}}
+
+
+def jump_data(views: DesignViews, quantity: str) -> dict:
+    """Where a leg's value jumps at a phase boundary: x, before, after and the leg's colour."""
+    curves = views.curves
+    columns = {"x": [], "before": [], "after": [], "colour": [], "leg": []}
+    values = [np.concatenate(curves.values[quantity], axis=1)]
+    scale = max(1e-9, float(np.nanmax(np.abs(values[0]))))
+    for leg in range(4):
+        for k in range(1, 5 if curves.periodic else 4):
+            before_phase, after_phase = k - 1, k % 4
+            before = curves.values[quantity][before_phase][leg, -1]
+            after = curves.values[quantity][after_phase][leg, 0]
+            if quantity in CONTACT_QUANTITIES:
+                before = before if curves.support[before_phase][leg, -1] else 0.0
+                after = after if curves.support[after_phase][leg, 0] else 0.0
+            if abs(after - before) > 1e-3 * scale:
+                columns["x"].append(float(curves.t[before_phase][-1]))
+                columns["before"].append(float(before))
+                columns["after"].append(float(after))
+                columns["colour"].append(LEG_COLOURS[leg])
+                columns["leg"].append(LEGS[leg])
+    return columns
+
+
+def machine_data(views: DesignViews, i: int) -> dict:
+    """The machine at frame i: legs (side view, turned by the slope), ground-force
+    arrows, the feet and support polygon (top view), the centre of mass."""
+    frames, robot = views.frames, views.design.robot
+    slope = views.design.gait.slope
+    p, res = frames.points, frames.result
+    scale = ARROW_LENGTH / max(1.0, float(np.max(res.N)))
+    legs_x, legs_z, feet, arrows = [], [], {"x": [], "y": [], "fill": [], "colour": []}, []
+    for leg in range(4):
+        chain = [p[name][:, leg, i] for name in ("A", "C8", "C7", "C6", "C5", "C6", "D", "C8")]
+        x, z = tilted(np.array([c[0] for c in chain]), np.array([c[2] for c in chain]), slope)
+        legs_x.append(x.tolist())
+        legs_z.append(z.tolist())
+        foot, down = p["C5"][:, leg, i], bool(res.support[leg, i])
+        feet["x"].append(float(foot[0]))
+        feet["y"].append(float(foot[1]))
+        feet["fill"].append(LEG_COLOURS[leg] if down else "white")
+        feet["colour"].append(LEG_COLOURS[leg])
+        if down:
+            start = tilted(foot[0], foot[2], slope)
+            push = tilted(res.F[leg, i] * scale, res.N[leg, i] * scale, slope)
+            arrows.append((start[0], start[1], start[0] + push[0], start[1] + push[1], LEG_COLOURS[leg]))
+    support = [leg for leg in POLYGON_ORDER if res.support[leg, i]]
+    polygon = {"x": [float(p["C5"][0, leg, i]) for leg in support], "y": [float(p["C5"][1, leg, i]) for leg in support]}
+    arrow_columns = dict(zip(("x0", "z0", "x1", "z1", "colour"), map(list, zip(*arrows)))) if arrows else {}
+    ground = tilted(np.array([-2.0, 2.0]), np.array([-robot.h, -robot.h]), slope)
+    return {
+        "legs": {"x": legs_x, "z": legs_z, "colour": list(LEG_COLOURS)},
+        "arrows": arrow_columns or {"x0": [], "z0": [], "x1": [], "z1": [], "colour": []},
+        "feet": feet,
+        "polygon": polygon,
+        "centre": {"x": [float(frames.centre[0, i])], "y": [float(frames.centre[1, i])]},
+        "ground": {"x": ground[0].tolist(), "z": ground[1].tolist()},
+        "t": float(frames.t[i]),
+        "margin": float(res.stability_margin[i]),
+    }
+
+
+class ForcePlots:
+    """N, F, F_D and F_A over one period: the swings as bands, the jumps, the limit
+    speed's instant and the time cursor shared with the machine."""
+
+    def __init__(self, width: int = 470, height: int = 230):
+        self.sources, self.jumps, self.bands, self.band_labels = {}, {}, {}, {}
+        self.cursors, self.limits, self.figures = [], [], []
+        for quantity in QUANTITIES:
+            fig = figure(
+                width=width,
+                height=height,
+                title=TITLES[quantity],
+                x_axis_label="t [s]",
+                y_axis_label=f"{quantity} [N]",
+                tools="pan,wheel_zoom,box_zoom,reset,save",
+                name=f"figure-{quantity}",
+            )
+            source = ColumnDataSource({"t": [], **{leg: [] for leg in LEGS}}, name=f"force-{quantity}")
+            self.bands[quantity] = [
+                BoxAnnotation(fill_alpha=0.07, fill_color="black", level="underlay") for _ in range(4)
+            ]
+            self.band_labels[quantity] = [
+                Label(
+                    x=0, y=0, y_units="screen", text="", text_font_size="8pt", text_color="#595959", text_align="center"
+                )
+                for _ in range(4)
+            ]
+            for band, text in zip(self.bands[quantity], self.band_labels[quantity]):
+                fig.add_layout(band)
+                fig.add_layout(text)
+            for leg, colour in zip(LEGS, LEG_COLOURS):
+                fig.line("t", leg, source=source, color=colour, line_width=2, legend_label=leg)
+            jumps = ColumnDataSource({"x": [], "before": [], "after": [], "colour": [], "leg": []})
+            fig.segment("x", "before", "x", "after", source=jumps, color="colour", line_dash="dotted")
+            fig.scatter("x", "before", source=jumps, size=7, line_color="colour", fill_color="white")
+            fig.scatter("x", "after", source=jumps, size=7, line_color="colour", fill_color="colour")
+            cursor = Span(location=0.0, dimension="height", line_color="black", line_width=1)
+            limit = Span(location=0.0, dimension="height", line_color="#7f007f", line_dash="dashed", line_width=2)
+            fig.add_layout(cursor)
+            fig.add_layout(limit)
+            fig.legend.location = "top_left"
+            fig.legend.orientation = "horizontal"
+            fig.legend.label_text_font_size = "8pt"
+            fig.legend.background_fill_alpha = 0.6
+            self.sources[quantity], self.jumps[quantity] = source, jumps
+            self.cursors.append(cursor)
+            self.limits.append(limit)
+            self.figures.append(fig)
+        for fig in self.figures[1:]:
+            fig.x_range = self.figures[0].x_range
+
+    def update(self, views: DesignViews) -> None:
+        for quantity in QUANTITIES:
+            self.sources[quantity].data = force_data(views, quantity)
+            self.jumps[quantity].data = jump_data(views, quantity)
+            for band, text, swing in zip(self.bands[quantity], self.band_labels[quantity], views.swings):
+                band.left, band.right = swing.start, swing.end
+                band.fill_color = LEG_COLOURS[LEGS.index(swing.leg)]
+                text.x, text.y, text.text = 0.5 * (swing.start + swing.end), 4, f"{swing.leg} swings"
+        end = float(views.curves.t[3][-1])
+        self.figures[0].x_range.start, self.figures[0].x_range.end = 0.0, end
+        limit = views.limit
+        for span in self.limits:
+            span.visible = limit is not None and views.curves.periodic
+            span.location = (limit.fraction if limit is not None else 0.0) * end
+
+    def move_cursor(self, t: float) -> None:
+        for cursor in self.cursors:
+            cursor.location = t
+
+
+class MachineViews:
+    """The side view (x, z; the ground at its slope) and the top view (x, y)."""
+
+    def __init__(self, width: int = 470):
+        self.legs = ColumnDataSource({"x": [], "z": [], "colour": []}, name="machine-legs")
+        self.arrows = ColumnDataSource({"x0": [], "z0": [], "x1": [], "z1": [], "colour": []}, name="machine-arrows")
+        self.feet = ColumnDataSource({"x": [], "y": [], "fill": [], "colour": []}, name="machine-feet")
+        self.polygon = ColumnDataSource({"x": [], "y": []}, name="machine-polygon")
+        self.centre = ColumnDataSource({"x": [], "y": []}, name="machine-centre")
+        self.ground = ColumnDataSource({"x": [], "z": []})
+        x_range = Range1d(-0.6, 0.6)
+        common = dict(width=width, x_range=x_range, tools="pan,wheel_zoom,reset,save")
+        self.side = figure(
+            height=250,
+            title="side view: ground forces as arrows",
+            x_axis_label="x [m]",
+            y_axis_label="z [m]",
+            y_range=Range1d(-0.3, 0.1),
+            **common,
+        )
+        self.side.line("x", "z", source=self.ground, color="#7f7f7f", line_width=1.5)
+        self.side.multi_line("x", "z", source=self.legs, color="colour", line_width=3)
+        self.side.add_layout(
+            Arrow(
+                end=VeeHead(size=8, fill_color="black"),
+                source=self.arrows,
+                x_start="x0",
+                y_start="z0",
+                x_end="x1",
+                y_end="z1",
+                line_color="colour",
+                line_width=2,
+            )
+        )
+        self.top = figure(height=250, title="top view", x_axis_label="x [m]", y_range=Range1d(-0.5, 0.5), **common)
+        self.top.yaxis.axis_label = "y [m]"
+        self.top.patch("x", "y", source=self.polygon, fill_color="#2ca02c", fill_alpha=0.15, line_color="#2ca02c")
+        self.top.scatter("x", "y", source=self.feet, size=12, fill_color="fill", line_color="colour", line_width=2)
+        self.top.scatter("x", "y", source=self.centre, marker="cross", size=16, color="black", line_width=2)
+
+    def update(self, views: DesignViews) -> None:
+        p = views.frames.points
+        reach = float(np.abs(p["C5"][0]).max()) * 1.2
+        width = float(np.abs(p["C5"][1]).max()) * 1.2
+        top = max(float(np.max(p[name][2])) for name in p) + 0.05
+        self.side.x_range.start, self.side.x_range.end = -reach, reach
+        self.side.y_range.start, self.side.y_range.end = -views.design.robot.h - 0.08, top
+        self.top.y_range.start, self.top.y_range.end = -width, width
+
+    def draw(self, data: dict) -> None:
+        self.legs.data = data["legs"]
+        self.arrows.data = data["arrows"]
+        self.feet.data = data["feet"]
+        self.polygon.data = data["polygon"]
+        self.centre.data = data["centre"]
+        self.ground.data = data["ground"]
+        self.top.title.text = (
+            f"top view at t = {data['t']:.2f} s: stability margin {100 * data['margin']:.1f} cm, + centre of mass"
+        )
+
+
+class HeatMap:
+    """The sweep's heat map; a tap on a cell reports (x, y) to ``on_pick``."""
+
+    def __init__(self, on_pick, width: int = 640, height: int = 460):
+        self.source = ColumnDataSource(
+            {"x": [], "y": [], "w": [], "h": [], "value": [], "error": []}, name="sweep-cells"
+        )
+        self.mapper = LinearColorMapper(palette=Viridis256, nan_color="#dddddd")
+        self.figure = figure(width=width, height=height, tools="tap,reset,save", title="sweep", name="sweep-map")
+        self.figure.rect(
+            "x",
+            "y",
+            "w",
+            "h",
+            source=self.source,
+            fill_color={"field": "value", "transform": self.mapper},
+            line_color=None,
+            nonselection_fill_alpha=1.0,
+        )
+        self.figure.add_layout(ColorBar(color_mapper=self.mapper, width=12), "right")
+        self.figure.add_tools(HoverTool(tooltips=[("x", "@x"), ("y", "@y"), ("value", "@value"), ("", "@error")]))
+        self.figure.select_one(TapTool).behavior = "select"
+        self.on_pick = on_pick
+        self.source.selected.on_change("indices", self._picked)
+
+    def _picked(self, _attr, _old, new) -> None:
+        if new:
+            self.on_pick(float(self.source.data["x"][new[0]]), float(self.source.data["y"][new[0]]))
+
+    def show(self, x: np.ndarray, y: np.ndarray, values: np.ndarray, errors: np.ndarray, labels: tuple) -> None:
+        xx, yy = np.meshgrid(x, y)
+        step = lambda a: float(np.diff(a).min()) if a.size > 1 else max(abs(float(a[0])) * 0.1, 0.01)  # noqa: E731
+        self.source.data = {
+            "x": xx.ravel(),
+            "y": yy.ravel(),
+            "w": np.full(xx.size, step(x)),
+            "h": np.full(xx.size, step(y)),
+            "value": values.ravel(),
+            "error": [str(e) for e in errors.ravel()],
+        }
+        finite = values[np.isfinite(values)]
+        if finite.size:
+            low, high = float(finite.min()), float(finite.max())
+            self.mapper.low, self.mapper.high = low, high if high > low else low + 1e-12
+        self.figure.xaxis.axis_label, self.figure.yaxis.axis_label, self.figure.title.text = labels
+
+
+__all__ = ["ForcePlots", "HeatMap", "MachineViews", "force_data", "jump_data", "machine_data"]

@@ -1,0 +1,172 @@
+"""The explorer's inputs: one per design field, grouped as a designer thinks of the
+machine, each with its message line beside it.
+
+An input reads its widget into the value the API takes (``read``, which raises the
+API's own ValueError for a bad entry) and shows a design's value (``show``).  The
+numbers are typed as text and read like a link's, so any value, inf included,
+reads back exactly; the gait's main knobs are sliders."""
+
+from __future__ import annotations
+
+import math
+
+import panel as pn
+
+from quadsym.dynamics.forces import CRITERIA
+from quadsym.model.inputs import short
+from quadsym.model.robot import FIELD_UNITS, LEGS, MASS_FIELDS, PER_LEG_FIELDS
+from quadsym.model.swing import SWING_X_LAWS, SWING_Z_LAWS
+from quadsym.present.links import field_text, field_value
+
+# The robot's fields by group (every Robot field once; tests/test_explore.py checks).
+ROBOT_GROUPS = (
+    ("Body", ("m", "g", "l", "b", "h", "z_D")),
+    ("Leg geometry", ("L1", "L2", "phi_slack", "x_stroke", "z_stroke")),
+    ("Masses", MASS_FIELDS),
+    ("Per leg: hinges and ranges (B1, B2, B3, B4)", PER_LEG_FIELDS),
+)
+GAIT_INPUTS = ("v", "clearance", "a", "swing_z", "swing_x", "slope", "bank", "duty", "order")
+SPLIT_INPUTS = ("criterion", "stiffness", "lateral")
+# Sliders: (start, end, step) in the slider's unit; slope and bank are shown in degrees.
+SLIDERS = {
+    "v": (0.01, 0.5, 0.001),
+    "clearance": (0.0, 0.1, 0.001),
+    "duty": (0.75, 0.95, 0.005),
+    "slope": (-30.0, 30.0, 0.1),
+    "bank": (-30.0, 30.0, 0.1),
+}
+DEGREES = ("slope", "bank")
+LABELS = {
+    "v": "v, body speed [m/s]",
+    "clearance": "clearance H [m]",
+    "a": "a, body acceleration [m/s^2]",
+    "swing_z": "swing law z (foot height)",
+    "swing_x": "swing law x (slider)",
+    "slope": "slope [deg], > 0 uphill",
+    "bank": "bank [deg], > 0 left side higher",
+    "duty": "duty factor",
+    "order": "swing order",
+    "criterion": "friction split criterion",
+    "stiffness": "foot stiffness (normal, tangential)",
+    "lateral": "lateral friction",
+}
+CUSTOM = "custom"
+WIDTH = 300
+
+
+def label(name: str) -> str:
+    unit = FIELD_UNITS.get(name)
+    return LABELS.get(name, f"{name} [{unit}]" if unit else name)
+
+
+class FieldInput:
+    """One field's widget(s) and its message line."""
+
+    def __init__(self, name: str, value):
+        self.name = name
+        self.message = pn.pane.HTML("", css_classes=["field-message"], name=f"message-{name}", visible=False)
+        self.widgets = self._build(value)
+        self.panel = pn.Column(*self._layout(), self.message, margin=(0, 0, 4, 0))
+
+    # --- what each kind of field looks like -------------------------------------------
+    def _build(self, value) -> list:
+        name = self.name
+        if name in SLIDERS:
+            start, end, step = SLIDERS[name]
+            return [
+                pn.widgets.FloatSlider(
+                    name=label(name), start=start, end=end, step=step, width=WIDTH, css_classes=[f"input-{name}"]
+                )
+            ]
+        if name in PER_LEG_FIELDS:
+            return [pn.widgets.TextInput(name=leg, width=68, css_classes=[f"input-{name}-{leg}"]) for leg in LEGS]
+        if name == "swing_z":
+            return [
+                pn.widgets.Select(
+                    name=label(name), options=[*SWING_Z_LAWS, CUSTOM], width=WIDTH, css_classes=["input-swing_z"]
+                ),
+                pn.widgets.TextInput(name="coefficients c0, c1, ... of f(s/T)", width=WIDTH, visible=False),
+            ]
+        if name in ("swing_x", "criterion"):
+            options = list(SWING_X_LAWS) if name == "swing_x" else list(CRITERIA)
+            return [pn.widgets.Select(name=label(name), options=options, width=WIDTH, css_classes=[f"input-{name}"])]
+        if name == "lateral":
+            return [pn.widgets.Checkbox(name=label(name), width=WIDTH)]
+        return [pn.widgets.TextInput(name=label(name), width=WIDTH, css_classes=[f"input-{name}"])]
+
+    def _layout(self) -> list:
+        if self.name in PER_LEG_FIELDS:
+            return [pn.pane.HTML(f"<b>{label(self.name)}</b>", margin=(4, 5, 0, 5)), pn.Row(*self.widgets)]
+        return self.widgets
+
+    def watch(self, callback) -> None:
+        for widget in self.widgets:
+            widget.param.watch(lambda _event: callback(self.name), "value")
+
+    # --- reading and showing ------------------------------------------------------------
+    def read(self):
+        """The value the API takes; ValueError (the API's message) for a bad entry."""
+        name, widgets = self.name, self.widgets
+        if name in SLIDERS:
+            value = float(widgets[0].value)
+            return math.radians(value) if name in DEGREES else value
+        if name in PER_LEG_FIELDS:
+            return tuple(_number(f"{name} of {leg}", widget.value) for leg, widget in zip(LEGS, widgets))
+        if name == "swing_z":
+            if widgets[0].value != CUSTOM:
+                return widgets[0].value
+            return field_value(name, widgets[1].value.replace(" ", ""))
+        if name in ("swing_x", "criterion", "lateral"):
+            return widgets[0].value
+        return field_value(name, widgets[0].value.replace(" ", ""))
+
+    def show(self, value) -> None:
+        """Set the widgets to a design's value (the caller keeps callbacks quiet)."""
+        name, widgets = self.name, self.widgets
+        if name in SLIDERS:
+            shown = math.degrees(value) if name in DEGREES else value
+            start, end, _ = SLIDERS[name]
+            widgets[0].start, widgets[0].end = min(start, shown), max(end, shown)
+            widgets[0].value = shown
+        elif name in PER_LEG_FIELDS:
+            for widget, item in zip(widgets, value):
+                widget.value = field_text(float(item))
+        elif name == "swing_z":
+            custom = not isinstance(value, str)
+            widgets[0].value = CUSTOM if custom else value
+            widgets[1].visible = custom
+            if custom:
+                widgets[1].value = field_text(tuple(value))
+        elif name in ("swing_x", "criterion", "lateral"):
+            widgets[0].value = value
+        else:
+            widgets[0].value = field_text(value)
+
+    def tell(self, text: str) -> None:
+        """Show a one-line message beside the field ('' clears it)."""
+        self.message.object = f'<span class="field-error">{_escape(text)}</span>' if text else ""
+        self.message.visible = bool(text)
+        if self.name == "swing_z":
+            self.widgets[1].visible = self.widgets[0].value == CUSTOM
+
+
+def _number(name: str, text: str) -> float:
+    try:
+        return float(text.strip())
+    except ValueError:
+        raise ValueError(f"{name} expects a number, got {short(text)}") from None
+
+
+def _escape(text: str) -> str:
+    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+
+
+def field_inputs(design) -> dict:
+    """An input for every field of the design, by field name."""
+    values = {name: getattr(design.robot, name) for _, names in ROBOT_GROUPS for name in names}
+    values.update({name: getattr(design.gait, name) for name in GAIT_INPUTS})
+    values.update({name: getattr(design, name) for name in SPLIT_INPUTS})
+    return {name: FieldInput(name, value) for name, value in values.items()}
+
+
+__all__ = ["DEGREES", "GAIT_INPUTS", "ROBOT_GROUPS", "SLIDERS", "SPLIT_INPUTS", "FieldInput", "field_inputs"]

@@ -1,0 +1,95 @@
+"""What the explorer shows for one design, computed from the API alone (no web framework):
+the force curves over one period, the machine's frames, the limit speed, the motor
+table and the cost of transport.  ``design_views`` is the one call behind every knob."""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from quadsym.dynamics.api import GaitWarning
+from quadsym.dynamics.engine import solver_options
+from quadsym.model.gait import schedule
+from quadsym.model.robot import LEGS
+from quadsym.present.animation import Frames, frames_at
+from quadsym.present.curves import PeriodCurves, period_curves
+from quadsym.present.links import Design
+from quadsym.studies.energy import Energy, energy, motor_rows
+from quadsym.studies.limit import LimitSpeed, limit_speed
+
+# The default grid: points per phase of the force curves, frames per period of the machine.
+POINTS_PER_PHASE = 201
+FRAMES_PER_PERIOD = 48
+
+
+@dataclass(frozen=True)
+class SwingBand:
+    """One swing: the leg and its interval [start, end] in seconds."""
+
+    leg: str
+    start: float
+    end: float
+
+
+@dataclass(frozen=True)
+class DesignViews:
+    """Everything the explorer draws for ``design``.
+
+    limit and energy are None for an accelerating gait (both need a constant speed),
+    ``unavailable`` then says why; notes: the solves' warnings, one line each."""
+
+    design: Design
+    curves: PeriodCurves
+    frames: Frames
+    swings: tuple
+    limit: LimitSpeed | None
+    energy: Energy | None
+    motors: list
+    notes: tuple
+    unavailable: str = ""
+
+
+def swing_bands(design: Design) -> tuple:
+    """The four swings of the first period (or start-up) in time order."""
+    plan = schedule(design.robot, design.gait)
+    return tuple(
+        SwingBand(LEGS[plan.swing_legs[k]], float(plan.phase_start[k]), float(plan.phase_start[k] + plan.swing_T[k]))
+        for k in range(4)
+    )
+
+
+def design_views(
+    design: Design, points_per_phase: int = POINTS_PER_PHASE, frames_per_period: int = FRAMES_PER_PERIOD
+) -> DesignViews:
+    """The explorer's views of a design; a design the API refuses raises its ValueError."""
+    robot, gait = design.robot, design.gait
+    split = solver_options(**design.split)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", category=GaitWarning)
+        curves = period_curves(robot, gait, points_per_phase, split)
+        t = np.linspace(0.0, curves.t[3][-1], frames_per_period + 1)[:-1]
+        machine = frames_at(robot, gait, t, design.split)
+        limit = result = None
+        unavailable = ""
+        if gait.periodic:
+            limit = limit_speed(robot, gait, lateral=design.lateral)
+            result = energy(robot, gait, 1.0, **design.split)
+        else:
+            unavailable = "the limit speed and the motor figures need a constant speed (a = 0)"
+    notes = tuple(dict.fromkeys(" ".join(str(w.message).split()) for w in caught if w.category is GaitWarning))
+    return DesignViews(
+        design=design,
+        curves=curves,
+        frames=machine,
+        swings=swing_bands(design),
+        limit=limit,
+        energy=result,
+        motors=motor_rows(result) if result is not None else [],
+        notes=notes,
+        unavailable=unavailable,
+    )
+
+
+__all__ = ["DesignViews", "FRAMES_PER_PERIOD", "POINTS_PER_PHASE", "SwingBand", "design_views", "swing_bands"]

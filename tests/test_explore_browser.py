@@ -1,0 +1,196 @@
+"""quadsym explore in a real browser: Debian's chromium, headless, driven by Playwright.
+
+The server is the command itself (`quadsym explore --no-browser --port 0`) on
+127.0.0.1; the page's numbers are read from its Bokeh documents and compared with
+the API's.  A missing browser fails these tests: `make test` installs it."""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import quadsym
+from quadsym.explore.figures import force_data
+from quadsym.explore.views import design_views
+from quadsym.present.links import Design
+
+ROOT = Path(__file__).resolve().parents[1]
+BUILD = ROOT / "build"
+# The flags a sandboxed, offline machine needs (no GPU, no network services of the browser's own).
+CHROMIUM_FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+# Seconds to wait for the server (its first page may compile kernels into a fresh cache).
+START_TIMEOUT = 300
+PAGE_TIMEOUT_MS = 240_000
+
+
+def chromium_path() -> str:
+    path = os.environ.get("QUADSYM_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
+    if not Path(path).exists():
+        pytest.fail("Debian's chromium is missing: `make test` installs it (apt-get install chromium)")
+    return path
+
+
+@pytest.fixture(scope="module")
+def server():
+    """The explorer's URL; at the end, its log must hold no traceback."""
+    process = subprocess.Popen(
+        [sys.executable, "-m", "quadsym", "explore", "--no-browser", "--port", "0"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "QUADSYM_COMPILE_NOTICE": "0"},
+    )
+    log: list = []
+    reader = threading.Thread(target=lambda: log.extend(process.stderr), daemon=True)
+    reader.start()
+    line = process.stdout.readline()
+    match = re.search(r"serving (http://127\.0\.0\.1:\d+/)", line)
+    if not match:
+        process.kill()
+        pytest.fail(f"quadsym explore did not start: {line!r} {''.join(log)}")
+    yield match.group(1)
+    process.send_signal(signal.SIGINT)
+    assert process.wait(timeout=60) == 130
+    reader.join(timeout=10)
+    process.stdout.close()
+    process.stderr.close()
+    text = "".join(log)
+    assert "Traceback" not in text, text
+    assert text.strip().splitlines()[-1] == "quadsym: explore stopped", text
+
+
+@pytest.fixture(scope="module")
+def browser():
+    sync_api = pytest.importorskip("playwright.sync_api", reason="the dev extra brings Playwright")
+    with sync_api.sync_playwright() as playwright:
+        user_data = BUILD / "chromium-profile"
+        shutil.rmtree(user_data, ignore_errors=True)
+        context = playwright.chromium.launch_persistent_context(
+            str(user_data),
+            executable_path=chromium_path(),
+            args=CHROMIUM_FLAGS,
+            viewport={"width": 1400, "height": 1000},
+        )
+        version = subprocess.run([chromium_path(), "--version"], capture_output=True, text=True).stdout
+        assert version.startswith("Chromium"), version
+        yield context
+        context.close()
+        shutil.rmtree(user_data, ignore_errors=True)
+
+
+def open_page(browser, url: str):
+    page = browser.new_page()
+    page.set_default_timeout(PAGE_TIMEOUT_MS)
+    page.goto(url)
+    page.wait_for_selector(".v-max")
+    page.wait_for_function("() => window.Bokeh && Bokeh.documents.length > 0")
+    return page
+
+
+def source_column(page, source: str, column: str) -> np.ndarray:
+    values = page.evaluate(
+        "([source, column]) => Array.from(Bokeh.documents[0].get_model_by_name(source).data[column])",
+        [source, column],
+    )
+    return np.array([math.nan if v is None else v for v in values], dtype=float)
+
+
+def shown_limit(page) -> float:
+    return float(page.locator(".limit").first.get_attribute("data-v-max"))
+
+
+def test_the_page_loads_and_shows_the_default_design(server, browser):
+    page = open_page(browser, server)
+    assert page.title() == "quadsym explore"
+    views = design_views(Design())
+    for quantity in ("N", "F", "F_D", "F_A"):
+        np.testing.assert_allclose(
+            source_column(page, f"force-{quantity}", "B1"), force_data(views, quantity)["B1"], rtol=0, atol=1e-9
+        )
+    assert shown_limit(page) == quadsym.limit_speed(quadsym.Robot.paper(), quadsym.Gait()).v
+    BUILD.mkdir(exist_ok=True)
+    page.goto(server + "?swing_z=septic")
+    page.wait_for_selector(".v-max")
+    page.wait_for_timeout(1500)
+    page.screenshot(path=str(BUILD / "explore.png"), full_page=True)
+    assert (BUILD / "explore.png").stat().st_size > 10_000
+    page.close()
+
+
+def test_a_slider_changes_the_plotted_data(server, browser):
+    page = open_page(browser, server + "?swing_z=septic")
+    before = source_column(page, "force-N", "B1")
+    handle = page.locator(".input-v .noUi-handle").first
+    handle.focus()
+    for _ in range(10):
+        page.keyboard.press("ArrowRight")
+    page.wait_for_function("() => location.search.includes('v=0.13')")
+    page.wait_for_function(
+        "(old) => Bokeh.documents[0].get_model_by_name('force-N').data['B1'].length && "
+        "Bokeh.documents[0].get_model_by_name('force-N').data['B1'][5] !== old",
+        arg=before[5],
+    )
+    after = source_column(page, "force-N", "B1")
+    expected = force_data(design_views(Design(gait=quadsym.Gait(v=0.13, swing_z="septic"))), "N")["B1"]
+    assert not np.allclose(np.nan_to_num(after), np.nan_to_num(before))
+    np.testing.assert_allclose(after, expected, rtol=0, atol=1e-9)
+    page.close()
+
+
+def test_the_shown_limit_speed_is_the_apis(server, browser):
+    query = "swing_z=septic&clearance=0.04&L2=0.42&duty=0.8"
+    page = open_page(browser, server + "?" + query)
+    robot = quadsym.Robot.paper().replace(L2=0.42)
+    gait = quadsym.Gait(swing_z="septic", clearance=0.04, duty=0.8)
+    limit = quadsym.limit_speed(robot, gait)
+    assert shown_limit(page) == limit.v
+    assert page.locator(".v-max").first.inner_text() == f"{limit.v:.5f}"
+    assert page.locator(".limit").first.get_attribute("data-leg") == limit.leg
+    page.close()
+
+
+def test_an_invalid_value_shows_the_message_and_keeps_the_plot(server, browser):
+    page = open_page(browser, server + "?swing_z=septic")
+    before = source_column(page, "force-N", "B2")
+    page.get_by_text("Body", exact=True).click()
+    box = page.locator(".input-m input").first
+    box.fill("-1")
+    box.press("Enter")
+    message = page.locator(".field-error", has_text="Robot.m must be > 0")
+    message.wait_for()
+    assert message.first.inner_text() == "Robot.m must be > 0, got -1.0"
+    page.wait_for_timeout(500)
+    np.testing.assert_array_equal(source_column(page, "force-N", "B2"), before)
+    assert shown_limit(page) == quadsym.limit_speed(quadsym.Robot.paper(), quadsym.Gait(swing_z="septic")).v
+    page.close()
+
+
+def test_a_link_restores_its_design(server, browser):
+    page = open_page(browser, server + "?swing_z=septic&clearance=0.05&L2=0.42")
+    assert page.locator(".input-swing_z select").first.input_value() == "septic"
+    page.get_by_text("Leg geometry", exact=True).click()
+    assert page.locator(".input-L2 input").first.input_value() == "0.42"
+    robot = quadsym.Robot.paper().replace(L2=0.42)
+    assert shown_limit(page) == quadsym.limit_speed(robot, quadsym.Gait(swing_z="septic")).v
+    expected = force_data(design_views(Design(robot, quadsym.Gait(swing_z="septic"))), "F_A")["B3"]
+    np.testing.assert_allclose(source_column(page, "force-F_A", "B3"), expected, rtol=0, atol=1e-9)
+    page.close()
