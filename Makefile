@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 RUN_STAMP := $(VENV)/.runtime-installed
 
-.PHONY: install derive check-generated lint format test mutants run bench gallery notebook clean
+.PHONY: install browser derive check-generated lint format test mutants run bench gallery notebook clean
 
 install: $(STAMP)
 
@@ -44,8 +44,17 @@ format: $(STAMP)
 	$(VENV)/bin/ruff format src tests derive bench docs/examples
 	$(VENV)/bin/ruff check --fix src tests derive bench docs/examples
 
+# The explorer's browser tests drive Debian's chromium (tests/test_explore_browser.py);
+# installed here where it is missing (as root, or through sudo).
+browser:
+	@command -v chromium >/dev/null || { \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get install -y -qq chromium >/dev/null 2>&1 || \
+	  { $$SUDO apt-get update -qq && $$SUDO apt-get install -y -qq chromium >/dev/null; }; }
+	@command -v chromium >/dev/null || { echo "make: Debian's chromium did not install; the browser tests need it"; exit 1; }
+
 # On two processes (pytest-xdist): the cold-cache tests compile side by side.
-test: $(STAMP) check-generated lint
+test: $(STAMP) check-generated lint browser
 	$(PY) -m pytest -n 2
 
 # Seeded faults (tests/mutants.py): each in a temporary copy, regenerated and

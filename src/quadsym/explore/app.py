@@ -63,9 +63,9 @@ class Explorer:
         self.status = pn.pane.HTML("", css_classes=["status"], width=320)
         self.motors = pn.pane.HTML("", css_classes=["motor-table"])
         self.player = pn.widgets.Player(
-            name="time", start=0, end=FRAMES_PER_PERIOD - 1, value=0, interval=150, loop_policy="loop", width=460
+            label="time", start=0, end=FRAMES_PER_PERIOD - 1, value=0, interval=150, loop_policy="loop", width=460
         )
-        self.upload = pn.widgets.FileInput(accept=".toml", name="robot file")
+        self.upload = pn.widgets.FileInput(accept=".toml")
         self.upload_message = pn.pane.HTML("", css_classes=["field-message"], visible=False)
         self.download = pn.widgets.FileDownload(
             callback=self._toml, filename="design.toml", label="Download this design as TOML", width=300
@@ -207,13 +207,13 @@ class Explorer:
 
     # --- the sweep tab ----------------------------------------------------------------
     def _build_sweep(self) -> None:
-        self.sweep_x = pn.widgets.Select(name="x field", options=list(SWEEP_FIELDS), value="L2", width=150)
-        self.sweep_y = pn.widgets.Select(name="y field", options=list(SWEEP_FIELDS), value="h", width=150)
-        self.sweep_x_range = pn.widgets.TextInput(name="x from, to, points", width=200)
-        self.sweep_y_range = pn.widgets.TextInput(name="y from, to, points", width=200)
-        self.sweep_quantity = pn.widgets.Select(name="show", options=list(QUANTITIES), value="v_max", width=180)
-        self.sweep_run = pn.widgets.Button(name="Run sweep", button_type="primary", width=120)
-        self.sweep_progress = pn.indicators.Progress(value=0, max=100, width=400, name="sweep progress")
+        self.sweep_x = pn.widgets.Select(label="x field", options=list(SWEEP_FIELDS), value="L2", width=150)
+        self.sweep_y = pn.widgets.Select(label="y field", options=list(SWEEP_FIELDS), value="h", width=150)
+        self.sweep_x_range = pn.widgets.TextInput(label="x from, to, points", width=200)
+        self.sweep_y_range = pn.widgets.TextInput(label="y from, to, points", width=200)
+        self.sweep_quantity = pn.widgets.Select(label="show", options=list(QUANTITIES), value="v_max", width=180)
+        self.sweep_run = pn.widgets.Button(label="Run sweep", color="primary", width=120)
+        self.sweep_progress = pn.indicators.Progress(value=0, max=100, width=400)
         self.sweep_status = pn.pane.HTML("", css_classes=["sweep-status"], width=640)
         self.heat = HeatMap(self._pick)
         self.job: SweepJob | None = None
@@ -234,7 +234,7 @@ class Explorer:
     def start_sweep(self) -> bool:
         """Start the sweep the tab describes (a running one is cancelled)."""
         try:
-            x_range, y_range = (_range(t.name, t.value) for t in (self.sweep_x_range, self.sweep_y_range))
+            x_range, y_range = (_range(t.label, t.value) for t in (self.sweep_x_range, self.sweep_y_range))
             spec = sweep_spec(self.sweep_x.value, x_range, self.sweep_y.value, y_range, self.sweep_quantity.value)
         except ValueError as exc:
             self.sweep_status.object = f'<span class="field-error">{_escape(one_line(exc))}</span>'

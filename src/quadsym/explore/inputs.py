@@ -13,6 +13,7 @@ import math
 import panel as pn
 
 from quadsym.dynamics.forces import CRITERIA
+from quadsym.model.gait import swing_order
 from quadsym.model.inputs import short
 from quadsym.model.robot import FIELD_UNITS, LEGS, MASS_FIELDS, PER_LEG_FIELDS
 from quadsym.model.swing import SWING_X_LAWS, SWING_Z_LAWS
@@ -75,24 +76,24 @@ class FieldInput:
             start, end, step = SLIDERS[name]
             return [
                 pn.widgets.FloatSlider(
-                    name=label(name), start=start, end=end, step=step, width=WIDTH, css_classes=[f"input-{name}"]
+                    label=label(name), start=start, end=end, step=step, width=WIDTH, css_classes=[f"input-{name}"]
                 )
             ]
         if name in PER_LEG_FIELDS:
-            return [pn.widgets.TextInput(name=leg, width=68, css_classes=[f"input-{name}-{leg}"]) for leg in LEGS]
+            return [pn.widgets.TextInput(label=leg, width=68, css_classes=[f"input-{name}-{leg}"]) for leg in LEGS]
         if name == "swing_z":
             return [
                 pn.widgets.Select(
-                    name=label(name), options=[*SWING_Z_LAWS, CUSTOM], width=WIDTH, css_classes=["input-swing_z"]
+                    label=label(name), options=[*SWING_Z_LAWS, CUSTOM], width=WIDTH, css_classes=["input-swing_z"]
                 ),
-                pn.widgets.TextInput(name="coefficients c0, c1, ... of f(s/T)", width=WIDTH, visible=False),
+                pn.widgets.TextInput(label="coefficients c0, c1, ... of f(s/T)", width=WIDTH, visible=False),
             ]
         if name in ("swing_x", "criterion"):
             options = list(SWING_X_LAWS) if name == "swing_x" else list(CRITERIA)
-            return [pn.widgets.Select(name=label(name), options=options, width=WIDTH, css_classes=[f"input-{name}"])]
+            return [pn.widgets.Select(label=label(name), options=options, width=WIDTH, css_classes=[f"input-{name}"])]
         if name == "lateral":
-            return [pn.widgets.Checkbox(name=label(name), width=WIDTH)]
-        return [pn.widgets.TextInput(name=label(name), width=WIDTH, css_classes=[f"input-{name}"])]
+            return [pn.widgets.Checkbox(label=label(name), width=WIDTH)]
+        return [pn.widgets.TextInput(label=label(name), width=WIDTH, css_classes=[f"input-{name}"])]
 
     def _layout(self) -> list:
         if self.name in PER_LEG_FIELDS:
@@ -118,6 +119,8 @@ class FieldInput:
             return field_value(name, widgets[1].value.replace(" ", ""))
         if name in ("swing_x", "criterion", "lateral"):
             return widgets[0].value
+        if name == "order":
+            return swing_order(widgets[0].value)
         return field_value(name, widgets[0].value.replace(" ", ""))
 
     def show(self, value) -> None:

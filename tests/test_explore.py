@@ -1,0 +1,235 @@
+"""The explorer without a browser: its inputs, its numbers against the API's own
+(solve, limit_speed, sweep), its messages, robot files and the sweep tab.
+
+The page in a real browser is tests/test_explore_browser.py."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import quadsym
+from quadsym.cli import main
+from quadsym.model.gait import GAIT_FIELDS
+from quadsym.model.robotfile import setup_from_toml
+from quadsym.present.links import SPLIT_DEFAULTS, Design, design_from_query
+
+pytest.importorskip("panel", reason="the explore extra brings Panel")
+
+from quadsym.explore.app import Explorer  # noqa: E402
+from quadsym.explore.figures import force_data, jump_data, machine_data  # noqa: E402
+from quadsym.explore.inputs import GAIT_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS  # noqa: E402
+from quadsym.explore.sweeping import SweepJob, sweep_spec  # noqa: E402
+from quadsym.explore.views import design_views  # noqa: E402
+
+SEPTIC = quadsym.Gait(swing_z="septic")
+
+
+def enter(explorer: Explorer, name: str, text: str, widget: int = 0) -> None:
+    explorer.inputs[name].widgets[widget].value = text
+
+
+def message(explorer: Explorer, name: str) -> str:
+    field = explorer.inputs[name]
+    if not field.message.visible:
+        return ""
+    return field.message.object.split(">", 1)[1].rsplit("<", 1)[0].replace("&gt;", ">").replace("&lt;", "<")
+
+
+def test_every_field_of_the_design_has_one_input():
+    robot_names = [name for _, names in ROBOT_GROUPS for name in names]
+    assert sorted(robot_names) == sorted(f.name for f in dataclasses.fields(quadsym.Robot))
+    assert len(robot_names) == len(set(robot_names))
+    assert sorted(GAIT_INPUTS) == sorted(GAIT_FIELDS)
+    assert set(SPLIT_INPUTS) == set(SPLIT_DEFAULTS)
+
+
+def test_the_inputs_show_a_design_and_read_it_back():
+    robot = quadsym.Robot.paper().replace(x_A=(0.061, 0.06, -0.06, -0.059), x_stroke=0.3, m=48.5)
+    gait = quadsym.Gait(
+        v=0.1, clearance=0.04, swing_z=(0.0, 0.0, 16.0, -32.0, 16.0), slope=0.05, duty=0.8, order="B2,B3,B1,B4"
+    )
+    design = Design(robot, gait, "foot-force", (1.0, 2.5), False)
+    explorer = Explorer(design)
+    assert explorer.design == design
+    for name, field in explorer.inputs.items():
+        owner = gait if name in GAIT_INPUTS else robot if name in robot.__dataclass_fields__ else design
+        expected = getattr(owner, name)
+        if name in ("slope", "bank"):  # the slider shows degrees
+            assert field.read() == pytest.approx(expected, rel=1e-15, abs=1e-18), name
+        else:
+            assert field.read() == expected, name
+    assert explorer.inputs["z_stroke"].widgets[0].value == "inf"
+
+
+def test_the_views_are_the_apis_numbers():
+    design = Design(gait=SEPTIC)
+    views = design_views(design)
+    data = force_data(views, "N")
+    inside = np.isfinite(data["t"])
+    t = data["t"][inside]
+    t = t[np.abs(t / views.curves.T - np.round(t / views.curves.T)) > 1e-6]  # off the phase boundaries
+    result = quadsym.solve(design.robot, design.gait, t)
+    pick = np.isin(data["t"], t)
+    for leg, name in enumerate(quadsym.LEGS):
+        down = result.support[leg]
+        np.testing.assert_allclose(data[name][pick][down], result.N[leg][down], rtol=0, atol=1e-9)
+        assert np.all(np.isnan(data[name][pick][~down]))  # a swinging foot has no ground force drawn
+    for quantity in ("F_D", "F_A"):
+        plotted = force_data(views, quantity)
+        np.testing.assert_allclose(plotted["B3"][pick], getattr(result, quantity)[2], rtol=0, atol=1e-9)
+    limit = quadsym.limit_speed(design.robot, design.gait)
+    assert views.limit == limit
+    energy = quadsym.energy(design.robot, design.gait)
+    assert views.energy.cost_of_transport == energy.cost_of_transport
+    assert [row["peak_force_N"] for row in views.motors] == list(energy.peak_force.ravel())
+
+
+def test_the_jumps_sit_at_the_phase_boundaries():
+    views = design_views(Design())
+    jumps = jump_data(views, "F_D")
+    assert jumps["x"]  # the paper's gait jumps at every change of support
+    boundaries = [views.curves.t[k][-1] for k in range(4)]
+    for x, before, after in zip(jumps["x"], jumps["before"], jumps["after"]):
+        assert min(abs(x - b) for b in boundaries) < 1e-12
+        assert abs(after - before) > 1e-3
+
+
+def test_the_machine_draws_its_support_feet_and_their_forces():
+    views = design_views(Design(gait=dataclasses.replace(SEPTIC, duty=0.85)))
+    counts = set()
+    for i in range(views.frames.t.size):
+        data = machine_data(views, i)
+        down = views.frames.result.support[:, i]
+        counts.add(int(down.sum()))
+        assert len(data["polygon"]["x"]) == down.sum()
+        assert len(data["arrows"]["x0"]) == down.sum()
+        assert data["feet"]["fill"].count("white") == 4 - down.sum()
+        legs = [leg for leg in range(4) if down[leg]]
+        for k, leg in enumerate(legs):  # on flat ground an arrow is (F, N) scaled
+            dx = data["arrows"]["x1"][k] - data["arrows"]["x0"][k]
+            dz = data["arrows"]["z1"][k] - data["arrows"]["z0"][k]
+            F, N = views.frames.result.F[leg, i], views.frames.result.N[leg, i]
+            assert dx * N == pytest.approx(dz * F, abs=1e-12)
+    assert counts == {3, 4}  # duty 0.85: three and four feet down
+
+
+def test_a_bad_entry_gets_the_apis_message_and_the_views_stay():
+    explorer = Explorer(Design(gait=SEPTIC))
+    shown = explorer.views
+    enter(explorer, "m", "-1")
+    assert message(explorer, "m") == "Robot.m must be > 0, got -1.0"
+    assert explorer.views is shown and explorer.design.robot.m == 51.0
+    enter(explorer, "m", "abc")
+    assert message(explorer, "m") == "m expects a number or comma-separated numbers, got 'abc'"
+    enter(explorer, "x_A", "zero", widget=2)
+    assert message(explorer, "x_A") == "x_A of B3 expects a number, got 'zero'"
+    enter(explorer, "m", "50")
+    assert message(explorer, "m") == "" and explorer.design.robot.m == 50.0 and explorer.views is not shown
+
+
+def test_a_refused_design_keeps_the_last_views_until_it_is_mended():
+    explorer = Explorer(Design(gait=SEPTIC))
+    shown = explorer.views
+    enter(explorer, "x_stroke", "0.01")
+    assert "stroke" in message(explorer, "x_stroke") and "0.01" in message(explorer, "x_stroke")
+    assert explorer.views is shown
+    assert "the views show the last valid design" in explorer.status.object
+    enter(explorer, "x_stroke", "inf")
+    assert message(explorer, "x_stroke") == ""
+    assert explorer.views is not shown and explorer.views.limit == shown.limit
+
+
+def test_an_accelerating_gait_shows_its_curves_and_says_what_it_cannot():
+    explorer = Explorer(Design(gait=SEPTIC))
+    enter(explorer, "a", "0.01")
+    assert explorer.design.gait.a == 0.01
+    assert explorer.views.limit is None and "constant speed" in explorer.summary.object
+
+
+def test_a_link_opens_its_design_and_names_its_bad_fields():
+    query = "swing_z=septic&clearance=0.05&L2=0.42&m=-3&colour=red"
+    explorer = Explorer(query=query)
+    expected, errors = design_from_query(query)
+    assert explorer.design == expected and set(errors) == {"m", "colour"}
+    assert message(explorer, "m") == "from the link: Robot.m must be > 0, got -3.0"
+    assert "unknown field 'colour'" in explorer.link_message.object and explorer.link_message.visible
+    assert explorer.views.limit == quadsym.limit_speed(expected.robot, expected.gait)
+
+
+def test_a_robot_file_loads_and_the_download_reads_back():
+    design = Design(quadsym.Robot.paper().replace(L2=0.43, y_D=(-0.3, 0.3, -0.3, 0.3)), SEPTIC)
+    explorer = Explorer(design)
+    text = explorer._toml().getvalue()
+    robot, gait_fields = setup_from_toml(text)
+    assert robot == design.robot and quadsym.Gait(**gait_fields) == design.gait
+    other = Explorer()
+    other._load(SimpleNamespace(new=text.encode()))
+    assert other.design.robot == design.robot and other.design.gait == design.gait
+    assert other.inputs["L2"].read() == 0.43
+    other._load(SimpleNamespace(new=b"L2 = -1\n"))
+    assert "Robot.L2 must be &gt; 0" in other.upload_message.object
+    other._load(SimpleNamespace(new=b"\xff\xfe"))
+    assert "not UTF-8" in other.upload_message.object
+    assert other.design.robot == design.robot  # a bad file changes nothing
+
+
+def test_the_sweep_job_gives_sweeps_numbers():
+    design = Design(gait=SEPTIC)
+    spec = sweep_spec("L2", (0.40, 0.50, 3), "h", (0.14, 0.16, 2))
+    job = SweepJob(design, spec).start()
+    job.join(timeout=600)
+    assert job.finished and job.done == 2 and not job.failure
+    expected = quadsym.sweep(design.robot, design.gait, {"h": [0.14, 0.16], "L2": [0.40, 0.45, 0.50]})
+    np.testing.assert_array_equal(job.values, expected.v_max)
+    peaks = SweepJob(design, dataclasses.replace(spec, quantity="peak_power")).start()
+    peaks.join(timeout=600)
+    np.testing.assert_array_equal(peaks.values, expected.peak_power)
+
+
+@pytest.mark.parametrize(
+    "args, text",
+    [
+        (("L2", (0.4, 0.5, 3), "L2", (0.1, 0.2, 3)), "must differ"),
+        (("x_A", (0.4, 0.5, 3), "h", (0.1, 0.2, 3)), "sweep x field must be one of"),
+        (("L2", (0.4, 0.5, 0), "h", (0.1, 0.2, 3)), "points of L2 must be a whole number from 1 to 100"),
+        (("L2", (0.4, 0.5, 3), "h", (0.1, math.inf, 3)), "the range of h must be finite"),
+    ],
+)
+def test_a_bad_sweep_is_named(args, text):
+    with pytest.raises(ValueError, match=text):
+        sweep_spec(*args)
+
+
+def test_the_sweep_tab_fills_its_map_and_a_click_loads_the_cell():
+    explorer = Explorer(Design(gait=SEPTIC))
+    explorer.sweep_x_range.value = "0.40, 0.50, 3"
+    explorer.sweep_y_range.value = "0.14, 0.16, 2"
+    assert explorer.start_sweep()
+    explorer.job.join(timeout=600)
+    explorer.poll_sweep()
+    assert explorer.sweep_progress.value == 100 and "done: 6 of 6" in explorer.sweep_status.object
+    cells = explorer.heat.source.data
+    np.testing.assert_array_equal(cells["value"], explorer.job.values.ravel())
+    explorer.heat.source.selected.indices = [4]  # row h = 0.16, column L2 = 0.45
+    assert explorer.design.robot.L2 == 0.45 and explorer.design.robot.h == 0.16
+    assert explorer.inputs["L2"].read() == 0.45
+    assert explorer.views.limit.v == explorer.job.values[1, 1]
+    explorer.sweep_x_range.value = "0.4, 0.5"
+    assert not explorer.start_sweep()
+    assert "expects 'from, to, points'" in explorer.sweep_status.object
+
+
+def test_explore_says_which_extra_it_needs(monkeypatch, capsys):
+    monkeypatch.setitem(__import__("sys").modules, "panel", None)
+    assert main(["explore", "--no-browser"]) == 2
+    assert "pip install 'quadsym[explore]'" in capsys.readouterr().err
+
+
+def test_explore_refuses_a_bad_port(capsys):
+    assert main(["explore", "--no-browser", "--port", "70000"]) == 2
+    assert capsys.readouterr().err.strip() == "quadsym: error: --port must be from 0 to 65535, got 70000"
