@@ -265,7 +265,43 @@ def dask_sweep() -> dict:
     }
 
 
+def explore_update(changes: int = 30) -> dict:
+    """quadsym explore: from a slider change (v, default grid) reaching the server's
+    session to the PATCH-DOC message with the new plot data built, as the server
+    sends it; the paper's gait with the septic law, and with four feet down (duty 0.85)."""
+    try:
+        from bokeh.document import Document
+        from bokeh.protocol import Protocol
+
+        from quadsym.explore.app import Explorer
+        from quadsym.present.links import Design
+    except ImportError:
+        return {"peer_note_explore": "the explore extra is not installed"}
+    import quadsym
+
+    results = {}
+    for key, gait in (("", quadsym.Gait(swing_z="septic")), ("_duty_0.85", quadsym.Gait(swing_z="septic", duty=0.85))):
+        explorer = Explorer(Design(gait=gait))
+        document = Document()
+        document.add_root(explorer.layout.get_root(document))
+        events, protocol, seconds = [], Protocol(), []
+        document.callbacks.on_change(events.append)
+        slider = explorer.inputs["v"].widgets[0]
+        for i in range(changes):
+            events.clear()
+            started = time.perf_counter()
+            slider.value = 0.12 + 0.001 * (i % 10 + 1)
+            protocol.create("PATCH-DOC", events)
+            seconds.append(time.perf_counter() - started)
+        results[f"explore_update_ms_median{key}"] = float(np.median(seconds)) * 1e3
+        results[f"explore_update_ms_max{key}"] = float(np.max(seconds)) * 1e3
+        results[f"explore_update_over_target{key}"] = results[f"explore_update_ms_max{key}"] / 100.0
+    return results
+
+
 TARGETS = {
+    "explore_update_ms_max": ("<=", 100.0),
+    "explore_update_ms_max_duty_0.85": ("<=", 100.0),
     "derive_s": ("<=", 20.0),
     "cold_start_s": ("<=", 10.0),
     "warm_start_s": ("<=", 0.5),
@@ -364,6 +400,9 @@ def main() -> None:
     results["sweep_cases"] = 1000
     results.update(dask_sweep())
 
+    print("quadsym explore: a slider change ...", flush=True)
+    results.update(explore_update())
+
     print("threads, idle and beside a busy process ...", flush=True)
     results.update(threads_and_contention())
 
@@ -452,6 +491,16 @@ def readme_table(results: dict) -> str:
             )
     rows += [
         ("`limit_speed`, one call", get("limit_speed_ms", "{:.2f} ms"), "<= 5 ms"),
+        (
+            "`quadsym explore`: slider change to new plot data sent, median / max (duty 0.85: max)",
+            get("explore_update_ms_median", "{:.1f}")
+            + " / "
+            + get("explore_update_ms_max", "{:.1f} ms")
+            + " ("
+            + get("explore_update_ms_max_duty_0.85", "{:.1f} ms")
+            + ")",
+            "<= 100 ms",
+        ),
         ("1000-case sweep, 1 thread", get("sweep_ms_per_case_1_thread", "{:.2f} ms per case"), "<= 0.5 ms"),
         (f"1000-case sweep, {results['cores']} threads", get("sweep_ms_per_case_all_cores", "{:.2f} ms per case"), ""),
         (
