@@ -55,7 +55,7 @@ browser:
 
 # On two processes (pytest-xdist): the cold-cache tests compile side by side.
 test: $(STAMP) check-generated lint browser
-	$(PY) -m pytest -n 2
+	$(PY) -m pytest -n 2 --durations=15
 
 # Seeded faults (tests/mutants.py): each in a temporary copy, regenerated and
 # recompiled, against the physics tests.  Fails if a fault survives.  Not in `test`.

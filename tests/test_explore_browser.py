@@ -194,3 +194,85 @@ def test_a_link_restores_its_design(server, browser):
     expected = force_data(design_views(Design(robot, quadsym.Gait(swing_z="septic"))), "F_A")["B3"]
     np.testing.assert_allclose(source_column(page, "force-F_A", "B3"), expected, rtol=0, atol=1e-9)
     page.close()
+
+
+def model(page, name: str, expression: str):
+    return page.evaluate(
+        f"(name) => {{ const m = Bokeh.documents[0].get_model_by_name(name); return {expression}; }}", name
+    )
+
+
+def test_the_time_slider_moves_the_machine_and_the_cursor(server, browser):
+    page = open_page(browser, server + "?swing_z=septic")
+    views = design_views(Design(gait=quadsym.Gait(swing_z="septic")))
+    legs_before = model(page, "machine-legs", "Array.from(m.data.x[0])")
+    page.locator(".time-player input[type=range]").first.focus()
+    for _ in range(3):
+        page.keyboard.press("ArrowRight")
+    page.wait_for_function("() => Bokeh.documents[0].get_model_by_name('cursor-N').location > 0")
+    frame_time = views.frames.t[3]
+    for quantity in ("N", "F", "F_D", "F_A"):  # one cursor through every force plot
+        assert model(page, f"cursor-{quantity}", "m.location") == pytest.approx(frame_time, abs=1e-12)
+    from quadsym.explore.figures import machine_data
+
+    expected = machine_data(views, 3)
+    np.testing.assert_allclose(model(page, "machine-legs", "Array.from(m.data.x[0])"), expected["legs"]["x"][0])
+    assert model(page, "machine-legs", "Array.from(m.data.x[0])") != legs_before
+    assert model(page, "machine-feet", "Array.from(m.data.fill)") == expected["feet"]["fill"]
+    page.close()
+
+
+CELL_AT = """([name, x, y]) => {
+  const view = Bokeh.index.find_one(Bokeh.documents[0].get_model_by_name(name));
+  const box = view.canvas_view.el.getBoundingClientRect();
+  return [box.left + view.frame.x_scale.compute(x), box.top + view.frame.y_scale.compute(y)];
+}"""
+
+
+def test_the_sweep_tab_maps_a_sweep_and_a_click_loads_its_cell(server, browser):
+    page = open_page(browser, server + "?swing_z=septic")
+    page.get_by_text("Sweep", exact=True).click()
+    for selector, text in ((".sweep-x-range input", "0.40, 0.50, 3"), (".sweep-y-range input", "0.14, 0.16, 2")):
+        page.locator(selector).fill(text)
+        page.locator(selector).press("Enter")
+    page.locator(".sweep-run button").click()
+    page.wait_for_function(
+        "() => { const v = Bokeh.documents[0].get_model_by_name('sweep-cells').data.value;"
+        " return v.length == 6 && Array.from(v).every(Number.isFinite); }"
+    )
+    expected = quadsym.sweep(
+        quadsym.Robot.paper(), quadsym.Gait(swing_z="septic"), {"h": [0.14, 0.16], "L2": [0.4, 0.45, 0.5]}
+    )
+    np.testing.assert_array_equal(model(page, "sweep-cells", "Array.from(m.data.value)"), expected.v_max.ravel())
+    x, y = page.evaluate(CELL_AT, ["sweep-map", 0.40, 0.14])
+    page.mouse.click(x, y)  # the tap tool selects the cell; the server loads its design
+    page.wait_for_function("() => location.search.includes('L2=0.4&') && location.search.includes('h=0.14')")
+    robot = quadsym.Robot.paper().replace(L2=0.4, h=0.14)
+    assert shown_limit_when(page, quadsym.limit_speed(robot, quadsym.Gait(swing_z="septic")).v)
+    page.close()
+
+
+def shown_limit_when(page, value: float) -> bool:
+    """Wait until the page shows the limit speed ``value`` (True), or time out."""
+    page.locator(f'.limit[data-v-max="{value!r}"]').first.wait_for()
+    return shown_limit(page) == value
+
+
+def test_the_design_downloads_as_toml_and_a_robot_file_loads(server, browser, tmp_path):
+    from quadsym.model.robotfile import setup_from_toml
+
+    page = open_page(browser, server + "?swing_z=septic&L2=0.42&y_D=-0.3,0.3,-0.3,0.3")
+    page.get_by_text("Robot file", exact=True).click()
+    with page.expect_download() as download:
+        page.locator(".download-toml button").click()
+    text = Path(download.value.path()).read_text()
+    robot, gait_fields = setup_from_toml(text)
+    assert robot == quadsym.Robot.paper().replace(L2=0.42, y_D=(-0.3, 0.3, -0.3, 0.3))
+    assert quadsym.Gait(**gait_fields) == quadsym.Gait(swing_z="septic")
+    other = tmp_path / "other.toml"
+    other.write_text('L2 = 0.44\nh = 0.16\n\n[gait]\nswing_z = "septic"\nclearance = 0.04\n')
+    page.locator(".upload-toml input[type=file]").set_input_files(str(other))
+    page.wait_for_function("() => location.search.includes('L2=0.44') && location.search.includes('clearance=0.04')")
+    robot = quadsym.Robot.paper().replace(L2=0.44, h=0.16)
+    assert shown_limit_when(page, quadsym.limit_speed(robot, quadsym.Gait(swing_z="septic", clearance=0.04)).v)
+    page.close()

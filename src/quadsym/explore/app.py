@@ -8,6 +8,7 @@ API refuses keeps the last valid views on the page.  The query string is the des
 from __future__ import annotations
 
 import dataclasses
+import functools
 import io
 import logging
 import math
@@ -42,6 +43,22 @@ def one_line(exc: BaseException | str) -> str:
     return " ".join(str(exc).split())
 
 
+def guarded(callback):
+    """A page callback that never lets a traceback out: an unexpected error is one
+    line in the server's log and on the page, and the page keeps its last views."""
+
+    @functools.wraps(callback)
+    def run(self, *args, **kwargs):
+        try:
+            return callback(self, *args, **kwargs)
+        except Exception as exc:  # noqa: BLE001 - see the docstring
+            LOG.error("internal error in %s (%s: %s)", callback.__name__, type(exc).__name__, one_line(exc))
+            self._status(f"internal error ({type(exc).__name__}: {one_line(exc)})", error=True)
+            return None
+
+    return run
+
+
 def _escape(text: str) -> str:
     return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;").replace('"', "&quot;")
 
@@ -63,12 +80,23 @@ class Explorer:
         self.status = pn.pane.HTML("", css_classes=["status"], width=320)
         self.motors = pn.pane.HTML("", css_classes=["motor-table"])
         self.player = pn.widgets.Player(
-            label="time", start=0, end=FRAMES_PER_PERIOD - 1, value=0, interval=150, loop_policy="loop", width=460
+            label="time",
+            start=0,
+            end=FRAMES_PER_PERIOD - 1,
+            value=0,
+            interval=150,
+            loop_policy="loop",
+            width=460,
+            css_classes=["time-player"],
         )
-        self.upload = pn.widgets.FileInput(accept=".toml")
+        self.upload = pn.widgets.FileInput(accept=".toml", css_classes=["upload-toml"])
         self.upload_message = pn.pane.HTML("", css_classes=["field-message"], visible=False)
         self.download = pn.widgets.FileDownload(
-            callback=self._toml, filename="design.toml", label="Download this design as TOML", width=300
+            callback=self._toml,
+            filename="design.toml",
+            label="Download this design as TOML",
+            width=300,
+            css_classes=["download-toml"],
         )
         self._build_sweep()
         self._show_design(self.design)
@@ -101,6 +129,7 @@ class Explorer:
         finally:
             self._quiet = False
 
+    @guarded
     def _changed(self, name: str) -> None:
         """An input changed: apply it, or say why not."""
         if self._quiet:
@@ -165,6 +194,7 @@ class Explorer:
         kind = "status-error" if error else "status-ok"
         self.status.object = f'<span class="{kind}">{_escape(text)}</span>'
 
+    @guarded
     def _draw_frame(self) -> None:
         if self.views is None:
             return
@@ -174,6 +204,7 @@ class Explorer:
         self.forces.move_cursor(data["t"])
 
     # --- robot files ------------------------------------------------------------------
+    @guarded
     def _load(self, event) -> None:
         source = f"robot file {self.upload.filename or ''}".strip()
         try:
@@ -196,6 +227,7 @@ class Explorer:
         self.upload_message.object = f'<span class="field-error">{_escape(text)}</span>' if text else ""
         self.upload_message.visible = bool(text)
 
+    @guarded
     def _toml(self):
         design = self.design
         split = f"criterion {design.criterion}, stiffness {design.stiffness}, lateral friction {design.lateral}"
@@ -205,14 +237,22 @@ class Explorer:
         )
         return io.StringIO(setup_to_toml(design.robot, design.gait, header=header))
 
+    def close(self) -> None:
+        """The session ended: stop its sweep."""
+        if self.job is not None:
+            self.job.cancel()
+        if self._poller is not None:
+            self._poller.stop()
+            self._poller = None
+
     # --- the sweep tab ----------------------------------------------------------------
     def _build_sweep(self) -> None:
         self.sweep_x = pn.widgets.Select(label="x field", options=list(SWEEP_FIELDS), value="L2", width=150)
         self.sweep_y = pn.widgets.Select(label="y field", options=list(SWEEP_FIELDS), value="h", width=150)
-        self.sweep_x_range = pn.widgets.TextInput(label="x from, to, points", width=200)
-        self.sweep_y_range = pn.widgets.TextInput(label="y from, to, points", width=200)
+        self.sweep_x_range = pn.widgets.TextInput(label="x from, to, points", width=200, css_classes=["sweep-x-range"])
+        self.sweep_y_range = pn.widgets.TextInput(label="y from, to, points", width=200, css_classes=["sweep-y-range"])
         self.sweep_quantity = pn.widgets.Select(label="show", options=list(QUANTITIES), value="v_max", width=180)
-        self.sweep_run = pn.widgets.Button(label="Run sweep", color="primary", width=120)
+        self.sweep_run = pn.widgets.Button(label="Run sweep", color="primary", width=120, css_classes=["sweep-run"])
         self.sweep_progress = pn.indicators.Progress(value=0, max=100, width=400)
         self.sweep_status = pn.pane.HTML("", css_classes=["sweep-status"], width=640)
         self.heat = HeatMap(self._pick)
@@ -231,6 +271,7 @@ class Explorer:
             low, high = 0.75, 0.9
         return f"{min(low, high):.4g}, {max(low, high):.4g}, 11"
 
+    @guarded
     def start_sweep(self) -> bool:
         """Start the sweep the tab describes (a running one is cancelled)."""
         try:
@@ -248,6 +289,7 @@ class Explorer:
             self._poller = pn.state.add_periodic_callback(self.poll_sweep, period=SWEEP_POLL_MS)
         return True
 
+    @guarded
     def poll_sweep(self) -> None:
         """Show the running sweep's progress and the rows done so far."""
         job = self.job
@@ -276,6 +318,7 @@ class Explorer:
             self._poller.stop()
             self._poller = None
 
+    @guarded
     def _pick(self, x: float, y: float) -> None:
         """A heat-map cell clicked: load the sweep's design with that cell's two values."""
         job = self.job

@@ -149,8 +149,15 @@ class ForcePlots:
             fig.segment("x", "before", "x", "after", source=jumps, color="colour", line_dash="dotted")
             fig.scatter("x", "before", source=jumps, size=7, line_color="colour", fill_color="white")
             fig.scatter("x", "after", source=jumps, size=7, line_color="colour", fill_color="colour")
-            cursor = Span(location=0.0, dimension="height", line_color="black", line_width=1)
-            limit = Span(location=0.0, dimension="height", line_color="#7f007f", line_dash="dashed", line_width=2)
+            cursor = Span(location=0.0, dimension="height", line_color="black", line_width=1, name=f"cursor-{quantity}")
+            limit = Span(
+                location=0.0,
+                dimension="height",
+                line_color="#7f007f",
+                line_dash="dashed",
+                line_width=2,
+                name=f"limit-{quantity}",
+            )
             fig.add_layout(cursor)
             fig.add_layout(limit)
             fig.legend.location = "top_left"
@@ -175,9 +182,11 @@ class ForcePlots:
         end = float(views.curves.t[3][-1])
         self.figures[0].x_range.start, self.figures[0].x_range.end = 0.0, end
         limit = views.limit
-        for span in self.limits:
-            span.visible = limit is not None and views.curves.periodic
+        for span, fig, quantity in zip(self.limits, self.figures, QUANTITIES):
+            span.visible = limit is not None
             span.location = (limit.fraction if limit is not None else 0.0) * end
+            where = f"; dashed: where v_max binds ({limit.leg})" if limit is not None else ""
+            fig.title.text = TITLES[quantity] + where
 
     def move_cursor(self, t: float) -> None:
         for cursor in self.cursors:
@@ -285,6 +294,7 @@ class HeatMap:
             "value": values.ravel(),
             "error": [str(e) for e in errors.ravel()],
         }
+        self.source.selected.indices = []
         finite = values[np.isfinite(values)]
         if finite.size:
             low, high = float(finite.min()), float(finite.max())

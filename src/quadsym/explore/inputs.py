@@ -30,7 +30,7 @@ GAIT_INPUTS = ("v", "clearance", "a", "swing_z", "swing_x", "slope", "bank", "du
 SPLIT_INPUTS = ("criterion", "stiffness", "lateral")
 # Sliders: (start, end, step) in the slider's unit; slope and bank are shown in degrees.
 SLIDERS = {
-    "v": (0.01, 0.5, 0.001),
+    "v": (0.0, 0.5, 0.001),
     "clearance": (0.0, 0.1, 0.001),
     "duty": (0.75, 0.95, 0.005),
     "slope": (-30.0, 30.0, 0.1),

@@ -30,6 +30,7 @@ def make_server(start: Design, host: str = "127.0.0.1", port: int = 0):
 
     def page():
         explorer = Explorer(start, session_query(pn.state.session_args or {}))
+        pn.state.on_session_destroyed(lambda _context: explorer.close())
         return explorer.layout
 
     return get_server(
