@@ -6,6 +6,7 @@ The page in a real browser is tests/test_explore_browser.py."""
 from __future__ import annotations
 
 import dataclasses
+import html
 import math
 from types import SimpleNamespace
 
@@ -14,17 +15,14 @@ import pytest
 
 import quadsym
 from quadsym.cli import main
+from quadsym.explore.app import Explorer
+from quadsym.explore.figures import force_data, jump_data, machine_data
+from quadsym.explore.inputs import GAIT_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS
+from quadsym.explore.sweeping import SweepJob, sweep_spec
+from quadsym.explore.views import design_views
 from quadsym.model.gait import GAIT_FIELDS
 from quadsym.model.robotfile import setup_from_toml
 from quadsym.present.links import SPLIT_DEFAULTS, Design, design_from_query
-
-pytest.importorskip("panel", reason="the explore extra brings Panel")
-
-from quadsym.explore.app import Explorer  # noqa: E402
-from quadsym.explore.figures import force_data, jump_data, machine_data  # noqa: E402
-from quadsym.explore.inputs import GAIT_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS  # noqa: E402
-from quadsym.explore.sweeping import SweepJob, sweep_spec  # noqa: E402
-from quadsym.explore.views import design_views  # noqa: E402
 
 SEPTIC = quadsym.Gait(swing_z="septic")
 
@@ -37,7 +35,7 @@ def message(explorer: Explorer, name: str) -> str:
     field = explorer.inputs[name]
     if not field.message.visible:
         return ""
-    return field.message.object.split(">", 1)[1].rsplit("<", 1)[0].replace("&gt;", ">").replace("&lt;", "<")
+    return html.unescape(field.message.object.split(">", 1)[1].rsplit("<", 1)[0])
 
 
 def test_every_field_of_the_design_has_one_input():
@@ -157,7 +155,7 @@ def test_a_link_opens_its_design_and_names_its_bad_fields():
     expected, errors = design_from_query(query)
     assert explorer.design == expected and set(errors) == {"m", "colour"}
     assert message(explorer, "m") == "from the link: Robot.m must be > 0, got -3.0"
-    assert "unknown field 'colour'" in explorer.link_message.object and explorer.link_message.visible
+    assert "unknown field 'colour'" in html.unescape(explorer.link_message.object) and explorer.link_message.visible
     assert explorer.views.limit == quadsym.limit_speed(expected.robot, expected.gait)
 
 
@@ -172,7 +170,7 @@ def test_a_robot_file_loads_and_the_download_reads_back():
     assert other.design.robot == design.robot and other.design.gait == design.gait
     assert other.inputs["L2"].read() == 0.43
     other._load(SimpleNamespace(new=b"L2 = -1\n"))
-    assert "Robot.L2 must be &gt; 0" in other.upload_message.object
+    assert "Robot.L2 must be &gt; 0" in other.upload_message.object  # shown as HTML
     other._load(SimpleNamespace(new=b"\xff\xfe"))
     assert "not UTF-8" in other.upload_message.object
     assert other.design.robot == design.robot  # a bad file changes nothing
@@ -221,7 +219,7 @@ def test_the_sweep_tab_fills_its_map_and_a_click_loads_the_cell():
     assert explorer.views.limit.v == explorer.job.values[1, 1]
     explorer.sweep_x_range.value = "0.4, 0.5"
     assert not explorer.start_sweep()
-    assert "expects 'from, to, points'" in explorer.sweep_status.object
+    assert "expects 'from, to, points'" in html.unescape(explorer.sweep_status.object)
 
 
 def test_explore_says_which_extra_it_needs(monkeypatch, capsys):
@@ -233,3 +231,37 @@ def test_explore_says_which_extra_it_needs(monkeypatch, capsys):
 def test_explore_refuses_a_bad_port(capsys):
     assert main(["explore", "--no-browser", "--port", "70000"]) == 2
     assert capsys.readouterr().err.strip() == "quadsym: error: --port must be from 0 to 65535, got 70000"
+
+
+def test_explore_says_when_its_port_is_taken(capsys):
+    import socket
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        assert main(["explore", "--no-browser", "--port", str(port)]) == 2
+    error = capsys.readouterr().err.strip()
+    assert error.startswith(f"quadsym: error: cannot serve on 127.0.0.1:{port}: ") and error.endswith(
+        "choose another port with --port (0: any free one)"
+    )
+
+
+def test_explore_opens_the_design_of_its_options(tmp_path, monkeypatch):
+    from quadsym.explore import server
+
+    robot_file = tmp_path / "robot.toml"
+    robot_file.write_text("L2 = 0.43\n[gait]\nclearance = 0.04\n")
+    opened = {}
+
+    def refuse(design, host, port):  # the design the page would open with, then stop there
+        opened.update(design=design, host=host, port=port)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(server, "make_server", refuse)
+    argv = ["explore", "--robot", str(robot_file), "--swing-z", "septic", "--criterion", "foot-force", "--port", "0"]
+    assert main(argv) == 130
+    design = opened["design"]
+    assert design.robot == quadsym.Robot.paper().replace(L2=0.43)
+    assert design.gait == quadsym.Gait(clearance=0.04, swing_z="septic") and design.criterion == "foot-force"
+    assert (opened["host"], opened["port"]) == ("127.0.0.1", 0)

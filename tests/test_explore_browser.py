@@ -80,8 +80,9 @@ def server():
 
 @pytest.fixture(scope="module")
 def browser():
-    sync_api = pytest.importorskip("playwright.sync_api", reason="the dev extra brings Playwright")
-    with sync_api.sync_playwright() as playwright:
+    from playwright.sync_api import sync_playwright  # the dev extra: a missing one fails, as a missing browser
+
+    with sync_playwright() as playwright:
         user_data = BUILD / "chromium-profile"
         shutil.rmtree(user_data, ignore_errors=True)
         context = playwright.chromium.launch_persistent_context(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import signal
+import socket
 import webbrowser
 
 from quadsym.cli import options
@@ -30,6 +31,17 @@ def add_arguments(parser) -> None:
     parser.add_argument("--no-browser", action="store_true", help="do not open a browser; just print the address")
 
 
+def check_address(host: str, port: int) -> None:
+    """Refuse an address that cannot be served, in one line, before the server tries it."""
+    try:
+        with socket.create_server((host, port)):
+            pass
+    except OSError as exc:
+        raise OSError(
+            f"cannot serve on {host}:{port}: {exc.strerror or exc}; choose another port with --port (0: any free one)"
+        ) from None
+
+
 def run(args):
     from quadsym.explore import require_panel
 
@@ -42,6 +54,7 @@ def run(args):
     robot, gait, _ = options.robot_and_gait(args)
     split = options.split_options(args)
     design = Design(robot, gait, args.criterion, options.stiffness_option(args), split.lateral)
+    check_address(args.host, args.port)
     server = make_server(design, args.host, args.port)
     url = url_of(server)
     signal.signal(signal.SIGINT, signal.default_int_handler)  # Ctrl-C ends the run as in every command

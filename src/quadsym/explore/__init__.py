@@ -8,6 +8,11 @@ optional extra ``quadsym[explore]``; everything but ``app`` and ``server`` works
 EXTRA = "pip install 'quadsym[explore]'"
 
 
+def one_line(message) -> str:
+    """An error or warning as the page shows it: one line."""
+    return " ".join(str(message).split())
+
+
 def require_panel():
     """The panel module, or an ImportError that says which extra to install."""
     try:

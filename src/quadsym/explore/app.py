@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import html
 import io
 import logging
 import math
@@ -17,6 +18,7 @@ import time
 import numpy as np
 import panel as pn
 
+from quadsym.explore import one_line
 from quadsym.explore.figures import ForcePlots, HeatMap, MachineViews, machine_data
 from quadsym.explore.inputs import GAIT_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS, field_inputs
 from quadsym.explore.sweeping import QUANTITIES, SWEEP_FIELDS, SweepJob, sweep_spec
@@ -39,10 +41,6 @@ table.motors th { border-bottom: 1px solid #888; }
 """
 
 
-def one_line(exc: BaseException | str) -> str:
-    return " ".join(str(exc).split())
-
-
 def guarded(callback):
     """A page callback that never lets a traceback out: an unexpected error is one
     line in the server's log and on the page, and the page keeps its last views."""
@@ -57,10 +55,6 @@ def guarded(callback):
             return None
 
     return run
-
-
-def _escape(text: str) -> str:
-    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;").replace('"', "&quot;")
 
 
 class Explorer:
@@ -106,7 +100,7 @@ class Explorer:
         self.upload.param.watch(self._load, "value")
         unknown = [text for name, text in link_errors.items() if name not in self.inputs]
         self.link_message = pn.pane.HTML(
-            "<br>".join(f"from the link: {_escape(text)}" for text in unknown),
+            "<br>".join(f"from the link: {html.escape(text)}" for text in unknown),
             css_classes=["field-error", "link-message"],
             visible=bool(unknown),
             width=320,
@@ -177,7 +171,7 @@ class Explorer:
             self._draw_frame()
             self.summary.object = summary_html(views)
             self.motors.object = motor_html(views)
-            self.notes.object = "<br>".join(_escape(note) for note in views.notes)
+            self.notes.object = "<br>".join(html.escape(note) for note in views.notes)
             self.notes.visible = bool(views.notes)
             self._status(f"design shown ({1e3 * (time.perf_counter() - started):.0f} ms)")
         self._write_link()
@@ -192,7 +186,7 @@ class Explorer:
 
     def _status(self, text: str, error: bool = False) -> None:
         kind = "status-error" if error else "status-ok"
-        self.status.object = f'<span class="{kind}">{_escape(text)}</span>'
+        self.status.object = f'<span class="{kind}">{html.escape(text)}</span>'
 
     @guarded
     def _draw_frame(self) -> None:
@@ -224,7 +218,7 @@ class Explorer:
             self._upload_message(f"{source} was read, but: {self.status.object}")
 
     def _upload_message(self, text: str) -> None:
-        self.upload_message.object = f'<span class="field-error">{_escape(text)}</span>' if text else ""
+        self.upload_message.object = f'<span class="field-error">{html.escape(text)}</span>' if text else ""
         self.upload_message.visible = bool(text)
 
     @guarded
@@ -278,7 +272,7 @@ class Explorer:
             x_range, y_range = (_range(t.label, t.value) for t in (self.sweep_x_range, self.sweep_y_range))
             spec = sweep_spec(self.sweep_x.value, x_range, self.sweep_y.value, y_range, self.sweep_quantity.value)
         except ValueError as exc:
-            self.sweep_status.object = f'<span class="field-error">{_escape(one_line(exc))}</span>'
+            self.sweep_status.object = f'<span class="field-error">{html.escape(one_line(exc))}</span>'
             return False
         if self.job is not None:
             self.job.cancel()
@@ -307,7 +301,7 @@ class Explorer:
         if not job.finished:
             return
         if job.failure:
-            self.sweep_status.object = f'<span class="field-error">{_escape(job.failure)}</span>'
+            self.sweep_status.object = f'<span class="field-error">{html.escape(job.failure)}</span>'
         else:
             valid = int(np.isfinite(job.values).sum())
             self.sweep_status.object = (
@@ -327,7 +321,7 @@ class Explorer:
         try:
             design = with_field(with_field(job.design, job.spec.x_name, x), job.spec.y_name, y)
         except ValueError as exc:
-            self.sweep_status.object = f'<span class="field-error">{_escape(one_line(exc))}</span>'
+            self.sweep_status.object = f'<span class="field-error">{html.escape(one_line(exc))}</span>'
             return
         if self.set_design(design):
             self._show_design(self.design)
@@ -400,7 +394,7 @@ def summary_html(views) -> str:
     """The limit speed (with data attributes holding the exact numbers) and the cost of transport."""
     gait = views.design.gait
     if views.limit is None:
-        return f'<div class="limit" data-v-max="">{_escape(views.unavailable)}</div>'
+        return f'<div class="limit" data-v-max="">{html.escape(views.unavailable)}</div>'
     limit = views.limit
     share = f", the gait's v = {gait.v:.4g} m/s is {100 * gait.v / limit.v:.0f} % of it" if limit.v > 0 else ""
     where = f"{limit.leg}, at {100 * limit.fraction:.2f} % of the period (t = {limit.t:.4f} s at v_max)"
@@ -408,7 +402,7 @@ def summary_html(views) -> str:
     return (
         f'<div class="limit" data-v-max="{limit.v!r}" data-leg="{limit.leg}" data-fraction="{limit.fraction!r}">'
         f'<b>limit speed v<sub>max</sub> = <span class="v-max">{limit.v:.5f}</span> m/s</b>{share}.<br>'
-        f"Binds at {_escape(where)}: {_escape(limit.reason)}.</div>"
+        f"Binds at {html.escape(where)}: {html.escape(limit.reason)}.</div>"
         f'<div class="cot" data-cot="{energy.cost_of_transport!r}">Cost of transport at v: '
         f"<b>{energy.cost_of_transport:.4f}</b> (with regeneration {energy.cost_of_transport_regen:.4f}); "
         f"{energy.energy_per_metre:.3g} J/m, period {energy.period:.3g} s.</div>"
@@ -418,9 +412,9 @@ def summary_html(views) -> str:
 def motor_html(views) -> str:
     """The motor table: peak and RMS force, speed, power and work per slider motor."""
     if not views.motors:
-        return f"<p>{_escape(views.unavailable)}</p>"
+        return f"<p>{html.escape(views.unavailable)}</p>"
     keys = [key for key in MOTOR_COLUMNS if key in views.motors[0]]
-    head = "".join(f"<th>{_escape(MOTOR_COLUMNS[k][0])}</th>" for k in keys)
+    head = "".join(f"<th>{html.escape(MOTOR_COLUMNS[k][0])}</th>" for k in keys)
     rows = "".join(
         f"<tr><td>{row['leg']}</td><td>{MOTOR_NAMES[row['motor']]}</td>"
         + "".join(f"<td>{MOTOR_COLUMNS[k][1].format(row[k])}</td>" for k in keys)

@@ -8,12 +8,13 @@ reads back exactly; the gait's main knobs are sliders."""
 
 from __future__ import annotations
 
+import html
 import math
 
 import panel as pn
 
 from quadsym.dynamics.forces import CRITERIA
-from quadsym.model.gait import swing_order
+from quadsym.model.gait import GAIT_FIELDS, swing_order
 from quadsym.model.inputs import short
 from quadsym.model.robot import FIELD_UNITS, LEGS, MASS_FIELDS, PER_LEG_FIELDS
 from quadsym.model.swing import SWING_X_LAWS, SWING_Z_LAWS
@@ -71,6 +72,14 @@ class FieldInput:
 
     # --- what each kind of field looks like -------------------------------------------
     def _build(self, value) -> list:
+        name = self.name
+        widgets = self._widgets()
+        if name in GAIT_FIELDS:  # the gait table's description and bounds as the tooltip
+            field = GAIT_FIELDS[name]
+            widgets[0].description = f"{field.description}" + (f"; {field.bounds}" if field.bounds else "")
+        return widgets
+
+    def _widgets(self) -> list:
         name = self.name
         if name in SLIDERS:
             start, end, step = SLIDERS[name]
@@ -147,7 +156,7 @@ class FieldInput:
 
     def tell(self, text: str) -> None:
         """Show a one-line message beside the field ('' clears it)."""
-        self.message.object = f'<span class="field-error">{_escape(text)}</span>' if text else ""
+        self.message.object = f'<span class="field-error">{html.escape(text)}</span>' if text else ""
         self.message.visible = bool(text)
         if self.name == "swing_z":
             self.widgets[1].visible = self.widgets[0].value == CUSTOM
@@ -158,10 +167,6 @@ def _number(name: str, text: str) -> float:
         return float(text.strip())
     except ValueError:
         raise ValueError(f"{name} expects a number, got {short(text)}") from None
-
-
-def _escape(text: str) -> str:
-    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
 
 
 def field_inputs(design) -> dict:

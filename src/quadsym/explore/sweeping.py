@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from quadsym.explore import one_line
 from quadsym.model.gait import SWEEPABLE_FIELDS
 from quadsym.model.robot import PER_LEG_FIELDS, RANGE_FIELDS, Robot
 from quadsym.present.links import Design
@@ -115,10 +116,10 @@ class SweepJob:
                     **design.split,
                 )
             except ValueError as exc:  # the whole sweep refused (e.g. an accelerating gait)
-                self.failure = " ".join(str(exc).split())
+                self.failure = one_line(exc)
                 return
             except Exception as exc:  # noqa: BLE001 - the page shows one line, never a traceback
-                self.failure = f"internal error ({type(exc).__name__}: {exc})"
+                self.failure = f"internal error ({type(exc).__name__}: {one_line(exc)})"
                 return
             self.values[row] = getattr(result, spec.quantity)[0]
             self.errors[row] = result.error[0]

@@ -11,6 +11,7 @@ import numpy as np
 
 from quadsym.dynamics.api import GaitWarning
 from quadsym.dynamics.engine import solver_options
+from quadsym.explore import one_line
 from quadsym.model.gait import schedule
 from quadsym.model.robot import LEGS
 from quadsym.present.animation import Frames, frames_at
@@ -78,7 +79,7 @@ def design_views(
             result = energy(robot, gait, 1.0, **design.split)
         else:
             unavailable = "the limit speed and the motor figures need a constant speed (a = 0)"
-    notes = tuple(dict.fromkeys(" ".join(str(w.message).split()) for w in caught if w.category is GaitWarning))
+    notes = tuple(dict.fromkeys(one_line(w.message) for w in caught if w.category is GaitWarning))
     return DesignViews(
         design=design,
         curves=curves,
