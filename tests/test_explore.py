@@ -62,6 +62,9 @@ def test_the_inputs_show_a_design_and_read_it_back():
         else:
             assert field.read() == expected, name
     assert explorer.inputs["z_stroke"].widgets[0].value == "inf"
+    assert explorer.inputs["slope"].widgets[0].value == pytest.approx(math.degrees(0.05), rel=1e-15)
+    explorer.inputs["slope"].widgets[0].value = 10.0
+    assert explorer.design.gait.slope == math.radians(10.0)
 
 
 def test_the_views_are_the_apis_numbers():
@@ -87,14 +90,31 @@ def test_the_views_are_the_apis_numbers():
     assert [row["peak_force_N"] for row in views.motors] == list(energy.peak_force.ravel())
 
 
-def test_the_jumps_sit_at_the_phase_boundaries():
-    views = design_views(Design())
-    jumps = jump_data(views, "F_D")
-    assert jumps["x"]  # the paper's gait jumps at every change of support
-    boundaries = [views.curves.t[k][-1] for k in range(4)]
-    for x, before, after in zip(jumps["x"], jumps["before"], jumps["after"]):
-        assert min(abs(x - b) for b in boundaries) < 1e-12
-        assert abs(after - before) > 1e-3
+def test_the_jump_markers_are_solves_just_before_and_at_each_boundary():
+    design = Design()
+    views = design_views(design)
+    T = views.curves.T
+    boundaries = np.array([T, 2 * T, 3 * T, 4 * T])
+    # A solve 1e-7 T before each boundary and at it (where the new phase applies).
+    before = quadsym.solve(design.robot, design.gait, boundaries - 1e-7 * T)
+    after = quadsym.solve(design.robot, design.gait, boundaries % (4 * T))
+    for quantity in ("F_D", "F_A", "N"):
+        jumps = jump_data(views, quantity)
+        found = {(leg, round(x / T)) for leg, x in zip(jumps["leg"], jumps["x"])}
+        low, high = getattr(before, quantity), getattr(after, quantity)
+        if quantity == "N":
+            low, high = np.where(before.support, low, 0.0), np.where(after.support, high, 0.0)
+        scale = np.abs(np.concatenate(views.curves.values[quantity], axis=1)).max()
+        expected = {
+            (leg, k + 1)
+            for leg in quadsym.LEGS
+            for k in range(4)
+            if abs(high[quadsym.LEGS.index(leg), k] - low[quadsym.LEGS.index(leg), k]) > 1e-3 * scale
+        }
+        assert found == expected and expected, quantity
+        for leg, x, start, end in zip(jumps["leg"], jumps["x"], jumps["before"], jumps["after"]):
+            k, row = round(x / T) - 1, quadsym.LEGS.index(leg)
+            assert start == pytest.approx(low[row, k], abs=1e-3) and end == pytest.approx(high[row, k], abs=1e-3)
 
 
 def test_the_machine_draws_its_support_feet_and_their_forces():
@@ -212,7 +232,9 @@ def test_the_sweep_tab_fills_its_map_and_a_click_loads_the_cell():
     explorer.poll_sweep()
     assert explorer.sweep_progress.value == 100 and "done: 6 of 6" in explorer.sweep_status.object
     cells = explorer.heat.source.data
-    np.testing.assert_array_equal(cells["value"], explorer.job.values.ravel())
+    expected = quadsym.sweep(quadsym.Robot.paper(), SEPTIC, {"h": [0.14, 0.16], "L2": [0.40, 0.45, 0.50]})
+    np.testing.assert_array_equal(cells["value"], expected.v_max.ravel())
+    np.testing.assert_array_equal(cells["x"], np.tile([0.40, 0.45, 0.50], 2))
     explorer.heat.source.selected.indices = [4]  # row h = 0.16, column L2 = 0.45
     assert explorer.design.robot.L2 == 0.45 and explorer.design.robot.h == 0.16
     assert explorer.inputs["L2"].read() == 0.45
@@ -265,3 +287,33 @@ def test_explore_opens_the_design_of_its_options(tmp_path, monkeypatch):
     assert design.robot == quadsym.Robot.paper().replace(L2=0.43)
     assert design.gait == quadsym.Gait(clearance=0.04, swing_z="septic") and design.criterion == "foot-force"
     assert (opened["host"], opened["port"]) == ("127.0.0.1", 0)
+
+
+def test_a_design_without_a_limit_speed_says_so():
+    from quadsym.explore.app import summary_html
+    from quadsym.explore.figures import ForcePlots
+
+    views = design_views(Design(gait=SEPTIC))
+    unlimited = dataclasses.replace(
+        views, limit=dataclasses.replace(views.limit, v=math.inf, leg="", fraction=math.nan)
+    )
+    text = summary_html(unlimited)
+    assert "no limit speed" in text and "nan %" not in text and "Binds at" not in text
+    plots = ForcePlots()
+    plots.update(unlimited)
+    assert not plots.limits[0].visible and "binds" not in plots.figures[0].title.text
+
+
+def test_the_sweep_tab_takes_slope_and_bank_in_degrees():
+    explorer = Explorer(Design(gait=SEPTIC))
+    explorer.sweep_x.value, explorer.sweep_y.value = "slope", "h"
+    assert explorer.sweep_x_range.value == "-10, 10, 11"
+    explorer.sweep_x_range.value = "-4, 4, 3"
+    explorer.sweep_y_range.value = "0.15, 0.15, 1"
+    assert explorer.start_sweep()
+    explorer.job.join(timeout=600)
+    np.testing.assert_array_equal(explorer.job.spec.x_values, np.radians([-4.0, 0.0, 4.0]))
+    explorer.poll_sweep()
+    np.testing.assert_allclose(explorer.heat.source.data["x"], [-4.0, 0.0, 4.0])
+    explorer.heat.source.selected.indices = [2]
+    assert explorer.design.gait.slope == math.radians(4.0)

@@ -74,7 +74,7 @@ def server():
     process.stdout.close()
     process.stderr.close()
     text = "".join(log)
-    assert "Traceback" not in text, text
+    assert "Traceback" not in text and "internal error" not in text, text
     assert text.strip().splitlines()[-1] == "quadsym: explore stopped", text
 
 
@@ -150,10 +150,16 @@ def test_a_slider_changes_the_plotted_data(server, browser):
         "Bokeh.documents[0].get_model_by_name('force-N').data['B1'][5] !== old",
         arg=before[5],
     )
-    after = source_column(page, "force-N", "B1")
-    expected = force_data(design_views(Design(gait=quadsym.Gait(v=0.13, swing_z="septic"))), "N")["B1"]
+    after, t = source_column(page, "force-N", "B1"), source_column(page, "force-N", "t")
     assert not np.allclose(np.nan_to_num(after), np.nan_to_num(before))
-    np.testing.assert_allclose(after, expected, rtol=0, atol=1e-9)
+    # The browser's curve is a solve at v = 0.13 at the plotted times (inside the phases).
+    gait = quadsym.Gait(v=0.13, swing_z="septic")
+    T = quadsym.solve(quadsym.Robot.paper(), gait, [0.0]).T
+    inside = np.isfinite(t) & (np.abs(t / T - np.round(t / T)) > 1e-6)
+    result = quadsym.solve(quadsym.Robot.paper(), gait, t[inside])
+    down = result.support[0]
+    np.testing.assert_allclose(after[inside][down], result.N[0][down], rtol=0, atol=1e-9)
+    assert np.all(np.isnan(after[inside][~down]))
     page.close()
 
 

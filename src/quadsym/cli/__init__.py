@@ -65,12 +65,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def command_of(argv) -> str | None:
-    """The command named on a command line (None before it is known)."""
-    words = sys.argv[1:] if argv is None else argv
-    return next((word for word in words if word in COMMANDS), None)
-
-
 def one_line(exc: BaseException | str) -> str:
     """An error as one line of at most MESSAGE_LIMIT characters."""
     message = " ".join(str(exc).split())
@@ -113,6 +107,7 @@ def warning_lines(collected: dict) -> list[str]:
 def main(argv=None) -> int:
     """Run one command; every error is one line 'quadsym: error: ...' on stderr, exit status 2
     (130 for an interrupt), and no file is written unless everything succeeded."""
+    args = None
     try:
         args = build_parser().parse_args(argv)
         directory = out_directory(args.out)
@@ -127,7 +122,8 @@ def main(argv=None) -> int:
         written = outputs.commit(directory)
     except KeyboardInterrupt:
         print(
-            f"quadsym: {INTERRUPTED.get(command_of(argv), 'error: interrupted; no file was written')}", file=sys.stderr
+            f"quadsym: {INTERRUPTED.get(getattr(args, 'command', None), 'error: interrupted; no file was written')}",
+            file=sys.stderr,
         )
         return 130
     except (ValueError, OSError, ImportError, Exception) as exc:  # noqa: B014 - the command line shows no traceback

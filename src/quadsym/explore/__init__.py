@@ -1,8 +1,9 @@
 """``quadsym explore``: the design studio in the browser (HoloViz Panel on Bokeh).
 
-``views`` computes what is shown from the API alone, ``sweeping`` runs a sweep in a
-background thread, ``app`` lays out the page and ``server`` serves it.  Panel is the
-optional extra ``quadsym[explore]``; everything but ``app`` and ``server`` works without it.
+``views`` computes what is shown from the API alone and ``sweeping`` runs a sweep in a
+background thread; neither needs Panel.  ``inputs`` and ``figures`` are the page's
+widgets and Bokeh figures, ``app`` lays out the page and ``server`` serves it: these
+need the optional extra ``quadsym[explore]`` (Panel, which brings Bokeh).
 """
 
 EXTRA = "pip install 'quadsym[explore]'"

@@ -20,7 +20,7 @@ import panel as pn
 
 from quadsym.explore import one_line
 from quadsym.explore.figures import ForcePlots, HeatMap, MachineViews, machine_data
-from quadsym.explore.inputs import GAIT_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS, field_inputs
+from quadsym.explore.inputs import DEGREES, GAIT_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS, field_inputs
 from quadsym.explore.sweeping import QUANTITIES, SWEEP_FIELDS, SweepJob, sweep_spec
 from quadsym.explore.views import FRAMES_PER_PERIOD, design_views
 from quadsym.model.gait import Gait
@@ -64,7 +64,7 @@ class Explorer:
         start = Design() if start is None else start
         self.design, link_errors = design_from_query(query) if query else (start, {})
         self.views = None
-        self.update_seconds = math.nan  # the last update's time, from a change to new plot data
+        self.status_text = ""
         self._quiet = False
         self._blamed: set = set()  # fields showing a design-level message
         self.inputs = field_inputs(self.design)
@@ -95,7 +95,7 @@ class Explorer:
         self._build_sweep()
         self._show_design(self.design)
         for field in self.inputs.values():
-            field.watch(self._changed)
+            field.watch(self._changed, settled=self.write_link)
         self.player.param.watch(lambda _event: self._draw_frame(), "value")
         self.upload.param.watch(self._load, "value")
         unknown = [text for name, text in link_errors.items() if name not in self.inputs]
@@ -113,15 +113,24 @@ class Explorer:
 
     # --- the design -------------------------------------------------------------------
     def _show_design(self, design: Design) -> None:
-        """Set every input to the design, callbacks quiet."""
+        """Set every input to the design, callbacks quiet, and clear the old messages."""
         self._quiet = True
         try:
             for name, field in self.inputs.items():
                 owner = design.robot if name in design.robot.__dataclass_fields__ else design
                 owner = design.gait if name in GAIT_INPUTS else owner
                 field.show(getattr(owner, name))
+                field.tell("")
         finally:
             self._quiet = False
+        self._blamed.clear()
+        if hasattr(self, "link_message"):
+            self.link_message.object, self.link_message.visible = "", False
+
+    @property
+    def shown_design(self) -> Design:
+        """The design the views show: the last one the API accepted."""
+        return self.views.design if self.views is not None else self.design
 
     @guarded
     def _changed(self, name: str) -> None:
@@ -133,20 +142,23 @@ class Explorer:
             design = with_field(self.design, name, field.read())
         except ValueError as exc:
             field.tell(one_line(exc))
+            self._blamed.discard(name)  # its own message now, not the design's
             self._status(f"{name} not applied; the views show the last valid design", error=True)
             return
         field.tell("")
-        self.set_design(design, blame=name)
+        self.set_design(design, blame=name, link=not field.dragged)
 
-    def set_design(self, design: Design, blame: str | None = None) -> bool:
-        """Show a design; False (and the API's message beside ``blame``) when it is refused."""
+    def set_design(self, design: Design, blame: str | None = None, link: bool = True) -> bool:
+        """Show a design; False (and the API's message beside ``blame``) when it is refused.
+        ``link``: rewrite the URL (not while a slider is dragged: each would be a history entry)."""
         previous, self.design = self.design, design
-        if self.refresh(blame):
+        if self.refresh(blame, link):
             return True
         self.design = previous if blame is None else design
         return False
 
-    def refresh(self, blame: str | None = None) -> bool:
+    @guarded
+    def refresh(self, blame: str | None = None, link: bool = True) -> bool:
         """Recompute and redraw the views of the current design."""
         started = time.perf_counter()
         try:
@@ -156,10 +168,6 @@ class Explorer:
                 self.inputs[blame].tell(one_line(exc))
                 self._blamed.add(blame)
             self._status(f"not shown: {one_line(exc)}; the views show the last valid design", error=True)
-            return False
-        except Exception as exc:  # noqa: BLE001 - the page shows one line, never a traceback
-            LOG.error("internal error (%s: %s)", type(exc).__name__, one_line(exc))
-            self._status(f"internal error ({type(exc).__name__}); the views show the last valid design", error=True)
             return False
         for name in self._blamed:
             self.inputs[name].tell("")
@@ -174,18 +182,21 @@ class Explorer:
             self.notes.object = "<br>".join(html.escape(note) for note in views.notes)
             self.notes.visible = bool(views.notes)
             self._status(f"design shown ({1e3 * (time.perf_counter() - started):.0f} ms)")
-        self._write_link()
-        self.update_seconds = time.perf_counter() - started
+        if link:
+            self.write_link()
         return True
 
-    def _write_link(self) -> None:
+    @guarded
+    def write_link(self) -> None:
+        """The URL's query string: the design shown."""
         location = pn.state.location
         if location is not None:
-            query = design_query(self.design)
+            query = design_query(self.shown_design)
             location.search = f"?{query}" if query else ""
 
     def _status(self, text: str, error: bool = False) -> None:
         kind = "status-error" if error else "status-ok"
+        self.status_text = text
         self.status.object = f'<span class="{kind}">{html.escape(text)}</span>'
 
     @guarded
@@ -204,7 +215,7 @@ class Explorer:
         try:
             text = event.new.decode("utf-8-sig")
             robot, gait_fields = setup_from_toml(text, source)
-            design = dataclasses.replace(self.design, robot=robot, gait=Gait(**gait_fields))
+            design = dataclasses.replace(self.shown_design, robot=robot, gait=Gait(**gait_fields))
         except UnicodeDecodeError:
             self._upload_message(f"{source} is not UTF-8 text (a TOML file is)")
             return
@@ -215,21 +226,28 @@ class Explorer:
             self._show_design(self.design)
             self._upload_message("")
         else:
-            self._upload_message(f"{source} was read, but: {self.status.object}")
+            self._upload_message(f"{source} was read, but: {self.status_text}")
 
     def _upload_message(self, text: str) -> None:
         self.upload_message.object = f'<span class="field-error">{html.escape(text)}</span>' if text else ""
         self.upload_message.visible = bool(text)
 
-    @guarded
     def _toml(self):
-        design = self.design
+        """The design shown, as a robot file (for the download button, which takes no error)."""
+        try:
+            return io.StringIO(self._toml_text())
+        except Exception as exc:  # noqa: BLE001 - the page shows one line, never a traceback
+            LOG.error("internal error writing TOML (%s: %s)", type(exc).__name__, one_line(exc))
+            return io.StringIO(f"# quadsym explore could not write this design: {one_line(exc)}\n")
+
+    def _toml_text(self) -> str:
+        design = self.shown_design
         split = f"criterion {design.criterion}, stiffness {design.stiffness}, lateral friction {design.lateral}"
         header = (
             "A design from quadsym explore; quadsym explore --robot FILE opens it again.\n"
             f"Friction split (not part of a robot file): {split}."
         )
-        return io.StringIO(setup_to_toml(design.robot, design.gait, header=header))
+        return setup_to_toml(design.robot, design.gait, header=header)
 
     def close(self) -> None:
         """The session ended: stop its sweep."""
@@ -258,9 +276,11 @@ class Explorer:
         self.sweep_run.on_click(lambda _event: self.start_sweep())
 
     def _default_range(self, name: str) -> str:
-        owner = self.design.robot if name in self.design.robot.__dataclass_fields__ else self.design.gait
+        design = self.shown_design
+        owner = design.robot if name in design.robot.__dataclass_fields__ else design.gait
         value = float(getattr(owner, name))
-        low, high = (0.8 * value, 1.2 * value) if value else (-0.1, 0.1)
+        value = math.degrees(value) if name in DEGREES else value
+        low, high = (0.8 * value, 1.2 * value) if value else (-10.0, 10.0) if name in DEGREES else (-0.1, 0.1)
         if name == "duty":
             low, high = 0.75, 0.9
         return f"{min(low, high):.4g}, {max(low, high):.4g}, 11"
@@ -269,16 +289,20 @@ class Explorer:
     def start_sweep(self) -> bool:
         """Start the sweep the tab describes (a running one is cancelled)."""
         try:
-            x_range, y_range = (_range(t.label, t.value) for t in (self.sweep_x_range, self.sweep_y_range))
-            spec = sweep_spec(self.sweep_x.value, x_range, self.sweep_y.value, y_range, self.sweep_quantity.value)
+            x_name, y_name = self.sweep_x.value, self.sweep_y.value
+            x_range = _range(x_name, self.sweep_x_range.label, self.sweep_x_range.value)
+            y_range = _range(y_name, self.sweep_y_range.label, self.sweep_y_range.value)
+            spec = sweep_spec(x_name, x_range, y_name, y_range, self.sweep_quantity.value)
         except ValueError as exc:
             self.sweep_status.object = f'<span class="field-error">{html.escape(one_line(exc))}</span>'
             return False
         if self.job is not None:
             self.job.cancel()
-        self.job = SweepJob(self.design, spec).start()
+        self.job = SweepJob(self.shown_design, spec)
         self.sweep_progress.value = 0
         self.sweep_status.object = f"running {spec.x_values.size * spec.y_values.size} cases ..."
+        self.poll_sweep()  # the new grid at once, empty: no click lands on the old one
+        self.job.start()
         if self._poller is None and pn.state.curdoc is not None:
             self._poller = pn.state.add_periodic_callback(self.poll_sweep, period=SWEEP_POLL_MS)
         return True
@@ -289,16 +313,20 @@ class Explorer:
         job = self.job
         if job is None:
             return
-        spec = job.spec
-        self.sweep_progress.value = int(round(100 * job.done / job.rows))
+        spec, done, finished = job.spec, job.done, job.finished  # before the rows: none is missed
+        self.sweep_progress.value = int(round(100 * done / job.rows))
         unit = QUANTITIES[spec.quantity]
         labels = (
             _axis_label(spec.x_name),
             _axis_label(spec.y_name),
             f"{spec.quantity} [{unit}]" if unit else spec.quantity,
         )
-        self.heat.show(spec.x_values, spec.y_values, job.values, job.errors, labels)
-        if not job.finished:
+        axes = [
+            np.degrees(a) if n in DEGREES else a
+            for n, a in ((spec.x_name, spec.x_values), (spec.y_name, spec.y_values))
+        ]
+        self.heat.show(*axes, job.values.copy(), job.errors.copy(), labels)
+        if not finished:
             return
         if job.failure:
             self.sweep_status.object = f'<span class="field-error">{html.escape(job.failure)}</span>'
@@ -313,11 +341,13 @@ class Explorer:
             self._poller = None
 
     @guarded
-    def _pick(self, x: float, y: float) -> None:
-        """A heat-map cell clicked: load the sweep's design with that cell's two values."""
+    def _pick(self, cell: int) -> None:
+        """A heat-map cell clicked (its index, row by row): load the sweep's design with its two values."""
         job = self.job
         if job is None:
             return
+        row, column = divmod(cell, job.spec.x_values.size)
+        x, y = float(job.spec.x_values[column]), float(job.spec.y_values[row])
         try:
             design = with_field(with_field(job.design, job.spec.x_name, x), job.spec.y_name, y)
         except ValueError as exc:
@@ -327,7 +357,7 @@ class Explorer:
             self._show_design(self.design)
             self.sweep_status.object = f"loaded {job.spec.x_name} = {x:.6g}, {job.spec.y_name} = {y:.6g}"
         else:
-            self.sweep_status.object = f"that case cannot be shown: {self.status.object}"
+            self.sweep_status.object = f"that case cannot be shown: {html.escape(self.status_text)}"
 
     # --- the page ---------------------------------------------------------------------
     def _layout(self):
@@ -374,19 +404,22 @@ class Explorer:
         return pn.Row(pn.pane.HTML(f"<style>{STYLE}</style>", width=0, height=0, margin=0), sidebar, main)
 
 
-def _range(name: str, text: str) -> tuple:
+def _range(field: str, label: str, text: str) -> tuple:
+    """(start, stop, points) of a sweep range as typed; slope and bank in degrees, as their sliders."""
     parts = [part.strip() for part in text.split(",")]
     try:
         start, stop, points = float(parts[0]), float(parts[1]), int(parts[2])
         if len(parts) != 3:
             raise IndexError
     except (ValueError, IndexError):
-        raise ValueError(f"{name} expects 'from, to, points', e.g. '0.35, 0.55, 11', got {text!r}") from None
+        raise ValueError(f"{label} expects 'from, to, points', e.g. '0.35, 0.55, 11', got {text!r}") from None
+    if field in DEGREES:
+        start, stop = math.radians(start), math.radians(stop)
     return start, stop, points
 
 
 def _axis_label(name: str) -> str:
-    unit = FIELD_UNITS.get(name) or {"v": "m/s", "clearance": "m", "slope": "rad", "bank": "rad"}.get(name, "")
+    unit = FIELD_UNITS.get(name) or {"v": "m/s", "clearance": "m", "slope": "deg", "bank": "deg"}.get(name, "")
     return f"{name} [{unit}]" if unit else name
 
 
@@ -395,14 +428,19 @@ def summary_html(views) -> str:
     gait = views.design.gait
     if views.limit is None:
         return f'<div class="limit" data-v-max="">{html.escape(views.unavailable)}</div>'
-    limit = views.limit
-    share = f", the gait's v = {gait.v:.4g} m/s is {100 * gait.v / limit.v:.0f} % of it" if limit.v > 0 else ""
-    where = f"{limit.leg}, at {100 * limit.fraction:.2f} % of the period (t = {limit.t:.4f} s at v_max)"
-    energy = views.energy
+    limit, energy = views.limit, views.energy
+    attributes = f'data-v-max="{limit.v!r}" data-leg="{limit.leg}" data-fraction="{limit.fraction!r}"'
+    if math.isinf(limit.v):
+        text = f'<b>no limit speed (<span class="v-max">inf</span>)</b>: {html.escape(limit.reason)}.'
+    else:
+        share = f", the gait's v = {gait.v:.4g} m/s is {100 * gait.v / limit.v:.0f} % of it" if limit.v > 0 else ""
+        where = f"{limit.leg}, at {100 * limit.fraction:.2f} % of the period (t = {limit.t:.4f} s at v_max)"
+        text = (
+            f'<b>limit speed v<sub>max</sub> = <span class="v-max">{limit.v:.5f}</span> m/s</b>{share}.<br>'
+            f"Binds at {html.escape(where)}: {html.escape(limit.reason)}."
+        )
     return (
-        f'<div class="limit" data-v-max="{limit.v!r}" data-leg="{limit.leg}" data-fraction="{limit.fraction!r}">'
-        f'<b>limit speed v<sub>max</sub> = <span class="v-max">{limit.v:.5f}</span> m/s</b>{share}.<br>'
-        f"Binds at {html.escape(where)}: {html.escape(limit.reason)}.</div>"
+        f'<div class="limit" {attributes}>{text}</div>'
         f'<div class="cot" data-cot="{energy.cost_of_transport!r}">Cost of transport at v: '
         f"<b>{energy.cost_of_transport:.4f}</b> (with regeneration {energy.cost_of_transport_regen:.4f}); "
         f"{energy.energy_per_metre:.3g} J/m, period {energy.period:.3g} s.</div>"

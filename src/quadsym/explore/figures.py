@@ -33,7 +33,7 @@ from quadsym.present.curves import QUANTITIES
 # Quantities that vanish on a swing leg: drawn only while the foot is down.
 CONTACT_QUANTITIES = ("N", "F")
 TITLES = {q.name: f"{q.label} [{q.unit}]" for q in FORCES}
-# Metres of arrow per newton of the largest normal force's 0.1 m.
+# The length [m] of the largest normal force's arrow.
 ARROW_LENGTH = 0.1
 
 
@@ -41,14 +41,11 @@ def force_data(views: DesignViews, quantity: str) -> dict:
     """Columns t, B1..B4 over one period, NaN between phases (lines break at the jumps)
     and, for the ground forces, while the leg swings."""
     curves = views.curves
-    times, columns = [], []
-    for k in range(4):
-        values = curves.values[quantity][k]
-        if quantity in CONTACT_QUANTITIES:
-            values = np.where(curves.support[k], values, np.nan)
-        times += [curves.t[k], [np.nan]]
-        columns += [values, np.full((4, 1), np.nan)]
-    t, values = np.concatenate(times[:-1]), np.concatenate(columns[:-1], axis=1)
+    t, values = curves.joined(quantity)
+    if quantity in CONTACT_QUANTITIES:  # the support flags laid out as joined() lays out the values
+        gap = np.zeros((4, 1), dtype=bool)
+        support = np.concatenate([part for k in range(4) for part in (curves.support[k], gap)][:-1], axis=1)
+        values = np.where(support, values, np.nan)
     return {"t": t, **{leg: values[i] for i, leg in enumerate(LEGS)}}
 
 
@@ -56,8 +53,7 @@ def jump_data(views: DesignViews, quantity: str) -> dict:
     """Where a leg's value jumps at a phase boundary: x, before, after and the leg's colour."""
     curves = views.curves
     columns = {"x": [], "before": [], "after": [], "colour": [], "leg": []}
-    values = [np.concatenate(curves.values[quantity], axis=1)]
-    scale = max(1e-9, float(np.nanmax(np.abs(values[0]))))
+    scale = max(1e-9, float(np.nanmax(np.abs(np.concatenate(curves.values[quantity], axis=1)))))
     for leg in range(4):
         for k in range(1, 5 if curves.periodic else 4):
             before_phase, after_phase = k - 1, k % 4
@@ -182,10 +178,11 @@ class ForcePlots:
         end = float(views.curves.t[3][-1])
         self.figures[0].x_range.start, self.figures[0].x_range.end = 0.0, end
         limit = views.limit
+        binds = limit is not None and np.isfinite(limit.v)
         for span, fig, quantity in zip(self.limits, self.figures, QUANTITIES):
-            span.visible = limit is not None
-            span.location = (limit.fraction if limit is not None else 0.0) * end
-            where = f"; dashed: where v_max binds ({limit.leg})" if limit is not None else ""
+            span.visible = binds
+            span.location = limit.fraction * end if binds else 0.0
+            where = f"; dashed: where v_max binds ({limit.leg})" if binds else ""
             fig.title.text = TITLES[quantity] + where
 
     def move_cursor(self, t: float) -> None:
@@ -255,7 +252,7 @@ class MachineViews:
 
 
 class HeatMap:
-    """The sweep's heat map; a tap on a cell reports (x, y) to ``on_pick``."""
+    """The sweep's heat map; a tap on a cell reports its index (row by row) to ``on_pick``."""
 
     def __init__(self, on_pick, width: int = 640, height: int = 460):
         self.source = ColumnDataSource(
@@ -281,11 +278,11 @@ class HeatMap:
 
     def _picked(self, _attr, _old, new) -> None:
         if new:
-            self.on_pick(float(self.source.data["x"][new[0]]), float(self.source.data["y"][new[0]]))
+            self.on_pick(int(new[0]))
 
     def show(self, x: np.ndarray, y: np.ndarray, values: np.ndarray, errors: np.ndarray, labels: tuple) -> None:
         xx, yy = np.meshgrid(x, y)
-        step = lambda a: float(np.diff(a).min()) if a.size > 1 else max(abs(float(a[0])) * 0.1, 0.01)  # noqa: E731
+        step = lambda a: float(np.abs(np.diff(a)).min()) if a.size > 1 else max(abs(float(a[0])) * 0.1, 0.01)  # noqa: E731
         self.source.data = {
             "x": xx.ravel(),
             "y": yy.ravel(),

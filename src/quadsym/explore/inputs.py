@@ -66,6 +66,7 @@ class FieldInput:
 
     def __init__(self, name: str, value):
         self.name = name
+        self.dragged = False  # a slider moving, not yet let go
         self.message = pn.pane.HTML("", css_classes=["field-message"], name=f"message-{name}", visible=False)
         self.widgets = self._build(value)
         self.panel = pn.Column(*self._layout(), self.message, margin=(0, 0, 4, 0))
@@ -109,7 +110,13 @@ class FieldInput:
             return [pn.pane.HTML(f"<b>{label(self.name)}</b>", margin=(4, 5, 0, 5)), pn.Row(*self.widgets)]
         return self.widgets
 
-    def watch(self, callback) -> None:
+    def watch(self, callback, settled=None) -> None:
+        """callback(name) on every change; for a slider, settled() once it is let go."""
+        if self.name in SLIDERS:  # first, so that the callback knows
+            slider = self.widgets[0]
+            slider.param.watch(lambda _event: setattr(self, "dragged", slider.value != slider.value_throttled), "value")
+            if settled is not None:
+                slider.param.watch(lambda _event: settled(), "value_throttled")
         for widget in self.widgets:
             widget.param.watch(lambda _event: callback(self.name), "value")
 

@@ -4,8 +4,10 @@ fresh ``Explorer`` per browser session, its design from the link's query string.
 from __future__ import annotations
 
 import logging
+import warnings
 from urllib.parse import urlencode
 
+from quadsym.dynamics.api import GaitWarning
 from quadsym.explore import require_panel
 from quadsym.present.links import Design
 
@@ -27,6 +29,9 @@ def make_server(start: Design, host: str = "127.0.0.1", port: int = 0):
 
     # Tornado logs every closed websocket as a warning; the explorer says what matters itself.
     logging.getLogger("tornado.access").setLevel(logging.ERROR)
+    # The page shows each solve's warnings beside its views (DesignViews.notes), not in the log;
+    # set once here, before any thread starts, as the warnings filters are the process's.
+    warnings.filterwarnings("ignore", category=GaitWarning)
 
     def page():
         explorer = Explorer(start, session_query(pn.state.session_args or {}))

@@ -15,7 +15,7 @@ from quadsym.explore import one_line
 from quadsym.model.gait import SWEEPABLE_FIELDS
 from quadsym.model.robot import PER_LEG_FIELDS, RANGE_FIELDS, Robot
 from quadsym.present.links import Design
-from quadsym.studies.sweep import MAX_CASES, sweep
+from quadsym.studies.sweep import sweep
 
 # The fields a sweep may run over: the scalar robot fields that shape the dynamics
 # and the gait's numbers.
@@ -33,7 +33,7 @@ QUANTITIES = {
     "peak_friction_ratio": "",
     "min_N_settled": "N",
 }
-# Points per axis the page accepts.
+# Points per axis the page accepts (at most 10^4 cases, a few seconds).
 MAX_POINTS = 100
 
 
@@ -64,8 +64,6 @@ def sweep_spec(x_name, x_range, y_name, y_range, quantity="v_max") -> SweepSpec:
         if not (np.isfinite(start) and np.isfinite(stop)):
             raise ValueError(f"the range of {name} must be finite, got {start!r} to {stop!r}")
         axes.append(np.linspace(float(start), float(stop), int(points)))
-    if axes[0].size * axes[1].size > MAX_CASES:
-        raise ValueError(f"the sweep has {axes[0].size * axes[1].size} cases; at most {MAX_CASES} run at once")
     return SweepSpec(x_name, axes[0], y_name, axes[1], quantity)
 
 

@@ -4,12 +4,11 @@ table and the cost of transport.  ``design_views`` is the one call behind every 
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
-from quadsym.dynamics.api import GaitWarning
+from quadsym.dynamics.api import solve
 from quadsym.dynamics.engine import solver_options
 from quadsym.explore import one_line
 from quadsym.model.gait import schedule
@@ -39,7 +38,8 @@ class DesignViews:
     """Everything the explorer draws for ``design``.
 
     limit and energy are None for an accelerating gait (both need a constant speed),
-    ``unavailable`` then says why; notes: the solves' warnings, one line each."""
+    ``unavailable`` then says why; notes: the warnings of a solve over the curves' grid,
+    one line each (the GaitWarnings it gives go to Python's warnings as every solve's)."""
 
     design: Design
     curves: PeriodCurves
@@ -67,19 +67,18 @@ def design_views(
     """The explorer's views of a design; a design the API refuses raises its ValueError."""
     robot, gait = design.robot, design.gait
     split = solver_options(**design.split)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", category=GaitWarning)
-        curves = period_curves(robot, gait, points_per_phase, split)
-        t = np.linspace(0.0, curves.t[3][-1], frames_per_period + 1)[:-1]
-        machine = frames_at(robot, gait, t, design.split)
-        limit = result = None
-        unavailable = ""
-        if gait.periodic:
-            limit = limit_speed(robot, gait, lateral=design.lateral)
-            result = energy(robot, gait, 1.0, **design.split)
-        else:
-            unavailable = "the limit speed and the motor figures need a constant speed (a = 0)"
-    notes = tuple(dict.fromkeys(one_line(w.message) for w in caught if w.category is GaitWarning))
+    curves = period_curves(robot, gait, points_per_phase, split)
+    t = np.linspace(0.0, curves.t[3][-1], frames_per_period + 1)[:-1]
+    machine = frames_at(robot, gait, t, design.split)
+    # The warnings of a solve over the curves' grid, as a solve gives them (Result.notes).
+    notes = solve(robot, gait, np.concatenate(curves.t), **design.split).notes
+    limit = result = None
+    unavailable = ""
+    if gait.periodic:
+        limit = limit_speed(robot, gait, lateral=design.lateral)
+        result = energy(robot, gait, 1.0, **design.split)
+    else:
+        unavailable = "the limit speed and the motor figures need a constant speed (a = 0)"
     return DesignViews(
         design=design,
         curves=curves,
@@ -88,7 +87,7 @@ def design_views(
         limit=limit,
         energy=result,
         motors=motor_rows(result) if result is not None else [],
-        notes=notes,
+        notes=tuple(one_line(note) for note in notes),
         unavailable=unavailable,
     )
 
