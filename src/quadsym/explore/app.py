@@ -80,6 +80,7 @@ class Explorer:
             value=0,
             interval=150,
             loop_policy="loop",
+            show_loop_controls=False,
             width=460,
             css_classes=["time-player"],
         )

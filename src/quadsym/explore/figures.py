@@ -27,7 +27,7 @@ from bokeh.plotting import figure
 from quadsym.explore.views import DesignViews
 from quadsym.model.quantities import FORCES
 from quadsym.model.robot import LEGS
-from quadsym.present.animation import LEG_COLOURS, POLYGON_ORDER, tilted
+from quadsym.present.animation import LEG_COLOURS, POLYGON_ORDER, body_outline, tilted
 from quadsym.present.curves import QUANTITIES
 
 # Quantities that vanish on a swing leg: drawn only while the foot is down.
@@ -97,7 +97,10 @@ def machine_data(views: DesignViews, i: int) -> dict:
     polygon = {"x": [float(p["C5"][0, leg, i]) for leg in support], "y": [float(p["C5"][1, leg, i]) for leg in support]}
     arrow_columns = dict(zip(("x0", "z0", "x1", "z1", "colour"), map(list, zip(*arrows)))) if arrows else {}
     ground = tilted(np.array([-2.0, 2.0]), np.array([-robot.h, -robot.h]), slope)
+    side, plan = body_outline(robot, slope)
     return {
+        "body_side": {"x": side[0].tolist(), "z": side[1].tolist()},
+        "body_top": {"x": plan[0].tolist(), "y": plan[1].tolist()},
         "legs": {"x": legs_x, "z": legs_z, "colour": list(LEG_COLOURS)},
         "arrows": arrow_columns or {"x0": [], "z0": [], "x1": [], "z1": [], "colour": []},
         "feet": feet,
@@ -200,6 +203,8 @@ class MachineViews:
         self.polygon = ColumnDataSource({"x": [], "y": []}, name="machine-polygon")
         self.centre = ColumnDataSource({"x": [], "y": []}, name="machine-centre")
         self.ground = ColumnDataSource({"x": [], "z": []})
+        self.body_side = ColumnDataSource({"x": [], "z": []})
+        self.body_top = ColumnDataSource({"x": [], "y": []})
         x_range = Range1d(-0.6, 0.6)
         common = dict(width=width, x_range=x_range, tools="pan,wheel_zoom,reset,save")
         self.side = figure(
@@ -211,6 +216,7 @@ class MachineViews:
             **common,
         )
         self.side.line("x", "z", source=self.ground, color="#7f7f7f", line_width=1.5)
+        self.side.patch("x", "z", source=self.body_side, color="#d9d9d9")
         self.side.multi_line("x", "z", source=self.legs, color="colour", line_width=3)
         self.side.add_layout(
             Arrow(
@@ -226,6 +232,7 @@ class MachineViews:
         )
         self.top = figure(height=250, title="top view", x_axis_label="x [m]", y_range=Range1d(-0.5, 0.5), **common)
         self.top.yaxis.axis_label = "y [m]"
+        self.top.patch("x", "y", source=self.body_top, color="#d9d9d9")
         self.top.patch("x", "y", source=self.polygon, fill_color="#2ca02c", fill_alpha=0.15, line_color="#2ca02c")
         self.top.scatter("x", "y", source=self.feet, size=12, fill_color="fill", line_color="colour", line_width=2)
         self.top.scatter("x", "y", source=self.centre, marker="cross", size=16, color="black", line_width=2)
@@ -246,6 +253,8 @@ class MachineViews:
         self.polygon.data = data["polygon"]
         self.centre.data = data["centre"]
         self.ground.data = data["ground"]
+        self.body_side.data = data["body_side"]
+        self.body_top.data = data["body_top"]
         self.top.title.text = (
             f"top view at t = {data['t']:.2f} s: stability margin {100 * data['margin']:.1f} cm, + centre of mass"
         )

@@ -210,11 +210,19 @@ def _views(side, top, extent: tuple, robot: Robot, slope: float = 0.0) -> None:
     top.set(xlim=top_x, ylim=y_range, aspect="equal", xlabel="x [m]", ylabel="y [m]")
     ground = tilted(np.array([-10.0, 10.0]), np.array([-robot.h, -robot.h]), slope)
     side.plot(*ground, color="0.5", linewidth=1.0)
+    outline, plan = body_outline(robot, slope)
+    side.add_patch(plt.Polygon(np.column_stack(outline), color="0.85", zorder=0))
+    top.add_patch(plt.Polygon(np.column_stack(plan), color="0.85", zorder=0))
+
+
+def body_outline(robot: Robot, slope: float = 0.0) -> tuple:
+    """The body as drawn: (x, z) corners in the side view (turned by the slope) and
+    (x, y) corners in the top view; a box around the hinges A, 12 cm tall."""
     body_x = max(abs(v) for v in robot.x_A) + 0.05
     body_y = max(abs(v) for v in robot.y_A) - 0.02
-    outline = tilted(np.array([-body_x, body_x, body_x, -body_x]), np.array([-0.06, -0.06, 0.06, 0.06]), slope)
-    side.add_patch(plt.Polygon(np.column_stack(outline), color="0.85", zorder=0))
-    top.add_patch(plt.Rectangle((-body_x, -body_y), 2 * body_x, 2 * body_y, color="0.85", zorder=0))
+    xs = np.array([-body_x, body_x, body_x, -body_x])
+    side = tilted(xs, np.array([-0.06, -0.06, 0.06, 0.06]), slope)
+    return side, (xs, np.array([-body_y, -body_y, body_y, body_y]))
 
 
 def _legend() -> list:
