@@ -250,6 +250,15 @@ def test_explore_says_which_extra_it_needs(monkeypatch, capsys):
     assert "pip install 'quadsym[explore]'" in capsys.readouterr().err
 
 
+def test_explore_takes_no_output_directory(capsys):
+    from quadsym.cli import build_parser
+
+    explore = build_parser()._subparsers._group_actions[0].choices["explore"]
+    assert "--out" not in explore.format_help() and "--threads" in explore.format_help()
+    assert main(["explore", "--out", "somewhere"]) == 2
+    assert "unrecognized arguments: --out somewhere" in capsys.readouterr().err
+
+
 def test_explore_refuses_a_bad_port(capsys):
     assert main(["explore", "--no-browser", "--port", "70000"]) == 2
     assert capsys.readouterr().err.strip() == "quadsym: error: --port must be from 0 to 65535, got 70000"

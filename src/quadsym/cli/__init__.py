@@ -4,7 +4,8 @@
 A command module has NAME, HELP and EXAMPLES, ``add_arguments(parser)`` for its
 own options and ``run(args) -> (Outputs, summary lines)``; listing it in
 COMMAND_MODULES is all it takes to add one.  ``DESIGN = False`` leaves out the
-robot, gait and friction-split options (a command that reads a saved file).
+robot, gait and friction-split options (a command that reads a saved file);
+``WRITES_FILES = False`` leaves out --out (a command that writes nothing).
 """
 
 from __future__ import annotations
@@ -60,7 +61,7 @@ def build_parser() -> argparse.ArgumentParser:
             speed_range, accelerating = getattr(module, "SPEED_RANGE", False), getattr(module, "ACCELERATING", False)
             options.add_gait_options(sub, speed_range=speed_range, accelerating=accelerating)
             options.add_split_options(sub)
-        options.add_output_options(sub)
+        options.add_output_options(sub, out=getattr(module, "WRITES_FILES", True))
         module.add_arguments(sub)
     return parser
 
@@ -110,7 +111,7 @@ def main(argv=None) -> int:
     args = None
     try:
         args = build_parser().parse_args(argv)
-        directory = out_directory(args.out)
+        directory = out_directory(args.out) if hasattr(args, "out") else None
         if args.threads is not None:
             from quadsym.dynamics.engine import set_threads
 
@@ -119,7 +120,7 @@ def main(argv=None) -> int:
             warnings.simplefilter("ignore", category=RuntimeWarning)
             notes = collect_gait_warnings(args.command)
             outputs, summary = COMMANDS[args.command](args)
-        written = outputs.commit(directory)
+        written = outputs.commit(directory) if directory is not None else None
     except KeyboardInterrupt:
         print(
             f"quadsym: {INTERRUPTED.get(getattr(args, 'command', None), 'error: interrupted; no file was written')}",
@@ -137,7 +138,8 @@ def main(argv=None) -> int:
         print(line, file=sys.stderr)
     for line in summary:
         print(line)
-    print("wrote " + ", ".join(str(p) for p in written))
+    if written is not None:
+        print("wrote " + ", ".join(str(p) for p in written))
     return 0
 
 

@@ -15,6 +15,8 @@ EXAMPLES = """examples:
   quadsym explore                                the paper's robot; opens the default browser
   quadsym explore --robot my.toml --swing-z septic --no-browser
   quadsym explore --port 5006 --host 0.0.0.0     serve other machines too (no authentication!)"""
+# The page is the output: no --out.
+WRITES_FILES = False
 # Ctrl-C is how the server stops: not an error.
 INTERRUPTED = "explore stopped"
 # Ports a user may ask for (0: any free one).

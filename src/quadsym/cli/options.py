@@ -168,8 +168,10 @@ def add_split_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def add_output_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--out", metavar="DIR", default="out", help="output directory (default out/)")
+def add_output_options(parser: argparse.ArgumentParser, out: bool = True) -> None:
+    """--out (for a command that writes files) and --threads."""
+    if out:
+        parser.add_argument("--out", metavar="DIR", default="out", help="output directory (default out/)")
     parser.add_argument(
         "--threads", type=int, default=None, help="threads for large solves and for sweeps (default: all cores)"
     )
