@@ -216,8 +216,11 @@ def test_the_time_slider_moves_the_machine_and_the_cursor(server, browser):
     page.locator(".time-player input[type=range]").first.focus()
     for _ in range(3):
         page.keyboard.press("ArrowRight")
-    page.wait_for_function("() => Bokeh.documents[0].get_model_by_name('cursor-N').location > 0")
     frame_time = views.frames.t[3]
+    # the three steps reach the server one by one: wait for the last (and the machine drawn after it)
+    page.wait_for_function(
+        "(t) => Math.abs(Bokeh.documents[0].get_model_by_name('cursor-F_A').location - t) < 1e-9", arg=frame_time
+    )
     for quantity in ("N", "F", "F_D", "F_A"):  # one cursor through every force plot
         assert model(page, f"cursor-{quantity}", "m.location") == pytest.approx(frame_time, abs=1e-12)
     from quadsym.explore.figures import machine_data

@@ -23,10 +23,10 @@ from quadsym.explore.figures import ForcePlots, HeatMap, MachineViews, machine_d
 from quadsym.explore.inputs import DEGREES, GAIT_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS, field_inputs
 from quadsym.explore.sweeping import QUANTITIES, SWEEP_FIELDS, SweepJob, sweep_spec
 from quadsym.explore.views import FRAMES_PER_PERIOD, design_views
-from quadsym.model.gait import Gait
+from quadsym.model.gait import GAIT_FIELDS, Gait
 from quadsym.model.robot import FIELD_UNITS
 from quadsym.model.robotfile import setup_from_toml, setup_to_toml
-from quadsym.present.links import Design, design_from_query, design_query, with_field
+from quadsym.present.links import Design, design_from_query, design_query, design_value, with_field
 from quadsym.studies.energy import MOTOR_COLUMNS, MOTOR_NAMES
 
 LOG = logging.getLogger("quadsym.explore")
@@ -67,7 +67,7 @@ class Explorer:
         self.status_text = ""
         self._quiet = False
         self._blamed: set = set()  # fields showing a design-level message
-        self.inputs = field_inputs(self.design)
+        self.inputs = field_inputs()
         self.forces, self.machine = ForcePlots(), MachineViews()
         self.summary = pn.pane.HTML("", name="summary", css_classes=["summary"], width=960)
         self.notes = pn.pane.HTML("", css_classes=["notes"], visible=False, width=960)
@@ -114,19 +114,25 @@ class Explorer:
 
     # --- the design -------------------------------------------------------------------
     def _show_design(self, design: Design) -> None:
-        """Set every input to the design, callbacks quiet, and clear the old messages."""
+        """Set every input to the design, callbacks quiet."""
         self._quiet = True
         try:
             for name, field in self.inputs.items():
-                owner = design.robot if name in design.robot.__dataclass_fields__ else design
-                owner = design.gait if name in GAIT_INPUTS else owner
-                field.show(getattr(owner, name))
-                field.tell("")
+                field.show(design_value(design, name))
         finally:
             self._quiet = False
+
+    def _load_design(self, design: Design) -> bool:
+        """A whole new design (a robot file, a sweep's cell): shown with every input set
+        and the old messages cleared, or refused (False) with the page as it was."""
+        if not self.set_design(design):
+            return False
+        self._show_design(self.design)
+        for field in self.inputs.values():
+            field.tell("")
         self._blamed.clear()
-        if hasattr(self, "link_message"):
-            self.link_message.object, self.link_message.visible = "", False
+        self.link_message.object, self.link_message.visible = "", False
+        return True
 
     @property
     def shown_design(self) -> Design:
@@ -223,8 +229,7 @@ class Explorer:
         except ValueError as exc:
             self._upload_message(one_line(exc))
             return
-        if self.set_design(design):
-            self._show_design(self.design)
+        if self._load_design(design):
             self._upload_message("")
         else:
             self._upload_message(f"{source} was read, but: {self.status_text}")
@@ -277,9 +282,7 @@ class Explorer:
         self.sweep_run.on_click(lambda _event: self.start_sweep())
 
     def _default_range(self, name: str) -> str:
-        design = self.shown_design
-        owner = design.robot if name in design.robot.__dataclass_fields__ else design.gait
-        value = float(getattr(owner, name))
+        value = float(design_value(self.shown_design, name))
         value = math.degrees(value) if name in DEGREES else value
         low, high = (0.8 * value, 1.2 * value) if value else (-10.0, 10.0) if name in DEGREES else (-0.1, 0.1)
         if name == "duty":
@@ -354,8 +357,7 @@ class Explorer:
         except ValueError as exc:
             self.sweep_status.object = f'<span class="field-error">{html.escape(one_line(exc))}</span>'
             return
-        if self.set_design(design):
-            self._show_design(self.design)
+        if self._load_design(design):
             self.sweep_status.object = f"loaded {job.spec.x_name} = {x:.6g}, {job.spec.y_name} = {y:.6g}"
         else:
             self.sweep_status.object = f"that case cannot be shown: {html.escape(self.status_text)}"
@@ -420,7 +422,10 @@ def _range(field: str, label: str, text: str) -> tuple:
 
 
 def _axis_label(name: str) -> str:
-    unit = FIELD_UNITS.get(name) or {"v": "m/s", "clearance": "m", "slope": "deg", "bank": "deg"}.get(name, "")
+    """A sweep axis's label, in the unit the tab takes (degrees for slope and bank)."""
+    unit = (
+        "deg" if name in DEGREES else FIELD_UNITS.get(name) or (GAIT_FIELDS[name].unit if name in GAIT_FIELDS else "")
+    )
     return f"{name} [{unit}]" if unit else name
 
 

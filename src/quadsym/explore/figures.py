@@ -30,8 +30,6 @@ from quadsym.model.robot import LEGS
 from quadsym.present.animation import LEG_COLOURS, POLYGON_ORDER, body_outline, tilted
 from quadsym.present.curves import QUANTITIES
 
-# Quantities that vanish on a swing leg: drawn only while the foot is down.
-CONTACT_QUANTITIES = ("N", "F")
 TITLES = {q.name: f"{q.label} [{q.unit}]" for q in FORCES}
 # The length [m] of the largest normal force's arrow.
 ARROW_LENGTH = 0.1
@@ -40,34 +38,21 @@ ARROW_LENGTH = 0.1
 def force_data(views: DesignViews, quantity: str) -> dict:
     """Columns t, B1..B4 over one period, NaN between phases (lines break at the jumps)
     and, for the ground forces, while the leg swings."""
-    curves = views.curves
-    t, values = curves.joined(quantity)
-    if quantity in CONTACT_QUANTITIES:  # the support flags laid out as joined() lays out the values
-        gap = np.zeros((4, 1), dtype=bool)
-        support = np.concatenate([part for k in range(4) for part in (curves.support[k], gap)][:-1], axis=1)
-        values = np.where(support, values, np.nan)
+    t, values = views.curves.joined(quantity)
     return {"t": t, **{leg: values[i] for i, leg in enumerate(LEGS)}}
 
 
 def jump_data(views: DesignViews, quantity: str) -> dict:
-    """Where a leg's value jumps at a phase boundary: x, before, after and the leg's colour."""
+    """Where a leg's value jumps at a phase boundary: x, before, after (0 for a foot not
+    down), the leg and its colour."""
     curves = views.curves
     columns = {"x": [], "before": [], "after": [], "colour": [], "leg": []}
-    scale = max(1e-9, float(np.nanmax(np.abs(np.concatenate(curves.values[quantity], axis=1)))))
-    for leg in range(4):
-        for k in range(1, 5 if curves.periodic else 4):
-            before_phase, after_phase = k - 1, k % 4
-            before = curves.values[quantity][before_phase][leg, -1]
-            after = curves.values[quantity][after_phase][leg, 0]
-            if quantity in CONTACT_QUANTITIES:
-                before = before if curves.support[before_phase][leg, -1] else 0.0
-                after = after if curves.support[after_phase][leg, 0] else 0.0
-            if abs(after - before) > 1e-3 * scale:
-                columns["x"].append(float(curves.t[before_phase][-1]))
-                columns["before"].append(float(before))
-                columns["after"].append(float(after))
-                columns["colour"].append(LEG_COLOURS[leg])
-                columns["leg"].append(LEGS[leg])
+    for leg, before_phase, before, after in curves.jumps(quantity):
+        columns["x"].append(float(curves.t[before_phase][-1]))
+        columns["before"].append(float(np.nan_to_num(before)))
+        columns["after"].append(float(np.nan_to_num(after)))
+        columns["colour"].append(LEG_COLOURS[leg])
+        columns["leg"].append(LEGS[leg])
     return columns
 
 

@@ -64,15 +64,15 @@ def label(name: str) -> str:
 class FieldInput:
     """One field's widget(s) and its message line."""
 
-    def __init__(self, name: str, value):
+    def __init__(self, name: str):
         self.name = name
         self.dragged = False  # a slider moving, not yet let go
         self.message = pn.pane.HTML("", css_classes=["field-message"], name=f"message-{name}", visible=False)
-        self.widgets = self._build(value)
+        self.widgets = self._build()
         self.panel = pn.Column(*self._layout(), self.message, margin=(0, 0, 4, 0))
 
     # --- what each kind of field looks like -------------------------------------------
-    def _build(self, value) -> list:
+    def _build(self) -> list:
         name = self.name
         widgets = self._widgets()
         if name in GAIT_FIELDS:  # the gait table's description and bounds as the tooltip
@@ -176,12 +176,10 @@ def _number(name: str, text: str) -> float:
         raise ValueError(f"{name} expects a number, got {short(text)}") from None
 
 
-def field_inputs(design) -> dict:
-    """An input for every field of the design, by field name."""
-    values = {name: getattr(design.robot, name) for _, names in ROBOT_GROUPS for name in names}
-    values.update({name: getattr(design.gait, name) for name in GAIT_INPUTS})
-    values.update({name: getattr(design, name) for name in SPLIT_INPUTS})
-    return {name: FieldInput(name, value) for name, value in values.items()}
+def field_inputs() -> dict:
+    """An input for every field of a design, by field name (``show`` sets their values)."""
+    names = [name for _, group in ROBOT_GROUPS for name in group] + [*GAIT_INPUTS, *SPLIT_INPUTS]
+    return {name: FieldInput(name) for name in names}
 
 
 __all__ = ["DEGREES", "GAIT_INPUTS", "ROBOT_GROUPS", "SLIDERS", "SPLIT_INPUTS", "FieldInput", "field_inputs"]

@@ -13,6 +13,10 @@ from quadsym.model.quantities import FORCE_NAMES
 from quadsym.model.robot import Robot
 
 QUANTITIES = FORCE_NAMES
+# Quantities that vanish on a swinging leg (no ground contact): drawn only during support.
+CONTACT_QUANTITIES = ("N", "F")
+# A change at a phase boundary larger than this share of the quantity's largest size is a jump.
+JUMP_SHARE = 1e-3
 
 
 @dataclass(frozen=True)
@@ -31,13 +35,35 @@ class PeriodCurves:
     def tau(self) -> float:
         return 4.0 * self.T
 
+    def drawn(self, quantity: str, k: int) -> np.ndarray:
+        """Phase k's values as drawn (4, points): NaN where a foot is not down, for the ground forces."""
+        values = self.values[quantity][k]
+        return np.where(self.support[k], values, np.nan) if quantity in CONTACT_QUANTITIES else values
+
     def joined(self, quantity: str) -> tuple[np.ndarray, np.ndarray]:
-        """(t, values (4, n)) with a NaN column between phases: lines break at the jumps."""
+        """(t, drawn values (4, n)) with a NaN column between phases: lines break at the jumps."""
         times, columns = [], []
         for k in range(4):
             times += [self.t[k], [np.nan]]
-            columns += [self.values[quantity][k], np.full((4, 1), np.nan)]
+            columns += [self.drawn(quantity, k), np.full((4, 1), np.nan)]
         return np.concatenate(times[:-1]), np.concatenate(columns[:-1], axis=1)
+
+    def jumps(self, quantity: str) -> list:
+        """(leg, phase before, value before, value after) at each phase boundary where a
+        leg's drawn value jumps (a foot not down counting as 0 and given as NaN), leg by
+        leg; an accelerating gait does not wrap around."""
+        scale = max(1e-9, float(np.nanmax(np.abs(np.concatenate(self.values[quantity], axis=1)))))
+        found = []
+        for leg in range(4):
+            for k in range(1, 5 if self.periodic else 4):
+                before, after = self._end(quantity, k - 1, leg, -1), self._end(quantity, k % 4, leg, 0)
+                if abs(np.nan_to_num(after) - np.nan_to_num(before)) > JUMP_SHARE * scale:
+                    found.append((leg, k - 1, before, after))
+        return found
+
+    def _end(self, quantity: str, k: int, leg: int, i: int) -> float:
+        down = quantity not in CONTACT_QUANTITIES or self.support[k][leg, i]
+        return float(self.values[quantity][k][leg, i]) if down else np.nan
 
     def jump(self, quantity: str, boundary: int) -> np.ndarray:
         """Per leg, value after minus value before the boundary t_k (k = 0..3, t_0 = t_4)."""

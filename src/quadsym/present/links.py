@@ -48,18 +48,23 @@ def field_text(value) -> str:
     return repr(value) if isinstance(value, float) else str(value)
 
 
+def design_value(design: Design, name: str):
+    """A field's value in a design, wherever it lives: the robot, the gait or the split."""
+    if name in ROBOT_NAMES:
+        return getattr(design.robot, name)
+    if name in GAIT_FIELDS:
+        return getattr(design.gait, name)
+    if name in SPLIT_DEFAULTS:
+        return getattr(design, name)
+    raise ValueError(f"unknown field {short(name)}{suggestion([name], KNOWN)}")
+
+
 def design_query(design: Design) -> str:
     """The query string of a design: its fields that differ from the defaults."""
-    paper, default = Robot.paper(), Gait()
-    pairs = [(name, getattr(design.robot, name)) for name in ROBOT_NAMES]
-    pairs = [(name, value) for name, value in pairs if value != getattr(paper, name)]
-    pairs += [
-        (name, getattr(design.gait, name))
-        for name in GAIT_FIELDS
-        if getattr(design.gait, name) != getattr(default, name)
-    ]
-    pairs += [(name, getattr(design, name)) for name, value in SPLIT_DEFAULTS.items() if getattr(design, name) != value]
-    return urlencode([(name, field_text(value)) for name, value in pairs], safe=",")
+    default = Design()
+    pairs = [(name, design_value(design, name)) for name in KNOWN]
+    changed = [(name, value) for name, value in pairs if value != design_value(default, name)]
+    return urlencode([(name, field_text(value)) for name, value in changed], safe=",")
 
 
 def _numbers(name: str, text: str) -> tuple:
@@ -114,4 +119,4 @@ def design_from_query(query: str, base: Design | None = None) -> tuple[Design, d
     return design, errors
 
 
-__all__ = ["Design", "design_from_query", "design_query", "field_text", "field_value", "with_field"]
+__all__ = ["Design", "design_from_query", "design_query", "design_value", "field_text", "field_value", "with_field"]

@@ -141,34 +141,18 @@ def _phase_axis(axes, T: float, label_swing: bool = True, boundaries=None, swing
     axes.set_xlabel("t [s]")
 
 
-# Quantities that vanish on a swing leg (no ground contact): drawn only during support.
-CONTACT_QUANTITIES = ("N", "F")
-
-
 def _draw_curves(axes, curves: PeriodCurves, quantity: str) -> None:
     """A leg's curve per phase, blank where the leg swings (for the ground forces),
     and at every phase boundary where the value jumps an open marker at the value
     before, a filled one at the value after (a shape per leg), joined by a thin
     dotted line.  True when a jump was marked (``jump_legend`` says what the markers mean)."""
-    marked = False
+    marked, jumps = False, curves.jumps(quantity)
     for leg in range(4):
         style = dict(color=LEG_COLOURS[leg], linestyle=LEG_STYLES[leg], linewidth=LEG_WIDTHS[leg])
         for k in range(4):
-            values = curves.values[quantity][k][leg]
-            if quantity in CONTACT_QUANTITIES:
-                values = np.where(curves.support[k][leg], values, np.nan)
-            axes.plot(curves.t[k], values, label=LEGS[leg] if k == 0 else None, **style)
-        scale = max(1e-9, float(np.nanmax(np.abs(np.concatenate(curves.values[quantity], axis=1)))))
-        for k in range(1, 5):
-            before_phase, after_phase = (k - 1) % 4, k % 4
-            if k == 4 and not curves.periodic:
-                continue  # an accelerating gait does not wrap around
-            before = curves.values[quantity][before_phase][leg, -1]
-            after = curves.values[quantity][after_phase][leg, 0]
-            if quantity in CONTACT_QUANTITIES:
-                before = before if curves.support[before_phase][leg, -1] else np.nan
-                after = after if curves.support[after_phase][leg, 0] else np.nan
-            if not abs(np.nan_to_num(after) - np.nan_to_num(before)) > 1e-3 * scale:
+            axes.plot(curves.t[k], curves.drawn(quantity, k)[leg], label=LEGS[leg] if k == 0 else None, **style)
+        for jump_leg, before_phase, before, after in jumps:
+            if jump_leg != leg:
                 continue
             marked = True
             t = curves.t[before_phase][-1]
