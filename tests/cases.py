@@ -5,6 +5,7 @@ robots.  Each case: (name, robot, gait, options of ``quadsym.solve``)."""
 import numpy as np
 
 import quadsym
+from quadsym.dynamics.criteria import CRITERIA as CRITERION_NAMES
 from quadsym.model.gait import schedule
 
 PAPER = quadsym.Robot.paper()
@@ -23,7 +24,7 @@ ASYMMETRIC = PAPER.replace(
 )
 SEPTIC = quadsym.Gait(v=0.12, clearance=0.05, swing_z="septic")
 CUSTOM_Z = (0, 0, 0, 64, -192, 192, -64)  # 64 u^3 (1 - u)^3
-CRITERIA = ["motor-power", "all-motor-power", "actuator-force", "foot-force", "friction-ratio"]
+CRITERIA = list(CRITERION_NAMES)  # every row of the criterion table
 
 
 def _random_cases(count: int, seed: int = 23) -> list:

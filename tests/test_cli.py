@@ -1038,16 +1038,28 @@ def test_force_figures_say_what_the_open_and_filled_markers_mean(robot):
 
 
 def test_the_report_says_when_the_geometry_changed_the_stride(tmp_path, capsys):
+    from quadsym.model.gait_laws import stride
     from quadsym.present.report import geometry_note
 
     longer = quadsym.Robot.paper().replace(L2=0.6)
-    assert longer.stride == pytest.approx(4.0 * 5.0 * 0.18 / 3.0, rel=1e-15)
+    assert stride(longer, quadsym.Gait()) == pytest.approx(4.0 * 5.0 * 0.18 / 3.0, rel=1e-15)
     note = geometry_note(longer, quadsym.Gait())
     assert note == [
         "- stride 1.2 m and period 10 s at v = 0.12 m/s, changed with the geometry (the paper's robot: 0.96 m, 8 s); "
         "the paper's statements below are about its own robot"
     ]
     assert geometry_note(quadsym.Robot.paper().replace(m=60.0), quadsym.Gait()) == []
+    # at duty 0.85 the stride is k l / duty = 4 * 0.18 / 0.85 and the period follows it
+    slower = quadsym.Gait(duty=0.85)
+    assert stride(quadsym.Robot.paper(), slower) == pytest.approx(4.0 * 0.18 / 0.85, rel=1e-15)
+    assert geometry_note(quadsym.Robot.paper(), slower) == [
+        "- stride 0.8471 m and period 7.059 s at v = 0.12 m/s, changed with the duty factor (the paper's robot: "
+        "0.96 m, 8 s); the paper's statements below are about its own robot"
+    ]
+    # the period a solve tabulates is the same stride over the speed
+    from quadsym.model.gait import schedule
+
+    assert schedule(quadsym.Robot.paper(), slower).tau == pytest.approx(4.0 * 0.18 / 0.85 / 0.12)
 
 
 # --- duty factor, swing order and terrain ------------------------------------------
@@ -1124,3 +1136,20 @@ def test_help_says_the_duty_bounds_and_the_order(capsys):
         cli.main(["solve", "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert "3/4 <= duty < 1" in text and "the order they lift off" in text and "in degrees" in text
+
+
+def test_the_report_s_start_up_works_at_any_duty_factor():
+    """quadsym paper --duty 0.85: the start-up accelerates the body, which a duty above 3/4
+    refuses, so it is computed at the paper's duty factor, and the report says so."""
+    from quadsym.present.curves import period_curves
+    from quadsym.present.report import _startup_lines, startup_gait
+
+    robot, gait = quadsym.Robot.paper(), quadsym.Gait(duty=0.85, swing_z="septic")
+    start = startup_gait(robot, gait)
+    assert (start.duty, start.v, start.swing_z) == (0.75, 0.0, "septic")
+    # from rest to 0.12 m/s over four phases of k l / 3: v^2 = 2 a (4 k l / 3)
+    assert start.a == pytest.approx(0.12**2 / (2.0 * 4.0 * 4.0 * 0.18 / 3.0), rel=1e-15)
+    curves = period_curves(robot, start, points_per_phase=21)
+    text = "\n".join(_startup_lines((start, curves), gait))
+    assert "computed at the paper's duty factor 3/4, not the gait's 0.85" in text
+    assert "duty factor" not in "\n".join(_startup_lines((start, curves), quadsym.Gait()))

@@ -6,6 +6,17 @@ import numpy as np
 import pytest
 
 import quadsym
+from quadsym.dynamics.criteria import (
+    ALL_LEGS,
+    CRITERIA,
+    CRITERION_TABLE,
+    FOOT_FORCES,
+    LEAST_THRUSTS,
+    PAIR,
+    RATIO,
+    THRUSTS,
+    criterion_named,
+)
 from quadsym.dynamics.kinematics import slider_states
 from quadsym.model.gait import schedule
 from tests.cases import case_times
@@ -18,6 +29,26 @@ ROBOTS = {
 }
 GAIT = quadsym.Gait(v=0.12, clearance=0.05, swing_z="septic")
 SHIFTS = np.linspace(-2.0, 2.0, 40001)
+QUADRATIC = [row.name for row in CRITERION_TABLE if row.quadratic]
+
+
+def test_each_criterion_s_row_says_what_the_paper_and_the_spec_define():
+    """The table is what the split code and the optimality tests below read: each row's
+    properties are the criterion's definition (eq 24 for motor-power, SPEC section 8 for
+    the tie-break of the power criteria with four feet down)."""
+    rows = {row.name: row for row in CRITERION_TABLE}
+    assert (rows["motor-power"].objective, rows["motor-power"].legs) == (THRUSTS, PAIR)
+    assert not rows["motor-power"].counts_f_a and rows["motor-power"].rate_weighted
+    assert (rows["all-motor-power"].legs, rows["all-motor-power"].counts_f_a) == (ALL_LEGS, True)
+    assert rows["all-motor-power"].rate_weighted and not rows["actuator-force"].rate_weighted
+    assert (rows["actuator-force"].legs, rows["actuator-force"].counts_f_a) == (ALL_LEGS, True)
+    assert (rows["foot-force"].objective, rows["friction-ratio"].objective) == (FOOT_FORCES, RATIO)
+    assert [row.name for row in CRITERION_TABLE if row.tie_break == LEAST_THRUSTS] == [
+        "motor-power",
+        "all-motor-power",
+    ]
+    assert [row.name for row in CRITERION_TABLE if not row.quadratic] == ["friction-ratio"]
+    assert [row.name for row in CRITERION_TABLE if not row.four_feet_lateral] == ["friction-ratio"]
 
 
 def objective(name, result, i, shifts, rates, free, stiffness=(1.0, 1.0)):
@@ -33,13 +64,13 @@ def objective(name, result, i, shifts, rates, free, stiffness=(1.0, 1.0)):
     thrust_z = np.broadcast_to(result.F_A[:, i, None], thrust_x.shape)
     xd, zd = rates[:, 0, None], rates[:, 1, None]
     pair = [0, 2] if result.phase[i] <= 1 else [1, 3]
-    if name == "motor-power":
-        return np.sum((thrust_x[pair] * xd[pair]) ** 2, axis=0)
-    if name == "all-motor-power":
-        return np.sum((thrust_x * xd) ** 2 + (thrust_z * zd) ** 2, axis=0)
-    if name == "actuator-force":
-        return np.sum(thrust_x**2 + thrust_z**2, axis=0)
-    if name == "foot-force":
+    row = criterion_named(name)  # the criterion's meaning from its table row
+    if row.objective == THRUSTS:
+        legs = pair if row.legs == PAIR else [0, 1, 2, 3]
+        w_d = xd**2 if row.rate_weighted else np.ones_like(xd)
+        w_a = (zd**2 if row.rate_weighted else np.ones_like(zd)) if row.counts_f_a else np.zeros_like(zd)
+        return np.sum((w_d * thrust_x**2 + w_a * thrust_z**2)[legs], axis=0)
+    if row.objective == FOOT_FORCES:
         w_n, w_t = stiffness
         return np.sum(np.where(support[:, None], w_n * result.N[:, i, None] ** 2 + w_t * friction**2, 0.0), axis=0)
     loose = support & (np.abs(free) > 1e-9)
@@ -47,9 +78,7 @@ def objective(name, result, i, shifts, rates, free, stiffness=(1.0, 1.0)):
 
 
 @pytest.mark.parametrize("robot_name", list(ROBOTS))
-@pytest.mark.parametrize(
-    "criterion", ["motor-power", "all-motor-power", "actuator-force", "foot-force", "friction-ratio"]
-)
+@pytest.mark.parametrize("criterion", list(CRITERIA))  # every row of the criterion table
 def test_criterion_is_the_brute_force_minimum(robot_name, criterion):
     robot = ROBOTS[robot_name]
     plan = schedule(robot, GAIT)
@@ -161,7 +190,7 @@ def test_criteria_change_only_the_friction(robot):
 
 
 @pytest.mark.parametrize("robot_name", list(ROBOTS))
-@pytest.mark.parametrize("criterion", ["motor-power", "all-motor-power", "actuator-force", "foot-force"])
+@pytest.mark.parametrize("criterion", QUADRATIC)
 def test_quadratic_criteria_are_stationary_along_the_free_friction(robot_name, criterion):
     """The criterion's derivative along the one friction direction the five equations
     leave free vanishes at the solution, relative to the size of its terms: a sharper
@@ -182,6 +211,8 @@ def test_quadratic_criteria_are_stationary_along_the_free_friction(robot_name, c
         pair = [0, 2] if result.phase[i] <= 1 else [1, 3]
         terms, sizes = [], []  # sizes: the terms were every force as large as the weight
         weight = robot.total_mass * robot.g
+        row = criterion_named(criterion)
+        counted = pair if row.legs == PAIR else legs
         for leg in legs:
             foot_per_x, foot_per_z = jets[leg].per_x[i, 14, 0], jets[leg].per_z[i, 14, 0]
             # x_foot = k x_D - (k - 1) x_A: zero by construction, bar the differences' 1e-13
@@ -189,18 +220,14 @@ def test_quadratic_criteria_are_stationary_along_the_free_friction(robot_name, c
             d_thrust_x, d_thrust_z = -free[leg] * foot_per_x, -free[leg] * foot_per_z
             thrust_x, thrust_z = result.F_D[leg, i], result.F_A[leg, i]
             rate_x, rate_z = states[i, leg, 1], states[i, leg, 4]
-            if criterion == "motor-power" and leg in pair:
-                terms.append(thrust_x * rate_x**2 * d_thrust_x)
-                sizes.append(weight * rate_x**2 * abs(d_thrust_x))
-            elif criterion == "all-motor-power":
-                terms += [thrust_x * rate_x**2 * d_thrust_x, thrust_z * rate_z**2 * d_thrust_z]
-                sizes.append(weight * (rate_x**2 * abs(d_thrust_x) + rate_z**2 * abs(d_thrust_z)))
-            elif criterion == "actuator-force":
-                terms += [thrust_x * d_thrust_x, thrust_z * d_thrust_z]
-                sizes.append(weight * (abs(d_thrust_x) + abs(d_thrust_z)))
-            elif criterion == "foot-force":
+            if row.objective == FOOT_FORCES:
                 terms.append(w_t * result.F[leg, i] * free[leg])
                 sizes.append(w_t * weight * abs(free[leg]))
+            elif leg in counted:  # a thrust criterion: w_d F_D dF_D + w_a F_A dF_A
+                w_d = rate_x**2 if row.rate_weighted else 1.0
+                w_a = (rate_z**2 if row.rate_weighted else 1.0) if row.counts_f_a else 0.0
+                terms += [w_d * thrust_x * d_thrust_x, w_a * thrust_z * d_thrust_z]
+                sizes.append(weight * (w_d * abs(d_thrust_x) + w_a * abs(d_thrust_z)))
         # rounding: where the thrusts vanish (a symmetric robot at a transition) the
         # terms are zero but for it
         tolerance = 1e-9 * sum(abs(term) for term in terms) + 1e-15 * sum(sizes)

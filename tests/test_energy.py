@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import quadsym
-from quadsym.dynamics.forces import CRITERIA
+from quadsym.dynamics.criteria import CRITERIA
 
 GAIT = quadsym.Gait(v=0.12, swing_z="septic")
 

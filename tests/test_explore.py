@@ -11,16 +11,17 @@ import math
 from types import SimpleNamespace
 
 import numpy as np
+import panel as pn
 import pytest
 
 import quadsym
 from quadsym.cli import main
 from quadsym.explore.app import Explorer
 from quadsym.explore.figures import force_data, jump_data, machine_data
-from quadsym.explore.inputs import GAIT_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS
+from quadsym.explore.inputs import GAIT_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS, FieldInput
 from quadsym.explore.sweeping import SweepJob, sweep_spec
 from quadsym.explore.views import design_views
-from quadsym.model.gait import GAIT_FIELDS
+from quadsym.model.gait_fields import GAIT_FIELD_TABLE, GAIT_FIELDS, NUMBER_FIELDS
 from quadsym.model.robotfile import setup_from_toml
 from quadsym.present.links import SPLIT_DEFAULTS, Design, design_from_query
 
@@ -46,6 +47,28 @@ def test_every_field_of_the_design_has_one_input():
     assert set(SPLIT_INPUTS) == set(SPLIT_DEFAULTS)
 
 
+def test_the_gait_inputs_are_the_gait_field_tables():
+    """Each gait input, in the table's order, has the table's label and slider (a typed
+    field none), and a degree field is shown in degrees and read back in radians."""
+    assert GAIT_INPUTS == tuple(field.name for field in GAIT_FIELD_TABLE)
+    for field in GAIT_FIELD_TABLE:
+        widget = FieldInput(field.name).widgets[0]
+        assert widget.label == field.label, field.name
+        is_slider = isinstance(widget, pn.widgets.FloatSlider)
+        assert is_slider == (field.slider is not None), field.name
+        if is_slider:
+            assert (widget.start, widget.end, widget.step) == field.slider, field.name
+    for field in GAIT_FIELD_TABLE:
+        if field.name in NUMBER_FIELDS:
+            start, end, _ = field.slider or (-1.0, 1.0, None)
+            shown = (start + 2 * end) / 3  # in the unit shown
+            held = math.radians(shown) if field.degrees else shown
+            entry = FieldInput(field.name)
+            entry.show(held)
+            assert float(entry.widgets[0].value) == pytest.approx(shown, rel=1e-15), field.name
+            assert entry.read() == pytest.approx(held, rel=1e-15), field.name
+
+
 def test_the_inputs_show_a_design_and_read_it_back():
     robot = quadsym.Robot.paper().replace(x_A=(0.061, 0.06, -0.06, -0.059), x_stroke=0.3, m=48.5)
     gait = quadsym.Gait(
@@ -57,7 +80,7 @@ def test_the_inputs_show_a_design_and_read_it_back():
     for name, field in explorer.inputs.items():
         owner = gait if name in GAIT_INPUTS else robot if name in robot.__dataclass_fields__ else design
         expected = getattr(owner, name)
-        if name in ("slope", "bank"):  # the slider shows degrees
+        if name in GAIT_FIELDS and GAIT_FIELDS[name].degrees:  # the slider shows degrees
             assert field.read() == pytest.approx(expected, rel=1e-15, abs=1e-18), name
         else:
             assert field.read() == expected, name

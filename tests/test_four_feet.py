@@ -13,6 +13,7 @@ import scipy.linalg
 import scipy.optimize
 
 import quadsym
+from quadsym.dynamics.criteria import CRITERION_TABLE, FOOT_FORCES, LEAST_THRUSTS, criterion_named
 from quadsym.model.gait import CYCLIC_ORDERS, PAPER_ORDER
 from tests.cases import ASYMMETRIC, PAPER, case_times
 from tests.reference import (
@@ -24,7 +25,7 @@ from tests.reference import (
 )
 
 DUTIES = (0.8, 0.85, 0.9)
-QUADRATIC = ("motor-power", "all-motor-power", "actuator-force", "foot-force")
+QUADRATIC = tuple(row.name for row in CRITERION_TABLE if row.quadratic)  # every quadratic row of the table
 
 
 def _solve(robot, gait, t, **options):
@@ -161,18 +162,21 @@ def _thrust_gradients(jacobians, lateral: bool) -> np.ndarray:
 
 def _objective_terms(criterion, result, i, gradients, stiffness=1.0):
     """(values (k,), their gradients (k, size), weights (k,)): the criterion as
-    sum weight * value^2 of affine values, at point i."""
-    if criterion == "foot-force":
+    sum weight * value^2 of affine values, at point i, from the criterion's table row
+    (with four feet down both sides are pairs: a pair criterion counts all four legs)."""
+    row = criterion_named(criterion)
+    if row.objective == FOOT_FORCES:
         size = gradients.shape[2]
         values = np.r_[result.N[:, i], result.F[:, i], result.F_y[:, i]][:size]
         weights = np.r_[np.ones(4), np.full(size - 4, stiffness)]
         return values, np.eye(size), weights
     values = np.r_[result.F_D[:, i], result.F_A[:, i]]
     rows = np.concatenate([gradients[:, 0], gradients[:, 1]])
-    if criterion == "actuator-force":
-        return values, rows, np.ones(8)
+    counted = np.r_[np.ones(4), np.full(4, 1.0 if row.counts_f_a else 0.0)]
+    if not row.rate_weighted:
+        return values, rows, counted
     rates = np.r_[result.xd[:, i], result.zd[:, i]]
-    return values, rows, rates**2
+    return values, rows, rates**2  # z' = 0 on the ground: F_A has no weight, counted or not
 
 
 def _gradient_and_hessian(values, rows, weights):
@@ -204,7 +208,7 @@ def test_no_step_that_keeps_the_equations_lowers_the_criterion(criterion, latera
             step /= np.linalg.norm(step)
             moved = values + rows @ step
             assert np.sum(weights * moved**2) >= np.sum(weights * values**2) - 1e-9 * scale
-        if criterion in ("motor-power", "all-motor-power"):
+        if criterion_named(criterion).tie_break == LEAST_THRUSTS:
             reduced = null.T @ hessian @ null
             eigenvalues, vectors = np.linalg.eigh(reduced)
             unseen = null @ vectors[:, eigenvalues < 1e-9 * eigenvalues.max()]

@@ -135,7 +135,7 @@ def test_metadata_titles_and_help_follow_the_gait_field_table():
     uphill = quadsym.Gait(slope=math.radians(5.0), bank=math.radians(-2.0))
     assert "slope 5 deg, bank -2 deg" in uphill.title_text  # degrees in titles, nothing on flat ground
     for field in GAIT_FIELD_TABLE:
-        if field.name in ("slope", "bank"):  # the command line takes them in degrees
+        if field.degrees:  # the command line takes it in degrees
             assert "in degrees (the field is in rad)" in gait_help_text(field.flag)
             continue
         text = gait_help(field.name)
@@ -143,12 +143,39 @@ def test_metadata_titles_and_help_follow_the_gait_field_table():
         assert (f"[{field.unit}]" in text) == bool(field.unit) and field.bounds in text
 
 
-def gait_help_text(flag: str) -> str:
-    """The --help text of one gait option of quadsym solve."""
+def solve_parser():
     from quadsym.cli import build_parser
 
-    solve = build_parser()._subparsers._group_actions[0].choices["solve"]
-    return next(action.help for action in solve._actions if flag in action.option_strings)
+    return build_parser()._subparsers._group_actions[0].choices["solve"]
+
+
+def gait_help_text(flag: str) -> str:
+    """The --help text of one gait option of quadsym solve."""
+    return next(action.help for action in solve_parser()._actions if flag in action.option_strings)
+
+
+def test_every_field_of_the_table_is_an_option_and_an_explorer_input():
+    """Each field is an option of quadsym solve with the table's flag and placeholder
+    and an input of the explorer; a degree field given as 5 reaches Gait as radians(5)."""
+    from quadsym.cli import build_parser, options
+    from quadsym.explore.inputs import GAIT_INPUTS
+    from quadsym.model.gait_fields import GAIT_FIELD_TABLE
+
+    solve = solve_parser()
+    options_by_flag = {flag: action for action in solve._actions for flag in action.option_strings}
+    usage = solve.format_usage()
+    for field in GAIT_FIELD_TABLE:
+        assert field.flag in options_by_flag, f"{field.flag} is not an option of quadsym solve"
+        assert options_by_flag[field.flag].dest == field.name
+        if field.metavar is not None:
+            assert options_by_flag[field.flag].metavar == field.metavar
+            assert f"[{field.flag} {field.metavar}]" in usage
+        assert field.name in GAIT_INPUTS, f"{field.name} is not an input of the explorer"
+    degree_fields = [field for field in GAIT_FIELD_TABLE if field.degrees]
+    assert degree_fields
+    for field in degree_fields:
+        _, gait, _ = options.robot_and_gait(build_parser().parse_args(["solve", field.flag, "5"]))
+        assert getattr(gait, field.name) == math.radians(5.0), field.name
 
 
 def test_a_title_leaves_out_any_field_a_figure_varies():

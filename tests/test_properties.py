@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 import quadsym
 from quadsym import cli
-from quadsym.dynamics.forces import CRITERIA
+from quadsym.dynamics.criteria import CRITERIA
 from quadsym.model.robot import PER_LEG_FIELDS, RANGE_FIELDS, STROKE_FIELDS
 from tests.reference import finite_difference_motion, power_balance_residual, whole_robot_residuals
 

@@ -1,9 +1,12 @@
 """Vectorised sweeps match case-by-case solve and limit_speed."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 import quadsym
+from quadsym.model.gait_fields import GAIT_FIELD_TABLE
 from quadsym.studies.sweep import linspace_axis
 
 
@@ -212,3 +215,41 @@ def test_swept_geometry_can_carry_its_bar_masses(robot):
     assert not np.array_equal(scaled.peak_F_A, fixed.peak_F_A)
     with pytest.raises(ValueError, match="do not also vary m2"):
         quadsym.sweep(robot, gait, {"L2": [0.4, 0.5], "m2": [1.0, 2.0]}, scale_masses=True)
+
+
+# A value other than the default for every sweepable gait field, so that a field the
+# batch kernels ignore changes a case's own figures but not the sweep's.
+SWEPT_GAIT_VALUES = {
+    "v": 0.09,
+    "clearance": 0.03,
+    "swing_z": "quartic",
+    "swing_x": "quintic",
+    "slope": 0.06,
+    "bank": 0.04,
+    "duty": 0.8,
+}
+
+
+@pytest.mark.parametrize("name", [field.name for field in GAIT_FIELD_TABLE if field.sweepable])
+def test_every_sweepable_gait_field_reaches_the_batch_kernels(robot, name):
+    """Each sweepable field of the gait-field table, swept alone: every case's v_max
+    equals limit_speed of that case's own Gait bit for bit, and its cost of transport
+    energy's.  A field that a sweep dropped would leave its cases at the base gait."""
+    base = quadsym.Gait(swing_z="septic", v=0.1)
+    lateral = name == "bank"  # a bank needs the lateral-friction model
+    values = [getattr(base, name), SWEPT_GAIT_VALUES[name]]
+    assert values[0] != values[1]
+    result = quadsym.sweep(robot, base, {name: values}, lateral=lateral)
+    assert result.valid.all(), result.error
+    figures = set()
+    for index, value in enumerate(values):
+        gait = dataclasses.replace(base, **{name: value})
+        limit = quadsym.limit_speed(robot, gait, lateral=lateral)
+        assert result.v_max[index] == limit.v
+        work = quadsym.energy(robot, gait, lateral=lateral)
+        # the same quadrature but with four feet down, whose parts the two sample alike
+        # only to 1e-9 (tests/test_four_feet.py)
+        rel = 1e-12 if gait.duty == 0.75 else 1e-8
+        assert result.cost_of_transport[index] == pytest.approx(work.cost_of_transport, rel=rel)
+        figures.add((limit.v, work.cost_of_transport))
+    assert len(figures) == 2  # the field changes the figures: the test would see it dropped

@@ -9,7 +9,8 @@ import math
 import os
 import sys
 
-from quadsym.model.gait import DEGREE_OPTIONS, GAIT_FIELDS, Gait
+from quadsym.model.gait import Gait
+from quadsym.model.gait_fields import GAIT_FIELD_TABLE, GAIT_FIELDS, NUMBER_FIELDS
 from quadsym.model.inputs import short
 from quadsym.model.robotfile import load_setup, parse_assignment
 from quadsym.model.swing import SWING_X_LAWS, SWING_Z_LAWS
@@ -57,14 +58,33 @@ def add_robot_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def gait_help(name: str, choices: str = "") -> str:
-    """A gait option's help, from the gait-field table and Gait's default."""
+# The names each swing law field takes, for its help and placeholder.
+FIELD_LAWS = {"swing_z": SWING_Z_LAWS, "swing_x": SWING_X_LAWS}
+# --v of a command that takes a range of speeds.
+DEFAULT_SPEEDS = "0.02:0.24:23"
+
+
+def gait_help(name: str) -> str:
+    """A gait option's help, from the gait-field table and Gait's default (a degree
+    field's default in degrees, as the option takes it)."""
     field = GAIT_FIELDS[name]
-    default = Gait().value_text(name)
-    unit = f" [{field.unit}]" if field.unit else ""
-    detail = f": {choices}" if choices else ""
+    if field.degrees:
+        unit = " in degrees (the field is in rad)"
+        default = f"{math.degrees(getattr(Gait(), name)):g}"
+    else:
+        unit = f" [{field.shown_unit}]" if field.shown_unit else ""
+        default = Gait().value_text(name)
+    detail = field.detail.format(laws=", ".join(FIELD_LAWS.get(name, ())))
+    detail = f": {detail}" if detail else ""
     bounds = f", {field.bounds}" if field.bounds else ""
     return f"{field.description}{unit}{detail}{bounds} (default {default})"
+
+
+def gait_metavar(field) -> str | None:
+    """The table's placeholder; a law without one shows its names, like a choice."""
+    if field.metavar is None and field.law:
+        return "{" + ",".join(FIELD_LAWS[field.name]) + "}"
+    return field.metavar
 
 
 def add_at_option(parser: argparse.ArgumentParser, default: str) -> None:
@@ -89,66 +109,34 @@ def at_option(text: str | None):
 
 
 def add_gait_options(parser: argparse.ArgumentParser, speed_range: bool = False, accelerating: bool = False) -> None:
-    """--v (one speed, or a range of them), --clearance, the swing laws; --a where a command honours it."""
+    """One option per field of the gait-field table (a field of an accelerating body
+    only where the command honours one); --v is a range of speeds where the command
+    takes one.  Every default is None (not given): the robot file's or Gait's holds."""
     gait = parser.add_argument_group("gait")
-    if speed_range:
-        gait.add_argument(
-            "--v",
-            default="0.02:0.24:23",
-            metavar="START:STOP:COUNT",
-            help="body speeds [m/s], inclusive range or a,b,c (default 0.02:0.24:23)",
-        )
-    else:
-        gait.add_argument("--v", type=float, default=None, help=gait_help("v"))
-    gait.add_argument("--clearance", type=float, default=None, help=gait_help("clearance"))
-    gait.add_argument(
-        "--swing-z",
-        metavar="LAW",
-        default=None,
-        help=gait_help(
-            "swing_z",
-            f"{', '.join(SWING_Z_LAWS)}, or polynomial coefficients c0,c1,... of f(u), height = H f(u), u = s/T",
-        ),
-    )
-    gait.add_argument(
-        "--swing-x",
-        metavar="{" + ",".join(SWING_X_LAWS) + "}",
-        default=None,
-        help=gait_help("swing_x", "paper (eq 14 for x_D) or quintic (minimum jerk)"),
-    )
-    gait.add_argument(
-        "--duty",
-        type=float,
-        default=None,
-        metavar="BETA",
-        help=gait_help("duty", "above 3/4 all four feet are down for (duty - 3/4) of the period after each touch-down"),
-    )
-    gait.add_argument(
-        "--order",
-        metavar="B4,B2,B3,B1",
-        default=None,
-        help=gait_help("order", "comma-separated; a rotation is the same gait started elsewhere"),
-    )
-    for name in DEGREE_OPTIONS:
-        field = GAIT_FIELDS[name]
+    for field in GAIT_FIELD_TABLE:
+        if field.accelerating_only and not accelerating:
+            continue
+        if field.name == "v" and speed_range:
+            gait.add_argument(
+                field.flag,
+                dest=field.name,
+                default=DEFAULT_SPEEDS,
+                metavar="START:STOP:COUNT",
+                help=f"body speeds [{field.shown_unit}], inclusive range or a,b,c (default {DEFAULT_SPEEDS})",
+            )
+            continue
         gait.add_argument(
             field.flag,
-            type=float,
+            dest=field.name,
+            type=float if field.name in NUMBER_FIELDS else None,  # laws and the order stay text
             default=None,
-            metavar="DEG",
-            help=f"{field.description} in degrees (the field is in rad), {field.bounds} (default 0: flat)",
-        )
-    if accelerating:
-        gait.add_argument(
-            "--a",
-            type=float,
-            default=None,
-            help=gait_help("a", "from speed --v at t = 0; 0 walks at constant speed"),
+            metavar=gait_metavar(field),
+            help=gait_help(field.name),
         )
 
 
 def add_split_options(parser: argparse.ArgumentParser) -> None:
-    from quadsym.dynamics.forces import CRITERIA
+    from quadsym.dynamics.criteria import CRITERIA
 
     forces = parser.add_argument_group("friction split")
     forces.add_argument(
@@ -214,12 +202,15 @@ def robot_and_gait(args):
     robot, gait_fields = load_setup(args.robot)
     changes = dict(parse_assignment(assignment) for assignment in args.set)
     robot = robot.replace(scale_masses=args.scale_masses, **changes) if changes else robot
-    for name in GAIT_FIELDS:
-        if getattr(args, name, None) is not None:
-            value = getattr(args, name)
-            gait_fields[name] = math.radians(value) if name in DEGREE_OPTIONS else value
-    if args.swing_z is not None:
-        gait_fields["swing_z"] = swing_z_option(args.swing_z)
+    for field in GAIT_FIELD_TABLE:
+        value = getattr(args, field.name, None)  # None: not given, or not an option of the command
+        if value is None:
+            continue
+        if field.degrees:
+            value = math.radians(value)
+        elif field.name == "swing_z":
+            value = swing_z_option(value)
+        gait_fields[field.name] = value
     source = args.robot or "the paper's robot (robots/paper.toml)"
     if args.set:
         source += " with " + ", ".join(args.set)

@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from quadsym import __version__
-from quadsym.model.gait import GAIT_FIELDS, PAPER_DUTY, Gait, title_from_texts
+from quadsym.model.gait import GAIT_FIELDS, Gait, title_from_texts
+from quadsym.model.gait_laws import stride_change
 from quadsym.model.quantities import PLOTTABLE_SCALARS, SWEEP_SCALARS, with_unit
 from quadsym.model.robot import FIELD_UNITS, Robot
 
@@ -167,11 +168,12 @@ def design_subtitle(robot: Robot, gait: Gait, omitted=()) -> str:
 
 def stride_note(robot: Robot, gait: Gait, omitted=()) -> str:
     """'; stride 1.2 m, period 10 s (the paper's robot: 0.96 m, 8 s)' when the robot's
-    geometry changed the body's travel per period, 4 k l / 3 (four phases of k l / 3),
-    and so the period at speed v; nothing where a figure varies the geometry or v."""
-    stride, paper_stride = robot.stride * (PAPER_DUTY / gait.duty), Robot.paper().stride
-    if stride == paper_stride or {"L1", "L2", "l", "v", "duty"} & set(omitted):
+    geometry or the duty factor changed the body's travel per period, k l / duty (4 k l / 3
+    in the paper), and so the period at speed v; nothing where a figure varies them or v."""
+    change = stride_change(robot, gait)
+    if change is None or {"L1", "L2", "l", "v", "duty"} & set(omitted):
         return ""
+    stride, paper_stride = change
     return (
         f"; stride {stride:.4g} m, period {stride / gait.v:.4g} s "
         f"(the paper's robot: {paper_stride:.4g} m, {paper_stride / gait.v:.4g} s)"

@@ -42,17 +42,19 @@ from quadsym.dynamics.validation import (
 from quadsym.dynamics.validation import SAMPLES_PER_PHASE as REACH_SAMPLES_PER_PHASE  # as check_reachable samples
 from quadsym.generated import leg_dynamics as dyn
 from quadsym.generated import leg_weights as lw
-from quadsym.model.gait import BOUNDARY_TOLERANCE, IS_FRONT, PAPER_DUTY, SliderLaws, gravity_parts, stroke_constants
-from quadsym.model.quadrature import unit_rule
-from quadsym.model.robot import MASS_FIELDS, PER_LEG_FIELDS, Robot, pantograph_ratio, support_slider_height, whole_mass
-from quadsym.model.swing import (
-    _CONDITIONS_TO_COEFFICIENTS,
-    PAPER_SERIES,
-    QUINTIC,
-    SWING_X_LAWS,
-    coefficients_from_conditions,
-    swing_z_coefficients,
+from quadsym.model.gait import BOUNDARY_TOLERANCE, PAPER_DUTY, SliderLaws, gravity_parts
+from quadsym.model.gait_fields import SWEEPABLE_FIELDS
+from quadsym.model.gait_laws import (
+    GAIT_INPUTS,
+    GaitCases,
+    field_arrays,
+    gait_cases,
+    laws_at_speed,
+    swing_conditions,
 )
+from quadsym.model.quadrature import unit_rule
+from quadsym.model.robot import MASS_FIELDS, PER_LEG_FIELDS, Robot, whole_mass
+from quadsym.model.swing import coefficients_from_conditions
 
 # Reference speeds of N = N0 + v^2 N2; any two distinct speeds give the same N0, N2.
 REFERENCE_SPEEDS = (0.5, 1.0)
@@ -111,19 +113,7 @@ class Designs(NamedTuple):
     g: np.ndarray  # (n,) gravity along -z, the ground's normal [m/s^2]
     a_C: np.ndarray  # (n,) gravity's share along -x, a slope's, as a body acceleration [m/s^2]
     g_y: np.ndarray  # (n,) gravity along y, a bank's [m/s^2]
-    ratio: np.ndarray  # (n,) pantograph ratio k
-    stroke: np.ndarray  # (n,) l [m]
-    z0: np.ndarray  # (n,) z_A of a support leg [m]
-    rear_end: np.ndarray  # (n, 4) x_D at the rear end of each leg's stroke [m]
-    step: np.ndarray  # (n,) body displacement per phase, k l / 3 [m]
-    v: np.ndarray  # (n,) the gait's speed [m/s]
-    swing_x_law: np.ndarray  # (n,) int64, swing.PAPER_SERIES or swing.QUINTIC
-    swing_z_polynomial: np.ndarray  # (n, terms) f(u) coefficients, zero-padded
-    swing_depth: np.ndarray  # (n,) z_A drop at the peak foot height, H / (k - 1) [m]
-    conditions_to_coefficients: np.ndarray  # (2, 6, 6) by swing-x law id
-    duty: np.ndarray  # (n,) fraction of the period a foot is down
-    swing_leg: np.ndarray  # (n, 4) int64, the leg swinging in each phase
-    swing_phase: np.ndarray  # (n, 4) int64, the phase in which each leg swings
+    gait: GaitCases  # the cases' gaits (model.gait_laws), what their slider laws need
 
 
 class Samples(NamedTuple):
@@ -166,13 +156,14 @@ def _samples(segments: int = 4) -> Samples:
 # The samples of three-feet gaits (duty 3/4) and of gaits with four feet down, one
 # tuple: each case takes its own (``_case_samples``).
 SAMPLES = (_samples(4), _samples(8))
-# The conditions-to-coefficients matrices, indexed by law id.
-_LAW_MATRICES = np.ascontiguousarray(
-    np.stack([_CONDITIONS_TO_COEFFICIENTS[PAPER_SERIES], _CONDITIONS_TO_COEFFICIENTS[QUINTIC]])
-)
-
-
 # --- cases from field values -----------------------------------------------------
+
+
+# Where each sweepable gait field goes: the slider laws (model.gait_laws) or gravity.
+GRAVITY_INPUTS = ("slope", "bank")
+_unplaced = set(SWEEPABLE_FIELDS) - set(GAIT_INPUTS) - set(GRAVITY_INPUTS)
+if _unplaced:  # a new sweepable field must reach the kernels, not be silently dropped
+    raise ImportError(f"the batch kernels take no input for the sweepable gait fields {sorted(_unplaced)}")
 
 
 def designs(robot: Robot, gait, values: Mapping | None = None, n: int = 1) -> Designs:
@@ -182,22 +173,16 @@ def designs(robot: Robot, gait, values: Mapping | None = None, n: int = 1) -> De
     Every array is a fresh, writable, C-ordered one whatever n is: the kernels then
     compile once, and a case gets the same bits alone or among many.
 
-    Scalar Robot fields and v, clearance take float arrays; swing_x takes law
-    names and swing_z law names or coefficient tuples (object arrays).  The
-    values must be valid for their fields (``sweep`` checks every axis value).
+    Scalar Robot fields and the gait's numbers take float arrays; swing_x takes law
+    names and swing_z law names or coefficient tuples (object arrays).  The values
+    must be valid for their fields (``sweep`` checks every axis value).
     """
     values = dict(values or {})
-
-    def field(name):
-        if name in values:
-            return np.array(values[name], dtype=np.float64)  # a writable copy: one kernel type
-        source = gait if name in ("v", "clearance", "slope", "bank", "duty") else robot
-        return np.full(n, float(getattr(source, name)))
-
-    fields = {name: field(name) for name in ("m", *MASS_FIELDS, "L1", "L2", "l", "b", "h", "g", "z_D")}
-    fields["v"], fields["clearance"], fields["duty"] = field("v"), field("clearance"), field("duty")
+    names = ("m", *MASS_FIELDS, "L1", "L2", "l", "b", "h", "g", "z_D", *GRAVITY_INPUTS)
+    fields = field_arrays(robot, gait, values, n, names)
+    total_mass = whole_mass(fields["m"], [fields[name] for name in MASS_FIELDS])
     # gravity in the body frame; at constant speed the body does not accelerate
-    fields["a_C"], fields["g"], fields["g_y"] = gravity_parts(fields["g"], field("slope"), field("bank"))
+    fields["a_C"], fields["g"], fields["g_y"] = gravity_parts(fields["g"], fields["slope"], fields["bank"])
 
     def per_leg(names):
         table = np.empty((n, 4, len(names)))
@@ -208,25 +193,6 @@ def designs(robot: Robot, gait, values: Mapping | None = None, n: int = 1) -> De
                 table[:, :, column] = fields[name][:, None]
         return table
 
-    # The Robot properties' own formulas, on arrays.
-    k = pantograph_ratio(fields["L1"], fields["L2"])
-    total_mass = whole_mass(fields["m"], [fields[name] for name in MASS_FIELDS])
-    b, stroke = fields["b"], fields["l"]
-    rear_end = np.where(IS_FRONT[None, :], b[:, None], -(b + stroke)[:, None])
-
-    law_ids = np.full(n, SWING_X_LAWS[gait.swing_x], dtype=np.int64)
-    if "swing_x" in values:
-        law_ids = np.array([SWING_X_LAWS[law] for law in values["swing_x"]], dtype=np.int64)
-    if "swing_z" in values:
-        unique = {}
-        rows = [unique.setdefault(law, swing_z_coefficients(law)) for law in values["swing_z"]]
-    else:
-        rows = [gait.swing_z_polynomial]
-    terms = max(len(row) for row in rows)
-    polynomial = np.zeros((len(rows), terms))
-    for index, row in enumerate(rows):
-        polynomial[index, : len(row)] = row
-    polynomial = np.array(np.broadcast_to(polynomial, (n, terms)), order="C")  # writable
     return Designs(
         geometry=per_leg(dyn.GEOMETRY),
         constants=per_leg(lw.CONSTANTS),
@@ -235,19 +201,7 @@ def designs(robot: Robot, gait, values: Mapping | None = None, n: int = 1) -> De
         g=fields["g"],
         a_C=fields["a_C"],
         g_y=fields["g_y"],
-        ratio=k,
-        stroke=stroke,
-        z0=support_slider_height(k, fields["z_D"], fields["h"]),
-        rear_end=np.ascontiguousarray(rear_end),
-        step=k * stroke / (4.0 * fields["duty"]),
-        v=fields["v"],
-        swing_x_law=law_ids,
-        swing_z_polynomial=polynomial,
-        swing_depth=fields["clearance"] / (k - 1.0),
-        conditions_to_coefficients=_LAW_MATRICES,
-        duty=fields["duty"],
-        swing_leg=np.tile(np.array(gait.swing_legs, dtype=np.int64), (n, 1)),
-        swing_phase=np.tile(np.array(gait.swing_phases, dtype=np.int64), (n, 1)),
+        gait=gait_cases(robot, gait, values, n),
     )
 
 
@@ -271,65 +225,26 @@ def _case_terms(designs: Designs, c: int) -> forces.LegTerms:
     )
 
 
-# model.swing's function, compiled for the batch kernels: one implementation of the
-# swing laws' coefficients for solve and sweep alike
+# model.gait_laws' functions, compiled for the batch kernels: one implementation of the
+# constant-speed gait for solve and sweep alike
 _coefficients_from_conditions = checked_helper(coefficients_from_conditions)
-_stroke_constants = checked_helper(stroke_constants)
+_swing_conditions = checked_helper(swing_conditions)
+_laws_at_speed = checked_helper(laws_at_speed)
 
 
 @checked_kernel
 def _case_laws(designs: Designs, c: int, speed: float) -> SliderLaws:
-    """The slider laws of case c at constant speed ``speed``.
-
-    The swing leg of each phase goes from the rear end to the front end of its
-    stroke with the support legs' rate and acceleration at both ends (eq 13),
-    in the law's own variable, where the conditions-to-coefficients map is fixed.
-    """
-    k = designs.ratio[c]
-    T = designs.step[c] / speed
-    swing_T = T * (4.0 * (1.0 - designs.duty[c]))  # T itself at the paper's duty factor
-    divisor, lag = _stroke_constants(designs.stroke[c], designs.duty[c])
-    law = designs.swing_x_law[c]
-    unit = 2.0 * swing_T / math.pi if law == PAPER_SERIES else swing_T
-    rate = -speed / k * unit
-    acceleration = -0.0 / k * unit**2
-    conditions = np.empty((4, 6))
-    for phase in range(4):
-        start = designs.rear_end[c, designs.swing_leg[c, phase]]
-        conditions[phase, 0], conditions[phase, 1], conditions[phase, 2] = start, rate, acceleration
-        conditions[phase, 3], conditions[phase, 4] = start + designs.stroke[c], rate
-        conditions[phase, 5] = acceleration
-    coefficients = _coefficients_from_conditions(designs.conditions_to_coefficients[law], conditions)
-    phase_start = np.empty(5)
-    phase_start[0] = 0.0
-    for phase in range(4):
-        phase_start[phase + 1] = phase_start[phase] + T  # as a cumulative sum
-    return SliderLaws(
-        True,
-        phase_start,
-        np.full(4, T),
-        np.full(4, speed),
-        law,
-        coefficients,
-        designs.swing_z_polynomial[c],
-        designs.swing_depth[c],
-        designs.stroke[c],
-        designs.z0[c],
-        designs.rear_end[c],
-        0.0,
-        k,
-        np.full(4, swing_T),
-        designs.swing_leg[c],
-        designs.swing_phase[c],
-        divisor,
-        lag,
-    )
+    """The slider laws of case c at constant speed ``speed`` (as ``schedule`` builds them)."""
+    cases = designs.gait
+    conditions = _swing_conditions(cases, c, speed)
+    matrix = cases.conditions_to_coefficients[cases.swing_x_law[c]]
+    return _laws_at_speed(cases, c, speed, _coefficients_from_conditions(matrix, conditions))
 
 
 @kernel
 def _case_samples(samples, designs: Designs, c: int):
     """The samples of case c: by phase, or by the phases' two parts with four feet down."""
-    return samples[0] if designs.duty[c] == PAPER_DUTY else samples[1]
+    return samples[0] if designs.gait.duty[c] == PAPER_DUTY else samples[1]
 
 
 @kernel
@@ -797,7 +712,7 @@ def _scalar_case(c, designs, split, all_samples, scalars, failure, four_feet) ->
     samples = _case_samples(all_samples, designs, c)
     segments = samples.segments
     terms = _case_terms(designs, c)
-    speed = designs.v[c]
+    speed = designs.gait.v[c]
     laws = _case_laws(designs, c, speed)
     T = laws.phase_T[0]
     segment = samples.scalar_phase
@@ -811,7 +726,7 @@ def _scalar_case(c, designs, split, all_samples, scalars, failure, four_feet) ->
     # x_D has travelled this long since touch-down at the start of a phase that is not
     # the leg's own (after 0, 1, 2 whole phases), and a leg stands this long
     lag = T - laws.swing_T[0]
-    stance = 4.0 * designs.duty[c]
+    stance = 4.0 * designs.gait.duty[c]
     per_leg = np.zeros((5, 4, n))  # zeros: the solver leaves known zeros unwritten
     per_point = np.empty((2, n))
     support = np.empty((4, n), dtype=np.bool_)
@@ -891,10 +806,10 @@ CASES_PER_TASK = 4
 
 def _run(cases_kernel, cases: Designs, split, columns: int, threads: int | None):
     """Every case by ``cases_kernel``, on several threads in tasks of CASES_PER_TASK cases."""
-    n = cases.v.shape[0]
+    n = cases.gait.v.shape[0]
     table = np.full((n, columns), np.nan)
     failure = np.zeros((n, 6))
-    four_feet = True if np.any(cases.duty != PAPER_DUTY) else None  # None: the kernels compile without four feet
+    four_feet = True if np.any(cases.gait.duty != PAPER_DUTY) else None  # None: the kernels compile without four feet
     available = numba.get_num_threads()
     used = available if threads is None else min(threads, available)
     used = max(1, min(used, n // (2 * CASES_PER_TASK)))
@@ -956,8 +871,9 @@ def stroke_failures(robot: Robot, designs: Designs, failure: np.ndarray) -> None
     robot's strokes (nothing to do when it states none)."""
     if robot.x_stroke == math.inf and robot.z_stroke == math.inf:
         return
-    fields = {"b": designs.rear_end[:, 0], "l": designs.stroke, "k": designs.ratio}
-    x_needed, _ = needed_strokes(fields, 0.0, designs.swing_x_law)
+    cases = designs.gait
+    fields = {"b": cases.rear_end[:, 0], "l": cases.stroke, "k": cases.ratio}
+    x_needed, _ = needed_strokes(fields, 0.0, cases.swing_x_law)
     free = failure[:, F_STATUS] == 0
-    failure[free & (designs.swing_depth > robot.z_stroke), F_STATUS] = STROKE_Z
+    failure[free & (cases.swing_depth > robot.z_stroke), F_STATUS] = STROKE_Z
     failure[free & (x_needed > robot.x_stroke), F_STATUS] = STROKE_X

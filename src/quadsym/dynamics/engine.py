@@ -17,7 +17,8 @@ import numpy as np
 from quadsym._startup import collector_paused
 from quadsym.dynamics import solver
 from quadsym.dynamics._jit import announce_compilation, mark_compiled, serial_pipeline_note_off
-from quadsym.dynamics.forces import BLOCK, CRITERIA, MOTOR_POWER, NOT_FINITE, OK, Forces, LegTerms, Split, empty_forces
+from quadsym.dynamics.criteria import CRITERIA, CRITERION_TABLE, MOTOR_POWER
+from quadsym.dynamics.forces import BLOCK, NOT_FINITE, OK, Forces, LegTerms, Split, empty_forces
 from quadsym.dynamics.legs import leg_geometry, leg_weights
 from quadsym.dynamics.validation import NO_LEG_PLANE, UNREACHABLE, check_reachable
 from quadsym.model.gait import PAPER_DUTY, Gait, Schedule, gravity_parts
@@ -121,13 +122,18 @@ def check_bank(bank, lateral: bool) -> None:
 
 
 def check_four_feet_split(duty, split: Split) -> None:
-    """friction-ratio with lateral friction is an SOCP, not a linear programme, with four
-    feet down: not offered there (three feet down share F in proportion to N)."""
+    """Refuse a criterion the table does not offer with four feet down (or not with
+    lateral friction there): friction-ratio with lateral friction is an SOCP, not a
+    linear programme, with four feet down (three feet down share F in proportion to N)."""
     four_feet = np.any(np.asarray(duty, dtype=np.float64) != PAPER_DUTY)
-    if four_feet and split.lateral and split.criterion == CRITERIA["friction-ratio"]:
+    if not four_feet or split.criterion < 0:
+        return
+    row = CRITERION_TABLE[split.criterion]
+    if not row.four_feet or (split.lateral and not row.four_feet_lateral):
+        with_lateral = " with lateral friction" if row.four_feet else ""
         raise ValueError(
-            "criterion friction-ratio with lateral friction is not available with four feet down "
-            "(Gait.duty > 0.75): choose another criterion, or lateral=False"
+            f"criterion {row.name}{with_lateral} is not available with four feet down "
+            "(Gait.duty > 0.75): choose another criterion" + (", or lateral=False" if row.four_feet else "")
         )
 
 

@@ -1,5 +1,5 @@
 """What the force solution takes and gives: the robot (``LegTerms``), the friction-split
-options (``Split``) and the criteria, the output tables (``Forces``), status codes and
+options (``Split``; the criteria are in ``criteria``), the output tables (``Forces``), status codes and
 the row layouts the kernels share (docs/model.md, "Dynamics" and "Friction split")."""
 
 from __future__ import annotations
@@ -16,29 +16,6 @@ OK = REACHABLE
 DEGENERATE_SUPPORT = 1  # support triangle collinear: normal forces not determined
 NOT_FINITE = 5  # a result is NaN or infinite (set after the kernel, outside fastmath)
 
-
-class Criterion(NamedTuple):
-    id: int
-    name: str
-    minimises: str
-
-
-# The friction-split criteria (docs/model.md, "Friction split"): the one table the
-# command line, the report and the docs iterate over.  A quadratic criterion is its
-# terms in ``criterion_terms`` and ``_support_step`` (and a branch in
-# ``_lateral_split`` for lateral friction); friction-ratio has ``_friction_ratio_step``.
-MOTOR_POWER, ALL_MOTOR_POWER, ACTUATOR_FORCE, FOOT_FORCE, FRICTION_RATIO = range(5)
-CRITERION_TABLE = (
-    Criterion(MOTOR_POWER, "motor-power", "(F_D,a x'_a)^2 + (F_D,b x'_b)^2 over the double-support pair (eq 24)"),
-    Criterion(ALL_MOTOR_POWER, "all-motor-power", "sum over all legs of (F_D x')^2 + (F_A z')^2"),
-    Criterion(ACTUATOR_FORCE, "actuator-force", "sum over all legs of F_D^2 + F_A^2"),
-    Criterion(FOOT_FORCE, "foot-force", "sum over the support feet of w_N N^2 + w_T F^2"),
-    Criterion(FRICTION_RATIO, "friction-ratio", "max over the feet whose friction is free of abs(F) / N"),
-)
-CRITERIA = {criterion.name: criterion.id for criterion in CRITERION_TABLE}
-# Not a criterion: only the normal forces (the limit speed needs nothing else); the
-# other outputs are left unset and the checksum covers the normal forces alone.
-NORMAL_FORCES_ONLY = -1
 
 # Rows of a slider state (the generated kernel's layout).
 X, XD, Z, ZD = dyn.STATE_X, dyn.STATE_XD, dyn.STATE_Z, dyn.STATE_ZD
@@ -64,7 +41,7 @@ class LegTerms(NamedTuple):
 class Split(NamedTuple):
     """How the friction the equations leave free is chosen."""
 
-    criterion: int  # a Criterion id
+    criterion: int  # a criteria.Criterion id, or criteria.NORMAL_FORCES_ONLY
     tangential_stiffness: float  # w_T / w_N of foot-force
     lateral: bool  # model F_y and sum F_y
 

@@ -21,14 +21,13 @@ import numba.extending
 import numpy as np
 
 from quadsym.dynamics._jit import block_kernel, kernel, outlined_kernel, serial_kernel
+from quadsym.dynamics.criteria import NORMAL_FORCES_ONLY, QUADRATIC
 from quadsym.dynamics.forces import (
     BLOCK,
     DEGENERATE_SUPPORT,
     FRICTION,
-    FRICTION_RATIO,
     LATERAL,
     NORMAL,
-    NORMAL_FORCES_ONLY,
     NULL,
     OK,
     P_CHECKSUM,
@@ -409,7 +408,7 @@ def loop_kind(split: Split) -> int:
     """FORCES_LOOP, NORMALS_LOOP or GENERAL_LOOP (plain Python when called from Python)."""
     if split.criterion == NORMAL_FORCES_ONLY:
         return NORMALS_LOOP
-    return GENERAL_LOOP if split.lateral or split.criterion == FRICTION_RATIO else FORCES_LOOP
+    return GENERAL_LOOP if split.lateral or not QUADRATIC[split.criterion] else FORCES_LOOP
 
 
 @outlined_kernel

@@ -19,12 +19,17 @@ import math
 import numpy as np
 
 from quadsym.dynamics._jit import outlined_kernel
+from quadsym.dynamics.criteria import (
+    COUNTS_F_A,
+    FOOT_FORCES,
+    OBJECTIVE,
+    RATE_WEIGHTED,
+    RATIO,
+    THRUST_TIE_BREAK,
+    THRUSTS,
+)
 from quadsym.dynamics.forces import (
-    ACTUATOR_FORCE,
     DEGENERATE_SUPPORT,
-    FOOT_FORCE,
-    FRICTION_RATIO,
-    NORMAL_FORCES_ONLY,
     OK,
     P_CHECKSUM,
     P_FRICTION,
@@ -276,17 +281,19 @@ def _thrust_rows(terms, j, leg: int, size: int):
 
 
 @outlined_kernel
-def _thrust_objective(points, terms, j, size: int, power: bool):
+def _thrust_objective(points, terms, j, size: int, power: bool, counts_f_a: bool):
     """(H, g) of sum over the legs of w_d F_D^2 + w_a F_A^2: the squared slider rates
-    as weights for the power criteria (F_A's weight (z')^2 is zero for a foot on the
-    ground), else 1."""
+    as weights for the power criteria, else 1 (0 for F_A where the criterion counts F_D
+    alone).  With four feet down every leg is on the ground, where z' = 0: a power
+    criterion gives F_A no weight whether it counts F_A or not, and a pair criterion
+    sums over both pairs, all four legs (SPEC section 8)."""
     hessian = np.zeros((size, size))
     gradient = np.zeros(size)
     for leg in range(4):
         d_x, j_x, d_z, j_z = _thrust_rows(terms, j, leg, size)
         rate_x, rate_z = points[leg, XD, j], points[leg, ZD, j]
         w_d = rate_x * rate_x if power else 1.0
-        w_a = rate_z * rate_z if power else 1.0
+        w_a = rate_z * rate_z if power else (1.0 if counts_f_a else 0.0)
         for row in range(size):
             for column in range(size):
                 hessian[row, column] += w_d * j_x[row] * j_x[column] + w_a * j_z[row] * j_z[column]
@@ -299,17 +306,17 @@ def _lexicographic(points, terms, j, particular, basis, split: Split):
     """u minimising the criterion over the feasible set, then the tie-breaks in turn."""
     size = particular.shape[0]
     criterion = split.criterion
-    if criterion == FOOT_FORCE:
+    objective = OBJECTIVE[criterion] if criterion >= 0 else -1  # -1: the normal forces alone
+    if objective == FOOT_FORCES:
         hessian = np.zeros((size, size))
         for k in range(size):
             hessian[k, k] = 1.0 if k < 4 else split.tangential_stiffness
         particular, basis = _minimise_stage(hessian, np.zeros(size), particular, basis)
-    elif criterion != NORMAL_FORCES_ONLY:
-        power = criterion != ACTUATOR_FORCE
-        hessian, gradient = _thrust_objective(points, terms, j, size, power)
+    elif objective == THRUSTS:
+        hessian, gradient = _thrust_objective(points, terms, j, size, RATE_WEIGHTED[criterion], COUNTS_F_A[criterion])
         particular, basis = _minimise_stage(hessian, gradient, particular, basis)
-        if power:  # the SPEC's tie-break among the power criteria's minimisers
-            hessian, gradient = _thrust_objective(points, terms, j, size, False)
+        if THRUST_TIE_BREAK[criterion]:  # the SPEC's tie-break among the power criteria's minimisers
+            hessian, gradient = _thrust_objective(points, terms, j, size, False, True)
             particular, basis = _minimise_stage(hessian, gradient, particular, basis)
     if size == 12:  # least lateral friction where the criterion leaves it free
         lateral = np.zeros((size, size))
@@ -495,8 +502,8 @@ def resolve_four_feet(j, i, points, terms, robot: LegTerms, split: Split, per_le
     resultants = _resultants(terms, j, body_constants(robot))
     a, b = _constraints(terms, j, resultants, lateral)
     particular, basis, ok = _particular_and_null(a, b)
-    normals_only = split.criterion == NORMAL_FORCES_ONLY
-    if split.criterion == FRICTION_RATIO and not lateral:
+    normals_only = split.criterion < 0  # criteria.NORMAL_FORCES_ONLY
+    if not normals_only and OBJECTIVE[split.criterion] == RATIO and not lateral:
         u = _friction_ratio_split(particular, basis)
     elif normals_only:
         # the least-norm normal forces, linear in the resultants (N = N0 + v^2 N2 at a

@@ -9,15 +9,11 @@ import math
 import numpy as np
 
 from quadsym.dynamics._jit import kernel, outlined_kernel
+from quadsym.dynamics.criteria import ALL_LEG_SUM, COUNTS_F_A, FOOT_FORCES, OBJECTIVE, RATE_WEIGHTED, RATIO
 from quadsym.dynamics.forces import (
-    ACTUATOR_FORCE,
-    ALL_MOTOR_POWER,
     CURVATURE,
-    FOOT_FORCE,
     FRICTION,
-    FRICTION_RATIO,
     LATERAL,
-    MOTOR_POWER,
     NORMAL,
     NULL,
     TARGET,
@@ -30,8 +26,8 @@ from quadsym.generated import leg_dynamics as dyn
 
 
 @kernel
-def _unit_weights(points: np.ndarray, j: int, a: int, b: int, all_rates: bool, actuator_force: bool) -> bool:
-    """Every criterion weight is 1: for actuator-force, and for the power criteria at rest,
+def _unit_weights(points: np.ndarray, j: int, a: int, b: int, all_rates: bool, unit_weighted: bool) -> bool:
+    """Every criterion weight is 1: for a criterion without rate weights, and for the power criteria at rest,
     where all their slider rates vanish together (the limit t -> 0+ of a start from rest)."""
     rate_a, rate_b = points[a, XD, j], points[b, XD, j]
     rates_squared = rate_a * rate_a + rate_b * rate_b
@@ -40,18 +36,18 @@ def _unit_weights(points: np.ndarray, j: int, a: int, b: int, all_rates: bool, a
     every_rate = (x0 * x0 + z0 * z0) + (x1 * x1 + z1 * z1)
     every_rate += (x2 * x2 + z2 * z2) + (x3 * x3 + z3 * z3)
     rates_squared = rates_squared + every_rate if all_rates else rates_squared
-    return actuator_force or rates_squared <= 1e-24
+    return unit_weighted or rates_squared <= 1e-24
 
 
 @kernel
-def _criterion_weights(points: np.ndarray, j: int, leg: int, unit_weights: bool, both: bool) -> tuple:
+def _criterion_weights(points: np.ndarray, j: int, leg: int, unit_weights: bool, counts_f_a: bool) -> tuple:
     """Weights (w_d, w_a) of a support leg's F_D^2 and F_A^2 in the criterion: the
     squared slider rates for the power criteria, else 1; F_A's weight is 0 where the
     criterion counts F_D only (motor-power)."""
     rate_x, rate_z = points[leg, XD, j], points[leg, ZD, j]  # loaded outside the selects
     w_d = 1.0 if unit_weights else rate_x * rate_x
     w_a = 1.0 if unit_weights else rate_z * rate_z
-    return w_d, (w_a if both else 0.0)
+    return w_d, (w_a if counts_f_a else 0.0)
 
 
 @kernel
@@ -112,15 +108,15 @@ def _lateral_split(points, terms, j, legs, resultants, split, scale, work) -> No
     """
     a, b, single = legs
     force_x, force_y, _, _, _, moment_z = resultants
-    criterion = split.criterion
+    objective = OBJECTIVE[split.criterion]
     normal, f, fy, curvature, target = work[NORMAL], work[FRICTION], work[LATERAL], work[CURVATURE], work[TARGET]
     curvature[:] = 0.0
     target[:] = 0.0
     total_f = -force_x
-    if criterion == FOOT_FORCE:
+    if objective == FOOT_FORCES:
         _least_norm_lateral(terms, j, legs, total_f, -force_y, -moment_z, f, fy)
         return
-    if criterion == FRICTION_RATIO:
+    if objective == RATIO:
         loaded = 0.0
         for leg in legs:
             if normal[leg] > 1e-9 * scale:
@@ -129,13 +125,13 @@ def _lateral_split(points, terms, j, legs, resultants, split, scale, work) -> No
             f[leg] = total_f * normal[leg] / loaded if normal[leg] > 1e-9 * scale and loaded > 0.0 else 0.0
     else:
         # sum over the criterion's terms of h_l (F_l - target_l)^2 with sum F = -R_x
-        both, all_rates, actuator_force, _, _ = criterion_terms(split)
-        unit_weights = _unit_weights(points, j, a, b, all_rates, actuator_force)
+        counts_f_a, all_legs, all_rates, unit_weighted, _, _ = criterion_terms(split)
+        unit_weights = _unit_weights(points, j, a, b, all_rates, unit_weighted)
         for index in range(3):
             leg = legs[index]
-            if not both and leg == single:
+            if not all_legs and leg == single:
                 continue
-            w_d, w_a = _criterion_weights(points, j, leg, unit_weights, both)
+            w_d, w_a = _criterion_weights(points, j, leg, unit_weights, counts_f_a)
             k_d, k_a = terms[leg, dyn.FOOT_VX_PER_XD, j], terms[leg, dyn.FOOT_VX_PER_ZD, j]
             alpha_d, alpha_a = jourdain_thrusts(terms, leg, j, 0.0, 0.0, normal[leg])
             h = w_d * k_d * k_d + w_a * k_a * k_a
@@ -255,29 +251,31 @@ def _friction_ratio_step(work: np.ndarray, support: np.ndarray, i: int, scale: f
 
 
 @kernel
-def _role_sums(points, terms, j, leg, least_norm, null, normal, unit_weights, both) -> tuple:
+def _role_sums(points, terms, j, leg, least_norm, null, normal, unit_weights, counts_f_a) -> tuple:
     """A support leg's terms of the numerator and denominator of the criterion step s:
     with F = least_norm + s null, F_D = alpha_d + s beta_d and F_A = alpha_a + s beta_a,
     the criterion sum w_d F_D^2 + w_a F_A^2 is least at s = -numerator / denominator."""
     alpha_d, alpha_a = support_thrusts(terms, leg, j, least_norm, 0.0, normal)
     beta_d = -terms[leg, dyn.FOOT_VX_PER_XD, j] * null
     beta_a = -terms[leg, dyn.FOOT_VX_PER_ZD, j] * null
-    w_d, w_a = _criterion_weights(points, j, leg, unit_weights, both)
+    w_d, w_a = _criterion_weights(points, j, leg, unit_weights, counts_f_a)
     return w_d * alpha_d * beta_d + w_a * alpha_a * beta_a, w_d * beta_d * beta_d + w_a * beta_a * beta_a
 
 
 @kernel
 def criterion_terms(split: Split) -> tuple:
-    """The criterion as the per-point code reads it: (F_A terms and the third support
-    leg count, every slider rate counts, unit weights, foot-force, w_T / w_N).  Taken
-    out of ``split`` once per block: compared inside the loop, the criterion id
-    becomes a switch, which LLVM cannot vectorize."""
-    criterion = split.criterion
+    """The criterion as the per-point code reads it, from the criterion table: (F_A
+    counts, the third support leg counts, every slider rate counts, unit weights,
+    foot-force, w_T / w_N).  Taken out of ``split`` once per block: compared inside
+    the loop, the criterion id becomes a switch, which LLVM cannot vectorize."""
+    row = max(split.criterion, 0)  # the normal forces alone read no criterion
+    all_legs = ALL_LEG_SUM[row]
     return (
-        criterion != MOTOR_POWER,
-        criterion == ALL_MOTOR_POWER,
-        criterion == ACTUATOR_FORCE,
-        criterion == FOOT_FORCE,
+        COUNTS_F_A[row],
+        all_legs,
+        RATE_WEIGHTED[row] and all_legs,
+        not RATE_WEIGHTED[row],
+        OBJECTIVE[row] == FOOT_FORCES,
         split.tangential_stiffness,
     )
 
@@ -286,13 +284,13 @@ def criterion_terms(split: Split) -> tuple:
 def _support_step(points, terms, j, roles, criterion: tuple, normals, least_norm, nulls) -> float:
     """s of F = least_norm + s null minimising the criterion, exactly (its minimum along s)."""
     a, b, single, _ = roles
-    both, all_rates, actuator_force, foot_force, stiffness = criterion
-    unit_weights = _unit_weights(points, j, a, b, all_rates, actuator_force)
-    sum_a = _role_sums(points, terms, j, a, least_norm[0], nulls[0], normals[0], unit_weights, both)
-    sum_b = _role_sums(points, terms, j, b, least_norm[1], nulls[1], normals[1], unit_weights, both)
-    sum_c = _role_sums(points, terms, j, single, least_norm[2], nulls[2], normals[2], unit_weights, both)
-    numerator = sum_a[0] + sum_b[0] + (sum_c[0] if both else 0.0)
-    denominator = sum_a[1] + sum_b[1] + (sum_c[1] if both else 0.0)
+    counts_f_a, all_legs, all_rates, unit_weighted, foot_force, stiffness = criterion
+    unit_weights = _unit_weights(points, j, a, b, all_rates, unit_weighted)
+    sum_a = _role_sums(points, terms, j, a, least_norm[0], nulls[0], normals[0], unit_weights, counts_f_a)
+    sum_b = _role_sums(points, terms, j, b, least_norm[1], nulls[1], normals[1], unit_weights, counts_f_a)
+    sum_c = _role_sums(points, terms, j, single, least_norm[2], nulls[2], normals[2], unit_weights, counts_f_a)
+    numerator = sum_a[0] + sum_b[0] + (sum_c[0] if all_legs else 0.0)
+    denominator = sum_a[1] + sum_b[1] + (sum_c[1] if all_legs else 0.0)
     if foot_force:  # w_N N^2 + w_T F^2 with N fixed
         numerator = stiffness * (least_norm[0] * nulls[0] + least_norm[1] * nulls[1] + least_norm[2] * nulls[2])
         denominator = stiffness * (nulls[0] * nulls[0] + nulls[1] * nulls[1] + nulls[2] * nulls[2])

@@ -222,7 +222,7 @@ def _periodic_excursions(robot: Robot, plan: Schedule) -> tuple[np.ndarray, np.n
     results = []
     for leg in range(4):
         x0, lift_off = plan.rear_end[leg], plan.phase_start[plan.swing_phases[leg]]
-        x = np.concatenate([x0 * offset + plan.l * shape, [x0, x0 + plan.l]])
+        x = np.concatenate([x0 * offset + plan.stroke * shape, [x0, x0 + plan.stroke]])
         t = np.concatenate([lift_off + u * T, [lift_off, lift_off + T]])
         phi = np.arctan2(robot.y_D[leg] - robot.y_A[leg], x - robot.x_A[leg])
         beyond = phi_beyond_range(phi, robot.phi_min[leg], robot.phi_max[leg])

@@ -23,7 +23,8 @@ from quadsym.explore.figures import ForcePlots, HeatMap, MachineViews, machine_d
 from quadsym.explore.inputs import DEGREES, GAIT_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS, field_inputs
 from quadsym.explore.sweeping import QUANTITIES, SWEEP_FIELDS, SweepJob, sweep_spec
 from quadsym.explore.views import FRAMES_PER_PERIOD, design_views
-from quadsym.model.gait import GAIT_FIELDS, Gait
+from quadsym.model.gait import Gait
+from quadsym.model.gait_fields import GAIT_FIELDS
 from quadsym.model.robot import FIELD_UNITS
 from quadsym.model.robotfile import setup_from_toml, setup_to_toml
 from quadsym.present.links import Design, design_from_query, design_query, design_value, with_field
@@ -408,7 +409,7 @@ class Explorer:
 
 
 def _range(field: str, label: str, text: str) -> tuple:
-    """(start, stop, points) of a sweep range as typed; slope and bank in degrees, as their sliders."""
+    """(start, stop, points) of a sweep range as typed; a degree field's in degrees, as its slider."""
     parts = [part.strip() for part in text.split(",")]
     try:
         start, stop, points = float(parts[0]), float(parts[1]), int(parts[2])
@@ -422,10 +423,8 @@ def _range(field: str, label: str, text: str) -> tuple:
 
 
 def _axis_label(name: str) -> str:
-    """A sweep axis's label, in the unit the tab takes (degrees for slope and bank)."""
-    unit = (
-        "deg" if name in DEGREES else FIELD_UNITS.get(name) or (GAIT_FIELDS[name].unit if name in GAIT_FIELDS else "")
-    )
+    """A sweep axis's label, in the unit the tab takes (a degree field's in degrees)."""
+    unit = GAIT_FIELDS[name].shown_unit if name in GAIT_FIELDS else FIELD_UNITS.get(name, "")
     return f"{name} [{unit}]" if unit else name
 
 

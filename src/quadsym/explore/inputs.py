@@ -13,8 +13,9 @@ import math
 
 import panel as pn
 
-from quadsym.dynamics.forces import CRITERIA
-from quadsym.model.gait import GAIT_FIELDS, swing_order
+from quadsym.dynamics.criteria import CRITERIA
+from quadsym.model.gait import swing_order
+from quadsym.model.gait_fields import GAIT_FIELD_TABLE, GAIT_FIELDS
 from quadsym.model.inputs import short
 from quadsym.model.robot import FIELD_UNITS, LEGS, MASS_FIELDS, PER_LEG_FIELDS
 from quadsym.model.swing import SWING_X_LAWS, SWING_Z_LAWS
@@ -27,27 +28,14 @@ ROBOT_GROUPS = (
     ("Masses", MASS_FIELDS),
     ("Per leg: hinges and ranges (B1, B2, B3, B4)", PER_LEG_FIELDS),
 )
-GAIT_INPUTS = ("v", "clearance", "a", "swing_z", "swing_x", "slope", "bank", "duty", "order")
+# The gait's inputs, sliders, degree fields and labels are the gait-field table's.
+GAIT_INPUTS = tuple(field.name for field in GAIT_FIELD_TABLE)
 SPLIT_INPUTS = ("criterion", "stiffness", "lateral")
-# Sliders: (start, end, step) in the slider's unit; slope and bank are shown in degrees.
-SLIDERS = {
-    "v": (0.0, 0.5, 0.001),
-    "clearance": (0.0, 0.1, 0.001),
-    "duty": (0.75, 0.95, 0.005),
-    "slope": (-30.0, 30.0, 0.1),
-    "bank": (-30.0, 30.0, 0.1),
-}
-DEGREES = ("slope", "bank")
+# Sliders: (start, end, step) in the shown unit (degrees for a degree field).
+SLIDERS = {field.name: field.slider for field in GAIT_FIELD_TABLE if field.slider is not None}
+DEGREES = tuple(field.name for field in GAIT_FIELD_TABLE if field.degrees)
 LABELS = {
-    "v": "v, body speed [m/s]",
-    "clearance": "clearance H [m]",
-    "a": "a, body acceleration [m/s^2]",
-    "swing_z": "swing law z (foot height)",
-    "swing_x": "swing law x (slider)",
-    "slope": "slope [deg], > 0 uphill",
-    "bank": "bank [deg], > 0 left side higher",
-    "duty": "duty factor",
-    "order": "swing order",
+    **{field.name: field.label for field in GAIT_FIELD_TABLE},
     "criterion": "friction split criterion",
     "stiffness": "foot stiffness (normal, tangential)",
     "lateral": "lateral friction",
@@ -123,10 +111,14 @@ class FieldInput:
     # --- reading and showing ------------------------------------------------------------
     def read(self):
         """The value the API takes; ValueError (the API's message) for a bad entry."""
+        value = self._entered()
+        return math.radians(value) if self.name in DEGREES else value
+
+    def _entered(self):
+        """The value as entered, in the unit shown (degrees for a degree field)."""
         name, widgets = self.name, self.widgets
         if name in SLIDERS:
-            value = float(widgets[0].value)
-            return math.radians(value) if name in DEGREES else value
+            return float(widgets[0].value)
         if name in PER_LEG_FIELDS:
             return tuple(_number(f"{name} of {leg}", widget.value) for leg, widget in zip(LEGS, widgets))
         if name == "swing_z":
@@ -141,25 +133,28 @@ class FieldInput:
 
     def show(self, value) -> None:
         """Set the widgets to a design's value (the caller keeps callbacks quiet)."""
+        self._enter(math.degrees(value) if self.name in DEGREES else value)
+
+    def _enter(self, shown) -> None:
+        """Set the widgets to a value in the unit shown."""
         name, widgets = self.name, self.widgets
         if name in SLIDERS:
-            shown = math.degrees(value) if name in DEGREES else value
             start, end, _ = SLIDERS[name]
             widgets[0].start, widgets[0].end = min(start, shown), max(end, shown)
             widgets[0].value = shown
         elif name in PER_LEG_FIELDS:
-            for widget, item in zip(widgets, value):
+            for widget, item in zip(widgets, shown):
                 widget.value = field_text(float(item))
         elif name == "swing_z":
-            custom = not isinstance(value, str)
-            widgets[0].value = CUSTOM if custom else value
+            custom = not isinstance(shown, str)
+            widgets[0].value = CUSTOM if custom else shown
             widgets[1].visible = custom
             if custom:
-                widgets[1].value = field_text(tuple(value))
+                widgets[1].value = field_text(tuple(shown))
         elif name in ("swing_x", "criterion", "lateral"):
-            widgets[0].value = value
+            widgets[0].value = shown
         else:
-            widgets[0].value = field_text(value)
+            widgets[0].value = field_text(shown)
 
     def tell(self, text: str) -> None:
         """Show a one-line message beside the field ('' clears it)."""

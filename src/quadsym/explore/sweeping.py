@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quadsym.explore import one_line
-from quadsym.model.gait import SWEEPABLE_FIELDS
+from quadsym.model.gait_fields import LAW_FIELDS, SWEEPABLE_FIELDS
 from quadsym.model.robot import PER_LEG_FIELDS, RANGE_FIELDS, Robot
 from quadsym.present.links import Design
 from quadsym.studies.sweep import sweep
@@ -21,7 +21,7 @@ from quadsym.studies.sweep import sweep
 # and the gait's numbers.
 SWEEP_FIELDS = tuple(
     name for name in Robot.__dataclass_fields__ if name not in PER_LEG_FIELDS and name not in RANGE_FIELDS
-) + tuple(name for name in SWEEPABLE_FIELDS if name not in ("swing_x", "swing_z"))
+) + tuple(name for name in SWEEPABLE_FIELDS if name not in LAW_FIELDS)
 # What the heat map can show: SweepResult's scalars, with their units.
 QUANTITIES = {
     "v_max": "m/s",

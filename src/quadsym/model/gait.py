@@ -8,17 +8,41 @@ derivatives inside numba from ``Schedule.laws``.
 
 from __future__ import annotations
 
-import functools
 import itertools
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 
+from quadsym.model.gait_fields import (
+    DEGREE_OPTIONS,
+    GAIT_FIELD_TABLE,
+    GAIT_FIELDS,
+    LAW_FIELDS,
+    NUMBER_FIELDS,
+    SWEEPABLE_FIELDS,
+    GaitField,
+)
+from quadsym.model.gait_laws import (
+    IS_FRONT,
+    LAW_MATRICES,
+    PAPER_DUTY,
+    SliderLaws,
+    gait_cases,
+    laws_at_speed,
+    phase_step,
+    swing_conditions,
+)
 from quadsym.model.inputs import choice, real
 from quadsym.model.robot import Robot
-from quadsym.model.swing import SWING_X_LAWS, SWING_Z_LAWS, swing_x_coefficients, swing_z_coefficients, swing_z_label
+from quadsym.model.swing import (
+    SWING_X_LAWS,
+    SWING_Z_LAWS,
+    coefficients_from_conditions,
+    swing_x_coefficients,
+    swing_z_coefficients,
+    swing_z_label,
+)
 
 # The paper's gait table (docs/model.md, "Gait"): the legs in the order they lift
 # off (B4, B2, B3, B1), the phase in which each leg swings (B1..B4), the leg swinging
@@ -28,69 +52,13 @@ PAPER_ORDER = ("B4", "B2", "B3", "B1")
 SWING_PHASE = (3, 1, 2, 0)
 SWING_LEG = tuple(SWING_PHASE.index(phase) for phase in range(4))
 DOUBLE_SUPPORT_FIRST = (0, 0, 1, 1)  # B1 or B2; the partner is two legs further (B3, B4)
-# The paper's duty factor: each foot is down for 3/4 of the period, three always down.
-PAPER_DUTY = 0.75
 LEG_NAMES = ("B1", "B2", "B3", "B4")
-# Front legs stroke over [b, b + l], rear legs over [-(b + l), -b].
-IS_FRONT = np.array([True, True, False, False])
-
-
-def stroke_constants(l, duty) -> tuple:
-    """(stroke_divisor, touch_down_lag) of the slider laws: a support leg's x_D runs back
-    l / stroke_divisor per whole phase, and touch_down_lag [m] while four feet are down
-    after its touch-down (3 and 0 at the paper's duty factor)."""
-    return 4.0 * duty, l * (duty - PAPER_DUTY) / duty
-
-
-def phase_step(robot: Robot, duty: float = PAPER_DUTY) -> float:
-    """Body displacement per phase, a quarter period: k l / (4 duty) [m], k l / 3 at
-    the paper's duty factor (eq 12)."""
-    return robot.k * robot.l / (4.0 * duty)
 
 
 def period(phase_start: np.ndarray) -> float:
     """The gait period: the first four phases (fewer when a braking body cannot complete four) [s]."""
     return float(phase_start[min(4, phase_start.size - 1)])
 
-
-class GaitField(NamedTuple):
-    """One field of ``Gait`` as every layer sees it: its name (also its key in a robot
-    file's [gait] table), its unit, whether it is a swing law (chosen by name), whether
-    a sweep can grid it (and, for a number, ``optimize`` bound it), its command-line
-    option, its symbol in titles, its bounds and what it is."""
-
-    name: str
-    unit: str  # SI; "" for a swing law
-    law: bool
-    sweepable: bool
-    flag: str
-    symbol: str  # in figure titles; "" where the value is shown in words
-    bounds: str  # as Gait checks them, for help texts
-    description: str
-
-
-# The gait fields, in the order of ``Gait``'s own: a new field is an entry here, its
-# check in ``Gait.__post_init__`` and what ``schedule`` makes of it.
-GAIT_FIELD_TABLE = (
-    GaitField("v", "m/s", False, True, "--v", "v", "> 0; 0 with a > 0", "body speed at t = 0"),
-    GaitField("clearance", "m", False, True, "--clearance", "H", ">= 0", "peak swing-foot height H"),
-    GaitField("swing_z", "", True, True, "--swing-z", "", "", "foot height law during a swing"),
-    GaitField("a", "m/s^2", False, False, "--a", "a", "any; > 0 from rest", "constant body acceleration"),
-    GaitField("swing_x", "", True, True, "--swing-x", "", "", "horizontal slider law during a swing"),
-    GaitField("slope", "rad", False, True, "--slope", "slope", "|slope| < pi/2; > 0 uphill", "ground slope along x"),
-    GaitField(
-        "bank", "rad", False, True, "--bank", "bank", "|bank| < pi/2; > 0 left side higher", "ground bank along y"
-    ),
-    GaitField("duty", "", False, True, "--duty", "beta", "3/4 <= duty < 1", "fraction of the period each foot is down"),
-    GaitField("order", "", False, False, "--order", "", "", "the legs in the order they lift off"),
-)
-# Fields the command line takes in degrees (and converts to the field's radians).
-DEGREE_OPTIONS = ("slope", "bank")
-GAIT_FIELDS = {field.name: field for field in GAIT_FIELD_TABLE}
-# The swing order is a tuple of leg names: neither a number nor a law.
-NUMBER_FIELDS = tuple(field.name for field in GAIT_FIELD_TABLE if not field.law and field.name != "order")
-SWEEPABLE_FIELDS = tuple(field.name for field in GAIT_FIELD_TABLE if field.sweepable)
-LAW_FIELDS = tuple(field.name for field in GAIT_FIELD_TABLE if field.law)
 
 # Times within this fraction of T after a phase boundary belong to the new phase.
 BOUNDARY_TOLERANCE = 1e-9
@@ -289,32 +257,10 @@ def _number_title(field: GaitField, text: str) -> str:
 MAX_PHASES = 1_000_000
 
 
-class SliderLaws(NamedTuple):
-    """What the numba kernels need to evaluate every slider at any point (Schedule.laws)."""
-
-    periodic: bool
-    phase_start: np.ndarray
-    phase_T: np.ndarray
-    phase_speed: np.ndarray
-    swing_x_law: int
-    swing_coefficients: np.ndarray
-    swing_z_polynomial: np.ndarray
-    swing_depth: float
-    l: float
-    z0: float
-    rear_end: np.ndarray
-    a: float
-    ratio: float
-    swing_T: np.ndarray
-    swing_leg: np.ndarray
-    swing_phase: np.ndarray
-    stroke_divisor: float
-    touch_down_lag: float
-
-
 @dataclass(frozen=True)
 class Schedule:
-    """Numbers shared by all slider laws for one robot and gait.
+    """The slider laws of one robot and gait (``laws``, the form the numba loops take)
+    and the gait's ground and order.
 
     Phase k starts at phase_start[k], lasts phase_T[k] and starts at body speed
     phase_speed[k]; the leg swinging in it follows swing_coefficients[k] (its
@@ -322,19 +268,7 @@ class Schedule:
     and phase k uses row k mod 4.
     """
 
-    periodic: bool
-    a: float  # body acceleration [m/s^2]
-    k: float  # pantograph ratio
-    l: float  # support stroke [m]
-    z0: float  # z_A of a support leg [m]
-    rear_end: np.ndarray  # x_D at the rear end of each leg's stroke [m]
-    phase_start: np.ndarray  # (K + 1,) [s]
-    phase_T: np.ndarray  # (K,) [s]
-    phase_speed: np.ndarray  # (K,) [m/s]
-    swing_x_law: int  # swing.PAPER_SERIES or swing.QUINTIC
-    swing_coefficients: np.ndarray  # (K, 6), the swing leg's x_D law in each phase
-    swing_z_polynomial: np.ndarray  # f(u) coefficients
-    swing_depth: float  # z_A drop at the peak foot height, H / (k - 1) [m]
+    laws: SliderLaws
     slope: float = 0.0  # ground slope along x [rad]
     bank: float = 0.0  # ground bank along y [rad]
     duty: float = PAPER_DUTY  # fraction of the period a foot is down
@@ -342,10 +276,58 @@ class Schedule:
     swing_phases: tuple = SWING_PHASE  # the phase in which each leg swings
 
     @property
+    def periodic(self) -> bool:
+        return bool(self.laws.periodic)
+
+    @property
+    def a(self) -> float:
+        """Body acceleration [m/s^2]."""
+        return float(self.laws.a)
+
+    @property
+    def k(self) -> float:
+        """Pantograph ratio."""
+        return float(self.laws.ratio)
+
+    @property
+    def stroke(self) -> float:
+        """Support stroke l [m]."""
+        return float(self.laws.l)
+
+    @property
+    def rear_end(self) -> np.ndarray:
+        """x_D at the rear end of each leg's stroke [m]."""
+        return self.laws.rear_end
+
+    @property
+    def phase_start(self) -> np.ndarray:
+        """(K + 1,) [s]."""
+        return self.laws.phase_start
+
+    @property
+    def phase_T(self) -> np.ndarray:
+        """(K,) [s]."""
+        return self.laws.phase_T
+
+    @property
+    def phase_speed(self) -> np.ndarray:
+        """(K,) [m/s]."""
+        return self.laws.phase_speed
+
+    @property
+    def swing_coefficients(self) -> np.ndarray:
+        """(K, 6), the swing leg's x_D law in each phase."""
+        return self.laws.swing_coefficients
+
+    @property
+    def swing_x_law(self) -> int:
+        return int(self.laws.swing_x_law)
+
+    @property
     def swing_T(self) -> np.ndarray:
         """Duration of the swing in each phase, (1 - duty) tau = 4 (1 - duty) phase_T [s]
         (the whole phase at the paper's duty factor)."""
-        return self.phase_T * (4.0 * (1.0 - self.duty))
+        return self.laws.swing_T
 
     @property
     def four_feet(self) -> bool:
@@ -366,29 +348,6 @@ class Schedule:
     def support_rate(self) -> float:
         """dx_D/dt of a support leg at t = 0 [m/s]."""
         return float(-self.phase_speed[0] / self.k)
-
-    @functools.cached_property
-    def laws(self) -> SliderLaws:
-        """The slider laws' numbers as one record, the form the numba loops take."""
-        return SliderLaws(
-            self.periodic,
-            self.phase_start,
-            self.phase_T,
-            self.phase_speed,
-            self.swing_x_law,
-            self.swing_coefficients,
-            self.swing_z_polynomial,
-            self.swing_depth,
-            self.l,
-            self.z0,
-            self.rear_end,
-            self.a,
-            self.k,
-            np.ascontiguousarray(self.swing_T),
-            np.array(self.swing_legs, dtype=np.int64),
-            np.array(self.swing_phases, dtype=np.int64),
-            *stroke_constants(self.l, self.duty),
-        )
 
 
 def phase_durations(robot: Robot, gait: Gait, horizon: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
@@ -427,34 +386,15 @@ def phase_durations(robot: Robot, gait: Gait, horizon: float = 0.0) -> tuple[np.
 def schedule(robot: Robot, gait: Gait, horizon: float = 0.0) -> Schedule:
     """The slider laws for robot and gait; an accelerating gait is tabulated
     phase by phase until ``horizon`` [s] (at least four phases)."""
-    k = robot.k
-    phase_T, speeds = phase_durations(robot, gait, horizon)
-    rear_end = np.where(IS_FRONT, robot.b, -(robot.b + robot.l)).astype(np.float64)
-    # The swing leg of each phase goes from the rear end to the front end of its
-    # stroke, with the support legs' rate and acceleration at both ends (eq 13),
-    # over the swing's duration (the whole phase at the paper's duty factor).
-    swinging = np.array(gait.swing_legs)[np.arange(phase_T.size) % 4]
-    acceleration = np.full(phase_T.size, -gait.a / k)
-    coefficients = swing_x_coefficients(
-        gait.swing_x,
-        phase_T * (4.0 * (1.0 - gait.duty)),
-        (rear_end[swinging], -speeds[:-1] / k, acceleration),
-        (rear_end[swinging] + robot.l, -speeds[1:] / k, acceleration),
-    )
+    cases = gait_cases(robot, gait)
+    if gait.periodic:  # as the batch kernels build it (model.gait_laws)
+        conditions = swing_conditions(cases, 0, gait.v)
+        coefficients = coefficients_from_conditions(LAW_MATRICES[cases.swing_x_law[0]], conditions)
+        laws = laws_at_speed(cases, 0, gait.v, coefficients)
+    else:
+        laws = accelerating_laws(robot, gait, cases, horizon)
     return Schedule(
-        periodic=gait.periodic,
-        a=gait.a,
-        k=k,
-        l=robot.l,
-        z0=robot.z0,
-        rear_end=rear_end,
-        phase_start=np.concatenate([[0.0], np.cumsum(phase_T)]),
-        phase_T=phase_T,
-        phase_speed=speeds[:-1].copy(),
-        swing_x_law=SWING_X_LAWS[gait.swing_x],
-        swing_coefficients=np.ascontiguousarray(coefficients),
-        swing_z_polynomial=np.array(gait.swing_z_polynomial),
-        swing_depth=gait.clearance / (k - 1.0),
+        laws=laws,
         slope=gait.slope,
         bank=gait.bank,
         duty=gait.duty,
@@ -463,7 +403,63 @@ def schedule(robot: Robot, gait: Gait, horizon: float = 0.0) -> Schedule:
     )
 
 
-__all__ = ["Gait", "Schedule", "SliderLaws", "schedule", "SWING_X_LAWS", "SWING_Z_LAWS"]
+def accelerating_laws(robot: Robot, gait: Gait, cases, horizon: float) -> SliderLaws:
+    """The slider laws of an accelerating body (duty 3/4): phase by phase until
+    ``horizon``, each swing from the rear end to the front end of its stroke with the
+    support legs' rate and acceleration at both ends (eq 13)."""
+    k = cases.ratio[0]
+    phase_T, speeds = phase_durations(robot, gait, horizon)
+    rear_end = cases.rear_end[0]
+    swinging = np.array(gait.swing_legs)[np.arange(phase_T.size) % 4]
+    acceleration = np.full(phase_T.size, -gait.a / k)
+    swing_T = phase_T * cases.swing_share[0]
+    coefficients = swing_x_coefficients(
+        gait.swing_x,
+        swing_T,
+        (rear_end[swinging], -speeds[:-1] / k, acceleration),
+        (rear_end[swinging] + robot.l, -speeds[1:] / k, acceleration),
+    )
+    return SliderLaws(
+        False,
+        np.concatenate([[0.0], np.cumsum(phase_T)]),
+        phase_T,
+        speeds[:-1].copy(),
+        cases.swing_x_law[0],
+        np.ascontiguousarray(coefficients),
+        cases.swing_z_polynomial[0],
+        cases.swing_depth[0],
+        cases.stroke[0],
+        cases.z0[0],
+        rear_end,
+        gait.a,
+        k,
+        np.ascontiguousarray(swing_T),
+        cases.swing_leg[0],
+        cases.swing_phase[0],
+        cases.stroke_divisor[0],
+        cases.touch_down_lag[0],
+    )
+
+
+# Re-exported: the gait's table, constants and laws as the other layers import them.
+__all__ = [
+    "DEGREE_OPTIONS",
+    "GAIT_FIELDS",
+    "GAIT_FIELD_TABLE",
+    "IS_FRONT",
+    "LAW_FIELDS",
+    "NUMBER_FIELDS",
+    "PAPER_DUTY",
+    "SWEEPABLE_FIELDS",
+    "SWING_X_LAWS",
+    "SWING_Z_LAWS",
+    "Gait",
+    "GaitField",
+    "Schedule",
+    "SliderLaws",
+    "phase_step",
+    "schedule",
+]
 
 
 def gravity_parts(g, slope, bank) -> tuple:

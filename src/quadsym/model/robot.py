@@ -136,12 +136,6 @@ class Robot:
         return pantograph_ratio(self.L1, self.L2)
 
     @property
-    def stride(self) -> float:
-        """The body's travel per gait period [m] at the paper's duty factor: four phases of
-        k l / 3 (k l / duty in general)."""
-        return 4.0 * self.k * self.l / 3.0
-
-    @property
     def z0(self) -> float:
         """Vertical slider position of a support leg: puts the foot at height -h."""
         return support_slider_height(self.k, self.z_D, self.h)

@@ -8,7 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from quadsym.generated.leg_dynamics import STATE_X, STATE_XD, STATE_ZD
-from quadsym.model.gait import Gait, phase_step
+from quadsym.model.gait import Gait
+from quadsym.model.gait_laws import PAPER_DUTY, phase_step, stride_change
 from quadsym.model.robot import Robot
 from quadsym.model.swing import SWING_X_LAWS, SWING_Z_LAWS, swing_z_label
 from quadsym.present.curves import QUANTITIES, PeriodCurves
@@ -68,7 +69,7 @@ def clearance_for_speed(
 def criteria_table(robot: Robot, gait: Gait, points: int = 8001, lateral: bool = False) -> list[dict]:
     """Per criterion: peak |F|, peak |F_D|, peak motor power and the friction coefficient needed."""
     from quadsym.dynamics.api import solve
-    from quadsym.dynamics.forces import CRITERIA
+    from quadsym.dynamics.criteria import CRITERIA
     from quadsym.dynamics.kinematics import slider_states
     from quadsym.model.gait import schedule
 
@@ -113,9 +114,11 @@ def criteria_markdown(rows: list[dict]) -> list[str]:
 
 
 def startup_gait(robot: Robot, gait: Gait, speed: float = 0.12) -> Gait:
-    """From rest to ``speed`` over one gait cycle (four phases of k l / 3 each)."""
+    """From rest to ``speed`` over one gait cycle (four phases of k l / 3 each), at the
+    paper's duty factor whatever the gait's: with four feet down the phases of an
+    accelerating body are not fixed by its displacement alone (``Gait`` refuses it)."""
     step = phase_step(robot)
-    return dataclasses.replace(gait, v=0.0, a=speed**2 / (2.0 * 4.0 * step))
+    return dataclasses.replace(gait, v=0.0, a=speed**2 / (2.0 * 4.0 * step), duty=PAPER_DUTY)
 
 
 def statements(
@@ -229,13 +232,25 @@ def _limit_statement(robot: Robot, gait: Gait, table: dict, clearance_0128, late
 
 
 def geometry_note(robot: Robot, gait: Gait) -> list[str]:
-    """A line when the robot's geometry changed the stride (4 k l / 3) and so the period."""
-    stride, paper_stride = robot.stride, Robot.paper().stride
-    if stride == paper_stride:
+    """A line when the robot's geometry or the duty factor changed the stride (4 k l / 3
+    in the paper, k l / duty in general) and so the period."""
+    change = stride_change(robot, gait)
+    if change is None:
         return []
+    stride, paper_stride = change
+    paper = Robot.paper()
+    causes = [
+        name
+        for name, same in (
+            ("geometry", robot.k * robot.l == paper.k * paper.l),
+            ("duty factor", gait.duty == PAPER_DUTY),
+        )
+        if not same
+    ]
+    cause = " and the ".join(causes)
     return [
         f"- stride {stride:.4g} m and period {stride / gait.v:.4g} s at v = {gait.v} m/s, changed with the "
-        f"geometry (the paper's robot: {paper_stride:.4g} m, {paper_stride / gait.v:.4g} s); the paper's "
+        f"{cause} (the paper's robot: {paper_stride:.4g} m, {paper_stride / gait.v:.4g} s); the paper's "
         "statements below are about its own robot"
     ]
 
@@ -315,7 +330,7 @@ def report_markdown(
         lines += swing_law_markdown(law_rows)
     if criteria_rows:
         lines += criteria_markdown(criteria_rows)
-    lines += _motor_lines(gait, motors) + _startup_lines(startup)
+    lines += _motor_lines(gait, motors) + _startup_lines(startup, gait)
     if beyond:
         lines += beyond_paper_markdown(beyond, gait)
     return "\n".join(lines)
@@ -337,16 +352,23 @@ def _motor_lines(gait: Gait, motors) -> list[str]:
     ]
 
 
-def _startup_lines(startup) -> list[str]:
+def _startup_lines(startup, gait: Gait) -> list[str]:
     if startup is None:
         return []
     start_gait, start_curves = startup
+    duty_note = (
+        ""
+        if gait.duty == start_gait.duty
+        else f" It is computed at the paper's duty factor 3/4, not the gait's {gait.duty:g}: with four feet down "
+        "the phases of an accelerating body are not fixed by its displacement alone, which the model leaves out."
+    )
     return [
         "## Start-up from rest",
         "",
         f"From rest to 0.12 m/s over one gait cycle: a = {start_gait.a:.5g} m/s^2, the four phases last "
         + ", ".join(f"{d:.3f}" for d in np.diff([t[0] for t in start_curves.t] + [start_curves.t[-1][-1]]))
-        + " s (eq 12).",
+        + " s (eq 12)."
+        + duty_note,
         "",
         "![start-up forces](startup.png)",
         "",

@@ -41,8 +41,8 @@ def _own_speeds(designs, limits: np.ndarray, fraction: float, scalar_failure: np
     scalar_failure[v_max == 0.0, batch.F_STATUS] = batch.NO_WALKING_SPEED
     scalar_failure[np.isinf(v_max), batch.F_STATUS] = batch.NO_SPEED_LIMIT
     usable = np.isfinite(v_max) & (v_max > 0.0)
-    speed = np.where(usable, fraction * np.where(usable, v_max, 0.0), designs.v)
-    return designs._replace(v=np.ascontiguousarray(speed)), usable
+    speed = np.where(usable, fraction * np.where(usable, v_max, 0.0), designs.gait.v)
+    return designs._replace(gait=designs.gait._replace(v=np.ascontiguousarray(speed))), usable
 
 
 def _at_own_speed(designs, limits, limit_failure, split, fraction, threads) -> tuple:
@@ -54,7 +54,7 @@ def _at_own_speed(designs, limits, limit_failure, split, fraction, threads) -> t
     keep = usable & (limit_failure[:, batch.F_STATUS] == 0)
     scalar_failure[keep] = failure[keep]
     table[~keep] = np.nan
-    return table[:, None], scalar_failure[:, None], np.where(usable, at_speed.v, np.nan)[:, None]
+    return table[:, None], scalar_failure[:, None], np.where(usable, at_speed.gait.v, np.nan)[:, None]
 
 
 def evaluate_chunk(robot: Robot, gait: Gait, split, cases: dict, speeds: np.ndarray, threads=None, at=None) -> dict:
@@ -68,7 +68,7 @@ def evaluate_chunk(robot: Robot, gait: Gait, split, cases: dict, speeds: np.ndar
     designs = batch.designs(robot, gait, cases, m)
     limits, limit_failure = batch.limits(designs, limit_split(split.lateral), threads)
     batch.stroke_failures(robot, designs, limit_failure)
-    tables = {"limits": limits, "limit_failure": limit_failure, "step": designs.step}
+    tables = {"limits": limits, "limit_failure": limit_failure, "step": designs.gait.step}
     tables["weight"] = designs.total_mass * designs.g
     if at is not None:
         scalars, scalar_failure, speed = _at_own_speed(designs, limits, limit_failure, split, at, threads)
@@ -130,7 +130,7 @@ def evaluate_cases(robot: Robot, gait: Gait, split, cases: dict, threads=None, a
     batch.stroke_failures(robot, designs, limit_failure)
     if at is None:
         table, scalar_failure = batch.scalars(designs, split, threads)
-        speed = designs.v
+        speed = designs.gait.v
     else:
         table, scalar_failure, speed = (
             a[:, 0] for a in _at_own_speed(designs, limits, limit_failure, split, at, threads)

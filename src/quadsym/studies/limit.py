@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quadsym.dynamics import batch, forces
+from quadsym.dynamics import batch, criteria
 from quadsym.dynamics.engine import DEFAULT_SPLIT, check_bank, check_robot_and_gait, public_entry
 from quadsym.dynamics.validation import check_strokes
 from quadsym.model.gait import Gait, phase_step
@@ -67,7 +67,7 @@ def limit_speed(robot: Robot, gait: Gait, lateral: bool = False) -> LimitSpeed:
 
 def limit_split(lateral: bool):
     """The normal forces depend on lateral friction only, not on the split criterion."""
-    return DEFAULT_SPLIT._replace(criterion=forces.NORMAL_FORCES_ONLY, lateral=lateral)
+    return DEFAULT_SPLIT._replace(criterion=criteria.NORMAL_FORCES_ONLY, lateral=lateral)
 
 
 def limit_result(row: np.ndarray, robot: Robot, gait: Gait) -> LimitSpeed:

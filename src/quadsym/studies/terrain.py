@@ -17,8 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from quadsym.dynamics.api import GaitWarning, solve
+from quadsym.dynamics.criteria import FRICTION_RATIO
 from quadsym.dynamics.engine import DEFAULT_SPLIT, check_robot_and_gait, public_entry, raise_on_status, resolve
-from quadsym.dynamics.forces import FRICTION_RATIO
 from quadsym.dynamics.split_three import friction_ratios
 from quadsym.dynamics.validation import phase_points
 from quadsym.model.gait import Gait, schedule
