@@ -113,6 +113,7 @@ class Designs(NamedTuple):
     g: np.ndarray  # (n,) gravity along -z, the ground's normal [m/s^2]
     a_C: np.ndarray  # (n,) gravity's share along -x, a slope's, as a body acceleration [m/s^2]
     g_y: np.ndarray  # (n,) gravity along y, a bank's [m/s^2]
+    weight: np.ndarray  # (n,) total mass times the whole of g (on a slope too) [N]
     gait: GaitCases  # the cases' gaits (model.gait_laws), what their slider laws need
 
 
@@ -181,6 +182,7 @@ def designs(robot: Robot, gait, values: Mapping | None = None, n: int = 1) -> De
     names = ("m", *MASS_FIELDS, "L1", "L2", "l", "b", "h", "g", "z_D", *GRAVITY_INPUTS)
     fields = field_arrays(robot, gait, values, n, names)
     total_mass = whole_mass(fields["m"], [fields[name] for name in MASS_FIELDS])
+    weight = total_mass * fields["g"]
     # gravity in the body frame; at constant speed the body does not accelerate
     fields["a_C"], fields["g"], fields["g_y"] = gravity_parts(fields["g"], fields["slope"], fields["bank"])
 
@@ -201,6 +203,7 @@ def designs(robot: Robot, gait, values: Mapping | None = None, n: int = 1) -> De
         g=fields["g"],
         a_C=fields["a_C"],
         g_y=fields["g_y"],
+        weight=weight,
         gait=gait_cases(robot, gait, values, n),
     )
 

@@ -69,7 +69,7 @@ def evaluate_chunk(robot: Robot, gait: Gait, split, cases: dict, speeds: np.ndar
     limits, limit_failure = batch.limits(designs, limit_split(split.lateral), threads)
     batch.stroke_failures(robot, designs, limit_failure)
     tables = {"limits": limits, "limit_failure": limit_failure, "step": designs.gait.step}
-    tables["weight"] = designs.total_mass * designs.g
+    tables["weight"] = designs.weight
     if at is not None:
         scalars, scalar_failure, speed = _at_own_speed(designs, limits, limit_failure, split, at, threads)
         return {**tables, "scalars": scalars, "scalar_failure": scalar_failure, "speed": speed}
@@ -136,7 +136,7 @@ def evaluate_cases(robot: Robot, gait: Gait, split, cases: dict, threads=None, a
             a[:, 0] for a in _at_own_speed(designs, limits, limit_failure, split, at, threads)
         )
     valid = (limit_failure[:, batch.F_STATUS] == 0) & (scalar_failure[:, batch.F_STATUS] == 0)
-    values = named_scalars(limits[:, batch.L_V], table, designs.total_mass * designs.g)
+    values = named_scalars(limits[:, batch.L_V], table, designs.weight)
     values = {name: np.where(valid, column, np.nan) for name, column in values.items()}
     extra = {"valid": valid, "speed": speed, "limit_failure": limit_failure, "scalar_failure": scalar_failure}
     return {**values, **extra}
