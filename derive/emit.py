@@ -284,9 +284,9 @@ def render_module(module_doc: str, kernel: Kernel, block_points: str | None = No
             "",
             "import numpy as np",
             "",
-            "from quadsym.dynamics._jit import block_kernel"
+            "from quadsym.dynamics.jit import block_kernel"
             if block_points
-            else "from quadsym.dynamics._jit import kernel",
+            else "from quadsym.dynamics.jit import kernel",
             "",
             "ARGUMENTS = (" + ", ".join(f'"{name}"' for name in kernel.inputs) + ', "out")',
             *layouts,

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from quadsym.dynamics._jit import block_kernel
+from quadsym.dynamics.jit import block_kernel
 
 ARGUMENTS = ("state", "geometry", "out")
 

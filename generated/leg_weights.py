@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from quadsym.dynamics._jit import kernel
+from quadsym.dynamics.jit import kernel
 
 ARGUMENTS = ("constants", "out")
 

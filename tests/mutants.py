@@ -75,10 +75,10 @@ def _scaled(path: str, find: str, term: str) -> Edit:
     return Edit(path, find, find.replace(term, f"{term} * {SCALE}"))
 
 
-WHOLE_ROBOT = "src/quadsym/dynamics/whole_robot.py"
-SPLIT = "src/quadsym/dynamics/split_three.py"
+WHOLE_ROBOT = "src/quadsym/dynamics/kernels/whole_robot.py"
+SPLIT = "src/quadsym/dynamics/kernels/split_three.py"
 SWING = "src/quadsym/model/swing.py"
-SLIDERS = "src/quadsym/dynamics/sliders.py"
+SLIDERS = "src/quadsym/dynamics/kernels/sliders.py"
 DYNAMICS = "derive/dynamics.py"
 
 FAULTS = (

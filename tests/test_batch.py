@@ -108,12 +108,12 @@ def test_limit_speed_is_finer_than_its_sampling(robot):
 def test_one_compiled_solver_for_every_path(robot):
     """solve, limit_speed and sweeps of any size pass the kernels the same types: one
     specialisation each, so a case's bits cannot depend on the path that asked for it."""
-    from quadsym.dynamics import solver
+    from quadsym.dynamics.kernels import limit_search, loops, sweep_scalars
 
     gait = quadsym.Gait(swing_z="septic")
     quadsym.solve(robot, gait, np.linspace(0.0, 2.0, 50))
     quadsym.limit_speed(robot, gait)
     for grid in ({"h": [0.15]}, {"h": np.linspace(0.14, 0.16, 9)}, {"swing_z": ["septic"], "v": [0.1, 0.2]}):
         quadsym.sweep(robot, gait, grid)
-    for kernel in (solver.resolve_points, batch._limit_cases, batch._scalar_cases):
+    for kernel in (loops.resolve_points, limit_search.limit_cases, sweep_scalars.scalar_cases):
         assert len(kernel.signatures) == 1, kernel.signatures

@@ -12,11 +12,12 @@ def test_after_precompiling_a_fresh_process_compiles_nothing(tmp_path):
     assert "compiling the kernels into numba's cache" in done.stdout
     probe = (
         "import numpy as np, quadsym\n"
-        "from quadsym.dynamics import batch, solver, split_three\n"
+        "from quadsym.dynamics.kernels import limit_search, loops, split_three, sweep_scalars\n"
         "r, g = quadsym.Robot.paper(), quadsym.Gait(swing_z='septic')\n"
         "res = quadsym.solve(r, g, np.linspace(0, 8, 101)); res.mu_required; quadsym.limit_speed(r, g)\n"
         "quadsym.sweep(r, g, {'h': [0.15]})\n"
-        "kernels = (solver.resolve_points, batch._limit_cases, batch._scalar_cases, split_three.friction_ratios)\n"
+        "kernels = (loops.resolve_points, limit_search.limit_cases, sweep_scalars.scalar_cases,"
+        " split_three.friction_ratios)\n"
         "print(sum(k.stats.cache_misses.get(s, 0) for k in kernels for s in k.signatures))\n"
         "print(sum(len(k.stats.cache_hits) for k in kernels))\n"
     )

@@ -220,7 +220,7 @@ def test_quarter_sin_cos_matches_libm_over_the_swing():
     period a swing spans they agree with libm to two units in the last place."""
     import math
 
-    from quadsym.dynamics.sliders import quarter_sin_cos
+    from quadsym.dynamics.kernels.sliders import quarter_sin_cos
 
     for theta in np.linspace(0.0, math.pi / 2.0, 20001):
         sine, cosine = quarter_sin_cos(theta)
@@ -233,7 +233,7 @@ def test_the_numpy_basis_is_the_kernels_swing_law(law):
     """model.swing.basis_values (numpy, from the basis that builds the conditions
     matrix) and the kernels' swing_x_state (numba, quarter-angle Taylor series for the
     paper's harmonics) give the same swing, to rounding."""
-    from quadsym.dynamics.sliders import swing_x_state
+    from quadsym.dynamics.kernels.sliders import swing_x_state
     from quadsym.model.swing import SWING_X_LAWS, basis_values, swing_x_coefficients
 
     code = SWING_X_LAWS[law]

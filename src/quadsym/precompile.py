@@ -66,13 +66,13 @@ def compile_all() -> float:
 
 
 def main(argv=None) -> int:
-    from quadsym.dynamics._jit import _OPTIONS
+    from quadsym.dynamics.jit import JIT_OPTIONS
 
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["--part"] and len(argv) == 2:
         compile_part(argv[1])
         return 0
-    if not _OPTIONS["cache"]:
+    if not JIT_OPTIONS["cache"]:
         print("quadsym: the numba cache is not writable; nothing to prepare", file=sys.stderr)
         return 0
     print(

@@ -9,7 +9,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quadsym.dynamics import split_three
 from quadsym.dynamics.engine import (
     check_bank,
     check_four_feet_split,
@@ -19,6 +18,7 @@ from quadsym.dynamics.engine import (
     resolve,
     solver_options,
 )
+from quadsym.dynamics.kernels import split_three
 from quadsym.dynamics.validation import (
     as_time_grid,
     check_reachable,

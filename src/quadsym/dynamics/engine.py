@@ -15,12 +15,13 @@ import numba
 import numpy as np
 
 from quadsym._startup import collector_paused
-from quadsym.dynamics import solver
-from quadsym.dynamics._jit import announce_compilation, mark_compiled, serial_pipeline_note_off
 from quadsym.dynamics.criteria import CRITERIA, CRITERION_TABLE, MOTOR_POWER
-from quadsym.dynamics.forces import BLOCK, NOT_FINITE, OK, Forces, LegTerms, Split, empty_forces
+from quadsym.dynamics.forces import BLOCK, Forces, LegTerms, Split, empty_forces
+from quadsym.dynamics.jit import announce_compilation, mark_compiled, serial_pipeline_note_off
+from quadsym.dynamics.kernels import loops
 from quadsym.dynamics.legs import leg_geometry, leg_weights
-from quadsym.dynamics.validation import NO_LEG_PLANE, UNREACHABLE, check_reachable
+from quadsym.dynamics.status import NO_LEG_PLANE, NOT_FINITE, OK, UNREACHABLE
+from quadsym.dynamics.validation import check_reachable
 from quadsym.model.gait import PAPER_DUTY, Gait, Schedule, gravity_parts
 from quadsym.model.inputs import choice, flag, real_sequence
 from quadsym.model.robot import LEGS, PER_LEG_FIELDS, Robot
@@ -166,9 +167,7 @@ def resolve(robot: Robot, plan: Schedule, phase, since, split: Split = DEFAULT_S
     terms = leg_terms(robot, plan.a, plan.slope, plan.bank)
     arrays = (out.per_leg, out.per_point, out.support, out.status)
     # the loop for this kind of split and gait (each compiles on first use)
-    loop = (solver.resolve_points, solver.resolve_normals, solver.resolve_points_general)[solver.loop_kind(split)]
-    if plan.four_feet:
-        loop = solver.resolve_mixed
+    loop = loops.LOOPS[loops.loop_kind(split, plan.four_feet)]
     with serial_pipeline_note_off():
         # (numba starts its thread pool when first asked for its size: small grids never do)
         if n < PARALLEL_POINTS or (threads := numba.get_num_threads()) == 1:

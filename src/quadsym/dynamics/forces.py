@@ -8,14 +8,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from quadsym.dynamics.validation import REACHABLE
 from quadsym.generated import leg_dynamics as dyn
-
-# Status codes per time point (UNREACHABLE and NO_LEG_PLANE from the reachability test).
-OK = REACHABLE
-DEGENERATE_SUPPORT = 1  # support triangle collinear: normal forces not determined
-NOT_FINITE = 5  # a result is NaN or infinite (set after the kernel, outside fastmath)
-
 
 # Rows of a slider state (the generated kernel's layout).
 X, XD, Z, ZD = dyn.STATE_X, dyn.STATE_XD, dyn.STATE_Z, dyn.STATE_ZD

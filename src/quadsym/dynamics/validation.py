@@ -6,19 +6,15 @@ import functools
 
 import numpy as np
 
-from quadsym.dynamics._jit import kernel, outlined_kernel
+from quadsym.dynamics.kernels.reach import SAMPLES_PER_PHASE, first_unreachable, phase_grid
 from quadsym.dynamics.kinematics import slider_states_at
 from quadsym.dynamics.legs import leg_geometry
-from quadsym.dynamics.sliders import phase_of, slider_state
+from quadsym.dynamics.status import NO_LEG_PLANE, REACHABLE
 from quadsym.generated import leg_dynamics as dyn
 from quadsym.model.gait import IS_FRONT, Schedule
 from quadsym.model.inputs import short
 from quadsym.model.robot import LEGS, Robot, phi_beyond_range
 from quadsym.model.swing import SWING_X_LAWS, basis_values, swing_x_coefficients
-
-# Samples per phase used to check the whole gait, in addition to the user's grid.
-SAMPLES_PER_PHASE = 500
-
 
 # Beyond this many periods from t = 0, float64 cannot place a time within
 # BOUNDARY_TOLERANCE * T of its phase boundary (t / T carries ~2e-16 relative error).
@@ -63,66 +59,6 @@ def check_time_range(times: np.ndarray, plan: Schedule) -> None:
 
 
 # Why a leg cannot take its slider positions (status codes shared with the solver).
-REACHABLE = 0
-UNREACHABLE = 3  # |AD| >= 2 L1
-NO_LEG_PLANE = 4  # rho = 0: phi undefined
-
-
-@kernel
-def reach_status_of(x_D: float, z_A: float, x_A: float, y_offset: float, z_D: float, L1: float) -> int:
-    """REACHABLE, or why a leg with hinges x_A, y_D - y_A = y_offset, z_D and short link L1
-    cannot take slider positions x_D, z_A: the one home of the reachability test."""
-    # Products, not ** 2: numba's integer power is a loop, which would keep LLVM
-    # from vectorizing the solver's block loop around this test.
-    dx, dz = x_D - x_A, z_A - z_D
-    rho_squared = dx * dx + y_offset * y_offset
-    unreachable = rho_squared + dz * dz >= 4.0 * (L1 * L1)
-    return UNREACHABLE if unreachable else (NO_LEG_PLANE if rho_squared == 0.0 else REACHABLE)
-
-
-@kernel
-def reach_status(x_D: float, z_A: float, geometry: np.ndarray, leg: int) -> int:
-    """reach_status_of leg ``leg`` (geometry in the layout leg_dynamics.GEOMETRY)."""
-    return reach_status_of(
-        x_D,
-        z_A,
-        geometry[leg, dyn.GEOMETRY_X_A],
-        geometry[leg, dyn.GEOMETRY_Y_D] - geometry[leg, dyn.GEOMETRY_Y_A],
-        geometry[leg, dyn.GEOMETRY_Z_D],
-        geometry[leg, dyn.GEOMETRY_L1],
-    )
-
-
-@outlined_kernel
-def _first_unreachable(k, since, laws, geometry) -> tuple:
-    """(point, leg, status) of the first point where a leg cannot take its slider
-    positions, or (-1, -1, REACHABLE).  A leg with y_D = y_A must also keep
-    x_D - x_A of one sign over the points: rho passes zero between them otherwise."""
-    for leg in range(4):
-        lowest = np.inf
-        highest = -np.inf
-        for i in range(k.shape[0]):
-            status, lowest, highest = reach_sample(leg, k[i], since[i], laws, geometry, lowest, highest)
-            if status != REACHABLE:
-                return i, leg, status
-        if crosses_leg_plane(geometry, leg, lowest, highest):
-            return -1, leg, NO_LEG_PLANE
-    return -1, -1, REACHABLE
-
-
-@kernel
-def reach_sample(leg, k, since, laws, geometry, lowest, highest) -> tuple:
-    """(status, lowest, highest) of leg ``leg`` at one point: its reach status, and
-    the range of x_D - x_A so far extended by the point."""
-    _, x_D, _, _, z_A, _, _ = slider_state(leg, k, since, laws)
-    dx = x_D - geometry[leg, dyn.GEOMETRY_X_A]
-    return reach_status(x_D, z_A, geometry, leg), min(lowest, dx), max(highest, dx)
-
-
-@kernel
-def crosses_leg_plane(geometry, leg, lowest, highest) -> bool:
-    """With y_D = y_A, rho passes zero between points where x_D - x_A changes sign."""
-    return geometry[leg, dyn.GEOMETRY_Y_D] == geometry[leg, dyn.GEOMETRY_Y_A] and lowest < 0.0 < highest
 
 
 def check_reachable(robot: Robot, plan: Schedule, times: np.ndarray | None = None) -> None:
@@ -136,7 +72,7 @@ def check_reachable(robot: Robot, plan: Schedule, times: np.ndarray | None = Non
         k, since = gait_samples(plan)
     else:
         k, since, _ = phase_points(plan, np.asarray(times, dtype=np.float64))
-    point, leg, status = _first_unreachable(k, since, plan.laws, leg_geometry(robot))
+    point, leg, status = first_unreachable(k, since, plan.laws, leg_geometry(robot))
     if status == REACHABLE:
         return
     if status == NO_LEG_PLANE:
@@ -169,15 +105,8 @@ def phase_points(plan: Schedule, times: np.ndarray) -> tuple[np.ndarray, np.ndar
     phase = np.empty(times.size, dtype=np.int64)
     since = np.empty(times.size)
     cycle = np.empty(times.size, dtype=np.int8)
-    _phase_grid(times, plan.laws, phase, since, cycle)
+    phase_grid(times, plan.laws, phase, since, cycle)
     return phase, since, cycle
-
-
-@outlined_kernel
-def _phase_grid(t: np.ndarray, laws, phase: np.ndarray, since: np.ndarray, cycle: np.ndarray) -> None:
-    for i in range(t.shape[0]):
-        phase[i], since[i] = phase_of(t[i], laws)
-        cycle[i] = phase[i] % 4
 
 
 def gait_samples(plan: Schedule) -> tuple[np.ndarray, np.ndarray]:

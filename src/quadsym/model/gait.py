@@ -2,7 +2,7 @@
 
 ``Gait`` holds the user's choices; ``schedule`` turns robot plus gait into a
 ``Schedule``, the numbers the slider laws need (phase durations, swing
-coefficients, ...); ``quadsym.dynamics.sliders`` evaluates x_D, z_A and their
+coefficients, ...); ``quadsym.dynamics.kernels.sliders`` evaluates x_D, z_A and their
 derivatives inside numba from ``Schedule.laws``.
 """
 

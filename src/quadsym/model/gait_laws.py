@@ -21,7 +21,7 @@ import numpy as np
 
 from quadsym.model.gait_fields import GAIT_FIELDS
 from quadsym.model.robot import Robot, pantograph_ratio, support_slider_height
-from quadsym.model.swing import _CONDITIONS_TO_COEFFICIENTS, PAPER_SERIES, QUINTIC, SWING_X_LAWS, swing_z_coefficients
+from quadsym.model.swing import CONDITIONS_TO_COEFFICIENTS, PAPER_SERIES, QUINTIC, SWING_X_LAWS, swing_z_coefficients
 
 # The paper's duty factor: each foot is down for 3/4 of the period, three always down.
 PAPER_DUTY = 0.75
@@ -29,7 +29,7 @@ PAPER_DUTY = 0.75
 IS_FRONT = np.array([True, True, False, False])
 # The conditions-to-coefficients matrices of the swing-x laws, indexed by law id.
 LAW_MATRICES = np.ascontiguousarray(
-    np.stack([_CONDITIONS_TO_COEFFICIENTS[PAPER_SERIES], _CONDITIONS_TO_COEFFICIENTS[QUINTIC]])
+    np.stack([CONDITIONS_TO_COEFFICIENTS[PAPER_SERIES], CONDITIONS_TO_COEFFICIENTS[QUINTIC]])
 )
 # The robot and gait fields that ``gait_cases`` reads (a sweep may vary each of them).
 ROBOT_INPUTS = ("L1", "L2", "l", "b", "h", "z_D")

@@ -58,7 +58,7 @@ def _monomial(n: int, r: int, u: float) -> float:
 
 # The eq-13 system in each law's own variable (x = pi s / 2T, u = s / T), where it
 # does not depend on T; its inverse maps the six conditions to the coefficients.
-_CONDITIONS_TO_COEFFICIENTS = {
+CONDITIONS_TO_COEFFICIENTS = {
     PAPER_SERIES: np.linalg.inv(_boundary_matrix(_fourier, math.pi / 2.0)),
     QUINTIC: np.linalg.inv(_boundary_matrix(_monomial, 1.0)),
 }
@@ -79,7 +79,7 @@ def swing_x_coefficients(law: str, T, start, end) -> np.ndarray:
     x1, r1, a1 = (np.asarray(v, dtype=np.float64) for v in end)
     conditions = np.stack(np.broadcast_arrays(x0, r0 * unit, a0 * unit**2, x1, r1 * unit, a1 * unit**2), axis=-1)
     rows = np.ascontiguousarray(conditions.reshape(-1, 6))
-    coefficients = coefficients_from_conditions(_CONDITIONS_TO_COEFFICIENTS[law_id], rows)
+    coefficients = coefficients_from_conditions(CONDITIONS_TO_COEFFICIENTS[law_id], rows)
     return coefficients.reshape(conditions.shape)
 
 

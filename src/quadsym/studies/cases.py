@@ -6,6 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from quadsym.dynamics import batch
+from quadsym.dynamics import status as status_codes
+from quadsym.dynamics import tables as columns
 from quadsym.model.gait import Gait
 from quadsym.model.inputs import real, short
 from quadsym.model.robot import BAR_LENGTHS, Robot, scaled_bar_masses
@@ -37,9 +39,9 @@ def _own_speeds(designs, limits: np.ndarray, fraction: float, scalar_failure: np
     """The designs at fraction * v_max each.  A design that cannot walk (v_max = 0) or
     has no limit (v_max infinite) has no such speed: its scalar failure says which, and
     it is evaluated at the gait's speed only to keep the arrays whole."""
-    v_max = limits[:, batch.L_V]
-    scalar_failure[v_max == 0.0, batch.F_STATUS] = batch.NO_WALKING_SPEED
-    scalar_failure[np.isinf(v_max), batch.F_STATUS] = batch.NO_SPEED_LIMIT
+    v_max = limits[:, columns.L_V]
+    scalar_failure[v_max == 0.0, columns.F_STATUS] = status_codes.NO_WALKING_SPEED
+    scalar_failure[np.isinf(v_max), columns.F_STATUS] = status_codes.NO_SPEED_LIMIT
     usable = np.isfinite(v_max) & (v_max > 0.0)
     speed = np.where(usable, fraction * np.where(usable, v_max, 0.0), designs.gait.v)
     return designs._replace(gait=designs.gait._replace(v=np.ascontiguousarray(speed))), usable
@@ -48,10 +50,10 @@ def _own_speeds(designs, limits: np.ndarray, fraction: float, scalar_failure: np
 def _at_own_speed(designs, limits, limit_failure, split, fraction, threads) -> tuple:
     """(scalars (m, 1, 8), scalar_failure (m, 1, 6), speed (m, 1)) at fraction * v_max."""
     m = limits.shape[0]
-    scalar_failure = np.zeros((m, 6))
+    scalar_failure = np.zeros((m, columns.FAILURE_WIDTH))
     at_speed, usable = _own_speeds(designs, limits, fraction, scalar_failure)
     table, failure = batch.scalars(at_speed, split, threads)
-    keep = usable & (limit_failure[:, batch.F_STATUS] == 0)
+    keep = usable & (limit_failure[:, columns.F_STATUS] == 0)
     scalar_failure[keep] = failure[keep]
     table[~keep] = np.nan
     return table[:, None], scalar_failure[:, None], np.where(usable, at_speed.gait.v, np.nan)[:, None]
@@ -74,9 +76,9 @@ def evaluate_chunk(robot: Robot, gait: Gait, split, cases: dict, speeds: np.ndar
         scalars, scalar_failure, speed = _at_own_speed(designs, limits, limit_failure, split, at, threads)
         return {**tables, "scalars": scalars, "scalar_failure": scalar_failure, "speed": speed}
     nv = speeds.size
-    scalars = np.full((m, nv, 8), np.nan)
-    scalar_failure = np.zeros((m, nv, 6))
-    runs = np.flatnonzero(limit_failure[:, batch.F_STATUS] == 0)
+    scalars = np.full((m, nv, columns.SCALAR_WIDTH), np.nan)
+    scalar_failure = np.zeros((m, nv, columns.FAILURE_WIDTH))
+    runs = np.flatnonzero(limit_failure[:, columns.F_STATUS] == 0)
     if runs.size:
         values = {name: np.repeat(np.asarray(column)[runs], nv) for name, column in cases.items()}
         values["v"] = np.tile(speeds, runs.size)
@@ -103,15 +105,15 @@ def with_scaled_masses(robot: Robot, cases: dict) -> dict:
 
 def named_scalars(v_max: np.ndarray, table: np.ndarray, weight: np.ndarray) -> dict:
     """The numeric sweep scalars by name, from the limit speeds, a scalar table
-    (columns batch.S_*, last axis) and the weights [N]."""
-    positive, distance = table[..., batch.S_POSITIVE_WORK], table[..., batch.S_DISTANCE]
+    (columns columns.S_*, last axis) and the weights [N]."""
+    positive, distance = table[..., columns.S_POSITIVE_WORK], table[..., columns.S_DISTANCE]
     return {
         "v_max": v_max,
-        "peak_F_D": table[..., batch.S_PEAK_F_D],
-        "peak_F_A": table[..., batch.S_PEAK_F_A],
-        "peak_power": table[..., batch.S_PEAK_POWER],
-        "peak_friction_ratio": table[..., batch.S_PEAK_FRICTION_RATIO],
-        "min_N_settled": table[..., batch.S_MIN_N_SETTLED],
+        "peak_F_D": table[..., columns.S_PEAK_F_D],
+        "peak_F_A": table[..., columns.S_PEAK_F_A],
+        "peak_power": table[..., columns.S_PEAK_POWER],
+        "peak_friction_ratio": table[..., columns.S_PEAK_FRICTION_RATIO],
+        "min_N_settled": table[..., columns.S_MIN_N_SETTLED],
         "cost_of_transport": positive / (weight * distance),
         "energy_per_metre": positive / distance,
     }
@@ -135,8 +137,8 @@ def evaluate_cases(robot: Robot, gait: Gait, split, cases: dict, threads=None, a
         table, scalar_failure, speed = (
             a[:, 0] for a in _at_own_speed(designs, limits, limit_failure, split, at, threads)
         )
-    valid = (limit_failure[:, batch.F_STATUS] == 0) & (scalar_failure[:, batch.F_STATUS] == 0)
-    values = named_scalars(limits[:, batch.L_V], table, designs.weight)
+    valid = (limit_failure[:, columns.F_STATUS] == 0) & (scalar_failure[:, columns.F_STATUS] == 0)
+    values = named_scalars(limits[:, columns.L_V], table, designs.weight)
     values = {name: np.where(valid, column, np.nan) for name, column in values.items()}
     extra = {"valid": valid, "speed": speed, "limit_failure": limit_failure, "scalar_failure": scalar_failure}
     return {**values, **extra}

@@ -13,8 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quadsym.dynamics import batch, criteria
+from quadsym.dynamics import batch, criteria, failures
+from quadsym.dynamics import tables as columns
 from quadsym.dynamics.engine import DEFAULT_SPLIT, check_bank, check_robot_and_gait, public_entry
+from quadsym.dynamics.kernels import cases as cases_kernels
 from quadsym.dynamics.validation import check_strokes
 from quadsym.model.gait import Gait, phase_step
 from quadsym.model.inputs import flag
@@ -60,8 +62,8 @@ def limit_speed(robot: Robot, gait: Gait, lateral: bool = False) -> LimitSpeed:
     check_bank(gait.bank, lateral)
     check_strokes(robot, gait, None)
     table, failure = batch.limits(batch.designs(robot, gait), limit_split(lateral), threads=1)
-    if failure[0, batch.F_STATUS] != 0:
-        raise ValueError(batch.failure_message(failure[0], robot, gait))
+    if failure[0, columns.F_STATUS] != 0:
+        raise ValueError(failures.failure_message(failure[0], robot, gait))
     return limit_result(table[0], robot, gait)
 
 
@@ -72,8 +74,8 @@ def limit_split(lateral: bool):
 
 def limit_result(row: np.ndarray, robot: Robot, gait: Gait) -> LimitSpeed:
     """A row of the batch kernels' limit table as a LimitSpeed, the reason in words."""
-    kind = int(row[batch.L_KIND])
-    if kind == batch.NO_LIMIT:
+    kind = int(row[columns.L_KIND])
+    if kind == columns.NO_LIMIT:
         return LimitSpeed(
             math.inf,
             "",
@@ -85,10 +87,15 @@ def limit_result(row: np.ndarray, robot: Robot, gait: Gait) -> LimitSpeed:
             "no support foot is ever pulled off the ground",
             gait.swing_x,
         )
-    value, leg, p, at = float(row[batch.L_V]), int(row[batch.L_LEG]), int(row[batch.L_PHASE]), float(row[batch.L_AT])
+    value, leg, p, at = (
+        float(row[columns.L_V]),
+        int(row[columns.L_LEG]),
+        int(row[columns.L_PHASE]),
+        float(row[columns.L_AT]),
+    )
     if gait.four_feet and at >= 4.0 * (1.0 - gait.duty):  # four feet down: leg is an edge
-        return _edge_result(robot, gait, value, leg, p, at, kind == batch.NEGATIVE_AT_REST)
-    if kind == batch.NEGATIVE_AT_REST:
+        return _edge_result(robot, gait, value, leg, p, at, kind == columns.NEGATIVE_AT_REST)
+    if kind == columns.NEGATIVE_AT_REST:
         return _result(robot, gait, 0.0, leg, p, at, f"{LEGS[leg]} would need a negative normal force even at rest")
     if at < 1e-6:
         moment = "just after its touch-down"
@@ -106,14 +113,14 @@ def limit_result(row: np.ndarray, robot: Robot, gait: Gait) -> LimitSpeed:
 def _edge_result(robot, gait, v, edge, p, at, at_rest: bool) -> LimitSpeed:
     """A limit that binds with four feet down: no split keeps every foot loaded once
     the centre of pressure crosses an edge of the support polygon."""
-    name = batch.EDGE_NAMES[edge]
+    name = cases_kernels.EDGE_NAMES[edge]
     if at_rest:
         reason = f"with four feet down, no split keeps every foot on the ground even at rest ({name} edge)"
     elif v == 0.0:
         reason = f"with four feet down, no split keeps every foot on the ground at any speed ({name} edge)"
     else:
         reason = f"with four feet down, the centre of pressure reaches the {name} edge of the support polygon"
-    first, second = batch.EDGES[edge]
+    first, second = cases_kernels.EDGES[edge]
     return _result(robot, gait, 0.0 if at_rest else v, f"{LEGS[first]}-{LEGS[second]}", p, at, reason)
 
 

@@ -16,7 +16,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from quadsym.dynamics import batch
+from quadsym.dynamics import failures
+from quadsym.dynamics import tables as columns
 from quadsym.dynamics.engine import check_bank, check_robot_and_gait, public_entry, solver_options
 from quadsym.model.gait import Gait
 from quadsym.model.inputs import flag, real, short, thread_cap
@@ -326,8 +327,8 @@ def _case_error(problem: _Problem, x: np.ndarray, values: dict) -> str:
     robot, gait = _design(problem.robot, problem.gait, dict(zip(problem.names, map(float, x))), problem.scale_masses)
     for table in ("limit_failure", "scalar_failure"):
         record = values[table][0]
-        if record[batch.F_STATUS] != 0:
-            return batch.failure_message(record, robot, gait)
+        if record[columns.F_STATUS] != 0:
+            return failures.failure_message(record, robot, gait)
     return "unknown"
 
 

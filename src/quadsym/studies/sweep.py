@@ -9,8 +9,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quadsym.dynamics import batch
+from quadsym.dynamics import failures
+from quadsym.dynamics import tables as columns
 from quadsym.dynamics.engine import check_bank, check_robot_and_gait, public_entry, solver_options
+from quadsym.dynamics.kernels import cases as cases_kernels
 from quadsym.model.gait import LAW_FIELDS, SWEEPABLE_FIELDS, Gait
 from quadsym.model.inputs import flag, real, short, thread_cap
 from quadsym.model.quantities import SWEEP_SCALARS
@@ -27,7 +29,7 @@ ROBOT_FIELDS = tuple(
 GAIT_FIELDS = SWEEPABLE_FIELDS
 SCALARS = tuple(q.name for q in SWEEP_SCALARS)
 MAX_CASES = 10_000_000
-SETTLE_FRACTION = batch.SETTLE_FRACTION
+SETTLE_FRACTION = cases_kernels.SETTLE_FRACTION
 
 
 @dataclass(frozen=True, repr=False)
@@ -277,9 +279,9 @@ class CasePlan:
     def result(self, tables: list) -> SweepResult:
         m, nv = self.designs, self.speeds.size
         limits = np.full((m, 5), np.nan)
-        limit_failure = np.zeros((m, 6))
-        scalars = np.full((m, nv, 8), np.nan)
-        scalar_failure = np.zeros((m, nv, 6))
+        limit_failure = np.zeros((m, columns.FAILURE_WIDTH))
+        scalars = np.full((m, nv, columns.SCALAR_WIDTH), np.nan)
+        scalar_failure = np.zeros((m, nv, columns.FAILURE_WIDTH))
         step, weight = np.full(m, np.nan), np.full(m, np.nan)
         speed = np.full((m, nv), np.nan)
         if tables:
@@ -292,24 +294,24 @@ class CasePlan:
             scalar_failure[rows] = np.concatenate([t["scalar_failure"] for t in tables])
             speed[rows] = np.concatenate([t["speed"] for t in tables])
         error = np.full((m, nv), "", dtype=object)
-        failed = (limit_failure[:, None, batch.F_STATUS] != 0) | (scalar_failure[..., batch.F_STATUS] != 0)
+        failed = (limit_failure[:, None, columns.F_STATUS] != 0) | (scalar_failure[..., columns.F_STATUS] != 0)
         failed |= ~self.speed_ok[None, :]
         failed[np.setdiff1d(np.arange(m), self.runnable)] = True
         for design, s in zip(*np.nonzero(failed)):
             error[design, s] = self._error(design, s, limit_failure[design], scalar_failure[design, s])
         valid = error == ""
-        kind = limits[:, batch.L_KIND]
-        v_max = np.where(valid, limits[:, batch.L_V, None], np.nan)
+        kind = limits[:, columns.L_KIND]
+        v_max = np.where(valid, limits[:, columns.L_V, None], np.nan)
         legs = np.array(["", *LEGS], dtype=object)
-        leg_index = np.where(np.isnan(limits[:, batch.L_LEG]), -1, limits[:, batch.L_LEG]).astype(int)
-        limit_leg = np.where(valid & (kind[:, None] != batch.NO_LIMIT), legs[leg_index + 1][:, None], "")
+        leg_index = np.where(np.isnan(limits[:, columns.L_LEG]), -1, limits[:, columns.L_LEG]).astype(int)
+        limit_leg = np.where(valid & (kind[:, None] != columns.NO_LIMIT), legs[leg_index + 1][:, None], "")
         # The limiting instant in seconds at the limit speed (at the case's speed when it is 0).
-        at_speed = np.where(limits[:, batch.L_V, None] > 0, limits[:, batch.L_V, None], self.speeds[None, :])
-        limit_t = (limits[:, batch.L_PHASE, None] + limits[:, batch.L_AT, None]) * (step[:, None] / at_speed)
-        limit_t = np.where(valid & (kind[:, None] != batch.NO_LIMIT), limit_t, np.nan)
+        at_speed = np.where(limits[:, columns.L_V, None] > 0, limits[:, columns.L_V, None], self.speeds[None, :])
+        limit_t = (limits[:, columns.L_PHASE, None] + limits[:, columns.L_AT, None]) * (step[:, None] / at_speed)
+        limit_t = np.where(valid & (kind[:, None] != columns.NO_LIMIT), limit_t, np.nan)
         out = {**named_scalars(v_max, scalars, weight[:, None]), "limit_t": limit_t}
         out = {name: np.where(valid, values, np.nan) for name, values in out.items()}
-        unbounded = valid & (scalars[..., batch.S_UNBOUNDED] == 1.0)
+        unbounded = valid & (scalars[..., columns.S_UNBOUNDED] == 1.0)
         arranged = {
             name: self._arrange(values)
             for name, values in {**out, "limit_leg": limit_leg, "friction_ratio_unbounded": unbounded}.items()
@@ -344,9 +346,9 @@ class CasePlan:
         if "v" in self.value_errors and self.value_errors["v"][s]:
             return self.value_errors["v"][s]
         for record in (limit_failure, scalar_failure):
-            if record[batch.F_STATUS] != 0:
+            if record[columns.F_STATUS] != 0:
                 robot, gait = self._case(design, s)
-                return batch.failure_message(record, robot, gait)
+                return failures.failure_message(record, robot, gait)
         return ""
 
 

@@ -19,7 +19,7 @@ import numpy as np
 from quadsym.dynamics.api import GaitWarning, solve
 from quadsym.dynamics.criteria import FRICTION_RATIO
 from quadsym.dynamics.engine import DEFAULT_SPLIT, check_robot_and_gait, public_entry, raise_on_status, resolve
-from quadsym.dynamics.split_three import friction_ratios
+from quadsym.dynamics.kernels.split_three import friction_ratios
 from quadsym.dynamics.validation import phase_points
 from quadsym.model.gait import Gait, schedule
 from quadsym.model.inputs import choice, real

@@ -8,12 +8,12 @@ import math
 
 import numpy as np
 
-from quadsym.dynamics._jit import kernel, outlined_kernel
 from quadsym.dynamics.forces import LegTerms
+from quadsym.dynamics.jit import kernel, outlined_kernel
 from quadsym.generated import leg_dynamics as dyn
 
 
-def _thrusts_kernel(with_lateral: bool):
+def thrusts_kernel(with_lateral: bool):
     """The (F_D, F_A) kernel of eq 27, written once: Jourdain's principle for a leg
     with ground force (F, F_y, N) at point j.  Without lateral friction the F_y terms
     are left out when the kernel is built, not multiplied by zero at every point
@@ -33,14 +33,14 @@ def _thrusts_kernel(with_lateral: bool):
     return thrusts
 
 
-jourdain_thrusts = _thrusts_kernel(with_lateral=True)
+jourdain_thrusts = thrusts_kernel(with_lateral=True)
 """(F_D, F_A) of a leg with ground force (F, F_y, N) at point j (eq 27)."""
-support_thrusts = _thrusts_kernel(with_lateral=False)
+support_thrusts = thrusts_kernel(with_lateral=False)
 """(F_D, F_A) of a leg with ground force (F, 0, N): f_y is not read."""
 
 
 @kernel
-def _edge_distance_of(px, py, qx, qy, rx, ry, cx, cy) -> float:
+def edge_distance_of(px, py, qx, qy, rx, ry, cx, cy) -> float:
     """Distance of (cx, cy) to the line PQ, positive on the side of R (scalars only)."""
     ex, ey = qx - px, qy - py
     side = ex * (cy - py) - ey * (cx - px)
@@ -49,13 +49,13 @@ def _edge_distance_of(px, py, qx, qy, rx, ry, cx, cy) -> float:
 
 
 @outlined_kernel
-def _edge_distance(px: float, py: float, qx: float, qy: float, rx: float, ry: float, cx: float, cy: float) -> float:
-    """_edge_distance_of out of line (the per-point path)."""
-    return _edge_distance_of(px, py, qx, qy, rx, ry, cx, cy)
+def edge_distance(px: float, py: float, qx: float, qy: float, rx: float, ry: float, cx: float, cy: float) -> float:
+    """edge_distance_of out of line (the per-point path)."""
+    return edge_distance_of(px, py, qx, qy, rx, ry, cx, cy)
 
 
 @kernel
-def _leg_sum(terms, row: int, j: int, start: float) -> float:
+def leg_sum(terms, row: int, j: int, start: float) -> float:
     """start + terms[leg, row, j] over the four legs, in leg order (written out: an
     inner loop would keep LLVM from vectorizing the block loop around it)."""
     return ((start + terms[0, row, j]) + terms[1, row, j]) + terms[2, row, j] + terms[3, row, j]
@@ -72,20 +72,20 @@ def body_constants(robot: LegTerms) -> tuple:
 
 
 @kernel
-def _resultants(terms: np.ndarray, j: int, body: tuple) -> tuple:
+def robot_resultants(terms: np.ndarray, j: int, body: tuple) -> tuple:
     """Resultant force and moment about C of body and legs (inertia plus gravity)."""
     return (
-        _leg_sum(terms, dyn.FORCE_X, j, body[0]),
-        _leg_sum(terms, dyn.FORCE_Y, j, body[4]),
-        _leg_sum(terms, dyn.FORCE_Z, j, body[1]),
-        _leg_sum(terms, dyn.MOMENT_X, j, 0.0),
-        _leg_sum(terms, dyn.MOMENT_Y, j, 0.0),
-        _leg_sum(terms, dyn.MOMENT_Z, j, 0.0),
+        leg_sum(terms, dyn.FORCE_X, j, body[0]),
+        leg_sum(terms, dyn.FORCE_Y, j, body[4]),
+        leg_sum(terms, dyn.FORCE_Z, j, body[1]),
+        leg_sum(terms, dyn.MOMENT_X, j, 0.0),
+        leg_sum(terms, dyn.MOMENT_Y, j, 0.0),
+        leg_sum(terms, dyn.MOMENT_Z, j, 0.0),
     )
 
 
 @kernel
-def _larger(first: float, second: float) -> float:
+def larger_of(first: float, second: float) -> float:
     """max of two floats as a select (numba's max keeps LLVM from vectorizing a loop)."""
     return first if first > second else second
 
@@ -114,7 +114,7 @@ def support_normals(feet: tuple, resultants: tuple, lateral: bool) -> tuple:
     moment_n_x = moment_y - z_ground * force_x
     # Cramer's rule on [[1, 1, 1], [ya, yb, yc], [xa, xb, xc]].
     det = (yb - ya) * (xc - xa) - (yc - ya) * (xb - xa)
-    span = _larger(_larger(abs(xa - xc), abs(xb - xc)), _larger(abs(ya - yc), abs(yb - yc)))
+    span = larger_of(larger_of(abs(xa - xc), abs(xb - xc)), larger_of(abs(ya - yc), abs(yb - yc)))
     collinear = not abs(det) > 1e-9 * span * span
     det = 1.0 if collinear else det
     n_a = (total_n * (yb * xc - yc * xb) - moment_n_y * (xc - xb) + moment_n_x * (yc - yb)) / det
@@ -123,13 +123,13 @@ def support_normals(feet: tuple, resultants: tuple, lateral: bool) -> tuple:
 
 
 @kernel
-def _normal_forces(terms: np.ndarray, j: int, legs: tuple, resultants: tuple, lateral: bool) -> tuple:
+def normal_forces(terms: np.ndarray, j: int, legs: tuple, resultants: tuple, lateral: bool) -> tuple:
     """support_normals of the support legs (a, b, single) at point j."""
-    return support_normals(_support_feet(terms, j, legs), resultants, lateral)
+    return support_normals(support_feet(terms, j, legs), resultants, lateral)
 
 
 @kernel
-def _support_feet(terms: np.ndarray, j: int, legs: tuple) -> tuple:
+def support_feet(terms: np.ndarray, j: int, legs: tuple) -> tuple:
     """(x, y, z) of the feet of support legs (a, b, single) at point j, one after the other."""
     a, b, single = legs[0], legs[1], legs[2]
     return (
@@ -152,7 +152,7 @@ def centre_of_mass(terms: np.ndarray, j: int, total_mass: float) -> tuple:
 
 
 @kernel
-def _stability_margin(terms: np.ndarray, j: int, legs: tuple, total_mass: float) -> float:
+def triangle_margin(terms: np.ndarray, j: int, legs: tuple, total_mass: float) -> float:
     """Signed distance of the robot's centre of mass (ground projection) to the nearest
     edge of the support triangle; > 0 inside."""
     a, b, single = legs
@@ -161,9 +161,9 @@ def _stability_margin(terms: np.ndarray, j: int, legs: tuple, total_mass: float)
     xc, yc = terms[single, dyn.FOOT_X, j], terms[single, dyn.FOOT_Y, j]
     centre_x, centre_y = centre_of_mass(terms, j, total_mass)
     return min(
-        _edge_distance(xa, ya, xb, yb, xc, yc, centre_x, centre_y),
-        _edge_distance(xb, yb, xc, yc, xa, ya, centre_x, centre_y),
-        _edge_distance(xc, yc, xa, ya, xb, yb, centre_x, centre_y),
+        edge_distance(xa, ya, xb, yb, xc, yc, centre_x, centre_y),
+        edge_distance(xb, yb, xc, yc, xa, ya, centre_x, centre_y),
+        edge_distance(xc, yc, xa, ya, xb, yb, centre_x, centre_y),
     )
 
 

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from quadsym.dynamics._jit import kernel
+from quadsym.dynamics.jit import kernel
 from quadsym.generated import leg_dynamics as dyn
 from quadsym.model.gait import BOUNDARY_TOLERANCE, SliderLaws
 from quadsym.model.swing import PAPER_SERIES

@@ -8,7 +8,6 @@ import math
 
 import numpy as np
 
-from quadsym.dynamics._jit import kernel, outlined_kernel
 from quadsym.dynamics.criteria import ALL_LEG_SUM, COUNTS_F_A, FOOT_FORCES, OBJECTIVE, RATE_WEIGHTED, RATIO
 from quadsym.dynamics.forces import (
     CURVATURE,
@@ -21,7 +20,8 @@ from quadsym.dynamics.forces import (
     ZD,
     Split,
 )
-from quadsym.dynamics.whole_robot import jourdain_thrusts, support_thrusts
+from quadsym.dynamics.jit import kernel, outlined_kernel
+from quadsym.dynamics.kernels.whole_robot import jourdain_thrusts, support_thrusts
 from quadsym.generated import leg_dynamics as dyn
 
 
@@ -64,7 +64,7 @@ def least_norm_friction(ya: float, yb: float, yc: float, total_f: float, moment_
 
 
 @kernel
-def _least_norm_friction(terms: np.ndarray, j: int, legs: tuple, total_f: float, moment_f: float, work) -> None:
+def store_least_norm_friction(terms: np.ndarray, j: int, legs: tuple, total_f: float, moment_f: float, work) -> None:
     """least_norm_friction of the support legs and the free direction: work rows FRICTION and NULL."""
     a, b, single = legs
     ya, yb, yc = terms[a, dyn.FOOT_Y, j], terms[b, dyn.FOOT_Y, j], terms[single, dyn.FOOT_Y, j]
@@ -96,7 +96,7 @@ def friction_ratios(normal, friction, friction_y, support, small: float, ratio, 
 
 
 @outlined_kernel
-def _lateral_split(points, terms, j, legs, resultants, split, scale, work) -> None:
+def lateral_split(points, terms, j, legs, resultants, split, scale, work) -> None:
     """Friction F and lateral friction F_y of the support feet with sum F_y = -R_y added.
 
     Unknowns F, F_y of three feet; equations sum F = -R_x, sum F_y = -R_y and
@@ -203,13 +203,13 @@ def _lateral_least_squares(terms, j, legs, force_y, moment_z, f, fy) -> None:
 
 
 @outlined_kernel
-def _friction_ratio_step(work: np.ndarray, support: np.ndarray, i: int, scale: float) -> float:
+def friction_ratio_step(work: np.ndarray, support: np.ndarray, i: int, scale: float) -> float:
     """s minimising max |f_i + s null_i| / N_i over the feet whose friction is free.
 
     The maximum of a few |linear| / N_i is convex and piecewise linear in s: its
     minimum lies where one term vanishes or two meet, so checking those
     candidates is exact.  A free foot without load (N_i ~ 0, at a transition)
-    can carry no friction: then s makes its friction zero.  ``work`` rows as in ``_resolve_point``;
+    can carry no friction: then s makes its friction zero.  ``work`` rows as in ``resolve_point``;
     ``support[:, i]`` the support flags.
     """
     null, f, normal = work[0], work[1], work[2]
@@ -281,7 +281,7 @@ def criterion_terms(split: Split) -> tuple:
 
 
 @kernel
-def _support_step(points, terms, j, roles, criterion: tuple, normals, least_norm, nulls) -> float:
+def support_step(points, terms, j, roles, criterion: tuple, normals, least_norm, nulls) -> float:
     """s of F = least_norm + s null minimising the criterion, exactly (its minimum along s)."""
     a, b, single, _ = roles
     counts_f_a, all_legs, all_rates, unit_weighted, foot_force, stiffness = criterion

@@ -16,20 +16,14 @@ the rules the kernels follow are in ``NUMBA.md``.
 
 from __future__ import annotations
 
-import numba
-import numba.extending
 import numpy as np
 
-from quadsym.dynamics._jit import block_kernel, kernel, outlined_kernel, serial_kernel
-from quadsym.dynamics.criteria import NORMAL_FORCES_ONLY, QUADRATIC
 from quadsym.dynamics.forces import (
     BLOCK,
-    DEGENERATE_SUPPORT,
     FRICTION,
     LATERAL,
     NORMAL,
     NULL,
-    OK,
     P_CHECKSUM,
     P_FRICTION,
     P_LATERAL,
@@ -44,7 +38,9 @@ from quadsym.dynamics.forces import (
     X,
     Z,
 )
-from quadsym.dynamics.sliders import (
+from quadsym.dynamics.jit import block_kernel, kernel, outlined_kernel
+from quadsym.dynamics.kernels.reach import reach_status
+from quadsym.dynamics.kernels.sliders import (
     landed,
     paper_series_state,
     quintic_state,
@@ -54,36 +50,35 @@ from quadsym.dynamics.sliders import (
     support_slider,
     swing_slider_height,
 )
-from quadsym.dynamics.split_four import resolve_four_feet
-from quadsym.dynamics.split_three import (
-    _friction_ratio_step,
-    _lateral_split,
-    _least_norm_friction,
-    _support_step,
+from quadsym.dynamics.kernels.split_three import (
     criterion_terms,
+    friction_ratio_step,
+    lateral_split,
     least_norm_friction,
+    store_least_norm_friction,
+    support_step,
 )
-from quadsym.dynamics.validation import reach_status
-from quadsym.dynamics.whole_robot import (
-    _edge_distance_of,
-    _leg_sum,
-    _normal_forces,
-    _resultants,
-    _stability_margin,
-    _support_feet,
+from quadsym.dynamics.kernels.whole_robot import (
     body_constants,
+    edge_distance_of,
     jourdain_thrusts,
+    leg_sum,
+    normal_forces,
+    robot_resultants,
+    support_feet,
     support_normals,
     support_roles,
     support_thrusts,
+    triangle_margin,
 )
+from quadsym.dynamics.status import DEGENERATE_SUPPORT, OK
 from quadsym.generated import leg_dynamics as dyn
 from quadsym.model.gait import SliderLaws
 from quadsym.model.swing import PAPER_SERIES
 
 
 @kernel
-def _point_outputs(terms, j: int, step: float, support, i: int, work, per_leg) -> float:
+def point_outputs(terms, j: int, step: float, support, i: int, work, per_leg) -> float:
     """Forces of the four legs at time index i into ``per_leg`` from the work rows and
     the step s; returns the sum of the outputs."""
     total = 0.0
@@ -102,7 +97,7 @@ def _point_outputs(terms, j: int, step: float, support, i: int, work, per_leg) -
 
 
 @outlined_kernel
-def _resolve_point(j, i, swing, points, terms, support, robot: LegTerms, split: Split, work, per_leg) -> tuple:
+def resolve_point(j, i, swing, points, terms, support, robot: LegTerms, split: Split, work, per_leg) -> tuple:
     """Forces at point j of the block (time index i) into ``per_leg``;
     returns (status, stability margin, checksum).
 
@@ -115,10 +110,10 @@ def _resolve_point(j, i, swing, points, terms, support, robot: LegTerms, split: 
         leg_status = reach_status(points[leg, X, j], points[leg, Z, j], robot.geometry, leg)
         if status == OK:
             status = leg_status
-    resultants = _resultants(terms, j, body_constants(robot))
+    resultants = robot_resultants(terms, j, body_constants(robot))
     a, b, single, _ = support_roles(swing)
     legs = (a, b, single)
-    n_a, n_b, n_c, collinear = _normal_forces(terms, j, legs, resultants, split.lateral)
+    n_a, n_b, n_c, collinear = normal_forces(terms, j, legs, resultants, split.lateral)
     if collinear and status == OK:
         status = DEGENERATE_SUPPORT
     # work rows: NULL direction, FRICTION, NORMAL force, LATERAL friction (a column per leg)
@@ -127,22 +122,22 @@ def _resolve_point(j, i, swing, points, terms, support, robot: LegTerms, split: 
             work[row, leg] = 0.0
     work[NORMAL, a], work[NORMAL, b], work[NORMAL, single] = n_a, n_b, n_c
     # Friction: sum F = -R_x and sum y F = M_z leave one free direction; F = f + s null.
-    _least_norm_friction(terms, j, legs, -resultants[0], resultants[5], work)
+    store_least_norm_friction(terms, j, legs, -resultants[0], resultants[5], work)
     scale = robot.total_mass * robot.g
     if split.lateral:
-        _lateral_split(points, terms, j, legs, resultants, split, scale, work)
+        lateral_split(points, terms, j, legs, resultants, split, scale, work)
         step = 0.0
     else:
-        step = _friction_ratio_step(work, support, i, scale)
-    margin = _stability_margin(terms, j, legs, robot.total_mass)
-    total = _point_outputs(terms, j, step, support, i, work, per_leg)
+        step = friction_ratio_step(work, support, i, scale)
+    margin = triangle_margin(terms, j, legs, robot.total_mass)
+    total = point_outputs(terms, j, step, support, i, work, per_leg)
     # The sum of every output: NaN or infinite exactly when one of them is.  Tested
     # outside the kernels, where no fastmath flag can fold the test away.
     return status, margin, total + margin
 
 
 @kernel
-def _phase_uniform(phase, start: int, size: int) -> bool:
+def phase_uniform(phase, start: int, size: int) -> bool:
     """Whether points start..start+size-1 are all in the same support phase."""
     first = phase[start] % 4
     for i in range(start + 1, start + size):
@@ -152,18 +147,18 @@ def _phase_uniform(phase, start: int, size: int) -> bool:
 
 
 @kernel
-def _leg_reach(points, geometry, j: int, leg: int) -> int:
+def leg_reach(points, geometry, j: int, leg: int) -> int:
     return reach_status(points[leg, X, j], points[leg, Z, j], geometry, leg)
 
 
 @kernel
-def _reach_and_support(points, terms, j: int, roles: tuple, geometry, resultants: tuple, lateral: bool):
+def reach_and_support(points, terms, j: int, roles: tuple, geometry, resultants: tuple, lateral: bool):
     """(status, N_a, N_b, N_c) at point j: the first leg's non-REACHABLE
     status, else DEGENERATE_SUPPORT if the support feet are collinear, else OK."""
     a, b, single, _ = roles
-    status_0, status_1 = _leg_reach(points, geometry, j, 0), _leg_reach(points, geometry, j, 1)
-    status_2, status_3 = _leg_reach(points, geometry, j, 2), _leg_reach(points, geometry, j, 3)
-    n_a, n_b, n_c, collinear = support_normals(_support_feet(terms, j, (a, b, single)), resultants, lateral)
+    status_0, status_1 = leg_reach(points, geometry, j, 0), leg_reach(points, geometry, j, 1)
+    status_2, status_3 = leg_reach(points, geometry, j, 2), leg_reach(points, geometry, j, 3)
+    n_a, n_b, n_c, collinear = support_normals(support_feet(terms, j, (a, b, single)), resultants, lateral)
     status = DEGENERATE_SUPPORT if collinear else OK
     status = status_3 if status_3 != OK else status
     status = status_2 if status_2 != OK else status
@@ -173,7 +168,7 @@ def _reach_and_support(points, terms, j: int, roles: tuple, geometry, resultants
 
 
 # The support-phase solution: non-lateral quadratic criteria (and the normal
-# forces alone).  The block loops below (_block_forces, _block_normals) run over a
+# forces alone).  The block loops below (block_forces, block_normals) run over a
 # block of points that share a support phase (the support roles then fixed, LLVM
 # vectorizes over the block) and, one point at a time, over a block across a phase
 # change: the same code and the same bits either way.  The loop bodies call only
@@ -182,19 +177,19 @@ def _reach_and_support(points, terms, j: int, roles: tuple, geometry, resultants
 # vectorizer: no inner loops (the legs are written out), no ``** 2`` (a loop in
 # numba), selects instead of branches, and an unsigned output index (a signed
 # one carries a negative-index fix-up).  Lateral friction and friction-ratio
-# take _resolve_point.
+# take resolve_point.
 # The block loops take the robot and the criterion already unpacked (by
 # body_constants and criterion_terms): unpacked here, the criterion id would be
 # folded back into a switch inside the loop.  They store the outputs themselves:
 # stores made inside an inlined helper keep LLVM from vectorizing the loop.
 @block_kernel
-def _block_normals(start, first, count, roles, points, terms, geometry, body, lateral, per_leg, per_point, status):
+def block_normals(start, first, count, roles, points, terms, geometry, body, lateral, per_leg, per_point, status):
     """Points j = first..first+count-1 of the block (output index start + j), normal forces only."""
     a, b, single, swing = roles
     for j in range(first, first + count):
         i = np.uint64(start + j)
-        resultants = _resultants(terms, j, body)
-        status[i], n_a, n_b, n_c = _reach_and_support(points, terms, j, roles, geometry, resultants, lateral)
+        resultants = robot_resultants(terms, j, body)
+        status[i], n_a, n_b, n_c = reach_and_support(points, terms, j, roles, geometry, resultants, lateral)
         per_leg[P_NORMAL, a, i] = n_a
         per_leg[P_NORMAL, b, i] = n_b
         per_leg[P_NORMAL, single, i] = n_c
@@ -203,21 +198,21 @@ def _block_normals(start, first, count, roles, points, terms, geometry, body, la
 
 
 @block_kernel
-def _block_forces(start, first, count, roles, points, terms, geometry, body, criterion, per_leg, per_point, status):
+def block_forces(start, first, count, roles, points, terms, geometry, body, criterion, per_leg, per_point, status):
     """Points j = first..first+count-1 of the block (output index start + j), every
     output of the non-lateral quadratic criteria."""
     a, b, single, swing = roles
     for j in range(first, first + count):
         i = np.uint64(start + j)
-        resultants = _resultants(terms, j, body)
-        status[i], n_a, n_b, n_c = _reach_and_support(points, terms, j, roles, geometry, resultants, False)
+        resultants = robot_resultants(terms, j, body)
+        status[i], n_a, n_b, n_c = reach_and_support(points, terms, j, roles, geometry, resultants, False)
         # Friction: sum F = -R_x and sum y F = M_z leave one free direction; F = f + s null.
         xa, ya = terms[a, dyn.FOOT_X, j], terms[a, dyn.FOOT_Y, j]
         xb, yb = terms[b, dyn.FOOT_X, j], terms[b, dyn.FOOT_Y, j]
         xc, yc = terms[single, dyn.FOOT_X, j], terms[single, dyn.FOOT_Y, j]
         least_norm = least_norm_friction(ya, yb, yc, -resultants[0], resultants[5])
         nulls = (yb - yc, yc - ya, ya - yb)
-        step = _support_step(points, terms, j, roles, criterion, (n_a, n_b, n_c), least_norm, nulls)
+        step = support_step(points, terms, j, roles, criterion, (n_a, n_b, n_c), least_norm, nulls)
         f_a = least_norm[0] + step * nulls[0]
         f_b = least_norm[1] + step * nulls[1]
         f_c = least_norm[2] + step * nulls[2]
@@ -226,14 +221,14 @@ def _block_forces(start, first, count, roles, points, terms, geometry, body, cri
         thrust_xc, thrust_zc = support_thrusts(terms, single, j, f_c, 0.0, n_c)
         thrust_xs, thrust_zs = support_thrusts(terms, swing, j, 0.0, 0.0, 0.0)
         total_mass = body[2]
-        centre_x = _leg_sum(terms, dyn.MASS_MOMENT_X, j, 0.0) / total_mass
-        centre_y = _leg_sum(terms, dyn.MASS_MOMENT_Y, j, 0.0) / total_mass
+        centre_x = leg_sum(terms, dyn.MASS_MOMENT_X, j, 0.0) / total_mass
+        centre_y = leg_sum(terms, dyn.MASS_MOMENT_Y, j, 0.0) / total_mass
         margin = min(
             min(
-                _edge_distance_of(xa, ya, xb, yb, xc, yc, centre_x, centre_y),
-                _edge_distance_of(xb, yb, xc, yc, xa, ya, centre_x, centre_y),
+                edge_distance_of(xa, ya, xb, yb, xc, yc, centre_x, centre_y),
+                edge_distance_of(xb, yb, xc, yc, xa, ya, centre_x, centre_y),
             ),
-            _edge_distance_of(xc, yc, xa, ya, xb, yb, centre_x, centre_y),
+            edge_distance_of(xc, yc, xa, ya, xb, yb, centre_x, centre_y),
         )
         per_leg[P_NORMAL, a, i] = n_a
         per_leg[P_NORMAL, b, i] = n_b
@@ -262,7 +257,7 @@ def _block_forces(start, first, count, roles, points, terms, geometry, body, cri
 
 
 @kernel
-def _same_phase(phase, start: int, size: int) -> bool:
+def same_phase(phase, start: int, size: int) -> bool:
     """Whether points start..start+size-1 are all in the same phase (index k)."""
     for i in range(start + 1, start + size):
         if phase[i] != phase[start]:
@@ -271,7 +266,7 @@ def _same_phase(phase, start: int, size: int) -> bool:
 
 
 @block_kernel
-def _block_sliders(start, size, k, since, laws: SliderLaws, points, scratch) -> None:
+def block_sliders(start, size, k, since, laws: SliderLaws, points, scratch) -> None:
     """Slider states of points start..start+size-1, all in phase k, into points[:, :, :size]
     (slider_state's formulas, vectorized over the block).  scratch: (BLOCK,)."""
     phase = k % 4
@@ -284,11 +279,11 @@ def _block_sliders(start, size, k, since, laws: SliderLaws, points, scratch) -> 
                 x, xd, xdd = support_slider(since[np.uint64(start + j)], speed, a, ratio, stroke)
                 points[leg, X, j], points[leg, XD, j], points[leg, dyn.STATE_XDD, j] = x, xd, xdd
                 points[leg, Z, j], points[leg, ZD, j], points[leg, dyn.STATE_ZDD, j] = z0, 0.0, 0.0
-    _block_swing(start, size, row, since, laws, points[laws.swing_leg[phase]], scratch)
+    block_swing(start, size, row, since, laws, points[laws.swing_leg[phase]], scratch)
 
 
 @block_kernel
-def _block_swing(start, size, row, since, laws: SliderLaws, state, scratch) -> None:
+def block_swing(start, size, row, since, laws: SliderLaws, state, scratch) -> None:
     """The swing leg's slider states into ``state`` (6, BLOCK): swing_x_state and the
     height polynomial by Horner's rule, a coefficient at a time over the block."""
     T, table = laws.swing_T[row], laws.swing_coefficients
@@ -324,7 +319,7 @@ def _block_swing(start, size, row, since, laws: SliderLaws, state, scratch) -> N
 
 
 @outlined_kernel
-def _point_sliders(start, first, size, phase, since, laws: SliderLaws, points, support) -> None:
+def point_sliders(start, first, size, phase, since, laws: SliderLaws, points, support) -> None:
     """Slider states point by point, j = first..BLOCK-1 of the block at ``start`` (size
     points; the columns beyond them repeat its last point, so that the block kernels
     see no garbage)."""
@@ -336,13 +331,13 @@ def _point_sliders(start, first, size, phase, since, laws: SliderLaws, points, s
 
 
 @kernel
-def _four_feet_gait(laws: SliderLaws) -> bool:
+def four_feet_gait(laws: SliderLaws) -> bool:
     """Whether the swings leave part of each phase with four feet down (duty > 3/4)."""
     return laws.swing_T[0] < laws.phase_T[0]
 
 
 @kernel
-def _all_swinging(start, size, phase, since, laws: SliderLaws) -> bool:
+def all_swinging(start, size, phase, since, laws: SliderLaws) -> bool:
     """Whether the phase's swing leg is in the air at every point of the block (one phase)."""
     row = phase[start] % 4 if laws.periodic else phase[start]
     for i in range(start, start + size):
@@ -352,205 +347,43 @@ def _all_swinging(start, size, phase, since, laws: SliderLaws) -> bool:
 
 
 @kernel
-def _prepare_block(block_start, size, phase, since, laws: SliderLaws, robot: LegTerms, points, terms, scratch, support):
+def prepare_block(block_start, size, phase, since, laws: SliderLaws, robot: LegTerms, points, terms, scratch, support):
     """Slider states of the block's points (the columns beyond ``size`` repeat its last
     point), then the four leg kernels vectorized over the block."""
-    uniform_sliders = _same_phase(phase, block_start, size)
-    if uniform_sliders and _four_feet_gait(laws):
-        uniform_sliders = _all_swinging(block_start, size, phase, since, laws)
+    uniform_sliders = same_phase(phase, block_start, size)
+    if uniform_sliders and four_feet_gait(laws):
+        uniform_sliders = all_swinging(block_start, size, phase, since, laws)
     if uniform_sliders:
-        _block_sliders(block_start, size, phase[block_start], since, laws, points, scratch)
+        block_sliders(block_start, size, phase[block_start], since, laws, points, scratch)
         swing_leg = laws.swing_leg[phase[block_start] % 4]
         for leg in range(4):
             for i in range(block_start, block_start + size):
                 support[leg, i] = leg != swing_leg
-    _point_sliders(block_start, size if uniform_sliders else 0, size, phase, since, laws, points, support)
+    point_sliders(block_start, size if uniform_sliders else 0, size, phase, since, laws, points, support)
     for leg in range(4):
         dyn.leg_dynamics_block(points[leg], robot.geometry[leg], robot.weights[leg], terms[leg])
 
 
 @kernel
-def _forces_blocks(block_start, size, phase, swing_leg, points, terms, robot, split, per_leg, per_point, status):
+def forces_blocks(block_start, size, phase, swing_leg, points, terms, robot, split, per_leg, per_point, status):
     """The block's points by the support-phase solution, every output: at once if they
     share a support phase, else point by point.  swing_leg: the leg swinging in each phase."""
     geometry, body, criterion = robot.geometry, body_constants(robot), criterion_terms(split)
-    count = size if _phase_uniform(phase, block_start, size) else 1
+    count = size if phase_uniform(phase, block_start, size) else 1
     for first in range(0, size, count):
         roles = support_roles(swing_leg[phase[block_start + first] % 4])
-        _block_forces(
+        block_forces(
             block_start, first, count, roles, points, terms, geometry, body, criterion, per_leg, per_point, status
         )
 
 
 @kernel
-def _normals_blocks(block_start, size, phase, swing_leg, points, terms, robot, lateral, per_leg, per_point, status):
+def normals_blocks(block_start, size, phase, swing_leg, points, terms, robot, lateral, per_leg, per_point, status):
     """The block's points by the support-phase solution, the normal forces alone."""
     geometry, body = robot.geometry, body_constants(robot)
-    count = size if _phase_uniform(phase, block_start, size) else 1
+    count = size if phase_uniform(phase, block_start, size) else 1
     for first in range(0, size, count):
         roles = support_roles(swing_leg[phase[block_start + first] % 4])
-        _block_normals(
+        block_normals(
             block_start, first, count, roles, points, terms, geometry, body, lateral, per_leg, per_point, status
         )
-
-
-# Three compiled loops, one per kind of split, so that a first solve compiles only
-# the one it runs: ``resolve_points`` for a quadratic criterion without lateral
-# friction (every solve by default), ``resolve_normals`` for the normal forces
-# alone (the limit speed) and ``resolve_points_general`` for any split, lateral
-# friction and friction-ratio point by point.  ``loop_kind`` says which.  A gait
-# with four feet down part of the time takes a fourth, ``resolve_mixed``.
-FORCES_LOOP, NORMALS_LOOP, GENERAL_LOOP = range(3)
-
-
-@numba.extending.register_jitable
-def loop_kind(split: Split) -> int:
-    """FORCES_LOOP, NORMALS_LOOP or GENERAL_LOOP (plain Python when called from Python)."""
-    if split.criterion == NORMAL_FORCES_ONLY:
-        return NORMALS_LOOP
-    return GENERAL_LOOP if split.lateral or not QUADRATIC[split.criterion] else FORCES_LOOP
-
-
-@outlined_kernel
-def _mixed_block(block_start, size, phase, laws: SliderLaws, points, terms, robot, split, arrays) -> None:
-    """A block of a gait with four feet down part of the time, point by point: the
-    four-feet split where every foot is down, else the three-feet code of the split's
-    kind.  arrays: (per_leg, per_point, support, status, work)."""
-    per_leg, per_point, support, status, work = arrays
-    kind = loop_kind(split)
-    geometry, body, criterion = robot.geometry, body_constants(robot), criterion_terms(split)
-    for j in range(size):
-        i = block_start + j
-        if support[0, i] and support[1, i] and support[2, i] and support[3, i]:
-            status[i] = resolve_four_feet(j, i, points, terms, robot, split, per_leg, per_point)
-            continue
-        swing = laws.swing_leg[phase[i] % 4]
-        roles = support_roles(swing)
-        if kind == FORCES_LOOP:
-            _block_forces(
-                block_start, j, 1, roles, points, terms, geometry, body, criterion, per_leg, per_point, status
-            )
-        elif kind == NORMALS_LOOP:
-            _block_normals(
-                block_start, j, 1, roles, points, terms, geometry, body, split.lateral, per_leg, per_point, status
-            )
-        else:
-            status[i], margin, checksum = _resolve_point(
-                j, i, swing, points, terms, support, robot, split, work, per_leg
-            )
-            per_point[P_MARGIN, i] = margin
-            per_point[P_CHECKSUM, i] = checksum
-
-
-@serial_kernel
-def resolve_points(
-    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
-) -> None:
-    """Points start..stop-1 on the calling thread, into the output tables of a
-    ``Forces`` (``empty_forces``), for a FORCES_LOOP split: in blocks of BLOCK,
-    slider states, the leg kernels, then the support-phase solution.
-
-    The outputs come as plain arrays (the tables behind ``Forces``): inside a
-    parallel region numba loses writes made through arrays held in a tuple.
-    """
-    points, terms, scratch = np.empty((4, len(dyn.STATE), BLOCK)), np.empty((4, dyn.N_OUTPUTS, BLOCK)), np.empty(BLOCK)
-    for block_start in range(start, stop, BLOCK):
-        size = min(BLOCK, stop - block_start)
-        _prepare_block(block_start, size, phase, since, laws, robot, points, terms, scratch, support)
-        _forces_blocks(
-            block_start, size, phase, laws.swing_leg, points, terms, robot, split, per_leg, per_point, status
-        )
-
-
-@serial_kernel
-def resolve_normals(
-    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
-) -> None:
-    """resolve_points for a NORMALS_LOOP split: the normal forces alone."""
-    points, terms, scratch = np.empty((4, len(dyn.STATE), BLOCK)), np.empty((4, dyn.N_OUTPUTS, BLOCK)), np.empty(BLOCK)
-    for block_start in range(start, stop, BLOCK):
-        size = min(BLOCK, stop - block_start)
-        _prepare_block(block_start, size, phase, since, laws, robot, points, terms, scratch, support)
-        _normals_blocks(
-            block_start, size, phase, laws.swing_leg, points, terms, robot, split.lateral, per_leg, per_point, status
-        )
-
-
-@serial_kernel
-def resolve_points_general(
-    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
-) -> None:
-    """resolve_points for any split: lateral friction and friction-ratio point by point."""
-    points, terms, scratch = np.empty((4, len(dyn.STATE), BLOCK)), np.empty((4, dyn.N_OUTPUTS, BLOCK)), np.empty(BLOCK)
-    work = np.empty((6, 4))
-    kind = loop_kind(split)
-    for block_start in range(start, stop, BLOCK):
-        size = min(BLOCK, stop - block_start)
-        _prepare_block(block_start, size, phase, since, laws, robot, points, terms, scratch, support)
-        if kind == FORCES_LOOP:
-            _forces_blocks(
-                block_start, size, phase, laws.swing_leg, points, terms, robot, split, per_leg, per_point, status
-            )
-            continue
-        if kind == NORMALS_LOOP:
-            _normals_blocks(
-                block_start,
-                size,
-                phase,
-                laws.swing_leg,
-                points,
-                terms,
-                robot,
-                split.lateral,
-                per_leg,
-                per_point,
-                status,
-            )
-            continue
-        for j in range(size):
-            i = block_start + j
-            status[i], margin, checksum = _resolve_point(
-                j, i, laws.swing_leg[phase[i] % 4], points, terms, support, robot, split, work, per_leg
-            )
-            per_point[P_MARGIN, i] = margin
-            per_point[P_CHECKSUM, i] = checksum
-
-
-@serial_kernel
-def resolve_mixed(
-    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
-) -> None:
-    """resolve_points for a gait with four feet down part of the time (duty > 3/4), any
-    split: point by point, the four-feet split where every foot is down.  A loop of its
-    own, so that the paper's gait never compiles the four-feet code."""
-    points, terms, scratch = np.empty((4, len(dyn.STATE), BLOCK)), np.empty((4, dyn.N_OUTPUTS, BLOCK)), np.empty(BLOCK)
-    arrays = (per_leg, per_point, support, status, np.empty((6, 4)))
-    for block_start in range(start, stop, BLOCK):
-        size = min(BLOCK, stop - block_start)
-        _prepare_block(block_start, size, phase, since, laws, robot, points, terms, scratch, support)
-        _mixed_block(block_start, size, phase, laws, points, terms, robot, split, arrays)
-
-
-@kernel
-def resolve_three(
-    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
-) -> None:
-    """The loop the split needs for a gait with three feet down at every instant."""
-    kind = loop_kind(split)
-    if kind == FORCES_LOOP:
-        resolve_points(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
-    elif kind == NORMALS_LOOP:
-        resolve_normals(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
-    else:
-        resolve_points_general(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
-
-
-@kernel
-def resolve_any(
-    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
-) -> None:
-    """The loop the gait and split need (for compiled callers; each of the four compiles with them)."""
-    if _four_feet_gait(laws):
-        resolve_mixed(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)
-    else:
-        resolve_three(start, stop, phase, since, laws, robot, split, per_leg, per_point, support, status)

@@ -4,9 +4,9 @@ equations no longer fix the normal forces, and the criterion fixes N and F toget
 Unknowns u = (N_1..N_4, F_1..F_4), and F_y,1..F_y,4 with lateral friction; the five
 (six) whole-robot equations A u = b leave three (six) free directions u = u_p + Z s.
 The quadratic criteria are minimised over s exactly, one objective after another
-(``_lexicographic``): the criterion, then the SPEC's tie-break sum (F_D^2 + F_A^2),
+(``lexicographic_split``): the criterion, then the SPEC's tie-break sum (F_D^2 + F_A^2),
 then sum F_y^2, then the least-norm u, each over the minimisers of the ones before.
-friction-ratio minimises the largest |F| / N (``_friction_ratio_split``).
+friction-ratio minimises the largest |F| / N (``friction_ratio_split``).
 
 Everything here is small dense linear algebra written out for numba: a point with
 four feet down costs a few microseconds, against a fifth of one for three feet.
@@ -18,7 +18,6 @@ import math
 
 import numpy as np
 
-from quadsym.dynamics._jit import outlined_kernel
 from quadsym.dynamics.criteria import (
     COUNTS_F_A,
     FOOT_FORCES,
@@ -29,8 +28,6 @@ from quadsym.dynamics.criteria import (
     THRUSTS,
 )
 from quadsym.dynamics.forces import (
-    DEGENERATE_SUPPORT,
-    OK,
     P_CHECKSUM,
     P_FRICTION,
     P_LATERAL,
@@ -43,120 +40,25 @@ from quadsym.dynamics.forces import (
     LegTerms,
     Split,
 )
-from quadsym.dynamics.whole_robot import (
-    _edge_distance,
-    _resultants,
+from quadsym.dynamics.jit import outlined_kernel
+from quadsym.dynamics.kernels.linalg import minimise_stage, particular_and_null, solve_linear
+from quadsym.dynamics.kernels.whole_robot import (
     body_constants,
     centre_of_mass,
+    edge_distance,
     jourdain_thrusts,
+    robot_resultants,
 )
+from quadsym.dynamics.status import DEGENERATE_SUPPORT, OK
 from quadsym.generated import leg_dynamics as dyn
 
-# Eigenvalues below this fraction of the largest count as zero: the direction is
-# one the objective does not see (the power criteria's internal force mode).
-RANK_TOLERANCE = 1e-10
 # Golden-section steps of friction-ratio's search along the normal forces' free mode:
 # 0.618^64 ~ 4e-14 of the interval (the ratio, flat at its minimum, to rounding).
 GOLDEN_STEPS = 64
 
 
 @outlined_kernel
-def _product(first: np.ndarray, second: np.ndarray, transpose_first: bool) -> np.ndarray:
-    """first @ second (first.T @ second with transpose_first) for small 2-D arrays, as
-    loops: numba's @ warns on the strided views these products take."""
-    rows = first.shape[1] if transpose_first else first.shape[0]
-    inner = first.shape[0] if transpose_first else first.shape[1]
-    result = np.zeros((rows, second.shape[1]))
-    for i in range(rows):
-        for k in range(inner):
-            value = first[k, i] if transpose_first else first[i, k]
-            for column in range(second.shape[1]):
-                result[i, column] += value * second[k, column]
-    return result
-
-
-@outlined_kernel
-def _apply(matrix: np.ndarray, vector: np.ndarray, transpose: bool) -> np.ndarray:
-    """matrix @ vector (matrix.T @ vector with transpose), as loops."""
-    rows = matrix.shape[1] if transpose else matrix.shape[0]
-    result = np.zeros(rows)
-    for i in range(rows):
-        for k in range(vector.shape[0]):
-            result[i] += (matrix[k, i] if transpose else matrix[i, k]) * vector[k]
-    return result
-
-
-@outlined_kernel
-def _solve_linear(matrix: np.ndarray, rhs: np.ndarray) -> bool:
-    """Solve matrix x = rhs in place (Gaussian elimination, partial pivoting): x
-    into rhs; False where the matrix is singular."""
-    n = matrix.shape[0]
-    for column in range(n):
-        pivot = column
-        for row in range(column + 1, n):
-            if abs(matrix[row, column]) > abs(matrix[pivot, column]):
-                pivot = row
-        if matrix[pivot, column] == 0.0:
-            return False
-        if pivot != column:
-            for k in range(n):
-                matrix[column, k], matrix[pivot, k] = matrix[pivot, k], matrix[column, k]
-            rhs[column], rhs[pivot] = rhs[pivot], rhs[column]
-        for row in range(column + 1, n):
-            factor = matrix[row, column] / matrix[column, column]
-            for k in range(column, n):
-                matrix[row, k] -= factor * matrix[column, k]
-            rhs[row] -= factor * rhs[column]
-    for row in range(n - 1, -1, -1):
-        total = rhs[row]
-        for k in range(row + 1, n):
-            total -= matrix[row, k] * rhs[k]
-        rhs[row] = total / matrix[row, row]
-    return True
-
-
-@outlined_kernel
-def _symmetric_eigen(matrix: np.ndarray, vectors: np.ndarray) -> np.ndarray:
-    """Eigenvalues of a small symmetric matrix (cyclic Jacobi; ``matrix`` is
-    overwritten), the eigenvectors into the columns of ``vectors``."""
-    n = matrix.shape[0]
-    for i in range(n):
-        for k in range(n):
-            vectors[i, k] = 1.0 if i == k else 0.0
-    for _ in range(50):
-        off = 0.0
-        scale = 0.0
-        for i in range(n):
-            scale += matrix[i, i] * matrix[i, i]
-            for k in range(i + 1, n):
-                off += matrix[i, k] * matrix[i, k]
-        if off <= 1e-32 * scale or off == 0.0:
-            break
-        for p in range(n - 1):
-            for q in range(p + 1, n):
-                if matrix[p, q] == 0.0:
-                    continue
-                theta = (matrix[q, q] - matrix[p, p]) / (2.0 * matrix[p, q])
-                t = (1.0 if theta >= 0.0 else -1.0) / (abs(theta) + math.sqrt(theta * theta + 1.0))
-                c = 1.0 / math.sqrt(t * t + 1.0)
-                s = t * c
-                for k in range(n):  # columns p, q
-                    mkp, mkq = matrix[k, p], matrix[k, q]
-                    matrix[k, p], matrix[k, q] = c * mkp - s * mkq, s * mkp + c * mkq
-                for k in range(n):  # rows p, q
-                    mpk, mqk = matrix[p, k], matrix[q, k]
-                    matrix[p, k], matrix[q, k] = c * mpk - s * mqk, s * mpk + c * mqk
-                for k in range(n):
-                    vkp, vkq = vectors[k, p], vectors[k, q]
-                    vectors[k, p], vectors[k, q] = c * vkp - s * vkq, s * vkp + c * vkq
-    values = np.empty(n)
-    for i in range(n):
-        values[i] = matrix[i, i]
-    return values
-
-
-@outlined_kernel
-def _constraints(terms, j, resultants, lateral: bool):
+def whole_robot_constraints(terms, j, resultants, lateral: bool):
     """(A, b) of the whole-robot equations in u = (N, F[, F_y]) of the four feet.
 
     All feet stand on the ground plane (z = z_ground), so the moments of the
@@ -194,82 +96,7 @@ def _constraints(terms, j, resultants, lateral: bool):
 
 
 @outlined_kernel
-def _particular_and_null(a: np.ndarray, b: np.ndarray):
-    """(u_p, Z, ok): the least-norm solution of A u = b and an orthonormal basis Z
-    (columns) of A's null space, from the projector I - A^T (A A^T)^-1 A by
-    Gram-Schmidt with pivoting; ok False where A loses rank (collinear feet)."""
-    rows, size = a.shape
-    gram = _product(a, np.ascontiguousarray(a.T), False)
-    solution = b.copy()
-    if not _solve_linear(gram.copy(), solution):
-        return np.zeros(size), np.zeros((size, size - rows)), False
-    particular = _apply(a, solution, True)
-    projector = np.eye(size)
-    for column in range(size):
-        unit = a[:, column].copy()
-        if not _solve_linear(gram.copy(), unit):
-            return particular, np.zeros((size, size - rows)), False
-        projector[:, column] -= _apply(a, unit, True)
-    basis = np.zeros((size, size - rows))
-    for k in range(size - rows):
-        best, best_norm = -1, 0.0
-        for column in range(size):
-            norm = 0.0
-            for i in range(size):
-                norm += projector[i, column] * projector[i, column]
-            if norm > best_norm:
-                best, best_norm = column, norm
-        if best < 0 or best_norm < 1e-20:
-            return particular, basis, False
-        chosen = projector[:, best] / math.sqrt(best_norm)
-        basis[:, k] = chosen
-        for column in range(size):  # remove the chosen direction from every column
-            dot = 0.0
-            for i in range(size):
-                dot += chosen[i] * projector[i, column]
-            for i in range(size):
-                projector[i, column] -= dot * chosen[i]
-    return particular, basis, True
-
-
-@outlined_kernel
-def _minimise_stage(hessian, gradient, particular, basis):
-    """Minimise u^T H u - 2 g^T u over u = particular + basis s: the minimiser
-    along the directions H sees, and the directions it leaves free (the new basis)."""
-    free_count = basis.shape[1]
-    if free_count == 0:
-        return particular, basis
-    reduced = _product(basis, _product(hessian, basis, False), True)
-    rhs = _apply(basis, gradient - _apply(hessian, particular, False), True)
-    vectors = np.empty((free_count, free_count))
-    values = _symmetric_eigen(reduced, vectors)
-    largest = 0.0
-    for value in values:
-        largest = max(largest, abs(value))
-    if largest == 0.0:
-        return particular, basis
-    step = np.zeros(free_count)
-    left = 0
-    for k in range(free_count):
-        if values[k] > RANK_TOLERANCE * largest:
-            along = 0.0
-            for i in range(free_count):
-                along += vectors[i, k] * rhs[i]
-            for i in range(free_count):
-                step[i] += along / values[k] * vectors[i, k]
-        else:
-            left += 1
-    remaining = np.empty((basis.shape[0], left))
-    column = 0
-    for k in range(free_count):
-        if not values[k] > RANK_TOLERANCE * largest:
-            remaining[:, column] = _apply(basis, np.ascontiguousarray(vectors[:, k]), False)
-            column += 1
-    return particular + _apply(basis, step, False), remaining
-
-
-@outlined_kernel
-def _thrust_rows(terms, j, leg: int, size: int):
+def thrust_rows(terms, j, leg: int, size: int):
     """(d_x, J_x, d_z, J_z): F_D = d_x - J_x . u and F_A = d_z - J_z . u of a leg (eq 27)."""
     j_x = np.zeros(size)
     j_z = np.zeros(size)
@@ -281,7 +108,7 @@ def _thrust_rows(terms, j, leg: int, size: int):
 
 
 @outlined_kernel
-def _thrust_objective(points, terms, j, size: int, power: bool, counts_f_a: bool):
+def thrust_objective(points, terms, j, size: int, power: bool, counts_f_a: bool):
     """(H, g) of sum over the legs of w_d F_D^2 + w_a F_A^2: the squared slider rates
     as weights for the power criteria, else 1 (0 for F_A where the criterion counts F_D
     alone).  With four feet down every leg is on the ground, where z' = 0: a power
@@ -290,7 +117,7 @@ def _thrust_objective(points, terms, j, size: int, power: bool, counts_f_a: bool
     hessian = np.zeros((size, size))
     gradient = np.zeros(size)
     for leg in range(4):
-        d_x, j_x, d_z, j_z = _thrust_rows(terms, j, leg, size)
+        d_x, j_x, d_z, j_z = thrust_rows(terms, j, leg, size)
         rate_x, rate_z = points[leg, XD, j], points[leg, ZD, j]
         w_d = rate_x * rate_x if power else 1.0
         w_a = rate_z * rate_z if power else (1.0 if counts_f_a else 0.0)
@@ -302,7 +129,7 @@ def _thrust_objective(points, terms, j, size: int, power: bool, counts_f_a: bool
 
 
 @outlined_kernel
-def _lexicographic(points, terms, j, particular, basis, split: Split):
+def lexicographic_split(points, terms, j, particular, basis, split: Split):
     """u minimising the criterion over the feasible set, then the tie-breaks in turn."""
     size = particular.shape[0]
     criterion = split.criterion
@@ -311,24 +138,24 @@ def _lexicographic(points, terms, j, particular, basis, split: Split):
         hessian = np.zeros((size, size))
         for k in range(size):
             hessian[k, k] = 1.0 if k < 4 else split.tangential_stiffness
-        particular, basis = _minimise_stage(hessian, np.zeros(size), particular, basis)
+        particular, basis = minimise_stage(hessian, np.zeros(size), particular, basis)
     elif objective == THRUSTS:
-        hessian, gradient = _thrust_objective(points, terms, j, size, RATE_WEIGHTED[criterion], COUNTS_F_A[criterion])
-        particular, basis = _minimise_stage(hessian, gradient, particular, basis)
+        hessian, gradient = thrust_objective(points, terms, j, size, RATE_WEIGHTED[criterion], COUNTS_F_A[criterion])
+        particular, basis = minimise_stage(hessian, gradient, particular, basis)
         if THRUST_TIE_BREAK[criterion]:  # the SPEC's tie-break among the power criteria's minimisers
-            hessian, gradient = _thrust_objective(points, terms, j, size, False, True)
-            particular, basis = _minimise_stage(hessian, gradient, particular, basis)
+            hessian, gradient = thrust_objective(points, terms, j, size, False, True)
+            particular, basis = minimise_stage(hessian, gradient, particular, basis)
     if size == 12:  # least lateral friction where the criterion leaves it free
         lateral = np.zeros((size, size))
         for k in range(8, 12):
             lateral[k, k] = 1.0
-        particular, basis = _minimise_stage(lateral, np.zeros(size), particular, basis)
+        particular, basis = minimise_stage(lateral, np.zeros(size), particular, basis)
     # whatever is still free: the least-norm forces
-    return _minimise_stage(np.eye(size), np.zeros(size), particular, basis)[0]
+    return minimise_stage(np.eye(size), np.zeros(size), particular, basis)[0]
 
 
 @outlined_kernel
-def _chebyshev_friction(friction, directions, normal) -> tuple:
+def chebyshev_friction(friction, directions, normal) -> tuple:
     """(largest |F_i| / N_i, step s) minimising max_i |friction_i + directions_i . s| / N_i
     over s in R^2, exactly: the optimum of this linear programme in (s, r) is a vertex
     where three of the eight constraints +-(F_i) <= r N_i hold with equality, so every
@@ -350,7 +177,7 @@ def _chebyshev_friction(friction, directions, normal) -> tuple:
                 matrix[row, 2] = -1.0
                 rhs[row] = -sign * friction[leg] / normal[leg]
                 row += 1
-            if not _solve_linear(matrix, rhs):
+            if not solve_linear(matrix, rhs):
                 continue
             value = 0.0
             for leg in range(4):
@@ -363,7 +190,7 @@ def _chebyshev_friction(friction, directions, normal) -> tuple:
 
 
 @outlined_kernel
-def _normal_mode(particular, basis):
+def normal_mode(particular, basis):
     """(N_p, nu, directions): the normal forces as N_p + t nu, nu the free mode of the N
     equations (unit length), and the friction's free directions (4, 2) without lateral
     friction: the basis columns with no N part."""
@@ -399,22 +226,22 @@ def normal_interval(normal, mode) -> tuple:
 
 
 @outlined_kernel
-def _friction_ratio_split(particular, basis) -> np.ndarray:
+def friction_ratio_split(particular, basis) -> np.ndarray:
     """u = (N, F) minimising the largest |F_i| / N_i (no lateral friction).
 
     For fixed normal forces the least ratio is a linear programme in the friction's
-    two free directions (``_chebyshev_friction``, exact).  Along the normal forces'
+    two free directions (``chebyshev_friction``, exact).  Along the normal forces'
     one free mode t the least ratio g(t) is quasi-convex (each sublevel set is the
     projection of a convex set), so a golden-section search on the interval where
     every N > 0 finds its minimum to rounding.  Where no split loads all four feet
     the most balanced normal forces are taken and friction by least norm.
     """
-    normal, mode, directions = _normal_mode(particular, basis)
+    normal, mode, directions = normal_mode(particular, basis)
     friction = particular[4:8].copy()
     low, high = normal_interval(normal, mode)
     u = particular.copy()
     if not low < high or not math.isfinite(low) or not math.isfinite(high):
-        t = _most_balanced(normal, mode)
+        t = most_balanced(normal, mode)
         for leg in range(4):
             u[leg] = normal[leg] + t * mode[leg]
         return u
@@ -422,19 +249,19 @@ def _friction_ratio_split(particular, basis) -> np.ndarray:
     left, right = low, high
     inner_1 = left + ratio * (right - left)
     inner_2 = right - ratio * (right - left)
-    value_1 = _ratio_at(inner_1, normal, mode, friction, directions)[0]
-    value_2 = _ratio_at(inner_2, normal, mode, friction, directions)[0]
+    value_1 = ratio_at(inner_1, normal, mode, friction, directions)[0]
+    value_2 = ratio_at(inner_2, normal, mode, friction, directions)[0]
     for _ in range(GOLDEN_STEPS):
         if value_1 <= value_2:
             right, inner_2, value_2 = inner_2, inner_1, value_1
             inner_1 = left + ratio * (right - left)
-            value_1 = _ratio_at(inner_1, normal, mode, friction, directions)[0]
+            value_1 = ratio_at(inner_1, normal, mode, friction, directions)[0]
         else:
             left, inner_1, value_1 = inner_1, inner_2, value_2
             inner_2 = right - ratio * (right - left)
-            value_2 = _ratio_at(inner_2, normal, mode, friction, directions)[0]
+            value_2 = ratio_at(inner_2, normal, mode, friction, directions)[0]
     t = inner_1 if value_1 <= value_2 else inner_2
-    _, s1, s2 = _ratio_at(t, normal, mode, friction, directions)
+    _, s1, s2 = ratio_at(t, normal, mode, friction, directions)
     for leg in range(4):
         u[leg] = normal[leg] + t * mode[leg]
         u[4 + leg] = friction[leg] + directions[leg, 0] * s1 + directions[leg, 1] * s2
@@ -442,15 +269,15 @@ def _friction_ratio_split(particular, basis) -> np.ndarray:
 
 
 @outlined_kernel
-def _ratio_at(t, normal, mode, friction, directions) -> tuple:
+def ratio_at(t, normal, mode, friction, directions) -> tuple:
     loads = np.empty(4)
     for leg in range(4):
         loads[leg] = normal[leg] + t * mode[leg]
-    return _chebyshev_friction(friction, directions, loads)
+    return chebyshev_friction(friction, directions, loads)
 
 
 @outlined_kernel
-def _most_balanced(normal, mode) -> float:
+def most_balanced(normal, mode) -> float:
     """t maximising min_i (N_p,i + t nu_i): where two of the lines meet, or at a
     free end."""
     best_t, best_value = 0.0, -np.inf
@@ -490,7 +317,7 @@ def four_feet_margin(terms, j, total_mass: float) -> float:
                 other = r
             if hull_edge and other >= 0:
                 rx, ry = terms[other, dyn.FOOT_X, j], terms[other, dyn.FOOT_Y, j]
-                margin = min(margin, _edge_distance(px, py, qx, qy, rx, ry, centre_x, centre_y))
+                margin = min(margin, edge_distance(px, py, qx, qy, rx, ry, centre_x, centre_y))
     return margin
 
 
@@ -499,19 +326,19 @@ def resolve_four_feet(j, i, points, terms, robot: LegTerms, split: Split, per_le
     """Every output at point j of the block (time index i) with four feet down; the
     point's status (DEGENERATE_SUPPORT where the equations lose rank)."""
     lateral = split.lateral
-    resultants = _resultants(terms, j, body_constants(robot))
-    a, b = _constraints(terms, j, resultants, lateral)
-    particular, basis, ok = _particular_and_null(a, b)
+    resultants = robot_resultants(terms, j, body_constants(robot))
+    a, b = whole_robot_constraints(terms, j, resultants, lateral)
+    particular, basis, ok = particular_and_null(a, b)
     normals_only = split.criterion < 0  # criteria.NORMAL_FORCES_ONLY
     if not normals_only and OBJECTIVE[split.criterion] == RATIO and not lateral:
-        u = _friction_ratio_split(particular, basis)
+        u = friction_ratio_split(particular, basis)
     elif normals_only:
         # the least-norm normal forces, linear in the resultants (N = N0 + v^2 N2 at a
-        # gait fraction) and, in the friction row, their free mode (batch._edge_parts)
+        # gait fraction) and, in the friction row, their free mode (batch.edge_parts)
         u = particular.copy()
-        u[4:8] = _normal_mode(particular, basis)[1]
+        u[4:8] = normal_mode(particular, basis)[1]
     else:
-        u = _lexicographic(points, terms, j, particular, basis, split)
+        u = lexicographic_split(points, terms, j, particular, basis, split)
     total = 0.0
     for leg in range(4):
         n_value, f_value = u[leg], u[4 + leg]

@@ -147,7 +147,7 @@ def _cache_available() -> bool:
 # (in this process, or loaded from the cache: 1e-13 apart), and a sweep on Dask
 # workers must give the same bits as one here.  It cost about 6 % (182 against
 # 171 ns/point).
-_OPTIONS = dict(cache=_cache_available(), nogil=True, error_model="numpy", fastmath={"contract", "arcp", "nsz"})
+JIT_OPTIONS = dict(cache=_cache_available(), nogil=True, error_model="numpy", fastmath={"contract", "arcp", "nsz"})
 
 
 def kernel(function):
@@ -159,12 +159,12 @@ def kernel(function):
     LLVM, inlining would depend on whether the callee was compiled in this process
     or loaded from the cache, and with it the rounding of the results.)
     """
-    return numba.njit(inline="always", **_OPTIONS)(function)
+    return numba.njit(inline="always", **JIT_OPTIONS)(function)
 
 
 def parallel_kernel(function):
     """Grid loop over time points with prange."""
-    return numba.njit(parallel=True, **_OPTIONS)(function)
+    return numba.njit(parallel=True, **JIT_OPTIONS)(function)
 
 
 # numba's "noalias" flag (set by its own parallel lowering) marks a function's array
@@ -181,13 +181,13 @@ def block_kernel(function):
     overlap test of every pair of rows it reads and writes, thousands of
     comparisons per call.
     """
-    return numba.njit(noalias=True, **_OPTIONS)(function)
+    return numba.njit(noalias=True, **JIT_OPTIONS)(function)
 
 
 def outlined_kernel(function):
     """A helper on a rarely taken path: kept out of line, so that inlining it
     everywhere does not slow the compilation of the hot loop."""
-    return numba.njit(**_OPTIONS)(function)
+    return numba.njit(**JIT_OPTIONS)(function)
 
 
 # numba's parallel pipeline with every parallel transformation off: the code runs
@@ -202,7 +202,7 @@ _SERIAL_PIPELINE = dict.fromkeys(
 
 def serial_kernel(function):
     """A hot loop on the calling thread (see _SERIAL_PIPELINE)."""
-    return numba.njit(parallel=_SERIAL_PIPELINE, **_OPTIONS)(function)
+    return numba.njit(parallel=_SERIAL_PIPELINE, **JIT_OPTIONS)(function)
 
 
 @contextlib.contextmanager
@@ -218,7 +218,7 @@ def serial_pipeline_note_off():
 def checked_kernel(function):
     """A driver that tests results for NaN or inf: compiled without fastmath, which
     could fold such a test away.  Its hot work goes through outlined kernels."""
-    return numba.njit(**dict(_OPTIONS, fastmath=False))(function)
+    return numba.njit(**dict(JIT_OPTIONS, fastmath=False))(function)
 
 
 def checked_helper(function):
@@ -227,7 +227,7 @@ def checked_helper(function):
     own links in, and generates machine code anew for, everything it calls: each one
     fewer on the call chain from a batch grid down to the solver loops saves seconds
     of compilation."""
-    return numba.njit(inline="always", **dict(_OPTIONS, fastmath=False))(function)
+    return numba.njit(inline="always", **dict(JIT_OPTIONS, fastmath=False))(function)
 
 
 # What a first call compiles, per entry point, when the cache is cold: measured on a
@@ -249,7 +249,7 @@ def announce_compilation(entry: str) -> None:
     if entry in _announced:
         return
     _announced.add(entry)
-    if _OPTIONS["cache"] and _ready_marker(entry).exists():
+    if JIT_OPTIONS["cache"] and _ready_marker(entry).exists():
         return
     # On a terminal or in a notebook; not in pipes, where stderr carries only errors
     # (QUADSYM_COMPILE_NOTICE=1 or 0 decides otherwise).
@@ -257,7 +257,7 @@ def announce_compilation(entry: str) -> None:
     interactive = sys.stderr.isatty() or "IPython" in sys.modules
     if not (interactive if wanted is None else wanted == "1"):
         return
-    once = "once" if _OPTIONS["cache"] else "not cached: in every process"
+    once = "once" if JIT_OPTIONS["cache"] else "not cached: in every process"
     duration = COMPILE_SECONDS.get(entry, "up to a minute")
     print(
         f"quadsym: compiling the kernels {entry} needs ({once}; about {duration} on 2 cores) ...",
@@ -268,7 +268,7 @@ def announce_compilation(entry: str) -> None:
 
 def mark_compiled(entry: str) -> None:
     """Record that the kernels ``entry`` needs are in the cache for these sources."""
-    if _OPTIONS["cache"]:
+    if JIT_OPTIONS["cache"]:
         try:
             _ready_marker(entry).touch()
         except OSError:
