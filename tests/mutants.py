@@ -96,7 +96,7 @@ FAULTS = (
     Fault(
         "friction-split",
         "the first support leg's share of the criterion step",
-        (_scaled(SPLIT, "numerator = sum_a[0] + sum_b[0] + (sum_c[0] if both else 0.0)", "numerator = sum_a[0]"),),
+        (_scaled(SPLIT, "numerator = sum_a[0] + sum_b[0] + (sum_c[0] if all_legs else 0.0)", "numerator = sum_a[0]"),),
     ),
     Fault(
         "x-thrust",
