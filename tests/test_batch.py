@@ -115,5 +115,31 @@ def test_one_compiled_solver_for_every_path(robot):
     quadsym.limit_speed(robot, gait)
     for grid in ({"h": [0.15]}, {"h": np.linspace(0.14, 0.16, 9)}, {"swing_z": ["septic"], "v": [0.1, 0.2]}):
         quadsym.sweep(robot, gait, grid)
-    for kernel in (loops.resolve_points, limit_search.limit_cases, sweep_scalars.scalar_cases):
-        assert len(kernel.signatures) == 1, kernel.signatures
+    assert len(loops.resolve_points.signatures) == 1, loops.resolve_points.signatures
+    # the batch kernels' last argument is four_feet: None (three feet down only) or True,
+    # the one deliberate second specialisation (a gait with four feet down, which another
+    # test in this process may have swept); every other argument has one type
+    for kernel in (limit_search.limit_cases, sweep_scalars.scalar_cases):
+        assert len({signature[:-1] for signature in kernel.signatures}) == 1, kernel.signatures
+        assert {str(signature[-1]) for signature in kernel.signatures} <= {"none", "bool"}, kernel.signatures
+
+
+def test_every_status_code_has_its_own_message():
+    """The status vocabulary: codes unique, and every failure a batch case can record is
+    told in words of its own (not the collinear-support text, not a bare code)."""
+    from quadsym.dynamics import failures, status, tables
+
+    codes = [row.code for row in status.STATUS_TABLE]
+    assert len(set(codes)) == len(codes) and status.OK == 0
+    robot, gait = quadsym.Robot.paper(), quadsym.Gait(swing_z="septic")
+    collinear = failures.failure_message(np.array([status.DEGENERATE_SUPPORT, -1, 5, 1.0, 0, 0]), robot, gait)
+    assert "B1" in collinear and "B3" in collinear
+    texts = set()
+    for row in status.STATUS_TABLE[2:]:  # every failure but the collinear support
+        record = np.zeros(tables.FAILURE_WIDTH)
+        record[tables.F_STATUS], record[tables.F_LEG], record[tables.F_T] = row.code, 1, 2.0
+        text = failures.failure_message(record, robot, gait)
+        assert text and text != collinear and "unknown status" not in text, row
+        texts.add(text)
+    assert len(texts) == len(status.STATUS_TABLE) - 2
+    assert "unknown status code 42" in failures.failure_message(np.array([42, 0, 0, 0, 0, 0.0]), robot, gait)

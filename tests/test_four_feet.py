@@ -348,6 +348,30 @@ def test_bad_duty_and_order_name_the_field_and_the_limit(fields, words):
 def test_friction_ratio_with_lateral_friction_and_four_feet_is_refused_clearly():
     with pytest.raises(ValueError, match="friction-ratio with lateral friction is not available with four feet"):
         quadsym.solve(PAPER, quadsym.Gait(duty=0.8), [0.0], criterion="friction-ratio", lateral=True)
+    # sweeps and optimize take the user's split to the batch kernels: they refuse it too,
+    # for a duty axis or bound as for the gait's own duty factor
+    refused = "friction-ratio with lateral friction is not available with four feet"
+    with pytest.raises(ValueError, match=refused):
+        quadsym.sweep(PAPER, quadsym.Gait(), {"duty": [0.75, 0.8]}, criterion="friction-ratio", lateral=True)
+    with pytest.raises(ValueError, match=refused):
+        quadsym.sweep(PAPER, quadsym.Gait(duty=0.8), {"h": [0.15]}, criterion="friction-ratio", lateral=True)
+    with pytest.raises(ValueError, match=refused):
+        quadsym.optimize(
+            PAPER, quadsym.Gait(), {"duty": (0.75, 0.9)}, maximize="v_max", criterion="friction-ratio", lateral=True
+        )
+
+
+def test_the_report_s_criteria_table_says_which_criterion_is_not_offered():
+    """quadsym paper --duty 0.85 --lateral: the table runs every criterion the table
+    offers with four feet down and lateral friction, and says which it does not."""
+    from quadsym.present.report import criteria_markdown, criteria_table
+
+    rows = criteria_table(PAPER, quadsym.Gait(duty=0.85, swing_z="septic"), points=401, lateral=True)
+    offered = {row["criterion"]: row["offered"] for row in rows}
+    assert offered == {row.name: row.four_feet_lateral for row in CRITERION_TABLE}
+    assert all(row["peak_F_D"] > 0.0 for row in rows if row["offered"])
+    text = "\n".join(criteria_markdown(rows))
+    assert "| friction-ratio | not offered with four feet down and lateral friction |" in text
 
 
 def test_an_order_given_as_text_is_the_same_gait():

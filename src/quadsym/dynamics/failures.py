@@ -6,6 +6,8 @@ import numpy as np
 
 from quadsym.dynamics.engine import cause_text, collinear_message, likely_causes, not_finite_message
 from quadsym.dynamics.status import (
+    DEGENERATE_SUPPORT,
+    MEANINGS,
     NO_LEG_PLANE,
     NO_SPEED_LIMIT,
     NO_WALKING_SPEED,
@@ -37,8 +39,10 @@ def failure_message(record: np.ndarray, robot: Robot, gait) -> str:
         return "the design cannot walk (v_max = 0): it has no speed at a fraction of v_max"
     if status == NO_SPEED_LIMIT:
         return "the design has no limit speed (v_max infinite): it has no speed at a fraction of v_max"
-    mask = int(record[F_SUPPORT])
-    return collinear_message([j for j in range(4) if mask >> j & 1], t)
+    if status == DEGENERATE_SUPPORT:
+        mask = int(record[F_SUPPORT])
+        return collinear_message([j for j in range(4) if mask >> j & 1], t)
+    return MEANINGS.get(status, f"unknown status code {status}")
 
 
 def stroke_failure_message(robot: Robot, gait, slider: str) -> str:

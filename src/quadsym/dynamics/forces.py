@@ -1,6 +1,7 @@
 """What the force solution takes and gives: the robot (``LegTerms``), the friction-split
-options (``Split``; the criteria are in ``criteria``), the output tables (``Forces``), status codes and
-the row layouts the kernels share (docs/model.md, "Dynamics" and "Friction split")."""
+options (``Split``), the output tables (``Forces``) and the row layouts the kernels
+share (docs/model.md, "Dynamics" and "Friction split").  The criteria are in
+``criteria``, the status codes in ``status``."""
 
 from __future__ import annotations
 

@@ -1,8 +1,9 @@
 """Why a point or a design case could not be solved: one vocabulary of status codes,
 their names and what each means, for the solver's per-point status (``Forces.status``)
 and the batch kernels' failure table (``tables.F_STATUS``).  The messages that name
-the leg, the instant and the numbers are built from these where the context is
-known (``engine.raise_on_status``, ``failures.failure_message``)."""
+the leg, the instant and the numbers are built where that context is known
+(``engine.raise_on_status``, ``failures.failure_message``, which falls back to the
+meaning here).  A new code is a row here and its message there."""
 
 from __future__ import annotations
 

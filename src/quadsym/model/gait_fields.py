@@ -3,7 +3,7 @@
 ``Gait`` checks the values; the command line's gait options, the explorer's inputs,
 robot files, sweeps (``dynamics.batch.designs``), titles and file metadata read this
 table, so a new field is an entry here, its check in ``Gait.__post_init__`` and what
-the gait's laws make of it (``model.gait`` and ``model.constant_speed``)."""
+the gait's laws make of it (``model.gait`` and ``model.gait_laws``)."""
 
 from __future__ import annotations
 

@@ -7,8 +7,8 @@ solve's ``schedule`` runs these functions as Python on one case; the batch kerne
 of sweeps and limit speeds compile the very same functions with numba, so that the
 two build the gait alike, and a new gait field is handled in one place.
 
-Plain Python and numpy: numba-compilable as written (no calls into other Python
-functions), nothing here compiles.
+Plain Python and numpy; nothing here compiles.  ``swing_conditions`` and
+``laws_at_speed`` are numba-compilable as written (they call no other Python function).
 """
 
 from __future__ import annotations
@@ -201,17 +201,8 @@ def stride(robot: Robot, gait) -> float:
 def stride_change(robot: Robot, gait) -> tuple | None:
     """(stride, the paper's stride) [m] where the robot's geometry or the duty factor
     changed the body's travel per period from the paper's 4 k l / 3; None where not."""
-    own, paper = stride(robot, gait), stride(Robot.paper(), _PaperDuty)
+    own, paper = stride(robot, gait), 4.0 * phase_step(Robot.paper(), PAPER_DUTY)
     return None if own == paper else (own, paper)
-
-
-class _PaperDuty:
-    duty = PAPER_DUTY
-
-
-def gait_period(robot: Robot, gait) -> float:
-    """The period of a constant-speed gait, its stride over its speed [s]."""
-    return stride(robot, gait) / gait.v
 
 
 def phase_step(robot: Robot, duty: float = PAPER_DUTY) -> float:

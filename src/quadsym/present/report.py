@@ -67,9 +67,11 @@ def clearance_for_speed(
 
 
 def criteria_table(robot: Robot, gait: Gait, points: int = 8001, lateral: bool = False) -> list[dict]:
-    """Per criterion: peak |F|, peak |F_D|, peak motor power and the friction coefficient needed."""
+    """Per criterion: peak |F|, peak |F_D|, peak motor power and the friction coefficient needed;
+    a criterion the table does not offer for this gait (friction-ratio with lateral friction
+    and four feet down) gets a row that says so instead."""
     from quadsym.dynamics.api import solve
-    from quadsym.dynamics.criteria import CRITERIA
+    from quadsym.dynamics.criteria import CRITERION_TABLE
     from quadsym.dynamics.kinematics import slider_states
     from quadsym.model.gait import schedule
 
@@ -78,13 +80,18 @@ def criteria_table(robot: Robot, gait: Gait, points: int = 8001, lateral: bool =
     states, _, _ = slider_states(plan, t)
     xd, zd = states[:, :, STATE_XD].T, states[:, :, STATE_ZD].T
     rows = []
-    for criterion in CRITERIA:
+    for row in CRITERION_TABLE:
+        criterion = row.name
+        if gait.four_feet and not (row.four_feet and (row.four_feet_lateral or not lateral)):
+            rows.append({"criterion": criterion, "offered": False})
+            continue
         result = solve(robot, gait, t, criterion=criterion, lateral=lateral)
         power = np.abs(result.F_D * xd) + np.abs(result.F_A * zd)
         mu = result.mu_required[result.support]
         rows.append(
             {
                 "criterion": criterion,
+                "offered": True,
                 "peak_F": float(np.max(np.abs(result.F))),
                 "peak_F_D": float(np.max(np.abs(result.F_D))),
                 "peak_power": float(np.max(power)),
@@ -106,6 +113,9 @@ def criteria_markdown(rows: list[dict]) -> list[str]:
         "|---|---|---|---|---|",
     ]
     for row in rows:
+        if not row["offered"]:
+            lines.append(f"| {row['criterion']} | not offered with four feet down and lateral friction | | | |")
+            continue
         mu = "unbounded" if not np.isfinite(row["mu_required"]) else f"{row['mu_required']:.4f}"
         lines.append(
             f"| {row['criterion']} | {row['peak_F']:.3f} | {row['peak_F_D']:.2f} | {row['peak_power']:.2f} | {mu} |"

@@ -18,7 +18,13 @@ import numpy as np
 
 from quadsym.dynamics import failures
 from quadsym.dynamics import tables as columns
-from quadsym.dynamics.engine import check_bank, check_robot_and_gait, public_entry, solver_options
+from quadsym.dynamics.engine import (
+    check_bank,
+    check_four_feet_split,
+    check_robot_and_gait,
+    public_entry,
+    solver_options,
+)
 from quadsym.model.gait import Gait
 from quadsym.model.inputs import flag, real, short, thread_cap
 from quadsym.model.quantities import OBJECTIVES, SWEEP_SCALARS
@@ -230,6 +236,7 @@ def optimize(
     limits = _limits(subject_to)
     box = parse_bounds(robot, gait, bounds)
     check_bank([gait.bank, *box.get("bank", ())], split.lateral)
+    check_four_feet_split([gait.duty, *box.get("duty", ())], split)
     fraction = _speed_of_figures(at, objective, sense, box)
     names = list(box)
     if client is not None:

@@ -11,7 +11,13 @@ import numpy as np
 
 from quadsym.dynamics import failures
 from quadsym.dynamics import tables as columns
-from quadsym.dynamics.engine import check_bank, check_robot_and_gait, public_entry, solver_options
+from quadsym.dynamics.engine import (
+    check_bank,
+    check_four_feet_split,
+    check_robot_and_gait,
+    public_entry,
+    solver_options,
+)
 from quadsym.dynamics.kernels import cases as cases_kernels
 from quadsym.model.gait import LAW_FIELDS, SWEEPABLE_FIELDS, Gait
 from quadsym.model.inputs import flag, real, short, thread_cap
@@ -216,6 +222,7 @@ def sweep(
         cluster.check_client(client)
     axes = {parse_name(name): parse_axis(name, values) for name, values in grid.items()}
     check_bank([gait.bank, *axes.get("bank", [])], split.lateral)
+    check_four_feet_split([gait.duty, *axes.get("duty", [])], split)
     if fraction is not None and "v" in axes:
         raise ValueError(f"a sweep at={at!r} takes each case's speed from its v_max: drop the v axis, or use at='gait'")
     shape = tuple(axis.size for axis in axes.values())

@@ -1,4 +1,5 @@
-"""The force solution's loops (docs/model.md, "Dynamics" and "Friction split").
+"""The force solution at a block of points (docs/model.md, "Dynamics" and "Friction
+split"); the loops over blocks are in ``loops``.
 
 At every time point:
 1. each leg's slider state comes from the gait laws (``sliders.slider_state``, or

@@ -334,7 +334,7 @@ def resolve_four_feet(j, i, points, terms, robot: LegTerms, split: Split, per_le
         u = friction_ratio_split(particular, basis)
     elif normals_only:
         # the least-norm normal forces, linear in the resultants (N = N0 + v^2 N2 at a
-        # gait fraction) and, in the friction row, their free mode (batch.edge_parts)
+        # gait fraction) and, in the friction row, their free mode (kernels.cases.edge_parts)
         u = particular.copy()
         u[4:8] = normal_mode(particular, basis)[1]
     else:
