@@ -128,7 +128,12 @@ def against_revision(revision: str, rounds: int = 3) -> dict:
                 )
                 runs[name].append([float(v) for v in done.stdout.split()[-2:]])
     best = {name: np.min(np.array(values), axis=0) for name, values in runs.items()}
+    # each round's own ratio, its two processes run back to back: on a machine whose speed
+    # drifts by 10 % the median of these is steadier than the ratio of the two minima
+    paired = np.median(np.array(runs["current"]) / np.array(runs["baseline"]), axis=0)
     return {
+        "solve_ratio_median_of_rounds": float(paired[0]),
+        "sweep_ratio_median_of_rounds": float(paired[1]),
         "baseline_revision": revision,
         "baseline_solve_ns_per_point_1_thread": float(best["baseline"][0]),
         "current_solve_ns_per_point_1_thread": float(best["current"][0]),
