@@ -69,7 +69,15 @@ def server():
         pytest.fail(f"quadsym explore did not start: {line!r} {''.join(log)}")
     yield match.group(1)
     process.send_signal(signal.SIGINT)
-    assert process.wait(timeout=60) == 130
+    # Ctrl-C is handled once the main thread leaves the call it is in: a design build
+    # that compiles a kernel can hold it for a minute while the other test worker
+    # compiles too (seen once in make test), so the bound is generous; a hang still fails.
+    try:
+        code = process.wait(timeout=240)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        pytest.fail(f"quadsym explore did not stop within 240 s of Ctrl-C; its log: {''.join(log)[-2000:]}")
+    assert code == 130
     reader.join(timeout=10)
     process.stdout.close()
     process.stderr.close()
