@@ -190,6 +190,10 @@ def test_sweep_command_writes_every_case_and_a_heat_map(tmp_path, capsys):
     case = quadsym.limit_speed(quadsym.Robot.paper().replace(h=0.16), quadsym.Gait(clearance=0.05, swing_z="septic"))
     assert float(rows[3]["v_max"]) == pytest.approx(case.v, rel=1e-12)
     assert (tmp_path / "sweep_peak_F_A.png").exists() and (tmp_path / "sweep_peak_F_A.svg").exists()
+    # the gait line holds the base clearance; the file says which fields its rows vary
+    assert "# swept: clearance, h (each row's own value; the robot and gait lines give the rest)" in csv_metadata(
+        tmp_path / "sweep.csv"
+    )
 
 
 class Terminal(io.StringIO):

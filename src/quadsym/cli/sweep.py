@@ -79,7 +79,10 @@ def run(args):
     header = list(rows[0])
     units = FIELD_AND_SCALAR_UNITS
     titled = [f"{name} [{units[name]}]" if units.get(name) else name for name in header]
-    metadata = metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral, figures=result.at)
+    swept = ", ".join(result.axes) + " (each row's own value; the robot and gait lines give the rest)"
+    metadata = metadata_lines(
+        robot, gait, criterion=args.criterion, lateral=args.lateral, figures=result.at, swept=swept
+    )
     outputs.add("sweep.csv", csv_text(titled, [[cell(row[h]) for h in header] for row in rows], metadata))
     summary = [
         f"swept {result.valid.size} cases over {', '.join(result.axes)}; {int(result.valid.sum())} possible; "
