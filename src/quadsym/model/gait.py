@@ -285,11 +285,6 @@ class Schedule:
         return float(self.laws.a)
 
     @property
-    def k(self) -> float:
-        """Pantograph ratio."""
-        return float(self.laws.ratio)
-
-    @property
     def stroke(self) -> float:
         """Support stroke l [m]."""
         return float(self.laws.l)
@@ -343,11 +338,6 @@ class Schedule:
     def tau(self) -> float:
         """The gait period at constant speed; the first four phases otherwise [s]."""
         return period(self.phase_start)
-
-    @property
-    def support_rate(self) -> float:
-        """dx_D/dt of a support leg at t = 0 [m/s]."""
-        return float(-self.phase_speed[0] / self.k)
 
 
 def phase_durations(robot: Robot, gait: Gait, horizon: float = 0.0) -> tuple[np.ndarray, np.ndarray]:

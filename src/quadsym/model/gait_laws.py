@@ -33,7 +33,8 @@ LAW_MATRICES = np.ascontiguousarray(
 )
 # The robot and gait fields that ``gait_cases`` reads (a sweep may vary each of them).
 ROBOT_INPUTS = ("L1", "L2", "l", "b", "h", "z_D")
-GAIT_INPUTS = ("v", "clearance", "duty", "swing_x", "swing_z")
+NUMBER_INPUTS = ("v", "clearance", "duty")
+GAIT_INPUTS = (*NUMBER_INPUTS, "swing_x", "swing_z")
 
 
 class SliderLaws(NamedTuple):
@@ -99,7 +100,7 @@ def gait_cases(robot: Robot, gait, values: Mapping | None = None, n: int = 1) ->
     (name -> n values; swing_x by name, swing_z by name or coefficients) replaced case
     by case.  The values must be valid for their fields (``sweep`` checks every axis)."""
     values = dict(values or {})
-    fields = field_arrays(robot, gait, values, n, (*ROBOT_INPUTS, "v", "clearance", "duty"))
+    fields = field_arrays(robot, gait, values, n, (*ROBOT_INPUTS, *NUMBER_INPUTS))
     k = pantograph_ratio(fields["L1"], fields["L2"])
     b, stroke, duty = fields["b"], fields["l"], fields["duty"]
     rear_end = np.where(IS_FRONT[None, :], b[:, None], -(b + stroke)[:, None])

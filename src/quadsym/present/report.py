@@ -249,15 +249,8 @@ def geometry_note(robot: Robot, gait: Gait) -> list[str]:
         return []
     stride, paper_stride = change
     paper = Robot.paper()
-    causes = [
-        name
-        for name, same in (
-            ("geometry", robot.k * robot.l == paper.k * paper.l),
-            ("duty factor", gait.duty == PAPER_DUTY),
-        )
-        if not same
-    ]
-    cause = " and the ".join(causes)
+    causes = (("geometry", robot.k * robot.l != paper.k * paper.l), ("duty factor", gait.duty != PAPER_DUTY))
+    cause = " and the ".join(name for name, changed in causes if changed)
     return [
         f"- stride {stride:.4g} m and period {stride / gait.v:.4g} s at v = {gait.v} m/s, changed with the "
         f"{cause} (the paper's robot: {paper_stride:.4g} m, {paper_stride / gait.v:.4g} s); the paper's "
