@@ -146,13 +146,17 @@ def test_solve_warns_in_one_line_when_a_foot_is_pulled_off_or_phi_leaves_its_ran
     the slack is set to 0, and then in one line, with the stroke end's 333.43 deg."""
     code, _, stderr = run(capsys, "solve", "--n", 81, "--out", tmp_path)
     lines = [line for line in stderr.splitlines() if line.startswith("quadsym: warning:")]
-    assert code == 0 and len(lines) == 1 and len(stderr.splitlines()) == 1
+    assert code == 0 and len(lines) == 2 and len(stderr.splitlines()) == 2
     assert "normal force of B1, B2 goes below zero (down to -0.7522 N, B1 at t = 0 s)" in lines[0]
+    # the friction the split needs: unbounded at the touch-downs at t = 0 and 4 s
+    assert "needs |F|/N > 1" in lines[1] and "--mu" in lines[1]
     code, _, stderr = run(capsys, "solve", "--n", 81, "--swing-z", "septic", "--out", tmp_path / "septic")
+    assert code == 0 and len(stderr.splitlines()) == 1 and "needs |F|/N > 1" in stderr
+    code, _, stderr = run(capsys, "solve", "--n", 81, "--swing-z", "septic", "--mu", 0.6, "--out", tmp_path / "mu")
     assert code == 0 and stderr == ""
     argv = ["solve", "--n", 81, "--swing-z", "septic", "--set", "phi_slack=0", "--out", tmp_path / "strict"]
     code, _, stderr = run(capsys, *argv)
-    assert code == 0 and len(stderr.splitlines()) == 1
+    assert code == 0 and len(stderr.splitlines()) == 2
     assert "B1's leg plane turns to 331.77 deg" in stderr and "beyond its range 335-360 deg" in stderr
     assert "(x_D = 0.12 m) is at 333.43 deg: the range is narrower than the stroke" in stderr
     columns = csv_columns(tmp_path / "strict" / "solve.csv")
@@ -592,7 +596,7 @@ def test_files_load_with_pandas_and_numpy_and_say_what_made_them(tmp_path, capsy
     reference = quadsym.solve(quadsym.Robot.paper().replace(m=60.0), quadsym.Gait(), frame["t [s]"].to_numpy())
     np.testing.assert_allclose(array[:, 1], reference.stability_margin, atol=1e-15)
     np.testing.assert_allclose(frame["N_B2 [N]"], reference.N[1], atol=1e-12)
-    keys = ["# quadsym 0.1.0", "# robot", "# gait", "# criterion", "# lateral", "# date"]
+    keys = ["# quadsym 0.1.0", "# robot", "# gait", "# criterion", "# lateral", "# mu", "# date"]
     assert [line.split(":")[0] for line in metadata] == keys
     code, _, _ = run(capsys, "solve", "--n", 9, "--format", "npz", "--out", tmp_path / "npz")
     with np.load(tmp_path / "npz" / "solve.npz") as data:

@@ -13,15 +13,21 @@ import scipy.linalg
 import scipy.optimize
 
 import quadsym
-from quadsym.dynamics.criteria import CRITERION_TABLE, FOOT_FORCES, LEAST_THRUSTS, criterion_named
+from quadsym.dynamics.criteria import CRITERION_TABLE, LEAST_THRUSTS, criterion_named
 from quadsym.model.gait import CYCLIC_ORDERS, PAPER_ORDER
 from tests.cases import ASYMMETRIC, PAPER, case_times
 from tests.reference import (
     finite_difference_motion,
     jet_motion,
-    leg_points,
     power_balance_residual,
     whole_robot_residuals,
+)
+from tests.split_geometry import (
+    constraint_matrix,
+    gradient_and_hessian,
+    jacobians,
+    objective_terms,
+    thrust_gradients,
 )
 
 DUTIES = (0.8, 0.85, 0.9)
@@ -116,73 +122,6 @@ def test_standing_still_on_a_banked_slope(duty, criterion):
 # --- the split's optimality, from an independent geometry ----------------------------
 
 
-def _jacobians(robot, result, i: int) -> np.ndarray:
-    """(4, 2, 3): d(foot C5)/d(x_D) and d(foot)/d(z_A) of each leg at point i, by
-    central differences of the reference geometry (virtual work: F_D = -Q_x - J_x . f)."""
-    out = np.empty((4, 2, 3))
-    step = 1e-6
-    x_D, z_A = result.sliders[:, 0, i], result.sliders[:, 3, i]
-    for leg in range(4):
-        for column, (dx, dz) in enumerate(((step, 0.0), (0.0, step))):
-            plus = leg_points(robot, leg, np.array([x_D[leg] + dx]), np.array([z_A[leg] + dz]))["C5"][0]
-            minus = leg_points(robot, leg, np.array([x_D[leg] - dx]), np.array([z_A[leg] - dz]))["C5"][0]
-            out[leg, column] = (plus - minus) / (2.0 * step)
-    return out
-
-
-def _constraint_matrix(robot, result, i: int, lateral: bool) -> np.ndarray:
-    """The whole-robot equations' matrix in u = (N, F[, F_y]) from the reference's feet."""
-    feet = np.array(
-        [
-            leg_points(robot, leg, result.sliders[leg, 0, i : i + 1], result.sliders[leg, 3, i : i + 1])["C5"][0]
-            for leg in range(4)
-        ]
-    )
-    x, y = feet[:, 0], feet[:, 1]
-    zero, one = np.zeros(4), np.ones(4)
-    rows = [np.r_[one, zero], np.r_[y, zero], np.r_[x, zero], np.r_[zero, one]]
-    if not lateral:
-        return np.array([*rows, np.r_[zero, y]])
-    rows = [np.r_[row, zero] for row in rows]
-    return np.array([*rows, np.r_[zero, zero, one], np.r_[zero, -y, x]])
-
-
-def _thrust_gradients(jacobians, lateral: bool) -> np.ndarray:
-    """(4, 2, size): d F_D / du and d F_A / du of each leg."""
-    size = 12 if lateral else 8
-    out = np.zeros((4, 2, size))
-    for leg in range(4):
-        for column in range(2):
-            out[leg, column, leg] = -jacobians[leg, column, 2]  # N along z
-            out[leg, column, 4 + leg] = -jacobians[leg, column, 0]  # F along x
-            if lateral:
-                out[leg, column, 8 + leg] = -jacobians[leg, column, 1]
-    return out
-
-
-def _objective_terms(criterion, result, i, gradients, stiffness=1.0):
-    """(values (k,), their gradients (k, size), weights (k,)): the criterion as
-    sum weight * value^2 of affine values, at point i, from the criterion's table row
-    (with four feet down both sides are pairs: a pair criterion counts all four legs)."""
-    row = criterion_named(criterion)
-    if row.objective == FOOT_FORCES:
-        size = gradients.shape[2]
-        values = np.r_[result.N[:, i], result.F[:, i], result.F_y[:, i]][:size]
-        weights = np.r_[np.ones(4), np.full(size - 4, stiffness)]
-        return values, np.eye(size), weights
-    values = np.r_[result.F_D[:, i], result.F_A[:, i]]
-    rows = np.concatenate([gradients[:, 0], gradients[:, 1]])
-    counted = np.r_[np.ones(4), np.full(4, 1.0 if row.counts_f_a else 0.0)]
-    if not row.rate_weighted:
-        return values, rows, counted
-    rates = np.r_[result.xd[:, i], result.zd[:, i]]
-    return values, rows, rates**2  # z' = 0 on the ground: F_A has no weight, counted or not
-
-
-def _gradient_and_hessian(values, rows, weights):
-    return 2.0 * (weights * values) @ rows, 2.0 * (rows.T * weights) @ rows
-
-
 @pytest.mark.parametrize("lateral", (False, True))
 @pytest.mark.parametrize("criterion", QUADRATIC)
 def test_no_step_that_keeps_the_equations_lowers_the_criterion(criterion, lateral):
@@ -197,10 +136,10 @@ def test_no_step_that_keeps_the_equations_lowers_the_criterion(criterion, latera
     assert four.size > 10
     rng = np.random.default_rng(5)
     for i in four:
-        gradients = _thrust_gradients(_jacobians(ASYMMETRIC, result, i), lateral)
-        null = scipy.linalg.null_space(_constraint_matrix(ASYMMETRIC, result, i, lateral))
-        values, rows, weights = _objective_terms(criterion, result, i, gradients)
-        gradient, hessian = _gradient_and_hessian(values, rows, weights)
+        gradients = thrust_gradients(jacobians(ASYMMETRIC, result, i), lateral)
+        null = scipy.linalg.null_space(constraint_matrix(ASYMMETRIC, result, i, lateral))
+        values, rows, weights = objective_terms(criterion, result, i, gradients)
+        gradient, hessian = gradient_and_hessian(values, rows, weights)
         scale = np.abs(gradient).max() + np.abs(hessian).max() * 100.0
         assert np.abs(gradient @ null).max() < 1e-7 * scale, (criterion, result.t[i])
         for _ in range(5):  # a step of 1 N along a random feasible direction
@@ -251,7 +190,7 @@ def test_friction_ratio_with_four_feet_is_the_least_ratio_of_any_split():
     four = np.flatnonzero(result.support.all(axis=0))[::3]
     assert four.size >= 4
     for i in four:
-        matrix = _constraint_matrix(ASYMMETRIC, result, i, False)
+        matrix = constraint_matrix(ASYMMETRIC, result, i, False)
         null = scipy.linalg.null_space(matrix)
         # split the null space into its N part (one direction) and its F part (two)
         null_n = scipy.linalg.null_space(matrix[:3, :4])[:, 0]
@@ -277,7 +216,7 @@ def _feasibility_margin(robot, result) -> float:
         if not down.all():
             worst = min(worst, normal.min())
             continue
-        null_n = scipy.linalg.null_space(_constraint_matrix(robot, result, i, False)[:3, :4])[:, 0]
+        null_n = scipy.linalg.null_space(constraint_matrix(robot, result, i, False)[:3, :4])[:, 0]
         candidates = [
             (normal[b] - normal[a]) / (null_n[a] - null_n[b])
             for a in range(4)

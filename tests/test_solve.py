@@ -230,16 +230,18 @@ def test_a_foot_pulled_off_the_ground_is_a_warning_and_a_field(robot):
     with pytest.warns(quadsym.GaitWarning, match="goes below zero") as caught:
         fast = quadsym.solve(robot, quadsym.Gait(v=2.0 * v_max, swing_z="septic"), t)
     lowest = np.min(np.where(fast.support, fast.N, np.inf))
+    caught = [w for w in caught if w.message.kind == "pulled-off"]
     assert lowest < -10.0 and len(caught) == 1 and "\n" not in str(caught[0].message)
-    assert f"down to {lowest:.4g} N" in str(caught[0].message) and fast.notes == (str(caught[0].message),)
+    assert f"down to {lowest:.4g} N" in str(caught[0].message) and str(caught[0].message) in fast.notes
     np.testing.assert_array_equal(fast.pulled_off, np.min(np.where(fast.support, fast.N, 0.0), axis=1) < -1e-6)
     assert fast.pulled_off.any()
     import warnings
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("error", quadsym.GaitWarning)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", quadsym.GaitWarning)
         at_limit = quadsym.solve(robot, quadsym.Gait(v=v_max, swing_z="septic"), t)
-    assert not at_limit.pulled_off.any() and at_limit.notes == ()
+    assert not at_limit.pulled_off.any() and not [w for w in caught if w.message.kind == "pulled-off"]
+    assert all("goes below zero" not in note for note in at_limit.notes)
 
 
 def test_leg_plane_ranges_are_robot_fields_checked_once_per_run(robot):
@@ -250,16 +252,17 @@ def test_leg_plane_ranges_are_robot_fields_checked_once_per_run(robot):
     gait = quadsym.Gait(swing_z="septic")
     t = np.linspace(0.0, 8.0, 20001)
     quiet = quadsym.solve(robot, gait, t)
-    assert quiet.notes == ()
+    assert not [note for note in quiet.notes if "leg plane" in note]
     fine = np.degrees(quiet.phi[0]) % 360.0
     assert np.degrees(quiet.phi_excursion[0]) == pytest.approx(335.0 - fine.min(), abs=2e-3)
     assert np.degrees(quiet.phi_excursion[0]) == pytest.approx(3.23, abs=0.01)  # SPEC: 331.77 deg
     strict = robot.replace(phi_slack=0.0)
     with pytest.warns(quadsym.GaitWarning, match=r"B1's leg plane turns to 331\.77 deg") as caught:
         quadsym.solve(strict, gait, t[:5])
+    caught = [w for w in caught if w.message.kind == "phi-range"]
     assert len(caught) == 1 and "also B2 by 3.23 deg" in str(caught[0].message)
     wide = strict.replace(phi_min=(5.7, -0.1, 3.0, 2.6), phi_max=(6.3, 0.6, 3.7, 3.2))
-    assert quadsym.solve(wide, gait, t[:5]).notes == ()
+    assert not [note for note in quadsym.solve(wide, gait, t[:5]).notes if "leg plane" in note]
 
 
 @pytest.mark.parametrize(

@@ -11,6 +11,7 @@ from quadsym import _startup
 with _startup.collector_paused():  # numba and the kernels' dispatchers: many long-lived objects
     from quadsym.dynamics.api import GaitWarning, Result, solve
     from quadsym.dynamics.engine import set_threads
+    from quadsym.dynamics.split import Split
     from quadsym.model.gait import Gait
     from quadsym.model.robot import LEGS, Robot
     from quadsym.model.robotfile import load_robot
@@ -30,6 +31,7 @@ __all__ = [
     "Optimum",
     "Result",
     "Robot",
+    "Split",
     "SweepResult",
     "energy",
     "limit_slope",

@@ -60,7 +60,7 @@ def build_parser() -> argparse.ArgumentParser:
             options.add_robot_options(sub)
             speed_range, accelerating = getattr(module, "SPEED_RANGE", False), getattr(module, "ACCELERATING", False)
             options.add_gait_options(sub, speed_range=speed_range, accelerating=accelerating)
-            options.add_split_options(sub)
+            options.add_split_options(sub, mu=not getattr(module, "OWN_MU", False))
         options.add_output_options(sub, out=getattr(module, "WRITES_FILES", True))
         module.add_arguments(sub)
     return parser

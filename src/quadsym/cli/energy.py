@@ -78,26 +78,18 @@ def _curves(args, robot, gait, speeds) -> tuple[dict, dict]:
     from quadsym.studies.energy import energy
     from quadsym.studies.limit import limit_speed
 
-    stiffness = options.stiffness_option(args)
+    split = options.split_value(args)
     curves, limits = {}, {}
     for swing_x in SWING_X_LAWS:
         for swing_z in SWING_Z_LAWS:
             laws = dataclasses.replace(gait, swing_x=swing_x, swing_z=swing_z)
             label = f"{swing_x} x, {swing_z} z"
             figures = [
-                energy(
-                    robot,
-                    dataclasses.replace(laws, v=float(v)),
-                    args.efficiency,
-                    args.criterion,
-                    stiffness,
-                    args.lateral,
-                )
-                for v in speeds
+                energy(robot, dataclasses.replace(laws, v=float(v)), args.efficiency, split=split) for v in speeds
             ]
             curves[label] = (
                 np.array([f.cost_of_transport for f in figures]),
                 np.array([f.peak_power.max() for f in figures]),
             )
-            limits[label] = limit_speed(robot, laws, lateral=args.lateral).v
+            limits[label] = limit_speed(robot, laws, lateral=split.lateral, mu=split.mu).v
     return curves, limits

@@ -54,8 +54,8 @@ def run(args):
     if not 0 <= args.port <= MAX_PORT:
         raise ValueError(f"--port must be from 0 to {MAX_PORT}, got {args.port}")
     robot, gait, _ = options.robot_and_gait(args)
-    split = options.split_options(args)
-    design = Design(robot, gait, args.criterion, options.stiffness_option(args), split.lateral)
+    split = options.split_value(args)
+    design = Design(robot, gait, split.criterion, split.stiffness, split.lateral, split.mu)
     check_address(args.host, args.port)
     server = make_server(design, args.host, args.port)
     url = url_of(server)

@@ -9,6 +9,7 @@ import numpy as np
 
 from quadsym.cli import options
 from quadsym.cli.output import Outputs, csv_text, json_text, metadata_lines, number
+from quadsym.dynamics.split import mu_text
 from quadsym.model.gait import schedule
 
 NAME = "limit-speed"
@@ -27,8 +28,8 @@ def run(args):
     from quadsym.studies.limit import limit_speed
 
     robot, gait, _ = options.robot_and_gait(args)
-    options.stiffness_option(args)  # checked even where the margin curve is not drawn
-    limit = limit_speed(robot, gait, lateral=args.lateral)
+    split = options.split_value(args)  # checked even where the margin curve is not drawn
+    limit = limit_speed(robot, gait, lateral=split.lateral, mu=split.mu)
     outputs = Outputs()
     record = {
         "v_max": limit.v,
@@ -41,8 +42,9 @@ def run(args):
         "swing_z": gait.swing_z,
         "clearance": limit.clearance,
         "lateral": args.lateral,
+        "mu": split.mu,
         "reason": limit.reason,
-        "metadata": [line[2:] for line in metadata_lines(robot, gait, lateral=args.lateral)],
+        "metadata": [line[2:] for line in metadata_lines(robot, gait, lateral=args.lateral, mu=mu_text(split.mu))],
     }
     summary = [f"limit speed v_max = {limit.v:.6g} m/s ({gait.laws_label}, clearance {gait.clearance} m)"]
     summary.append(f"limited by {limit.leg or '-'}: {limit.reason}")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from quadsym.cli import options
 from quadsym.cli.output import Outputs, csv_text, metadata_lines, number
+from quadsym.dynamics.split import mu_text
 
 NAME = "motors"
 HELP = "motor sizing: peak and RMS force, speed, power and work of the eight slider motors"
@@ -32,12 +33,19 @@ def run(args):
     from quadsym.studies.energy import MOTOR_COLUMNS, MOTOR_NAMES, energy, motor_markdown, motor_rows
 
     robot, gait, source = options.robot_and_gait(args)
-    gait, speed_text = sizing_speed(robot, gait, args.at_limit, options.split_options(args).lateral)
+    split = options.split_value(args)
+    gait, speed_text = sizing_speed(robot, gait, args.at_limit, split)
     lead = None if args.screw_lead is None else args.screw_lead / 1000.0
-    result = energy(robot, gait, args.efficiency, args.criterion, options.stiffness_option(args), args.lateral)
+    result = energy(robot, gait, args.efficiency, split=split)
     rows = motor_rows(result, lead)
     metadata = metadata_lines(
-        robot, gait, criterion=args.criterion, lateral=args.lateral, efficiency=args.efficiency, sized=speed_text
+        robot,
+        gait,
+        criterion=args.criterion,
+        lateral=args.lateral,
+        mu=mu_text(split.mu),
+        efficiency=args.efficiency,
+        sized=speed_text,
     )
     table = motor_markdown(result, rows)
     text = [f"# Motor sizing: {source}", "", *[f"- {line[2:]}" for line in metadata], "", *table, ""]
@@ -50,9 +58,10 @@ def run(args):
     return outputs, [f"motors sized {speed_text}", *table]
 
 
-def sizing_speed(robot, gait, at_limit: bool, lateral: bool):
+def sizing_speed(robot, gait, at_limit: bool, split):
     """(the gait to size at, where that is in words): the gait's own speed, or with
-    --at-limit the design's limit speed (refused where there is none to walk at)."""
+    --at-limit the design's limit speed, with the split's mu (refused where there is
+    none to walk at)."""
     import dataclasses
 
     from quadsym.studies.limit import limit_speed
@@ -61,7 +70,7 @@ def sizing_speed(robot, gait, at_limit: bool, lateral: bool):
         return gait, f"at the gait's speed v = {gait.v:.4g} m/s"
     if not gait.periodic:
         raise ValueError(f"--at-limit needs a constant speed (--a 0), got a = {gait.a:g} m/s^2")
-    limit = limit_speed(robot, gait, lateral=lateral)
+    limit = limit_speed(robot, gait, lateral=split.lateral, mu=split.mu)
     if not (0.0 < limit.v < float("inf")):
         raise ValueError(f"--at-limit: the design has no finite limit speed to size at ({limit.reason})")
     return dataclasses.replace(gait, v=limit.v), f"at the limit speed v_max = {limit.v:.4g} m/s"

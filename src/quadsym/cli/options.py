@@ -135,7 +135,7 @@ def add_gait_options(parser: argparse.ArgumentParser, speed_range: bool = False,
         )
 
 
-def add_split_options(parser: argparse.ArgumentParser) -> None:
+def add_split_options(parser: argparse.ArgumentParser, mu: bool = True) -> None:
     from quadsym.dynamics.criteria import CRITERIA
 
     forces = parser.add_argument_group("friction split")
@@ -153,6 +153,16 @@ def add_split_options(parser: argparse.ArgumentParser) -> None:
     )
     forces.add_argument(
         "--lateral", action="store_true", help="model lateral friction F_y at the feet and the sum F_y equation"
+    )
+    if not mu:  # the command's own --mu
+        return
+    forces.add_argument(
+        "--mu",
+        type=float,
+        default=None,
+        metavar="MU",
+        help="the feet's friction coefficient: keep the split inside every support foot's friction cone "
+        "|F| <= MU N (about 0.6 for rubber on concrete; default: friction unbounded, the paper's model)",
     )
 
 
@@ -228,16 +238,21 @@ def stiffness_option(args) -> tuple[float, float]:
     return values
 
 
-def split_options(args):
-    """The solver's friction-split options from --criterion, --stiffness and --lateral."""
-    from quadsym.dynamics.engine import solver_options
+def split_value(args):
+    """The friction split (quadsym.Split) from --criterion, --stiffness, --lateral and --mu."""
+    from quadsym.dynamics.split import Split
 
-    return solver_options(args.criterion, stiffness_option(args), args.lateral)
+    return Split(args.criterion, stiffness_option(args), args.lateral, getattr(args, "mu", None))
+
+
+def split_options(args):
+    """The split as the solver takes it (``split_value(args).terms``)."""
+    return split_value(args).terms
 
 
 def solve_options(args) -> dict:
-    """The keyword arguments of quadsym.solve from --criterion, --stiffness and --lateral."""
-    return {"criterion": args.criterion, "stiffness": stiffness_option(args), "lateral": args.lateral}
+    """The keyword arguments of quadsym.solve's split from --criterion, --stiffness, --lateral and --mu."""
+    return {"split": split_value(args)}
 
 
 def pairs(specs, option: str, parse) -> dict:

@@ -94,7 +94,7 @@ def _report(args, robot, gait, source, studies, bar) -> str:
     bar.update()
     swing_laws = swing_law_table(robot, gait, lateral)
     bar.update()
-    motors = energy(robot, gait, 1.0, args.criterion, options.stiffness_option(args), lateral)
+    motors = energy(robot, gait, 1.0, split=options.split_value(args))
     bar.update()
     beyond = beyond_paper_table(robot, gait, lateral) if gait.bank == 0.0 else None
     bar.update()

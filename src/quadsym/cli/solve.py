@@ -9,6 +9,7 @@ import numpy as np
 
 from quadsym.cli import options
 from quadsym.cli.output import Outputs, cell, csv_text, json_text, metadata_lines
+from quadsym.dynamics.split import mu_text
 from quadsym.model.gait import schedule
 from quadsym.model.robot import LEGS, phi_beyond_range
 
@@ -80,7 +81,7 @@ def run(args):
     t, t1 = time_grid(args, plan.tau)
     result = solve(robot, gait, t, **options.solve_options(args))
     columns = result_columns(result)
-    metadata = metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral)
+    metadata = metadata_lines(robot, gait, criterion=args.criterion, lateral=args.lateral, mu=mu_text(result.mu))
     outputs = Outputs()
     outputs.add(f"solve.{args.format}", encode(args.format, columns, metadata, plan))
     summary = f"solved {t.size} time points from {args.t0:g} s to {t1:g} s (T = {plan.T:.4g} s, tau = {plan.tau:.4g} s)"
@@ -121,6 +122,8 @@ def result_columns(result) -> dict:
                 f"mu_required_{name}": result.mu_required[leg],
             }
         )
+        if result.mu is not None:  # where no split keeps the foot inside its cone
+            columns[f"slipping_{name}"] = result.slipping[leg]
     return columns
 
 

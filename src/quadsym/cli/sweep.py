@@ -12,6 +12,7 @@ from quadsym.cli.output import (
     design_subtitle,
     metadata_lines,
 )
+from quadsym.dynamics.split import mu_text
 from quadsym.model.inputs import short
 
 NAME = "sweep"
@@ -81,7 +82,13 @@ def run(args):
     titled = [f"{name} [{units[name]}]" if units.get(name) else name for name in header]
     swept = ", ".join(result.axes) + " (each row's own value; the robot and gait lines give the rest)"
     metadata = metadata_lines(
-        robot, gait, criterion=args.criterion, lateral=args.lateral, figures=result.at, swept=swept
+        robot,
+        gait,
+        criterion=args.criterion,
+        lateral=args.lateral,
+        mu=mu_text(args.mu),
+        figures=result.at,
+        swept=swept,
     )
     outputs.add("sweep.csv", csv_text(titled, [[cell(row[h]) for h in header] for row in rows], metadata))
     summary = [

@@ -22,6 +22,8 @@ DEFAULT_DUTIES = "0.75,0.8,0.85,0.9"
 # The limit slopes of the table and figure, to this many rad (0.006 deg); the API's
 # limit_slope defaults to 1e-7.
 TOLERANCE = 1e-4
+# --mu here is the range of friction coefficients, not the split's one.
+OWN_MU = True
 # The duty factors of the limit-speed curve.
 SPEED_DUTIES = np.round(np.arange(0.75, 0.96, 0.01), 2)
 

@@ -16,9 +16,9 @@ from quadsym.dynamics.engine import (
     public_entry,
     raise_on_status,
     resolve,
-    solver_options,
 )
 from quadsym.dynamics.kernels import split_three
+from quadsym.dynamics.split import Split, chosen_split
 from quadsym.dynamics.validation import (
     as_time_grid,
     check_reachable,
@@ -85,6 +85,23 @@ class Result:
     stability_margin: np.ndarray  # (n,) [m], > 0 when the centre of mass is inside the support triangle
     phi_excursion: np.ndarray  # (4,) [rad] each leg plane's worst turn beyond phi_min..phi_max over the gait
     notes: tuple = ()  # the one-line warnings this solve gave (GaitWarning)
+    split: Split = Split()  # the friction split the forces follow (criterion, stiffness, lateral, mu)
+
+    @property
+    def mu(self) -> float | None:
+        """The feet's friction coefficient the split honours; None for unbounded friction."""
+        return self.split.mu
+
+    @property
+    def slipping(self) -> np.ndarray:
+        """(4, n) True where a support foot's friction leaves its cone, |(F, F_y)| > mu N
+        (beyond 1e-9 of the weight): no split keeps every foot inside its cone there, and
+        the split given is the one that needs the least mu.  All False with mu None."""
+        if self.mu is None:
+            return np.zeros_like(self.support)
+        weight = self.robot.total_mass * self.robot.g
+        excess = np.hypot(self.F, self.F_y) - self.mu * np.maximum(self.N, 0.0)
+        return self.support & (excess > PULLED_OFF * weight)
 
     @property
     def pulled_off(self) -> np.ndarray:
@@ -233,7 +250,14 @@ def require_pandas(what: str):
 
 @public_entry
 def solve(
-    robot: Robot, gait: Gait, t, criterion: str = "motor-power", stiffness: tuple = (1.0, 1.0), lateral: bool = False
+    robot: Robot,
+    gait: Gait,
+    t,
+    criterion: str = "motor-power",
+    stiffness: tuple = (1.0, 1.0),
+    lateral: bool = False,
+    mu: float | None = None,
+    split: Split | None = None,
 ) -> Result:
     """Ground forces, friction and motor thrusts of the crawl gait at the times t.
 
@@ -242,13 +266,18 @@ def solve(
     "foot-force" (with ``stiffness`` = (normal, tangential) weights) or
     "friction-ratio"; see the README for the formulas.  ``lateral=True`` adds
     friction F_y at the support feet and the sum F_y equation (six equations).
+    ``mu``, the feet's friction coefficient, keeps the split inside every support
+    foot's friction cone |F| <= mu N (None: friction unbounded, the paper's model);
+    where no split can, ``Result.slipping`` marks it and a GaitWarning says so.
+    ``split=quadsym.Split(...)`` gives the same options as one value.
 
     t is any 1-D array of times [s]: unsorted, beyond one period, anything finite
     (and >= 0 for an accelerating gait, which starts at t = 0).  A time on a
     phase boundary belongs to the phase that starts there.
     """
     check_robot_and_gait(robot, gait)
-    split = solver_options(criterion, stiffness, lateral)
+    chosen = chosen_split(split, criterion, stiffness, lateral, mu)
+    split = chosen.terms
     check_bank(gait.bank, split.lateral)
     check_four_feet_split(gait.duty, split)
     times = as_time_grid(t)
@@ -274,24 +303,30 @@ def solve(
         robot=robot,
         gait=gait,
         phase_start=plan.phase_start,
-        criterion=criterion,
+        criterion=chosen.criterion,
         lateral=split.lateral,
         F_y=forces.friction_y,
         stability_margin=forces.margin,
         phi_excursion=excursion,
+        split=chosen,
     )
     pulled = pulled_off_notes(result)
     for note in pulled:
         warnings.warn(GaitWarning(note, "pulled-off"), stacklevel=3)
+    friction = friction_notes(result)
+    for note in friction:
+        warnings.warn(GaitWarning(note, "slipping" if result.mu is not None else "friction"), stacklevel=3)
     for note in notes:
         warnings.warn(GaitWarning(note, "phi-range"), stacklevel=3)
-    notes = (*pulled, *notes)
+    notes = (*pulled, *friction, *notes)
     return dataclasses.replace(result, notes=notes) if notes else result
 
 
 class GaitWarning(UserWarning):
     """The gait leaves what the robot can do: a foot pulled off the ground
-    (``kind`` "pulled-off"), a leg plane beyond its mechanical range ("phi-range")."""
+    (``kind`` "pulled-off"), a foot that would slip however the friction is split
+    ("slipping", with mu), a split that needs more friction than a real foot has
+    ("friction", without mu), a leg plane beyond its mechanical range ("phi-range")."""
 
     def __init__(self, message: str, kind: str = ""):
         super().__init__(message)
@@ -319,6 +354,42 @@ def pulled_off_notes(result: Result) -> list[str]:
             if result.gait.periodic
             else f"with this acceleration (a = {result.gait.a:g} m/s^2 from v = {result.gait.v:g} m/s)"
         )
+    ]
+
+
+# Without mu, a split that needs |F|/N above this needs more friction than any real
+# foot has (rubber on dry concrete reaches about 1).
+REAL_FRICTION = 1.0
+
+
+def friction_notes(result: Result) -> list[str]:
+    """One line where the split leaves the friction cone: with mu, where no split
+    keeps the feet inside it; without, where the split needs |F|/N > REAL_FRICTION."""
+    support = result.support
+    if not support.any():
+        return []
+    ratio = np.where(support, result.mu_required, 0.0)
+    over = result.slipping if result.mu is not None else support & (ratio > REAL_FRICTION)
+    if not over.any():
+        return []
+    share = 100.0 * np.count_nonzero(over) / np.count_nonzero(support)
+    leg, i = np.unravel_index(np.argmax(np.where(over, ratio, -np.inf)), ratio.shape)
+    where = f"{LEGS[leg]} at t = {result.t[i]:.4g} s"
+    worst = f"{ratio[leg, i]:.4g}, {where}"
+    if np.isinf(ratio[leg, i]):
+        worst = f"an unbounded ratio, {where}, where a foot without load is given friction"
+    share_text = f"{share:.3g} % of the support time on this grid"
+    if result.mu is not None:
+        names = ", ".join(LEGS[j] for j in np.flatnonzero(over.any(axis=1)))
+        return [
+            f"no split keeps every support foot inside the friction cone mu = {result.mu:g} for {share_text} "
+            f"({names}; the worst needs |F|/N = {worst}): those feet would slip, and the split "
+            "given there is the one that needs the least mu (Result.slipping marks the points)"
+        ]
+    return [
+        f"the {result.criterion} split needs |F|/N > {REAL_FRICTION:g}, more friction than a real foot has, for "
+        f"{share_text} (up to {worst}): pass mu (--mu on the command line) to keep the split inside "
+        "the feet's friction cone"
     ]
 
 

@@ -111,12 +111,12 @@ def run_cases(cases_kernel, cases: Designs, split, columns: int, threads: int | 
     return table, failure
 
 
-def limits(cases: Designs, split: forces.Split, threads: int | None = None):
+def limits(cases: Designs, split: forces.SplitTerms, threads: int | None = None):
     """(limit table (n, 5), failure table (n, 6)) of every case: columns L_* and F_*."""
     return run_cases(limit_cases, cases, split, LIMIT_WIDTH, threads)
 
 
-def scalars(cases: Designs, split: forces.Split, threads: int | None = None):
+def scalars(cases: Designs, split: forces.SplitTerms, threads: int | None = None):
     """(scalar table (n, 8), failure table (n, 6)) of every case at its own speed: columns S_* and F_*."""
     return run_cases(scalar_cases, cases, split, SCALAR_WIDTH, threads)
 

@@ -9,6 +9,7 @@ import contextlib
 import dataclasses
 import functools
 import itertools
+import math
 import threading
 
 import numba
@@ -16,14 +17,14 @@ import numpy as np
 
 from quadsym._startup import collector_paused
 from quadsym.dynamics.criteria import CRITERIA, CRITERION_TABLE, MOTOR_POWER
-from quadsym.dynamics.forces import BLOCK, Forces, LegTerms, Split, empty_forces
+from quadsym.dynamics.forces import BLOCK, Forces, LegTerms, SplitTerms, empty_forces
 from quadsym.dynamics.jit import announce_compilation, mark_compiled, serial_pipeline_note_off
 from quadsym.dynamics.kernels import loops
 from quadsym.dynamics.legs import leg_geometry, leg_weights
 from quadsym.dynamics.status import NO_LEG_PLANE, NOT_FINITE, OK, UNREACHABLE
 from quadsym.dynamics.validation import check_reachable
 from quadsym.model.gait import PAPER_DUTY, Gait, Schedule, gravity_parts
-from quadsym.model.inputs import choice, flag, real_sequence
+from quadsym.model.inputs import choice, flag, real, real_sequence
 from quadsym.model.robot import LEGS, PER_LEG_FIELDS, Robot
 
 # Small grids use fewer parallel chunks: each chunk costs a thread hand-off.
@@ -122,7 +123,7 @@ def check_bank(bank, lateral: bool) -> None:
         )
 
 
-def check_four_feet_split(duty, split: Split) -> None:
+def check_four_feet_split(duty, split: SplitTerms) -> None:
     """Refuse a criterion the table does not offer with four feet down (or not with
     lateral friction there): friction-ratio with lateral friction is an SOCP, not a
     linear programme, with four feet down (three feet down share F in proportion to N)."""
@@ -138,23 +139,37 @@ def check_four_feet_split(duty, split: Split) -> None:
         )
 
 
-def solver_options(criterion="motor-power", stiffness=(1.0, 1.0), lateral=False) -> Split:
+def solver_options(criterion="motor-power", stiffness=(1.0, 1.0), lateral=False, mu=None) -> SplitTerms:
     """Check the friction-split options and bundle them for the solver.
 
     Only the ratio of the foot stiffness weights matters, the normal forces being fixed.
+    ``mu`` None leaves friction unbounded (inf in the bundle).
     """
     choice("criterion", criterion, tuple(CRITERIA))
     normal, tangential = real_sequence("stiffness (normal, tangential)", stiffness, 2)
     for name, value in (("normal", normal), ("tangential", tangential)):
         if not value > 0:
             raise ValueError(f"stiffness {name} weight must be > 0, got {value!r}")
-    return Split(CRITERIA[criterion], tangential / normal, flag("lateral", lateral))
+    lateral = flag("lateral", lateral)
+    return SplitTerms(CRITERIA[criterion], tangential / normal, lateral, friction_coefficient(mu, lateral))
 
 
-DEFAULT_SPLIT = Split(MOTOR_POWER, 1.0, False)
+def friction_coefficient(mu, lateral: bool = False) -> float:
+    """The feet's friction coefficient as the kernels take it: inf for None (unbounded)."""
+    if mu is None:
+        return math.inf
+    mu = real("mu", mu)
+    if not 0.0 < mu < math.inf:
+        raise ValueError(f"mu (the feet's friction coefficient) must be > 0 and finite, or None, got {mu!r}")
+    if lateral:
+        raise ValueError("mu with lateral friction is not available yet: pass lateral=False, or mu=None")
+    return mu
 
 
-def resolve(robot: Robot, plan: Schedule, phase, since, split: Split = DEFAULT_SPLIT) -> Forces:
+DEFAULT_SPLIT = SplitTerms(MOTOR_POWER, 1.0, False, math.inf)
+
+
+def resolve(robot: Robot, plan: Schedule, phase, since, split: SplitTerms = DEFAULT_SPLIT) -> Forces:
     """Run the numba solver at points given as (phase index, time since phase start).
 
     Points the solver could not resolve carry a status code (``raise_on_status``),

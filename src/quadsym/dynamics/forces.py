@@ -1,5 +1,5 @@
 """What the force solution takes and gives: the robot (``LegTerms``), the friction-split
-options (``Split``), the output tables (``Forces``) and the row layouts the kernels
+options (``SplitTerms``), the output tables (``Forces``) and the row layouts the kernels
 share (docs/model.md, "Dynamics" and "Friction split").  The criteria are in
 ``criteria``, the status codes in ``status``."""
 
@@ -32,12 +32,14 @@ class LegTerms(NamedTuple):
     g_y: float  # gravity along y (a bank's) [m/s^2]
 
 
-class Split(NamedTuple):
-    """How the friction the equations leave free is chosen."""
+class SplitTerms(NamedTuple):
+    """How the friction the equations leave free is chosen, as the kernels see it
+    (the public value is ``quadsym.Split``)."""
 
     criterion: int  # a criteria.Criterion id, or criteria.NORMAL_FORCES_ONLY
     tangential_stiffness: float  # w_T / w_N of foot-force
     lateral: bool  # model F_y and sum F_y
+    mu: float  # friction coefficient of the feet: the split stays inside |F| <= mu N; inf when unbounded
 
 
 # Rows of the per-leg outputs (a (5, 4, n) table) and of the per-point outputs ((2, n)).

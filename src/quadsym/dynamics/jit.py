@@ -6,8 +6,10 @@ import contextlib
 import functools
 import hashlib
 import os
+import shutil
 import sys
 import tempfile
+import time
 import warnings
 from pathlib import Path
 
@@ -85,7 +87,7 @@ class QuadsymCacheLocator(_SourceFileBackedLocatorMixin, _CacheLocator):
     def __init__(self, py_func, py_file):
         self._py_file = py_file
         self._lineno = py_func.__code__.co_firstlineno
-        self._cache_path = str(_cache_root() / self.get_suitable_cache_subpath(py_file))
+        self._cache_path = str(_sources_folder() / self.get_suitable_cache_subpath(py_file))
 
     def get_cache_path(self):
         return self._cache_path
@@ -101,6 +103,31 @@ class QuadsymCacheLocator(_SourceFileBackedLocatorMixin, _CacheLocator):
             return None
         locator = cls(py_func, py_file)
         return locator if _writable(locator.get_cache_path()) else None
+
+
+def _sources_folder() -> Path:
+    """The cache folder of these sources: numba unpickles a cached kernel's index
+    before it compares the stamp, so an index written by other sources (a class
+    renamed since) must never be read."""
+    if QuadsymCacheLocator.stamp is None:
+        QuadsymCacheLocator.stamp = _source_stamp()
+    return _cache_root() / f"sources-{QuadsymCacheLocator.stamp[:16]}"
+
+
+# Cache folders of other sources untouched for this long are removed.
+STALE_CACHE_DAYS = 7
+
+
+def _remove_stale_caches(root: Path, current: Path) -> None:
+    """Remove the cache folders of other sources that no process has used for STALE_CACHE_DAYS."""
+    now = time.time()
+    for folder in root.iterdir():
+        try:
+            stale = folder != current and now - folder.stat().st_mtime > STALE_CACHE_DAYS * 86400
+        except OSError:
+            continue
+        if stale and folder.is_dir():
+            shutil.rmtree(folder, ignore_errors=True)
 
 
 # numba asks the locator once per kernel (about 90 at import): each folder is
@@ -134,6 +161,11 @@ def _cache_available() -> bool:
             file=sys.stderr,
         )
         return False
+    current = _sources_folder()
+    with contextlib.suppress(OSError):
+        current.mkdir(exist_ok=True)
+        os.utime(current)  # in use: not stale
+        _remove_stale_caches(root, current)
     if QuadsymCacheLocator not in CacheImpl._locator_classes:
         CacheImpl._locator_classes.insert(0, QuadsymCacheLocator)
     return True

@@ -18,6 +18,7 @@ import time
 import numpy as np
 import panel as pn
 
+from quadsym.dynamics.split import mu_text
 from quadsym.explore import one_line
 from quadsym.explore.figures import ForcePlots, HeatMap, MachineViews, machine_data
 from quadsym.explore.inputs import DEGREES, GAIT_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS, field_inputs
@@ -249,7 +250,10 @@ class Explorer:
 
     def _toml_text(self) -> str:
         design = self.shown_design
-        split = f"criterion {design.criterion}, stiffness {design.stiffness}, lateral friction {design.lateral}"
+        split = (
+            f"criterion {design.criterion}, stiffness {design.stiffness}, lateral friction {design.lateral}, "
+            f"mu {mu_text(design.mu)}"
+        )
         header = (
             "A design from quadsym explore; quadsym explore --robot FILE opens it again.\n"
             f"Friction split (not part of a robot file): {split}."

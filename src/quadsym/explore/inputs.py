@@ -30,7 +30,7 @@ ROBOT_GROUPS = (
 )
 # The gait's inputs, sliders, degree fields and labels are the gait-field table's.
 GAIT_INPUTS = tuple(field.name for field in GAIT_FIELD_TABLE)
-SPLIT_INPUTS = ("criterion", "stiffness", "lateral")
+SPLIT_INPUTS = ("criterion", "stiffness", "lateral", "mu")
 # Sliders: (start, end, step) in the shown unit (degrees for a degree field).
 SLIDERS = {field.name: field.slider for field in GAIT_FIELD_TABLE if field.slider is not None}
 DEGREES = tuple(field.name for field in GAIT_FIELD_TABLE if field.degrees)
@@ -39,6 +39,7 @@ LABELS = {
     "criterion": "friction split criterion",
     "stiffness": "foot stiffness (normal, tangential)",
     "lateral": "lateral friction",
+    "mu": "feet's friction coefficient mu (empty: unbounded)",
 }
 CUSTOM = "custom"
 WIDTH = 300

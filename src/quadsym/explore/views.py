@@ -75,7 +75,7 @@ def design_views(
     limit = result = None
     unavailable = ""
     if gait.periodic:
-        limit = limit_speed(robot, gait, lateral=design.lateral)
+        limit = limit_speed(robot, gait, lateral=design.lateral, mu=design.mu)
         result = energy(robot, gait, 1.0, **design.split)
     else:
         unavailable = "the limit speed and the motor figures need a constant speed (a = 0)"

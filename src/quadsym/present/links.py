@@ -13,7 +13,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from urllib.parse import parse_qsl, urlencode
 
-from quadsym.dynamics.engine import solver_options
+from quadsym.dynamics.split import Split
 from quadsym.model.gait import GAIT_FIELDS, Gait
 from quadsym.model.inputs import short
 from quadsym.model.robot import PER_LEG_FIELDS, Robot
@@ -21,7 +21,7 @@ from quadsym.model.robotfile import suggestion
 
 ROBOT_NAMES = tuple(f.name for f in dataclasses.fields(Robot))
 # The friction split's options and their defaults (solve's).
-SPLIT_DEFAULTS = {"criterion": "motor-power", "stiffness": (1.0, 1.0), "lateral": False}
+SPLIT_DEFAULTS = {"criterion": "motor-power", "stiffness": (1.0, 1.0), "lateral": False, "mu": None}
 KNOWN = (*ROBOT_NAMES, *GAIT_FIELDS, *SPLIT_DEFAULTS)
 
 
@@ -34,13 +34,16 @@ class Design:
     criterion: str = "motor-power"
     stiffness: tuple = (1.0, 1.0)
     lateral: bool = False
+    mu: float | None = None  # the feet's friction coefficient; None: unbounded
 
     @property
     def split(self) -> dict:
-        return {"criterion": self.criterion, "stiffness": self.stiffness, "lateral": self.lateral}
+        return {"criterion": self.criterion, "stiffness": self.stiffness, "lateral": self.lateral, "mu": self.mu}
 
 
 def field_text(value) -> str:
+    if value is None:  # mu unbounded
+        return ""
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, (tuple, list)):
@@ -84,6 +87,8 @@ def field_value(name: str, text: str):
         if text not in ("true", "false"):
             raise ValueError(f"lateral expects true or false, got {short(text)}")
         return text == "true"
+    if name == "mu" and text.strip().lower() in ("", "none", "unbounded"):
+        return None
     numbers = _numbers(name, text)
     if name in PER_LEG_FIELDS or name == "stiffness":
         return numbers
@@ -102,7 +107,7 @@ def with_field(design: Design, name: str, value) -> Design:
     if name in GAIT_FIELDS:
         return dataclasses.replace(design, gait=dataclasses.replace(design.gait, **{name: value}))
     split = {**design.split, name: value}
-    solver_options(**split)
+    Split(**split)
     return dataclasses.replace(design, **{name: tuple(value) if name == "stiffness" else value})
 
 

@@ -12,6 +12,7 @@ import numpy as np
 
 from quadsym.dynamics.api import solve
 from quadsym.dynamics.engine import check_robot_and_gait, public_entry
+from quadsym.dynamics.split import Split, chosen_split
 from quadsym.model.gait import Gait, schedule
 from quadsym.model.inputs import real
 from quadsym.model.quadrature import quadrature
@@ -70,9 +71,13 @@ def energy(
     criterion: str = "motor-power",
     stiffness: tuple = (1.0, 1.0),
     lateral: bool = False,
+    mu: float | None = None,
+    split: Split | None = None,
 ) -> Energy:
-    """Work, power and cost of transport of the eight slider motors over one period."""
+    """Work, power and cost of transport of the eight slider motors over one period,
+    under the friction split of ``solve`` (the same keywords, or ``split=``)."""
     check_robot_and_gait(robot, gait)
+    chosen = chosen_split(split, criterion, stiffness, lateral, mu)
     efficiency = real("efficiency", efficiency)
     if not 0.0 < efficiency <= 1.0:
         raise ValueError(f"efficiency must be in (0, 1], got {efficiency!r}")
@@ -80,7 +85,7 @@ def energy(
         raise ValueError(f"energy needs a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
     plan = schedule(robot, gait)
     t, w = quadrature(plan)
-    result = solve(robot, gait, t, criterion=criterion, stiffness=stiffness, lateral=lateral)
+    result = solve(robot, gait, t, split=chosen)
     force = np.stack([result.F_D, result.F_A], axis=-1)  # (4, n, 2)
     speed = np.stack([result.xd, result.zd], axis=-1)
     power = force * speed

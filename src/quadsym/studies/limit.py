@@ -8,6 +8,7 @@ here or many in a sweep, with the same compiled code; this module words it.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -17,10 +18,11 @@ from quadsym.dynamics import batch, criteria, failures
 from quadsym.dynamics import tables as columns
 from quadsym.dynamics.engine import DEFAULT_SPLIT, check_bank, check_robot_and_gait, public_entry
 from quadsym.dynamics.kernels import cases as cases_kernels
+from quadsym.dynamics.split import Split, chosen_split
 from quadsym.dynamics.validation import check_strokes
 from quadsym.model.gait import Gait, phase_step
-from quadsym.model.inputs import flag
 from quadsym.model.robot import LEGS, Robot
+from quadsym.studies.friction_need import FrictionNeed
 
 
 @dataclass(frozen=True)
@@ -33,7 +35,9 @@ class LimitSpeed:
     the centre of pressure reaches, e.g. "B1-B2"); phase: its phase index 0..3;
     fraction: the limiting instant as a fraction of the period (speed independent);
     t: that instant in seconds at speed v (at the gait's own speed when v = 0);
-    reason: how the limit binds, in words; swing_x: the horizontal swing law.
+    reason: how the limit binds, in words; swing_x: the horizontal swing law;
+    mu: the feet's friction coefficient the limit honours (None: unbounded friction,
+    the limit of the normal forces alone).
     """
 
     v: float
@@ -45,18 +49,30 @@ class LimitSpeed:
     clearance: float
     reason: str
     swing_x: str = "paper"
+    mu: float | None = None
 
 
 @public_entry
-def limit_speed(robot: Robot, gait: Gait, lateral: bool = False) -> LimitSpeed:
+def limit_speed(
+    robot: Robot, gait: Gait, lateral: bool = False, mu: float | None = None, split: Split | None = None
+) -> LimitSpeed:
     """Exact limit speed of the crawl gait for this robot, swing laws and clearance.
 
     ``gait.v`` is used only to express the limiting instant in seconds when
     the limit speed is zero.  ``lateral=True`` models lateral friction, which
     changes the normal forces (the friction-split criterion does not).
+
+    ``mu``, the feet's friction coefficient: the speed above which some instant has
+    no split with every support foot inside its friction cone |F| <= mu N and every
+    N >= 0 (no split at all: the criterion does not matter).  At each instant, as a
+    fraction of the period, the forces are affine in v^2, so the speeds that some
+    split can walk form one interval; its end is bisected to SPEED_TOLERANCE, each
+    speed checked over the whole period as ``limit_slope`` checks a slope.
+    ``split=quadsym.Split(...)`` gives lateral and mu as one value.
     """
     check_robot_and_gait(robot, gait)
-    lateral = flag("lateral", lateral)
+    chosen = chosen_split(split, lateral=lateral, mu=mu)
+    lateral = chosen.lateral
     if not gait.periodic:
         raise ValueError(f"limit_speed needs a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
     check_bank(gait.bank, lateral)
@@ -64,7 +80,71 @@ def limit_speed(robot: Robot, gait: Gait, lateral: bool = False) -> LimitSpeed:
     table, failure = batch.limits(batch.designs(robot, gait), limit_split(lateral), threads=1)
     if failure[0, columns.F_STATUS] != 0:
         raise ValueError(failures.failure_message(failure[0], robot, gait))
-    return limit_result(table[0], robot, gait)
+    free = limit_result(table[0], robot, gait)
+    return free if chosen.mu is None else friction_limit(robot, gait, chosen.mu, free)
+
+
+# The bisection of a limit speed with friction stops within this [m/s].
+SPEED_TOLERANCE = 1e-7
+# The slowest speed checked, as a fraction of the limit of the normal forces: the
+# forces there are those at rest to about 1e-12.
+AT_REST = 1e-6
+# The fastest speed looked at when no foot is ever pulled off [m/s].
+FASTEST = 10.0
+
+
+def friction_limit(robot: Robot, gait: Gait, mu: float, free: LimitSpeed) -> LimitSpeed:
+    """The limit speed with feet of friction coefficient mu, below ``free``, the limit
+    of the normal forces alone."""
+    top = min(free.v, FASTEST)
+    if top == 0.0:
+        return dataclasses.replace(free, mu=mu)
+
+    def failure_at(v: float):
+        return FrictionNeed(robot, dataclasses.replace(gait, v=v)).violation(mu)
+
+    failed, failure = top, failure_at(top)
+    if failure is None:  # the normal forces bind first
+        return dataclasses.replace(free, mu=mu)
+    passed = AT_REST * top
+    at_rest = failure_at(passed)
+    if at_rest is not None:
+        return _friction_result(robot, gait, 0.0, passed, at_rest, mu)
+    while failed - passed > SPEED_TOLERANCE:
+        middle = 0.5 * (passed + failed)
+        found = failure_at(middle)
+        if found is None:
+            passed = middle
+        else:
+            failed, failure = middle, found
+    return _friction_result(robot, gait, passed, failed, failure, mu)
+
+
+def _friction_result(robot, gait, v, failed, failure, mu) -> LimitSpeed:
+    """A limit speed where a foot would need more friction than mu (or, in rare
+    cases, is pulled off), from the failure (leg, t, reason) found at speed ``failed``."""
+    leg, t, kind = failure
+    T = phase_step(robot, gait.duty) / failed
+    phase = min(int(t // T), 3)
+    at = t / T - phase
+    at_speed = v if v > 0 else gait.v
+    if kind == "friction":
+        cause = f"no split keeps {LEGS[leg]} inside the friction cone mu = {mu:g}"
+    else:
+        cause = f"{LEGS[leg]} is pulled off the ground whatever the split"
+    reason = f"{cause} even at rest" if v == 0.0 else f"above it {cause}"
+    return LimitSpeed(
+        v=float(v),
+        leg=LEGS[leg],
+        t=float((phase + at) * phase_step(robot, gait.duty) / at_speed),
+        phase=phase,
+        fraction=float((phase + at) / 4.0),
+        swing_z=gait.swing_z,
+        clearance=gait.clearance,
+        reason=reason,
+        swing_x=gait.swing_x,
+        mu=float(mu),
+    )
 
 
 def limit_split(lateral: bool):

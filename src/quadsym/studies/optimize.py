@@ -23,8 +23,8 @@ from quadsym.dynamics.engine import (
     check_four_feet_split,
     check_robot_and_gait,
     public_entry,
-    solver_options,
 )
+from quadsym.dynamics.split import Split, chosen_split, unbounded_split
 from quadsym.model.gait import Gait
 from quadsym.model.inputs import flag, real, short, thread_cap
 from quadsym.model.quantities import OBJECTIVES, SWEEP_SCALARS
@@ -212,6 +212,8 @@ def optimize(
     *,
     at=None,
     scale_masses: bool = False,
+    mu: float | None = None,
+    split: Split | None = None,
 ) -> Optimum:
     """The design within ``bounds`` (field -> (low, high)) that maximises or minimises
     a sweep scalar, with every scalar in ``subject_to`` at most its limit.
@@ -231,7 +233,7 @@ def optimize(
     from scipy.optimize import minimize as local_minimize
 
     _check_design(robot, gait)
-    split = solver_options(criterion, stiffness, lateral)
+    split = unbounded_split("optimize", chosen_split(split, criterion, stiffness, lateral, mu)).terms
     objective, sense = _objective(maximize, minimize)
     limits = _limits(subject_to)
     box = parse_bounds(robot, gait, bounds)

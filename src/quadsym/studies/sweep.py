@@ -16,9 +16,9 @@ from quadsym.dynamics.engine import (
     check_four_feet_split,
     check_robot_and_gait,
     public_entry,
-    solver_options,
 )
 from quadsym.dynamics.kernels import cases as cases_kernels
+from quadsym.dynamics.split import Split, chosen_split, unbounded_split
 from quadsym.model.gait import LAW_FIELDS, SWEEPABLE_FIELDS, Gait
 from quadsym.model.inputs import flag, real, short, thread_cap
 from quadsym.model.quantities import SWEEP_SCALARS
@@ -187,6 +187,8 @@ def sweep(
     *,
     at="gait",
     scale_masses: bool = False,
+    mu: float | None = None,
+    split: Split | None = None,
 ) -> SweepResult:
     """Scalar results over the Cartesian product of ``grid`` (field name -> values).
 
@@ -205,10 +207,11 @@ def sweep(
     ``client``: a ``dask.distributed.Client``; the cases then go to its workers
     in chunks, with the same results bit for bit.  ``threads``: at most this
     many threads here (default: numba's thread count, ``quadsym.set_threads``).
+    ``split=quadsym.Split(...)`` gives criterion, stiffness and lateral as one value.
     """
     check_robot_and_gait(robot, gait)
     progress = flag("progress", progress)
-    split = solver_options(criterion, stiffness, lateral)
+    split = unbounded_split("sweep", chosen_split(split, criterion, stiffness, lateral, mu)).terms
     fraction = speed_fraction(at)
     scale_masses = flag("scale_masses", scale_masses)
     threads = thread_cap(threads)

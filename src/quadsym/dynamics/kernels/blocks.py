@@ -11,7 +11,7 @@ At every time point:
    criterion fixes (``split_three``: three feet down);
 4. the motor forces follow from Jourdain's principle for every leg (``whole_robot``).
 
-What the loops take and give (``LegTerms``, ``Split``, ``Forces``) is in ``forces``;
+What the loops take and give (``LegTerms``, ``SplitTerms``, ``Forces``) is in ``forces``;
 the rules the kernels follow are in ``NUMBA.md``.
 """
 
@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from quadsym.dynamics.criteria import OBJECTIVE, RATIO
 from quadsym.dynamics.forces import (
     BLOCK,
     FRICTION,
@@ -35,7 +36,7 @@ from quadsym.dynamics.forces import (
     XD,
     ZD,
     LegTerms,
-    Split,
+    SplitTerms,
     X,
     Z,
 )
@@ -52,6 +53,7 @@ from quadsym.dynamics.kernels.sliders import (
     swing_slider_height,
 )
 from quadsym.dynamics.kernels.split_three import (
+    cone_step,
     criterion_terms,
     friction_ratio_step,
     lateral_split,
@@ -98,7 +100,7 @@ def point_outputs(terms, j: int, step: float, support, i: int, work, per_leg) ->
 
 
 @outlined_kernel
-def resolve_point(j, i, swing, points, terms, support, robot: LegTerms, split: Split, work, per_leg) -> tuple:
+def resolve_point(j, i, swing, points, terms, support, robot: LegTerms, split: SplitTerms, work, per_leg) -> tuple:
     """Forces at point j of the block (time index i) into ``per_leg``;
     returns (status, stability margin, checksum).
 
@@ -128,8 +130,10 @@ def resolve_point(j, i, swing, points, terms, support, robot: LegTerms, split: S
     if split.lateral:
         lateral_split(points, terms, j, legs, resultants, split, scale, work)
         step = 0.0
-    else:
+    elif OBJECTIVE[split.criterion] == RATIO:
         step = friction_ratio_step(work, support, i, scale)
+    else:  # a quadratic criterion inside the friction cones (without mu the block loops take it)
+        step = cone_step(points, terms, j, (a, b, single, swing), split, work, support, i, scale)
     margin = triangle_margin(terms, j, legs, robot.total_mass)
     total = point_outputs(terms, j, step, support, i, work, per_leg)
     # The sum of every output: NaN or infinite exactly when one of them is.  Tested

@@ -184,3 +184,26 @@ def minimise_stage(hessian, gradient, particular, basis):
             remaining[:, column] = apply_matrix(basis, np.ascontiguousarray(vectors[:, k]), False)
             column += 1
     return particular + apply_matrix(basis, step, False), remaining
+
+
+@outlined_kernel
+def lexicographic_minimum(hessians, gradients, count: int, particular, basis):
+    """u minimising objective 0 (u^T H u - 2 g^T u, ``minimise_stage``) over u =
+    particular + basis s, then objective 1 over its minimisers, and so on through
+    objective count - 1: (H, g) = (hessians[k], gradients[k])."""
+    for k in range(count):
+        particular, basis = minimise_stage(hessians[k], gradients[k], particular, basis)
+    return particular
+
+
+@outlined_kernel
+def objective_values(hessians, gradients, count: int, u):
+    """u^T H u - 2 g^T u of each objective at u."""
+    values = np.empty(count)
+    for k in range(count):
+        product = apply_matrix(hessians[k], u, False)
+        value = 0.0
+        for i in range(u.shape[0]):
+            value += u[i] * product[i] - 2.0 * gradients[k, i] * u[i]
+        values[k] = value
+    return values

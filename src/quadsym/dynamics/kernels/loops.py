@@ -4,6 +4,8 @@ the one it runs, and one for gaits with four feet down."""
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numba.extending
 import numpy as np
@@ -14,7 +16,7 @@ from quadsym.dynamics.forces import (
     P_CHECKSUM,
     P_MARGIN,
     LegTerms,
-    Split,
+    SplitTerms,
 )
 from quadsym.dynamics.jit import kernel, outlined_kernel, serial_kernel
 from quadsym.dynamics.kernels.blocks import (
@@ -38,15 +40,16 @@ from quadsym.model.gait import SliderLaws
 # Four compiled loops, so that a first solve compiles only the one it runs:
 # ``resolve_points`` for a quadratic criterion without lateral friction (every solve
 # by default), ``resolve_normals`` for the normal forces alone (the limit speed),
-# ``resolve_points_general`` for any split, lateral friction and friction-ratio point
-# by point, and ``resolve_mixed`` for a gait with four feet down part of the time.
+# ``resolve_points_general`` for any split, lateral friction, friction-ratio and the
+# splits inside the friction cones point by point, and ``resolve_mixed`` for a gait
+# with four feet down part of the time.
 # ``loop_kind`` is the one dispatcher: Python picks the loop by it (``LOOPS``), the
 # compiled callers branch on it (``resolve_any``).
 FORCES_LOOP, NORMALS_LOOP, GENERAL_LOOP, MIXED_LOOP = range(4)
 
 
 @numba.extending.register_jitable
-def loop_kind(split: Split, four_feet: bool) -> int:
+def loop_kind(split: SplitTerms, four_feet: bool) -> int:
     """The loop a split and a gait need: MIXED_LOOP for a gait with four feet down part
     of the time, else FORCES_LOOP, NORMALS_LOOP or GENERAL_LOOP by the split's kind
     (plain Python when called from Python)."""
@@ -54,7 +57,8 @@ def loop_kind(split: Split, four_feet: bool) -> int:
         return MIXED_LOOP
     if split.criterion == NORMAL_FORCES_ONLY:
         return NORMALS_LOOP
-    return GENERAL_LOOP if split.lateral or not QUADRATIC[split.criterion] else FORCES_LOOP
+    bounded = split.mu < math.inf  # inside the friction cones: point by point (kernels.split_three.cone_step)
+    return GENERAL_LOOP if split.lateral or not QUADRATIC[split.criterion] or bounded else FORCES_LOOP
 
 
 @outlined_kernel
@@ -88,7 +92,7 @@ def mixed_block(block_start, size, phase, laws: SliderLaws, points, terms, robot
 
 @serial_kernel
 def resolve_points(
-    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
+    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: SplitTerms, per_leg, per_point, support, status
 ) -> None:
     """Points start..stop-1 on the calling thread, into the output tables of a
     ``Forces`` (``empty_forces``), for a FORCES_LOOP split: in blocks of BLOCK,
@@ -106,7 +110,7 @@ def resolve_points(
 
 @serial_kernel
 def resolve_normals(
-    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
+    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: SplitTerms, per_leg, per_point, support, status
 ) -> None:
     """resolve_points for a NORMALS_LOOP split: the normal forces alone."""
     points, terms, scratch = np.empty((4, len(dyn.STATE), BLOCK)), np.empty((4, dyn.N_OUTPUTS, BLOCK)), np.empty(BLOCK)
@@ -120,7 +124,7 @@ def resolve_normals(
 
 @serial_kernel
 def resolve_points_general(
-    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
+    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: SplitTerms, per_leg, per_point, support, status
 ) -> None:
     """resolve_points for any split: lateral friction and friction-ratio point by point."""
     points, terms, scratch = np.empty((4, len(dyn.STATE), BLOCK)), np.empty((4, dyn.N_OUTPUTS, BLOCK)), np.empty(BLOCK)
@@ -160,7 +164,7 @@ def resolve_points_general(
 
 @serial_kernel
 def resolve_mixed(
-    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
+    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: SplitTerms, per_leg, per_point, support, status
 ) -> None:
     """resolve_points for a gait with four feet down part of the time (duty > 3/4), any
     split: point by point, the four-feet split where every foot is down.  A loop of its
@@ -175,7 +179,7 @@ def resolve_mixed(
 
 @kernel
 def resolve_three(
-    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
+    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: SplitTerms, per_leg, per_point, support, status
 ) -> None:
     """The loop the split needs for a gait with three feet down at every instant."""
     kind = loop_kind(split, False)
@@ -189,7 +193,7 @@ def resolve_three(
 
 @kernel
 def resolve_any(
-    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: Split, per_leg, per_point, support, status
+    start, stop, phase, since, laws: SliderLaws, robot: LegTerms, split: SplitTerms, per_leg, per_point, support, status
 ) -> None:
     """The loop the gait and split need (for compiled callers; each of the four compiles with them)."""
     if loop_kind(split, four_feet_gait(laws)) == MIXED_LOOP:

@@ -38,10 +38,11 @@ from quadsym.dynamics.forces import (
     XD,
     ZD,
     LegTerms,
-    Split,
+    SplitTerms,
 )
 from quadsym.dynamics.jit import outlined_kernel
-from quadsym.dynamics.kernels.linalg import minimise_stage, particular_and_null, solve_linear
+from quadsym.dynamics.kernels.cone import active_set_minimum, largest_excess
+from quadsym.dynamics.kernels.linalg import lexicographic_minimum, particular_and_null, solve_linear
 from quadsym.dynamics.kernels.whole_robot import (
     body_constants,
     centre_of_mass,
@@ -55,6 +56,9 @@ from quadsym.generated import leg_dynamics as dyn
 # Golden-section steps of friction-ratio's search along the normal forces' free mode:
 # 0.618^64 ~ 4e-14 of the interval (the ratio, flat at its minimum, to rounding).
 GOLDEN_STEPS = 64
+# A split inside the friction cones may leave one by this fraction of the weight
+# (rounding on a face of the cones).
+CONE_TOLERANCE = 1e-10
 
 
 @outlined_kernel
@@ -128,30 +132,74 @@ def thrust_objective(points, terms, j, size: int, power: bool, counts_f_a: bool)
     return hessian, gradient
 
 
+# The most objectives a split minimises in turn: the criterion, the SPEC's tie-break,
+# sum F_y^2 and the least-norm forces.
+MOST_STAGES = 4
+
+
 @outlined_kernel
-def lexicographic_split(points, terms, j, particular, basis, split: Split):
-    """u minimising the criterion over the feasible set, then the tie-breaks in turn."""
-    size = particular.shape[0]
+def split_stages(points, terms, j, size: int, split: SplitTerms):
+    """(hessians, gradients, count): the objectives a quadratic criterion's split
+    minimises in turn (``linalg.lexicographic_minimum``): the criterion, then the SPEC's
+    tie-break sum (F_D^2 + F_A^2), then sum F_y^2, then the least-norm u."""
+    hessians = np.zeros((MOST_STAGES, size, size))
+    gradients = np.zeros((MOST_STAGES, size))
+    count = 0
     criterion = split.criterion
     objective = OBJECTIVE[criterion] if criterion >= 0 else -1  # -1: the normal forces alone
     if objective == FOOT_FORCES:
-        hessian = np.zeros((size, size))
         for k in range(size):
-            hessian[k, k] = 1.0 if k < 4 else split.tangential_stiffness
-        particular, basis = minimise_stage(hessian, np.zeros(size), particular, basis)
+            hessians[count, k, k] = 1.0 if k < 4 else split.tangential_stiffness
+        count += 1
     elif objective == THRUSTS:
         hessian, gradient = thrust_objective(points, terms, j, size, RATE_WEIGHTED[criterion], COUNTS_F_A[criterion])
-        particular, basis = minimise_stage(hessian, gradient, particular, basis)
+        hessians[count], gradients[count] = hessian, gradient
+        count += 1
         if THRUST_TIE_BREAK[criterion]:  # the SPEC's tie-break among the power criteria's minimisers
             hessian, gradient = thrust_objective(points, terms, j, size, False, True)
-            particular, basis = minimise_stage(hessian, gradient, particular, basis)
+            hessians[count], gradients[count] = hessian, gradient
+            count += 1
     if size == 12:  # least lateral friction where the criterion leaves it free
-        lateral = np.zeros((size, size))
         for k in range(8, 12):
-            lateral[k, k] = 1.0
-        particular, basis = minimise_stage(lateral, np.zeros(size), particular, basis)
+            hessians[count, k, k] = 1.0
+        count += 1
     # whatever is still free: the least-norm forces
-    return minimise_stage(np.eye(size), np.zeros(size), particular, basis)[0]
+    for k in range(size):
+        hessians[count, k, k] = 1.0
+    return hessians, gradients, count + 1
+
+
+@outlined_kernel
+def lexicographic_split(points, terms, j, particular, basis, split: SplitTerms):
+    """u minimising the criterion over the feasible set, then the tie-breaks in turn."""
+    hessians, gradients, count = split_stages(points, terms, j, particular.shape[0], split)
+    return lexicographic_minimum(hessians, gradients, count, particular, basis)
+
+
+@outlined_kernel
+def cone_rows(mu: float, size: int):
+    """Rows C with C u <= 0 exactly when every foot's |F_i| <= mu N_i (so N_i >= 0):
+    F_i - mu N_i and -F_i - mu N_i."""
+    rows = np.zeros((8, size))
+    for leg in range(4):
+        rows[2 * leg, 4 + leg], rows[2 * leg, leg] = 1.0, -mu
+        rows[2 * leg + 1, 4 + leg], rows[2 * leg + 1, leg] = -1.0, -mu
+    return rows
+
+
+@outlined_kernel
+def inside_cones(points, terms, j, particular, basis, split: SplitTerms, u, scale: float):
+    """The quadratic criterion's split ``u`` if it keeps every foot inside its friction
+    cone, else the criterion's least inside the cones (``cone.active_set_minimum``,
+    the same tie-breaks after it), else, where no split fits them, the split that needs
+    the least mu (``friction_ratio_split``)."""
+    rows = cone_rows(split.mu, particular.shape[0])
+    tolerance = CONE_TOLERANCE * scale
+    if largest_excess(rows, u) <= tolerance:
+        return u
+    hessians, gradients, count = split_stages(points, terms, j, particular.shape[0], split)
+    constrained, found = active_set_minimum(hessians, gradients, count, particular, basis, rows, tolerance)
+    return constrained if found else friction_ratio_split(particular, basis)
 
 
 @outlined_kernel
@@ -322,7 +370,7 @@ def four_feet_margin(terms, j, total_mass: float) -> float:
 
 
 @outlined_kernel
-def resolve_four_feet(j, i, points, terms, robot: LegTerms, split: Split, per_leg, per_point) -> int:
+def resolve_four_feet(j, i, points, terms, robot: LegTerms, split: SplitTerms, per_leg, per_point) -> int:
     """Every output at point j of the block (time index i) with four feet down; the
     point's status (DEGENERATE_SUPPORT where the equations lose rank)."""
     lateral = split.lateral
@@ -339,6 +387,8 @@ def resolve_four_feet(j, i, points, terms, robot: LegTerms, split: Split, per_le
         u[4:8] = normal_mode(particular, basis)[1]
     else:
         u = lexicographic_split(points, terms, j, particular, basis, split)
+        if split.mu < np.inf:
+            u = inside_cones(points, terms, j, particular, basis, split, u, robot.total_mass * robot.g)
     total = 0.0
     for leg in range(4):
         n_value, f_value = u[leg], u[4 + leg]

@@ -18,7 +18,7 @@ from quadsym.dynamics.forces import (
     TARGET,
     XD,
     ZD,
-    Split,
+    SplitTerms,
 )
 from quadsym.dynamics.jit import kernel, outlined_kernel
 from quadsym.dynamics.kernels.whole_robot import jourdain_thrusts, support_thrusts
@@ -263,7 +263,7 @@ def _role_sums(points, terms, j, leg, least_norm, null, normal, unit_weights, co
 
 
 @kernel
-def criterion_terms(split: Split) -> tuple:
+def criterion_terms(split: SplitTerms) -> tuple:
     """The criterion as the per-point code reads it, from the criterion table: (F_A
     counts, the third support leg counts, every slider rate counts, unit weights,
     foot-force, w_T / w_N).  Taken out of ``split`` once per block: compared inside
@@ -296,3 +296,44 @@ def support_step(points, terms, j, roles, criterion: tuple, normals, least_norm,
         denominator = stiffness * (nulls[0] * nulls[0] + nulls[1] * nulls[1] + nulls[2] * nulls[2])
     # Should a criterion leave s free, keep the least-norm friction (s = 0).
     return -numerator / denominator if denominator > 1e-30 * (1.0 + abs(numerator)) else 0.0
+
+
+@kernel
+def cone_interval(work, legs, mu: float) -> tuple:
+    """(low, high, loaded): the steps s for which every support foot's friction
+    f + s null stays inside its cone |F| <= mu N (empty where low > high); loaded is
+    False where a foot has N < 0, which no friction can hold."""
+    low, high = -np.inf, np.inf
+    loaded = True
+    for leg in legs:
+        normal, least_norm, null = work[NORMAL, leg], work[FRICTION, leg], work[NULL, leg]
+        loaded = loaded and normal >= 0.0
+        bound = mu * max(normal, 0.0)
+        if null == 0.0:
+            if abs(least_norm) > bound:
+                low, high = np.inf, -np.inf
+        else:
+            first, second = (-bound - least_norm) / null, (bound - least_norm) / null
+            low, high = max(low, min(first, second)), min(high, max(first, second))
+    return low, high, loaded
+
+
+@outlined_kernel
+def cone_step(points, terms, j, roles, split: SplitTerms, work, support, i, scale: float) -> float:
+    """s of a quadratic criterion's minimum inside every support foot's friction cone.
+
+    The criterion is a convex quadratic in s and the cones leave an interval of s, so
+    the constrained minimiser is the unconstrained one clipped to it (where the
+    criterion leaves s free, s = 0 clipped: the least-norm friction inside the cones).
+    Where no s keeps every foot inside its cone, the s that needs the least mu
+    (``friction_ratio_step``); where a foot is pulled off (N < 0), the criterion's own.
+    """
+    a, b, single, _ = roles
+    normals = (work[NORMAL, a], work[NORMAL, b], work[NORMAL, single])
+    least_norm = (work[FRICTION, a], work[FRICTION, b], work[FRICTION, single])
+    nulls = (work[NULL, a], work[NULL, b], work[NULL, single])
+    step = support_step(points, terms, j, roles, criterion_terms(split), normals, least_norm, nulls)
+    low, high, loaded = cone_interval(work, (a, b, single), split.mu)
+    if low <= high:
+        return min(max(step, low), high)
+    return friction_ratio_step(work, support, i, scale) if loaded else step

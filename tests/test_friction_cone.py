@@ -1,0 +1,339 @@
+"""Friction the feet can supply (docs/model.md, "Friction the feet can supply"): the split
+as one value, each criterion minimised inside the friction cones and checked by an
+independent brute force and by its optimality conditions, the least-mu split where no
+split fits, the honest default's line, and the limit speed that honours mu."""
+
+import dataclasses
+import math
+import warnings
+
+import numpy as np
+import pytest
+import scipy.linalg
+import scipy.optimize
+
+import quadsym
+from quadsym.dynamics.criteria import CRITERION_TABLE
+from tests.cases import ASYMMETRIC, PAPER
+from tests.split_geometry import constraint_matrix, jacobians, objective_terms, thrust_gradients
+
+QUADRATIC = tuple(row.name for row in CRITERION_TABLE if row.quadratic)
+# The designer's ramp: the paper's robot with a 20 kg payload up 10 deg on rubber feet.
+RAMP_ROBOT = dataclasses.replace(PAPER, m=PAPER.m + 20.0)
+RAMP = quadsym.Gait(v=0.17, duty=0.848, swing_z="septic", slope=math.radians(10.0))
+RUBBER = 0.6
+
+
+def _solve(robot, gait, t, **options):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", quadsym.GaitWarning)
+        return quadsym.solve(robot, gait, t, **options)
+
+
+def _period(robot, gait) -> float:
+    return robot.k * robot.l / (gait.duty * gait.v)
+
+
+def _weight(robot) -> float:
+    return robot.total_mass * robot.g
+
+
+# --- the split as one value ---------------------------------------------------------
+
+
+def test_a_split_value_gives_the_bits_of_its_keywords():
+    gait = quadsym.Gait(v=0.12, swing_z="septic", duty=0.85)
+    t = np.linspace(0.0, _period(PAPER, gait), 301)
+    by_keywords = _solve(PAPER, gait, t, criterion="actuator-force", mu=0.5)
+    by_value = _solve(PAPER, gait, t, split=quadsym.Split("actuator-force", mu=0.5))
+    for name in ("N", "F", "F_D", "F_A"):
+        np.testing.assert_array_equal(getattr(by_keywords, name), getattr(by_value, name))
+    assert by_value.split == quadsym.Split(criterion="actuator-force", mu=0.5) and by_value.mu == 0.5
+    assert _solve(PAPER, gait, t).split == quadsym.Split()
+
+
+@pytest.mark.parametrize(
+    "options, words",
+    [
+        ({"mu": 0.0}, "mu (the feet's friction coefficient) must be > 0"),
+        ({"mu": -0.3}, "must be > 0 and finite"),
+        ({"mu": math.inf}, "mu must be finite"),
+        ({"mu": "0.6"}, "mu must be a real number"),
+        ({"mu": 0.6, "lateral": True}, "mu with lateral friction is not available yet"),
+        ({"split": quadsym.Split(), "mu": 0.6}, "either as split=quadsym.Split(...) or as the keywords"),
+        ({"split": quadsym.Split(), "criterion": "foot-force"}, "not both"),
+        ({"split": {"mu": 0.6}}, "split must be a quadsym.Split"),
+    ],
+)
+def test_a_bad_split_names_the_option_and_the_limit(options, words):
+    with pytest.raises(ValueError, match="^" + r".*" + __import__("re").escape(words)):
+        quadsym.solve(PAPER, quadsym.Gait(v=0.12), [0.5], **options)
+
+
+def test_mu_and_split_reach_energy_and_limit_speed_and_sweeps_refuse_mu_clearly():
+    split = quadsym.Split(mu=RUBBER)
+    gait = dataclasses.replace(RAMP, v=0.12)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", quadsym.GaitWarning)
+        by_value = quadsym.energy(RAMP_ROBOT, gait, split=split)
+        by_keyword = quadsym.energy(RAMP_ROBOT, gait, mu=RUBBER)
+        unbounded = quadsym.energy(RAMP_ROBOT, gait)
+    np.testing.assert_array_equal(by_value.peak_force, by_keyword.peak_force)
+    assert not np.array_equal(by_value.rms_force, unbounded.rms_force)  # the split changed
+    assert quadsym.limit_speed(PAPER, quadsym.Gait(swing_z="septic"), split=quadsym.Split()).mu is None
+    with pytest.raises(ValueError, match="sweep does not take mu yet"):
+        quadsym.sweep(PAPER, quadsym.Gait(swing_z="septic"), {"h": [0.15]}, mu=RUBBER)
+    with pytest.raises(ValueError, match="optimize does not take mu yet"):
+        quadsym.optimize(PAPER, quadsym.Gait(swing_z="septic"), {"h": (0.1, 0.2)}, maximize="v_max", mu=RUBBER)
+
+
+# --- the newcomer's ramp ---------------------------------------------------------------
+
+
+def test_on_the_ramp_every_foot_stays_inside_the_cone_and_the_motors_are_sized_for_it():
+    """The case that found the gap: unbounded, the motor-power split needs |F|/N up to
+    about 18; with mu = 0.6 every support foot stays inside its cone, the thrusts
+    still balance the same robot, and energy sizes the motors for that split."""
+    t = np.linspace(0.0, _period(RAMP_ROBOT, RAMP), 20001)
+    free = _solve(RAMP_ROBOT, RAMP, t)
+    bounded = _solve(RAMP_ROBOT, RAMP, t, mu=RUBBER)
+    weight = _weight(RAMP_ROBOT)
+    assert np.nanmax(free.mu_required) > 10.0
+    inside = np.abs(bounded.F) <= RUBBER * bounded.N + 1e-9 * weight
+    assert np.all(inside | ~bounded.support)
+    assert not bounded.slipping.any() and not bounded.notes
+    # the normal forces with three feet down are the support triangle's, whatever the split
+    three = bounded.support.sum(axis=0) == 3
+    np.testing.assert_allclose(bounded.N[:, three], free.N[:, three], atol=1e-9 * weight)
+    # the friction still holds the robot on the ramp: sum F = the same resultant
+    np.testing.assert_allclose(bounded.F.sum(axis=0), free.F.sum(axis=0), atol=1e-9 * weight)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", quadsym.GaitWarning)
+        motors = quadsym.energy(RAMP_ROBOT, RAMP, mu=RUBBER)
+    assert np.all(np.isfinite(motors.peak_force)) and motors.peak_force[:, 1].max() > 1000.0
+
+
+def test_without_mu_the_default_says_once_where_it_needs_more_friction_than_a_foot_has():
+    """SPEC section 7: at duty 3/4 and 0.12 m/s the motor-power split needs |F|/N > 1 for
+    2.5 % of the support time (80 001 points of one period); at duty 0.85, at most 0.34."""
+    paper = quadsym.Gait(v=0.12, swing_z="septic")
+    t = np.linspace(0.0, _period(PAPER, paper), 80001)
+    with pytest.warns(quadsym.GaitWarning) as caught:
+        result = quadsym.solve(PAPER, paper, t)
+    friction = [w.message for w in caught if w.message.kind == "friction"]
+    assert len(friction) == 1
+    text = str(friction[0])
+    share = float(text.split(" for ")[1].split(" %")[0])
+    over = (np.where(result.support, result.mu_required, 0.0) > 1.0).sum() / result.support.sum()
+    assert share == pytest.approx(100.0 * over, abs=0.005) and 2.4 < share < 2.6
+    assert "mu" in text and "--mu" in text and "B" in text and text in result.notes
+    four = quadsym.Gait(v=0.12, swing_z="septic", duty=0.85)
+    quiet = _solve(PAPER, four, np.linspace(0.0, _period(PAPER, four), 20001))
+    assert np.nanmax(quiet.mu_required) < 0.35
+    assert not [note for note in quiet.notes if "friction" in note]
+
+
+# --- optimality inside the cones, by brute force --------------------------------------
+
+
+def _three_feet_family(robot, result, i):
+    """(u0, direction, values, rows, weights) at a point with three feet down: the
+    forces u = u0 + s direction (u = (N, F) of the four feet) that satisfy the reference
+    geometry's whole-robot equations with the swing foot unloaded, and the criterion's
+    affine values along s."""
+    swing = int(np.flatnonzero(~result.support[:, i])[0])
+    matrix = constraint_matrix(robot, result, i, False)
+    unloaded = np.zeros((2, 8))
+    unloaded[0, swing], unloaded[1, 4 + swing] = 1.0, 1.0
+    null = scipy.linalg.null_space(np.vstack([matrix, unloaded]))
+    assert null.shape[1] == 1
+    return np.r_[result.N[:, i], result.F[:, i]], null[:, 0]
+
+
+def _cone_interval(u0, direction, mu):
+    """The s with |F_i| <= mu N_i at every loaded foot, from the linear inequalities."""
+    low, high = -np.inf, np.inf
+    for leg in range(4):
+        for sign in (1.0, -1.0):  # sign F - mu N <= 0
+            value = sign * u0[4 + leg] - mu * u0[leg]
+            slope = sign * direction[4 + leg] - mu * direction[leg]
+            if abs(slope) < 1e-15:
+                assert value <= 1e-9
+            elif slope > 0:
+                high = min(high, -value / slope)
+            else:
+                low = max(low, -value / slope)
+    return low, high
+
+
+@pytest.mark.parametrize("criterion", QUADRATIC)
+def test_with_three_feet_down_no_split_inside_the_cones_does_better(criterion):
+    """The free direction is one number: along it, over the interval the cones leave, a
+    dense grid and a bounded scalar search find no lower criterion than quadsym's split,
+    which sits on a cone's edge wherever the unconstrained split leaves the cone."""
+    gait = quadsym.Gait(v=0.16, swing_z="septic", slope=0.12)
+    mu = 0.3
+    t = np.linspace(0.01, 0.99, 41) * _period(ASYMMETRIC, gait)
+    bounded = _solve(ASYMMETRIC, gait, t, criterion=criterion, mu=mu)
+    free = _solve(ASYMMETRIC, gait, t, criterion=criterion)
+    weight = _weight(ASYMMETRIC)
+    checked = bound_points = 0
+    for i in range(t.size):
+        if bounded.support[:, i].sum() != 3 or np.any(bounded.N[bounded.support[:, i], i] < 0):
+            continue
+        u0, direction = _three_feet_family(ASYMMETRIC, bounded, i)
+        low, high = _cone_interval(u0, direction, mu)
+        if not low <= high + 1e-9:
+            continue  # no split fits: the least-mu case, tested below
+        gradients = thrust_gradients(jacobians(ASYMMETRIC, bounded, i), False)
+        values, rows, weights = objective_terms(criterion, bounded, i, gradients)
+
+        def cost(s, values=values, rows=rows, weights=weights, direction=direction):
+            return float(np.sum(weights * (values + rows @ (s * direction)) ** 2))
+
+        grid = np.linspace(low, high, 20001)
+        best_grid = min(cost(s) for s in grid)
+        found = scipy.optimize.minimize_scalar(cost, bounds=(low, high), method="bounded", options={"xatol": 1e-12})
+        brute = min(best_grid, found.fun, cost(low), cost(high))
+        scale = 1e-9 * (abs(brute) + 1e-6)
+        assert cost(0.0) <= brute + scale + 1e-9 * weight, (criterion, t[i])
+        free_ratio = np.max(np.abs(free.F[:, i]) / np.where(free.support[:, i], free.N[:, i], np.inf))
+        if free_ratio > mu * (1 + 1e-6):
+            bound_points += 1
+            ratios = np.abs(bounded.F[:, i]) / np.where(bounded.support[:, i], bounded.N[:, i], np.inf)
+            assert np.max(ratios) == pytest.approx(mu, rel=1e-7), (criterion, t[i])  # a cone is active
+        checked += 1
+    assert checked > 20 and bound_points > 3, (checked, bound_points)
+
+
+def _four_feet_case():
+    """Four feet down on a slope with feet whose cones bind: the asymmetric robot."""
+    gait = quadsym.Gait(v=0.14, swing_z="septic", duty=0.9, slope=0.2)
+    t = np.linspace(0.0, 1.0, 81) * _period(ASYMMETRIC, gait)
+    return gait, t, 0.23  # the unconstrained splits need up to 0.29 with four feet down, friction-ratio 0.204
+
+
+@pytest.mark.parametrize("criterion", QUADRATIC)
+def test_with_four_feet_down_the_split_meets_the_optimality_conditions_inside_the_cones(criterion):
+    """With four feet down the split inside the cones is a convex QP over three free
+    directions.  Checked without the enumeration: the split satisfies every cone; its
+    criterion's gradient along the free directions is a non-negative combination of
+    the active cones' normals (KKT, which for a convex problem proves optimality); and
+    SLSQP from the unconstrained split finds nothing lower."""
+    gait, t, mu = _four_feet_case()
+    bounded = _solve(ASYMMETRIC, gait, t, criterion=criterion, mu=mu)
+    free = _solve(ASYMMETRIC, gait, t, criterion=criterion)
+    weight = _weight(ASYMMETRIC)
+    four = np.flatnonzero(bounded.support.all(axis=0))
+    active_points = 0
+    for i in four:
+        u = np.r_[bounded.N[:, i], bounded.F[:, i]]
+        cones = np.array([[sign if k == 4 + leg else (-mu if k == leg else 0.0) for k in range(8)]
+                          for leg in range(4) for sign in (1.0, -1.0)])  # fmt: skip
+        excess = cones @ u
+        if np.any(bounded.slipping[:, i]):
+            continue  # no split fits
+        assert excess.max() <= 1e-9 * weight, (criterion, t[i])
+        null = scipy.linalg.null_space(constraint_matrix(ASYMMETRIC, bounded, i, False))
+        gradients = thrust_gradients(jacobians(ASYMMETRIC, bounded, i), False)
+        values, rows, weights = objective_terms(criterion, bounded, i, gradients)
+        gradient = 2.0 * (weights * values) @ rows @ null
+        scale = np.abs(2.0 * (weights * np.abs(values)) @ np.abs(rows)).max() + 1e-12
+        active = np.flatnonzero(excess > -1e-7 * weight)
+        if active.size:
+            active_points += 1
+            normals = (cones[active] @ null).T  # gradient = -normals @ lambda, lambda >= 0
+            multipliers, *_ = np.linalg.lstsq(-normals, gradient, rcond=None)
+            residual = gradient + normals @ multipliers
+            assert np.abs(residual).max() < 1e-6 * scale, (criterion, t[i])
+            assert multipliers.min() > -1e-6 * scale, (criterion, t[i])
+        else:
+            assert np.abs(gradient).max() < 1e-6 * scale, (criterion, t[i])
+
+        def cost(z, values=values, rows=rows, weights=weights, null=null):
+            return float(np.sum(weights * (values + rows @ (null @ z)) ** 2))
+
+        def inside(z, cones=cones, u=u, null=null):
+            return -(cones @ (u + null @ z))
+
+        start = np.linalg.lstsq(null, np.r_[free.N[:, i], free.F[:, i]] - u, rcond=None)[0]
+        found = scipy.optimize.minimize(
+            cost,
+            start,
+            method="SLSQP",
+            constraints=[{"type": "ineq", "fun": inside}],
+            options={"ftol": 1e-14, "maxiter": 500},
+        )
+        if found.success and np.max(cones @ (u + null @ found.x)) <= 1e-9 * weight:
+            assert cost(np.zeros(3)) <= found.fun + 1e-7 * (abs(found.fun) + scale), (criterion, t[i])
+    assert four.size > 20 and active_points > 5, (four.size, active_points)
+
+
+@pytest.mark.parametrize("duty", (0.75, 0.9))
+def test_where_no_split_fits_the_cones_the_split_is_the_one_needing_the_least_mu(duty):
+    """On a 10 deg ramp no foot can hold with mu = 0.05 (tan 10 deg = 0.18): every
+    support point slips, a GaitWarning names it, and the split is friction-ratio's."""
+    gait = quadsym.Gait(v=0.1, swing_z="septic", duty=duty, slope=math.radians(10.0))
+    t = np.linspace(0.0, _period(PAPER, gait), 401)
+    with pytest.warns(quadsym.GaitWarning) as caught:
+        bounded = quadsym.solve(PAPER, gait, t, mu=0.05)
+    least = _solve(PAPER, gait, t, criterion="friction-ratio")
+    slipping = [str(w.message) for w in caught if w.message.kind == "slipping"]
+    assert len(slipping) == 1 and "mu = 0.05" in slipping[0] and "least mu" in slipping[0]
+    assert bounded.slipping.sum() > 0.9 * bounded.support.sum()
+    weight = _weight(PAPER)
+    # where a foot is pulled off (N < 0: at duty 3/4 the diagonal changes of support on
+    # a slope) no friction helps, and the split there is the criterion's own
+    loaded = np.all((bounded.N >= 0.0) | ~bounded.support, axis=0)
+    assert loaded.sum() > 0.9 * t.size
+    for name in ("N", "F", "F_D", "F_A"):
+        np.testing.assert_allclose(
+            getattr(bounded, name)[:, loaded], getattr(least, name)[:, loaded], atol=1e-9 * weight, err_msg=name
+        )
+
+
+def test_a_mu_no_split_needs_keeps_the_unbounded_forces():
+    """A cone wider than the need changes nothing (to rounding: the point-by-point
+    code): everywhere but at the instants of a diagonal touch-down, where the unbounded
+    split gives a foot without load friction and any cone takes it away."""
+    for duty in (0.75, 0.85):
+        gait = quadsym.Gait(v=0.12, swing_z="septic", duty=duty)
+        t = np.linspace(0.013, 0.987, 997) * _period(PAPER, gait)
+        free = _solve(PAPER, gait, t)
+        wide = _solve(PAPER, gait, t, mu=1e6)
+        needed = np.nanmax(free.mu_required, axis=0) <= 1e6
+        assert needed.sum() >= t.size - 2
+        for name in ("N", "F", "F_D", "F_A"):
+            np.testing.assert_allclose(
+                getattr(wide, name)[:, needed], getattr(free, name)[:, needed], atol=1e-9, rtol=0, err_msg=name
+            )
+
+
+# --- the limit speed that honours mu ---------------------------------------------------
+
+
+def _largest_need(robot, gait, points: int = 20001) -> tuple:
+    """(the largest |F|/N of the least-mu split, the most pulled-off N) over a dense grid of a period."""
+    t = np.linspace(0.0, _period(robot, gait), points)
+    least = _solve(robot, gait, t, criterion="friction-ratio")
+    return np.nanmax(least.mu_required), np.min(np.where(least.support, least.N, np.inf))
+
+
+def test_the_limit_speed_with_mu_holds_below_and_fails_above():
+    gait = dataclasses.replace(RAMP, v=0.05)
+    mu = 0.2
+    limit = quadsym.limit_speed(RAMP_ROBOT, gait, mu=mu)
+    free = quadsym.limit_speed(RAMP_ROBOT, gait)
+    assert 0.0 < limit.v < free.v and limit.mu == mu
+    assert "friction cone mu = 0.2" in limit.reason and limit.leg in quadsym.LEGS
+    below = _largest_need(RAMP_ROBOT, dataclasses.replace(gait, v=limit.v * (1 - 1e-4)))
+    assert below[0] <= mu * (1 + 1e-9) and below[1] >= 0.0
+    above_gait = dataclasses.replace(gait, v=limit.v * (1 + 1e-3))
+    # just above, the need exceeds mu near the reported instant
+    tau = _period(RAMP_ROBOT, above_gait)
+    at = limit.fraction * tau
+    t = np.clip(np.linspace(at - 0.01 * tau, at + 0.01 * tau, 4001), 0.0, None)
+    need = np.nanmax(_solve(RAMP_ROBOT, above_gait, t, criterion="friction-ratio").mu_required)
+    assert need > mu
+    # a wide cone leaves the limit of the normal forces
+    assert quadsym.limit_speed(RAMP_ROBOT, gait, mu=5.0).v == free.v
