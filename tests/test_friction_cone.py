@@ -70,7 +70,7 @@ def test_a_bad_split_names_the_option_and_the_limit(options, words):
         quadsym.solve(PAPER, quadsym.Gait(v=0.12), [0.5], **options)
 
 
-def test_mu_and_split_reach_energy_and_limit_speed_and_sweeps_refuse_mu_clearly():
+def test_mu_and_split_reach_energy_limit_speed_sweep_and_optimize():
     split = quadsym.Split(mu=RUBBER)
     gait = dataclasses.replace(RAMP, v=0.12)
     with warnings.catch_warnings():
@@ -81,10 +81,20 @@ def test_mu_and_split_reach_energy_and_limit_speed_and_sweeps_refuse_mu_clearly(
     np.testing.assert_array_equal(by_value.peak_force, by_keyword.peak_force)
     assert not np.array_equal(by_value.rms_force, unbounded.rms_force)  # the split changed
     assert quadsym.limit_speed(PAPER, quadsym.Gait(swing_z="septic"), split=quadsym.Split()).mu is None
-    with pytest.raises(ValueError, match="sweep does not take mu yet"):
-        quadsym.sweep(PAPER, quadsym.Gait(swing_z="septic"), {"h": [0.15]}, mu=RUBBER)
-    with pytest.raises(ValueError, match="optimize does not take mu yet"):
-        quadsym.optimize(PAPER, quadsym.Gait(swing_z="septic"), {"h": (0.1, 0.2)}, maximize="v_max", mu=RUBBER)
+    # a sweep's v_max and figures honour mu: each case as limit_speed and solve give it
+    masses = [51.0, 71.0, 91.0]
+    swept = quadsym.sweep(PAPER, dataclasses.replace(RAMP, v=0.05), {"m": masses}, mu=0.2, at=0.9)
+    for m, v_max, peak in zip(masses, swept.v_max, swept.peak_friction_ratio):
+        robot = PAPER.replace(m=m)
+        limit = quadsym.limit_speed(robot, dataclasses.replace(RAMP, v=0.05), mu=0.2)
+        assert v_max == limit.v and "friction cone mu = 0.2" in limit.reason
+        at = dataclasses.replace(RAMP, v=0.9 * v_max)
+        assert peak <= 0.2 * (1 + 1e-9) and peak > 0.15
+        assert np.nanmax(_solve(robot, at, np.linspace(0, _period(robot, at), 2001), mu=0.2).mu_required) <= 0.2 + 1e-9
+    best = quadsym.optimize(
+        PAPER, dataclasses.replace(RAMP, v=0.05), {"h": (0.12, 0.18)}, maximize="v_max", mu=0.2, generations=3
+    )
+    assert best.value == quadsym.limit_speed(best.robot, best.gait, mu=0.2).v
 
 
 # --- the newcomer's ramp ---------------------------------------------------------------
@@ -319,21 +329,49 @@ def _largest_need(robot, gait, points: int = 20001) -> tuple:
     return np.nanmax(least.mu_required), np.min(np.where(least.support, least.N, np.inf))
 
 
-def test_the_limit_speed_with_mu_holds_below_and_fails_above():
-    gait = dataclasses.replace(RAMP, v=0.05)
-    mu = 0.2
-    limit = quadsym.limit_speed(RAMP_ROBOT, gait, mu=mu)
-    free = quadsym.limit_speed(RAMP_ROBOT, gait)
-    assert 0.0 < limit.v < free.v and limit.mu == mu
-    assert "friction cone mu = 0.2" in limit.reason and limit.leg in quadsym.LEGS
-    below = _largest_need(RAMP_ROBOT, dataclasses.replace(gait, v=limit.v * (1 - 1e-4)))
-    assert below[0] <= mu * (1 + 1e-9) and below[1] >= 0.0
+def _bisected_limit(robot, gait, mu: float, top: float) -> float:
+    """The limit speed by bisection on an independent check of each speed: the sampled
+    and refined least-mu need over the whole period (FrictionNeed, the limit slope's)."""
+    from quadsym.studies.friction_need import FrictionNeed
+
+    passed, failed = 1e-6 * top, top
+    while failed - passed > 1e-8:
+        middle = 0.5 * (passed + failed)
+        if FrictionNeed(robot, dataclasses.replace(gait, v=middle)).violation(mu) is None:
+            passed = middle
+        else:
+            failed = middle
+    return passed
+
+
+@pytest.mark.parametrize("duty, mu", [(0.848, 0.2), (0.75, 0.01), (0.9, 0.22)])
+def test_the_limit_speed_with_mu_is_that_of_an_independent_bisection_and_holds_on_both_sides(duty, mu):
+    """The exact limit (a linear programme in v^2 at each instant) against a bisection
+    of a sampled check of the least-mu split over the whole period: to 1e-6 m/s; dense
+    solves hold just below it and fail just above it, near the reported instant."""
+    # the ramp with four feet down; the paper's gait on flat ground (on any slope its
+    # diagonal changes of support pull a foot off)
+    gait = dataclasses.replace(RAMP, v=0.05, duty=duty, slope=math.radians(10.0) if duty != 0.75 else 0.0)
+    robot = RAMP_ROBOT if duty != 0.75 else PAPER
+    limit = quadsym.limit_speed(robot, gait, mu=mu)
+    free = quadsym.limit_speed(robot, gait)
+    assert 0.0 < limit.v < free.v and limit.mu == mu, (limit, free)
+    assert f"friction cone mu = {mu:g}" in limit.reason and limit.leg in quadsym.LEGS
+    assert limit.v == pytest.approx(_bisected_limit(robot, gait, mu, free.v), abs=1e-6)
+    below = _largest_need(robot, dataclasses.replace(gait, v=limit.v * (1 - 1e-4)))
+    assert below[0] <= mu * (1 + 1e-9) and below[1] >= -1e-9 * _weight(robot)
     above_gait = dataclasses.replace(gait, v=limit.v * (1 + 1e-3))
-    # just above, the need exceeds mu near the reported instant
-    tau = _period(RAMP_ROBOT, above_gait)
+    tau = _period(robot, above_gait)
     at = limit.fraction * tau
     t = np.clip(np.linspace(at - 0.01 * tau, at + 0.01 * tau, 4001), 0.0, None)
-    need = np.nanmax(_solve(RAMP_ROBOT, above_gait, t, criterion="friction-ratio").mu_required)
-    assert need > mu
-    # a wide cone leaves the limit of the normal forces
-    assert quadsym.limit_speed(RAMP_ROBOT, gait, mu=5.0).v == free.v
+    assert np.nanmax(_solve(robot, above_gait, t, criterion="friction-ratio").mu_required) > mu
+    # a wide cone leaves the limit of the normal forces, and its reason
+    wide = quadsym.limit_speed(robot, gait, mu=5.0)
+    assert wide.v == pytest.approx(free.v, rel=1e-12) and wide.reason == free.reason
+
+
+def test_a_gait_that_needs_more_than_mu_at_rest_has_no_speed():
+    gait = dataclasses.replace(RAMP, v=0.05)
+    limit = quadsym.limit_speed(RAMP_ROBOT, gait, mu=0.15)  # tan 10 deg = 0.176
+    assert limit.v == 0.0 and "even at rest" in limit.reason and "mu = 0.15" in limit.reason
+    assert _largest_need(RAMP_ROBOT, dataclasses.replace(gait, v=1e-3), 4001)[0] > 0.15

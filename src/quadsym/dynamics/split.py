@@ -82,16 +82,6 @@ def chosen_split(split=None, criterion=DEFAULT_CRITERION, stiffness=DEFAULT_STIF
     return split
 
 
-def unbounded_split(study: str, split: Split) -> Split:
-    """``split``, refused with mu: the batch kernels' limit speed does not honour mu yet."""
-    if split.mu is not None:
-        raise ValueError(
-            f"{study} does not take mu yet (its v_max would not honour it); solve, energy, "
-            "limit_speed and limit_slope do"
-        )
-    return split
-
-
 def _same_stiffness(stiffness) -> bool:
     try:
         return tuple(stiffness) == DEFAULT_STIFFNESS

@@ -6,8 +6,10 @@ from __future__ import annotations
 # The limit table: the limit speed, its leg, phase and fraction of the phase, and how it binds.
 LIMIT_COLUMNS = ("v", "leg", "phase", "at", "kind")
 L_V, L_LEG, L_PHASE, L_AT, L_KIND = range(len(LIMIT_COLUMNS))
-# How a limit binds (column L_KIND).
-NO_LIMIT, NEGATIVE_AT_REST, BINDS = range(3)
+# How a limit binds (column L_KIND): no foot is ever pulled off; one is even at rest;
+# one is above the limit; with mu, no split keeps a foot inside its friction cone even
+# at rest, or above the limit.
+NO_LIMIT, NEGATIVE_AT_REST, BINDS, FRICTION_AT_REST, FRICTION_BINDS = range(5)
 
 # The scalar table: the figures of a case at its own speed.
 SCALAR_COLUMNS = (

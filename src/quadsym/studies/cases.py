@@ -68,7 +68,7 @@ def evaluate_chunk(robot: Robot, gait: Gait, split, cases: dict, speeds: np.ndar
     work of a sweep, local or on Dask workers."""
     m = len(next(iter(cases.values()))) if cases else 1
     designs = batch.designs(robot, gait, cases, m)
-    limits, limit_failure = batch.limits(designs, limit_split(split.lateral), threads)
+    limits, limit_failure = batch.limits(designs, limit_split(split.lateral, split.mu), threads)
     batch.stroke_failures(robot, designs, limit_failure)
     tables = {"limits": limits, "limit_failure": limit_failure, "step": designs.gait.step}
     tables["weight"] = designs.weight
@@ -128,7 +128,7 @@ def evaluate_cases(robot: Robot, gait: Gait, split, cases: dict, threads=None, a
     their fields.  What an optimiser evaluates, a population at a time."""
     n = len(next(iter(cases.values())))
     designs = batch.designs(robot, gait, cases, n)
-    limits, limit_failure = batch.limits(designs, limit_split(split.lateral), threads)
+    limits, limit_failure = batch.limits(designs, limit_split(split.lateral, split.mu), threads)
     batch.stroke_failures(robot, designs, limit_failure)
     if at is None:
         table, scalar_failure = batch.scalars(designs, split, threads)

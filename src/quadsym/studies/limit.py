@@ -22,7 +22,6 @@ from quadsym.dynamics.split import Split, chosen_split
 from quadsym.dynamics.validation import check_strokes
 from quadsym.model.gait import Gait, phase_step
 from quadsym.model.robot import LEGS, Robot
-from quadsym.studies.friction_need import FrictionNeed
 
 
 @dataclass(frozen=True)
@@ -63,11 +62,11 @@ def limit_speed(
     changes the normal forces (the friction-split criterion does not).
 
     ``mu``, the feet's friction coefficient: the speed above which some instant has
-    no split with every support foot inside its friction cone |F| <= mu N and every
-    N >= 0 (no split at all: the criterion does not matter).  At each instant, as a
-    fraction of the period, the forces are affine in v^2, so the speeds that some
-    split can walk form one interval; its end is bisected to SPEED_TOLERANCE, each
-    speed checked over the whole period as ``limit_slope`` checks a slope.
+    no split with every support foot inside its friction cone |F| <= mu N (and so
+    N >= 0); the criterion does not matter.  At each instant, as a fraction of the
+    period, the forces are affine in v^2, so the speeds some split can walk form one
+    interval whose ends a small linear programme gives exactly; the least upper end
+    over the period is sampled and refined as the limit of the normal forces is.
     ``split=quadsym.Split(...)`` gives lateral and mu as one value.
     """
     check_robot_and_gait(robot, gait)
@@ -77,83 +76,27 @@ def limit_speed(
         raise ValueError(f"limit_speed needs a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
     check_bank(gait.bank, lateral)
     check_strokes(robot, gait, None)
-    table, failure = batch.limits(batch.designs(robot, gait), limit_split(lateral), threads=1)
+    mu = math.inf if chosen.mu is None else chosen.mu
+    table, failure = batch.limits(batch.designs(robot, gait), limit_split(lateral, mu), threads=1)
     if failure[0, columns.F_STATUS] != 0:
         raise ValueError(failures.failure_message(failure[0], robot, gait))
-    free = limit_result(table[0], robot, gait)
-    return free if chosen.mu is None else friction_limit(robot, gait, chosen.mu, free)
+    return limit_result(table[0], robot, gait, chosen.mu)
 
 
-# The bisection of a limit speed with friction stops within this [m/s].
-SPEED_TOLERANCE = 1e-7
-# The slowest speed checked, as a fraction of the limit of the normal forces: the
-# forces there are those at rest to about 1e-12.
-AT_REST = 1e-6
-# The fastest speed looked at when no foot is ever pulled off [m/s].
-FASTEST = 10.0
+def limit_split(lateral: bool, mu: float = math.inf):
+    """The normal forces depend on lateral friction only, not on the split criterion;
+    with a finite mu the limit honours the friction cones too (any split may be taken)."""
+    return DEFAULT_SPLIT._replace(criterion=criteria.NORMAL_FORCES_ONLY, lateral=lateral, mu=float(mu))
 
 
-def friction_limit(robot: Robot, gait: Gait, mu: float, free: LimitSpeed) -> LimitSpeed:
-    """The limit speed with feet of friction coefficient mu, below ``free``, the limit
-    of the normal forces alone."""
-    top = min(free.v, FASTEST)
-    if top == 0.0:
-        return dataclasses.replace(free, mu=mu)
-
-    def failure_at(v: float):
-        return FrictionNeed(robot, dataclasses.replace(gait, v=v)).violation(mu)
-
-    failed, failure = top, failure_at(top)
-    if failure is None:  # the normal forces bind first
-        return dataclasses.replace(free, mu=mu)
-    passed = AT_REST * top
-    at_rest = failure_at(passed)
-    if at_rest is not None:
-        return _friction_result(robot, gait, 0.0, passed, at_rest, mu)
-    while failed - passed > SPEED_TOLERANCE:
-        middle = 0.5 * (passed + failed)
-        found = failure_at(middle)
-        if found is None:
-            passed = middle
-        else:
-            failed, failure = middle, found
-    return _friction_result(robot, gait, passed, failed, failure, mu)
-
-
-def _friction_result(robot, gait, v, failed, failure, mu) -> LimitSpeed:
-    """A limit speed where a foot would need more friction than mu (or, in rare
-    cases, is pulled off), from the failure (leg, t, reason) found at speed ``failed``."""
-    leg, t, kind = failure
-    T = phase_step(robot, gait.duty) / failed
-    phase = min(int(t // T), 3)
-    at = t / T - phase
-    at_speed = v if v > 0 else gait.v
-    if kind == "friction":
-        cause = f"no split keeps {LEGS[leg]} inside the friction cone mu = {mu:g}"
-    else:
-        cause = f"{LEGS[leg]} is pulled off the ground whatever the split"
-    reason = f"{cause} even at rest" if v == 0.0 else f"above it {cause}"
-    return LimitSpeed(
-        v=float(v),
-        leg=LEGS[leg],
-        t=float((phase + at) * phase_step(robot, gait.duty) / at_speed),
-        phase=phase,
-        fraction=float((phase + at) / 4.0),
-        swing_z=gait.swing_z,
-        clearance=gait.clearance,
-        reason=reason,
-        swing_x=gait.swing_x,
-        mu=float(mu),
-    )
-
-
-def limit_split(lateral: bool):
-    """The normal forces depend on lateral friction only, not on the split criterion."""
-    return DEFAULT_SPLIT._replace(criterion=criteria.NORMAL_FORCES_ONLY, lateral=lateral)
-
-
-def limit_result(row: np.ndarray, robot: Robot, gait: Gait) -> LimitSpeed:
+def limit_result(row: np.ndarray, robot: Robot, gait: Gait, mu: float | None = None) -> LimitSpeed:
     """A row of the batch kernels' limit table as a LimitSpeed, the reason in words."""
+    mu = None if mu is None or math.isinf(mu) else float(mu)
+    result = _limit_result(row, robot, gait, mu)
+    return dataclasses.replace(result, mu=mu) if mu is not None else result
+
+
+def _limit_result(row: np.ndarray, robot: Robot, gait: Gait, mu) -> LimitSpeed:
     kind = int(row[columns.L_KIND])
     if kind == columns.NO_LIMIT:
         return LimitSpeed(
@@ -173,6 +116,8 @@ def limit_result(row: np.ndarray, robot: Robot, gait: Gait) -> LimitSpeed:
         int(row[columns.L_PHASE]),
         float(row[columns.L_AT]),
     )
+    if kind in (columns.FRICTION_AT_REST, columns.FRICTION_BINDS):
+        return _friction_result(robot, gait, value, leg, p, at, kind == columns.FRICTION_AT_REST, mu)
     if gait.four_feet and at >= 4.0 * (1.0 - gait.duty):  # four feet down: leg is an edge
         return _edge_result(robot, gait, value, leg, p, at, kind == columns.NEGATIVE_AT_REST)
     if kind == columns.NEGATIVE_AT_REST:
@@ -188,6 +133,15 @@ def limit_result(row: np.ndarray, robot: Robot, gait: Gait) -> LimitSpeed:
     else:
         reason = f"the normal force of {LEGS[leg]} reaches zero {moment}"
     return _result(robot, gait, value, leg, p, at, reason)
+
+
+def _friction_result(robot, gait, v, leg, p, at, at_rest: bool, mu) -> LimitSpeed:
+    """A limit where no split keeps a support foot inside its friction cone."""
+    cause = f"no split keeps {LEGS[leg]} inside the friction cone mu = {mu:g}"
+    reason = f"{cause} even at rest" if at_rest else f"above it {cause}"
+    if gait.four_feet and not at_rest:
+        reason += " with four feet down" if at >= 4.0 * (1.0 - gait.duty) else " with three feet down"
+    return _result(robot, gait, 0.0 if at_rest else v, leg, p, at, reason)
 
 
 def _edge_result(robot, gait, v, edge, p, at, at_rest: bool) -> LimitSpeed:

@@ -24,7 +24,7 @@ from quadsym.dynamics.engine import (
     check_robot_and_gait,
     public_entry,
 )
-from quadsym.dynamics.split import Split, chosen_split, unbounded_split
+from quadsym.dynamics.split import Split, chosen_split
 from quadsym.model.gait import Gait
 from quadsym.model.inputs import flag, real, short, thread_cap
 from quadsym.model.quantities import OBJECTIVES, SWEEP_SCALARS
@@ -233,7 +233,7 @@ def optimize(
     from scipy.optimize import minimize as local_minimize
 
     _check_design(robot, gait)
-    split = unbounded_split("optimize", chosen_split(split, criterion, stiffness, lateral, mu)).terms
+    split = chosen_split(split, criterion, stiffness, lateral, mu).terms
     objective, sense = _objective(maximize, minimize)
     limits = _limits(subject_to)
     box = parse_bounds(robot, gait, bounds)

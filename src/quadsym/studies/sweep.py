@@ -18,7 +18,7 @@ from quadsym.dynamics.engine import (
     public_entry,
 )
 from quadsym.dynamics.kernels import cases as cases_kernels
-from quadsym.dynamics.split import Split, chosen_split, unbounded_split
+from quadsym.dynamics.split import Split, chosen_split
 from quadsym.model.gait import LAW_FIELDS, SWEEPABLE_FIELDS, Gait
 from quadsym.model.inputs import flag, real, short, thread_cap
 from quadsym.model.quantities import SWEEP_SCALARS
@@ -211,7 +211,7 @@ def sweep(
     """
     check_robot_and_gait(robot, gait)
     progress = flag("progress", progress)
-    split = unbounded_split("sweep", chosen_split(split, criterion, stiffness, lateral, mu)).terms
+    split = chosen_split(split, criterion, stiffness, lateral, mu).terms
     fraction = speed_fraction(at)
     scale_masses = flag("scale_masses", scale_masses)
     threads = thread_cap(threads)

@@ -23,10 +23,24 @@ from quadsym.dynamics.kernels.cases import (
     record_failure,
     segment_point,
 )
+from quadsym.dynamics.kernels.friction_limit import FRICTION_AT_REST as FRICTION_AT_REST_OUTCOME
+from quadsym.dynamics.kernels.friction_limit import NO_FRICTION_LIMIT, friction_limit
 from quadsym.dynamics.kernels.reach import crosses_leg_plane, reach_sample
 from quadsym.dynamics.kernels.sliders import slider_state
 from quadsym.dynamics.status import NO_LEG_PLANE, REACHABLE
-from quadsym.dynamics.tables import BINDS, L_AT, L_KIND, L_LEG, L_PHASE, L_V, NEGATIVE_AT_REST, NO_LIMIT
+from quadsym.dynamics.tables import (
+    BINDS,
+    F_STATUS,
+    FRICTION_AT_REST,
+    FRICTION_BINDS,
+    L_AT,
+    L_KIND,
+    L_LEG,
+    L_PHASE,
+    L_V,
+    NEGATIVE_AT_REST,
+    NO_LIMIT,
+)
 
 
 @kernel
@@ -91,7 +105,26 @@ def set_limit(limits, c, speed, leg, segment, at, kind, laws, segments) -> None:
 
 @checked_kernel
 def limit_case(c, designs, split, all_samples, limits, failure, four_feet) -> None:
-    """The limit speed of case c into limits[c] (or why not into failure[c])."""
+    """The limit speed of case c into limits[c] (or why not into failure[c]): that of
+    the normal forces, and with the split's mu the lower one of the friction cones."""
+    normal_limit_case(c, designs, split, all_samples, limits, failure, four_feet)
+    if not split.mu < math.inf or failure[c, F_STATUS] != 0 or limits[c, L_V] == 0.0:
+        return
+    samples = case_samples(all_samples, designs, c)
+    laws0 = case_laws(designs, c, REFERENCE_SPEEDS[0])
+    laws1 = case_laws(designs, c, REFERENCE_SPEEDS[1])
+    outcome, w, leg, segment, at = friction_limit(samples, laws0, laws1, case_terms(designs, c), split.mu)
+    if outcome == NO_FRICTION_LIMIT:
+        return
+    speed = 0.0 if outcome == FRICTION_AT_REST_OUTCOME else math.sqrt(max(w, 0.0))
+    if speed < limits[c, L_V] * (1.0 - TIE):  # a tie within rounding: the normal forces' reason
+        kind = FRICTION_AT_REST if outcome == FRICTION_AT_REST_OUTCOME else FRICTION_BINDS
+        set_limit(limits, c, speed, leg, segment, at, kind, laws0, samples.segments)
+
+
+@checked_kernel
+def normal_limit_case(c, designs, split, all_samples, limits, failure, four_feet) -> None:
+    """The limit speed of the normal forces alone of case c into limits[c] (or why not into failure[c])."""
     samples = case_samples(all_samples, designs, c)
     segments = samples.segments
     terms = case_terms(designs, c)
