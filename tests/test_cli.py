@@ -88,7 +88,8 @@ def test_robot_file_overrides_only_what_it_names(tmp_path):
         (
             ["solve", "--robot", "{dir}/t.toml"],
             {"t.toml": "[gate]\nv = 0.1"},
-            "unknown table(s) [gate] (did you mean [gait]?); a robot file holds robot fields and a [gait] table",
+            "unknown table(s) [gate] (did you mean [gait]?); a robot file holds robot fields, a [gait] and a "
+            "[split] table",
         ),
         (
             ["solve", "--robot", "{dir}/k.toml"],

@@ -375,3 +375,52 @@ def test_a_gait_that_needs_more_than_mu_at_rest_has_no_speed():
     limit = quadsym.limit_speed(RAMP_ROBOT, gait, mu=0.15)  # tan 10 deg = 0.176
     assert limit.v == 0.0 and "even at rest" in limit.reason and "mu = 0.15" in limit.reason
     assert _largest_need(RAMP_ROBOT, dataclasses.replace(gait, v=1e-3), 4001)[0] > 0.15
+
+
+# --- the command line and robot files -------------------------------------------------
+
+
+def _run(capsys, *argv):
+    from quadsym import cli
+
+    code = cli.main([str(a) for a in argv])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def test_mu_on_the_command_line_and_in_a_robot_file(tmp_path, capsys):
+    """--mu keeps the split inside the cones (solve's slipping columns, the metadata);
+    a robot file's [split] table holds it, an option overrides it (--mu none: unbounded),
+    and limit-speed honours it."""
+    ramp = ["--set", f"m={RAMP_ROBOT.m}", "--slope", 10, "--duty", 0.848, "--swing-z", "septic", "--v", 0.12]
+    code, _, stderr = _run(capsys, "solve", *ramp, "--mu", 0.6, "--n", 401, "--out", tmp_path / "mu")
+    assert code == 0 and stderr == ""
+    text = (tmp_path / "mu" / "solve.csv").read_text()
+    assert "# mu: 0.6" in text and "slipping_B1" in text
+    code, _, stderr = _run(capsys, "solve", *ramp, "--n", 401, "--out", tmp_path / "free")
+    assert code == 0 and "needs |F|/N > 1" in stderr
+    assert "# mu: unbounded" in (tmp_path / "free" / "solve.csv").read_text()
+    robot_file = tmp_path / "rubber.toml"
+    robot_file.write_text(f'm = {RAMP_ROBOT.m}\n\n[split]\ncriterion = "actuator-force"\nmu = 0.2\n')
+    assert quadsym.load_split(robot_file) == quadsym.Split("actuator-force", mu=0.2)
+    code, out, _ = _run(capsys, "limit-speed", "--robot", robot_file, "--slope", 10, "--duty", 0.848, "--swing-z",
+                        "septic", "--out", tmp_path / "limit")  # fmt: skip
+    gait = dataclasses.replace(RAMP, v=0.12)
+    assert code == 0 and f"{quadsym.limit_speed(RAMP_ROBOT, gait, mu=0.2).v:.6g}" in out and "mu = 0.2" in out
+    code, out, _ = _run(capsys, "limit-speed", "--robot", robot_file, "--slope", 10, "--duty", 0.848, "--swing-z",
+                        "septic", "--mu", "none", "--out", tmp_path / "free-limit")  # fmt: skip
+    assert code == 0 and f"{quadsym.limit_speed(RAMP_ROBOT, gait).v:.6g}" in out
+    code, _, stderr = _run(capsys, "solve", "--mu", -1, "--out", tmp_path / "bad")
+    assert code == 2 and len(stderr.splitlines()) == 1 and "mu" in stderr and "> 0" in stderr
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[split]\nmuu = 0.5\n")
+    code, _, stderr = _run(capsys, "solve", "--robot", bad, "--out", tmp_path / "bad")
+    assert code == 2 and "unknown split field(s) muu in [split] (did you mean mu?)" in stderr
+
+
+def test_a_saved_optimum_carries_its_split(tmp_path, capsys):
+    code, _, _ = _run(capsys, "optimize", "--swing-z", "septic", "--bound", "h=0.12:0.18", "--maximize", "v_max",
+                      "--criterion", "friction-ratio", "--mu", 0.02, "--generations", 2, "--out", tmp_path)  # fmt: skip
+    assert code == 0
+    saved = quadsym.load_split(tmp_path / "optimum.toml")
+    assert saved == quadsym.Split("friction-ratio", mu=0.02)

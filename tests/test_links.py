@@ -21,6 +21,7 @@ DESIGNS = [
     ),
     Design(gait=quadsym.Gait(v=0.1, a=0.01, slope=math.radians(5.0), bank=-0.1), lateral=True),
     Design(robot=quadsym.Robot.paper().replace(m=1 / 3, x_stroke=0.3), criterion="friction-ratio"),
+    Design(gait=quadsym.Gait(swing_z="septic", duty=0.85), criterion="actuator-force", mu=0.6),
 ]
 
 
@@ -59,3 +60,13 @@ def test_a_field_that_conflicts_with_an_earlier_one_is_refused_alone():
     design, errors = design_from_query("a=0.01&duty=0.85&criterion=friction-ratio&stiffness=1,0")
     assert design.gait == quadsym.Gait(a=0.01) and design.criterion == "friction-ratio"
     assert "needs a constant speed" in errors["duty"] and "stiffness" in errors["stiffness"]
+
+
+def test_mu_reads_back_and_a_bad_mu_is_named():
+    design, errors = design_from_query("mu=0.6&criterion=foot-force")
+    assert errors == {} and design.mu == 0.6 and design.split["mu"] == 0.6
+    assert design_query(design) == "criterion=foot-force&mu=0.6"
+    _, errors = design_from_query("mu=-1")
+    assert "mu (the feet's friction coefficient) must be > 0" in errors["mu"]
+    _, errors = design_from_query("mu=0.5&lateral=true")
+    assert "mu with lateral friction is not available yet" in errors["lateral"]

@@ -14,7 +14,7 @@ with _startup.collector_paused():  # numba and the kernels' dispatchers: many lo
     from quadsym.dynamics.split import Split
     from quadsym.model.gait import Gait
     from quadsym.model.robot import LEGS, Robot
-    from quadsym.model.robotfile import load_robot
+    from quadsym.model.robotfile import load_robot, load_split
     from quadsym.studies.energy import Energy, energy
     from quadsym.studies.limit import LimitSpeed, limit_speed
     from quadsym.studies.optimize import Optimum, optimize
@@ -37,6 +37,7 @@ __all__ = [
     "limit_slope",
     "limit_speed",
     "load_robot",
+    "load_split",
     "optimize",
     "set_threads",
     "solve",

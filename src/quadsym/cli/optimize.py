@@ -121,7 +121,7 @@ def _write(args, best, bounds: dict, limits: dict):
         ]
     )
     outputs = Outputs()
-    outputs.add("optimum.toml", setup_to_toml(best.robot, best.gait, header))
+    outputs.add("optimum.toml", setup_to_toml(best.robot, best.gait, header, split=options.split_value(args)))
     record = {
         "objective": best.objective,
         "sense": best.sense,

@@ -12,7 +12,7 @@ import sys
 from quadsym.model.gait import Gait
 from quadsym.model.gait_fields import GAIT_FIELD_TABLE, GAIT_FIELDS, NUMBER_FIELDS
 from quadsym.model.inputs import short
-from quadsym.model.robotfile import load_setup, parse_assignment
+from quadsym.model.robotfile import load_design, parse_assignment
 from quadsym.model.swing import SWING_X_LAWS, SWING_Z_LAWS
 
 # Upper limits on counts a user types, tied to memory and time.
@@ -139,31 +139,69 @@ def add_split_options(parser: argparse.ArgumentParser, mu: bool = True) -> None:
     from quadsym.dynamics.criteria import CRITERIA
 
     forces = parser.add_argument_group("friction split")
+    # Defaults None: an option not given leaves the robot file's [split] table in force.
     forces.add_argument(
         "--criterion",
         choices=tuple(CRITERIA),
-        default="motor-power",
-        help="how the friction the equations leave free is chosen (default motor-power, the paper's)",
+        default=None,
+        help="how the friction the equations leave free is chosen (default: the robot file's, else motor-power, "
+        "the paper's)",
     )
     forces.add_argument(
         "--stiffness",
         metavar="NORMAL,TANGENTIAL",
-        default="1,1",
-        help="foot stiffness weights of the foot-force criterion (default 1,1)",
+        default=None,
+        help="foot stiffness weights of the foot-force criterion (default: the robot file's, else 1,1)",
     )
     forces.add_argument(
-        "--lateral", action="store_true", help="model lateral friction F_y at the feet and the sum F_y equation"
+        "--lateral",
+        action="store_true",
+        default=None,
+        help="model lateral friction F_y at the feet and the sum F_y equation",
     )
     if not mu:  # the command's own --mu
         return
     forces.add_argument(
         "--mu",
-        type=float,
+        dest="split_mu",
+        type=mu_option,
         default=None,
         metavar="MU",
         help="the feet's friction coefficient: keep the split inside every support foot's friction cone "
-        "|F| <= MU N (about 0.6 for rubber on concrete; default: friction unbounded, the paper's model)",
+        "|F| <= MU N (about 0.6 for rubber on concrete; 'none': unbounded; default: the robot file's, else "
+        "unbounded, the paper's model)",
     )
+
+
+UNBOUNDED = "none"  # --mu none: friction unbounded, whatever the robot file says
+
+
+def mu_option(text: str):
+    """--mu's value: a number, or 'none' for unbounded friction."""
+    if text.strip().lower() in (UNBOUNDED, "unbounded"):
+        return UNBOUNDED
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expects a friction coefficient or 'none', got {short(text)}") from None
+
+
+def resolve_split_options(args, split_fields: dict) -> None:
+    """Fill the split options not given from the robot file's [split] table, then the
+    defaults (in place: every command reads args.criterion and the rest)."""
+    if not hasattr(args, "criterion"):
+        return
+    if args.criterion is None:
+        args.criterion = split_fields.get("criterion", "motor-power")
+    if args.stiffness is None:
+        args.stiffness = ",".join(repr(float(weight)) for weight in split_fields.get("stiffness", (1.0, 1.0)))
+    if args.lateral is None:
+        args.lateral = bool(split_fields.get("lateral", False))
+    if hasattr(args, "split_mu"):
+        if args.split_mu is None:
+            args.split_mu = split_fields.get("mu")
+        elif args.split_mu == UNBOUNDED:
+            args.split_mu = None
 
 
 def add_output_options(parser: argparse.ArgumentParser, out: bool = True) -> None:
@@ -209,7 +247,8 @@ def swing_z_option(text: str):
 def robot_and_gait(args):
     """(robot, gait, where the robot came from) of the command: paper defaults, then
     the robot file, then the options."""
-    robot, gait_fields = load_setup(args.robot)
+    robot, gait_fields, split_fields = load_design(args.robot)
+    resolve_split_options(args, split_fields)
     changes = dict(parse_assignment(assignment) for assignment in args.set)
     robot = robot.replace(scale_masses=args.scale_masses, **changes) if changes else robot
     for field in GAIT_FIELD_TABLE:
@@ -242,7 +281,7 @@ def split_value(args):
     """The friction split (quadsym.Split) from --criterion, --stiffness, --lateral and --mu."""
     from quadsym.dynamics.split import Split
 
-    return Split(args.criterion, stiffness_option(args), args.lateral, getattr(args, "mu", None))
+    return Split(args.criterion, stiffness_option(args), args.lateral, getattr(args, "split_mu", None))
 
 
 def split_options(args):

@@ -86,7 +86,7 @@ def run(args):
         gait,
         criterion=args.criterion,
         lateral=args.lateral,
-        mu=mu_text(args.mu),
+        mu=mu_text(args.split_mu),
         figures=result.at,
         swept=swept,
     )

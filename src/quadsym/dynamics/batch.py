@@ -95,17 +95,20 @@ def run_cases(cases_kernel, cases: Designs, split, columns: int, threads: int | 
     table = np.full((n, columns), np.nan)
     failure = np.zeros((n, FAILURE_WIDTH))
     four_feet = True if np.any(cases.gait.duty != PAPER_DUTY) else None  # None: the kernels compile without four feet
+    bounded = True if split.mu < math.inf else None  # None: the limit compiles without the friction cones
     available = numba.get_num_threads()
     used = available if threads is None else min(threads, available)
     used = max(1, min(used, n // (2 * CASES_PER_TASK)))
     with serial_pipeline_note_off():
         if used == 1:
-            cases_kernel(0, n, cases, split, SAMPLES, table, failure, four_feet)
+            cases_kernel(0, n, cases, split, SAMPLES, table, failure, four_feet, bounded)
         else:
 
             def run_task(task: int) -> None:
                 first = task * CASES_PER_TASK
-                cases_kernel(first, min(first + CASES_PER_TASK, n), cases, split, SAMPLES, table, failure, four_feet)
+                cases_kernel(
+                    first, min(first + CASES_PER_TASK, n), cases, split, SAMPLES, table, failure, four_feet, bounded
+                )
 
             in_threads(run_task, -(-n // CASES_PER_TASK), used)
     return table, failure

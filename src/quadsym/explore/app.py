@@ -7,7 +7,6 @@ API refuses keeps the last valid views on the page.  The query string is the des
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import html
 import io
@@ -18,7 +17,7 @@ import time
 import numpy as np
 import panel as pn
 
-from quadsym.dynamics.split import mu_text
+from quadsym.dynamics.split import Split
 from quadsym.explore import one_line
 from quadsym.explore.figures import ForcePlots, HeatMap, MachineViews, machine_data
 from quadsym.explore.inputs import DEGREES, GAIT_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS, field_inputs
@@ -27,7 +26,7 @@ from quadsym.explore.views import FRAMES_PER_PERIOD, design_views
 from quadsym.model.gait import Gait
 from quadsym.model.gait_fields import GAIT_FIELDS
 from quadsym.model.robot import FIELD_UNITS
-from quadsym.model.robotfile import setup_from_toml, setup_to_toml
+from quadsym.model.robotfile import design_from_toml, setup_to_toml
 from quadsym.present.links import Design, design_from_query, design_query, design_value, with_field
 from quadsym.studies.energy import MOTOR_COLUMNS, MOTOR_NAMES
 
@@ -223,8 +222,9 @@ class Explorer:
         source = f"robot file {self.upload.filename or ''}".strip()
         try:
             text = event.new.decode("utf-8-sig")
-            robot, gait_fields = setup_from_toml(text, source)
-            design = dataclasses.replace(self.shown_design, robot=robot, gait=Gait(**gait_fields))
+            robot, gait_fields, split_fields = design_from_toml(text, source)
+            split = Split(**split_fields)
+            design = Design(robot, Gait(**gait_fields), split.criterion, split.stiffness, split.lateral, split.mu)
         except UnicodeDecodeError:
             self._upload_message(f"{source} is not UTF-8 text (a TOML file is)")
             return
@@ -250,15 +250,8 @@ class Explorer:
 
     def _toml_text(self) -> str:
         design = self.shown_design
-        split = (
-            f"criterion {design.criterion}, stiffness {design.stiffness}, lateral friction {design.lateral}, "
-            f"mu {mu_text(design.mu)}"
-        )
-        header = (
-            "A design from quadsym explore; quadsym explore --robot FILE opens it again.\n"
-            f"Friction split (not part of a robot file): {split}."
-        )
-        return setup_to_toml(design.robot, design.gait, header=header)
+        header = "A design from quadsym explore; quadsym explore --robot FILE opens it again."
+        return setup_to_toml(design.robot, design.gait, header=header, split=Split(**design.split))
 
     def close(self) -> None:
         """The session ended: stop its sweep."""

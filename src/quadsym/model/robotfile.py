@@ -1,7 +1,8 @@
 """Robots (and optionally their gait) from TOML files, and NAME=VALUE overrides.
 
 A file holds robot fields at the top level and, optionally, a ``[gait]`` table
-with any of v, clearance, swing_z, swing_x and a.
+with any of the gait's fields and a ``[split]`` table with the friction split's
+(criterion, stiffness, lateral, mu).
 """
 
 from __future__ import annotations
@@ -17,7 +18,8 @@ from quadsym.model.inputs import clip, short
 from quadsym.model.robot import Robot
 
 FIELDS = tuple(f.name for f in dataclasses.fields(Robot))
-TABLES = ("gait",)  # the tables a robot file may hold
+TABLES = ("gait", "split")  # the tables a robot file may hold
+SPLIT_FIELDS = ("criterion", "stiffness", "lateral", "mu")
 
 
 def suggestion(unknown, known, form: str = "{}") -> str:
@@ -37,10 +39,17 @@ def robot_from_toml(text: str, source: str = "robot file") -> Robot:
 
 def setup_from_toml(text: str, source: str = "robot file") -> tuple[Robot, dict]:
     """(Robot, gait fields of the optional [gait] table) from TOML text."""
+    return design_from_toml(text, source)[:2]
+
+
+def design_from_toml(text: str, source: str = "robot file") -> tuple[Robot, dict, dict]:
+    """(Robot, gait fields of the optional [gait] table, split fields of the optional
+    [split] table) from TOML text."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{source} is not valid TOML: {clip(str(exc), 200)}") from None
+    split = _split_table(data.pop("split", {}), source)
     gait = data.pop("gait", {})
     if not isinstance(gait, dict):
         raise ValueError(f"{source}: 'gait' must be a table ([gait]) of {', '.join(GAIT_FIELDS)}")
@@ -49,7 +58,7 @@ def setup_from_toml(text: str, source: str = "robot file") -> tuple[Robot, dict]
         named = ", ".join(f"[{name}]" for name in tables)
         raise ValueError(
             f"{source}: unknown table(s) {clip(named)}{suggestion(tables, TABLES, '[{}]')}; "
-            f"a robot file holds robot fields and a [gait] table"
+            f"a robot file holds robot fields, a [gait] and a [split] table"
         )
     unknown = sorted(set(data) - set(FIELDS))
     if unknown:
@@ -68,14 +77,51 @@ def setup_from_toml(text: str, source: str = "robot file") -> tuple[Robot, dict]
     except ValueError as exc:
         raise ValueError(f"{source} [gait]: {exc}") from None
     try:
-        return Robot(**data), gait
+        return Robot(**data), gait, split
     except ValueError as exc:
         raise ValueError(f"{source}: {exc}") from None
 
 
-def setup_to_toml(robot: Robot, gait: Gait | None = None, header: str = "") -> str:
-    """TOML text of a robot (every field) and, optionally, its gait as a [gait] table,
-    that ``load_setup`` reads back exactly (floats by repr)."""
+def _split_table(split, source: str) -> dict:
+    """The [split] table's fields, checked as quadsym.Split checks them."""
+    from quadsym.dynamics.split import Split
+
+    if not isinstance(split, dict):
+        raise ValueError(f"{source}: 'split' must be a table ([split]) of {', '.join(SPLIT_FIELDS)}")
+    unknown = sorted(set(split) - set(SPLIT_FIELDS))
+    if unknown:
+        raise ValueError(
+            f"{source}: unknown split field(s) {clip(', '.join(unknown))} in [split]"
+            f"{suggestion(unknown, SPLIT_FIELDS)}; known: {', '.join(SPLIT_FIELDS)}"
+        )
+    try:
+        Split(**split)
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"{source} [split]: {exc}") from None
+    return split
+
+
+def split_to_toml(split) -> list[str]:
+    """The [split] table of a quadsym.Split: its fields that differ from the default."""
+    from quadsym.dynamics.split import Split
+
+    default = Split()
+    lines = []
+    if split.criterion != default.criterion:
+        lines.append(f'criterion = "{split.criterion}"')
+    if split.stiffness != default.stiffness:
+        lines.append("stiffness = [" + ", ".join(repr(weight) for weight in split.stiffness) + "]")
+    if split.lateral:
+        lines.append("lateral = true")
+    if split.mu is not None:
+        lines.append(f"mu = {split.mu!r}")
+    return ["", "[split]", *lines] if lines else []
+
+
+def setup_to_toml(robot: Robot, gait: Gait | None = None, header: str = "", split=None) -> str:
+    """TOML text of a robot (every field) and, optionally, its gait as a [gait] table
+    and its friction split as a [split] table (the fields that differ from the
+    default), that ``load_setup`` reads back exactly (floats by repr)."""
     lines = [f"# {line}" if line else "#" for line in header.splitlines()]
     if lines:
         lines.append("")
@@ -95,6 +141,8 @@ def setup_to_toml(robot: Robot, gait: Gait | None = None, header: str = "") -> s
             lines.append(f"duty = {gait.duty!r}")
         if gait.order != PAPER_ORDER:
             lines.append("order = [" + ", ".join(f'"{name}"' for name in gait.order) + "]")
+    if split is not None:
+        lines += split_to_toml(split)
     return "\n".join(lines) + "\n"
 
 
@@ -107,10 +155,24 @@ def load_robot(path: str | Path | None = None) -> tuple[Robot, Gait]:
     return robot, Gait(**gait_fields)
 
 
+def load_split(path: str | Path | None = None):
+    """The friction split (quadsym.Split) of a robot file's [split] table; the default
+    split where the file has none (or for None, the shipped paper robot)."""
+    from quadsym.dynamics.split import Split
+
+    return Split(**load_design(path)[2])
+
+
 def load_setup(path: str | Path | None) -> tuple[Robot, dict]:
     """(robot, gait fields) in ``path``, or the shipped paper robot and no gait fields when None."""
+    return load_design(path)[:2]
+
+
+def load_design(path: str | Path | None) -> tuple[Robot, dict, dict]:
+    """(robot, gait fields, split fields) in ``path``, or the shipped paper robot and
+    no gait or split fields when None."""
     if path is None:
-        return setup_from_toml(paper_robot_text(), "robots/paper.toml")
+        return design_from_toml(paper_robot_text(), "robots/paper.toml")
     path = Path(path)
     try:
         text = path.read_bytes().decode("utf-8-sig")  # a byte-order mark is fine
@@ -118,7 +180,7 @@ def load_setup(path: str | Path | None) -> tuple[Robot, dict]:
         raise ValueError(f"cannot read robot file {path}: {exc.strerror or exc}") from None
     except UnicodeDecodeError:
         raise ValueError(f"robot file {path} is not UTF-8 text (a TOML file is)") from None
-    return setup_from_toml(text, f"robot file {path}")
+    return design_from_toml(text, f"robot file {path}")
 
 
 def parse_assignment(assignment: str) -> tuple[str, object]:

@@ -104,11 +104,17 @@ def set_limit(limits, c, speed, leg, segment, at, kind, laws, segments) -> None:
 
 
 @checked_kernel
-def limit_case(c, designs, split, all_samples, limits, failure, four_feet) -> None:
+def limit_case(c, designs, split, all_samples, limits, failure, four_feet, bounded) -> None:
     """The limit speed of case c into limits[c] (or why not into failure[c]): that of
-    the normal forces, and with the split's mu the lower one of the friction cones."""
+    the normal forces, and with the split's mu the lower one of the friction cones.
+
+    bounded: None for unbounded friction, else True.  A None argument prunes the
+    friction cones' code from this function when it compiles (as ``four_feet`` does in
+    ``cases.solve_checked``): the limit of the normal forces alone compiles as before."""
     normal_limit_case(c, designs, split, all_samples, limits, failure, four_feet)
-    if not split.mu < math.inf or failure[c, F_STATUS] != 0 or limits[c, L_V] == 0.0:
+    if bounded is None:
+        return
+    if failure[c, F_STATUS] != 0 or limits[c, L_V] == 0.0:
         return
     samples = case_samples(all_samples, designs, c)
     laws0 = case_laws(designs, c, REFERENCE_SPEEDS[0])
@@ -366,7 +372,7 @@ def refine_brackets(brackets, context, failure, c) -> bool:
 
 
 @checked_kernel
-def limit_cases(first, stop, designs, split, samples, limits, failure, four_feet) -> None:
+def limit_cases(first, stop, designs, split, samples, limits, failure, four_feet, bounded) -> None:
     """The limit speed of cases first..stop-1, on the calling thread."""
     for c in range(first, stop):
-        limit_case(c, designs, split, samples, limits, failure, four_feet)
+        limit_case(c, designs, split, samples, limits, failure, four_feet, bounded)

@@ -113,7 +113,8 @@ def scalar_case(c, designs, split, all_samples, scalars, failure, four_feet) -> 
 
 
 @checked_kernel
-def scalar_cases(first, stop, designs, split, samples, scalars, failure, four_feet) -> None:
-    """The sweep scalars of cases first..stop-1, on the calling thread."""
+def scalar_cases(first, stop, designs, split, samples, scalars, failure, four_feet, bounded) -> None:
+    """The sweep scalars of cases first..stop-1, on the calling thread (``bounded``, the
+    limit's friction flag, is not read: the split carries mu)."""
     for c in range(first, stop):
         scalar_case(c, designs, split, samples, scalars, failure, four_feet)
