@@ -2,8 +2,10 @@
 
 import contextlib
 import csv
+import dataclasses
 import io
 import json
+import math
 import shutil
 import subprocess
 import sys
@@ -246,6 +248,13 @@ def test_paper_command_writes_figures_curves_and_report(paper_output):
         line = next(l for l in report.splitlines() if l.startswith(f"| {number} |"))
         assert f"**{verdict}**" in line
     assert "0.128" in report and "septic" in report and "quartic" in report
+    # statement 3 holds for the friction force; the ratio a foot must supply is said beside it
+    third = next(line for line in report.splitlines() if line.startswith("| 3 |"))
+    share = float(third.split("exceeds 1 for ")[1].split(" %")[0])
+    t = np.linspace(0.0, 8.0, 4001)
+    result = quadsym.solve(quadsym.Robot.paper(), quadsym.Gait(), t)
+    over = np.where(result.support, result.mu_required, 0.0) > 1.0
+    assert share == pytest.approx(100.0 * over.sum() / result.support.sum(), abs=0.2) and "--mu" in third
 
 
 def test_paper_curves_show_the_jumps(paper_output, robot):
@@ -1138,6 +1147,11 @@ def test_terrain_prints_and_writes_the_limit_slopes(capsys, tmp_path):
         quadsym.limit_speed(quadsym.Robot.paper(), quadsym.Gait(swing_z="septic")).v
     )
     assert (tmp_path / "terrain.png").exists() and "limit slopes" in out
+    on_slopes = csv_rows(tmp_path / "terrain_speed_slope.csv")
+    assert {row["duty"] for row in on_slopes} == {"0.8"} and len(on_slopes) == 41
+    for row in on_slopes[::10]:
+        ramp = dataclasses.replace(gait, slope=math.radians(float(row["slope"])))
+        assert float(row["v_max"]) == pytest.approx(quadsym.limit_speed(quadsym.Robot.paper(), ramp, mu=0.6).v)
 
 
 def test_help_says_the_duty_bounds_and_the_order(capsys):

@@ -82,19 +82,19 @@ def test_mu_and_split_reach_energy_limit_speed_sweep_and_optimize():
     assert not np.array_equal(by_value.rms_force, unbounded.rms_force)  # the split changed
     assert quadsym.limit_speed(PAPER, quadsym.Gait(swing_z="septic"), split=quadsym.Split()).mu is None
     # a sweep's v_max and figures honour mu: each case as limit_speed and solve give it
-    masses = [51.0, 71.0, 91.0]
-    swept = quadsym.sweep(PAPER, dataclasses.replace(RAMP, v=0.05), {"m": masses}, mu=0.2, at=0.9)
+    # (flat ground at duty 3/4, where mu = 0.01 binds below the normal forces' 0.246 m/s)
+    flat = quadsym.Gait(v=0.05, swing_z="septic")
+    masses = [41.0, 51.0, 61.0]
+    swept = quadsym.sweep(PAPER, flat, {"m": masses}, mu=0.01, at=0.9)
     for m, v_max, peak in zip(masses, swept.v_max, swept.peak_friction_ratio):
         robot = PAPER.replace(m=m)
-        limit = quadsym.limit_speed(robot, dataclasses.replace(RAMP, v=0.05), mu=0.2)
-        assert v_max == limit.v and "friction cone mu = 0.2" in limit.reason
-        at = dataclasses.replace(RAMP, v=0.9 * v_max)
-        assert peak <= 0.2 * (1 + 1e-9) and peak > 0.15
-        assert np.nanmax(_solve(robot, at, np.linspace(0, _period(robot, at), 2001), mu=0.2).mu_required) <= 0.2 + 1e-9
-    best = quadsym.optimize(
-        PAPER, dataclasses.replace(RAMP, v=0.05), {"h": (0.12, 0.18)}, maximize="v_max", mu=0.2, generations=3
-    )
-    assert best.value == quadsym.limit_speed(best.robot, best.gait, mu=0.2).v
+        limit = quadsym.limit_speed(robot, flat, mu=0.01)
+        assert v_max == limit.v and "friction cone mu = 0.01" in limit.reason
+        at = dataclasses.replace(flat, v=0.9 * v_max)
+        assert 0.005 < peak <= 0.01 * (1 + 1e-9)
+        assert np.nanmax(_solve(robot, at, np.linspace(0, _period(robot, at), 2001), mu=0.01).mu_required) <= 0.0100001
+    best = quadsym.optimize(PAPER, flat, {"h": (0.12, 0.18)}, maximize="v_max", mu=0.01, generations=3)
+    assert best.value == quadsym.limit_speed(best.robot, best.gait, mu=0.01).v
 
 
 # --- the newcomer's ramp ---------------------------------------------------------------

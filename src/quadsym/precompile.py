@@ -48,7 +48,6 @@ def _solve_entries(quadsym) -> None:
 def _study_entries(quadsym) -> None:
     robot, gait = quadsym.Robot.paper(), quadsym.Gait(swing_z="septic")
     quadsym.limit_speed(robot, gait)
-    quadsym.limit_speed(robot, gait, mu=0.6)  # the limit with the friction cones
     quadsym.sweep(robot, gait, {"h": [0.15, 0.16]})
     quadsym.energy(robot, gait)
 
@@ -78,8 +77,7 @@ def main(argv=None) -> int:
         return 0
     print(
         "quadsym: compiling the kernels into numba's cache: solve (plain, lateral, parallel and four-feet "
-        "loops), the limit speed (with and without friction cones), sweeps and energy (once; about 2 to 3 "
-        "minutes on 2 cores) ...",
+        "loops), the limit speed, sweeps and energy (once; about 2 to 3 minutes on 2 cores) ...",
         flush=True,
     )
     print(f"quadsym: done in {compile_all():.0f} s", flush=True)

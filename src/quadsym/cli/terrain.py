@@ -1,5 +1,6 @@
-"""quadsym terrain: the steepest slope against friction for several duty factors, and
-the limit speed against the duty factor on flat ground."""
+"""quadsym terrain: the steepest slope against friction for several duty factors, the
+limit speed against the slope at one friction coefficient, and the limit speed against
+the duty factor on flat ground."""
 
 from __future__ import annotations
 
@@ -26,6 +27,8 @@ TOLERANCE = 1e-4
 OWN_MU = True
 # The duty factors of the limit-speed curve.
 SPEED_DUTIES = np.round(np.arange(0.75, 0.96, 0.01), 2)
+# The slopes of the limit speed against the slope [deg], downhill to uphill.
+SPEED_SLOPES = np.arange(-20.0, 20.5, 1.0)
 
 
 def add_arguments(parser) -> None:
@@ -40,6 +43,13 @@ def add_arguments(parser) -> None:
         default=DEFAULT_DUTIES,
         metavar="A,B,...",
         help=f"duty factors of the limit-slope curves, each within [0.75, 1) (default {DEFAULT_DUTIES})",
+    )
+    parser.add_argument(
+        "--speed-mu",
+        type=float,
+        default=0.6,
+        metavar="MU",
+        help="the friction coefficient of the limit speed against the slope (default 0.6, rubber on concrete)",
     )
     parser.add_argument(
         "--direction",
@@ -74,7 +84,9 @@ def run(args):
     duties = [float(value) for value in _numbers(args.duties, "duties")]
     directions = ("up", "down") if args.direction == "both" else (args.direction,)
     designs = [dataclasses.replace(gait, duty=duty) for duty in duties]  # checked before any work
-    bar = command_progress(len(designs) * len(directions) * mus.size + SPEED_DUTIES.size, True, "terrain", "case")
+    cases = len(designs) * (len(directions) * mus.size + 1) + SPEED_DUTIES.size
+    bar = command_progress(cases, True, "terrain", "case")
+    on_slopes = {}
     slopes = {}
     rows = []
     with bar:
@@ -87,6 +99,8 @@ def run(args):
                     )
                 slopes[(design.duty, direction)] = np.array([limit.degrees for limit in limits])
                 bar.update(mus.size)
+            on_slopes[design.duty] = _speeds_on_slopes(robot, design, args.speed_mu)
+            bar.update()
         speeds = []
         for duty in SPEED_DUTIES:
             speeds.append(limit_speed(robot, dataclasses.replace(gait, duty=float(duty)), lateral=args.lateral).v)
@@ -97,16 +111,36 @@ def run(args):
         "terrain_slope.csv",
         csv_text(["duty", "direction", "mu", "limit_slope [deg]", "reason", "leg"], rows, metadata),
     )
+    slope_rows = [
+        [number(duty), number(slope), number(v)]
+        for duty, curve in on_slopes.items()
+        for slope, v in zip(SPEED_SLOPES, curve)
+    ]
+    outputs.add(
+        "terrain_speed_slope.csv",
+        csv_text(["duty", "slope [deg]", "v_max [m/s]"], slope_rows, metadata_lines(robot, gait, mu=args.speed_mu)),
+    )
     outputs.add(
         "terrain_speed.csv",
         csv_text(["duty", "v_max [m/s]"], [[number(d), number(v)] for d, v in zip(SPEED_DUTIES, speeds)], metadata),
     )
     subtitle = design_subtitle(robot, gait, ("duty",))
-    figure = plots.terrain_figure(mus, slopes, SPEED_DUTIES, np.array(speeds), subtitle)
+    figure = plots.terrain_figure(
+        mus, slopes, SPEED_DUTIES, np.array(speeds), subtitle, (SPEED_SLOPES, on_slopes, args.speed_mu)
+    )
     outputs.add_figure(figure, "terrain", not args.no_title)
     return outputs, [f"limit slopes of {source} at v = {gait.v} m/s [deg]:", *_table(mus, slopes)] + _speed_lines(
         SPEED_DUTIES, speeds
     )
+
+
+def _speeds_on_slopes(robot, gait, mu: float) -> np.ndarray:
+    """The limit speed with feet of friction coefficient mu at each of SPEED_SLOPES (one sweep)."""
+    from quadsym.studies.sweep import sweep
+
+    if not mu > 0.0:
+        raise ValueError(f"--speed-mu must be > 0 (a friction coefficient), got {mu!r}")
+    return sweep(robot, gait, {"slope": np.radians(SPEED_SLOPES)}, mu=mu).v_max
 
 
 def _table(mus, slopes) -> list[str]:

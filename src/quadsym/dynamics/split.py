@@ -50,19 +50,6 @@ class Split:
         """The split as the kernels take it."""
         return solver_options(self.criterion, self.stiffness, self.lateral, self.mu)
 
-    @property
-    def bounded(self) -> bool:
-        """Whether the split honours a friction coefficient."""
-        return self.mu is not None
-
-    def describe(self) -> str:
-        """The split in a few words, for reports and command output."""
-        words = self.criterion + (
-            f", stiffness {self.stiffness[0]:g}:{self.stiffness[1]:g}" if self.criterion == "foot-force" else ""
-        )
-        words += ", lateral friction" if self.lateral else ""
-        return words + (f", inside the friction cone mu = {self.mu:g}" if self.bounded else ", friction unbounded")
-
 
 def chosen_split(split=None, criterion=DEFAULT_CRITERION, stiffness=DEFAULT_STIFFNESS, lateral=False, mu=None) -> Split:
     """The split a study was given: ``split`` itself, or a Split of the keywords

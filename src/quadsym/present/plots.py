@@ -233,10 +233,14 @@ def limit_speed_figure(table: dict, paper_speed: float = 0.128, subtitle: str = 
     return figure
 
 
-def terrain_figure(mus, slopes: dict, duties, speeds, subtitle: str = ""):
+def terrain_figure(mus, slopes: dict, duties, speeds, subtitle: str = "", on_slopes=None):
     """Left: the limit slope [deg] against mu, a line per duty factor (uphill solid,
-    downhill dashed, as its steepness); right: the limit speed against the duty factor."""
-    figure, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
+    downhill dashed, as its steepness); middle, with ``on_slopes`` = (slopes [deg],
+    duty -> limit speeds, mu): the limit speed against the slope at that mu, a line per
+    duty factor; right: the limit speed against the duty factor on flat ground."""
+    count = 2 if on_slopes is None else 3
+    figure, panels = plt.subplots(1, count, figsize=(5.5 * count, 4.2), layout="constrained")
+    left, right = panels[0], panels[-1]
     colours = plt.cm.viridis(np.linspace(0.0, 0.85, max(1, len({duty for duty, _ in slopes}))))
     colour_of = {duty: colours[index] for index, duty in enumerate(dict.fromkeys(duty for duty, _ in slopes))}
     for (duty, direction), degrees in slopes.items():
@@ -257,6 +261,18 @@ def terrain_figure(mus, slopes: dict, duties, speeds, subtitle: str = ""):
     left.grid(True, color="0.9")
     left.legend(frameon=False, fontsize=8)
     _title(left, "Limit slope against friction")
+    if on_slopes is not None:
+        degrees, curves, mu = on_slopes
+        middle = panels[1]
+        for duty, curve in curves.items():
+            colour = colour_of.get(duty, "#1f77b4")
+            middle.plot(degrees, curve, "o-", markersize=3, color=colour, label=f"duty {duty:g}")
+        middle.set_xlabel("slope [deg] (> 0 uphill)")
+        middle.set_ylabel("limit speed v_max [m/s]")
+        middle.set_ylim(bottom=0)
+        middle.grid(True, color="0.9")
+        middle.legend(frameon=False, fontsize=8)
+        _title(middle, f"Limit speed against the slope, mu = {mu:g}")
     right.plot(duties, speeds, "o-", color="#1f77b4", markersize=4)
     right.set_xlabel("duty factor beta")
     right.set_ylabel("limit speed v_max [m/s]")

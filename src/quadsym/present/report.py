@@ -140,7 +140,7 @@ def statements(
     return [
         _period_statement(gait, curves),
         _jump_statement(gait, curves, weight),
-        _friction_statement(peak, weight),
+        _friction_statement(peak, weight, curves),
         _thrust_statement(peak),
         _limit_statement(robot, gait, table, clearance_0128, lateral),
     ]
@@ -195,12 +195,22 @@ def _jump_statement(gait: Gait, curves: PeriodCurves, weight: float) -> Statemen
     )
 
 
-def _friction_statement(peak: dict, weight: float) -> Statement:
-    share = peak["F"] / weight
+def _friction_statement(peak: dict, weight: float, curves: PeriodCurves) -> Statement:
+    """Statement 3 (the force), and beside it the ratio |F|/N a foot must supply."""
+    share, support = peak["F"] / weight, np.concatenate(curves.support, axis=1)
+    normal, friction = (np.concatenate(curves.values[q], axis=1) for q in ("N", "F"))
+    small = 1e-9 * weight  # an unloaded foot given friction needs an unbounded ratio (as Result.mu_required)
+    unloaded = np.where(np.abs(friction) > small, np.inf, 0.0)
+    ratio = np.where(support, np.where(normal > small, np.abs(friction) / np.maximum(normal, small), unloaded), 0.0)
+    over = 100.0 * np.count_nonzero(ratio > 1.0) / max(np.count_nonzero(support), 1)
+    finite = ratio[np.isfinite(ratio)]
+    largest = f"{finite.max():.4g}" + (", unbounded at an unloaded foot" if np.isinf(ratio).any() else "")
     return Statement(
         3,
         "at constant speed the friction forces are small",
-        f"max abs(F) = {peak['F']:.3g} N = {100 * share:.2g} % of the weight {weight:.0f} N",
+        f"max abs(F) = {peak['F']:.3g} N = {100 * share:.2g} % of the weight {weight:.0f} N; the friction ratio "
+        f"abs(F)/N exceeds 1 for {over:.2g} % of the support time (up to {largest}, just after touch-downs): "
+        "the force is small, the ratio is not (--mu keeps the split inside the friction cone)",
         "PASS" if share < FRICTION_SMALL else "DIFFERS",
         "" if share < FRICTION_SMALL else f"above {100 * FRICTION_SMALL:g} % of the weight",
     )
