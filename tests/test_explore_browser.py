@@ -76,6 +76,9 @@ def server():
         code = process.wait(timeout=240)
     except subprocess.TimeoutExpired:
         process.kill()
+        process.wait()
+        process.stdout.close()  # closed here too: a pipe left open fails a later test (ResourceWarning)
+        process.stderr.close()
         pytest.fail(f"quadsym explore did not stop within 240 s of Ctrl-C; its log: {''.join(log)[-2000:]}")
     assert code == 130
     reader.join(timeout=10)

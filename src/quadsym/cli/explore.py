@@ -59,7 +59,17 @@ def run(args):
     check_address(args.host, args.port)
     server = make_server(design, args.host, args.port)
     url = url_of(server)
-    signal.signal(signal.SIGINT, signal.default_int_handler)  # Ctrl-C ends the run as in every command
+    # Ctrl-C stops the server's loop from the signal handler, then ends the run as in
+    # every command.  A KeyboardInterrupt raised wherever the main thread happens to be
+    # can land in a weakref callback during garbage collection, where Python prints
+    # and drops it: the server then never stopped.
+    interrupted = []
+
+    def stop(signum, frame) -> None:
+        interrupted.append(signum)
+        server.io_loop.add_callback(server.io_loop.stop)  # call_soon_threadsafe: safe from a signal handler
+
+    signal.signal(signal.SIGINT, stop)
     server.start()
     print(f"quadsym explore: serving {url} (Ctrl-C stops it)", flush=True)
     if not args.no_browser:
@@ -68,4 +78,6 @@ def run(args):
         server.io_loop.start()
     finally:
         server.stop()
+    if interrupted:
+        raise KeyboardInterrupt
     return Outputs(), []

@@ -373,11 +373,15 @@ def friction_notes(result: Result) -> list[str]:
     if not over.any():
         return []
     share = 100.0 * np.count_nonzero(over) / np.count_nonzero(support)
-    leg, i = np.unravel_index(np.argmax(np.where(over, ratio, -np.inf)), ratio.shape)
-    where = f"{LEGS[leg]} at t = {result.t[i]:.4g} s"
-    worst = f"{ratio[leg, i]:.4g}, {where}"
-    if np.isinf(ratio[leg, i]):
-        worst = f"an unbounded ratio, {where}, where a foot without load is given friction"
+    finite = over & np.isfinite(ratio)
+    worst = "no finite ratio"
+    if finite.any():
+        leg, i = np.unravel_index(np.argmax(np.where(finite, ratio, -np.inf)), ratio.shape)
+        worst = f"{ratio[leg, i]:.4g}, {LEGS[leg]} at t = {result.t[i]:.4g} s"
+    unbounded = over & np.isinf(ratio)
+    if unbounded.any():
+        leg, i = np.unravel_index(np.argmax(unbounded), ratio.shape)
+        worst += f"; unbounded at {LEGS[leg]}, t = {result.t[i]:.4g} s, where a foot without load is given friction"
     share_text = f"{share:.3g} % of the support time on this grid"
     if result.mu is not None:
         names = ", ".join(LEGS[j] for j in np.flatnonzero(over.any(axis=1)))
