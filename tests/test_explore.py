@@ -349,3 +349,46 @@ def test_the_sweep_tab_takes_slope_and_bank_in_degrees():
     np.testing.assert_allclose(explorer.heat.source.data["x"], [-4.0, 0.0, 4.0])
     explorer.heat.source.selected.indices = [2]
     assert explorer.design.gait.slope == math.radians(4.0)
+
+
+def test_the_limit_slopes_and_friction_ratios_are_the_apis():
+    """The summary states the limit slopes up and down at the design's mu; the friction
+    ratio figure draws each support foot's |F|/N of a solve, NaN while it swings, and
+    marks exactly the points Result.slipping marks, with the mu line."""
+    from quadsym.explore.app import slopes_html
+    from quadsym.explore.figures import friction_data
+
+    design = Design(gait=dataclasses.replace(SEPTIC, duty=0.85), mu=0.3)
+    views = design_views(design)
+    up = quadsym.limit_slope(design.robot, design.gait, mu=0.3, direction="up")
+    down = quadsym.limit_slope(design.robot, design.gait, mu=0.3, direction="down")
+    assert views.slopes == (up, down)
+    text = slopes_html(views)
+    assert f'data-up="{up.slope!r}"' in text and f"up <b>{abs(up.degrees):.3f}&deg;" in text and "mu = 0.3" in text
+    data = friction_data(views)
+    lines = data["lines"]
+    inside = np.isfinite(lines["t"])
+    t = lines["t"][inside]
+    result = quadsym.solve(design.robot, design.gait, t, mu=0.3)
+    for leg, name in enumerate(quadsym.LEGS):
+        drawn, ratio = lines[name][inside], result.mu_required[leg]
+        down = result.support[leg]
+        np.testing.assert_allclose(drawn[down], np.minimum(ratio[down], data["top"]), rtol=0, atol=1e-12)
+        assert np.all(np.isnan(drawn[~down]))
+    assert len(data["slipping"]["x"]) == int(result.slipping.sum())
+    assert data["top"] >= 0.3  # the mu line is inside the axis
+    # a ramp the split cannot hold at mu = 0.05: the slipping points are drawn
+    ramp = Design(gait=dataclasses.replace(SEPTIC, duty=0.85, slope=math.radians(5.0)), mu=0.05)
+    slipping = design_views(ramp).friction.slipping
+    assert slipping.any() and len(friction_data(design_views(ramp))["slipping"]["x"]) == int(slipping.sum())
+
+
+def test_unbounded_friction_shows_the_tipping_slopes_and_no_mu_line():
+    views = design_views(Design(gait=dataclasses.replace(SEPTIC, duty=0.8)))
+    up, down = views.slopes
+    assert math.isinf(up.mu) and up.reason == "tipping"
+    assert up == quadsym.limit_slope(views.design.robot, views.design.gait, mu=None)
+    assert views.friction.mu is None and not views.friction.slipping.any()
+    from quadsym.explore.app import slopes_html
+
+    assert "unbounded friction" in slopes_html(views)

@@ -332,7 +332,7 @@ def _largest_need(robot, gait, points: int = 20001) -> tuple:
 def _bisected_limit(robot, gait, mu: float, top: float) -> float:
     """The limit speed by bisection on an independent check of each speed: the sampled
     and refined least-mu need over the whole period (FrictionNeed, the limit slope's)."""
-    from quadsym.studies.friction_need import FrictionNeed
+    from tests.friction_need import FrictionNeed
 
     passed, failed = 1e-6 * top, top
     while failed - passed > 1e-8:

@@ -50,6 +50,7 @@ def _study_entries(quadsym) -> None:
     quadsym.limit_speed(robot, gait)
     quadsym.sweep(robot, gait, {"h": [0.15, 0.16]})
     quadsym.energy(robot, gait)
+    quadsym.limit_slope(robot, quadsym.Gait(swing_z="septic", duty=0.85))
 
 
 def compile_all() -> float:
@@ -77,7 +78,7 @@ def main(argv=None) -> int:
         return 0
     print(
         "quadsym: compiling the kernels into numba's cache: solve (plain, lateral, parallel and four-feet "
-        "loops), the limit speed, sweeps and energy (once; about 2 to 3 minutes on 2 cores) ...",
+        "loops), the limit speed, sweeps, energy and the limit slope (once; about 2 to 3 minutes on 2 cores) ...",
         flush=True,
     )
     print(f"quadsym: done in {compile_all():.0f} s", flush=True)

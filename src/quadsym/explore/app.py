@@ -443,9 +443,29 @@ def summary_html(views) -> str:
         )
     return (
         f'<div class="limit" {attributes}>{text}</div>'
-        f'<div class="cot" data-cot="{energy.cost_of_transport!r}">Cost of transport at v: '
+        + slopes_html(views)
+        + f'<div class="cot" data-cot="{energy.cost_of_transport!r}">Cost of transport at v: '
         f"<b>{energy.cost_of_transport:.4f}</b> (with regeneration {energy.cost_of_transport_regen:.4f}); "
         f"{energy.energy_per_metre:.3g} J/m, period {energy.period:.3g} s.</div>"
+    )
+
+
+def slopes_html(views) -> str:
+    """The limit slopes up and down at the split's mu (data attributes: the slopes in rad)."""
+    if views.slopes is None:
+        return '<div class="slopes" data-up="" data-down="">limit slopes: only for a gait without bank</div>'
+    up, down = views.slopes
+    at = "unbounded friction" if math.isinf(up.mu) else f"mu = {up.mu:g}"
+
+    def one(limit) -> str:
+        if limit.reason == "none":
+            return f"beyond {abs(limit.degrees):.1f}&deg;"
+        where = f" ({html.escape(limit.reason)}, {limit.leg} at t = {limit.t:.4f} s)" if limit.leg else ""
+        return f"{abs(limit.degrees):.3f}&deg;{where}"
+
+    return (
+        f'<div class="slopes" data-up="{up.slope!r}" data-down="{down.slope!r}">'
+        f"Limit slope at {at} and v: up <b>{one(up)}</b>, down <b>{one(down)}</b>.</div>"
     )
 
 
@@ -467,4 +487,4 @@ def motor_html(views) -> str:
     )
 
 
-__all__ = ["Explorer", "motor_html", "summary_html"]
+__all__ = ["Explorer", "motor_html", "slopes_html", "summary_html"]

@@ -42,6 +42,33 @@ def force_data(views: DesignViews, quantity: str) -> dict:
     return {"t": t, **{leg: values[i] for i, leg in enumerate(LEGS)}}
 
 
+def friction_data(views: DesignViews) -> dict:
+    """The friction ratio figure's columns: t, B1..B4 of |F|/N (NaN while a leg swings
+    and between phases, drawn at the axis's top beyond it, as an unloaded foot's
+    infinite ratio), the slipping points (x, y, colour) and the axis's top."""
+    friction = views.friction
+    ratio = friction.ratio
+    finite = ratio[np.isfinite(ratio)]
+    mu = friction.mu
+    ceiling = max(1.0, 2.0 * mu) if mu is not None else 2.0
+    largest = max(float(finite.max()) if finite.size else 0.0, mu or 0.0)
+    top = min(ceiling, 1.1 * largest) if largest > 0.0 else ceiling
+    drawn = np.where(np.isnan(ratio), np.nan, np.minimum(ratio, top))
+    ends = np.cumsum([t.size for t in views.curves.t])[:-1]
+    t = np.insert(friction.t, ends, np.nan)
+    lines = np.insert(drawn, ends, np.nan, axis=1)
+    legs, points = np.nonzero(friction.slipping)
+    return {
+        "lines": {"t": t, **{leg: lines[i] for i, leg in enumerate(LEGS)}},
+        "slipping": {
+            "x": friction.t[points].tolist(),
+            "y": drawn[legs, points].tolist(),
+            "colour": [LEG_COLOURS[leg] for leg in legs],
+        },
+        "top": float(top),
+    }
+
+
 def jump_data(views: DesignViews, quantity: str) -> dict:
     """Where a leg's value jumps at a phase boundary: x, before, after (0 for a foot not
     down), the leg and its colour."""
@@ -99,7 +126,8 @@ def machine_data(views: DesignViews, i: int) -> dict:
 
 class ForcePlots:
     """N, F, F_D and F_A over one period: the swings as bands, the jumps, the limit
-    speed's instant and the time cursor shared with the machine."""
+    speed's instant and the time cursor shared with the machine; then the friction
+    ratio each foot needs, with the split's mu and the slipping points."""
 
     def __init__(self, width: int = 470, height: int = 230):
         self.sources, self.jumps, self.bands, self.band_labels = {}, {}, {}, {}
@@ -152,8 +180,37 @@ class ForcePlots:
             self.cursors.append(cursor)
             self.limits.append(limit)
             self.figures.append(fig)
+        self._friction_figure(width, height)
         for fig in self.figures[1:]:
             fig.x_range = self.figures[0].x_range
+
+    def _friction_figure(self, width: int, height: int) -> None:
+        """|F|/N per support foot, the split's mu dashed, the slipping points as crosses."""
+        fig = figure(
+            width=width,
+            height=height,
+            title="friction ratio |F|/N each foot needs",
+            x_axis_label="t [s]",
+            y_axis_label="|F|/N",
+            y_range=Range1d(0.0, 2.0),
+            tools="pan,wheel_zoom,box_zoom,reset,save",
+            name="figure-friction",
+        )
+        self.friction = ColumnDataSource({"t": [], **{leg: [] for leg in LEGS}}, name="friction-ratio")
+        self.slipping = ColumnDataSource({"x": [], "y": [], "colour": []}, name="friction-slipping")
+        for leg, colour in zip(LEGS, LEG_COLOURS):
+            fig.line("t", leg, source=self.friction, color=colour, line_width=2, legend_label=leg)
+        fig.scatter("x", "y", source=self.slipping, marker="x", size=9, color="colour", line_width=2)
+        self.mu_line = Span(location=0.0, dimension="width", line_color="black", line_dash="dashed", name="mu-line")
+        fig.add_layout(self.mu_line)
+        cursor = Span(location=0.0, dimension="height", line_color="black", line_width=1, name="cursor-friction")
+        fig.add_layout(cursor)
+        fig.legend.location = "top_left"
+        fig.legend.orientation = "horizontal"
+        fig.legend.label_text_font_size = "8pt"
+        fig.legend.background_fill_alpha = 0.6
+        self.cursors.append(cursor)
+        self.figures.append(fig)
 
     def update(self, views: DesignViews) -> None:
         for quantity in QUANTITIES:
@@ -172,6 +229,24 @@ class ForcePlots:
             span.location = limit.fraction * end if binds else 0.0
             where = f"; dashed: where v_max binds ({limit.leg})" if binds else ""
             fig.title.text = TITLES[quantity] + where
+
+        self._update_friction(views)
+
+    def _update_friction(self, views: DesignViews) -> None:
+        data = friction_data(views)
+        self.friction.data, self.slipping.data = data["lines"], data["slipping"]
+        fig = self.figures[-1]
+        fig.y_range.start, fig.y_range.end = 0.0, data["top"]
+        mu = views.friction.mu
+        self.mu_line.visible = mu is not None
+        self.mu_line.location = mu if mu is not None else 0.0
+        slipping = len(data["slipping"]["x"])
+        if mu is None:
+            fig.title.text = "friction ratio |F|/N each foot needs (no mu set: unbounded)"
+        else:
+            fig.title.text = f"friction ratio |F|/N; dashed: mu = {mu:g}" + (
+                f"; x: {slipping} points where no split fits the cones" if slipping else ""
+            )
 
     def move_cursor(self, t: float) -> None:
         for cursor in self.cursors:

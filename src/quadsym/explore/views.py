@@ -1,6 +1,7 @@
 """What the explorer shows for one design, computed from the API alone (no web framework):
-the force curves over one period, the machine's frames, the limit speed, the motor
-table and the cost of transport.  ``design_views`` is the one call behind every knob."""
+the force curves over one period, the friction ratio each foot needs, the machine's
+frames, the limit speed and slopes, the motor table and the cost of transport.
+``design_views`` is the one call behind every knob."""
 
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ from quadsym.present.curves import PeriodCurves, period_curves
 from quadsym.present.links import Design
 from quadsym.studies.energy import Energy, energy, motor_rows
 from quadsym.studies.limit import LimitSpeed, limit_speed
+from quadsym.studies.terrain import LimitSlope, limit_slopes
 
 # The default grid: points per phase of the force curves, frames per period of the machine.
 POINTS_PER_PHASE = 201
@@ -34,12 +36,26 @@ class SwingBand:
 
 
 @dataclass(frozen=True)
+class FrictionView:
+    """The friction ratio |F|/N each support foot needs over the curves' grid: t (n,),
+    ratio (4, n) (NaN for a swinging foot, inf for an unloaded one with friction),
+    slipping (4, n) where no split fits the cones at mu (all False without mu)."""
+
+    t: np.ndarray
+    ratio: np.ndarray
+    slipping: np.ndarray
+    mu: float | None
+
+
+@dataclass(frozen=True)
 class DesignViews:
     """Everything the explorer draws for ``design``.
 
     limit and energy are None for an accelerating gait (both need a constant speed),
-    ``unavailable`` then says why; notes: the warnings of a solve over the curves' grid,
-    one line each (the GaitWarnings it gives go to Python's warnings as every solve's)."""
+    ``unavailable`` then says why; slopes: the limit slopes (up, down) at the split's mu
+    (None: unbounded), None for an accelerating or banked gait; notes: the warnings of
+    a solve over the curves' grid, one line each (the GaitWarnings it gives go to
+    Python's warnings as every solve's)."""
 
     design: Design
     curves: PeriodCurves
@@ -49,6 +65,8 @@ class DesignViews:
     energy: Energy | None
     motors: list
     notes: tuple
+    friction: FrictionView | None = None
+    slopes: tuple[LimitSlope, LimitSlope] | None = None
     unavailable: str = ""
 
 
@@ -71,12 +89,17 @@ def design_views(
     t = np.linspace(0.0, curves.t[3][-1], frames_per_period + 1)[:-1]
     machine = frames_at(robot, gait, t, design.split)
     # The warnings of a solve over the curves' grid, as a solve gives them (Result.notes).
-    notes = solve(robot, gait, np.concatenate(curves.t), **design.split).notes
-    limit = result = None
+    grid = np.concatenate(curves.t)
+    solved = solve(robot, gait, grid, **design.split)
+    friction = FrictionView(grid, solved.mu_required, solved.slipping, solved.mu)
+    limit = result = slopes = None
     unavailable = ""
     if gait.periodic:
         limit = limit_speed(robot, gait, lateral=design.lateral, mu=design.mu)
         result = energy(robot, gait, 1.0, **design.split)
+        if gait.bank == 0.0:
+            up = limit_slopes(robot, gait, [design.mu], "up")[0]
+            slopes = (up, limit_slopes(robot, gait, [design.mu], "down")[0])
     else:
         unavailable = "the limit speed and the motor figures need a constant speed (a = 0)"
     return DesignViews(
@@ -87,9 +110,19 @@ def design_views(
         limit=limit,
         energy=result,
         motors=motor_rows(result) if result is not None else [],
-        notes=tuple(one_line(note) for note in notes),
+        notes=tuple(one_line(note) for note in solved.notes),
+        friction=friction,
+        slopes=slopes,
         unavailable=unavailable,
     )
 
 
-__all__ = ["DesignViews", "FRAMES_PER_PERIOD", "POINTS_PER_PHASE", "SwingBand", "design_views", "swing_bands"]
+__all__ = [
+    "DesignViews",
+    "FrictionView",
+    "FRAMES_PER_PERIOD",
+    "POINTS_PER_PHASE",
+    "SwingBand",
+    "design_views",
+    "swing_bands",
+]

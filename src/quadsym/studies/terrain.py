@@ -1,28 +1,31 @@
 """The steepest slope a gait can walk (docs/model.md, "The limit slope").
 
 On a slope the robot needs friction to hold it and a normal force at every support
-foot.  At each instant the least friction coefficient any split of the forces needs
-is what the friction-ratio criterion gives (exactly, with three feet down or four);
-``limit_slope`` finds the steepest slope at which that need stays within mu and no
-support foot is pulled off, at every instant of the gait.
+foot.  At each instant the slopes at which some split keeps every support foot at
+N >= 0 and |F| <= mu N end at an angle found in closed form from the structure of
+the forces (``kernels.slope_limit``); the least over the period is the limit, which
+is reported as the scan and bisection of a search to ``tolerance`` would find it.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 from dataclasses import dataclass
 
+from quadsym.dynamics.api import GaitWarning, solve
 from quadsym.dynamics.engine import check_robot_and_gait, public_entry
-from quadsym.model.gait import Gait
+from quadsym.dynamics.jit import announce_compilation, mark_compiled
+from quadsym.dynamics.kernels.cases import SAMPLES
+from quadsym.dynamics.kernels.slope_limit import STEEPEST, TIPPING, gravity_variants, slope_limit
+from quadsym.dynamics.legs import leg_geometry, leg_weights
+from quadsym.model.gait import PAPER_DUTY, Gait, schedule
 from quadsym.model.inputs import choice, real
 from quadsym.model.robot import LEGS, Robot
-from quadsym.studies.friction_need import FrictionNeed
 
 # The scan from flat ground in steps of this slope [rad] before the bisection.
 SCAN_STEP = 0.02
-# The steepest slope looked at [rad]: beyond about 80 deg no crawl can stand.
-STEEPEST = 1.4
 
 
 @dataclass(frozen=True)
@@ -33,7 +36,8 @@ class LimitSlope:
     cannot stand on any slope in that direction.  leg: the foot where it binds; t
     [s]: the instant; reason: "friction" (the foot needs more than mu) or "tipping"
     (a support foot is pulled off whatever the split), or "none" when the gait walks
-    up to STEEPEST (80 deg); mu: the friction coefficient; v: the gait's speed [m/s].
+    up to STEEPEST (80 deg); mu: the friction coefficient (inf: unbounded); v: the
+    gait's speed [m/s].
     """
 
     slope: float
@@ -51,33 +55,32 @@ class LimitSlope:
 
 @public_entry
 def limit_slope(
-    robot: Robot, gait: Gait, mu: float = 0.5, direction: str = "up", tolerance: float = 1e-7
+    robot: Robot, gait: Gait, mu: float | None = 0.5, direction: str = "up", tolerance: float = 1e-7
 ) -> LimitSlope:
     """Steepest slope [rad] at which some split keeps every support foot at N >= 0 and
     |F| <= mu N at every instant of the gait, walking uphill or downhill at gait.v
-    (gait.slope is replaced; the gait must be flat across, bank = 0).
+    (gait.slope is replaced; the gait must be flat across, bank = 0).  mu=None:
+    unbounded friction, where only a foot pulled off limits the slope.
 
-    The slope is found to ``tolerance`` [rad] by bisection, after a scan from flat
-    ground in steps of SCAN_STEP (the first slope that fails, not a later one).  At
-    each slope the inner check does not miss a short violation: every part of every
-    phase (the swing, and four feet down) is sampled friction_need.SAMPLES_PER_SEGMENT times from
-    end to end, both one-sided ends included (the forces jump at lift-off and
-    touch-down, and the worst instant is often there); within a part the forces are
-    smooth in time (the slider laws are polynomials and sinusoids of low degree), so
-    a maximum between samples lies next to the largest sample, and every sampled need
-    within friction_need.REFINE_WITHIN of its limit is refined between its neighbours to rounding.
+    At each instant the limit is exact (``kernels.slope_limit``).  Every part of every
+    phase (the swing, and four feet down) is sampled from end to end, both one-sided
+    ends included (the forces jump at lift-off and touch-down, and the worst instant
+    is often there), and refined around each part's least limit; within a part the
+    forces are smooth in time.  The slope is reported to ``tolerance`` [rad] as a
+    scan from flat ground in steps of SCAN_STEP (the first slope that fails) and a
+    bisection find it: the largest slope they pass.
     """
     return limit_slopes(robot, gait, [mu], direction, tolerance)[0]
 
 
 def limit_slopes(robot: Robot, gait: Gait, mus, direction: str = "up", tolerance: float = 1e-7) -> list:
-    """``limit_slope`` at each friction coefficient in ``mus``: the slopes a search
-    visits are evaluated once for all of them."""
+    """``limit_slope`` at each friction coefficient in ``mus`` (the input checks and
+    the robot's terms once for all of them)."""
     check_robot_and_gait(robot, gait)
-    mus = [real("mu", mu) for mu in mus]
+    mus = [math.inf if mu is None else real("mu", mu) for mu in mus]
     for mu in mus:
         if not mu >= 0.0:
-            raise ValueError(f"mu must be >= 0 (the friction coefficient), got {mu!r}")
+            raise ValueError(f"mu must be >= 0 (the friction coefficient) or None (unbounded), got {mu!r}")
     choice("direction", direction, ("up", "down"))
     tolerance = real("tolerance", tolerance)
     if not 0.0 < tolerance <= 0.01:
@@ -86,46 +89,51 @@ def limit_slopes(robot: Robot, gait: Gait, mus, direction: str = "up", tolerance
         raise ValueError(f"limit_slope needs a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
     if gait.bank != 0.0:
         raise ValueError(f"limit_slope walks straight up or down: Gait.bank must be 0, got {gait.bank!r}")
-    check = _SlopeCheck(robot, gait)
-    return [_search(check, mu, 1.0 if direction == "up" else -1.0, tolerance, direction) for mu in mus]
+    flat = dataclasses.replace(gait, slope=0.0)
+    with warnings.catch_warnings():  # every input check, errors in words
+        warnings.simplefilter("ignore", GaitWarning)
+        solve(robot, flat, [0.0])
+    laws = schedule(robot, flat).laws
+    samples = SAMPLES[0] if gait.duty == PAPER_DUTY else SAMPLES[1]
+    terms = gravity_variants(
+        leg_geometry(robot).copy(),
+        lambda along, down: leg_weights(robot, along, (down, 0.0)),
+        robot.m,
+        robot.total_mass,
+        robot.g,
+    )
+    sign = 1.0 if direction == "up" else -1.0
+    announce_compilation("limit_slope")
+    results = []
+    for mu in mus:
+        alpha, leg, t, kind = slope_limit(samples, laws, terms, mu, sign)
+        results.append(_searched(alpha, (leg, t, "tipping" if kind == TIPPING else "friction"), mu, sign, tolerance))
+    mark_compiled("limit_slope")
+    return [_result(slope, failure, mu, direction, gait) for (slope, failure), mu in zip(results, mus)]
 
 
-class _SlopeCheck:
-    """A FrictionNeed per slope a search visits, kept for the next mu."""
-
-    def __init__(self, robot: Robot, gait: Gait):
-        self.robot, self.gait = robot, gait
-        self._needs = {}
-
-    def violation(self, slope: float, mu: float):
-        if slope not in self._needs:
-            self._needs[slope] = FrictionNeed(self.robot, dataclasses.replace(self.gait, slope=slope))
-        return self._needs[slope].violation(mu)
-
-
-def _search(check, mu: float, sign: float, tolerance: float, direction: str) -> LimitSlope:
-    """The scan from flat ground, then the bisection."""
-    failure = check.violation(0.0, mu)
-    if failure is not None:
-        return _result(0.0, failure, mu, direction, check.gait)
+def _searched(limit: float, failure, mu: float, sign: float, tolerance: float) -> tuple:
+    """(slope, failure): the slope that a scan from flat ground in steps of SCAN_STEP
+    (the first slope that fails) and a bisection to ``tolerance`` report, for the
+    exact limit ``limit`` [rad] (every slope up to it passes, every steeper one fails)."""
+    if limit == 0.0:
+        return 0.0, failure
     passed, failed = 0.0, None
     angle = SCAN_STEP
     while angle <= STEEPEST:
-        failure = check.violation(sign * angle, mu)
-        if failure is not None:
+        if angle > limit:
             failed = angle
             break
         passed, angle = angle, angle + SCAN_STEP
     if failed is None:
-        return _result(sign * STEEPEST, (-1, math.nan, "none"), mu, direction, check.gait)
+        return sign * STEEPEST, (-1, math.nan, "none")
     while failed - passed > tolerance:
         middle = 0.5 * (passed + failed)
-        found = check.violation(sign * middle, mu)
-        if found is None:
+        if middle <= limit:
             passed = middle
         else:
-            failed, failure = middle, found
-    return _result(sign * passed if passed else 0.0, failure, mu, direction, check.gait)
+            failed = middle
+    return (sign * passed if passed else 0.0), failure
 
 
 def _result(slope, failure, mu, direction, gait) -> LimitSlope:

@@ -23,6 +23,16 @@ import numpy as np
 from quadsym.dynamics.forces import BLOCK, LegTerms
 from quadsym.dynamics.jit import checked_helper, outlined_kernel
 from quadsym.dynamics.kernels.blocks import prepare_block
+from quadsym.dynamics.kernels.brackets import (
+    B_AT,
+    B_LEG,
+    B_SEGMENT,
+    B_VALUE,
+    bracket_points,
+    least_bracket,
+    narrow_brackets,
+    sampled_brackets,
+)
 from quadsym.dynamics.kernels.cases import (
     REFERENCE_SPEEDS,
     REFINE_MARGIN,
@@ -207,60 +217,26 @@ def friction_limit(samples, laws0, laws1, robot: LegTerms, mu: float) -> tuple:
         if bounds[0, i] > 1e-12 * W_CAP or bounds[1, i] < 0.0:  # not even at rest
             segment = i // per_segment
             return FRICTION_AT_REST, 0.0, bounds[2, i], segment, samples.limit_fraction[i]
-    best = np.inf
-    for i in range(n):
-        best = min(best, bounds[1, i])
-    # brackets around each segment's sampled minimum near the best: (segment, low, high, w, at, leg)
-    brackets = np.empty((segments, 6))
-    count = 0
-    for segment in range(segments):
-        lowest = segment * per_segment
-        for i in range(segment * per_segment, (segment + 1) * per_segment):
-            if bounds[1, i] < bounds[1, lowest]:
-                lowest = i
-        if bounds[1, lowest] <= REFINE_MARGIN * REFINE_MARGIN * best and bounds[1, lowest] < W_CAP:
-            sample = lowest - segment * per_segment
-            row = brackets[count]
-            row[0] = segment
-            row[1] = samples.limit_fraction[segment * per_segment + max(sample - 1, 0)]
-            row[2] = samples.limit_fraction[segment * per_segment + min(sample + 1, per_segment - 1)]
-            row[3], row[4], row[5] = bounds[1, lowest], samples.limit_fraction[lowest], bounds[2, lowest]
-            count += 1
-    if count == 0:
+    kinds = np.zeros(n)
+    brackets = sampled_brackets(
+        bounds[1], bounds[2], kinds, samples.limit_fraction, segments, REFINE_MARGIN * REFINE_MARGIN, W_CAP
+    )
+    if brackets.shape[0] == 0:
         return NO_FRICTION_LIMIT, W_CAP, -1.0, -1, math.nan
-    refine_brackets(brackets[:count], laws0, laws1, robot, mu, segments)
-    chosen = 0
-    for index in range(count):
-        if brackets[index, 3] < brackets[chosen, 3]:
-            chosen = index
-    row = brackets[chosen]
-    return FRICTION_BINDS, row[3], row[5], int(row[0]), row[4]
+    refine_brackets(brackets, laws0, laws1, robot, mu, segments)
+    row = brackets[least_bracket(brackets)]
+    return FRICTION_BINDS, row[B_VALUE], row[B_LEG], int(row[B_SEGMENT]), row[B_AT]
 
 
 @outlined_kernel
 def refine_brackets(brackets, laws0, laws1, robot: LegTerms, mu: float, segments: int) -> None:
     """Shrink every bracket around its least w_high, all brackets in one evaluation per round."""
-    count = brackets.shape[0]
-    n = count * REFINE_SAMPLES
+    n = brackets.shape[0] * REFINE_SAMPLES
     segment = np.empty(n, dtype=np.int64)
     fraction = np.empty(n)
     bounds = np.empty((3, n))
+    kinds = np.zeros(n)
     for _ in range(REFINE_ROUNDS):
-        for index in range(count):
-            points = np.linspace(brackets[index, 1], brackets[index, 2], REFINE_SAMPLES)
-            for j in range(REFINE_SAMPLES):
-                segment[index * REFINE_SAMPLES + j] = int(brackets[index, 0])
-                fraction[index * REFINE_SAMPLES + j] = points[j]
+        bracket_points(brackets, segment, fraction)
         speed_bounds(segment, fraction, laws0, laws1, robot, mu, segments, bounds)
-        for index in range(count):
-            best_j = -1
-            for j in range(REFINE_SAMPLES):
-                i = index * REFINE_SAMPLES + j
-                if bounds[1, i] >= 0.0 and (best_j < 0 or bounds[1, i] < bounds[1, index * REFINE_SAMPLES + best_j]):
-                    best_j = j
-            if best_j >= 0 and bounds[1, index * REFINE_SAMPLES + best_j] <= brackets[index, 3]:
-                i = index * REFINE_SAMPLES + best_j
-                brackets[index, 3], brackets[index, 4], brackets[index, 5] = bounds[1, i], fraction[i], bounds[2, i]
-            step = (brackets[index, 2] - brackets[index, 1]) / (REFINE_SAMPLES - 1)
-            brackets[index, 1] = max(brackets[index, 4] - step, 0.0)
-            brackets[index, 2] = min(brackets[index, 4] + step, 1.0)
+        narrow_brackets(brackets, bounds[1], bounds[2], kinds, fraction)

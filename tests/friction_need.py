@@ -1,10 +1,11 @@
-"""The least friction coefficient a gait needs, and where no split can keep a foot
-on the ground (docs/model.md, "The limit slope" and "Friction the feet can supply").
+"""An independent check of the limits with friction: the least friction coefficient a
+gait needs, and where no split can keep a foot on the ground, from solves.
 
 At each instant the least mu any split needs is what the friction-ratio criterion
 gives (exactly, with three feet down or four).  ``FrictionNeed`` samples one gait's
-period so that no short violation is missed, and refines the samples near a limit:
-``limit_slope`` and ``limit_speed(mu=...)`` search over gaits with it.
+period so that no short violation is missed, and refines the samples near a limit;
+the tests bisect over speeds and slopes with it, against ``limit_speed(mu=...)`` and
+``limit_slope``, which find their limits from the structure of the forces instead.
 """
 
 from __future__ import annotations
@@ -126,3 +127,32 @@ class FrictionNeed:
             negated, bounds=(low, high), method="bounded", options={"xatol": 1e-10 * step}
         )
         return max((-found.fun, found.x), (-negated(where), where))
+
+
+# The scan of the slope search [rad], its bisection's default tolerance, the steepest slope looked at.
+SCAN_STEP, TOLERANCE, STEEPEST = 0.02, 1e-7, 1.4
+
+
+def searched_limit_slope(robot: Robot, gait: Gait, mu: float, direction: str) -> float:
+    """The steepest slope [rad, signed] by a scan from flat ground in steps of SCAN_STEP
+    and a bisection to TOLERANCE, judging each slope by the sampled and refined least-mu
+    need of its gait (0 when flat ground fails already)."""
+    import dataclasses
+
+    sign = 1.0 if direction == "up" else -1.0
+
+    def walks(angle: float) -> bool:
+        return FrictionNeed(robot, dataclasses.replace(gait, slope=sign * angle)).violation(mu) is None
+
+    if not walks(0.0):
+        return 0.0
+    passed, angle = 0.0, SCAN_STEP
+    while angle <= STEEPEST and walks(angle):
+        passed, angle = angle, angle + SCAN_STEP
+    if angle > STEEPEST:
+        return sign * STEEPEST
+    failed = angle
+    while failed - passed > TOLERANCE:
+        middle = 0.5 * (passed + failed)
+        passed, failed = (middle, failed) if walks(middle) else (passed, middle)
+    return sign * passed
