@@ -53,8 +53,11 @@ browser:
 	  { $$SUDO apt-get update -qq && $$SUDO apt-get install -y -qq chromium >/dev/null; }; }
 	@command -v chromium >/dev/null || { echo "make: Debian's chromium did not install; the browser tests need it"; exit 1; }
 
-# On two processes (pytest-xdist): the cold-cache tests compile side by side.
+# The precompile first (quick where the cache is warm), checked: a fresh process then
+# loads every kernel of its entries.  On two processes (pytest-xdist): the cold-cache
+# tests compile side by side.
 test: $(STAMP) check-generated lint browser
+	$(PY) -m quadsym.precompile --check
 	$(PY) -m pytest -n 2 --durations=15
 
 # Seeded faults (tests/mutants.py): each in a temporary copy, regenerated and

@@ -1,5 +1,6 @@
-"""python -m quadsym.precompile fills the numba cache, so that a fresh process starts warm,
-and a kernel loaded from the cache gives the bits of a freshly compiled one."""
+"""A kernel loaded from numba's cache gives the bits of a freshly compiled one; the
+precompile's own check (``python -m quadsym.precompile --check``, run by ``make test``
+before the tests) is tested here on a faulty list."""
 
 import os
 import subprocess
@@ -12,44 +13,40 @@ RESULT_BITS = (
     "r, g = quadsym.Robot.paper(), quadsym.Gait(swing_z='septic')\n"
     "res = quadsym.solve(r, g, np.linspace(0, 8, 3001))\n"
     "swept = quadsym.sweep(r, g, {'h': np.linspace(0.12, 0.18, 7), 'L2': np.linspace(0.4, 0.5, 5)})\n"
-    "slope = quadsym.limit_slope(r, quadsym.Gait(swing_z='septic', duty=0.85), mu=0.3).slope\n"
-    "arrays = [res.N, res.F, res.F_D, res.F_A, res.stability_margin, swept.v_max, swept.peak_F_A, np.array(slope)]\n"
+    "arrays = [res.N, res.F, res.F_D, res.F_A, res.stability_margin, swept.v_max, swept.peak_F_A]\n"
     "print(hashlib.sha256(b''.join(np.ascontiguousarray(a).tobytes() for a in arrays)).hexdigest())\n"
 )
 
-# What a fresh process uses after the precompile: nothing may compile.
-PROBE = (
-    "import numpy as np, quadsym\n"
-    "from quadsym.dynamics.kernels import limit_search, loops, slope_limit, split_three, sweep_scalars\n"
-    "r, g = quadsym.Robot.paper(), quadsym.Gait(swing_z='septic')\n"
-    "res = quadsym.solve(r, g, np.linspace(0, 8, 101)); res.mu_required; quadsym.limit_speed(r, g)\n"
-    "quadsym.sweep(r, g, {'h': [0.15]})\n"
-    "quadsym.limit_slope(r, quadsym.Gait(swing_z='septic', duty=0.9))\n"
-    "kernels = (loops.resolve_points, limit_search.limit_cases, sweep_scalars.scalar_cases,"
-    " split_three.friction_ratios, slope_limit.slope_limit)\n"
-    "print(sum(k.stats.cache_misses.get(s, 0) for k in kernels for s in k.signatures))\n"
-    "print(sum(len(k.stats.cache_hits) for k in kernels))\n"
-)
 
-
-def test_after_precompiling_a_fresh_process_compiles_nothing_and_gets_the_same_bits(tmp_path):
-    """One process compiles every part of the precompile into an empty cache and
-    computes results; a fresh one then loads every kernel it uses and gets their bits."""
+def test_kernels_from_the_cache_give_the_bits_of_freshly_compiled_ones(tmp_path):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
-    compiling = (
-        "import quadsym\n"
-        "from quadsym.precompile import PARTS, compile_part\n"
-        "for part in PARTS:\n"
-        "    compile_part(part)\n" + RESULT_BITS
-    )
-    compiled = subprocess.run([sys.executable, "-c", compiling], env=env, capture_output=True, text=True)
-    assert compiled.returncode == 0, compiled.stderr
-    probe = PROBE + RESULT_BITS
-    loaded = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True)
-    assert loaded.returncode == 0, loaded.stderr
-    misses, hits, bits = loaded.stdout.split()
-    assert int(misses) == 0 and int(hits) == 5
-    assert len(bits) == 64 and bits == compiled.stdout.strip()
+    runs = [subprocess.run([sys.executable, "-c", RESULT_BITS], env=env, capture_output=True, text=True) for _ in "12"]
+    for done in runs:
+        assert done.returncode == 0, done.stderr
+    compiled, loaded = (done.stdout.strip() for done in runs)
+    assert len(compiled) == 64 and compiled == loaded
+
+
+def test_the_check_names_a_kernel_the_precompile_left_out(monkeypatch, capsys):
+    """The check counts, per entry kernel, the signatures this process compiled: one
+    compiled signature fails it with the kernel's name; loaded ones pass."""
+    from quadsym import precompile
+    from quadsym.dynamics.kernels import split_three
+
+    monkeypatch.setattr(precompile, "compile_all", lambda: 0.0)
+    monkeypatch.setattr(precompile, "compile_part", lambda part: None)
+    monkeypatch.setattr(precompile, "ENTRY_KERNELS", ("split_three.friction_ratios",))
+
+    def kernel_with(misses):
+        stats = type("Stats", (), {"cache_misses": misses})()
+        return type("Kernel", (), {"signatures": ["signature"], "stats": stats})()
+
+    monkeypatch.setattr(split_three, "friction_ratios", kernel_with({"signature": 1}))
+    assert precompile.check() == 1
+    assert "split_three.friction_ratios (1 signatures)" in capsys.readouterr().err
+    monkeypatch.setattr(split_three, "friction_ratios", kernel_with({}))
+    assert precompile.check() == 0
+    assert "loaded from the cache (1 checked)" in capsys.readouterr().out
 
 
 def test_an_unknown_part_is_refused_by_name():

@@ -3,13 +3,16 @@ equations no longer fix the normal forces, and the criterion fixes N and F toget
 
 Unknowns u = (N_1..N_4, F_1..F_4), and F_y,1..F_y,4 with lateral friction; the five
 (six) whole-robot equations A u = b leave three (six) free directions u = u_p + Z s.
-The quadratic criteria are minimised over s exactly, one objective after another
-(``lexicographic_split``): the criterion, then the SPEC's tie-break sum (F_D^2 + F_A^2),
-then sum F_y^2, then the least-norm u, each over the minimisers of the ones before.
-friction-ratio minimises the largest |F| / N (``friction_ratio_split``).
-
-Everything here is small dense linear algebra written out for numba: a point with
-four feet down costs a few microseconds, against a fifth of one for three feet.
+The quadratic criteria are minimised over s exactly, one objective after another:
+the criterion, then the SPEC's tie-break sum (F_D^2 + F_A^2), then sum F_y^2, then
+the least-norm u, each over the minimisers of the ones before.  Without lateral
+friction the structure gives each stage in closed form (``structured_split``): the
+N equations and the F equations are separate (N = N_p + t nu, F = F_p + D s), x_D
+moves a pantograph's foot horizontally (F_D does not see N), and on the ground
+z_A' = 0 (the power criteria do not see F_A).  ``lexicographic_split`` does the same
+stages for any criterion by eigen-decompositions: with lateral friction, and where a
+closed-form stage is singular.  friction-ratio minimises the largest |F| / N exactly
+over the vertices of its linear-fractional programme (``friction_ratio_split``).
 """
 
 from __future__ import annotations
@@ -53,9 +56,6 @@ from quadsym.dynamics.kernels.whole_robot import (
 from quadsym.dynamics.status import DEGENERATE_SUPPORT, OK
 from quadsym.generated import leg_dynamics as dyn
 
-# Golden-section steps of friction-ratio's search along the normal forces' free mode:
-# 0.618^64 ~ 4e-14 of the interval (the ratio, flat at its minimum, to rounding).
-GOLDEN_STEPS = 64
 # A split inside the friction cones may leave one by this fraction of the weight
 # (rounding on a face of the cones).
 CONE_TOLERANCE = 1e-10
@@ -176,6 +176,122 @@ def lexicographic_split(points, terms, j, particular, basis, split: SplitTerms):
     return lexicographic_minimum(hessians, gradients, count, particular, basis)
 
 
+# A closed-form stage whose matrix has a determinant below this fraction of the product
+# of its diagonal is singular: the stage goes to the eigen-decomposition instead.
+SINGULAR = 1e-12
+
+
+@outlined_kernel
+def thrust_parts(terms, j) -> tuple:
+    """Per leg (rows of (6, 4)): F_D = d_x - n_x N - f_x F and F_A = d_z - n_z N - f_z F
+    (eq 27 without lateral friction), as rows d_x, n_x, f_x, d_z, n_z, f_z."""
+    parts = np.empty((6, 4))
+    for leg in range(4):
+        parts[0, leg], parts[1, leg] = -terms[leg, dyn.Q_X, j], terms[leg, dyn.FOOT_VZ_PER_XD, j]
+        parts[2, leg], parts[3, leg] = terms[leg, dyn.FOOT_VX_PER_XD, j], -terms[leg, dyn.Q_Z, j]
+        parts[4, leg], parts[5, leg] = terms[leg, dyn.FOOT_VZ_PER_ZD, j], terms[leg, dyn.FOOT_VX_PER_ZD, j]
+    return parts
+
+
+@outlined_kernel
+def least_squares(columns, targets, weights, size: int, solution) -> bool:
+    """solution[:size] minimising sum_i weights_i (targets_i - columns[:size, i] . x)^2,
+    by its normal equations; False where they are singular."""
+    matrix = np.zeros((size, size))
+    rhs = np.zeros(size)
+    for i in range(targets.shape[0]):
+        for a in range(size):
+            rhs[a] += weights[i] * columns[a, i] * targets[i]
+            for b in range(size):
+                matrix[a, b] += weights[i] * columns[a, i] * columns[b, i]
+    diagonal = 1.0
+    for a in range(size):
+        diagonal *= matrix[a, a]
+    if not diagonal > 0.0:
+        return False
+    copy = matrix.copy()
+    if not solve_linear(copy, rhs):
+        return False
+    determinant = 1.0
+    for a in range(size):
+        determinant *= copy[a, a]
+    if not abs(determinant) > SINGULAR * diagonal:
+        return False
+    for a in range(size):
+        solution[a] = rhs[a]
+    return True
+
+
+@outlined_kernel
+def structured_split(points, terms, j, particular, basis, split: SplitTerms) -> tuple:
+    """(u, ok): a quadratic criterion's split without lateral friction, each stage in
+    closed form over N = N_p + t nu and F = F_p + D s (``normal_mode``).
+
+    foot-force: t and s apart (sum N^2 and sum F^2 do not mix).  A thrust criterion:
+    F_D_i = e_i - f_x,i (D s)_i does not see t (x_D moves the foot horizontally), so
+    where it gives F_A no weight (the powers: z_A' = 0 on the ground) s comes from F_D
+    alone, and t then from the tie-break sum F_A^2 (SPEC section 8) or the least-norm
+    N; where it counts F_A, (t, s) from both together.  ok False where a stage is
+    singular (``lexicographic_split`` then)."""
+    normal, mode, directions = normal_mode(particular, basis)
+    friction = particular[4:8].copy()
+    parts = thrust_parts(terms, j)
+    criterion = split.criterion
+    u = particular.copy()
+    solution = np.zeros(3)
+    columns = np.zeros((3, 8))
+    targets = np.zeros(8)
+    weights = np.zeros(8)
+    t = 0.0
+    if OBJECTIVE[criterion] == FOOT_FORCES:
+        for leg in range(4):  # s: the least sum F^2; t: the least sum N^2
+            columns[0, leg], columns[1, leg] = directions[leg, 0], directions[leg, 1]
+            targets[leg], weights[leg] = -friction[leg], 1.0
+        if not least_squares(columns, targets, weights, 2, solution):
+            return u, False
+        t = -np.dot(mode, normal) / np.dot(mode, mode)
+    else:
+        power, counts_f_a = RATE_WEIGHTED[criterion], COUNTS_F_A[criterion]
+        sees_f_a = False
+        for leg in range(4):
+            rate_x, rate_z = points[leg, XD, j], points[leg, ZD, j]
+            weights[leg] = rate_x * rate_x if power else 1.0
+            weights[4 + leg] = rate_z * rate_z if power else (1.0 if counts_f_a else 0.0)
+            sees_f_a = sees_f_a or weights[4 + leg] > 0.0
+            d_x, n_x, f_x = parts[0, leg], parts[1, leg], parts[2, leg]
+            d_z, n_z, f_z = parts[3, leg], parts[4, leg], parts[5, leg]
+            targets[leg] = d_x - n_x * normal[leg] - f_x * friction[leg]
+            targets[4 + leg] = d_z - n_z * normal[leg] - f_z * friction[leg]
+            columns[0, leg], columns[1, leg] = f_x * directions[leg, 0], f_x * directions[leg, 1]
+            columns[0, 4 + leg], columns[1, 4 + leg] = f_z * directions[leg, 0], f_z * directions[leg, 1]
+            columns[2, leg], columns[2, 4 + leg] = n_x * mode[leg], n_z * mode[leg]
+        if sees_f_a:  # (s, t) together
+            if not least_squares(columns, targets, weights, 3, solution):
+                return u, False
+            t = solution[2]
+        else:
+            only_f_d = weights.copy()
+            only_f_d[4:] = 0.0
+            if not least_squares(columns, targets, only_f_d, 2, solution):
+                return u, False
+            if THRUST_TIE_BREAK[criterion]:  # t: the least sum F_A^2 (F_D is fixed by s)
+                top = bottom = 0.0
+                for leg in range(4):
+                    column = columns[2, 4 + leg]
+                    rest = targets[4 + leg] - columns[0, 4 + leg] * solution[0] - columns[1, 4 + leg] * solution[1]
+                    top += column * rest
+                    bottom += column * column
+                if not bottom > 0.0:
+                    return u, False
+                t = top / bottom
+            else:  # t: the least-norm N
+                t = -np.dot(mode, normal) / np.dot(mode, mode)
+    for leg in range(4):
+        u[leg] = normal[leg] + t * mode[leg]
+        u[4 + leg] = friction[leg] + directions[leg, 0] * solution[0] + directions[leg, 1] * solution[1]
+    return u, True
+
+
 @outlined_kernel
 def cone_rows(mu: float, size: int):
     """Rows C with C u <= 0 exactly when every foot's |F_i| <= mu N_i (so N_i >= 0):
@@ -185,6 +301,16 @@ def cone_rows(mu: float, size: int):
         rows[2 * leg, 4 + leg], rows[2 * leg, leg] = 1.0, -mu
         rows[2 * leg + 1, 4 + leg], rows[2 * leg + 1, leg] = -1.0, -mu
     return rows
+
+
+@outlined_kernel
+def least_inside(hessians, gradients, count: int, particular, basis, rows, tolerance: float) -> tuple:
+    """(u, found): the lexicographic minimum of the objectives with rows @ u <= tolerance:
+    the unconstrained one where it satisfies them, else by active sets."""
+    u = lexicographic_minimum(hessians, gradients, count, particular, basis)
+    if largest_excess(rows, u) <= tolerance:
+        return u, True
+    return active_set_minimum(hessians, gradients, count, particular, basis, rows, tolerance)
 
 
 @outlined_kernel
@@ -199,42 +325,7 @@ def inside_cones(points, terms, j, particular, basis, split: SplitTerms, u, scal
         return u
     hessians, gradients, count = split_stages(points, terms, j, particular.shape[0], split)
     constrained, found = active_set_minimum(hessians, gradients, count, particular, basis, rows, tolerance)
-    return constrained if found else friction_ratio_split(particular, basis)
-
-
-@outlined_kernel
-def chebyshev_friction(friction, directions, normal) -> tuple:
-    """(largest |F_i| / N_i, step s) minimising max_i |friction_i + directions_i . s| / N_i
-    over s in R^2, exactly: the optimum of this linear programme in (s, r) is a vertex
-    where three of the eight constraints +-(F_i) <= r N_i hold with equality, so every
-    choice of three feet and signs is solved and the best feasible one kept."""
-    best_value, best_1, best_2 = np.inf, 0.0, 0.0
-    matrix = np.empty((3, 3))
-    rhs = np.empty(3)
-    for skip in range(4):
-        for pattern in range(4):  # the third sign fixed: +-(all three) is one vertex
-            row = 0
-            for leg in range(4):
-                if leg == skip:
-                    continue
-                sign = 1.0
-                if row < 2 and (pattern >> row) & 1:
-                    sign = -1.0
-                matrix[row, 0] = sign * directions[leg, 0] / normal[leg]
-                matrix[row, 1] = sign * directions[leg, 1] / normal[leg]
-                matrix[row, 2] = -1.0
-                rhs[row] = -sign * friction[leg] / normal[leg]
-                row += 1
-            if not solve_linear(matrix, rhs):
-                continue
-            value = 0.0
-            for leg in range(4):
-                value = max(
-                    value, abs(friction[leg] + directions[leg, 0] * rhs[0] + directions[leg, 1] * rhs[1]) / normal[leg]
-                )
-            if value < best_value:
-                best_value, best_1, best_2 = value, rhs[0], rhs[1]
-    return best_value, best_1, best_2
+    return constrained if found else friction_ratio_split(points, terms, j, particular, basis, scale)
 
 
 @outlined_kernel
@@ -273,17 +364,100 @@ def normal_interval(normal, mode) -> tuple:
     return low, high
 
 
-@outlined_kernel
-def friction_ratio_split(particular, basis) -> np.ndarray:
-    """u = (N, F) minimising the largest |F_i| / N_i (no lateral friction).
+# Friction-ratio vertices this close (relative, in the ratio) tie: the tie-break decides.
+RATIO_TIE = 1e-9
 
-    For fixed normal forces the least ratio is a linear programme in the friction's
-    two free directions (``chebyshev_friction``, exact).  Along the normal forces'
-    one free mode t the least ratio g(t) is quasi-convex (each sublevel set is the
-    projection of a convex set), so a golden-section search on the interval where
-    every N > 0 finds its minimum to rounding.  Where no split loads all four feet
-    the most balanced normal forces are taken and friction by least norm.
-    """
+
+@outlined_kernel
+def ratio_vertices(normal, mode, friction, directions) -> tuple:
+    """(r, t, s1, s2, unloaded, ties): the least largest |F_i| / N_i over N = N_p + t nu >= 0 and
+    F = F_p + D s, exactly, the foot it unloads (-1: none) and the number of distinct
+    vertices within RATIO_TIE of it.
+
+    With w = r t the conditions sigma_i F_i <= r N_i = r N_p,i + w nu_i are linear in
+    (s1, s2, r, w), and the least r is at a vertex: either one sign's condition of each
+    of the four feet holds with equality (four linear equations, one system per choice
+    of signs), or one foot is unloaded and without friction (both its conditions hold:
+    t puts its N at zero) and two others bind (three equations in s1, s2, r)."""
+    found = np.full((16, 5), -1.0)  # r, t, s1, s2 and the unloaded foot (-1: none) of each feasible vertex
+    count = 0
+    matrix = np.empty((4, 4))
+    rhs = np.empty(4)
+    for pattern in range(16):
+        for leg in range(4):
+            sign = -1.0 if (pattern >> leg) & 1 else 1.0
+            # sign (F_p + D s)_i = r N_p,i + w nu_i, multiplied through by sign
+            matrix[leg, 0], matrix[leg, 1] = directions[leg, 0], directions[leg, 1]
+            matrix[leg, 2], matrix[leg, 3] = -sign * normal[leg], -sign * mode[leg]
+            rhs[leg] = -friction[leg]
+        if not solve_linear(matrix, rhs) or not rhs[2] > 0.0:
+            continue
+        t = rhs[3] / rhs[2]
+        largest = 0.0
+        for leg in range(4):
+            load = normal[leg] + t * mode[leg]
+            force = friction[leg] + directions[leg, 0] * rhs[0] + directions[leg, 1] * rhs[1]
+            largest = max(largest, abs(force) / load if load > 0.0 else np.inf)
+        if largest <= rhs[2] * (1.0 + RATIO_TIE):  # every foot inside the cones at r
+            found[count, 0], found[count, 1], found[count, 2], found[count, 3] = largest, t, rhs[0], rhs[1]
+            count += 1
+    # vertices where one foot is unloaded and without friction (both its conditions hold):
+    # t puts N_i at zero, and two of the other feet bind with one sign each
+    found = np.concatenate((found[:count], np.full((48, 5), -1.0)))
+    small = np.empty((3, 3))
+    values = np.empty(3)
+    loads = np.empty(4)
+    for unloaded in range(4):
+        if mode[unloaded] == 0.0:
+            continue
+        t = -normal[unloaded] / mode[unloaded]
+        for leg in range(4):
+            loads[leg] = 0.0 if leg == unloaded else normal[leg] + t * mode[leg]
+        for first in range(4):
+            for second in range(first + 1, 4):
+                if first == unloaded or second == unloaded:
+                    continue
+                for pattern in range(4):
+                    for row, leg in enumerate((unloaded, first, second)):
+                        sign = -1.0 if row > 0 and (pattern >> (row - 1)) & 1 else 1.0
+                        small[row, 0], small[row, 1] = directions[leg, 0], directions[leg, 1]
+                        small[row, 2] = 0.0 if row == 0 else -sign * loads[leg]
+                        values[row] = -friction[leg]
+                    if not solve_linear(small, values) or not values[2] >= 0.0:
+                        continue
+                    largest = 0.0
+                    for leg in range(4):
+                        if leg != unloaded:
+                            force = friction[leg] + directions[leg, 0] * values[0] + directions[leg, 1] * values[1]
+                            largest = max(largest, abs(force) / loads[leg] if loads[leg] > 0.0 else np.inf)
+                    if largest <= values[2] * (1.0 + RATIO_TIE):
+                        found[count, 0], found[count, 1] = largest, t
+                        found[count, 2], found[count, 3], found[count, 4] = values[0], values[1], unloaded
+                        count += 1
+    if count == 0:
+        return np.inf, 0.0, 0.0, 0.0, -1, 0
+    best = 0
+    for k in range(count):
+        if found[k, 0] < found[best, 0]:
+            best = k
+    ties = 0  # distinct vertices at the least ratio
+    for k in range(count):
+        if found[k, 0] <= found[best, 0] * (1.0 + RATIO_TIE):
+            same = True
+            for column in range(1, 4):
+                gap = abs(found[k, column] - found[best, column])
+                same = same and gap <= RATIO_TIE * (1.0 + abs(found[best, column]))
+            ties += 0 if same and k != best else 1
+    return found[best, 0], found[best, 1], found[best, 2], found[best, 3], int(found[best, 4]), ties
+
+
+@outlined_kernel
+def friction_ratio_split(points, terms, j, particular, basis, scale: float) -> np.ndarray:
+    """u = (N, F) minimising the largest |F_i| / N_i (no lateral friction), exactly
+    (``ratio_vertices``); among equal minimisers the one with the least sum
+    (F_D^2 + F_A^2) over the legs, then the least norm: those objectives inside the
+    cones at the least ratio (``least_inside``).  Where no split loads all four feet
+    the most balanced normal forces are taken and friction by least norm."""
     normal, mode, directions = normal_mode(particular, basis)
     friction = particular[4:8].copy()
     low, high = normal_interval(normal, mode)
@@ -293,35 +467,34 @@ def friction_ratio_split(particular, basis) -> np.ndarray:
         for leg in range(4):
             u[leg] = normal[leg] + t * mode[leg]
         return u
-    ratio = 0.5 * (3.0 - math.sqrt(5.0))
-    left, right = low, high
-    inner_1 = left + ratio * (right - left)
-    inner_2 = right - ratio * (right - left)
-    value_1 = ratio_at(inner_1, normal, mode, friction, directions)[0]
-    value_2 = ratio_at(inner_2, normal, mode, friction, directions)[0]
-    for _ in range(GOLDEN_STEPS):
-        if value_1 <= value_2:
-            right, inner_2, value_2 = inner_2, inner_1, value_1
-            inner_1 = left + ratio * (right - left)
-            value_1 = ratio_at(inner_1, normal, mode, friction, directions)[0]
-        else:
-            left, inner_1, value_1 = inner_1, inner_2, value_2
-            inner_2 = right - ratio * (right - left)
-            value_2 = ratio_at(inner_2, normal, mode, friction, directions)[0]
-    t = inner_1 if value_1 <= value_2 else inner_2
-    _, s1, s2 = ratio_at(t, normal, mode, friction, directions)
-    for leg in range(4):
-        u[leg] = normal[leg] + t * mode[leg]
-        u[4 + leg] = friction[leg] + directions[leg, 0] * s1 + directions[leg, 1] * s2
-    return u
+    r, t, s1, s2, unloaded, ties = ratio_vertices(normal, mode, friction, directions)
+    if math.isfinite(r):
+        for leg in range(4):
+            u[leg] = normal[leg] + t * mode[leg]
+            u[4 + leg] = friction[leg] + directions[leg, 0] * s1 + directions[leg, 1] * s2
+        if unloaded >= 0:  # exactly, not to rounding: no load and no friction
+            u[unloaded], u[4 + unloaded] = 0.0, 0.0
+        if ties <= 1:
+            return u
+    # several minimisers (or none found at a vertex): the tie-breaks inside the cones at r
+    size = particular.shape[0]
+    hessians = np.zeros((2, size, size))
+    gradients = np.zeros((2, size))
+    hessians[0], gradients[0] = thrust_objective(points, terms, j, size, False, True)
+    for k in range(size):
+        hessians[1, k, k] = 1.0
+    at = r * (1.0 + RATIO_TIE) if math.isfinite(r) else largest_ratio(u)
+    found, inside = least_inside(hessians, gradients, 2, particular, basis, cone_rows(at, size), CONE_TOLERANCE * scale)
+    return found if inside else u
 
 
 @outlined_kernel
-def ratio_at(t, normal, mode, friction, directions) -> tuple:
-    loads = np.empty(4)
+def largest_ratio(u) -> float:
+    """The largest |F_i| / N_i of u (inf where a foot is not loaded)."""
+    largest = 0.0
     for leg in range(4):
-        loads[leg] = normal[leg] + t * mode[leg]
-    return chebyshev_friction(friction, directions, loads)
+        largest = max(largest, abs(u[4 + leg]) / u[leg] if u[leg] > 0.0 else np.inf)
+    return largest
 
 
 @outlined_kernel
@@ -378,17 +551,23 @@ def resolve_four_feet(j, i, points, terms, robot: LegTerms, split: SplitTerms, p
     a, b = whole_robot_constraints(terms, j, resultants, lateral)
     particular, basis, ok = particular_and_null(a, b)
     normals_only = split.criterion < 0  # criteria.NORMAL_FORCES_ONLY
+    scale = robot.total_mass * robot.g
     if not normals_only and OBJECTIVE[split.criterion] == RATIO and not lateral:
-        u = friction_ratio_split(particular, basis)
+        u = friction_ratio_split(points, terms, j, particular, basis, scale)
     elif normals_only:
         # the least-norm normal forces, linear in the resultants (N = N0 + v^2 N2 at a
         # gait fraction) and, in the friction row, their free mode (kernels.cases.edge_parts)
         u = particular.copy()
         u[4:8] = normal_mode(particular, basis)[1]
     else:
-        u = lexicographic_split(points, terms, j, particular, basis, split)
+        structured = False
+        u = particular
+        if not lateral:
+            u, structured = structured_split(points, terms, j, particular, basis, split)
+        if not structured:
+            u = lexicographic_split(points, terms, j, particular, basis, split)
         if split.mu < np.inf:
-            u = inside_cones(points, terms, j, particular, basis, split, u, robot.total_mass * robot.g)
+            u = inside_cones(points, terms, j, particular, basis, split, u, scale)
     total = 0.0
     for leg in range(4):
         n_value, f_value = u[leg], u[4 + leg]
