@@ -202,6 +202,39 @@ def test_friction_ratio_with_four_feet_is_the_least_ratio_of_any_split():
         assert brute <= ratio * (1.0 + 1e-6)
 
 
+def test_friction_ratio_among_its_equal_minimisers_takes_the_least_thrusts():
+    """The least ratio is often reached by a whole face of splits (here by vertices that
+    unload different feet).  Among them the split takes the least sum (F_D^2 + F_A^2):
+    no split of the same largest ratio found by SLSQP over the free directions (the
+    thrusts affine in the forces, from the reference geometry) has smaller thrusts."""
+    gait = quadsym.Gait(v=0.12, swing_z="septic", duty=0.9)
+    t = np.linspace(0.0, 1.0, 41) * _period(PAPER, gait)
+    result = _solve(PAPER, gait, t, criterion="friction-ratio")
+    four = np.flatnonzero(result.support.all(axis=0))[::2]
+    assert four.size >= 5
+    for i in four:
+        u = np.r_[result.N[:, i], result.F[:, i]]
+        loaded = u[:4] > 1e-9 * u[:4].sum()
+        ratio = np.max(np.abs(u[4:][loaded]) / u[:4][loaded])
+        null = scipy.linalg.null_space(constraint_matrix(PAPER, result, i, False))
+        gradients = thrust_gradients(jacobians(PAPER, result, i), False)
+        rows = np.concatenate([gradients[:, 0], gradients[:, 1]]) @ null
+        thrusts = np.r_[result.F_D[:, i], result.F_A[:, i]]
+
+        def cost(z, rows=rows, thrusts=thrusts):
+            return float(np.sum((thrusts + rows @ z) ** 2))
+
+        def inside(z, u=u, null=null, ratio=ratio):
+            moved = u + null @ z
+            return np.r_[ratio * moved[:4] - moved[4:], ratio * moved[:4] + moved[4:]]
+
+        best = scipy.optimize.minimize(
+            cost, np.zeros(3), constraints=[{"type": "ineq", "fun": inside}], method="SLSQP", options={"ftol": 1e-14}
+        )
+        assert np.all(inside(best.x) >= -1e-7)
+        assert cost(np.zeros(3)) <= best.fun * (1.0 + 1e-7) + 1e-9, (result.t[i], cost(np.zeros(3)), best.fun)
+
+
 # --- the limit speed -----------------------------------------------------------------
 
 

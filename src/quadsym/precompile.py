@@ -61,7 +61,8 @@ def _study_entries(quadsym) -> None:
     four_feet = quadsym.Gait(swing_z="septic", duty=0.85)
     quadsym.limit_slope(robot, four_feet)
     quadsym.limit_speed(robot, four_feet)  # the four-feet limit (the report, terrain)
-    quadsym.limit_speed(robot, four_feet, mu=0.6)  # the limit with friction cones (terrain)
+    quadsym.limit_speed(robot, four_feet, mu=0.6)  # the limit with friction cones
+    quadsym.sweep(robot, four_feet, {"slope": [0.0, 0.1]}, mu=0.6)  # terrain's speeds on slopes
 
 
 def compile_all() -> float:
