@@ -174,17 +174,3 @@ def test_kernels_are_never_cached_inside_the_package(robot):
     package = Path(quadsym.__file__).parent
     generated = Path(quadsym.generated.__file__).parent
     assert not [p for folder in (package, generated) for p in folder.glob("**/*.nb[ic]")]
-
-
-def test_a_cold_cache_says_once_that_it_compiles(tmp_path):
-    code = (
-        "import numpy as np, quadsym; r, g = quadsym.Robot.paper(), quadsym.Gait(); "
-        "quadsym.solve(r, g, np.array([0.0])); quadsym.solve(r, g, np.array([1.0]))"
-    )
-    env = {"NUMBA_CACHE_DIR": str(tmp_path / "cache"), "PATH": "/usr/bin:/bin", "QUADSYM_COMPILE_NOTICE": "1"}
-    runs = [
-        subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
-        for _ in range(2)
-    ]
-    assert runs[0].returncode == 0 and runs[0].stderr.count("quadsym: compiling the kernels solve needs (once") == 1
-    assert runs[1].returncode == 0 and "compiling" not in runs[1].stderr  # warm: silent

@@ -1,6 +1,6 @@
-"""A kernel loaded from numba's cache gives the bits of a freshly compiled one; the
-precompile's own check (``python -m quadsym.precompile --check``, run by ``make test``
-before the tests) is tested here on a faulty list."""
+"""A kernel loaded from numba's cache gives the bits of a freshly compiled one, and a
+cold cache says once that it compiles; the precompile's own check (``python -m
+quadsym.precompile --check``, run by ``make test`` before the tests) on a faulty list."""
 
 import os
 import subprocess
@@ -19,12 +19,20 @@ RESULT_BITS = (
 
 
 def test_kernels_from_the_cache_give_the_bits_of_freshly_compiled_ones(tmp_path):
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
-    runs = [subprocess.run([sys.executable, "-c", RESULT_BITS], env=env, capture_output=True, text=True) for _ in "12"]
+    """The same results twice into an empty cache: the first process compiles (and, as
+    asked, says once per entry point that it does, though it solves twice), the second
+    loads every kernel, says nothing, and gets the first one's bits."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path), QUADSYM_COMPILE_NOTICE="1")
+    code = RESULT_BITS + "quadsym.solve(r, g, np.array([1.0]))\n"
+    runs = [subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True) for _ in "12"]
     for done in runs:
         assert done.returncode == 0, done.stderr
     compiled, loaded = (done.stdout.strip() for done in runs)
     assert len(compiled) == 64 and compiled == loaded
+    notices = runs[0].stderr
+    assert notices.count("quadsym: compiling the kernels solve needs (once") == 1
+    assert notices.count("quadsym: compiling the kernels sweep needs (once") == 1
+    assert "compiling" not in runs[1].stderr  # warm: silent
 
 
 def test_the_check_names_a_kernel_the_precompile_left_out(monkeypatch, capsys):

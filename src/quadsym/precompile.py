@@ -124,7 +124,7 @@ def main(argv=None) -> int:
         return 0
     print(
         "quadsym: compiling the kernels into numba's cache: solve (every criterion; plain, lateral, parallel "
-        "and four-feet loops), the limit speeds, sweeps, energy and the limit slope (once; about 3 to 4 "
+        "and four-feet loops), the limit speeds, sweeps, energy and the limit slope (once; about 10 "
         "minutes on 2 cores) ...",
         flush=True,
     )
