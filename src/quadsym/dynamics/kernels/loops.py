@@ -30,6 +30,7 @@ from quadsym.dynamics.kernels.blocks import (
     support_roles,
 )
 from quadsym.dynamics.kernels.split_four import resolve_four_feet
+from quadsym.dynamics.kernels.split_four_ratio import SCRATCH_ROWS
 from quadsym.dynamics.kernels.split_three import (
     criterion_terms,
 )
@@ -65,14 +66,15 @@ def loop_kind(split: SplitTerms, four_feet: bool) -> int:
 def mixed_block(block_start, size, phase, laws: SliderLaws, points, terms, robot, split, arrays) -> None:
     """A block of a gait with four feet down part of the time, point by point: the
     four-feet split where every foot is down, else the three-feet code of the split's
-    kind.  arrays: (per_leg, per_point, support, status, work)."""
-    per_leg, per_point, support, status, work = arrays
+    kind.  arrays: (per_leg, per_point, support, status, work, and the four-feet
+    friction-ratio's scratch table)."""
+    per_leg, per_point, support, status, work, scratch = arrays
     kind = loop_kind(split, False)
     geometry, body, criterion = robot.geometry, body_constants(robot), criterion_terms(split)
     for j in range(size):
         i = block_start + j
         if support[0, i] and support[1, i] and support[2, i] and support[3, i]:
-            status[i] = resolve_four_feet(j, i, points, terms, robot, split, per_leg, per_point)
+            status[i] = resolve_four_feet(j, i, points, terms, robot, split, per_leg, per_point, scratch)
             continue
         swing = laws.swing_leg[phase[i] % 4]
         roles = support_roles(swing)
@@ -170,7 +172,7 @@ def resolve_mixed(
     split: point by point, the four-feet split where every foot is down.  A loop of its
     own, so that the paper's gait never compiles the four-feet code."""
     points, terms, scratch = np.empty((4, len(dyn.STATE), BLOCK)), np.empty((4, dyn.N_OUTPUTS, BLOCK)), np.empty(BLOCK)
-    arrays = (per_leg, per_point, support, status, np.empty((6, 4)))
+    arrays = (per_leg, per_point, support, status, np.empty((6, 4)), np.empty((SCRATCH_ROWS, 8)))
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
         prepare_block(block_start, size, phase, since, laws, robot, points, terms, scratch, support)

@@ -6,13 +6,13 @@ Unknowns u = (N_1..N_4, F_1..F_4), and F_y,1..F_y,4 with lateral friction; the f
 The quadratic criteria are minimised over s exactly, one objective after another:
 the criterion, then the SPEC's tie-break sum (F_D^2 + F_A^2), then sum F_y^2, then
 the least-norm u, each over the minimisers of the ones before.  Without lateral
-friction the structure gives each stage in closed form (``structured_split``): the
-N equations and the F equations are separate (N = N_p + t nu, F = F_p + D s), x_D
-moves a pantograph's foot horizontally (F_D does not see N), and on the ground
-z_A' = 0 (the power criteria do not see F_A).  ``lexicographic_split`` does the same
-stages for any criterion by eigen-decompositions: with lateral friction, and where a
-closed-form stage is singular.  friction-ratio minimises the largest |F| / N exactly
-over the vertices of its linear-fractional programme (``friction_ratio_split``).
+friction the structure gives each stage in closed form (``split_four_closed``), and
+friction-ratio its vertices (``split_four_ratio``); ``resolve_four_feet`` takes those.
+Here is what they fall back on (``general_four_feet``): ``lexicographic_split`` does
+the stages for any criterion by eigen-decompositions (with lateral friction, and where
+a closed-form stage is singular), ``inside_cones`` the splits inside the friction
+cones by active sets, and ``friction_ratio_split`` friction-ratio over the vertices
+of its linear-fractional programme with the active sets' tie-break.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from quadsym.dynamics.criteria import (
     COUNTS_F_A,
     FOOT_FORCES,
     OBJECTIVE,
+    QUADRATIC,
     RATE_WEIGHTED,
     RATIO,
     THRUST_TIE_BREAK,
@@ -46,12 +47,15 @@ from quadsym.dynamics.forces import (
 from quadsym.dynamics.jit import outlined_kernel
 from quadsym.dynamics.kernels.cone import active_set_minimum, largest_excess
 from quadsym.dynamics.kernels.linalg import lexicographic_minimum, particular_and_null, solve_linear
+from quadsym.dynamics.kernels.split_four_closed import closed_form_split, inside_all_cones
+from quadsym.dynamics.kernels.split_four_ratio import ratio_split
 from quadsym.dynamics.kernels.whole_robot import (
     body_constants,
     centre_of_mass,
     edge_distance,
     jourdain_thrusts,
     robot_resultants,
+    support_thrusts,
 )
 from quadsym.dynamics.status import DEGENERATE_SUPPORT, OK
 from quadsym.generated import leg_dynamics as dyn
@@ -174,122 +178,6 @@ def lexicographic_split(points, terms, j, particular, basis, split: SplitTerms):
     """u minimising the criterion over the feasible set, then the tie-breaks in turn."""
     hessians, gradients, count = split_stages(points, terms, j, particular.shape[0], split)
     return lexicographic_minimum(hessians, gradients, count, particular, basis)
-
-
-# A closed-form stage whose matrix has a determinant below this fraction of the product
-# of its diagonal is singular: the stage goes to the eigen-decomposition instead.
-SINGULAR = 1e-12
-
-
-@outlined_kernel
-def thrust_parts(terms, j) -> tuple:
-    """Per leg (rows of (6, 4)): F_D = d_x - n_x N - f_x F and F_A = d_z - n_z N - f_z F
-    (eq 27 without lateral friction), as rows d_x, n_x, f_x, d_z, n_z, f_z."""
-    parts = np.empty((6, 4))
-    for leg in range(4):
-        parts[0, leg], parts[1, leg] = -terms[leg, dyn.Q_X, j], terms[leg, dyn.FOOT_VZ_PER_XD, j]
-        parts[2, leg], parts[3, leg] = terms[leg, dyn.FOOT_VX_PER_XD, j], -terms[leg, dyn.Q_Z, j]
-        parts[4, leg], parts[5, leg] = terms[leg, dyn.FOOT_VZ_PER_ZD, j], terms[leg, dyn.FOOT_VX_PER_ZD, j]
-    return parts
-
-
-@outlined_kernel
-def least_squares(columns, targets, weights, size: int, solution) -> bool:
-    """solution[:size] minimising sum_i weights_i (targets_i - columns[:size, i] . x)^2,
-    by its normal equations; False where they are singular."""
-    matrix = np.zeros((size, size))
-    rhs = np.zeros(size)
-    for i in range(targets.shape[0]):
-        for a in range(size):
-            rhs[a] += weights[i] * columns[a, i] * targets[i]
-            for b in range(size):
-                matrix[a, b] += weights[i] * columns[a, i] * columns[b, i]
-    diagonal = 1.0
-    for a in range(size):
-        diagonal *= matrix[a, a]
-    if not diagonal > 0.0:
-        return False
-    copy = matrix.copy()
-    if not solve_linear(copy, rhs):
-        return False
-    determinant = 1.0
-    for a in range(size):
-        determinant *= copy[a, a]
-    if not abs(determinant) > SINGULAR * diagonal:
-        return False
-    for a in range(size):
-        solution[a] = rhs[a]
-    return True
-
-
-@outlined_kernel
-def structured_split(points, terms, j, particular, basis, split: SplitTerms) -> tuple:
-    """(u, ok): a quadratic criterion's split without lateral friction, each stage in
-    closed form over N = N_p + t nu and F = F_p + D s (``normal_mode``).
-
-    foot-force: t and s apart (sum N^2 and sum F^2 do not mix).  A thrust criterion:
-    F_D_i = e_i - f_x,i (D s)_i does not see t (x_D moves the foot horizontally), so
-    where it gives F_A no weight (the powers: z_A' = 0 on the ground) s comes from F_D
-    alone, and t then from the tie-break sum F_A^2 (SPEC section 8) or the least-norm
-    N; where it counts F_A, (t, s) from both together.  ok False where a stage is
-    singular (``lexicographic_split`` then)."""
-    normal, mode, directions = normal_mode(particular, basis)
-    friction = particular[4:8].copy()
-    parts = thrust_parts(terms, j)
-    criterion = split.criterion
-    u = particular.copy()
-    solution = np.zeros(3)
-    columns = np.zeros((3, 8))
-    targets = np.zeros(8)
-    weights = np.zeros(8)
-    t = 0.0
-    if OBJECTIVE[criterion] == FOOT_FORCES:
-        for leg in range(4):  # s: the least sum F^2; t: the least sum N^2
-            columns[0, leg], columns[1, leg] = directions[leg, 0], directions[leg, 1]
-            targets[leg], weights[leg] = -friction[leg], 1.0
-        if not least_squares(columns, targets, weights, 2, solution):
-            return u, False
-        t = -np.dot(mode, normal) / np.dot(mode, mode)
-    else:
-        power, counts_f_a = RATE_WEIGHTED[criterion], COUNTS_F_A[criterion]
-        sees_f_a = False
-        for leg in range(4):
-            rate_x, rate_z = points[leg, XD, j], points[leg, ZD, j]
-            weights[leg] = rate_x * rate_x if power else 1.0
-            weights[4 + leg] = rate_z * rate_z if power else (1.0 if counts_f_a else 0.0)
-            sees_f_a = sees_f_a or weights[4 + leg] > 0.0
-            d_x, n_x, f_x = parts[0, leg], parts[1, leg], parts[2, leg]
-            d_z, n_z, f_z = parts[3, leg], parts[4, leg], parts[5, leg]
-            targets[leg] = d_x - n_x * normal[leg] - f_x * friction[leg]
-            targets[4 + leg] = d_z - n_z * normal[leg] - f_z * friction[leg]
-            columns[0, leg], columns[1, leg] = f_x * directions[leg, 0], f_x * directions[leg, 1]
-            columns[0, 4 + leg], columns[1, 4 + leg] = f_z * directions[leg, 0], f_z * directions[leg, 1]
-            columns[2, leg], columns[2, 4 + leg] = n_x * mode[leg], n_z * mode[leg]
-        if sees_f_a:  # (s, t) together
-            if not least_squares(columns, targets, weights, 3, solution):
-                return u, False
-            t = solution[2]
-        else:
-            only_f_d = weights.copy()
-            only_f_d[4:] = 0.0
-            if not least_squares(columns, targets, only_f_d, 2, solution):
-                return u, False
-            if THRUST_TIE_BREAK[criterion]:  # t: the least sum F_A^2 (F_D is fixed by s)
-                top = bottom = 0.0
-                for leg in range(4):
-                    column = columns[2, 4 + leg]
-                    rest = targets[4 + leg] - columns[0, 4 + leg] * solution[0] - columns[1, 4 + leg] * solution[1]
-                    top += column * rest
-                    bottom += column * column
-                if not bottom > 0.0:
-                    return u, False
-                t = top / bottom
-            else:  # t: the least-norm N
-                t = -np.dot(mode, normal) / np.dot(mode, mode)
-    for leg in range(4):
-        u[leg] = normal[leg] + t * mode[leg]
-        u[4 + leg] = friction[leg] + directions[leg, 0] * solution[0] + directions[leg, 1] * solution[1]
-    return u, True
 
 
 @outlined_kernel
@@ -543,42 +431,71 @@ def four_feet_margin(terms, j, total_mass: float) -> float:
 
 
 @outlined_kernel
-def resolve_four_feet(j, i, points, terms, robot: LegTerms, split: SplitTerms, per_leg, per_point) -> int:
-    """Every output at point j of the block (time index i) with four feet down; the
-    point's status (DEGENERATE_SUPPORT where the equations lose rank)."""
+def general_four_feet(terms, j, points, resultants, split: SplitTerms, scale: float) -> tuple:
+    """(u, ok): the split from the equations' particular solution and null space: lateral
+    friction, friction-ratio, the normal forces alone, the splits inside the friction
+    cones where the closed form leaves one, and the closed form's singular stages; ok
+    False where the equations lose rank."""
     lateral = split.lateral
-    resultants = robot_resultants(terms, j, body_constants(robot))
     a, b = whole_robot_constraints(terms, j, resultants, lateral)
     particular, basis, ok = particular_and_null(a, b)
-    normals_only = split.criterion < 0  # criteria.NORMAL_FORCES_ONLY
-    scale = robot.total_mass * robot.g
-    if not normals_only and OBJECTIVE[split.criterion] == RATIO and not lateral:
-        u = friction_ratio_split(points, terms, j, particular, basis, scale)
-    elif normals_only:
+    if split.criterion < 0:  # criteria.NORMAL_FORCES_ONLY
         # the least-norm normal forces, linear in the resultants (N = N0 + v^2 N2 at a
         # gait fraction) and, in the friction row, their free mode (kernels.cases.edge_parts)
         u = particular.copy()
         u[4:8] = normal_mode(particular, basis)[1]
-    else:
-        structured = False
-        u = particular
-        if not lateral:
-            u, structured = structured_split(points, terms, j, particular, basis, split)
-        if not structured:
-            u = lexicographic_split(points, terms, j, particular, basis, split)
-        if split.mu < np.inf:
-            u = inside_cones(points, terms, j, particular, basis, split, u, scale)
+        return u, ok
+    if OBJECTIVE[split.criterion] == RATIO and not lateral:
+        return friction_ratio_split(points, terms, j, particular, basis, scale), ok
+    u = lexicographic_split(points, terms, j, particular, basis, split)
+    if split.mu < np.inf:
+        u = inside_cones(points, terms, j, particular, basis, split, u, scale)
+    return u, ok
+
+
+@outlined_kernel
+def resolve_four_feet(j, i, points, terms, robot: LegTerms, split: SplitTerms, per_leg, per_point, scratch) -> int:
+    """Every output at point j of the block (time index i) with four feet down; the
+    point's status (DEGENERATE_SUPPORT where the equations lose rank).  Without lateral
+    friction, a quadratic criterion in closed form (``split_four_closed``), kept where it
+    stays inside the friction cones, and friction-ratio by its vertices
+    (``split_four_ratio``, ``scratch`` its table); anything else, and where those are
+    singular, by ``general_four_feet``."""
+    lateral = split.lateral
+    resultants = robot_resultants(terms, j, body_constants(robot))
+    scale = robot.total_mass * robot.g
+    ok = True
+    solved = False
     total = 0.0
-    for leg in range(4):
-        n_value, f_value = u[leg], u[4 + leg]
-        fy_value = u[8 + leg] if lateral else 0.0
-        thrust_x, thrust_z = jourdain_thrusts(terms, leg, j, f_value, fy_value, n_value)
-        per_leg[P_NORMAL, leg, i] = n_value
-        per_leg[P_FRICTION, leg, i] = f_value
-        per_leg[P_LATERAL, leg, i] = fy_value
-        per_leg[P_THRUST_X, leg, i] = thrust_x
-        per_leg[P_THRUST_Z, leg, i] = thrust_z
-        total += n_value + f_value + fy_value + thrust_x + thrust_z
+    if not lateral and split.criterion >= 0 and QUADRATIC[split.criterion]:
+        normals, frictions, solved = closed_form_split(points, terms, j, resultants, split)
+        if solved and split.mu < np.inf:
+            solved = inside_all_cones(normals, frictions, split.mu, CONE_TOLERANCE * scale)
+    elif not lateral and split.criterion >= 0:
+        normals, frictions, solved = ratio_split(terms, j, resultants, scratch)
+    else:
+        normals, frictions = (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)
+    if solved:
+        for leg in range(4):
+            n_value, f_value = normals[leg], frictions[leg]
+            thrust_x, thrust_z = support_thrusts(terms, leg, j, f_value, 0.0, n_value)
+            per_leg[P_NORMAL, leg, i] = n_value
+            per_leg[P_FRICTION, leg, i] = f_value
+            per_leg[P_THRUST_X, leg, i] = thrust_x
+            per_leg[P_THRUST_Z, leg, i] = thrust_z
+            total += n_value + f_value + thrust_x + thrust_z
+    if not solved:
+        u, ok = general_four_feet(terms, j, points, resultants, split, scale)
+        for leg in range(4):
+            n_value, f_value = u[leg], u[4 + leg]
+            fy_value = u[8 + leg] if lateral else 0.0
+            thrust_x, thrust_z = jourdain_thrusts(terms, leg, j, f_value, fy_value, n_value)
+            per_leg[P_NORMAL, leg, i] = n_value
+            per_leg[P_FRICTION, leg, i] = f_value
+            per_leg[P_LATERAL, leg, i] = fy_value
+            per_leg[P_THRUST_X, leg, i] = thrust_x
+            per_leg[P_THRUST_Z, leg, i] = thrust_z
+            total += n_value + f_value + fy_value + thrust_x + thrust_z
     margin = four_feet_margin(terms, j, robot.total_mass)
     per_point[P_MARGIN, i] = margin
     per_point[P_CHECKSUM, i] = total + margin
