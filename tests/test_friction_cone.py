@@ -59,7 +59,6 @@ def test_a_split_value_gives_the_bits_of_its_keywords():
         ({"mu": -0.3}, "must be > 0 and finite"),
         ({"mu": math.inf}, "mu must be finite"),
         ({"mu": "0.6"}, "mu must be a real number"),
-        ({"mu": 0.6, "lateral": True}, "mu with lateral friction is not available yet"),
         ({"split": quadsym.Split(), "mu": 0.6}, "either as split=quadsym.Split(...) or as the keywords"),
         ({"split": quadsym.Split(), "criterion": "foot-force"}, "not both"),
         ({"split": {"mu": 0.6}}, "split must be a quadsym.Split"),
@@ -424,3 +423,138 @@ def test_a_saved_optimum_carries_its_split(tmp_path, capsys):
     assert code == 0
     saved = quadsym.load_split(tmp_path / "optimum.toml")
     assert saved == quadsym.Split("friction-ratio", mu=0.02)
+
+
+# --- lateral friction: the inscribed pyramid ---------------------------------------------
+
+BANK = 0.15  # rad, about 8.6 deg: the robot walks across a slope
+
+
+def _pyramid_rows(mu: float) -> np.ndarray:
+    """|F_i| + |F_y,i| <= mu N_i over u = (N, F, F_y), written independently of the kernels."""
+    rows = []
+    for leg in range(4):
+        for sign_f in (1.0, -1.0):
+            for sign_y in (1.0, -1.0):
+                row = np.zeros(12)
+                row[leg], row[4 + leg], row[8 + leg] = -mu, sign_f, sign_y
+                rows.append(row)
+    return np.array(rows)
+
+
+def _lateral_family(robot, result, i):
+    """(u, null): the split at point i and the free directions of every split of the
+    same instant, from the reference geometry; a swinging foot carries nothing."""
+    matrix = constraint_matrix(robot, result, i, True)
+    for leg in np.flatnonzero(~result.support[:, i]):
+        for k in (leg, 4 + leg, 8 + leg):
+            row = np.zeros(12)
+            row[k] = 1.0
+            matrix = np.vstack([matrix, row])
+    u = np.r_[result.N[:, i], result.F[:, i], result.F_y[:, i]]
+    return u, scipy.linalg.null_space(matrix)
+
+
+@pytest.mark.parametrize("duty", (0.75, 0.9))
+@pytest.mark.parametrize("criterion", ("motor-power", "actuator-force", "foot-force"))
+def test_with_lateral_friction_no_split_inside_the_pyramids_does_better(duty, criterion):
+    """On a bank the lateral split needs up to several times mu; with mu it keeps every
+    foot inside |F| + |F_y| <= mu N (so inside the real cone), keeps the unbounded bits
+    where they fit, binds a face where they do not, and SLSQP over the free directions
+    (three with three feet down, six with four, from the reference geometry) finds no
+    lower criterion inside the pyramids."""
+    mu = 0.3
+    gait = quadsym.Gait(v=0.08, swing_z="septic", duty=duty, bank=BANK)
+    t = np.linspace(0.0, _period(PAPER, gait), 61)
+    bounded = _solve(PAPER, gait, t, criterion=criterion, lateral=True, mu=mu)
+    free = _solve(PAPER, gait, t, criterion=criterion, lateral=True)
+    weight = _weight(PAPER)
+    rows = _pyramid_rows(mu)
+    moved = 0
+    for i in range(t.size):
+        u, null = _lateral_family(PAPER, bounded, i)
+        u_free = np.r_[free.N[:, i], free.F[:, i], free.F_y[:, i]]
+        if (rows @ u_free).max() <= 1e-10 * weight:
+            np.testing.assert_array_equal(u, u_free)
+            continue
+        if bounded.slipping[:, i].any():
+            continue
+        moved += 1
+        assert (rows @ u).max() <= 1e-9 * weight, t[i]
+        assert (rows @ u).max() >= -1e-7 * weight, t[i]  # a face binds
+        gradients = thrust_gradients(jacobians(PAPER, bounded, i), True)
+        values, grows, weights = objective_terms(criterion, bounded, i, gradients)
+
+        def cost(z, values=values, grows=grows, weights=weights, null=null):
+            return float(np.sum(weights * (values + grows @ (null @ z)) ** 2))
+
+        def inside(z, u=u, null=null):
+            return -(rows @ (u + null @ z))
+
+        scale = float(np.sum(weights * values**2)) + 1e-12
+        for start in (np.zeros(null.shape[1]), null.T @ (u_free - u)):
+            found = scipy.optimize.minimize(
+                cost, start, method="SLSQP", constraints=[{"type": "ineq", "fun": inside}],
+                options={"ftol": 1e-15, "maxiter": 1000},
+            )  # fmt: skip
+            if np.max(rows @ (u + null @ found.x)) <= 1e-9 * weight:
+                assert cost(np.zeros(null.shape[1])) <= found.fun + 1e-7 * scale, (criterion, duty, t[i])
+    assert moved >= 5, moved
+
+
+@pytest.mark.parametrize("duty", (0.75, 0.9))
+def test_with_lateral_friction_where_no_split_fits_the_split_needs_the_least_mu(duty):
+    """On the bank with mu = 0.05 (tan 8.6 deg = 0.15) every foot slips: the split is one
+    of the least largest (|F| + |F_y|) / N, checked by a linear programme (HiGHS) over
+    the free directions of the reference geometry."""
+    gait = quadsym.Gait(v=0.08, swing_z="septic", duty=duty, bank=BANK)
+    t = np.linspace(0.0, _period(PAPER, gait), 21)
+    with pytest.warns(quadsym.GaitWarning, match="slip"):
+        bounded = quadsym.solve(PAPER, gait, t, lateral=True, mu=0.05)
+    assert bounded.slipping.any(axis=0).mean() > 0.9
+    checked = 0
+    for i in range(t.size):
+        u, null = _lateral_family(PAPER, bounded, i)
+        down = bounded.support[:, i]
+        if bounded.N[down, i].min() < 0.0:
+            continue  # a foot pulled off (the diagonal change at duty 3/4): no friction helps
+        checked += 1
+        need = np.max((np.abs(u[4:8]) + np.abs(u[8:]))[down] / u[:4][down])
+
+        # some split fits the pyramids at r: a feasibility programme over the free directions
+        def feasible(r, u=u, null=null):
+            rows = _pyramid_rows(r)
+            found = scipy.optimize.linprog(
+                np.zeros(null.shape[1]), A_ub=rows @ null, b_ub=-(rows @ u), bounds=(None, None), method="highs"
+            )
+            return found.status == 0
+
+        assert feasible(need * (1.0 + 1e-7) + 1e-12), (duty, t[i])
+        assert not feasible(need * (1.0 - 1e-6)), (duty, t[i])
+    assert checked >= 15, checked
+
+
+def test_the_limit_speed_with_mu_and_lateral_friction_is_refused_in_one_line_and_the_explorer_says_so():
+    gait = quadsym.Gait(v=0.08, swing_z="septic", bank=BANK)
+    refused = "the limit speed with mu and lateral friction is not available"
+    calls = (
+        lambda: quadsym.limit_speed(PAPER, gait, lateral=True, mu=0.5),
+        lambda: quadsym.sweep(PAPER, gait, {"h": [0.15, 0.16]}, lateral=True, mu=0.5),
+        lambda: quadsym.optimize(PAPER, gait, {"h": (0.14, 0.16)}, maximize="v_max", lateral=True, mu=0.5),
+    )
+    for call in calls:
+        with pytest.raises(ValueError, match=refused):
+            call()
+    from quadsym.explore.app import summary_html
+    from quadsym.explore.views import design_views
+    from quadsym.present.links import design_from_query
+
+    design, errors = design_from_query("mu=0.5&lateral=true&bank=0.15&swing_z=septic&v=0.08")
+    assert errors == {}
+    views = design_views(design, points_per_phase=40, frames_per_period=8)
+    assert views.limit is None and "not available" in views.unavailable and views.energy is not None
+    page = summary_html(views)
+    assert "not available" in page and "Cost of transport" in page
+    ratio = views.friction.ratio
+    held = np.isfinite(ratio) & ~views.friction.slipping
+    assert held.sum() > 100 and ratio[held].max() <= 0.5 * (1.0 + 1e-6)  # (1e-9 of the weight on a light foot)

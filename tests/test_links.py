@@ -68,5 +68,5 @@ def test_mu_reads_back_and_a_bad_mu_is_named():
     assert design_query(design) == "criterion=foot-force&mu=0.6"
     _, errors = design_from_query("mu=-1")
     assert "mu (the feet's friction coefficient) must be > 0" in errors["mu"]
-    _, errors = design_from_query("mu=0.5&lateral=true")
-    assert "mu with lateral friction is not available yet" in errors["lateral"]
+    design, errors = design_from_query("mu=0.5&lateral=true")
+    assert errors == {} and design.split["mu"] == 0.5 and design.split["lateral"] is True

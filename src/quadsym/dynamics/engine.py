@@ -151,18 +151,16 @@ def solver_options(criterion="motor-power", stiffness=(1.0, 1.0), lateral=False,
         if not value > 0:
             raise ValueError(f"stiffness {name} weight must be > 0, got {value!r}")
     lateral = flag("lateral", lateral)
-    return SplitTerms(CRITERIA[criterion], tangential / normal, lateral, friction_coefficient(mu, lateral))
+    return SplitTerms(CRITERIA[criterion], tangential / normal, lateral, friction_coefficient(mu))
 
 
-def friction_coefficient(mu, lateral: bool = False) -> float:
+def friction_coefficient(mu) -> float:
     """The feet's friction coefficient as the kernels take it: inf for None (unbounded)."""
     if mu is None:
         return math.inf
     mu = real("mu", mu)
     if not 0.0 < mu < math.inf:
         raise ValueError(f"mu (the feet's friction coefficient) must be > 0 and finite, or None, got {mu!r}")
-    if lateral:
-        raise ValueError("mu with lateral friction is not available yet: pass lateral=False, or mu=None")
     return mu
 
 

@@ -428,9 +428,17 @@ def _axis_label(name: str) -> str:
 def summary_html(views) -> str:
     """The limit speed (with data attributes holding the exact numbers) and the cost of transport."""
     gait = views.design.gait
+    energy = views.energy
+    cost = (
+        f'<div class="cot" data-cot="{energy.cost_of_transport!r}">Cost of transport at v: '
+        f"<b>{energy.cost_of_transport:.4f}</b> (with regeneration {energy.cost_of_transport_regen:.4f}); "
+        f"{energy.energy_per_metre:.3g} J/m, period {energy.period:.3g} s.</div>"
+        if energy is not None
+        else ""
+    )
     if views.limit is None:
-        return f'<div class="limit" data-v-max="">{html.escape(views.unavailable)}</div>'
-    limit, energy = views.limit, views.energy
+        return f'<div class="limit" data-v-max="">{html.escape(views.unavailable)}</div>' + cost
+    limit = views.limit
     attributes = f'data-v-max="{limit.v!r}" data-leg="{limit.leg}" data-fraction="{limit.fraction!r}"'
     if math.isinf(limit.v):
         text = f'<b>no limit speed (<span class="v-max">inf</span>)</b>: {html.escape(limit.reason)}.'
@@ -441,13 +449,7 @@ def summary_html(views) -> str:
             f'<b>limit speed v<sub>max</sub> = <span class="v-max">{limit.v:.5f}</span> m/s</b>{share}.<br>'
             f"Binds at {html.escape(where)}: {html.escape(limit.reason)}."
         )
-    return (
-        f'<div class="limit" {attributes}>{text}</div>'
-        + slopes_html(views)
-        + f'<div class="cot" data-cot="{energy.cost_of_transport!r}">Cost of transport at v: '
-        f"<b>{energy.cost_of_transport:.4f}</b> (with regeneration {energy.cost_of_transport_regen:.4f}); "
-        f"{energy.energy_per_metre:.3g} J/m, period {energy.period:.3g} s.</div>"
-    )
+    return f'<div class="limit" {attributes}>{text}</div>' + slopes_html(views) + cost
 
 
 def slopes_html(views) -> str:

@@ -95,7 +95,10 @@ def design_views(
     limit = result = slopes = None
     unavailable = ""
     if gait.periodic:
-        limit = limit_speed(robot, gait, lateral=design.lateral, mu=design.mu)
+        if design.lateral and design.mu is not None:
+            unavailable = "the limit speed with mu and lateral friction is not available (without mu it is)"
+        else:
+            limit = limit_speed(robot, gait, lateral=design.lateral, mu=design.mu)
         result = energy(robot, gait, 1.0, **design.split)
         if gait.bank == 0.0:
             up = limit_slopes(robot, gait, [design.mu], "up")[0]

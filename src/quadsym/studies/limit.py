@@ -85,7 +85,14 @@ def limit_speed(
 
 def limit_split(lateral: bool, mu: float = math.inf):
     """The normal forces depend on lateral friction only, not on the split criterion;
-    with a finite mu the limit honours the friction cones too (any split may be taken)."""
+    with a finite mu the limit honours the friction cones too (any split may be taken).
+    Not offered with lateral friction and mu: the limit's vertices would need the
+    pyramids' faces over six free directions."""
+    if lateral and mu < math.inf:
+        raise ValueError(
+            "the limit speed with mu and lateral friction is not available (nor sweeps or optimize, which "
+            "need it): pass mu=None for the limit of the normal forces, or lateral=False"
+        )
     return DEFAULT_SPLIT._replace(criterion=criteria.NORMAL_FORCES_ONLY, lateral=lateral, mu=float(mu))
 
 

@@ -31,6 +31,7 @@ from quadsym.model.quantities import OBJECTIVES, SWEEP_SCALARS
 from quadsym.model.robot import Robot
 from quadsym.studies import cluster
 from quadsym.studies.cases import at_text, evaluate_cases, speed_fraction, with_scaled_masses
+from quadsym.studies.limit import limit_split
 from quadsym.studies.sweep import GAIT_FIELDS, LAW_FIELDS, ROBOT_FIELDS, progress_bar
 
 SCALAR_UNITS = {q.name: q.unit for q in SWEEP_SCALARS}
@@ -239,6 +240,7 @@ def optimize(
     box = parse_bounds(robot, gait, bounds)
     check_bank([gait.bank, *box.get("bank", ())], split.lateral)
     check_four_feet_split([gait.duty, *box.get("duty", ())], split)
+    limit_split(split.lateral, split.mu)  # refuses what the limit speed cannot honour, before the search
     fraction = _speed_of_figures(at, objective, sense, box)
     names = list(box)
     if client is not None:

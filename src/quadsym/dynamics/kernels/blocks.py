@@ -41,6 +41,7 @@ from quadsym.dynamics.forces import (
     Z,
 )
 from quadsym.dynamics.jit import block_kernel, kernel, outlined_kernel
+from quadsym.dynamics.kernels.cone_lateral import three_feet_pyramids
 from quadsym.dynamics.kernels.reach import reach_status
 from quadsym.dynamics.kernels.sliders import (
     landed,
@@ -129,6 +130,8 @@ def resolve_point(j, i, swing, points, terms, support, robot: LegTerms, split: S
     scale = robot.total_mass * robot.g
     if split.lateral:
         lateral_split(points, terms, j, legs, resultants, split, scale, work)
+        if split.mu < np.inf:
+            three_feet_pyramids(terms, j, legs, resultants, split, scale, work)
         step = 0.0
     elif OBJECTIVE[split.criterion] == RATIO:
         step = friction_ratio_step(work, support, i, scale)

@@ -46,6 +46,7 @@ from quadsym.dynamics.forces import (
 )
 from quadsym.dynamics.jit import outlined_kernel
 from quadsym.dynamics.kernels.cone import active_set_minimum, largest_excess
+from quadsym.dynamics.kernels.cone_lateral import inside_pyramids
 from quadsym.dynamics.kernels.linalg import lexicographic_minimum, particular_and_null, solve_linear
 from quadsym.dynamics.kernels.split_four_closed import closed_form_split, inside_all_cones
 from quadsym.dynamics.kernels.split_four_ratio import ratio_split
@@ -448,7 +449,10 @@ def general_four_feet(terms, j, points, resultants, split: SplitTerms, scale: fl
     if OBJECTIVE[split.criterion] == RATIO and not lateral:
         return friction_ratio_split(points, terms, j, particular, basis, scale), ok
     u = lexicographic_split(points, terms, j, particular, basis, split)
-    if split.mu < np.inf:
+    if split.mu < np.inf and lateral:  # inside the pyramids |F| + |F_y| <= mu N
+        hessians, gradients, count = split_stages(points, terms, j, particular.shape[0], split)
+        u = inside_pyramids(hessians, gradients, count, particular, basis, u, split.mu, 4, scale)
+    elif split.mu < np.inf:
         u = inside_cones(points, terms, j, particular, basis, split, u, scale)
     return u, ok
 
