@@ -305,6 +305,11 @@ def explore_update(changes: int = 30) -> dict:
 
 
 TARGETS = {
+    "four_feet_motor_power_over_three_feet": ("<=", 3.0),
+    "four_feet_actuator_force_over_three_feet": ("<=", 3.0),
+    "four_feet_foot_force_over_three_feet": ("<=", 3.0),
+    "four_feet_friction_ratio_over_three_feet": ("<=", 10.0),
+    "four_feet_mu_0.6_over_unbounded": ("<=", 2.0),
     "explore_update_ms_max": ("<=", 100.0),
     "explore_update_ms_max_duty_0.85": ("<=", 100.0),
     "derive_s": ("<=", 20.0),
@@ -345,14 +350,25 @@ def four_feet(quadsym, robot, t) -> dict:
     longer = quadsym.Gait(swing_z="septic", duty=0.9)
     down = quadsym.solve(robot, longer, t).support.all(axis=0)
     four, three = t[down], t[~down]
-    for criterion, key in (("motor-power", "motor_power"), ("friction-ratio", "friction_ratio")):
-        quadsym.solve(robot, longer, four[:100], criterion=criterion)
-        seconds = timed(lambda criterion=criterion: quadsym.solve(robot, longer, four, criterion=criterion))
+    cases = (
+        ("motor-power", None, "motor_power"),
+        ("actuator-force", None, "actuator_force"),
+        ("foot-force", None, "foot_force"),
+        ("friction-ratio", None, "friction_ratio"),
+        ("motor-power", 0.6, "motor_power_mu_0.6"),
+    )
+    for criterion, mu, key in cases:
+        quadsym.solve(robot, longer, four[:100], criterion=criterion, mu=mu)
+        seconds = timed(lambda c=criterion, m=mu: quadsym.solve(robot, longer, four, criterion=c, mu=m))
         results[f"four_feet_{key}_ns_per_point"] = seconds / four.size * 1e9
     results["three_feet_at_duty_0.9_ns_per_point"] = (
         timed(lambda: quadsym.solve(robot, longer, three)) / three.size * 1e9
     )
-    results["four_feet_motor_power_over_three_feet"] = results["four_feet_motor_power_ns_per_point"] / three_ns
+    for key in ("motor_power", "actuator_force", "foot_force", "friction_ratio"):
+        results[f"four_feet_{key}_over_three_feet"] = results[f"four_feet_{key}_ns_per_point"] / three_ns
+    results["four_feet_mu_0.6_over_unbounded"] = (
+        results["four_feet_motor_power_mu_0.6_ns_per_point"] / results["four_feet_motor_power_ns_per_point"]
+    )
     return results
 
 
@@ -454,11 +470,26 @@ def readme_table(results: dict) -> str:
             "<= 2",
         ),
         (
-            "four feet down (duty 0.9), motor-power / friction-ratio, 1 thread",
-            get("four_feet_motor_power_ns_per_point", "{:.0f}")
+            "four feet down (duty 0.9), 1 thread: motor-power, actuator-force, foot-force, friction-ratio, "
+            "over a three-feet point",
+            get("four_feet_motor_power_over_three_feet", "{:.2f}x")
+            + ", "
+            + get("four_feet_actuator_force_over_three_feet", "{:.2f}x")
+            + ", "
+            + get("four_feet_foot_force_over_three_feet", "{:.2f}x")
+            + ", "
+            + get("four_feet_friction_ratio_over_three_feet", "{:.2f}x")
+            + " ("
+            + get("four_feet_motor_power_ns_per_point", "{:.0f}")
             + " / "
-            + get("four_feet_friction_ratio_ns_per_point", "{:.0f} ns/point"),
-            "",
+            + get("four_feet_friction_ratio_ns_per_point", "{:.0f} ns/point")
+            + ")",
+            "<= 3, 3, 3, 10",
+        ),
+        (
+            "four feet down, motor-power inside the cones (mu = 0.6) over unbounded",
+            get("four_feet_mu_0.6_over_unbounded", "{:.2f}x"),
+            "<= 2",
         ),
         (
             f"`solve`, 10^6 points, {results['cores']} threads",
