@@ -52,8 +52,7 @@ from quadsym.dynamics.kernels.split_four_closed import closed_form_split, inside
 from quadsym.dynamics.kernels.split_four_ratio import ratio_split
 from quadsym.dynamics.kernels.whole_robot import (
     body_constants,
-    centre_of_mass,
-    edge_distance,
+    four_feet_margin,
     jourdain_thrusts,
     robot_resultants,
     support_thrusts,
@@ -402,33 +401,6 @@ def most_balanced(normal, mode) -> float:
             if value > best_value:
                 best_t, best_value = t, value
     return best_t
-
-
-@outlined_kernel
-def four_feet_margin(terms, j, total_mass: float) -> float:
-    """Signed distance of the centre of mass (ground projection) to the nearest edge of
-    the support polygon of four feet, the convex hull's edges; > 0 inside."""
-    centre_x, centre_y = centre_of_mass(terms, j, total_mass)
-    margin = np.inf
-    for p in range(4):
-        for q in range(p + 1, 4):
-            px, py = terms[p, dyn.FOOT_X, j], terms[p, dyn.FOOT_Y, j]
-            qx, qy = terms[q, dyn.FOOT_X, j], terms[q, dyn.FOOT_Y, j]
-            sides = 0.0
-            other = -1
-            hull_edge = True
-            for r in range(4):
-                if r == p or r == q:
-                    continue
-                side = (qx - px) * (terms[r, dyn.FOOT_Y, j] - py) - (qy - py) * (terms[r, dyn.FOOT_X, j] - px)
-                if sides * side < 0.0:
-                    hull_edge = False
-                sides = side if sides == 0.0 else sides
-                other = r
-            if hull_edge and other >= 0:
-                rx, ry = terms[other, dyn.FOOT_X, j], terms[other, dyn.FOOT_Y, j]
-                margin = min(margin, edge_distance(px, py, qx, qy, rx, ry, centre_x, centre_y))
-    return margin
 
 
 @outlined_kernel

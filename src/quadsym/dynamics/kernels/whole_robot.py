@@ -167,6 +167,33 @@ def triangle_margin(terms: np.ndarray, j: int, legs: tuple, total_mass: float) -
     )
 
 
+@outlined_kernel
+def four_feet_margin(terms, j, total_mass: float) -> float:
+    """Signed distance of the centre of mass (ground projection) to the nearest edge of
+    the support polygon of four feet, the convex hull's edges; > 0 inside."""
+    centre_x, centre_y = centre_of_mass(terms, j, total_mass)
+    margin = np.inf
+    for p in range(4):
+        for q in range(p + 1, 4):
+            px, py = terms[p, dyn.FOOT_X, j], terms[p, dyn.FOOT_Y, j]
+            qx, qy = terms[q, dyn.FOOT_X, j], terms[q, dyn.FOOT_Y, j]
+            sides = 0.0
+            other = -1
+            hull_edge = True
+            for r in range(4):
+                if r == p or r == q:
+                    continue
+                side = (qx - px) * (terms[r, dyn.FOOT_Y, j] - py) - (qy - py) * (terms[r, dyn.FOOT_X, j] - px)
+                if sides * side < 0.0:
+                    hull_edge = False
+                sides = side if sides == 0.0 else sides
+                other = r
+            if hull_edge and other >= 0:
+                rx, ry = terms[other, dyn.FOOT_X, j], terms[other, dyn.FOOT_Y, j]
+                margin = min(margin, edge_distance(px, py, qx, qy, rx, ry, centre_x, centre_y))
+    return margin
+
+
 @kernel
 def support_roles(swing: int) -> tuple:
     """(a, b, single, swing) with leg ``swing`` in the air: the double-support pair a,
