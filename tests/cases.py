@@ -2,6 +2,8 @@
 accelerating gaits, both swing-x laws, named and custom height laws, and random
 robots.  Each case: (name, robot, gait, options of ``quadsym.solve``)."""
 
+import warnings
+
 import numpy as np
 
 import quadsym
@@ -100,3 +102,15 @@ CASES = [
     ),
     *_random_cases(4),
 ]
+
+
+def quiet_solve(robot, gait, t, **options):
+    """quadsym.solve without its GaitWarnings (the tests that read them call solve)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", quadsym.GaitWarning)
+        return quadsym.solve(robot, gait, t, **options)
+
+
+def gait_period(robot, gait) -> float:
+    """The period tau = k l / (duty v) of a constant-speed gait [s]."""
+    return robot.k * robot.l / (gait.duty * gait.v)

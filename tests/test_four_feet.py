@@ -4,7 +4,6 @@ from an independent geometry, statics on a slope, friction-ratio against a brute
 linear programme, and the limit speed against the feasibility of the normal forces."""
 
 import dataclasses
-import warnings
 
 import numpy as np
 import pytest
@@ -15,7 +14,7 @@ import scipy.optimize
 import quadsym
 from quadsym.dynamics.criteria import CRITERION_TABLE, LEAST_THRUSTS, criterion_named
 from quadsym.model.gait import CYCLIC_ORDERS, PAPER_ORDER
-from tests.cases import ASYMMETRIC, PAPER, case_times
+from tests.cases import ASYMMETRIC, PAPER, case_times, gait_period, quiet_solve
 from tests.reference import (
     finite_difference_motion,
     jet_motion,
@@ -34,25 +33,15 @@ DUTIES = (0.8, 0.85, 0.9)
 QUADRATIC = tuple(row.name for row in CRITERION_TABLE if row.quadratic)  # every quadratic row of the table
 
 
-def _solve(robot, gait, t, **options):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", quadsym.GaitWarning)
-        return quadsym.solve(robot, gait, t, **options)
-
-
-def _period(robot, gait) -> float:
-    return robot.k * robot.l / (gait.duty * gait.v)
-
-
 # --- timing ------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("duty", (0.75, *DUTIES))
 def test_each_foot_is_down_for_the_duty_factor_and_four_for_the_rest(duty):
     gait = quadsym.Gait(v=0.1, swing_z="septic", duty=duty)
-    tau = _period(PAPER, gait)
+    tau = gait_period(PAPER, gait)
     t = (np.arange(40_000) + 0.5) / 40_000 * tau
-    result = _solve(PAPER, gait, t)
+    result = quiet_solve(PAPER, gait, t)
     assert result.tau == pytest.approx(tau, rel=1e-12)
     np.testing.assert_allclose(result.support.mean(axis=1), duty, atol=1e-4)
     assert result.support.all(axis=0).mean() == pytest.approx(4.0 * (duty - 0.75), abs=1e-4)
@@ -62,25 +51,25 @@ def test_each_foot_is_down_for_the_duty_factor_and_four_for_the_rest(duty):
 @pytest.mark.parametrize("order", CYCLIC_ORDERS)
 def test_the_legs_lift_off_in_the_order_a_quarter_period_apart(order):
     gait = quadsym.Gait(v=0.1, swing_z="septic", duty=0.85, order=order)
-    tau = _period(PAPER, gait)
+    tau = gait_period(PAPER, gait)
     step = tau * 1e-5
     for index, name in enumerate(order):
         leg = int(name[1]) - 1
         lift_off = index * tau / 4.0
-        result = _solve(PAPER, gait, [lift_off - step + (tau if index == 0 else 0.0), lift_off + step])
+        result = quiet_solve(PAPER, gait, [lift_off - step + (tau if index == 0 else 0.0), lift_off + step])
         assert result.support[leg].tolist() == [True, False], name
         # it touches down (1 - duty) tau later at the front end of its stroke
         touch_down = lift_off + 0.15 * tau
-        result = _solve(PAPER, gait, [touch_down - step, touch_down + step])
+        result = quiet_solve(PAPER, gait, [touch_down - step, touch_down + step])
         assert result.support[leg].tolist() == [False, True], name
 
 
 @pytest.mark.parametrize("duty", DUTIES)
 def test_a_support_stroke_is_l_at_the_rate_minus_v_over_k(duty):
     gait = quadsym.Gait(v=0.13, swing_z="septic", swing_x="quintic", duty=duty)
-    tau = _period(ASYMMETRIC, gait)
+    tau = gait_period(ASYMMETRIC, gait)
     t = np.linspace(0.0, tau, 20_001)
-    result = _solve(ASYMMETRIC, gait, t)
+    result = quiet_solve(ASYMMETRIC, gait, t)
     x_D = result.sliders[:, 0]
     for leg in range(4):
         down = result.support[leg]
@@ -91,9 +80,9 @@ def test_a_support_stroke_is_l_at_the_rate_minus_v_over_k(duty):
 def test_a_rotated_order_is_the_same_gait_started_a_quarter_period_later():
     gait = quadsym.Gait(v=0.1, swing_z="septic", duty=0.85)
     rotated = quadsym.Gait(v=0.1, swing_z="septic", duty=0.85, order=(*PAPER_ORDER[1:], PAPER_ORDER[0]))
-    tau = _period(ASYMMETRIC, gait)
+    tau = gait_period(ASYMMETRIC, gait)
     t = np.linspace(0.013, 0.987, 301) * tau
-    first, second = _solve(ASYMMETRIC, gait, t + tau / 4.0), _solve(ASYMMETRIC, rotated, t)
+    first, second = quiet_solve(ASYMMETRIC, gait, t + tau / 4.0), quiet_solve(ASYMMETRIC, rotated, t)
     for name in ("N", "F", "F_D", "F_A"):
         np.testing.assert_allclose(getattr(second, name), getattr(first, name), atol=1e-8, err_msg=name)
 
@@ -109,8 +98,8 @@ def test_standing_still_on_a_banked_slope(duty, criterion):
     and with four."""
     slope, bank = 0.17, -0.09
     gait = quadsym.Gait(v=1e-6, swing_z="septic", duty=duty, slope=slope, bank=bank)
-    t = np.linspace(0.0, 1.0, 997) * _period(ASYMMETRIC, gait)
-    result = _solve(ASYMMETRIC, gait, t, criterion=criterion, lateral=True)
+    t = np.linspace(0.0, 1.0, 997) * gait_period(ASYMMETRIC, gait)
+    result = quiet_solve(ASYMMETRIC, gait, t, criterion=criterion, lateral=True)
     weight = ASYMMETRIC.total_mass * ASYMMETRIC.g
     tolerance = 1e-9 * weight
     np.testing.assert_allclose(result.N.sum(axis=0), weight * np.cos(slope) * np.cos(bank), atol=tolerance)
@@ -130,8 +119,8 @@ def test_no_step_that_keeps_the_equations_lowers_the_criterion(criterion, latera
     criteria, along the directions it does not see, so does the tie-break's,
     sum F_D^2 + F_A^2."""
     gait = quadsym.Gait(v=0.14, swing_z="septic", duty=0.88, slope=0.05, bank=0.03 if lateral else 0.0)
-    t = np.linspace(0.0, 1.0, 61) * _period(ASYMMETRIC, gait)
-    result = _solve(ASYMMETRIC, gait, t, criterion=criterion, lateral=lateral)
+    t = np.linspace(0.0, 1.0, 61) * gait_period(ASYMMETRIC, gait)
+    result = quiet_solve(ASYMMETRIC, gait, t, criterion=criterion, lateral=lateral)
     four = np.flatnonzero(result.support.all(axis=0))
     assert four.size > 10
     rng = np.random.default_rng(5)
@@ -185,8 +174,8 @@ def _least_ratio_brute_force(normal, friction, null_n, null_f) -> float:
 
 def test_friction_ratio_with_four_feet_is_the_least_ratio_of_any_split():
     gait = quadsym.Gait(v=0.12, swing_z="septic", duty=0.85, slope=0.2)
-    t = np.linspace(0.0, 1.0, 41) * _period(ASYMMETRIC, gait)
-    result = _solve(ASYMMETRIC, gait, t, criterion="friction-ratio")
+    t = np.linspace(0.0, 1.0, 41) * gait_period(ASYMMETRIC, gait)
+    result = quiet_solve(ASYMMETRIC, gait, t, criterion="friction-ratio")
     four = np.flatnonzero(result.support.all(axis=0))[::3]
     assert four.size >= 4
     for i in four:
@@ -208,8 +197,8 @@ def test_friction_ratio_among_its_equal_minimisers_takes_the_least_thrusts():
     no split of the same largest ratio found by SLSQP over the free directions (the
     thrusts affine in the forces, from the reference geometry) has smaller thrusts."""
     gait = quadsym.Gait(v=0.12, swing_z="septic", duty=0.9)
-    t = np.linspace(0.0, 1.0, 41) * _period(PAPER, gait)
-    result = _solve(PAPER, gait, t, criterion="friction-ratio")
+    t = np.linspace(0.0, 1.0, 41) * gait_period(PAPER, gait)
+    result = quiet_solve(PAPER, gait, t, criterion="friction-ratio")
     four = np.flatnonzero(result.support.all(axis=0))[::2]
     assert four.size >= 5
     for i in four:
@@ -274,14 +263,14 @@ def test_the_limit_speed_is_where_no_split_keeps_every_foot_down(robot, gait):
     assert 0.0 < limit.v < np.inf
     weight = robot.total_mass * robot.g
     below = dataclasses.replace(gait, v=limit.v * (1.0 - 1e-6))
-    tau = _period(robot, below)
+    tau = gait_period(robot, below)
     t = np.linspace(0.0, 1.0, 4001) * tau
-    assert _feasibility_margin(robot, _solve(robot, below, t)) >= -1e-9 * weight
+    assert _feasibility_margin(robot, quiet_solve(robot, below, t)) >= -1e-9 * weight
     # just above it, a foot (or an edge's pair of feet) is pulled off near the limit's instant
     above = dataclasses.replace(gait, v=limit.v * (1.0 + 1e-4))
-    tau = _period(robot, above)
+    tau = gait_period(robot, above)
     around = (limit.fraction + np.linspace(-2e-3, 2e-3, 801)) % 1.0 * tau
-    assert _feasibility_margin(robot, _solve(robot, above, around)) < 0.0
+    assert _feasibility_margin(robot, quiet_solve(robot, above, around)) < 0.0
 
 
 def test_only_the_papers_swing_order_walks_at_the_papers_duty_factor():
@@ -360,9 +349,9 @@ def test_the_energy_with_four_feet_down_is_the_integral_of_the_motor_power():
     rule's own error at the kinks of max(P, 0); without the split it is 2.5e-4)."""
     gait = quadsym.Gait(v=0.12, swing_z="septic", duty=0.85)
     result = quadsym.energy(PAPER, gait)
-    tau = _period(PAPER, gait)
+    tau = gait_period(PAPER, gait)
     t = np.linspace(0.0, tau, 400_001)
-    solved = _solve(PAPER, gait, t)
+    solved = quiet_solve(PAPER, gait, t)
     power = np.clip(solved.P_D, 0.0, None) + np.clip(solved.P_A, 0.0, None)
     work = scipy.integrate.trapezoid(power.sum(axis=0), t)
     distance = gait.v * tau
@@ -391,7 +380,7 @@ def test_every_swing_order_balances_the_whole_robot_and_each_leg(order):
     down part of the time, on a banked slope."""
     gait = quadsym.Gait(v=0.11, swing_z="septic", duty=0.85, order=order, slope=0.06, bank=-0.04)
     t = case_times(ASYMMETRIC, gait)
-    result = _solve(ASYMMETRIC, gait, t, criterion="actuator-force", lateral=True)
+    result = quiet_solve(ASYMMETRIC, gait, t, criterion="actuator-force", lateral=True)
     motion, _ = jet_motion(ASYMMETRIC, gait, t)
     force, moment = whole_robot_residuals(ASYMMETRIC, 0.0, result, motion)
     weight = ASYMMETRIC.total_mass * ASYMMETRIC.g
@@ -407,14 +396,14 @@ def test_the_balances_hold_with_finite_differenced_motion(duty):
     differences of positions, away from lift-offs and touch-downs (the stencil must
     not straddle a jump)."""
     gait = quadsym.Gait(v=0.12, swing_z="septic", duty=duty, slope=-0.05)
-    tau = _period(PAPER, gait)
+    tau = gait_period(PAPER, gait)
     quarter, swing = tau / 4.0, (1.0 - duty) * tau
     inside = []
     for phase in range(4):
         for start, stop in ((0.0, swing), (swing, quarter)):
             inside += list(phase * quarter + np.linspace(start, stop, 7)[1:-1])
     t = np.array(inside)
-    result = _solve(PAPER, gait, t)
+    result = quiet_solve(PAPER, gait, t)
     motion, support = finite_difference_motion(PAPER, gait, t)
     np.testing.assert_array_equal(result.support, support.T)
     force, moment = whole_robot_residuals(PAPER, 0.0, result, motion)

@@ -14,7 +14,7 @@ import scipy.optimize
 
 import quadsym
 from quadsym.dynamics.criteria import CRITERION_TABLE
-from tests.cases import ASYMMETRIC, PAPER
+from tests.cases import ASYMMETRIC, PAPER, gait_period, quiet_solve
 from tests.split_geometry import constraint_matrix, jacobians, objective_terms, thrust_gradients
 
 QUADRATIC = tuple(row.name for row in CRITERION_TABLE if row.quadratic)
@@ -22,16 +22,6 @@ QUADRATIC = tuple(row.name for row in CRITERION_TABLE if row.quadratic)
 RAMP_ROBOT = dataclasses.replace(PAPER, m=PAPER.m + 20.0)
 RAMP = quadsym.Gait(v=0.17, duty=0.848, swing_z="septic", slope=math.radians(10.0))
 RUBBER = 0.6
-
-
-def _solve(robot, gait, t, **options):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", quadsym.GaitWarning)
-        return quadsym.solve(robot, gait, t, **options)
-
-
-def _period(robot, gait) -> float:
-    return robot.k * robot.l / (gait.duty * gait.v)
 
 
 def _weight(robot) -> float:
@@ -43,13 +33,13 @@ def _weight(robot) -> float:
 
 def test_a_split_value_gives_the_bits_of_its_keywords():
     gait = quadsym.Gait(v=0.12, swing_z="septic", duty=0.85)
-    t = np.linspace(0.0, _period(PAPER, gait), 301)
-    by_keywords = _solve(PAPER, gait, t, criterion="actuator-force", mu=0.5)
-    by_value = _solve(PAPER, gait, t, split=quadsym.Split("actuator-force", mu=0.5))
+    t = np.linspace(0.0, gait_period(PAPER, gait), 301)
+    by_keywords = quiet_solve(PAPER, gait, t, criterion="actuator-force", mu=0.5)
+    by_value = quiet_solve(PAPER, gait, t, split=quadsym.Split("actuator-force", mu=0.5))
     for name in ("N", "F", "F_D", "F_A"):
         np.testing.assert_array_equal(getattr(by_keywords, name), getattr(by_value, name))
     assert by_value.split == quadsym.Split(criterion="actuator-force", mu=0.5) and by_value.mu == 0.5
-    assert _solve(PAPER, gait, t).split == quadsym.Split()
+    assert quiet_solve(PAPER, gait, t).split == quadsym.Split()
 
 
 @pytest.mark.parametrize(
@@ -91,7 +81,8 @@ def test_mu_and_split_reach_energy_limit_speed_sweep_and_optimize():
         assert v_max == limit.v and "friction cone mu = 0.01" in limit.reason
         at = dataclasses.replace(flat, v=0.9 * v_max)
         assert 0.005 < peak <= 0.01 * (1 + 1e-9)
-        assert np.nanmax(_solve(robot, at, np.linspace(0, _period(robot, at), 2001), mu=0.01).mu_required) <= 0.0100001
+        dense = quiet_solve(robot, at, np.linspace(0, gait_period(robot, at), 2001), mu=0.01)
+        assert np.nanmax(dense.mu_required) <= 0.0100001
     best = quadsym.optimize(PAPER, flat, {"h": (0.12, 0.18)}, maximize="v_max", mu=0.01, generations=3)
     assert best.value == quadsym.limit_speed(best.robot, best.gait, mu=0.01).v
 
@@ -103,9 +94,9 @@ def test_on_the_ramp_every_foot_stays_inside_the_cone_and_the_motors_are_sized_f
     """The case that found the gap: unbounded, the motor-power split needs |F|/N up to
     about 18; with mu = 0.6 every support foot stays inside its cone, the thrusts
     still balance the same robot, and energy sizes the motors for that split."""
-    t = np.linspace(0.0, _period(RAMP_ROBOT, RAMP), 20001)
-    free = _solve(RAMP_ROBOT, RAMP, t)
-    bounded = _solve(RAMP_ROBOT, RAMP, t, mu=RUBBER)
+    t = np.linspace(0.0, gait_period(RAMP_ROBOT, RAMP), 20001)
+    free = quiet_solve(RAMP_ROBOT, RAMP, t)
+    bounded = quiet_solve(RAMP_ROBOT, RAMP, t, mu=RUBBER)
     weight = _weight(RAMP_ROBOT)
     assert np.nanmax(free.mu_required) > 10.0
     inside = np.abs(bounded.F) <= RUBBER * bounded.N + 1e-9 * weight
@@ -126,7 +117,7 @@ def test_without_mu_the_default_says_once_where_it_needs_more_friction_than_a_fo
     """SPEC section 7: at duty 3/4 and 0.12 m/s the motor-power split needs |F|/N > 1 for
     2.5 % of the support time (80 001 points of one period); at duty 0.85, at most 0.34."""
     paper = quadsym.Gait(v=0.12, swing_z="septic")
-    t = np.linspace(0.0, _period(PAPER, paper), 80001)
+    t = np.linspace(0.0, gait_period(PAPER, paper), 80001)
     with pytest.warns(quadsym.GaitWarning) as caught:
         result = quadsym.solve(PAPER, paper, t)
     friction = [w.message for w in caught if w.message.kind == "friction"]
@@ -137,7 +128,7 @@ def test_without_mu_the_default_says_once_where_it_needs_more_friction_than_a_fo
     assert share == pytest.approx(100.0 * over, abs=0.005) and 2.4 < share < 2.6
     assert "mu" in text and "--mu" in text and "B" in text and text in result.notes
     four = quadsym.Gait(v=0.12, swing_z="septic", duty=0.85)
-    quiet = _solve(PAPER, four, np.linspace(0.0, _period(PAPER, four), 20001))
+    quiet = quiet_solve(PAPER, four, np.linspace(0.0, gait_period(PAPER, four), 20001))
     assert np.nanmax(quiet.mu_required) < 0.35
     assert not [note for note in quiet.notes if "friction" in note]
 
@@ -182,9 +173,9 @@ def test_with_three_feet_down_no_split_inside_the_cones_does_better(criterion):
     which sits on a cone's edge wherever the unconstrained split leaves the cone."""
     gait = quadsym.Gait(v=0.16, swing_z="septic", slope=0.12)
     mu = 0.3
-    t = np.linspace(0.01, 0.99, 41) * _period(ASYMMETRIC, gait)
-    bounded = _solve(ASYMMETRIC, gait, t, criterion=criterion, mu=mu)
-    free = _solve(ASYMMETRIC, gait, t, criterion=criterion)
+    t = np.linspace(0.01, 0.99, 41) * gait_period(ASYMMETRIC, gait)
+    bounded = quiet_solve(ASYMMETRIC, gait, t, criterion=criterion, mu=mu)
+    free = quiet_solve(ASYMMETRIC, gait, t, criterion=criterion)
     weight = _weight(ASYMMETRIC)
     checked = bound_points = 0
     for i in range(t.size):
@@ -218,7 +209,7 @@ def test_with_three_feet_down_no_split_inside_the_cones_does_better(criterion):
 def _four_feet_case():
     """Four feet down on a slope with feet whose cones bind: the asymmetric robot."""
     gait = quadsym.Gait(v=0.14, swing_z="septic", duty=0.9, slope=0.2)
-    t = np.linspace(0.0, 1.0, 81) * _period(ASYMMETRIC, gait)
+    t = np.linspace(0.0, 1.0, 81) * gait_period(ASYMMETRIC, gait)
     return gait, t, 0.23  # the unconstrained splits need up to 0.29 with four feet down, friction-ratio 0.204
 
 
@@ -230,8 +221,8 @@ def test_with_four_feet_down_the_split_meets_the_optimality_conditions_inside_th
     the active cones' normals (KKT, which for a convex problem proves optimality); and
     SLSQP from the unconstrained split finds nothing lower."""
     gait, t, mu = _four_feet_case()
-    bounded = _solve(ASYMMETRIC, gait, t, criterion=criterion, mu=mu)
-    free = _solve(ASYMMETRIC, gait, t, criterion=criterion)
+    bounded = quiet_solve(ASYMMETRIC, gait, t, criterion=criterion, mu=mu)
+    free = quiet_solve(ASYMMETRIC, gait, t, criterion=criterion)
     weight = _weight(ASYMMETRIC)
     four = np.flatnonzero(bounded.support.all(axis=0))
     active_points = 0
@@ -283,10 +274,10 @@ def test_where_no_split_fits_the_cones_the_split_is_the_one_needing_the_least_mu
     """On a 10 deg ramp no foot can hold with mu = 0.05 (tan 10 deg = 0.18): every
     support point slips, a GaitWarning names it, and the split is friction-ratio's."""
     gait = quadsym.Gait(v=0.1, swing_z="septic", duty=duty, slope=math.radians(10.0))
-    t = np.linspace(0.0, _period(PAPER, gait), 401)
+    t = np.linspace(0.0, gait_period(PAPER, gait), 401)
     with pytest.warns(quadsym.GaitWarning) as caught:
         bounded = quadsym.solve(PAPER, gait, t, mu=0.05)
-    least = _solve(PAPER, gait, t, criterion="friction-ratio")
+    least = quiet_solve(PAPER, gait, t, criterion="friction-ratio")
     slipping = [str(w.message) for w in caught if w.message.kind == "slipping"]
     assert len(slipping) == 1 and "mu = 0.05" in slipping[0] and "least mu" in slipping[0]
     assert bounded.slipping.sum() > 0.9 * bounded.support.sum()
@@ -307,9 +298,9 @@ def test_a_mu_no_split_needs_keeps_the_unbounded_forces():
     split gives a foot without load friction and any cone takes it away."""
     for duty in (0.75, 0.85):
         gait = quadsym.Gait(v=0.12, swing_z="septic", duty=duty)
-        t = np.linspace(0.013, 0.987, 997) * _period(PAPER, gait)
-        free = _solve(PAPER, gait, t)
-        wide = _solve(PAPER, gait, t, mu=1e6)
+        t = np.linspace(0.013, 0.987, 997) * gait_period(PAPER, gait)
+        free = quiet_solve(PAPER, gait, t)
+        wide = quiet_solve(PAPER, gait, t, mu=1e6)
         needed = np.nanmax(free.mu_required, axis=0) <= 1e6
         assert needed.sum() >= t.size - 2
         for name in ("N", "F", "F_D", "F_A"):
@@ -323,8 +314,8 @@ def test_a_mu_no_split_needs_keeps_the_unbounded_forces():
 
 def _largest_need(robot, gait, points: int = 20001) -> tuple:
     """(the largest |F|/N of the least-mu split, the most pulled-off N) over a dense grid of a period."""
-    t = np.linspace(0.0, _period(robot, gait), points)
-    least = _solve(robot, gait, t, criterion="friction-ratio")
+    t = np.linspace(0.0, gait_period(robot, gait), points)
+    least = quiet_solve(robot, gait, t, criterion="friction-ratio")
     return np.nanmax(least.mu_required), np.min(np.where(least.support, least.N, np.inf))
 
 
@@ -360,10 +351,10 @@ def test_the_limit_speed_with_mu_is_that_of_an_independent_bisection_and_holds_o
     below = _largest_need(robot, dataclasses.replace(gait, v=limit.v * (1 - 1e-4)))
     assert below[0] <= mu * (1 + 1e-9) and below[1] >= -1e-9 * _weight(robot)
     above_gait = dataclasses.replace(gait, v=limit.v * (1 + 1e-3))
-    tau = _period(robot, above_gait)
+    tau = gait_period(robot, above_gait)
     at = limit.fraction * tau
     t = np.clip(np.linspace(at - 0.01 * tau, at + 0.01 * tau, 4001), 0.0, None)
-    assert np.nanmax(_solve(robot, above_gait, t, criterion="friction-ratio").mu_required) > mu
+    assert np.nanmax(quiet_solve(robot, above_gait, t, criterion="friction-ratio").mu_required) > mu
     # a wide cone leaves the limit of the normal forces, and its reason
     wide = quadsym.limit_speed(robot, gait, mu=5.0)
     assert wide.v == pytest.approx(free.v, rel=1e-12) and wide.reason == free.reason
@@ -465,9 +456,9 @@ def test_with_lateral_friction_no_split_inside_the_pyramids_does_better(duty, cr
     lower criterion inside the pyramids."""
     mu = 0.3
     gait = quadsym.Gait(v=0.08, swing_z="septic", duty=duty, bank=BANK)
-    t = np.linspace(0.0, _period(PAPER, gait), 61)
-    bounded = _solve(PAPER, gait, t, criterion=criterion, lateral=True, mu=mu)
-    free = _solve(PAPER, gait, t, criterion=criterion, lateral=True)
+    t = np.linspace(0.0, gait_period(PAPER, gait), 61)
+    bounded = quiet_solve(PAPER, gait, t, criterion=criterion, lateral=True, mu=mu)
+    free = quiet_solve(PAPER, gait, t, criterion=criterion, lateral=True)
     weight = _weight(PAPER)
     rows = _pyramid_rows(mu)
     moved = 0
@@ -508,7 +499,7 @@ def test_with_lateral_friction_where_no_split_fits_the_split_needs_the_least_mu(
     of the least largest (|F| + |F_y|) / N, checked by a linear programme (HiGHS) over
     the free directions of the reference geometry."""
     gait = quadsym.Gait(v=0.08, swing_z="septic", duty=duty, bank=BANK)
-    t = np.linspace(0.0, _period(PAPER, gait), 21)
+    t = np.linspace(0.0, gait_period(PAPER, gait), 21)
     with pytest.warns(quadsym.GaitWarning, match="slip"):
         bounded = quadsym.solve(PAPER, gait, t, lateral=True, mu=0.05)
     assert bounded.slipping.any(axis=0).mean() > 0.9
