@@ -174,6 +174,24 @@ def test_limit_speed_command_matches_the_api(tmp_path, capsys):
     assert f"{exact.v:.6g}" in stdout
     margin = csv_columns(tmp_path / "margin.csv")
     assert margin["min_N"].min() > -1e-9 * 911 and (tmp_path / "margin.png").read_bytes()[:4] == b"\x89PNG"
+    assert "for duty 0.75, slope 0 deg, bank 0 deg, unbounded friction, total mass 92.88 kg\n" in stdout
+
+
+def test_limit_speed_says_which_gait_and_robot_its_limit_is_for(tmp_path, capsys):
+    argv = ["limit-speed", "--duty", "0.85", "--slope", "3", "--mu", "0.6", "--set", "m=71", "--out", tmp_path]
+    code, stdout, _ = run(capsys, *argv)
+    robot = quadsym.Robot.paper()
+    heavier = dataclasses.replace(robot, m=71.0)
+    extra = heavier.total_mass - robot.total_mass
+    assert code == 0 and extra == pytest.approx(20.0)
+    expected = f"slope 3 deg, bank 0 deg, feet of friction mu = 0.6, total mass {heavier.total_mass:.4g} kg"
+    assert f"for duty 0.85, {expected} (+20 kg on the paper's robot)" in stdout
+
+
+def test_a_limit_slope_prints_its_degrees():
+    text = repr(quadsym.limit_slope(quadsym.Robot.paper(), quadsym.Gait(swing_z="septic", duty=0.85), mu=0.5))
+    slope = quadsym.limit_slope(quadsym.Robot.paper(), quadsym.Gait(swing_z="septic", duty=0.85), mu=0.5)
+    assert f"up {slope.degrees:.4f} deg = {slope.slope:.6g} rad at mu = 0.5" in text and slope.reason in text
 
 
 def test_sweep_command_writes_every_case_and_a_heat_map(tmp_path, capsys):
@@ -525,8 +543,9 @@ def test_motors_command_writes_the_sizing_table(tmp_path, capsys):
     assert len(rows) == 8 and [r["leg"] for r in rows[:2]] == ["B1", "B1"]
     vertical_b3 = rows[5]
     assert float(vertical_b3["peak force"]) == pytest.approx(work.peak_force[2, 1], rel=1e-12)
-    # lead screw: torque = F lead / (2 pi), speed in rpm = v / lead * 60
-    assert float(vertical_b3["peak torque"]) == pytest.approx(work.peak_force[2, 1] * 0.005 / (2 * np.pi))
+    # lead screw through an 80 % drive: torque = F lead / (2 pi eta), speed in rpm = v / lead * 60
+    assert float(vertical_b3["peak torque"]) == pytest.approx(work.peak_force[2, 1] * 0.005 / (2 * np.pi * 0.8))
+    assert float(vertical_b3["peak motor power"]) == pytest.approx(work.peak_power[2, 1] / 0.8, rel=1e-6)
     assert float(vertical_b3["peak shaft speed"]) == pytest.approx(work.peak_speed[2, 1] / 0.005 * 60)
     markdown = (tmp_path / "motors.md").read_text()
     assert "efficiency: 0.8" in markdown and f"{work.cost_of_transport:.4f}" in markdown
@@ -1147,6 +1166,7 @@ def test_terrain_prints_and_writes_the_limit_slopes(capsys, tmp_path):
         quadsym.limit_speed(quadsym.Robot.paper(), quadsym.Gait(swing_z="septic")).v
     )
     assert (tmp_path / "terrain.png").exists() and "limit slopes" in out
+    assert "case/s" not in err and "terrain:" not in err  # stderr is not a terminal here: no bar
     on_slopes = csv_rows(tmp_path / "terrain_speed_slope.csv")
     assert {row["duty"] for row in on_slopes} == {"0.8"} and len(on_slopes) == 41
     for row in on_slopes[::10]:

@@ -6,6 +6,7 @@ import pytest
 
 import quadsym
 from quadsym.dynamics.criteria import CRITERIA
+from quadsym.studies.energy import motor_markdown, motor_rows
 
 GAIT = quadsym.Gait(v=0.12, swing_z="septic")
 
@@ -73,3 +74,37 @@ def test_bad_energy_arguments(robot, kwargs, message):
         quadsym.energy(robot, GAIT, **kwargs)
     with pytest.raises(ValueError, match="constant speed"):
         quadsym.energy(robot, quadsym.Gait(v=0.1, a=0.01))
+
+
+@pytest.mark.parametrize("slope", [0.06, -0.1])
+def test_on_a_slope_the_net_motor_work_is_the_potential_energy_gained(robot, slope):
+    """Periodic motion, feet that do not slip: over a period the motors' net work is the
+    robot's gain in height times its weight, M g sin(slope) v tau, computed here from
+    the gait alone; and the motors' table says so in words."""
+    gait = quadsym.Gait(v=0.1, swing_z="septic", duty=0.85, slope=slope)
+    result = quadsym.energy(robot, gait)
+    tau = robot.k * robot.l / (gait.duty * gait.v)
+    gained = robot.total_mass * robot.g * np.sin(slope) * gait.v * tau
+    assert result.lifted_work == pytest.approx(gained, rel=1e-12)
+    assert result.net_work.sum() == pytest.approx(gained, rel=1e-7)
+    text = "\n".join(motor_markdown(result, motor_rows(result)))
+    assert "the potential energy gained on the slope" in text and f"{gained:.6g} J" in text
+    flat = quadsym.energy(robot, GAIT)
+    assert flat.lifted_work == 0.0
+    assert "zero up to rounding" in "\n".join(motor_markdown(flat, motor_rows(flat)))
+
+
+def test_the_drive_efficiency_raises_the_motor_torque_and_power_and_the_table_states_how(robot):
+    """A drive of efficiency eta: the motor gives F lead / (2 pi eta) and |F v| / eta
+    (80 % efficient: 25 % more than the slider needs)."""
+    lead = 0.005
+    ideal, lossy = quadsym.energy(robot, GAIT), quadsym.energy(robot, GAIT, efficiency=0.8)
+    for row, loss in zip(motor_rows(ideal, lead), motor_rows(lossy, lead)):
+        assert loss["peak_force_N"] == row["peak_force_N"]  # the slider's own figures do not change
+        assert row["peak_torque_N_m"] == pytest.approx(row["peak_force_N"] * lead / (2 * np.pi), rel=1e-15)
+        assert loss["peak_torque_N_m"] == pytest.approx(row["peak_torque_N_m"] / 0.8, rel=1e-15)
+        assert loss["rms_torque_N_m"] == pytest.approx(row["rms_torque_N_m"] / 0.8, rel=1e-15)
+        assert loss["peak_motor_power_W"] == pytest.approx(row["peak_power_W"] / 0.8, rel=1e-15)
+        assert row["peak_motor_power_W"] == row["peak_power_W"]
+    text = "\n".join(motor_markdown(lossy, motor_rows(lossy, lead)))
+    assert "eta = 0.8" in text and "torque = F lead / (2 pi eta)" in text and "peak |F v| / eta" in text

@@ -99,7 +99,10 @@ def test_bad_grids(robot, grid, message):
 
 
 def test_grid_specs():
-    np.testing.assert_allclose(linspace_axis("0.0:0.15:31"), np.linspace(0, 0.15, 31))
+    np.testing.assert_allclose(linspace_axis("0.0:0.15:31"), np.linspace(0, 0.15, 31), rtol=1e-12)
+    # the values as asked, not as the floating-point steps land: written and run alike
+    assert linspace_axis("0.75:0.9:16")[6] == 0.81 and linspace_axis("0:0.02:11")[9] == 0.018
+    assert str(linspace_axis("0.75:0.9:16")[6]) == "0.81"
     np.testing.assert_allclose(linspace_axis("0.1,0.2"), [0.1, 0.2])
     for bad, message in (("0:1:0", "has 0 points"), ("0:1", "start:stop:count"), ("a,b", "must be numbers")):
         with pytest.raises(ValueError, match=message):

@@ -65,6 +65,18 @@ def test_the_papers_gait_stands_on_no_slope():
     assert _worst(tilted, np.linspace(0.0, 1.0, 4001) * _period(tilted))[1] < 0.0
 
 
+@pytest.mark.parametrize("gait", [quadsym.Gait(swing_z="septic", duty=0.95), quadsym.Gait()])
+def test_a_gait_too_fast_for_flat_ground_stands_on_no_slope_for_its_speed(gait):
+    """At duty 0.95 (septic) and with the paper's quartic law, 0.12 m/s is above the
+    flat ground's limit speed: no slope is walked, and the reason is the speed (with
+    the foot and instant where the flat limit binds), not a tipping at slope 0."""
+    flat = quadsym.limit_speed(PAPER, gait)
+    assert flat.v < gait.v
+    limit = quadsym.limit_slope(PAPER, gait, mu=0.5)
+    assert limit.slope == 0.0 and limit.reason == "speed" and limit.leg == flat.leg and limit.t == flat.t
+    assert "speed" in repr(limit)
+
+
 def test_a_longer_stance_stands_on_steeper_ground():
     slopes = [
         quadsym.limit_slope(PAPER, quadsym.Gait(swing_z="septic", duty=duty), tolerance=1e-5).slope

@@ -46,7 +46,10 @@ def run(args):
         "reason": limit.reason,
         "metadata": [line[2:] for line in metadata_lines(robot, gait, lateral=args.lateral, mu=mu_text(split.mu))],
     }
-    summary = [f"limit speed v_max = {limit.v:.6g} m/s ({gait.laws_label}, clearance {gait.clearance} m)"]
+    summary = [
+        f"limit speed v_max = {limit.v:.6g} m/s ({gait.laws_label}, clearance {gait.clearance} m)",
+        conditions(robot, gait, split.mu),
+    ]
     summary.append(f"limited by {limit.leg or '-'}: {limit.reason}")
     if 0.0 < limit.v < math.inf:
         summary.append(f"at t = {limit.t:.6g} s, phase {limit.phase}, {100 * limit.fraction:.4g} % into the period")
@@ -55,6 +58,22 @@ def run(args):
         summary.append("no margin curve: the limit speed is " + ("zero" if limit.v == 0 else "unbounded"))
     outputs.add("limit_speed.json", json_text(record))
     return outputs, summary
+
+
+def conditions(robot, gait, mu) -> str:
+    """The gait and robot the limit is for, in one line: what a reader must know to use it
+    (mu None or inf: unbounded friction)."""
+    from quadsym.model.robot import Robot
+
+    friction = "unbounded friction" if mu is None or math.isinf(mu) else f"feet of friction mu = {mu:g}"
+    mass = f"total mass {robot.total_mass:.4g} kg"
+    paper = Robot.paper().total_mass
+    if abs(robot.total_mass - paper) > 1e-9 * paper:
+        mass += f" ({robot.total_mass - paper:+.4g} kg on the paper's robot)"
+    return (
+        f"for duty {gait.duty:g}, slope {math.degrees(gait.slope):.4g} deg, bank {math.degrees(gait.bank):.4g} deg, "
+        f"{friction}, {mass}"
+    )
 
 
 def _margin_curve(args, robot, gait, limit, outputs) -> float:

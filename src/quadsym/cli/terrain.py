@@ -57,6 +57,9 @@ def add_arguments(parser) -> None:
         default="both",
         help="walking uphill, downhill or both (default both)",
     )
+    parser.add_argument(
+        "--no-progress", action="store_true", help="no progress bar (none either where stderr is not a terminal)"
+    )
     options.add_title_option(parser)
 
 
@@ -85,7 +88,7 @@ def run(args):
     directions = ("up", "down") if args.direction == "both" else (args.direction,)
     designs = [dataclasses.replace(gait, duty=duty) for duty in duties]  # checked before any work
     cases = len(designs) * (len(directions) * mus.size + 1) + SPEED_DUTIES.size
-    bar = command_progress(cases, True, "terrain", "case")
+    bar = command_progress(cases, options.progress_wanted(args), "terrain", "case")
     on_slopes = {}
     slopes = {}
     rows = []

@@ -36,9 +36,9 @@ def failure_message(record: np.ndarray, robot: Robot, gait) -> str:
     if status in (STROKE_X, STROKE_Z):
         return stroke_failure_message(robot, gait, "x" if status == STROKE_X else "z")
     if status == NO_WALKING_SPEED:
-        return "the design cannot walk (v_max = 0): it has no speed at a fraction of v_max"
+        return "the design cannot walk (v_max = 0): there is no speed of its own to give its figures at"
     if status == NO_SPEED_LIMIT:
-        return "the design has no limit speed (v_max infinite): it has no speed at a fraction of v_max"
+        return "the design has no limit speed (v_max infinite): there is no v_max to give its figures at"
     if status == DEGENERATE_SUPPORT:
         mask = int(record[F_SUPPORT])
         return collinear_message([j for j in range(4) if mask >> j & 1], t)

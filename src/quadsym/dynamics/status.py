@@ -23,8 +23,8 @@ STATUS_TABLE = (
     Status(4, "no-leg-plane", "a leg's plane is undefined (rho = 0): phi has no value"),
     Status(5, "not-finite", "a result is NaN or infinite (tested after the kernels, outside fastmath)"),
     Status(6, "not-finite-parts", "the limit speed's parts N0 or N2 are not finite"),
-    Status(7, "no-walking-speed", "v_max = 0: the design has no speed at a fraction of v_max"),
-    Status(8, "no-speed-limit", "v_max is infinite: the design has no speed at a fraction of v_max"),
+    Status(7, "no-walking-speed", "v_max = 0: the design has no speed of its own to give its figures at"),
+    Status(8, "no-speed-limit", "v_max is infinite: there is no v_max to give the design's figures at"),
     Status(9, "stroke-x", "the gait needs more x-slider travel than the robot's x_stroke"),
     Status(10, "stroke-z", "the gait needs more z-slider travel than the robot's z_stroke"),
 )

@@ -30,7 +30,10 @@ class Energy:
     peak_force and rms_force [N]; peak_speed [m/s] of the slider; peak_power [W];
     cost_of_transport: electrical energy per period without regeneration (positive
     work / efficiency) over (total mass g distance); cost_of_transport_regen: with
-    regeneration (positive work / efficiency - efficiency x absorbed work).
+    regeneration (positive work / efficiency - efficiency x absorbed work);
+    lifted_work [J per period]: the potential energy the robot gains in a period,
+    total mass g sin(slope) distance, which is what the motors' net work must be (at
+    constant speed the rest of the robot's energy returns each period).
     """
 
     period: float
@@ -44,6 +47,7 @@ class Energy:
     peak_power: np.ndarray
     cost_of_transport: float
     cost_of_transport_regen: float
+    lifted_work: float
 
     def __repr__(self) -> str:
         return (
@@ -107,6 +111,7 @@ def energy(
         peak_power=np.max(np.abs(power), axis=1),
         cost_of_transport=float(positive.sum() / efficiency / weight_distance),
         cost_of_transport_regen=float((positive.sum() / efficiency - efficiency * absorbed.sum()) / weight_distance),
+        lifted_work=float(weight_distance * np.sin(gait.slope)),
     )
 
 
@@ -114,8 +119,10 @@ MOTOR_NAMES = {"D": "horizontal (S_ix)", "A": "vertical (S_iz)"}
 
 
 def motor_rows(result: Energy, screw_lead: float | None = None) -> list[dict]:
-    """One row per leg and motor: the sizing figures, and with a lead screw of lead
-    ``screw_lead`` [m] the torque F lead / (2 pi) [N m] and speed v / lead [rpm]."""
+    """One row per leg and motor: the sizing figures at the slider, the motor's peak
+    power |F v| / efficiency, and with a lead screw of lead ``screw_lead`` [m] the
+    torque F lead / (2 pi efficiency) [N m] and speed v / lead [rpm]: the motor drives
+    the slider through a drive of that efficiency (``MOTOR_FORMULAS``)."""
     if screw_lead is not None:
         screw_lead = real("screw lead", screw_lead)
         if not screw_lead > 0:
@@ -130,12 +137,13 @@ def motor_rows(result: Energy, screw_lead: float | None = None) -> list[dict]:
                 "rms_force_N": float(result.rms_force[leg, column]),
                 "peak_speed_m_per_s": float(result.peak_speed[leg, column]),
                 "peak_power_W": float(result.peak_power[leg, column]),
+                "peak_motor_power_W": float(result.peak_power[leg, column]) / result.efficiency,
                 "positive_work_J": float(result.positive_work[leg, column]),
                 "net_work_J": float(result.net_work[leg, column]),
             }
             if screw_lead is not None:
-                row["peak_torque_N_m"] = row["peak_force_N"] * screw_lead / (2.0 * np.pi)
-                row["rms_torque_N_m"] = row["rms_force_N"] * screw_lead / (2.0 * np.pi)
+                row["peak_torque_N_m"] = row["peak_force_N"] * screw_lead / (2.0 * np.pi * result.efficiency)
+                row["rms_torque_N_m"] = row["rms_force_N"] * screw_lead / (2.0 * np.pi * result.efficiency)
                 row["peak_speed_rpm"] = row["peak_speed_m_per_s"] / screw_lead * 60.0
             rows.append(row)
     return rows
@@ -145,7 +153,8 @@ MOTOR_COLUMNS = {
     "peak_force_N": ("peak force [N]", "{:.1f}"),
     "rms_force_N": ("RMS force [N]", "{:.1f}"),
     "peak_speed_m_per_s": ("peak speed [m/s]", "{:.4f}"),
-    "peak_power_W": ("peak power [W]", "{:.2f}"),
+    "peak_power_W": ("peak power at the slider [W]", "{:.2f}"),
+    "peak_motor_power_W": ("peak motor power [W]", "{:.2f}"),
     "positive_work_J": ("positive work [J/period]", "{:.3f}"),
     "net_work_J": ("net work [J/period]", "{:.3f}"),
     "peak_torque_N_m": ("peak torque [N m]", "{:.3f}"),
@@ -154,9 +163,31 @@ MOTOR_COLUMNS = {
 }
 
 
+# How the motor columns follow from the slider's force F and speed v, with the
+# drive's efficiency eta (the motor drives the slider through it).
+MOTOR_FORMULAS = (
+    "peak motor power = peak |F v| / eta",
+    "torque = F lead / (2 pi eta)",
+)
+
+
+def net_work_text(result: Energy) -> str:
+    """What the motors' net work per period is, in words, beside the number."""
+    total = float(result.net_work.sum())
+    scale = float(result.positive_work.sum()) + abs(result.lifted_work) + 1e-300
+    if abs(result.lifted_work) <= 1e-12 * scale:
+        return f"{total:.2e} J (zero up to rounding: on level ground each period ends with the energy it began with)"
+    rest = total - result.lifted_work
+    return (
+        f"{total:.6g} J: the potential energy gained on the slope, total mass g sin(slope) distance = "
+        f"{result.lifted_work:.6g} J (the difference, {rest:.1e} J, is rounding)"
+    )
+
+
 def motor_markdown(result: Energy, rows: list[dict]) -> list[str]:
     """The motor sizing table and the totals, as markdown lines."""
     keys = [key for key in MOTOR_COLUMNS if key in rows[0]]
+    formulas = [f for f in MOTOR_FORMULAS if "torque" not in f or "peak_torque_N_m" in keys]
     lines = [
         "| leg | motor | " + " | ".join(MOTOR_COLUMNS[k][0] for k in keys) + " |",
         "|---|---|" + "---|" * len(keys),
@@ -167,8 +198,8 @@ def motor_markdown(result: Energy, rows: list[dict]) -> list[str]:
     lines += [
         "",
         f"Per period ({result.period:.4g} s, {result.distance:.4g} m): positive work "
-        f"{result.positive_work.sum():.3f} J, net work of all motors {result.net_work.sum():.2e} J "
-        "(zero up to rounding: energy conservation).",
+        f"{result.positive_work.sum():.3f} J, net work of all motors {net_work_text(result)}.",
+        f"Motor columns with efficiency eta = {result.efficiency:g}: " + "; ".join(formulas) + ".",
         f"Cost of transport {result.cost_of_transport:.4f} without regeneration, "
         f"{result.cost_of_transport_regen:.4f} with it (efficiency {result.efficiency:g}); "
         f"{result.energy_per_metre:.3f} J per metre.",

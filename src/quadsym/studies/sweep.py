@@ -375,7 +375,9 @@ def _value_error(robot: Robot, gait: Gait, name: str, value, scale_masses: bool 
 
 
 def linspace_axis(spec: str) -> np.ndarray:
-    """'start:stop:count' (inclusive) or 'a,b,c' -> values."""
+    """'start:stop:count' (inclusive) or 'a,b,c' -> values.  A range's values are
+    rounded to 12 significant digits, so that 0.75:0.9:16 runs and writes 0.81, not
+    0.8099999999999999: the value written is the value the case ran at."""
     if ":" in spec:
         parts = spec.split(":")
         if len(parts) != 3:
@@ -388,7 +390,7 @@ def linspace_axis(spec: str) -> np.ndarray:
             raise ValueError(f"grid range {spec!r} has {count} points; give at least one")
         if count > MAX_CASES:
             raise ValueError(f"grid range {spec!r} has {count} points; a sweep takes at most {MAX_CASES} cases")
-        return np.linspace(start, stop, count)
+        return np.array([float(f"{value:.12g}") for value in np.linspace(start, stop, count)])
     try:
         return np.array([float(v) for v in spec.split(",") if v.strip()])
     except ValueError:

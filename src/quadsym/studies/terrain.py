@@ -35,9 +35,10 @@ class LimitSlope:
     slope: signed [rad], > 0 uphill (direction "up"), < 0 downhill; 0 when the gait
     cannot stand on any slope in that direction.  leg: the foot where it binds; t
     [s]: the instant; reason: "friction" (the foot needs more than mu) or "tipping"
-    (a support foot is pulled off whatever the split), or "none" when the gait walks
-    up to STEEPEST (80 deg); mu: the friction coefficient (inf: unbounded); v: the
-    gait's speed [m/s].
+    (a support foot is pulled off whatever the split), "speed" (the slope is 0 because
+    gait.v is above the gait's limit speed on flat ground at that mu; leg and t are then
+    where that limit binds), or "none" when the gait walks up to STEEPEST (80 deg); mu:
+    the friction coefficient (inf: unbounded); v: the gait's speed [m/s].
     """
 
     slope: float
@@ -51,6 +52,14 @@ class LimitSlope:
     @property
     def degrees(self) -> float:
         return math.degrees(self.slope)
+
+    def __repr__(self) -> str:
+        friction = "unbounded friction" if math.isinf(self.mu) else f"mu = {self.mu:g}"
+        where = f", binds at {self.leg}, t = {self.t:.4g} s" if self.leg else ""
+        return (
+            f"LimitSlope({self.direction} {abs(self.degrees):.4f} deg = {self.slope:.6g} rad at {friction} "
+            f"and v = {self.v:g} m/s: {self.reason}{where})"
+        )
 
 
 @public_entry
@@ -109,7 +118,27 @@ def limit_slopes(robot: Robot, gait: Gait, mus, direction: str = "up", tolerance
         alpha, leg, t, kind = slope_limit(samples, laws, terms, mu, sign)
         results.append(_searched(alpha, (leg, t, "tipping" if kind == TIPPING else "friction"), mu, sign, tolerance))
     mark_compiled("limit_slope")
-    return [_result(slope, failure, mu, direction, gait) for (slope, failure), mu in zip(results, mus)]
+    return [
+        _result(slope, _cause(robot, flat, slope, failure, mu), mu, direction, gait)
+        for (slope, failure), mu in zip(results, mus)
+    ]
+
+
+def _cause(robot: Robot, flat: Gait, slope: float, failure: tuple, mu: float) -> tuple:
+    """The failure of a limit slope of zero, with its real cause: where the gait's speed
+    is above its limit speed on flat ground (at that mu), no slope is walked because
+    flat ground is not, and the reason is "speed"."""
+    from quadsym.studies.limit import limit_speed
+
+    if slope != 0.0 or failure[2] == "none" or mu == 0.0:
+        return failure
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GaitWarning)
+        on_flat = limit_speed(robot, flat, mu=None if math.isinf(mu) else mu)
+    if on_flat.v < flat.v:
+        leg = LEGS.index(on_flat.leg) if on_flat.leg in LEGS else failure[0]
+        return leg, on_flat.t, "speed"
+    return failure
 
 
 def _searched(limit: float, failure, mu: float, sign: float, tolerance: float) -> tuple:
