@@ -12,6 +12,10 @@ from quadsym.model.quantities import FORCES, with_unit
 from quadsym.model.robot import LEGS, Robot
 
 QUANTITIES = {q.name: with_unit(q) for q in FORCES}
+# What does walk, for the quick start's last line: the paper's robot with the septic
+# swing height law at duty 3/4 [m/s] (limit_speed; tests/test_readme.py keeps it so,
+# and computing it here would compile the limit kernels into the first run).
+SEPTIC_V_MAX = 0.2463
 
 
 def format_table(result: Result, quantities=("N", "F", "F_D", "F_A")) -> str:
@@ -49,6 +53,11 @@ def main() -> None:
     print(format_table(result))
     for note in result.notes:
         print(f"\nnote: {note}")
+    if result.notes:
+        print(
+            f"\nwhat walks: the septic swing height law (--swing-z septic) has v_max = {SEPTIC_V_MAX} m/s; "
+            'why the quartic law has none: README, "Reproducing the paper" (statement 5)'
+        )
 
 
 if __name__ == "__main__":
