@@ -77,7 +77,7 @@ def stage_active_set(hessian, gradient, u, basis, rows, tolerance: float, scale:
     for row in range(count_rows):
         if count < basis.shape[1] and np.dot(rows[row], u) >= -tolerance:
             working[count] = row
-            directions, independent = face_basis(basis, rows, working, count + 1)
+            _, independent = face_basis(basis, rows, working, count + 1)
             if independent:
                 count += 1
     for _ in range(MOST_STEPS):

@@ -28,7 +28,6 @@ from quadsym.dynamics.forces import (
     NULL,
     P_CHECKSUM,
     P_FRICTION,
-    P_LATERAL,
     P_MARGIN,
     P_NORMAL,
     P_THRUST_X,
@@ -65,10 +64,10 @@ from quadsym.dynamics.kernels.split_three import (
 from quadsym.dynamics.kernels.whole_robot import (
     body_constants,
     edge_distance_of,
-    jourdain_thrusts,
     leg_sum,
     normal_forces,
     robot_resultants,
+    store_leg_forces,
     support_feet,
     support_normals,
     support_roles,
@@ -87,16 +86,8 @@ def point_outputs(terms, j: int, step: float, support, i: int, work, per_leg) ->
     the step s; returns the sum of the outputs."""
     total = 0.0
     for leg in range(4):
-        n_value = work[NORMAL, leg]
         f_value = work[FRICTION, leg] + step * work[NULL, leg]
-        fy_value = work[LATERAL, leg]
-        thrust_x, thrust_z = jourdain_thrusts(terms, leg, j, f_value, fy_value, n_value)
-        per_leg[P_NORMAL, leg, i] = n_value
-        per_leg[P_FRICTION, leg, i] = f_value
-        per_leg[P_LATERAL, leg, i] = fy_value
-        per_leg[P_THRUST_X, leg, i] = thrust_x
-        per_leg[P_THRUST_Z, leg, i] = thrust_z
-        total += n_value + f_value + fy_value + thrust_x + thrust_z
+        total += store_leg_forces(terms, j, i, leg, work[NORMAL, leg], f_value, work[LATERAL, leg], per_leg)
     return total
 
 

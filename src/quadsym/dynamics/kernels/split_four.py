@@ -33,12 +33,7 @@ from quadsym.dynamics.criteria import (
 )
 from quadsym.dynamics.forces import (
     P_CHECKSUM,
-    P_FRICTION,
-    P_LATERAL,
     P_MARGIN,
-    P_NORMAL,
-    P_THRUST_X,
-    P_THRUST_Z,
     XD,
     ZD,
     LegTerms,
@@ -53,9 +48,8 @@ from quadsym.dynamics.kernels.split_four_ratio import ratio_split
 from quadsym.dynamics.kernels.whole_robot import (
     body_constants,
     four_feet_margin,
-    jourdain_thrusts,
     robot_resultants,
-    support_thrusts,
+    store_leg_forces,
 )
 from quadsym.dynamics.status import DEGENERATE_SUPPORT, OK
 from quadsym.generated import leg_dynamics as dyn
@@ -453,25 +447,12 @@ def resolve_four_feet(j, i, points, terms, robot: LegTerms, split: SplitTerms, p
         normals, frictions = (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)
     if solved:
         for leg in range(4):
-            n_value, f_value = normals[leg], frictions[leg]
-            thrust_x, thrust_z = support_thrusts(terms, leg, j, f_value, 0.0, n_value)
-            per_leg[P_NORMAL, leg, i] = n_value
-            per_leg[P_FRICTION, leg, i] = f_value
-            per_leg[P_THRUST_X, leg, i] = thrust_x
-            per_leg[P_THRUST_Z, leg, i] = thrust_z
-            total += n_value + f_value + thrust_x + thrust_z
-    if not solved:
+            total += store_leg_forces(terms, j, i, leg, normals[leg], frictions[leg], 0.0, per_leg)
+    else:
         u, ok = general_four_feet(terms, j, points, resultants, split, scale)
         for leg in range(4):
-            n_value, f_value = u[leg], u[4 + leg]
             fy_value = u[8 + leg] if lateral else 0.0
-            thrust_x, thrust_z = jourdain_thrusts(terms, leg, j, f_value, fy_value, n_value)
-            per_leg[P_NORMAL, leg, i] = n_value
-            per_leg[P_FRICTION, leg, i] = f_value
-            per_leg[P_LATERAL, leg, i] = fy_value
-            per_leg[P_THRUST_X, leg, i] = thrust_x
-            per_leg[P_THRUST_Z, leg, i] = thrust_z
-            total += n_value + f_value + fy_value + thrust_x + thrust_z
+            total += store_leg_forces(terms, j, i, leg, u[leg], u[4 + leg], fy_value, per_leg)
     margin = four_feet_margin(terms, j, robot.total_mass)
     per_point[P_MARGIN, i] = margin
     per_point[P_CHECKSUM, i] = total + margin

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from quadsym.dynamics.forces import LegTerms
+from quadsym.dynamics.forces import P_FRICTION, P_LATERAL, P_NORMAL, P_THRUST_X, P_THRUST_Z, LegTerms
 from quadsym.dynamics.jit import kernel, outlined_kernel
 from quadsym.generated import leg_dynamics as dyn
 
@@ -37,6 +37,19 @@ jourdain_thrusts = thrusts_kernel(with_lateral=True)
 """(F_D, F_A) of a leg with ground force (F, F_y, N) at point j (eq 27)."""
 support_thrusts = thrusts_kernel(with_lateral=False)
 """(F_D, F_A) of a leg with ground force (F, 0, N): f_y is not read."""
+
+
+@kernel
+def store_leg_forces(terms, j: int, i, leg: int, n_value: float, f_value: float, fy_value: float, per_leg) -> float:
+    """A leg's ground force (N, F, F_y) and its thrusts (eq 27) at point j into column i
+    of ``per_leg``; returns their sum (for the point's checksum)."""
+    thrust_x, thrust_z = jourdain_thrusts(terms, leg, j, f_value, fy_value, n_value)
+    per_leg[P_NORMAL, leg, i] = n_value
+    per_leg[P_FRICTION, leg, i] = f_value
+    per_leg[P_LATERAL, leg, i] = fy_value
+    per_leg[P_THRUST_X, leg, i] = thrust_x
+    per_leg[P_THRUST_Z, leg, i] = thrust_z
+    return n_value + f_value + fy_value + thrust_x + thrust_z
 
 
 @kernel
