@@ -9,6 +9,7 @@ import math
 import shutil
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -986,6 +987,106 @@ def test_contour_and_colour_bar_labels_are_plain_numbers(scale, offset):
     line.canvas.draw()
     assert line.axes[0].yaxis.get_offset_text().get_text() == ""
     plots.plt.close(line)
+
+
+def _laws(*names):
+    axis = np.empty(len(names), dtype=object)
+    axis[:] = names
+    return axis
+
+
+def _heat_map_parts(figure):
+    """The heat map's axes, its cell mesh and the contour sets drawn on it."""
+    axes = figure.axes[0]
+    mesh = next(c for c in axes.collections if type(c).__name__ == "QuadMesh")
+    return axes, mesh, [c for c in axes.collections if hasattr(c, "levels")]
+
+
+@pytest.mark.parametrize(
+    "axes",
+    [
+        {"swing_z": _laws("quartic", "septic", "0,0,0,64,-192,192,-64"), "v": np.array([0.05, 0.1, 0.15, 0.2])},
+        {"h": np.array([0.12, 0.14, 0.18]), "swing_x": _laws("paper", "quintic")},
+        {"swing_z": _laws("quartic", "septic"), "swing_x": _laws("paper", "quintic")},
+    ],
+    ids=["names-along-y", "names-along-x", "names-along-both"],
+)
+def test_a_heat_map_over_names_is_one_cell_per_name_without_contours(axes):
+    from types import SimpleNamespace
+
+    from quadsym.present import plots
+
+    shape = tuple(values.size for values in axes.values())
+    values = np.arange(float(np.prod(shape))).reshape(shape) ** 1.5  # varies along both fields
+    result = SimpleNamespace(axes=axes, valid=np.ones(shape, dtype=bool), v_max=values)
+    figure = plots.sweep_figure(result, "v_max", "v_max", "", {})
+    figure.canvas.draw()
+    heat, mesh, contours = _heat_map_parts(figure)
+    assert contours == []
+    np.testing.assert_array_equal(mesh.get_array(), values)
+    y_values, x_values = axes.values()
+    for axis, field in ((heat.xaxis, x_values), (heat.yaxis, y_values)):
+        if field.dtype == object:
+            assert [t.get_text() for t in axis.get_ticklabels()] == list(field)
+            np.testing.assert_array_equal(axis.get_ticklocs(), np.arange(field.size))
+    # one cell per case: a unit wide and centred on its tick along a name axis, around its value along a number axis
+    corners = mesh.get_coordinates()
+    assert corners.shape == (shape[0] + 1, shape[1] + 1, 2)
+    for edges, field in ((corners[0, :, 0], x_values), (corners[:, 0, 1], y_values)):
+        if field.dtype == object:
+            np.testing.assert_allclose(0.5 * (edges[:-1] + edges[1:]), np.arange(field.size), atol=1e-12)
+            np.testing.assert_allclose(np.diff(edges), 1.0)
+        else:
+            assert np.all((edges[:-1] < field) & (field < edges[1:]))
+    # few cells: each carries its number, at its centre
+    written = {(round(t.get_position()[0], 9), round(t.get_position()[1], 9)): t.get_text() for t in heat.texts}
+    x_at = np.arange(x_values.size) if x_values.dtype == object else x_values
+    y_at = np.arange(y_values.size) if y_values.dtype == object else y_values
+    for (row, column), value in np.ndenumerate(values):
+        assert float(written[(round(float(x_at[column]), 9), round(float(y_at[row]), 9))]) == pytest.approx(
+            value, rel=1e-3
+        )
+    plots.plt.close(figure)
+
+
+def test_limit_lines_over_a_name_axis_are_refused():
+    from types import SimpleNamespace
+
+    from quadsym.present import plots
+
+    axes = {"swing_z": _laws("quartic", "septic"), "v": np.array([0.05, 0.1])}
+    values = np.array([[1.0, 2.0], [3.0, 4.0]])
+    result = SimpleNamespace(axes=axes, valid=np.ones((2, 2), dtype=bool), v_max=values)
+    with pytest.raises(ValueError, match="constraint lines need numeric grid fields; swing_z holds names"):
+        plots.sweep_figure(result, "v_max", "v_max", "", {}, contours=[(values, 2.5, "limit")])
+
+
+def test_sweep_and_plot_draw_a_swing_law_axis_as_cells_of_the_swept_values(tmp_path, capsys, monkeypatch):
+    drawn = _drawn_figures(monkeypatch)
+    laws, speeds = ("quartic", "septic"), (0.05, 0.1, 0.15)
+    grid = ("--grid", "swing_z=quartic,septic", "--grid", "v=0.05,0.1,0.15")
+    code, _, stderr = run(capsys, "sweep", *grid, "--plot", "peak_F_A", "--out", tmp_path / "sweep")
+    assert code == 0, stderr
+    rows = csv_rows(tmp_path / "sweep" / "sweep.csv")
+    assert [(r["swing_z"], float(r["v"])) for r in rows] == [(law, v) for law in laws for v in speeds]
+    in_file = np.array([float(r["peak_F_A"]) for r in rows]).reshape(len(laws), len(speeds))
+    # the file's numbers are the peaks a dense solve of each case finds
+    for (row, column), value in np.ndenumerate(in_file):
+        gait = quadsym.Gait(v=speeds[column], swing_z=laws[row])
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", quadsym.GaitWarning)  # the quartic law pulls a foot off
+            period = quadsym.solve(quadsym.Robot.paper(), gait, [0.0]).T
+            dense = quadsym.solve(quadsym.Robot.paper(), gait, np.linspace(0.0, 4 * period, 40001))
+        assert value == pytest.approx(np.max(dense.F_A), rel=1e-4)
+    replot = ["plot", tmp_path / "sweep" / "sweep.csv", "--scalar", "peak_F_A", "--out", tmp_path / "plot"]
+    for drawn_by in ("sweep", "plot"):
+        if drawn_by == "plot":
+            assert run(capsys, *replot)[0] == 0
+        axes, mesh, contours = _heat_map_parts(drawn["sweep_peak_F_A"])
+        assert contours == [], drawn_by
+        assert [t.get_text() for t in axes.get_yticklabels()] == list(laws)
+        assert axes.get_xlabel() == "v [m/s]"
+        np.testing.assert_array_equal(mesh.get_array(), in_file)
 
 
 def test_energy_figure_dashes_curves_above_their_limit_speed_and_reaches_its_limit_lines():

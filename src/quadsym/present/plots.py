@@ -296,13 +296,19 @@ def margin_figure(t: np.ndarray, margin: np.ndarray, T: float, v: float, limitin
 
 
 def _sweep_axis(result, name: str):
-    """Positions of an axis's values, and tick labels for a law axis (categorical)."""
+    """Positions of an axis's values, and tick labels for a categorical axis (one whose
+    values are names, such as a swing law, rather than numbers; None for a numeric one)."""
     values = result.axes[name]
-    if values.dtype == object:
+    if categorical(values):
         from quadsym.model.swing import swing_z_label
 
         return np.arange(values.size, dtype=float), [swing_z_label(v) for v in values]
     return np.asarray(values, dtype=float), None
+
+
+def categorical(values) -> bool:
+    """Whether a sweep axis holds names (or coefficient lists), not numbers."""
+    return np.asarray(values).dtype.kind not in "iuf"
 
 
 def limit_line_drawn(values: np.ndarray, limit: float) -> bool:
@@ -326,21 +332,28 @@ def crossings(x: np.ndarray, values: np.ndarray, limit: float) -> np.ndarray:
 
 # Constraint lines of a sweep figure, one colour each.
 LIMIT_COLOURS = ("#d62728", "#e377c2", "#8c564b", "#17becf")
+# A heat map over a categorical field writes its number in each cell, up to this many cells.
+LABELLED_CELLS = 48
 
 
 def sweep_figure(
     result, scalar: str, label: str, subtitle: str = "", units: dict | None = None, contours=(), optimum=None
 ):
-    """A line (one field) or a heat map with contour lines (two fields) of ``scalar``.
+    """A line (one field) or a heat map (two fields) of ``scalar``: over two numeric
+    fields with contour lines; over a categorical field (a swing law) one cell per
+    category, labelled with its name, and no contour interpolated between names.
 
     ``result`` holds ``axes`` (field -> values), ``valid`` and the scalar, each of the
     grid's shape (a SweepResult, or a sweep read back from its file).  ``contours``:
     (values of the grid's shape, limit, text) per constraint, a dashed line where the
-    values cross the limit (along numeric fields); ``optimum``: (field -> value, the scalar's value there, text),
+    values cross the limit (numeric fields only); ``optimum``: (field -> value, the scalar's value there, text),
     marked with a star.
     """
     units = units or {}
     names = list(result.axes)
+    named = [name for name in names if categorical(result.axes[name])]
+    if contours and named:
+        raise ValueError(f"constraint lines need numeric grid fields; {', '.join(named)} holds names, not numbers")
     axis_label = {name: f"{name} [{units[name]}]" if units.get(name) else name for name in names}
     values = np.where(result.valid, getattr(result, scalar).astype(float), np.nan)
     figure, axes = plt.subplots(figsize=(6.5, 4.4 if len(names) == 1 else 5.2), layout="constrained")
@@ -374,12 +387,13 @@ def sweep_figure(
 
 
 def _sweep_line(axes, result, name: str, values: np.ndarray):
-    """One field: the scalar against it (points alone on a law axis)."""
+    """One field: the scalar against it (points alone on a categorical axis)."""
     x, labels = _sweep_axis(result, name)
     axes.plot(x, values, "o" if labels else "o-", markersize=4)
     _plain_ticks(axes.yaxis)
     if labels:
         axes.set_xticks(x, labels)
+        axes.set_xlim(-0.5, x.size - 0.5)
     else:
         _plain_ticks(axes.xaxis)
     axes.grid(True, color="0.9")
@@ -387,20 +401,37 @@ def _sweep_line(axes, result, name: str, values: np.ndarray):
 
 
 def _sweep_map(figure, axes, result, names: list, values: np.ndarray, label: str):
-    """Two fields: a heat map, the second field along x, with contour lines labelled in plain numbers."""
+    """Two fields: a heat map, the second field along x.  Over two numeric fields,
+    contour lines labelled in plain numbers; over a categorical one, a cell per category
+    (named on its axis) and, when there are few cells, each cell's number in it."""
     (x, x_labels), (y, y_labels) = _sweep_axis(result, names[1]), _sweep_axis(result, names[0])
     image = axes.pcolormesh(x, y, values, shading="nearest", cmap="viridis")
     colorbar = figure.colorbar(image, ax=axes, label=label)
     _plain_ticks(colorbar.ax.yaxis)
-    if min(values.shape) > 1 and np.isfinite(values).sum() > 3 and np.nanmax(values) > np.nanmin(values):
+    named = bool(x_labels or y_labels)
+    if named:
+        if values.size <= LABELLED_CELLS:
+            _cell_numbers(axes, image, x, y, values)
+    elif min(values.shape) > 1 and np.isfinite(values).sum() > 3 and np.nanmax(values) > np.nanmin(values):
         lines = axes.contour(x, y, values, levels=6, colors="white", linewidths=0.8)
         axes.clabel(lines, fontsize=7, fmt=plain_formatter(lines.levels))
     for axis, labels, positions in ((axes.xaxis, x_labels, x), (axes.yaxis, y_labels, y)):
         if labels:
             axis.set_ticks(positions, labels)
+            axis.set_tick_params(which="minor", length=0)
         else:
             _plain_ticks(axis)
     return x, y
+
+
+def _cell_numbers(axes, image, x: np.ndarray, y: np.ndarray, values: np.ndarray) -> None:
+    """Each finite cell's value written in it, dark on light colours, light on dark."""
+    for (row, column), value in np.ndenumerate(values):
+        if not np.isfinite(value):
+            continue
+        dark = image.norm(value) < 0.6  # viridis is dark below about 0.6
+        colour = "white" if dark else "black"
+        axes.text(x[column], y[row], f"{value:.4g}", ha="center", va="center", fontsize=7, color=colour)
 
 
 # A limit speed up to this many times the fastest speed plotted is drawn (the axis reaches it).
