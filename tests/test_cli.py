@@ -676,6 +676,8 @@ def test_optimize_writes_a_robot_file_the_other_commands_take(capsys, tmp_path):
     robot, gait_fields = quadsym.model.robotfile.load_setup(out / "optimum.toml")
     assert robot.L2 == record["x"]["L2"] and gait_fields["swing_z"] == "septic"
     assert record["scalars"]["peak_F_A"] <= 1100.0
+    # at duty 3/4 a just-landed foot is given friction: JSON's null, and why beside it
+    assert record["scalars"]["peak_friction_ratio"] is None and record["scalars_unbounded"] == ["peak_friction_ratio"]
     assert f"v_max = {record['value']:.6g} m/s at L2 = {robot.L2:.6g} m" in stdout
     code, stdout, err = run(capsys, "limit-speed", "--robot", out / "optimum.toml", "--out", tmp_path / "limit")
     assert code == 0, err
@@ -1087,6 +1089,50 @@ def test_sweep_and_plot_draw_a_swing_law_axis_as_cells_of_the_swept_values(tmp_p
         assert [t.get_text() for t in axes.get_yticklabels()] == list(laws)
         assert axes.get_xlabel() == "v [m/s]"
         np.testing.assert_array_equal(mesh.get_array(), in_file)
+
+
+def test_a_sweep_marks_its_unbounded_friction_ratios_in_file_and_figure(tmp_path, capsys, monkeypatch):
+    """At duty 3/4 the paper's split gives a just-landed, unloaded foot friction: the
+    ratio is inf there, flagged beside it, and the heat map marks those cells apart
+    from its colour scale."""
+    drawn = _drawn_figures(monkeypatch)
+    grid = ("--grid", "duty=0.75,0.85", "--grid", "clearance=0.03,0.05", "--swing-z", "septic")
+    code, _, stderr = run(capsys, "sweep", *grid, "--plot", "peak_friction_ratio", "--out", tmp_path / "sweep")
+    assert code == 0, stderr
+    rows = csv_rows(tmp_path / "sweep" / "sweep.csv")
+    peaks = np.array([float(r["peak_friction_ratio"]) for r in rows]).reshape(2, 2)
+    flags = np.array([r["friction_ratio_unbounded"] == "True" for r in rows]).reshape(2, 2)
+    np.testing.assert_array_equal(flags, np.isinf(peaks))
+    np.testing.assert_array_equal(flags, [[True, True], [False, False]])
+    replot = ["plot", tmp_path / "sweep" / "sweep.csv", "--scalar", "peak_friction_ratio", "--out", tmp_path / "plot"]
+    for drawn_by in ("sweep", "plot"):
+        if drawn_by == "plot":
+            assert run(capsys, *replot)[0] == 0
+        figure = drawn["sweep_peak_friction_ratio"]
+        meshes = [c for c in figure.axes[0].collections if type(c).__name__ == "QuadMesh"]
+        scale, marked = (np.ma.filled(mesh.get_array().astype(float), np.nan) for mesh in meshes)
+        np.testing.assert_array_equal(np.isnan(scale), flags)  # no infinite value stretches the colour scale
+        np.testing.assert_array_equal(scale[~flags], peaks[~flags])
+        np.testing.assert_array_equal(np.isfinite(marked), flags)
+        assert meshes[0].norm.vmax == peaks[~flags].max(), drawn_by
+        legend = [t.get_text() for t in figure.legends[0].get_texts()]
+        assert legend == ["peak abs(F)/N: unbounded"], drawn_by
+
+
+def test_a_line_over_one_field_marks_an_infinite_value_at_its_top_edge():
+    from quadsym.present import plots
+
+    values = np.array([0.4, np.inf, 0.6, 0.5])
+    sweep = _synthetic_sweep(values, ("h",))
+    figure = plots.sweep_figure(sweep, "v_max", "v_max", "", {})
+    figure.canvas.draw()
+    axes = figure.axes[0]
+    curve, marker = axes.lines
+    np.testing.assert_array_equal(curve.get_ydata(), [0.4, np.nan, 0.6, 0.5])
+    np.testing.assert_array_equal(marker.get_xdata(), [sweep.axes["h"][1]])
+    assert marker.get_color() == plots.UNBOUNDED_COLOUR and axes.get_ylim()[1] < 1.0  # the scale: finite values
+    assert [t.get_text() for t in figure.legends[0].get_texts()] == ["v_max: unbounded"]
+    plots.plt.close(figure)
 
 
 def test_energy_figure_dashes_curves_above_their_limit_speed_and_reaches_its_limit_lines():

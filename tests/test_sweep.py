@@ -1,6 +1,7 @@
 """Vectorised sweeps match case-by-case solve and limit_speed."""
 
 import dataclasses
+import warnings
 
 import numpy as np
 import pytest
@@ -63,11 +64,40 @@ def test_sweeping_speed_shows_the_limit(robot):
     assert np.min(np.where(res.support, res.N, np.inf)) < -1.0
 
 
-def test_friction_ratio_flags_an_unloaded_foot_with_friction(robot, swept):
-    """At touch-down the paper's criterion already loads the new foot with friction."""
-    _, _, result = swept
-    assert result.friction_ratio_unbounded.all()
-    assert np.all(result.peak_friction_ratio > 1.0)
+@pytest.mark.parametrize(
+    "gait, split, unbounded",
+    [
+        # at duty 3/4 the paper's criterion loads a just-landed, unloaded foot with friction
+        (quadsym.Gait(v=0.12, swing_z="septic"), {}, True),
+        (quadsym.Gait(v=0.12, swing_z="quartic"), {}, True),
+        # four feet down after each touch-down: the new foot takes its load first
+        (quadsym.Gait(v=0.12, swing_z="septic", duty=0.85), {}, False),
+        # inside the friction cone of mu = 0.6, and the split that needs the least friction
+        (quadsym.Gait(v=0.12, swing_z="septic"), {"mu": 0.6}, False),
+        (quadsym.Gait(v=0.12, swing_z="septic"), {"criterion": "friction-ratio"}, False),
+    ],
+    ids=["septic", "quartic", "duty-0.85", "mu-0.6", "friction-ratio"],
+)
+def test_the_friction_ratio_is_unbounded_exactly_where_its_peak_is_infinite(robot, gait, split, unbounded):
+    """Each row's flag says whether its peak is infinite, and a dense solve of the case
+    agrees: an unloaded support foot given friction, or the same finite peak."""
+    clearances = [0.03, 0.05]
+    result = quadsym.sweep(robot, gait, {"clearance": clearances}, **split)
+    rows = list(result.rows())
+    assert [row["friction_ratio_unbounded"] for row in rows] == [unbounded] * len(clearances)
+    for row, clearance in zip(rows, clearances):
+        assert row["friction_ratio_unbounded"] == np.isinf(row["peak_friction_ratio"])
+        case = dataclasses.replace(gait, clearance=clearance)
+        period = quadsym.solve(robot, case, [0.0], **split).T
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", quadsym.GaitWarning)  # the quartic law pulls a foot off
+            dense = quadsym.solve(robot, case, np.linspace(0.0, 4 * period, 40001), **split)
+        needed = dense.mu_required[dense.support]
+        if unbounded:
+            assert np.isinf(needed).any()
+        else:
+            assert np.all(np.isfinite(needed))
+            assert row["peak_friction_ratio"] == pytest.approx(np.max(needed), rel=1e-3)
 
 
 def test_impossible_cases_are_flagged_not_fatal(robot):
@@ -136,7 +166,9 @@ def test_no_design_scalar_is_constant_over_a_grid(robot):
     """Every design scalar of a sweep carries information (descriptors aside)."""
     from quadsym.model.quantities import DESCRIPTORS, SWEEP_SCALARS
 
-    result = quadsym.sweep(robot, quadsym.Gait(swing_z="septic"), {"h": [0.14, 0.16], "L2": [0.42, 0.45]})
+    # four feet down: a bounded friction ratio (at duty 3/4 it is infinite in every case)
+    gait = quadsym.Gait(swing_z="septic", duty=0.85)
+    result = quadsym.sweep(robot, gait, {"h": [0.14, 0.16], "L2": [0.42, 0.45]})
     for quantity in SWEEP_SCALARS:
         if quantity.name in DESCRIPTORS:
             continue

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from quadsym import __version__
@@ -130,6 +131,8 @@ def _write(args, best, bounds: dict, limits: dict):
         "subject_to": limits,
         "bounds": {name: list(pair) for name, pair in bounds.items()},
         "scalars": best.scalars,
+        # JSON has no infinity: these scalars are null above because they are unbounded
+        "scalars_unbounded": [name for name, value in best.scalars.items() if value == math.inf],
         "speed": best.speed,
         "at": best.at,
         "on_bound": best.on_bound,

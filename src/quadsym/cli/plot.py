@@ -196,7 +196,7 @@ def run(args):
     shown = scalar("--scalar", args.scalar)
     limits = options.pairs(args.contour, "--contour", limit)
     values = np.where(saved.valid, saved.scalars[shown], np.nan)
-    if not np.isfinite(values).any():
+    if np.isnan(values).all():  # an infinite value (an unbounded friction ratio) is drawn
         raise ValueError(f"{args.sweep_file} holds no possible case with a finite {shown}; nothing to plot")
     names = list(saved.axes)
     laws = [name for name in names if saved.axes[name].dtype == object]

@@ -42,10 +42,16 @@ SWEEP_SCALARS = (
         "",
         "peak abs(F)/N",
         "peak $|F|/N$",
-        "largest friction ratio of a loaded foot",
+        "largest friction ratio of a support foot (inf where an unloaded foot is given friction)",
         objective=True,
     ),
-    Quantity("friction_ratio_unbounded", "", "friction ratio unbounded", "", "an unloaded foot is given friction"),
+    Quantity(
+        "friction_ratio_unbounded",
+        "",
+        "friction ratio unbounded",
+        "",
+        "an unloaded foot is given friction: peak_friction_ratio is inf",
+    ),
     Quantity(
         "min_N_settled",
         "N",

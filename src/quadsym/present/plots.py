@@ -332,6 +332,8 @@ def crossings(x: np.ndarray, values: np.ndarray, limit: float) -> np.ndarray:
 
 # Constraint lines of a sweep figure, one colour each.
 LIMIT_COLOURS = ("#d62728", "#e377c2", "#8c564b", "#17becf")
+# Cases whose scalar is infinite (a friction ratio at an unloaded foot): beside the colour scale.
+UNBOUNDED_COLOUR = "#ff00ff"
 # A heat map over a categorical field writes its number in each cell, up to this many cells.
 LABELLED_CELLS = 48
 
@@ -342,6 +344,7 @@ def sweep_figure(
     """A line (one field) or a heat map (two fields) of ``scalar``: over two numeric
     fields with contour lines; over a categorical field (a swing law) one cell per
     category, labelled with its name, and no contour interpolated between names.
+    An infinite value is a cell (or a marker at the top edge) in UNBOUNDED_COLOUR.
 
     ``result`` holds ``axes`` (field -> values), ``valid`` and the scalar, each of the
     grid's shape (a SweepResult, or a sweep read back from its file).  ``contours``:
@@ -366,6 +369,9 @@ def sweep_figure(
         axes.set_xlabel(axis_label[names[1]])
         axes.set_ylabel(axis_label[names[0]])
     handles = []
+    if np.isposinf(values).any():
+        shape = dict(marker="s", markersize=9, linestyle="none", color=UNBOUNDED_COLOUR)
+        handles.append(Line2D([], [], label=f"{label}: unbounded", **shape))
     for (limit_values, limit, text), colour in zip(contours, LIMIT_COLOURS * len(contours)):
         style = dict(color=colour, linestyle="--", linewidth=1.6)
         if len(names) == 1:
@@ -387,9 +393,14 @@ def sweep_figure(
 
 
 def _sweep_line(axes, result, name: str, values: np.ndarray):
-    """One field: the scalar against it (points alone on a categorical axis)."""
+    """One field: the scalar against it (points alone on a categorical axis); an
+    infinite value is a marker at the top edge."""
     x, labels = _sweep_axis(result, name)
-    axes.plot(x, values, "o" if labels else "o-", markersize=4)
+    axes.plot(x, np.where(np.isfinite(values), values, np.nan), "o" if labels else "o-", markersize=4)
+    unbounded = np.isposinf(values)
+    if unbounded.any():
+        top = axes.get_xaxis_transform()
+        axes.plot(x[unbounded], np.full(unbounded.sum(), 0.97), "s", color=UNBOUNDED_COLOUR, transform=top)
     _plain_ticks(axes.yaxis)
     if labels:
         axes.set_xticks(x, labels)
@@ -405,15 +416,20 @@ def _sweep_map(figure, axes, result, names: list, values: np.ndarray, label: str
     contour lines labelled in plain numbers; over a categorical one, a cell per category
     (named on its axis) and, when there are few cells, each cell's number in it."""
     (x, x_labels), (y, y_labels) = _sweep_axis(result, names[1]), _sweep_axis(result, names[0])
-    image = axes.pcolormesh(x, y, values, shading="nearest", cmap="viridis")
+    finite = np.where(np.isfinite(values), values, np.nan)
+    image = axes.pcolormesh(x, y, finite, shading="nearest", cmap="viridis")
+    unbounded = np.isposinf(values)
+    if unbounded.any():
+        colour = matplotlib.colors.ListedColormap([UNBOUNDED_COLOUR])
+        axes.pcolormesh(x, y, np.where(unbounded, 1.0, np.nan), shading="nearest", cmap=colour)
     colorbar = figure.colorbar(image, ax=axes, label=label)
     _plain_ticks(colorbar.ax.yaxis)
     named = bool(x_labels or y_labels)
     if named:
         if values.size <= LABELLED_CELLS:
             _cell_numbers(axes, image, x, y, values)
-    elif min(values.shape) > 1 and np.isfinite(values).sum() > 3 and np.nanmax(values) > np.nanmin(values):
-        lines = axes.contour(x, y, values, levels=6, colors="white", linewidths=0.8)
+    elif min(values.shape) > 1 and np.isfinite(values).sum() > 3 and np.nanmax(finite) > np.nanmin(finite):
+        lines = axes.contour(x, y, finite, levels=6, colors="white", linewidths=0.8)
         axes.clabel(lines, fontsize=7, fmt=plain_formatter(lines.levels))
     for axis, labels, positions in ((axes.xaxis, x_labels, x), (axes.yaxis, y_labels, y)):
         if labels:

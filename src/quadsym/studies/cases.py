@@ -112,7 +112,11 @@ def named_scalars(v_max: np.ndarray, table: np.ndarray, weight: np.ndarray) -> d
         "peak_F_D": table[..., columns.S_PEAK_F_D],
         "peak_F_A": table[..., columns.S_PEAK_F_A],
         "peak_power": table[..., columns.S_PEAK_POWER],
-        "peak_friction_ratio": table[..., columns.S_PEAK_FRICTION_RATIO],
+        # A foot given friction without load needs an infinite ratio (as Result.mu_required):
+        # the largest sampled ratio of the loaded feet would be a number set by the sample grid.
+        "peak_friction_ratio": np.where(
+            table[..., columns.S_UNBOUNDED] == 1.0, np.inf, table[..., columns.S_PEAK_FRICTION_RATIO]
+        ),
         "min_N_settled": table[..., columns.S_MIN_N_SETTLED],
         "cost_of_transport": positive / (weight * distance),
         "energy_per_metre": positive / distance,

@@ -48,9 +48,9 @@ class SweepResult:
     work / (total mass g distance) and energy_per_metre [J/m] (no regeneration,
     efficiency 1), min_N_settled = smallest normal force of the feet that have been
     down for at least SETTLE_FRACTION T and will stay down as long [N],
-    peak_friction_ratio = max |F|/N over support samples with N > 0.  friction_ratio_unbounded is True where a foot
-    carries friction with zero load at a phase boundary (the ratio then diverges
-    there; peak_friction_ratio reports the largest value on the sample grid).
+    peak_friction_ratio = max |F|/N over the support feet: the least friction
+    coefficient the split needs, inf where a foot carries friction with zero load (at a
+    touch-down, as Result.mu_required); friction_ratio_unbounded is True exactly there.
     valid is False where the case is impossible (error says why); its scalars are NaN.
     speed: the body speed [m/s] at which the figures other than v_max hold: the
     gait's (or the v axis') with ``at="gait"``, else the fraction ``at`` of each
