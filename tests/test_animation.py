@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 import quadsym
-from quadsym.present.animation import draw, frames
+from quadsym.model.gait import schedule
+from quadsym.present.animation import MAX_FRAMES, draw, frames
 
 
 @pytest.fixture(scope="module")
@@ -119,3 +120,9 @@ def test_bad_animation_options(robot):
         frames(robot, quadsym.Gait(), fps=0.0)
     with pytest.raises(ValueError, match="periods must be"):
         frames(robot, quadsym.Gait(), periods=100)
+    # a slow gait's long period: 60 fps over 20 periods of it is too many frames
+    slow = quadsym.Gait(v=0.01)
+    tau = schedule(robot, slow).tau
+    assert 60 * 20 * tau > MAX_FRAMES
+    with pytest.raises(ValueError, match=f"gives {round(60 * 20 * tau):,} frames; at most {MAX_FRAMES:,}"):
+        frames(robot, slow, fps=60.0, periods=20.0)

@@ -105,6 +105,20 @@ def test_robot_file_overrides_only_what_it_names(tmp_path):
             "unknown gait field(s) clearence in [gait] (did you mean clearance?)",
         ),
         (["solve", "--set", "L_2=0.4"], {}, "unknown robot field 'L_2' (did you mean L2?)"),
+        # counts and sizes beyond their bounds, refused before any work
+        (["sweep", "--grid", "h=0.1:0.2:1000001"], {}, "--grid h: grid range '0.1:0.2:1000001' has 1,000,001 points"),
+        (
+            ["sweep", "--grid", "h=0.1:0.2:1000", "--grid", "L2=0.3:0.5:1000", "--grid", "m=40:60:11"],
+            {},
+            "the sweep grid has 11,000,000 cases; at most 10,000,000 run in one call",
+        ),
+        (["sweep", "--grid", "h=nan:0.2:3"], {}, "--grid h: grid range 'nan:0.2:3' must start and stop at finite"),
+        (["terrain", "--mu", "0:1:1001"], {}, "--mu: grid range '0:1:1001' has 1,001 points; at most 1,000"),
+        (["terrain", "--duties", ",".join(["0.8"] * 101)], {}, "hold 101 numbers; at most 100"),
+        (["terrain", "--speed-mu", "inf"], {}, "--speed-mu must be a finite number > 0"),
+        (["animate", "--fps", "60", "--periods", "20", "--v", "0.01"], {}, "frames; at most 10,000: lower fps or"),
+        (["solve", "--robot", "/dev/zero"], {}, "robot file /dev/zero is larger than 1,000,000 bytes"),
+        (["solve", "--robot", "{dir}/big.toml"], {"big.toml": "#" * 1_000_001}, "is larger than 1,000,000 bytes"),
     ],
 )
 def test_bad_input_gives_one_line_and_no_files(tmp_path, capsys, argv, files, message):
@@ -693,6 +707,8 @@ def test_optimize_writes_a_robot_file_the_other_commands_take(capsys, tmp_path):
         (["--bound", "L2=0.3:0.6"], "one of the arguments --maximize --minimize is required"),
         (["--bound", "L2=0.3:0.6", "--maximize", "v_max", "--subject-to", "peak_F_A=big"], "expects a number"),
         (["--bound", "L2=0.3:0.6", "--maximize", "v_max", "--generations", "0"], "at least 1"),
+        (["--bound", "L2=0.3:0.6", "--maximize", "v_max", "--generations", "100001"], "at most 100000"),
+        (["--bound", "L2=0.3:0.6", "--maximize", "v_max", "--seed", "-1"], "seed must be a whole number >= 0"),
         (["--bound", "L2=0.3:0.6", "--maximize", "v_max", "--workers", "0"], "--workers must be at least 1"),
     ],
 )
@@ -905,6 +921,20 @@ def test_plot_refuses_what_it_cannot_draw_in_one_line(tmp_path, capsys, text, ar
     out = tmp_path / "out"
     line = _one_line_error(capsys, ["plot", path, *[a.format(dir=tmp_path) for a in argv], "--out", out], out)
     assert message.format(file=path) in line, line
+
+
+def test_plot_reads_no_file_beyond_its_size_bound(tmp_path, capsys, monkeypatch):
+    from quadsym.cli import plot
+
+    path = tmp_path / "sweep.csv"
+    path.write_text(SWEEP_HEADER + "\n0.3,0.1,0.1,1000,True,\n")
+    monkeypatch.setattr(plot, "MAX_FILE_BYTES", path.stat().st_size - 1)
+    argv = ["plot", path, "--scalar", "v_max", "--out", tmp_path / "out"]
+    line = _one_line_error(capsys, argv, tmp_path / "out")
+    assert f"sweep file {path} is larger than {path.stat().st_size - 1:,} bytes" in line
+    assert not (tmp_path / "out").exists()
+    monkeypatch.setattr(plot, "MAX_FILE_BYTES", path.stat().st_size)
+    assert run(capsys, *argv)[0] == 0
 
 
 def test_plot_places_an_optimum_only_over_its_own_fields(tmp_path, capsys):

@@ -70,6 +70,13 @@ def test_time_arrays_must_be_real(robot, t):
         quadsym.solve(robot, quadsym.Gait(), t)
 
 
+def test_a_time_grid_beyond_its_bound_is_refused_before_any_solve(robot):
+    from quadsym.dynamics.validation import MAX_TIME_POINTS
+
+    with pytest.raises(ValueError, match=f"t holds {MAX_TIME_POINTS + 1:,} time points; at most {MAX_TIME_POINTS:,}"):
+        quadsym.solve(robot, quadsym.Gait(), np.zeros(MAX_TIME_POINTS + 1))
+
+
 def test_integer_times_are_fine(robot):
     np.testing.assert_array_equal(
         quadsym.solve(robot, quadsym.Gait(), [0, 1, 2]).N, quadsym.solve(robot, quadsym.Gait(), [0.0, 1.0, 2.0]).N

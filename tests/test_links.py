@@ -6,7 +6,7 @@ import math
 import pytest
 
 import quadsym
-from quadsym.present.links import Design, design_from_query, design_query
+from quadsym.present.links import Design, design_from_query, design_query, field_value
 from tests.cases import ASYMMETRIC, CUSTOM_Z
 
 DESIGNS = [
@@ -60,6 +60,23 @@ def test_a_field_that_conflicts_with_an_earlier_one_is_refused_alone():
     design, errors = design_from_query("a=0.01&duty=0.85&criterion=friction-ratio&stiffness=1,0")
     assert design.gait == quadsym.Gait(a=0.01) and design.criterion == "friction-ratio"
     assert "needs a constant speed" in errors["duty"] and "stiffness" in errors["stiffness"]
+
+
+def test_a_link_or_a_field_text_beyond_its_bound_is_refused_in_one_line():
+    from quadsym.present.links import MAX_FIELD_TEXT, MAX_LINK_LENGTH
+
+    long = "clearance=0.03&" * (MAX_LINK_LENGTH // 15 + 1)
+    design, errors = design_from_query(long)
+    assert design == Design() and list(errors) == ["link"]
+    assert errors["link"] == f"a link holds at most {MAX_LINK_LENGTH:,} characters, got {len(long):,}; it was not read"
+    # at the bound the link is read
+    fits = ("clearance=0.03&" * (MAX_LINK_LENGTH // 15))[:-1]
+    assert len(fits) <= MAX_LINK_LENGTH and design_from_query(fits) == (Design(gait=quadsym.Gait(clearance=0.03)), {})
+    text = "1," * (MAX_FIELD_TEXT // 2) + "1"
+    with pytest.raises(ValueError, match=f"^swing_z takes at most {MAX_FIELD_TEXT:,} characters, got {len(text):,}$"):
+        field_value("swing_z", text)
+    _, errors = design_from_query(f"swing_z={text}&v=0.1")
+    assert set(errors) == {"swing_z"} and "at most" in errors["swing_z"]
 
 
 def test_mu_reads_back_and_a_bad_mu_is_named():

@@ -8,7 +8,7 @@ import pytest
 
 import quadsym
 from quadsym.model.gait_fields import GAIT_FIELD_TABLE
-from quadsym.studies.sweep import linspace_axis
+from quadsym.studies.sweep import MAX_AXIS_VALUES, linspace_axis
 
 
 @pytest.fixture(scope="module")
@@ -121,6 +121,17 @@ def test_impossible_cases_are_flagged_not_fatal(robot):
         ({3: [0.1]}, "sweep field names must be strings"),
         ([("h", [0.15])], "the sweep grid must be a mapping"),
         ({}, "the sweep grid is empty"),
+        ({"h": [0.15] * (MAX_AXIS_VALUES + 1)}, "sweep axis h has 1,000,001 values; at most 1,000,000 per axis"),
+        ({"swing_z": ["septic"] * (MAX_AXIS_VALUES + 1)}, "sweep axis swing_z has 1,000,001 values; at most"),
+        (
+            {"h": range(1000), "L2": range(1000), "m": range(11)},
+            "the sweep grid has 11,000,000 cases; at most 10,000,000 run in one call",
+        ),
+        # 10^21 cases: beyond int64, counted exactly
+        (
+            {name: [0.1] * 1000 for name in ("h", "L1", "L2", "m", "m1", "m2", "m3")},
+            "the sweep grid has 1,000,000,000,000,000,000,000 cases",
+        ),
     ],
 )
 def test_bad_grids(robot, grid, message):
@@ -134,9 +145,19 @@ def test_grid_specs():
     assert linspace_axis("0.75:0.9:16")[6] == 0.81 and linspace_axis("0:0.02:11")[9] == 0.018
     assert str(linspace_axis("0.75:0.9:16")[6]) == "0.81"
     np.testing.assert_allclose(linspace_axis("0.1,0.2"), [0.1, 0.2])
-    for bad, message in (("0:1:0", "has 0 points"), ("0:1", "start:stop:count"), ("a,b", "must be numbers")):
+    for bad, message in (
+        ("0:1:0", "has 0 points"),
+        ("0:1", "start:stop:count"),
+        ("a,b", "must be numbers"),
+        ("0:1:1000001", "has 1,000,001 points; at most 1,000,000"),
+        ("nan:1:3", "must start and stop at finite numbers"),
+        ("0:inf:3", "must start and stop at finite numbers"),
+    ):
         with pytest.raises(ValueError, match=message):
             linspace_axis(bad)
+    with pytest.raises(ValueError, match="hold 4 numbers; at most 3"):
+        linspace_axis("0.1,0.2,0.3,0.4", most=3)
+    assert linspace_axis("0.1,0.2,0.3", most=3).size == 3 and linspace_axis("0:1:3", most=3).size == 3
 
 
 def test_progress_bar_on_request(robot, capsys):

@@ -14,7 +14,12 @@ EXAMPLES = """examples:
 
 def add_arguments(parser) -> None:
     parser.add_argument("--fps", type=float, default=12.0, help="frames per second of gait time, 1 to 60 (default 12)")
-    parser.add_argument("--periods", type=float, default=1.0, help="gait periods to show, up to 20 (default 1)")
+    parser.add_argument(
+        "--periods",
+        type=float,
+        default=1.0,
+        help="gait periods to show, up to 20 and 10000 frames in all (default 1)",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 

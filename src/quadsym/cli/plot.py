@@ -23,6 +23,9 @@ EXAMPLES = """examples:
   quadsym plot out/sweep.csv --scalar v_max --contour peak_F_A=1100 --optimum best/optimum.json
                                                  the limit speed, where peak_F_A = 1100 N, and the optimum"""
 DESIGN = False  # reads a file: no robot, gait or friction-split options
+# The largest sweep or optimum file read (a sweep of about 4 million cases); a device
+# such as /dev/zero is refused here instead of read for ever.
+MAX_FILE_BYTES = 1_000_000_000
 
 
 def add_arguments(parser) -> None:
@@ -94,7 +97,11 @@ def read_sweep(path) -> SavedSweep:
 
 def _text(path, what: str) -> str:
     try:
-        return Path(path).read_bytes().decode("utf-8-sig")
+        with Path(path).open("rb") as handle:
+            data = handle.read(MAX_FILE_BYTES + 1)
+        if len(data) > MAX_FILE_BYTES:
+            raise ValueError(f"{what} {path} is larger than {MAX_FILE_BYTES:,} bytes; quadsym plot reads no more")
+        return data.decode("utf-8-sig")
     except OSError as exc:
         raise ValueError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
     except UnicodeDecodeError:

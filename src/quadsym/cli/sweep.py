@@ -43,8 +43,8 @@ def add_arguments(parser) -> None:
 
 
 def grid_axes(specs) -> dict:
-    """--grid NAME=SPEC options into {name: values}."""
-    from quadsym.studies.sweep import LAW_FIELDS, linspace_axis
+    """--grid NAME=SPEC options into {name: values}, the grid's size checked before any work."""
+    from quadsym.studies.sweep import LAW_FIELDS, check_case_count, linspace_axis
 
     grid = {}
     for spec in specs:
@@ -54,7 +54,11 @@ def grid_axes(specs) -> dict:
         name = name.strip()
         if name in grid:
             raise ValueError(f"--grid {name} is given twice")
-        grid[name] = values.split(",") if name in LAW_FIELDS else linspace_axis(values)
+        try:
+            grid[name] = values.split(",") if name in LAW_FIELDS else linspace_axis(values)
+        except ValueError as exc:
+            raise ValueError(f"--grid {name}: {exc}") from None
+    check_case_count(len(values) for values in grid.values())
     return grid
 
 

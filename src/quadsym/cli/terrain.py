@@ -29,6 +29,10 @@ OWN_MU = True
 SPEED_DUTIES = np.round(np.arange(0.75, 0.96, 0.01), 2)
 # The slopes of the limit speed against the slope [deg], downhill to uphill.
 SPEED_SLOPES = np.arange(-20.0, 20.5, 1.0)
+# At most this many friction coefficients (--mu) and duty factors (--duties): a limit
+# slope takes 10 to 40 ms, each duty factor also a sweep over SPEED_SLOPES.
+MAX_MUS = 1000
+MAX_DUTIES = 100
 
 
 def add_arguments(parser) -> None:
@@ -63,11 +67,11 @@ def add_arguments(parser) -> None:
     options.add_title_option(parser)
 
 
-def _numbers(text: str, name: str) -> np.ndarray:
+def _numbers(text: str, name: str, most: int) -> np.ndarray:
     from quadsym.studies.sweep import linspace_axis
 
     try:
-        values = linspace_axis(text)
+        values = linspace_axis(text, most)
     except ValueError as exc:
         raise ValueError(f"--{name}: {exc}") from None
     return np.asarray(values, dtype=float)
@@ -81,10 +85,11 @@ def run(args):
     robot, gait, source = options.robot_and_gait(args)
     if gait.bank != 0.0 or gait.slope != 0.0:
         raise ValueError("terrain varies the slope itself: leave --slope and --bank out")
-    mus = _numbers(args.mu, "mu")
+    mus = _numbers(args.mu, "mu", MAX_MUS)
     if np.any(mus < 0):
         raise ValueError(f"--mu: friction coefficients must be >= 0, got {args.mu}")
-    duties = [float(value) for value in _numbers(args.duties, "duties")]
+    duties = [float(value) for value in _numbers(args.duties, "duties", MAX_DUTIES)]
+    _check_speed_mu(args.speed_mu)
     directions = ("up", "down") if args.direction == "both" else (args.direction,)
     designs = [dataclasses.replace(gait, duty=duty) for duty in duties]  # checked before any work
     cases = len(designs) * (len(directions) * mus.size + 1) + SPEED_DUTIES.size
@@ -141,9 +146,13 @@ def _speeds_on_slopes(robot, gait, mu: float) -> np.ndarray:
     """The limit speed with feet of friction coefficient mu at each of SPEED_SLOPES (one sweep)."""
     from quadsym.studies.sweep import sweep
 
-    if not mu > 0.0:
-        raise ValueError(f"--speed-mu must be > 0 (a friction coefficient), got {mu!r}")
+    _check_speed_mu(mu)
     return sweep(robot, gait, {"slope": np.radians(SPEED_SLOPES)}, mu=mu).v_max
+
+
+def _check_speed_mu(mu: float) -> None:
+    if not (mu > 0.0 and math.isfinite(mu)):
+        raise ValueError(f"--speed-mu must be a finite number > 0 (a friction coefficient), got {mu!r}")
 
 
 def _table(mus, slopes) -> list[str]:

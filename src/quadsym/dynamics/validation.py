@@ -19,6 +19,8 @@ from quadsym.model.swing import SWING_X_LAWS, basis_values, swing_x_coefficients
 # Beyond this many periods from t = 0, float64 cannot place a time within
 # BOUNDARY_TOLERANCE * T of its phase boundary (t / T carries ~2e-16 relative error).
 MAX_PERIODS = 1e6
+# The most time points one solve takes: its results hold about 0.8 kB a point.
+MAX_TIME_POINTS = 10_000_000
 
 
 def as_time_grid(t) -> np.ndarray:
@@ -38,6 +40,8 @@ def as_time_grid(t) -> np.ndarray:
         raise ValueError(f"t must be 1-D, got shape {times.shape}")
     if times.size == 0:
         raise ValueError("t must hold at least one time point")
+    if times.size > MAX_TIME_POINTS:
+        raise ValueError(f"t holds {times.size:,} time points; at most {MAX_TIME_POINTS:,} in one solve")
     if not np.all(np.isfinite(times)):
         bad = times[~np.isfinite(times)][0]
         raise ValueError(f"t must be finite, got {bad!r}")

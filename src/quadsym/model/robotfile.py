@@ -18,6 +18,8 @@ from quadsym.model.inputs import clip, short
 from quadsym.model.robot import Robot
 
 FIELDS = tuple(f.name for f in dataclasses.fields(Robot))
+# A robot file is a few hundred bytes; beyond this it is not one (and is not read further).
+MAX_ROBOT_FILE_BYTES = 1_000_000
 TABLES = ("gait", "split")  # the tables a robot file may hold
 SPLIT_FIELDS = ("criterion", "stiffness", "lateral", "mu")
 
@@ -175,7 +177,11 @@ def load_design(path: str | Path | None) -> tuple[Robot, dict, dict]:
         return design_from_toml(paper_robot_text(), "robots/paper.toml")
     path = Path(path)
     try:
-        text = path.read_bytes().decode("utf-8-sig")  # a byte-order mark is fine
+        with path.open("rb") as handle:
+            data = handle.read(MAX_ROBOT_FILE_BYTES + 1)
+        if len(data) > MAX_ROBOT_FILE_BYTES:
+            raise ValueError(f"robot file {path} is larger than {MAX_ROBOT_FILE_BYTES:,} bytes; a robot file is small")
+        text = data.decode("utf-8-sig")  # a byte-order mark is fine
     except OSError as exc:
         raise ValueError(f"cannot read robot file {path}: {exc.strerror or exc}") from None
     except UnicodeDecodeError:

@@ -50,6 +50,11 @@ class Frames:
     result: Result
 
 
+# The most frames an animation takes (fps x periods x the gait period tau): about
+# 0.1 s and 30 kB of GIF each; 60 fps over 20 periods of a 4 s gait is 4800.
+MAX_FRAMES = 10_000
+
+
 def frames(robot: Robot, gait: Gait, fps: float = 12.0, periods: float = 1.0) -> Frames:
     """The animation's frames at ``fps`` frames per second of gait time over ``periods`` periods."""
     if not (isinstance(fps, (int, float)) and 1.0 <= fps <= 60.0):
@@ -58,6 +63,11 @@ def frames(robot: Robot, gait: Gait, fps: float = 12.0, periods: float = 1.0) ->
         raise ValueError(f"periods must be a number in (0, 20], got {periods!r}")
     tau = schedule(robot, gait).tau
     count = max(2, int(round(fps * periods * tau)))
+    if count > MAX_FRAMES:
+        raise ValueError(
+            f"fps {fps:g} x periods {periods:g} x the gait period {tau:.4g} s gives {count:,} frames; "
+            f"at most {MAX_FRAMES:,}: lower fps or periods"
+        )
     return frames_at(robot, gait, np.arange(count) / fps)
 
 

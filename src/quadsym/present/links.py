@@ -23,6 +23,10 @@ ROBOT_NAMES = tuple(f.name for f in dataclasses.fields(Robot))
 # The friction split's options and their defaults (solve's).
 SPLIT_DEFAULTS = {"criterion": "motor-power", "stiffness": (1.0, 1.0), "lateral": False, "mu": None}
 KNOWN = (*ROBOT_NAMES, *GAIT_FIELDS, *SPLIT_DEFAULTS)
+# A link of every field at full float precision is about 2 000 characters (a 32-term
+# height law included); longer ones are refused whole, a field's text past its own bound.
+MAX_LINK_LENGTH = 8192
+MAX_FIELD_TEXT = 2000
 
 
 @dataclass(frozen=True)
@@ -79,6 +83,8 @@ def _numbers(name: str, text: str) -> tuple:
 
 def field_value(name: str, text: str):
     """A field's value from its text in a link."""
+    if len(text) > MAX_FIELD_TEXT:
+        raise ValueError(f"{name} takes at most {MAX_FIELD_TEXT:,} characters, got {len(text):,}")
     if name in ("swing_x", "criterion", "order"):
         return text
     if name == "swing_z":
@@ -113,9 +119,14 @@ def with_field(design: Design, name: str, value) -> Design:
 
 def design_from_query(query: str, base: Design | None = None) -> tuple[Design, dict]:
     """(the design, the errors by field name) of a query string (a leading '?' is
-    fine) over ``base`` (default: the default design, which an empty query gives)."""
+    fine) over ``base`` (default: the default design, which an empty query gives).  A
+    query longer than MAX_LINK_LENGTH is not read: the design is ``base``, and the
+    error is under "link"."""
     design = Design() if base is None else base
     errors = {}
+    if len(query) > MAX_LINK_LENGTH:
+        errors["link"] = f"a link holds at most {MAX_LINK_LENGTH:,} characters, got {len(query):,}; it was not read"
+        return design, errors
     for name, text in parse_qsl(query.lstrip("?"), keep_blank_values=True):
         try:
             design = with_field(design, name, field_value(name, text) if name in KNOWN else text)

@@ -42,6 +42,8 @@ INFEASIBLE = 1e30
 # Population size per bounded field (scipy's popsize) and generations at most.
 POPULATION_PER_FIELD = 15
 MAX_GENERATIONS = 300
+# The most generations a search may be given (quadsym optimize --generations alike).
+GENERATIONS_LIMIT = 100_000
 
 
 @dataclass(frozen=True, repr=False)
@@ -300,10 +302,12 @@ def _speed_of_figures(at, objective: str, sense: str, box: dict) -> float | None
 
 
 def _check_search(seed, generations) -> None:
-    if isinstance(seed, bool) or not isinstance(seed, int):
-        raise ValueError(f"seed must be a whole number, got {short(seed)}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"seed must be a whole number >= 0, got {short(seed)}")
     if isinstance(generations, bool) or not isinstance(generations, int) or generations < 1:
         raise ValueError(f"generations must be a whole number >= 1, got {short(generations)}")
+    if generations > GENERATIONS_LIMIT:
+        raise ValueError(f"generations must be at most {GENERATIONS_LIMIT:,}, got {generations:,}")
 
 
 def _infeasible(problem: _Problem, closest: np.ndarray, names: list, limits: dict) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -34,7 +35,10 @@ ROBOT_FIELDS = tuple(
 # name (categorical axes).
 GAIT_FIELDS = SWEEPABLE_FIELDS
 SCALARS = tuple(q.name for q in SWEEP_SCALARS)
+# The largest sweep one call runs (about 0.5 kB of tables a case), and the most values
+# one axis takes: both refused before any case runs.
 MAX_CASES = 10_000_000
+MAX_AXIS_VALUES = 1_000_000
 SETTLE_FRACTION = cases_kernels.SETTLE_FRACTION
 
 
@@ -137,18 +141,33 @@ def parse_axis(name: str, values) -> np.ndarray:
             )
         values = values.tolist()
     if isinstance(values, range):
+        _check_axis_size(name, len(values))
         values = list(values)
     if not isinstance(values, (list, tuple)):
         raise ValueError(f"sweep values for {name} must be a 1-D sequence of real numbers, got {short(values)}")
+    _check_axis_size(name, len(values))
     axis = np.array([real(f"sweep value {name}[{i}]", v) for i, v in enumerate(values)], dtype=np.float64)
     if axis.size == 0:
         raise ValueError(f"sweep axis {name} has zero points; give at least one value")
     return axis
 
 
+def _check_axis_size(name: str, size: int) -> None:
+    if size > MAX_AXIS_VALUES:
+        raise ValueError(f"sweep axis {name} has {size:,} values; at most {MAX_AXIS_VALUES:,} per axis")
+
+
+def check_case_count(sizes) -> None:
+    """Refuse a grid of more than MAX_CASES cases (exact: no integer overflow)."""
+    cases = math.prod(sizes)
+    if cases > MAX_CASES:
+        raise ValueError(f"the sweep grid has {cases:,} cases; at most {MAX_CASES:,} run in one call")
+
+
 def _law_axis(name: str, values) -> np.ndarray:
     if not isinstance(values, (list, tuple)):
         raise ValueError(f"sweep values for {name} must be a list of swing laws, got {short(values)}")
+    _check_axis_size(name, len(values))
     laws = list(values)
     if not laws:
         raise ValueError(f"sweep axis {name} has zero points; give at least one value")
@@ -223,14 +242,14 @@ def sweep(
         raise ValueError(f"sweeps need a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
     if client is not None:
         cluster.check_client(client)
+    # the grid's size before its values are read: a huge grid is refused at once
+    check_case_count(len(values) for values in grid.values() if hasattr(values, "__len__"))
     axes = {parse_name(name): parse_axis(name, values) for name, values in grid.items()}
     check_bank([gait.bank, *axes.get("bank", [])], split.lateral)
     check_four_feet_split([gait.duty, *axes.get("duty", [])], split)
     if fraction is not None and "v" in axes:
         raise ValueError(f"a sweep at={at!r} takes each case's speed from its v_max: drop the v axis, or use at='gait'")
-    shape = tuple(axis.size for axis in axes.values())
-    if int(np.prod(shape)) > MAX_CASES:
-        raise ValueError(f"the sweep grid has {int(np.prod(shape)):,} cases; at most {MAX_CASES:,} run in one call")
+    check_case_count(axis.size for axis in axes.values())
     if scale_masses:
         with_scaled_masses(robot, {name: axis[:1] for name, axis in axes.items()})  # refuses a bar-mass axis
     plan = CasePlan(robot, gait, axes, fraction, scale_masses)
@@ -374,10 +393,10 @@ def _value_error(robot: Robot, gait: Gait, name: str, value, scale_masses: bool 
     return ""
 
 
-def linspace_axis(spec: str) -> np.ndarray:
-    """'start:stop:count' (inclusive) or 'a,b,c' -> values.  A range's values are
-    rounded to 12 significant digits, so that 0.75:0.9:16 runs and writes 0.81, not
-    0.8099999999999999: the value written is the value the case ran at."""
+def linspace_axis(spec: str, most: int = MAX_AXIS_VALUES) -> np.ndarray:
+    """'start:stop:count' (inclusive) or 'a,b,c' -> values, at most ``most`` of them.  A
+    range's values are rounded to 12 significant digits, so that 0.75:0.9:16 runs and
+    writes 0.81, not 0.8099999999999999: the value written is the value the case ran at."""
     if ":" in spec:
         parts = spec.split(":")
         if len(parts) != 3:
@@ -388,13 +407,18 @@ def linspace_axis(spec: str) -> np.ndarray:
             raise ValueError(f"grid range {spec!r} must be start:stop:count with a whole count") from None
         if count < 1:
             raise ValueError(f"grid range {spec!r} has {count} points; give at least one")
-        if count > MAX_CASES:
-            raise ValueError(f"grid range {spec!r} has {count} points; a sweep takes at most {MAX_CASES} cases")
+        if count > most:
+            raise ValueError(f"grid range {short(spec)} has {count:,} points; at most {most:,}")
+        if not (math.isfinite(start) and math.isfinite(stop)):
+            raise ValueError(f"grid range {short(spec)} must start and stop at finite numbers")
         return np.array([float(f"{value:.12g}") for value in np.linspace(start, stop, count)])
+    items = [v for v in spec.split(",") if v.strip()]
+    if len(items) > most:
+        raise ValueError(f"grid values {short(spec)} hold {len(items):,} numbers; at most {most:,}")
     try:
-        return np.array([float(v) for v in spec.split(",") if v.strip()])
+        return np.array([float(v) for v in items])
     except ValueError:
-        raise ValueError(f"grid values {spec!r} must be numbers separated by commas") from None
+        raise ValueError(f"grid values {short(spec)} must be numbers separated by commas") from None
 
 
-__all__ = ["SweepResult", "sweep", "linspace_axis", "progress_bar"]
+__all__ = ["MAX_AXIS_VALUES", "MAX_CASES", "SweepResult", "sweep", "linspace_axis", "progress_bar"]
