@@ -1,10 +1,15 @@
 """A kernel loaded from numba's cache gives the bits of a freshly compiled one, and a
 cold cache says once that it compiles; the precompile's own check (``python -m
-quadsym.precompile --check``, run by ``make test`` before the tests) on a faulty list."""
+quadsym.precompile --check``, run by ``make test`` before the tests) on a faulty
+kernel; and the README's Python and commands reach no kernel signature that the
+precompile's entries leave out."""
 
+import json
 import os
+import re
 import subprocess
 import sys
+from pathlib import Path
 
 # Forces and sweep scalars as exact bits: a worker that loads the kernels from the
 # cache must give the numbers of a process that compiled them (Dask relies on it).
@@ -36,25 +41,38 @@ def test_kernels_from_the_cache_give_the_bits_of_freshly_compiled_ones(tmp_path)
 
 
 def test_the_check_names_a_kernel_the_precompile_left_out(monkeypatch, capsys):
-    """The check counts, per entry kernel, the signatures this process compiled: one
+    """The check counts, per kernel, the signatures this process compiled: one
     compiled signature fails it with the kernel's name; loaded ones pass."""
     from quadsym import precompile
-    from quadsym.dynamics.kernels import split_three
 
     monkeypatch.setattr(precompile, "compile_all", lambda: 0.0)
     monkeypatch.setattr(precompile, "compile_part", lambda part: None)
-    monkeypatch.setattr(precompile, "ENTRY_KERNELS", ("split_three.friction_ratios",))
 
     def kernel_with(misses):
         stats = type("Stats", (), {"cache_misses": misses})()
         return type("Kernel", (), {"signatures": ["signature"], "stats": stats})()
 
-    monkeypatch.setattr(split_three, "friction_ratios", kernel_with({"signature": 1}))
+    loaded = kernel_with({})
+    monkeypatch.setattr(
+        precompile, "kernels", lambda: {"grids.pose_grid": loaded, "x.y": kernel_with({"signature": 1})}
+    )
     assert precompile.check() == 1
-    assert "split_three.friction_ratios (1 signatures)" in capsys.readouterr().err
-    monkeypatch.setattr(split_three, "friction_ratios", kernel_with({}))
+    err = capsys.readouterr().err
+    assert "x.y (1 signatures)" in err and "pose_grid" not in err
+    monkeypatch.setattr(precompile, "kernels", lambda: {"grids.pose_grid": loaded, "x.y": loaded})
     assert precompile.check() == 0
-    assert "loaded from the cache (1 checked)" in capsys.readouterr().out
+    assert "loaded from the cache (2 checked)" in capsys.readouterr().out
+
+
+def test_the_kernels_are_found_by_module_and_name():
+    """The check and the README's test look at every numba kernel of quadsym's modules."""
+    from quadsym import precompile
+    from quadsym.dynamics.kernels import grids, loops
+
+    found = precompile.kernels()
+    assert found["loops.resolve_points"] is loops.resolve_points
+    assert found["grids.kinematics_grid"] is grids.kinematics_grid
+    assert "generated.leg_weights.leg_weights" in found
 
 
 def test_an_unknown_part_is_refused_by_name():
@@ -62,3 +80,74 @@ def test_an_unknown_part_is_refused_by_name():
         [sys.executable, "-m", "quadsym.precompile", "--part", "nonsense"], capture_output=True, text=True
     )
     assert done.returncode != 0 and "unknown precompile part 'nonsense'; known: solve, studies" in done.stderr
+
+
+# One run of each command of the README's command table, cut down in size: a kernel
+# compiles per kind of input (three or four feet down, friction cones or none, the
+# grids a figure draws), not per size.  The figures are drawn but not rendered.
+README_COMMANDS = {
+    "paper": ["paper", "--no-progress"],
+    "solve": ["solve", "--n", "41"],
+    "limit-speed": ["limit-speed"],
+    "sweep": ["sweep", "--grid", "swing_z=quartic,septic", "--grid", "swing_x=paper,quintic"],
+    "plot": ["plot", "{out}/sweep/sweep.csv", "--scalar", "v_max"],
+    "optimize": ["optimize", "--swing-z", "septic", "--bound", "duty=0.75:0.95", "--maximize", "v_max"]
+    + ["--generations", "2", "--no-polish"],
+    "animate": ["animate", "--swing-z", "septic", "--fps", "1", "--periods", "0.1", "--no-progress"],
+    "motors": ["motors", "--swing-z", "septic", "--at-limit", "--mu", "0.6"],
+    "terrain": ["terrain", "--mu", "0.5:0.6:2", "--duties", "0.75,0.85", "--no-progress"],
+    "energy": ["energy", "--v", "0.05:0.1:2"],
+}
+
+# In a fresh process: the precompile's entries, then the README's quick-start Python
+# block as it stands, every command above and the explorer's views (quadsym explore);
+# the kernel signatures the README added, as JSON.
+AFTER_THE_ENTRIES = """
+import json, sys
+from quadsym import precompile
+from quadsym.cli import main
+from quadsym.present import plots
+
+readme_python, commands, out, report = json.loads(sys.argv[1])
+for part in precompile.PARTS:
+    precompile.compile_part(part)
+entries = precompile.signatures()
+plots.figure_files = lambda figure, stem, title=True: {}
+exec(compile(readme_python, "README.md", "exec"), {"__name__": "readme"})
+for name, argv in commands.items():
+    if main([word.replace("{out}", out) for word in argv] + ["--out", f"{out}/{name}"]) != 0:
+        raise SystemExit(f"quadsym {name} failed")
+from quadsym.explore.views import design_views
+from quadsym.present.links import Design
+design_views(Design())
+added = {name: sorted(s - entries.get(name, set())) for name, s in precompile.signatures().items()}
+with open(report, "w") as file:
+    json.dump({name: s for name, s in added.items() if s}, file)
+"""
+
+
+def readme_text() -> str:
+    return (Path(__file__).resolve().parent.parent / "README.md").read_text()
+
+
+def test_the_commands_table_of_the_readme_is_covered_here():
+    """A command the README's table adds needs its run above."""
+    table = readme_text().split("\n| command | writes |\n", 1)[1].split("\n\n", 1)[0]
+    listed = set(re.findall(r"^\| `quadsym ([a-z-]+)", table, flags=re.MULTILINE))
+    assert "paper" in listed and listed == set(README_COMMANDS)
+
+
+def test_the_readme_compiles_nothing_the_precompile_leaves_out(tmp_path):
+    """Every kernel signature the README's Python quick start and commands reach is one
+    the precompile's entries compile (or load): a kernel or a combination of flags they
+    leave out would compile on a user's first run instead.  Quick where the cache is
+    warm (make test precompiles first); signatures do not depend on the cache."""
+    python = re.search(r"```python\n(import numpy as np, quadsym\n.*?)```", readme_text(), flags=re.DOTALL)
+    assert python is not None and "quadsym.limit_speed(robot, gait, mu=0.6)" in python.group(1)
+    report = tmp_path / "added.json"
+    payload = json.dumps([python.group(1), README_COMMANDS, str(tmp_path), str(report)])
+    env = dict(os.environ, QUADSYM_COMPILE_NOTICE="0")
+    done = subprocess.run([sys.executable, "-c", AFTER_THE_ENTRIES, payload], env=env, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-3000:]
+    added = json.loads(report.read_text())
+    assert added == {}, f"kernel signatures the precompile leaves out: {added}"

@@ -5,8 +5,13 @@ optimisation afterwards, and the README's commands, start warm (about 0.5 s)
 instead of compiling.  The entries are split in two halves compiled side by side in
 two processes (numba compiles on one core); numba's cache takes both processes'
 writes.  ``--check`` precompiles the same way, then runs every entry in this
-process, which has compiled nothing, and fails if any of its kernels had to compile
+process, which has compiled nothing, and fails if any kernel had to compile
 instead of loading from the cache (``make test`` runs it before the tests).
+
+The batch kernels (limit speeds and sweep scalars) compile once per combination of
+two flags, four feet down and friction cones (``batch.run_cases``): the entries
+reach all four combinations.  tests/test_precompile.py runs the README's commands
+after the entries and fails on any kernel signature they add.
 """
 
 from __future__ import annotations
@@ -51,6 +56,16 @@ def _solve_entries(quadsym) -> None:
     quadsym.solve(robot, gait, np.linspace(0.0, 8.0, 20_000))  # the parallel loop
     quadsym.solve(robot, quadsym.Gait(v=0.0, a=0.02), np.linspace(0.0, 4.0, 11))
     quadsym.solve(robot, quadsym.Gait(swing_z="septic", duty=0.85), np.linspace(0.0, 8.0, 11))  # four feet down
+    # The slider states and leg kinematics on a grid: the animation and the explorer
+    # (frames_at), the report's criterion table (slider_states).
+    from quadsym.present.animation import frames_at
+
+    frames_at(robot, gait, np.linspace(0.0, 8.0, 11))
+    # Sweeps with the friction cones (three feet) and with four feet down but no cones:
+    # the batch kernels' two combinations the studies half leaves out, here to even the
+    # halves' times (terrain, optimize over duty, limit_speed with mu, motors --at-limit).
+    quadsym.sweep(robot, gait, {"h": [0.15, 0.16]}, mu=0.6)
+    quadsym.sweep(robot, quadsym.Gait(swing_z="septic", duty=0.85), {"h": [0.15, 0.16]})
 
 
 def _study_entries(quadsym) -> None:
@@ -78,35 +93,44 @@ def compile_all() -> float:
     return time.perf_counter() - start
 
 
-# The kernels every entry above reaches (numba dispatchers compiled on their own).
-ENTRY_KERNELS = (
-    "loops.resolve_points",
-    "limit_search.limit_cases",
-    "sweep_scalars.scalar_cases",
-    "split_three.friction_ratios",
-    "slope_limit.slope_limit",
-)
+def kernels() -> dict:
+    """Every numba kernel of quadsym's modules imported so far, by module and name
+    (``loops.resolve_points``, ``generated.leg_weights.leg_weights``)."""
+    from numba.core.dispatcher import Dispatcher
+
+    found = {}
+    for module_name, module in list(sys.modules.items()):
+        if module is None or not (module_name == "quadsym" or module_name.startswith("quadsym.")):
+            continue
+        for name, value in list(vars(module).items()):
+            if isinstance(value, Dispatcher) and value.py_func.__module__ == module_name:
+                short = module_name.removeprefix("quadsym.").removeprefix("dynamics.kernels.")
+                found[f"{short}.{name}"] = value
+    return found
+
+
+def signatures() -> dict:
+    """The signatures each kernel has in this process (compiled or loaded), as text."""
+    return {name: {str(s) for s in kernel.signatures} for name, kernel in kernels().items() if kernel.signatures}
 
 
 def check() -> int:
-    """Precompile in child processes, then run every part here and count the kernels
-    that compiled instead of loading from the cache: none may."""
-    import importlib
-
+    """Precompile in child processes, then run every part here and count, over every
+    kernel, the signatures that compiled instead of loading from the cache: none may."""
     compile_all()
     for part in PARTS:
         compile_part(part)
     misses = []
-    for name in ENTRY_KERNELS:
-        module, function = name.split(".")
-        kernel = getattr(importlib.import_module(f"quadsym.dynamics.kernels.{module}"), function)
-        missed = sum(kernel.stats.cache_misses.get(signature, 0) for signature in kernel.signatures)
+    found = kernels()
+    for name, kernel in sorted(found.items()):
+        missed = sum(1 for signature in kernel.signatures if kernel.stats.cache_misses.get(signature, 0))
         if missed:
             misses.append(f"{name} ({missed} signatures)")
     if misses:
         print(f"quadsym: the precompile left out, and this process compiled: {', '.join(misses)}", file=sys.stderr)
         return 1
-    print(f"quadsym: every kernel of the precompile's entries loaded from the cache ({len(ENTRY_KERNELS)} checked)")
+    loaded = sum(1 for kernel in found.values() if kernel.signatures)
+    print(f"quadsym: every kernel of the precompile's entries loaded from the cache ({loaded} checked)")
     return 0
 
 
@@ -115,7 +139,9 @@ def main(argv=None) -> int:
 
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["--part"] and len(argv) == 2:
+        start = time.perf_counter()
         compile_part(argv[1])
+        print(f"quadsym: precompiled the {argv[1]} half in {time.perf_counter() - start:.0f} s", flush=True)
         return 0
     if argv == ["--check"]:
         return check() if JIT_OPTIONS["cache"] else 0
@@ -124,8 +150,8 @@ def main(argv=None) -> int:
         return 0
     print(
         "quadsym: compiling the kernels into numba's cache: solve (every criterion; plain, lateral, parallel "
-        "and four-feet loops), the limit speeds, sweeps, energy and the limit slope (once; about 10 "
-        "minutes on 2 cores) ...",
+        "and four-feet loops; the kinematics grids), the limit speeds and sweeps (three and four feet down, "
+        "with and without friction cones), energy and the limit slope (once; about 10 minutes on 2 cores) ...",
         flush=True,
     )
     print(f"quadsym: done in {compile_all():.0f} s", flush=True)
