@@ -308,7 +308,7 @@ def test_explore_opens_the_design_of_its_options(tmp_path, monkeypatch):
     robot_file.write_text("L2 = 0.43\n[gait]\nclearance = 0.04\n")
     opened = {}
 
-    def refuse(design, host, port):  # the design the page would open with, then stop there
+    def refuse(design, host, port, auth=None):  # the design the page would open with, then stop there
         opened.update(design=design, host=host, port=port)
         raise KeyboardInterrupt
 

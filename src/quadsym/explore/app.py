@@ -3,7 +3,12 @@
 One ``Explorer`` per browser session.  A changed input is checked as the API checks
 it; a bad entry gets the API's one-line message beside its field, and a design the
 API refuses keeps the last valid views on the page.  The query string is the design
-(``present.links``): opening a link restores it, and every valid change rewrites it."""
+(``present.links``): opening a link restores it, every valid change rewrites it, and
+Back and Forward return to the designs they pass.
+
+The views are built by ``builds``: at once by default, and on a server off its event
+loop, after the page is shown (``begin``), the newest request first and stopped when
+the page closes (``explore.builds``)."""
 
 from __future__ import annotations
 
@@ -13,16 +18,19 @@ import io
 import logging
 import math
 import time
+from functools import partial
 
 import numpy as np
 import panel as pn
 
 from quadsym.dynamics.split import Split
 from quadsym.explore import one_line
+from quadsym.explore.builds import InlineBuilds
 from quadsym.explore.figures import ForcePlots, HeatMap, MachineViews, machine_data
+from quadsym.explore.history import BrowserHistory
 from quadsym.explore.inputs import DEGREES, GAIT_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS, field_inputs
 from quadsym.explore.sweeping import QUANTITIES, SWEEP_FIELDS, SweepJob, sweep_spec
-from quadsym.explore.views import FRAMES_PER_PERIOD, design_views
+from quadsym.explore.views import FRAMES_PER_PERIOD
 from quadsym.model.gait import Gait
 from quadsym.model.gait_fields import GAIT_FIELDS
 from quadsym.model.robot import FIELD_UNITS
@@ -59,12 +67,21 @@ def guarded(callback):
 
 
 class Explorer:
-    """The page of one session, starting from ``start`` or, when given, the link's ``query``."""
+    """The page of one session, starting from ``start`` or, when given, the link's ``query``.
 
-    def __init__(self, start: Design | None = None, query: str = ""):
+    ``builds``: how views are built (default ``InlineBuilds``: at once, and the page
+    shows them when the constructor returns).  With other builds the first build
+    waits for ``begin``."""
+
+    def __init__(self, start: Design | None = None, query: str = "", builds=None):
         start = Design() if start is None else start
         self.design, link_errors = design_from_query(query) if query else (start, {})
+        self.builds = InlineBuilds() if builds is None else builds
+        self.history = BrowserHistory()
+        self.history.param.watch(self._popped, "popped")
         self.views = None
+        self.shown_count = 0  # designs shown so far
+        self._link_when_shown = None  # a slider let go: the design whose link to write once shown
         self.status_text = ""
         self._quiet = False
         self._blamed: set = set()  # fields showing a design-level message
@@ -97,7 +114,7 @@ class Explorer:
         self._build_sweep()
         self._show_design(self.design)
         for field in self.inputs.values():
-            field.watch(self._changed, settled=self.write_link)
+            field.watch(self._changed, settled=self._settled)
         self.player.param.watch(lambda _event: self._draw_frame(), "value")
         self.upload.param.watch(self._load, "value")
         unknown = [text for name, text in link_errors.items() if name not in self.inputs]
@@ -110,8 +127,15 @@ class Explorer:
         for name, text in link_errors.items():
             if name in self.inputs:
                 self.inputs[name].tell(f"from the link: {text}")
-        self.refresh()
+        self.summary.object = '<div class="limit computing" data-v-max="">computing the design ...</div>'
+        self._status("computing the design ...")
         self.layout = self._layout()
+        if builds is None:
+            self.begin()
+
+    def begin(self) -> None:
+        """Build and show the first design (a server calls it once the page is shown)."""
+        self.refresh()
 
     # --- the design -------------------------------------------------------------------
     def _show_design(self, design: Design) -> None:
@@ -123,17 +147,22 @@ class Explorer:
         finally:
             self._quiet = False
 
-    def _load_design(self, design: Design) -> bool:
-        """A whole new design (a robot file, a sweep's cell): shown with every input set
-        and the old messages cleared, or refused (False) with the page as it was."""
-        if not self.set_design(design):
-            return False
-        self._show_design(self.design)
-        for field in self.inputs.values():
-            field.tell("")
-        self._blamed.clear()
-        self.link_message.object, self.link_message.visible = "", False
-        return True
+    def _load_design(self, design: Design, then=None, link: bool = True) -> None:
+        """A whole new design (a robot file, a sweep's cell, Back or Forward): shown with
+        every input set and the old messages cleared, or refused with the page as it
+        was; ``then(shown)`` once it is decided."""
+
+        def decided(shown: bool) -> None:
+            if shown:
+                self._show_design(self.design)
+                for field in self.inputs.values():
+                    field.tell("")
+                self._blamed.clear()
+                self.link_message.object, self.link_message.visible = "", False
+            if then is not None:
+                then(shown)
+
+        self.set_design(design, link=link, then=decided)
 
     @property
     def shown_design(self) -> Design:
@@ -156,27 +185,27 @@ class Explorer:
         field.tell("")
         self.set_design(design, blame=name, link=not field.dragged)
 
-    def set_design(self, design: Design, blame: str | None = None, link: bool = True) -> bool:
-        """Show a design; False (and the API's message beside ``blame``) when it is refused.
-        ``link``: rewrite the URL (not while a slider is dragged: each would be a history entry)."""
-        previous, self.design = self.design, design
-        if self.refresh(blame, link):
-            return True
-        self.design = previous if blame is None else design
-        return False
+    def set_design(self, design: Design, blame: str | None = None, link: bool = True, then=None) -> None:
+        """Show a design, or the API's message beside ``blame`` when it is refused;
+        ``then(shown)`` once it is decided.  ``link``: rewrite the URL (not while a
+        slider is dragged: each would be a history entry)."""
+        self.design = design
+        self.refresh(blame, link, then)
 
     @guarded
-    def refresh(self, blame: str | None = None, link: bool = True) -> bool:
-        """Recompute and redraw the views of the current design."""
-        started = time.perf_counter()
-        try:
-            views = design_views(self.design)
-        except ValueError as exc:
-            if blame is not None:
-                self.inputs[blame].tell(one_line(exc))
-                self._blamed.add(blame)
-            self._status(f"not shown: {one_line(exc)}; the views show the last valid design", error=True)
-            return False
+    def refresh(self, blame: str | None = None, link: bool = True, then=None) -> None:
+        """Build the current design's views and show them when they are ready."""
+        design, started = self.design, time.perf_counter()
+        if self.builds.busy:
+            self._status("computing ...")
+        self.builds.request(
+            design,
+            partial(self._show_views, blame, link, started, then),
+            partial(self._refused, design, blame, then),
+        )
+
+    @guarded
+    def _show_views(self, blame, link, started, then, views) -> None:
         for name in self._blamed:
             self.inputs[name].tell("")
         self._blamed.clear()
@@ -190,17 +219,51 @@ class Explorer:
             self.notes.object = "<br>".join(html.escape(note) for note in views.notes)
             self.notes.visible = bool(views.notes)
             self._status(f"design shown ({1e3 * (time.perf_counter() - started):.0f} ms)")
-        if link:
+            if link or views.design == self._link_when_shown:
+                self.write_link()
+                self._link_when_shown = None
+        self.shown_count += 1
+        if then is not None:
+            then(True)
+
+    @guarded
+    def _refused(self, design, blame, then, exc) -> None:
+        if blame is not None:
+            self.inputs[blame].tell(one_line(exc))
+            self._blamed.add(blame)
+        elif self.design is design:  # a whole design refused: the page keeps the one it shows
+            self.design = self.shown_design
+        self._status(f"not shown: {one_line(exc)}; the views show the last valid design", error=True)
+        if then is not None:
+            then(False)
+
+    @guarded
+    def _settled(self) -> None:
+        """A slider let go: its design gets its link once it is shown (maybe already)."""
+        if self.views is not None and self.views.design == self.design:
             self.write_link()
-        return True
+        else:
+            self._link_when_shown = self.design
 
     @guarded
     def write_link(self) -> None:
-        """The URL's query string: the design shown."""
-        location = pn.state.location
-        if location is not None:
-            query = design_query(self.shown_design)
-            location.search = f"?{query}" if query else ""
+        """The URL's query string: the design shown (a new history entry when it changed)."""
+        self.history.search = design_query(self.shown_design)
+
+    @guarded
+    def _popped(self, event) -> None:
+        """Back or Forward: the design of the address the browser went to."""
+        if not event.new:
+            return
+        query = event.new.lstrip("?")
+        self.history.popped = ""  # ready for the next one, which may be the same address
+        design, errors = design_from_query(query)
+        self.history.search = query  # the browser is there already: no new entry
+        self._load_design(design, link=False)
+        if errors:
+            text = "; ".join(errors.values())
+            self.link_message.object = f"from the link: {html.escape(text)}"
+            self.link_message.visible = True
 
     def _status(self, text: str, error: bool = False) -> None:
         kind = "status-error" if error else "status-ok"
@@ -231,10 +294,10 @@ class Explorer:
         except ValueError as exc:
             self._upload_message(one_line(exc))
             return
-        if self._load_design(design):
-            self._upload_message("")
-        else:
-            self._upload_message(f"{source} was read, but: {self.status_text}")
+        self._load_design(
+            design,
+            then=lambda shown: self._upload_message("" if shown else f"{source} was read, but: {self.status_text}"),
+        )
 
     def _upload_message(self, text: str) -> None:
         self.upload_message.object = f'<span class="field-error">{html.escape(text)}</span>' if text else ""
@@ -254,7 +317,8 @@ class Explorer:
         return setup_to_toml(design.robot, design.gait, header=header, split=Split(**design.split))
 
     def close(self) -> None:
-        """The session ended: stop its sweep."""
+        """The session ended: stop its builds and its sweep."""
+        self.builds.close()
         if self.job is not None:
             self.job.cancel()
         if self._poller is not None:
@@ -355,10 +419,14 @@ class Explorer:
         except ValueError as exc:
             self.sweep_status.object = f'<span class="field-error">{html.escape(one_line(exc))}</span>'
             return
-        if self._load_design(design):
-            self.sweep_status.object = f"loaded {job.spec.x_name} = {x:.6g}, {job.spec.y_name} = {y:.6g}"
-        else:
-            self.sweep_status.object = f"that case cannot be shown: {html.escape(self.status_text)}"
+        loaded = f"loaded {job.spec.x_name} = {x:.6g}, {job.spec.y_name} = {y:.6g}"
+
+        def decided(shown: bool) -> None:
+            self.sweep_status.object = (
+                loaded if shown else f"that case cannot be shown: {html.escape(self.status_text)}"
+            )
+
+        self._load_design(design, then=decided)
 
     # --- the page ---------------------------------------------------------------------
     def _layout(self):
@@ -402,7 +470,7 @@ class Explorer:
         )
         tabs = pn.Tabs(("Forces and machine", design_tab), ("Motors", self.motors), ("Sweep", sweep_tab))
         main = pn.Column(self.summary, self.notes, tabs)
-        return pn.Row(pn.pane.HTML(f"<style>{STYLE}</style>", width=0, height=0, margin=0), sidebar, main)
+        return pn.Row(pn.pane.HTML(f"<style>{STYLE}</style>", width=0, height=0, margin=0), self.history, sidebar, main)
 
 
 def _range(field: str, label: str, text: str) -> tuple:
@@ -426,7 +494,8 @@ def _axis_label(name: str) -> str:
 
 
 def summary_html(views) -> str:
-    """The limit speed (with data attributes holding the exact numbers) and the cost of transport."""
+    """The limit speed (with data attributes holding the exact numbers, and the gait's
+    speed v whose views these are) and the cost of transport."""
     gait = views.design.gait
     energy = views.energy
     cost = (
@@ -437,9 +506,11 @@ def summary_html(views) -> str:
         else ""
     )
     if views.limit is None:
-        return f'<div class="limit" data-v-max="">{html.escape(views.unavailable)}</div>' + cost
+        return f'<div class="limit" data-v="{gait.v!r}" data-v-max="">{html.escape(views.unavailable)}</div>' + cost
     limit = views.limit
-    attributes = f'data-v-max="{limit.v!r}" data-leg="{limit.leg}" data-fraction="{limit.fraction!r}"'
+    attributes = (
+        f'data-v="{gait.v!r}" data-v-max="{limit.v!r}" data-leg="{limit.leg}" data-fraction="{limit.fraction!r}"'
+    )
     if math.isinf(limit.v):
         text = f'<b>no limit speed (<span class="v-max">inf</span>)</b>: {html.escape(limit.reason)}.'
     else:

@@ -124,6 +124,22 @@ def machine_data(views: DesignViews, i: int) -> dict:
     }
 
 
+def side_extent(views: DesignViews, margin: float = 0.05) -> tuple:
+    """The side view's corners (x, z) [m]: every joint of every frame, the body and the
+    ground under the feet, as drawn (turned by the slope), with ``margin`` around."""
+    slope = views.design.gait.slope
+    points = views.frames.points
+    x = np.concatenate([points[name][0].ravel() for name in points])
+    z = np.concatenate([points[name][2].ravel() for name in points])
+    x, z = tilted(x, z, slope)
+    side, _ = body_outline(views.design.robot, slope)
+    feet_x = points["C5"][0].ravel()
+    ground = tilted(feet_x, np.full(feet_x.shape, -views.design.robot.h), slope)
+    xs = np.concatenate([x, side[0], ground[0]])
+    zs = np.concatenate([z, side[1], ground[1]])
+    return (float(xs.min()) - margin, float(zs.min()) - margin), (float(xs.max()) + margin, float(zs.max()) + margin)
+
+
 class ForcePlots:
     """N, F, F_D and F_A over one period: the swings as bands, the jumps, the limit
     speed's instant and the time cursor shared with the machine; then the friction
@@ -132,11 +148,14 @@ class ForcePlots:
     def __init__(self, width: int = 470, height: int = 230):
         self.sources, self.jumps, self.bands, self.band_labels = {}, {}, {}, {}
         self.cursors, self.limits, self.figures = [], [], []
+        # One period, exactly (a data range would pad it and round it to its ticks).
+        self.time_range = Range1d(0.0, 1.0, name="time-range")
         for quantity in QUANTITIES:
             fig = figure(
                 width=width,
                 height=height,
                 title=TITLES[quantity],
+                x_range=self.time_range,
                 x_axis_label="t [s]",
                 y_axis_label=f"{quantity} [N]",
                 tools="pan,wheel_zoom,box_zoom,reset,save",
@@ -181,8 +200,6 @@ class ForcePlots:
             self.limits.append(limit)
             self.figures.append(fig)
         self._friction_figure(width, height)
-        for fig in self.figures[1:]:
-            fig.x_range = self.figures[0].x_range
 
     def _friction_figure(self, width: int, height: int) -> None:
         """|F|/N per support foot, the split's mu dashed, the slipping points as crosses."""
@@ -190,6 +207,7 @@ class ForcePlots:
             width=width,
             height=height,
             title="friction ratio |F|/N each foot needs",
+            x_range=self.time_range,
             x_axis_label="t [s]",
             y_axis_label="|F|/N",
             y_range=Range1d(0.0, 2.0),
@@ -221,7 +239,7 @@ class ForcePlots:
                 band.fill_color = LEG_COLOURS[LEGS.index(swing.leg)]
                 text.x, text.y, text.text = 0.5 * (swing.start + swing.end), 4, f"{swing.leg} swings"
         end = float(views.curves.t[3][-1])
-        self.figures[0].x_range.start, self.figures[0].x_range.end = 0.0, end
+        self.time_range.update(start=0.0, end=end, reset_start=0.0, reset_end=end)
         limit = views.limit
         binds = limit is not None and np.isfinite(limit.v)
         for span, fig, quantity in zip(self.limits, self.figures, QUANTITIES):
@@ -265,14 +283,15 @@ class MachineViews:
         self.ground = ColumnDataSource({"x": [], "z": []})
         self.body_side = ColumnDataSource({"x": [], "z": []})
         self.body_top = ColumnDataSource({"x": [], "y": []})
-        x_range = Range1d(-0.6, 0.6)
-        common = dict(width=width, x_range=x_range, tools="pan,wheel_zoom,reset,save")
+        # Each view its own x range: turned by a slope, the side view reaches further.
+        common = dict(width=width, tools="pan,wheel_zoom,reset,save")
         self.side = figure(
             height=250,
             title="side view: ground forces as arrows",
             x_axis_label="x [m]",
             y_axis_label="z [m]",
-            y_range=Range1d(-0.3, 0.1),
+            x_range=Range1d(-0.6, 0.6, name="side-x-range"),
+            y_range=Range1d(-0.3, 0.1, name="side-y-range"),
             **common,
         )
         self.side.line("x", "z", source=self.ground, color="#7f7f7f", line_width=1.5)
@@ -290,7 +309,14 @@ class MachineViews:
                 line_width=2,
             )
         )
-        self.top = figure(height=250, title="top view", x_axis_label="x [m]", y_range=Range1d(-0.5, 0.5), **common)
+        self.top = figure(
+            height=250,
+            title="top view",
+            x_axis_label="x [m]",
+            x_range=Range1d(-0.6, 0.6),
+            y_range=Range1d(-0.5, 0.5),
+            **common,
+        )
         self.top.yaxis.axis_label = "y [m]"
         self.top.patch("x", "y", source=self.body_top, color="#d9d9d9")
         self.top.patch("x", "y", source=self.polygon, fill_color="#2ca02c", fill_alpha=0.15, line_color="#2ca02c")
@@ -298,12 +324,13 @@ class MachineViews:
         self.top.scatter("x", "y", source=self.centre, marker="cross", size=16, color="black", line_width=2)
 
     def update(self, views: DesignViews) -> None:
+        low, high = side_extent(views)
+        self.side.x_range.start, self.side.x_range.end = low[0], high[0]
+        self.side.y_range.start, self.side.y_range.end = low[1], high[1]
         p = views.frames.points
         reach = float(np.abs(p["C5"][0]).max()) * 1.2
         width = float(np.abs(p["C5"][1]).max()) * 1.2
-        top = max(float(np.max(p[name][2])) for name in p) + 0.05
-        self.side.x_range.start, self.side.x_range.end = -reach, reach
-        self.side.y_range.start, self.side.y_range.end = -views.design.robot.h - 0.08, top
+        self.top.x_range.start, self.top.x_range.end = -reach, reach
         self.top.y_range.start, self.top.y_range.end = -width, width
 
     def draw(self, data: dict) -> None:

@@ -4,7 +4,8 @@ machine, each with its message line beside it.
 An input reads its widget into the value the API takes (``read``, which raises the
 API's own ValueError for a bad entry) and shows a design's value (``show``).  The
 numbers are typed as text and read like a link's, so any value, inf included,
-reads back exactly; the gait's main knobs are sliders."""
+reads back exactly; the gait's main knobs are sliders, each with a box beside it that
+takes a typed value (10, not the 10.10 a drag lands on)."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import html
 import math
 
 import panel as pn
+import param
 
 from quadsym.dynamics.criteria import CRITERIA
 from quadsym.model.gait import swing_order
@@ -43,6 +45,8 @@ LABELS = {
 }
 CUSTOM = "custom"
 WIDTH = 300
+# A slider's typed-value box [px]; the slider takes the rest of the width.
+TYPED_WIDTH = 80
 
 
 def label(name: str) -> str:
@@ -73,11 +77,20 @@ class FieldInput:
         name = self.name
         if name in SLIDERS:
             start, end, step = SLIDERS[name]
-            return [
-                pn.widgets.FloatSlider(
-                    label=label(name), start=start, end=end, step=step, width=WIDTH, css_classes=[f"input-{name}"]
-                )
-            ]
+            slider = pn.widgets.FloatSlider(
+                label=label(name),
+                start=start,
+                end=end,
+                step=step,
+                width=WIDTH - TYPED_WIDTH - 10,
+                css_classes=[f"input-{name}"],
+            )
+            typed = pn.widgets.FloatInput(
+                label="value", step=step, width=TYPED_WIDTH, css_classes=[f"typed-{name}"], align="end"
+            )
+            slider.param.watch(lambda event: setattr(typed, "value", event.new), "value")
+            typed.param.watch(lambda event: self._typed(event.new), "value")
+            return [slider, typed]
         if name in PER_LEG_FIELDS:
             return [pn.widgets.TextInput(label=leg, width=68, css_classes=[f"input-{name}-{leg}"]) for leg in LEGS]
         if name == "swing_z":
@@ -94,7 +107,21 @@ class FieldInput:
             return [pn.widgets.Checkbox(label=label(name), width=WIDTH)]
         return [pn.widgets.TextInput(label=label(name), width=WIDTH, css_classes=[f"input-{name}"])]
 
+    def _typed(self, value) -> None:
+        """A value typed beside a slider: the slider goes there, as if let go there."""
+        slider = self.widgets[0]
+        if value is None or not math.isfinite(value):  # an emptied box: back to the slider's value
+            self.widgets[1].value = slider.value
+            return
+        if value == slider.value:  # the slider's own value, shown in the box
+            return
+        slider.start, slider.end = min(slider.start, value), max(slider.end, value)
+        with param.edit_constant(slider):  # value_throttled is the browser's, read-only elsewhere
+            slider.param.update(value=value, value_throttled=value)
+
     def _layout(self) -> list:
+        if self.name in SLIDERS:
+            return [pn.Row(*self.widgets, margin=0)]
         if self.name in PER_LEG_FIELDS:
             return [pn.pane.HTML(f"<b>{label(self.name)}</b>", margin=(4, 5, 0, 5)), pn.Row(*self.widgets)]
         return self.widgets
@@ -106,7 +133,9 @@ class FieldInput:
             slider.param.watch(lambda _event: setattr(self, "dragged", slider.value != slider.value_throttled), "value")
             if settled is not None:
                 slider.param.watch(lambda _event: settled(), "value_throttled")
-        for widget in self.widgets:
+        # A slider's typed box reaches the callback through the slider.
+        watched = self.widgets[:1] if self.name in SLIDERS else self.widgets
+        for widget in watched:
             widget.param.watch(lambda _event: callback(self.name), "value")
 
     # --- reading and showing ------------------------------------------------------------
@@ -143,6 +172,7 @@ class FieldInput:
             start, end, _ = SLIDERS[name]
             widgets[0].start, widgets[0].end = min(start, shown), max(end, shown)
             widgets[0].value = shown
+            widgets[1].value = shown
         elif name in PER_LEG_FIELDS:
             for widget, item in zip(widgets, shown):
                 widget.value = field_text(float(item))

@@ -79,15 +79,26 @@ def swing_bands(design: Design) -> tuple:
     )
 
 
+def _go_on() -> None:
+    """The default between stages of a build: never stop."""
+
+
 def design_views(
-    design: Design, points_per_phase: int = POINTS_PER_PHASE, frames_per_period: int = FRAMES_PER_PERIOD
+    design: Design,
+    points_per_phase: int = POINTS_PER_PHASE,
+    frames_per_period: int = FRAMES_PER_PERIOD,
+    go_on=_go_on,
 ) -> DesignViews:
-    """The explorer's views of a design; a design the API refuses raises its ValueError."""
+    """The explorer's views of a design; a design the API refuses raises its ValueError.
+    ``go_on()`` is called between the stages and may raise to stop the build there
+    (the explorer stops the build of a page that has closed)."""
     robot, gait = design.robot, design.gait
     split = solver_options(**design.split)
     curves = period_curves(robot, gait, points_per_phase, split)
+    go_on()
     t = np.linspace(0.0, curves.t[3][-1], frames_per_period + 1)[:-1]
     machine = frames_at(robot, gait, t, design.split)
+    go_on()
     # The warnings of a solve over the curves' grid, as a solve gives them (Result.notes).
     grid = np.concatenate(curves.t)
     solved = solve(robot, gait, grid, **design.split)
@@ -95,13 +106,17 @@ def design_views(
     limit = result = slopes = None
     unavailable = ""
     if gait.periodic:
+        go_on()
         if design.lateral and design.mu is not None:
             unavailable = "the limit speed with mu and lateral friction is not available (without mu it is)"
         else:
             limit = limit_speed(robot, gait, lateral=design.lateral, mu=design.mu)
+        go_on()
         result = energy(robot, gait, 1.0, **design.split)
         if gait.bank == 0.0:
+            go_on()
             up = limit_slopes(robot, gait, [design.mu], "up")[0]
+            go_on()
             slopes = (up, limit_slopes(robot, gait, [design.mu], "down")[0])
     else:
         unavailable = "the limit speed and the motor figures need a constant speed (a = 0)"
