@@ -17,12 +17,13 @@ import pytest
 import quadsym
 from quadsym.cli import main
 from quadsym.explore.app import Explorer
-from quadsym.explore.figures import force_data, jump_data, machine_data
+from quadsym.explore.figures import UNBOUNDED_COLOUR, force_data, jump_data, machine_data
 from quadsym.explore.inputs import GAIT_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS, FieldInput
 from quadsym.explore.sweeping import SweepJob, sweep_spec
 from quadsym.explore.views import design_views
 from quadsym.model.gait_fields import GAIT_FIELD_TABLE, GAIT_FIELDS, NUMBER_FIELDS
 from quadsym.model.robotfile import setup_from_toml
+from quadsym.present.animation import tilted
 from quadsym.present.links import SPLIT_DEFAULTS, Design, design_from_query
 
 SEPTIC = quadsym.Gait(swing_z="septic")
@@ -392,3 +393,78 @@ def test_unbounded_friction_shows_the_tipping_slopes_and_no_mu_line():
     from quadsym.explore.app import slopes_html
 
     assert "unbounded friction" in slopes_html(views)
+
+
+def test_a_typed_value_moves_its_slider_and_reaches_the_design():
+    explorer = Explorer(Design(gait=SEPTIC))
+    slider, typed = explorer.inputs["slope"].widgets
+    typed.value = 10.0  # degrees, as the slider; a drag lands on 10.10
+    assert slider.value == 10.0 and explorer.design.gait.slope == math.radians(10.0)
+    assert explorer.views.design.gait.slope == math.radians(10.0) and not explorer.inputs["slope"].dragged
+    assert design_from_query(explorer.history.search) == (Design(gait=explorer.design.gait), {})
+    typed.value = 40.0  # beyond the slider's end: the slider reaches it
+    assert slider.end == 40.0 and slider.value == 40.0
+    explorer.inputs["v"].widgets[0].value = 0.13  # and a drag shows in the box
+    assert explorer.inputs["v"].widgets[1].value == 0.13
+
+
+def test_the_force_plots_span_one_period_and_the_side_view_holds_every_joint():
+    for gait in (SEPTIC, quadsym.Gait(swing_z="septic", v=0.136, slope=math.radians(12.0))):
+        explorer = Explorer(Design(gait=gait))
+        period = 4 * quadsym.solve(quadsym.Robot.paper(), gait, [0.0]).T
+        time_range = explorer.forces.time_range
+        assert (time_range.start, time_range.end) == (0.0, period)
+        assert all(fig.x_range is time_range for fig in explorer.forces.figures)
+        # every joint of every frame, turned by the slope as drawn, inside the side view
+        side = explorer.machine.side
+        points = explorer.views.frames.points
+        for name in points:
+            x, z = tilted(points[name][0], points[name][2], gait.slope)
+            assert side.x_range.start < x.min() and x.max() < side.x_range.end, name
+            assert side.y_range.start < z.min() and z.max() < side.y_range.end, name
+    feet_x, feet_z = tilted(points["C5"][0], points["C5"][2], gait.slope)
+    assert feet_z.min() < -0.25  # on the 12 deg slope the rear feet are far below the body
+
+
+@pytest.mark.parametrize(
+    "host, basic_auth, cookie_secret, insecure, refused",
+    [
+        ("0.0.0.0", None, None, False, "--host 0.0.0.0 serves the design studio to the network: give --basic-auth"),
+        ("192.168.1.5", None, None, False, "--host 192.168.1.5 serves"),
+        ("myhost.example", None, None, False, "--host myhost.example serves"),
+        ("0.0.0.0", "secret", None, True, "--insecure and --basic-auth contradict each other"),
+        ("0.0.0.0", " ", None, False, "--basic-auth must not be empty"),
+        ("127.0.0.1", None, "abc", False, "--cookie-secret signs the login of --basic-auth"),
+    ],
+)
+def test_explore_refuses_the_network_without_a_password_or_insecure(host, basic_auth, cookie_secret, insecure, refused):
+    from quadsym.cli.explore import access
+
+    with pytest.raises(ValueError, match=refused):
+        access(host, basic_auth, cookie_secret, insecure)
+
+
+def test_explore_serves_the_network_behind_a_password_or_when_told_insecure(capsys):
+    from quadsym.cli.explore import access
+
+    for host in ("127.0.0.1", "localhost", "::1", "127.0.0.2"):
+        assert access(host, None, None, False) == ({}, "this machine only")
+    auth, who = access("0.0.0.0", "secret", None, False)
+    assert auth["basic_auth"] == "secret" and len(auth["cookie_secret"]) >= 32 and "password" in who
+    assert access("0.0.0.0", "secret", "given", False)[0]["cookie_secret"] == "given"
+    assert access("0.0.0.0", None, None, True)[1].startswith("WITHOUT a password (--insecure)")
+    assert main(["explore", "--no-browser", "--host", "0.0.0.0", "--port", "0"]) == 2
+    error = capsys.readouterr().err.strip()
+    assert error == (
+        "quadsym: error: --host 0.0.0.0 serves the design studio to the network: "
+        "give --basic-auth PASSWORD, or --insecure to serve it without one"
+    )
+
+
+def test_the_heat_map_marks_an_unbounded_cell_apart_from_its_scale():
+    explorer = Explorer(Design(gait=SEPTIC))
+    values = np.array([[0.5, np.inf], [1.5, np.nan]])
+    explorer.heat.show(np.array([0.4, 0.5]), np.array([0.1, 0.2]), values, np.full((2, 2), ""), ("x", "y", "q"))
+    assert (explorer.heat.mapper.low, explorer.heat.mapper.high) == (0.5, 1.5)
+    assert explorer.heat.mapper.high_color == UNBOUNDED_COLOUR
+    assert list(explorer.heat.source.data["shown"]) == ["0.5", "unbounded", "1.5", "invalid"]

@@ -33,6 +33,8 @@ from quadsym.present.curves import QUANTITIES
 TITLES = {q.name: f"{q.label} [{q.unit}]" for q in FORCES}
 # The length [m] of the largest normal force's arrow.
 ARROW_LENGTH = 0.1
+# An infinite (unbounded) sweep value: beyond the colour scale, the sweep figures' magenta.
+UNBOUNDED_COLOUR = "#ff00ff"
 
 
 def force_data(views: DesignViews, quantity: str) -> dict:
@@ -347,14 +349,22 @@ class MachineViews:
         )
 
 
+def cell_text(value: float) -> str:
+    """A sweep cell's value as its tooltip says it."""
+    if np.isnan(value):
+        return "invalid"
+    return "unbounded" if np.isinf(value) else f"{value:.6g}"
+
+
 class HeatMap:
-    """The sweep's heat map; a tap on a cell reports its index (row by row) to ``on_pick``."""
+    """The sweep's heat map; a tap on a cell reports its index (row by row) to ``on_pick``.
+    Invalid cells are grey, unbounded ones (inf) UNBOUNDED_COLOUR, beyond the scale."""
 
     def __init__(self, on_pick, width: int = 640, height: int = 460):
         self.source = ColumnDataSource(
-            {"x": [], "y": [], "w": [], "h": [], "value": [], "error": []}, name="sweep-cells"
+            {"x": [], "y": [], "w": [], "h": [], "value": [], "shown": [], "error": []}, name="sweep-cells"
         )
-        self.mapper = LinearColorMapper(palette=Viridis256, nan_color="#dddddd")
+        self.mapper = LinearColorMapper(palette=Viridis256, nan_color="#dddddd", high_color=UNBOUNDED_COLOUR)
         self.figure = figure(width=width, height=height, tools="tap,reset,save", title="sweep", name="sweep-map")
         self.figure.rect(
             "x",
@@ -367,7 +377,7 @@ class HeatMap:
             nonselection_fill_alpha=1.0,
         )
         self.figure.add_layout(ColorBar(color_mapper=self.mapper, width=12), "right")
-        self.figure.add_tools(HoverTool(tooltips=[("x", "@x"), ("y", "@y"), ("value", "@value"), ("", "@error")]))
+        self.figure.add_tools(HoverTool(tooltips=[("x", "@x"), ("y", "@y"), ("value", "@shown"), ("", "@error")]))
         self.figure.select_one(TapTool).behavior = "select"
         self.on_pick = on_pick
         self.source.selected.on_change("indices", self._picked)
@@ -385,6 +395,7 @@ class HeatMap:
             "w": np.full(xx.size, step(x)),
             "h": np.full(xx.size, step(y)),
             "value": values.ravel(),
+            "shown": [cell_text(v) for v in values.ravel()],
             "error": [str(e) for e in errors.ravel()],
         }
         self.source.selected.indices = []
