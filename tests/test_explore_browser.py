@@ -14,6 +14,7 @@ import signal
 import subprocess
 import sys
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -67,6 +68,7 @@ def server():
     if not match:
         process.kill()
         pytest.fail(f"quadsym explore did not start: {line!r} {''.join(log)}")
+    SERVER_PIDS[match.group(1)] = process.pid
     yield match.group(1)
     process.send_signal(signal.SIGINT)
     # Ctrl-C is handled once the main thread leaves the call it is in: a design build
@@ -87,6 +89,14 @@ def server():
     text = "".join(log)
     assert "Traceback" not in text and "internal error" not in text, text
     assert text.strip().splitlines()[-1] == "quadsym: explore stopped", text
+
+
+SERVER_PIDS: dict = {}
+
+
+@pytest.fixture(scope="module")
+def server_pid(server) -> int:
+    return SERVER_PIDS[server]
 
 
 @pytest.fixture(scope="module")
@@ -297,3 +307,83 @@ def test_the_design_downloads_as_toml_and_a_robot_file_loads(server, browser, tm
     robot = quadsym.Robot.paper().replace(L2=0.44, h=0.16)
     assert shown_limit_when(page, quadsym.limit_speed(robot, quadsym.Gait(swing_z="septic", clearance=0.04)).v)
     page.close()
+
+
+def type_speed(page, v: float) -> None:
+    """Type a speed into the box beside its slider and wait for the page to show its views."""
+    box = page.locator(".typed-v input").first
+    box.fill(repr(v))
+    box.press("Enter")
+    page.locator(f'.limit[data-v="{v!r}"]').first.wait_for()
+
+
+def test_back_and_forward_show_the_designs_they_pass(server, browser):
+    page = open_page(browser, server + "?swing_z=septic")
+    for v in (0.1, 0.14):
+        type_speed(page, v)
+    assert page.evaluate("location.search") == "?v=0.14&swing_z=septic"
+    page.go_back()
+    page.locator('.limit[data-v="0.1"]').first.wait_for()
+    assert page.evaluate("location.search") == "?v=0.1&swing_z=septic"
+    assert page.locator(".typed-v input").first.input_value() == "0.1"
+    expected = force_data(design_views(Design(gait=quadsym.Gait(v=0.1, swing_z="septic"))), "N")["B1"]
+    np.testing.assert_allclose(source_column(page, "force-N", "B1"), expected, rtol=0, atol=1e-9)
+    page.go_forward()
+    page.locator('.limit[data-v="0.14"]').first.wait_for()
+    page.go_back()
+    page.go_back()
+    page.locator('.limit[data-v="0.12"]').first.wait_for()
+    assert page.evaluate("location.search") == "?swing_z=septic"
+    assert page.locator(".typed-v input").first.input_value() == "0.12"
+    page.close()
+
+
+def test_eight_pages_at_once_each_show_their_own_design(server, browser):
+    """Eight sessions opened together, each typing its own speed: every page shows the
+    API's curves and limit speed for its own design, none another's."""
+    pages = []
+    for _ in range(8):
+        page = browser.new_page()
+        page.set_default_timeout(PAGE_TIMEOUT_MS)
+        page.goto(server + "?swing_z=septic&duty=0.8")
+        pages.append(page)
+    speeds = [0.05 + 0.01 * i for i in range(8)]
+    for page in pages:
+        page.wait_for_selector(".v-max")
+    for page, v in zip(pages, speeds):  # all typed before any is awaited
+        box = page.locator(".typed-v input").first
+        box.fill(repr(v))
+        box.press("Enter")
+    for page, v in zip(pages, speeds):
+        page.locator(f'.limit[data-v="{v!r}"]').first.wait_for()
+        gait = quadsym.Gait(swing_z="septic", duty=0.8, v=v)
+        expected = force_data(design_views(Design(gait=gait)), "F_A")["B2"]
+        np.testing.assert_allclose(source_column(page, "force-F_A", "B2"), expected, rtol=0, atol=1e-9)
+        assert shown_limit(page) == quadsym.limit_speed(quadsym.Robot.paper(), gait).v
+    for page in pages:
+        page.close()
+
+
+def server_cpu_seconds(pid: int) -> float:
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")  # utime + stime
+
+
+def test_a_page_closed_during_its_sweep_stops_the_sweep(server, server_pid, browser):
+    from quadsym.explore.server import SESSION_CHECK_MS, SESSION_LINGER_MS
+
+    page = open_page(browser, server + "?swing_z=septic")
+    page.get_by_text("Sweep", exact=True).click()
+    for selector, text in ((".sweep-x-range input", "0.40, 0.50, 60"), (".sweep-y-range input", "0.12, 0.20, 80")):
+        page.locator(selector).fill(text)
+        page.locator(selector).press("Enter")
+    page.locator(".sweep-run button").click()
+    page.wait_for_function(
+        "() => Array.from(Bokeh.documents[0].get_model_by_name('sweep-cells').data.value).some(Number.isFinite)"
+    )
+    page.close()  # 4800 cases, a few rows done: the rest would take a minute or more
+    time.sleep((SESSION_LINGER_MS + SESSION_CHECK_MS) / 1e3 + 3.0)  # the session ended, its row finished
+    before = server_cpu_seconds(server_pid)
+    time.sleep(3.0)
+    used = server_cpu_seconds(server_pid) - before
+    assert used < 0.5, f"the server used {used:.2f} s of CPU in 3 s after its only page closed"
