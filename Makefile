@@ -9,14 +9,17 @@ RUN_STAMP := $(VENV)/.runtime-installed
 
 install: $(STAMP)
 
-# What running needs and nothing more: `make run` on a fresh clone answers in about
-# a minute and a half (the first solve compiles only its own kernels, about 10 s).
+# What running needs and nothing more: `make run` on a fresh clone answers in 40 s
+# (pip 27 s, then the first solve compiles only its own kernels, 14 s; measured on 2
+# cores shared with other work, 2026-12-23, as in the README's quick start).
 $(RUN_STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet -e .
 	touch $(RUN_STAMP)
 
-# Everything else: the test and cluster extras, and every kernel compiled into the cache.
+# Everything else: the test, cluster and explorer extras, and every kernel the README's
+# commands use compiled into the cache (from a fresh clone 9 min on the same machine:
+# pip 1 min, the precompile 8 min).
 $(STAMP): $(RUN_STAMP)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[dev,dask,explore]'

@@ -151,7 +151,7 @@ def main(argv=None) -> int:
     print(
         "quadsym: compiling the kernels into numba's cache: solve (every criterion; plain, lateral, parallel "
         "and four-feet loops; the kinematics grids), the limit speeds and sweeps (three and four feet down, "
-        "with and without friction cones), energy and the limit slope (once; about 10 minutes on 2 cores) ...",
+        "with and without friction cones), energy and the limit slope (once; about 8 minutes on 2 cores) ...",
         flush=True,
     )
     print(f"quadsym: done in {compile_all():.0f} s", flush=True)
