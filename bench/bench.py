@@ -312,6 +312,9 @@ TARGETS = {
     "four_feet_mu_0.6_over_unbounded": ("<=", 2.0),
     "explore_update_ms_max": ("<=", 100.0),
     "explore_update_ms_max_duty_0.85": ("<=", 100.0),
+    "explore_8_pages_server_update_ms_max": ("<=", 250.0),
+    "explore_memory_growth_mb_1000_updates": ("<=", 50.0),
+    "explore_closed_sweep_idle_s": ("<=", 10.0),
     "derive_s": ("<=", 20.0),
     "cold_start_s": ("<=", 10.0),
     "warm_start_s": ("<=", 0.5),
@@ -374,6 +377,7 @@ def four_feet(quadsym, robot, t) -> dict:
 
 def main() -> None:
     sys.path.insert(0, str(ROOT / "bench"))
+    import explore_load
     import peers
 
     import quadsym
@@ -423,6 +427,8 @@ def main() -> None:
 
     print("quadsym explore: a slider change ...", flush=True)
     results.update(explore_update())
+    print("quadsym explore under load: eight pages, 1000 updates, a closed sweep ...", flush=True)
+    results.update(explore_load.measure())
 
     print("threads, idle and beside a busy process ...", flush=True)
     results.update(threads_and_contention())
@@ -536,6 +542,33 @@ def readme_table(results: dict) -> str:
             + get("explore_update_ms_max_duty_0.85", "{:.1f} ms")
             + ")",
             "<= 100 ms",
+        ),
+        (
+            "`quadsym explore`, 8 chromium pages at once on this machine, each moving a slider: "
+            "update in the server, median / p95 / max (in the page, with the pages' drawing)",
+            get("explore_8_pages_server_update_ms_median", "{:.0f}")
+            + " / "
+            + get("explore_8_pages_server_update_ms_p95", "{:.0f}")
+            + " / "
+            + get("explore_8_pages_server_update_ms_max", "{:.0f} ms")
+            + " ("
+            + get("explore_8_pages_page_update_ms_median", "{:.0f}")
+            + " / "
+            + get("explore_8_pages_page_update_ms_p95", "{:.0f}")
+            + " / "
+            + get("explore_8_pages_page_update_ms_max", "{:.0f} ms")
+            + ")",
+            "max <= 250 ms",
+        ),
+        (
+            "`quadsym explore`: server memory growth over 1000 updates",
+            get("explore_memory_growth_mb_1000_updates", "{:.1f} MB"),
+            "<= 50 MB",
+        ),
+        (
+            "`quadsym explore`: a page closed during its sweep, until the server is idle",
+            get("explore_closed_sweep_idle_s", "{:.1f} s"),
+            "<= 10 s",
         ),
         ("1000-case sweep, 1 thread", get("sweep_ms_per_case_1_thread", "{:.2f} ms per case"), "<= 0.5 ms"),
         (f"1000-case sweep, {results['cores']} threads", get("sweep_ms_per_case_all_cores", "{:.2f} ms per case"), ""),

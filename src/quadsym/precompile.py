@@ -8,9 +8,9 @@ writes.  ``--check`` precompiles the same way, then runs every entry in this
 process, which has compiled nothing, and fails if any kernel had to compile
 instead of loading from the cache (``make test`` runs it before the tests).
 
-The batch kernels (limit speeds and sweep scalars) compile once per combination of
-two flags, four feet down and friction cones (``batch.run_cases``): the entries
-reach all four combinations.  tests/test_precompile.py runs the README's commands
+The limit-speed batch kernel compiles once per combination of two flags, four feet
+down and friction cones, the sweep scalars' once per the first (``batch.run_cases``):
+the entries reach every combination.  tests/test_precompile.py runs the README's commands
 after the entries and fails on any kernel signature they add.
 """
 
@@ -62,7 +62,7 @@ def _solve_entries(quadsym) -> None:
 
     frames_at(robot, gait, np.linspace(0.0, 8.0, 11))
     # Sweeps with the friction cones (three feet) and with four feet down but no cones:
-    # the batch kernels' two combinations the studies half leaves out, here to even the
+    # the batch kernels' combinations the studies half leaves out, here to even the
     # halves' times (terrain, optimize over duty, limit_speed with mu, motors --at-limit).
     quadsym.sweep(robot, gait, {"h": [0.15, 0.16]}, mu=0.6)
     quadsym.sweep(robot, quadsym.Gait(swing_z="septic", duty=0.85), {"h": [0.15, 0.16]})

@@ -89,13 +89,15 @@ def designs(robot: Robot, gait, values: Mapping | None = None, n: int = 1) -> De
 CASES_PER_TASK = 4
 
 
-def run_cases(cases_kernel, cases: Designs, split, columns: int, threads: int | None):
-    """Every case by ``cases_kernel``, on several threads in tasks of CASES_PER_TASK cases."""
+def run_cases(cases_kernel, cases: Designs, split, columns: int, threads: int | None, reads_cones: bool = True):
+    """Every case by ``cases_kernel``, on several threads in tasks of CASES_PER_TASK cases.
+    ``reads_cones``: the kernel reads the friction-cone flag (else it is passed as None,
+    so that one compiled kernel serves with and without mu)."""
     n = cases.gait.v.shape[0]
     table = np.full((n, columns), np.nan)
     failure = np.zeros((n, FAILURE_WIDTH))
     four_feet = True if np.any(cases.gait.duty != PAPER_DUTY) else None  # None: the kernels compile without four feet
-    bounded = True if split.mu < math.inf else None  # None: the limit compiles without the friction cones
+    bounded = True if reads_cones and split.mu < math.inf else None  # None: compiled without the cones
     available = numba.get_num_threads()
     used = available if threads is None else min(threads, available)
     used = max(1, min(used, n // (2 * CASES_PER_TASK)))
@@ -121,7 +123,7 @@ def limits(cases: Designs, split: forces.SplitTerms, threads: int | None = None)
 
 def scalars(cases: Designs, split: forces.SplitTerms, threads: int | None = None):
     """(scalar table (n, 8), failure table (n, 6)) of every case at its own speed: columns S_* and F_*."""
-    return run_cases(scalar_cases, cases, split, SCALAR_WIDTH, threads)
+    return run_cases(scalar_cases, cases, split, SCALAR_WIDTH, threads, reads_cones=False)
 
 
 def stroke_failures(robot: Robot, designs: Designs, failure: np.ndarray) -> None:

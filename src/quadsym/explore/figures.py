@@ -164,8 +164,11 @@ class ForcePlots:
                 name=f"figure-{quantity}",
             )
             source = ColumnDataSource({"t": [], **{leg: [] for leg in LEGS}}, name=f"force-{quantity}")
+            # Numbers from the start: replacing the default edges (frame nodes, models)
+            # would make Bokeh walk the whole document once for each edge set.
             self.bands[quantity] = [
-                BoxAnnotation(fill_alpha=0.07, fill_color="black", level="underlay") for _ in range(4)
+                BoxAnnotation(left=0.0, right=0.0, fill_alpha=0.07, fill_color="black", level="underlay")
+                for _ in range(4)
             ]
             self.band_labels[quantity] = [
                 Label(
