@@ -738,7 +738,7 @@ def test_an_unreachable_scheduler_is_one_line(capsys, tmp_path):
     [
         (["solve", "--n", "100000000"], "--n must be at most 1000000 (time points"),
         (["energy", "--v", "0.05:0.1:5000"], "--v must be at most 1000 (speeds"),
-        (["sweep", "--grid", "h=0.1:0.2:1000000000000"], "has 1000000000000 points; a sweep takes at most 10000000"),
+        (["sweep", "--grid", "h=0.1:0.2:1000000000000"], "has 1,000,000,000,000 points; at most 1,000,000"),
         (["sweep", "--grid", "h=0.15", "--workers", "100000"], "--workers must be at most"),
         (
             ["optimize", "--bound", "h=0.1:0.2", "--maximize", "v_max", "--generations", "10000000"],

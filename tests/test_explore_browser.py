@@ -370,20 +370,33 @@ def server_cpu_seconds(pid: int) -> float:
 
 
 def test_a_page_closed_during_its_sweep_stops_the_sweep(server, server_pid, browser):
+    """The server's CPU while the sweep runs, then after its page closed and the session
+    ended: a sweep left running would keep using about as much."""
     from quadsym.explore.server import SESSION_CHECK_MS, SESSION_LINGER_MS
 
-    page = open_page(browser, server + "?swing_z=septic")
+    # four feet down and the friction-ratio split: 10 000 slow cases, far more than the test's seconds
+    page = open_page(browser, server + "?swing_z=septic&duty=0.9&criterion=friction-ratio")
     page.get_by_text("Sweep", exact=True).click()
-    for selector, text in ((".sweep-x-range input", "0.40, 0.50, 60"), (".sweep-y-range input", "0.12, 0.20, 80")):
+    for selector, text in ((".sweep-x-range input", "0.40, 0.50, 100"), (".sweep-y-range input", "0.12, 0.20, 100")):
         page.locator(selector).fill(text)
         page.locator(selector).press("Enter")
     page.locator(".sweep-run button").click()
     page.wait_for_function(
         "() => Array.from(Bokeh.documents[0].get_model_by_name('sweep-cells').data.value).some(Number.isFinite)"
     )
-    page.close()  # 4800 cases, a few rows done: the rest would take a minute or more
+    before = server_cpu_seconds(server_pid)
+    time.sleep(3.0)
+    running = server_cpu_seconds(server_pid) - before
+    done = page.evaluate(
+        "() => Array.from(Bokeh.documents[0].get_model_by_name('sweep-cells').data.value)"
+        ".filter(Number.isFinite).length"
+    )
+    assert done < 5000, f"the sweep was half done ({done} cases) before its page closed: too quick to test"
+    page.close()
     time.sleep((SESSION_LINGER_MS + SESSION_CHECK_MS) / 1e3 + 3.0)  # the session ended, its row finished
     before = server_cpu_seconds(server_pid)
     time.sleep(3.0)
-    used = server_cpu_seconds(server_pid) - before
-    assert used < 0.5, f"the server used {used:.2f} s of CPU in 3 s after its only page closed"
+    after = server_cpu_seconds(server_pid) - before
+    assert after < 0.25 * running, (
+        f"the server used {after:.2f} s of CPU in 3 s after its page closed ({running:.2f} s while the sweep ran)"
+    )
