@@ -260,13 +260,18 @@ CELL_AT = """([name, x, y]) => {
 }"""
 
 
-def test_the_sweep_tab_maps_a_sweep_and_a_click_loads_its_cell(server, browser):
-    page = open_page(browser, server + "?swing_z=septic")
+def run_sweep(page, x_range: str, y_range: str) -> None:
+    """Open the sweep tab, type both ranges ('from, to, points') and run it."""
     page.get_by_text("Sweep", exact=True).click()
-    for selector, text in ((".sweep-x-range input", "0.40, 0.50, 3"), (".sweep-y-range input", "0.14, 0.16, 2")):
+    for selector, text in ((".sweep-x-range input", x_range), (".sweep-y-range input", y_range)):
         page.locator(selector).fill(text)
         page.locator(selector).press("Enter")
     page.locator(".sweep-run button").click()
+
+
+def test_the_sweep_tab_maps_a_sweep_and_a_click_loads_its_cell(server, browser):
+    page = open_page(browser, server + "?swing_z=septic")
+    run_sweep(page, "0.40, 0.50, 3", "0.14, 0.16, 2")
     page.wait_for_function(
         "() => { const v = Bokeh.documents[0].get_model_by_name('sweep-cells').data.value;"
         " return v.length == 6 && Array.from(v).every(Number.isFinite); }"
@@ -376,11 +381,7 @@ def test_a_page_closed_during_its_sweep_stops_the_sweep(server, server_pid, brow
 
     # four feet down and the friction-ratio split: 10 000 slow cases, far more than the test's seconds
     page = open_page(browser, server + "?swing_z=septic&duty=0.9&criterion=friction-ratio")
-    page.get_by_text("Sweep", exact=True).click()
-    for selector, text in ((".sweep-x-range input", "0.40, 0.50, 100"), (".sweep-y-range input", "0.12, 0.20, 100")):
-        page.locator(selector).fill(text)
-        page.locator(selector).press("Enter")
-    page.locator(".sweep-run button").click()
+    run_sweep(page, "0.40, 0.50, 100", "0.12, 0.20, 100")
     page.wait_for_function(
         "() => Array.from(Bokeh.documents[0].get_model_by_name('sweep-cells').data.value).some(Number.isFinite)"
     )

@@ -80,7 +80,6 @@ class Explorer:
         self.history = BrowserHistory()
         self.history.param.watch(self._popped, "popped")
         self.views = None
-        self.shown_count = 0  # designs shown so far
         self._link_when_shown = None  # a slider let go: the design whose link to write once shown
         self.status_text = ""
         self._quiet = False
@@ -222,7 +221,6 @@ class Explorer:
             if link or views.design == self._link_when_shown:
                 self.write_link()
                 self._link_when_shown = None
-        self.shown_count += 1
         if then is not None:
             then(True)
 
