@@ -25,6 +25,9 @@ import sympy as sp
 from .geometry import a_C, alpha, beta, g, g_y, i_hat, j_hat, joint_points, k_hat, mass_elements, x, xd, xdd, z, zd, zdd
 from .kinematics import bar_angular_velocity, element_kinematics, time_derivative, virtual_velocity
 
+# Outputs of ``lift_terms``, in order.
+LIFT_OUTPUTS = ("mass_vz_per_xd", "mass_vz_per_zd")
+
 
 def rod_inertia_couple(element, omega, epsilon) -> sp.Matrix:
     """Inertia couple of a slender rod about its centroid (Euler's equations)."""
@@ -66,6 +69,24 @@ def leg_terms(partial_definitions):
     foot_per_xd = virtual_velocity(foot_velocity, xd)
     foot_per_zd = virtual_velocity(foot_velocity, zd)
     return _named_terms(force, moment, q_x, q_z, foot, foot_per_xd, foot_per_zd, mass_moment)
+
+
+def lift_terms(partial_definitions) -> dict[str, sp.Expr]:
+    """Mass-weighted vertical virtual velocities of the leg's ten mass elements.
+
+    sum_j m_j dz_j/dx_D and sum_j m_j dz_j/dz_A, z_j the height of element j's centroid
+    (body frame): the z components of the virtual velocities per unit slider rate.  A
+    vertical body acceleration a_z adds -m_j a_z k to every element, so Q_x and Q_z change
+    by -a_z times these sums; it exerts no couple about a rod's centroid, so the bars'
+    rotation does not enter.
+    """
+    per_xd = sp.S.Zero
+    per_zd = sp.S.Zero
+    for element in mass_elements():
+        velocity_z = time_derivative(element.centroid[2], partial_definitions)
+        per_xd += element.mass * virtual_velocity(velocity_z, xd)
+        per_zd += element.mass * virtual_velocity(velocity_z, zd)
+    return dict(zip(LIFT_OUTPUTS, (per_xd, per_zd)))
 
 
 # --- Structured form: the leg written in a few time-varying vectors ------------------

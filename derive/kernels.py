@@ -6,26 +6,30 @@ import functools
 
 import sympy as sp
 
-from .dynamics import TIME_VARYING, jet_definitions, structured_leg_terms
+from .dynamics import TIME_VARYING, jet_definitions, lift_terms, structured_leg_terms
 from .emit import Kernel
 from .geometry import (
     L1,
     L2,
     LEG_CONSTANTS,
+    LEG_MASSES,
     SLIDER_INPUTS,
     angle_definitions,
     angle_values,
     d9,
     d10,
     share_reciprocals,
+    sin_alpha,
+    sin_beta,
     to_trig_symbols,
     x_A,
     y_A,
     y_D,
+    z,
     z_D,
 )
 from .hoist import split_weights
-from .kinematics import angle_partial_definitions, angle_rate_definitions, kinematics_terms
+from .kinematics import ANGLE_PARTIALS, angle_partial_definitions, angle_rate_definitions, kinematics_terms
 
 ARGUMENT_NOTES = {
     "x": "x_D, position of the horizontal slider S_ix in the body frame [m]",
@@ -160,12 +164,54 @@ def leg_dynamics_kernel() -> Kernel:
     )
 
 
+# The lift kernel's robot input: the hinge geometry and the ten masses (no g, no a_C).
+LIFT_CONSTANTS = (*KINEMATICS_GEOMETRY, *LEG_MASSES)
+
+
+def _used(definitions, outputs) -> list:
+    """The definitions the outputs depend on (directly or through other definitions), in order."""
+    needed = set().union(*(expr.free_symbols for expr in outputs))
+    kept = []
+    for symbol, expr in reversed(definitions):
+        if symbol in needed:
+            kept.append((symbol, expr))
+            needed |= expr.free_symbols
+    return kept[::-1]
+
+
+def leg_lift_kernel() -> Kernel:
+    partials = angle_partial_definitions()
+    definitions = angle_definitions() + [
+        (symbol, share_reciprocals(to_trig_symbols(expr))) for symbol, expr in partials
+    ]
+    # Each sum as a few products of the robot's mass-length weights (collected in L1 and L2)
+    # with the varying factors.
+    varying = (z, sin_alpha, sin_beta, *ANGLE_PARTIALS)
+    weights, collected = split_weights(_algebraic(lift_terms(dict(partials))), varying)
+    lengths = {symbol: sp.collect(sp.expand(weight), (L1, L2)) for symbol, weight in weights.items()}
+    outputs = {name: expr.xreplace(lengths) for name, expr in collected.items()}
+    return Kernel(
+        name="leg_lift",
+        summary="Mass-weighted vertical virtual velocities of one pantograph leg.",
+        details=(
+            "mass_vz_per_xd, mass_vz_per_zd: sum of m_j dz_j/dx_D and of m_j dz_j/dz_A over the\n"
+            "leg's ten mass elements, z_j the height of element j's centroid (body frame).\n"
+            "For a vertical body acceleration a_z: Q_x and Q_z of leg_dynamics gain -a_z times them."
+        ),
+        inputs={"state": SLIDER_INPUTS, "constants": LIFT_CONSTANTS},
+        argument_notes={**ARGUMENT_NOTES, "constants": "the leg's geometry and masses"},
+        intermediates=_used(definitions, outputs.values()),
+        outputs=outputs,
+    )
+
+
 # file name -> (module docstring, kernel factory, the input a block variant loops over)
 KERNEL_MODULES = {
     "leg_kinematics.py": ("Leg kinematics kernel.", leg_kinematics_kernel, None),
     "leg_weights.py": ("Robot-only weights of the leg dynamics kernel.", leg_weights_kernel, None),
     "leg_dynamics.py": ("Leg d'Alembert and Jourdain kernel.", leg_dynamics_kernel, "state"),
     "leg_pose.py": ("Leg pose kernel: angles and foot.", leg_pose_kernel, "state"),
+    "leg_lift.py": ("Leg lift kernel: mass-weighted vertical virtual velocities.", leg_lift_kernel, "state"),
 }
 
 

@@ -17,7 +17,10 @@ from derive.dynamics import leg_terms
 from derive.emit import BANNER
 from derive.geometry import LEG_CONSTANTS, SLIDER_INPUTS, to_trig_symbols
 from derive.kernels import KERNEL_MODULES, _intermediates, composed_leg_dynamics, expand_intermediates
-from quadsym.generated import leg_dynamics, leg_kinematics, leg_pose, leg_weights
+from quadsym.dynamics.legs import leg_lift_constants
+from quadsym.generated import leg_dynamics, leg_kinematics, leg_lift, leg_pose, leg_weights
+from tests.cases import ASYMMETRIC, PAPER
+from tests.reference import FIRST, STENCIL, leg_points
 
 ROOT = Path(__file__).resolve().parent.parent
 GENERATED_MODULES = {
@@ -25,6 +28,7 @@ GENERATED_MODULES = {
     "leg_weights.py": leg_weights,
     "leg_dynamics.py": leg_dynamics,
     "leg_pose.py": leg_pose,
+    "leg_lift.py": leg_lift,
 }
 
 
@@ -224,3 +228,45 @@ def test_block_kernel_gives_each_point_its_own_result():
     for point in range(states.shape[1]):
         call_kernel(leg_dynamics, "leg_dynamics", [np.ascontiguousarray(states[:, point]), geometry, weights], single)
         np.testing.assert_allclose(block[:, point], single, rtol=1e-13, atol=1e-13)
+
+
+def mass_height(robot, leg: int, x_D: np.ndarray, z_A: np.ndarray) -> np.ndarray:
+    """sum_j m_j z_j over the leg's ten mass elements, from the independent reference model."""
+    return sum(mass * position[..., 2] for position, mass, _, _ in leg_points(robot, leg, x_D, z_A)["elements"])
+
+
+def reachable_sliders(robot, leg: int, count: int, rng) -> np.ndarray:
+    """(x_D, z_A) pairs, shape (2, count): x_D over the leg's stroke, z_A from the foot 5 mm
+    below a support leg's to a 5 cm lift, away from the stretched leg (|AD| near 2 L1)."""
+    low, high = (robot.b, robot.b + robot.l) if leg < 2 else (-(robot.b + robot.l), -robot.b)
+    pairs = []
+    while len(pairs) < count:
+        x_D = rng.uniform(low, high)
+        z_A = robot.z0 - rng.uniform(-0.005, 0.05) / (robot.k - 1.0)
+        rho = np.hypot(x_D - robot.x_A[leg], robot.y_D[leg] - robot.y_A[leg])
+        if rho > 0.02 and np.hypot(rho, z_A - robot.z_D) < 0.95 * 2 * robot.L1:
+            pairs.append((x_D, z_A))
+    return np.array(pairs).T
+
+
+@pytest.mark.parametrize("robot", [PAPER, ASYMMETRIC], ids=["paper", "asymmetric"])
+def test_leg_lift_is_the_slope_of_the_reference_mass_height(robot):
+    """mass_vz_per_xd and mass_vz_per_zd are d/dx_D and d/dz_A of sum_j m_j z_j, taken by
+    central differences of the reference model's positions (nothing from derive/)."""
+    constants = leg_lift_constants(robot)
+    assert constants.shape == (4, len(leg_lift.CONSTANTS)) and not constants.flags.writeable
+    rng = np.random.default_rng(5)
+    step = 1e-4  # the five-point stencil: truncation ~1e-10, rounding ~1e-11 [kg]
+    for leg in range(4):
+        x_D, z_A = reachable_sliders(robot, leg, 12, rng)
+        state = np.zeros((len(leg_lift.STATE), x_D.size))
+        state[leg_lift.STATE_X], state[leg_lift.STATE_Z] = x_D, z_A
+        state[leg_lift.STATE_XD], state[leg_lift.STATE_ZDD] = 0.3, -2.0  # rates do not enter
+        out = np.empty((leg_lift.N_OUTPUTS, x_D.size))
+        leg_lift.leg_lift_block(state, constants[leg], out)
+        shifts = np.outer(STENCIL * step, np.ones(x_D.size))  # (stencil, point)
+        x_fixed, z_fixed = np.broadcast_to(x_D, shifts.shape), np.broadcast_to(z_A, shifts.shape)
+        per_x_D = FIRST @ mass_height(robot, leg, x_D + shifts, z_fixed) / step
+        per_z_A = FIRST @ mass_height(robot, leg, x_fixed, z_A + shifts) / step
+        np.testing.assert_allclose(out[leg_lift.MASS_VZ_PER_XD], per_x_D, rtol=1e-7, atol=1e-9)
+        np.testing.assert_allclose(out[leg_lift.MASS_VZ_PER_ZD], per_z_A, rtol=1e-7, atol=1e-9)

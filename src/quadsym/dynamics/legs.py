@@ -1,6 +1,6 @@
 """The robot as the generated kernels take it: per-leg input arrays, filled by the
 names the derivation exports (``leg_weights.CONSTANTS``, ``leg_dynamics.GEOMETRY``,
-``leg_kinematics.GEOMETRY``), so no layout is typed twice."""
+``leg_kinematics.GEOMETRY``, ``leg_lift.CONSTANTS``), so no layout is typed twice."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ import functools
 import numpy as np
 
 from quadsym.generated import leg_dynamics as dyn
+from quadsym.generated import leg_lift as lift
 from quadsym.generated import leg_weights as lw
 from quadsym.model.robot import PER_LEG_FIELDS, Robot
 
@@ -54,3 +55,11 @@ def leg_geometry(robot: Robot) -> np.ndarray:
     geometry = leg_arrays(robot, dyn.GEOMETRY)
     geometry.flags.writeable = False
     return geometry
+
+
+@functools.lru_cache(maxsize=256)
+def leg_lift_constants(robot: Robot) -> np.ndarray:
+    """Per-leg geometry and masses of the lift kernel (layout leg_lift.CONSTANTS), read-only."""
+    constants = leg_arrays(robot, lift.CONSTANTS)
+    constants.flags.writeable = False
+    return constants
