@@ -93,7 +93,9 @@ def test_the_gait_field_table_is_the_gait_and_every_layer_reads_it():
     from quadsym.model.robotfile import setup_from_toml
     from quadsym.studies.sweep import parse_name
 
-    assert [f.name for f in GAIT_FIELD_TABLE] == [f.name for f in dataclasses.fields(quadsym.Gait)]
+    # every field but the ground, a structured value of its own (quadsym.Ground)
+    assert [f.name for f in GAIT_FIELD_TABLE] == [f.name for f in dataclasses.fields(quadsym.Gait)][:-1]
+    assert dataclasses.fields(quadsym.Gait)[-1].name == "ground"
     values = {"v": ("0.1", 0.1), "clearance": ("0.04", 0.04), "swing_z": ("septic", "septic")}
     values.update({"a": ("0.01", 0.01), "swing_x": ("quintic", "quintic")})
     values.update(

@@ -13,6 +13,7 @@ with _startup.collector_paused():  # numba and the kernels' dispatchers: many lo
     from quadsym.dynamics.engine import set_threads
     from quadsym.dynamics.split import Split
     from quadsym.model.gait import Gait
+    from quadsym.model.ground import Foothold, Ground, SwingClearance
     from quadsym.model.robot import LEGS, Robot
     from quadsym.model.robotfile import load_robot, load_split
     from quadsym.studies.energy import Energy, energy
@@ -23,8 +24,10 @@ with _startup.collector_paused():  # numba and the kernels' dispatchers: many lo
 
 __all__ = [
     "Energy",
+    "Foothold",
     "Gait",
     "GaitWarning",
+    "Ground",
     "LEGS",
     "LimitSlope",
     "LimitSpeed",
@@ -33,6 +36,7 @@ __all__ = [
     "Robot",
     "Split",
     "SweepResult",
+    "SwingClearance",
     "energy",
     "limit_slope",
     "limit_speed",

@@ -19,6 +19,7 @@ from quadsym.dynamics.engine import (
 )
 from quadsym.dynamics.kernels import split_three
 from quadsym.dynamics.split import Split, chosen_split
+from quadsym.dynamics.stepped import check_reachable_stepped, footholds, stepped_notes, swing_clearances
 from quadsym.dynamics.validation import (
     as_time_grid,
     check_reachable,
@@ -86,6 +87,8 @@ class Result:
     phi_excursion: np.ndarray  # (4,) [rad] each leg plane's worst turn beyond phi_min..phi_max over the gait
     notes: tuple = ()  # the one-line warnings this solve gave (GaitWarning)
     split: Split = Split()  # the friction split the forces follow (criterion, stiffness, lateral, mu)
+    footholds: tuple = ()  # stepped ground: a quadsym.Foothold per stance overlapping the grid
+    swing_clearance: tuple = ()  # stepped ground: a quadsym.SwingClearance per swing overlapping the grid
 
     @property
     def mu(self) -> float | None:
@@ -136,7 +139,30 @@ class Result:
         access, from the gait laws alone: fast)."""
         from quadsym.dynamics.kinematics import slider_rows
 
+        if self.gait.stepped:
+            return self._stepped_motion[0]
         return _read_only(slider_rows(schedule(self.robot, self.gait, horizon=float(self.t.max())), self.t))
+
+    @functools.cached_property
+    def _stepped_motion(self) -> tuple:
+        from quadsym.dynamics.stepped import stepped_motion
+
+        rows, _, body = stepped_motion(self.robot, schedule(self.robot, self.gait), self.t)
+        return _read_only(rows), _read_only(body)
+
+    @property
+    def body_height(self) -> np.ndarray:
+        """(n,) the body's height above its flat-ground height, z_b(v t) [m] (zeros on flat ground)."""
+        if not self.gait.stepped:
+            return np.zeros(self.t.size)
+        return self._stepped_motion[1][0]
+
+    @property
+    def body_vertical_acceleration(self) -> np.ndarray:
+        """(n,) the body's vertical acceleration a_z = z_b'' v^2 [m/s^2] (zeros on flat ground)."""
+        if not self.gait.stepped:
+            return np.zeros(self.t.size)
+        return self._stepped_motion[1][2]
 
     @functools.cached_property
     def _pose(self) -> np.ndarray:
@@ -285,7 +311,10 @@ def solve(
         raise ValueError(f"t must be >= 0 for an accelerating gait (it starts at t = 0), got {times.min():g} s")
     plan = schedule(robot, gait, horizon=float(times.max()))
     check_time_range(times, plan)
-    check_reachable(robot, plan)
+    if plan.stepped:
+        check_reachable_stepped(robot, plan, times)
+    else:
+        check_reachable(robot, plan)
     check_strokes(robot, gait, plan)
     phase, since, cycle = phase_points(plan, times)
     forces = resolve(robot, plan, phase, since, split)
@@ -310,6 +339,14 @@ def solve(
         phi_excursion=excursion,
         split=chosen,
     )
+    stepped = []
+    if plan.stepped:
+        stances = footholds(robot, plan, float(times.min()), float(times.max()))
+        swings = swing_clearances(robot, plan, float(times.min()), float(times.max()))
+        result = dataclasses.replace(result, footholds=stances, swing_clearance=swings)
+        stepped = stepped_notes(stances, swings, plan.ground)
+        for note in stepped:
+            warnings.warn(GaitWarning(note, "edge" if "edge_margin" in note else "riser"), stacklevel=3)
     pulled = pulled_off_notes(result)
     for note in pulled:
         warnings.warn(GaitWarning(note, "pulled-off"), stacklevel=3)
@@ -318,7 +355,7 @@ def solve(
         warnings.warn(GaitWarning(note, "slipping" if result.mu is not None else "friction"), stacklevel=3)
     for note in notes:
         warnings.warn(GaitWarning(note, "phi-range"), stacklevel=3)
-    notes = (*pulled, *friction, *notes)
+    notes = (*stepped, *pulled, *friction, *notes)
     return dataclasses.replace(result, notes=notes) if notes else result
 
 
@@ -326,7 +363,9 @@ class GaitWarning(UserWarning):
     """The gait leaves what the robot can do: a foot pulled off the ground
     (``kind`` "pulled-off"), a foot that would slip however the friction is split
     ("slipping", with mu), a split that needs more friction than a real foot has
-    ("friction", without mu), a leg plane beyond its mechanical range ("phi-range")."""
+    ("friction", without mu), a leg plane beyond its mechanical range ("phi-range"), a
+    foothold within the ground's edge margin of an edge ("edge"), a swing foot that would
+    hit a riser or cut into a tread ("riser")."""
 
     def __init__(self, message: str, kind: str = ""):
         super().__init__(message)

@@ -17,10 +17,10 @@ import numpy as np
 
 from quadsym._startup import collector_paused
 from quadsym.dynamics.criteria import CRITERIA, CRITERION_TABLE, MOTOR_POWER
-from quadsym.dynamics.forces import BLOCK, Forces, LegTerms, SplitTerms, empty_forces
+from quadsym.dynamics.forces import BLOCK, Forces, GroundTerms, LegTerms, SplitTerms, empty_forces
 from quadsym.dynamics.jit import announce_compilation, mark_compiled, serial_pipeline_note_off
 from quadsym.dynamics.kernels import loops
-from quadsym.dynamics.legs import leg_geometry, leg_weights
+from quadsym.dynamics.legs import leg_geometry, leg_lift_constants, leg_weights
 from quadsym.dynamics.status import NO_LEG_PLANE, NOT_FINITE, OK, UNREACHABLE
 from quadsym.dynamics.validation import check_reachable
 from quadsym.model.gait import PAPER_DUTY, Gait, Schedule, gravity_parts
@@ -167,6 +167,27 @@ def friction_coefficient(mu) -> float:
 DEFAULT_SPLIT = SplitTerms(MOTOR_POWER, 1.0, False, math.inf)
 
 
+def ground_terms(plan: Schedule) -> GroundTerms:
+    """A stepped plan's ground as the kernels take it."""
+    return GroundTerms(plan.ground.edges, plan.ground.rises, float(plan.ramp))
+
+
+def stepped_loop(robot: Robot, plan: Schedule):
+    """The loop over stepped ground, with the loops' own signature: its ground and the
+    legs' lift constants bound in."""
+    from quadsym.dynamics.kernels.stepped import resolve_stepped
+
+    ground = ground_terms(plan)
+    constants = leg_lift_constants(robot).copy()  # writable, as the other arrays: one compiled loop
+
+    def loop(start, stop, phase, since, laws, terms, split, per_leg, per_point, support, status):
+        resolve_stepped(
+            start, stop, phase, since, laws, terms, split, ground, constants, per_leg, per_point, support, status
+        )
+
+    return loop
+
+
 def resolve(robot: Robot, plan: Schedule, phase, since, split: SplitTerms = DEFAULT_SPLIT) -> Forces:
     """Run the numba solver at points given as (phase index, time since phase start).
 
@@ -181,6 +202,8 @@ def resolve(robot: Robot, plan: Schedule, phase, since, split: SplitTerms = DEFA
     arrays = (out.per_leg, out.per_point, out.support, out.status)
     # the loop for this kind of split and gait (each compiles on first use)
     loop = loops.LOOPS[loops.loop_kind(split, plan.four_feet)]
+    if plan.stepped:
+        loop = stepped_loop(robot, plan)
     with serial_pipeline_note_off():
         # (numba starts its thread pool when first asked for its size: small grids never do)
         if n < PARALLEL_POINTS or (threads := numba.get_num_threads()) == 1:
@@ -243,7 +266,7 @@ def raise_on_status(forces: Forces, times, robot, plan, gait=None) -> None:
     if bad.size == 0:
         return
     i = int(bad[0])
-    if status[i] in (UNREACHABLE, NO_LEG_PLANE):
+    if status[i] in (UNREACHABLE, NO_LEG_PLANE) and not plan.stepped:
         check_reachable(robot, plan, times[i : i + 1])  # raises with the leg and the numbers
     legs = [j for j in range(4) if support[j, i]]
     if status[i] == NOT_FINITE:

@@ -32,6 +32,14 @@ class LegTerms(NamedTuple):
     g_y: float  # gravity along y (a bank's) [m/s^2]
 
 
+class GroundTerms(NamedTuple):
+    """Stepped ground as the kernels see it (``quadsym.Ground``)."""
+
+    edges: np.ndarray  # (m,) the edges' world X [m], increasing
+    rises: np.ndarray  # (m,) their rises [m]
+    ramp: float  # the body's blend length over an edge [m]
+
+
 class SplitTerms(NamedTuple):
     """How the friction the equations leave free is chosen, as the kernels see it
     (the public value is ``quadsym.Split``)."""

@@ -33,6 +33,7 @@ from quadsym.model.gait_laws import (
     phase_step,
     swing_conditions,
 )
+from quadsym.model.ground import Ground
 from quadsym.model.inputs import choice, real
 from quadsym.model.robot import Robot
 from quadsym.model.swing import (
@@ -91,6 +92,10 @@ class Gait:
     (duty - 3/4) tau.  A duty above 3/4 needs a constant speed.
     order: the legs in the order they lift off, the first at t = 0 (the paper's
     B4, B2, B3, B1); a rotation of an order is the same gait started elsewhere.
+
+    ground: a ``quadsym.Ground`` of treads and risers (None: flat).  The body walks in
+    the world at X_C = v t, stays level, and follows the treads with a C2 blend over
+    each edge; constant speed only, and neither slope nor bank.
     """
 
     v: float = 0.12
@@ -102,6 +107,7 @@ class Gait:
     bank: float = 0.0
     duty: float = PAPER_DUTY
     order: tuple = PAPER_ORDER
+    ground: Ground | None = None
 
     def __post_init__(self):
         for name in NUMBER_FIELDS:
@@ -127,6 +133,7 @@ class Gait:
                 f"of an accelerating body are not fixed by its displacement alone; got a = {self.a!r} m/s^2"
             )
         object.__setattr__(self, "order", swing_order(self.order))
+        check_ground(self)
         choice("Gait.swing_x", self.swing_x, tuple(SWING_X_LAWS))
         coefficients = swing_z_coefficients(self.swing_z)
         if not isinstance(self.swing_z, str):
@@ -141,6 +148,11 @@ class Gait:
     def four_feet(self) -> bool:
         """Whether all four feet are down for part of each phase (duty > 3/4)."""
         return self.duty != PAPER_DUTY
+
+    @property
+    def stepped(self) -> bool:
+        """Whether the ground has an edge with a rise (else it is flat ground, bit for bit)."""
+        return self.ground is not None and not self.ground.flat
 
     @property
     def swing_legs(self) -> tuple:
@@ -180,8 +192,10 @@ class Gait:
 
     @property
     def metadata_text(self) -> str:
-        """Every field, in the table's order: what a file's '# gait:' line says."""
-        return ", ".join(self.field_text(field.name) for field in GAIT_FIELD_TABLE)
+        """Every field, in the table's order (and the ground, if any): what a file's
+        '# gait:' line says."""
+        text = ", ".join(self.field_text(field.name) for field in GAIT_FIELD_TABLE)
+        return text if self.ground is None else f"{text}, ground = {self.ground.text}"
 
     @property
     def title_text(self) -> str:
@@ -193,6 +207,23 @@ class Gait:
         """``title_text`` without the fields named in ``omitted`` (those a figure varies)."""
         texts = {field.name: self.value_text(field.name) for field in GAIT_FIELD_TABLE if field.name not in omitted}
         return title_from_texts(texts, self.periodic)
+
+
+def check_ground(gait: Gait) -> None:
+    """Stepped ground needs a level ground plane and a constant speed."""
+    if gait.ground is None:
+        return
+    if not isinstance(gait.ground, Ground):
+        raise ValueError(f"Gait.ground must be a quadsym.Ground or None, got {type(gait.ground).__name__}")
+    if not gait.stepped:
+        return
+    if gait.slope != 0.0 or gait.bank != 0.0:
+        raise ValueError(
+            f"Gait.ground with steps needs slope = bank = 0 (steps on a slope or bank are not modelled), "
+            f"got slope = {gait.slope!r}, bank = {gait.bank!r} rad"
+        )
+    if gait.a != 0.0:
+        raise ValueError(f"Gait.ground with steps needs a constant speed (Gait.a = 0), got a = {gait.a!r} m/s^2")
 
 
 def swing_order(order) -> tuple:
@@ -274,6 +305,12 @@ class Schedule:
     duty: float = PAPER_DUTY  # fraction of the period a foot is down
     swing_legs: tuple = SWING_LEG  # the leg swinging in each phase
     swing_phases: tuple = SWING_PHASE  # the phase in which each leg swings
+    ground: Ground | None = None  # stepped ground (None where the ground is flat)
+    ramp: float = 0.0  # the body's blend length over an edge [m] (stepped ground)
+
+    @property
+    def stepped(self) -> bool:
+        return self.ground is not None
 
     @property
     def periodic(self) -> bool:
@@ -390,6 +427,8 @@ def schedule(robot: Robot, gait: Gait, horizon: float = 0.0) -> Schedule:
         duty=gait.duty,
         swing_legs=gait.swing_legs,
         swing_phases=gait.swing_phases,
+        ground=gait.ground if gait.stepped else None,
+        ramp=gait.ground.ramp_length(robot) if gait.stepped else 0.0,
     )
 
 

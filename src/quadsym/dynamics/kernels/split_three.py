@@ -26,7 +26,7 @@ from quadsym.generated import leg_dynamics as dyn
 
 
 @kernel
-def _unit_weights(points: np.ndarray, j: int, a: int, b: int, all_rates: bool, unit_weighted: bool) -> bool:
+def unit_weights_of(points: np.ndarray, j: int, a: int, b: int, all_rates: bool, unit_weighted: bool) -> bool:
     """Every criterion weight is 1: for a criterion without rate weights, and for the power criteria at rest,
     where all their slider rates vanish together (the limit t -> 0+ of a start from rest)."""
     rate_a, rate_b = points[a, XD, j], points[b, XD, j]
@@ -40,7 +40,7 @@ def _unit_weights(points: np.ndarray, j: int, a: int, b: int, all_rates: bool, u
 
 
 @kernel
-def _criterion_weights(points: np.ndarray, j: int, leg: int, unit_weights: bool, counts_f_a: bool) -> tuple:
+def criterion_weights(points: np.ndarray, j: int, leg: int, unit_weights: bool, counts_f_a: bool) -> tuple:
     """Weights (w_d, w_a) of a support leg's F_D^2 and F_A^2 in the criterion: the
     squared slider rates for the power criteria, else 1; F_A's weight is 0 where the
     criterion counts F_D only (motor-power)."""
@@ -126,12 +126,12 @@ def lateral_split(points, terms, j, legs, resultants, split, scale, work) -> Non
     else:
         # sum over the criterion's terms of h_l (F_l - target_l)^2 with sum F = -R_x
         counts_f_a, all_legs, all_rates, unit_weighted, _, _ = criterion_terms(split)
-        unit_weights = _unit_weights(points, j, a, b, all_rates, unit_weighted)
+        unit_weights = unit_weights_of(points, j, a, b, all_rates, unit_weighted)
         for index in range(3):
             leg = legs[index]
             if not all_legs and leg == single:
                 continue
-            w_d, w_a = _criterion_weights(points, j, leg, unit_weights, counts_f_a)
+            w_d, w_a = criterion_weights(points, j, leg, unit_weights, counts_f_a)
             k_d, k_a = terms[leg, dyn.FOOT_VX_PER_XD, j], terms[leg, dyn.FOOT_VX_PER_ZD, j]
             alpha_d, alpha_a = jourdain_thrusts(terms, leg, j, 0.0, 0.0, normal[leg])
             h = w_d * k_d * k_d + w_a * k_a * k_a
@@ -258,7 +258,7 @@ def _role_sums(points, terms, j, leg, least_norm, null, normal, unit_weights, co
     alpha_d, alpha_a = support_thrusts(terms, leg, j, least_norm, 0.0, normal)
     beta_d = -terms[leg, dyn.FOOT_VX_PER_XD, j] * null
     beta_a = -terms[leg, dyn.FOOT_VX_PER_ZD, j] * null
-    w_d, w_a = _criterion_weights(points, j, leg, unit_weights, counts_f_a)
+    w_d, w_a = criterion_weights(points, j, leg, unit_weights, counts_f_a)
     return w_d * alpha_d * beta_d + w_a * alpha_a * beta_a, w_d * beta_d * beta_d + w_a * beta_a * beta_a
 
 
@@ -285,7 +285,7 @@ def support_step(points, terms, j, roles, criterion: tuple, normals, least_norm,
     """s of F = least_norm + s null minimising the criterion, exactly (its minimum along s)."""
     a, b, single, _ = roles
     counts_f_a, all_legs, all_rates, unit_weighted, foot_force, stiffness = criterion
-    unit_weights = _unit_weights(points, j, a, b, all_rates, unit_weighted)
+    unit_weights = unit_weights_of(points, j, a, b, all_rates, unit_weighted)
     sum_a = _role_sums(points, terms, j, a, least_norm[0], nulls[0], normals[0], unit_weights, counts_f_a)
     sum_b = _role_sums(points, terms, j, b, least_norm[1], nulls[1], normals[1], unit_weights, counts_f_a)
     sum_c = _role_sums(points, terms, j, single, least_norm[2], nulls[2], normals[2], unit_weights, counts_f_a)
