@@ -174,3 +174,38 @@ def test_stepped_solver_on_one_tread_is_the_flat_solver(criterion, duty):
     for name in ("N", "F", "F_D", "F_A"):
         np.testing.assert_allclose(getattr(stepped, name), getattr(flat, name), atol=1e-9)
     np.testing.assert_array_equal(stepped.support, flat.support)
+
+
+def test_studies_that_do_not_take_steps_yet_refuse_them_in_one_line():
+    from quadsym.present.animation import frames_at
+
+    gait = quadsym.Gait(v=0.12, swing_z="septic", ground=STEP_UP)
+    calls = {
+        "limit_speed": lambda: quadsym.limit_speed(ROBOT, gait),
+        "energy": lambda: quadsym.energy(ROBOT, gait),
+        "sweep": lambda: quadsym.sweep(ROBOT, gait, {"v": [0.1, 0.12]}),
+        "limit_slope": lambda: quadsym.limit_slope(ROBOT, gait),
+        "animation": lambda: frames_at(ROBOT, gait, np.linspace(0.0, 1.0, 3)),
+    }
+    for name, call in calls.items():
+        with pytest.raises(ValueError, match=f"{name} does not|does not draw stepped ground") as error:
+            call()
+        assert "\n" not in str(error.value)
+
+
+def test_the_readme_stairs_example_runs_and_its_climb_work_is_the_rise():
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    block = next(b for b in re.findall(r"```python\n(.*?)```", text, flags=re.S) if "Ground.stairs" in b)
+    namespace = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", quadsym.GaitWarning)  # footholds near an edge, a touch-down pulled off
+        exec(compile(block, "README.md", "exec"), namespace)
+    res = namespace["res"]
+    net = np.trapezoid(np.sum(res.F_D * res.xd + res.F_A * res.zd, axis=0), res.t)
+    claimed = float(re.search(r"\((\d+\.\d) J for the five stairs above\)", text).group(1))
+    climb = ROBOT.total_mass * ROBOT.g * 0.1
+    assert f"{climb:.1f}" == f"{claimed:.1f}" and net == pytest.approx(climb, rel=1e-4)
+    assert res.body_height[-1] == pytest.approx(0.1) and res.footholds[0].leg in quadsym.LEGS

@@ -106,11 +106,18 @@ def leg_terms(robot: Robot, a_C: float = 0.0, slope: float = 0.0, bank: float = 
     return LegTerms(geometry, weights, robot.m, robot.total_mass, down, accelerating, sideways)
 
 
-def check_robot_and_gait(robot, gait) -> None:
+def check_robot_and_gait(robot, gait, study: str | None = None) -> None:
+    """The types; and a ``study`` that does not take stepped ground yet refuses it in
+    one line rather than answer for flat ground."""
     if not isinstance(robot, Robot):
         raise ValueError(f"robot must be a quadsym.Robot, got {type(robot).__name__}")
     if not isinstance(gait, Gait):
         raise ValueError(f"gait must be a quadsym.Gait, got {type(gait).__name__}")
+    if study is not None and gait.stepped:
+        raise ValueError(
+            f"{study} does not take stepped ground (Gait.ground with steps) yet: "
+            "quadsym.solve gives the forces over a crossing"
+        )
 
 
 def check_bank(bank, lateral: bool) -> None:

@@ -73,6 +73,8 @@ def frames(robot: Robot, gait: Gait, fps: float = 12.0, periods: float = 1.0) ->
 
 def frames_at(robot: Robot, gait: Gait, t: np.ndarray, split: dict | None = None) -> Frames:
     """The frames at the times ``t`` [s], the forces with solve's friction-split options ``split``."""
+    if gait.stepped:
+        raise ValueError("the animation does not draw stepped ground (Gait.ground with steps) yet")
     result = solve(robot, gait, t, **(split or {}))
     plan = schedule(robot, gait, horizon=float(t.max()))
     states, _, _ = slider_states(plan, t)

@@ -80,7 +80,7 @@ def energy(
 ) -> Energy:
     """Work, power and cost of transport of the eight slider motors over one period,
     under the friction split of ``solve`` (the same keywords, or ``split=``)."""
-    check_robot_and_gait(robot, gait)
+    check_robot_and_gait(robot, gait, "energy")
     chosen = chosen_split(split, criterion, stiffness, lateral, mu)
     efficiency = real("efficiency", efficiency)
     if not 0.0 < efficiency <= 1.0:

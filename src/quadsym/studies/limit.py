@@ -69,7 +69,7 @@ def limit_speed(
     over the period is sampled and refined as the limit of the normal forces is.
     ``split=quadsym.Split(...)`` gives lateral and mu as one value.
     """
-    check_robot_and_gait(robot, gait)
+    check_robot_and_gait(robot, gait, "limit_speed")
     chosen = chosen_split(split, lateral=lateral, mu=mu)
     lateral = chosen.lateral
     if not gait.periodic:

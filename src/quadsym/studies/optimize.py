@@ -283,7 +283,7 @@ def optimize(
 
 
 def _check_design(robot: Robot, gait: Gait) -> None:
-    check_robot_and_gait(robot, gait)
+    check_robot_and_gait(robot, gait, "optimize")
     if not gait.periodic:
         raise ValueError(f"optimize needs a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
 

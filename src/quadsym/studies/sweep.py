@@ -228,7 +228,7 @@ def sweep(
     many threads here (default: numba's thread count, ``quadsym.set_threads``).
     ``split=quadsym.Split(...)`` gives criterion, stiffness and lateral as one value.
     """
-    check_robot_and_gait(robot, gait)
+    check_robot_and_gait(robot, gait, "sweep")
     progress = flag("progress", progress)
     split = chosen_split(split, criterion, stiffness, lateral, mu).terms
     fraction = speed_fraction(at)

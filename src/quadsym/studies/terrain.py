@@ -89,7 +89,7 @@ MAX_FRICTION_COEFFICIENTS = 10_000
 def limit_slopes(robot: Robot, gait: Gait, mus, direction: str = "up", tolerance: float = 1e-7) -> list:
     """``limit_slope`` at each friction coefficient in ``mus`` (the input checks and
     the robot's terms once for all of them; at most MAX_FRICTION_COEFFICIENTS)."""
-    check_robot_and_gait(robot, gait)
+    check_robot_and_gait(robot, gait, "limit_slope")
     if hasattr(mus, "__len__") and len(mus) > MAX_FRICTION_COEFFICIENTS:
         raise ValueError(f"mus holds {len(mus):,} friction coefficients; at most {MAX_FRICTION_COEFFICIENTS:,}")
     mus = [math.inf if mu is None else real("mu", mu) for mu in mus]
