@@ -126,3 +126,84 @@ def test_bad_animation_options(robot):
     assert 60 * 20 * tau > MAX_FRAMES
     with pytest.raises(ValueError, match=f"gives {round(60 * 20 * tau):,} frames; at most {MAX_FRAMES:,}"):
         frames(robot, slow, fps=60.0, periods=20.0)
+
+
+# A 3 cm step up at X = 1.55 m, crossed at 0.12 m/s (docs/model.md, "Steps and stairs").
+STEP = quadsym.Gait(v=0.12, swing_z="septic", clearance=0.08, ground=quadsym.Ground(steps=((1.55, 0.03),)))
+
+
+@pytest.fixture(scope="module")
+def crossing(robot):
+    from quadsym.present.animation import crossing_window
+
+    start, periods = crossing_window(robot, STEP)
+    assert (start, periods) == (0.0, 3)  # the front feet reach 1.02 m ahead of the body
+    with pytest.warns(quadsym.GaitWarning, match="pulled off"):  # a touch-down over the step
+        return frames(robot, STEP, fps=2.0, periods=periods)
+
+
+def test_stepped_frames_use_the_stepped_sliders_for_every_joint(robot, crossing):
+    from quadsym.dynamics.stepped import stepped_motion
+    from quadsym.generated.leg_dynamics import STATE_X, STATE_Z
+
+    rows, _, body = stepped_motion(robot, schedule(robot, STEP), crossing.t)
+    np.testing.assert_array_equal(crossing.points["A"][2], rows[:, STATE_Z])
+    np.testing.assert_array_equal(crossing.points["D"][0], rows[:, STATE_X])
+    np.testing.assert_array_equal(crossing.body_height, body[0])
+    assert crossing.body_height[0] == 0.0 and crossing.body_height[-1] == pytest.approx(0.03, abs=1e-15)
+    # every joint from those sliders: the feet are Result.foot of the stepped solve
+    np.testing.assert_allclose(crossing.points["C5"], crossing.result.foot, atol=1e-12)
+    flat = quadsym.solve(robot, quadsym.Gait(v=0.12, swing_z="septic", clearance=0.08), crossing.t)
+    assert np.abs(crossing.points["C5"][2] - flat.foot[2]).max() > 0.02  # not flat ground's
+
+
+def test_every_support_foot_stands_on_the_drawn_tread(robot, crossing):
+    """In the world frame: each support foot's drawn Z is the tread height under its X
+    (and on its foothold), the drawn ground profile is Ground.tread_height, the body
+    outline is at h + z_b and the view follows the body."""
+    ground = STEP.ground
+    figure, update = draw(crossing, robot)
+    side = figure.axes[0]
+    (profile,) = [line for line in side.get_lines() if line.get_gid() == "ground"]
+    X, Z = profile.get_data()
+    travel = STEP.v * crossing.t
+    assert X.min() < travel.min() - 1.0 and X.max() > travel.max() + 1.0  # under every foot of every frame
+    for x0, x1, z0, z1 in zip(X[:-1], X[1:], Z[:-1], Z[1:]):
+        if x0 == x1:  # a riser, at an edge
+            assert x0 == 1.55 and (z0, z1) == (0.0, 0.03)
+        else:  # a tread
+            inside = np.linspace(x0, x1, 9)[1:-1]
+            assert z0 == z1 and np.all(ground.tread_height(inside) == z0)
+    (marks,) = [c for c in side.collections if c.get_gid() == "footholds"]
+    np.testing.assert_array_equal(marks.get_offsets(), [(s.X, s.Z) for s in crossing.result.footholds])
+    (body,) = [patch for patch in side.patches if patch.get_gid() == "body"]
+    stances = {leg: [s for s in crossing.result.footholds if s.leg == leg] for leg in quadsym.LEGS}
+    on_step = 0
+    for i in range(crossing.t.size):
+        legs = update(i)[:4]
+        corners = body.get_xy()[:4]
+        assert corners[:, 1].mean() == pytest.approx(robot.h + crossing.body_height[i], abs=1e-12)
+        assert corners[:, 0].mean() == pytest.approx(travel[i], abs=1e-12)
+        assert np.mean(side.get_xlim()) == pytest.approx(travel[i], abs=1e-12)
+        for leg, name in enumerate(quadsym.LEGS):
+            if not crossing.result.support[leg, i]:
+                continue
+            x, z = legs[leg].get_data()
+            foot_X, foot_Z = x[4], z[4]
+            assert abs(foot_Z - float(ground.tread_height(foot_X))) < 1e-9, (name, i)
+            assert min(abs(foot_X - s.X) for s in stances[name]) < 1e-9, (name, i)
+            on_step += foot_Z > 0.0
+    assert on_step > 0 and crossing.body_height.max() == pytest.approx(0.03)
+
+
+def test_a_stepped_animation_writes_a_gif(robot):
+    from PIL import Image
+
+    from quadsym.present.animation import animate
+
+    with pytest.warns(quadsym.GaitWarning):
+        gif = animate(robot, STEP, fps=1.0, periods=1.0)
+    import io
+
+    with Image.open(io.BytesIO(gif)) as image:
+        assert image.n_frames == 8
