@@ -17,14 +17,14 @@ import pytest
 import quadsym
 from quadsym.cli import main
 from quadsym.explore.app import Explorer
-from quadsym.explore.figures import UNBOUNDED_COLOUR, force_data, jump_data, machine_data
-from quadsym.explore.inputs import GAIT_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS, FieldInput
+from quadsym.explore.figures import UNBOUNDED_COLOUR, ForcePlots, MachineViews, force_data, jump_data, machine_data
+from quadsym.explore.inputs import GAIT_INPUTS, GROUND_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS, FieldInput
 from quadsym.explore.sweeping import SweepJob, sweep_spec
 from quadsym.explore.views import design_views
 from quadsym.model.gait_fields import GAIT_FIELD_TABLE, GAIT_FIELDS, NUMBER_FIELDS
 from quadsym.model.robotfile import setup_from_toml
 from quadsym.present.animation import tilted
-from quadsym.present.links import SPLIT_DEFAULTS, Design, design_from_query
+from quadsym.present.links import SPLIT_DEFAULTS, Design, design_from_query, design_value
 
 SEPTIC = quadsym.Gait(swing_z="septic")
 
@@ -80,7 +80,7 @@ def test_the_inputs_show_a_design_and_read_it_back():
     assert explorer.design == design
     for name, field in explorer.inputs.items():
         owner = gait if name in GAIT_INPUTS else robot if name in robot.__dataclass_fields__ else design
-        expected = getattr(owner, name)
+        expected = design_value(design, name) if name in GROUND_INPUTS else getattr(owner, name)
         if name in GAIT_FIELDS and GAIT_FIELDS[name].degrees:  # the slider shows degrees
             assert field.read() == pytest.approx(expected, rel=1e-15, abs=1e-18), name
         else:
@@ -468,3 +468,124 @@ def test_the_heat_map_marks_an_unbounded_cell_apart_from_its_scale():
     assert (explorer.heat.mapper.low, explorer.heat.mapper.high) == (0.5, 1.5)
     assert explorer.heat.mapper.high_color == UNBOUNDED_COLOUR
     assert list(explorer.heat.source.data["shown"]) == ["0.5", "unbounded", "1.5", "invalid"]
+
+
+# A 3 cm step up and down again (docs/model.md, "Steps and stairs").
+STEPS = quadsym.Gait(
+    v=0.12, swing_z="septic", clearance=0.08, ground=quadsym.Ground(steps=((1.55, 0.03), (2.0, -0.03)))
+)
+
+
+def quiet(call, *args, **kwargs):
+    """A call whose solves over steps warn (footholds near an edge, a touch-down pulled off)."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", quadsym.GaitWarning)
+        return call(*args, **kwargs)
+
+
+@pytest.fixture(scope="module")
+def stepped_views():
+    return quiet(design_views, Design(gait=STEPS))
+
+
+def test_a_stepped_designs_views_are_the_apis_numbers_over_the_crossing(stepped_views):
+    from quadsym.present.animation import crossing_window
+
+    views = stepped_views
+    start, periods = crossing_window(views.design.robot, STEPS)
+    T = views.curves.T
+    assert (views.curves.t[0][0], views.curves.t[-1][-1]) == (start, start + 4 * periods * T) and periods == 4
+    # the crossing: the body climbs 3 cm and comes down again within the frames
+    height = views.frames.body_height
+    assert height[0] == 0.0 and height.max() == pytest.approx(0.03) and height[-1] == pytest.approx(0.0, abs=1e-15)
+    data = force_data(views, "N")
+    t = data["t"][np.isfinite(data["t"])]
+    t = t[np.abs(t / T - np.round(t / T)) > 1e-6]  # off the phase boundaries
+    result = quiet(quadsym.solve, views.design.robot, STEPS, t)
+    pick = np.isin(data["t"], t)
+    for leg, name in enumerate(quadsym.LEGS):
+        down = result.support[leg]
+        np.testing.assert_allclose(data[name][pick][down], result.N[leg][down], rtol=0, atol=1e-9)
+        assert np.all(np.isnan(data[name][pick][~down]))
+    for quantity in ("F", "F_D", "F_A"):
+        plotted = force_data(views, quantity)
+        for leg, name in enumerate(quadsym.LEGS):
+            values = getattr(result, quantity)[leg]
+            drawn = plotted[name][pick]
+            keep = result.support[leg] if quantity == "F" else np.ones(t.size, dtype=bool)
+            np.testing.assert_allclose(drawn[keep], values[keep], rtol=0, atol=1e-9)
+    # the frames are solve's at their times, with the stepped motion
+    frames = views.frames
+    again = quiet(quadsym.solve, views.design.robot, STEPS, frames.t)
+    np.testing.assert_allclose(frames.result.N, again.N, atol=1e-9)
+    np.testing.assert_allclose(frames.points["C5"], again.foot, atol=1e-12)
+    assert views.swings[0].start == start and len(views.swings) == 4 * periods
+    plots = ForcePlots()
+    plots.update(views)
+    assert (plots.time_range.start, plots.time_range.end) == (start, start + 4 * periods * T)
+    assert sum(band.visible for band in plots.bands["N"]) == 4 * periods
+
+
+def test_the_side_view_of_a_stepped_design_draws_treads_footholds_and_the_body(stepped_views):
+    views, robot = stepped_views, stepped_views.design.robot
+    frames, ground = stepped_views.frames, STEPS.ground
+    on_step = 0
+    for i in range(0, frames.t.size, 5):
+        data = machine_data(views, i)
+        travel = STEPS.v * frames.t[i]
+        assert data["travel"] == travel and data["body_height"] == frames.body_height[i]
+        # the body outline at the body's world position and height h + z_b
+        assert np.mean(data["body_side"]["x"]) == pytest.approx(travel, abs=1e-12)
+        assert np.mean(data["body_side"]["z"]) == pytest.approx(robot.h + frames.body_height[i], abs=1e-12)
+        # the ground profile is the treads: horizontal between the edges, risers at them
+        X, Z = np.array(data["ground"]["x"]), np.array(data["ground"]["z"])
+        assert X.min() < travel - 1.5 and X.max() > travel + 1.5
+        for x0, x1, z0 in zip(X[:-1], X[1:], Z[:-1]):
+            if x0 != x1:
+                assert np.all(ground.tread_height(np.linspace(x0, x1, 7)[1:-1]) == z0)
+        assert data["footholds"]["x"] == [s.X for s in frames.result.footholds]
+        assert data["footholds"]["z"] == [s.Z for s in frames.result.footholds]
+        # each support foot (the fifth point of its leg's chain) stands on its tread
+        for leg in range(4):
+            if frames.result.support[leg, i]:
+                foot_X, foot_Z = data["legs"]["x"][leg][4], data["legs"]["z"][leg][4]
+                assert abs(foot_Z - float(ground.tread_height(foot_X))) < 1e-9
+                on_step += foot_Z > 0.0
+    assert on_step > 0
+    machine = MachineViews()
+    machine.update(views)
+    machine.draw(machine_data(views, 7))
+    low, high = machine.side.x_range.start, machine.side.x_range.end
+    assert 0.5 * (low + high) == pytest.approx(STEPS.v * frames.t[7], abs=0.5)  # the view follows the body
+    assert machine.side.y_range.start < 0.0 and machine.side.y_range.end > robot.h + 0.03
+
+
+def test_a_stepped_design_says_which_studies_do_not_take_steps_yet():
+    from quadsym.explore.app import motor_html
+    from quadsym.explore.views import STEPPED_UNAVAILABLE
+
+    query = "swing_z=septic&clearance=0.08&ground=1.55:0.03,2.0:-0.03"
+    explorer = quiet(Explorer, query=query)
+    assert explorer.design.gait == STEPS and explorer.status_text.startswith("design shown")
+    views = explorer.views
+    assert views.limit is None and views.energy is None and views.slopes is None and views.motors == []
+    line = views.unavailable
+    assert line.startswith(STEPPED_UNAVAILABLE) and "t = 0 to 32 s" in line and "\n" not in line
+    assert html.escape(line) in explorer.summary.object and "Traceback" not in explorer.summary.object
+    assert html.escape(line) in motor_html(views)
+    assert explorer.player.end == views.frames.t.size - 1 == 4 * 48 - 1
+    assert explorer.inputs["ground"].widgets[0].value == "1.55:0.03, 2.0:-0.03"
+    # the page's ground input: a bad entry gets one line; the ramp; an empty box is flat ground
+    enter(explorer, "ground", "1.55:0.03, 2.0")
+    assert message(explorer, "ground").startswith("ground expects edges X:RISE") and explorer.views is views
+    quiet(enter, explorer, "ground", "1.6:0.02")
+    quiet(enter, explorer, "ramp", "0.5")
+    assert explorer.views.design.gait.ground == quadsym.Ground(((1.6, 0.02),), 0.5)
+    assert explorer.status_text.startswith("design shown")
+    assert design_from_query(explorer.history.search)[0] == explorer.design
+    quiet(enter, explorer, "ramp", "")
+    quiet(enter, explorer, "ground", "")
+    assert explorer.views.design.gait.ground is None and explorer.views.limit is not None
+    assert explorer.player.end == 47 and explorer.status_text.startswith("design shown")

@@ -87,3 +87,56 @@ def test_mu_reads_back_and_a_bad_mu_is_named():
     assert "mu (the feet's friction coefficient) must be > 0" in errors["mu"]
     design, errors = design_from_query("mu=0.5&lateral=true")
     assert errors == {} and design.split["mu"] == 0.5 and design.split["lateral"] is True
+
+
+STEPPED = [
+    Design(gait=quadsym.Gait(v=0.12, swing_z="septic", ground=quadsym.Ground(steps=((1.55, 0.03), (2.0, -0.03))))),
+    Design(gait=quadsym.Gait(ground=quadsym.Ground.stairs(0.02, 0.3, 5, start=1.55 + 1 / 3, ramp=0.5))),
+    Design(gait=quadsym.Gait(ground=quadsym.Ground(steps=((1.5, 0.03),), ramp=0.4, edge_margin=0.01)), mu=0.6),
+    Design(gait=quadsym.Gait(ground=quadsym.Ground())),  # a ground without edges
+    Design(gait=quadsym.Gait(ground=quadsym.Ground(ramp=0.5))),
+]
+
+
+@pytest.mark.parametrize("design", STEPPED, ids=range(len(STEPPED)))
+def test_a_stepped_design_reads_back_from_its_link_exactly(design):
+    query = design_query(design)
+    assert design_from_query(query) == (design, {})
+
+
+def test_the_ground_link_is_compact():
+    design = STEPPED[0]
+    assert design_query(design) == "swing_z=septic&ground=1.55:0.03,2.0:-0.03"
+    assert design_query(STEPPED[2]) == "ground=1.5:0.03&ramp=0.4&edge_margin=0.01&mu=0.6"
+    assert design_from_query("ground=1.55:0.03&ramp=0.5")[0].gait.ground == quadsym.Ground(((1.55, 0.03),), 0.5)
+
+
+@pytest.mark.parametrize(
+    "query, message",
+    [
+        (
+            "ground=1.55",
+            "^ground expects edges X:RISE \\[m\\] separated by commas, e.g. 1.55:0.03,2.0:-0.03, got '1.55'$",
+        ),
+        ("ground=1.55:0.03:1", "^ground expects edges X:RISE"),
+        ("ground=1.55:up", "^ground expects edges X:RISE"),
+        ("ground=1.5:0.03,1.5:0.02", "two edges at X = 1.5 m"),
+        ("ground=1.5:20", "rise must lie within"),
+        ("ground=1.5:nan", "Ground.steps rise"),
+        ("ground=1.5:0.03&ramp=-1", "Ground.ramp must be > 0"),
+        ("ground=1.5:0.03&edge_margin=-1", "Ground.edge_margin must be >= 0"),
+        ("ground=1.5:0.03&ramp=0.1,0.2", "ramp expects one number"),
+        ("slope=0.1&ground=1.5:0.03", "slope = bank = 0"),
+    ],
+)
+def test_a_bad_ground_is_refused_in_one_line_under_its_name(query, message):
+    design, errors = design_from_query(query)
+    name = query.rsplit("&", 1)[-1].split("=")[0]
+    assert list(errors) == [name] and "\n" not in errors[name]
+    assert __import__("re").search(message, errors[name]), errors[name]
+    if name == "ground":
+        assert design.gait.ground is None  # the rest of the design as the link has it
+    from quadsym.present.links import MAX_FIELD_TEXT
+
+    _, errors = design_from_query("ground=" + "1.5:0.03," * (MAX_FIELD_TEXT // 9) + "9:0.01")
+    assert errors["ground"].startswith(f"ground takes at most {MAX_FIELD_TEXT:,} characters")

@@ -28,7 +28,7 @@ from quadsym.explore import one_line
 from quadsym.explore.builds import InlineBuilds
 from quadsym.explore.figures import ForcePlots, HeatMap, MachineViews, machine_data
 from quadsym.explore.history import BrowserHistory
-from quadsym.explore.inputs import DEGREES, GAIT_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS, field_inputs
+from quadsym.explore.inputs import DEGREES, GAIT_INPUTS, GROUND_INPUTS, ROBOT_GROUPS, SPLIT_INPUTS, field_inputs
 from quadsym.explore.sweeping import QUANTITIES, SWEEP_FIELDS, SweepJob, sweep_spec
 from quadsym.explore.views import FRAMES_PER_PERIOD
 from quadsym.model.gait import Gait
@@ -210,6 +210,11 @@ class Explorer:
         self._blamed.clear()
         self.views = views
         with pn.io.hold():
+            last = views.frames.t.size - 1  # a crossing has more frames than a period
+            if self.player.end != last:
+                self.player.end = last
+                if self.player.value > last:
+                    self.player.value = 0
             self.forces.update(views)
             self.machine.update(views)
             self._draw_frame()
@@ -431,6 +436,7 @@ class Explorer:
         fields = self.inputs
         cards = [
             pn.Card(*[fields[n].panel for n in GAIT_INPUTS], title="Gait", collapsed=False, width=330),
+            pn.Card(*[fields[n].panel for n in GROUND_INPUTS], title="Steps and stairs", collapsed=True, width=330),
             pn.Card(*[fields[n].panel for n in SPLIT_INPUTS], title="Friction split", collapsed=True, width=330),
         ]
         cards += [

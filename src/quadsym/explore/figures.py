@@ -3,7 +3,11 @@
 The ``*_data`` functions turn a design's views into plain columns (numpy only); the
 figure classes own the Bokeh models and update them in place, so that a knob sends
 only new columns to the browser.  Styles follow the gallery's: a colour per leg, the
-swing of each leg as a band, jumps as open (before) and filled (after) markers."""
+swing of each leg as a band, jumps as open (before) and filled (after) markers.
+
+Over stepped ground the side view is the world's (X along the walk, Z up from the
+flat ground before the first edge) and follows the body: the treads and risers, each
+stance's foothold as a cross, the body at h + z_b (``present.animation``'s drawing)."""
 
 from __future__ import annotations
 
@@ -27,12 +31,14 @@ from bokeh.plotting import figure
 from quadsym.explore.views import DesignViews
 from quadsym.model.quantities import FORCES
 from quadsym.model.robot import LEGS
-from quadsym.present.animation import LEG_COLOURS, POLYGON_ORDER, body_outline, tilted
+from quadsym.present.animation import LEG_COLOURS, POLYGON_ORDER, body_outline, ground_profile, tilted
 from quadsym.present.curves import QUANTITIES
 
 TITLES = {q.name: f"{q.label} [{q.unit}]" for q in FORCES}
 # The length [m] of the largest normal force's arrow.
 ARROW_LENGTH = 0.1
+# Over stepped ground: the ground profile drawn this far [m] either side of the body.
+PROFILE_REACH = 3.0
 # An infinite (unbounded) sweep value: beyond the colour scale, the sweep figures' magenta.
 UNBOUNDED_COLOUR = "#ff00ff"
 
@@ -87,15 +93,23 @@ def jump_data(views: DesignViews, quantity: str) -> dict:
 
 def machine_data(views: DesignViews, i: int) -> dict:
     """The machine at frame i: legs (side view, turned by the slope), ground-force
-    arrows, the feet and support polygon (top view), the centre of mass."""
+    arrows, the feet and support polygon (top view), the centre of mass.  Over stepped
+    ground the side view in the world frame: legs, arrows and body at the body's
+    world position and height, the ground profile, the footholds, and the side view's
+    x range about the body ("x_range")."""
     frames, robot = views.frames, views.design.robot
     slope = views.design.gait.slope
     p, res = frames.points, frames.result
+    stepped = frames.stepped
+
+    def place(x, z):
+        return frames.world(x, z, i) if stepped else tilted(x, z, slope)
+
     scale = ARROW_LENGTH / max(1.0, float(np.max(res.N)))
     legs_x, legs_z, feet, arrows = [], [], {"x": [], "y": [], "fill": [], "colour": []}, []
     for leg in range(4):
         chain = [p[name][:, leg, i] for name in ("A", "C8", "C7", "C6", "C5", "C6", "D", "C8")]
-        x, z = tilted(np.array([c[0] for c in chain]), np.array([c[2] for c in chain]), slope)
+        x, z = place(np.array([c[0] for c in chain]), np.array([c[2] for c in chain]))
         legs_x.append(x.tolist())
         legs_z.append(z.tolist())
         foot, down = p["C5"][:, leg, i], bool(res.support[leg, i])
@@ -104,15 +118,31 @@ def machine_data(views: DesignViews, i: int) -> dict:
         feet["fill"].append(LEG_COLOURS[leg] if down else "white")
         feet["colour"].append(LEG_COLOURS[leg])
         if down:
-            start = tilted(foot[0], foot[2], slope)
+            start = place(foot[0], foot[2])
             push = tilted(res.F[leg, i] * scale, res.N[leg, i] * scale, slope)
             arrows.append((start[0], start[1], start[0] + push[0], start[1] + push[1], LEG_COLOURS[leg]))
     support = [leg for leg in POLYGON_ORDER if res.support[leg, i]]
     polygon = {"x": [float(p["C5"][0, leg, i]) for leg in support], "y": [float(p["C5"][1, leg, i]) for leg in support]}
     arrow_columns = dict(zip(("x0", "z0", "x1", "z1", "colour"), map(list, zip(*arrows)))) if arrows else {}
-    ground = tilted(np.array([-2.0, 2.0]), np.array([-robot.h, -robot.h]), slope)
-    side, plan = body_outline(robot, slope)
+    footholds = {"x": [], "z": [], "colour": []}
+    if stepped:
+        travel = float(res.gait.v * frames.t[i])
+        ground = ground_profile(frames.ground, travel - PROFILE_REACH, travel + PROFILE_REACH)
+        outline, plan = body_outline(robot)
+        side = frames.world(outline[0], outline[1], i)
+        stances = res.footholds
+        footholds = {
+            "x": [s.X for s in stances],
+            "z": [s.Z for s in stances],
+            "colour": [LEG_COLOURS[LEGS.index(s.leg)] for s in stances],
+        }
+    else:
+        ground = tilted(np.array([-2.0, 2.0]), np.array([-robot.h, -robot.h]), slope)
+        side, plan = body_outline(robot, slope)
+    extra = {"body_height": float(frames.body_height[i]), "travel": travel} if stepped else {}
     return {
+        **extra,
+        "footholds": footholds,
         "body_side": {"x": side[0].tolist(), "z": side[1].tolist()},
         "body_top": {"x": plan[0].tolist(), "y": plan[1].tolist()},
         "legs": {"x": legs_x, "z": legs_z, "colour": list(LEG_COLOURS)},
@@ -128,9 +158,12 @@ def machine_data(views: DesignViews, i: int) -> dict:
 
 def side_extent(views: DesignViews, margin: float = 0.05) -> tuple:
     """The side view's corners (x, z) [m]: every joint of every frame, the body and the
-    ground under the feet, as drawn (turned by the slope), with ``margin`` around."""
+    ground under the feet, as drawn (turned by the slope), with ``margin`` around.
+    Over stepped ground x about the body (the view follows it) and z the world's."""
     slope = views.design.gait.slope
     points = views.frames.points
+    if views.frames.stepped:
+        return _stepped_side_extent(views, margin)
     x = np.concatenate([points[name][0].ravel() for name in points])
     z = np.concatenate([points[name][2].ravel() for name in points])
     x, z = tilted(x, z, slope)
@@ -139,6 +172,21 @@ def side_extent(views: DesignViews, margin: float = 0.05) -> tuple:
     ground = tilted(feet_x, np.full(feet_x.shape, -views.design.robot.h), slope)
     xs = np.concatenate([x, side[0], ground[0]])
     zs = np.concatenate([z, side[1], ground[1]])
+    return (float(xs.min()) - margin, float(zs.min()) - margin), (float(xs.max()) + margin, float(zs.max()) + margin)
+
+
+def _stepped_side_extent(views: DesignViews, margin: float) -> tuple:
+    frames = views.frames
+    points, robot = frames.points, views.design.robot
+    lift = robot.h + frames.body_height
+    x = np.concatenate([points[name][0].ravel() for name in points])
+    z = np.concatenate([(points[name][2] + lift).ravel() for name in points])
+    outline, _ = body_outline(robot)
+    travel = frames.result.gait.v * frames.t
+    reach = float(np.abs(x).max())
+    _, treads = ground_profile(frames.ground, float(travel.min()) - reach, float(travel.max()) + reach)
+    xs = np.concatenate([x, outline[0]])
+    zs = np.concatenate([z, outline[1] + lift.min(), outline[1] + lift.max(), treads])
     return (float(xs.min()) - margin, float(zs.min()) - margin), (float(xs.max()) + margin, float(zs.max()) + margin)
 
 
@@ -235,21 +283,47 @@ class ForcePlots:
         self.cursors.append(cursor)
         self.figures.append(fig)
 
+    def _enough_bands(self, count: int) -> None:
+        """At least ``count`` swing bands in each figure (a crossing has more than four);
+        the ones beyond ``count`` hidden."""
+        for quantity, fig in zip(QUANTITIES, self.figures):
+            bands, labels = self.bands[quantity], self.band_labels[quantity]
+            while len(bands) < count:
+                bands.append(BoxAnnotation(left=0.0, right=0.0, fill_alpha=0.07, fill_color="black", level="underlay"))
+                labels.append(
+                    Label(
+                        x=0,
+                        y=0,
+                        y_units="screen",
+                        text="",
+                        text_font_size="8pt",
+                        text_color="#595959",
+                        text_align="center",
+                    )
+                )
+                fig.add_layout(bands[-1])
+                fig.add_layout(labels[-1])
+            for k, (band, text) in enumerate(zip(bands, labels)):
+                band.visible = text.visible = k < count
+
     def update(self, views: DesignViews) -> None:
+        swings = views.swings
+        self._enough_bands(len(swings))
+        named = "{} swings" if len(swings) <= 8 else "{}"  # a crossing's many bands: the leg alone
         for quantity in QUANTITIES:
             self.sources[quantity].data = force_data(views, quantity)
             self.jumps[quantity].data = jump_data(views, quantity)
-            for band, text, swing in zip(self.bands[quantity], self.band_labels[quantity], views.swings):
+            for band, text, swing in zip(self.bands[quantity], self.band_labels[quantity], swings):
                 band.left, band.right = swing.start, swing.end
                 band.fill_color = LEG_COLOURS[LEGS.index(swing.leg)]
-                text.x, text.y, text.text = 0.5 * (swing.start + swing.end), 4, f"{swing.leg} swings"
-        end = float(views.curves.t[3][-1])
-        self.time_range.update(start=0.0, end=end, reset_start=0.0, reset_end=end)
+                text.x, text.y, text.text = 0.5 * (swing.start + swing.end), 4, named.format(swing.leg)
+        start, end = float(views.curves.t[0][0]), float(views.curves.t[-1][-1])
+        self.time_range.update(start=start, end=end, reset_start=start, reset_end=end)
         limit = views.limit
         binds = limit is not None and np.isfinite(limit.v)
         for span, fig, quantity in zip(self.limits, self.figures, QUANTITIES):
             span.visible = binds
-            span.location = limit.fraction * end if binds else 0.0
+            span.location = limit.fraction * end if binds else start
             where = f"; dashed: where v_max binds ({limit.leg})" if binds else ""
             fig.title.text = TITLES[quantity] + where
 
@@ -286,6 +360,8 @@ class MachineViews:
         self.polygon = ColumnDataSource({"x": [], "y": []}, name="machine-polygon")
         self.centre = ColumnDataSource({"x": [], "y": []}, name="machine-centre")
         self.ground = ColumnDataSource({"x": [], "z": []})
+        self.footholds = ColumnDataSource({"x": [], "z": [], "colour": []}, name="machine-footholds")
+        self.follow = None  # over stepped ground: the side view's x range about the body
         self.body_side = ColumnDataSource({"x": [], "z": []})
         self.body_top = ColumnDataSource({"x": [], "y": []})
         # Each view its own x range: turned by a slope, the side view reaches further.
@@ -301,6 +377,7 @@ class MachineViews:
         )
         self.side.line("x", "z", source=self.ground, color="#7f7f7f", line_width=1.5)
         self.side.patch("x", "z", source=self.body_side, color="#d9d9d9")
+        self.side.scatter("x", "z", source=self.footholds, marker="x", size=9, color="colour", line_width=2)
         self.side.multi_line("x", "z", source=self.legs, color="colour", line_width=3)
         self.side.add_layout(
             Arrow(
@@ -330,8 +407,17 @@ class MachineViews:
 
     def update(self, views: DesignViews) -> None:
         low, high = side_extent(views)
-        self.side.x_range.start, self.side.x_range.end = low[0], high[0]
+        stepped = views.frames.stepped
+        self.follow = (low[0], high[0]) if stepped else None
+        shift = float(views.design.gait.v * views.frames.t[0]) if stepped else 0.0
+        self.side.x_range.start, self.side.x_range.end = shift + low[0], shift + high[0]
         self.side.y_range.start, self.side.y_range.end = low[1], high[1]
+        self.side.title.text = (
+            "side view (world, following the body): treads, x footholds, ground forces as arrows"
+            if stepped
+            else "side view: ground forces as arrows"
+        )
+        self.side.xaxis.axis_label, self.side.yaxis.axis_label = ("X [m]", "Z [m]") if stepped else ("x [m]", "z [m]")
         p = views.frames.points
         reach = float(np.abs(p["C5"][0]).max()) * 1.2
         width = float(np.abs(p["C5"][1]).max()) * 1.2
@@ -345,11 +431,17 @@ class MachineViews:
         self.polygon.data = data["polygon"]
         self.centre.data = data["centre"]
         self.ground.data = data["ground"]
+        self.footholds.data = data["footholds"]
         self.body_side.data = data["body_side"]
         self.body_top.data = data["body_top"]
+        height = f", body raised {100 * data['body_height']:.1f} cm" if "body_height" in data else ""
         self.top.title.text = (
             f"top view at t = {data['t']:.2f} s: stability margin {100 * data['margin']:.1f} cm, + centre of mass"
+            + height
         )
+        if self.follow is not None and "travel" in data:
+            self.side.x_range.start = data["travel"] + self.follow[0]
+            self.side.x_range.end = data["travel"] + self.follow[1]
 
 
 def cell_text(value: float) -> str:

@@ -21,7 +21,7 @@ from quadsym.model.gait_fields import GAIT_FIELD_TABLE, GAIT_FIELDS
 from quadsym.model.inputs import short
 from quadsym.model.robot import FIELD_UNITS, LEGS, MASS_FIELDS, PER_LEG_FIELDS
 from quadsym.model.swing import SWING_X_LAWS, SWING_Z_LAWS
-from quadsym.present.links import field_text, field_value
+from quadsym.present.links import GROUND_DEFAULTS, field_text, field_value, ground_text
 
 # The robot's fields by group (every Robot field once; tests/test_explore.py checks).
 ROBOT_GROUPS = (
@@ -33,6 +33,8 @@ ROBOT_GROUPS = (
 # The gait's inputs, sliders, degree fields and labels are the gait-field table's.
 GAIT_INPUTS = tuple(field.name for field in GAIT_FIELD_TABLE)
 SPLIT_INPUTS = ("criterion", "stiffness", "lateral", "mu")
+# Stepped ground (Gait.ground): the edges as typed in a link, its ramp and edge margin.
+GROUND_INPUTS = tuple(GROUND_DEFAULTS)
 # Sliders: (start, end, step) in the shown unit (degrees for a degree field).
 SLIDERS = {field.name: field.slider for field in GAIT_FIELD_TABLE if field.slider is not None}
 DEGREES = tuple(field.name for field in GAIT_FIELD_TABLE if field.degrees)
@@ -42,6 +44,15 @@ LABELS = {
     "stiffness": "foot stiffness (normal, tangential)",
     "lateral": "lateral friction",
     "mu": "feet's friction coefficient mu (empty: unbounded)",
+    "ground": "steps X:RISE, X:RISE [m] (empty: flat)",
+    "ramp": "ramp R [m] (empty: 2 b + l)",
+    "edge_margin": "edge margin [m]",
+}
+DESCRIPTIONS = {
+    "ground": "edges at world X [m] with their rises [m] (> 0 up, < 0 down), e.g. 1.55:0.03, 2.0:-0.03; "
+    "needs slope = bank = 0 and a = 0",
+    "ramp": "the length [m] over which the body's height blends across an edge; empty: 2 b + l",
+    "edge_margin": "a foothold nearer an edge than this [m] is warned about",
 }
 CUSTOM = "custom"
 WIDTH = 300
@@ -71,6 +82,8 @@ class FieldInput:
         if name in GAIT_FIELDS:  # the gait table's description and bounds as the tooltip
             field = GAIT_FIELDS[name]
             widgets[0].description = f"{field.description}" + (f"; {field.bounds}" if field.bounds else "")
+        if name in DESCRIPTIONS:
+            widgets[0].description = DESCRIPTIONS[name]
         return widgets
 
     def _widgets(self) -> list:
@@ -159,6 +172,9 @@ class FieldInput:
             return widgets[0].value
         if name == "order":
             return swing_order(widgets[0].value)
+        if name == "ground":  # an empty box: flat ground
+            text = widgets[0].value.replace(" ", "")
+            return field_value(name, text) if text else None
         return field_value(name, widgets[0].value.replace(" ", ""))
 
     def show(self, value) -> None:
@@ -184,6 +200,8 @@ class FieldInput:
                 widgets[1].value = field_text(tuple(shown))
         elif name in ("swing_x", "criterion", "lateral"):
             widgets[0].value = shown
+        elif name == "ground":
+            widgets[0].value = "" if shown is None else ground_text(shown).replace(",", ", ")
         else:
             widgets[0].value = field_text(shown)
 
@@ -204,8 +222,17 @@ def _number(name: str, text: str) -> float:
 
 def field_inputs() -> dict:
     """An input for every field of a design, by field name (``show`` sets their values)."""
-    names = [name for _, group in ROBOT_GROUPS for name in group] + [*GAIT_INPUTS, *SPLIT_INPUTS]
+    names = [name for _, group in ROBOT_GROUPS for name in group] + [*GAIT_INPUTS, *GROUND_INPUTS, *SPLIT_INPUTS]
     return {name: FieldInput(name) for name in names}
 
 
-__all__ = ["DEGREES", "GAIT_INPUTS", "ROBOT_GROUPS", "SLIDERS", "SPLIT_INPUTS", "FieldInput", "field_inputs"]
+__all__ = [
+    "DEGREES",
+    "GAIT_INPUTS",
+    "GROUND_INPUTS",
+    "ROBOT_GROUPS",
+    "SLIDERS",
+    "SPLIT_INPUTS",
+    "FieldInput",
+    "field_inputs",
+]

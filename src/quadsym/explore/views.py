@@ -1,7 +1,12 @@
 """What the explorer shows for one design, computed from the API alone (no web framework):
 the force curves over one period, the friction ratio each foot needs, the machine's
 frames, the limit speed and slopes, the motor table and the cost of transport.
-``design_views`` is the one call behind every knob."""
+``design_views`` is the one call behind every knob.
+
+Over stepped ground the curves and frames cover the crossing, in whole periods
+(``present.animation.crossing_window``), and the studies that do not take steps yet
+(the limit speed and slopes, the motor table and the cost of transport) are left out
+with a line that says so."""
 
 from __future__ import annotations
 
@@ -14,8 +19,8 @@ from quadsym.dynamics.engine import solver_options
 from quadsym.explore import one_line
 from quadsym.model.gait import schedule
 from quadsym.model.robot import LEGS
-from quadsym.present.animation import Frames, frames_at
-from quadsym.present.curves import PeriodCurves, period_curves
+from quadsym.present.animation import Frames, crossing_window, frames_at
+from quadsym.present.curves import PeriodCurves, crossing_curves, period_curves
 from quadsym.present.links import Design
 from quadsym.studies.energy import Energy, energy, motor_rows
 from quadsym.studies.limit import LimitSpeed, limit_speed
@@ -24,6 +29,16 @@ from quadsym.studies.terrain import LimitSlope, limit_slopes
 # The default grid: points per phase of the force curves, frames per period of the machine.
 POINTS_PER_PHASE = 201
 FRAMES_PER_PERIOD = 48
+# A crossing longer than this many periods is shown over its first ones (a flight of
+# stairs may take hundreds); the points per phase shrink so that the curves hold at
+# most CROSSING_POINTS points a quantity.
+CROSSING_PERIODS = 16
+CROSSING_POINTS = 16 * POINTS_PER_PHASE
+# What a stepped design leaves out, in one line.
+STEPPED_UNAVAILABLE = (
+    "the limit speed, the limit slopes, the motor table and the cost of transport do not take steps yet: "
+    "the views show the forces over the crossing"
+)
 
 
 @dataclass(frozen=True)
@@ -51,9 +66,10 @@ class FrictionView:
 class DesignViews:
     """Everything the explorer draws for ``design``.
 
-    limit and energy are None for an accelerating gait (both need a constant speed),
-    ``unavailable`` then says why; slopes: the limit slopes (up, down) at the split's mu
-    (None: unbounded), None for an accelerating or banked gait; notes: the warnings of
+    limit and energy are None for an accelerating gait (both need a constant speed)
+    and over stepped ground (they do not take steps yet), ``unavailable`` then says
+    why; slopes: the limit slopes (up, down) at the split's mu (None: unbounded), None
+    for an accelerating, banked or stepped gait; notes: the warnings of
     a solve over the curves' grid, one line each (the GaitWarnings it gives go to
     Python's warnings as every solve's)."""
 
@@ -70,9 +86,15 @@ class DesignViews:
     unavailable: str = ""
 
 
-def swing_bands(design: Design) -> tuple:
-    """The four swings of the first period (or start-up) in time order."""
+def swing_bands(design: Design, curves: PeriodCurves | None = None) -> tuple:
+    """The four swings of the first period (or start-up) in time order; with a
+    crossing's ``curves``, every swing in them."""
     plan = schedule(design.robot, design.gait)
+    if curves is not None and design.gait.stepped:
+        swing_T = float(plan.swing_T[0])
+        return tuple(
+            SwingBand(LEGS[leg], float(t[0]), float(t[0]) + swing_T) for leg, t in zip(curves.swing_legs, curves.t)
+        )
     return tuple(
         SwingBand(LEGS[plan.swing_legs[k]], float(plan.phase_start[k]), float(plan.phase_start[k] + plan.swing_T[k]))
         for k in range(4)
@@ -94,9 +116,20 @@ def design_views(
     (the explorer stops the build of a page that has closed)."""
     robot, gait = design.robot, design.gait
     split = solver_options(**design.split)
-    curves = period_curves(robot, gait, points_per_phase, split)
+    crossing = ""
+    if gait.stepped:
+        start, periods = crossing_window(robot, gait)
+        if periods > CROSSING_PERIODS:
+            crossing = f" (its first {CROSSING_PERIODS} of {periods} periods)"
+            periods = CROSSING_PERIODS
+        points = max(21, min(points_per_phase, CROSSING_POINTS // (4 * periods)))
+        curves = crossing_curves(robot, gait, start, periods, points, split)
+    else:
+        curves = period_curves(robot, gait, points_per_phase, split)
     go_on()
-    t = np.linspace(0.0, curves.t[3][-1], frames_per_period + 1)[:-1]
+    start, end = float(curves.t[0][0]), float(curves.t[-1][-1])
+    count = frames_per_period * (len(curves.t) // 4)
+    t = start + (end - start) * np.arange(count) / count if gait.stepped else np.linspace(0.0, end, count + 1)[:-1]
     machine = frames_at(robot, gait, t, design.split)
     go_on()
     # The warnings of a solve over the curves' grid, as a solve gives them (Result.notes).
@@ -105,7 +138,9 @@ def design_views(
     friction = FrictionView(grid, solved.mu_required, solved.slipping, solved.mu)
     limit = result = slopes = None
     unavailable = ""
-    if gait.periodic:
+    if gait.stepped:
+        unavailable = f"{STEPPED_UNAVAILABLE}, t = {start:.4g} to {end:.4g} s{crossing}"
+    elif gait.periodic:
         go_on()
         if design.lateral and design.mu is not None:
             unavailable = "the limit speed with mu and lateral friction is not available (without mu it is)"
@@ -124,7 +159,7 @@ def design_views(
         design=design,
         curves=curves,
         frames=machine,
-        swings=swing_bands(design),
+        swings=swing_bands(design, curves),
         limit=limit,
         energy=result,
         motors=motor_rows(result) if result is not None else [],
@@ -140,6 +175,7 @@ __all__ = [
     "FrictionView",
     "FRAMES_PER_PERIOD",
     "POINTS_PER_PHASE",
+    "STEPPED_UNAVAILABLE",
     "SwingBand",
     "design_views",
     "swing_bands",

@@ -1,4 +1,5 @@
-"""Force curves over one period, phase by phase, with both one-sided ends of each phase."""
+"""Force curves over one period, phase by phase, with both one-sided ends of each phase
+(and over a stepped gait's crossing, ``crossing_curves``)."""
 
 from __future__ import annotations
 
@@ -22,7 +23,8 @@ JUMP_SHARE = 1e-3
 @dataclass(frozen=True)
 class PeriodCurves:
     """Per phase k, arrays of shape (4, points) over [t_k, t_k+1], both ends included
-    (the end value is the limit from inside the phase, so jumps show as gaps)."""
+    (the end value is the limit from inside the phase, so jumps show as gaps): four
+    phases, or over a stepped crossing (``crossing_curves``) as many as it takes."""
 
     T: float
     t: list  # per phase, (points,)
@@ -43,7 +45,7 @@ class PeriodCurves:
     def joined(self, quantity: str) -> tuple[np.ndarray, np.ndarray]:
         """(t, drawn values (4, n)) with a NaN column between phases: lines break at the jumps."""
         times, columns = [], []
-        for k in range(4):
+        for k in range(len(self.t)):
             times += [self.t[k], [np.nan]]
             columns += [self.drawn(quantity, k), np.full((4, 1), np.nan)]
         return np.concatenate(times[:-1]), np.concatenate(columns[:-1], axis=1)
@@ -53,10 +55,10 @@ class PeriodCurves:
         leg's drawn value jumps (a foot not down counting as 0 and given as NaN), leg by
         leg; an accelerating gait does not wrap around."""
         scale = max(1e-9, float(np.nanmax(np.abs(np.concatenate(self.values[quantity], axis=1)))))
-        found = []
+        found, phases = [], len(self.t)
         for leg in range(4):
-            for k in range(1, 5 if self.periodic else 4):
-                before, after = self._end(quantity, k - 1, leg, -1), self._end(quantity, k % 4, leg, 0)
+            for k in range(1, phases + 1 if self.periodic else phases):
+                before, after = self._end(quantity, k - 1, leg, -1), self._end(quantity, k % phases, leg, 0)
                 if abs(np.nan_to_num(after) - np.nan_to_num(before)) > JUMP_SHARE * scale:
                     found.append((leg, k - 1, before, after))
         return found
@@ -68,7 +70,7 @@ class PeriodCurves:
     def jump(self, quantity: str, boundary: int) -> np.ndarray:
         """Per leg, value after minus value before the boundary t_k (k = 0..3, t_0 = t_4)."""
         after = self.values[quantity][boundary][:, 0]
-        before = self.values[quantity][(boundary - 1) % 4][:, -1]
+        before = self.values[quantity][(boundary - 1) % len(self.t)][:, -1]
         return after - before
 
 
@@ -93,4 +95,34 @@ def period_curves(robot: Robot, gait: Gait, points_per_phase: int = 1001, split=
         support=by_phase(forces.support),
         periodic=plan.periodic,
         swing_legs=plan.swing_legs,
+    )
+
+
+def crossing_curves(
+    robot: Robot, gait: Gait, start: float, periods: int, points_per_phase: int = 1001, split=DEFAULT_SPLIT
+) -> PeriodCurves:
+    """A stepped gait's curves over ``periods`` whole periods from ``start`` [s] (a
+    period start: ``present.animation.crossing_window``), phase by phase as
+    ``period_curves``; not periodic (the last phase does not wrap to the first)."""
+    from quadsym.dynamics.stepped import check_reachable_stepped
+
+    plan = schedule(robot, gait)
+    T, phases = plan.T, 4 * int(periods)
+    first = int(round(start / T))
+    within = np.linspace(0.0, 1.0, points_per_phase)
+    phase = np.repeat(first + np.arange(phases), within.size)
+    since = np.tile(within, phases) * T
+    times = phase * T + since
+    check_reachable_stepped(robot, plan, times)
+    forces = resolve(robot, plan, phase, since, split)
+    raise_on_status(forces, times, robot, plan, gait)
+    outputs = (forces.normal, forces.friction, forces.thrust_x, forces.thrust_z)
+    by_phase = lambda a: [a[..., k * within.size : (k + 1) * within.size] for k in range(phases)]  # noqa: E731
+    return PeriodCurves(
+        T=T,
+        t=by_phase(times),
+        values={q: by_phase(values) for q, values in zip(QUANTITIES, outputs)},
+        support=by_phase(forces.support),
+        periodic=False,
+        swing_legs=tuple(plan.swing_legs[(first + k) % 4] for k in range(phases)),
     )

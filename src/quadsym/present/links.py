@@ -2,7 +2,12 @@
 (``swing_z=septic&clearance=0.05&L2=0.42``), and back.
 
 Only what differs from the paper's robot, the default gait and the default split is
-written, floats by repr, so that a link reads back exactly.  Reading applies each field
+written, floats by repr, so that a link reads back exactly.
+
+Stepped ground (``Gait.ground``) is three fields: ``ground`` the edges as X:RISE pairs
+[m] separated by commas (``ground=1.55:0.03,2.0:-0.03``; empty: a ground without
+edges), ``ramp`` [m] (empty: the default 2 b + l) and ``edge_margin`` [m].  A ramp or
+margin without a ground gives a ground without edges, flat until edges are given.  Reading applies each field
 on its own: a bad value gets the API's own one-line message under its name, and the
 rest of the design is as the link has it.
 """
@@ -15,6 +20,7 @@ from urllib.parse import parse_qsl, urlencode
 
 from quadsym.dynamics.split import Split
 from quadsym.model.gait import GAIT_FIELDS, Gait
+from quadsym.model.ground import Ground
 from quadsym.model.inputs import short
 from quadsym.model.robot import PER_LEG_FIELDS, Robot
 from quadsym.model.robotfile import suggestion
@@ -22,7 +28,9 @@ from quadsym.model.robotfile import suggestion
 ROBOT_NAMES = tuple(f.name for f in dataclasses.fields(Robot))
 # The friction split's options and their defaults (solve's).
 SPLIT_DEFAULTS = {"criterion": "motor-power", "stiffness": (1.0, 1.0), "lateral": False, "mu": None}
-KNOWN = (*ROBOT_NAMES, *GAIT_FIELDS, *SPLIT_DEFAULTS)
+# The gait's ground as link fields, with their values on flat ground (Ground's defaults).
+GROUND_DEFAULTS = {"ground": None, "ramp": None, "edge_margin": Ground().edge_margin}
+KNOWN = (*ROBOT_NAMES, *GAIT_FIELDS, *GROUND_DEFAULTS, *SPLIT_DEFAULTS)
 # A link of every field at full float precision is about 2 000 characters (a 32-term
 # height law included); longer ones are refused whole, a field's text past its own bound.
 MAX_LINK_LENGTH = 8192
@@ -46,7 +54,7 @@ class Design:
 
 
 def field_text(value) -> str:
-    if value is None:  # mu unbounded
+    if value is None:  # mu unbounded, the default ramp
         return ""
     if isinstance(value, bool):
         return "true" if value else "false"
@@ -61,9 +69,37 @@ def design_value(design: Design, name: str):
         return getattr(design.robot, name)
     if name in GAIT_FIELDS:
         return getattr(design.gait, name)
+    if name in GROUND_DEFAULTS:
+        ground = design.gait.ground
+        if ground is None:
+            return GROUND_DEFAULTS[name]
+        return ground.steps if name == "ground" else getattr(ground, name)
     if name in SPLIT_DEFAULTS:
         return getattr(design, name)
     raise ValueError(f"unknown field {short(name)}{suggestion([name], KNOWN)}")
+
+
+def ground_text(steps) -> str:
+    """The edges as a link writes them: '1.55:0.03,2.0:-0.03' (floats by repr)."""
+    return ",".join(f"{field_text(float(x))}:{field_text(float(rise))}" for x, rise in steps)
+
+
+def ground_steps(text: str) -> tuple:
+    """The edges of a link's ground text, ((X, rise), ...); '' for none."""
+    if not text:
+        return ()
+    steps = []
+    for pair in text.split(","):
+        parts = pair.split(":")
+        try:
+            if len(parts) != 2:
+                raise ValueError
+            steps.append((float(parts[0]), float(parts[1])))
+        except ValueError:
+            raise ValueError(
+                f"ground expects edges X:RISE [m] separated by commas, e.g. 1.55:0.03,2.0:-0.03, got {short(text)}"
+            ) from None
+    return tuple(steps)
 
 
 def design_query(design: Design) -> str:
@@ -71,7 +107,8 @@ def design_query(design: Design) -> str:
     default = Design()
     pairs = [(name, design_value(design, name)) for name in KNOWN]
     changed = [(name, value) for name, value in pairs if value != design_value(default, name)]
-    return urlencode([(name, field_text(value)) for name, value in changed], safe=",")
+    texts = [(name, ground_text(value) if name == "ground" else field_text(value)) for name, value in changed]
+    return urlencode(texts, safe=",:")
 
 
 def _numbers(name: str, text: str) -> tuple:
@@ -95,6 +132,10 @@ def field_value(name: str, text: str):
         return text == "true"
     if name == "mu" and text.strip().lower() in ("", "none", "unbounded"):
         return None
+    if name == "ground":
+        return ground_steps(text)
+    if name == "ramp" and text.strip().lower() in ("", "none"):
+        return None
     numbers = _numbers(name, text)
     if name in PER_LEG_FIELDS or name == "stiffness":
         return numbers
@@ -112,9 +153,24 @@ def with_field(design: Design, name: str, value) -> Design:
         return dataclasses.replace(design, robot=design.robot.replace(**{name: value}))
     if name in GAIT_FIELDS:
         return dataclasses.replace(design, gait=dataclasses.replace(design.gait, **{name: value}))
+    if name in GROUND_DEFAULTS:
+        return dataclasses.replace(
+            design, gait=dataclasses.replace(design.gait, ground=with_ground(design, name, value))
+        )
     split = {**design.split, name: value}
     Split(**split)
     return dataclasses.replace(design, **{name: tuple(value) if name == "stiffness" else value})
+
+
+def with_ground(design: Design, name: str, value) -> Ground | None:
+    """The design's ground with one of its link fields set (Ground checks it).  Edges
+    given, even none, make a ground; no edges (None), the default ramp and margin
+    make flat ground (None)."""
+    fields = {key: design_value(design, key) for key in GROUND_DEFAULTS}
+    fields[name] = value
+    if fields["ground"] is None and all(fields[key] == GROUND_DEFAULTS[key] for key in ("ramp", "edge_margin")):
+        return None
+    return Ground(fields["ground"] or (), fields["ramp"], fields["edge_margin"])
 
 
 def design_from_query(query: str, base: Design | None = None) -> tuple[Design, dict]:
@@ -135,4 +191,14 @@ def design_from_query(query: str, base: Design | None = None) -> tuple[Design, d
     return design, errors
 
 
-__all__ = ["Design", "design_from_query", "design_query", "design_value", "field_text", "field_value", "with_field"]
+__all__ = [
+    "Design",
+    "design_from_query",
+    "design_query",
+    "design_value",
+    "field_text",
+    "field_value",
+    "ground_steps",
+    "ground_text",
+    "with_field",
+]
