@@ -5,7 +5,9 @@ A command module has NAME, HELP and EXAMPLES, ``add_arguments(parser)`` for its
 own options and ``run(args) -> (Outputs, summary lines)``; listing it in
 COMMAND_MODULES is all it takes to add one.  ``DESIGN = False`` leaves out the
 robot, gait and friction-split options (a command that reads a saved file);
-``WRITES_FILES = False`` leaves out --out (a command that writes nothing).
+``WRITES_FILES = False`` leaves out --out (a command that writes nothing);
+``STEPS = True`` passes stepped ground (--step, --stairs, a robot file's
+[gait.ground]) on to its study; every other command refuses it in one line.
 """
 
 from __future__ import annotations
@@ -61,6 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
             speed_range, accelerating = getattr(module, "SPEED_RANGE", False), getattr(module, "ACCELERATING", False)
             options.add_gait_options(sub, speed_range=speed_range, accelerating=accelerating)
             options.add_split_options(sub, mu=not getattr(module, "OWN_MU", False))
+            sub.set_defaults(stepped_ground=getattr(module, "STEPS", False))
         options.add_output_options(sub, out=getattr(module, "WRITES_FILES", True))
         module.add_arguments(sub)
     return parser

@@ -5,12 +5,14 @@ and solver options."""
 from __future__ import annotations
 
 import argparse
+import inspect
 import math
 import os
 import sys
 
 from quadsym.model.gait import Gait
 from quadsym.model.gait_fields import GAIT_FIELD_TABLE, GAIT_FIELDS, NUMBER_FIELDS
+from quadsym.model.ground import Ground
 from quadsym.model.inputs import short
 from quadsym.model.robotfile import load_design, parse_assignment
 from quadsym.model.swing import SWING_X_LAWS, SWING_Z_LAWS
@@ -42,7 +44,8 @@ def add_robot_options(parser: argparse.ArgumentParser) -> None:
     robot.add_argument(
         "--robot",
         metavar="FILE",
-        help="robot TOML file, optionally with a [gait] table (default: the paper's robot, robots/paper.toml)",
+        help="robot TOML file, optionally with [gait] and [gait.ground] tables "
+        "(default: the paper's robot, robots/paper.toml)",
     )
     robot.add_argument(
         "--set",
@@ -133,6 +136,52 @@ def add_gait_options(parser: argparse.ArgumentParser, speed_range: bool = False,
             metavar=gait_metavar(field),
             help=gait_help(field.name),
         )
+    add_ground_options(gait)
+
+
+# Ground.stairs' first edge [m] when --stairs gives no START.
+STAIRS_START = inspect.signature(Ground.stairs).parameters["start"].default
+STEP_FORM = "X:RISE (two numbers in metres, e.g. 1.55:0.03)"
+STAIRS_FORM = "RISE,TREAD,COUNT[,START] (metres, metres, a whole number, metres; e.g. 0.02,0.3,5)"
+# What a command that does not take stepped ground says it was given.
+GROUND_SOURCES = "--step, --stairs or a robot file's [gait.ground]"
+
+
+def add_ground_options(gait) -> None:
+    """--step, --stairs, --ramp and --edge-margin: stepped ground (quadsym.Ground), which
+    a command without STEPS = True refuses.  Defaults None: the robot file's holds."""
+    gait.add_argument(
+        "--step",
+        metavar="X:RISE",
+        action="append",
+        default=None,
+        help="stepped ground (solve; most other commands refuse it): an edge at world X [m] with RISE [m] "
+        "(> 0 up, < 0 down), repeatable, "
+        "e.g. --step 1.55:0.03 --step 2.0:-0.03; with --stairs the ground has the edges of both (two at one X "
+        "are refused); replaces the robot file's edges; a value starting with '-' after '=': --step=-1:0.03",
+    )
+    gait.add_argument(
+        "--stairs",
+        metavar="RISE,TREAD,COUNT[,START]",
+        default=None,
+        help=f"stepped ground (solve; most other commands refuse it): COUNT steps of RISE [m] (< 0 down) "
+        f"every TREAD [m], the first edge at "
+        f"world X = START [m] (default {STAIRS_START:g}); down: --stairs=-0.02,0.3,5",
+    )
+    gait.add_argument(
+        "--ramp",
+        metavar="R",
+        type=float,
+        default=None,
+        help="stepped ground: the length [m] over which the body's height blends across an edge (default 2 b + l)",
+    )
+    gait.add_argument(
+        "--edge-margin",
+        metavar="M",
+        type=float,
+        default=None,
+        help=f"stepped ground: a foothold nearer an edge than M [m] is warned about (default {Ground().edge_margin:g})",
+    )
 
 
 def add_split_options(parser: argparse.ArgumentParser, mu: bool = True) -> None:
@@ -260,10 +309,85 @@ def robot_and_gait(args):
         elif field.name == "swing_z":
             value = swing_z_option(value)
         gait_fields[field.name] = value
+    ground = ground_option(args, gait_fields.get("ground"))
+    if ground is not None:
+        gait_fields["ground"] = ground
     source = args.robot or "the paper's robot (robots/paper.toml)"
     if args.set:
         source += " with " + ", ".join(args.set)
-    return robot, Gait(**gait_fields), source
+    gait = Gait(**gait_fields)
+    if gait.stepped and not getattr(args, "stepped_ground", True):
+        raise ValueError(
+            f"quadsym {args.command} does not take stepped ground ({GROUND_SOURCES}) yet: "
+            "quadsym solve gives the forces over a crossing"
+        )
+    return robot, gait, source
+
+
+def step_option(text: str) -> tuple[float, float]:
+    """--step X:RISE as the pair (X, rise)."""
+    x, sep, rise = text.partition(":")
+    try:
+        if not sep:
+            raise ValueError
+        return float(x), float(rise)
+    except ValueError:
+        raise ValueError(f"--step expects {STEP_FORM}, got {short(text)}") from None
+
+
+def stairs_option(text: str) -> Ground:
+    """--stairs RISE,TREAD,COUNT[,START] as Ground.stairs builds it (checked there)."""
+    parts = [part.strip() for part in text.split(",")]
+    try:
+        if not 3 <= len(parts) <= 4:
+            raise ValueError
+        rise, tread, count = float(parts[0]), float(parts[1]), int(parts[2])
+        start = float(parts[3]) if len(parts) == 4 else STAIRS_START
+    except ValueError:
+        raise ValueError(f"--stairs expects {STAIRS_FORM}, got {short(text)}") from None
+    try:
+        return Ground.stairs(rise, tread, count, start)
+    except ValueError as exc:
+        raise ValueError(f"--stairs: {exc}") from None
+
+
+def ground_option(args, ground: Ground | None) -> Ground | None:
+    """The ground of --step, --stairs, --ramp and --edge-margin over the robot file's
+    (``ground``, None without a [gait.ground] table): the options' edges replace the
+    file's, --ramp and --edge-margin its ramp and margin.  None where neither gives one."""
+    steps, stairs = getattr(args, "step", None), getattr(args, "stairs", None)
+    ramp, margin = getattr(args, "ramp", None), getattr(args, "edge_margin", None)
+    if steps is None and stairs is None and ramp is None and margin is None:
+        return ground
+    if steps is None and stairs is None and ground is None:
+        given = " and ".join(name for name, value in (("--ramp", ramp), ("--edge-margin", margin)) if value is not None)
+        raise ValueError(f"{given} shape stepped ground: give --step or --stairs (or a robot file's [gait.ground])")
+    if steps is None and stairs is None:
+        edges = ground.steps
+    else:
+        edges = [step_option(text) for text in steps or ()]
+        if stairs is not None:
+            edges += list(stairs_option(stairs).steps)
+        named = " and ".join(name for name, value in (("--step", steps), ("--stairs", stairs)) if value is not None)
+        try:
+            edges = Ground(steps=edges).steps
+        except ValueError as exc:
+            raise ValueError(f"{named}: {exc}") from None
+    if ramp is None:
+        ramp = None if ground is None else ground.ramp
+    else:
+        try:
+            Ground(ramp=ramp)
+        except ValueError as exc:
+            raise ValueError(f"--ramp: {exc}") from None
+    if margin is None:
+        margin = Ground().edge_margin if ground is None else ground.edge_margin
+    else:
+        try:
+            Ground(edge_margin=margin)
+        except ValueError as exc:
+            raise ValueError(f"--edge-margin: {exc}") from None
+    return Ground(steps=edges, ramp=ramp, edge_margin=margin)
 
 
 def stiffness_option(args) -> tuple[float, float]:

@@ -11,6 +11,7 @@ from quadsym.cli import options
 from quadsym.cli.output import Outputs, cell, csv_text, json_text, metadata_lines
 from quadsym.dynamics.split import mu_text
 from quadsym.model.gait import schedule
+from quadsym.model.ground import edge_distance
 from quadsym.model.robot import LEGS, phi_beyond_range
 
 NAME = "solve"
@@ -18,8 +19,11 @@ HELP = "forces, foot positions and leg angles over a time grid"
 EXAMPLES = """examples:
   quadsym solve                                  one period of the paper's robot, CSV in out/solve.csv
   quadsym solve --t0 0 --t1 16 --n 3201 --format npz
-  quadsym solve --robot my_robot.toml --v 0.1 --format json"""
+  quadsym solve --robot my_robot.toml --v 0.1 --format json
+  quadsym solve --stairs 0.02,0.3,5,1.55 --swing-z septic --clearance 0.08 --t1 48 --n 9601
+                                                 over five stairs; also footholds.csv and swing_clearance.csv"""
 ACCELERATING = True  # the one command that takes --a
+STEPS = True  # and the one that takes stepped ground
 
 # Units of the columns, by column name without the leg.
 UNITS = {
@@ -41,7 +45,11 @@ UNITS = {
     "phi": "deg",
     "alpha": "deg",
     "beta": "deg",
+    "body_height": "m",
 }
+# Stepped ground: the files beside solve.* with every stance and every swing.
+FOOTHOLD_COLUMNS = ("leg", "t [s]", "X [m]", "Z [m]", "edge_distance [m]")
+SWING_COLUMNS = ("leg", "t_lift [s]", "t_land [s]", "clearance [m]", "t_lowest [s]", "X_lowest [m]")
 
 
 def add_arguments(parser) -> None:
@@ -85,7 +93,40 @@ def run(args):
     outputs = Outputs()
     outputs.add(f"solve.{args.format}", encode(args.format, columns, metadata, plan))
     summary = f"solved {t.size} time points from {args.t0:g} s to {t1:g} s (T = {plan.T:.4g} s, tau = {plan.tau:.4g} s)"
-    return outputs, [summary]
+    return outputs, [summary, *(ground_outputs(result, outputs, metadata) if gait.stepped else ())]
+
+
+def ground_outputs(result, outputs: Outputs, metadata: list[str]) -> list[str]:
+    """Stepped ground: footholds.csv and swing_clearance.csv, and a line on each."""
+    ground = result.gait.ground
+    distances = [float(edge_distance(ground, stance.X)) for stance in result.footholds]
+    rows = [
+        [stance.leg, *(cell(float(v)) for v in stance[1:]), cell(d)] for stance, d in zip(result.footholds, distances)
+    ]
+    outputs.add("footholds.csv", csv_text(FOOTHOLD_COLUMNS, rows, metadata))
+    swings = result.swing_clearance
+    outputs.add(
+        "swing_clearance.csv",
+        csv_text(SWING_COLUMNS, [[s.leg, *(cell(float(v)) for v in s[1:])] for s in swings], metadata),
+    )
+    lines = [f"ground: {ground.text} (total rise {ground.total_rise:+.4g} m)"]
+    if distances:
+        nearest = min(range(len(distances)), key=distances.__getitem__)
+        stance = result.footholds[nearest]
+        lines.append(
+            f"footholds: {len(distances)} stances; nearest an edge {stance.leg} at X = {stance.X:.4g} m "
+            f"(t = {stance.t:.4g} s), {distances[nearest]:.3g} m from it"
+        )
+    crossing = [swing for swing in swings if math.isfinite(swing.clearance)]  # inf: passes no edge
+    if crossing:
+        lowest = min(crossing, key=lambda swing: swing.clearance)
+        lines.append(
+            f"swings: {len(swings)}, {len(crossing)} over an edge; the lowest clearance {lowest.clearance:.3g} m, "
+            f"{lowest.leg} lifting off at t = {lowest.t_lift:.4g} s, lowest at X = {lowest.X_lowest:.4g} m"
+        )
+    elif swings:
+        lines.append(f"swings: {len(swings)}, none over an edge")
+    return lines
 
 
 def result_columns(result) -> dict:
@@ -96,6 +137,8 @@ def result_columns(result) -> dict:
         "stability_margin": result.stability_margin,
         "min_normal": result.min_normal,
     }
+    if result.gait.stepped:  # the body's climb over the treads
+        columns["body_height"] = result.body_height
     robot = result.robot
     for leg, name in enumerate(LEGS):
         phi = np.degrees(result.phi[leg]) % 360.0

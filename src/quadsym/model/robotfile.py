@@ -1,7 +1,9 @@
 """Robots (and optionally their gait) from TOML files, and NAME=VALUE overrides.
 
 A file holds robot fields at the top level and, optionally, a ``[gait]`` table
-with any of the gait's fields and a ``[split]`` table with the friction split's
+with any of the gait's fields, a ``[gait.ground]`` table with stepped ground
+(``steps = [[X, rise], ...]`` and/or ``stairs = {rise, tread, count, start}``,
+``ramp``, ``edge_margin``) and a ``[split]`` table with the friction split's
 (criterion, stiffness, lateral, mu).
 """
 
@@ -14,6 +16,7 @@ from importlib import resources
 from pathlib import Path
 
 from quadsym.model.gait import GAIT_FIELDS, PAPER_ORDER, Gait
+from quadsym.model.ground import Ground
 from quadsym.model.inputs import clip, short
 from quadsym.model.robot import Robot
 
@@ -22,6 +25,8 @@ FIELDS = tuple(f.name for f in dataclasses.fields(Robot))
 MAX_ROBOT_FILE_BYTES = 1_000_000
 TABLES = ("gait", "split")  # the tables a robot file may hold
 SPLIT_FIELDS = ("criterion", "stiffness", "lateral", "mu")
+GROUND_FIELDS = ("steps", "stairs", "ramp", "edge_margin")  # the [gait.ground] table
+STAIRS_FIELDS = ("rise", "tread", "count", "start")  # its stairs = {...}
 
 
 def suggestion(unknown, known, form: str = "{}") -> str:
@@ -55,6 +60,7 @@ def design_from_toml(text: str, source: str = "robot file") -> tuple[Robot, dict
     gait = data.pop("gait", {})
     if not isinstance(gait, dict):
         raise ValueError(f"{source}: 'gait' must be a table ([gait]) of {', '.join(GAIT_FIELDS)}")
+    ground = _ground_table(gait.pop("ground"), source) if "ground" in gait else None
     tables = sorted(name for name, value in data.items() if isinstance(value, dict) and name not in FIELDS)
     if tables:
         named = ", ".join(f"[{name}]" for name in tables)
@@ -70,10 +76,13 @@ def design_from_toml(text: str, source: str = "robot file") -> tuple[Robot, dict
         )
     unknown = sorted(set(gait) - set(GAIT_FIELDS))
     if unknown:
+        close = suggestion(unknown, (*GAIT_FIELDS, "ground"))
         raise ValueError(
-            f"{source}: unknown gait field(s) {clip(', '.join(unknown))} in [gait]{suggestion(unknown, GAIT_FIELDS)}; "
-            f"known: {', '.join(GAIT_FIELDS)}"
+            f"{source}: unknown gait field(s) {clip(', '.join(unknown))} in [gait]{close}; "
+            f"known: {', '.join(GAIT_FIELDS)} and a [gait.ground] table"
         )
+    if ground is not None:
+        gait["ground"] = ground
     try:
         Gait(**gait)  # validated here, so that the error names the file
     except ValueError as exc:
@@ -103,6 +112,60 @@ def _split_table(split, source: str) -> dict:
     return split
 
 
+def _ground_table(ground, source: str) -> Ground:
+    """The [gait.ground] table as a quadsym.Ground: the edges of ``steps`` and of
+    ``stairs`` together (two at one X are refused), ``ramp`` and ``edge_margin``."""
+    if not isinstance(ground, dict):
+        raise ValueError(f"{source}: 'ground' in [gait] must be a table ([gait.ground]) of {', '.join(GROUND_FIELDS)}")
+    unknown = sorted(set(ground) - set(GROUND_FIELDS))
+    if unknown:
+        raise ValueError(
+            f"{source}: unknown ground field(s) {clip(', '.join(unknown))} in [gait.ground]"
+            f"{suggestion(unknown, GROUND_FIELDS)}; known: {', '.join(GROUND_FIELDS)}"
+        )
+    steps, stairs = ground.get("steps", []), ground.get("stairs")
+    if not isinstance(steps, list):
+        raise ValueError(f"{source} [gait.ground]: steps must be a list of [X, rise] pairs [m], got {short(steps)}")
+    edges = list(steps)
+    if stairs is not None:
+        if not isinstance(stairs, dict):
+            raise ValueError(
+                f"{source} [gait.ground]: stairs must be a table {{rise = .., tread = .., count = .., start = ..}}, "
+                f"got {short(stairs)}"
+            )
+        unknown = sorted(set(stairs) - set(STAIRS_FIELDS))
+        missing = [name for name in STAIRS_FIELDS[:3] if name not in stairs]
+        if unknown or missing:
+            wrong = (
+                f"unknown field(s) {clip(', '.join(unknown))}{suggestion(unknown, STAIRS_FIELDS)}" if unknown else ""
+            )
+            wrong += ("; " if wrong else "") + (f"no {', '.join(missing)}" if missing else "")
+            raise ValueError(
+                f"{source} [gait.ground]: stairs has {wrong}; it takes rise, tread, count and optionally start"
+            )
+        try:
+            edges += list(Ground.stairs(**stairs).steps)
+        except ValueError as exc:
+            raise ValueError(f"{source} [gait.ground]: {exc}") from None
+    try:
+        return Ground(steps=edges, ramp=ground.get("ramp"), edge_margin=ground.get("edge_margin", Ground().edge_margin))
+    except ValueError as exc:
+        raise ValueError(f"{source} [gait.ground]: {exc}") from None
+
+
+def ground_to_toml(ground: Ground) -> list[str]:
+    """The [gait.ground] table of a quadsym.Ground: its edges as ``steps`` (a flight of
+    stairs too), the ramp where given and the edge margin where not the default."""
+    lines = ["", "[gait.ground]"]
+    if ground.steps:
+        lines.append("steps = [" + ", ".join(f"[{x!r}, {rise!r}]" for x, rise in ground.steps) + "]")
+    if ground.ramp is not None:
+        lines.append(f"ramp = {ground.ramp!r}")
+    if ground.edge_margin != Ground().edge_margin:
+        lines.append(f"edge_margin = {ground.edge_margin!r}")
+    return lines
+
+
 def split_to_toml(split) -> list[str]:
     """The [split] table of a quadsym.Split: its fields that differ from the default."""
     from quadsym.dynamics.split import Split
@@ -122,8 +185,9 @@ def split_to_toml(split) -> list[str]:
 
 def setup_to_toml(robot: Robot, gait: Gait | None = None, header: str = "", split=None) -> str:
     """TOML text of a robot (every field) and, optionally, its gait as a [gait] table
-    and its friction split as a [split] table (the fields that differ from the
-    default), that ``load_setup`` reads back exactly (floats by repr)."""
+    (its ground, if any, as a [gait.ground] table) and its friction split as a
+    [split] table (the fields that differ from the default), that ``load_setup``
+    reads back exactly (floats by repr)."""
     lines = [f"# {line}" if line else "#" for line in header.splitlines()]
     if lines:
         lines.append("")
@@ -143,6 +207,8 @@ def setup_to_toml(robot: Robot, gait: Gait | None = None, header: str = "", spli
             lines.append(f"duty = {gait.duty!r}")
         if gait.order != PAPER_ORDER:
             lines.append("order = [" + ", ".join(f'"{name}"' for name in gait.order) + "]")
+        if gait.ground is not None:
+            lines += ground_to_toml(gait.ground)
     if split is not None:
         lines += split_to_toml(split)
     return "\n".join(lines) + "\n"
