@@ -144,15 +144,13 @@ REFUSING = [
     ["terrain"],
     ["motors"],
     ["paper"],
-    ["explore", "--no-browser", "--port", "0"],
 ]
 
 
 @pytest.mark.parametrize("argv", REFUSING, ids=lambda argv: argv[0])
 def test_the_commands_that_do_not_take_steps_refuse_them_in_one_line(tmp_path, capsys, argv):
     out = tmp_path / "out"
-    writes = [] if argv[0] == "explore" else ["--out", out]  # explore writes nothing: no --out
-    code, stdout, stderr = run(capsys, *argv, "--step", "1.55:0.03", *writes)
+    code, stdout, stderr = run(capsys, *argv, "--step", "1.55:0.03", "--out", out)
     lines = stderr.strip().splitlines()
     assert code == 2 and len(lines) == 1 and stdout == "", stderr
     assert lines[0] == (
@@ -162,14 +160,16 @@ def test_the_commands_that_do_not_take_steps_refuse_them_in_one_line(tmp_path, c
     assert not out.exists()
 
 
-def test_animate_passes_stepped_ground_to_the_animation_which_says_what_it_does_not_draw(tmp_path, capsys):
+def test_animate_draws_the_crossing_of_the_options(tmp_path, capsys):
     out = tmp_path / "out"
     code, _, stderr = run(capsys, "animate", "--step", "1.55:0.03", "--swing-z", "septic", "--fps", 2, "--out", out)
-    if code == 2:  # the animation refuses ground it does not draw, in one line
-        lines = stderr.strip().splitlines()
-        assert len(lines) == 1 and "stepped ground" in lines[0] and not out.exists()
-    else:
-        assert code == 0 and (out / "walk.gif").exists()
+    assert code == 0, stderr
+    assert (out / "walk.gif").read_bytes()[:3] == b"GIF"
+
+
+def test_explore_opens_with_the_ground_of_the_options():
+    args = build_parser().parse_args(["explore", "--stairs", "0.02,0.3,3", "--ramp", "0.5"])
+    assert options.robot_and_gait(args)[1].ground == STAIRS(0.02, 0.3, 3, ramp=0.5)
 
 
 def test_a_robot_files_steps_are_refused_too_and_flat_ground_is_not(tmp_path, capsys):

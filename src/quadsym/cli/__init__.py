@@ -6,8 +6,8 @@ own options and ``run(args) -> (Outputs, summary lines)``; listing it in
 COMMAND_MODULES is all it takes to add one.  ``DESIGN = False`` leaves out the
 robot, gait and friction-split options (a command that reads a saved file);
 ``WRITES_FILES = False`` leaves out --out (a command that writes nothing);
-``STEPS = True`` passes stepped ground (--step, --stairs, a robot file's
-[gait.ground]) on to its study; every other command refuses it in one line.
+``STEPS = True`` takes stepped ground (--step, --stairs, a robot file's
+[gait.ground]); every other command refuses it in one line.
 """
 
 from __future__ import annotations

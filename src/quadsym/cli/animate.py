@@ -10,7 +10,7 @@ HELP = "an animation of the walking machine (GIF): side and top views, forces, s
 EXAMPLES = """examples:
   quadsym animate                                one period of the paper's robot, out/walk.gif
   quadsym animate --swing-z septic --periods 2 --fps 8"""
-STEPS = True  # stepped ground goes on to the animation, which says what it does not draw
+STEPS = True  # the animation draws a crossing in the world frame
 
 
 def add_arguments(parser) -> None:

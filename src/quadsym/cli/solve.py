@@ -23,7 +23,7 @@ EXAMPLES = """examples:
   quadsym solve --stairs 0.02,0.3,5,1.55 --swing-z septic --clearance 0.08 --t1 48 --n 9601
                                                  over five stairs; also footholds.csv and swing_clearance.csv"""
 ACCELERATING = True  # the one command that takes --a
-STEPS = True  # and the one that takes stepped ground
+STEPS = True  # takes stepped ground: forces, footholds and swing clearances over a crossing
 
 # Units of the columns, by column name without the leg.
 UNITS = {
