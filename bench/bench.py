@@ -326,6 +326,7 @@ TARGETS = {
     "motion_fields_ratio_over_solve": ("<=", 2.0),
     "cold_start_ratio_current_over_baseline": ("<=", 1.05),
     "peer_casadi_c_O3_over_quadsym": (">=", 3.5),
+    "crossing_over_flat": ("<=", 1.5),
 }
 
 
@@ -375,6 +376,28 @@ def four_feet(quadsym, robot, t) -> dict:
     return results
 
 
+def crossing(quadsym, robot, t) -> dict:
+    """A solve over stepped ground per point, beside the flat solve on the same grid and
+    thread count: five 2 cm stairs, the paper's gait with the septic law, the default
+    split (the kernel alone: resolve, without the footholds, clearances and reach test
+    that solve adds once per call)."""
+    from quadsym.dynamics.engine import resolve
+    from quadsym.dynamics.validation import phase_points
+    from quadsym.model.gait import schedule
+
+    results = {}
+    stairs = quadsym.Ground.stairs(0.02, 0.3, 5, start=1.55)
+    for key, ground in (("flat", None), ("crossing", stairs)):
+        plan = schedule(robot, quadsym.Gait(swing_z="septic", clearance=0.08, ground=ground))
+        phase, since, _ = phase_points(plan, t)
+        resolve(robot, plan, phase[:1000], since[:1000])
+        results[f"{key}_resolve_ns_per_point"] = (
+            timed(lambda p=plan, k=phase, s=since: resolve(robot, p, k, s)) / t.size * 1e9
+        )
+    results["crossing_over_flat"] = results["crossing_resolve_ns_per_point"] / results["flat_resolve_ns_per_point"]
+    return results
+
+
 def main() -> None:
     sys.path.insert(0, str(ROOT / "bench"))
     import explore_load
@@ -395,6 +418,7 @@ def main() -> None:
     results["solve_ns_per_point_1_thread"] = timed(lambda: quadsym.solve(robot, gait, t)) / t.size * 1e9
     results.update(motion_fields(quadsym, robot, gait, t))
     results.update(four_feet(quadsym, robot, t[:100_000]))
+    results.update(crossing(quadsym, robot, t[:100_000] * 0.6))
     quadsym.set_threads(cores)
     results["solve_ns_per_point_all_cores"] = timed(lambda: quadsym.solve(robot, gait, t)) / t.size * 1e9
     results["cores"] = cores

@@ -49,6 +49,7 @@ PHYSICS_TESTS = (
     "tests/test_limit.py",
     "tests/test_energy.py",
     "tests/test_slopes.py",
+    "tests/test_steps.py",
 )
 # Run beside them to report what else notices a fault (not counted as a catch):
 # two formulations of the derivation compared with each other.
@@ -80,6 +81,7 @@ SPLIT = "src/quadsym/dynamics/kernels/split_three.py"
 SWING = "src/quadsym/model/swing.py"
 SLIDERS = "src/quadsym/dynamics/kernels/sliders.py"
 DYNAMICS = "derive/dynamics.py"
+STEPPED = "src/quadsym/dynamics/kernels/stepped.py"
 
 FAULTS = (
     Fault(
@@ -173,6 +175,16 @@ FAULTS = (
             ),
             _scaled(DYNAMICS, "\n            + element.mass * g_y * j_hat\n", "element.mass * g_y"),
         ),
+    ),
+    Fault(
+        "body-vertical-acceleration",
+        "stepped ground: the body's vertical acceleration a_z = z_b'' v^2 in every mass",
+        (_scaled(STEPPED, "    return curvature * v * v\n", "curvature * v * v"),),
+    ),
+    Fault(
+        "foothold-rule",
+        "stepped ground: a foot's foothold taken at the rear end of its stroke, not the front",
+        (Edit(STEPPED, "    front = laws.rear_end[leg] + laws.l\n", "    front = laws.rear_end[leg]\n"),),
     ),
     Fault(
         "element-mass",

@@ -177,18 +177,14 @@ def test_stepped_solver_on_one_tread_is_the_flat_solver(criterion, duty):
 
 
 def test_studies_that_do_not_take_steps_yet_refuse_them_in_one_line():
-    from quadsym.present.animation import frames_at
-
     gait = quadsym.Gait(v=0.12, swing_z="septic", ground=STEP_UP)
     calls = {
-        "limit_speed": lambda: quadsym.limit_speed(ROBOT, gait),
-        "energy": lambda: quadsym.energy(ROBOT, gait),
         "sweep": lambda: quadsym.sweep(ROBOT, gait, {"v": [0.1, 0.12]}),
+        "optimize": lambda: quadsym.optimize(ROBOT, gait, {"v": (0.05, 0.2)}, maximize="v_max"),
         "limit_slope": lambda: quadsym.limit_slope(ROBOT, gait),
-        "animation": lambda: frames_at(ROBOT, gait, np.linspace(0.0, 1.0, 3)),
     }
     for name, call in calls.items():
-        with pytest.raises(ValueError, match=f"{name} does not|does not draw stepped ground") as error:
+        with pytest.raises(ValueError, match=f"{name} does not take stepped ground") as error:
             call()
         assert "\n" not in str(error.value)
 

@@ -155,7 +155,8 @@ def test_the_commands_that_do_not_take_steps_refuse_them_in_one_line(tmp_path, c
     assert code == 2 and len(lines) == 1 and stdout == "", stderr
     assert lines[0] == (
         f"quadsym: error: quadsym {argv[0]} does not take stepped ground (--step, --stairs or a robot file's "
-        "[gait.ground]) yet: quadsym solve gives the forces over a crossing"
+        "[gait.ground]) yet: quadsym steps gives a crossing's forces, limit speed, work and highest step, "
+        "quadsym solve its forces"
     )
     assert not out.exists()
 

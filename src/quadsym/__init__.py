@@ -16,6 +16,7 @@ with _startup.collector_paused():  # numba and the kernels' dispatchers: many lo
     from quadsym.model.ground import Foothold, Ground, SwingClearance
     from quadsym.model.robot import LEGS, Robot
     from quadsym.model.robotfile import load_robot, load_split
+    from quadsym.studies.crossing import LimitStep, limit_step
     from quadsym.studies.energy import Energy, energy
     from quadsym.studies.limit import LimitSpeed, limit_speed
     from quadsym.studies.optimize import Optimum, optimize
@@ -31,6 +32,7 @@ __all__ = [
     "LEGS",
     "LimitSlope",
     "LimitSpeed",
+    "LimitStep",
     "Optimum",
     "Result",
     "Robot",
@@ -40,6 +42,7 @@ __all__ = [
     "energy",
     "limit_slope",
     "limit_speed",
+    "limit_step",
     "load_robot",
     "load_split",
     "optimize",

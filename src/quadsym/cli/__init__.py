@@ -29,12 +29,13 @@ from quadsym.cli import (
     paper,
     plot,
     solve,
+    steps,
     sweep,
     terrain,
 )
 from quadsym.cli.output import Outputs, out_directory
 
-COMMAND_MODULES = (paper, solve, limit_speed, sweep, plot, motors, energy, animate, optimize, terrain, explore)
+COMMAND_MODULES = (paper, solve, limit_speed, sweep, plot, motors, energy, animate, optimize, terrain, steps, explore)
 COMMANDS = {module.NAME: module.run for module in COMMAND_MODULES}
 # What Ctrl-C prints, for a command that runs until it is stopped.
 INTERRUPTED = {module.NAME: module.INTERRUPTED for module in COMMAND_MODULES if hasattr(module, "INTERRUPTED")}

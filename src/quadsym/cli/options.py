@@ -319,7 +319,7 @@ def robot_and_gait(args):
     if gait.stepped and not getattr(args, "stepped_ground", True):
         raise ValueError(
             f"quadsym {args.command} does not take stepped ground ({GROUND_SOURCES}) yet: "
-            "quadsym solve gives the forces over a crossing"
+            "quadsym steps gives a crossing's forces, limit speed, work and highest step, quadsym solve its forces"
         )
     return robot, gait, source
 

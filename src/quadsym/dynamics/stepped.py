@@ -10,7 +10,7 @@ import numpy as np
 
 from quadsym.dynamics.engine import ground_terms
 from quadsym.dynamics.kernels.stepped import stepped_slider_rows
-from quadsym.dynamics.validation import unreachable_message
+from quadsym.dynamics.validation import stroke_message, unreachable_message
 from quadsym.generated.leg_dynamics import STATE_X, STATE_Z
 from quadsym.model.gait import Schedule
 from quadsym.model.ground import Foothold, SwingClearance, edge_distance
@@ -114,7 +114,8 @@ def swing_clearances(robot: Robot, plan: Schedule, t0: float, t1: float) -> tupl
 
 def check_reachable_stepped(robot: Robot, plan: Schedule, times: np.ndarray) -> None:
     """Raise, with the leg and the instant, where a leg cannot reach its sliders over the
-    crossing (|AD| >= 2 L1): at the given times and densely between their ends."""
+    crossing (|AD| >= 2 L1), and where a vertical slider travels beyond Robot.z_stroke:
+    at the given times and densely between their ends."""
     t0, t1 = float(np.min(times)), float(np.max(times))
     T = float(plan.laws.phase_T[0])
     count = int(min(MOST_REACH_SAMPLES, max(2, math.ceil((t1 - t0) / T * REACH_SAMPLES_PER_PHASE) + 1)))
@@ -124,6 +125,9 @@ def check_reachable_stepped(robot: Robot, plan: Schedule, times: np.ndarray) -> 
     rho_squared = (x_D - np.asarray(robot.x_A)[:, None]) ** 2 + ((np.asarray(robot.y_D) - robot.y_A)[:, None]) ** 2
     reach_squared = rho_squared + (z_A - robot.z_D) ** 2
     bad = reach_squared >= 4.0 * robot.L1 * robot.L1
+    travel = np.ptp(z_A, axis=1)
+    if not bad.any() and travel.max() > robot.z_stroke:
+        raise ValueError(stroke_message(robot, "z", float(travel.max()), " over the stepped ground (rise / (k - 1))"))
     if not bad.any():
         return
     point = int(np.argmax(bad.any(axis=0)))

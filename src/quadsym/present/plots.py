@@ -514,3 +514,47 @@ def convergence_figure(history: np.ndarray, label: str, sense: str, subtitle: st
     axes.legend(loc="lower right" if sense == "maximize" else "upper right", fontsize=8)
     _title(axes, f"Convergence: {sense} {label}", subtitle)
     return figure
+
+
+def crossing_figure(result, subtitle: str = ""):
+    """A crossing of stepped ground: the treads, the footholds and the body's height
+    against the body's world position (top), and each leg's N and F_A over it."""
+    gait = result.gait
+    X_C = gait.v * result.t
+    figure, (ground_axes, normal_axes, thrust_axes) = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    span = np.linspace(X_C.min() - 1.0, X_C.max() + 1.5, 4001)
+    ground_axes.step(span, gait.ground.tread_height(span), where="post", color="0.3", label="treads")
+    ground_axes.plot(X_C, result.body_height, color="C7", label="body height z_b")
+    for leg, name in enumerate(LEGS):
+        stances = [stance for stance in result.footholds if stance.leg == name]
+        ground_axes.plot(
+            [s.X for s in stances], [s.Z for s in stances], "x", color=f"C{leg}", label=f"{name} footholds"
+        )
+        down = np.where(result.support[leg], result.N[leg], np.nan)
+        normal_axes.plot(X_C, down, color=f"C{leg}", label=name)
+        thrust_axes.plot(X_C, result.F_A[leg], color=f"C{leg}", label=name)
+    ground_axes.set_ylabel("height [m]")
+    ground_axes.legend(fontsize=7, ncol=3)
+    normal_axes.set_ylabel("N [N]")
+    normal_axes.axhline(0.0, color="0.6", linewidth=0.8)
+    normal_axes.legend(fontsize=7, ncol=4)
+    thrust_axes.set_ylabel("F_A [N]")
+    thrust_axes.set_xlabel("body position X_C [m] (world frame; feet and treads at their own X)")
+    _title(ground_axes, "crossing of stepped ground", subtitle)
+    figure.tight_layout()
+    return figure
+
+
+def limit_step_figure(speeds, heights: dict, subtitle: str = ""):
+    """The highest single step up and down against speed."""
+    figure, axes = plt.subplots(figsize=(7, 4.5))
+    for direction, marker in (("up", "o"), ("down", "v")):
+        values = np.asarray(heights[direction], dtype=float) * 100.0
+        axes.plot(speeds, np.where(np.isfinite(values), values, np.nan), marker=marker, label=f"step {direction}")
+    axes.set_xlabel("v [m/s]")
+    axes.set_ylabel("highest step [cm]")
+    axes.set_ylim(bottom=0.0)
+    axes.legend()
+    _title(axes, "highest single step the gait crosses", subtitle)
+    figure.tight_layout()
+    return figure

@@ -34,6 +34,10 @@ class Energy:
     lifted_work [J per period]: the potential energy the robot gains in a period,
     total mass g sin(slope) distance, which is what the motors' net work must be (at
     constant speed the rest of the robot's energy returns each period).
+
+    Over stepped ground the figures cover the whole periods that span the crossing
+    (``period`` is their duration): lifted_work is total mass g times the ground's total
+    rise, and the motors' net work equals it whatever the split.
     """
 
     period: float
@@ -80,7 +84,7 @@ def energy(
 ) -> Energy:
     """Work, power and cost of transport of the eight slider motors over one period,
     under the friction split of ``solve`` (the same keywords, or ``split=``)."""
-    check_robot_and_gait(robot, gait, "energy")
+    check_robot_and_gait(robot, gait)
     chosen = chosen_split(split, criterion, stiffness, lateral, mu)
     efficiency = real("efficiency", efficiency)
     if not 0.0 < efficiency <= 1.0:
@@ -88,16 +92,23 @@ def energy(
     if not gait.periodic:
         raise ValueError(f"energy needs a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
     plan = schedule(robot, gait)
-    t, w = quadrature(plan)
+    if gait.stepped:  # the whole periods that cover the crossing
+        from quadsym.studies.crossing import crossing_grid
+
+        t, w, tau = crossing_grid(robot, gait)
+    else:
+        t, w = quadrature(plan)
+        tau = plan.tau
     result = solve(robot, gait, t, split=chosen)
     force = np.stack([result.F_D, result.F_A], axis=-1)  # (4, n, 2)
     speed = np.stack([result.xd, result.zd], axis=-1)
     power = force * speed
     positive = np.einsum("lnm,n->lm", np.maximum(power, 0.0), w)
     net = np.einsum("lnm,n->lm", power, w)
-    tau = plan.tau
     distance = gait.v * tau
-    weight_distance = robot.total_mass * robot.g * distance
+    weight = robot.total_mass * robot.g
+    weight_distance = weight * distance
+    climbed = gait.ground.total_rise if gait.stepped else 0.0
     absorbed = positive - net
     return Energy(
         period=tau,
@@ -111,7 +122,7 @@ def energy(
         peak_power=np.max(np.abs(power), axis=1),
         cost_of_transport=float(positive.sum() / efficiency / weight_distance),
         cost_of_transport_regen=float((positive.sum() / efficiency - efficiency * absorbed.sum()) / weight_distance),
-        lifted_work=float(weight_distance * np.sin(gait.slope)),
+        lifted_work=float(weight_distance * np.sin(gait.slope) + weight * climbed),
     )
 
 

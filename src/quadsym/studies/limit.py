@@ -36,7 +36,10 @@ class LimitSpeed:
     t: that instant in seconds at speed v (at the gait's own speed when v = 0);
     reason: how the limit binds, in words; swing_x: the horizontal swing law;
     mu: the feet's friction coefficient the limit honours (None: unbounded friction,
-    the limit of the normal forces alone).
+    the limit of the normal forces alone).  Over stepped ground the limit covers the
+    whole crossing: where the crossing binds, X is the body's world position there and
+    t the instant at speed v (phase and fraction as the period's); where the flat ground
+    before and after it binds, the flat limit's fields.
     """
 
     v: float
@@ -49,6 +52,7 @@ class LimitSpeed:
     reason: str
     swing_x: str = "paper"
     mu: float | None = None
+    X: float = math.nan  # over stepped ground: the body's world position at the limiting instant [m]
 
 
 @public_entry
@@ -69,9 +73,11 @@ def limit_speed(
     over the period is sampled and refined as the limit of the normal forces is.
     ``split=quadsym.Split(...)`` gives lateral and mu as one value.
     """
-    check_robot_and_gait(robot, gait, "limit_speed")
+    check_robot_and_gait(robot, gait)
     chosen = chosen_split(split, lateral=lateral, mu=mu)
     lateral = chosen.lateral
+    if gait.stepped:
+        return stepped_limit_speed(robot, gait, chosen)
     if not gait.periodic:
         raise ValueError(f"limit_speed needs a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
     check_bank(gait.bank, lateral)
@@ -178,4 +184,45 @@ def _result(robot, gait, v, leg, p, at, reason) -> LimitSpeed:
         clearance=gait.clearance,
         reason=reason,
         swing_x=gait.swing_x,
+    )
+
+
+def stepped_limit_speed(robot: Robot, gait: Gait, chosen: Split) -> LimitSpeed:
+    """The limit over stepped ground: the lower of flat ground's (before and after the
+    crossing) and the crossing's own, at which some split keeps every support foot down
+    (inside its cone with mu) at every instant (``studies.crossing``)."""
+    from quadsym.studies.crossing import crossing_limit
+
+    if chosen.lateral:
+        raise ValueError(
+            "the limit speed over stepped ground is not available with lateral friction: pass lateral=False"
+        )
+    check_strokes(robot, gait, None)
+    flat = limit_speed(robot, dataclasses.replace(gait, ground=None), mu=chosen.mu)
+    mu = math.inf if chosen.mu is None else chosen.mu
+    crossing = crossing_limit(robot, gait, mu)
+    if crossing.v >= flat.v:
+        return flat
+    cone = f"inside the friction cone mu = {mu:g}" if chosen.mu is not None else "on the ground"
+    where = f"over the stepped ground (body at X = {crossing.X:.4g} m)"
+    if crossing.at_rest:
+        reason = f"no split keeps every support foot {cone} {where} even at rest ({crossing.leg})"
+    else:
+        reason = f"above it no split keeps {crossing.leg} {cone} {where}"
+    at_speed = crossing.v if crossing.v > 0 else gait.v
+    t = crossing.X / at_speed
+    T = phase_step(robot, gait.duty) / at_speed
+    phase = math.floor(t / T + 1e-9)
+    return LimitSpeed(
+        v=float(crossing.v),
+        leg=crossing.leg,
+        t=float(t),
+        phase=int(phase % 4),
+        fraction=float((t / (4.0 * T)) % 1.0),
+        swing_z=gait.swing_z,
+        clearance=gait.clearance,
+        reason=reason,
+        swing_x=gait.swing_x,
+        mu=chosen.mu,
+        X=float(crossing.X),
     )

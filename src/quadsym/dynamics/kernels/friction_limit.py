@@ -109,19 +109,28 @@ def equations(feet, support, i: int, resultants_0, resultants_2):
 @outlined_kernel
 def speed_interval(a, b0, b2, count: int, mu: float, scale: float) -> tuple:
     """(w_low, w_high, foot): the least and the largest w = v^2 (within [0, W_CAP]) at
-    which some u = (N, F) with A u = b0 + w b2 keeps every foot inside its cone, and
-    the index (among the support feet) of a foot whose cone is active at w_high;
-    (inf, -1, -1) where no w does.  Exact: the ends are vertices of the polyhedron
-    in (z, w), and every vertex is tried."""
+    which some u = (N, F) with A u = b0 + w b2 keeps every foot inside its cone (with
+    mu = inf: every foot's N >= 0, the free directions boxed at 1e3 times ``scale``, a
+    friction no split needs), and the index (among the support feet) of a foot whose
+    constraint is active at w_high; (inf, -1, -1) where no w does.  Exact: the ends are
+    vertices of the polyhedron in (z, w), and every vertex is tried."""
     u0, basis, independent = particular_and_null(a, b0)
     u2 = particular_and_null(a, b2)[0]  # the same A: the same basis
     free = basis.shape[1]
     unknowns = free + 1
-    rows = 2 * count + 2
+    bounded = mu < np.inf
+    per_foot = 2 if bounded else 1
+    foot_rows = per_foot * count
+    rows = foot_rows + (0 if bounded else 2 * free) + 2
     g = np.zeros((rows, unknowns))  # g (z, w) <= h
     h = np.zeros(rows)
-    tolerance = np.empty(rows)
+    tolerance = np.full(rows, CONE_SLACK * scale)
     for foot in range(count):
+        if not bounded:  # N >= 0
+            for column in range(free):
+                g[foot, column] = -basis[foot, column]
+            g[foot, free], h[foot] = -u2[foot], u0[foot]
+            continue
         for side in range(2):
             row = 2 * foot + side
             sign = 1.0 if side == 0 else -1.0
@@ -129,7 +138,11 @@ def speed_interval(a, b0, b2, count: int, mu: float, scale: float) -> tuple:
                 g[row, column] = sign * basis[count + foot, column] - mu * basis[foot, column]
             g[row, free] = sign * u2[count + foot] - mu * u2[foot]
             h[row] = -(sign * u0[count + foot] - mu * u0[foot])
-            tolerance[row] = CONE_SLACK * scale
+    if not bounded:
+        for column in range(free):
+            for side in range(2):
+                row = foot_rows + 2 * column + side
+                g[row, column], h[row] = (1.0 if side == 0 else -1.0), 1e3 * scale
     g[rows - 2, free], h[rows - 2] = -1.0, 0.0  # w >= 0
     g[rows - 1, free], h[rows - 1] = 1.0, W_CAP  # w <= W_CAP
     tolerance[rows - 2] = tolerance[rows - 1] = 1e-12 * W_CAP
@@ -171,8 +184,8 @@ def speed_interval(a, b0, b2, count: int, mu: float, scale: float) -> tuple:
             high = w
             foot_at_high = -1
             for index in range(unknowns):
-                if chosen[index] < 2 * count:
-                    foot_at_high = chosen[index] // 2
+                if chosen[index] < foot_rows:
+                    foot_at_high = chosen[index] // per_foot
                     break
     return low, high, foot_at_high
 

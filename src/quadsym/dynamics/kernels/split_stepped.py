@@ -55,8 +55,11 @@ MOST_STAGES = 4
 
 @outlined_kernel
 def stepped_constraints(terms, j, resultants, support, lateral: bool):
-    """(A, b): the whole-robot equations with every foot at its own height, and a swing
-    foot's forces held at zero.  About C, a ground force (F, F_y, N) at (x, y, z) has
+    """(A, b): the whole-robot equations with every foot at its own height, a swing foot's
+    forces held at zero, and with lateral friction F_y's least squares given F (as the
+    three-feet split on flat ground takes it: F_y in the span of (1, x) over the feet;
+    through the heights F_y moves N, and a criterion that sees F_y only that way would
+    otherwise drive it to 1e18 N).  About C, a ground force (F, F_y, N) at (x, y, z) has
     moments (y N - z F_y, z F - x N, x F_y - y F), so
       sum N = -R_z,  sum (y N - z F_y) = -M_x,  sum (x N - z F) = M_y,  sum F = -R_x,
     and sum y F = M_z, or with lateral friction sum F_y = -R_y and sum (x F_y - y F) = -M_z."""
@@ -65,7 +68,8 @@ def stepped_constraints(terms, j, resultants, support, lateral: bool):
     swinging = 0
     for leg in range(4):
         swinging += 0 if support[leg] else 1
-    rows = (6 if lateral else 5) + per_foot * swinging
+    lateral_rows = 4 - swinging - 2 if lateral else 0  # F_y's least squares: its null space
+    rows = (6 if lateral else 5) + per_foot * swinging + lateral_rows
     size = 12 if lateral else 8
     a = np.zeros((rows, size))
     b = np.zeros(rows)
@@ -92,6 +96,18 @@ def stepped_constraints(terms, j, resultants, support, lateral: bool):
             for part in range(per_foot):
                 a[row, 4 * part + leg] = 1.0
                 row += 1
+    if lateral:  # F_y in the span of (1, x) over the support feet: the least sum F_y^2 given F
+        feet = np.empty(4, dtype=np.int64)
+        count = 0
+        for leg in range(4):
+            if support[leg]:
+                feet[count] = leg
+                count += 1
+        for extra in range(count - 2):
+            first, second, third = feet[0], feet[1], feet[2 + extra]
+            x1, x2, x3 = terms[first, dyn.FOOT_X, j], terms[second, dyn.FOOT_X, j], terms[third, dyn.FOOT_X, j]
+            a[row, 8 + first], a[row, 8 + second], a[row, 8 + third] = x2 - x3, x3 - x1, x1 - x2
+            row += 1
     return a, b
 
 
@@ -113,13 +129,17 @@ def counted_legs(support, swing: int, criterion: int):
 def stepped_objective(points, terms, j, size: int, power: bool, counts_f_a: bool, counted):
     """(H, g) of sum over the counted legs of w_d F_D^2 + w_a F_A^2: the squared slider
     rates for a power (support legs move vertically here, so F_A counts where the
-    criterion counts it), else 1; F_A's weight 0 where the criterion counts F_D alone."""
+    criterion counts it), else 1; F_A's weight 0 where the criterion counts F_D alone.
+    Lateral friction's own term in the thrusts is left out, as the three-feet split on
+    flat ground leaves it (F_y follows F by least squares, ``stepped_constraints``)."""
     hessian = np.zeros((size, size))
     gradient = np.zeros(size)
     for leg in range(4):
         if not counted[leg]:
             continue
         d_x, j_x, d_z, j_z = thrust_rows(terms, j, leg, size)
+        if size == 12:  # as with three feet on flat ground, F_y reaches the thrusts through N alone
+            j_x[8 + leg], j_z[8 + leg] = 0.0, 0.0
         rate_x, rate_z = points[leg, XD, j], points[leg, ZD, j]
         w_d = rate_x * rate_x if power else 1.0
         w_a = (rate_z * rate_z if power else 1.0) if counts_f_a else 0.0

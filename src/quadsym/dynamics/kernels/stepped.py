@@ -21,6 +21,7 @@ import numpy as np
 from quadsym.dynamics.criteria import QUADRATIC
 from quadsym.dynamics.forces import BLOCK, P_CHECKSUM, P_MARGIN, GroundTerms, LegTerms, SplitTerms
 from quadsym.dynamics.jit import kernel, outlined_kernel, parallel_kernel, serial_kernel
+from quadsym.dynamics.kernels.friction_limit import speed_interval
 from quadsym.dynamics.kernels.reach import reach_status
 from quadsym.dynamics.kernels.sliders import landed, phase_of, slider_state, store_slider_rows
 from quadsym.dynamics.kernels.split_stepped import stepped_split, three_feet_coupled
@@ -258,3 +259,69 @@ def stepped_slider_rows(t, laws: SliderLaws, ground, x_A, rows, support, body):
             )
         height, slope, curvature = body_height(ground, v * (k * laws.phase_T[0] + since))
         body[0, i], body[1, i], body[2, i] = height, slope * v, curvature * v * v
+
+
+@outlined_kernel
+def stepped_whole_robot(phase, since, laws, robot: LegTerms, ground, lift_constants, resultants, feet, support) -> None:
+    """The resultants of body and legs about C with the body's vertical acceleration (6, n),
+    the feet (4, 3, n) and the support flags (4, n) at the points (phase, since)."""
+    n = phase.shape[0]
+    points = np.empty((4, len(dyn.STATE), BLOCK))
+    terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
+    lifts = np.empty((4, lift.N_OUTPUTS, BLOCK))
+    accelerations = np.empty(BLOCK)
+    blocks = (points, terms, lifts, accelerations)
+    for start in range(0, n, BLOCK):
+        size = min(BLOCK, n - start)
+        stepped_block(start, size, phase, since, laws, robot, ground, lift_constants, blocks, support)
+        for j in range(size):
+            parts = climbing_resultants(terms, j, robot, accelerations[j])
+            for k in range(6):
+                resultants[k, start + j] = parts[k]
+            for leg in range(4):
+                feet[leg, 0, start + j] = terms[leg, dyn.FOOT_X, j]
+                feet[leg, 1, start + j] = terms[leg, dyn.FOOT_Y, j]
+                feet[leg, 2, start + j] = terms[leg, dyn.FOOT_Z, j]
+
+
+@outlined_kernel
+def stepped_equations(feet, support, i: int, resultants_0, resultants_2):
+    """(A, b0, b2, legs, count): the whole-robot equations A u = b0 + w b2 in u = (N, F)
+    of the support feet at point i, every foot at its own height:
+      sum N = -R_z,  sum y N = -M_x,  sum (x N - z F) = M_y,  sum F = -R_x,  sum y F = M_z."""
+    legs = np.empty(4, dtype=np.int64)
+    count = 0
+    for leg in range(4):
+        if support[leg, i]:
+            legs[count] = leg
+            count += 1
+    a = np.zeros((5, 2 * count))
+    for index in range(count):
+        x, y, z = feet[legs[index], 0, i], feet[legs[index], 1, i], feet[legs[index], 2, i]
+        a[0, index], a[1, index], a[2, index] = 1.0, y, x
+        a[2, count + index] = -z
+        a[3, count + index], a[4, count + index] = 1.0, y
+    b0 = np.empty(5)
+    b2 = np.empty(5)
+    for b, parts in ((b0, resultants_0), (b2, resultants_2)):
+        b[0], b[1], b[2] = -parts[2], -parts[3], parts[4]
+        b[3], b[4] = -parts[0], parts[5]
+    return a, b0, b2, legs, count
+
+
+@outlined_kernel
+def stepped_speed_bounds(resultants_1, resultants_2, speeds, feet, support, mu: float, scale: float, bounds) -> None:
+    """bounds (3, n): the least and largest v^2 at which some split keeps every support
+    foot's N >= 0 (inside its cone with a finite mu), and the leg whose constraint is
+    active at the largest (-1 where none is), from the resultants at two speeds."""
+    v1, v2 = speeds
+    parts_0 = np.empty(6)
+    parts_2 = np.empty(6)
+    for i in range(bounds.shape[1]):
+        for k in range(6):
+            parts_2[k] = (resultants_2[k, i] - resultants_1[k, i]) / (v2 * v2 - v1 * v1)
+            parts_0[k] = resultants_1[k, i] - v1 * v1 * parts_2[k]
+        a, b0, b2, legs, count = stepped_equations(feet, support, i, parts_0, parts_2)
+        low, high, foot = speed_interval(a, b0, b2, count, mu, scale)
+        bounds[0, i], bounds[1, i] = low, high
+        bounds[2, i] = legs[foot] if foot >= 0 else -1
