@@ -153,3 +153,26 @@ def test_the_steps_command_reports_the_apis_numbers(tmp_path, capsys):
         assert (out / name).stat().st_size > 0
     rows = (out / "steps_limit_step.csv").read_text().splitlines()
     assert any(row.startswith("0.12,up,") and row.split(",")[3] == up.reason for row in rows)
+
+
+def test_the_readme_crossing_example_prints_what_it_says():
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    block = next(b for b in re.findall(r"```python\n(.*?)```", text, flags=re.S) if "limit_step(" in b)
+    namespace = {"quadsym": quadsym}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", quadsym.GaitWarning)
+        exec(compile(block, "README.md", "exec"), namespace)
+        walk = namespace["walk"]
+        shown = [float(value) for value in re.findall(r"# ([\d.]+) (?:m/s|J|m)\b", block)]
+        values = [
+            quadsym.limit_speed(ROBOT, walk).v,
+            quadsym.energy(ROBOT, walk).net_work.sum(),
+            quadsym.limit_step(ROBOT, walk, direction="up").rise,
+        ]
+    assert len(shown) == 3
+    for value, printed in zip(values, shown):
+        assert f"{value:.4g}" == f"{printed:.4g}" or round(value, 4) == printed
+    assert "0.2435 on flat ground" in block and f"{quadsym.limit_speed(ROBOT, GAIT).v:.4f}" == "0.2435"

@@ -97,6 +97,8 @@ README_COMMANDS = {
     "motors": ["motors", "--swing-z", "septic", "--at-limit", "--mu", "0.6"],
     "terrain": ["terrain", "--mu", "0.5:0.6:2", "--duties", "0.75,0.85", "--no-progress"],
     "energy": ["energy", "--v", "0.05:0.1:2"],
+    "steps": ["steps", "--step", "1.55:0.03", "--duty", "0.85", "--swing-z", "septic", "--clearance", "0.08"]
+    + ["--speeds", "0.12", "--no-progress"],
 }
 
 # In a fresh process: the precompile's entries, then the README's quick-start Python

@@ -78,6 +78,29 @@ def _study_entries(quadsym) -> None:
     quadsym.limit_speed(robot, four_feet)  # the four-feet limit (the report, terrain)
     quadsym.limit_speed(robot, four_feet, mu=0.6)  # the limit with friction cones
     quadsym.sweep(robot, four_feet, {"slope": [0.0, 0.1]}, mu=0.6)  # terrain's speeds on slopes
+    _stepped_entries(quadsym, robot)
+
+
+def _stepped_entries(quadsym, robot) -> None:
+    """Stepped ground: the solve's loop for every kind of split, three and four feet down,
+    its motion, and the crossing's studies (quadsym steps, the animation, the explorer)."""
+    from quadsym.dynamics.criteria import CRITERIA
+    from quadsym.present.animation import frames_at
+
+    step = quadsym.Ground(steps=((1.55, 0.03),))
+    t = np.linspace(0.0, 32.0, 11)
+    for duty in (0.75, 0.85):
+        gait = quadsym.Gait(swing_z="septic", clearance=0.08, duty=duty, ground=step)
+        for criterion in CRITERIA:
+            quadsym.solve(robot, gait, t, criterion=criterion)
+        quadsym.solve(robot, gait, t, mu=0.6)
+        quadsym.solve(robot, gait, t, lateral=True)
+        quadsym.solve(robot, gait, t, lateral=True, mu=0.6)
+    quadsym.limit_speed(robot, gait)
+    quadsym.limit_speed(robot, gait, mu=0.6)
+    quadsym.limit_step(robot, gait)
+    quadsym.energy(robot, gait)
+    frames_at(robot, gait, np.linspace(0.0, 8.0, 5))
 
 
 def compile_all() -> float:
