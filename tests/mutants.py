@@ -1,7 +1,8 @@
 """Seeded faults that the physics tests must catch (``make mutants``).
 
-Each fault scales one term of the model by 1 + 1e-4, in a temporary copy of the
-checkout: a term of the normal forces, the friction split, the x and z thrusts,
+Each fault scales one term of the model by 1 + 1e-4 (or, for a rule that picks a
+discrete thing, such as the tread a foothold stands on, changes the rule), in a
+temporary copy of the checkout: a term of the normal forces, the friction split, the x and z thrusts,
 each swing law, the gravity term and the mass of one element.  A fault in
 derive/ is regenerated in the copy (``python -m derive``), so the drift check
 agrees with it.  The suite's physics tests then run against the copy, with an
@@ -68,6 +69,9 @@ class Fault:
     name: str
     what: str
     edits: tuple[Edit, ...]
+    # A rule changed rather than a term scaled: a foothold picks a tread, a step function
+    # that a 1e-4 change of its position would leave alone.
+    rule: bool = False
 
 
 def _scaled(path: str, find: str, term: str) -> Edit:
@@ -185,6 +189,7 @@ FAULTS = (
         "foothold-rule",
         "stepped ground: a foot's foothold taken at the rear end of its stroke, not the front",
         (Edit(STEPPED, "    front = laws.rear_end[leg] + laws.l\n", "    front = laws.rear_end[leg]\n"),),
+        rule=True,
     ),
     Fault(
         "element-mass",

@@ -205,3 +205,13 @@ def test_the_readme_stairs_example_runs_and_its_climb_work_is_the_rise():
     climb = ROBOT.total_mass * ROBOT.g * 0.1
     assert f"{climb:.1f}" == f"{claimed:.1f}" and net == pytest.approx(climb, rel=1e-4)
     assert res.body_height[-1] == pytest.approx(0.1) and res.footholds[0].leg in quadsym.LEGS
+
+
+def test_a_pulled_off_foot_over_steps_at_duty_three_quarters_says_what_walks():
+    gait = quadsym.Gait(v=0.12, swing_z="septic", clearance=0.08, ground=STEP_UP)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", quadsym.GaitWarning)
+        quadsym.solve(ROBOT, gait, np.linspace(0.0, 32.0, 3201))
+    pulled = [str(w.message) for w in caught if w.message.kind == "pulled-off"]
+    assert len(pulled) == 1 and pulled[0].endswith("walk steps with Gait.duty > 0.75")
+    assert "use duty > 0.75" in quadsym.limit_speed(ROBOT, gait).reason

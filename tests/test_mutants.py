@@ -10,7 +10,7 @@ from tests.mutants import FAULTS, PHYSICS_TESTS, ROOT
 def test_each_seeded_fault_applies_once(fault):
     for edit in fault.edits:
         assert (ROOT / edit.path).read_text().count(edit.find) == 1, (edit.path, edit.find)
-        assert edit.replace != edit.find and "1e-4" in edit.replace
+        assert edit.replace != edit.find and ("1e-4" in edit.replace or fault.rule)
 
 
 def test_the_physics_tests_exist():

@@ -393,6 +393,12 @@ def pulled_off_notes(result: Result) -> list[str]:
             if result.gait.periodic
             else f"with this acceleration (a = {result.gait.a:g} m/s^2 from v = {result.gait.v:g} m/s)"
         )
+        + (
+            "; over steps at duty 3/4 the foot that lands at a diagonal transition carries no load, and a "
+            "step takes it below zero at any speed: walk steps with Gait.duty > 0.75"
+            if result.gait.stepped and not result.gait.four_feet
+            else ""
+        )
     ]
 
 

@@ -207,6 +207,8 @@ def stepped_limit_speed(robot: Robot, gait: Gait, chosen: Split) -> LimitSpeed:
     where = f"over the stepped ground (body at X = {crossing.X:.4g} m)"
     if crossing.at_rest:
         reason = f"no split keeps every support foot {cone} {where} even at rest ({crossing.leg})"
+        if not gait.four_feet:
+            reason += ": at duty 3/4 the foot landing at a diagonal transition is unloaded; use duty > 0.75"
     else:
         reason = f"above it no split keeps {crossing.leg} {cone} {where}"
     at_speed = crossing.v if crossing.v > 0 else gait.v
