@@ -63,6 +63,10 @@ def test_duty_three_quarters_cannot_cross_a_step_at_any_speed():
     gait = quadsym.Gait(v=0.12, swing_z="septic", clearance=0.08, ground=STEP)
     limit = quadsym.limit_speed(ROBOT, gait)
     assert limit.v == 0.0 and "even at rest" in limit.reason
+    # the foot named is the one the loose-cone split pulls off there (B2 lands at t = 20 s)
+    result = quiet_solve(ROBOT, gait, [limit.t], mu=LOOSE_MU)
+    lowest = int(np.argmin(np.where(result.support[:, 0], result.N[:, 0], np.inf)))
+    assert limit.leg == quadsym.LEGS[lowest] and result.N[lowest, 0] < 0.0
     at = np.array([limit.t])
     assert lowest_normal(dataclasses.replace(gait, v=1e-4), at * gait.v / 1e-4, mu=LOOSE_MU) < 0.0
 

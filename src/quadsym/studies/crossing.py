@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -163,6 +164,17 @@ class CrossingLimit:
     at_rest: bool
 
 
+def lowest_foot(robot: Robot, gait: Gait, t: float) -> str:
+    """The support foot with the least N at time t under the split that keeps the feet
+    down where any can (the solver's, inside cones no foot needs): the one pulled off."""
+    from quadsym.dynamics.api import GaitWarning, solve
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GaitWarning)
+        result = solve(robot, gait, [t], mu=1e6)
+    return LEGS[int(np.argmin(np.where(result.support[:, 0], result.N[:, 0], np.inf)))]
+
+
 def crossing_limit(robot: Robot, gait: Gait, mu: float = math.inf) -> CrossingLimit:
     """The largest speed at which, at every instant of the crossing, some split keeps
     every support foot down (and inside its cone with a finite mu)."""
@@ -171,8 +183,9 @@ def crossing_limit(robot: Robot, gait: Gait, mu: float = math.inf) -> CrossingLi
     stuck = (bounds[0] > 1e-12) | (bounds[1] < 0.0)  # no split even at rest
     if stuck.any():
         i = int(np.argmax(stuck))
-        leg = int(bounds[2, i])
-        return CrossingLimit(0.0, LEGS[leg] if leg >= 0 else "", float(times[i]), gait.v * float(times[i]), True)
+        return CrossingLimit(
+            0.0, lowest_foot(robot, gait, float(times[i])), float(times[i]), gait.v * float(times[i]), True
+        )
     w, leg, t = refined_limit(robot, gait, times, bounds, mu)
     return CrossingLimit(math.sqrt(max(w, 0.0)), LEGS[leg] if leg >= 0 else "", t, gait.v * t, False)
 
