@@ -31,7 +31,7 @@ from quadsym.dynamics.engine import (
 from quadsym.dynamics.kernels.cases import REFERENCE_SPEEDS
 from quadsym.dynamics.kernels.stepped import stepped_speed_bounds, stepped_whole_robot
 from quadsym.dynamics.legs import leg_lift_constants
-from quadsym.dynamics.stepped import foot_world, stepped_motion, swing_clearances
+from quadsym.dynamics.stepped import stepped_motion, swing_clearances
 from quadsym.dynamics.validation import phase_points
 from quadsym.generated.leg_dynamics import STATE_X, STATE_Z
 from quadsym.model.gait import Gait, schedule
@@ -321,4 +321,4 @@ def limit_step(
     return LimitStep(low, direction, at, *failure)
 
 
-__all__ = ["CrossingLimit", "LimitStep", "crossing_limit", "crossing_span", "foot_world", "limit_step"]
+__all__ = ["CrossingLimit", "LimitStep", "crossing_limit", "crossing_span", "limit_step"]
