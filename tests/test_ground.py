@@ -178,11 +178,7 @@ def test_stepped_solver_on_one_tread_is_the_flat_solver(criterion, duty):
 
 def test_studies_that_do_not_take_steps_yet_refuse_them_in_one_line():
     gait = quadsym.Gait(v=0.12, swing_z="septic", ground=STEP_UP)
-    calls = {
-        "sweep": lambda: quadsym.sweep(ROBOT, gait, {"v": [0.1, 0.12]}),
-        "optimize": lambda: quadsym.optimize(ROBOT, gait, {"v": (0.05, 0.2)}, maximize="v_max"),
-        "limit_slope": lambda: quadsym.limit_slope(ROBOT, gait),
-    }
+    calls = {"limit_slope": lambda: quadsym.limit_slope(ROBOT, gait)}
     for name, call in calls.items():
         with pytest.raises(ValueError, match=f"{name} does not take stepped ground") as error:
             call()

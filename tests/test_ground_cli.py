@@ -139,8 +139,6 @@ def test_ground_option_junk_is_one_line_or_success(tmp_path_factory, capsys, opt
 REFUSING = [
     ["limit-speed"],
     ["energy", "--v", "0.05,0.1"],
-    ["sweep", "--grid", "h=0.14:0.15:2"],
-    ["optimize", "--bound", "h=0.14:0.16", "--maximize", "v_max", "--generations", "1"],
     ["terrain"],
     ["motors"],
     ["paper"],
@@ -159,6 +157,26 @@ def test_the_commands_that_do_not_take_steps_refuse_them_in_one_line(tmp_path, c
         "quadsym solve its forces"
     )
     assert not out.exists()
+
+
+def test_sweep_takes_the_stairs_rise_as_an_axis(tmp_path, capsys):
+    import csv
+    import dataclasses
+
+    out = tmp_path / "out"
+    code, stdout, stderr = run(
+        capsys, "sweep", "--grid", "rise=0.01,0.025", "--stairs", "0.02,0.3,3,1.55", "--duty", "0.85",
+        "--swing-z", "septic", "--clearance", "0.08", "--v", "0.1", "--plot", "peak_F_A", "--out", out,
+    )  # fmt: skip
+    assert code == 0, stderr
+    lines = (out / "sweep.csv").read_text().splitlines()
+    rows = list(csv.DictReader(line for line in lines if not line.startswith("#")))
+    assert [float(row["rise [m]"]) for row in rows] == [0.01, 0.025]
+    gait = quadsym.Gait(v=0.1, swing_z="septic", clearance=0.08, duty=0.85)
+    for row in rows:
+        stairs = dataclasses.replace(gait, ground=STAIRS(float(row["rise [m]"]), 0.3, 3, start=1.55))
+        assert float(row["v_max [m/s]"]) == pytest.approx(quadsym.limit_speed(quadsym.Robot.paper(), stairs).v, rel=1e-12)
+    assert (out / "sweep_peak_F_A.png").exists()
 
 
 def test_animate_draws_the_crossing_of_the_options(tmp_path, capsys):

@@ -11,11 +11,14 @@ from quadsym.cli.output import FIELD_AND_SCALAR_UNITS, SWEEP_LABELS, Outputs, js
 from quadsym.model.inputs import short
 
 NAME = "optimize"
+STEPS = True  # over stepped ground case by case; the stairs' rise and tread as fields
 HELP = "the best design within bounds: maximise or minimise a sweep scalar under upper limits"
 EXAMPLES = """examples:
   quadsym optimize --bound L2=0.30:0.60 --bound h=0.10:0.22 --maximize v_max --subject-to peak_F_A=1100 \\
                    --swing-z septic               the fastest robot whose vertical motors stay under 1100 N
   quadsym optimize --bound v=0.05:0.2 --minimize cost_of_transport --subject-to peak_power=40
+  quadsym optimize --bound h=0.12:0.2 --maximize v_max --stairs 0.03,0.3,3 --duty 0.85 --generations 10
+                                                 the body height that climbs 3 cm stairs fastest
   quadsym paper --robot out/optimum.toml         the optimum, as any command takes it"""
 
 

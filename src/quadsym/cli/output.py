@@ -26,7 +26,14 @@ from quadsym.model.robot import FIELD_UNITS, Robot
 
 SWEEP_LABELS = {name: with_unit(q) for name, q in PLOTTABLE_SCALARS.items()}
 # Units of the robot and gait fields a sweep or an optimisation varies, and of the sweep scalars.
-FIELD_AND_SCALAR_UNITS = {**FIELD_UNITS, "v": "m/s", "clearance": "m", **{q.name: q.unit for q in SWEEP_SCALARS}}
+FIELD_AND_SCALAR_UNITS = {
+    **FIELD_UNITS,
+    "v": "m/s",
+    "clearance": "m",
+    "rise": "m",
+    "tread": "m",
+    **{q.name: q.unit for q in SWEEP_SCALARS},
+}
 
 
 class Outputs:
@@ -163,7 +170,24 @@ def design_subtitle(robot: Robot, gait: Gait, omitted=()) -> str:
     ``omitted`` (a swept one) is not shown, since the figure varies it; and the stride
     and period where the geometry changed them."""
     parts = (robot_label(robot, omitted), gait.title_text_without(omitted))
-    return ", ".join(part for part in parts if part) + stride_note(robot, gait, omitted)
+    return ", ".join(part for part in parts if part) + stride_note(robot, gait, omitted) + ground_note(gait, omitted)
+
+
+def ground_note(gait: Gait, omitted=()) -> str:
+    """'; 5 stairs of 0.02 m every 0.3 m from X = 1.5 m' over stepped ground (a swept
+    rise or tread by name), the edges themselves for other ground, nothing on flat."""
+    ground = gait.ground
+    if ground is None or not ground.steps or (ground.flat and "rise" not in omitted):
+        return ""
+    shape = ground.stairs_shape
+    if shape is None:
+        return f"; {ground.text}"
+    rise, tread, count, start = shape
+    rise_text = "rise" if "rise" in omitted else f"{rise:g} m"
+    if count == 1:
+        return f"; a step of {rise_text} at X = {start:g} m"
+    tread_text = "tread" if "tread" in omitted else f"{tread:g} m"
+    return f"; {count} stairs of {rise_text} every {tread_text} from X = {start:g} m"
 
 
 def stride_note(robot: Robot, gait: Gait, omitted=()) -> str:

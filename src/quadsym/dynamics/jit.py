@@ -65,17 +65,31 @@ def _package_folders() -> tuple[Path, ...]:
     return (Path(__file__).resolve().parent.parent, Path(generated.__file__).resolve().parent)
 
 
+# Subpackages that hold no compiled code (tests/test_jit.py checks that every kernel's
+# function lies outside them): editing a study or the command line keeps the cache.
+UNCOMPILED_FOLDERS = ("cli", "explore", "present", "robots", "studies")
+
+
+def stamped_sources() -> list[Path]:
+    """The modules the cache is keyed on: the package's and generated/'s, but for
+    UNCOMPILED_FOLDERS."""
+    package, generated_folder = _package_folders()
+    skipped = tuple(package / name for name in UNCOMPILED_FOLDERS)
+    paths = [path for path in sorted(package.rglob("*.py")) if not any(path.is_relative_to(s) for s in skipped)]
+    return paths + sorted(generated_folder.rglob("*.py"))
+
+
 def _source_stamp() -> str:
-    """A hash of every module of the package and of numba's version.
+    """A hash of every module that may hold compiled code, and of numba's version.
 
     numba keys a cached function on its own file only, so a kernel that inlines
     a changed callee from another file would be loaded stale; keying every
-    kernel on all of quadsym's sources cannot be.
+    kernel on all of those sources cannot be.
     """
     digest = hashlib.sha256(numba.__version__.encode())
-    for folder in _package_folders():
-        for path in sorted(folder.rglob("*.py")):
-            digest.update(path.relative_to(folder).as_posix().encode() + path.read_bytes())
+    for path in stamped_sources():
+        folder = next(f for f in _package_folders() if path.is_relative_to(f))
+        digest.update(path.relative_to(folder).as_posix().encode() + path.read_bytes())
     return digest.hexdigest()
 
 

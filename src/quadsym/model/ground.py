@@ -78,6 +78,25 @@ class Ground:
         return cls(tuple((start + j * tread, rise) for j in range(int(count))), ramp, edge_margin)
 
     @property
+    def stairs_shape(self) -> tuple | None:
+        """(rise, tread, count, start) of a uniform flight (every edge the same rise,
+        evenly spaced; one edge is a flight of one, tread None), or None."""
+        if not self.steps:
+            return None
+        rises = {rise for _, rise in self.steps}
+        if len(rises) != 1:
+            return None
+        edges = self.edges
+        start, rise = float(edges[0]), float(self.steps[0][1])
+        if edges.size == 1:
+            return rise, None, 1, start
+        spacing = np.diff(edges)
+        tread = float((edges[-1] - edges[0]) / (edges.size - 1))
+        if np.max(np.abs(spacing - tread)) > 1e-9 * max(abs(tread), 1.0):
+            return None
+        return rise, tread, int(edges.size), start
+
+    @property
     def edges(self) -> np.ndarray:
         """(m,) the edges' world X [m], increasing."""
         return np.array([x for x, _ in self.steps], dtype=np.float64)

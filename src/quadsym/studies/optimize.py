@@ -32,11 +32,18 @@ from quadsym.model.robot import Robot
 from quadsym.studies import cluster
 from quadsym.studies.cases import at_text, evaluate_cases, speed_fraction, with_scaled_masses
 from quadsym.studies.limit import limit_split
+from quadsym.studies.stepped_cases import (
+    GROUND_FIELDS,
+    check_ground_fields,
+    evaluate_stepped_cases,
+    stairs_ground,
+    stepped_design,
+)
 from quadsym.studies.sweep import GAIT_FIELDS, LAW_FIELDS, ROBOT_FIELDS, progress_bar
 
 SCALAR_UNITS = {q.name: q.unit for q in SWEEP_SCALARS}
-# Fields with bounds: scalar robot fields, the gait's speed and clearance.
-BOUNDED_FIELDS = ROBOT_FIELDS + tuple(name for name in GAIT_FIELDS if name not in LAW_FIELDS)
+# Fields with bounds: scalar robot fields, the gait's numbers, the stairs' rise and tread.
+BOUNDED_FIELDS = ROBOT_FIELDS + tuple(name for name in GAIT_FIELDS if name not in LAW_FIELDS) + GROUND_FIELDS
 # An infeasible design ranks behind every feasible one: its penalty starts here.
 INFEASIBLE = 1e30
 # Population size per bounded field (scipy's popsize) and generations at most.
@@ -104,6 +111,8 @@ def parse_bounds(robot: Robot, gait: Gait, bounds) -> dict:
             try:
                 if name in ROBOT_FIELDS:
                     robot.replace(**{name: end})
+                elif name in GROUND_FIELDS:
+                    stairs_ground(gait, **{name: end})
                 else:
                     dataclasses.replace(gait, **{name: end})
             except ValueError as exc:
@@ -137,8 +146,11 @@ def _limits(subject_to) -> dict:
 class _Problem:
     """Population evaluation with its bookkeeping (cases counted, best feasible design)."""
 
-    def __init__(self, robot, gait, split, names, objective, sense, limits, client, threads, fraction):
-        self.robot, self.gait, self.split, self.names, self.fraction = robot, gait, split, names, fraction
+    def __init__(self, robot, gait, chosen, names, objective, sense, limits, client, threads, fraction):
+        self.robot, self.gait, self.names, self.fraction = robot, gait, names, fraction
+        self.chosen, self.split = chosen, chosen.terms
+        # Over stepped ground each design runs through the public studies (stepped_cases).
+        self.stepped = gait.stepped or any(name in GROUND_FIELDS for name in names)
         self.scale_masses = False
         self.objective, self.sign, self.limits = objective, -1.0 if sense == "maximize" else 1.0, limits
         self.client, self.threads = client, threads
@@ -154,6 +166,9 @@ class _Problem:
     def scalars(self, population: np.ndarray) -> dict:
         """Every scalar of the designs in ``population`` (n, fields)."""
         cases = {name: population[:, j].copy() for j, name in enumerate(self.names)}
+        if self.stepped:
+            self.evaluations += population.shape[0]
+            return evaluate_stepped_cases(self.robot, self.gait, self.chosen, cases, self.fraction, self.scale_masses)
         if self.scale_masses:
             cases = with_scaled_masses(self.robot, cases)
         self.evaluations += population.shape[0]
@@ -231,15 +246,22 @@ def optimize(
     search reproducible; ``client`` (a dask.distributed.Client) evaluates the
     populations on its workers.  Raises ValueError if no design in the bounds is
     feasible.
+
+    Over stepped ground (the gait's, or bounds on the stairs' ``rise`` and ``tread``,
+    as in ``sweep``) every design runs through the crossing's studies, some 0.1-1 s
+    each, so a search of 15 designs per field and generation wants ``generations`` in
+    the tens, not the default 300.
     """
     from scipy.optimize import differential_evolution
     from scipy.optimize import minimize as local_minimize
 
     _check_design(robot, gait)
-    split = chosen_split(split, criterion, stiffness, lateral, mu).terms
+    chosen = chosen_split(split, criterion, stiffness, lateral, mu)
+    split = chosen.terms
     objective, sense = _objective(maximize, minimize)
     limits = _limits(subject_to)
     box = parse_bounds(robot, gait, bounds)
+    check_ground_fields(gait, box)
     check_bank([gait.bank, *box.get("bank", ())], split.lateral)
     check_four_feet_split([gait.duty, *box.get("duty", ())], split)
     limit_split(split.lateral, split.mu)  # refuses what the limit speed cannot honour, before the search
@@ -249,7 +271,11 @@ def optimize(
         cluster.check_client(client)
     _check_search(seed, generations)
     polish, progress, threads = flag("polish", polish), flag("progress", progress), thread_cap(threads)
-    problem = _Problem(robot, gait, split, names, objective, sense, limits, client, threads, fraction)
+    problem = _Problem(robot, gait, chosen, names, objective, sense, limits, client, threads, fraction)
+    if problem.stepped and client is not None:
+        raise ValueError("optimize over stepped ground runs here, design by design: drop client=")
+    if problem.stepped and split.lateral:
+        raise ValueError("optimize over stepped ground does not take lateral friction (nor its limit): lateral=False")
     problem.scale_bar_masses(flag("scale_masses", scale_masses))
     history = []
     bar = progress_bar(generations, progress, label="optimize")
@@ -283,7 +309,7 @@ def optimize(
 
 
 def _check_design(robot: Robot, gait: Gait) -> None:
-    check_robot_and_gait(robot, gait, "optimize")
+    check_robot_and_gait(robot, gait)
     if not gait.periodic:
         raise ValueError(f"optimize needs a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
 
@@ -339,6 +365,8 @@ def _amount(name: str, value: float) -> str:
 
 def _case_error(problem: _Problem, x: np.ndarray, values: dict) -> str:
     """Why the design x could not be evaluated, in words."""
+    if "error" in values:  # a stepped design's own message
+        return str(values["error"][0])
     robot, gait = _design(problem.robot, problem.gait, dict(zip(problem.names, map(float, x))), problem.scale_masses)
     for table in ("limit_failure", "scalar_failure"):
         record = values[table][0]
@@ -349,6 +377,8 @@ def _case_error(problem: _Problem, x: np.ndarray, values: dict) -> str:
 
 def _design(robot: Robot, gait: Gait, values: dict, scale_masses: bool = False) -> tuple:
     """(robot, gait) with the bounded fields' values."""
+    if any(name in GROUND_FIELDS for name in values) or gait.stepped:
+        return stepped_design(robot, gait, values, scale_masses)
     best_robot = robot.replace(scale_masses=scale_masses, **{k: v for k, v in values.items() if k in ROBOT_FIELDS})
     return best_robot, dataclasses.replace(gait, **{k: v for k, v in values.items() if k in GAIT_FIELDS})
 

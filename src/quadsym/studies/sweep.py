@@ -27,6 +27,7 @@ from quadsym.model.robot import LEGS, PER_LEG_FIELDS, RANGE_FIELDS, Robot
 from quadsym.model.swing import swing_z_label
 from quadsym.studies import cluster
 from quadsym.studies.cases import at_text, evaluate_chunk, named_scalars, speed_fraction, with_scaled_masses
+from quadsym.studies.stepped_cases import GROUND_FIELDS, check_ground_fields, evaluate_stepped_cases, stairs_ground
 
 ROBOT_FIELDS = tuple(
     f.name for f in dataclasses.fields(Robot) if f.name not in PER_LEG_FIELDS and f.name not in RANGE_FIELDS
@@ -116,13 +117,14 @@ def _axis_value(name: str, value):
 
 
 def parse_name(name) -> str:
-    """A sweepable field name: a scalar Robot field, v, clearance or a swing law."""
+    """A sweepable field name: a scalar Robot field, a gait field, a swing law, or the
+    stairs' rise and tread."""
     if not isinstance(name, str):
         raise ValueError(f"sweep field names must be strings, got {short(name)}")
     if name in PER_LEG_FIELDS:
         raise ValueError(f"per-leg field {name} cannot be swept; sweep a scalar field or set it with --set")
-    if name not in ROBOT_FIELDS and name not in GAIT_FIELDS:
-        known = ", ".join(sorted(ROBOT_FIELDS + GAIT_FIELDS))
+    if name not in ROBOT_FIELDS and name not in GAIT_FIELDS and name not in GROUND_FIELDS:
+        known = ", ".join(sorted(ROBOT_FIELDS + GAIT_FIELDS + GROUND_FIELDS))
         raise ValueError(f"unknown sweep field {short(name)}; known: {known}")
     return name
 
@@ -212,7 +214,12 @@ def sweep(
     """Scalar results over the Cartesian product of ``grid`` (field name -> values).
 
     Fields may be any scalar Robot field, the gait's v and clearance, or its
-    swing laws swing_x and swing_z (by name, or z-law coefficients); ``criterion``
+    swing laws swing_x and swing_z (by name, or z-law coefficients), and over stepped
+    ground the stairs' ``rise`` and ``tread`` (the gait's ground must then be a uniform
+    flight, Ground.stairs; without ground a rise axis makes one step, as limit_step
+    places it).  A stepped case's figures cover its whole crossing, computed case by
+    case through limit_speed, solve and energy (the batch kernels know flat ground
+    only: some 0.1-1 s a case, not microseconds); ``criterion``
     ``stiffness`` and ``lateral`` as in ``solve`` (with ``lateral`` the limit
     speed is that of the six-equation model too).  A case that cannot be solved
     is marked ``valid = False`` with the reason in ``error``.
@@ -228,9 +235,10 @@ def sweep(
     many threads here (default: numba's thread count, ``quadsym.set_threads``).
     ``split=quadsym.Split(...)`` gives criterion, stiffness and lateral as one value.
     """
-    check_robot_and_gait(robot, gait, "sweep")
+    check_robot_and_gait(robot, gait)
     progress = flag("progress", progress)
-    split = chosen_split(split, criterion, stiffness, lateral, mu).terms
+    chosen = chosen_split(split, criterion, stiffness, lateral, mu)
+    split = chosen.terms
     fraction = speed_fraction(at)
     scale_masses = flag("scale_masses", scale_masses)
     threads = thread_cap(threads)
@@ -245,6 +253,8 @@ def sweep(
     # the grid's size before its values are read: a huge grid is refused at once
     check_case_count(len(values) for values in grid.values() if hasattr(values, "__len__"))
     axes = {parse_name(name): parse_axis(name, values) for name, values in grid.items()}
+    if gait.stepped or any(name in GROUND_FIELDS for name in axes):
+        return stepped_sweep(robot, gait, axes, chosen, fraction, scale_masses, client, progress)
     check_bank([gait.bank, *axes.get("bank", [])], split.lateral)
     check_four_feet_split([gait.duty, *axes.get("duty", [])], split)
     if fraction is not None and "v" in axes:
@@ -264,6 +274,54 @@ def sweep(
         tables = cluster.evaluate_on(client, robot, gait, split, plan, bar.update)
     bar.close()
     return plan.result(tables)
+
+
+def stepped_sweep(robot, gait, axes, split, fraction, scale_masses, client, progress) -> SweepResult:
+    """A sweep over stepped ground: every case over its crossing, one at a time."""
+    check_ground_fields(gait, axes)
+    if split.lateral:
+        raise ValueError("a sweep over stepped ground does not take lateral friction (nor its limit): lateral=False")
+    if client is not None:
+        raise ValueError("a sweep over stepped ground runs here, case by case: drop client=")
+    if fraction is not None and "v" in axes:
+        raise ValueError("a sweep at a fraction of v_max takes each case's speed from its v_max: drop the v axis")
+    check_case_count(axis.size for axis in axes.values())
+    if scale_masses:
+        with_scaled_masses(robot, {name: axis[:1] for name, axis in axes.items()})  # refuses a bar-mass axis
+    names = list(axes)
+    shape = tuple(axes[name].size for name in names)
+    index = np.unravel_index(np.arange(math.prod(shape)), shape)
+    cases = {name: axes[name][index[j]] for j, name in enumerate(names)}
+    bar = progress_bar(math.prod(shape), progress, "sweep (stepped ground)")
+    try:
+        found = evaluate_stepped_cases(robot, gait, split, cases, fraction, scale_masses, bar.update)
+    finally:
+        bar.close()
+    valid = found["valid"]
+    arranged = {
+        name: np.where(valid, found[name], np.nan).reshape(shape)
+        for name in ("v_max", "limit_t", "speed", *SCALARS_OVER_CROSSING)
+    }
+    return SweepResult(
+        axes=axes,
+        limit_leg=np.where(valid, found["limit_leg"], "").reshape(shape),
+        friction_ratio_unbounded=(valid & found["friction_ratio_unbounded"]).reshape(shape),
+        valid=valid.reshape(shape),
+        error=found["error"].reshape(shape),
+        at=at_text(fraction),
+        **arranged,
+    )
+
+
+SCALARS_OVER_CROSSING = (
+    "peak_F_D",
+    "peak_F_A",
+    "peak_friction_ratio",
+    "peak_power",
+    "min_N_settled",
+    "cost_of_transport",
+    "energy_per_metre",
+)
 
 
 # Designs per chunk of a local sweep: its progress step.
@@ -386,6 +444,8 @@ def _value_error(robot: Robot, gait: Gait, name: str, value, scale_masses: bool 
     try:
         if name in ROBOT_FIELDS:
             robot.replace(scale_masses=scale_masses, **{name: float(value)})
+        elif name in GROUND_FIELDS:
+            stairs_ground(gait, **{name: float(value)})
         else:
             dataclasses.replace(gait, **{name: value if name in LAW_FIELDS else float(value)})
     except ValueError as exc:
