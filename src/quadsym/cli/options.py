@@ -155,7 +155,8 @@ def add_ground_options(gait) -> None:
         metavar="X:RISE",
         action="append",
         default=None,
-        help="stepped ground (steps, solve, animate, explore, sweep, optimize; the others refuse it): an edge at world X [m] with RISE [m] "
+        help="stepped ground (steps, solve, animate, explore, sweep, optimize; the others refuse it): "
+        "an edge at world X [m] with RISE [m] "
         "(> 0 up, < 0 down), repeatable, "
         "e.g. --step 1.55:0.03 --step 2.0:-0.03; with --stairs the ground has the edges of both (two at one X "
         "are refused); replaces the robot file's edges; a value starting with '-' after '=': --step=-1:0.03",
@@ -164,7 +165,8 @@ def add_ground_options(gait) -> None:
         "--stairs",
         metavar="RISE,TREAD,COUNT[,START]",
         default=None,
-        help=f"stepped ground (steps, solve, animate, explore, sweep, optimize; the others refuse it): COUNT steps of RISE [m] (< 0 down) "
+        help="stepped ground (steps, solve, animate, explore, sweep, optimize; the others refuse it): "
+        f"COUNT steps of RISE [m] (< 0 down) "
         f"every TREAD [m], the first edge at "
         f"world X = START [m] (default {STAIRS_START:g}); down: --stairs=-0.02,0.3,5",
     )
