@@ -188,7 +188,13 @@ FAULTS = (
     Fault(
         "foothold-rule",
         "stepped ground: a foot's foothold taken at the rear end of its stroke, not the front",
-        (Edit(STEPPED, "    front = laws.rear_end[leg] + laws.l\n", "    front = laws.rear_end[leg]\n"),),
+        (
+            Edit(
+                STEPPED,
+                "    X = v * touch_down + x_A + ratio * (rear_end + l - x_A)\n",
+                "    X = v * touch_down + x_A + ratio * (rear_end - x_A)\n",
+            ),
+        ),
         rule=True,
     ),
     Fault(

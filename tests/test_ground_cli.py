@@ -140,7 +140,6 @@ REFUSING = [
     ["limit-speed"],
     ["energy", "--v", "0.05,0.1"],
     ["terrain"],
-    ["motors"],
     ["paper"],
 ]
 
@@ -175,8 +174,33 @@ def test_sweep_takes_the_stairs_rise_as_an_axis(tmp_path, capsys):
     gait = quadsym.Gait(v=0.1, swing_z="septic", clearance=0.08, duty=0.85)
     for row in rows:
         stairs = dataclasses.replace(gait, ground=STAIRS(float(row["rise [m]"]), 0.3, 3, start=1.55))
-        assert float(row["v_max [m/s]"]) == pytest.approx(quadsym.limit_speed(quadsym.Robot.paper(), stairs).v, rel=1e-12)
+        assert float(row["v_max [m/s]"]) == pytest.approx(
+            quadsym.limit_speed(quadsym.Robot.paper(), stairs).v, rel=1e-12
+        )
     assert (out / "sweep_peak_F_A.png").exists()
+
+
+def test_motors_size_the_climb_over_the_crossings_periods(tmp_path, capsys):
+    import csv
+
+    out = tmp_path / "out"
+    argv = ["--stairs", "0.02,0.3,5,1.55", "--duty", "0.85", "--swing-z", "septic", "--clearance", "0.08"]
+    code, stdout, stderr = run(capsys, "motors", *argv, "--v", "0.1", "--out", out)
+    assert code == 0, stderr
+    text = (out / "motors.md").read_text()
+    robot = quadsym.Robot.paper()
+    climb = robot.total_mass * robot.g * 5 * 0.02
+    assert "Over the whole periods that cover the crossing" in text and "over the steps" in text
+    net = float(text.split("net work of all motors ")[1].split(" J")[0])
+    assert net == pytest.approx(climb, rel=1e-6)
+    lines = (out / "motors.csv").read_text().splitlines()
+    rows = list(csv.DictReader(line for line in lines if not line.startswith("#")))
+    assert "positive work [J over the crossing]" in rows[0]
+    # the eight motors' net work, row by row, sums to the climb; none does less positive work than net
+    net_rows = [float(row["net work [J over the crossing]"]) for row in rows]
+    positive_rows = [float(row["positive work [J over the crossing]"]) for row in rows]
+    assert len(rows) == 8 and sum(net_rows) == pytest.approx(climb, abs=5e-3)
+    assert all(p >= n - 1e-3 for p, n in zip(positive_rows, net_rows))
 
 
 def test_animate_draws_the_crossing_of_the_options(tmp_path, capsys):

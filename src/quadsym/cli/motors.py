@@ -7,10 +7,13 @@ from quadsym.cli.output import Outputs, csv_text, metadata_lines, number
 from quadsym.dynamics.split import mu_text
 
 NAME = "motors"
+STEPS = True  # over stepped ground: the whole periods that cover the crossing
 HELP = "motor sizing: peak and RMS force, speed, power and work of the eight slider motors"
 EXAMPLES = """examples:
   quadsym motors                                 the paper's robot: motors.md, motors.csv in out/
-  quadsym motors --screw-lead 5 --efficiency 0.8 with a 5 mm lead screw, 80 % efficient drives"""
+  quadsym motors --screw-lead 5 --efficiency 0.8 with a 5 mm lead screw, 80 % efficient drives
+  quadsym motors --stairs 0.02,0.3,5 --duty 0.85 --v 0.1
+                                                 the motors that climb five 2 cm stairs at 0.1 m/s"""
 
 
 def add_arguments(parser) -> None:
@@ -30,7 +33,14 @@ def add_arguments(parser) -> None:
 
 
 def run(args):
-    from quadsym.studies.energy import MOTOR_COLUMNS, MOTOR_NAMES, energy, motor_markdown, motor_rows
+    from quadsym.studies.energy import (
+        MOTOR_COLUMNS,
+        MOTOR_NAMES,
+        energy,
+        motor_column_label,
+        motor_markdown,
+        motor_rows,
+    )
 
     robot, gait, source = options.robot_and_gait(args)
     split = options.split_value(args)
@@ -52,7 +62,7 @@ def run(args):
     outputs = Outputs()
     outputs.add("motors.md", "\n".join(text))
     keys = [k for k in MOTOR_COLUMNS if k in rows[0]]
-    header = ["leg", "motor"] + [MOTOR_COLUMNS[k][0] for k in keys]
+    header = ["leg", "motor"] + [motor_column_label(k, result) for k in keys]
     body = [[row["leg"], MOTOR_NAMES[row["motor"]]] + [number(row[k]) for k in keys] for row in rows]
     outputs.add("motors.csv", csv_text(header, body, metadata))
     return outputs, [f"motors sized {speed_text}", *table]

@@ -155,7 +155,7 @@ def add_ground_options(gait) -> None:
         metavar="X:RISE",
         action="append",
         default=None,
-        help="stepped ground (steps, solve, animate, explore, sweep, optimize; the others refuse it): "
+        help="stepped ground (steps, solve, animate, explore, sweep, optimize, motors; others refuse it): "
         "an edge at world X [m] with RISE [m] "
         "(> 0 up, < 0 down), repeatable, "
         "e.g. --step 1.55:0.03 --step 2.0:-0.03; with --stairs the ground has the edges of both (two at one X "
@@ -165,7 +165,7 @@ def add_ground_options(gait) -> None:
         "--stairs",
         metavar="RISE,TREAD,COUNT[,START]",
         default=None,
-        help="stepped ground (steps, solve, animate, explore, sweep, optimize; the others refuse it): "
+        help="stepped ground (steps, solve, animate, explore, sweep, optimize, motors; others refuse it): "
         f"COUNT steps of RISE [m] (< 0 down) "
         f"every TREAD [m], the first edge at "
         f"world X = START [m] (default {STAIRS_START:g}); down: --stairs=-0.02,0.3,5",

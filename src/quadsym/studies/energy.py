@@ -36,8 +36,8 @@ class Energy:
     constant speed the rest of the robot's energy returns each period).
 
     Over stepped ground the figures cover the whole periods that span the crossing
-    (``period`` is their duration): lifted_work is total mass g times the ground's total
-    rise, and the motors' net work equals it whatever the split.
+    (``period`` is their duration, ``crossing`` True): lifted_work is total mass g times
+    the ground's total rise, and the motors' net work equals it whatever the split.
     """
 
     period: float
@@ -52,6 +52,7 @@ class Energy:
     cost_of_transport: float
     cost_of_transport_regen: float
     lifted_work: float
+    crossing: bool = False
 
     def __repr__(self) -> str:
         return (
@@ -123,6 +124,7 @@ def energy(
         cost_of_transport=float(positive.sum() / efficiency / weight_distance),
         cost_of_transport_regen=float((positive.sum() / efficiency - efficiency * absorbed.sum()) / weight_distance),
         lifted_work=float(weight_distance * np.sin(gait.slope) + weight * climbed),
+        crossing=gait.stepped,
     )
 
 
@@ -189,10 +191,21 @@ def net_work_text(result: Energy) -> str:
     if abs(result.lifted_work) <= 1e-12 * scale:
         return f"{total:.2e} J (zero up to rounding: on level ground each period ends with the energy it began with)"
     rest = total - result.lifted_work
+    gained = (
+        "over the steps, total mass g times their total rise"
+        if result.crossing
+        else "on the slope, total mass g sin(slope) distance"
+    )
     return (
-        f"{total:.6g} J: the potential energy gained on the slope, total mass g sin(slope) distance = "
+        f"{total:.6g} J: the potential energy gained {gained} = "
         f"{result.lifted_work:.6g} J (the difference, {rest:.1e} J, is rounding)"
     )
+
+
+def motor_column_label(key: str, result: Energy) -> str:
+    """A motor column's header: work per period, or over the crossing's periods."""
+    label = MOTOR_COLUMNS[key][0]
+    return label.replace("[J/period]", "[J over the crossing]") if result.crossing else label
 
 
 def motor_markdown(result: Energy, rows: list[dict]) -> list[str]:
@@ -200,7 +213,7 @@ def motor_markdown(result: Energy, rows: list[dict]) -> list[str]:
     keys = [key for key in MOTOR_COLUMNS if key in rows[0]]
     formulas = [f for f in MOTOR_FORMULAS if "torque" not in f or "peak_torque_N_m" in keys]
     lines = [
-        "| leg | motor | " + " | ".join(MOTOR_COLUMNS[k][0] for k in keys) + " |",
+        "| leg | motor | " + " | ".join(motor_column_label(k, result) for k in keys) + " |",
         "|---|---|" + "---|" * len(keys),
     ]
     for row in rows:
@@ -208,7 +221,8 @@ def motor_markdown(result: Energy, rows: list[dict]) -> list[str]:
         lines.append(f"| {row['leg']} | {MOTOR_NAMES[row['motor']]} | " + " | ".join(cells) + " |")
     lines += [
         "",
-        f"Per period ({result.period:.4g} s, {result.distance:.4g} m): positive work "
+        f"{'Over the whole periods that cover the crossing' if result.crossing else 'Per period'} "
+        f"({result.period:.4g} s, {result.distance:.4g} m): positive work "
         f"{result.positive_work.sum():.3f} J, net work of all motors {net_work_text(result)}.",
         f"Motor columns with efficiency eta = {result.efficiency:g}: " + "; ".join(formulas) + ".",
         f"Cost of transport {result.cost_of_transport:.4f} without regeneration, "

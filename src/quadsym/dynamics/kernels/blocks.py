@@ -346,9 +346,9 @@ def all_swinging(start, size, phase, since, laws: SliderLaws) -> bool:
 
 
 @kernel
-def prepare_block(block_start, size, phase, since, laws: SliderLaws, robot: LegTerms, points, terms, scratch, support):
-    """Slider states of the block's points (the columns beyond ``size`` repeat its last
-    point), then the four leg kernels vectorized over the block."""
+def prepare_sliders(block_start, size, phase, since, laws: SliderLaws, points, scratch, support):
+    """Slider states and support flags of the block's points (the columns beyond
+    ``size`` repeat its last point): vectorized where they share a phase."""
     uniform_sliders = same_phase(phase, block_start, size)
     if uniform_sliders and four_feet_gait(laws):
         uniform_sliders = all_swinging(block_start, size, phase, since, laws)
@@ -359,6 +359,13 @@ def prepare_block(block_start, size, phase, since, laws: SliderLaws, robot: LegT
             for i in range(block_start, block_start + size):
                 support[leg, i] = leg != swing_leg
     point_sliders(block_start, size if uniform_sliders else 0, size, phase, since, laws, points, support)
+
+
+@kernel
+def prepare_block(block_start, size, phase, since, laws: SliderLaws, robot: LegTerms, points, terms, scratch, support):
+    """Slider states of the block's points (``prepare_sliders``), then the four leg
+    kernels vectorized over the block."""
+    prepare_sliders(block_start, size, phase, since, laws, points, scratch, support)
     for leg in range(4):
         dyn.leg_dynamics_block(points[leg], robot.geometry[leg], robot.weights[leg], terms[leg])
 

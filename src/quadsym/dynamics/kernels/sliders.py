@@ -150,7 +150,13 @@ def landed(row: int, since: float, laws: SliderLaws) -> bool:
     """Whether the phase's swing leg is down again ``since`` into the phase (row
     ``row``): never at the paper's duty factor, where the swing fills the phase; from
     its touch-down on (within BOUNDARY_TOLERANCE of the phase) with four feet down."""
-    swing_T, phase_T = laws.swing_T[row], laws.phase_T[row]
+    return swing_ended(since, laws.swing_T[row], laws.phase_T[row])
+
+
+@kernel
+def swing_ended(since: float, swing_T: float, phase_T: float) -> bool:
+    """landed, from the phase's swing and phase durations (scalars: a helper called per
+    point and leg that takes the laws' bundle pays a reference count per array in it)."""
     return swing_T < phase_T and since >= swing_T - BOUNDARY_TOLERANCE * phase_T
 
 

@@ -34,13 +34,8 @@ from quadsym.dynamics.kernels.cone import active_set_minimum, largest_excess
 from quadsym.dynamics.kernels.cone_lateral import FACE_SIGNS
 from quadsym.dynamics.kernels.linalg import lexicographic_minimum, particular_and_null
 from quadsym.dynamics.kernels.split_four import thrust_rows
-from quadsym.dynamics.kernels.split_three import (
-    criterion_terms,
-    criterion_weights,
-    least_norm_friction,
-    unit_weights_of,
-)
-from quadsym.dynamics.kernels.whole_robot import support_feet, support_thrusts
+from quadsym.dynamics.kernels.split_three import criterion_weights
+from quadsym.dynamics.kernels.whole_robot import larger_of, support_thrusts
 from quadsym.generated import leg_dynamics as dyn
 
 # A split inside the friction cones may leave one by this fraction of the weight.
@@ -285,7 +280,7 @@ def triangle_normals(feet: tuple, total: float, moment_y: float, moment_x: float
     at feet (x_a, y_a, z_a, x_b, ...) by Cramer's rule."""
     xa, ya, _, xb, yb, _, xc, yc, _ = feet
     det = (yb - ya) * (xc - xa) - (yc - ya) * (xb - xa)
-    span = max(max(abs(xa - xc), abs(xb - xc)), max(abs(ya - yc), abs(yb - yc)))
+    span = larger_of(larger_of(abs(xa - xc), abs(xb - xc)), larger_of(abs(ya - yc), abs(yb - yc)))
     collinear = not abs(det) > 1e-9 * span * span
     det = 1.0 if collinear else det
     n_a = (total * (yb * xc - yc * xb) - moment_y * (xc - xb) + moment_x * (yc - yb)) / det
@@ -302,35 +297,3 @@ def coupled_sums(points, terms, j, leg, friction, null, normal, normal_null, uni
     beta_a = -terms[leg, dyn.FOOT_VX_PER_ZD, j] * null - terms[leg, dyn.FOOT_VZ_PER_ZD, j] * normal_null
     w_d, w_a = criterion_weights(points, j, leg, unit_weights, counts_f_a)
     return w_d * alpha_d * beta_d + w_a * alpha_a * beta_a, w_d * beta_d * beta_d + w_a * beta_a * beta_a
-
-
-@outlined_kernel
-def three_feet_coupled(points, terms, j, roles: tuple, resultants, split: SplitTerms) -> tuple:
-    """(normals, frictions, collinear) of the three support feet (a, b, single) under a
-    quadratic criterion without lateral friction, in closed form: sum F = -R_x and
-    sum y F = M_z leave F = f + s null (f the least-norm friction); the feet's heights
-    make the normal forces N0 + s dN, with sum x N = M_y + sum z F; the criterion is a
-    quadratic in s, least at s = -numerator / denominator (s = 0 where it leaves s free:
-    the least-norm friction, as on flat ground)."""
-    a, b, single, _ = roles
-    force_x, _, force_z, moment_x, moment_y, moment_z = resultants
-    feet = support_feet(terms, j, (a, b, single))
-    za, zb, zc = feet[2], feet[5], feet[8]
-    fa, fb, fc = least_norm_friction(feet[1], feet[4], feet[7], -force_x, moment_z)
-    na_, nb_, nc_ = feet[4] - feet[7], feet[7] - feet[1], feet[1] - feet[4]  # the free direction
-    n_a, n_b, n_c, collinear = triangle_normals(feet, -force_z, -moment_x, moment_y + za * fa + zb * fb + zc * fc)
-    d_a, d_b, d_c, _ = triangle_normals(feet, 0.0, 0.0, za * na_ + zb * nb_ + zc * nc_)
-    counts_f_a, all_legs, all_rates, unit_weighted, foot_force, stiffness = criterion_terms(split)
-    unit_weights = unit_weights_of(points, j, a, b, all_rates, unit_weighted)
-    sum_a = coupled_sums(points, terms, j, a, fa, na_, n_a, d_a, unit_weights, counts_f_a)
-    sum_b = coupled_sums(points, terms, j, b, fb, nb_, n_b, d_b, unit_weights, counts_f_a)
-    sum_c = coupled_sums(points, terms, j, single, fc, nc_, n_c, d_c, unit_weights, counts_f_a)
-    numerator = sum_a[0] + sum_b[0] + (sum_c[0] if all_legs else 0.0)
-    denominator = sum_a[1] + sum_b[1] + (sum_c[1] if all_legs else 0.0)
-    if foot_force:  # w_N N^2 + w_T F^2, N moving with s
-        numerator = (n_a * d_a + n_b * d_b + n_c * d_c) + stiffness * (fa * na_ + fb * nb_ + fc * nc_)
-        denominator = (d_a * d_a + d_b * d_b + d_c * d_c) + stiffness * (na_ * na_ + nb_ * nb_ + nc_ * nc_)
-    step = -numerator / denominator if denominator > 1e-30 * (1.0 + abs(numerator)) else 0.0
-    normals = (n_a + step * d_a, n_b + step * d_b, n_c + step * d_c)
-    frictions = (fa + step * na_, fb + step * nb_, fc + step * nc_)
-    return normals, frictions, collinear

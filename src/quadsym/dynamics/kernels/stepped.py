@@ -19,19 +19,36 @@ import numba
 import numpy as np
 
 from quadsym.dynamics.criteria import QUADRATIC
-from quadsym.dynamics.forces import BLOCK, P_CHECKSUM, P_MARGIN, GroundTerms, LegTerms, SplitTerms
-from quadsym.dynamics.jit import kernel, outlined_kernel, parallel_kernel, serial_kernel
+from quadsym.dynamics.forces import (
+    BLOCK,
+    P_CHECKSUM,
+    P_FRICTION,
+    P_LATERAL,
+    P_MARGIN,
+    P_NORMAL,
+    P_THRUST_X,
+    P_THRUST_Z,
+    GroundTerms,
+    LegTerms,
+    SplitTerms,
+)
+from quadsym.dynamics.jit import block_kernel, kernel, outlined_kernel, parallel_kernel, serial_kernel
+from quadsym.dynamics.kernels.blocks import leg_reach, phase_uniform, prepare_sliders
 from quadsym.dynamics.kernels.friction_limit import speed_interval
 from quadsym.dynamics.kernels.reach import reach_status
-from quadsym.dynamics.kernels.sliders import landed, phase_of, slider_state, store_slider_rows
-from quadsym.dynamics.kernels.split_stepped import stepped_split, three_feet_coupled
+from quadsym.dynamics.kernels.sliders import phase_of, slider_state, store_slider_rows, swing_ended
+from quadsym.dynamics.kernels.split_stepped import coupled_sums, stepped_split, triangle_normals
+from quadsym.dynamics.kernels.split_three import criterion_terms, least_norm_friction, unit_weights_of
 from quadsym.dynamics.kernels.whole_robot import (
     body_constants,
+    edge_distance_of,
     four_feet_margin,
     leg_sum,
     robot_resultants,
     store_leg_forces,
+    support_feet,
     support_roles,
+    support_thrusts,
     triangle_margin,
 )
 from quadsym.dynamics.status import DEGENERATE_SUPPORT, OK
@@ -77,74 +94,117 @@ def body_height(ground: GroundTerms, X_C: float) -> tuple:
 
 
 @kernel
-def touch_downs(leg: int, k: int, since: float, laws: SliderLaws) -> tuple:
-    """(swinging, t_lift, t_land): whether leg ``leg`` is in the air in phase k (``since``
-    into it), and the touch-down times of the stance it left last and of the one it is in
-    or lands on next (at constant speed: the leg's swing starts with its phase and lasts
-    swing_T)."""
-    T, swing_T = laws.phase_T[0], laws.swing_T[0]
-    back = (k - laws.swing_phase[leg]) % 4  # whole phases since its last swing began
+def walk_constants(laws: SliderLaws) -> tuple:
+    """(v, T, swing_T, k, z0, l): the constant-speed laws' scalars the climb reads, taken
+    out of the bundle once (a helper called per point and leg that takes the bundle pays
+    a reference count per array in it, which made the climb cost 5x the flat solve)."""
+    return laws.phase_speed[0], laws.phase_T[0], laws.swing_T[0], laws.ratio, laws.z0, laws.l
+
+
+@kernel
+def touch_downs(k: int, since: float, swing_phase: int, walk: tuple) -> tuple:
+    """(swinging, t_lift, t_land): whether the leg that swings in phase ``swing_phase``
+    is in the air in phase k (``since`` into it), and the touch-down times of the stance
+    it left last and of the one it is in or lands on next (at constant speed: the leg's
+    swing starts with its phase and lasts swing_T).  walk: walk_constants."""
+    T, swing_T = walk[1], walk[2]
+    back = (k - swing_phase) % 4  # whole phases since its last swing began
     start = k - back
-    swinging = back == 0 and not landed(0, since, laws)
+    swinging = back == 0 and not swing_ended(since, swing_T, T)
     land = start * T + swing_T
     return swinging, land - 4.0 * T, land
 
 
 @kernel
-def foothold_height(leg: int, touch_down: float, laws: SliderLaws, ground: GroundTerms, x_A: float) -> float:
+def foothold_height(touch_down: float, rear_end: float, x_A: float, walk: tuple, ground: GroundTerms) -> float:
     """The tread height under the foothold of a stance that began at ``touch_down``: the
-    foot lands at the front end of its stroke, X_f = v t + x_A + k (x_D - x_A)."""
-    front = laws.rear_end[leg] + laws.l
-    X = laws.phase_speed[0] * touch_down + x_A + laws.ratio * (front - x_A)
+    foot lands at the front end of its stroke, X_f = v t + x_A + k (x_D - x_A), x_D =
+    rear_end + l.  walk: walk_constants."""
+    v, ratio, l = walk[0], walk[3], walk[5]
+    X = v * touch_down + x_A + ratio * (rear_end + l - x_A)
     return tread_height(ground, X)
 
 
 @kernel
-def stepped_slider_state(leg: int, k: int, since: float, laws: SliderLaws, ground: GroundTerms, x_A: float) -> tuple:
-    """slider_state over stepped ground: flat ground's x_D and support flag, z_A from the
-    footholds and the body's height."""
-    supports, x, xd, xdd, z, zd, zdd = slider_state(leg, k, since, laws)
-    v = laws.phase_speed[0]
-    height, slope, curvature = body_height(ground, v * (k * laws.phase_T[0] + since))
-    inverse = 1.0 / (laws.ratio - 1.0)
-    swinging, lift_time, land_time = touch_downs(leg, k, since, laws)
-    landing = foothold_height(leg, land_time, laws, ground, x_A)
+def climbed_z(k: int, since: float, leg: tuple, walk: tuple, ground: GroundTerms, body, flat) -> tuple:
+    """(z, zd, zdd) of z_A over stepped ground from flat ground's ``flat`` = (z, zd, zdd)
+    and the body's ``body`` = (z_b, dz_b/dX, d2z_b/dX2): a support foot on its
+    foothold's tread, a swing foot on its world path between two treads.  leg:
+    (swing phase, rear end of its stroke, x_A); walk: walk_constants."""
+    height, slope, curvature = body
+    z, zd, zdd = flat
+    swing_phase, rear_end, x_A = leg
+    v, swing_T, ratio, z0 = walk[0], walk[2], walk[3], walk[4]
+    inverse = 1.0 / (ratio - 1.0)
+    swinging, lift_time, land_time = touch_downs(k, since, swing_phase, walk)
+    landing = foothold_height(land_time, rear_end, x_A, walk, ground)
     if not swinging:
-        z_rate = slope * v * inverse
-        return supports, x, xd, xdd, laws.z0 + (height - landing) * inverse, z_rate, curvature * v * v * inverse
-    leaving = foothold_height(leg, lift_time, laws, ground, x_A)
-    swing_T = laws.swing_T[0]
+        return z0 + (height - landing) * inverse, slope * v * inverse, curvature * v * v * inverse
+    leaving = foothold_height(lift_time, rear_end, x_A, walk, ground)
     blend, blend_rate, blend_acceleration = smooth_blend(since / swing_T)
     change = landing - leaving
     # flat ground's z_A is z0 - H f(u) / (k - 1): add the body's height and the treads
     z = z + (height - leaving - change * blend) * inverse
     zd = zd + (slope * v - change * blend_rate / swing_T) * inverse
     zdd = zdd + (curvature * v * v - change * blend_acceleration / (swing_T * swing_T)) * inverse
+    return z, zd, zdd
+
+
+@kernel
+def stepped_slider_state(leg: int, k: int, since: float, laws: SliderLaws, ground: GroundTerms, x_A: float) -> tuple:
+    """slider_state over stepped ground: flat ground's x_D and support flag, z_A from the
+    footholds and the body's height (``climbed_z``)."""
+    supports, x, xd, xdd, z, zd, zdd = slider_state(leg, k, since, laws)
+    walk = walk_constants(laws)
+    body = body_height(ground, walk[0] * (k * walk[1] + since))
+    leg_terms = (laws.swing_phase[leg], laws.rear_end[leg], x_A)
+    z, zd, zdd = climbed_z(k, since, leg_terms, walk, ground, body, (z, zd, zdd))
     return supports, x, xd, xdd, z, zd, zdd
 
 
 @kernel
-def body_acceleration(k: int, since: float, laws: SliderLaws, ground: GroundTerms) -> float:
+def vertical_acceleration(curvature: float, v: float) -> float:
     """a_z = z_b'' v^2, the body's vertical acceleration [m/s^2]."""
-    v = laws.phase_speed[0]
-    _, _, curvature = body_height(ground, v * (k * laws.phase_T[0] + since))
     return curvature * v * v
 
 
-@outlined_kernel
-def stepped_block(block_start, size, phase, since, laws, robot: LegTerms, ground, lift_constants, blocks, support):
-    """Slider states of the block's points (the columns beyond ``size`` repeat its last
-    point), the leg kernels over the block, and the body's vertical acceleration in the
-    legs' Jourdain forces: every mass carries -m a_z k, which changes Q by -a_z sum m dz/dq.
-    blocks: (points, terms, lifts, accelerations)."""
-    points, terms, lifts, accelerations = blocks
+@kernel
+def climb_sliders(block_start, size, phase, since, laws: SliderLaws, ground, geometry, points, accelerations):
+    """Flat ground's slider states of the block turned into stepped ground's
+    (``climbed_z``), and the body's vertical acceleration at each point."""
+    walk = walk_constants(laws)
+    v, T = walk[0], walk[1]
+    legs = (
+        (laws.swing_phase[0], laws.rear_end[0], geometry[0, dyn.GEOMETRY_X_A]),
+        (laws.swing_phase[1], laws.rear_end[1], geometry[1, dyn.GEOMETRY_X_A]),
+        (laws.swing_phase[2], laws.rear_end[2], geometry[2, dyn.GEOMETRY_X_A]),
+        (laws.swing_phase[3], laws.rear_end[3], geometry[3, dyn.GEOMETRY_X_A]),
+    )
     for j in range(BLOCK):
         i = block_start + min(j, size - 1)
         k, time_in_phase = phase[i], since[i]
+        body = body_height(ground, v * (k * T + time_in_phase))
+        accelerations[j] = vertical_acceleration(body[2], v)
         for leg in range(4):
-            state = stepped_slider_state(leg, k, time_in_phase, laws, ground, robot.geometry[leg, dyn.GEOMETRY_X_A])
-            support[leg, i] = store_slider_rows(state, points, j, leg)
-        accelerations[j] = body_acceleration(k, time_in_phase, laws, ground)
+            flat = (points[leg, dyn.STATE_Z, j], points[leg, dyn.STATE_ZD, j], points[leg, dyn.STATE_ZDD, j])
+            z, zd, zdd = climbed_z(k, time_in_phase, legs[leg], walk, ground, body, flat)
+            points[leg, dyn.STATE_Z, j] = z
+            points[leg, dyn.STATE_ZD, j] = zd
+            points[leg, dyn.STATE_ZDD, j] = zdd
+
+
+@outlined_kernel
+def stepped_block(
+    block_start, size, phase, since, laws, robot: LegTerms, ground, lift_constants, points, terms, lifts, accelerations,
+    scratch, support,
+):  # fmt: skip
+    """Slider states of the block's points (flat ground's, vectorized where they share a
+    phase, then ``climb_sliders``), the leg kernels over the block, and the body's
+    vertical acceleration in the legs' Jourdain forces: every mass carries -m a_z k,
+    which changes Q by -a_z sum m dz/dq.  Plain arrays: writes through arrays held in a
+    tuple are slow."""
+    prepare_sliders(block_start, size, phase, since, laws, points, scratch, support)
+    climb_sliders(block_start, size, phase, since, laws, ground, robot.geometry, points, accelerations)
     for leg in range(4):
         dyn.leg_dynamics_block(points[leg], robot.geometry[leg], robot.weights[leg], terms[leg])
         lift.leg_lift_block(points[leg], lift_constants[leg], lifts[leg])
@@ -155,52 +215,133 @@ def stepped_block(block_start, size, phase, since, laws, robot: LegTerms, ground
 
 
 @kernel
-def climbing_resultants(terms, j: int, robot: LegTerms, a_z: float) -> tuple:
+def climbing_resultants(terms, j: int, body, a_z: float) -> tuple:
     """Resultant force and moment about C of body and legs with the body's vertical
-    acceleration: -M a_z along z, and the legs' mass moments' -a_z (y, -x) about C."""
-    force_x, force_y, force_z, moment_x, moment_y, moment_z = robot_resultants(terms, j, body_constants(robot))
-    force_z -= robot.total_mass * a_z
+    acceleration: -M a_z along z, and the legs' mass moments' -a_z (y, -x) about C.
+    body: whole_robot.body_constants."""
+    force_x, force_y, force_z, moment_x, moment_y, moment_z = robot_resultants(terms, j, body)
+    force_z -= body[2] * a_z
     moment_x -= a_z * leg_sum(terms, dyn.MASS_MOMENT_Y, j, 0.0)
     moment_y += a_z * leg_sum(terms, dyn.MASS_MOMENT_X, j, 0.0)
     return force_x, force_y, force_z, moment_x, moment_y, moment_z
 
 
+@block_kernel
+def stepped_forces(
+    start, first, count, roles, points, terms, accelerations, geometry, body, criterion, per_leg, per_point, status
+):  # fmt: skip
+    """Points j = first..first+count-1 of the block (output index start + j) with three
+    feet down, a quadratic criterion and no lateral friction, in closed form (as
+    block_forces on flat ground, with every foot at its own height): sum F = -R_x and
+    sum y F = M_z leave F = f + s null (f the least-norm friction); the feet's heights
+    make the normal forces N0 + s dN, with sum x N = M_y + sum z F; the criterion is a
+    quadratic in s, least at s = -numerator / denominator (s = 0 where it leaves s free:
+    the least-norm friction, as on flat ground)."""
+    a, b, single, swing = roles
+    counts_f_a, all_legs, all_rates, unit_weighted, foot_force, stiffness = criterion
+    for j in range(first, first + count):
+        i = np.uint64(start + j)
+        force_x, _, force_z, moment_x, moment_y, moment_z = climbing_resultants(terms, j, body, accelerations[j])
+        feet = support_feet(terms, j, (a, b, single))
+        xa, ya, za, xb, yb, zb, xc, yc, zc = feet
+        fa, fb, fc = least_norm_friction(ya, yb, yc, -force_x, moment_z)
+        null_a, null_b, null_c = yb - yc, yc - ya, ya - yb  # the free direction
+        n_a, n_b, n_c, collinear = triangle_normals(feet, -force_z, -moment_x, moment_y + za * fa + zb * fb + zc * fc)
+        d_a, d_b, d_c, _ = triangle_normals(feet, 0.0, 0.0, za * null_a + zb * null_b + zc * null_c)
+        unit_weights = unit_weights_of(points, j, a, b, all_rates, unit_weighted)
+        sum_a = coupled_sums(points, terms, j, a, fa, null_a, n_a, d_a, unit_weights, counts_f_a)
+        sum_b = coupled_sums(points, terms, j, b, fb, null_b, n_b, d_b, unit_weights, counts_f_a)
+        sum_c = coupled_sums(points, terms, j, single, fc, null_c, n_c, d_c, unit_weights, counts_f_a)
+        numerator = sum_a[0] + sum_b[0] + (sum_c[0] if all_legs else 0.0)
+        denominator = sum_a[1] + sum_b[1] + (sum_c[1] if all_legs else 0.0)
+        # foot-force: w_N N^2 + w_T F^2, N moving with s
+        foot_numerator = (n_a * d_a + n_b * d_b + n_c * d_c) + stiffness * (fa * null_a + fb * null_b + fc * null_c)
+        foot_denominator = (d_a * d_a + d_b * d_b + d_c * d_c) + stiffness * (
+            null_a * null_a + null_b * null_b + null_c * null_c
+        )
+        numerator = foot_numerator if foot_force else numerator
+        denominator = foot_denominator if foot_force else denominator
+        step = -numerator / denominator if denominator > 1e-30 * (1.0 + abs(numerator)) else 0.0
+        n_a, n_b, n_c = n_a + step * d_a, n_b + step * d_b, n_c + step * d_c
+        f_a, f_b, f_c = fa + step * null_a, fb + step * null_b, fc + step * null_c
+        thrust_xa, thrust_za = support_thrusts(terms, a, j, f_a, 0.0, n_a)
+        thrust_xb, thrust_zb = support_thrusts(terms, b, j, f_b, 0.0, n_b)
+        thrust_xc, thrust_zc = support_thrusts(terms, single, j, f_c, 0.0, n_c)
+        thrust_xs, thrust_zs = support_thrusts(terms, swing, j, 0.0, 0.0, 0.0)
+        status_0, status_1 = leg_reach(points, geometry, j, 0), leg_reach(points, geometry, j, 1)
+        status_2, status_3 = leg_reach(points, geometry, j, 2), leg_reach(points, geometry, j, 3)
+        point_status = DEGENERATE_SUPPORT if collinear else OK
+        point_status = status_3 if status_3 != OK else point_status
+        point_status = status_2 if status_2 != OK else point_status
+        point_status = status_1 if status_1 != OK else point_status
+        status[i] = status_0 if status_0 != OK else point_status
+        total_mass = body[2]
+        centre_x = leg_sum(terms, dyn.MASS_MOMENT_X, j, 0.0) / total_mass
+        centre_y = leg_sum(terms, dyn.MASS_MOMENT_Y, j, 0.0) / total_mass
+        margin = min(
+            min(
+                edge_distance_of(xa, ya, xb, yb, xc, yc, centre_x, centre_y),
+                edge_distance_of(xb, yb, xc, yc, xa, ya, centre_x, centre_y),
+            ),
+            edge_distance_of(xc, yc, xa, ya, xb, yb, centre_x, centre_y),
+        )
+        per_leg[P_NORMAL, a, i] = n_a
+        per_leg[P_NORMAL, b, i] = n_b
+        per_leg[P_NORMAL, single, i] = n_c
+        per_leg[P_NORMAL, swing, i] = 0.0
+        per_leg[P_FRICTION, a, i] = f_a
+        per_leg[P_FRICTION, b, i] = f_b
+        per_leg[P_FRICTION, single, i] = f_c
+        per_leg[P_FRICTION, swing, i] = 0.0
+        per_leg[P_LATERAL, a, i] = 0.0
+        per_leg[P_LATERAL, b, i] = 0.0
+        per_leg[P_LATERAL, single, i] = 0.0
+        per_leg[P_LATERAL, swing, i] = 0.0
+        per_leg[P_THRUST_X, a, i] = thrust_xa
+        per_leg[P_THRUST_X, b, i] = thrust_xb
+        per_leg[P_THRUST_X, single, i] = thrust_xc
+        per_leg[P_THRUST_X, swing, i] = thrust_xs
+        per_leg[P_THRUST_Z, a, i] = thrust_za
+        per_leg[P_THRUST_Z, b, i] = thrust_zb
+        per_leg[P_THRUST_Z, single, i] = thrust_zc
+        per_leg[P_THRUST_Z, swing, i] = thrust_zs
+        per_point[P_MARGIN, i] = margin
+        # The sum of every output: NaN or infinite exactly when one of them is.
+        total = (
+            (n_a + f_a + thrust_xa + thrust_za)
+            + (n_b + f_b + thrust_xb + thrust_zb)
+            + (n_c + f_c + thrust_xc + thrust_zc)
+            + (thrust_xs + thrust_zs)
+        )
+        per_point[P_CHECKSUM, i] = total + margin
+
+
 @outlined_kernel
-def resolve_stepped_point(j, i, swing, points, terms, a_z, robot: LegTerms, split: SplitTerms, support, outputs):
-    """Every output at point j of the block (time index i); the point's status.
-    outputs: (per_leg, per_point)."""
-    per_leg, per_point = outputs
+def resolve_stepped_point(
+    j, i, swing, points, terms, a_z, robot: LegTerms, split: SplitTerms, support, per_leg, per_point
+):
+    """Every output at point j of the block (time index i) by the general split
+    (``split_stepped.stepped_split``); the point's status."""
     status = OK
     for leg in range(4):
         leg_status = reach_status(points[leg, dyn.STATE_X, j], points[leg, dyn.STATE_Z, j], robot.geometry, leg)
         status = leg_status if status == OK else status
-    resultants = climbing_resultants(terms, j, robot, a_z)
+    resultants = climbing_resultants(terms, j, body_constants(robot), a_z)
     scale = robot.total_mass * robot.g
-    four_down = support[0, i] and support[1, i] and support[2, i] and support[3, i]
-    quadratic = split.criterion < 0 or QUADRATIC[split.criterion]
+    down = np.empty(4, dtype=np.bool_)
+    for leg in range(4):
+        down[leg] = support[leg, i]
+    u, ok = stepped_split(points, terms, j, resultants, down, swing, split, scale)
+    if not ok and status == OK:
+        status = DEGENERATE_SUPPORT
     total = 0.0
-    if not four_down and quadratic and not split.lateral and not split.mu < np.inf:
-        roles = support_roles(swing)
-        normals, frictions, collinear = three_feet_coupled(points, terms, j, roles, resultants, split)
-        if collinear and status == OK:
-            status = DEGENERATE_SUPPORT
-        for index in range(3):
-            total += store_leg_forces(terms, j, i, roles[index], normals[index], frictions[index], 0.0, per_leg)
-        total += store_leg_forces(terms, j, i, swing, 0.0, 0.0, 0.0, per_leg)
-    else:
-        down = np.empty(4, dtype=np.bool_)
-        for leg in range(4):
-            down[leg] = support[leg, i]
-        u, ok = stepped_split(points, terms, j, resultants, down, swing, split, scale)
-        if not ok and status == OK:
-            status = DEGENERATE_SUPPORT
-        for leg in range(4):
-            if down[leg]:
-                lateral = u[8 + leg] if split.lateral else 0.0
-                total += store_leg_forces(terms, j, i, leg, u[leg], u[4 + leg], lateral, per_leg)
-            else:
-                total += store_leg_forces(terms, j, i, leg, 0.0, 0.0, 0.0, per_leg)
-    if four_down:
+    for leg in range(4):
+        if down[leg]:
+            lateral = u[8 + leg] if split.lateral else 0.0
+            total += store_leg_forces(terms, j, i, leg, u[leg], u[4 + leg], lateral, per_leg)
+        else:
+            total += store_leg_forces(terms, j, i, leg, 0.0, 0.0, 0.0, per_leg)
+    if down[0] and down[1] and down[2] and down[3]:
         margin = four_feet_margin(terms, j, robot.total_mass)
     else:
         a, b, single, _ = support_roles(swing)
@@ -208,6 +349,23 @@ def resolve_stepped_point(j, i, swing, points, terms, a_z, robot: LegTerms, spli
     per_point[P_MARGIN, i] = margin
     per_point[P_CHECKSUM, i] = total + margin
     return status
+
+
+@kernel
+def closed_form_split(split: SplitTerms) -> bool:
+    """Whether three feet down take ``stepped_forces``: a quadratic criterion (or the
+    normal forces alone, which take motor-power's split), no lateral friction, no cone."""
+    quadratic = split.criterion < 0 or QUADRATIC[split.criterion]
+    return quadratic and not split.lateral and not split.mu < np.inf
+
+
+@kernel
+def three_feet_only(support, start: int, size: int) -> bool:
+    """Whether no point of start..start+size-1 has four feet down."""
+    for i in range(start, start + size):
+        if support[0, i] and support[1, i] and support[2, i] and support[3, i]:
+            return False
+    return True
 
 
 @serial_kernel
@@ -227,23 +385,42 @@ def resolve_stepped(
     status,
 ) -> None:
     """Points start..stop-1 over stepped ground, any split, in blocks of BLOCK: slider
-    states, the leg kernels, then the split point by point, into the output tables of
+    states and the leg kernels, then three feet down under a quadratic criterion in
+    closed form over the block (``stepped_forces``, at once where the points share a
+    support phase), every other point by the general split, into the output tables of
     a ``Forces`` (plain arrays, as ``loops`` takes them)."""
     points = np.empty((4, len(dyn.STATE), BLOCK))
     terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
     lifts = np.empty((4, lift.N_OUTPUTS, BLOCK))
-    accelerations = np.empty(BLOCK)
-    blocks = (points, terms, lifts, accelerations)
-    outputs = (per_leg, per_point)
+    accelerations, scratch = np.empty(BLOCK), np.empty(BLOCK)
+    geometry, body, criterion = robot.geometry, body_constants(robot), criterion_terms(split)
+    closed = closed_form_split(split)
     for block_start in range(start, stop, BLOCK):
         size = min(BLOCK, stop - block_start)
-        stepped_block(block_start, size, phase, since, laws, robot, ground, lift_constants, blocks, support)
+        stepped_block(
+            block_start, size, phase, since, laws, robot, ground, lift_constants, points, terms, lifts,
+            accelerations, scratch, support,
+        )  # fmt: skip
+        if closed and three_feet_only(support, block_start, size) and phase_uniform(phase, block_start, size):
+            roles = support_roles(laws.swing_leg[phase[block_start] % 4])
+            stepped_forces(
+                block_start, 0, size, roles, points, terms, accelerations, geometry, body, criterion, per_leg,
+                per_point, status,
+            )  # fmt: skip
+            continue
         for j in range(size):
             i = block_start + j
             swing = laws.swing_leg[phase[i] % 4]
-            status[i] = resolve_stepped_point(
-                j, i, swing, points, terms, accelerations[j], robot, split, support, outputs
-            )
+            four_down = support[0, i] and support[1, i] and support[2, i] and support[3, i]
+            if closed and not four_down:
+                stepped_forces(
+                    block_start, j, 1, support_roles(swing), points, terms, accelerations, geometry, body,
+                    criterion, per_leg, per_point, status,
+                )  # fmt: skip
+            else:
+                status[i] = resolve_stepped_point(
+                    j, i, swing, points, terms, accelerations[j], robot, split, support, per_leg, per_point
+                )
 
 
 @parallel_kernel
@@ -269,13 +446,16 @@ def stepped_whole_robot(phase, since, laws, robot: LegTerms, ground, lift_consta
     points = np.empty((4, len(dyn.STATE), BLOCK))
     terms = np.empty((4, dyn.N_OUTPUTS, BLOCK))
     lifts = np.empty((4, lift.N_OUTPUTS, BLOCK))
-    accelerations = np.empty(BLOCK)
-    blocks = (points, terms, lifts, accelerations)
+    accelerations, scratch = np.empty(BLOCK), np.empty(BLOCK)
+    body = body_constants(robot)
     for start in range(0, n, BLOCK):
         size = min(BLOCK, n - start)
-        stepped_block(start, size, phase, since, laws, robot, ground, lift_constants, blocks, support)
+        stepped_block(
+            start, size, phase, since, laws, robot, ground, lift_constants, points, terms, lifts, accelerations,
+            scratch, support,
+        )  # fmt: skip
         for j in range(size):
-            parts = climbing_resultants(terms, j, robot, accelerations[j])
+            parts = climbing_resultants(terms, j, body, accelerations[j])
             for k in range(6):
                 resultants[k, start + j] = parts[k]
             for leg in range(4):
