@@ -164,16 +164,17 @@ def test_sweep_takes_the_stairs_rise_as_an_axis(tmp_path, capsys):
 
     out = tmp_path / "out"
     code, stdout, stderr = run(
-        capsys, "sweep", "--grid", "rise=0.01,0.025", "--stairs", "0.02,0.3,3,1.55", "--duty", "0.85",
-        "--swing-z", "septic", "--clearance", "0.08", "--v", "0.1", "--plot", "peak_F_A", "--out", out,
+        capsys, "sweep", "--grid", "rise=0.01,0.025", "--stairs", "0.02,0.3,3,1.6", "--duty", "0.85",
+        "--swing-z", "septic", "--clearance", "0.12", "--v", "0.1", "--plot", "peak_F_A", "--out", out,
     )  # fmt: skip
     assert code == 0, stderr
     lines = (out / "sweep.csv").read_text().splitlines()
     rows = list(csv.DictReader(line for line in lines if not line.startswith("#")))
     assert [float(row["rise [m]"]) for row in rows] == [0.01, 0.025]
-    gait = quadsym.Gait(v=0.1, swing_z="septic", clearance=0.08, duty=0.85)
+    gait = quadsym.Gait(v=0.1, swing_z="septic", clearance=0.12, duty=0.85)
     for row in rows:
-        stairs = dataclasses.replace(gait, ground=STAIRS(float(row["rise [m]"]), 0.3, 3, start=1.55))
+        assert row["valid"] == "True", row["error"]
+        stairs = dataclasses.replace(gait, ground=STAIRS(float(row["rise [m]"]), 0.3, 3, start=1.6))
         assert float(row["v_max [m/s]"]) == pytest.approx(
             quadsym.limit_speed(quadsym.Robot.paper(), stairs).v, rel=1e-12
         )

@@ -12,8 +12,8 @@ import quadsym
 from quadsym.studies.crossing import DEFAULT_STEP_AT, crossing_grid, crossing_times
 
 ROBOT = quadsym.Robot.paper()
-GAIT = quadsym.Gait(v=0.1, swing_z="septic", clearance=0.08, duty=0.85)
-STAIRS = quadsym.Ground.stairs(0.02, 0.3, 3, start=1.55)
+GAIT = quadsym.Gait(v=0.1, swing_z="septic", clearance=0.12, duty=0.85)
+STAIRS = quadsym.Ground.stairs(0.02, 0.3, 3, start=1.6)
 STAIRS_GAIT = dataclasses.replace(GAIT, ground=STAIRS)
 
 
@@ -24,14 +24,14 @@ def quiet_solve(*args, **kwargs):
 
 
 def test_the_stairs_shape_is_read_back_and_rebuilt():
-    assert STAIRS.stairs_shape == pytest.approx((0.02, 0.3, 3, 1.55))
+    assert STAIRS.stairs_shape == pytest.approx((0.02, 0.3, 3, 1.6))
     assert quadsym.Ground(steps=((1.0, 0.02),)).stairs_shape == (0.02, None, 1, 1.0)
     assert quadsym.Ground(steps=((1.0, 0.02), (1.3, 0.03))).stairs_shape is None
     assert quadsym.Ground(steps=((1.0, 0.02), (1.3, 0.02), (1.7, 0.02))).stairs_shape is None
     from quadsym.studies.stepped_cases import stairs_ground
 
     rebuilt = stairs_ground(STAIRS_GAIT, rise=-0.01, tread=0.25)
-    assert np.array(rebuilt.steps) == pytest.approx(np.array([[1.55, -0.01], [1.8, -0.01], [2.05, -0.01]]))
+    assert np.array(rebuilt.steps) == pytest.approx(np.array([[1.6, -0.01], [1.85, -0.01], [2.1, -0.01]]))
     assert stairs_ground(GAIT, rise=0.03).steps == ((DEFAULT_STEP_AT, 0.03),)
 
 
@@ -41,7 +41,7 @@ def test_a_stepped_sweeps_figures_are_the_crossings_own():
     assert found.valid.all() and found.shape == (2,)
     weight = ROBOT.total_mass * ROBOT.g
     for i, rise in enumerate(rises):
-        gait = dataclasses.replace(GAIT, ground=quadsym.Ground.stairs(rise, 0.3, 3, start=1.55))
+        gait = dataclasses.replace(GAIT, ground=quadsym.Ground.stairs(rise, 0.3, 3, start=1.6))
         limit = quadsym.limit_speed(ROBOT, gait)
         assert found.v_max[i] == limit.v and found.limit_leg[i] == limit.leg
         # the peaks: a finer grid over the crossing finds no larger thrust
@@ -72,7 +72,7 @@ def test_a_tread_axis_moves_the_edges():
     found = quadsym.sweep(ROBOT, STAIRS_GAIT, {"tread": [0.25, 0.4]}, at=0.9)
     assert found.valid.all()
     for i, tread in enumerate((0.25, 0.4)):
-        gait = dataclasses.replace(GAIT, ground=quadsym.Ground.stairs(0.02, tread, 3, start=1.55))
+        gait = dataclasses.replace(GAIT, ground=quadsym.Ground.stairs(0.02, tread, 3, start=1.6))
         v_max = quadsym.limit_speed(ROBOT, gait).v
         assert found.v_max[i] == v_max and found.speed[i] == pytest.approx(0.9 * v_max, rel=1e-15)
 
@@ -122,4 +122,17 @@ def test_the_readme_stairs_sweep_prints_what_it_says():
     stairs = namespace["stairs"]
     said = [float(v) for v in re.search(r"stairs.v_max +# ([0-9., ]+) m/s", block).group(1).split(", ")]
     np.testing.assert_allclose(stairs.v_max, said, atol=5e-5)
-    assert np.all(stairs.energy_per_metre[1:] > stairs.energy_per_metre[0])  # the climb costs
+    said = [float(v) for v in re.search(r"stairs.energy_per_metre +# ([0-9., ]+) J", block).group(1).split(", ")]
+    np.testing.assert_allclose(stairs.energy_per_metre, said, atol=0.05)
+
+
+def test_a_swing_that_hits_a_riser_is_an_invalid_case_as_the_solve_warns():
+    # the quartic law at 5 cm: two swings of five 2 cm stairs pass below a riser's top
+    low = quadsym.Gait(v=0.1, duty=0.85, ground=quadsym.Ground.stairs(0.02, 0.3, 5, start=1.5))
+    found = quadsym.sweep(ROBOT, low, {"clearance": [0.05, 0.12]})
+    assert not found.valid[0] and "below the riser's top" in found.error[0] and np.isnan(found.peak_F_A[0])
+    assert found.valid[1]
+    for clearance, hits in ((0.05, True), (0.12, False)):
+        gait = dataclasses.replace(low, clearance=clearance)
+        result = quiet_solve(ROBOT, gait, crossing_times(ROBOT, gait, per_phase=50))
+        assert (min(swing.clearance for swing in result.swing_clearance) < 0.0) == hits

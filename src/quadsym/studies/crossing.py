@@ -234,8 +234,27 @@ def step_gait(gait: Gait, at: float, rise: float) -> Gait:
 def crossing_failure(robot: Robot, gait: Gait, mu: float) -> tuple | None:
     """(reason, leg, t, words) of the first thing that stops the gait crossing its ground
     at its speed, or None: reach, stroke, a riser, a foot pulled off."""
-    plan = schedule(robot, gait)
     times = crossing_times(robot, gait)
+    failure = geometry_failure(robot, gait, times)
+    if failure is not None:
+        return failure
+    bounds = speed_bounds(robot, gait, times, mu)
+    w = gait.v * gait.v
+    off = (bounds[0] > w + 1e-12) | (bounds[1] < w)
+    if off.any():
+        i = int(np.argmax(off))
+        leg = LEGS[int(bounds[2, i])] if bounds[2, i] >= 0 else "a support foot"
+        cone = "inside its friction cone" if mu < math.inf else "on the ground"
+        words = f"no split keeps every support foot {cone} at v = {gait.v:g} m/s ({leg} at t = {times[i]:.4g} s)"
+        return "pulled-off", leg, float(times[i]), words
+    return None
+
+
+def geometry_failure(robot: Robot, gait: Gait, times: np.ndarray) -> tuple | None:
+    """(reason, leg, t, words) of the first pose the crossing cannot take at the times
+    (crossing_times), whatever the forces: reach, stroke, a swing foot hitting a riser;
+    or None."""
+    plan = schedule(robot, gait)
     rows, _, body = stepped_motion(robot, plan, times)
     x_D, z_A = rows[:, STATE_X], rows[:, STATE_Z]
     reach = np.hypot(
@@ -262,15 +281,6 @@ def crossing_failure(robot: Robot, gait: Gait, mu: float) -> tuple | None:
             f"at t = {worst.t_lowest:.4g} s"
         )
         return "riser", worst.leg, worst.t_lowest, words
-    bounds = speed_bounds(robot, gait, times, mu)
-    w = gait.v * gait.v
-    off = (bounds[0] > w + 1e-12) | (bounds[1] < w)
-    if off.any():
-        i = int(np.argmax(off))
-        leg = LEGS[int(bounds[2, i])] if bounds[2, i] >= 0 else "a support foot"
-        cone = "inside its friction cone" if mu < math.inf else "on the ground"
-        words = f"no split keeps every support foot {cone} at v = {gait.v:g} m/s ({leg} at t = {times[i]:.4g} s)"
-        return "pulled-off", leg, float(times[i]), words
     return None
 
 

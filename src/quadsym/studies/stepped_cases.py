@@ -113,9 +113,10 @@ def settled_normal(result, plan) -> float:
 def crossing_scalars(robot: Robot, gait: Gait, split: Split, fraction: float | None) -> dict:
     """Every sweep scalar of one stepped case over its crossing, the limit's leg and
     instant, and the speed the figures hold at; raises ValueError where the case is
-    impossible (a pose out of reach, a stroke, no walking speed)."""
+    impossible at that speed: a pose out of reach, a slider beyond its stroke, a swing
+    foot that would hit a riser (what limit_step counts), no walking speed."""
     from quadsym.dynamics.api import GaitWarning, solve
-    from quadsym.studies.crossing import crossing_times
+    from quadsym.studies.crossing import crossing_times, geometry_failure
     from quadsym.studies.energy import energy
     from quadsym.studies.limit import limit_speed
 
@@ -130,7 +131,11 @@ def crossing_scalars(robot: Robot, gait: Gait, split: Split, fraction: float | N
                 raise ValueError("the design has no limit speed, so no fraction of it")
             speed = fraction * limit.v
         at_speed = dataclasses.replace(gait, v=speed)
-        result = solve(robot, at_speed, crossing_times(robot, at_speed), split=split)
+        times = crossing_times(robot, at_speed)
+        failure = geometry_failure(robot, at_speed, times)
+        if failure is not None:  # a pose no force makes possible: a riser hit, a stroke, the reach
+            raise ValueError(failure[3])
+        result = solve(robot, at_speed, times, split=split)
         work = energy(robot, at_speed, split=split)
     support = result.support
     ratios = np.where(support, result.mu_required, 0.0)
