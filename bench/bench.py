@@ -522,6 +522,16 @@ def readme_table(results: dict) -> str:
             "<= 2",
         ),
         (
+            "over five 2 cm stairs (the solver's loop), 1 thread, over flat ground's",
+            get("crossing_over_flat", "{:.2f}x")
+            + " ("
+            + get("crossing_resolve_ns_per_point", "{:.0f}")
+            + " / "
+            + get("flat_resolve_ns_per_point", "{:.0f} ns/point")
+            + ")",
+            "<= 1.5",
+        ),
+        (
             f"`solve`, 10^6 points, {results['cores']} threads",
             get("solve_ns_per_point_all_cores", "{:.0f} ns/point"),
             "",
