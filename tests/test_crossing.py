@@ -39,9 +39,9 @@ def test_a_vanishing_step_has_flat_grounds_limit_speed():
     assert tiny == pytest.approx(flat, rel=1e-3) and tiny <= flat
 
 
-def test_the_crossings_limit_speed_is_feasibility_on_both_sides():
+def test_the_any_split_limit_speed_is_feasibility_on_both_sides():
     gait = dataclasses.replace(GAIT, ground=STEP)
-    limit = quadsym.limit_speed(ROBOT, gait)
+    limit = quadsym.limit_speed(ROBOT, gait, any_split=True)
     flat = quadsym.limit_speed(ROBOT, GAIT)
     assert 0.0 < limit.v < flat.v and math.isfinite(limit.X) and limit.leg in quadsym.LEGS
     weight = ROBOT.total_mass * ROBOT.g
@@ -56,12 +56,42 @@ def test_the_crossings_limit_speed_is_feasibility_on_both_sides():
     assert lowest_normal(above, at, mu=LOOSE_MU) < -1e-9 * weight
 
 
+@pytest.mark.parametrize("criterion", ["motor-power", "actuator-force"])
+def test_the_criterions_limit_speed_is_its_own_splits_feasibility_on_both_sides(criterion):
+    # SPEC section 9: the criterion's split has N = N0 + v^2 N2 at each body position;
+    # checked here by the public solve under that split, 0.1 % either side
+    gait = dataclasses.replace(GAIT, ground=STEP)
+    limit = quadsym.limit_speed(ROBOT, gait, criterion=criterion)
+    best = quadsym.limit_speed(ROBOT, gait, any_split=True)
+    assert 0.0 < limit.v <= best.v and limit.leg in quadsym.LEGS and criterion in limit.reason
+    with pytest.raises(ValueError, match="any_split"):
+        quadsym.limit_speed(ROBOT, gait, any_split="yes")
+    weight = ROBOT.total_mass * ROBOT.g
+    below, above = dataclasses.replace(gait, v=limit.v * 0.999), dataclasses.replace(gait, v=limit.v * 1.001)
+    from quadsym.studies.crossing import crossing_times
+
+    t = crossing_times(ROBOT, below, per_phase=40)
+    assert lowest_normal(below, t, criterion=criterion) >= -1e-7 * weight
+    at = np.array([limit.X / above.v])
+    assert lowest_normal(above, at, criterion=criterion) < -1e-9 * weight
+    # N is affine in v^2 under the split at a fixed body position: three speeds agree
+    speeds = np.array([0.05, 0.1, 0.2])
+    normals = [
+        quiet_solve(ROBOT, dataclasses.replace(gait, v=v), at * above.v / v, criterion=criterion).N[:, 0]
+        for v in speeds
+    ]
+    slope = (normals[1] - normals[0]) / (speeds[1] ** 2 - speeds[0] ** 2)
+    np.testing.assert_allclose(normals[2], normals[0] + (speeds[2] ** 2 - speeds[0] ** 2) * slope, atol=1e-8 * weight)
+
+
 def test_duty_three_quarters_cannot_cross_a_step_at_any_speed():
     """At the diagonal transitions of duty 3/4 the landed foot carries no load on flat
     ground; over a step the swing leg leaves from another tread, its pose shifts the
     centre of mass off the diagonal, and the landed foot would need a negative N."""
     gait = quadsym.Gait(v=0.12, swing_z="septic", clearance=0.08, ground=STEP)
-    limit = quadsym.limit_speed(ROBOT, gait)
+    own = quadsym.limit_speed(ROBOT, gait)  # the criterion's split cannot either
+    assert own.v == 0.0 and "even at rest" in own.reason and "use duty > 0.75" in own.reason
+    limit = quadsym.limit_speed(ROBOT, gait, any_split=True)
     assert limit.v == 0.0 and "even at rest" in limit.reason
     # the foot named is the one the loose-cone split pulls off there (B2 lands at t = 20 s)
     result = quiet_solve(ROBOT, gait, [limit.t], mu=LOOSE_MU)
@@ -173,10 +203,11 @@ def test_the_readme_crossing_example_prints_what_it_says():
         shown = [float(value) for value in re.findall(r"# ([\d.]+) (?:m/s|J|m)\b", block)]
         values = [
             quadsym.limit_speed(ROBOT, walk).v,
+            quadsym.limit_speed(ROBOT, walk, any_split=True).v,
             quadsym.energy(ROBOT, walk).net_work.sum(),
             quadsym.limit_step(ROBOT, walk, direction="up").rise,
         ]
-    assert len(shown) == 3
+    assert len(shown) == 4
     for value, printed in zip(values, shown):
         assert f"{value:.4g}" == f"{printed:.4g}" or round(value, 4) == printed
     assert "0.2435 on flat ground" in block and f"{quadsym.limit_speed(ROBOT, GAIT).v:.4f}" == "0.2435"

@@ -54,7 +54,8 @@ def run(args):
         warnings.simplefilter("always", quadsym.GaitWarning)
         result = quadsym.solve(robot, gait, t, split=split)
     notes = [str(warning.message) for warning in caught if issubclass(warning.category, quadsym.GaitWarning)]
-    limit = quadsym.limit_speed(robot, gait, mu=split.mu)
+    limit = quadsym.limit_speed(robot, gait, mu=split.mu, criterion=split.criterion, stiffness=split.stiffness)
+    best = quadsym.limit_speed(robot, gait, mu=split.mu, any_split=True)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", quadsym.GaitWarning)  # the same gait's warnings, given above
         work = quadsym.energy(robot, gait, split=split)
@@ -91,7 +92,7 @@ def run(args):
     summary = [
         f"crossing of {source}: {gait.ground.text}, {len(result.footholds)} footholds, "
         f"body from X = {X_start:.3g} to {X_end:.3g} m",
-        f"limit speed over it: {limit.v:.4g} m/s ({limit.reason})",
+        f"limit speed over it: {limit.v:.4g} m/s ({limit.reason}); under any split {best.v:.4g} m/s",
         f"motors over the whole periods that cover it ({work.period:.4g} s): net work {work.net_work.sum():.4g} J "
         f"= M g rise {work.lifted_work:.4g} J; positive work {work.positive_work.sum():.4g} J",
         f"peak F_A {np.max(result.F_A):.4g} N, peak |F_D| {np.max(np.abs(result.F_D)):.4g} N, "

@@ -133,9 +133,51 @@ def speed_bounds(robot: Robot, gait: Gait, times: np.ndarray, mu: float) -> np.n
     return bounds
 
 
-def refined_limit(robot: Robot, gait: Gait, times: np.ndarray, bounds: np.ndarray, mu: float) -> tuple:
+def split_bounds(robot: Robot, gait: Gait, times: np.ndarray, split) -> np.ndarray:
+    """speed_bounds under one quadratic criterion's own split (SPEC section 9): at each
+    instant, as a body position, that split's normal forces are N = N0 + v^2 N2 (its
+    free step is affine in v^2: the criterion's weights scale with v^2 together), so each
+    support foot keeps N >= 0 for the w = v^2 of one interval, from N at two speeds.
+    Where four feet are down, any split's (speed_bounds), as on flat ground."""
+    from quadsym.dynamics.engine import resolve
+    from quadsym.dynamics.forces import P_NORMAL
+
+    normals = []
+    for speed in REFERENCE_SPEEDS:  # the solver's loop alone: no footholds, warnings or reach test per call
+        plan = schedule(robot, dataclasses.replace(gait, v=speed))
+        phase, since, _ = phase_points(plan, np.ascontiguousarray(times * (gait.v / speed)))
+        forces = resolve(robot, plan, phase, since, split.terms)
+        normals.append(forces.per_leg[P_NORMAL])
+    support = forces.support
+    v1, v2 = REFERENCE_SPEEDS
+    slope = (normals[1] - normals[0]) / (v2 * v2 - v1 * v1)  # N2
+    rest = normals[0] - v1 * v1 * slope  # N0
+    small = UNLOADED * robot.total_mass * robot.g
+    with np.errstate(divide="ignore", invalid="ignore"):
+        root = -rest / slope
+    falling = slope < -small
+    high = np.where(falling, root, np.where(rest < -small, -1.0, np.inf))
+    low = np.where((slope > small) & (rest < -small), root, 0.0)
+    high = np.where(support, high, np.inf)
+    low = np.where(support, low, 0.0)
+    bounds = np.empty((3, times.size))
+    bounds[0], bounds[1] = np.max(low, axis=0), np.min(high, axis=0)
+    bounds[2] = np.where(np.isfinite(bounds[1]), np.argmin(high, axis=0), -1)
+    four = support.all(axis=0)
+    if four.any():
+        bounds[:, four] = speed_bounds(robot, gait, times[four], math.inf)
+    return bounds
+
+
+# A normal force, or its v^2 part, within this fraction of the weight of zero is zero
+# (a just-landed foot's, away from the events by EVENT_GAP).
+UNLOADED = 1e-9
+
+
+def refined_limit(robot: Robot, gait: Gait, times: np.ndarray, bounds: np.ndarray, bounds_at) -> tuple:
     """(w, leg, t): the least upper end of the speed intervals, refined between the
-    neighbours of the sampled minimum (a boundary's one-sided samples are kept)."""
+    neighbours of the sampled minimum (a boundary's one-sided samples are kept);
+    bounds_at(times) gives the bounds at other times."""
     best = int(np.argmin(bounds[1]))
     w, leg, t = float(bounds[1, best]), int(bounds[2, best]), float(times[best])
     low = times[max(best - 1, 0)]
@@ -143,7 +185,7 @@ def refined_limit(robot: Robot, gait: Gait, times: np.ndarray, bounds: np.ndarra
     plan = schedule(robot, gait)
     for _ in range(REFINE_ROUNDS):
         trial = away_from_events(np.linspace(low, high, REFINE_POINTS), plan)
-        found = speed_bounds(robot, gait, trial, mu)
+        found = bounds_at(trial)
         index = int(np.argmin(found[1]))
         if found[1, index] < w:
             w, leg, t = float(found[1, index]), int(found[2, index]), float(trial[index])
@@ -175,18 +217,33 @@ def lowest_foot(robot: Robot, gait: Gait, t: float) -> str:
     return LEGS[int(np.argmin(np.where(result.support[:, 0], result.N[:, 0], np.inf)))]
 
 
-def crossing_limit(robot: Robot, gait: Gait, mu: float = math.inf) -> CrossingLimit:
-    """The largest speed at which, at every instant of the crossing, some split keeps
-    every support foot down (and inside its cone with a finite mu)."""
+def crossing_limit(robot: Robot, gait: Gait, mu: float = math.inf, split=None) -> CrossingLimit:
+    """The largest speed at which, at every instant of the crossing, the support feet
+    stay down: under ``split``'s own forces (a quadratic criterion, unbounded friction:
+    SPEC section 9's N = N0 + v^2 N2, with four feet down any split's as on flat ground),
+    or where ``split`` is None (or mu is finite) under some split (inside its cone with
+    a finite mu)."""
     times = crossing_times(robot, gait)
-    bounds = speed_bounds(robot, gait, times, mu)
-    stuck = (bounds[0] > 1e-12) | (bounds[1] < 0.0)  # no split even at rest
+    if split is None or mu < math.inf:
+
+        def bounds_at(at):
+            return speed_bounds(robot, gait, at, mu)
+    else:
+
+        def bounds_at(at):
+            return split_bounds(robot, gait, at, split)
+
+    bounds = bounds_at(times)
+    stuck = (bounds[0] > 1e-12) | (bounds[1] < 0.0)  # no split (or not this one) even at rest
     if stuck.any():
         i = int(np.argmax(stuck))
-        return CrossingLimit(
-            0.0, lowest_foot(robot, gait, float(times[i])), float(times[i]), gait.v * float(times[i]), True
-        )
-    w, leg, t = refined_limit(robot, gait, times, bounds, mu)
+        t = float(times[i])
+        if split is None or mu < math.inf or bounds[2, i] < 0:
+            leg = lowest_foot(robot, gait, t)
+        else:
+            leg = LEGS[int(bounds[2, i])]
+        return CrossingLimit(0.0, leg, t, gait.v * t, True)
+    w, leg, t = refined_limit(robot, gait, times, bounds, bounds_at)
     return CrossingLimit(math.sqrt(max(w, 0.0)), LEGS[leg] if leg >= 0 else "", t, gait.v * t, False)
 
 

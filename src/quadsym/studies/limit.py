@@ -16,11 +16,13 @@ import numpy as np
 
 from quadsym.dynamics import batch, criteria, failures
 from quadsym.dynamics import tables as columns
+from quadsym.dynamics.criteria import CRITERIA, QUADRATIC
 from quadsym.dynamics.engine import DEFAULT_SPLIT, check_bank, check_robot_and_gait, public_entry
 from quadsym.dynamics.kernels import cases as cases_kernels
-from quadsym.dynamics.split import Split, chosen_split
+from quadsym.dynamics.split import DEFAULT_CRITERION, DEFAULT_STIFFNESS, Split, chosen_split
 from quadsym.dynamics.validation import check_strokes
 from quadsym.model.gait import Gait, phase_step
+from quadsym.model.inputs import flag
 from quadsym.model.robot import LEGS, Robot
 
 
@@ -57,7 +59,15 @@ class LimitSpeed:
 
 @public_entry
 def limit_speed(
-    robot: Robot, gait: Gait, lateral: bool = False, mu: float | None = None, split: Split | None = None
+    robot: Robot,
+    gait: Gait,
+    lateral: bool = False,
+    mu: float | None = None,
+    split: Split | None = None,
+    *,
+    criterion: str = DEFAULT_CRITERION,
+    stiffness: tuple = DEFAULT_STIFFNESS,
+    any_split: bool = False,
 ) -> LimitSpeed:
     """Exact limit speed of the crawl gait for this robot, swing laws and clearance.
 
@@ -72,12 +82,21 @@ def limit_speed(
     interval whose ends a small linear programme gives exactly; the least upper end
     over the period is sampled and refined as the limit of the normal forces is.
     ``split=quadsym.Split(...)`` gives lateral and mu as one value.
+
+    Over stepped ground the feet stand at different heights and N depends on the split:
+    the limit is that of the criterion's own split (``criterion``, ``stiffness``, or
+    ``split``'s), whose N = N0 + v^2 N2 at each body position (SPEC section 9), with four
+    feet down any split's as on flat ground.  ``any_split=True`` gives instead the
+    largest speed at which some split keeps every support foot down, the limit of what
+    any controller could walk (at least the criterion's; the one friction-ratio, which
+    is not quadratic, and a finite mu always take).
     """
     check_robot_and_gait(robot, gait)
-    chosen = chosen_split(split, lateral=lateral, mu=mu)
+    chosen = chosen_split(split, criterion, stiffness, lateral, mu)
+    any_split = flag("any_split", any_split)
     lateral = chosen.lateral
     if gait.stepped:
-        return stepped_limit_speed(robot, gait, chosen)
+        return stepped_limit_speed(robot, gait, chosen, any_split)
     if not gait.periodic:
         raise ValueError(f"limit_speed needs a constant speed (Gait.a = 0), got a = {gait.a:g} m/s^2")
     check_bank(gait.bank, lateral)
@@ -187,10 +206,11 @@ def _result(robot, gait, v, leg, p, at, reason) -> LimitSpeed:
     )
 
 
-def stepped_limit_speed(robot: Robot, gait: Gait, chosen: Split) -> LimitSpeed:
+def stepped_limit_speed(robot: Robot, gait: Gait, chosen: Split, any_split: bool = False) -> LimitSpeed:
     """The limit over stepped ground: the lower of flat ground's (before and after the
-    crossing) and the crossing's own, at which some split keeps every support foot down
-    (inside its cone with mu) at every instant (``studies.crossing``)."""
+    crossing) and the crossing's own, at which the criterion's split (or with
+    ``any_split``, or mu, some split) keeps every support foot down (inside its cone
+    with mu) at every instant (``studies.crossing``)."""
     from quadsym.studies.crossing import crossing_limit
 
     if chosen.lateral:
@@ -200,17 +220,23 @@ def stepped_limit_speed(robot: Robot, gait: Gait, chosen: Split) -> LimitSpeed:
     check_strokes(robot, gait, None)
     flat = limit_speed(robot, dataclasses.replace(gait, ground=None), mu=chosen.mu)
     mu = math.inf if chosen.mu is None else chosen.mu
-    crossing = crossing_limit(robot, gait, mu)
+    own = not any_split and chosen.mu is None and bool(QUADRATIC[CRITERIA[chosen.criterion]])
+    crossing = crossing_limit(robot, gait, mu, chosen if own else None)
     if crossing.v >= flat.v:
         return flat
     cone = f"inside the friction cone mu = {mu:g}" if chosen.mu is not None else "on the ground"
     where = f"over the stepped ground (body at X = {crossing.X:.4g} m)"
-    if crossing.at_rest:
+    keeper = f"the {chosen.criterion} split" if own else "no split"
+    if crossing.at_rest and own:
+        reason = f"{keeper} pulls {crossing.leg} off the ground {where} even at rest"
+    elif crossing.at_rest:
         reason = f"no split keeps every support foot {cone} {where} even at rest ({crossing.leg})"
-        if not gait.four_feet:
-            reason += ": at duty 3/4 the foot landing at a diagonal transition is unloaded; use duty > 0.75"
+    elif own:
+        reason = f"above it {keeper} pulls {crossing.leg} off the ground {where}"
     else:
         reason = f"above it no split keeps {crossing.leg} {cone} {where}"
+    if crossing.at_rest and not gait.four_feet:
+        reason += ": at duty 3/4 the foot landing at a diagonal transition is unloaded; use duty > 0.75"
     at_speed = crossing.v if crossing.v > 0 else gait.v
     t = crossing.X / at_speed
     T = phase_step(robot, gait.duty) / at_speed

@@ -122,7 +122,7 @@ def crossing_scalars(robot: Robot, gait: Gait, split: Split, fraction: float | N
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", GaitWarning)
-        limit = limit_speed(robot, gait, mu=split.mu)
+        limit = limit_speed(robot, gait, split=split)
         speed = gait.v
         if fraction is not None:
             if limit.v == 0.0:
