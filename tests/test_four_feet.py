@@ -210,8 +210,11 @@ def test_friction_ratio_among_its_equal_minimisers_takes_the_least_thrusts():
         rows = np.concatenate([gradients[:, 0], gradients[:, 1]]) @ null
         thrusts = np.r_[result.F_D[:, i], result.F_A[:, i]]
 
-        def cost(z, rows=rows, thrusts=thrusts):
-            return float(np.sum((thrusts + rows @ z) ** 2))
+        scale = float(np.sum(thrusts**2))
+
+        def cost(z, rows=rows, thrusts=thrusts, scale=scale):
+            # relative to the solver's own thrusts: SLSQP's line search fails on a cost of 1e6 N^2
+            return float(np.sum((thrusts + rows @ z) ** 2)) / scale
 
         def inside(z, u=u, null=null, ratio=ratio):
             moved = u + null @ z
@@ -220,8 +223,8 @@ def test_friction_ratio_among_its_equal_minimisers_takes_the_least_thrusts():
         best = scipy.optimize.minimize(
             cost, np.zeros(3), constraints=[{"type": "ineq", "fun": inside}], method="SLSQP", options={"ftol": 1e-14}
         )
-        assert np.all(inside(best.x) >= -1e-7)
-        assert cost(np.zeros(3)) <= best.fun * (1.0 + 1e-7) + 1e-9, (result.t[i], cost(np.zeros(3)), best.fun)
+        assert best.success and np.all(inside(best.x) >= -1e-7), best.message
+        assert cost(np.zeros(3)) <= best.fun * (1.0 + 1e-7) + 1e-9 / scale, (result.t[i], cost(np.zeros(3)), best.fun)
 
 
 # --- the limit speed -----------------------------------------------------------------

@@ -17,8 +17,8 @@ EXAMPLES = """examples:
   quadsym optimize --bound L2=0.30:0.60 --bound h=0.10:0.22 --maximize v_max --subject-to peak_F_A=1100 \\
                    --swing-z septic               the fastest robot whose vertical motors stay under 1100 N
   quadsym optimize --bound v=0.05:0.2 --minimize cost_of_transport --subject-to peak_power=40
-  quadsym optimize --bound h=0.12:0.2 --maximize v_max --stairs 0.03,0.3,3 --duty 0.85 --generations 10
-                                                 the body height that climbs 3 cm stairs fastest
+  quadsym optimize --bound clearance=0.08:0.16 --maximize v_max --stairs 0.03,0.3,3,1.6 --duty 0.85 \
+                   --swing-z septic --generations 5   the swing height that climbs 3 cm stairs fastest
   quadsym paper --robot out/optimum.toml         the optimum, as any command takes it"""
 
 
@@ -153,5 +153,6 @@ def _write(args, best, bounds: dict, limits: dict):
     summary += [
         f"  {name} is on its {end} bound: the best design may lie beyond it" for name, end in best.on_bound.items()
     ]
-    summary.append(f"use it: quadsym paper --robot {Path(args.out) / 'optimum.toml'}")
+    command = "steps" if best.gait.stepped else "paper"  # quadsym paper takes flat ground only
+    summary.append(f"use it: quadsym {command} --robot {Path(args.out) / 'optimum.toml'}")
     return outputs, summary

@@ -23,8 +23,8 @@ EXAMPLES = """examples:
   quadsym sweep --grid clearance=0.0:0.15:31 --grid h=0.12:0.2:5 --plot peak_F_A
   quadsym sweep --grid L2=0.35,0.4,0.45 --v 0.1
   quadsym sweep --grid clearance=0.0:0.15:16 --grid swing_z=quartic,septic
-  quadsym sweep --grid rise=0:0.03:7 --grid v=0.05,0.1 --stairs 0.02,0.3,5 --duty 0.85
-                                                 over stairs (figures over the whole crossing)
+  quadsym sweep --grid rise=0:0.04:5 --grid clearance=0.08,0.12 --stairs 0.02,0.3,3,1.6 --duty 0.85 \
+                --swing-z septic --v 0.1        over stairs (figures over the whole crossing)
   quadsym sweep --grid L2=0.3:0.6:301 --grid h=0.1:0.22:241 --workers 2
                                                  on a local Dask cluster of 2 worker processes
   quadsym sweep --grid L2=0.3:0.6:1001 --grid h=0.1:0.22:1001 --scheduler tcp://HOST:8786"""
