@@ -20,7 +20,7 @@ EXAMPLES = """examples:
                                                  serve other machines too, behind a password"""
 # The page is the output: no --out.
 WRITES_FILES = False
-STEPS = True  # the explorer draws a crossing and says which studies do not take steps yet
+STEPS = True  # the explorer draws a crossing and says which studies it leaves out there
 # Ctrl-C is how the server stops: not an error.
 INTERRUPTED = "explore stopped"
 # Ports a user may ask for (0: any free one).

@@ -4,9 +4,10 @@ frames, the limit speed and slopes, the motor table and the cost of transport.
 ``design_views`` is the one call behind every knob.
 
 Over stepped ground the curves and frames cover the crossing, in whole periods
-(``present.animation.crossing_window``), and the studies that do not take steps yet
-(the limit speed and slopes, the motor table and the cost of transport) are left out
-with a line that says so."""
+(``present.animation.crossing_window``), and the limit speed and slopes, the motor
+table and the cost of transport are left out (the crossing's take a fraction of a
+second each, too slow for a slider; ``quadsym steps`` and ``quadsym motors`` give
+them) with a line that says so."""
 
 from __future__ import annotations
 
@@ -36,8 +37,8 @@ CROSSING_PERIODS = 16
 CROSSING_POINTS = 16 * POINTS_PER_PHASE
 # What a stepped design leaves out, in one line.
 STEPPED_UNAVAILABLE = (
-    "the limit speed, the limit slopes, the motor table and the cost of transport do not take steps yet: "
-    "the views show the forces over the crossing"
+    "over steps the explorer leaves out the limit speed, the limit slopes, the motor table and the cost of "
+    "transport (quadsym steps and quadsym motors give the crossing's): the views show the forces over the crossing"
 )
 
 
@@ -67,7 +68,7 @@ class DesignViews:
     """Everything the explorer draws for ``design``.
 
     limit and energy are None for an accelerating gait (both need a constant speed)
-    and over stepped ground (they do not take steps yet), ``unavailable`` then says
+    and over stepped ground (left out there), ``unavailable`` then says
     why; slopes: the limit slopes (up, down) at the split's mu (None: unbounded), None
     for an accelerating, banked or stepped gait; notes: the warnings of
     a solve over the curves' grid, one line each (the GaitWarnings it gives go to
