@@ -33,6 +33,20 @@ def lowest_normal(gait, t, **options):
     return float(np.min(np.where(result.support, result.N, np.inf)))
 
 
+def assert_feasible_only_below(gait, limit, **options):
+    """0.1 % below the limit the solve under ``options`` keeps every support foot down
+    over the whole crossing; 0.1 % above it not at the limiting instant (a body position)."""
+    from quadsym.studies.crossing import crossing_times
+
+    weight = ROBOT.total_mass * ROBOT.g
+    below, above = dataclasses.replace(gait, v=limit.v * 0.999), dataclasses.replace(gait, v=limit.v * 1.001)
+    t = crossing_times(ROBOT, below, per_phase=40)
+    assert lowest_normal(below, t, **options) >= -1e-7 * weight
+    at = np.array([limit.X / above.v])
+    assert lowest_normal(above, at, **options) < -1e-9 * weight
+    return at * above.v  # the limiting body position
+
+
 def test_a_vanishing_step_has_flat_grounds_limit_speed():
     flat = quadsym.limit_speed(ROBOT, GAIT).v
     tiny = quadsym.limit_speed(ROBOT, dataclasses.replace(GAIT, ground=quadsym.Ground(steps=((1.55, 1e-9),)))).v
@@ -44,16 +58,8 @@ def test_the_any_split_limit_speed_is_feasibility_on_both_sides():
     limit = quadsym.limit_speed(ROBOT, gait, any_split=True)
     flat = quadsym.limit_speed(ROBOT, GAIT)
     assert 0.0 < limit.v < flat.v and math.isfinite(limit.X) and limit.leg in quadsym.LEGS
-    weight = ROBOT.total_mass * ROBOT.g
-    below, above = dataclasses.replace(gait, v=limit.v * 0.999), dataclasses.replace(gait, v=limit.v * 1.001)
-    # below: some split keeps every support foot down over the whole crossing
-    from quadsym.studies.crossing import crossing_times
-
-    t = crossing_times(ROBOT, below, per_phase=40)
-    assert lowest_normal(below, t, mu=LOOSE_MU) >= -1e-7 * weight
-    # above: at the limiting instant (as a body position) none does
-    at = np.array([limit.X / above.v])
-    assert lowest_normal(above, at, mu=LOOSE_MU) < -1e-9 * weight
+    # some split (the solver's inside loose cones) keeps the feet down below it, none above
+    assert_feasible_only_below(gait, limit, mu=LOOSE_MU)
 
 
 @pytest.mark.parametrize("criterion", ["motor-power", "actuator-force"])
@@ -66,20 +72,11 @@ def test_the_criterions_limit_speed_is_its_own_splits_feasibility_on_both_sides(
     assert 0.0 < limit.v <= best.v and limit.leg in quadsym.LEGS and criterion in limit.reason
     with pytest.raises(ValueError, match="any_split"):
         quadsym.limit_speed(ROBOT, gait, any_split="yes")
-    weight = ROBOT.total_mass * ROBOT.g
-    below, above = dataclasses.replace(gait, v=limit.v * 0.999), dataclasses.replace(gait, v=limit.v * 1.001)
-    from quadsym.studies.crossing import crossing_times
-
-    t = crossing_times(ROBOT, below, per_phase=40)
-    assert lowest_normal(below, t, criterion=criterion) >= -1e-7 * weight
-    at = np.array([limit.X / above.v])
-    assert lowest_normal(above, at, criterion=criterion) < -1e-9 * weight
+    X = assert_feasible_only_below(gait, limit, criterion=criterion)
     # N is affine in v^2 under the split at a fixed body position: three speeds agree
+    weight = ROBOT.total_mass * ROBOT.g
     speeds = np.array([0.05, 0.1, 0.2])
-    normals = [
-        quiet_solve(ROBOT, dataclasses.replace(gait, v=v), at * above.v / v, criterion=criterion).N[:, 0]
-        for v in speeds
-    ]
+    normals = [quiet_solve(ROBOT, dataclasses.replace(gait, v=v), X / v, criterion=criterion).N[:, 0] for v in speeds]
     slope = (normals[1] - normals[0]) / (speeds[1] ** 2 - speeds[0] ** 2)
     np.testing.assert_allclose(normals[2], normals[0] + (speeds[2] ** 2 - speeds[0] ** 2) * slope, atol=1e-8 * weight)
 

@@ -62,21 +62,12 @@ def stairs_ground(gait: Gait, rise: float | None = None, tread: float | None = N
     step at crossing.DEFAULT_STEP_AT (as limit_step places it)."""
     from quadsym.studies.crossing import DEFAULT_STEP_AT
 
+    check_ground_fields(gait, [name for name, value in (("rise", rise), ("tread", tread)) if value is not None])
     ground = gait.ground
     if ground is None or not ground.steps:
-        if tread is not None:
-            raise ValueError("a tread needs stairs: give the gait a flight (Ground.stairs, --stairs) to vary its tread")
         ramp, margin = (ground.ramp, ground.edge_margin) if ground is not None else (None, 0.02)
         return Ground(steps=((DEFAULT_STEP_AT, 0.0 if rise is None else rise),), ramp=ramp, edge_margin=margin)
-    shape = ground.stairs_shape
-    if shape is None:
-        raise ValueError(
-            f"the stairs' rise and tread need a uniform flight (equal rises, evenly spaced edges); "
-            f"the gait's ground is {ground.text}"
-        )
-    old_rise, old_tread, count, start = shape
-    if tread is not None and count == 1:
-        raise ValueError("the gait's ground is a single step: a tread needs stairs of at least two steps")
+    old_rise, old_tread, count, start = ground.stairs_shape
     rise = old_rise if rise is None else rise
     tread = old_tread if tread is None else tread
     if count == 1:
@@ -137,10 +128,7 @@ def crossing_scalars(robot: Robot, gait: Gait, split: Split, fraction: float | N
             raise ValueError(failure[3])
         result = solve(robot, at_speed, times, split=split)
         work = energy(robot, at_speed, split=split)
-    support = result.support
-    ratios = np.where(support, result.mu_required, 0.0)
-    positive = float(work.positive_work.sum())
-    weight = robot.total_mass * robot.g
+    ratios = np.where(result.support, result.mu_required, 0.0)
     return {
         "v_max": limit.v,
         "limit_leg": limit.leg,
@@ -151,8 +139,8 @@ def crossing_scalars(robot: Robot, gait: Gait, split: Split, fraction: float | N
         "peak_friction_ratio": float(np.max(ratios)),
         "friction_ratio_unbounded": bool(np.isinf(ratios).any()),
         "min_N_settled": settled_normal(result, schedule(robot, at_speed)),
-        "cost_of_transport": positive / (weight * work.distance),
-        "energy_per_metre": positive / work.distance,
+        "cost_of_transport": work.cost_of_transport,  # efficiency 1, as the flat sweep's
+        "energy_per_metre": work.energy_per_metre,
         "speed": speed,
     }
 

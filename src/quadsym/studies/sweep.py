@@ -27,7 +27,13 @@ from quadsym.model.robot import LEGS, PER_LEG_FIELDS, RANGE_FIELDS, Robot
 from quadsym.model.swing import swing_z_label
 from quadsym.studies import cluster
 from quadsym.studies.cases import at_text, evaluate_chunk, named_scalars, speed_fraction, with_scaled_masses
-from quadsym.studies.stepped_cases import GROUND_FIELDS, check_ground_fields, evaluate_stepped_cases, stairs_ground
+from quadsym.studies.stepped_cases import (
+    GROUND_FIELDS,
+    SCALAR_NAMES,
+    check_ground_fields,
+    evaluate_stepped_cases,
+    stairs_ground,
+)
 
 ROBOT_FIELDS = tuple(
     f.name for f in dataclasses.fields(Robot) if f.name not in PER_LEG_FIELDS and f.name not in RANGE_FIELDS
@@ -253,15 +259,15 @@ def sweep(
     # the grid's size before its values are read: a huge grid is refused at once
     check_case_count(len(values) for values in grid.values() if hasattr(values, "__len__"))
     axes = {parse_name(name): parse_axis(name, values) for name, values in grid.items()}
-    if gait.stepped or any(name in GROUND_FIELDS for name in axes):
-        return stepped_sweep(robot, gait, axes, chosen, fraction, scale_masses, client, progress)
-    check_bank([gait.bank, *axes.get("bank", [])], split.lateral)
-    check_four_feet_split([gait.duty, *axes.get("duty", [])], split)
     if fraction is not None and "v" in axes:
         raise ValueError(f"a sweep at={at!r} takes each case's speed from its v_max: drop the v axis, or use at='gait'")
     check_case_count(axis.size for axis in axes.values())
     if scale_masses:
         with_scaled_masses(robot, {name: axis[:1] for name, axis in axes.items()})  # refuses a bar-mass axis
+    if gait.stepped or any(name in GROUND_FIELDS for name in axes):
+        return stepped_sweep(robot, gait, axes, chosen, fraction, scale_masses, client, progress)
+    check_bank([gait.bank, *axes.get("bank", [])], split.lateral)
+    check_four_feet_split([gait.duty, *axes.get("duty", [])], split)
     plan = CasePlan(robot, gait, axes, fraction, scale_masses)
     bar = progress_bar(plan.cases, progress)
     if client is None:
@@ -283,11 +289,6 @@ def stepped_sweep(robot, gait, axes, split, fraction, scale_masses, client, prog
         raise ValueError("a sweep over stepped ground does not take lateral friction (nor its limit): lateral=False")
     if client is not None:
         raise ValueError("a sweep over stepped ground runs here, case by case: drop client=")
-    if fraction is not None and "v" in axes:
-        raise ValueError("a sweep at a fraction of v_max takes each case's speed from its v_max: drop the v axis")
-    check_case_count(axis.size for axis in axes.values())
-    if scale_masses:
-        with_scaled_masses(robot, {name: axis[:1] for name, axis in axes.items()})  # refuses a bar-mass axis
     names = list(axes)
     shape = tuple(axes[name].size for name in names)
     index = np.unravel_index(np.arange(math.prod(shape)), shape)
@@ -299,8 +300,7 @@ def stepped_sweep(robot, gait, axes, split, fraction, scale_masses, client, prog
         bar.close()
     valid = found["valid"]
     arranged = {
-        name: np.where(valid, found[name], np.nan).reshape(shape)
-        for name in ("v_max", "limit_t", "speed", *SCALARS_OVER_CROSSING)
+        name: np.where(valid, found[name], np.nan).reshape(shape) for name in ("limit_t", "speed", *SCALAR_NAMES)
     }
     return SweepResult(
         axes=axes,
@@ -311,17 +311,6 @@ def stepped_sweep(robot, gait, axes, split, fraction, scale_masses, client, prog
         at=at_text(fraction),
         **arranged,
     )
-
-
-SCALARS_OVER_CROSSING = (
-    "peak_F_D",
-    "peak_F_A",
-    "peak_friction_ratio",
-    "peak_power",
-    "min_N_settled",
-    "cost_of_transport",
-    "energy_per_metre",
-)
 
 
 # Designs per chunk of a local sweep: its progress step.
