@@ -22,7 +22,7 @@ $(RUN_STAMP): pyproject.toml
 # pip 1 min, the precompile 8 min).
 $(STAMP): $(RUN_STAMP)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[dev,dask,explore]'
+	$(PY) -m pip install --quiet -e '.[dev,dask,explore,sim]'
 	$(PY) -m quadsym.precompile
 	touch $(STAMP)
 

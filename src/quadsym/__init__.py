@@ -16,6 +16,9 @@ with _startup.collector_paused():  # numba and the kernels' dispatchers: many lo
     from quadsym.model.ground import Foothold, Ground, SwingClearance
     from quadsym.model.robot import LEGS, Robot
     from quadsym.model.robotfile import load_robot, load_split
+    from quadsym.sim.check import EngineCheck, engine_check
+    from quadsym.sim.mjcf import export_mjcf
+    from quadsym.sim.simulate import Simulation, simulate
     from quadsym.studies.crossing import LimitStep, limit_step
     from quadsym.studies.energy import Energy, energy
     from quadsym.studies.limit import LimitSpeed, limit_speed
@@ -25,6 +28,7 @@ with _startup.collector_paused():  # numba and the kernels' dispatchers: many lo
 
 __all__ = [
     "Energy",
+    "EngineCheck",
     "Foothold",
     "Gait",
     "GaitWarning",
@@ -36,10 +40,13 @@ __all__ = [
     "Optimum",
     "Result",
     "Robot",
+    "Simulation",
     "Split",
     "SweepResult",
     "SwingClearance",
     "energy",
+    "engine_check",
+    "export_mjcf",
     "limit_slope",
     "limit_speed",
     "limit_step",
@@ -47,6 +54,7 @@ __all__ = [
     "load_split",
     "optimize",
     "set_threads",
+    "simulate",
     "solve",
     "sweep",
 ]

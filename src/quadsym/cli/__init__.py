@@ -7,7 +7,8 @@ COMMAND_MODULES is all it takes to add one.  ``DESIGN = False`` leaves out the
 robot, gait and friction-split options (a command that reads a saved file);
 ``WRITES_FILES = False`` leaves out --out (a command that writes nothing);
 ``STEPS = True`` takes stepped ground (--step, --stairs, a robot file's
-[gait.ground]); every other command refuses it in one line.
+[gait.ground]); every other command refuses it in one line.  ``LATERAL = True``
+models lateral friction unless --no-lateral (or the robot file) says otherwise.
 """
 
 from __future__ import annotations
@@ -22,12 +23,14 @@ from quadsym.cli import (
     animate,
     energy,
     explore,
+    export,
     limit_speed,
     motors,
     optimize,
     options,
     paper,
     plot,
+    simulate,
     solve,
     steps,
     sweep,
@@ -35,7 +38,22 @@ from quadsym.cli import (
 )
 from quadsym.cli.output import Outputs, out_directory
 
-COMMAND_MODULES = (paper, solve, limit_speed, sweep, plot, motors, energy, animate, optimize, terrain, steps, explore)
+COMMAND_MODULES = (
+    paper,
+    solve,
+    limit_speed,
+    sweep,
+    plot,
+    motors,
+    energy,
+    animate,
+    optimize,
+    terrain,
+    steps,
+    explore,
+    export,
+    simulate,
+)
 COMMANDS = {module.NAME: module.run for module in COMMAND_MODULES}
 # What Ctrl-C prints, for a command that runs until it is stopped.
 INTERRUPTED = {module.NAME: module.INTERRUPTED for module in COMMAND_MODULES if hasattr(module, "INTERRUPTED")}
@@ -64,7 +82,9 @@ def build_parser() -> argparse.ArgumentParser:
             speed_range, accelerating = getattr(module, "SPEED_RANGE", False), getattr(module, "ACCELERATING", False)
             options.add_gait_options(sub, speed_range=speed_range, accelerating=accelerating)
             options.add_split_options(sub, mu=not getattr(module, "OWN_MU", False))
-            sub.set_defaults(stepped_ground=getattr(module, "STEPS", False))
+            sub.set_defaults(
+                stepped_ground=getattr(module, "STEPS", False), lateral_default=getattr(module, "LATERAL", False)
+            )
         options.add_output_options(sub, out=getattr(module, "WRITES_FILES", True))
         module.add_arguments(sub)
     return parser
@@ -132,7 +152,7 @@ def main(argv=None) -> int:
         )
         return 130
     except (ValueError, OSError, ImportError, Exception) as exc:  # noqa: B014 - the command line shows no traceback
-        if not isinstance(exc, (ValueError, OSError)):
+        if not isinstance(exc, (ValueError, OSError, ImportError)):  # a missing extra says which
             if os.environ.get("QUADSYM_DEBUG") == "1":
                 raise
             exc = f"internal error ({type(exc).__name__}: {exc}); QUADSYM_DEBUG=1 shows the traceback"

@@ -246,8 +246,8 @@ def resolve_split_options(args, split_fields: dict) -> None:
         args.criterion = split_fields.get("criterion", "motor-power")
     if args.stiffness is None:
         args.stiffness = ",".join(repr(float(weight)) for weight in split_fields.get("stiffness", (1.0, 1.0)))
-    if args.lateral is None:
-        args.lateral = bool(split_fields.get("lateral", False))
+    if args.lateral is None:  # a command's own default (LATERAL), else the robot file's, else off
+        args.lateral = bool(split_fields.get("lateral", getattr(args, "lateral_default", False)))
     if hasattr(args, "split_mu"):
         if args.split_mu is None:
             args.split_mu = split_fields.get("mu")

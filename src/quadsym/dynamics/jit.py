@@ -67,7 +67,7 @@ def _package_folders() -> tuple[Path, ...]:
 
 # Subpackages that hold no compiled code (tests/test_jit.py checks that every kernel's
 # function lies outside them): editing a study or the command line keeps the cache.
-UNCOMPILED_FOLDERS = ("cli", "explore", "present", "robots", "studies")
+UNCOMPILED_FOLDERS = ("cli", "explore", "present", "robots", "sim", "studies")
 
 
 def stamped_sources() -> list[Path]:

@@ -110,6 +110,13 @@ class Explorer:
             width=300,
             css_classes=["download-toml"],
         )
+        self.download_mjcf = pn.widgets.FileDownload(
+            callback=self._mjcf,
+            filename="design.xml",
+            label="Download as MJCF for MuJoCo",
+            width=300,
+            css_classes=["download-mjcf"],
+        )
         self._build_sweep()
         self._show_design(self.design)
         for field in self.inputs.values():
@@ -314,6 +321,25 @@ class Explorer:
             LOG.error("internal error writing TOML (%s: %s)", type(exc).__name__, one_line(exc))
             return io.StringIO(f"# quadsym explore could not write this design: {one_line(exc)}\n")
 
+    def _mjcf(self):
+        """The design shown as an MJCF file (quadsym export --mjcf), a keyframe a quarter
+        into each of its first four phases; one comment line where it cannot be written."""
+        try:
+            return io.StringIO(self._mjcf_text())
+        except Exception as exc:  # noqa: BLE001 - the page shows one line, never a traceback
+            LOG.error("could not write MJCF (%s: %s)", type(exc).__name__, one_line(exc))
+            return io.StringIO(f"<!-- quadsym explore could not write this design as MJCF: {one_line(exc)} -->\n")
+
+    def _mjcf_text(self) -> str:
+        from quadsym.model.gait import schedule
+        from quadsym.sim.mjcf import mjcf_text
+
+        design = self.shown_design
+        split = Split(**{**design.split, "lateral": True})  # MuJoCo's feet have friction across the walk too
+        starts = schedule(design.robot, design.gait).phase_start[:4]
+        phase = schedule(design.robot, design.gait).T
+        return mjcf_text(design.robot, design.gait, times=starts + phase / 4, split=split)
+
     def _toml_text(self) -> str:
         design = self.shown_design
         header = "A design from quadsym explore; quadsym explore --robot FILE opens it again."
@@ -449,6 +475,8 @@ class Explorer:
                 self.upload,
                 self.upload_message,
                 self.download,
+                pn.pane.HTML("For the MuJoCo physics engine (as <code>quadsym export --mjcf</code> writes it):"),
+                self.download_mjcf,
                 title="Robot file",
                 collapsed=True,
                 width=330,
