@@ -20,7 +20,12 @@ from quadsym.sim.plan import ACTUATORS, JOINTS, Plan, ground_rotation, plan, rot
 from quadsym.sim.tree import LegTree, body_box, box_inertia, leg_trees
 
 DEFAULT_FRICTION = 0.8
-DEFAULT_FOOT_RADIUS = 1e-6  # [m]
+# The feet's contact spheres [m]: a point foot, as quadsym's.  The contact acts a radius
+# below the foot point, so a larger sphere turns the friction into a moment on the foot
+# bar (at 5 mm the body accelerated by 1e-2 g at a planned state, at 0.1 mm by 2e-3 g), and its
+# rolling gives the contact a velocity the engine damps.  A visual sphere shows the foot.
+DEFAULT_FOOT_RADIUS = 1e-6
+VISUAL_FOOT_RADIUS = 0.012
 MAX_KEYFRAMES = 10_000
 TIMESTEP = 0.0005  # [s]
 # Contacts and the loop's constraints: near-rigid (impedance 0.9999 at any depth; the
@@ -34,15 +39,17 @@ CONTACT_MARGIN = 1e-9
 # Identical constraints on each loop joint: a soft constraint yields by R f, its
 # regularisation R times its force f, and R cannot go below 1e-4 of the links' inverse
 # weight (impedance at most 0.9999).  The pantograph's joints carry about four times the
-# foot's load, so one constraint per joint lets the body accelerate by up to 2.8e-3 g at
-# a planned state of the paper's gait; four copies share the force and err a quarter as
-# much (tests/test_sim.py).  They change no motion the loop allows.
+# foot's load: with one constraint per joint the body accelerates by up to 2.8e-3 g at a
+# planned state of the paper's gait, with 16 (which share the force) by at most 6.6e-4 g
+# over tests/test_engine_check.py's cases.  They change no motion the loop allows; they
+# make a step 4.6 times as long (130 against 28 us).
 LOOP_COPIES = 16
 LOOP_WHY = f"""
   Each loop joint is closed by {LOOP_COPIES} identical point constraints.  A soft constraint
   yields by its regularisation times its force, and the regularisation has a floor; the
   pantograph's joints carry about four times the foot's load, and identical copies share
-  it, so {LOOP_COPIES} copies yield a quarter as much as one.  They change no motion.
+  it, so {LOOP_COPIES} copies yield 1/{LOOP_COPIES} as much as one.  They change no motion.
+  For speed over fidelity, delete the copies (the names ending in _copy2 .. _copy{LOOP_COPIES}).
 """
 WHY = """
   quadsym's walking machine: {title}
@@ -56,10 +63,11 @@ WHY = """
   Fidelity over speed: contacts and the pantograph loop's constraints are near-rigid
   (solimp {solimp}) and critically damped (solref {solref}); the time step is {timestep} s
   and the cones are elliptic.  With MuJoCo's default impedance the feet sink and the
-  static normal forces move by about 1.6 % of the weight.  The feet are spheres of
-  radius {radius} m centred on quadsym's foot points, so the body stands h + {radius} m
-  above the ground's surface.  Contacts count from {margin} m: the engine pulls a foot
-  towards that distance.
+  static normal forces move by about 1.6 % of the weight.  The feet foot_Bi are
+  contact spheres of radius {radius} m (point feet, as quadsym's) centred on quadsym's
+  foot points, so the body stands h + {radius} m above the ground's surface; larger
+  spheres would turn the friction into a moment on the foot bar.  Contacts count from
+  {margin} m: the engine pulls a foot towards that distance.
 
   The body's rotational inertia is a choice, since quadsym's body never rotates: a
   uniform box of half-sizes {box} m.  Every link carries 1e-9 kg m^2 of isotropic
@@ -261,6 +269,9 @@ def add_leg(body, leg: str, tree: LegTree) -> None:
         bar1, "geom", type="capsule", size="0.008", fromto=numbers(np.concatenate([np.zeros(3), p["C5"] - p["C7"]]))
     )
     ET.SubElement(bar1, "geom", {"class": "foot"}, name=f"foot_{leg}", pos=numbers(p["C5"] - p["C7"]))
+    ET.SubElement(
+        bar1, "geom", type="sphere", size=repr(VISUAL_FOOT_RADIUS), pos=numbers(p["C5"] - p["C7"]), material="foot"
+    )
     ET.SubElement(bar1, "site", name=f"C6_on_bar1_{leg}", pos=numbers(p["C6"] - p["C7"]), size="0.004")
     bar3, link = link_body(bar2, "bar3", p["A"])
     ET.SubElement(bar3, "joint", name=f"bar3_{leg}", type="hinge", axis=n, ref=repr(bar_angle))

@@ -47,7 +47,7 @@ BAR_NAME = re.compile(r"^bar\d+_(\w+?)_(\w+)$")
 # Every link gets this much isotropic rotational inertia on top of its own [kg m^2]: the
 # engine needs positive inertia, and a slender bar has none about its own axis nor a
 # particle about any.  It is 1e-7 of the smallest bar's transverse inertia in the paper's
-# robot; tests/test_sim.py measures its effect on the forces (none at 1e-9 N).
+# robot (tests/test_mjcf.py counts it in the whole robot's inertia).
 INERTIA_FLOOR = 1e-9
 
 
