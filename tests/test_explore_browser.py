@@ -314,6 +314,25 @@ def test_the_design_downloads_as_toml_and_a_robot_file_loads(server, browser, tm
     page.close()
 
 
+def test_the_design_downloads_as_mjcf_mujoco_loads(server, browser, tmp_path):
+    """The MJCF button beside the TOML one: the design shown, with a keyframe a quarter
+    into each phase whose ctrl are quadsym's thrusts there (lateral friction)."""
+    mujoco = pytest.importorskip("mujoco")
+    page = open_page(browser, server + "?swing_z=septic&L2=0.42&m=60")
+    page.get_by_text("Robot file", exact=True).click()
+    with page.expect_download() as download:
+        page.locator(".download-mjcf button").click()
+    assert download.value.suggested_filename == "design.xml"
+    model = mujoco.MjModel.from_xml_path(str(download.value.path()))
+    robot = quadsym.Robot.paper().replace(L2=0.42, m=60.0)
+    gait = quadsym.Gait(swing_z="septic")
+    assert mujoco.mj_getTotalmass(model) == pytest.approx(robot.total_mass, rel=1e-14)
+    assert model.nkey == 4
+    result = quadsym.solve(robot, gait, model.key_time, lateral=True)
+    np.testing.assert_array_equal(model.key_ctrl[:, 1::2], result.F_A.T)
+    page.close()
+
+
 def type_speed(page, v: float) -> None:
     """Type a speed into the box beside its slider and wait for the page to show its views."""
     box = page.locator(".typed-v input").first
