@@ -10,7 +10,6 @@ import numpy as np
 
 from quadsym.model.robot import LEGS
 from quadsym.present.plots import _title, plt
-from quadsym.sim.plan import ACTUATORS
 
 GIF_SIZE = (640, 400)  # width, height [px]
 MAX_FRAMES = 2000
@@ -34,7 +33,7 @@ def simulation_figure(simulation, subtitle: str = ""):
         normal.plot(t, simulation.planned_normal[leg], lw=1, ls="--", color=line.get_color())
     normal.set_ylabel("contact normal force [N]\n(dashed: quadsym's N)")
     normal.legend(loc="upper left", ncol=4, fontsize=8)
-    for index, name in enumerate(ACTUATORS):
+    for index, name in enumerate(simulation.actuators):
         feedback.plot(t, simulation.feedback[index], lw=0.8, label=name)
     feedback.set_ylabel("PD force [N]")
     feedback.set_xlabel("t [s]")
@@ -87,7 +86,7 @@ def simulation_table(simulation) -> tuple[list, list]:
     """(header, rows) of the run at its recorded times, for a CSV."""
     header = ["t", "dx_mm", "dy_mm", "dz_mm", "roll_deg", "pitch_deg", "yaw_deg"]
     header += [f"N_{leg}_mujoco" for leg in LEGS] + [f"N_{leg}_quadsym" for leg in LEGS]
-    header += [f"PD_{name}" for name in ACTUATORS]
+    header += [f"PD_{name}" for name in simulation.actuators]
     columns = [simulation.t, *(1e3 * simulation.position_error), *np.degrees(simulation.attitude_error)]
     columns += [*simulation.normal, *simulation.planned_normal, *simulation.feedback]
     rows = np.stack(columns, axis=1)

@@ -71,6 +71,7 @@ class Simulation:
     planned_thrust: np.ndarray
     fell: bool  # the body dropped below half its height, or the engine went unstable
     mjcf: str  # the model simulated
+    actuators: tuple  # the thrusts' names, in the order of thrust's rows
     qpos: np.ndarray  # (n, nq) its coordinates at t, for the renderer
 
     @property
@@ -245,6 +246,7 @@ def simulate(
         planned_friction=np.where(result.support[:, rows], result.F[:, rows], 0.0),
         planned_thrust=planned_thrust[:, rows],
         mjcf=text,
+        actuators=ACTUATORS,
         qpos=qpos[keep],
         fell=fell,
         **{name: value[:, keep] for name, value in out.items()},
