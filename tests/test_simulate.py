@@ -73,7 +73,9 @@ def test_the_command_writes_the_figure_the_table_and_the_model(tmp_path, capsys)
     assert gif.exists() and gif.read_bytes()[:6] == b"GIF89a" or "no animation: no headless OpenGL" in printed
     rows = (out / "simulation.csv").read_text().splitlines()
     header = next(line for line in rows if not line.startswith("#")).split(",")
-    assert header[:4] == ["t", "dx_mm", "dy_mm", "dz_mm"] and "PD_F_A_B1" in header
+    assert header[:4] == ["t", "dx_mm", "dy_mm", "dz_mm"] and {"PD_F_A_B1", "N_B1_mujoco", "F_B4_quadsym"} <= set(
+        header
+    )
     model = mujoco.MjModel.from_xml_path(str(out / "simulation.xml"))
     assert mujoco.mj_getTotalmass(model) == pytest.approx(quadsym.Robot.paper().total_mass, rel=1e-14)
 

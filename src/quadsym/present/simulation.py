@@ -16,10 +16,11 @@ MAX_FRAMES = 2000
 
 
 def simulation_figure(simulation, subtitle: str = ""):
-    """Four panels over time: the body's deviation from its plan, its turn, each foot's
-    contact normal force (MuJoCo, and quadsym's N dashed), and the PD's share of the thrusts."""
+    """Five panels over time: the body's deviation from its plan, its turn, each foot's
+    contact normal force and friction along the walk (MuJoCo, and quadsym's N and F
+    dashed), and the PD's forces."""
     t = simulation.t
-    figure, (deviation, turn, normal, feedback) = plt.subplots(4, 1, figsize=(9, 11), sharex=True)
+    figure, (deviation, turn, normal, friction, feedback) = plt.subplots(5, 1, figsize=(9, 13), sharex=True)
     for axis, label in enumerate("xyz"):
         deviation.plot(t, 1e3 * simulation.position_error[axis], label=f"{label}", lw=1)
     deviation.set_ylabel("body - plan [mm]")
@@ -33,6 +34,10 @@ def simulation_figure(simulation, subtitle: str = ""):
         normal.plot(t, simulation.planned_normal[leg], lw=1, ls="--", color=line.get_color())
     normal.set_ylabel("contact normal force [N]\n(dashed: quadsym's N)")
     normal.legend(loc="upper left", ncol=4, fontsize=8)
+    for leg, name in enumerate(LEGS):
+        (line,) = friction.plot(t, simulation.friction[leg], lw=1, label=f"{name} MuJoCo")
+        friction.plot(t, simulation.planned_friction[leg], lw=1, ls="--", color=line.get_color())
+    friction.set_ylabel("friction along x [N]\n(dashed: quadsym's F)")
     for index, name in enumerate(simulation.actuators):
         feedback.plot(t, simulation.feedback[index], lw=0.8, label=name)
     feedback.set_ylabel("PD force [N]")
@@ -86,8 +91,10 @@ def simulation_table(simulation) -> tuple[list, list]:
     """(header, rows) of the run at its recorded times, for a CSV."""
     header = ["t", "dx_mm", "dy_mm", "dz_mm", "roll_deg", "pitch_deg", "yaw_deg"]
     header += [f"N_{leg}_mujoco" for leg in LEGS] + [f"N_{leg}_quadsym" for leg in LEGS]
+    header += [f"F_{leg}_mujoco" for leg in LEGS] + [f"F_{leg}_quadsym" for leg in LEGS]
     header += [f"PD_{name}" for name in simulation.actuators]
     columns = [simulation.t, *(1e3 * simulation.position_error), *np.degrees(simulation.attitude_error)]
-    columns += [*simulation.normal, *simulation.planned_normal, *simulation.feedback]
+    columns += [*simulation.normal, *simulation.planned_normal, *simulation.friction, *simulation.planned_friction]
+    columns += [*simulation.feedback]
     rows = np.stack(columns, axis=1)
     return header, [[f"{value:.6g}" if math.isfinite(value) else "" for value in row] for row in rows]

@@ -119,6 +119,13 @@ class Simulation:
         error = np.abs(self.normal - self.planned_normal).max(axis=0)[self.settled]
         return float(error.max() / weight) if error.size else math.nan
 
+    @property
+    def friction_error(self) -> float:
+        """The same for the friction along the walk, |MuJoCo's F - quadsym's|."""
+        weight = self.robot.total_mass * self.robot.g
+        error = np.abs(self.friction - self.planned_friction).max(axis=0)[self.settled]
+        return float(error.max() / weight) if error.size else math.nan
+
     def lines(self) -> list[str]:
         mode = "feed-forward plus PD" if self.use_feedforward else "PD alone"
         if self.fell:
@@ -130,7 +137,8 @@ class Simulation:
             f"  the PD supplies at most {self.feedback_share:.2%} of the peak thrust "
             f"({np.abs(self.feedback).max():.4g} N of {np.abs(self.planned_thrust).max():.4g} N)",
             f"  contact normal forces within {self.normal_error:.2%} of the weight of quadsym's N, "
-            f"{1e3 * SETTLING:g} ms or more from its jumps",
+            f"{1e3 * SETTLING:g} ms or more from its jumps; friction along the walk within "
+            f"{self.friction_error:.2%} of the weight of quadsym's F",
         ]
 
 
