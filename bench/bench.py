@@ -398,6 +398,49 @@ def crossing(quadsym, robot, t) -> dict:
     return results
 
 
+def mujoco_engine(quadsym, robot, gait) -> dict:
+    """The robot in MuJoCo: a time step of the exported model beside the same model with
+    one constraint per loop joint (what the 16 copies cost), the engine's check per
+    keyframe, and a simulated second of gait time.  Skipped with a note without the sim extra."""
+    try:
+        import mujoco
+    except ImportError:
+        return {"mujoco_note": "the sim extra is not installed: no MuJoCo rows"}
+    from quadsym.model.gait import schedule
+    from quadsym.sim import mjcf
+
+    def step_us(text: str) -> float:
+        model = mujoco.MjModel.from_xml_string(text)
+        data = mujoco.MjData(model)
+        mujoco.mj_resetDataKeyframe(model, data, 0)
+        steps = 2000
+
+        def run():
+            for _ in range(steps):
+                mujoco.mj_step(model, data)
+
+        return timed(run) / steps * 1e6
+
+    results = {}
+    copies = mjcf.LOOP_COPIES
+    results["mujoco_step_us"] = step_us(mjcf.mjcf_text(robot, gait, [0.3], friction=10.0))
+    mjcf.LOOP_COPIES = 1
+    try:
+        results["mujoco_step_one_copy_us"] = step_us(mjcf.mjcf_text(robot, gait, [0.3], friction=10.0))
+    finally:
+        mjcf.LOOP_COPIES = copies
+    results["mujoco_step_copies_over_one"] = results["mujoco_step_us"] / results["mujoco_step_one_copy_us"]
+    times = np.linspace(0.3, 7.7, 20)
+    quadsym.engine_check(robot, gait, times)
+    results["engine_check_ms_per_keyframe"] = timed(lambda: quadsym.engine_check(robot, gait, times)) / 20 * 1e3
+    simulated = 2.0  # [s] of gait time
+    quadsym.simulate(robot, gait, periods=0.05)
+    period = schedule(robot, gait).tau
+    seconds = timed(lambda: quadsym.simulate(robot, gait, periods=simulated / period), repeats=1)
+    results["simulate_s_per_gait_second"] = seconds / simulated
+    return results
+
+
 def main() -> None:
     sys.path.insert(0, str(ROOT / "bench"))
     import explore_load
@@ -453,6 +496,10 @@ def main() -> None:
     results.update(explore_update())
     print("quadsym explore under load: eight pages, 1000 updates, a closed sweep ...", flush=True)
     results.update(explore_load.measure())
+
+    print("the robot in MuJoCo ...", flush=True)
+    quadsym.set_threads(cores)
+    results.update(mujoco_engine(quadsym, robot, gait))
 
     print("threads, idle and beside a busy process ...", flush=True)
     results.update(threads_and_contention())
@@ -567,6 +614,19 @@ def readme_table(results: dict) -> str:
             )
     rows += [
         ("`limit_speed`, one call", get("limit_speed_ms", "{:.2f} ms"), "<= 5 ms"),
+        (
+            "MuJoCo: a 0.5 ms time step of the exported model (16 constraints per loop joint), "
+            "over one constraint per joint",
+            get("mujoco_step_us", "{:.0f} us")
+            + " ("
+            + get("mujoco_step_copies_over_one", "{:.1f}x")
+            + " "
+            + get("mujoco_step_one_copy_us", "{:.0f} us")
+            + ")",
+            "",
+        ),
+        ("the engine's check, per keyframe", get("engine_check_ms_per_keyframe", "{:.1f} ms"), ""),
+        ("`quadsym simulate`, wall time per second of gait", get("simulate_s_per_gait_second", "{:.2f} s"), ""),
         (
             "`quadsym explore`: slider change to new plot data sent, median / max (duty 0.85: max)",
             get("explore_update_ms_median", "{:.1f}")
