@@ -99,6 +99,8 @@ README_COMMANDS = {
     "energy": ["energy", "--v", "0.05:0.1:2"],
     "steps": ["steps", "--step", "1.55:0.03", "--duty", "0.85", "--swing-z", "septic", "--clearance", "0.08"]
     + ["--speeds", "0.12", "--no-progress"],
+    "export": ["export", "--mjcf", "{out}/walker.xml", "--times", "0.5,2.5", "--check"],
+    "simulate": ["simulate", "--swing-z", "septic", "--periods", "0.02", "--no-animation", "--no-progress"],
 }
 
 # In a fresh process: the precompile's entries, then the README's quick-start Python
@@ -116,8 +118,11 @@ for part in precompile.PARTS:
 entries = precompile.signatures()
 plots.figure_files = lambda figure, stem, title=True: {}
 exec(compile(readme_python, "README.md", "exec"), {"__name__": "readme"})
+from quadsym.cli import COMMAND_MODULES
+writes = {module.NAME: getattr(module, "WRITES_FILES", True) for module in COMMAND_MODULES}
 for name, argv in commands.items():
-    if main([word.replace("{out}", out) for word in argv] + ["--out", f"{out}/{name}"]) != 0:
+    words = [word.replace("{out}", out) for word in argv] + (["--out", f"{out}/{name}"] if writes[name] else [])
+    if main(words) != 0:
         raise SystemExit(f"quadsym {name} failed")
 from quadsym.explore.views import design_views
 from quadsym.present.links import Design
