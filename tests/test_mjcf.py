@@ -189,3 +189,10 @@ def test_without_the_extra_one_line_names_it(tmp_path, command, arguments):
     errors = [line for line in run.stderr.splitlines() if line.startswith("quadsym: error")]
     assert len(errors) == 1 and "pip install 'quadsym[sim]'" in errors[0], run.stderr
     assert not (tmp_path / "walker.xml").exists()
+
+
+def test_the_engines_feet_take_the_splits_mu(robot):
+    """Rubber feet in one option: the split's mu is the engine's friction unless --friction says otherwise."""
+    for options, expected in (({}, 0.8), ({"mu": 0.6}, 0.6), ({"mu": 0.6, "friction": 0.7}, 0.7)):
+        model, _ = loaded(robot, SEPTIC, [0.5], **options)
+        assert model.geom_friction[model.geom("foot_B3").id][0] == expected

@@ -1,9 +1,11 @@
 """quadsym.simulate: MuJoCo walks the exported robot under quadsym's thrusts plus a PD.
 The bounds are the issue's, against what this machine measures (docs/model.md, "The
-robot in MuJoCo"): the body within 2 mm of its plan (0.50 mm measured over two periods
-of the paper's robot, septic, 0.12 m/s), the PD at most 5 % of the peak thrust (4.64 %:
-an internal push between the support feet that the friction holds), and the contact
-normal forces within 1 % of the weight of quadsym's N away from its jumps (0.57 %)."""
+robot in MuJoCo"): the body within 2 mm of its plan (1.52 mm measured over two periods
+of the paper's robot, septic, 0.12 m/s: a drift of 0.34 mm a half period), the PD at
+most 5 % of the peak thrust (4.64 %: an internal push between the support feet that
+the friction holds), a support foot sliding by at most 0.2 mm (0.076 mm), and the
+contact normal forces within 1 % of the weight of quadsym's N away from its jumps
+(0.52 %)."""
 
 from __future__ import annotations
 
@@ -33,6 +35,7 @@ def test_the_thrusts_walk_the_robot_along_its_plan(walk):
     assert walk.largest_deviation < 2e-3
     assert walk.largest_turn < np.radians(0.05)
     assert walk.feedback_share < 0.05
+    assert walk.foot_slip < 2e-4
     assert walk.normal_error < 0.01
     assert walk.settled.mean() > 0.9  # the jumps' neighbourhoods are a small part of the run
 

@@ -30,9 +30,8 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "--friction",
         type=float,
-        default=0.8,
-        help="the feet's friction coefficient in MuJoCo (default 0.8; quadsym's split assumes what it needs "
-        "unless --mu is given)",
+        default=None,
+        help="the feet's friction coefficient in MuJoCo (default: --mu, the split's, else 0.8)",
     )
     parser.add_argument(
         "--no-lateral",
@@ -79,7 +78,13 @@ def run(args):
         from quadsym.sim.check import engine_check
 
         check = engine_check(robot, gait, times, split=split)
-        lines += ["MuJoCo's check at the keyframes (feet friction 10):"] + ["  " + line for line in check.lines()]
+        from quadsym.sim.check import CHECK_FRICTION
+        from quadsym.sim.mjcf import feet_friction
+
+        used = feet_friction(None, split, CHECK_FRICTION)
+        lines += [f"MuJoCo's check at the keyframes (feet friction {used:g}):"] + [
+            "  " + line for line in check.lines()
+        ]
     return Outputs(), lines
 
 

@@ -30,7 +30,10 @@ def add_arguments(parser) -> None:
         "--no-feedforward", action="store_true", help="drive the sliders by the PD alone, without quadsym's thrusts"
     )
     parser.add_argument(
-        "--friction", type=float, default=10.0, help="the feet's friction coefficient in MuJoCo (default 10)"
+        "--friction",
+        type=float,
+        default=None,
+        help="the feet's friction coefficient in MuJoCo (default: --mu, the split's, else 10)",
     )
     parser.add_argument(
         "--no-lateral",

@@ -24,8 +24,11 @@ from quadsym.dynamics.split import DEFAULT_CRITERION, DEFAULT_STIFFNESS, Split
 from quadsym.model.gait import Gait
 from quadsym.model.robot import LEGS, Robot
 from quadsym.sim import require_mujoco
-from quadsym.sim.mjcf import DEFAULT_FOOT_RADIUS, mjcf_text
+from quadsym.sim.mjcf import DEFAULT_FOOT_RADIUS, feet_friction, mjcf_text
 from quadsym.sim.plan import JOINTS, plan
+
+# The feet's friction in the engine for a split without mu (unbounded friction).
+CHECK_FRICTION = 10.0
 
 
 @dataclass(frozen=True)
@@ -84,17 +87,17 @@ def engine_check(
     stiffness: tuple = DEFAULT_STIFFNESS,
     lateral: bool = True,
     mu: float | None = None,
-    friction: float = 10.0,
+    friction: float | None = None,
     foot_radius: float = DEFAULT_FOOT_RADIUS,
     split: Split | None = None,
 ) -> EngineCheck:
     """MuJoCo's forward dynamics at the planned states of ``times`` [s] (see the module).
 
-    ``friction`` is the feet's coefficient in the engine: high by default, since quadsym's
-    split takes whatever friction it needs (pass ``mu`` to the split for one the engine
-    can then be given)."""
+    ``friction`` is the feet's coefficient in the engine; None takes the split's mu, and
+    without one 10, since quadsym's split then takes whatever friction it needs."""
     mujoco = require_mujoco("the engine's check")
     split = split if split is not None else Split(criterion, stiffness, lateral, mu)
+    friction = feet_friction(friction, split, CHECK_FRICTION)
     times = np.atleast_1d(np.asarray(times, dtype=np.float64)).ravel()
     if times.size == 0:
         raise ValueError("times: give at least one time to check")

@@ -33,6 +33,11 @@ TIMESTEP = 0.0005  # [s]
 # the weight) and critically damped with a 2 ms time constant, four time steps.
 SOLIMP = (0.9999, 0.9999, 0.001)
 SOLREF = (0.002, 1.0)
+# The contacts are overdamped (damping ratio 4): critically damped, the stiff contacts
+# chatter (a loaded foot lifts by 1e-8 m for a step now and then) and each lapse lets
+# the foot slide, 0.6 mm over a stance; at 4, 0.08 mm.  The check at planned states
+# does not see it (the contacts are at rest there).
+CONTACT_SOLREF = (0.002, 4.0)
 # A contact counts from this distance on.  The engine pulls a counted contact towards
 # this distance, so it stays tiny: 1e-9 m asks 2.5e-4 m/s^2 of a foot at rest.
 CONTACT_MARGIN = 1e-9
@@ -61,9 +66,11 @@ WHY = """
   (> 0 forward and up) [N].  Keyframes hold quadsym's planned state and thrusts.
 
   Fidelity over speed: contacts and the pantograph loop's constraints are near-rigid
-  (solimp {solimp}) and critically damped (solref {solref}); the time step is {timestep} s
-  and the cones are elliptic.  With MuJoCo's default impedance the feet sink and the
-  static normal forces move by about 1.6 % of the weight.  The feet foot_Bi are
+  (solimp {solimp}); the loops are critically damped (solref {solref}), the contacts
+  overdamped (solref {contact_solref}), since critically damped stiff contacts chatter
+  and let a loaded foot creep; the time step is {timestep} s and the cones are elliptic.
+  With MuJoCo's default impedance the feet sink and the static normal forces move by
+  about 1.6 % of the weight.  The feet foot_Bi are
   contact spheres of radius {radius} m (point feet, as quadsym's) centred on quadsym's
   foot points, so the body stands h + {radius} m above the ground's surface; larger
   spheres would turn the friction into a moment on the foot bar.  Contacts count from
@@ -73,6 +80,14 @@ WHY = """
   uniform box of half-sizes {box} m.  Every link carries 1e-9 kg m^2 of isotropic
   inertia besides its own (a slender bar has none along itself, a particle none at all).
 """
+
+
+def feet_friction(friction, split: Split, default: float) -> float:
+    """The engine's friction coefficient: as given, else the split's mu (the feet quadsym's
+    split was kept inside), else ``default``."""
+    if friction is None:
+        return split.mu if split.mu is not None else default
+    return friction
 
 
 def numbers(values) -> str:
@@ -87,13 +102,13 @@ def mjcf_text(
     stiffness: tuple = DEFAULT_STIFFNESS,
     lateral: bool = True,
     mu: float | None = None,
-    friction: float = DEFAULT_FRICTION,
+    friction: float | None = None,
     foot_radius: float = DEFAULT_FOOT_RADIUS,
     split: Split | None = None,
 ) -> str:
     """The MJCF file's text (see ``export_mjcf``)."""
     split = split if split is not None else Split(criterion, stiffness, lateral, mu)
-    friction = real("friction", friction)
+    friction = real("friction", feet_friction(friction, split, DEFAULT_FRICTION))
     if not 0 < friction <= 10:
         raise ValueError(f"friction must be in (0, 10], got {friction!r}")
     foot_radius = real("foot_radius", foot_radius)
@@ -117,6 +132,7 @@ def mjcf_text(
                 friction=friction,
                 solimp=numbers(SOLIMP),
                 solref=numbers(SOLREF),
+                contact_solref=numbers(CONTACT_SOLREF),
                 timestep=TIMESTEP,
                 radius=foot_radius,
                 margin=CONTACT_MARGIN,
@@ -177,7 +193,7 @@ def add_defaults(root, friction: float, foot_radius: float) -> None:
         "condim": "3",
         "friction": f"{friction!r} 0.005 0.0001",
         "solimp": numbers(SOLIMP),
-        "solref": numbers(SOLREF),
+        "solref": numbers(CONTACT_SOLREF),
         "margin": repr(CONTACT_MARGIN),
     }
     defaults = ET.SubElement(root, "default")
@@ -319,7 +335,7 @@ def export_mjcf(
     stiffness: tuple = DEFAULT_STIFFNESS,
     lateral: bool = True,
     mu: float | None = None,
-    friction: float = DEFAULT_FRICTION,
+    friction: float | None = None,
     foot_radius: float = DEFAULT_FOOT_RADIUS,
     split: Split | None = None,
 ) -> Path:
@@ -329,7 +345,7 @@ def export_mjcf(
     mass elements, its pantograph loop closed by two point constraints; the sliders
     are slide joints x_D_B1..x_D_B4 and z_A_B1..z_A_B4 driven by motors F_D_B1.. and
     F_A_B1..; the feet are spheres foot_B1..foot_B4 of radius ``foot_radius`` [m] with
-    the friction coefficient ``friction``; the ground is flat, sloped, banked or
+    the friction coefficient ``friction`` (None: the split's mu, else 0.8); the ground is flat, sloped, banked or
     stepped as the gait says.  One keyframe per time in ``times`` [s] holds the planned
     qpos, qvel and, as ctrl, quadsym's F_D and F_A at that instant under the split
     (``criterion``, ``stiffness``, ``lateral``, ``mu``, or ``split``).  The file

@@ -19,7 +19,8 @@ from quadsym.dynamics.split import DEFAULT_CRITERION, DEFAULT_STIFFNESS, Split
 from quadsym.model.gait import Gait, schedule
 from quadsym.model.robot import LEGS, Robot
 from quadsym.sim import require_mujoco
-from quadsym.sim.mjcf import DEFAULT_FOOT_RADIUS, TIMESTEP, mjcf_text
+from quadsym.sim.check import CHECK_FRICTION
+from quadsym.sim.mjcf import DEFAULT_FOOT_RADIUS, TIMESTEP, feet_friction, mjcf_text
 from quadsym.sim.plan import ACTUATORS, plan
 
 # Default gains of the slider PD.  About the load a support slider carries (a third of
@@ -69,6 +70,8 @@ class Simulation:
     planned_friction: np.ndarray
     thrust: np.ndarray
     planned_thrust: np.ndarray
+    foot_position: np.ndarray  # (3, 4, n) the feet's centres in the ground frame [m]
+    support: np.ndarray  # (4, n) quadsym's support feet
     fell: bool  # the body dropped below half its height, or the engine went unstable
     mjcf: str  # the model simulated
     actuators: tuple  # the thrusts' names, in the order of thrust's rows
@@ -91,6 +94,23 @@ class Simulation:
     def largest_turn(self) -> float:
         """The body's largest rotation from its planned attitude [rad]."""
         return float(np.linalg.norm(self.attitude_error, axis=0).max())
+
+    @property
+    def foot_slip(self) -> float:
+        """The largest distance a support foot slides along the ground during a stance,
+        from SETTLING after its touch-down to SETTLING before its lift-off [m]."""
+        slip = 0.0
+        for leg in range(4):
+            down = self.support[leg]
+            edges = np.flatnonzero(np.diff(np.concatenate([[False], down, [False]]).astype(np.int8)))
+            for start, end in zip(edges[0::2], edges[1::2]):
+                inside = (self.t[start:end] - self.t[start] >= SETTLING) & (
+                    self.t[end - 1] - self.t[start:end] >= SETTLING
+                )
+                path = self.foot_position[:2, leg, start:end][:, inside]
+                if path.shape[1] > 1:
+                    slip = max(slip, float(np.linalg.norm(path - path[:, :1], axis=0).max()))
+        return slip
 
     @property
     def feedback_share(self) -> float:
@@ -133,7 +153,9 @@ class Simulation:
         return [
             f"{mode} (kp {self.kp:g} N/m, kd {self.kd:g} N s/m) over {self.t[-1] - self.t[0]:.3g} s:",
             f"  the body stays within {1e3 * self.largest_deviation:.3g} mm and "
-            f"{math.degrees(self.largest_turn):.3g} deg of its plan",
+            f"{math.degrees(self.largest_turn):.3g} deg of its plan, and ends "
+            f"{1e3 * np.linalg.norm(self.position_error[:, -1]):.3g} mm from it",
+            f"  a support foot slides by at most {1e3 * self.foot_slip:.3g} mm during a stance",
             f"  the PD supplies at most {self.feedback_share:.2%} of the peak thrust "
             f"({np.abs(self.feedback).max():.4g} N of {np.abs(self.planned_thrust).max():.4g} N)",
             f"  contact normal forces within {self.normal_error:.2%} of the weight of quadsym's N, "
@@ -153,15 +175,16 @@ def simulate(
     stiffness: tuple = DEFAULT_STIFFNESS,
     lateral: bool = True,
     mu: float | None = None,
-    friction: float = 10.0,
+    friction: float | None = None,
     split: Split | None = None,
     progress=None,
 ) -> Simulation:
     """Walk the exported robot in MuJoCo over ``periods`` gait periods from t = 0 (over
     stepped ground, from the start of the crossing) under feed-forward plus PD (see the
     module), and record it against the plan.  ``progress(done, total)`` is called as it
-    runs.  The feet's friction coefficient is ``friction`` (high by default: quadsym's
-    split takes the friction it needs; pass ``mu`` for a split inside a real cone)."""
+    runs.  The feet's friction coefficient is ``friction``; None takes the split's mu
+    (``mu``: a split inside the feet's cones), and without one 10, since quadsym's split
+    then takes the friction it needs."""
     mujoco = require_mujoco("quadsym simulate")
     split = split if split is not None else Split(criterion, stiffness, lateral, mu)
     for name, value, low, high in (("periods", periods, 0.01, 100.0), ("kp", kp, 0.0, 1e9), ("kd", kd, 0.0, 1e8)):
@@ -179,6 +202,7 @@ def simulate(
             f"periods {periods:g} x the gait period {period:.4g} s is {steps:,} steps; at most {MAX_STEPS:,}"
         )
     t = start + TIMESTEP * np.arange(steps + 1)
+    friction = feet_friction(friction, split, CHECK_FRICTION)
     text = mjcf_text(robot, gait, t[:1], friction=friction, foot_radius=DEFAULT_FOOT_RADIUS, split=split)
     model = mujoco.MjModel.from_xml_string(text)
     data = mujoco.MjData(model)
@@ -203,6 +227,7 @@ def simulate(
         "thrust": np.zeros((8, n)),
     }
     qpos = np.zeros((n, model.nq))
+    feet_position = np.zeros((3, 4, n))
     mujoco.mj_resetDataKeyframe(model, data, 0)
     mujoco.mj_forward(model, data)
     plan_attitude = planned.rotation
@@ -220,6 +245,7 @@ def simulate(
             i = step // RECORD_EVERY
             out["thrust"][:, i] = control
             qpos[i] = data.qpos
+            feet_position[:, :, i] = planned.rotation.T @ data.geom_xpos[feet].T
             out["position_error"][:, i] = data.xpos[body] - planned.body_position[:, step]
             attitude = plan_attitude.T @ data.xmat[body].reshape(3, 3)
             out["attitude_error"][:, i] = rotation_vector(attitude)
@@ -255,6 +281,8 @@ def simulate(
         planned_thrust=planned_thrust[:, rows],
         mjcf=text,
         actuators=ACTUATORS,
+        foot_position=feet_position[:, :, keep],
+        support=np.array(result.support[:, rows]),
         qpos=qpos[keep],
         fell=fell,
         **{name: value[:, keep] for name, value in out.items()},
