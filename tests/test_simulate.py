@@ -56,6 +56,16 @@ def test_without_the_feed_forward_the_pd_alone_strays(walk, pd_alone):
     assert pd_alone.feedback_share > 0.5  # it must supply the thrusts itself
 
 
+def test_a_plan_that_pulls_a_foot_off_says_so(walk):
+    """On a 10 deg slope at duty 3/4 the plan pulls B1 off at its touch-down: the summary
+    says that it measures a gait quadsym refuses, before any number."""
+    slope = quadsym.Gait(v=0.1, slope=np.radians(10), swing_z="septic")
+    with pytest.warns(quadsym.GaitWarning):
+        run = quadsym.simulate(quadsym.Robot.paper(), slope, periods=0.05)
+    assert run.pulled_off == ("B1",) and "the plan itself pulls B1 off the ground" in run.lines()[1]
+    assert walk.pulled_off == () and not any("pulls" in line for line in walk.lines())
+
+
 def test_bad_options_are_refused_by_name():
     for options, words in (({"periods": 0.0}, "periods"), ({"kp": -1.0}, "kp"), ({"kd": float("nan")}, "kd")):
         with pytest.raises(ValueError, match=f"^{words} must be in"):

@@ -146,12 +146,28 @@ class Simulation:
         error = np.abs(self.friction - self.planned_friction).max(axis=0)[self.settled]
         return float(error.max() / weight) if error.size else math.nan
 
+    @property
+    def pulled_off(self) -> tuple:
+        """The legs whose planned support N goes below zero (beyond 1e-9 of the weight): the
+        plan itself cannot be walked there, and no engine's foot can pull."""
+        floor = -1e-9 * self.robot.total_mass * self.robot.g
+        lowest = np.min(np.where(self.support, self.planned_normal, np.inf), axis=1)
+        return tuple(LEGS[leg] for leg in range(4) if lowest[leg] < floor)
+
     def lines(self) -> list[str]:
         mode = "feed-forward plus PD" if self.use_feedforward else "PD alone"
+        caveat = []
+        if self.pulled_off:
+            caveat = [
+                f"  the plan itself pulls {', '.join(self.pulled_off)} off the ground (N < 0): the engine's feet "
+                "cannot pull, so what follows measures a gait quadsym says cannot be walked"
+            ]
         if self.fell:
-            return [f"{mode} (kp {self.kp:g} N/m, kd {self.kd:g} N s/m): the robot FELL at t = {self.t[-1]:.3g} s"]
+            fell = f"{mode} (kp {self.kp:g} N/m, kd {self.kd:g} N s/m): the robot FELL at t = {self.t[-1]:.3g} s"
+            return [fell, *caveat]
         return [
             f"{mode} (kp {self.kp:g} N/m, kd {self.kd:g} N s/m) over {self.t[-1] - self.t[0]:.3g} s:",
+            *caveat,
             f"  the body stays within {1e3 * self.largest_deviation:.3g} mm and "
             f"{math.degrees(self.largest_turn):.3g} deg of its plan, and ends "
             f"{1e3 * np.linalg.norm(self.position_error[:, -1]):.3g} mm from it",
