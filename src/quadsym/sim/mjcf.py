@@ -47,7 +47,7 @@ CONTACT_MARGIN = 1e-9
 # foot's load: with one constraint per joint the body accelerates by up to 2.8e-3 g at a
 # planned state of the paper's gait, with 16 (which share the force) by at most 6.6e-4 g
 # over tests/test_engine_check.py's cases.  They change no motion the loop allows; they
-# make a step 4.6 times as long (130 against 28 us).
+# make a step 3.8 times as long (112 against 29 us, `make bench`).
 LOOP_COPIES = 16
 LOOP_WHY = f"""
   Each loop joint is closed by {LOOP_COPIES} identical point constraints.  A soft constraint
