@@ -28,7 +28,7 @@ CASES = {
     "duty 0.85": (ROBOT, quadsym.Gait(v=0.12, duty=0.85, swing_z="septic")),
 }
 # The bounds.  Measured (16 constraint copies per loop joint, 1e-6 m feet): body
-# acceleration at most 6.6e-4 g, contact normal forces 5e-4 of the weight.
+# acceleration at most 6.8e-4 g (slope), contact normal forces 2.2e-4 of the weight (duty 0.85).
 ACCELERATION = 1e-3  # of g
 NORMAL = 0.005  # of the weight
 # MuJoCo's rigid equations at quadsym's plan: forces of up to 1.7 kN in the loops.

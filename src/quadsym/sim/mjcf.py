@@ -45,7 +45,7 @@ CONTACT_MARGIN = 1e-9
 # regularisation R times its force f, and R cannot go below 1e-4 of the links' inverse
 # weight (impedance at most 0.9999).  The pantograph's joints carry about four times the
 # foot's load: with one constraint per joint the body accelerates by up to 2.8e-3 g at a
-# planned state of the paper's gait, with 16 (which share the force) by at most 6.6e-4 g
+# planned state of the paper's gait, with 16 (which share the force) by at most 6.8e-4 g
 # over tests/test_engine_check.py's cases.  They change no motion the loop allows; they
 # make a step 3.8 times as long (112 against 29 us, `make bench`).
 LOOP_COPIES = 16
