@@ -47,7 +47,7 @@ def test_names_masses_and_friction_are_the_issues(robot):
     assert actuators == list(ACTUATORS) and actuators[:2] == ["F_D_B1", "F_A_B1"]
     assert mujoco.mj_getTotalmass(model) == pytest.approx(robot.total_mass, rel=1e-14)
     leg_mass = sum(getattr(robot, f"m{i}") for i in range(1, 11))
-    for leg in quadsym.LEGS:  # each leg's seven links carry its ten elements
+    for leg in quadsym.LEGS:  # each leg's six links carry its ten elements
         links = [b for b in range(model.nbody) if model.body(b).name.endswith(f"_{leg}")]
         assert len(links) == 6 and sum(model.body_mass[b] for b in links) == pytest.approx(leg_mass, rel=1e-14)
 

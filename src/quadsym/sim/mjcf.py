@@ -341,7 +341,7 @@ def export_mjcf(
 ) -> Path:
     """Write the robot and gait as an MJCF file MuJoCo loads as is, and return its path.
 
-    The body rides on a free joint; each leg's seven links carry the derivation's ten
+    The body rides on a free joint; each leg's six links carry the derivation's ten
     mass elements, its pantograph loop closed by two point constraints; the sliders
     are slide joints x_D_B1..x_D_B4 and z_A_B1..z_A_B4 driven by motors F_D_B1.. and
     F_A_B1..; the feet are spheres foot_B1..foot_B4 of radius ``foot_radius`` [m] with

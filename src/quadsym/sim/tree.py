@@ -3,7 +3,7 @@
 The generated leg kinematics (``generated/leg_kinematics.py``, from ``derive/geometry.py``)
 gives every mass element's position in the body frame; this module only says which link
 each element rides on and collects the links' masses and inertias at one reference pose.
-A leg is seven links in a tree, its pantograph loop closed by two point constraints:
+A leg is six links in a tree below the body, its pantograph loop closed by two point constraints:
 
     body -- z slider (slide z_A) -- bar 2 (hinges phi about z, then beta about n)
                                       |-- bar 1 (hinge at C7): foot C5, joint C6
