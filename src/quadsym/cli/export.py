@@ -60,7 +60,7 @@ def times_option(text: str) -> list[float]:
 
 def run(args):
     from quadsym.cli.output import Outputs
-    from quadsym.sim.mjcf import export_mjcf
+    from quadsym.sim.mjcf import export_mjcf, split_text
 
     robot, gait, _ = options.robot_and_gait(args)
     split = options.split_value(args)
@@ -73,7 +73,7 @@ def run(args):
     if args.check and not times:
         raise ValueError("--check needs keyframes: give --times")
     export_mjcf(robot, gait, path, times=times, split=split, friction=args.friction)
-    lines = [f"wrote {path}: {len(times)} keyframe(s), {split_words(split)}"]
+    lines = [f"wrote {path}: {len(times)} keyframe(s), {split_text(split)}"]
     if args.check:
         from quadsym.sim.check import engine_check
 
@@ -86,9 +86,3 @@ def run(args):
             "  " + line for line in check.lines()
         ]
     return Outputs(), lines
-
-
-def split_words(split) -> str:
-    from quadsym.sim.mjcf import split_text
-
-    return split_text(split)

@@ -336,9 +336,8 @@ class Explorer:
 
         design = self.shown_design
         split = Split(**{**design.split, "lateral": True})  # MuJoCo's feet have friction across the walk too
-        starts = schedule(design.robot, design.gait).phase_start[:4]
-        phase = schedule(design.robot, design.gait).T
-        return mjcf_text(design.robot, design.gait, times=starts + phase / 4, split=split)
+        phases = schedule(design.robot, design.gait)
+        return mjcf_text(design.robot, design.gait, times=phases.phase_start[:4] + phases.T / 4, split=split)
 
     def _toml_text(self) -> str:
         design = self.shown_design

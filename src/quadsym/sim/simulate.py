@@ -246,7 +246,6 @@ def simulate(
     feet_position = np.zeros((3, 4, n))
     mujoco.mj_resetDataKeyframe(model, data, 0)
     mujoco.mj_forward(model, data)
-    plan_attitude = planned.rotation
     fell, last = False, n
     floor = 0.5 * robot.h
     step_forces = np.zeros((steps + 1, 3, 4))  # every step's contact forces (F, F_y, N) per foot
@@ -263,7 +262,7 @@ def simulate(
             qpos[i] = data.qpos
             feet_position[:, :, i] = planned.rotation.T @ data.geom_xpos[feet].T
             out["position_error"][:, i] = data.xpos[body] - planned.body_position[:, step]
-            attitude = plan_attitude.T @ data.xmat[body].reshape(3, 3)
+            attitude = planned.rotation.T @ data.xmat[body].reshape(3, 3)
             out["attitude_error"][:, i] = rotation_vector(attitude)
             height = (planned.rotation.T @ (data.xpos[body] - planned.body_position[:, step]))[2]
             if not np.all(np.isfinite(data.qpos)) or height < -floor:
